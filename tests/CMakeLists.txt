@@ -40,3 +40,8 @@ sketchbot_test(NAME tools SOURCES tools/sketch_kin_test.cpp tools/sketch_calibra
 if(SKETCHBOT_WITH_VISION)
   sketchbot_test(NAME vision SOURCES vision/image_io_test.cpp DEPS sketchbot::vision)
 endif()
+sketchbot_test(
+  NAME hal_can
+  SOURCES hal/mit_codec_test.cpp hal/candump_test.cpp hal/bus_load_test.cpp
+          hal/inprocess_bus_test.cpp
+  DEPS sketchbot::hal_can)

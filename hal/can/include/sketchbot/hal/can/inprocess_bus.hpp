@@ -1,0 +1,89 @@
+// A CAN bus inside one process, for hosts without kernel CAN and for lock-step simulation.
+//
+// Endpoints attach with their filters, like raw sockets. A sent frame is delivered at once,
+// within send(), to every other endpoint whose filters pass it (a sender never receives its
+// own frames, as CAN_RAW's default). An endpoint either queues frames for receive() (a ring
+// of fixed capacity; when full, the frame is dropped and counted in kernel_drops, like a full
+// socket buffer) or hands them to its listener, which may send in turn (a simulated actuator
+// answering). Error frames reach only endpoints that asked for them.
+//
+// Single-threaded: all endpoints of one bus are used from one thread. receive() cannot wait
+// for anything (nothing else runs meanwhile), so an empty queue returns timeout at once.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "sketchbot/hal/can/transport.hpp"
+#include "sketchbot/hal/clock.hpp"
+
+namespace sketchbot::hal::can {
+
+/// Receives frames synchronously instead of queueing them.
+class FrameListener {
+ public:
+  virtual ~FrameListener() = default;
+  virtual void on_frame(const RxFrame& f) noexcept = 0;
+};
+
+class InProcessBus;
+
+class InProcessEndpoint final : public Transport {
+ public:
+  static constexpr std::size_t kQueueCapacity = 256;
+
+  [[nodiscard]] std::string_view name() const noexcept override;
+  TxStatus send(const Frame& f) noexcept override;
+  RxStatus receive(RxFrame& out, std::int64_t timeout_ns) noexcept override;
+  [[nodiscard]] const TransportStats& stats() const noexcept override { return stats_; }
+
+  /// Frames queued and not yet received.
+  [[nodiscard]] std::size_t pending() const noexcept { return count_; }
+
+ private:
+  friend class InProcessBus;
+  InProcessEndpoint(InProcessBus& bus, std::vector<Filter> filters, bool errors,
+                    FrameListener* listener);
+  [[nodiscard]] bool accepts(const Frame& f) const noexcept;
+  void deliver(const RxFrame& f) noexcept;
+
+  InProcessBus& bus_;
+  std::vector<Filter> filters_;  // fixed after attach
+  bool errors_;
+  FrameListener* listener_;
+  std::array<RxFrame, kQueueCapacity> queue_{};
+  std::size_t head_ = 0;
+  std::size_t count_ = 0;
+  TransportStats stats_;
+};
+
+class InProcessBus {
+ public:
+  /// `clock` stamps received frames; it must outlive the bus.
+  explicit InProcessBus(const Clock& clock, std::string name = "inprocess");
+
+  /// Start-up: a new endpoint. Empty filters pass every data frame; `errors` also passes
+  /// error frames. A listener gets frames synchronously instead of a queue.
+  InProcessEndpoint& attach(std::span<const Filter> filters, bool errors = false,
+                            FrameListener* listener = nullptr);
+
+  [[nodiscard]] const std::string& name() const noexcept { return name_; }
+  /// Frames carried so far (every send, delivered or not).
+  [[nodiscard]] std::uint64_t frames() const noexcept { return frames_; }
+
+ private:
+  friend class InProcessEndpoint;
+  void broadcast(const InProcessEndpoint& from, const Frame& f) noexcept;
+
+  const Clock& clock_;
+  std::string name_;
+  std::vector<std::unique_ptr<InProcessEndpoint>> endpoints_;
+  std::uint64_t frames_ = 0;
+  int depth_ = 0;  // listener → send → listener nesting
+};
+
+}  // namespace sketchbot::hal::can

@@ -1,0 +1,79 @@
+#include "sketchbot/hal/can/inprocess_bus.hpp"
+
+namespace sketchbot::hal::can {
+
+InProcessBus::InProcessBus(const Clock& clock, std::string name)
+    : clock_(clock), name_(std::move(name)) {}
+
+InProcessEndpoint& InProcessBus::attach(std::span<const Filter> filters, bool errors,
+                                        FrameListener* listener) {
+  endpoints_.push_back(std::unique_ptr<InProcessEndpoint>(new InProcessEndpoint(
+      *this, std::vector<Filter>(filters.begin(), filters.end()), errors, listener)));
+  return *endpoints_.back();
+}
+
+void InProcessBus::broadcast(const InProcessEndpoint& from, const Frame& f) noexcept {
+  ++frames_;
+  // A listener answering a listener's frame answering ... is a loop; CAN has none, cut it.
+  if (depth_ > 4) return;
+  ++depth_;
+  const RxFrame rx{f, clock_.now_ns()};
+  for (auto& ep : endpoints_) {
+    if (ep.get() != &from && ep->accepts(f)) ep->deliver(rx);
+  }
+  --depth_;
+}
+
+InProcessEndpoint::InProcessEndpoint(InProcessBus& bus, std::vector<Filter> filters, bool errors,
+                                     FrameListener* listener)
+    : bus_(bus), filters_(std::move(filters)), errors_(errors), listener_(listener) {}
+
+std::string_view InProcessEndpoint::name() const noexcept {
+  return bus_.name();
+}
+
+bool InProcessEndpoint::accepts(const Frame& f) const noexcept {
+  if (is_error(f)) return errors_;
+  if (filters_.empty()) return true;
+  for (const Filter& flt : filters_) {
+    if ((f.can_id & flt.mask) == (flt.id & flt.mask)) return true;
+  }
+  return false;
+}
+
+void InProcessEndpoint::deliver(const RxFrame& f) noexcept {
+  if (listener_ != nullptr) {
+    ++stats_.rx_frames;
+    if (is_error(f.frame)) ++stats_.error_frames;
+    listener_->on_frame(f);
+    return;
+  }
+  if (count_ == kQueueCapacity) {
+    ++stats_.kernel_drops;
+    return;
+  }
+  queue_[(head_ + count_) % kQueueCapacity] = f;
+  ++count_;
+}
+
+TxStatus InProcessEndpoint::send(const Frame& f) noexcept {
+  if (f.len > CAN_MAX_DLEN) {
+    ++stats_.tx_errors;
+    return TxStatus::error;
+  }
+  ++stats_.tx_frames;
+  bus_.broadcast(*this, f);
+  return TxStatus::ok;
+}
+
+RxStatus InProcessEndpoint::receive(RxFrame& out, std::int64_t /*timeout_ns*/) noexcept {
+  if (count_ == 0) return RxStatus::timeout;
+  out = queue_[head_];
+  head_ = (head_ + 1) % kQueueCapacity;
+  --count_;
+  ++stats_.rx_frames;
+  if (is_error(out.frame)) ++stats_.error_frames;
+  return RxStatus::frame;
+}
+
+}  // namespace sketchbot::hal::can
