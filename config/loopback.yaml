@@ -25,8 +25,10 @@ arm:
     lower_arm_length: 0.05595
     hand_offset_x: 0.05775
 
-# Chain order. Limits and speeds OFFICIAL; pid and can ids PLACEHOLDER (effort backend:
-# kp in N·m/rad, kd in N·m·s/rad, limits in N·m).
+# Chain order. Limits and speeds OFFICIAL; pid, can ids, actuators and sim PLACEHOLDER (effort
+# backend: kp in N·m/rad, kd in N·m·s/rad, limits in N·m). The sim blocks are rough NAO-sized
+# links: inertia at the joint, viscous and Coulomb friction, the arm's weight on the shoulder
+# pitch (about 0.3 kg at 8 cm), 12-bit encoders like NAO's magnetic rotary encoders.
 joints:
   - name: RShoulderPitch
     limits_rad: [-2.0857, 2.0857]
@@ -34,12 +36,17 @@ joints:
     pid: {kp: 8.0, ki: 2.0, kd: 0.20, integral_limit: 0.5, output_limit: 2.0, derivative_cutoff_hz: 40}
     can_id: 1
     can_reply_id: 0
+    actuator: &sim_actuator          # PLACEHOLDER: ranges of a CubeMars AK60-6 (docs/can.md)
+      {model: AK60-6, variant: cubemars, position_rad: [-12.5, 12.5], velocity_rad_s: [-45, 45], torque_nm: [-15, 15]}
+    sim: {inertia_kg_m2: 0.004, viscous_nm_s_rad: 0.02, coulomb_nm: 0.003, torque_limit_nm: 2.0, gravity_nm: 0.24, gravity_zero_rad: 1.5708, encoder_counts_per_rev: 4096, initial_rad: 1.0}
   - name: RShoulderRoll
     limits_rad: [-1.3265, 0.3142]
     max_speed_rad_s: 7.19
     pid: {kp: 8.0, ki: 2.0, kd: 0.20, integral_limit: 0.5, output_limit: 2.0, derivative_cutoff_hz: 40}
     can_id: 2
     can_reply_id: 0
+    actuator: *sim_actuator
+    sim: {inertia_kg_m2: 0.004, viscous_nm_s_rad: 0.02, coulomb_nm: 0.003, torque_limit_nm: 2.0, encoder_counts_per_rev: 4096, initial_rad: -0.3}
   - name: RElbowYaw
     limits_rad: [-2.0857, 2.0857]
     max_speed_rad_s: 8.27
@@ -47,12 +54,16 @@ joints:
     pid: {kp: 4.0, ki: 1.0, kd: 0.10, integral_limit: 0.3, output_limit: 1.0, derivative_cutoff_hz: 40}
     can_id: 3
     can_reply_id: 0
+    actuator: *sim_actuator
+    sim: {inertia_kg_m2: 0.001, viscous_nm_s_rad: 0.01, coulomb_nm: 0.002, torque_limit_nm: 1.0, encoder_counts_per_rev: 4096}
   - name: RElbowRoll
     limits_rad: [0.0349, 1.5446]
     max_speed_rad_s: 7.19
     pid: {kp: 6.0, ki: 1.5, kd: 0.15, integral_limit: 0.5, output_limit: 1.5, derivative_cutoff_hz: 40}
     can_id: 4
     can_reply_id: 0
+    actuator: *sim_actuator
+    sim: {inertia_kg_m2: 0.001, viscous_nm_s_rad: 0.01, coulomb_nm: 0.002, torque_limit_nm: 1.5, encoder_counts_per_rev: 4096, initial_rad: 0.8}
   - name: RWristYaw
     limits_rad: [-1.8239, 1.8239]
     max_speed_rad_s: 24.6
@@ -60,6 +71,8 @@ joints:
     pid: {kp: 2.0, ki: 0.5, kd: 0.05, integral_limit: 0.2, output_limit: 0.5, derivative_cutoff_hz: 40}
     can_id: 5
     can_reply_id: 0
+    actuator: *sim_actuator
+    sim: {inertia_kg_m2: 0.0002, viscous_nm_s_rad: 0.005, coulomb_nm: 0.001, torque_limit_nm: 0.5, encoder_counts_per_rev: 4096}
 
 # Table frame: origin at a corner of the paper; x to the robot's right, y away from the robot,
 # z up. DERIVED region: 120 x 80 mm.
@@ -88,6 +101,9 @@ loop:
 backend:
   type: loopback
   bus: inprocess
+  silent_cycles: 3                  # a joint silent for 3 cycles (30 ms) is a fault
+  bitrate_bit_s: 1000000            # for the bus-load figure
+  sim_substep_s: 0.0005             # simulator RK4 sub-step
 
 tool:
   pen_offset_m: [0.0, 0.0, 0.0]     # pen tip on the forearm axis at HandOffsetX

@@ -2,7 +2,9 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <span>
 
 #include "sketchbot/config/yaml_reader.hpp"
 
@@ -36,6 +38,12 @@ constexpr Choice<BackendType> kBackends[] = {
 constexpr Choice<NaoInterface> kNaoInterfaces[] = {
     {"dcm", NaoInterface::dcm},
     {"lola", NaoInterface::lola},
+};
+
+constexpr Choice<MitVariant> kVariants[] = {
+    {"katz", MitVariant::katz},
+    {"cubemars", MitVariant::cubemars},
+    {"damiao", MitVariant::damiao},
 };
 
 constexpr double kMaxLength_m = 10.0;  // nothing we drive is bigger
@@ -180,9 +188,75 @@ class Loader {
       if (const Node* v = m.optional("gear_ratio")) {
         set(j.gear_ratio, r_.number_above(*v, m.path("gear_ratio"), 0.0, 1e4));
       }
+      if (auto a = m.optional_map("actuator")) j.actuator = read_actuator(*a);
+      if (auto sm = m.optional_map("sim")) j.sim = read_sim(*sm);
       m.finish();
       cfg.joints.push_back(std::move(j));
     }
+  }
+
+  // [min, max] with min < max, both within ±limit.
+  std::optional<std::array<double, 2>> span(MapReader& m, std::string_view key, double limit,
+                                            bool required) {
+    const Node* v = required ? m.required(key) : m.optional(key);
+    if (v == nullptr) return std::nullopt;
+    auto s = r_.numbers<2>(*v, m.path(key));
+    if (!s) return std::nullopt;
+    if (!((*s)[0] < (*s)[1]) || std::abs((*s)[0]) > limit || std::abs((*s)[1]) > limit) {
+      r_.error(*v, m.path(key),
+               "expected [min, max] with min < max, within ±" + std::to_string(limit));
+      return std::nullopt;
+    }
+    return s;
+  }
+
+  ActuatorConfig read_actuator(MapReader& m) {
+    ActuatorConfig a;
+    if (const Node* v = m.optional("model")) set(a.model, r_.string(*v, m.path("model")));
+    if (const Node* v = m.required("variant")) {
+      set(a.variant, r_.choice<MitVariant>(*v, m.path("variant"), kVariants));
+    }
+    set(a.position_rad, span(m, "position_rad", 1000.0, true));
+    set(a.velocity_rad_s, span(m, "velocity_rad_s", 10000.0, true));
+    set(a.torque_nm, span(m, "torque_nm", 10000.0, true));
+    set(a.kp, span(m, "kp", 1e6, false));
+    set(a.kd, span(m, "kd", 1e6, false));
+    m.finish();
+    return a;
+  }
+
+  SimActuatorConfig read_sim(MapReader& m) {
+    SimActuatorConfig s;
+    if (const Node* v = m.required("inertia_kg_m2")) {
+      set(s.inertia_kg_m2, r_.number_above(*v, m.path("inertia_kg_m2"), 0.0, 1e3));
+    }
+    if (const Node* v = m.required("viscous_nm_s_rad")) {
+      set(s.viscous_nm_s_rad, r_.number_in(*v, m.path("viscous_nm_s_rad"), 0.0, 1e4));
+    }
+    if (const Node* v = m.optional("coulomb_nm")) {
+      set(s.coulomb_nm, r_.number_in(*v, m.path("coulomb_nm"), 0.0, 1e4));
+    }
+    if (const Node* v = m.required("torque_limit_nm")) {
+      set(s.torque_limit_nm, r_.number_above(*v, m.path("torque_limit_nm"), 0.0, 1e4));
+    }
+    if (const Node* v = m.optional("gravity_nm")) {
+      set(s.gravity_nm, r_.number_in(*v, m.path("gravity_nm"), 0.0, 1e4));
+    }
+    if (const Node* v = m.optional("gravity_zero_rad")) {
+      set(s.gravity_zero_rad,
+          r_.number_in(*v, m.path("gravity_zero_rad"), -kMaxAngle_rad, kMaxAngle_rad));
+    }
+    if (const Node* v = m.optional("encoder_counts_per_rev")) {
+      set(s.encoder_counts_per_rev,
+          r_.integer_in(*v, m.path("encoder_counts_per_rev"), 0, 1 << 30));
+    }
+    if (const Node* v = m.optional("initial_rad")) {
+      if (auto x = r_.number_in(*v, m.path("initial_rad"), -kMaxAngle_rad, kMaxAngle_rad)) {
+        s.initial_rad = *x;
+      }
+    }
+    m.finish();
+    return s;
   }
 
   void read_table(MapReader& m, TableConfig& t) {
@@ -341,18 +415,37 @@ class Loader {
       set(b.type, r_.choice<BackendType>(*v, m.path("type"), kBackends));
     }
     // Only the keys of the chosen type are known; others are reported as unknown.
+    auto can_keys = [&] {
+      if (const Node* v = m.optional("silent_cycles")) {
+        set(b.silent_cycles, r_.integer_in(*v, m.path("silent_cycles"), 1, 1000));
+      }
+      if (const Node* v = m.optional("reply_timeout_s")) {
+        set(b.reply_timeout_s, r_.number_above(*v, m.path("reply_timeout_s"), 0.0, 1.0));
+      }
+      if (const Node* v = m.optional("bitrate_bit_s")) {
+        set(b.bitrate_bit_s, r_.number_in(*v, m.path("bitrate_bit_s"), 1e4, 1e6));
+      }
+      if (const Node* v = m.optional("record_candump")) {
+        set(b.record_candump, r_.string(*v, m.path("record_candump")));
+      }
+    };
     switch (b.type) {
       case BackendType::loopback:
         if (const Node* v = m.optional("bus")) {
           set(b.loopback_bus, r_.string(*v, m.path("bus")));
           check_ifname(*v, m.path("bus"), b.loopback_bus);
         }
+        if (const Node* v = m.optional("sim_substep_s")) {
+          set(b.sim_substep_s, r_.number_above(*v, m.path("sim_substep_s"), 0.0, 0.01));
+        }
+        can_keys();
         break;
       case BackendType::socketcan:
         if (const Node* v = m.required("interface")) {
           set(b.socketcan_interface, r_.string(*v, m.path("interface")));
           check_ifname(*v, m.path("interface"), b.socketcan_interface);
         }
+        can_keys();
         break;
       case BackendType::nao:
         if (const Node* v = m.required("interface")) {
@@ -395,10 +488,19 @@ class Loader {
   // Checks that need more than one value; runs only on an otherwise valid file.
   void check_whole(RobotConfig& cfg) {
     // Joint names and chain order of the NAO models.
-    const auto& names = kNaoRightArmJoints;
+    const auto& all = kNaoRightArmJoints;
+    static constexpr std::array<std::string_view, 3> kDriven = {"RShoulderPitch", "RShoulderRoll",
+                                                                "RElbowRoll"};
+    const bool reduced = cfg.arm.model != ArmModel::nao_right_arm_5dof;
+    const bool three = reduced && cfg.joints.size() == kDriven.size();
+    std::span<const std::string_view> names =
+        three ? std::span<const std::string_view>(kDriven) : std::span<const std::string_view>(all);
     if (cfg.joints.size() != names.size()) {
       diag_.error(cfg.joints.front().mark,
-                  "joints: the NAO right-arm models need the five joints " + joined(names) +
+                  "joints: the NAO right-arm models need the five joints " + joined(all) +
+                      (reduced ? " (or, for the reduced models, only the three driven ones " +
+                                     joined(kDriven) + ")"
+                               : std::string()) +
                       ", got " + std::to_string(cfg.joints.size()));
       return;
     }
@@ -448,6 +550,7 @@ class Loader {
                                   " is already the id of " + cfg.joints[k].name);
         }
       }
+      check_actuator(cfg, j, path);
     }
     // Clock modes must fit the backend.
     if (cfg.loop.clock == ClockMode::virtual_clock &&
@@ -457,6 +560,46 @@ class Loader {
     }
     if (cfg.loop.clock == ClockMode::backend && cfg.backend.type != BackendType::nao) {
       diag_.error(clock_mark_, "loop.clock: 'backend' needs a backend that ticks the loop (nao)");
+    }
+  }
+
+  // A CAN joint needs its actuator's ranges, and they must carry what the joint will ask:
+  // its whole range of motion, its speed limit and the PID's largest effort.
+  void check_actuator(const RobotConfig& cfg, const JointConfig& j, const std::string& path) {
+    if (!j.actuator) {
+      diag_.error(j.mark, path + ": backend " + std::string(to_string(cfg.backend.type)) +
+                              " needs the joint's 'actuator' (MIT variant and ranges)");
+      return;
+    }
+    if (cfg.backend.type == BackendType::loopback && !j.sim) {
+      diag_.error(j.mark, path + ": backend loopback simulates every joint; give its 'sim' block");
+    }
+    const ActuatorConfig& a = *j.actuator;
+    const double k = j.gear_ratio;
+    const double p_lo = j.offset_rad + j.direction * k * (j.direction > 0 ? j.min_rad : j.max_rad);
+    const double p_hi = j.offset_rad + j.direction * k * (j.direction > 0 ? j.max_rad : j.min_rad);
+    auto fmt = [](double x) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.4g", x);
+      return std::string(b);
+    };
+    if (p_lo <= a.position_rad[0] || p_hi >= a.position_rad[1]) {
+      diag_.error(j.mark, path +
+                              ".actuator.position_rad: the joint's limits map to actuator "
+                              "angles [" +
+                              fmt(p_lo) + ", " + fmt(p_hi) + "] rad, which the range [" +
+                              fmt(a.position_rad[0]) + ", " + fmt(a.position_rad[1]) +
+                              "] does not contain");
+    }
+    const double v = j.max_speed_rad_s * k;
+    if (v > a.velocity_rad_s[1] || -v < a.velocity_rad_s[0]) {
+      diag_.error(j.mark, path + ".actuator.velocity_rad_s: max_speed_rad_s maps to ±" + fmt(v) +
+                              " rad/s at the actuator, outside its range");
+    }
+    const double t = j.pid.output_limit / k;
+    if (t > a.torque_nm[1] || -t < a.torque_nm[0]) {
+      diag_.error(j.mark, path + ".actuator.torque_nm: pid.output_limit maps to ±" + fmt(t) +
+                              " N·m at the actuator, outside its range");
     }
   }
 

@@ -60,6 +60,18 @@ std::string_view to_string(NaoInterface i) {
   return i == NaoInterface::dcm ? "dcm" : "lola";
 }
 
+std::string_view to_string(MitVariant v) {
+  switch (v) {
+    case MitVariant::katz:
+      return "katz";
+    case MitVariant::cubemars:
+      return "cubemars";
+    case MitVariant::damiao:
+      return "damiao";
+  }
+  return "?";
+}
+
 const JointConfig* RobotConfig::joint(std::string_view joint_name) const {
   for (const auto& j : joints) {
     if (j.name == joint_name) return &j;

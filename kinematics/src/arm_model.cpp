@@ -81,7 +81,10 @@ std::optional<ArmModel> ArmModel::make(config::ArmModel kind, const config::NaoA
   m.reduced.tool_m = Vec3(m.l2_m, 0, 0);
 
   for (std::size_t i = 0; i < 5; ++i) {
-    if (!(limits[i].min_rad < limits[i].max_rad)) {
+    // Held joints may be rigid (min = max = the held angle); driven ones need a range.
+    const bool held = i == 2 || i == 4;
+    if (held ? !(limits[i].min_rad <= limits[i].max_rad)
+             : !(limits[i].min_rad < limits[i].max_rad)) {
       error = "joint " + std::string(nao::kRightArmJoints[i].name) + ": empty limits";
       return std::nullopt;
     }
@@ -99,6 +102,12 @@ std::optional<ArmModel> ArmModel::from_config(const config::RobotConfig& cfg, st
   double wrist_hold = 0.0;
   for (std::size_t i = 0; i < 5; ++i) {
     const auto* j = cfg.joint(nao::kRightArmJoints[i].name);
+    // A reduced-model arm built without the two yaw joints has them rigid at 0.
+    const bool held = i == 2 || i == 4;
+    if (j == nullptr && held && cfg.arm.model != config::ArmModel::nao_right_arm_5dof) {
+      limits[i] = {0.0, 0.0};
+      continue;
+    }
     if (j == nullptr) {
       error = "joint " + std::string(nao::kRightArmJoints[i].name) + " is missing";
       return std::nullopt;

@@ -27,6 +27,16 @@ std::string replaced(std::string text, const std::string& from, const std::strin
 }
 
 // The shipped config with its calibration block replaced by `block`.
+// The text without the (first) line containing `needle`.
+std::string drop_line(std::string text, const std::string& needle) {
+  const auto pos = text.find(needle);
+  if (pos == std::string::npos) FAIL(("test set-up: '" + needle + "' not in the text").c_str());
+  const auto start = text.rfind('\n', pos) + 1;
+  const auto end = text.find('\n', pos);
+  text.erase(start, end - start + 1);
+  return text;
+}
+
 std::string with_calibration(const std::string& block) {
   std::string text = base_text();
   const auto from = text.find("\ncalibration:") + 1;
@@ -306,6 +316,7 @@ TEST(ConfigErrors, VirtualClockNeedsTheInProcessBus) {
 TEST(ConfigErrors, SocketcanNeedsAnInterface) {
   std::string text =
       replaced(base_text(), "  type: loopback\n  bus: inprocess", "  type: socketcan");
+  text = drop_line(text, "sim_substep_s");
   text = replaced(text, "clock: virtual", "clock: real");
   expect_error(text, mark_of(text, "\nbackend:", 1), "backend: missing required key 'interface'");
 }
@@ -313,6 +324,7 @@ TEST(ConfigErrors, SocketcanNeedsAnInterface) {
 TEST(ConfigErrors, BadInterfaceName) {
   std::string text = replaced(base_text(), "  type: loopback\n  bus: inprocess",
                               "  type: socketcan\n  interface: a/very/long/name0");
+  text = drop_line(text, "sim_substep_s");
   text = replaced(text, "clock: virtual", "clock: real");
   expect_error(text, mark_of(text, "a/very"), "backend.interface: 'a/very/long/name0' is not a");
 }
@@ -366,7 +378,7 @@ TEST(ConfigErrors, PointPairsAreRead) {
 
 TEST(ConfigErrors, OverrunWindowSmallerThanThreshold) {
   const std::string text = replaced(base_text(), "window_cycles: 100", "window_cycles: 3");
-  expect_error(text, mark_of(text, "3}"),
+  expect_error(text, mark_of(text, "window_cycles: 3}", 15),
                "loop.overrun.window_cycles: must be at least fault_after");
 }
 
@@ -417,4 +429,85 @@ TEST(ConfigErrors, AliasesResolveToTheAnchoredValue) {
   auto cfg = parse_robot_config(text, d);
   if (!cfg) FAIL(d.format_all().c_str());
   DOUBLES_EQUAL(8.0, cfg->joint("RShoulderRoll")->pid.kp, 0);
+}
+
+TEST(ConfigErrors, CanJointsNeedTheirActuator) {
+  std::string text =
+      replaced(base_text(), "    actuator: *sim_actuator\n    sim: {inertia_kg_m2: 0.0002",
+               "    sim: {inertia_kg_m2: 0.0002");
+  expect_error(text, mark_of(text, "- name: RWristYaw", 2),
+               "joints[4]: backend loopback needs the joint's 'actuator'");
+}
+
+TEST(ConfigErrors, LoopbackJointsNeedTheirSimBlock) {
+  const std::string text = drop_line(base_text(), "sim: {inertia_kg_m2: 0.0002");
+  expect_error(text, mark_of(text, "- name: RWristYaw", 2),
+               "joints[4]: backend loopback simulates every joint; give its 'sim' block");
+}
+
+TEST(ConfigErrors, ActuatorRangeMustHoldTheJointsMotion) {
+  // RShoulderPitch moves ±2.0857 rad; 11 rad off zero that reaches 13.09 rad.
+  const std::string text =
+      replaced(base_text(), "    can_id: 1\n", "    can_id: 1\n    offset_rad: 11\n");
+  expect_error(text, mark_of(text, "- name: RShoulderPitch", 2),
+               "joints[0].actuator.position_rad: the joint's limits map to actuator angles "
+               "[8.914, 13.09] rad, which the range [-12.5, 12.5] does not contain");
+}
+
+TEST(ConfigErrors, ActuatorVariantIsOneOfTheKnownOnes) {
+  // The block is an alias used by all five joints: each joint's use is reported, all at the
+  // anchor's line and column.
+  const std::string text = replaced(base_text(), "variant: cubemars", "variant: robstride");
+  Diagnostics d("t.yaml");
+  CHECK_FALSE(parse_robot_config(text, d).has_value());
+  LONGS_EQUAL(5, d.errors().size());
+  const Mark at = mark_of(text, "robstride");
+  for (std::size_t i = 0; i < 5; ++i) {
+    const Diagnostic& e = d.errors()[i];
+    CHECK(e.mark.line == at.line && e.mark.column == at.column);
+    const std::string want = "joints[" + std::to_string(i) +
+                             "].actuator.variant: expected one of katz, cubemars, damiao; got "
+                             "'robstride'";
+    CHECK(d.format(e).find(want) != std::string::npos);
+  }
+}
+
+TEST(ConfigErrors, SimNeedsAPositiveInertia) {
+  const std::string text = replaced(base_text(), "inertia_kg_m2: 0.001,", "inertia_kg_m2: 0,");
+  expect_error(text, mark_of(text, "0, viscous"), "joints[2].sim.inertia_kg_m2:");
+}
+
+TEST(ConfigErrors, BackendCanKeysAreChecked) {
+  const std::string text = replaced(base_text(), "silent_cycles: 3 ", "silent_cycles: 0 ");
+  expect_error(text, mark_of(text, "silent_cycles: 0", 15),
+               "backend.silent_cycles: 0 is out of range [1, 1000]");
+}
+
+TEST_GROUP(ConfigCan){};
+
+TEST(ConfigCan, ReadsActuatorAndSimBlocks) {
+  Diagnostics d("t.yaml");
+  auto cfg = parse_robot_config(base_text(), d);
+  if (!cfg) FAIL(d.format_all().c_str());
+  const JointConfig& j = cfg->joints[0];
+  CHECK(j.actuator.has_value());
+  STRCMP_EQUAL("AK60-6", j.actuator->model.c_str());
+  CHECK(j.actuator->variant == MitVariant::cubemars);
+  DOUBLES_EQUAL(-45, j.actuator->velocity_rad_s[0], 0);
+  DOUBLES_EQUAL(500, j.actuator->kp[1], 0);  // default
+  CHECK(j.sim.has_value());
+  DOUBLES_EQUAL(0.24, j.sim->gravity_nm, 0);
+  LONGS_EQUAL(4096, j.sim->encoder_counts_per_rev);
+  DOUBLES_EQUAL(1.0, *j.sim->initial_rad, 0);
+  CHECK(!cfg->joints[2].sim->initial_rad.has_value());
+  LONGS_EQUAL(3, cfg->backend.silent_cycles);
+  DOUBLES_EQUAL(0.0005, cfg->backend.sim_substep_s, 0);
+}
+
+TEST(ConfigCan, ShippedCanConfigsLoad) {
+  for (const char* f : {"config/can-arm.yaml", "config/vcan-hil.yaml"}) {
+    Diagnostics d(f);
+    auto cfg = load_robot_config(std::string(SKETCHBOT_SOURCE_DIR) + "/" + f, d);
+    if (!cfg) FAIL(d.format_all().c_str());
+  }
 }

@@ -61,6 +61,35 @@ struct PidGains {
   double derivative_cutoff_hz = 0;  ///< low-pass on the derivative; 0 = unfiltered
 };
 
+/// The reply layout of an MIT-protocol actuator (docs/can.md).
+enum class MitVariant { katz, cubemars, damiao };
+std::string_view to_string(MitVariant v);
+
+/// An MIT-protocol actuator as it is configured: its model name, reply variant and the ranges
+/// its fields are scaled over (these must equal the actuator's own settings).
+struct ActuatorConfig {
+  std::string model;  ///< for messages, e.g. "AK80-9"
+  MitVariant variant = MitVariant::cubemars;
+  std::array<double, 2> position_rad{-12.5, 12.5};
+  std::array<double, 2> velocity_rad_s{-65, 65};
+  std::array<double, 2> torque_nm{-18, 18};
+  std::array<double, 2> kp{0, 500};
+  std::array<double, 2> kd{0, 5};
+};
+
+/// The simulated actuator behind a joint (loopback backend, sketch-sim). Values are at the
+/// actuator's output shaft, where the MIT law acts; initial_rad is a joint angle.
+struct SimActuatorConfig {
+  double inertia_kg_m2 = 0;
+  double viscous_nm_s_rad = 0;
+  double coulomb_nm = 0;
+  double torque_limit_nm = 0;
+  double gravity_nm = 0;  ///< pendulum load amplitude: τ = −G·sin(p − gravity_zero)
+  double gravity_zero_rad = 0;
+  std::uint32_t encoder_counts_per_rev = 0;  ///< 0 = ideal encoder
+  std::optional<double> initial_rad;         ///< joint angle at start (default hold_rad or 0)
+};
+
 struct JointConfig {
   std::string name;
   Mark mark;  ///< where the joint's entry starts, for later messages
@@ -76,6 +105,8 @@ struct JointConfig {
   int direction = 1;        ///< +1 or -1: actuator angle = direction·(joint angle)·gear + offset
   double offset_rad = 0;    ///< actuator angle at joint angle 0
   double gear_ratio = 1.0;  ///< actuator turns per joint turn
+  std::optional<ActuatorConfig> actuator;  ///< CAN backends
+  std::optional<SimActuatorConfig> sim;    ///< loopback backend, sketch-sim
 };
 
 /// The drawing surface, in the table frame.
@@ -140,6 +171,13 @@ struct BackendConfig {
   /// nao: which interface, and LoLA's Unix socket.
   NaoInterface nao_interface = NaoInterface::dcm;
   std::string lola_socket = "/tmp/robocup";
+  // CAN backends (loopback, socketcan):
+  int silent_cycles = 3;           ///< cycles without a reply that make a joint's fault
+  double reply_timeout_s = 0.002;  ///< how long a slot waits for its replies
+  double bitrate_bit_s = 1e6;      ///< the bus's bit rate, for the bus-load figure
+  std::string record_candump;      ///< record the traffic to this candump log ("" = off)
+  // loopback:
+  double sim_substep_s = 0.0005;  ///< the simulator's integration sub-step
 };
 
 /// The pen tip relative to the hand point (HandOffsetX along the forearm axis), in the wrist

@@ -1,0 +1,2 @@
+# The `socketcan` backend: MIT-protocol actuators on one CAN transport.
+sketchbot_library(NAME hal_socketcan SOURCES src/mit_backend.cpp DEPS sketchbot::hal_can)
