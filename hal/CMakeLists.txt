@@ -4,3 +4,8 @@ sketchbot_library(NAME hal SOURCES src/backend.cpp src/clock.cpp)
 add_subdirectory(can)
 add_subdirectory(sim)
 add_subdirectory(socketcan)
+add_subdirectory(loopback)
+
+# The factory: the backend a robot set-up (config/) names.
+sketchbot_library(NAME hal_backends SOURCES src/make_backend.cpp
+                  DEPS sketchbot::config sketchbot::hal_loopback sketchbot::hal_socketcan)

@@ -43,5 +43,7 @@ endif()
 sketchbot_test(
   NAME hal_can
   SOURCES hal/mit_codec_test.cpp hal/candump_test.cpp hal/bus_load_test.cpp
-          hal/inprocess_bus_test.cpp
-  DEPS sketchbot::hal_can)
+          hal/inprocess_bus_test.cpp hal/actuator_sim_test.cpp
+  DEPS sketchbot::hal_can sketchbot::hal_sim)
+sketchbot_test(NAME hal_backends SOURCES hal/mit_backend_test.cpp hal/backend_alloc_test.cpp
+               support/alloc_counter.cpp DEPS sketchbot::hal_backends)

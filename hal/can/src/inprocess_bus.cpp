@@ -14,14 +14,24 @@ InProcessEndpoint& InProcessBus::attach(std::span<const Filter> filters, bool er
 
 void InProcessBus::broadcast(const InProcessEndpoint& from, const Frame& f) noexcept {
   ++frames_;
-  // A listener answering a listener's frame answering ... is a loop; CAN has none, cut it.
-  if (depth_ > 4) return;
-  ++depth_;
-  const RxFrame rx{f, clock_.now_ns()};
-  for (auto& ep : endpoints_) {
-    if (ep.get() != &from && ep->accepts(f)) ep->deliver(rx);
+  if (wire_count_ == kWireCapacity) {
+    ++wire_overflows_;  // listeners answering each other without end; CAN has no such loop
+    return;
   }
-  --depth_;
+  wire_[(wire_head_ + wire_count_) % kWireCapacity] = Queued{&from, f};
+  ++wire_count_;
+  if (dispatching_) return;  // delivered after the frame being delivered now
+  dispatching_ = true;
+  while (wire_count_ > 0) {
+    const Queued q = wire_[wire_head_];
+    wire_head_ = (wire_head_ + 1) % kWireCapacity;
+    --wire_count_;
+    const RxFrame rx{q.frame, clock_.now_ns()};
+    for (auto& ep : endpoints_) {
+      if (ep.get() != q.from && ep->accepts(q.frame)) ep->deliver(rx);
+    }
+  }
+  dispatching_ = false;
 }
 
 InProcessEndpoint::InProcessEndpoint(InProcessBus& bus, std::vector<Filter> filters, bool errors,

@@ -104,6 +104,10 @@ void ActuatorSimulator::poll() noexcept {
   const std::int64_t now = clock_.now_ns();
   advance_to(now);
   flush_delayed(now);
+  check_restart(now);
+}
+
+void ActuatorSimulator::check_restart(std::int64_t now) noexcept {
   if (bus_off_sent_ && !restart_sent_) {
     const Fault* f = nullptr;
     if (active(FaultKind::bus_off, -1, counters_.frames, &f) && f->delay_ns > 0 &&
@@ -163,6 +167,7 @@ void ActuatorSimulator::on_frame(const can::RxFrame& rx) noexcept {
   const std::int64_t now = clock_.now_ns();
   advance_to(now);
   flush_delayed(now);
+  check_restart(now);
   ++counters_.frames;
   const Frame& f = rx.frame;
   if (can::is_error(f)) return;

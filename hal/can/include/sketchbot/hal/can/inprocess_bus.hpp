@@ -5,7 +5,8 @@
 // own frames, as CAN_RAW's default). An endpoint either queues frames for receive() (a ring
 // of fixed capacity; when full, the frame is dropped and counted in kernel_drops, like a full
 // socket buffer) or hands them to its listener, which may send in turn (a simulated actuator
-// answering). Error frames reach only endpoints that asked for them.
+// answering; its frame goes on the wire after the one being delivered, so every endpoint sees
+// the wire order). Error frames reach only endpoints that asked for them.
 //
 // Single-threaded: all endpoints of one bus are used from one thread. receive() cannot wait
 // for anything (nothing else runs meanwhile), so an empty queue returns timeout at once.
@@ -79,11 +80,22 @@ class InProcessBus {
   friend class InProcessEndpoint;
   void broadcast(const InProcessEndpoint& from, const Frame& f) noexcept;
 
+  struct Queued {
+    const InProcessEndpoint* from;
+    Frame frame;
+  };
+  static constexpr std::size_t kWireCapacity = 64;
+
   const Clock& clock_;
   std::string name_;
   std::vector<std::unique_ptr<InProcessEndpoint>> endpoints_;
   std::uint64_t frames_ = 0;
-  int depth_ = 0;  // listener → send → listener nesting
+  // The wire: frames sent while another is being delivered (a listener answering) wait here,
+  // so every endpoint sees frames in the order they were sent, as on a real bus.
+  std::array<Queued, kWireCapacity> wire_{};
+  std::size_t wire_head_ = 0, wire_count_ = 0;
+  bool dispatching_ = false;
+  std::uint64_t wire_overflows_ = 0;
 };
 
 }  // namespace sketchbot::hal::can

@@ -112,6 +112,7 @@ class ActuatorSimulator final : public can::FrameListener {
   void reply(Joint& j, std::size_t index, std::int64_t now) noexcept;
   void send(const can::Frame& f) noexcept;
   void flush_delayed(std::int64_t now) noexcept;
+  void check_restart(std::int64_t now) noexcept;
 
   std::vector<Joint> joints_;
   std::vector<Fault> faults_;

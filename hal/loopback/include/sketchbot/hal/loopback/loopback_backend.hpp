@@ -1,0 +1,77 @@
+// The `loopback` backend: the MIT backend talking to simulated actuators over CAN.
+//
+// bus "inprocess" (the embedded default): the backend and an ActuatorSimulator share an
+// InProcessBus; the simulator answers within the backend's send, stepping its physics to the
+// loop's clock. With a VirtualClock the run is lock-step and as fast as it computes; the
+// frames are the same MIT frames a real bus would carry.
+// bus "<iface>" (e.g. vcan0): the same simulator on its own SocketCAN socket, served by a
+// thread of its own, and the backend on another socket: real kernel CAN, one process.
+// The simulator is reachable for fault injection (simulator(), before activate() or between
+// cycles on the in-process bus).
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "sketchbot/hal/backend.hpp"
+#include "sketchbot/hal/can/inprocess_bus.hpp"
+#include "sketchbot/hal/can/recorder.hpp"
+#include "sketchbot/hal/can/socketcan_transport.hpp"
+#include "sketchbot/hal/clock.hpp"
+#include "sketchbot/hal/sim/actuator_sim.hpp"
+#include "sketchbot/hal/socketcan/mit_backend.hpp"
+
+namespace sketchbot::hal {
+
+struct LoopbackOptions {
+  MitBackendOptions mit;
+  std::vector<sim::SimJoint> sim_joints;  ///< same order as mit.joints
+  double sim_substep_s = 0.0005;
+  std::string bus = "inprocess";  ///< or a CAN interface name
+  std::string record_candump;     ///< "" = no traffic log
+};
+
+class LoopbackBackend final : public Backend {
+ public:
+  /// `clock` paces the simulator (the loop's clock: virtual or monotonic); it must outlive
+  /// the backend. On a CAN interface the simulator always runs on the monotonic clock.
+  LoopbackBackend(LoopbackOptions options, const Clock& clock);
+  ~LoopbackBackend() override;
+
+  [[nodiscard]] std::string_view name() const noexcept override { return "loopback"; }
+  [[nodiscard]] std::size_t joint_count() const noexcept override { return opt_.mit.joints.size(); }
+  [[nodiscard]] CommandInterface command_interface() const noexcept override {
+    return CommandInterface::effort;
+  }
+  [[nodiscard]] bool owns_clock() const noexcept override { return false; }
+
+  StepResult configure() override;
+  StepResult activate() override;
+  Status read(JointState& state) noexcept override { return mit_->read(state); }
+  Status write(const JointCommand& command) noexcept override { return mit_->write(command); }
+  StepResult deactivate() override;
+  void close() noexcept override;
+
+  /// After configure().
+  [[nodiscard]] MitCanBackend& mit() noexcept { return *mit_; }
+  [[nodiscard]] sim::ActuatorSimulator& simulator() noexcept { return *sim_; }
+
+ private:
+  LoopbackOptions opt_;
+  const Clock& clock_;
+  MonotonicClock monotonic_;
+  std::unique_ptr<can::InProcessBus> bus_;
+  can::SocketCanTransport host_socket_, sim_socket_;
+  std::unique_ptr<sim::ActuatorSimulator> sim_;
+  std::unique_ptr<can::CandumpRecorder> recorder_;
+  std::unique_ptr<can::RecordingTransport> recording_;
+  std::unique_ptr<MitCanBackend> mit_;
+  std::thread sim_thread_;
+  std::atomic<bool> stop_{false};
+};
+
+}  // namespace sketchbot::hal

@@ -1,0 +1,51 @@
+// The `socketcan` backend as the config builds it: a SocketCAN socket on the configured
+// interface, optionally recorded to a candump log, carrying an MitCanBackend.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "sketchbot/hal/can/recorder.hpp"
+#include "sketchbot/hal/can/socketcan_transport.hpp"
+#include "sketchbot/hal/clock.hpp"
+#include "sketchbot/hal/socketcan/mit_backend.hpp"
+
+namespace sketchbot::hal {
+
+class SocketCanBackend final : public Backend {
+ public:
+  /// `clock` stamps the candump log; it must outlive the backend.
+  SocketCanBackend(std::string iface, MitBackendOptions options, std::string record_candump,
+                   const Clock& clock);
+  ~SocketCanBackend() override { close(); }
+
+  [[nodiscard]] std::string_view name() const noexcept override { return "socketcan"; }
+  [[nodiscard]] std::size_t joint_count() const noexcept override { return options_.joints.size(); }
+  [[nodiscard]] CommandInterface command_interface() const noexcept override {
+    return CommandInterface::effort;
+  }
+  [[nodiscard]] bool owns_clock() const noexcept override { return false; }
+
+  StepResult configure() override;
+  StepResult activate() override { return mit_->activate(); }
+  Status read(JointState& state) noexcept override { return mit_->read(state); }
+  Status write(const JointCommand& command) noexcept override { return mit_->write(command); }
+  StepResult deactivate() override { return mit_ ? mit_->deactivate() : StepResult::success(); }
+  void close() noexcept override;
+
+  /// After configure().
+  [[nodiscard]] MitCanBackend& mit() noexcept { return *mit_; }
+  [[nodiscard]] const can::SocketCanTransport& socket() const noexcept { return socket_; }
+
+ private:
+  std::string iface_;
+  MitBackendOptions options_;
+  std::string record_;
+  const Clock& clock_;
+  can::SocketCanTransport socket_;
+  std::unique_ptr<can::CandumpRecorder> recorder_;
+  std::unique_ptr<can::RecordingTransport> recording_;
+  std::unique_ptr<MitCanBackend> mit_;
+};
+
+}  // namespace sketchbot::hal

@@ -1,0 +1,39 @@
+#include "sketchbot/hal/socketcan/socketcan_backend.hpp"
+
+#include <vector>
+
+namespace sketchbot::hal {
+
+SocketCanBackend::SocketCanBackend(std::string iface, MitBackendOptions options,
+                                   std::string record_candump, const Clock& clock)
+    : iface_(std::move(iface)),
+      options_(std::move(options)),
+      record_(std::move(record_candump)),
+      clock_(clock) {}
+
+StepResult SocketCanBackend::configure() {
+  close();
+  std::vector<can::Filter> filters;
+  for (const MitJointSpec& j : options_.joints)
+    filters.push_back(can::exact_standard_id(j.reply_id));
+  if (StepResult r = socket_.open(iface_, filters); !r.ok) return r;
+  can::Transport* t = &socket_;
+  if (!record_.empty()) {
+    recorder_ = std::make_unique<can::CandumpRecorder>();
+    if (StepResult r = recorder_->open(record_, iface_); !r.ok) return r;
+    recording_ = std::make_unique<can::RecordingTransport>(socket_, *recorder_, clock_);
+    t = recording_.get();
+  }
+  mit_ = std::make_unique<MitCanBackend>("socketcan", options_, *t);
+  return mit_->configure();
+}
+
+void SocketCanBackend::close() noexcept {
+  if (recorder_) recorder_->close();
+  mit_.reset();
+  recording_.reset();
+  recorder_.reset();
+  socket_.close();
+}
+
+}  // namespace sketchbot::hal

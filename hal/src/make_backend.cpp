@@ -1,0 +1,117 @@
+#include "sketchbot/hal/make_backend.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sketchbot/hal/loopback/loopback_backend.hpp"
+#include "sketchbot/hal/socketcan/socketcan_backend.hpp"
+
+namespace sketchbot::hal {
+namespace {
+
+can::Range range(const std::array<double, 2>& a) {
+  return {a[0], a[1]};
+}
+
+can::MitVariant variant(config::MitVariant v) {
+  switch (v) {
+    case config::MitVariant::katz:
+      return can::MitVariant::katz;
+    case config::MitVariant::damiao:
+      return can::MitVariant::damiao;
+    case config::MitVariant::cubemars:
+      break;
+  }
+  return can::MitVariant::cubemars;
+}
+
+can::MitRanges ranges(const config::ActuatorConfig& a) {
+  can::MitRanges r;
+  r.position_rad = range(a.position_rad);
+  r.velocity_rad_s = range(a.velocity_rad_s);
+  r.torque_nm = range(a.torque_nm);
+  r.kp = range(a.kp);
+  r.kd = range(a.kd);
+  return r;
+}
+
+}  // namespace
+
+MitBackendOptions mit_options(const config::RobotConfig& cfg) {
+  MitBackendOptions o;
+  for (const config::JointConfig& j : cfg.joints) {
+    MitJointSpec s;
+    s.name = j.name;
+    s.can_id = j.can_id.value_or(0);
+    s.reply_id = j.can_reply_id.value_or(0);
+    s.direction = j.direction;
+    s.gear_ratio = j.gear_ratio;
+    s.offset_rad = j.offset_rad;
+    if (j.actuator) {
+      s.ranges = ranges(*j.actuator);
+      s.variant = variant(j.actuator->variant);
+    }
+    o.joints.push_back(std::move(s));
+  }
+  o.silent_cycles = cfg.backend.silent_cycles;
+  o.reply_timeout_ns = static_cast<std::int64_t>(std::llround(cfg.backend.reply_timeout_s * 1e9));
+  o.bitrate_bit_s = cfg.backend.bitrate_bit_s;
+  o.period_s = cfg.loop.period_s;
+  return o;
+}
+
+std::vector<sim::SimJoint> sim_joints(const config::RobotConfig& cfg) {
+  std::vector<sim::SimJoint> out;
+  for (const config::JointConfig& j : cfg.joints) {
+    sim::SimJoint s;
+    s.name = j.name;
+    s.can_id = j.can_id.value_or(0);
+    s.reply_id = j.can_reply_id.value_or(0);
+    if (j.actuator) {
+      s.ranges = ranges(*j.actuator);
+      s.variant = variant(j.actuator->variant);
+    }
+    double q0 = std::clamp(j.hold_rad.value_or(0.0), j.min_rad, j.max_rad);
+    if (j.sim) {
+      const config::SimActuatorConfig& c = *j.sim;
+      s.params.inertia_kg_m2 = c.inertia_kg_m2;
+      s.params.viscous_nm_s_rad = c.viscous_nm_s_rad;
+      s.params.coulomb_nm = c.coulomb_nm;
+      s.params.torque_limit_nm = c.torque_limit_nm;
+      s.params.gravity_nm = c.gravity_nm;
+      s.params.gravity_zero_rad = c.gravity_zero_rad;
+      s.params.encoder_counts_per_rev = c.encoder_counts_per_rev;
+      if (c.initial_rad) q0 = *c.initial_rad;
+    }
+    s.initial_position_rad = j.direction * j.gear_ratio * q0 + j.offset_rad;
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::unique_ptr<Backend> make_backend(const config::RobotConfig& cfg, const Clock& clock,
+                                      std::string& error) {
+  switch (cfg.backend.type) {
+    case config::BackendType::loopback: {
+      LoopbackOptions o;
+      o.mit = mit_options(cfg);
+      o.sim_joints = sim_joints(cfg);
+      o.sim_substep_s = cfg.backend.sim_substep_s;
+      o.bus = cfg.backend.loopback_bus;
+      o.record_candump = cfg.backend.record_candump;
+      return std::make_unique<LoopbackBackend>(std::move(o), clock);
+    }
+    case config::BackendType::socketcan:
+      return std::make_unique<SocketCanBackend>(cfg.backend.socketcan_interface, mit_options(cfg),
+                                                cfg.backend.record_candump, clock);
+    case config::BackendType::nao:
+      error = cfg.source_file +
+              ": backend 'nao' (DCM / LoLA) is not part of this build yet; use loopback or "
+              "socketcan";
+      return nullptr;
+  }
+  error = "unknown backend";
+  return nullptr;
+}
+
+}  // namespace sketchbot::hal
