@@ -7,3 +7,4 @@ sketchbot_executable(NAME sketch-kin SOURCES sketch_kin.cpp
                      DEPS sketchbot::kinematics sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-calibrate SOURCES sketch_calibrate.cpp
                      DEPS sketchbot::kinematics sketchbot_toolsupport)
+sketchbot_executable(NAME sketch-sim SOURCES sketch_sim.cpp DEPS sketchbot::hal_backends)

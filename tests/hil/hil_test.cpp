@@ -1,0 +1,338 @@
+// Hardware-in-the-loop on a real vcan0 (run by run-hil.sh, on the host or inside user-mode
+// Linux): the SocketCAN transport, the socketcan backend against sketch-sim in its own
+// process, faults injected through sketch-sim, can-utils' candump reading the same bus.
+#include <CppUTest/TestHarness.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "sketchbot/config/loader.hpp"
+#include "sketchbot/hal/can/candump.hpp"
+#include "sketchbot/hal/can/socketcan_transport.hpp"
+#include "sketchbot/hal/loopback/loopback_backend.hpp"
+#include "sketchbot/hal/make_backend.hpp"
+#include "sketchbot/hal/socketcan/socketcan_backend.hpp"
+#include "support/process.hpp"
+
+using namespace sketchbot;
+using namespace sketchbot::hal;
+
+namespace {
+
+// A child process whose stdout we read (sketch-sim, candump).
+class Child {
+ public:
+  Child(const std::string& program, const std::vector<std::string>& args,
+        const std::string& stdout_file = "") {
+    int fds[2];
+    if (pipe(fds) != 0) FAIL("pipe");
+    pid_ = fork();
+    if (pid_ == 0) {
+      if (stdout_file.empty()) {
+        dup2(fds[1], 1);
+      } else {
+        const int fd = open(stdout_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        dup2(fd, 1);
+      }
+      dup2(fds[1], 2);
+      close(fds[0]);
+      std::vector<char*> argv;
+      argv.push_back(const_cast<char*>(program.c_str()));
+      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      execvp(program.c_str(), argv.data());
+      _exit(127);
+    }
+    close(fds[1]);
+    fd_ = fds[0];
+  }
+  ~Child() { stop(); }
+  // Reads until `text` shows up in the output, or the timeout.
+  bool wait_for(const std::string& text, int timeout_ms) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+    while (output_.find(text) == std::string::npos) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+                            end - std::chrono::steady_clock::now())
+                            .count();
+      if (left <= 0 || !read_some(static_cast<int>(left))) return false;
+    }
+    return true;
+  }
+  // SIGTERM, wait, collect the rest of the output; returns the exit status.
+  int stop() {
+    if (pid_ <= 0) return status_;
+    kill(pid_, SIGTERM);
+    while (read_some(2000)) {
+    }
+    int st = 0;
+    waitpid(pid_, &st, 0);
+    close(fd_);
+    pid_ = -1;
+    status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    return status_;
+  }
+  [[nodiscard]] const std::string& output() const { return output_; }
+
+ private:
+  bool read_some(int timeout_ms) {
+    pollfd p{fd_, POLLIN, 0};
+    if (poll(&p, 1, timeout_ms) <= 0) return false;
+    char buf[4096];
+    const ssize_t n = read(fd_, buf, sizeof buf);
+    if (n <= 0) return false;
+    output_.append(buf, static_cast<std::size_t>(n));
+    return true;
+  }
+  pid_t pid_ = -1;
+  int fd_ = -1;
+  int status_ = -1;
+  std::string output_;
+};
+
+config::RobotConfig load(const char* rel) {
+  config::Diagnostics d(rel);
+  auto cfg = config::load_robot_config(test::source(rel), d);
+  if (!cfg) FAIL(d.format_all().c_str());
+  return *cfg;
+}
+
+std::string sim_program() {
+  return test::bin("sketch-sim");
+}
+
+void sleep_ms(int ms) {
+  std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+}
+
+// Lines of a candump log as "ID#DATA", without time, interface or direction.
+std::vector<std::string> frames_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    can::CandumpEntry e;
+    const can::CandumpParse p = can::parse_candump_line(line, e);
+    if (!p.ok()) FAIL(("candump line '" + line + "': " + can::to_string(p.error)).c_str());
+    out.push_back(can::to_text(e.frame));
+  }
+  return out;
+}
+
+// Runs `cycles` cycles of read → position command → write, paced by `period_ms`: the
+// target is approached on a ramp over the first half of the run, as a timed path would.
+Status drive(Backend& be, double target, int cycles, int period_ms, JointState& state,
+             int* degraded = nullptr) {
+  JointCommand cmd;
+  std::array<double, kMaxJoints> start{};
+  Status worst = Status::ok;
+  for (int k = 0; k < cycles; ++k) {
+    Status s = be.read(state);
+    if (k == 0) start = state.position_rad;
+    if (s == Status::degraded && degraded != nullptr) ++*degraded;
+    const double f = std::min(1.0, 2.0 * k / cycles);
+    for (std::size_t i = 0; i < be.joint_count(); ++i) {
+      cmd.position_rad[i] = start[i] + f * (target - start[i]);
+      cmd.kp[i] = 60.0;  // stiff enough that the elbow's gravity load sags it < 10 mrad
+      cmd.kd[i] = 1.5;
+    }
+    if (s != Status::fault) s = be.write(cmd);
+    if (s == Status::fault) return s;
+    if (s == Status::degraded) worst = s;
+    sleep_ms(period_ms);
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_GROUP(HilTransport){};
+
+TEST(HilTransport, FiltersTimestampsAndErrorFramesOnVcan) {
+  can::SocketCanTransport a, b;
+  CHECK_TEXT(a.open("vcan0", {}).ok, "open a");
+  const can::Filter only[] = {can::exact_standard_id(0x123)};
+  const StepResult r = b.open("vcan0", only);
+  CHECK_TEXT(r.ok, r.message.c_str());
+  CHECK(a.send(can::make_frame(0x124, {1})) == can::TxStatus::ok);
+  CHECK(a.send(can::make_frame(0x123, {0xDE, 0xAD})) == can::TxStatus::ok);
+  can::Frame busoff{};
+  busoff.can_id = CAN_ERR_FLAG | CAN_ERR_BUSOFF;
+  busoff.len = CAN_ERR_DLC;
+  CHECK(a.send(busoff) == can::TxStatus::ok);
+  can::RxFrame rx;
+  CHECK(b.receive(rx, 200'000'000) == can::RxStatus::frame);
+  STRCMP_EQUAL("123#DEAD", can::to_text(rx.frame).c_str());
+  CHECK(rx.stamp_ns > 0);
+  CHECK(b.receive(rx, 200'000'000) == can::RxStatus::frame);
+  CHECK(can::decode_error_frame(rx.frame).bus_off);
+  CHECK(b.receive(rx, 20'000'000) == can::RxStatus::timeout);  // 0x124 was filtered
+  LONGS_EQUAL(1, b.stats().error_frames);
+}
+
+TEST(HilTransport, TheKernelDropCounterCountsAFullReceiveQueue) {
+  can::SocketCanTransport a, b;
+  CHECK(a.open("vcan0", {}).ok);
+  const can::Filter only[] = {can::exact_standard_id(0x200)};
+  CHECK(b.open("vcan0", only).ok);
+  int sent = 0;
+  for (int i = 0; i < 20000; ++i)
+    sent += a.send(can::make_frame(0x200, {1, 2})) == can::TxStatus::ok;
+  can::RxFrame rx;
+  int got = 0;
+  while (b.receive(rx, 10'000'000) == can::RxStatus::frame) ++got;
+  CHECK(sent > got);
+  // The kernel stamps its drop count on frames queued after the drops (candump -d reads it
+  // the same way): one more frame brings the news.
+  CHECK(a.send(can::make_frame(0x200, {3})) == can::TxStatus::ok);
+  CHECK(b.receive(rx, 100'000'000) == can::RxStatus::frame);
+  CHECK_EQUAL(static_cast<std::uint64_t>(sent - got), b.stats().kernel_drops);
+}
+
+TEST(HilTransport, AMissingInterfaceSaysHowToCreateIt) {
+  can::SocketCanTransport t;
+  const StepResult r = t.open("vcan7", {});
+  CHECK(!r.ok);
+  CHECK(r.message.find("ip link add dev vcan7 type vcan") != std::string::npos);
+}
+
+TEST_GROUP(HilBackend) {
+  std::string dir;
+  void setup() override {
+    dir = test::temp_dir("hil");
+  }
+};
+
+TEST(HilBackend, TracksAgainstSketchSimAndCandumpSeesTheSameFrames) {
+  config::RobotConfig cfg = load("config/vcan-hil.yaml");
+  cfg.backend.record_candump = dir + "/host.log";
+  Child candump("candump", {"-L", "vcan0"}, dir + "/candump.log");
+  Child sim(sim_program(), {"--iface", "vcan0", "--config", test::source("config/vcan-hil.yaml")});
+  CHECK_TEXT(sim.wait_for("ready on vcan0", 5000), sim.output().c_str());
+  sleep_ms(100);  // candump is listening too
+  MonotonicClock clock;
+  std::string error;
+  auto be = make_backend(cfg, clock, error);
+  StepResult r = be->configure();
+  CHECK_TEXT(r.ok, r.message.c_str());
+  r = be->activate();
+  CHECK_TEXT(r.ok, r.message.c_str());
+  JointState state;
+  int degraded = 0;
+  CHECK(drive(*be, 0.4, 300, 4, state, &degraded) != Status::fault);
+  for (std::size_t i = 0; i < 3; ++i) DOUBLES_EQUAL(0.4, state.position_rad[i], 0.01);
+  CHECK(degraded < 5);
+  CHECK(be->deactivate().ok);
+  auto& mit = static_cast<SocketCanBackend&>(*be).mit();
+  LONGS_EQUAL(0, mit.bus_health().unexpected);
+  LONGS_EQUAL(0, mit.bus_health().parse_errors);
+  CHECK(mit.bus_health().load.max_percent() > 0);
+  be->close();
+  sleep_ms(100);
+  LONGS_EQUAL(0, sim.stop());
+  CHECK_TEXT(sim.output().find("0 ignored, 0 send failures") != std::string::npos,
+             sim.output().c_str());
+  candump.stop();
+  // can-utils' candump and our recorder saw the same frames: the same commands in the same
+  // order, and the same replies in the same order. (Between the two streams the order may
+  // differ: candump sees a reply as soon as the simulator sends it, our log when the backend
+  // reads it, after the rest of its slot's commands.)
+  auto split = [](const std::vector<std::string>& frames, std::vector<std::string>& commands,
+                  std::vector<std::string>& replies) {
+    for (const std::string& f : frames) {
+      const bool command =
+          f.rfind("001#", 0) == 0 || f.rfind("002#", 0) == 0 || f.rfind("003#", 0) == 0;
+      (command ? commands : replies).push_back(f);
+    }
+  };
+  std::vector<std::string> their_cmds, their_replies, our_cmds, our_replies;
+  split(frames_of(test::read_file(dir + "/candump.log")), their_cmds, their_replies);
+  split(frames_of(test::read_file(dir + "/host.log")), our_cmds, our_replies);
+  CHECK(our_cmds.size() >= 900);
+  LONGS_EQUAL(our_cmds.size(), their_cmds.size());
+  LONGS_EQUAL(our_replies.size(), their_replies.size());
+  CHECK(our_cmds == their_cmds);
+  CHECK(our_replies == their_replies);
+}
+
+TEST(HilBackend, ASilentActuatorIsAFaultNamingIt) {
+  Child sim(sim_program(), {"--iface", "vcan0", "--config", test::source("config/vcan-hil.yaml"),
+                            "--fault", "silent,joint=RElbowRoll,after=20"});
+  CHECK_TEXT(sim.wait_for("ready", 5000), sim.output().c_str());
+  config::RobotConfig cfg = load("config/vcan-hil.yaml");
+  MonotonicClock clock;
+  std::string error;
+  auto be = make_backend(cfg, clock, error);
+  CHECK(be->configure().ok);
+  CHECK(be->activate().ok);
+  JointState state;
+  CHECK(drive(*be, 0.2, 100, 2, state) == Status::fault);
+  auto& mit = static_cast<SocketCanBackend&>(*be).mit();
+  CHECK(mit.fault() == MitFault::silent_joint);
+  CHECK(mit.describe_fault().find("RElbowRoll (CAN id 0x003)") != std::string::npos);
+  be->deactivate();  // the silent one does not confirm; the others do
+}
+
+TEST(HilBackend, BusOffFromTheSimulatorIsAFault) {
+  Child sim(sim_program(), {"--iface", "vcan0", "--config", test::source("config/vcan-hil.yaml"),
+                            "--fault", "bus-off,after=30"});
+  CHECK_TEXT(sim.wait_for("ready", 5000), sim.output().c_str());
+  config::RobotConfig cfg = load("config/vcan-hil.yaml");
+  MonotonicClock clock;
+  std::string error;
+  auto be = make_backend(cfg, clock, error);
+  CHECK(be->configure().ok);
+  CHECK(be->activate().ok);
+  JointState state;
+  CHECK(drive(*be, 0.2, 100, 2, state) == Status::fault);
+  CHECK(static_cast<SocketCanBackend&>(*be).mit().fault() == MitFault::bus_off);
+}
+
+TEST(HilBackend, GarbageRepliesAreCountedNotCrashedOn) {
+  Child sim(sim_program(), {"--iface", "vcan0", "--config", test::source("config/vcan-hil.yaml"),
+                            "--fault", "garbage,joint=RShoulderRoll,after=10"});
+  CHECK_TEXT(sim.wait_for("ready", 5000), sim.output().c_str());
+  config::RobotConfig cfg = load("config/vcan-hil.yaml");
+  MonotonicClock clock;
+  std::string error;
+  auto be = make_backend(cfg, clock, error);
+  CHECK(be->configure().ok);
+  CHECK(be->activate().ok);
+  JointState state;
+  CHECK(drive(*be, 0.2, 100, 2, state) == Status::fault);
+  auto& mit = static_cast<SocketCanBackend&>(*be).mit();
+  CHECK(mit.bus_health().parse_errors >= 3);
+  LONGS_EQUAL(1, mit.fault_joint());
+}
+
+TEST(HilBackend, TheLoopbackBackendRunsItsSimulatorOnVcanToo) {
+  config::RobotConfig cfg = load("config/loopback.yaml");
+  cfg.backend.loopback_bus = "vcan0";
+  cfg.loop.clock = config::ClockMode::real;
+  MonotonicClock clock;
+  std::string error;
+  auto be = make_backend(cfg, clock, error);
+  StepResult r = be->configure();
+  CHECK_TEXT(r.ok, r.message.c_str());
+  r = be->activate();
+  CHECK_TEXT(r.ok, r.message.c_str());
+  JointState state;
+  CHECK(be->read(state) != Status::fault);
+  DOUBLES_EQUAL(1.0, state.position_rad[0], 2e-3);
+  CHECK(drive(*be, 0.3, 200, 3, state) != Status::fault);
+  DOUBLES_EQUAL(0.3, state.position_rad[3], 0.02);
+  CHECK(be->deactivate().ok);
+}

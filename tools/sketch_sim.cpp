@@ -1,0 +1,250 @@
+// sketch-sim: simulated MIT-protocol actuators on a real CAN interface (vcan0, can0).
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "sketchbot/config/loader.hpp"
+#include "sketchbot/hal/can/recorder.hpp"
+#include "sketchbot/hal/can/socketcan_transport.hpp"
+#include "sketchbot/hal/make_backend.hpp"
+#include "sketchbot/hal/sim/actuator_sim.hpp"
+
+namespace {
+
+using namespace sketchbot;
+using namespace sketchbot::hal;
+
+constexpr std::string_view kUsage =
+    "usage: sketch-sim --iface IFACE --config FILE [--fault SPEC]... [--record LOG]\n"
+    "                  [--duration S]\n"
+    "\n"
+    "Plays the set-up's joints as simulated MIT-protocol actuators on a CAN interface: each\n"
+    "answers frames on its can_id (commands, enter/exit motor mode, zero) with a reply on its\n"
+    "can_reply_id, and moves as its sim block says (motor + link model, docs/can.md). Whoever\n"
+    "sends MIT commands on the interface drives them: the socketcan backend, python-can,\n"
+    "cansend.\n"
+    "\n"
+    "  --iface IFACE   CAN interface (e.g. vcan0)\n"
+    "  --config FILE   robot set-up; every joint needs can_id, actuator and sim blocks\n"
+    "  --fault SPEC    inject a fault; SPEC is KIND[,joint=NAME][,after=N][,delay_ms=MS]\n"
+    "                  KIND: silent, stuck, garbage, nan, late, wrong-id (need joint=) or\n"
+    "                  bus-off (whole bus; delay_ms = restart after, 0 = never);\n"
+    "                  after=N: from the joint's (bus-off: the sim's) N-th received frame on\n"
+    "                  (default 0: at once); late: delay_ms = how late the replies are\n"
+    "  --record LOG    write every frame seen and sent as a candump log\n"
+    "  --duration S    stop after S seconds (default: run until SIGINT/SIGTERM)\n"
+    "  --help          this text\n"
+    "\n"
+    "Prints 'sketch-sim: ready on IFACE (N actuators)' once it listens, and a summary when it\n"
+    "stops. Exit codes: 0 stopped by signal or --duration, 1 bad config, interface or fault,\n"
+    "2 usage error.\n";
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) {
+  g_stop = 1;
+}
+
+int usage_error(const std::string& msg) {
+  std::fprintf(stderr, "sketch-sim: %s (see --help)\n", msg.c_str());
+  return 2;
+}
+
+bool parse_fault(const std::string& spec, const config::RobotConfig& cfg, sim::Fault& out,
+                 std::string& error) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = spec.find(',', start);
+    parts.push_back(spec.substr(start, comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  const std::string& kind = parts[0];
+  static const std::pair<const char*, sim::FaultKind> kKinds[] = {
+      {"silent", sim::FaultKind::silent},   {"stuck", sim::FaultKind::stuck_encoder},
+      {"garbage", sim::FaultKind::garbage}, {"nan", sim::FaultKind::nan},
+      {"late", sim::FaultKind::late},       {"wrong-id", sim::FaultKind::wrong_id},
+      {"bus-off", sim::FaultKind::bus_off}};
+  bool found = false;
+  for (const auto& [name, k] : kKinds) {
+    if (kind == name) {
+      out.kind = k;
+      found = true;
+    }
+  }
+  if (!found) {
+    error = "--fault '" + spec + "': unknown kind '" + kind +
+            "' (silent, stuck, garbage, nan, late, wrong-id, bus-off)";
+    return false;
+  }
+  out.joint = -1;
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    const std::size_t eq = parts[i].find('=');
+    const std::string key = parts[i].substr(0, eq);
+    const std::string value = eq == std::string::npos ? "" : parts[i].substr(eq + 1);
+    char* end = nullptr;
+    if (key == "joint") {
+      for (std::size_t j = 0; j < cfg.joints.size(); ++j) {
+        if (cfg.joints[j].name == value) out.joint = static_cast<int>(j);
+      }
+      if (out.joint < 0) {
+        error = "--fault '" + spec + "': no joint named '" + value + "' in " + cfg.source_file;
+        return false;
+      }
+    } else if (key == "after") {
+      const unsigned long long n = std::strtoull(value.c_str(), &end, 10);
+      if (value.empty() || *end != '\0') {
+        error = "--fault '" + spec + "': after= needs a whole number of frames";
+        return false;
+      }
+      out.after_frames = n;
+    } else if (key == "delay_ms") {
+      const double ms = std::strtod(value.c_str(), &end);
+      if (value.empty() || *end != '\0' || !(ms >= 0) || ms > 60000) {
+        error = "--fault '" + spec + "': delay_ms= needs milliseconds in [0, 60000]";
+        return false;
+      }
+      out.delay_ns = static_cast<std::int64_t>(ms * 1e6);
+    } else {
+      error = "--fault '" + spec + "': unknown field '" + key + "' (joint, after, delay_ms)";
+      return false;
+    }
+  }
+  if (out.kind != sim::FaultKind::bus_off && out.joint < 0) {
+    error = "--fault '" + spec + "': " + kind + " needs joint=NAME";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string iface, config_path, record;
+  std::vector<std::string> fault_specs;
+  double duration_s = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* name) -> const char* {
+      if (i + 1 >= argc) return nullptr;
+      (void)name;
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      std::fwrite(kUsage.data(), 1, kUsage.size(), stdout);
+      return 0;
+    } else if (a == "--iface" || a == "--config" || a == "--fault" || a == "--record" ||
+               a == "--duration") {
+      const char* v = value(a.c_str());
+      if (v == nullptr) return usage_error(a + " needs a value");
+      if (a == "--iface") iface = v;
+      if (a == "--config") config_path = v;
+      if (a == "--fault") fault_specs.emplace_back(v);
+      if (a == "--record") record = v;
+      if (a == "--duration") {
+        char* end = nullptr;
+        duration_s = std::strtod(v, &end);
+        if (*end != '\0' || !(duration_s > 0)) return usage_error("--duration needs seconds > 0");
+      }
+    } else {
+      return usage_error("unknown argument '" + a + "'");
+    }
+  }
+  if (iface.empty()) return usage_error("--iface is required");
+  if (config_path.empty()) return usage_error("--config is required");
+
+  config::Diagnostics diag(config_path);
+  auto cfg = config::load_robot_config(config_path, diag);
+  if (!cfg) {
+    std::fputs(diag.format_all().c_str(), stderr);
+    return 1;
+  }
+  for (std::size_t i = 0; i < cfg->joints.size(); ++i) {
+    const config::JointConfig& j = cfg->joints[i];
+    const char* missing =
+        !j.can_id ? "can_id" : (!j.actuator ? "actuator" : (!j.sim ? "sim" : nullptr));
+    if (missing != nullptr) {
+      std::fprintf(stderr, "%s:%d:%d: joints[%zu] (%s): sketch-sim needs its %s\n",
+                   config_path.c_str(), j.mark.line, j.mark.column, i, j.name.c_str(), missing);
+      return 1;
+    }
+  }
+  std::vector<sim::Fault> faults;
+  for (const std::string& spec : fault_specs) {
+    sim::Fault f;
+    std::string error;
+    if (!parse_fault(spec, *cfg, f, error)) {
+      std::fprintf(stderr, "sketch-sim: %s\n", error.c_str());
+      return 1;
+    }
+    faults.push_back(f);
+  }
+
+  MonotonicClock clock;
+  sim::ActuatorSimulator simulator(sim_joints(*cfg), cfg->backend.sim_substep_s, clock);
+  for (const sim::Fault& f : faults) simulator.inject(f);
+  can::SocketCanTransport socket;
+  const auto filters = simulator.command_filters();
+  if (StepResult r = socket.open(iface, filters, 0); !r.ok) {
+    std::fprintf(stderr, "sketch-sim: %s\n", r.message.c_str());
+    return 1;
+  }
+  can::CandumpRecorder recorder;
+  std::unique_ptr<can::RecordingTransport> recording;
+  can::Transport* out = &socket;
+  if (!record.empty()) {
+    if (StepResult r = recorder.open(record, iface); !r.ok) {
+      std::fprintf(stderr, "sketch-sim: %s\n", r.message.c_str());
+      return 1;
+    }
+    recording = std::make_unique<can::RecordingTransport>(socket, recorder, clock);
+    out = recording.get();
+  }
+  simulator.connect(*out);
+
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  std::printf("sketch-sim: ready on %s (%zu actuators)\n", iface.c_str(), cfg->joints.size());
+  std::fflush(stdout);
+  const std::int64_t t0 = clock.now_ns();
+  const std::int64_t stop_at =
+      duration_s > 0 ? t0 + static_cast<std::int64_t>(duration_s * 1e9) : 0;
+  can::RxFrame rx;
+  int rx_errors = 0;
+  while (g_stop == 0 && (stop_at == 0 || clock.now_ns() < stop_at)) {
+    const can::RxStatus s = out->receive(rx, 2'000'000);
+    if (s == can::RxStatus::frame) {
+      simulator.on_frame(rx);
+    } else if (s == can::RxStatus::error && ++rx_errors > 100) {
+      std::fprintf(stderr, "sketch-sim: %s: receive keeps failing (errno %d)\n", iface.c_str(),
+                   socket.stats().last_errno);
+      return 1;
+    }
+    simulator.poll();
+  }
+  if (!record.empty() && !recorder.close()) {
+    std::fprintf(stderr, "sketch-sim: writing %s failed\n", record.c_str());
+    return 1;
+  }
+  const sim::SimCounters& c = simulator.counters();
+  std::printf(
+      "sketch-sim: stopped after %.1f s: %llu frames received (%llu commands, %llu special), "
+      "%llu replies sent, %llu ignored, %llu send failures\n",
+      static_cast<double>(clock.now_ns() - t0) * 1e-9, static_cast<unsigned long long>(c.frames),
+      static_cast<unsigned long long>(c.commands), static_cast<unsigned long long>(c.specials),
+      static_cast<unsigned long long>(c.replies), static_cast<unsigned long long>(c.ignored),
+      static_cast<unsigned long long>(c.send_failures));
+  for (std::size_t i = 0; i < simulator.joint_count(); ++i) {
+    std::printf("  %-16s p %+.4f rad  v %+.4f rad/s  %s\n", simulator.joint(i).name.c_str(),
+                simulator.model(i).position_rad(), simulator.model(i).velocity_rad_s(),
+                simulator.motor_mode(i) ? "motor mode" : "off");
+  }
+  return 0;
+}
