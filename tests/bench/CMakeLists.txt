@@ -6,3 +6,8 @@ add_executable(bench_kinematics kinematics_bench.cpp)
 target_link_libraries(bench_kinematics PRIVATE sketchbot_defaults sketchbot::kinematics
                                                benchmark::benchmark ${orocos_kdl_LIBRARIES})
 target_include_directories(bench_kinematics SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+
+add_executable(bench_hal hal_bench.cpp)
+target_link_libraries(bench_hal PRIVATE sketchbot_defaults sketchbot::hal_backends
+                                        benchmark::benchmark)
+target_compile_definitions(bench_hal PRIVATE SKETCHBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
