@@ -83,7 +83,9 @@ backend:
   type: socketcan
   interface: vcan0
   silent_cycles: 3
-  reply_timeout_s: 0.002            # per slot: two slots (reply id 0 is shared by two joints)
+  reply_timeout_s: 0.02             # per slot (two: reply id 0 is shared by two joints). Generous:
+                                    # inside user-mode Linux a reply can take milliseconds to be
+                                    # scheduled; on a real bus it comes in about 0.3 ms
   bitrate_bit_s: 1000000
 
 tool:

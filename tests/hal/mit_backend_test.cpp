@@ -313,6 +313,16 @@ TEST(MitBackend, TheShippedLoopbackConfigBuildsAndRuns) {
   DOUBLES_EQUAL(0.8, state.position_rad[3], 2e-3);
   DOUBLES_EQUAL(0.0, state.position_rad[4], 2e-3);  // RWristYaw starts at its hold_rad
   CHECK(backend->write(cmd) == Status::ok);
+  // Bus load: 5 commands + 5 replies of 8 bytes a cycle, 111..135 bits each, at 1 Mbit/s and
+  // 100 Hz (10,000 bits a cycle).
+  for (int k = 0; k < 100; ++k) {
+    backend->read(state);
+    backend->write(cmd);
+    clock.advance_ns(kPeriod_ns);
+  }
+  backend->read(state);
+  const can::BusLoadMeter& load = static_cast<LoopbackBackend&>(*backend).mit().bus_health().load;
+  CHECK(load.mean_percent() >= 11.1 && load.max_percent() <= 13.5);
   CHECK(backend->deactivate().ok);
   backend->close();
 }

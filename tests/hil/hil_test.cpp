@@ -232,11 +232,12 @@ TEST(HilBackend, TracksAgainstSketchSimAndCandumpSeesTheSameFrames) {
   CHECK_TEXT(r.ok, r.message.c_str());
   JointState state;
   int degraded = 0;
-  CHECK(drive(*be, 0.4, 300, 4, state, &degraded) != Status::fault);
+  auto& mit = static_cast<SocketCanBackend&>(*be).mit();
+  const Status status = drive(*be, 0.4, 300, 4, state, &degraded);
+  CHECK_TEXT(status != Status::fault, mit.describe_fault().c_str());
   for (std::size_t i = 0; i < 3; ++i) DOUBLES_EQUAL(0.4, state.position_rad[i], 0.01);
   CHECK(degraded < 5);
   CHECK(be->deactivate().ok);
-  auto& mit = static_cast<SocketCanBackend&>(*be).mit();
   LONGS_EQUAL(0, mit.bus_health().unexpected);
   LONGS_EQUAL(0, mit.bus_health().parse_errors);
   CHECK(mit.bus_health().load.max_percent() > 0);
@@ -268,54 +269,46 @@ TEST(HilBackend, TracksAgainstSketchSimAndCandumpSeesTheSameFrames) {
   CHECK(our_replies == their_replies);
 }
 
-TEST(HilBackend, ASilentActuatorIsAFaultNamingIt) {
-  Child sim(sim_program(), {"--iface", "vcan0", "--config", test::source("config/vcan-hil.yaml"),
-                            "--fault", "silent,joint=RElbowRoll,after=20"});
-  CHECK_TEXT(sim.wait_for("ready", 5000), sim.output().c_str());
-  config::RobotConfig cfg = load("config/vcan-hil.yaml");
+// sketch-sim with one injected fault, and the socketcan backend driven against it until the
+// backend reports a fault (or 100 cycles pass); returns the backend's MIT core.
+struct FaultRun {
   MonotonicClock clock;
-  std::string error;
-  auto be = make_backend(cfg, clock, error);
-  CHECK(be->configure().ok);
-  CHECK(be->activate().ok);
-  JointState state;
-  CHECK(drive(*be, 0.2, 100, 2, state) == Status::fault);
-  auto& mit = static_cast<SocketCanBackend&>(*be).mit();
-  CHECK(mit.fault() == MitFault::silent_joint);
-  CHECK(mit.describe_fault().find("RElbowRoll (CAN id 0x003)") != std::string::npos);
-  be->deactivate();  // the silent one does not confirm; the others do
+  std::unique_ptr<Backend> be;
+  Status status = Status::ok;
+
+  explicit FaultRun(const std::string& fault) {
+    Child sim(sim_program(), {"--iface", "vcan0", "--config", test::source("config/vcan-hil.yaml"),
+                              "--fault", fault});
+    CHECK_TEXT(sim.wait_for("ready", 5000), sim.output().c_str());
+    std::string error;
+    be = make_backend(load("config/vcan-hil.yaml"), clock, error);
+    CHECK(be->configure().ok);
+    CHECK(be->activate().ok);
+    JointState state;
+    status = drive(*be, 0.2, 100, 2, state);
+    be->deactivate();  // best effort: a faulty actuator does not confirm
+  }
+  MitCanBackend& mit() { return static_cast<SocketCanBackend&>(*be).mit(); }
+};
+
+TEST(HilBackend, ASilentActuatorIsAFaultNamingIt) {
+  FaultRun run("silent,joint=RElbowRoll,after=20");
+  CHECK(run.status == Status::fault);
+  CHECK(run.mit().fault() == MitFault::silent_joint);
+  CHECK(run.mit().describe_fault().find("RElbowRoll (CAN id 0x003)") != std::string::npos);
 }
 
 TEST(HilBackend, BusOffFromTheSimulatorIsAFault) {
-  Child sim(sim_program(), {"--iface", "vcan0", "--config", test::source("config/vcan-hil.yaml"),
-                            "--fault", "bus-off,after=30"});
-  CHECK_TEXT(sim.wait_for("ready", 5000), sim.output().c_str());
-  config::RobotConfig cfg = load("config/vcan-hil.yaml");
-  MonotonicClock clock;
-  std::string error;
-  auto be = make_backend(cfg, clock, error);
-  CHECK(be->configure().ok);
-  CHECK(be->activate().ok);
-  JointState state;
-  CHECK(drive(*be, 0.2, 100, 2, state) == Status::fault);
-  CHECK(static_cast<SocketCanBackend&>(*be).mit().fault() == MitFault::bus_off);
+  FaultRun run("bus-off,after=30");
+  CHECK(run.status == Status::fault);
+  CHECK(run.mit().fault() == MitFault::bus_off);
 }
 
 TEST(HilBackend, GarbageRepliesAreCountedNotCrashedOn) {
-  Child sim(sim_program(), {"--iface", "vcan0", "--config", test::source("config/vcan-hil.yaml"),
-                            "--fault", "garbage,joint=RShoulderRoll,after=10"});
-  CHECK_TEXT(sim.wait_for("ready", 5000), sim.output().c_str());
-  config::RobotConfig cfg = load("config/vcan-hil.yaml");
-  MonotonicClock clock;
-  std::string error;
-  auto be = make_backend(cfg, clock, error);
-  CHECK(be->configure().ok);
-  CHECK(be->activate().ok);
-  JointState state;
-  CHECK(drive(*be, 0.2, 100, 2, state) == Status::fault);
-  auto& mit = static_cast<SocketCanBackend&>(*be).mit();
-  CHECK(mit.bus_health().parse_errors >= 3);
-  LONGS_EQUAL(1, mit.fault_joint());
+  FaultRun run("garbage,joint=RShoulderRoll,after=10");
+  CHECK(run.status == Status::fault);
+  CHECK(run.mit().bus_health().parse_errors >= 3);
+  LONGS_EQUAL(1, run.mit().fault_joint());
 }
 
 TEST(HilBackend, TheLoopbackBackendRunsItsSimulatorOnVcanToo) {
