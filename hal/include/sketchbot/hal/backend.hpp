@@ -35,7 +35,9 @@ struct JointState {
   std::array<double, kMaxJoints> position_rad{};
   std::array<double, kMaxJoints> velocity_rad_s{};
   std::array<double, kMaxJoints> effort_nm{};
-  std::uint64_t stamp_ns = 0;  ///< when the state was measured, monotonic clock
+  /// When the newest part of the state arrived: the transport's receive stamp (SocketCAN:
+  /// the kernel's, CLOCK_REALTIME; in process: the loop's clock). 0 = not known.
+  std::uint64_t stamp_ns = 0;
 };
 
 struct JointCommand {
