@@ -36,7 +36,8 @@ sketchbot_test(
 sketchbot_test(NAME sketchd_process SOURCES rt/sketchd_process_test.cpp rt/sketchd_cli_test.cpp
                DEPS sketchbot::rt NEEDS sketchd)
 sketchbot_test(NAME tools SOURCES tools/sketch_kin_test.cpp tools/sketch_calibrate_test.cpp
-               DEPS sketchbot::config Eigen3::Eigen NEEDS sketch-kin sketch-calibrate)
+                                  tools/sketch_sim_test.cpp
+               DEPS sketchbot::config Eigen3::Eigen NEEDS sketch-kin sketch-calibrate sketch-sim)
 if(SKETCHBOT_WITH_VISION)
   sketchbot_test(NAME vision SOURCES vision/image_io_test.cpp DEPS sketchbot::vision)
 endif()
