@@ -335,3 +335,23 @@ TEST(MitBackend, TheNaoBackendIsRefusedPlainly) {
   CHECK(make_backend(*cfg, clock, error) == nullptr);
   CHECK(error.find("backend 'nao'") != std::string::npos);
 }
+
+TEST(MitBackend, TheLifecycleOutOfOrderIsRefusedNotACrash) {
+  LoopbackOptions o = three_joints();
+  be = std::make_unique<LoopbackBackend>(o, clock);
+  CHECK(!be->activate().ok);
+  CHECK(be->read(state) == Status::fault);
+  CHECK(be->write(cmd) == Status::fault);
+  CHECK(be->deactivate().ok);
+  be->close();
+  // A socketcan backend that could not open its interface behaves the same.
+  config::Diagnostics d("can-arm.yaml");
+  auto cfg = config::load_robot_config(test::source("config/can-arm.yaml"), d);
+  cfg->backend.socketcan_interface = "sbnone0";
+  std::string error;
+  auto sc = make_backend(*cfg, clock, error);
+  CHECK(!sc->configure().ok);
+  CHECK(!sc->activate().ok);
+  CHECK(sc->read(state) == Status::fault);
+  CHECK(sc->write(cmd) == Status::fault);
+}

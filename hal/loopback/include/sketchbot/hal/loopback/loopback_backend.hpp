@@ -51,8 +51,12 @@ class LoopbackBackend final : public Backend {
 
   StepResult configure() override;
   StepResult activate() override;
-  Status read(JointState& state) noexcept override { return mit_->read(state); }
-  Status write(const JointCommand& command) noexcept override { return mit_->write(command); }
+  Status read(JointState& state) noexcept override {
+    return mit_ ? mit_->read(state) : Status::fault;
+  }
+  Status write(const JointCommand& command) noexcept override {
+    return mit_ ? mit_->write(command) : Status::fault;
+  }
   StepResult deactivate() override;
   void close() noexcept override;
 

@@ -27,9 +27,16 @@ class SocketCanBackend final : public Backend {
   [[nodiscard]] bool owns_clock() const noexcept override { return false; }
 
   StepResult configure() override;
-  StepResult activate() override { return mit_->activate(); }
-  Status read(JointState& state) noexcept override { return mit_->read(state); }
-  Status write(const JointCommand& command) noexcept override { return mit_->write(command); }
+  StepResult activate() override {
+    return mit_ ? mit_->activate()
+                : StepResult::failure("socketcan: activate() before configure()");
+  }
+  Status read(JointState& state) noexcept override {
+    return mit_ ? mit_->read(state) : Status::fault;
+  }
+  Status write(const JointCommand& command) noexcept override {
+    return mit_ ? mit_->write(command) : Status::fault;
+  }
   StepResult deactivate() override { return mit_ ? mit_->deactivate() : StepResult::success(); }
   void close() noexcept override;
 
