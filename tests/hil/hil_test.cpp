@@ -157,6 +157,17 @@ Status drive(Backend& be, double target, int cycles, int period_ms, JointState& 
   return worst;
 }
 
+// The backend of `cfg`, configured and activated (the test fails with the reason if not).
+std::unique_ptr<Backend> started(const config::RobotConfig& cfg, const Clock& clock) {
+  std::string error;
+  auto be = make_backend(cfg, clock, error);
+  if (!be) FAIL(error.c_str());
+  StepResult r = be->configure();
+  if (r.ok) r = be->activate();
+  if (!r.ok) FAIL(r.message.c_str());
+  return be;
+}
+
 }  // namespace
 
 TEST_GROUP(HilTransport){};
@@ -224,12 +235,7 @@ TEST(HilBackend, TracksAgainstSketchSimAndCandumpSeesTheSameFrames) {
   CHECK_TEXT(sim.wait_for("ready on vcan0", 5000), sim.output().c_str());
   sleep_ms(100);  // candump is listening too
   MonotonicClock clock;
-  std::string error;
-  auto be = make_backend(cfg, clock, error);
-  StepResult r = be->configure();
-  CHECK_TEXT(r.ok, r.message.c_str());
-  r = be->activate();
-  CHECK_TEXT(r.ok, r.message.c_str());
+  auto be = started(cfg, clock);
   JointState state;
   int degraded = 0;
   auto& mit = static_cast<SocketCanBackend&>(*be).mit();
@@ -280,10 +286,7 @@ struct FaultRun {
     Child sim(sim_program(), {"--iface", "vcan0", "--config", test::source("config/vcan-hil.yaml"),
                               "--fault", fault});
     CHECK_TEXT(sim.wait_for("ready", 5000), sim.output().c_str());
-    std::string error;
-    be = make_backend(load("config/vcan-hil.yaml"), clock, error);
-    CHECK(be->configure().ok);
-    CHECK(be->activate().ok);
+    be = started(load("config/vcan-hil.yaml"), clock);
     JointState state;
     status = drive(*be, 0.2, 100, 2, state);
     be->deactivate();  // best effort: a faulty actuator does not confirm
@@ -316,12 +319,7 @@ TEST(HilBackend, TheLoopbackBackendRunsItsSimulatorOnVcanToo) {
   cfg.backend.loopback_bus = "vcan0";
   cfg.loop.clock = config::ClockMode::real;
   MonotonicClock clock;
-  std::string error;
-  auto be = make_backend(cfg, clock, error);
-  StepResult r = be->configure();
-  CHECK_TEXT(r.ok, r.message.c_str());
-  r = be->activate();
-  CHECK_TEXT(r.ok, r.message.c_str());
+  auto be = started(cfg, clock);
   JointState state;
   CHECK(be->read(state) != Status::fault);
   DOUBLES_EQUAL(1.0, state.position_rad[0], 2e-3);

@@ -41,18 +41,6 @@ double lsb(Range r, int bits) noexcept {
   return (r.max - r.min) / static_cast<double>(max_code(bits));
 }
 
-const char* to_string(MitVariant v) noexcept {
-  switch (v) {
-    case MitVariant::katz:
-      return "katz";
-    case MitVariant::cubemars:
-      return "cubemars";
-    case MitVariant::damiao:
-      return "damiao";
-  }
-  return "?";
-}
-
 const char* to_string(DecodeStatus s) noexcept {
   switch (s) {
     case DecodeStatus::ok:

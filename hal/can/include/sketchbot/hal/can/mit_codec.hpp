@@ -42,7 +42,6 @@ enum class MitVariant : std::uint8_t {
   cubemars,  ///< byte 0 id; byte 6 temperature (°C), byte 7 error code (0 none … 6)
   damiao,    ///< byte 0 = status << 4 | id[3:0]; byte 6 MOSFET °C, byte 7 rotor °C
 };
-const char* to_string(MitVariant v) noexcept;
 
 /// Bits set in EncodeResult::clamped for fields that lay outside their range.
 enum ClampBits : std::uint8_t {
