@@ -25,15 +25,19 @@ arm:
     lower_arm_length: 0.05595
     hand_offset_x: 0.05775
 
-# Chain order. Limits and speeds OFFICIAL; pid, can ids, actuators and sim PLACEHOLDER (effort
-# backend: kp in N·m/rad, kd in N·m·s/rad, limits in N·m). The sim blocks are rough NAO-sized
+# Chain order. Limits and speeds OFFICIAL; pid, impedance, can ids, actuators and sim PLACEHOLDER
+# (effort backend: kp in N·m/rad, kd in N·m·s/rad, limits in N·m). The actuators' own impedance
+# law (MIT kp/kd, about 45 rad/s and damping 0.8 on the sim blocks' inertias) does the quick
+# work; the host PID, one cycle behind over CAN, adds a gentle correction and integrates away
+# gravity, friction and the half-LSB zero bias. The sim blocks are rough NAO-sized
 # links: inertia at the joint, viscous and Coulomb friction, the arm's weight on the shoulder
 # pitch (about 0.3 kg at 8 cm), 12-bit encoders like NAO's magnetic rotary encoders.
 joints:
   - name: RShoulderPitch
     limits_rad: [-2.0857, 2.0857]
     max_speed_rad_s: 8.27
-    pid: {kp: 8.0, ki: 2.0, kd: 0.20, integral_limit: 0.5, output_limit: 2.0, derivative_cutoff_hz: 40}
+    pid: {kp: 1.0, ki: 20.0, kd: 0.0, integral_limit: 0.6, output_limit: 2.0, derivative_cutoff_hz: 40}
+    impedance: {kp: 8.0, kd: 0.3}
     can_id: 1
     can_reply_id: 0
     actuator: &sim_actuator          # PLACEHOLDER: ranges of a CubeMars AK60-6 (docs/can.md)
@@ -42,7 +46,8 @@ joints:
   - name: RShoulderRoll
     limits_rad: [-1.3265, 0.3142]
     max_speed_rad_s: 7.19
-    pid: {kp: 8.0, ki: 2.0, kd: 0.20, integral_limit: 0.5, output_limit: 2.0, derivative_cutoff_hz: 40}
+    pid: {kp: 1.0, ki: 20.0, kd: 0.0, integral_limit: 0.6, output_limit: 2.0, derivative_cutoff_hz: 40}
+    impedance: {kp: 8.0, kd: 0.3}
     can_id: 2
     can_reply_id: 0
     actuator: *sim_actuator
@@ -51,7 +56,8 @@ joints:
     limits_rad: [-2.0857, 2.0857]
     max_speed_rad_s: 8.27
     hold_rad: 0.0                   # the reduced model is exact only at RElbowYaw = 0
-    pid: {kp: 4.0, ki: 1.0, kd: 0.10, integral_limit: 0.3, output_limit: 1.0, derivative_cutoff_hz: 40}
+    pid: {kp: 0.25, ki: 5.0, kd: 0.0, integral_limit: 0.3, output_limit: 1.0, derivative_cutoff_hz: 40}
+    impedance: {kp: 2.0, kd: 0.07}
     can_id: 3
     can_reply_id: 0
     actuator: *sim_actuator
@@ -59,7 +65,8 @@ joints:
   - name: RElbowRoll
     limits_rad: [0.0349, 1.5446]
     max_speed_rad_s: 7.19
-    pid: {kp: 6.0, ki: 1.5, kd: 0.15, integral_limit: 0.5, output_limit: 1.5, derivative_cutoff_hz: 40}
+    pid: {kp: 0.25, ki: 5.0, kd: 0.0, integral_limit: 0.5, output_limit: 1.5, derivative_cutoff_hz: 40}
+    impedance: {kp: 2.0, kd: 0.07}
     can_id: 4
     can_reply_id: 0
     actuator: *sim_actuator
@@ -68,7 +75,8 @@ joints:
     limits_rad: [-1.8239, 1.8239]
     max_speed_rad_s: 24.6
     hold_rad: 0.0                   # does not move a pen on the forearm axis
-    pid: {kp: 2.0, ki: 0.5, kd: 0.05, integral_limit: 0.2, output_limit: 0.5, derivative_cutoff_hz: 40}
+    pid: {kp: 0.05, ki: 1.0, kd: 0.0, integral_limit: 0.2, output_limit: 0.5, derivative_cutoff_hz: 40}
+    impedance: {kp: 0.4, kd: 0.014}
     can_id: 5
     can_reply_id: 0
     actuator: *sim_actuator

@@ -82,6 +82,8 @@ class Loader {
     if (auto m = top.optional_map("loop")) read_loop(*m, cfg.loop);
     if (auto m = top.required_map("backend")) read_backend(*m, cfg.backend);
     if (auto m = top.optional_map("tool")) read_tool(*m, cfg.tool);
+    if (auto m = top.optional_map("motion")) read_motion(*m, cfg.motion);
+    if (auto m = top.optional_map("safety")) read_safety(*m, cfg.safety);
     top.finish();
     if (joints != nullptr) read_joints(*joints, joints_mark, cfg);
 
@@ -187,6 +189,15 @@ class Loader {
       }
       if (const Node* v = m.optional("gear_ratio")) {
         set(j.gear_ratio, r_.number_above(*v, m.path("gear_ratio"), 0.0, 1e4));
+      }
+      if (auto imp = m.optional_map("impedance")) {
+        if (const Node* v = imp->required("kp")) {
+          set(j.impedance_kp, r_.number_in(*v, imp->path("kp"), 0.0, 1e5));
+        }
+        if (const Node* v = imp->required("kd")) {
+          set(j.impedance_kd, r_.number_in(*v, imp->path("kd"), 0.0, 1e4));
+        }
+        imp->finish();
       }
       if (auto a = m.optional_map("actuator")) j.actuator = read_actuator(*a);
       if (auto sm = m.optional_map("sim")) j.sim = read_sim(*sm);
@@ -481,6 +492,39 @@ class Loader {
           t.pen_offset_m = *a;
         }
       }
+    }
+    m.finish();
+  }
+
+  void read_motion(MapReader& m, MotionConfig& c) {
+    auto positive = [&](std::string_view key, double& out, double hi) {
+      if (const Node* v = m.optional(key)) set(out, r_.number_above(*v, m.path(key), 0.0, hi));
+    };
+    positive("draw_speed_m_s", c.draw_speed_m_s, 10.0);
+    positive("draw_accel_m_s2", c.draw_accel_m_s2, 100.0);
+    positive("travel_speed_m_s", c.travel_speed_m_s, 10.0);
+    positive("travel_accel_m_s2", c.travel_accel_m_s2, 100.0);
+    positive("junction_deviation_m", c.junction_deviation_m, 0.1);
+    positive("approach_speed_fraction", c.approach_speed_fraction, 1.0);
+    m.finish();
+  }
+
+  void read_safety(MapReader& m, SafetyConfig& c) {
+    if (const Node* v = m.optional("tracking_error_rad")) {
+      set(c.tracking_error_rad, r_.number_above(*v, m.path("tracking_error_rad"), 0.0, 10.0));
+    }
+    if (const Node* v = m.optional("limit_margin_rad")) {
+      set(c.limit_margin_rad, r_.number_in(*v, m.path("limit_margin_rad"), 0.0, 1.0));
+    }
+    if (const Node* v = m.optional("feedback_timeout_cycles")) {
+      set(c.feedback_timeout_cycles,
+          r_.integer_in(*v, m.path("feedback_timeout_cycles"), 1, 100000));
+    }
+    if (const Node* v = m.optional("stop_lift_s")) {
+      set(c.stop_lift_s, r_.number_in(*v, m.path("stop_lift_s"), 0.0, 60.0));
+    }
+    if (const Node* v = m.optional("stop_hold_s")) {
+      set(c.stop_hold_s, r_.number_in(*v, m.path("stop_hold_s"), 0.0, 60.0));
     }
     m.finish();
   }

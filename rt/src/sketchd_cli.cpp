@@ -1,22 +1,53 @@
+#include "sketchbot/rt/sketchd_cli.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <memory>
 
 #include "sketchbot/config/loader.hpp"
-#include "sketchbot/rt/sketchd_cli.hpp"
+#include "sketchbot/hal/loopback/loopback_backend.hpp"
+#include "sketchbot/hal/make_backend.hpp"
+#include "sketchbot/hal/socketcan/socketcan_backend.hpp"
+#include "sketchbot/rt/controller.hpp"
+#include "sketchbot/rt/log_writer.hpp"
+#include "sketchbot/rt/loop.hpp"
+#include "sketchbot/rt/plan.hpp"
+#include "sketchbot/rt/preflight.hpp"
+#include "sketchbot/rt/realtime.hpp"
+#include "sketchbot/rt/timed_path.hpp"
 
 namespace sketchbot::rt {
 
 std::string_view sketchd_usage() {
   return "usage: sketchd --config FILE --check\n"
+         "       sketchd --config FILE --plan PLAN [--check] [--log LOG.csv] [--stats S.json]\n"
+         "               [--clock real|virtual] [--cycles N]\n"
          "\n"
-         "The sketchbot controller process.\n"
+         "The sketchbot controller process: loads the robot set-up and a stroke plan, checks\n"
+         "every point of the plan before anything moves (IK, joint limits, joint speeds), then\n"
+         "draws it with the hard loop over the configured backend.\n"
          "\n"
          "  --config FILE   robot set-up (YAML, docs/config-format.md)\n"
-         "  --check         load and validate the config, print a one-line summary, exit\n"
+         "  --plan PLAN     stroke plan (YAML, docs/plan-format.md)\n"
+         "  --check         validate only: the config, and with --plan the preflight; exit\n"
+         "  --log LOG.csv   write the execution log (one line per cycle)\n"
+         "  --stats S.json  write the loop timing statistics as JSON\n"
+         "  --clock C       real (wall-clock periods) or virtual (lock-step with the simulated\n"
+         "                  backend, as fast as it computes); default: the config's loop.clock\n"
+         "  --cycles N      stop after N cycles (controlled stop)\n"
          "  --help          this text\n"
          "  --version       print the version\n"
          "\n"
-         "Exit codes: 0 ok, 1 invalid config, 2 usage error.\n"
-         "This build checks configs only; running a stroke plan is not implemented yet.\n";
+         "Progress (stroke k/n, percent, ETA) is drawn on stderr when it is a terminal.\n"
+         "Exit codes: 0 drawn (or checked), 1 invalid config or plan, or a failed preflight or\n"
+         "start-up, 2 usage error, 3 stopped by SIGINT/SIGTERM, 4 backend fault, 5 feedback\n"
+         "timeout, 6 non-finite value, 7 joint limit, 8 tracking error, 9 loop overruns,\n"
+         "10 IK failure. Every stop ends with the pen lifted (when it can be), the arm held,\n"
+         "then the actuators' stiffness off.\n";
 }
 
 SketchdArgs parse_sketchd_args(std::span<const std::string_view> args) {
@@ -36,6 +67,13 @@ SketchdArgs parse_sketchd_args(std::span<const std::string_view> args) {
       if (i + 1 >= args.size()) return std::nullopt;
       return args[++i];
     };
+    auto file = [&](const char* name, std::string& out) -> std::optional<std::string> {
+      auto v = take_value();
+      if (!v || v->empty()) return std::string(name) + " needs a file name";
+      out = std::string(*v);
+      return std::nullopt;
+    };
+    std::optional<std::string> err;
     if (a == "--help" || a == "-h") {
       o.help = true;
     } else if (a == "--version") {
@@ -43,17 +81,69 @@ SketchdArgs parse_sketchd_args(std::span<const std::string_view> args) {
     } else if (a == "--check") {
       o.check_only = true;
     } else if (a == "--config") {
+      err = file("--config", o.config_path);
+      have_config = !err;
+    } else if (a == "--plan") {
+      err = file("--plan", o.plan_path);
+    } else if (a == "--log") {
+      err = file("--log", o.log_path);
+    } else if (a == "--stats") {
+      err = file("--stats", o.stats_path);
+    } else if (a == "--clock") {
       auto v = take_value();
-      if (!v || v->empty()) return {std::nullopt, "--config needs a file name"};
-      o.config_path = std::string(*v);
-      have_config = true;
+      if (v && *v == "real") {
+        o.real_clock = true;
+      } else if (v && *v == "virtual") {
+        o.real_clock = false;
+      } else {
+        err = "--clock needs 'real' or 'virtual'";
+      }
+    } else if (a == "--cycles") {
+      auto v = take_value();
+      char* end = nullptr;
+      const std::string s = v ? std::string(*v) : std::string();
+      const unsigned long long n = std::strtoull(s.c_str(), &end, 10);
+      if (s.empty() || *end != '\0' || n == 0) {
+        err = "--cycles needs a whole number > 0";
+      } else {
+        o.cycles = n;
+      }
     } else {
       return {std::nullopt, "unknown argument '" + std::string(args[i]) + "' (see --help)"};
     }
+    if (err) return {std::nullopt, *err};
   }
-  if (!o.help && !o.version && !have_config) return {std::nullopt, "--config FILE is required"};
+  if (o.help || o.version) return {o, {}};
+  if (!have_config) return {std::nullopt, "--config FILE is required"};
+  if (!o.check_only && o.plan_path.empty()) {
+    return {std::nullopt, "--plan PLAN is required to draw (or give --check)"};
+  }
   return {o, {}};
 }
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_stop_signal(int) {
+  g_stop.store(true, std::memory_order_relaxed);
+}
+
+bool write_text_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (f == nullptr) return false;
+  const bool ok = std::fputs(text.c_str(), f) >= 0;
+  if (std::fclose(f) != 0 || !ok) return false;
+  return std::rename(tmp.c_str(), path.c_str()) == 0;
+}
+
+const hal::MitCanBackend* mit_of(hal::Backend& b) {
+  if (auto* l = dynamic_cast<hal::LoopbackBackend*>(&b)) return &l->mit();
+  if (auto* s = dynamic_cast<hal::SocketCanBackend*>(&b)) return &s->mit();
+  return nullptr;
+}
+
+}  // namespace
 
 int run_sketchd(const SketchdOptions& options) {
   if (options.help) {
@@ -70,13 +160,152 @@ int run_sketchd(const SketchdOptions& options) {
     std::fputs(diag.format_all().c_str(), stderr);
     return 1;
   }
-  if (!options.check_only) {
+  if (options.plan_path.empty()) {
+    std::printf("%s\n", config::summary(*cfg).c_str());
+    return 0;
+  }
+  config::Diagnostics pdiag(options.plan_path);
+  auto plan = load_plan(options.plan_path, pdiag);
+  if (!plan) {
+    std::fputs(pdiag.format_all().c_str(), stderr);
+    return 1;
+  }
+  std::string error;
+  auto geometry = path_geometry(*cfg, error);
+  if (!geometry) {
+    std::fprintf(stderr, "%s: %s\n", cfg->source_file.c_str(), error.c_str());
+    return 1;
+  }
+  auto path = TimedPath::build(*plan, cfg->motion, *geometry, error);
+  if (!path) {
+    std::fprintf(stderr, "%s: %s\n", plan->source_file.c_str(), error.c_str());
+    return 1;
+  }
+  const PreflightResult pf = preflight(*plan, *path, *geometry, cfg->loop.period_s);
+  if (!pf.ok) {
+    std::fprintf(stderr, "sketchd: preflight failed: %s\n", pf.message.c_str());
+    return 1;
+  }
+  std::printf(
+      "%s: %zu strokes, %zu points; path %.2f s, pen down %.1f mm, pen up %.1f mm; preflight ok "
+      "(%zu samples, peak joint speed %.0f %% of its limit)\n",
+      plan->source_file.c_str(), plan->strokes.size(), plan->point_count(), path->duration_s(),
+      path->pen_down_length_m() * 1e3, path->pen_up_length_m() * 1e3, pf.samples,
+      pf.peak_speed_ratio * 100);
+  if (options.check_only) return 0;
+
+  // Start-up: backend, real-time settings, log.
+  const bool real =
+      options.real_clock.value_or(cfg->loop.clock != config::ClockMode::virtual_clock);
+  if (!real && !(cfg->backend.type == config::BackendType::loopback &&
+                 cfg->backend.loopback_bus == "inprocess")) {
     std::fprintf(stderr,
-                 "sketchd: running a stroke plan is not implemented in this build; use --check\n");
+                 "sketchd: --clock virtual needs the loopback backend on the in-process bus\n");
     return 2;
   }
-  std::printf("%s\n", config::summary(*cfg).c_str());
-  return 0;
+  hal::MonotonicClock monotonic;
+  hal::VirtualClock virtual_clock;
+  const hal::Clock& clock = real ? static_cast<const hal::Clock&>(monotonic) : virtual_clock;
+  auto backend = hal::make_backend(*cfg, clock, error);
+  if (!backend) {
+    std::fprintf(stderr, "sketchd: %s\n", error.c_str());
+    return 1;
+  }
+  if (hal::StepResult r = backend->configure(); !r.ok) {
+    std::fprintf(stderr, "sketchd: backend: %s\n", r.message.c_str());
+    return 1;
+  }
+  const RealtimeReport rt = apply_realtime(cfg->loop);
+  for (const std::string& w : rt.warnings)
+    std::fprintf(stderr, "sketchd: warning: %s\n", w.c_str());
+  if (!rt.ok) {
+    std::fprintf(stderr, "sketchd: %s\n", rt.error.c_str());
+    backend->close();
+    return 1;
+  }
+  if (hal::StepResult r = backend->activate(); !r.ok) {
+    std::fprintf(stderr, "sketchd: backend: %s\n", r.message.c_str());
+    backend->deactivate();
+    backend->close();
+    return 1;
+  }
+  hal::JointState state;
+  hal::Status st = backend->read(state);
+  Controller controller(*cfg, *geometry, *path, backend->command_interface());
+  hal::StepResult started = st == hal::Status::fault
+                                ? hal::StepResult::failure("the backend's first read failed")
+                                : controller.start(state);
+  if (!started.ok) {
+    std::fprintf(stderr, "sketchd: %s\n", started.message.c_str());
+    backend->deactivate();
+    backend->close();
+    return 1;
+  }
+  hal::SpscRing<LogRecord> ring(8192);
+  std::vector<std::string> names;
+  for (const auto& j : cfg->joints) names.push_back(j.name);
+  LogWriter writer(ring, names);
+  if (!writer.open(options.log_path, isatty(2) == 1, path->stroke_count(),
+                   controller.total_time_s(), error)) {
+    std::fprintf(stderr, "sketchd: %s\n", error.c_str());
+    backend->deactivate();
+    backend->close();
+    return 1;
+  }
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  LoopTiming timing;
+  LoopOptions lo;
+  lo.period_ns = static_cast<std::int64_t>(cfg->loop.period_s * 1e9 + 0.5);
+  lo.real_clock = real;
+  lo.virtual_clock = &virtual_clock;
+  lo.overrun_fault_after = cfg->loop.overrun.fault_after;
+  lo.overrun_window_cycles = cfg->loop.overrun.window_cycles;
+  lo.max_cycles = options.cycles;  // then a controlled stop, as for a signal
+  const LoopResult result = run_loop(lo, *backend, controller, timing, &ring, g_stop);
+
+  // Stiffness off, whatever happened.
+  const hal::StepResult off = backend->deactivate();
+  const bool log_ok = writer.close();
+  StopReason reason = controller.reason();
+  if (result.hit_cycle_limit && reason == StopReason::signal && !g_stop)
+    reason = StopReason::cycle_limit;
+  std::printf("sketchd: %s after %llu cycles (%.2f s of controller time)\n",
+              reason == StopReason::cycle_limit ? to_string(reason) : controller.describe().c_str(),
+              static_cast<unsigned long long>(result.cycles),
+              static_cast<double>(result.cycles) * cfg->loop.period_s);
+  if (reason == StopReason::backend_fault) {
+    if (const auto* mit = mit_of(*backend))
+      std::printf("sketchd: backend: %s\n", mit->describe_fault().c_str());
+  }
+  std::fputs(timing.summary().c_str(), stdout);
+  const TrackingStats& tr = writer.tracking();
+  std::printf("tracking (pen down, table frame): RMS %.3f mm, max %.3f mm over %llu samples\n",
+              tr.rms_m() * 1e3, tr.max_m * 1e3,
+              static_cast<unsigned long long>(tr.pen_down_samples));
+  if (const auto* mit = mit_of(*backend)) {
+    const auto& load = mit->bus_health().load;
+    std::printf("bus: load mean %.1f %%, max %.1f %% of %.0f kbit/s\n", load.mean_percent(),
+                load.max_percent(), cfg->backend.bitrate_bit_s / 1e3);
+  }
+  if (result.log_dropped > 0) {
+    std::fprintf(stderr, "sketchd: warning: %llu log records dropped (ring full)\n",
+                 static_cast<unsigned long long>(result.log_dropped));
+  }
+  if (!off.ok) std::fprintf(stderr, "sketchd: deactivate: %s\n", off.message.c_str());
+  backend->close();
+  if (!log_ok)
+    std::fprintf(stderr, "sketchd: %s: writing the log failed\n", options.log_path.c_str());
+  if (!options.stats_path.empty() && !write_text_atomically(options.stats_path, timing.json())) {
+    std::fprintf(stderr, "sketchd: %s: cannot write the statistics\n", options.stats_path.c_str());
+    return 1;
+  }
+  const int code = exit_code(reason);
+  if (code != 0) std::fprintf(stderr, "sketchd: stopped: %s\n", controller.describe().c_str());
+  return code != 0 ? code : (log_ok ? 0 : 1);
 }
 
 }  // namespace sketchbot::rt

@@ -129,8 +129,11 @@ TEST(ShippedConfigs, ValuesAreReadIntoTheStructs) {
   CHECK_TRUE(cfg.has_value());
   const JointConfig* j = cfg->joint("RElbowRoll");
   CHECK(j != nullptr);
-  DOUBLES_EQUAL(6.0, j->pid.kp, 0);
+  DOUBLES_EQUAL(0.25, j->pid.kp, 0);
+  DOUBLES_EQUAL(5.0, j->pid.ki, 0);
   DOUBLES_EQUAL(40, j->pid.derivative_cutoff_hz, 0);
+  DOUBLES_EQUAL(2.0, j->impedance_kp, 0);
+  DOUBLES_EQUAL(0.07, j->impedance_kd, 0);
   LONGS_EQUAL(4, *j->can_id);
   LONGS_EQUAL(0, *j->can_reply_id);
   CHECK_FALSE(j->hold_rad.has_value());
@@ -234,12 +237,12 @@ TEST(ConfigErrors, NanIsNotFinite) {
 }
 
 TEST(ConfigErrors, InfinityIsNotFinite) {
-  const std::string text = replaced(base_text(), "kp: 8.0", "kp: -.inf");
+  const std::string text = replaced(base_text(), "{kp: 1.0, ki: 20.0", "{kp: -.inf, ki: 20.0");
   expect_error(text, mark_of(text, "-.inf"), "joints[0].pid.kp: expected a finite number");
 }
 
 TEST(ConfigErrors, OverflowingNumberIsNotFinite) {
-  const std::string text = replaced(base_text(), "kp: 8.0", "kp: 1e999");
+  const std::string text = replaced(base_text(), "{kp: 1.0, ki: 20.0", "{kp: 1e999, ki: 20.0");
   expect_error(text, mark_of(text, "1e999"), "expected a finite number, got '1e999'");
 }
 
@@ -412,15 +415,15 @@ TEST(ConfigErrors, MissingFileNamesTheFileAndReason) {
 TEST(ConfigErrors, SeveralMistakesAreAllReported) {
   std::string text = replaced(base_text(), "period_s: 0.01", "period_s: fast");
   text = replaced(text, "pen_up_lift_m: 0.01", "pen_up_lift_m: -1");
-  text = replaced(text, "kd: 0.20", "kd: x");
+  text = replaced(text, "kd: 0.0,", "kd: x,");
   Diagnostics d("t.yaml");
   CHECK_FALSE(parse_robot_config(text, d).has_value());
   LONGS_EQUAL(3, d.errors().size());
 }
 
 TEST(ConfigErrors, AliasesResolveToTheAnchoredValue) {
-  std::string text = replaced(base_text(), "pid: {kp: 8.0, ki: 2.0, kd: 0.20, integral_limit: 0.5",
-                              "pid: &shoulder {kp: 8.0, ki: 2.0, kd: 0.20, integral_limit: 0.5");
+  std::string text = replaced(base_text(), "pid: {kp: 1.0, ki: 20.0, kd: 0.0, integral_limit: 0.6",
+                              "pid: &shoulder {kp: 7.0, ki: 20.0, kd: 0.0, integral_limit: 0.6");
   // second joint reuses the first's gains
   const auto second = text.find("pid:", text.find("name: RShoulderRoll"));
   const auto eol = text.find('\n', second);
@@ -428,7 +431,7 @@ TEST(ConfigErrors, AliasesResolveToTheAnchoredValue) {
   Diagnostics d("t.yaml");
   auto cfg = parse_robot_config(text, d);
   if (!cfg) FAIL(d.format_all().c_str());
-  DOUBLES_EQUAL(8.0, cfg->joint("RShoulderRoll")->pid.kp, 0);
+  DOUBLES_EQUAL(7.0, cfg->joint("RShoulderRoll")->pid.kp, 0);
 }
 
 TEST(ConfigErrors, CanJointsNeedTheirActuator) {

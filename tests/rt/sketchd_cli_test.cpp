@@ -24,10 +24,28 @@ TEST(SketchdCli, ConfigAndCheck) {
 }
 
 TEST(SketchdCli, EqualsForm) {
-  auto r = parse({"--config=b.yaml"});
+  auto r = parse({"--config=b.yaml", "--plan=p.yaml", "--clock=virtual", "--cycles=50"});
   CHECK_TRUE(r.options.has_value());
   STRCMP_EQUAL("b.yaml", r.options->config_path.c_str());
+  STRCMP_EQUAL("p.yaml", r.options->plan_path.c_str());
   CHECK_FALSE(r.options->check_only);
+  CHECK_FALSE(*r.options->real_clock);
+  CHECK_EQUAL(50u, r.options->cycles);
+}
+
+TEST(SketchdCli, DrawingNeedsAPlan) {
+  auto r = parse({"--config", "b.yaml"});
+  CHECK_FALSE(r.options.has_value());
+  STRCMP_EQUAL("--plan PLAN is required to draw (or give --check)", r.error.c_str());
+}
+
+TEST(SketchdCli, BadValuesAreNamed) {
+  auto r = parse({"--config", "b.yaml", "--plan", "p", "--clock", "fast"});
+  STRCMP_EQUAL("--clock needs 'real' or 'virtual'", r.error.c_str());
+  r = parse({"--config", "b.yaml", "--plan", "p", "--cycles", "0"});
+  STRCMP_EQUAL("--cycles needs a whole number > 0", r.error.c_str());
+  r = parse({"--config", "b.yaml", "--plan", "p", "--log"});
+  STRCMP_EQUAL("--log needs a file name", r.error.c_str());
 }
 
 TEST(SketchdCli, ConfigWithoutValue) {

@@ -107,6 +107,30 @@ struct JointConfig {
   double gear_ratio = 1.0;  ///< actuator turns per joint turn
   std::optional<ActuatorConfig> actuator;  ///< CAN backends
   std::optional<SimActuatorConfig> sim;    ///< loopback backend, sketch-sim
+  /// Effort backends with an impedance law (MIT): the actuator's own stiffness and damping
+  /// around the reference the loop sends (joint units: N·m/rad, N·m·s/rad); the PID's effort
+  /// is added as feed-forward. 0, 0: pure effort.
+  double impedance_kp = 0;
+  double impedance_kd = 0;
+};
+
+/// How the timed path moves the pen (table frame).
+struct MotionConfig {
+  double draw_speed_m_s = 0.02;    ///< pen-down cruise speed
+  double draw_accel_m_s2 = 0.2;    ///< pen-down acceleration
+  double travel_speed_m_s = 0.05;  ///< pen-up moves (lift, travel, lower)
+  double travel_accel_m_s2 = 0.4;
+  double junction_deviation_m = 2e-4;     ///< corner speed rule (GRBL): larger = faster corners
+  double approach_speed_fraction = 0.25;  ///< joint-space approach/return, of each max speed
+};
+
+/// The safety supervisor's bounds and the controlled stop.
+struct SafetyConfig {
+  double tracking_error_rad = 0.15;  ///< |reference − measured| per joint
+  double limit_margin_rad = 0.02;    ///< measured beyond a joint limit by more: fault
+  int feedback_timeout_cycles = 5;   ///< backend degraded this many cycles in a row: fault
+  double stop_lift_s = 0.5;          ///< controlled stop: pen up over this time
+  double stop_hold_s = 0.5;          ///< then hold this long, then stiffness off
 };
 
 /// The drawing surface, in the table frame.
@@ -196,6 +220,8 @@ struct RobotConfig {
   LoopConfig loop;
   BackendConfig backend;
   ToolConfig tool;
+  MotionConfig motion;
+  SafetyConfig safety;
 
   /// The joint named `name`, or null.
   [[nodiscard]] const JointConfig* joint(std::string_view name) const;

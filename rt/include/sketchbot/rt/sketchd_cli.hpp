@@ -1,6 +1,7 @@
 // Command line of the controller process `sketchd` (start-up code; may allocate).
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
@@ -10,6 +11,11 @@ namespace sketchbot::rt {
 
 struct SketchdOptions {
   std::string config_path;
+  std::string plan_path;
+  std::string log_path;
+  std::string stats_path;
+  std::optional<bool> real_clock;  ///< --clock real|virtual overrides loop.clock
+  std::uint64_t cycles = 0;        ///< --cycles N: stop after N cycles (0: run to the end)
   bool check_only = false;
   bool help = false;
   bool version = false;
@@ -26,8 +32,8 @@ SketchdArgs parse_sketchd_args(std::span<const std::string_view> args);
 /// The --help text.
 std::string_view sketchd_usage();
 
-/// Runs sketchd with parsed options, printing to stdout/stderr. Returns the process exit code:
-/// 0 success, 1 invalid config, 2 usage error.
+/// Runs sketchd with parsed options, printing to stdout/stderr. Returns the process exit
+/// code (sketchd_usage() lists them).
 int run_sketchd(const SketchdOptions& options);
 
 }  // namespace sketchbot::rt

@@ -1,0 +1,47 @@
+// The hard loop: wait for the tick → read → controller step → write → stats and log.
+//
+// Real clock: clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME) to absolute deadlines,
+// `next += period` (no drift), EINTR retried. A cycle that ends after the next deadline is an
+// overrun: the loop stays on the same grid and skips the missed slots (counted), and a leaky
+// bucket (+1 per overrun, −fault_after/window_cycles per on-time cycle) makes it a fault when
+// full (loop.overrun). Virtual clock: no sleeping, the VirtualClock advances one period per
+// cycle (lock-step with the simulated backend). Log records go into an SPSC ring that a
+// writer thread empties; a full ring drops and counts, never blocks.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+
+#include "sketchbot/hal/backend.hpp"
+#include "sketchbot/hal/clock.hpp"
+#include "sketchbot/hal/spsc_ring.hpp"
+#include "sketchbot/rt/controller.hpp"
+#include "sketchbot/rt/timing.hpp"
+
+namespace sketchbot::rt {
+
+struct LoopOptions {
+  std::int64_t period_ns = 10'000'000;
+  bool real_clock = true;
+  hal::VirtualClock* virtual_clock = nullptr;  ///< advanced per cycle when !real_clock
+  /// After this many cycles the loop asks the controller for a controlled stop (as a signal
+  /// would) and runs until it has finished. 0 = no limit.
+  std::uint64_t max_cycles = 0;
+  int overrun_fault_after = 5;
+  int overrun_window_cycles = 100;
+};
+
+struct LoopResult {
+  std::uint64_t cycles = 0;
+  bool hit_cycle_limit = false;
+  std::uint64_t log_dropped = 0;
+};
+
+/// Runs until the controller finishes (or max_cycles). `stop` is polled each cycle (set it
+/// from a signal handler). The backend must be active; the caller deactivates it afterwards.
+/// Real-time safe inside: the loop body allocates nothing.
+LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, Controller& controller,
+                    LoopTiming& timing, hal::SpscRing<LogRecord>* log,
+                    const std::atomic<bool>& stop) noexcept;
+
+}  // namespace sketchbot::rt

@@ -1,0 +1,359 @@
+#include "sketchbot/rt/controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "sketchbot/kinematics/fk.hpp"
+
+namespace sketchbot::rt {
+
+using Eigen::Vector3d;
+using kinematics::DrivenJoints;
+using kinematics::IkStatus;
+using Joints = std::array<double, hal::kMaxJoints>;
+
+const char* to_string(Phase p) noexcept {
+  switch (p) {
+    case Phase::approach:
+      return "approach";
+    case Phase::draw:
+      return "draw";
+    case Phase::ret:
+      return "return";
+    case Phase::stop_lift:
+      return "stop-lift";
+    case Phase::stop_hold:
+      return "stop-hold";
+    case Phase::finished:
+      return "finished";
+  }
+  return "?";
+}
+
+const char* to_string(StopReason r) noexcept {
+  switch (r) {
+    case StopReason::none:
+      return "running";
+    case StopReason::done:
+      return "done";
+    case StopReason::signal:
+      return "stopped by a signal";
+    case StopReason::backend_fault:
+      return "backend fault";
+    case StopReason::feedback_timeout:
+      return "feedback timeout";
+    case StopReason::non_finite:
+      return "non-finite value";
+    case StopReason::joint_limit:
+      return "joint limit";
+    case StopReason::tracking_error:
+      return "tracking error";
+    case StopReason::overrun:
+      return "loop overruns";
+    case StopReason::ik_failure:
+      return "IK failure";
+    case StopReason::cycle_limit:
+      return "cycle limit reached";
+  }
+  return "?";
+}
+
+int exit_code(StopReason r) noexcept {
+  switch (r) {
+    case StopReason::none:
+    case StopReason::done:
+    case StopReason::cycle_limit:
+      return 0;
+    case StopReason::signal:
+      return 3;
+    case StopReason::backend_fault:
+      return 4;
+    case StopReason::feedback_timeout:
+      return 5;
+    case StopReason::non_finite:
+      return 6;
+    case StopReason::joint_limit:
+      return 7;
+    case StopReason::tracking_error:
+      return 8;
+    case StopReason::overrun:
+      return 9;
+    case StopReason::ik_failure:
+      return 10;
+  }
+  return 1;
+}
+
+Controller::Controller(const config::RobotConfig& cfg, const PathGeometry& g, const TimedPath& path,
+                       hal::CommandInterface interface)
+    : cfg_(cfg), g_(g), path_(path), interface_(interface), n_(cfg.joints.size()) {
+  static constexpr const char* kDriven[] = {"RShoulderPitch", "RShoulderRoll", "RElbowRoll"};
+  for (std::size_t i = 0; i < n_; ++i) {
+    const config::JointConfig& j = cfg.joints[i];
+    pid_[i] = Pid(j.pid);
+    held_[i] = true;
+    hold_[i] = j.hold_rad.value_or(0.0);
+    for (int d = 0; d < 3; ++d) {
+      if (j.name == kDriven[d]) {
+        driven_[static_cast<std::size_t>(d)] = static_cast<int>(i);
+        held_[i] = false;
+      }
+    }
+  }
+  a_inv_ = g.table_to_robot.a.inverse();
+  t_ = g.table_to_robot.t;
+}
+
+void Controller::expand(const DrivenJoints& d, Joints& q) const noexcept {
+  for (std::size_t i = 0; i < n_; ++i) q[i] = hold_[i];
+  for (std::size_t k = 0; k < 3; ++k)
+    q[static_cast<std::size_t>(driven_[k])] = d[static_cast<int>(k)];
+}
+
+Vector3d Controller::table_of(const Joints& q) const noexcept {
+  DrivenJoints d;
+  for (std::size_t k = 0; k < 3; ++k)
+    d[static_cast<int>(k)] = q[static_cast<std::size_t>(driven_[k])];
+  const Vector3d robot = kinematics::fk(g_.arm, d);
+  return a_inv_ * (robot - t_);
+}
+
+double Controller::move_time(const Joints& q0, const Joints& q1) const {
+  // Cosine profile: peak speed = (π/2)·Δq/T.
+  double T = 0.5;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const double vmax = cfg_.joints[i].max_speed_rad_s * cfg_.motion.approach_speed_fraction;
+    T = std::max(T, std::numbers::pi / 2 * std::abs(q1[i] - q0[i]) / vmax);
+  }
+  return T;
+}
+
+void Controller::joint_move(const Joints& q0, const Joints& q1, double T, double tau, Joints& q,
+                            Joints& qd) const noexcept {
+  const double x = std::clamp(tau / T, 0.0, 1.0);
+  const double s = 0.5 - 0.5 * std::cos(std::numbers::pi * x);
+  const double ds = x >= 1.0 ? 0.0 : 0.5 * std::numbers::pi * std::sin(std::numbers::pi * x) / T;
+  for (std::size_t i = 0; i < n_; ++i) {
+    q[i] = q0[i] + (q1[i] - q0[i]) * s;
+    qd[i] = (q1[i] - q0[i]) * ds;
+  }
+}
+
+hal::StepResult Controller::start(const hal::JointState& s) {
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (!std::isfinite(s.position_rad[i])) {
+      return hal::StepResult::failure("the first measurement of " + cfg_.joints[i].name +
+                                      " is not a number");
+    }
+    q_home_[i] = s.position_rad[i];
+    pid_[i].reset();
+  }
+  DrivenJoints d;
+  DrivenJoints seed;
+  for (std::size_t k = 0; k < 3; ++k)
+    seed[static_cast<int>(k)] = q_home_[static_cast<std::size_t>(driven_[k])];
+  IkStatus st = table_ik(g_, path_.start_m(), seed, d);
+  if (st != IkStatus::ok) {
+    return hal::StepResult::failure(
+        "the path's start (above the first stroke) has no IK solution: " +
+        std::string(kinematics::message(st)));
+  }
+  expand(d, q_start_);
+  seed_ = d;
+  st = table_ik(g_, path_.end_m(), d, d);
+  if (st != IkStatus::ok) {
+    return hal::StepResult::failure("the path's end has no IK solution: " +
+                                    std::string(kinematics::message(st)));
+  }
+  expand(d, q_end_);
+  t_approach_end_ = move_time(q_home_, q_start_);
+  t_draw_end_ = t_approach_end_ + path_.duration_s();
+  t_return_end_ = t_draw_end_ + move_time(q_end_, q_home_);
+  phase_ = Phase::approach;
+  reason_ = StopReason::none;
+  fault_joint_ = -1;
+  degraded_run_ = 0;
+  ref_ = q_home_;
+  ref_rate_ = {};
+  ref_table_ = table_of(q_home_);
+  return hal::StepResult::success();
+}
+
+void Controller::begin_stop(StopReason r, int joint, double t) noexcept {
+  if (phase_ == Phase::stop_lift || phase_ == Phase::stop_hold || phase_ == Phase::finished) return;
+  reason_ = r;
+  fault_joint_ = joint;
+  stop_t0_ = t;
+  stop_from_ = ref_table_;
+  stop_lifts_ = ref_pen_down_ && cfg_.safety.stop_lift_s > 0;
+  phase_ = stop_lifts_ ? Phase::stop_lift : Phase::stop_hold;
+}
+
+bool Controller::finish(StopReason r, int joint, hal::JointCommand& cmd) noexcept {
+  if (reason_ == StopReason::none || reason_ == StopReason::done) reason_ = r;
+  if (fault_joint_ < 0) fault_joint_ = joint;
+  phase_ = Phase::finished;
+  cmd = hal::JointCommand{};  // limp until the caller deactivates
+  for (std::size_t i = 0; i < n_; ++i) cmd.position_rad[i] = ref_[i];
+  return false;
+}
+
+bool Controller::step(double t, double dt, const hal::JointState& s, hal::Status status,
+                      bool stop_requested, bool overrun_fault, hal::JointCommand& cmd,
+                      LogRecord& rec) noexcept {
+  rec.t_s = t;
+  rec.status = status;
+  for (std::size_t i = 0; i < n_; ++i) rec.q[i] = s.position_rad[i];
+  if (phase_ == Phase::finished) return finish(reason_, fault_joint_, cmd);
+
+  // The supervisor: faults it cannot act through first.
+  if (status == hal::Status::fault) return finish(StopReason::backend_fault, -1, cmd);
+  degraded_run_ = status == hal::Status::degraded ? degraded_run_ + 1 : 0;
+  if (degraded_run_ >= cfg_.safety.feedback_timeout_cycles) {
+    return finish(StopReason::feedback_timeout, -1, cmd);
+  }
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (!std::isfinite(s.position_rad[i]) || !std::isfinite(s.velocity_rad_s[i])) {
+      return finish(StopReason::non_finite, static_cast<int>(i), cmd);
+    }
+  }
+  for (std::size_t i = 0; i < n_; ++i) {
+    const config::JointConfig& j = cfg_.joints[i];
+    const double m = cfg_.safety.limit_margin_rad;
+    if (s.position_rad[i] < j.min_rad - m || s.position_rad[i] > j.max_rad + m) {
+      begin_stop(StopReason::joint_limit, static_cast<int>(i), t);
+      break;
+    }
+    if (std::abs(ref_[i] - s.position_rad[i]) > cfg_.safety.tracking_error_rad) {
+      begin_stop(StopReason::tracking_error, static_cast<int>(i), t);
+      break;
+    }
+  }
+  if (overrun_fault) begin_stop(StopReason::overrun, -1, t);
+  if (stop_requested) begin_stop(StopReason::signal, -1, t);
+
+  // The reference.
+  Joints q{}, qd{};
+  int stroke = -1;
+  bool pen_down = false;
+  switch (phase_) {
+    case Phase::approach:
+      joint_move(q_home_, q_start_, t_approach_end_, t, q, qd);
+      if (t >= t_approach_end_) phase_ = Phase::draw;
+      ref_table_ = table_of(q);
+      break;
+    case Phase::draw: {
+      const double tp = t - t_approach_end_;
+      const double h = dt / 2;
+      // Sampled in increasing time, so the path's cursor only moves forward.
+      const Vector3d p_minus = path_.sample(std::max(0.0, tp - h)).p_m;
+      const PathSample ps = path_.sample(tp);
+      const Vector3d p_plus = path_.sample(tp + h).p_m;
+      DrivenJoints d, d_minus, d_plus;
+      if (table_ik(g_, ps.p_m, seed_, d) != IkStatus::ok ||
+          table_ik(g_, p_minus, d, d_minus) != IkStatus::ok ||
+          table_ik(g_, p_plus, d, d_plus) != IkStatus::ok) {
+        begin_stop(StopReason::ik_failure, -1, t);
+        q = ref_;
+        break;
+      }
+      seed_ = d;
+      expand(d, q);
+      Joints q_minus{}, q_plus{};
+      expand(d_minus, q_minus);
+      expand(d_plus, q_plus);
+      const double span = (tp + h) - std::max(0.0, tp - h);
+      for (std::size_t i = 0; i < n_; ++i) qd[i] = (q_plus[i] - q_minus[i]) / span;
+      if (ps.done) {
+        phase_ = Phase::ret;
+        for (std::size_t i = 0; i < n_; ++i) qd[i] = 0;
+      }
+      ref_table_ = ps.p_m;
+      stroke = ps.stroke;
+      pen_down = ps.pen_down;
+      break;
+    }
+    case Phase::ret:
+      joint_move(q_end_, q_home_, t_return_end_ - t_draw_end_, t - t_draw_end_, q, qd);
+      ref_table_ = table_of(q);
+      if (t >= t_return_end_) {
+        reason_ = StopReason::done;
+        phase_ = Phase::stop_hold;
+        stop_t0_ = t;
+      }
+      break;
+    case Phase::stop_lift: {
+      const double x = std::clamp((t - stop_t0_) / cfg_.safety.stop_lift_s, 0.0, 1.0);
+      const Vector3d p = stop_from_ + Vector3d(0, 0, g_.lift_m * x);
+      DrivenJoints d;
+      if (table_ik(g_, p, seed_, d) == IkStatus::ok) {
+        seed_ = d;
+        expand(d, q);
+        ref_table_ = p;
+      } else {
+        q = ref_;  // cannot lift here: hold
+      }
+      if (x >= 1.0) {
+        phase_ = Phase::stop_hold;
+        stop_t0_ = t;
+      }
+      break;
+    }
+    case Phase::stop_hold: {
+      q = ref_;
+      const double hold = reason_ == StopReason::done ? 0.2 : cfg_.safety.stop_hold_s;
+      if (t - stop_t0_ >= hold) return finish(reason_, fault_joint_, cmd);
+      break;
+    }
+    case Phase::finished:
+      break;
+  }
+  ref_ = q;
+  ref_rate_ = qd;
+  ref_pen_down_ = pen_down && (phase_ == Phase::draw);
+
+  // Per-joint PID and the command.
+  cmd = hal::JointCommand{};
+  for (std::size_t i = 0; i < n_; ++i) {
+    const config::JointConfig& j = cfg_.joints[i];
+    const double e = q[i] - s.position_rad[i];
+    const double e_dot = qd[i] - s.velocity_rad_s[i];
+    const double u = pid_[i].update(e, e_dot, dt);
+    if (interface_ == hal::CommandInterface::effort) {
+      cmd.position_rad[i] = q[i];
+      cmd.velocity_rad_s[i] = qd[i];
+      cmd.kp[i] = j.impedance_kp;
+      cmd.kd[i] = j.impedance_kd;
+      cmd.effort_nm[i] = u;
+    } else {
+      cmd.position_rad[i] = q[i] + u;
+      cmd.velocity_rad_s[i] = qd[i];
+    }
+    if (!std::isfinite(cmd.position_rad[i]) || !std::isfinite(cmd.effort_nm[i])) {
+      return finish(StopReason::non_finite, static_cast<int>(i), cmd);
+    }
+    rec.q_ref[i] = q[i];
+    rec.effort[i] = u;
+  }
+  rec.stroke = stroke;
+  rec.pen_down = ref_pen_down_ ? 1 : 0;
+  rec.phase = phase_;
+  const Vector3d pm = table_of(rec.q);
+  for (int k = 0; k < 3; ++k) {
+    rec.p_ref_m[static_cast<std::size_t>(k)] = ref_table_[k];
+    rec.p_meas_m[static_cast<std::size_t>(k)] = pm[k];
+  }
+  return true;
+}
+
+std::string Controller::describe() const {
+  std::string s = to_string(reason_);
+  if (fault_joint_ >= 0 && static_cast<std::size_t>(fault_joint_) < n_) {
+    s += " (" + cfg_.joints[static_cast<std::size_t>(fault_joint_)].name + ")";
+  }
+  return s;
+}
+
+}  // namespace sketchbot::rt

@@ -1,0 +1,116 @@
+#include "sketchbot/rt/preflight.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace sketchbot::rt {
+
+using Eigen::Vector3d;
+using kinematics::DrivenJoints;
+using kinematics::IkStatus;
+
+namespace {
+
+std::string where_point(const Plan& plan, int stroke, int point, const Vector3d& p) {
+  char buf[200];
+  const Stroke& s = plan.strokes[static_cast<std::size_t>(stroke)];
+  std::snprintf(buf, sizeof buf, "%s:%d:%d: stroke %d, point %d (x %.4f, y %.4f, z %.4f m)",
+                plan.source_file.c_str(), s.mark.line, s.mark.column, stroke, point, p.x(), p.y(),
+                p.z());
+  return buf;
+}
+
+std::string where_sample(const Plan& plan, const Segment& seg, double t, const Vector3d& p) {
+  char buf[240];
+  const Stroke& s = plan.strokes[static_cast<std::size_t>(seg.stroke)];
+  switch (seg.kind) {
+    case SegmentKind::draw:
+      std::snprintf(buf, sizeof buf, "%s:%d:%d: stroke %d, between points %d and %d",
+                    plan.source_file.c_str(), s.mark.line, s.mark.column, seg.stroke, seg.point,
+                    seg.point + 1);
+      break;
+    case SegmentKind::lift:
+      std::snprintf(buf, sizeof buf, "%s:%d:%d: lifting the pen after stroke %d",
+                    plan.source_file.c_str(), s.mark.line, s.mark.column, seg.stroke);
+      break;
+    case SegmentKind::travel:
+      std::snprintf(buf, sizeof buf, "%s:%d:%d: pen-up move to stroke %d", plan.source_file.c_str(),
+                    s.mark.line, s.mark.column, seg.stroke);
+      break;
+    case SegmentKind::lower:
+      std::snprintf(buf, sizeof buf, "%s:%d:%d: lowering the pen onto stroke %d",
+                    plan.source_file.c_str(), s.mark.line, s.mark.column, seg.stroke);
+      break;
+  }
+  char tail[120];
+  std::snprintf(tail, sizeof tail, ", t = %.3f s (x %.4f, y %.4f, z %.4f m)", t, p.x(), p.y(),
+                p.z());
+  return std::string(buf) + tail;
+}
+
+}  // namespace
+
+PreflightResult preflight(const Plan& plan, const TimedPath& path, const PathGeometry& g,
+                          double period_s) {
+  PreflightResult r;
+  // Every vertex, on the paper and lifted.
+  DrivenJoints seed = DrivenJoints::Zero();
+  for (std::size_t i = 0; i < plan.strokes.size(); ++i) {
+    const Stroke& s = plan.strokes[i];
+    for (std::size_t k = 0; k < s.points_m.size(); ++k) {
+      for (double z : {g.drawing_height_m, g.drawing_height_m + g.lift_m}) {
+        const bool lifted_matters = k == 0 || k + 1 == s.points_m.size();
+        if (z != g.drawing_height_m && !lifted_matters) continue;
+        const Vector3d p(s.points_m[k][0], s.points_m[k][1], z);
+        DrivenJoints q;
+        const IkStatus st = table_ik(g, p, seed, q);
+        ++r.samples;
+        if (st != IkStatus::ok) {
+          r.ok = false;
+          r.message = where_point(plan, static_cast<int>(i), static_cast<int>(k), p) + ": " +
+                      std::string(kinematics::message(st)) +
+                      (z != g.drawing_height_m ? " (with the pen lifted)" : "");
+          return r;
+        }
+        seed = q;
+      }
+    }
+  }
+  // Every cycle's sample, and the joint speed between consecutive ones.
+  DrivenJoints prev = DrivenJoints::Zero();
+  bool have_prev = false;
+  const auto n = static_cast<long>(std::ceil(path.duration_s() / period_s));
+  for (long k = 0; k <= n; ++k) {
+    const double t = std::min(path.duration_s(), static_cast<double>(k) * period_s);
+    const PathSample s = path.sample(t);
+    DrivenJoints q;
+    const IkStatus st = table_ik(g, s.p_m, have_prev ? prev : seed, q);
+    ++r.samples;
+    const Segment& seg = path.segments()[static_cast<std::size_t>(s.segment)];
+    if (st != IkStatus::ok) {
+      r.ok = false;
+      r.message = where_sample(plan, seg, t, s.p_m) + ": " + std::string(kinematics::message(st));
+      return r;
+    }
+    if (have_prev) {
+      for (int j = 0; j < 3; ++j) {
+        const double ratio =
+            std::abs(q[j] - prev[j]) / period_s / g.max_speed_rad_s[static_cast<std::size_t>(j)];
+        r.peak_speed_ratio = std::max(r.peak_speed_ratio, ratio);
+        if (ratio > 1.0) {
+          char buf[120];
+          std::snprintf(buf, sizeof buf, ": joint %d would move at %.2f× its speed limit", j,
+                        ratio);
+          r.ok = false;
+          r.message = where_sample(plan, seg, t, s.p_m) + buf;
+          return r;
+        }
+      }
+    }
+    prev = q;
+    have_prev = true;
+  }
+  return r;
+}
+
+}  // namespace sketchbot::rt

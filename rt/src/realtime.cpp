@@ -1,0 +1,67 @@
+#include "sketchbot/rt/realtime.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <cerrno>
+#include <cstring>
+
+namespace sketchbot::rt {
+
+void prefault_stack(std::size_t bytes) noexcept {
+  constexpr std::size_t kMax = 1024 * 1024;
+  volatile unsigned char buf[kMax];
+  const std::size_t n = bytes < kMax ? bytes : kMax;
+  for (std::size_t i = 0; i < n; i += 4096) buf[i] = 0;
+  asm volatile("" : : "r"(buf) : "memory");  // the writes are the point
+}
+
+RealtimeReport apply_realtime(const config::LoopConfig& loop) {
+  RealtimeReport r;
+  auto refused = [&](const std::string& what, int err) {
+    const std::string msg = what + ": " + std::strerror(err) +
+                            (err == EPERM ? " (needs root, CAP_SYS_NICE / CAP_IPC_LOCK, or "
+                                            "rtprio/memlock limits in /etc/security/limits.conf)"
+                                          : "");
+    if (loop.on_permission_denied == config::PermissionPolicy::refuse) {
+      r.ok = false;
+      r.error = msg + "; loop.on_permission_denied is 'refuse'";
+      return false;
+    }
+    r.warnings.push_back(msg);
+    return true;
+  };
+  if (loop.lock_memory) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+      r.applied.push_back("memory locked (mlockall)");
+      prefault_stack();
+    } else if (!refused("mlockall(MCL_CURRENT | MCL_FUTURE)", errno)) {
+      return r;
+    }
+  }
+  if (loop.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(static_cast<unsigned>(loop.cpu), &set);
+    const int e = pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+    if (e == 0) {
+      r.applied.push_back("pinned to CPU " + std::to_string(loop.cpu));
+    } else if (!refused("CPU affinity " + std::to_string(loop.cpu), e)) {
+      return r;
+    }
+  }
+  if (loop.priority > 0) {
+    sched_param p{};
+    p.sched_priority = loop.priority;
+    const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+    if (e == 0) {
+      r.applied.push_back("SCHED_FIFO priority " + std::to_string(loop.priority));
+    } else if (!refused("SCHED_FIFO priority " + std::to_string(loop.priority), e)) {
+      return r;
+    }
+  }
+  return r;
+}
+
+}  // namespace sketchbot::rt

@@ -1,0 +1,68 @@
+#include "sketchbot/rt/timing.hpp"
+
+#include <cstdio>
+
+namespace sketchbot::rt {
+
+double Histogram::percentile_us(double p) const noexcept {
+  if (count_ == 0) return 0;
+  const double target = p * static_cast<double>(count_);
+  std::uint64_t seen = 0;
+  for (std::size_t i = 0; i < bins_.size(); ++i) {
+    seen += bins_[i];
+    if (static_cast<double>(seen) >= target) {
+      if (i == bins_.size() - 1) return static_cast<double>(max_ns_) / 1000.0;
+      return static_cast<double>(i + 1);
+    }
+  }
+  return static_cast<double>(max_ns_) / 1000.0;
+}
+
+namespace {
+std::string line(const char* name, const Histogram& h) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "%-13s min %8.1f  avg %8.1f  p50 %6.0f  p99 %6.0f  p99.9 %6.0f  max %8.1f us\n",
+                name, static_cast<double>(h.min_ns()) / 1000.0, h.avg_ns() / 1000.0,
+                h.percentile_us(0.5), h.percentile_us(0.99), h.percentile_us(0.999),
+                static_cast<double>(h.max_ns()) / 1000.0);
+  return buf;
+}
+std::string json_of(const Histogram& h) {
+  char buf[320];
+  std::snprintf(
+      buf, sizeof buf,
+      "{\"count\": %llu, \"min_us\": %.3f, \"avg_us\": %.3f, \"p50_us\": %.0f, "
+      "\"p99_us\": %.0f, \"p999_us\": %.0f, \"max_us\": %.3f, \"overflow\": %llu}",
+      static_cast<unsigned long long>(h.count()), static_cast<double>(h.min_ns()) / 1000.0,
+      h.avg_ns() / 1000.0, h.percentile_us(0.5), h.percentile_us(0.99), h.percentile_us(0.999),
+      static_cast<double>(h.max_ns()) / 1000.0, static_cast<unsigned long long>(h.overflow()));
+  return buf;
+}
+}  // namespace
+
+std::string LoopTiming::summary() const {
+  char head[200];
+  std::snprintf(head, sizeof head,
+                "loop: %llu cycles of %.3f ms (%s clock), %llu overruns, %llu missed slots\n",
+                static_cast<unsigned long long>(cycles), static_cast<double>(period_ns) / 1e6,
+                real_clock ? "real" : "virtual", static_cast<unsigned long long>(overruns),
+                static_cast<unsigned long long>(missed_slots));
+  std::string s = head;
+  if (real_clock) s += line("wake latency", wake_latency);
+  s += line("compute", compute);
+  return s;
+}
+
+std::string LoopTiming::json() const {
+  char head[200];
+  std::snprintf(head, sizeof head,
+                "{\"cycles\": %llu, \"period_ms\": %.3f, \"clock\": \"%s\", \"overruns\": %llu, "
+                "\"missed_slots\": %llu,\n \"wake_latency\": ",
+                static_cast<unsigned long long>(cycles), static_cast<double>(period_ns) / 1e6,
+                real_clock ? "real" : "virtual", static_cast<unsigned long long>(overruns),
+                static_cast<unsigned long long>(missed_slots));
+  return std::string(head) + json_of(wake_latency) + ",\n \"compute\": " + json_of(compute) + "}\n";
+}
+
+}  // namespace sketchbot::rt
