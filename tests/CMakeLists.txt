@@ -35,6 +35,11 @@ sketchbot_test(
   DEPS sketchbot::kinematics)
 sketchbot_test(NAME sketchd_process SOURCES rt/sketchd_process_test.cpp rt/sketchd_cli_test.cpp
                DEPS sketchbot::rt NEEDS sketchd)
+sketchbot_test(
+  NAME rt
+  SOURCES rt/plan_test.cpp rt/pid_test.cpp rt/timed_path_test.cpp rt/controller_test.cpp
+          rt/timing_test.cpp rt/loop_alloc_test.cpp support/alloc_counter.cpp
+  DEPS sketchbot::rt)
 sketchbot_test(NAME tools SOURCES tools/sketch_kin_test.cpp tools/sketch_calibrate_test.cpp
                                   tools/sketch_sim_test.cpp
                DEPS sketchbot::config Eigen3::Eigen NEEDS sketch-kin sketch-calibrate sketch-sim)

@@ -1,0 +1,233 @@
+// The controller and its supervisor on the loopback backend (virtual clock): drawing, and
+// every stop ending in its safe state (pen lifted when it was down, held, stiffness off).
+#include <CppUTest/TestHarness.h>
+
+#include <atomic>
+#include <cmath>
+#include <memory>
+
+#include "rt/rt_fixtures.hpp"
+#include "sketchbot/hal/loopback/loopback_backend.hpp"
+#include "sketchbot/hal/make_backend.hpp"
+#include "sketchbot/rt/controller.hpp"
+#include "sketchbot/rt/loop.hpp"
+
+using namespace sketchbot;
+using namespace sketchbot::rt;
+
+namespace {
+
+struct Rig {
+  config::RobotConfig cfg = test::loopback_config();
+  hal::VirtualClock clock;
+  std::unique_ptr<hal::Backend> backend;
+  std::unique_ptr<PathGeometry> g;
+  std::unique_ptr<TimedPath> path;
+  std::unique_ptr<Controller> ctl;
+  hal::SpscRing<LogRecord> ring{1 << 15};
+  LoopTiming timing;
+  std::atomic<bool> stop{false};
+  std::vector<LogRecord> records;
+
+  explicit Rig(const Plan& plan = test::squares(1)) { build(plan); }
+  void build(const Plan& plan) {
+    std::string error;
+    g = std::make_unique<PathGeometry>(*path_geometry(cfg, error));
+    path = std::make_unique<TimedPath>(*TimedPath::build(plan, cfg.motion, *g, error));
+    backend = hal::make_backend(cfg, clock, error);
+    if (!backend->configure().ok || !backend->activate().ok) FAIL("backend start-up");
+    hal::JointState s;
+    backend->read(s);
+    ctl = std::make_unique<Controller>(cfg, *g, *path, backend->command_interface());
+    const hal::StepResult r = ctl->start(s);
+    if (!r.ok) FAIL(r.message.c_str());
+  }
+  hal::sim::ActuatorSimulator& sim() {
+    return static_cast<hal::LoopbackBackend&>(*backend).simulator();
+  }
+  LoopResult run(std::uint64_t max_cycles = 0) {
+    LoopOptions o;
+    o.real_clock = false;
+    o.virtual_clock = &clock;
+    o.max_cycles = max_cycles;
+    const LoopResult r = run_loop(o, *backend, *ctl, timing, &ring, stop);
+    LogRecord rec;
+    while (ring.pop(rec)) records.push_back(rec);
+    backend->deactivate();  // what sketchd does after every run: stiffness off
+    return r;
+  }
+  bool all_motors_off() {
+    for (std::size_t i = 0; i < sim().joint_count(); ++i) {
+      if (sim().motor_mode(i)) return false;
+    }
+    return true;
+  }
+  bool saw(Phase p) const {
+    for (const LogRecord& r : records) {
+      if (r.phase == p) return true;
+    }
+    return false;
+  }
+};
+
+}  // namespace
+
+TEST_GROUP(Controller){};
+
+TEST(Controller, DrawsTheSquareWithinHalfAMillimetre) {
+  Rig rig;
+  rig.run();
+  CHECK(rig.ctl->reason() == StopReason::done);
+  LONGS_EQUAL(0, exit_code(rig.ctl->reason()));
+  double sum = 0;
+  int n = 0;
+  for (const LogRecord& r : rig.records) {
+    if (r.pen_down == 0) continue;
+    double sq = 0;
+    for (int k = 0; k < 3; ++k) sq += std::pow(r.p_ref_m[k] - r.p_meas_m[k], 2);
+    sum += sq;
+    ++n;
+  }
+  CHECK(n > 500);
+  const double rms = std::sqrt(sum / n);
+  CHECK_TEXT(rms < 0.5e-3, std::to_string(rms).c_str());
+  CHECK(rig.saw(Phase::approach) && rig.saw(Phase::draw) && rig.saw(Phase::ret));
+  CHECK(rig.all_motors_off());
+}
+
+TEST(Controller, ASignalWhileDrawingLiftsThePenHoldsAndStops) {
+  Rig rig;
+  // Stop in the middle of the first stroke, pen down.
+  const std::uint64_t at = 400;
+  rig.run(at);
+  CHECK(rig.ctl->reason() == StopReason::signal);
+  LONGS_EQUAL(3, exit_code(rig.ctl->reason()));
+  CHECK(rig.records[at - 1].pen_down == 1);
+  double z0 = 0, z1 = 0;
+  bool lifted = false;
+  for (const LogRecord& r : rig.records) {
+    if (r.phase == Phase::stop_lift && z0 == 0) z0 = r.p_ref_m[2] + 1e-12;
+    if (r.phase == Phase::stop_hold) {
+      z1 = r.p_ref_m[2];
+      lifted = true;
+    }
+  }
+  CHECK(lifted);
+  DOUBLES_EQUAL(rig.cfg.table.pen_up_lift_m, z1 - rig.cfg.table.drawing_height_m, 1e-6);
+  CHECK(z0 < z1);
+  // The stop took lift + hold time, not more.
+  const double stop_s = rig.cfg.safety.stop_lift_s + rig.cfg.safety.stop_hold_s;
+  DOUBLES_EQUAL(at * 0.01 + stop_s, rig.records.back().t_s, 0.03);
+  CHECK(rig.all_motors_off());
+}
+
+TEST(Controller, AStuckEncoderTripsTheTrackingBound) {
+  Rig rig;
+  rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::stuck_encoder, 0, 50, 0});
+  rig.run();
+  CHECK(rig.ctl->reason() == StopReason::tracking_error);
+  LONGS_EQUAL(8, exit_code(rig.ctl->reason()));
+  LONGS_EQUAL(0, rig.ctl->fault_joint());
+  STRCMP_EQUAL("tracking error (RShoulderPitch)", rig.ctl->describe().c_str());
+  CHECK(rig.saw(Phase::stop_hold));
+  CHECK(rig.all_motors_off());
+}
+
+TEST(Controller, ASilentActuatorIsAFeedbackTimeoutOrABackendFault) {
+  {
+    Rig rig;
+    rig.cfg.safety.feedback_timeout_cycles = 2;  // before the backend's own 3 silent cycles
+    rig.build(test::squares(1));
+    rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::silent, 3, 100, 0});
+    rig.run();
+    CHECK(rig.ctl->reason() == StopReason::feedback_timeout);
+    LONGS_EQUAL(5, exit_code(rig.ctl->reason()));
+    CHECK(!rig.saw(Phase::stop_lift));     // no control through a silent joint: straight to off
+    CHECK(rig.all_motors_off() == false);  // the silent one cannot hear 'exit motor mode'
+  }
+  {
+    Rig rig;
+    rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::silent, 3, 100, 0});
+    rig.run();
+    CHECK(rig.ctl->reason() == StopReason::backend_fault);
+    LONGS_EQUAL(4, exit_code(rig.ctl->reason()));
+  }
+}
+
+TEST(Controller, ANanReplyIsABackendFaultAndStopsAtOnce) {
+  Rig rig;
+  rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::nan, 1, 80, 0});
+  const LoopResult r = rig.run();
+  CHECK(rig.ctl->reason() == StopReason::backend_fault);
+  CHECK(r.cycles < 90);
+  CHECK(rig.all_motors_off());
+}
+
+TEST(Controller, NonFiniteMeasurementsJointLimitsAndOverrunsAreEachCaught) {
+  Rig rig;
+  hal::JointState s;
+  hal::JointCommand cmd;
+  LogRecord rec;
+  hal::Backend& be = *rig.backend;
+  be.read(s);
+  // A NaN measurement: finish at once, limp command.
+  {
+    Controller c(rig.cfg, *rig.g, *rig.path, hal::CommandInterface::effort);
+    CHECK(c.start(s).ok);
+    hal::JointState bad = s;
+    bad.velocity_rad_s[2] = std::nan("");
+    CHECK(!c.step(0, 0.01, bad, hal::Status::ok, false, false, cmd, rec));
+    CHECK(c.reason() == StopReason::non_finite);
+    LONGS_EQUAL(6, exit_code(c.reason()));
+    DOUBLES_EQUAL(0, cmd.effort_nm[0] + cmd.kp[0] + cmd.kd[0], 0);
+  }
+  // A joint beyond its limit (and margin): controlled stop.
+  {
+    Controller c(rig.cfg, *rig.g, *rig.path, hal::CommandInterface::effort);
+    CHECK(c.start(s).ok);
+    hal::JointState bad = s;
+    bad.position_rad[3] = rig.cfg.joints[3].max_rad + 0.05;
+    CHECK(c.step(0, 0.01, bad, hal::Status::ok, false, false, cmd, rec));
+    CHECK(c.reason() == StopReason::joint_limit);
+    LONGS_EQUAL(3, c.fault_joint());
+    LONGS_EQUAL(7, exit_code(c.reason()));
+    int k = 1;
+    while (c.step(0.01 * k, 0.01, s, hal::Status::ok, false, false, cmd, rec) && k < 1000) ++k;
+    CHECK(c.phase() == Phase::finished);
+  }
+  // The loop's overrun escalation.
+  {
+    Controller c(rig.cfg, *rig.g, *rig.path, hal::CommandInterface::effort);
+    CHECK(c.start(s).ok);
+    c.step(0, 0.01, s, hal::Status::ok, false, true, cmd, rec);
+    CHECK(c.reason() == StopReason::overrun);
+    LONGS_EQUAL(9, exit_code(c.reason()));
+  }
+  // A backend fault: finish at once.
+  {
+    Controller c(rig.cfg, *rig.g, *rig.path, hal::CommandInterface::effort);
+    CHECK(c.start(s).ok);
+    CHECK(!c.step(0, 0.01, s, hal::Status::fault, false, false, cmd, rec));
+    CHECK(c.reason() == StopReason::backend_fault);
+  }
+  rig.backend->deactivate();
+}
+
+TEST(Controller, PositionBackendsGetTheCorrectionOnTopOfTheReference) {
+  Rig rig;
+  hal::JointState s;
+  rig.backend->read(s);
+  Controller c(rig.cfg, *rig.g, *rig.path, hal::CommandInterface::position);
+  CHECK(c.start(s).ok);
+  hal::JointState off = s;
+  off.position_rad[0] -= 0.01;  // 10 mrad behind
+  hal::JointCommand cmd;
+  LogRecord rec;
+  c.step(0, 0.01, off, hal::Status::ok, false, false, cmd, rec);
+  const config::PidGains& pid = rig.cfg.joints[0].pid;
+  // reference (= the start pose at t = 0) + kp·e + ki·e·dt
+  DOUBLES_EQUAL(s.position_rad[0] + pid.kp * 0.01 + pid.ki * 0.01 * 0.01, cmd.position_rad[0],
+                1e-9);
+  DOUBLES_EQUAL(0, cmd.kp[0], 0);
+  rig.backend->deactivate();
+}
