@@ -27,7 +27,8 @@ joints:
   - name: RShoulderPitch            # the yaw joint of the reduced model
     limits_rad: [-1.5, 1.5]
     max_speed_rad_s: 6.0
-    pid: {kp: 40.0, ki: 10.0, kd: 1.0, integral_limit: 2.0, output_limit: 12.0, derivative_cutoff_hz: 40}
+    pid: {kp: 5.0, ki: 50.0, kd: 0.0, integral_limit: 3.0, output_limit: 12.0, derivative_cutoff_hz: 40}
+    impedance: {kp: 100.0, kd: 3.9}   # the actuator's own law: about 41 rad/s, damping 0.8
     can_id: 1
     can_reply_id: 0
     actuator: &ak80_9
@@ -36,7 +37,8 @@ joints:
   - name: RShoulderRoll             # shoulder, parallel to the elbow
     limits_rad: [-1.4, 0.3]
     max_speed_rad_s: 6.0
-    pid: {kp: 60.0, ki: 15.0, kd: 1.5, integral_limit: 3.0, output_limit: 15.0, derivative_cutoff_hz: 40}
+    pid: {kp: 5.0, ki: 50.0, kd: 0.0, integral_limit: 3.0, output_limit: 15.0, derivative_cutoff_hz: 40}
+    impedance: {kp: 100.0, kd: 3.9}
     can_id: 2
     can_reply_id: 0
     actuator: *ak80_9
@@ -44,7 +46,8 @@ joints:
   - name: RElbowRoll                # elbow
     limits_rad: [0.05, 2.4]
     max_speed_rad_s: 6.0
-    pid: {kp: 30.0, ki: 8.0, kd: 0.8, integral_limit: 1.5, output_limit: 10.0, derivative_cutoff_hz: 40}
+    pid: {kp: 2.0, ki: 20.0, kd: 0.0, integral_limit: 1.5, output_limit: 10.0, derivative_cutoff_hz: 40}
+    impedance: {kp: 35.0, kd: 1.3}
     can_id: 3
     can_reply_id: 0
     actuator: *ak80_9

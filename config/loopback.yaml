@@ -111,7 +111,7 @@ backend:
   bus: inprocess
   silent_cycles: 3                  # a joint silent for 3 cycles (30 ms) is a fault
   bitrate_bit_s: 1000000            # for the bus-load figure
-  sim_substep_s: 0.0005             # simulator RK4 sub-step
+  sim_substep_s: 0.001              # simulator RK4 sub-step (10 per cycle)
 
 tool:
   pen_offset_m: [0.0, 0.0, 0.0]     # pen tip on the forearm axis at HandOffsetX

@@ -60,7 +60,7 @@ sketchbot_test(NAME hal_backends SOURCES hal/mit_backend_test.cpp hal/backend_al
 add_executable(test_hil hil/hil_test.cpp)
 target_link_libraries(test_hil PRIVATE sketchbot_defaults sketchbot_test_support
                                        sketchbot::hal_backends)
-add_dependencies(test_hil sketch-sim)
+add_dependencies(test_hil sketch-sim sketchd)
 add_library(sketchbot_uml_shim SHARED hil/uml_xstate_shim.cpp)
 target_link_libraries(sketchbot_uml_shim PRIVATE sketchbot_defaults ${CMAKE_DL_LIBS})
 if(SKETCHBOT_SANITIZE STREQUAL "")

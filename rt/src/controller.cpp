@@ -178,6 +178,7 @@ hal::StepResult Controller::start(const hal::JointState& s) {
   ref_ = q_home_;
   ref_rate_ = {};
   ref_table_ = table_of(q_home_);
+  anchored_ = false;
   return hal::StepResult::success();
 }
 
@@ -219,6 +220,17 @@ bool Controller::step(double t, double dt, const hal::JointState& s, hal::Status
       return finish(StopReason::non_finite, static_cast<int>(i), cmd);
     }
   }
+  // The first cycle starts the approach where the arm is now.
+  if (!anchored_) {
+    anchored_ = true;
+    for (std::size_t i = 0; i < n_; ++i) q_home_[i] = ref_[i] = s.position_rad[i];
+    const double draw_s = t_draw_end_ - t_approach_end_;
+    const double return_s = t_return_end_ - t_draw_end_;
+    t_approach_end_ = t + move_time(q_home_, q_start_);
+    t_draw_end_ = t_approach_end_ + draw_s;
+    t_return_end_ = t_draw_end_ + std::max(return_s, move_time(q_end_, q_home_));
+  }
+
   for (std::size_t i = 0; i < n_; ++i) {
     const config::JointConfig& j = cfg_.joints[i];
     const double m = cfg_.safety.limit_margin_rad;

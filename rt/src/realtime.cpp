@@ -4,7 +4,11 @@
 #include <sched.h>
 #include <sys/mman.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 
 namespace sketchbot::rt {
@@ -52,6 +56,19 @@ RealtimeReport apply_realtime(const config::LoopConfig& loop) {
     }
   }
   if (loop.priority > 0) {
+    // Keep the CPUs out of deep idle states while we run, as cyclictest does by default:
+    // waking from them costs tens of microseconds of latency. Held open until exit.
+    static int dma_latency_fd = -1;
+    if (dma_latency_fd < 0) {
+      dma_latency_fd = ::open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
+      const std::int32_t zero = 0;
+      if (dma_latency_fd >= 0 && ::write(dma_latency_fd, &zero, sizeof zero) == sizeof zero) {
+        r.applied.push_back("CPU idle states limited (/dev/cpu_dma_latency = 0 us)");
+      } else {
+        r.warnings.push_back(std::string("/dev/cpu_dma_latency: ") + std::strerror(errno) +
+                             " (deep CPU idle states add wake-up latency)");
+      }
+    }
     sched_param p{};
     p.sched_priority = loop.priority;
     const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);

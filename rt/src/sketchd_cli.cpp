@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 
 #include "sketchbot/config/loader.hpp"
@@ -193,6 +194,17 @@ int run_sketchd(const SketchdOptions& options) {
       path->pen_down_length_m() * 1e3, path->pen_up_length_m() * 1e3, pf.samples,
       pf.peak_speed_ratio * 100);
   if (options.check_only) return 0;
+  // Output folders are created; the files themselves appear only when complete.
+  for (const std::string* out : {&options.log_path, &options.stats_path}) {
+    const std::filesystem::path parent = std::filesystem::path(*out).parent_path();
+    std::error_code ec;
+    if (!out->empty() && !parent.empty()) std::filesystem::create_directories(parent, ec);
+    if (ec) {
+      std::fprintf(stderr, "sketchd: %s: cannot create the folder: %s\n", out->c_str(),
+                   ec.message().c_str());
+      return 1;
+    }
+  }
 
   // Start-up: backend, real-time settings, log.
   const bool real =
@@ -223,6 +235,13 @@ int run_sketchd(const SketchdOptions& options) {
     backend->close();
     return 1;
   }
+  // Everything that takes time is ready before the actuators are energised: between
+  // activate() and the first cycle they hold no position.
+  hal::SpscRing<LogRecord> ring(8192);
+  std::vector<std::string> names;
+  for (const auto& j : cfg->joints) names.push_back(j.name);
+  Controller controller(*cfg, *geometry, *path, backend->command_interface());
+  LogWriter writer(ring, names);
   if (hal::StepResult r = backend->activate(); !r.ok) {
     std::fprintf(stderr, "sketchd: backend: %s\n", r.message.c_str());
     backend->deactivate();
@@ -231,23 +250,15 @@ int run_sketchd(const SketchdOptions& options) {
   }
   hal::JointState state;
   hal::Status st = backend->read(state);
-  Controller controller(*cfg, *geometry, *path, backend->command_interface());
   hal::StepResult started = st == hal::Status::fault
                                 ? hal::StepResult::failure("the backend's first read failed")
                                 : controller.start(state);
+  if (started.ok && !writer.open(options.log_path, isatty(2) == 1, path->stroke_count(),
+                                 controller.total_time_s(), error)) {
+    started = hal::StepResult::failure(error);
+  }
   if (!started.ok) {
     std::fprintf(stderr, "sketchd: %s\n", started.message.c_str());
-    backend->deactivate();
-    backend->close();
-    return 1;
-  }
-  hal::SpscRing<LogRecord> ring(8192);
-  std::vector<std::string> names;
-  for (const auto& j : cfg->joints) names.push_back(j.name);
-  LogWriter writer(ring, names);
-  if (!writer.open(options.log_path, isatty(2) == 1, path->stroke_count(),
-                   controller.total_time_s(), error)) {
-    std::fprintf(stderr, "sketchd: %s\n", error.c_str());
     backend->deactivate();
     backend->close();
     return 1;

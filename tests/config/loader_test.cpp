@@ -504,7 +504,7 @@ TEST(ConfigCan, ReadsActuatorAndSimBlocks) {
   DOUBLES_EQUAL(1.0, *j.sim->initial_rad, 0);
   CHECK(!cfg->joints[2].sim->initial_rad.has_value());
   LONGS_EQUAL(3, cfg->backend.silent_cycles);
-  DOUBLES_EQUAL(0.0005, cfg->backend.sim_substep_s, 0);
+  DOUBLES_EQUAL(0.001, cfg->backend.sim_substep_s, 0);
 }
 
 TEST(ConfigCan, ShippedCanConfigsLoad) {

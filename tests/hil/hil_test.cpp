@@ -327,3 +327,30 @@ TEST(HilBackend, TheLoopbackBackendRunsItsSimulatorOnVcanToo) {
   DOUBLES_EQUAL(0.3, state.position_rad[3], 0.02);
   CHECK(be->deactivate().ok);
 }
+
+TEST_GROUP(HilSketchd) {
+  std::string dir;
+  void setup() override {
+    dir = test::temp_dir("hil-sketchd");
+  }
+};
+
+TEST(HilSketchd, DrawsASquareAgainstSketchSimOnVcan) {
+  std::ofstream(dir + "/square.yaml") << "version: 1\nunits: m\nframe: table\nstrokes:\n"
+                                         "  - points: [[0.03, 0.02], [0.09, 0.02], [0.09, 0.06], "
+                                         "[0.03, 0.06], [0.03, 0.02]]\n";
+  Child sim(sim_program(), {"--iface", "vcan0", "--config", test::source("config/vcan-hil.yaml")});
+  CHECK_TEXT(sim.wait_for("ready on vcan0", 5000), sim.output().c_str());
+  const auto r = test::run_process(test::bin("sketchd"),
+                                   {"--config", test::source("config/vcan-hil.yaml"), "--plan",
+                                    dir + "/square.yaml", "--log", dir + "/log.csv"});
+  CHECK_TEXT(r.exit_code == 0, (r.out + r.err).c_str());
+  STRCMP_CONTAINS("sketchd: done after", r.out.c_str());
+  // Inside user-mode Linux timing is loose; the arm still draws within a millimetre.
+  const auto at = r.out.find("tracking (pen down, table frame): RMS ");
+  CHECK(at != std::string::npos);
+  const double rms_mm = std::stod(r.out.substr(at + 38));
+  CHECK_TEXT(rms_mm < 1.0, r.out.c_str());
+  LONGS_EQUAL(0, sim.stop());
+  CHECK_TEXT(sim.output().find("0 ignored") != std::string::npos, sim.output().c_str());
+}

@@ -219,15 +219,18 @@ TEST(Controller, PositionBackendsGetTheCorrectionOnTopOfTheReference) {
   rig.backend->read(s);
   Controller c(rig.cfg, *rig.g, *rig.path, hal::CommandInterface::position);
   CHECK(c.start(s).ok);
-  hal::JointState off = s;
-  off.position_rad[0] -= 0.01;  // 10 mrad behind
   hal::JointCommand cmd;
   LogRecord rec;
-  c.step(0, 0.01, off, hal::Status::ok, false, false, cmd, rec);
+  CHECK(c.step(0, 0.01, s, hal::Status::ok, false, false, cmd, rec));  // anchors: no error
+  DOUBLES_EQUAL(s.position_rad[0], cmd.position_rad[0], 1e-12);
+  hal::JointState off = s;
+  off.position_rad[0] -= 0.01;  // 10 mrad behind
+  CHECK(c.step(0.01, 0.01, off, hal::Status::ok, false, false, cmd, rec));
   const config::PidGains& pid = rig.cfg.joints[0].pid;
-  // reference (= the start pose at t = 0) + kp·e + ki·e·dt
-  DOUBLES_EQUAL(s.position_rad[0] + pid.kp * 0.01 + pid.ki * 0.01 * 0.01, cmd.position_rad[0],
-                1e-9);
+  const double e = rec.q_ref[0] - off.position_rad[0];
+  CHECK(e > 0.009);
+  // reference + kp·e + ki·e·dt (the integral's first step; the anchoring step added nothing)
+  DOUBLES_EQUAL(rec.q_ref[0] + pid.kp * e + pid.ki * e * 0.01, cmd.position_rad[0], 1e-9);
   DOUBLES_EQUAL(0, cmd.kp[0], 0);
   rig.backend->deactivate();
 }

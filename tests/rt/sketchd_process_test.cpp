@@ -2,8 +2,11 @@
 #include <CppUTest/TestHarness.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <vector>
 
 #include "support/process.hpp"
 
@@ -61,4 +64,124 @@ TEST(SketchdProcess, HelpExitsZero) {
   const auto r = run_process(bin("sketchd"), {"--help"});
   LONGS_EQUAL(0, r.exit_code);
   STRCMP_CONTAINS("usage: sketchd --config FILE", r.out.c_str());
+}
+
+namespace {
+// Columns of a CSV header line, by name.
+int column(const std::string& header, const std::string& name) {
+  int i = 0;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = header.find(',', start);
+    if (header.substr(start, comma - start) == name) return i;
+    if (comma == std::string::npos) return -1;
+    start = comma + 1;
+    ++i;
+  }
+}
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    out.push_back(line.substr(start, comma - start));
+    if (comma == std::string::npos) return out;
+    start = comma + 1;
+  }
+}
+}  // namespace
+
+TEST(SketchdProcess, DrawsTheBundledPlanOnTheLoopbackArmWithinHalfAMillimetre) {
+  const std::string dir = temp_dir("sketchd-draw");
+  const auto r =
+      run_process(bin("sketchd"), {"--config", source("config/loopback.yaml"), "--plan",
+                                   source("examples/plans/house.yaml"), "--log",
+                                   dir + "/out/log.csv", "--stats", dir + "/out/stats.json"});
+  LONGS_EQUAL(0, r.exit_code);
+  STRCMP_CONTAINS("preflight ok", r.out.c_str());
+  STRCMP_CONTAINS("sketchd: done after", r.out.c_str());
+  STRCMP_EQUAL("", r.err.c_str());  // not a terminal: no progress line
+  // The log, read independently of sketchd's own figures.
+  std::istringstream log(read_file(dir + "/out/log.csv"));
+  std::string header;
+  std::getline(log, header);
+  const int pen = column(header, "pen_down");
+  const int rx = column(header, "ref_x_m");
+  const int mx = column(header, "meas_x_m");
+  CHECK(pen >= 0 && rx >= 0 && mx >= 0);
+  CHECK(column(header, "q_ref_RElbowRoll") >= 0);
+  std::string line;
+  double sum = 0;
+  int n = 0, lines = 0;
+  while (std::getline(log, line)) {
+    ++lines;
+    const auto f = split(line);
+    if (f[static_cast<std::size_t>(pen)] != "1") continue;
+    double sq = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double d = std::stod(f[static_cast<std::size_t>(rx + k)]) -
+                       std::stod(f[static_cast<std::size_t>(mx + k)]);
+      sq += d * d;
+    }
+    sum += sq;
+    ++n;
+  }
+  CHECK(lines > 5000);
+  CHECK(n > 2000);
+  const double rms_mm = std::sqrt(sum / n) * 1e3;
+  CHECK_TEXT(rms_mm <= 0.5, std::to_string(rms_mm).c_str());
+  STRCMP_CONTAINS("\"compute\": {\"count\": ", read_file(dir + "/out/stats.json").c_str());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SketchdProcess, CheckWithAPlanRunsThePreflightOnly) {
+  const auto r = run_process(bin("sketchd"), {"--config", source("config/loopback.yaml"), "--plan",
+                                              source("examples/plans/house.yaml"), "--check"});
+  LONGS_EQUAL(0, r.exit_code);
+  STRCMP_CONTAINS("20 strokes, 91 points", r.out.c_str());
+  LONGS_EQUAL(1, std::count(r.out.begin(), r.out.end(), '\n'));
+}
+
+TEST(SketchdProcess, AnUnreachablePlanFailsPreflightAndNothingMoves) {
+  const std::string dir = temp_dir("sketchd-far");
+  std::ofstream(dir + "/far.yaml") << "version: 1\nunits: m\nframe: table\nstrokes:\n"
+                                      "  - points: [[0.02, 0.02], [0.06, 0.03]]\n"
+                                      "  - points: [[0.05, 0.04], [0.40, 0.04]]\n";
+  const auto r = run_process(bin("sketchd"), {"--config", source("config/loopback.yaml"), "--plan",
+                                              dir + "/far.yaml", "--log", dir + "/log.csv"});
+  LONGS_EQUAL(1, r.exit_code);
+  STRCMP_CONTAINS(
+      ("sketchd: preflight failed: " + dir + "/far.yaml:6:5: stroke 1, point 1 (x 0.4000").c_str(),
+      r.err.c_str());
+  CHECK(!std::filesystem::exists(dir + "/log.csv"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SketchdProcess, ABadPlanNamesItsLine) {
+  const std::string dir = temp_dir("sketchd-bad");
+  std::ofstream(dir + "/bad.yaml") << "version: 1\nunits: mm\nframe: table\nstrokes: []\n";
+  const auto r = run_process(
+      bin("sketchd"), {"--config", source("config/loopback.yaml"), "--plan", dir + "/bad.yaml"});
+  LONGS_EQUAL(1, r.exit_code);
+  STRCMP_CONTAINS((dir + "/bad.yaml:2:8: units: expected 'm'").c_str(), r.err.c_str());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SketchdProcess, SigtermDuringARealClockRunIsAControlledStop) {
+  const auto r =
+      run_process("/usr/bin/timeout", {"--preserve-status", "-s", "TERM", "1.5", bin("sketchd"),
+                                       "--config", source("config/loopback.yaml"), "--plan",
+                                       source("examples/plans/house.yaml"), "--clock", "real"});
+  LONGS_EQUAL(3, r.exit_code);
+  STRCMP_CONTAINS("sketchd: stopped by a signal after", r.out.c_str());
+  STRCMP_CONTAINS("wake latency", r.out.c_str());
+  STRCMP_CONTAINS("sketchd: stopped: stopped by a signal", r.err.c_str());
+}
+
+TEST(SketchdProcess, CyclesStopsEarlyWithAControlledStop) {
+  const auto r =
+      run_process(bin("sketchd"), {"--config", source("config/loopback.yaml"), "--plan",
+                                   source("examples/plans/house.yaml"), "--cycles", "300"});
+  LONGS_EQUAL(0, r.exit_code);
+  STRCMP_CONTAINS("sketchd: cycle limit reached after", r.out.c_str());
 }

@@ -19,7 +19,8 @@ double ActuatorModel::accel(const MitLaw& law, double p, double v,
                             double coulomb_sign) const noexcept {
   const double tau_m = clamp(law.kp * (law.p_des - p) + law.kd * (law.v_des - v) + law.t_ff,
                              params_.torque_limit_nm);
-  const double tau_g = -params_.gravity_nm * std::sin(p - params_.gravity_zero_rad);
+  const double tau_g =
+      params_.gravity_nm != 0 ? -params_.gravity_nm * std::sin(p - params_.gravity_zero_rad) : 0.0;
   const double tau =
       tau_m + tau_g - params_.viscous_nm_s_rad * v - params_.coulomb_nm * coulomb_sign;
   return tau / params_.inertia_kg_m2;

@@ -71,7 +71,9 @@ class Controller {
   hal::StepResult start(const hal::JointState& s);
 
   /// One cycle at controller time t_s (0 at start, dt_s after each cycle). Fills `cmd` and
-  /// `rec`. Returns false once finished (the caller deactivates the backend).
+  /// `rec`. Returns false once finished (the caller deactivates the backend). The first call
+  /// starts the approach from the state it is given (bumpless: the arm may have moved since
+  /// start(), e.g. sagged while its actuators were limp).
   bool step(double t_s, double dt_s, const hal::JointState& s, hal::Status status,
             bool stop_requested, bool overrun_fault, hal::JointCommand& cmd,
             LogRecord& rec) noexcept;
@@ -129,6 +131,7 @@ class Controller {
   double stop_t0_ = 0;
   Eigen::Vector3d stop_from_ = Eigen::Vector3d::Zero();
   bool stop_lifts_ = false;
+  bool anchored_ = false;  ///< the first step re-anchors the approach at what it measures
 };
 
 }  // namespace sketchbot::rt

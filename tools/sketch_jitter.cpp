@@ -1,0 +1,246 @@
+// sketch-jitter: the real loop on the real clock, for timing figures.
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "sketchbot/config/loader.hpp"
+#include "sketchbot/hal/make_backend.hpp"
+#include "sketchbot/rt/controller.hpp"
+#include "sketchbot/rt/loop.hpp"
+#include "sketchbot/rt/plan.hpp"
+#include "sketchbot/rt/realtime.hpp"
+#include "sketchbot/rt/timed_path.hpp"
+
+namespace {
+
+using namespace sketchbot;
+
+constexpr std::string_view kUsage =
+    "usage: sketch-jitter --config FILE [--cycles N] [--no-backend] [--stats S.json]\n"
+    "                     [--priority P] [--cpu C] [--mlock]\n"
+    "\n"
+    "Runs sketchd's hard loop on the real clock with the config's loop settings (period,\n"
+    "SCHED_FIFO priority, CPU, memory locking) for N cycles, drawing rectangles in the middle\n"
+    "of the table region, and prints the loop's timing summary: wake-up latency (wake-up time\n"
+    "minus deadline) and compute (wake-up to commands written), min / avg / p50 / p99 / p99.9 /\n"
+    "max in microseconds, overruns. Compare with cyclictest at the same priority "
+    "(docs/jitter.md).\n"
+    "\n"
+    "  --config FILE   robot set-up; its backend is used (a virtual loop.clock is overridden)\n"
+    "  --cycles N      cycles to run (default 6000: one minute at 100 Hz)\n"
+    "  --no-backend    an ideal backend that is always at the reference: timing of the\n"
+    "                  loop and the controller alone\n"
+    "  --stats FILE    the statistics as JSON\n"
+    "  --priority P    override loop.priority (SCHED_FIFO 1..99; 0 = normal scheduling)\n"
+    "  --cpu C         override loop.cpu (-1 = not pinned)\n"
+    "  --mlock         override loop.lock_memory to true\n"
+    "  --help          this text\n"
+    "\n"
+    "Exit codes: 0 ok, 1 bad config or start-up (real-time settings refused under 'refuse'),\n"
+    "2 usage error, 3 interrupted.\n";
+
+// The ideal actuator: it is exactly at the reference it is sent. For timing only.
+class EchoBackend final : public hal::Backend {
+ public:
+  explicit EchoBackend(std::size_t n) : n_(n) {}
+  [[nodiscard]] std::string_view name() const noexcept override { return "echo"; }
+  [[nodiscard]] std::size_t joint_count() const noexcept override { return n_; }
+  [[nodiscard]] hal::CommandInterface command_interface() const noexcept override {
+    return hal::CommandInterface::effort;  // the reference is in position_rad; effort ignored
+  }
+  [[nodiscard]] bool owns_clock() const noexcept override { return false; }
+  hal::StepResult configure() override { return hal::StepResult::success(); }
+  hal::StepResult activate() override { return hal::StepResult::success(); }
+  hal::Status read(hal::JointState& s) noexcept override {
+    s.position_rad = last_.position_rad;
+    s.velocity_rad_s = last_.velocity_rad_s;
+    return hal::Status::ok;
+  }
+  hal::Status write(const hal::JointCommand& c) noexcept override {
+    last_ = c;
+    return hal::Status::ok;
+  }
+  hal::StepResult deactivate() override { return hal::StepResult::success(); }
+  void close() noexcept override {}
+  void set(const hal::JointState& s) { last_.position_rad = s.position_rad; }
+
+ private:
+  std::size_t n_;
+  hal::JointCommand last_{};
+};
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) {
+  g_stop.store(true);
+}
+
+int usage_error(const std::string& m) {
+  std::fprintf(stderr, "sketch-jitter: %s (see --help)\n", m.c_str());
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string config_path, stats_path;
+  unsigned long long cycles = 6000;
+  bool backend_on = true;
+  bool mlock = false;
+  long priority = -1, cpu = -2;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::fwrite(kUsage.data(), 1, kUsage.size(), stdout);
+      return 0;
+    } else if (a == "--no-backend") {
+      backend_on = false;
+    } else if (a == "--mlock") {
+      mlock = true;
+    } else if (a == "--priority" || a == "--cpu") {
+      if (i + 1 >= argc) return usage_error(a + " needs a value");
+      char* end = nullptr;
+      const long v = std::strtol(argv[++i], &end, 10);
+      if (*end != '\0' || (a == "--priority" && (v < 0 || v > 99)) ||
+          (a == "--cpu" && (v < -1 || v > 1023))) {
+        return usage_error(a + " is out of range");
+      }
+      (a == "--priority" ? priority : cpu) = v;
+    } else if (a == "--config" || a == "--stats" || a == "--cycles") {
+      if (i + 1 >= argc) return usage_error(a + " needs a value");
+      const std::string v = argv[++i];
+      if (a == "--config") config_path = v;
+      if (a == "--stats") stats_path = v;
+      if (a == "--cycles") {
+        char* end = nullptr;
+        cycles = std::strtoull(v.c_str(), &end, 10);
+        if (v.empty() || *end != '\0' || cycles == 0)
+          return usage_error("--cycles needs a whole number > 0");
+      }
+    } else {
+      return usage_error("unknown argument '" + a + "'");
+    }
+  }
+  if (config_path.empty()) return usage_error("--config is required");
+  config::Diagnostics diag(config_path);
+  auto cfg = config::load_robot_config(config_path, diag);
+  if (!cfg) {
+    std::fputs(diag.format_all().c_str(), stderr);
+    return 1;
+  }
+  cfg->loop.clock = config::ClockMode::real;
+  if (priority >= 0) cfg->loop.priority = static_cast<int>(priority);
+  if (cpu >= -1) cfg->loop.cpu = static_cast<int>(cpu);
+  if (mlock) cfg->loop.lock_memory = true;
+  std::string error;
+  auto g = rt::path_geometry(*cfg, error);
+  if (!g) {
+    std::fprintf(stderr, "sketch-jitter: %s\n", error.c_str());
+    return 1;
+  }
+  // Rectangles around the middle of the region, enough of them to outlast the run.
+  rt::Plan plan;
+  plan.source_file = "(sketch-jitter rectangles)";
+  const double cx = (cfg->table.x_min_m + cfg->table.x_max_m) / 2;
+  const double cy = (cfg->table.y_min_m + cfg->table.y_max_m) / 2;
+  const double w = (cfg->table.x_max_m - cfg->table.x_min_m) / 4;
+  const double h = (cfg->table.y_max_m - cfg->table.y_min_m) / 4;
+  const double lap_s = 4 * (w + h) / cfg->motion.draw_speed_m_s + 2;
+  const auto laps = static_cast<int>(static_cast<double>(cycles) * cfg->loop.period_s / lap_s) + 2;
+  for (int k = 0; k < laps; ++k) {
+    rt::Stroke s;
+    s.points_m = {
+        {cx - w, cy - h}, {cx + w, cy - h}, {cx + w, cy + h}, {cx - w, cy + h}, {cx - w, cy - h}};
+    plan.strokes.push_back(s);
+  }
+  auto path = rt::TimedPath::build(plan, cfg->motion, *g, error);
+  if (!path) {
+    std::fprintf(stderr, "sketch-jitter: %s\n", error.c_str());
+    return 1;
+  }
+  hal::MonotonicClock clock;
+  std::unique_ptr<hal::Backend> backend;
+  if (backend_on) {
+    backend = hal::make_backend(*cfg, clock, error);
+    if (!backend) {
+      std::fprintf(stderr, "sketch-jitter: %s\n", error.c_str());
+      return 1;
+    }
+  } else {
+    backend = std::make_unique<EchoBackend>(cfg->joints.size());
+  }
+  if (hal::StepResult r = backend->configure(); !r.ok) {
+    std::fprintf(stderr, "sketch-jitter: backend: %s\n", r.message.c_str());
+    return 1;
+  }
+  const rt::RealtimeReport rtr = rt::apply_realtime(cfg->loop);
+  for (const auto& w2 : rtr.warnings)
+    std::fprintf(stderr, "sketch-jitter: warning: %s\n", w2.c_str());
+  if (!rtr.ok) {
+    std::fprintf(stderr, "sketch-jitter: %s\n", rtr.error.c_str());
+    return 1;
+  }
+  if (hal::StepResult r = backend->activate(); !r.ok) {
+    std::fprintf(stderr, "sketch-jitter: backend: %s\n", r.message.c_str());
+    return 1;
+  }
+  hal::JointState s;
+  if (!backend_on) {
+    // The echo backend starts where the path does.
+    kinematics::DrivenJoints q;
+    if (rt::table_ik(*g, path->start_m(), kinematics::DrivenJoints::Zero(), q) !=
+        kinematics::IkStatus::ok) {
+      std::fprintf(stderr, "sketch-jitter: the rectangles are out of reach\n");
+      return 1;
+    }
+    static constexpr const char* kDriven[] = {"RShoulderPitch", "RShoulderRoll", "RElbowRoll"};
+    for (std::size_t i = 0; i < cfg->joints.size(); ++i) {
+      s.position_rad[i] = cfg->joints[i].hold_rad.value_or(0.0);
+      for (int d = 0; d < 3; ++d) {
+        if (cfg->joints[i].name == kDriven[d]) s.position_rad[i] = q[d];
+      }
+    }
+    static_cast<EchoBackend&>(*backend).set(s);
+  }
+  backend->read(s);
+  rt::Controller ctl(*cfg, *g, *path, backend->command_interface());
+  if (hal::StepResult r = ctl.start(s); !r.ok) {
+    std::fprintf(stderr, "sketch-jitter: %s\n", r.message.c_str());
+    return 1;
+  }
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  rt::LoopTiming timing;
+  rt::LoopOptions o;
+  o.period_ns = static_cast<std::int64_t>(cfg->loop.period_s * 1e9 + 0.5);
+  o.real_clock = true;
+  o.max_cycles = cycles;
+  o.overrun_fault_after = cfg->loop.overrun.fault_after;
+  o.overrun_window_cycles = cfg->loop.overrun.window_cycles;
+  std::printf("sketch-jitter: %llu cycles of %.3f ms, backend %s, %s\n", cycles,
+              cfg->loop.period_s * 1e3, std::string(backend->name()).c_str(),
+              rtr.applied.empty() ? "no real-time settings applied" : "");
+  for (const auto& a : rtr.applied) std::printf("  %s\n", a.c_str());
+  const rt::LoopResult res = rt::run_loop(o, *backend, ctl, timing, nullptr, g_stop);
+  backend->deactivate();
+  backend->close();
+  std::fputs(timing.summary().c_str(), stdout);
+  std::printf("stopped: %s after %llu cycles\n",
+              res.hit_cycle_limit && !g_stop ? "cycle limit" : ctl.describe().c_str(),
+              static_cast<unsigned long long>(res.cycles));
+  if (!stats_path.empty()) {
+    std::FILE* f = std::fopen((stats_path + ".tmp").c_str(), "w");
+    if (f == nullptr || std::fputs(timing.json().c_str(), f) < 0 || std::fclose(f) != 0 ||
+        std::rename((stats_path + ".tmp").c_str(), stats_path.c_str()) != 0) {
+      std::fprintf(stderr, "sketch-jitter: %s: cannot write\n", stats_path.c_str());
+      return 1;
+    }
+  }
+  if (g_stop) return 3;
+  return rt::exit_code(ctl.reason()) == 0 || (res.hit_cycle_limit) ? 0 : 1;
+}
