@@ -1,0 +1,116 @@
+// One loop cycle of sketchd — backend read, controller step (path sample, 3 IK, supervisor,
+// PID), backend write — on the loopback backend (5 simulated NAO joints, in-process bus), and
+// its parts measured in the same run: the controller step alone, and the three IK solves it
+// makes. Figures: docs/sketchd.md.
+#include <benchmark/benchmark.h>
+
+#include <atomic>
+#include <string>
+
+#include "sketchbot/config/loader.hpp"
+#include "sketchbot/hal/make_backend.hpp"
+#include "sketchbot/rt/controller.hpp"
+#include "sketchbot/rt/timed_path.hpp"
+
+namespace {
+
+using namespace sketchbot;
+
+struct Setup {
+  config::RobotConfig cfg;
+  rt::PathGeometry g;
+  rt::TimedPath path;
+};
+
+Setup& setup() {
+  static Setup* s = [] {
+    config::Diagnostics d("loopback.yaml");
+    auto cfg =
+        config::load_robot_config(std::string(SKETCHBOT_SOURCE_DIR) + "/config/loopback.yaml", d);
+    config::Diagnostics pd("house.yaml");
+    auto plan = rt::load_plan(std::string(SKETCHBOT_SOURCE_DIR) + "/examples/plans/house.yaml", pd);
+    if (!cfg || !plan) std::abort();
+    std::string error;
+    auto g = rt::path_geometry(*cfg, error);
+    auto path = rt::TimedPath::build(*plan, cfg->motion, *g, error);
+    return new Setup{*cfg, *g, *path};
+  }();
+  return *s;
+}
+
+void BM_LoopCycleLoopback(benchmark::State& st) {
+  Setup& s = setup();
+  hal::VirtualClock clock;
+  std::string error;
+  auto be = hal::make_backend(s.cfg, clock, error);
+  if (!be->configure().ok || !be->activate().ok) std::abort();
+  hal::JointState state;
+  be->read(state);
+  rt::Controller ctl(s.cfg, s.g, s.path, be->command_interface());
+  if (!ctl.start(state).ok) std::abort();
+  hal::JointCommand cmd;
+  rt::LogRecord rec;
+  long k = 0;
+  for (auto _ : st) {
+    const hal::Status status = be->read(state);
+    if (!ctl.step(0.01 * static_cast<double>(k), 0.01, state, status, false, false, cmd, rec)) {
+      st.SkipWithError("the drawing ended inside the benchmark");
+      break;
+    }
+    be->write(cmd);
+    clock.advance_ns(10'000'000);
+    if (++k > 4000) {  // stay inside the drawing: restart it
+      st.PauseTiming();
+      be->read(state);
+      ctl.start(state);
+      k = 0;
+      st.ResumeTiming();
+    }
+  }
+  benchmark::DoNotOptimize(rec.p_meas_m[0]);
+}
+BENCHMARK(BM_LoopCycleLoopback);
+
+void BM_ControllerStep(benchmark::State& st) {
+  Setup& s = setup();
+  rt::Controller ctl(s.cfg, s.g, s.path, hal::CommandInterface::effort);
+  hal::JointState state;
+  for (std::size_t i = 0; i < s.cfg.joints.size(); ++i) {
+    state.position_rad[i] = s.cfg.joints[i].sim->initial_rad.value_or(0.0);
+  }
+  if (!ctl.start(state).ok) std::abort();
+  hal::JointCommand cmd;
+  rt::LogRecord rec;
+  long k = 0;
+  for (auto _ : st) {
+    ctl.step(0.01 * static_cast<double>(k), 0.01, state, hal::Status::ok, false, false, cmd, rec);
+    state.position_rad = rec.q_ref;  // an ideal arm: no tracking error
+    if (++k > 4000) {
+      st.PauseTiming();
+      ctl.start(state);
+      k = 0;
+      st.ResumeTiming();
+    }
+  }
+  benchmark::DoNotOptimize(cmd.effort_nm[0]);
+}
+BENCHMARK(BM_ControllerStep);
+
+void BM_ThreeIk(benchmark::State& st) {
+  Setup& s = setup();
+  kinematics::DrivenJoints q = kinematics::DrivenJoints::Zero();
+  double t = 5.0;
+  for (auto _ : st) {
+    for (int i = 0; i < 3; ++i) {
+      rt::table_ik(s.g, s.path.sample(t + 0.005 * i).p_m, q, q);
+    }
+    t += 0.01;
+    if (t > s.path.duration_s() - 1) t = 5.0;
+  }
+  benchmark::DoNotOptimize(q[0]);
+}
+BENCHMARK(BM_ThreeIk);
+
+}  // namespace
+
+BENCHMARK_MAIN();
