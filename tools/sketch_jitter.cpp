@@ -196,11 +196,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "sketch-jitter: the rectangles are out of reach\n");
       return 1;
     }
-    static constexpr const char* kDriven[] = {"RShoulderPitch", "RShoulderRoll", "RElbowRoll"};
     for (std::size_t i = 0; i < cfg->joints.size(); ++i) {
       s.position_rad[i] = cfg->joints[i].hold_rad.value_or(0.0);
       for (int d = 0; d < 3; ++d) {
-        if (cfg->joints[i].name == kDriven[d]) s.position_rad[i] = q[d];
+        if (cfg->joints[i].name == config::kDrivenJoints[d]) s.position_rad[i] = q[d];
       }
     }
     static_cast<EchoBackend&>(*backend).set(s);

@@ -533,17 +533,16 @@ class Loader {
   void check_whole(RobotConfig& cfg) {
     // Joint names and chain order of the NAO models.
     const auto& all = kNaoRightArmJoints;
-    static constexpr std::array<std::string_view, 3> kDriven = {"RShoulderPitch", "RShoulderRoll",
-                                                                "RElbowRoll"};
     const bool reduced = cfg.arm.model != ArmModel::nao_right_arm_5dof;
-    const bool three = reduced && cfg.joints.size() == kDriven.size();
-    std::span<const std::string_view> names =
-        three ? std::span<const std::string_view>(kDriven) : std::span<const std::string_view>(all);
+    const bool three = reduced && cfg.joints.size() == kDrivenJoints.size();
+    std::span<const std::string_view> names = three
+                                                  ? std::span<const std::string_view>(kDrivenJoints)
+                                                  : std::span<const std::string_view>(all);
     if (cfg.joints.size() != names.size()) {
       diag_.error(cfg.joints.front().mark,
                   "joints: the NAO right-arm models need the five joints " + joined(all) +
                       (reduced ? " (or, for the reduced models, only the three driven ones " +
-                                     joined(kDriven) + ")"
+                                     joined(kDrivenJoints) + ")"
                                : std::string()) +
                       ", got " + std::to_string(cfg.joints.size()));
       return;

@@ -89,14 +89,13 @@ int exit_code(StopReason r) noexcept {
 Controller::Controller(const config::RobotConfig& cfg, const PathGeometry& g, const TimedPath& path,
                        hal::CommandInterface interface)
     : cfg_(cfg), g_(g), path_(path), interface_(interface), n_(cfg.joints.size()) {
-  static constexpr const char* kDriven[] = {"RShoulderPitch", "RShoulderRoll", "RElbowRoll"};
   for (std::size_t i = 0; i < n_; ++i) {
     const config::JointConfig& j = cfg.joints[i];
     pid_[i] = Pid(j.pid);
     held_[i] = true;
     hold_[i] = j.hold_rad.value_or(0.0);
     for (int d = 0; d < 3; ++d) {
-      if (j.name == kDriven[d]) {
+      if (j.name == config::kDrivenJoints[d]) {
         driven_[static_cast<std::size_t>(d)] = static_cast<int>(i);
         held_[i] = false;
       }

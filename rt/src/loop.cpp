@@ -6,12 +6,6 @@
 namespace sketchbot::rt {
 namespace {
 
-std::int64_t now_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
 void sleep_until(std::int64_t deadline_ns) noexcept {
   timespec ts{static_cast<time_t>(deadline_ns / 1'000'000'000),
               static_cast<long>(deadline_ns % 1'000'000'000)};
@@ -33,16 +27,16 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, Controller& con
   LogRecord rec;
   double bucket = 0;
   const double drain = static_cast<double>(o.overrun_fault_after) / o.overrun_window_cycles;
-  std::int64_t next = now_ns() + o.period_ns;
+  std::int64_t next = hal::monotonic_ns() + o.period_ns;
   std::uint64_t k = 0;
   for (;; ++k) {
     std::int64_t wake;
     if (o.real_clock) {
       sleep_until(next);
-      wake = now_ns();
+      wake = hal::monotonic_ns();
       timing.wake_latency.add(wake - next);
     } else {
-      wake = now_ns();
+      wake = hal::monotonic_ns();
     }
     const hal::Status st = backend.read(state);
     const bool overrun_fault = bucket >= o.overrun_fault_after;
@@ -52,7 +46,7 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, Controller& con
     const bool more = controller.step(static_cast<double>(k) * dt, dt, state, st, stop_requested,
                                       overrun_fault, cmd, rec);
     backend.write(cmd);
-    const std::int64_t done = now_ns();
+    const std::int64_t done = hal::monotonic_ns();
     timing.compute.add(done - wake);
     ++timing.cycles;
     if (log != nullptr) log->push(rec);

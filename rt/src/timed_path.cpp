@@ -34,11 +34,12 @@ std::optional<PathGeometry> path_geometry(const config::RobotConfig& cfg, std::s
     return std::nullopt;
   }
   PathGeometry g{*arm, cal.map, cfg.table.drawing_height_m, cfg.table.pen_up_lift_m, {}};
-  static constexpr const char* kDriven[] = {"RShoulderPitch", "RShoulderRoll", "RElbowRoll"};
   for (int i = 0; i < 3; ++i) {
-    const config::JointConfig* j = cfg.joint(kDriven[i]);
+    const config::JointConfig* j = cfg.joint(config::kDrivenJoints[i]);
     if (j == nullptr) {
-      error = std::string("joint ") + kDriven[i] + " is missing";
+      error = "joint ";
+      error += config::kDrivenJoints[static_cast<std::size_t>(i)];
+      error += " is missing";
       return std::nullopt;
     }
     g.max_speed_rad_s[static_cast<std::size_t>(i)] = j->max_speed_rad_s;

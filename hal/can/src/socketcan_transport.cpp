@@ -1,5 +1,7 @@
 #include "sketchbot/hal/can/socketcan_transport.hpp"
 
+#include "sketchbot/hal/clock.hpp"
+
 #include <linux/can/raw.h>
 #include <net/if.h>
 #include <net/if_arp.h>
@@ -18,12 +20,6 @@ namespace {
 
 std::string errno_text(int e) {
   return std::string(std::strerror(e));
-}
-
-std::int64_t monotonic_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
 }  // namespace

@@ -1,17 +1,13 @@
 #include "sketchbot/hal/socketcan/mit_backend.hpp"
 
+#include "sketchbot/hal/clock.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 
 namespace sketchbot::hal {
 namespace {
-
-std::int64_t monotonic_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 std::string hex_id(std::uint32_t id) {
   char buf[16];

@@ -23,6 +23,10 @@ inline constexpr std::size_t kMaxJoints = 8;
 inline constexpr std::array<std::string_view, 5> kNaoRightArmJoints = {
     "RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw"};
 
+/// The three joints the reduced models drive (and the drawing IK solves for), in order.
+inline constexpr std::array<std::string_view, 3> kDrivenJoints = {"RShoulderPitch", "RShoulderRoll",
+                                                                  "RElbowRoll"};
+
 enum class ArmModel {
   /// Exact reduced 3-DOF model (yaw + planar two-link; l1 includes ElbowOffsetY). Drives
   /// RShoulderPitch, RShoulderRoll, RElbowRoll; holds RElbowYaw at 0 and RWristYaw.

@@ -9,6 +9,9 @@
 
 namespace sketchbot::hal {
 
+/// CLOCK_MONOTONIC in nanoseconds (one vDSO call).
+std::int64_t monotonic_ns() noexcept;
+
 class Clock {
  public:
   virtual ~Clock() = default;
