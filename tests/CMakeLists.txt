@@ -38,7 +38,7 @@ sketchbot_test(NAME sketchd_process SOURCES rt/sketchd_process_test.cpp rt/sketc
 sketchbot_test(
   NAME rt
   SOURCES rt/plan_test.cpp rt/pid_test.cpp rt/timed_path_test.cpp rt/controller_test.cpp
-          rt/timing_test.cpp rt/loop_alloc_test.cpp support/alloc_counter.cpp
+          rt/timing_test.cpp rt/loop_test.cpp rt/loop_alloc_test.cpp support/alloc_counter.cpp
   DEPS sketchbot::rt)
 sketchbot_test(NAME tools SOURCES tools/sketch_kin_test.cpp tools/sketch_calibrate_test.cpp
                                   tools/sketch_sim_test.cpp
