@@ -8,4 +8,4 @@ sketchbot_executable(NAME sketch-kin SOURCES sketch_kin.cpp
 sketchbot_executable(NAME sketch-calibrate SOURCES sketch_calibrate.cpp
                      DEPS sketchbot::kinematics sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-sim SOURCES sketch_sim.cpp DEPS sketchbot::hal_backends)
-sketchbot_executable(NAME sketch-jitter SOURCES sketch_jitter.cpp DEPS sketchbot::rt)
+sketchbot_executable(NAME sketch-jitter SOURCES sketch_jitter.cpp DEPS sketchbot::rt sketchbot_toolsupport)

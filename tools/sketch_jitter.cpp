@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 
+#include "common/cli_support.hpp"
 #include "sketchbot/config/loader.hpp"
 #include "sketchbot/hal/make_backend.hpp"
 #include "sketchbot/rt/controller.hpp"
@@ -233,10 +234,9 @@ int main(int argc, char** argv) {
               res.hit_cycle_limit && !g_stop ? "cycle limit" : ctl.describe().c_str(),
               static_cast<unsigned long long>(res.cycles));
   if (!stats_path.empty()) {
-    std::FILE* f = std::fopen((stats_path + ".tmp").c_str(), "w");
-    if (f == nullptr || std::fputs(timing.json().c_str(), f) < 0 || std::fclose(f) != 0 ||
-        std::rename((stats_path + ".tmp").c_str(), stats_path.c_str()) != 0) {
-      std::fprintf(stderr, "sketch-jitter: %s: cannot write\n", stats_path.c_str());
+    if (const std::string err = tools::write_file_atomically(stats_path, timing.json());
+        !err.empty()) {
+      std::fprintf(stderr, "sketch-jitter: %s\n", err.c_str());
       return 1;
     }
   }

@@ -129,17 +129,13 @@ int main(int argc, char** argv) {
   double duration_s = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto value = [&](const char* name) -> const char* {
-      if (i + 1 >= argc) return nullptr;
-      (void)name;
-      return argv[++i];
-    };
+    auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
     if (a == "--help" || a == "-h") {
       std::fwrite(kUsage.data(), 1, kUsage.size(), stdout);
       return 0;
     } else if (a == "--iface" || a == "--config" || a == "--fault" || a == "--record" ||
                a == "--duration") {
-      const char* v = value(a.c_str());
+      const char* v = value();
       if (v == nullptr) return usage_error(a + " needs a value");
       if (a == "--iface") iface = v;
       if (a == "--config") config_path = v;

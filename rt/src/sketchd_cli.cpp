@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "common/cli_support.hpp"
 #include "sketchbot/config/loader.hpp"
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
 #include "sketchbot/hal/make_backend.hpp"
@@ -127,15 +128,6 @@ namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void on_stop_signal(int) {
   g_stop.store(true, std::memory_order_relaxed);
-}
-
-bool write_text_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (f == nullptr) return false;
-  const bool ok = std::fputs(text.c_str(), f) >= 0;
-  if (std::fclose(f) != 0 || !ok) return false;
-  return std::rename(tmp.c_str(), path.c_str()) == 0;
 }
 
 const hal::MitCanBackend* mit_of(hal::Backend& b) {
@@ -310,9 +302,12 @@ int run_sketchd(const SketchdOptions& options) {
   backend->close();
   if (!log_ok)
     std::fprintf(stderr, "sketchd: %s: writing the log failed\n", options.log_path.c_str());
-  if (!options.stats_path.empty() && !write_text_atomically(options.stats_path, timing.json())) {
-    std::fprintf(stderr, "sketchd: %s: cannot write the statistics\n", options.stats_path.c_str());
-    return 1;
+  if (!options.stats_path.empty()) {
+    if (const std::string err = tools::write_file_atomically(options.stats_path, timing.json());
+        !err.empty()) {
+      std::fprintf(stderr, "sketchd: %s\n", err.c_str());
+      return 1;
+    }
   }
   const int code = exit_code(reason);
   if (code != 0) std::fprintf(stderr, "sketchd: stopped: %s\n", controller.describe().c_str());

@@ -52,6 +52,21 @@ IkStatus table_ik(const PathGeometry& g, const Vector3d& p_table_m, const Driven
   return kinematics::ik(g.arm, g.table_to_robot.apply(p_table_m), seed, q);
 }
 
+void Segment::at(double tau, double& d, double& v) const noexcept {
+  if (tau < t_acc_s) {
+    d = v_entry * tau + 0.5 * accel * tau * tau;
+    v = v_entry + accel * tau;
+  } else if (tau < t_acc_s + t_cruise_s) {
+    d = (v_peak * v_peak - v_entry * v_entry) / (2 * accel) + v_peak * (tau - t_acc_s);
+    v = v_peak;
+  } else {
+    const double left = std::max(0.0, duration_s() - tau);  // time to the segment's end
+    d = length_m - (v_exit * left + 0.5 * accel * left * left);
+    v = v_exit + accel * left;
+  }
+  d = std::clamp(d, 0.0, length_m);
+}
+
 namespace {
 
 // A segment from a to b with the given speeds; fills the profile.
@@ -153,18 +168,9 @@ double joint_speed_ratio(const std::vector<Segment>& block, const PathGeometry& 
     const int steps = std::max(1, static_cast<int>(std::ceil(T / dt)));
     for (int k = 0; k <= steps; ++k) {
       const double tau = T * k / steps;
-      double d;
-      if (tau < s.t_acc_s) {
-        d = s.v_entry * tau + 0.5 * s.accel * tau * tau;
-      } else if (tau < s.t_acc_s + s.t_cruise_s) {
-        d = (s.v_peak * s.v_peak - s.v_entry * s.v_entry) / (2 * s.accel) +
-            s.v_peak * (tau - s.t_acc_s);
-      } else {
-        const double td = tau - s.t_acc_s - s.t_cruise_s;
-        d = s.length_m -
-            (s.v_exit * (s.t_dec_s - td) + 0.5 * s.accel * (s.t_dec_s - td) * (s.t_dec_s - td));
-      }
-      const Vector3d p = s.from_m + s.dir * std::clamp(d, 0.0, s.length_m);
+      double d, v;
+      s.at(tau, d, v);
+      const Vector3d p = s.from_m + s.dir * d;
       DrivenJoints q;
       if (table_ik(g, p, have_seed ? seed : DrivenJoints::Zero(), q) != IkStatus::ok) {
         have_prev = false;
@@ -288,21 +294,8 @@ PathSample TimedPath::sample(double t) const noexcept {
   }
   while (cursor_ + 1 < segments_.size() && segments_[cursor_].t_end_s() <= t) ++cursor_;
   const Segment& s = segments_[cursor_];
-  const double tau = t - s.t_start_s;
   double d, v;
-  if (tau < s.t_acc_s) {
-    d = s.v_entry * tau + 0.5 * s.accel * tau * tau;
-    v = s.v_entry + s.accel * tau;
-  } else if (tau < s.t_acc_s + s.t_cruise_s) {
-    d = (s.v_peak * s.v_peak - s.v_entry * s.v_entry) / (2 * s.accel) +
-        s.v_peak * (tau - s.t_acc_s);
-    v = s.v_peak;
-  } else {
-    const double left = std::max(0.0, s.duration_s() - tau);  // time to the segment's end
-    d = s.length_m - (s.v_exit * left + 0.5 * s.accel * left * left);
-    v = s.v_exit + s.accel * left;
-  }
-  d = std::clamp(d, 0.0, s.length_m);
+  s.at(t - s.t_start_s, d, v);
   out.p_m = s.from_m + s.dir * d;
   out.v_m_s = s.dir * v;
   out.pen_down = s.pen_down();

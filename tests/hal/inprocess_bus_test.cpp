@@ -95,3 +95,16 @@ TEST(InProcessBus, OversizedFramesAreRefused) {
   f.len = 9;
   CHECK(tx.send(f) == TxStatus::error);
 }
+
+TEST(InProcessBus, ListenersAnsweringEachOtherForeverAreCutAndCounted) {
+  InProcessBus bus(clock);
+  Echo a, b;
+  const Filter to_a[] = {exact_standard_id(0x000)};
+  const Filter to_b[] = {exact_standard_id(0x000)};
+  a.out = &bus.attach(to_a, false, &a);
+  b.out = &bus.attach(to_b, false, &b);
+  InProcessEndpoint& host = bus.attach({});
+  host.send(make_frame(0x000, {1}));  // a and b echo on 0x000: each answers the other
+  CHECK(bus.wire_overflows() > 0);
+  CHECK(a.seen > 10 && b.seen > 10);
+}

@@ -18,4 +18,7 @@ M=/usr/lib/uml/modules/$(uname -r)/kernel
 } >"$OUT/log" 2>&1
 mv "$OUT/rc.tmp" "$OUT/rc"
 sync
-halt -f
+# Power off. Not `halt`: a minimal Debian has no init system and so no halt command; the
+# kernel's own power-off request needs nothing installed.
+echo o >/proc/sysrq-trigger
+sleep 5

@@ -13,16 +13,23 @@ InProcessEndpoint& InProcessBus::attach(std::span<const Filter> filters, bool er
 }
 
 void InProcessBus::broadcast(const InProcessEndpoint& from, const Frame& f) noexcept {
-  ++frames_;
   if (wire_count_ == kWireCapacity) {
-    ++wire_overflows_;  // listeners answering each other without end; CAN has no such loop
+    ++wire_overflows_;
     return;
   }
   wire_[(wire_head_ + wire_count_) % kWireCapacity] = Queued{&from, f};
   ++wire_count_;
   if (dispatching_) return;  // delivered after the frame being delivered now
   dispatching_ = true;
+  // One send and the answers it causes; listeners answering each other without end (CAN has
+  // no such loop) are cut after a bound and the rest counted as dropped.
+  std::size_t delivered = 0;
   while (wire_count_ > 0) {
+    if (++delivered > kMaxFramesPerSend) {
+      wire_overflows_ += wire_count_;
+      wire_count_ = 0;
+      break;
+    }
     const Queued q = wire_[wire_head_];
     wire_head_ = (wire_head_ + 1) % kWireCapacity;
     --wire_count_;

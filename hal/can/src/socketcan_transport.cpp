@@ -24,13 +24,6 @@ std::string errno_text(int e) {
 
 }  // namespace
 
-bool kernel_has_can() noexcept {
-  const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
-  if (fd < 0) return false;
-  ::close(fd);
-  return true;
-}
-
 SocketCanTransport::~SocketCanTransport() {
   close();
 }

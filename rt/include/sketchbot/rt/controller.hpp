@@ -86,7 +86,6 @@ class Controller {
   [[nodiscard]] std::string describe() const;
   [[nodiscard]] double total_time_s() const noexcept { return t_return_end_; }
   [[nodiscard]] std::size_t joint_count() const noexcept { return n_; }
-  [[nodiscard]] const TimedPath& path() const noexcept { return path_; }
 
  private:
   void begin_stop(StopReason r, int joint, double t) noexcept;

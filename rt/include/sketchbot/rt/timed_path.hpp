@@ -40,6 +40,8 @@ struct Segment {
   [[nodiscard]] double duration_s() const noexcept { return t_acc_s + t_cruise_s + t_dec_s; }
   [[nodiscard]] double t_end_s() const noexcept { return t_start_s + duration_s(); }
   [[nodiscard]] bool pen_down() const noexcept { return kind == SegmentKind::draw; }
+  /// Distance along the segment (clamped to its length) and speed, tau seconds into it.
+  void at(double tau, double& d_m, double& v_m_s) const noexcept;
 };
 
 struct PathSample {

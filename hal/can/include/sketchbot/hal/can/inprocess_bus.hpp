@@ -73,8 +73,9 @@ class InProcessBus {
                             FrameListener* listener = nullptr);
 
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
-  /// Frames carried so far (every send, delivered or not).
-  [[nodiscard]] std::uint64_t frames() const noexcept { return frames_; }
+  /// Frames dropped because listeners kept answering each other (beyond kMaxFramesPerSend
+  /// frames caused by one send, or more than the wire holds at once).
+  [[nodiscard]] std::uint64_t wire_overflows() const noexcept { return wire_overflows_; }
 
  private:
   friend class InProcessEndpoint;
@@ -85,11 +86,11 @@ class InProcessBus {
     Frame frame;
   };
   static constexpr std::size_t kWireCapacity = 64;
+  static constexpr std::size_t kMaxFramesPerSend = 1024;
 
   const Clock& clock_;
   std::string name_;
   std::vector<std::unique_ptr<InProcessEndpoint>> endpoints_;
-  std::uint64_t frames_ = 0;
   // The wire: frames sent while another is being delivered (a listener answering) wait here,
   // so every endpoint sees frames in the order they were sent, as on a real bus.
   std::array<Queued, kWireCapacity> wire_{};

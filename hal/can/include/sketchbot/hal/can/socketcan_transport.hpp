@@ -48,7 +48,4 @@ class SocketCanTransport final : public Transport {
   TransportStats stats_;
 };
 
-/// Whether this kernel can open a CAN_RAW socket at all (false: EAFNOSUPPORT and friends).
-bool kernel_has_can() noexcept;
-
 }  // namespace sketchbot::hal::can
