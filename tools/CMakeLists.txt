@@ -9,3 +9,7 @@ sketchbot_executable(NAME sketch-calibrate SOURCES sketch_calibrate.cpp
                      DEPS sketchbot::kinematics sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-sim SOURCES sketch_sim.cpp DEPS sketchbot::hal_backends)
 sketchbot_executable(NAME sketch-jitter SOURCES sketch_jitter.cpp DEPS sketchbot::rt sketchbot_toolsupport)
+if(SKETCHBOT_WITH_VISION)
+  sketchbot_executable(NAME sketch-plan SOURCES sketch_plan.cpp
+                       DEPS sketchbot::vision_plan sketchbot::config sketchbot_toolsupport)
+endif()

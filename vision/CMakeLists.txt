@@ -1,1 +1,8 @@
-sketchbot_library(NAME vision SOURCES src/image_io.cpp DEPS sketchbot::opencv)
+sketchbot_library(
+  NAME vision
+  SOURCES src/image_io.cpp src/edges.cpp src/trace.cpp src/cleanup.cpp src/order.cpp
+          src/prepare.cpp
+  DEPS sketchbot::opencv sketchbot::kinematics)
+# The plan, its SVG and the time estimate: the stroke plan format and timed path of rt/.
+sketchbot_library(NAME vision_plan SOURCES src/plan_output.cpp
+                  DEPS sketchbot::vision sketchbot::rt)

@@ -196,12 +196,23 @@ double joint_speed_ratio(const std::vector<Segment>& block, const PathGeometry& 
 
 std::optional<TimedPath> TimedPath::build(const Plan& plan, const config::MotionConfig& motion,
                                           const PathGeometry& g, std::string& error) {
+  return build_impl(plan, motion, &g, g.drawing_height_m, g.lift_m, error);
+}
+
+std::optional<TimedPath> TimedPath::build_planar(const Plan& plan,
+                                                 const config::MotionConfig& motion, double lift_m,
+                                                 std::string& error) {
+  return build_impl(plan, motion, nullptr, 0.0, lift_m, error);
+}
+
+std::optional<TimedPath> TimedPath::build_impl(const Plan& plan, const config::MotionConfig& motion,
+                                               const PathGeometry* g, double z, double lift_m,
+                                               std::string& error) {
   if (plan.strokes.empty()) {
     error = "the plan has no strokes";
     return std::nullopt;
   }
-  const double z = g.drawing_height_m;
-  const double up = z + g.lift_m;
+  const double up = z + lift_m;
   auto at = [](const std::array<double, 2>& xy, double height) {
     return Vector3d(xy[0], xy[1], height);
   };
@@ -211,7 +222,7 @@ std::optional<TimedPath> TimedPath::build(const Plan& plan, const config::Motion
   auto append = [&](auto make, Limits lim) -> bool {
     std::vector<Segment> block = make(lim);
     for (int attempt = 0; attempt < 12; ++attempt) {
-      const double r = joint_speed_ratio(block, g);
+      const double r = g ? joint_speed_ratio(block, *g) : 0.0;
       if (r <= 0.95) break;
       if (attempt == 11) {
         error = "the joint speed limits cannot be met even at a fraction of the configured speeds";

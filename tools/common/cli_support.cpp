@@ -50,37 +50,67 @@ bool looks_like_header(std::string_view line) {
   return letter && !parse_number_row(line, true).error.empty();
 }
 
-std::string write_file_atomically(const std::string& path, std::string_view content) {
+namespace {
+
+// Writes content to a new temporary file beside path; returns its name, or "" with err set.
+std::string write_temporary(const std::string& path, std::string_view content, std::string& err) {
   const std::filesystem::path target(path);
   std::string tmp =
       (target.parent_path().empty() ? std::filesystem::path(".") : target.parent_path()).string() +
       "/." + target.filename().string() + ".tmp-XXXXXX";
   const int fd = mkstemp(tmp.data());
-  if (fd < 0) return path + ": cannot create a temporary file: " + std::strerror(errno);
+  if (fd < 0) {
+    err = path + ": cannot create a temporary file: " + std::strerror(errno);
+    return {};
+  }
   const char* p = content.data();
   std::size_t left = content.size();
   while (left > 0) {
     const ssize_t n = ::write(fd, p, left);
     if (n < 0) {
       if (errno == EINTR) continue;
-      const std::string err = path + ": write failed: " + std::strerror(errno);
+      err = path + ": write failed: " + std::strerror(errno);
       ::close(fd);
       ::unlink(tmp.c_str());
-      return err;
+      return {};
     }
     p += n;
     left -= static_cast<std::size_t>(n);
   }
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const std::string err = path + ": cannot flush: " + std::strerror(errno);
+    err = path + ": cannot flush: " + std::strerror(errno);
     ::unlink(tmp.c_str());
-    return err;
+    return {};
   }
   ::chmod(tmp.c_str(), 0644);
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string err = path + ": cannot rename into place: " + std::strerror(errno);
-    ::unlink(tmp.c_str());
-    return err;
+  return tmp;
+}
+
+}  // namespace
+
+std::string write_file_atomically(const std::string& path, std::string_view content) {
+  return write_files_atomically({{path, std::string(content)}});
+}
+
+std::string write_files_atomically(const std::vector<std::pair<std::string, std::string>>& files) {
+  std::vector<std::string> tmps;
+  std::string err;
+  for (const auto& [path, content] : files) {
+    std::string tmp = write_temporary(path, content, err);
+    if (tmp.empty()) {
+      for (const std::string& t : tmps) ::unlink(t.c_str());
+      return err;
+    }
+    tmps.push_back(std::move(tmp));
+  }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    if (::rename(tmps[i].c_str(), files[i].first.c_str()) != 0) {
+      err = files[i].first + ": cannot rename into place: " + std::strerror(errno);
+      for (std::size_t k = i; k < tmps.size(); ++k) ::unlink(tmps[k].c_str());
+      // Files renamed before this one are complete; take them back so nothing of this set stays.
+      for (std::size_t k = 0; k < i; ++k) ::unlink(files[k].first.c_str());
+      return err;
+    }
   }
   return {};
 }

@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace sketchbot::tools {
@@ -24,5 +25,10 @@ bool looks_like_header(std::string_view line);
 /// Writes `content` to `path` atomically: a temporary file in the same folder, flushed, then
 /// renamed over the target. Returns an error message, or an empty string on success.
 std::string write_file_atomically(const std::string& path, std::string_view content);
+
+/// Several files as one: every file is written to its temporary first, and only when all are
+/// complete are they renamed into place. On an error no temporary stays and none of the targets
+/// is left half-written (a failed rename removes the targets already renamed).
+std::string write_files_atomically(const std::vector<std::pair<std::string, std::string>>& files);
 
 }  // namespace sketchbot::tools

@@ -76,6 +76,11 @@ class TimedPath {
   static std::optional<TimedPath> build(const Plan& plan, const config::MotionConfig& motion,
                                         const PathGeometry& geometry, std::string& error);
 
+  /// The same in the table frame alone (no arm): the joint speed limits are not applied. The
+  /// drawing-time estimate of an offline plan without a robot set-up.
+  static std::optional<TimedPath> build_planar(const Plan& plan, const config::MotionConfig& motion,
+                                               double lift_m, std::string& error);
+
   [[nodiscard]] double duration_s() const noexcept { return duration_s_; }
   [[nodiscard]] const std::vector<Segment>& segments() const noexcept { return segments_; }
   [[nodiscard]] int stroke_count() const noexcept { return strokes_; }
@@ -89,6 +94,9 @@ class TimedPath {
   PathSample sample(double t_s) const noexcept;
 
  private:
+  static std::optional<TimedPath> build_impl(const Plan& plan, const config::MotionConfig& motion,
+                                             const PathGeometry* g, double z, double lift_m,
+                                             std::string& error);
   std::vector<Segment> segments_;
   double duration_s_ = 0;
   double down_m_ = 0, up_m_ = 0;

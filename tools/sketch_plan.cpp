@@ -1,0 +1,536 @@
+// sketch-plan: offline stroke preparation. Image → edges → strokes → ordered stroke plan in the
+// table frame, with an SVG preview and statistics. docs/sketch-plan.md.
+#include <Eigen/LU>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/cli_support.hpp"
+#include "sketchbot/config/loader.hpp"
+#include "sketchbot/kinematics/fk.hpp"
+#include "sketchbot/rt/preflight.hpp"
+#include "sketchbot/vision/image_io.hpp"
+#include "sketchbot/vision/plan_output.hpp"
+#include "sketchbot/vision/prepare.hpp"
+
+namespace {
+
+using namespace sketchbot;
+
+constexpr const char* kUsage = R"(usage: sketch-plan IMAGE -o PLAN.yaml [options]
+
+Prepares a stroke plan for sketchd from a picture: Canny edges, strokes traced once along each
+edge (or the paper's border following), simplified, merged, ordered to cut pen-up travel, and
+mapped onto the drawing region of the table. Prints statistics. docs/sketch-plan.md.
+
+output
+  -o, --output PLAN.yaml   the stroke plan (docs/plan-format.md)
+  --svg FILE               an SVG preview in millimetres (pen-down and pen-up layers)
+  --stats FILE.json        the statistics as JSON
+  --quiet                  print nothing on success
+robot set-up and region
+  --config C               a robot config: the region is its table rectangle, the time
+                           estimate uses its motion limits and joint speeds, the pen starts
+                           at its hold pose, and the plan must pass sketchd's preflight
+  --region WxH             the region's size in mm (default 150x100, the paper's; with
+                           --config: centred in the table rectangle)
+  --origin X,Y             the region's lower-left corner in mm (default 0,0; not with --config)
+  --stretch                fill the region (the paper's map) instead of keeping the aspect
+  --home X,Y               where the pen starts, in mm in the table frame
+image and edges
+  --size PX                scale the image so its longer side is PX (default 300, the paper's;
+                           0 keeps it as it is)
+  --blur SIGMA             Gaussian blur before Canny, in pixels (default 1.4; 0 = none)
+  --canny LOW,HIGH         Canny thresholds (default: automatic, see the docs)
+strokes
+  --mode centerline|border trace each edge once (default) or follow borders (the paper)
+  --smooth N               smoothing passes over the traced pixel chains (default 2)
+  --simplify MM            Douglas-Peucker tolerance (default 0.25)
+  --min-length MM          drop strokes shorter than this (default 0.5)
+  --join MM                join stroke ends this close (default 0.5; 0 = never)
+  --retrace MM             draw junction branches up to this long twice (there and back)
+                           when that saves a pen lift (default 4; 0 = never)
+  --order none|greedy|two-opt   stroke order (default two-opt)
+  --no-seams               enter loops only at their first point
+  --two-opt-budget N       2-opt move evaluations at most (default 4000000)
+  --compare                also prepare the paper's method (border, order as found) and
+                           report how the two compare
+)";
+
+struct Options {
+  std::string image, output, svg, stats, config;
+  std::optional<std::array<double, 2>> region_mm, origin_mm, home_mm;
+  int size_px = 300;
+  bool quiet = false, compare = false;
+  vision::PrepareOptions prep;
+};
+
+bool parse_double(std::string_view s, double& out) {
+  const char* end = s.data() + s.size();
+  auto [p, ec] = std::from_chars(s.data(), end, out);
+  return ec == std::errc() && p == end && std::isfinite(out);
+}
+
+bool parse_pair(std::string_view s, char sep, std::array<double, 2>& out) {
+  std::size_t at = s.find(sep);
+  if (sep == 'x' && at == std::string_view::npos) at = s.find('X');
+  if (at == std::string_view::npos) return false;
+  return parse_double(s.substr(0, at), out[0]) && parse_double(s.substr(at + 1), out[1]);
+}
+
+std::optional<Options> parse_args(const std::vector<std::string_view>& args, std::string& err,
+                                  bool& help) {
+  Options o;
+  auto need = [&](std::size_t& i, std::string_view flag) -> std::optional<std::string_view> {
+    if (i + 1 >= args.size()) {
+      err = std::string(flag) + " needs a value";
+      return std::nullopt;
+    }
+    return args[++i];
+  };
+  auto bad = [&](std::string_view flag, std::string_view v, const char* what) {
+    err = std::string(flag) + ": '" + std::string(v) + "' is not " + what;
+    return std::nullopt;
+  };
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string_view a = args[i];
+    if (a == "-h" || a == "--help") {
+      help = true;
+      return std::nullopt;
+    }
+    if (a == "--quiet") {
+      o.quiet = true;
+    } else if (a == "--compare") {
+      o.compare = true;
+    } else if (a == "--stretch") {
+      o.prep.fit = kinematics::FitMode::stretch;
+    } else if (a == "--no-seams") {
+      o.prep.seams = false;
+    } else if (a == "-o" || a == "--output" || a == "--svg" || a == "--stats" || a == "--config") {
+      auto v = need(i, a);
+      if (!v) return std::nullopt;
+      if (v->empty()) return bad(a, *v, "a file name");
+      (a == "--svg"      ? o.svg
+       : a == "--stats"  ? o.stats
+       : a == "--config" ? o.config
+                         : o.output) = std::string(*v);
+    } else if (a == "--region" || a == "--origin" || a == "--home") {
+      auto v = need(i, a);
+      if (!v) return std::nullopt;
+      std::array<double, 2> xy{};
+      const bool size = a == "--region";
+      if (!parse_pair(*v, size ? 'x' : ',', xy))
+        return bad(a, *v, size ? "WxH in mm (e.g. 150x100)" : "X,Y in mm (e.g. 10,20)");
+      if (size && !(xy[0] > 0 && xy[1] > 0)) {
+        err = "--region: the region has zero or negative size (" + std::string(*v) + " mm)";
+        return std::nullopt;
+      }
+      (size ? o.region_mm : a == "--origin" ? o.origin_mm : o.home_mm) = xy;
+    } else if (a == "--canny") {
+      auto v = need(i, a);
+      if (!v) return std::nullopt;
+      std::array<double, 2> lh{};
+      if (!parse_pair(*v, ',', lh) || !(lh[0] > 0) || !(lh[1] >= lh[0]))
+        return bad(a, *v, "LOW,HIGH with 0 < LOW <= HIGH");
+      o.prep.edges.low = lh[0];
+      o.prep.edges.high = lh[1];
+    } else if (a == "--mode") {
+      auto v = need(i, a);
+      if (!v) return std::nullopt;
+      if (*v == "centerline")
+        o.prep.mode = vision::TraceMode::centerline;
+      else if (*v == "border")
+        o.prep.mode = vision::TraceMode::border;
+      else
+        return bad(a, *v, "centerline or border");
+    } else if (a == "--order") {
+      auto v = need(i, a);
+      if (!v) return std::nullopt;
+      if (*v == "none")
+        o.prep.order = vision::OrderMethod::none;
+      else if (*v == "greedy")
+        o.prep.order = vision::OrderMethod::greedy;
+      else if (*v == "two-opt")
+        o.prep.order = vision::OrderMethod::two_opt;
+      else
+        return bad(a, *v, "none, greedy or two-opt");
+    } else if (a == "--size" || a == "--smooth" || a == "--two-opt-budget") {
+      auto v = need(i, a);
+      if (!v) return std::nullopt;
+      long long n = 0;
+      auto [p, ec] = std::from_chars(v->data(), v->data() + v->size(), n);
+      const long long max = a == "--size" ? 20000 : a == "--smooth" ? 20 : 1'000'000'000'000LL;
+      if (ec != std::errc() || p != v->data() + v->size() || n < 0 || n > max)
+        return bad(a, *v, ("an integer in [0, " + std::to_string(max) + "]").c_str());
+      if (a == "--size")
+        o.size_px = static_cast<int>(n);
+      else if (a == "--smooth")
+        o.prep.smooth_passes = static_cast<int>(n);
+      else
+        o.prep.two_opt_budget = n;
+    } else if (a == "--blur" || a == "--simplify" || a == "--min-length" || a == "--join" ||
+               a == "--retrace") {
+      auto v = need(i, a);
+      if (!v) return std::nullopt;
+      double x = 0;
+      if (!parse_double(*v, x) || x < 0) return bad(a, *v, "a number >= 0");
+      if (a == "--blur")
+        o.prep.edges.blur_sigma_px = x;
+      else if (a == "--simplify")
+        o.prep.simplify_m = x * 1e-3;
+      else if (a == "--min-length")
+        o.prep.min_length_m = x * 1e-3;
+      else if (a == "--join")
+        o.prep.join_radius_m = x * 1e-3;
+      else
+        o.prep.retrace_m = x * 1e-3;
+    } else if (!a.empty() && a[0] == '-' && a != "-") {
+      err = "unknown option " + std::string(a) + " (see --help)";
+      return std::nullopt;
+    } else if (o.image.empty()) {
+      o.image = std::string(a);
+    } else {
+      err = "one image only (got '" + o.image + "' and '" + std::string(a) + "')";
+      return std::nullopt;
+    }
+  }
+  if (o.image.empty()) {
+    err = "no image given (see --help)";
+    return std::nullopt;
+  }
+  if (o.output.empty()) {
+    err = "no output plan given: -o PLAN.yaml";
+    return std::nullopt;
+  }
+  if (!o.config.empty() && o.origin_mm) {
+    err = "--origin and --config: with a config the region is placed in its table rectangle";
+    return std::nullopt;
+  }
+  const std::vector<std::string> outs = {o.output, o.svg, o.stats};
+  for (std::size_t i = 0; i < outs.size(); ++i)
+    for (std::size_t j = i + 1; j < outs.size(); ++j)
+      if (!outs[i].empty() && outs[i] == outs[j]) {
+        err = "two outputs go to the same file " + outs[i];
+        return std::nullopt;
+      }
+  if (std::string e = vision::check(o.prep); !e.empty()) {
+    err = e;
+    return std::nullopt;
+  }
+  return o;
+}
+
+using Clock = std::chrono::steady_clock;
+
+// The pen position of the config's hold pose, in the table frame.
+std::optional<cv::Point2d> hold_pose_on_table(const config::RobotConfig& cfg,
+                                              const rt::PathGeometry& g) {
+  kinematics::DrivenJoints q = kinematics::DrivenJoints::Zero();
+  for (std::size_t k = 0; k < config::kDrivenJoints.size(); ++k) {
+    for (const auto& j : cfg.joints)
+      if (j.name == config::kDrivenJoints[k]) q[static_cast<int>(k)] = j.hold_rad.value_or(0.0);
+  }
+  const Eigen::Vector3d p = kinematics::fk(g.arm, q);
+  const Eigen::FullPivLU<Eigen::Matrix3d> lu(g.table_to_robot.a);
+  if (!lu.isInvertible()) return std::nullopt;
+  const Eigen::Vector3d t = lu.solve(p - g.table_to_robot.t);
+  if (!t.allFinite()) return std::nullopt;
+  return cv::Point2d(t.x(), t.y());
+}
+
+void append(std::string& s, const char* fmt, auto... args) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, fmt, args...);
+  s += buf;
+}
+
+std::string json_string(const std::string& v) {
+  std::string out = "\"";
+  for (char c : v) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", c);
+      out += b;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+struct Run {
+  vision::Prepared prep;
+  rt::Plan plan;
+  vision::TimeEstimate time;
+  double coverage = 0;
+  int points = 0, closed = 0;
+};
+
+std::optional<Run> run_pipeline(const cv::Mat& gray, const vision::PrepareOptions& po,
+                                const kinematics::TableRegion& region, const Options& o, int src_w,
+                                int src_h, const config::RobotConfig* cfg,
+                                const rt::PathGeometry* geometry, std::string& err) {
+  auto prep = vision::prepare(gray, po, err);
+  if (!prep) return std::nullopt;
+  Run r;
+  r.prep = std::move(*prep);
+  r.plan = vision::to_plan(r.prep, region, std::filesystem::path(o.image).filename().string(),
+                           src_w, src_h);
+  const config::MotionConfig motion = cfg ? cfg->motion : config::MotionConfig{};
+  const double lift = cfg ? cfg->table.pen_up_lift_m : 0.01;
+  auto est = vision::estimate_time(r.plan, motion, geometry, lift, err);
+  if (!est) return std::nullopt;
+  r.time = *est;
+  r.coverage = vision::edge_coverage(r.prep);
+  for (const auto& s : r.plan.strokes) {
+    r.points += static_cast<int>(s.points_m.size());
+    r.closed += s.closed;
+  }
+  return r;
+}
+
+int run(const Options& o) {
+  const auto t_load = Clock::now();
+  vision::LoadedImage img = vision::load_grayscale(o.image, o.size_px);
+  const double load_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_load).count();
+  if (!img.error.empty()) {
+    std::fprintf(stderr, "sketch-plan: %s\n", img.error.c_str());
+    return 1;
+  }
+
+  vision::PrepareOptions po = o.prep;
+  std::optional<config::RobotConfig> cfg;
+  std::optional<rt::PathGeometry> geometry;
+  if (!o.config.empty()) {
+    config::Diagnostics diag(o.config);
+    cfg = config::load_robot_config(o.config, diag);
+    if (!cfg) {
+      std::fputs(diag.format_all().c_str(), stderr);
+      return 1;
+    }
+    std::string err;
+    geometry = rt::path_geometry(*cfg, err);
+    if (!geometry) {
+      std::fprintf(stderr, "sketch-plan: %s: %s\n", o.config.c_str(), err.c_str());
+      return 1;
+    }
+    const auto& t = cfg->table;
+    kinematics::TableRegion r{t.x_min_m, t.x_max_m, t.y_min_m, t.y_max_m};
+    if (o.region_mm) {
+      const double w = (*o.region_mm)[0] * 1e-3, h = (*o.region_mm)[1] * 1e-3;
+      if (w > t.x_max_m - t.x_min_m + 1e-12 || h > t.y_max_m - t.y_min_m + 1e-12) {
+        std::fprintf(stderr,
+                     "sketch-plan: --region %gx%g mm does not fit the table rectangle of %s "
+                     "(%.1f x %.1f mm)\n",
+                     (*o.region_mm)[0], (*o.region_mm)[1], o.config.c_str(),
+                     (t.x_max_m - t.x_min_m) * 1e3, (t.y_max_m - t.y_min_m) * 1e3);
+        return 1;
+      }
+      const double cx = 0.5 * (t.x_min_m + t.x_max_m), cy = 0.5 * (t.y_min_m + t.y_max_m);
+      r = {cx - w / 2, cx + w / 2, cy - h / 2, cy + h / 2};
+    }
+    po.region = r;
+    if (!o.home_mm) po.home_m = hold_pose_on_table(*cfg, *geometry);
+  } else {
+    const std::array<double, 2> size = o.region_mm.value_or(std::array<double, 2>{150, 100});
+    const std::array<double, 2> at = o.origin_mm.value_or(std::array<double, 2>{0, 0});
+    po.region = {at[0] * 1e-3, (at[0] + size[0]) * 1e-3, at[1] * 1e-3, (at[1] + size[1]) * 1e-3};
+  }
+  if (o.home_mm) po.home_m = cv::Point2d((*o.home_mm)[0] * 1e-3, (*o.home_mm)[1] * 1e-3);
+  if (std::string e = vision::check(po); !e.empty()) {
+    std::fprintf(stderr, "sketch-plan: %s\n", e.c_str());
+    return 1;
+  }
+
+  std::string err;
+  const config::RobotConfig* cfgp = cfg ? &*cfg : nullptr;
+  const rt::PathGeometry* gp = geometry ? &*geometry : nullptr;
+  auto main_run =
+      run_pipeline(img.gray, po, po.region, o, img.source_width, img.source_height, cfgp, gp, err);
+  if (!main_run) {
+    std::fprintf(stderr, "sketch-plan: %s: %s\n", o.image.c_str(), err.c_str());
+    return 1;
+  }
+  Run& r = *main_run;
+  if (cfg) {
+    // The plan must be drawable: the same check sketchd makes before anything moves.
+    auto path = rt::TimedPath::build(r.plan, cfg->motion, *geometry, err);
+    if (!path) {
+      std::fprintf(stderr, "sketch-plan: %s: the plan cannot be timed: %s\n", o.config.c_str(),
+                   err.c_str());
+      return 1;
+    }
+    const rt::PreflightResult pf = rt::preflight(r.plan, *path, *geometry, cfg->loop.period_s);
+    if (!pf.ok) {
+      std::fprintf(stderr, "sketch-plan: the plan fails sketchd's preflight with %s: %s\n",
+                   o.config.c_str(), pf.message.c_str());
+      return 1;
+    }
+  }
+  std::optional<Run> base;
+  if (o.compare) {
+    vision::PrepareOptions bo = po;
+    bo.mode = vision::TraceMode::border;
+    bo.order = vision::OrderMethod::none;
+    base = run_pipeline(img.gray, bo, po.region, o, img.source_width, img.source_height, cfgp, gp,
+                        err);
+    if (!base) {
+      std::fprintf(stderr, "sketch-plan: %s: the paper's method: %s\n", o.image.c_str(),
+                   err.c_str());
+      return 1;
+    }
+  }
+
+  // Everything is computed; now the files, all or none.
+  const auto& p = r.prep;
+  const vision::TimeEstimate& e = r.time;
+  const bool auto_canny = o.prep.edges.high <= 0;
+  std::vector<std::pair<std::string, std::string>> files;
+  rt::Plan plan = r.plan;
+  std::string yaml = "# prepared by sketch-plan from " + plan.source.image + " (" +
+                     vision::to_string(po.mode) + ", order " + vision::to_string(po.order) + ")\n" +
+                     rt::plan_to_yaml(plan);
+  files.emplace_back(o.output, yaml);
+  if (!o.svg.empty())
+    files.emplace_back(
+        o.svg, vision::plan_svg(plan, po.region, p.home_m, "sketch-plan: " + plan.source.image));
+  const auto home_travel = [&](const Run& x) {
+    return x.plan.strokes.empty()
+               ? 0.0
+               : std::hypot(x.plan.strokes.front().points_m.front()[0] - x.prep.home_m.x,
+                            x.plan.strokes.front().points_m.front()[1] - x.prep.home_m.y);
+  };
+  if (!o.stats.empty()) {
+    std::string j = "{\n";
+    append(j, "  \"image\": {\"path\": %s, \"width_px\": %d, \"height_px\": %d, ",
+           json_string(o.image).c_str(), img.source_width, img.source_height);
+    append(j, "\"used_width_px\": %d, \"used_height_px\": %d},\n", img.gray.cols, img.gray.rows);
+    append(j, "  \"config\": %s,\n", o.config.empty() ? "null" : json_string(o.config).c_str());
+    append(
+        j,
+        "  \"options\": {\"mode\": \"%s\", \"order\": \"%s\", \"seams\": %s, "
+        "\"blur_sigma_px\": %.3f, \"canny_auto\": %s, \"smooth_passes\": %d, "
+        "\"simplify_mm\": %.4f, \"min_length_mm\": %.4f, \"join_mm\": %.4f, "
+        "\"retrace_mm\": %.4f, "
+        "\"fit\": \"%s\", \"region_mm\": [%.3f, %.3f, %.3f, %.3f], \"home_mm\": [%.3f, %.3f]},\n",
+        vision::to_string(po.mode), vision::to_string(po.order), po.seams ? "true" : "false",
+        po.edges.blur_sigma_px, auto_canny ? "true" : "false", po.smooth_passes,
+        po.simplify_m * 1e3, po.min_length_m * 1e3, po.join_radius_m * 1e3, po.retrace_m * 1e3,
+        po.fit == kinematics::FitMode::fit ? "fit" : "stretch", po.region.x_min_m * 1e3,
+        po.region.x_max_m * 1e3, po.region.y_min_m * 1e3, po.region.y_max_m * 1e3, p.home_m.x * 1e3,
+        p.home_m.y * 1e3);
+    append(j,
+           "  \"edges\": {\"canny_low\": %.2f, \"canny_high\": %.2f, \"pixels\": %d, "
+           "\"skeleton_pixels\": %d, \"coverage\": %.5f},\n",
+           p.edges.low, p.edges.high, p.edges.pixels, p.trace.skeleton_pixels, r.coverage);
+    append(j,
+           "  \"strokes\": %d, \"closed_strokes\": %d, \"points\": %d, \"traced\": %d, "
+           "\"merged\": %d, \"dropped\": %d, \"joined\": %d,\n",
+           e.strokes, r.closed, r.points, p.traced, p.merged, p.dropped, p.order.joins);
+    append(j,
+           "  \"pen_down_mm\": %.3f, \"pen_up_mm\": %.3f, \"home_travel_mm\": %.3f, "
+           "\"pen_lifts\": %d,\n",
+           e.pen_down_m * 1e3, e.pen_up_m * 1e3, home_travel(r) * 1e3, e.pen_lifts);
+    append(j,
+           "  \"order\": {\"travel_given_mm\": %.3f, \"travel_greedy_mm\": %.3f, "
+           "\"travel_final_mm\": %.3f, \"two_opt_evaluations\": %lld, \"two_opt_passes\": %d, "
+           "\"budget_spent\": %s},\n",
+           p.order.travel_given * 1e3, p.order.travel_greedy * 1e3, p.order.travel_final * 1e3,
+           p.order.evaluations, p.order.passes, p.order.budget_spent ? "true" : "false");
+    append(j,
+           "  \"estimate_s\": {\"total\": %.3f, \"draw\": %.3f, \"travel\": %.3f, \"lift\": %.3f, "
+           "\"mean_draw_speed_mm_s\": %.3f, \"joint_limits\": %s},\n",
+           e.total_s, e.draw_s, e.travel_s, e.lift_s, e.mean_draw_speed_m_s * 1e3,
+           e.joint_limits ? "true" : "false");
+    append(j,
+           "  \"prep_ms\": {\"load\": %.4f, \"edges\": %.4f, \"trace\": %.4f, \"map\": %.4f, "
+           "\"cleanup\": %.4f, \"order\": %.4f, \"total\": %.4f}",
+           load_ms, p.ms.edges_ms, p.ms.trace_ms, p.ms.map_ms, p.ms.cleanup_ms, p.ms.order_ms,
+           load_ms + p.ms.total_ms());
+    if (base) {
+      append(j,
+             ",\n  \"paper_method\": {\"strokes\": %d, \"pen_down_mm\": %.3f, \"pen_up_mm\": %.3f, "
+             "\"estimate_s\": %.3f, \"time_ratio\": %.4f, \"pen_down_ratio\": %.4f}",
+             base->time.strokes, base->time.pen_down_m * 1e3, base->time.pen_up_m * 1e3,
+             base->time.total_s, e.total_s / base->time.total_s,
+             e.pen_down_m / base->time.pen_down_m);
+    }
+    j += "\n}\n";
+    files.emplace_back(o.stats, j);
+  }
+  if (std::string werr = tools::write_files_atomically(files); !werr.empty()) {
+    std::fprintf(stderr, "sketch-plan: %s\n", werr.c_str());
+    return 1;
+  }
+  if (o.quiet) return 0;
+  std::string t;
+  append(t, "sketch-plan: %s (%dx%d px, used %dx%d), %s, order %s\n", o.image.c_str(),
+         img.source_width, img.source_height, img.gray.cols, img.gray.rows,
+         vision::to_string(po.mode), vision::to_string(po.order));
+  append(t, "  region      %.1f x %.1f mm at (%.1f, %.1f) mm; home (%.1f, %.1f) mm\n",
+         (po.region.x_max_m - po.region.x_min_m) * 1e3,
+         (po.region.y_max_m - po.region.y_min_m) * 1e3, po.region.x_min_m * 1e3,
+         po.region.y_min_m * 1e3, p.home_m.x * 1e3, p.home_m.y * 1e3);
+  append(t, "  edges       Canny %.0f/%.0f (%s), %d edge px, %.2f %% within 1 px of a stroke\n",
+         p.edges.low, p.edges.high, auto_canny ? "automatic" : "given", p.edges.pixels,
+         100 * r.coverage);
+  append(t,
+         "  strokes     %d (%d closed, %d points; traced %d, merged %d, dropped %d, joined %d)\n",
+         e.strokes, r.closed, r.points, p.traced, p.merged, p.dropped, p.order.joins);
+  append(t, "  pen down    %.1f mm; pen up %.1f mm between strokes + %.1f mm from home\n",
+         e.pen_down_m * 1e3, e.pen_up_m * 1e3, home_travel(r) * 1e3);
+  append(t, "  travel      as traced %.1f mm, greedy %.1f mm, final %.1f mm (from home)\n",
+         p.order.travel_given * 1e3, p.order.travel_greedy * 1e3, p.order.travel_final * 1e3);
+  append(t, "  pen lifts   %d\n", e.pen_lifts);
+  append(t,
+         "  est. time   %.1f s: draw %.1f s (mean %.1f mm/s), travel %.1f s, lift/lower %.1f s "
+         "[%s]\n",
+         e.total_s, e.draw_s, e.mean_draw_speed_m_s * 1e3, e.travel_s, e.lift_s,
+         cfg ? "config limits, joint speeds applied" : "default limits, table frame only");
+  append(t,
+         "  prep time   %.2f ms: load %.2f, edges %.2f, trace %.2f, map %.2f, clean-up %.2f, "
+         "order %.2f\n",
+         load_ms + p.ms.total_ms(), load_ms, p.ms.edges_ms, p.ms.trace_ms, p.ms.map_ms,
+         p.ms.cleanup_ms, p.ms.order_ms);
+  if (base) {
+    append(t,
+           "  paper       border following, order as found: %d strokes, %.1f mm down, %.1f mm "
+           "up, %.1f s; this plan takes %.2fx the time, %.2fx the pen-down length\n",
+           base->time.strokes, base->time.pen_down_m * 1e3, base->time.pen_up_m * 1e3,
+           base->time.total_s, e.total_s / base->time.total_s,
+           e.pen_down_m / base->time.pen_down_m);
+  }
+  t += "  wrote       " + o.output;
+  if (!o.svg.empty()) t += ", " + o.svg;
+  if (!o.stats.empty()) t += ", " + o.stats;
+  t += "\n";
+  std::fputs(t.c_str(), stdout);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string_view> args(argv + 1, argv + argc);
+  std::string err;
+  bool help = false;
+  auto o = parse_args(args, err, help);
+  if (help) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  if (!o) {
+    std::fprintf(stderr, "sketch-plan: %s\n", err.c_str());
+    return 2;
+  }
+  return run(*o);
+}

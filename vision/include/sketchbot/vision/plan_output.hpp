@@ -1,0 +1,48 @@
+// What stroke preparation writes: the stroke plan (rt's one plan format), its SVG preview, and
+// the drawing-time estimate. Host only.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "sketchbot/config/robot_config.hpp"
+#include "sketchbot/kinematics/image_map.hpp"
+#include "sketchbot/rt/plan.hpp"
+#include "sketchbot/rt/timed_path.hpp"
+#include "sketchbot/vision/prepare.hpp"
+
+namespace sketchbot::vision {
+
+/// The prepared strokes as a plan: metres, table frame, the source image and the region.
+rt::Plan to_plan(const Prepared& p, const kinematics::TableRegion& region,
+                 const std::string& image_name, int width_px, int height_px);
+
+/// An SVG of the plan in millimetres (table x to the right, table y up, so the drawing reads
+/// as it will on the paper): the region's outline, a layer "pen-up" with the moves between
+/// strokes (dashed, from `home` to the first stroke and between strokes), and a layer
+/// "pen-down" with one path per stroke (`id="stroke-N"`, N from 1, as in the plan).
+std::string plan_svg(const rt::Plan& plan, const kinematics::TableRegion& region,
+                     const std::optional<cv::Point2d>& home_m, const std::string& title);
+
+struct TimeEstimate {
+  double total_s = 0;   ///< from lowering onto the first stroke to lifting off the last
+  double draw_s = 0;    ///< pen down
+  double travel_s = 0;  ///< pen up, between strokes
+  double lift_s = 0;    ///< lifting and lowering the pen
+  int strokes = 0;
+  int pen_lifts = 0;  ///< between strokes: strokes − 1
+  double pen_down_m = 0;
+  double pen_up_m = 0;  ///< travel between strokes (not from home)
+  double mean_draw_speed_m_s = 0;
+  bool joint_limits = false;  ///< built with the arm: the joint speed limits applied
+};
+
+/// The time the plan takes on sketchd's timed path (rt::TimedPath): draw speed and acceleration
+/// with the junction-deviation corner rule, rest-to-rest pen-up moves at the travel limits, and
+/// the lift and lower moves of `lift_m`. With `geometry` the joint speed limits apply as well,
+/// exactly as sketchd will run it; without, the table frame alone.
+std::optional<TimeEstimate> estimate_time(const rt::Plan& plan, const config::MotionConfig& motion,
+                                          const rt::PathGeometry* geometry, double lift_m,
+                                          std::string& error);
+
+}  // namespace sketchbot::vision

@@ -1,0 +1,73 @@
+// Offline stroke preparation, the whole pipeline: edges → polylines → image→table map →
+// clean-up → order. Host only; allocates freely.
+//
+// The map is the paper's eq. 7–8 (kinematics::ImageToTable) of the image box [0, w] × [0, h]
+// onto the region; everything after it works in table metres, so tolerances are lengths on
+// the paper.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "sketchbot/kinematics/image_map.hpp"
+#include "sketchbot/vision/edges.hpp"
+#include "sketchbot/vision/order.hpp"
+#include "sketchbot/vision/trace.hpp"
+
+namespace sketchbot::vision {
+
+enum class TraceMode { centerline, border };
+const char* to_string(TraceMode m);
+
+struct PrepareOptions {
+  EdgeOptions edges;
+  TraceMode mode = TraceMode::centerline;
+  int smooth_passes = 2;  ///< centerline only: (1, 2, 1) passes over the pixel chains
+  kinematics::TableRegion region{0.0, 0.15, 0.0, 0.10};  ///< the paper's 15 × 10 cm
+  kinematics::FitMode fit = kinematics::FitMode::fit;
+  kinematics::VToTableY v_to_y = kinematics::VToTableY::decreasing;
+  double simplify_m = 0.00025;    ///< Douglas–Peucker tolerance; 0 = keep every point
+  double min_length_m = 0.0005;   ///< strokes shorter than this are dropped
+  double join_radius_m = 0.0005;  ///< ends this close are joined; 0 = never
+  double retrace_m = 0.004;       ///< edges up to this long are drawn twice to save a lift
+  OrderMethod order = OrderMethod::two_opt;
+  bool seams = true;
+  long long two_opt_budget = 4'000'000;
+  std::optional<cv::Point2d> home_m;  ///< where the pen starts; default (x_min, y_min)
+};
+
+/// Checks the options; returns a one-line reason or "".
+std::string check(const PrepareOptions& o);
+
+struct StageTimes {
+  double edges_ms = 0, trace_ms = 0, map_ms = 0, cleanup_ms = 0, order_ms = 0;
+  [[nodiscard]] double total_ms() const {
+    return edges_ms + trace_ms + map_ms + cleanup_ms + order_ms;
+  }
+};
+
+struct Prepared {
+  Polylines strokes;  ///< table frame, metres, in drawing order
+  Edges edges;
+  kinematics::ImageToTable map;
+  cv::Point2d home_m;
+  TraceCounts trace;
+  int traced = 0;   ///< polylines out of the tracer
+  int merged = 0;   ///< joins of near ends before ordering
+  int dropped = 0;  ///< too short
+  OrderStats order;
+  StageTimes ms;
+};
+
+/// The whole pipeline on an 8-bit grayscale image. Fails with a one-line reason for an empty
+/// image, bad options, a region the map refuses, or no edges (or nothing left to draw).
+std::optional<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o, std::string& error);
+
+/// Fraction of the Canny edge pixels within `radius_px` (chessboard distance, on the pixel
+/// lattice) of a pixel some stroke passes through, the strokes mapped back into the image.
+double edge_coverage(const Prepared& p, int radius_px = 1);
+
+/// Total length of the polylines.
+double total_length(const Polylines& lines);
+
+}  // namespace sketchbot::vision

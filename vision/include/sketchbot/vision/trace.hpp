@@ -1,0 +1,45 @@
+// Edge pixels → polylines, in image coordinates (pixels; a pixel's centre is at its column and
+// row + 0.5, so the image covers [0, width] × [0, height]).
+//
+// Two ways:
+//   border      the paper's method: Suzuki–Abe border following (OpenCV findContours, every
+//               contour as a closed polyline, in the order found). Around a one-pixel-wide edge
+//               the border runs out and back, so every edge is drawn about twice.
+//   centerline  each edge chain once: the mask is thinned to a one-pixel, 8-connected skeleton
+//               without corner pixels; pixels with two neighbours are chain pixels, the others
+//               (ends, junctions) are nodes; a walk from every node along every unvisited chain
+//               gives open polylines between nodes, adjacent nodes are linked once (a spanning
+//               forest of each junction cluster), and what is left are loops, which become closed
+//               polylines. Every skeleton pixel lies on exactly one polyline (nodes end several).
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace sketchbot::vision {
+
+struct Polyline {
+  std::vector<cv::Point2d> points;
+  bool closed = false;  ///< a loop: the last point repeats the first
+  [[nodiscard]] double length() const;
+};
+using Polylines = std::vector<Polyline>;
+
+struct TraceCounts {
+  int skeleton_pixels = 0;  ///< centerline: pixels after thinning
+  int isolated_pixels = 0;  ///< centerline: single pixels (no polyline)
+  int loops = 0;            ///< closed polylines
+};
+
+/// Thins a binary mask (non-zero = set) in place: Zhang–Suen, then removal of the corner pixels
+/// of 4-connected staircases, so that every remaining pixel with two neighbours lies on a chain.
+void thin_edges(cv::Mat& mask);
+
+Polylines trace_border(const cv::Mat& mask, TraceCounts* counts = nullptr);
+Polylines trace_centerline(const cv::Mat& mask, TraceCounts* counts = nullptr);
+
+/// Moves each interior point towards its neighbours' mean ((1, 2, 1) / 4), `passes` times; the
+/// ends of open polylines stay, loops wrap. Points move less than half a pixel on a lattice path.
+void smooth(Polylines& lines, int passes);
+
+}  // namespace sketchbot::vision

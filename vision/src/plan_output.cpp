@@ -1,0 +1,150 @@
+#include "sketchbot/vision/plan_output.hpp"
+
+#include <cstdio>
+
+namespace sketchbot::vision {
+
+rt::Plan to_plan(const Prepared& p, const kinematics::TableRegion& region,
+                 const std::string& image_name, int width_px, int height_px) {
+  rt::Plan plan;
+  plan.source = {image_name, width_px, height_px};
+  plan.region_m =
+      std::array<double, 4>{region.x_min_m, region.x_max_m, region.y_min_m, region.y_max_m};
+  plan.strokes.reserve(p.strokes.size());
+  for (const Polyline& l : p.strokes) {
+    rt::Stroke s;
+    s.closed = l.closed;
+    s.points_m.reserve(l.points.size());
+    for (const cv::Point2d& q : l.points) s.points_m.push_back({q.x, q.y});
+    plan.strokes.push_back(std::move(s));
+  }
+  return plan;
+}
+
+namespace {
+
+void xml_escape(std::string& out, const std::string& s) {
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+}
+
+}  // namespace
+
+std::string plan_svg(const rt::Plan& plan, const kinematics::TableRegion& region,
+                     const std::optional<cv::Point2d>& home_m, const std::string& title) {
+  // Millimetres; SVG y runs down, table y up.
+  const double w = (region.x_max_m - region.x_min_m) * 1e3;
+  const double h = (region.y_max_m - region.y_min_m) * 1e3;
+  auto X = [&](double x) { return (x - region.x_min_m) * 1e3; };
+  auto Y = [&](double y) { return (region.y_max_m - y) * 1e3; };
+  char buf[160];
+  std::string s;
+  s += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  // The view includes a margin so pen-up moves from a home outside the region stay visible.
+  double vx0 = 0, vy0 = 0, vx1 = w, vy1 = h;
+  if (home_m) {
+    vx0 = std::min(vx0, X(home_m->x));
+    vx1 = std::max(vx1, X(home_m->x));
+    vy0 = std::min(vy0, Y(home_m->y));
+    vy1 = std::max(vy1, Y(home_m->y));
+  }
+  const double m = 2;
+  std::snprintf(buf, sizeof buf,
+                "<svg xmlns=\"http://www.w3.org/2000/svg\" "
+                "xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" "
+                "width=\"%.3fmm\" height=\"%.3fmm\" ",
+                vx1 - vx0 + 2 * m, vy1 - vy0 + 2 * m);
+  s += buf;
+  std::snprintf(buf, sizeof buf, "viewBox=\"%.3f %.3f %.3f %.3f\">\n", vx0 - m, vy0 - m,
+                vx1 - vx0 + 2 * m, vy1 - vy0 + 2 * m);
+  s += buf;
+  s += "<title>";
+  xml_escape(s, title);
+  s += "</title>\n";
+  std::snprintf(buf, sizeof buf,
+                "<rect id=\"region\" x=\"0\" y=\"0\" width=\"%.3f\" height=\"%.3f\" fill=\"none\" "
+                "stroke=\"#bbbbbb\" stroke-width=\"0.2\"/>\n",
+                w, h);
+  s += buf;
+  s += "<g id=\"pen-up\" inkscape:groupmode=\"layer\" inkscape:label=\"pen-up\" fill=\"none\" "
+       "stroke=\"#e04040\" stroke-width=\"0.15\" stroke-dasharray=\"0.8 0.6\">\n";
+  std::optional<std::array<double, 2>> at;
+  if (home_m) at = std::array<double, 2>{home_m->x, home_m->y};
+  for (const rt::Stroke& st : plan.strokes) {
+    if (at && !st.points_m.empty()) {
+      std::snprintf(buf, sizeof buf, "<path d=\"M%.3f %.3fL%.3f %.3f\"/>\n", X((*at)[0]),
+                    Y((*at)[1]), X(st.points_m.front()[0]), Y(st.points_m.front()[1]));
+      s += buf;
+    }
+    if (!st.points_m.empty()) at = st.points_m.back();
+  }
+  s += "</g>\n";
+  s += "<g id=\"pen-down\" inkscape:groupmode=\"layer\" inkscape:label=\"pen-down\" "
+       "fill=\"none\" stroke=\"#000000\" stroke-width=\"0.35\" stroke-linecap=\"round\" "
+       "stroke-linejoin=\"round\">\n";
+  int k = 0;
+  for (const rt::Stroke& st : plan.strokes) {
+    ++k;
+    std::snprintf(buf, sizeof buf, "<path id=\"stroke-%d\" d=\"", k);
+    s += buf;
+    for (std::size_t i = 0; i < st.points_m.size(); ++i) {
+      std::snprintf(buf, sizeof buf, "%s%.3f %.3f", i == 0 ? "M" : (i == 1 ? "L" : " "),
+                    X(st.points_m[i][0]), Y(st.points_m[i][1]));
+      s += buf;
+    }
+    s += "\"/>\n";
+  }
+  s += "</g>\n</svg>\n";
+  return s;
+}
+
+std::optional<TimeEstimate> estimate_time(const rt::Plan& plan, const config::MotionConfig& motion,
+                                          const rt::PathGeometry* geometry, double lift_m,
+                                          std::string& error) {
+  std::optional<rt::TimedPath> path =
+      geometry ? rt::TimedPath::build(plan, motion, *geometry, error)
+               : rt::TimedPath::build_planar(plan, motion, lift_m, error);
+  if (!path) return std::nullopt;
+  TimeEstimate e;
+  e.total_s = path->duration_s();
+  for (const rt::Segment& s : path->segments()) {
+    switch (s.kind) {
+      case rt::SegmentKind::draw:
+        e.draw_s += s.duration_s();
+        break;
+      case rt::SegmentKind::travel:
+        e.travel_s += s.duration_s();
+        break;
+      case rt::SegmentKind::lift:
+      case rt::SegmentKind::lower:
+        e.lift_s += s.duration_s();
+        break;
+    }
+  }
+  e.strokes = static_cast<int>(plan.strokes.size());
+  e.pen_lifts = e.strokes > 0 ? e.strokes - 1 : 0;
+  e.pen_down_m = path->pen_down_length_m();
+  for (const rt::Segment& s : path->segments())
+    if (s.kind == rt::SegmentKind::travel) e.pen_up_m += s.length_m;
+  e.mean_draw_speed_m_s = e.draw_s > 0 ? e.pen_down_m / e.draw_s : 0;
+  e.joint_limits = geometry != nullptr;
+  return e;
+}
+
+}  // namespace sketchbot::vision

@@ -1,0 +1,141 @@
+#include "sketchbot/vision/prepare.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "sketchbot/vision/cleanup.hpp"
+
+namespace sketchbot::vision {
+
+const char* to_string(TraceMode m) {
+  return m == TraceMode::border ? "border" : "centerline";
+}
+
+std::string check(const PrepareOptions& o) {
+  if (std::string e = check(o.edges); !e.empty()) return e;
+  if (o.smooth_passes < 0 || o.smooth_passes > 20) return "smoothing passes must be in [0, 20]";
+  if (!(o.simplify_m >= 0) || o.simplify_m > 0.01)
+    return "the simplify tolerance must be in [0, 10] mm";
+  if (!(o.min_length_m >= 0) || o.min_length_m > 0.1)
+    return "the minimum length must be in [0, 100] mm";
+  if (!(o.join_radius_m >= 0) || o.join_radius_m > 0.01)
+    return "the join radius must be in [0, 10] mm";
+  if (!(o.retrace_m >= 0) || o.retrace_m > 0.1) return "the retrace length must be in [0, 100] mm";
+  if (o.two_opt_budget < 0) return "the 2-opt budget must be >= 0";
+  const auto& r = o.region;
+  if (!std::isfinite(r.x_min_m) || !std::isfinite(r.x_max_m) || !std::isfinite(r.y_min_m) ||
+      !std::isfinite(r.y_max_m) || !(r.x_max_m > r.x_min_m) || !(r.y_max_m > r.y_min_m))
+    return "the drawing region has zero or negative size";
+  return {};
+}
+
+double total_length(const Polylines& lines) {
+  double s = 0;
+  for (const Polyline& l : lines) s += l.length();
+  return s;
+}
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+}  // namespace
+
+std::optional<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o, std::string& error) {
+  if (gray.empty() || gray.type() != CV_8UC1) {
+    error = "an empty image, or not 8-bit grayscale";
+    return std::nullopt;
+  }
+  if (std::string e = check(o); !e.empty()) {
+    error = e;
+    return std::nullopt;
+  }
+  Prepared out;
+  std::string map_error;
+  const kinematics::ImageBox box{0, static_cast<double>(gray.cols), 0,
+                                 static_cast<double>(gray.rows)};
+  auto map = kinematics::ImageToTable::make(box, o.region, o.fit, o.v_to_y, map_error);
+  if (!map) {
+    error = "image to table map: " + map_error;
+    return std::nullopt;
+  }
+  out.map = *map;
+  out.home_m = o.home_m.value_or(cv::Point2d(o.region.x_min_m, o.region.y_min_m));
+
+  auto t0 = Clock::now();
+  out.edges = detect_edges(gray, o.edges);
+  out.ms.edges_ms = ms_since(t0);
+  if (out.edges.pixels == 0) {
+    error = "no edges found (Canny thresholds " + std::to_string(static_cast<int>(out.edges.low)) +
+            "/" + std::to_string(static_cast<int>(out.edges.high)) + ")";
+    return std::nullopt;
+  }
+
+  t0 = Clock::now();
+  Polylines lines = o.mode == TraceMode::border ? trace_border(out.edges.mask, &out.trace)
+                                                : trace_centerline(out.edges.mask, &out.trace);
+  if (o.mode == TraceMode::centerline) smooth(lines, o.smooth_passes);
+  out.traced = static_cast<int>(lines.size());
+  out.ms.trace_ms = ms_since(t0);
+
+  t0 = Clock::now();
+  for (Polyline& l : lines) {
+    for (cv::Point2d& p : l.points) {
+      const Eigen::Vector2d q = out.map.apply(p.x, p.y);
+      p = {q.x(), q.y()};
+    }
+  }
+  out.ms.map_ms = ms_since(t0);
+
+  t0 = Clock::now();
+  if (o.simplify_m > 0) simplify(lines, o.simplify_m);
+  out.merged = merge_near_ends(lines, o.join_radius_m, o.retrace_m);
+  out.dropped = drop_short(lines, o.min_length_m);
+  out.ms.cleanup_ms = ms_since(t0);
+  if (lines.empty()) {
+    error = "nothing left to draw: every traced stroke is shorter than the minimum length";
+    return std::nullopt;
+  }
+
+  t0 = Clock::now();
+  OrderOptions oo;
+  oo.method = o.order;
+  oo.home = out.home_m;
+  oo.seams = o.seams;
+  oo.two_opt_budget = o.two_opt_budget;
+  oo.join_radius = o.join_radius_m;
+  out.order = order_strokes(lines, oo);
+  out.ms.order_ms = ms_since(t0);
+  out.strokes = std::move(lines);
+  return out;
+}
+
+double edge_coverage(const Prepared& p, int radius_px) {
+  const cv::Mat& edges = p.edges.mask;
+  if (edges.empty() || p.edges.pixels == 0) return 0;
+  cv::Mat drawn(edges.size(), CV_8UC1, cv::Scalar(0));
+  constexpr int kShift = 4;  // sixteenths of a pixel
+  std::vector<cv::Point> pts;
+  for (const Polyline& l : p.strokes) {
+    pts.clear();
+    for (const cv::Point2d& q : l.points) {
+      // Back into the image: pixel centres at integer + 0.5, cv's at integers.
+      const double u = (q.x - p.map.x0) / p.map.sx - 0.5;
+      const double v = (q.y - p.map.y0) / p.map.sy - 0.5;
+      pts.emplace_back(static_cast<int>(std::lround(u * (1 << kShift))),
+                       static_cast<int>(std::lround(v * (1 << kShift))));
+    }
+    cv::polylines(drawn, pts, false, cv::Scalar(255), 1, cv::LINE_8, kShift);
+  }
+  if (radius_px > 0) {
+    cv::dilate(drawn, drawn,
+               cv::getStructuringElement(cv::MORPH_RECT, {2 * radius_px + 1, 2 * radius_px + 1}));
+  }
+  cv::Mat hit;
+  cv::bitwise_and(edges, drawn, hit);
+  return static_cast<double>(cv::countNonZero(hit)) / p.edges.pixels;
+}
+
+}  // namespace sketchbot::vision

@@ -1,0 +1,284 @@
+#include "sketchbot/vision/trace.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+
+namespace sketchbot::vision {
+
+double Polyline::length() const {
+  double s = 0;
+  for (std::size_t i = 1; i < points.size(); ++i) s += cv::norm(points[i] - points[i - 1]);
+  return s;
+}
+
+namespace {
+
+// A copy of the mask with a one-pixel empty frame, so neighbours never leave the buffer.
+struct Grid {
+  int w = 0, h = 0;  // padded size
+  std::vector<std::uint8_t> px;
+  // Neighbour offsets, E SE S SW W NW N NE (orthogonal and diagonal alternate).
+  std::array<int, 8> off{};
+
+  explicit Grid(const cv::Mat& mask) : w(mask.cols + 2), h(mask.rows + 2) {
+    px.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0);
+    for (int r = 0; r < mask.rows; ++r) {
+      const std::uint8_t* row = mask.ptr<std::uint8_t>(r);
+      for (int c = 0; c < mask.cols; ++c) px[idx(c + 1, r + 1)] = row[c] ? 1 : 0;
+    }
+    off = {1, w + 1, w, w - 1, -1, -w - 1, -w, -w + 1};
+  }
+  [[nodiscard]] std::size_t idx(int c, int r) const {
+    return static_cast<std::size_t>(r) * static_cast<std::size_t>(w) + static_cast<std::size_t>(c);
+  }
+  [[nodiscard]] bool at(std::size_t i, int d) const {
+    return px[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) +
+                                       off[static_cast<std::size_t>(d)])] != 0;
+  }
+  [[nodiscard]] std::size_t nb(std::size_t i, int d) const {
+    return static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) +
+                                    off[static_cast<std::size_t>(d)]);
+  }
+  [[nodiscard]] int degree(std::size_t i) const {
+    int n = 0;
+    for (int d = 0; d < 8; ++d) n += at(i, d);
+    return n;
+  }
+  [[nodiscard]] cv::Point2d centre(std::size_t i) const {
+    const int r = static_cast<int>(i / static_cast<std::size_t>(w));
+    const int c = static_cast<int>(i % static_cast<std::size_t>(w));
+    return {c - 1 + 0.5, r - 1 + 0.5};
+  }
+  void store(cv::Mat& mask) const {
+    for (int r = 0; r < mask.rows; ++r) {
+      std::uint8_t* row = mask.ptr<std::uint8_t>(r);
+      for (int c = 0; c < mask.cols; ++c) row[c] = px[idx(c + 1, r + 1)] ? 255 : 0;
+    }
+  }
+};
+
+enum Dir { E = 0, SE, S, SW, W, NW, N, NE };
+
+void remove_corners(Grid& g, const std::vector<std::size_t>& set) {
+  // Corner pixels of staircases: two orthogonal neighbours that touch each other diagonally,
+  // and nothing on the opposite side, so every other neighbour still touches one of the two.
+  for (std::size_t i : set) {
+    if (!g.px[i]) continue;
+    auto on = [&](int d) { return g.at(i, d); };
+    if ((on(N) && on(E) && !on(S) && !on(SW) && !on(W)) ||
+        (on(E) && on(S) && !on(N) && !on(NW) && !on(W)) ||
+        (on(S) && on(W) && !on(N) && !on(NE) && !on(E)) ||
+        (on(W) && on(N) && !on(E) && !on(SE) && !on(S)))
+      g.px[i] = 0;
+  }
+}
+
+void thin(Grid& g) {
+  std::vector<std::size_t> set;
+  for (std::size_t i = 0; i < g.px.size(); ++i)
+    if (g.px[i]) set.push_back(i);
+  // Staircases first: thinning would otherwise erode a 4-connected staircase from its tip
+  // (its end pixels have two neighbours) and lose edge pixels.
+  remove_corners(g, set);
+  // Zhang–Suen's two sub-iterations, but each pixel is tested on the current state and deleted
+  // at once (sequential): the parallel original erases 2×2 squares and two-pixel-thick
+  // diagonals entirely, while deleting only pixels that are simple at that moment (one 0→1
+  // transition around them, at least two neighbours) keeps every component and every end.
+  // Ring P2..P9 = N NE E SE S SW W NW.
+  constexpr std::array<int, 8> ring = {N, NE, E, SE, S, SW, W, NW};
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int sub = 0; sub < 2; ++sub) {
+      for (std::size_t i : set) {
+        if (!g.px[i]) continue;
+        std::array<int, 8> p{};
+        int b = 0;
+        for (std::size_t k = 0; k < 8; ++k) b += p[k] = g.at(i, ring[k]);
+        if (b < 2 || b > 6) continue;
+        int a = 0;
+        for (std::size_t k = 0; k < 8; ++k) a += (p[k] == 0 && p[(k + 1) % 8] == 1);
+        if (a != 1) continue;
+        // p[0]=P2 (N), p[2]=P4 (E), p[4]=P6 (S), p[6]=P8 (W)
+        if (sub == 0 ? (p[0] && p[2] && p[4]) || (p[2] && p[4] && p[6])
+                     : (p[0] && p[2] && p[6]) || (p[0] && p[4] && p[6]))
+          continue;
+        g.px[i] = 0;
+        changed = true;
+      }
+    }
+  }
+  remove_corners(g, set);
+}
+
+std::size_t find_root(std::vector<std::size_t>& parent, std::size_t a) {
+  while (parent[a] != a) a = parent[a] = parent[parent[a]];
+  return a;
+}
+
+}  // namespace
+
+void thin_edges(cv::Mat& mask) {
+  CV_Assert(mask.type() == CV_8UC1);
+  Grid g(mask);
+  thin(g);
+  g.store(mask);
+}
+
+Polylines trace_border(const cv::Mat& mask, TraceCounts* counts) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask.clone(), contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
+  Polylines out;
+  out.reserve(contours.size());
+  for (const auto& c : contours) {
+    if (c.size() < 2) continue;  // a single pixel: nothing to draw
+    Polyline p;
+    p.closed = true;
+    p.points.reserve(c.size() + 1);
+    for (const cv::Point& q : c) p.points.emplace_back(q.x + 0.5, q.y + 0.5);
+    p.points.push_back(p.points.front());
+    out.push_back(std::move(p));
+  }
+  if (counts) counts->loops = static_cast<int>(out.size());
+  return out;
+}
+
+Polylines trace_centerline(const cv::Mat& mask, TraceCounts* counts) {
+  CV_Assert(mask.type() == CV_8UC1);
+  Grid g(mask);
+  thin(g);
+  const std::size_t n = g.px.size();
+  // 0 = empty, 1 = chain pixel (two neighbours), 2 = node (end, junction, isolated)
+  std::vector<std::uint8_t> kind(n, 0);
+  std::vector<std::uint8_t> visited(n, 0);
+  std::vector<std::size_t> nodes;
+  int skeleton = 0, isolated = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!g.px[i]) continue;
+    ++skeleton;
+    const int deg = g.degree(i);
+    kind[i] = deg == 2 ? 1 : 2;
+    if (deg != 2) nodes.push_back(i);
+    if (deg == 0) ++isolated;
+  }
+  Polylines out;
+  auto emit = [&](const std::vector<std::size_t>& chain, bool closed) {
+    Polyline p;
+    p.closed = closed;
+    p.points.reserve(chain.size());
+    for (std::size_t i : chain) p.points.push_back(g.centre(i));
+    out.push_back(std::move(p));
+  };
+  // The other neighbour of a chain pixel, coming from prev.
+  auto other = [&](std::size_t cur, std::size_t prev) -> std::size_t {
+    for (int d = 0; d < 8; ++d) {
+      if (!g.at(cur, d)) continue;
+      const std::size_t q = g.nb(cur, d);
+      if (q != prev) return q;
+    }
+    return prev;
+  };
+  // Adjacent nodes: link each junction cluster by a spanning forest (union-find).
+  std::vector<std::size_t> parent(n);
+  for (std::size_t i : nodes) parent[i] = i;
+  std::vector<std::size_t> chain;
+  for (std::size_t a : nodes) {
+    for (int d = 0; d < 8; ++d) {
+      if (!g.at(a, d)) continue;
+      const std::size_t q = g.nb(a, d);
+      if (kind[q] == 2) {
+        const std::size_t ra = find_root(parent, a), rq = find_root(parent, q);
+        if (ra != rq) {
+          parent[ra] = rq;
+          emit({a, q}, false);
+        }
+        continue;
+      }
+      if (visited[q]) continue;
+      chain.assign({a, q});
+      visited[q] = 1;
+      std::size_t prev = a, cur = q;
+      bool closed = false;
+      for (;;) {
+        const std::size_t next = other(cur, prev);
+        if (next == prev) break;  // cannot happen for a pixel with two neighbours
+        if (kind[next] == 2) {
+          chain.push_back(next);
+          closed = next == a;
+          break;
+        }
+        if (visited[next]) break;
+        visited[next] = 1;
+        chain.push_back(next);
+        prev = cur;
+        cur = next;
+      }
+      emit(chain, closed);
+    }
+  }
+  // What is left are loops of chain pixels only.
+  for (std::size_t s = 0; s < n; ++s) {
+    if (kind[s] != 1 || visited[s]) continue;
+    visited[s] = 1;
+    chain.assign({s});
+    std::size_t prev = s, cur = s;
+    // First step: the first neighbour in the fixed order.
+    for (int d = 0; d < 8; ++d) {
+      if (g.at(s, d)) {
+        cur = g.nb(s, d);
+        break;
+      }
+    }
+    bool closed = false;
+    while (cur != s) {
+      if (visited[cur]) break;
+      visited[cur] = 1;
+      chain.push_back(cur);
+      const std::size_t next = other(cur, prev);
+      prev = cur;
+      cur = next;
+      if (cur == prev) break;
+    }
+    if (cur == s && chain.size() >= 3) {
+      chain.push_back(s);
+      closed = true;
+    }
+    if (chain.size() >= 2) emit(chain, closed);
+  }
+  if (counts) {
+    counts->skeleton_pixels = skeleton;
+    counts->isolated_pixels = isolated;
+    counts->loops = static_cast<int>(
+        std::count_if(out.begin(), out.end(), [](const Polyline& p) { return p.closed; }));
+  }
+  return out;
+}
+
+void smooth(Polylines& lines, int passes) {
+  std::vector<cv::Point2d> tmp;
+  for (Polyline& l : lines) {
+    auto& p = l.points;
+    if (p.size() < 3) continue;
+    for (int k = 0; k < passes; ++k) {
+      tmp = p;
+      if (l.closed) {
+        // Points 0..m-1 are the loop, p[m] == p[0].
+        const std::size_t m = p.size() - 1;
+        for (std::size_t i = 0; i < m; ++i) {
+          const cv::Point2d& a = tmp[(i + m - 1) % m];
+          const cv::Point2d& b = tmp[(i + 1) % m];
+          p[i] = 0.25 * a + 0.5 * tmp[i] + 0.25 * b;
+        }
+        p[m] = p[0];
+      } else {
+        for (std::size_t i = 1; i + 1 < p.size(); ++i)
+          p[i] = 0.25 * tmp[i - 1] + 0.5 * tmp[i] + 0.25 * tmp[i + 1];
+      }
+    }
+  }
+}
+
+}  // namespace sketchbot::vision
