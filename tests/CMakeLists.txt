@@ -44,7 +44,13 @@ sketchbot_test(NAME tools SOURCES tools/sketch_kin_test.cpp tools/sketch_calibra
                                   tools/sketch_sim_test.cpp
                DEPS sketchbot::config Eigen3::Eigen NEEDS sketch-kin sketch-calibrate sketch-sim)
 if(SKETCHBOT_WITH_VISION)
-  sketchbot_test(NAME vision SOURCES vision/image_io_test.cpp DEPS sketchbot::vision)
+  sketchbot_test(
+    NAME vision
+    SOURCES vision/image_io_test.cpp vision/trace_test.cpp vision/cleanup_test.cpp
+            vision/order_test.cpp vision/prepare_test.cpp
+    DEPS sketchbot::vision)
+  sketchbot_test(NAME sketch_plan SOURCES tools/sketch_plan_test.cpp
+                 DEPS sketchbot::vision sketchbot::rt NEEDS sketch-plan sketchd)
 endif()
 sketchbot_test(
   NAME hal_can

@@ -430,8 +430,9 @@ int run(const Options& o) {
         p.home_m.y * 1e3);
     append(j,
            "  \"edges\": {\"canny_low\": %.2f, \"canny_high\": %.2f, \"pixels\": %d, "
-           "\"skeleton_pixels\": %d, \"coverage\": %.5f},\n",
-           p.edges.low, p.edges.high, p.edges.pixels, p.trace.skeleton_pixels, r.coverage);
+           "\"skeleton_pixels\": %d, \"length_mm\": %.3f, \"coverage\": %.5f},\n",
+           p.edges.low, p.edges.high, p.edges.pixels, p.trace.skeleton_pixels,
+           p.edge_length_m * 1e3, r.coverage);
     append(j,
            "  \"strokes\": %d, \"closed_strokes\": %d, \"points\": %d, \"traced\": %d, "
            "\"merged\": %d, \"dropped\": %d, \"joined\": %d,\n",
@@ -486,8 +487,11 @@ int run(const Options& o) {
   append(t,
          "  strokes     %d (%d closed, %d points; traced %d, merged %d, dropped %d, joined %d)\n",
          e.strokes, r.closed, r.points, p.traced, p.merged, p.dropped, p.order.joins);
-  append(t, "  pen down    %.1f mm; pen up %.1f mm between strokes + %.1f mm from home\n",
-         e.pen_down_m * 1e3, e.pen_up_m * 1e3, home_travel(r) * 1e3);
+  append(t,
+         "  pen down    %.1f mm (%.2fx the edge length %.1f mm); pen up %.1f mm between strokes "
+         "+ %.1f mm from home\n",
+         e.pen_down_m * 1e3, p.edge_length_m > 0 ? e.pen_down_m / p.edge_length_m : 0.0,
+         p.edge_length_m * 1e3, e.pen_up_m * 1e3, home_travel(r) * 1e3);
   append(t, "  travel      as traced %.1f mm, greedy %.1f mm, final %.1f mm (from home)\n",
          p.order.travel_given * 1e3, p.order.travel_greedy * 1e3, p.order.travel_final * 1e3);
   append(t, "  pen lifts   %d\n", e.pen_lifts);

@@ -41,6 +41,18 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
+double mapped_length(const Polylines& lines, const kinematics::ImageToTable& map) {
+  double s = 0;
+  for (const Polyline& l : lines) {
+    for (std::size_t i = 1; i < l.points.size(); ++i) {
+      const Eigen::Vector2d a = map.apply(l.points[i - 1].x, l.points[i - 1].y);
+      const Eigen::Vector2d b = map.apply(l.points[i].x, l.points[i].y);
+      s += (b - a).norm();
+    }
+  }
+  return s;
+}
+
 }  // namespace
 
 std::optional<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o, std::string& error) {
@@ -76,9 +88,15 @@ std::optional<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o, st
   t0 = Clock::now();
   Polylines lines = o.mode == TraceMode::border ? trace_border(out.edges.mask, &out.trace)
                                                 : trace_centerline(out.edges.mask, &out.trace);
-  if (o.mode == TraceMode::centerline) smooth(lines, o.smooth_passes);
   out.traced = static_cast<int>(lines.size());
+  Polylines skeleton;
+  if (o.mode == TraceMode::centerline) {
+    skeleton = lines;
+    smooth(lines, o.smooth_passes);
+  }
   out.ms.trace_ms = ms_since(t0);
+  if (o.mode == TraceMode::border) skeleton = trace_centerline(out.edges.mask);  // untimed
+  out.edge_length_m = mapped_length(skeleton, out.map);
 
   t0 = Clock::now();
   for (Polyline& l : lines) {

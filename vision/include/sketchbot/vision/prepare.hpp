@@ -52,7 +52,10 @@ struct Prepared {
   kinematics::ImageToTable map;
   cv::Point2d home_m;
   TraceCounts trace;
-  int traced = 0;   ///< polylines out of the tracer
+  int traced = 0;  ///< polylines out of the tracer
+  /// Length of the edges on the table: the centerline skeleton's pixel chains (each edge once,
+  /// unsmoothed), mapped. The reference for pen-down length in either mode.
+  double edge_length_m = 0;
   int merged = 0;   ///< joins of near ends before ordering
   int dropped = 0;  ///< too short
   OrderStats order;

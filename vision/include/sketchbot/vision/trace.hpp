@@ -39,7 +39,8 @@ Polylines trace_border(const cv::Mat& mask, TraceCounts* counts = nullptr);
 Polylines trace_centerline(const cv::Mat& mask, TraceCounts* counts = nullptr);
 
 /// Moves each interior point towards its neighbours' mean ((1, 2, 1) / 4), `passes` times; the
-/// ends of open polylines stay, loops wrap. Points move less than half a pixel on a lattice path.
+/// ends of open polylines stay, loops wrap. With two passes (the default) no point of a lattice
+/// path moves as much as 0.75 px (the corner of a one-pixel spike moves most).
 void smooth(Polylines& lines, int passes);
 
 }  // namespace sketchbot::vision

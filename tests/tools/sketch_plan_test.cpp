@@ -1,0 +1,184 @@
+// sketch-plan, run as a process: outputs, their agreement with each other and with sketchd,
+// determinism, the drawing-time target against the paper's method, and every kind of bad input.
+#include <CppUTest/TestHarness.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "sketchbot/rt/plan.hpp"
+#include "support/process.hpp"
+
+using namespace sketchbot::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The number after "key": in a JSON text (the first occurrence); NaN when absent.
+double json_number(const std::string& json, const std::string& key) {
+  const std::string k = "\"" + key + "\": ";
+  const auto at = json.find(k);
+  if (at == std::string::npos) return std::nan("");
+  return std::strtod(json.c_str() + at + k.size(), nullptr);
+}
+
+int count(const std::string& s, const std::string& what) {
+  int n = 0;
+  for (auto at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+  return n;
+}
+
+std::size_t files_in(const std::string& dir) {
+  return static_cast<std::size_t>(
+      std::distance(fs::directory_iterator(dir), fs::directory_iterator{}));
+}
+
+}  // namespace
+
+TEST_GROUP(SketchPlan) {
+  std::string dir;
+  void setup() override {
+    dir = temp_dir("sketchplan");
+  }
+  void teardown() override {
+    fs::remove_all(dir);
+  }
+  ProcessResult plan(const std::string& image, std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {image,          "-o",      dir + "/p.yaml", "--svg",
+                                     dir + "/p.svg", "--stats", dir + "/p.json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return run_process(bin("sketch-plan"), args);
+  }
+};
+
+TEST(SketchPlan, WritesAPlanAnSvgAndStatsThatAgree) {
+  const auto r = plan(source("examples/images/house.png"));
+  LONGS_EQUAL(0, r.exit_code);
+  STRCMP_CONTAINS("est. time", r.out.c_str());
+  sketchbot::config::Diagnostics diag(dir + "/p.yaml");
+  auto p = sketchbot::rt::load_plan(dir + "/p.yaml", diag);
+  CHECK_TRUE(p.has_value());
+  STRCMP_EQUAL("house.png", p->source.image.c_str());
+  LONGS_EQUAL(450, p->source.width_px);
+  const std::string svg = read_file(dir + "/p.svg");
+  const std::string json = read_file(dir + "/p.json");
+  LONGS_EQUAL(p->strokes.size(), count(svg, "id=\"stroke-"));
+  CHECK_TRUE(svg.find("id=\"pen-up\"") != std::string::npos);
+  CHECK_TRUE(svg.find("id=\"pen-down\"") != std::string::npos);
+  DOUBLES_EQUAL(static_cast<double>(p->strokes.size()), json_number(json, "strokes"), 0);
+  DOUBLES_EQUAL(static_cast<double>(p->strokes.size()) - 1, json_number(json, "pen_lifts"), 0);
+  // Pen-down length recomputed from the plan file.
+  double down = 0;
+  for (const auto& s : p->strokes)
+    for (std::size_t i = 1; i < s.points_m.size(); ++i)
+      down += std::hypot(s.points_m[i][0] - s.points_m[i - 1][0],
+                         s.points_m[i][1] - s.points_m[i - 1][1]);
+  DOUBLES_EQUAL(down * 1e3, json_number(json, "pen_down_mm"), 1e-2);
+  CHECK_TRUE(json_number(json, "coverage") >= 0.99);
+  CHECK_TRUE(json_number(json, "total") > 0);
+  CHECK_TRUE(json_number(json, "edges") >= 0);  // per-stage preparation time present
+  // The paper's region by default.
+  for (const auto& s : p->strokes)
+    for (const auto& q : s.points_m)
+      CHECK_TRUE(q[0] >= 0 && q[0] <= 0.15 && q[1] >= 0 && q[1] <= 0.1);
+}
+
+TEST(SketchPlan, RepeatedRunsWriteIdenticalFiles) {
+  const std::string img = source("examples/images/chelsea.jpg");
+  LONGS_EQUAL(0, plan(img).exit_code);
+  const std::string a = read_file(dir + "/p.yaml"), sa = read_file(dir + "/p.svg");
+  LONGS_EQUAL(0, plan(img).exit_code);
+  CHECK_TRUE(a == read_file(dir + "/p.yaml"));
+  CHECK_TRUE(sa == read_file(dir + "/p.svg"));
+}
+
+TEST(SketchPlan, WithAConfigThePlanFitsItsTableAndPassesSketchdsCheck) {
+  const std::string cfg = source("config/loopback.yaml");
+  const auto r = plan(source("examples/images/house.png"), {"--config", cfg});
+  LONGS_EQUAL(0, r.exit_code);
+  sketchbot::config::Diagnostics diag(dir + "/p.yaml");
+  auto p = sketchbot::rt::load_plan(dir + "/p.yaml", diag);
+  CHECK_TRUE(p.has_value());
+  for (const auto& s : p->strokes)
+    for (const auto& q : s.points_m)
+      CHECK_TRUE(q[0] >= 0 && q[0] <= 0.12 && q[1] >= 0 && q[1] <= 0.08);
+  CHECK_TRUE(r.out.find("joint speeds applied") != std::string::npos);
+  const auto c =
+      run_process(bin("sketchd"), {"--config", cfg, "--plan", dir + "/p.yaml", "--check"});
+  LONGS_EQUAL(0, c.exit_code);
+}
+
+TEST(SketchPlan, TakesAtMostHalfThePapersTimeOnLineArtAndText) {
+  for (const char* name : {"house.png", "text.png", "horse.png"}) {
+    const auto r = plan(source(std::string("examples/images/") + name), {"--compare"});
+    LONGS_EQUAL(0, r.exit_code);
+    const std::string json = read_file(dir + "/p.json");
+    const double ratio = json_number(json, "time_ratio");
+    if (!(ratio <= 0.5))
+      FAIL((std::string(name) + ": time ratio " + std::to_string(ratio)).c_str());
+    CHECK_TRUE(json_number(json, "pen_down_ratio") <= 0.55);
+  }
+  // Photos: the measured ratio is about 0.58 (docs/sketch-plan.md says why); hold it there.
+  const auto r = plan(source("examples/images/chelsea.jpg"), {"--compare"});
+  LONGS_EQUAL(0, r.exit_code);
+  CHECK_TRUE(json_number(read_file(dir + "/p.json"), "time_ratio") <= 0.62);
+}
+
+TEST(SketchPlan, BadInputGetsOneLineAndNoFiles) {
+  const std::string blank = dir + "/blank.png";
+  cv::imwrite(blank, cv::Mat(50, 50, CV_8UC1, cv::Scalar(255)));
+  const std::string garbage = dir + "/garbage.png";
+  std::ofstream(garbage) << "this is not a PNG at all";
+  const std::string empty = dir + "/empty.png";
+  std::ofstream(empty).flush();
+  const std::string badcfg = dir + "/bad.yaml";
+  std::ofstream(badcfg) << "name: x\nnot_a_key: 3\n";
+  const std::string house = source("examples/images/house.png");
+  struct Case {
+    std::vector<std::string> args;
+    const char* says;
+    int code;
+  };
+  const std::string out = dir + "/out";
+  fs::create_directory(out);
+  const std::vector<Case> cases = {
+      {{dir + "/missing.png", "-o", out + "/p.yaml"}, "cannot open", 1},
+      {{garbage, "-o", out + "/p.yaml"}, "not an image", 1},
+      {{empty, "-o", out + "/p.yaml"}, "empty", 1},
+      {{blank, "-o", out + "/p.yaml", "--svg", out + "/p.svg"}, "no edges found", 1},
+      {{house, "-o", out + "/p.yaml", "--region", "0x100"}, "zero or negative size", 2},
+      {{house, "-o", out + "/p.yaml", "--region", "wide"}, "WxH", 2},
+      {{house, "-o", out + "/p.yaml", "--frobnicate"}, "unknown option", 2},
+      {{house}, "-o PLAN.yaml", 2},
+      {{house, "-o", out + "/p.yaml", "--mode", "contours"}, "centerline or border", 2},
+      {{house, "-o", out + "/p.yaml", "--canny", "50,10"}, "LOW,HIGH", 2},
+      {{house, "-o", out + "/p.yaml", "--stats", out + "/p.yaml"}, "same file", 2},
+      {{house, "-o", out + "/nodir/p.yaml", "--svg", out + "/p.svg"}, "nodir", 1},
+      {{house, "-o", out + "/p.yaml", "--config", badcfg}, "bad.yaml:2:1", 1},
+      {{house, "-o", out + "/p.yaml", "--config", source("config/loopback.yaml"), "--region",
+        "150x100"},
+       "does not fit",
+       1},
+  };
+  for (const Case& c : cases) {
+    const auto r = run_process(bin("sketch-plan"), c.args);
+    if (r.exit_code != c.code || r.err.find(c.says) == std::string::npos) {
+      FAIL(("expected exit " + std::to_string(c.code) + " and '" + c.says + "', got " +
+            std::to_string(r.exit_code) + ": " + r.err)
+               .c_str());
+    }
+    CHECK_TRUE(r.out.empty());
+    // One line (a config's errors: one per error).
+    if (c.args.size() < 5 || c.args[3] != "--config") LONGS_EQUAL(1, count(r.err, "\n"));
+    LONGS_EQUAL(0, files_in(out));
+  }
+}
+
+TEST(SketchPlan, HelpDescribesTheOptions) {
+  const auto r = run_process(bin("sketch-plan"), {"--help"});
+  LONGS_EQUAL(0, r.exit_code);
+  STRCMP_CONTAINS("--mode centerline|border", r.out.c_str());
+  STRCMP_CONTAINS("--region WxH", r.out.c_str());
+}
