@@ -15,3 +15,10 @@ target_compile_definitions(bench_hal PRIVATE SKETCHBOT_SOURCE_DIR="${PROJECT_SOU
 add_executable(bench_rt rt_bench.cpp)
 target_link_libraries(bench_rt PRIVATE sketchbot_defaults sketchbot::rt benchmark::benchmark)
 target_compile_definitions(bench_rt PRIVATE SKETCHBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+if(SKETCHBOT_WITH_VISION)
+  add_executable(bench_vision vision_bench.cpp)
+  target_link_libraries(bench_vision PRIVATE sketchbot_defaults sketchbot::vision
+                                             benchmark::benchmark)
+  target_compile_definitions(bench_vision PRIVATE SKETCHBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -1,0 +1,123 @@
+// Stroke preparation per stage, on the bundled example images scaled to 300 px (the paper's
+// size): decoding, edges (blur + Canny), tracing, clean-up (map, simplify, merge, drop),
+// ordering, and the whole pipeline after decoding. The reference in the same run is the
+// paper's own pipeline (blur, Canny, findContours). Figures: docs/sketch-plan.md.
+#include <benchmark/benchmark.h>
+
+#include <string>
+#include <vector>
+
+#include "sketchbot/vision/cleanup.hpp"
+#include "sketchbot/vision/image_io.hpp"
+#include "sketchbot/vision/prepare.hpp"
+
+namespace {
+
+using namespace sketchbot::vision;
+
+const std::vector<std::string> kImages = {"house.png", "text.png", "chelsea.jpg", "astronaut.jpg",
+                                          "horse.png"};
+
+std::string path_of(std::int64_t i) {
+  return std::string(SKETCHBOT_SOURCE_DIR) + "/examples/images/" +
+         kImages[static_cast<std::size_t>(i)];
+}
+
+const cv::Mat& image(std::int64_t i) {
+  static std::vector<cv::Mat> cache = [] {
+    std::vector<cv::Mat> v;
+    for (std::size_t k = 0; k < kImages.size(); ++k) {
+      auto img = load_grayscale(path_of(static_cast<std::int64_t>(k)), 300);
+      if (!img.error.empty()) std::abort();
+      v.push_back(img.gray);
+    }
+    return v;
+  }();
+  return cache[static_cast<std::size_t>(i)];
+}
+
+void label(benchmark::State& st) { st.SetLabel(kImages[static_cast<std::size_t>(st.range(0))]); }
+
+void BM_Load(benchmark::State& st) {
+  const std::string p = path_of(st.range(0));
+  for (auto _ : st) benchmark::DoNotOptimize(load_grayscale(p, 300));
+  label(st);
+}
+
+void BM_Edges(benchmark::State& st) {
+  const cv::Mat& g = image(st.range(0));
+  for (auto _ : st) benchmark::DoNotOptimize(detect_edges(g, {}));
+  label(st);
+}
+
+void BM_TraceCenterline(benchmark::State& st) {
+  const Edges e = detect_edges(image(st.range(0)), {});
+  for (auto _ : st) {
+    Polylines l = trace_centerline(e.mask);
+    smooth(l, 2);
+    benchmark::DoNotOptimize(l);
+  }
+  label(st);
+}
+
+void BM_Cleanup(benchmark::State& st) {
+  const Edges e = detect_edges(image(st.range(0)), {});
+  Polylines traced = trace_centerline(e.mask);
+  smooth(traced, 2);
+  const double s = 0.15 / 300;
+  for (auto& l : traced)
+    for (auto& p : l.points) p *= s;
+  const PrepareOptions o;
+  for (auto _ : st) {
+    Polylines l = traced;
+    simplify(l, o.simplify_m);
+    merge_near_ends(l, o.join_radius_m, o.retrace_m);
+    drop_short(l, o.min_length_m);
+    benchmark::DoNotOptimize(l);
+  }
+  label(st);
+}
+
+void BM_Order(benchmark::State& st) {
+  PrepareOptions o;
+  o.order = OrderMethod::none;
+  std::string err;
+  const Polylines given = prepare(image(st.range(0)), o, err)->strokes;
+  for (auto _ : st) {
+    Polylines l = given;
+    OrderOptions oo;
+    oo.join_radius = o.join_radius_m;
+    benchmark::DoNotOptimize(order_strokes(l, oo));
+  }
+  label(st);
+}
+
+void BM_Prepare(benchmark::State& st) {
+  const cv::Mat& g = image(st.range(0));
+  std::string err;
+  for (auto _ : st) benchmark::DoNotOptimize(prepare(g, {}, err));
+  label(st);
+}
+
+// The reference: what the paper does (blur, Canny, Suzuki–Abe), nothing else.
+void BM_PaperPipeline(benchmark::State& st) {
+  const cv::Mat& g = image(st.range(0));
+  for (auto _ : st) {
+    const Edges e = detect_edges(g, {});
+    benchmark::DoNotOptimize(trace_border(e.mask));
+  }
+  label(st);
+}
+
+#define IMAGES DenseRange(0, static_cast<int>(kImages.size()) - 1)->Unit(benchmark::kMicrosecond)
+BENCHMARK(BM_Load)->IMAGES;
+BENCHMARK(BM_Edges)->IMAGES;
+BENCHMARK(BM_TraceCenterline)->IMAGES;
+BENCHMARK(BM_Cleanup)->IMAGES;
+BENCHMARK(BM_Order)->IMAGES;
+BENCHMARK(BM_Prepare)->IMAGES;
+BENCHMARK(BM_PaperPipeline)->IMAGES;
+
+}  // namespace
+
+BENCHMARK_MAIN();
