@@ -36,7 +36,9 @@ const cv::Mat& image(std::int64_t i) {
   return cache[static_cast<std::size_t>(i)];
 }
 
-void label(benchmark::State& st) { st.SetLabel(kImages[static_cast<std::size_t>(st.range(0))]); }
+void label(benchmark::State& st) {
+  st.SetLabel(kImages[static_cast<std::size_t>(st.range(0))]);
+}
 
 void BM_Load(benchmark::State& st) {
   const std::string p = path_of(st.range(0));
