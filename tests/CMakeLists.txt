@@ -51,6 +51,8 @@ if(SKETCHBOT_WITH_VISION)
     DEPS sketchbot::vision)
   sketchbot_test(NAME sketch_plan SOURCES tools/sketch_plan_test.cpp
                  DEPS sketchbot::vision sketchbot::rt NEEDS sketch-plan sketchd)
+  sketchbot_test(NAME sketch_draw SOURCES tools/sketch_draw_test.cpp DEPS sketchbot::vision
+                 NEEDS sketch-plan sketchd sketch-render)
 endif()
 sketchbot_test(
   NAME hal_can

@@ -12,4 +12,6 @@ sketchbot_executable(NAME sketch-jitter SOURCES sketch_jitter.cpp DEPS sketchbot
 if(SKETCHBOT_WITH_VISION)
   sketchbot_executable(NAME sketch-plan SOURCES sketch_plan.cpp
                        DEPS sketchbot::vision_plan sketchbot::config sketchbot_toolsupport)
+  sketchbot_executable(NAME sketch-render SOURCES sketch_render.cpp
+                       DEPS sketchbot::vision_plan sketchbot::config sketchbot_toolsupport)
 endif()

@@ -37,7 +37,8 @@ output
 robot set-up and region
   --config C               a robot config: the region is its table rectangle, the time
                            estimate uses its motion limits and joint speeds, the pen starts
-                           at its hold pose, and the plan must pass sketchd's preflight
+                           where its joints start (the simulator's initial or the hold
+                           angles), and the plan must pass sketchd's preflight
   --region WxH             the region's size in mm (default 150x100, the paper's; with
                            --config: centred in the table rectangle)
   --origin X,Y             the region's lower-left corner in mm (default 0,0; not with --config)
@@ -228,13 +229,19 @@ std::optional<Options> parse_args(const std::vector<std::string_view>& args, std
 
 using Clock = std::chrono::steady_clock;
 
-// The pen position of the config's hold pose, in the table frame.
-std::optional<cv::Point2d> hold_pose_on_table(const config::RobotConfig& cfg,
-                                              const rt::PathGeometry& g) {
+// Where the pen starts, in the table frame: the pen position of the joints' starting angles
+// (a simulated joint's initial_rad, else its hold_rad); nullopt when a driven joint has neither.
+std::optional<cv::Point2d> start_pose_on_table(const config::RobotConfig& cfg,
+                                               const rt::PathGeometry& g) {
   kinematics::DrivenJoints q = kinematics::DrivenJoints::Zero();
   for (std::size_t k = 0; k < config::kDrivenJoints.size(); ++k) {
-    for (const auto& j : cfg.joints)
-      if (j.name == config::kDrivenJoints[k]) q[static_cast<int>(k)] = j.hold_rad.value_or(0.0);
+    std::optional<double> a;
+    for (const auto& j : cfg.joints) {
+      if (j.name != config::kDrivenJoints[k]) continue;
+      a = j.sim && j.sim->initial_rad ? j.sim->initial_rad : j.hold_rad;
+    }
+    if (!a) return std::nullopt;
+    q[static_cast<int>(k)] = *a;
   }
   const Eigen::Vector3d p = kinematics::fk(g.arm, q);
   const Eigen::FullPivLU<Eigen::Matrix3d> lu(g.table_to_robot.a);
@@ -339,7 +346,7 @@ int run(const Options& o) {
       r = {cx - w / 2, cx + w / 2, cy - h / 2, cy + h / 2};
     }
     po.region = r;
-    if (!o.home_mm) po.home_m = hold_pose_on_table(*cfg, *geometry);
+    if (!o.home_mm) po.home_m = start_pose_on_table(*cfg, *geometry);
   } else {
     const std::array<double, 2> size = o.region_mm.value_or(std::array<double, 2>{150, 100});
     const std::array<double, 2> at = o.origin_mm.value_or(std::array<double, 2>{0, 0});

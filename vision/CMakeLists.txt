@@ -4,5 +4,5 @@ sketchbot_library(
           src/prepare.cpp
   DEPS sketchbot::opencv sketchbot::kinematics)
 # The plan, its SVG and the time estimate: the stroke plan format and timed path of rt/.
-sketchbot_library(NAME vision_plan SOURCES src/plan_output.cpp
+sketchbot_library(NAME vision_plan SOURCES src/plan_output.cpp src/run_report.cpp
                   DEPS sketchbot::vision sketchbot::rt)

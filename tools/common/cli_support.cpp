@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 namespace sketchbot::tools {
 
@@ -87,6 +89,12 @@ std::string write_temporary(const std::string& path, std::string_view content, s
 }
 
 }  // namespace
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
 
 std::string write_file_atomically(const std::string& path, std::string_view content) {
   return write_files_atomically({{path, std::string(content)}});

@@ -22,6 +22,9 @@ CsvRow parse_number_row(std::string_view line, bool allow_non_finite = false);
 /// True when a line looks like a header: it has a letter and does not parse as numbers.
 bool looks_like_header(std::string_view line);
 
+/// A whole file's bytes; empty when it cannot be read.
+std::string read_file(const std::string& path);
+
 /// Writes `content` to `path` atomically: a temporary file in the same folder, flushed, then
 /// renamed over the target. Returns an error message, or an empty string on success.
 std::string write_file_atomically(const std::string& path, std::string_view content);

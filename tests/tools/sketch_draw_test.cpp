@@ -1,0 +1,157 @@
+// The main job end to end: a picture the test draws → sketch-draw (sketch-plan, sketchd on the
+// loopback NAO arm, sketch-render) → the report's figures against bounds; and sketch-render's
+// bad inputs.
+#include <CppUTest/TestHarness.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "support/process.hpp"
+
+using namespace sketchbot::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The number after "key": (the first occurrence at or after `from`); NaN when absent.
+double num(const std::string& json, const std::string& key, std::size_t from = 0) {
+  const std::string k = "\"" + key + "\": ";
+  const auto at = json.find(k, from);
+  if (at == std::string::npos) return std::nan("");
+  const char* p = json.c_str() + at + k.size();
+  if (*p == '[') ++p;
+  return std::strtod(p, nullptr);
+}
+// The i-th number of the array after "key":.
+double nth(const std::string& json, const std::string& key, int i) {
+  const std::string k = "\"" + key + "\": [";
+  auto at = json.find(k);
+  if (at == std::string::npos) return std::nan("");
+  const char* p = json.c_str() + at + k.size();
+  char* end = nullptr;
+  double v = std::strtod(p, &end);
+  for (int n = 0; n < i; ++n) {
+    p = end + 1;
+    v = std::strtod(p, &end);
+  }
+  return v;
+}
+
+}  // namespace
+
+TEST_GROUP(SketchDraw) {
+  std::string dir;
+  void setup() override {
+    dir = temp_dir("sketchdraw");
+  }
+  void teardown() override {
+    fs::remove_all(dir);
+  }
+};
+
+TEST(SketchDraw, APictureIsPreparedDrawnAndReportedWithinBounds) {
+  // A small picture: a square and a circle (two closed outlines).
+  cv::Mat img(120, 180, CV_8UC1, cv::Scalar(255));
+  cv::rectangle(img, {20, 25}, {80, 95}, cv::Scalar(0), cv::FILLED);
+  cv::circle(img, {130, 60}, 30, cv::Scalar(40), cv::FILLED, cv::LINE_AA);
+  const std::string png = dir + "/shapes.png";
+  CHECK_TRUE(cv::imwrite(png, img));
+  const std::string out = dir + "/out";
+  const auto r = run_process(source("tools/sketch-draw.sh"), {png, "-o", out},
+                             /*stdin*/ "");
+  if (r.exit_code != 0) FAIL((r.out + r.err).c_str());
+  for (const char* f : {"plan.yaml", "plan.svg", "plan-stats.json", "log.csv", "sketchd-stats.json",
+                        "overlay.svg", "overlay.png", "report.txt", "report.json"})
+    CHECK_TRUE(fs::file_size(fs::path(out) / f) > 0);
+  const cv::Mat overlay = cv::imread(out + "/overlay.png");
+  CHECK_FALSE(overlay.empty());
+
+  const std::string rep = read_file(out + "/report.json");
+  const std::string plan_stats = read_file(out + "/plan-stats.json");
+  CHECK_TRUE(rep.find("\"complete\": true") != std::string::npos);
+  STRCMP_CONTAINS("\"reason\": \"done\"", rep.c_str());
+  STRCMP_CONTAINS("loopback.yaml", rep.c_str());
+  // Two outlines, one lift between them.
+  DOUBLES_EQUAL(2, num(rep, "strokes"), 0);
+  DOUBLES_EQUAL(1, num(rep, "pen_lifts"), 0);
+  // Per-axis error in the table frame: well under a millimetre squared in the plane, and the
+  // variance never above the MSE.
+  for (int k = 0; k < 3; ++k) {
+    const double mse = nth(rep, "mse", k), var = nth(rep, "variance", k);
+    CHECK_TRUE(mse >= 0 && mse < 0.5);
+    CHECK_TRUE(var <= mse + 1e-9);
+  }
+  CHECK_TRUE(num(rep, "rms_xy") < 0.6);
+  CHECK_TRUE(num(rep, "max_xy") < 2.0);
+  CHECK_TRUE(num(rep, "rms", rep.find("\"deviation_mm\"")) < 0.6);
+  // Times: the draw phase matches the planned path to a cycle or two; the estimate of
+  // sketch-plan is that same path.
+  const double draw = num(rep, "draw", rep.find("\"time_s\""));
+  const double planned = num(rep, "planned_path");
+  DOUBLES_EQUAL(planned, draw, 0.03);
+  DOUBLES_EQUAL(num(plan_stats, "total", plan_stats.find("\"estimate_s\"")), planned, 0.01);
+  // Lengths: executed pen-down within 5 % of the plan's (the simulated encoders quantise the
+  // measured path to about 0.2 mm, which adds length even resampled every millimetre).
+  const double pd = num(rep, "planned_down"), ed = num(rep, "executed_down");
+  DOUBLES_EQUAL(pd, ed, 0.05 * pd);
+  DOUBLES_EQUAL(num(plan_stats, "pen_down_mm"), pd, 0.01);
+  // The loop timing came along.
+  CHECK_TRUE(num(rep, "cycles") > 100);
+}
+
+TEST(SketchDraw, RenderRefusesBadInputAndWritesNothing) {
+  const std::string out = dir + "/r";
+  fs::create_directory(out);
+  const std::string plan = source("examples/plans/house.yaml");
+  // A real log to corrupt: sketchd on the hand-drawn plan, cut short.
+  const std::string log = dir + "/log.csv";
+  auto s = run_process(bin("sketchd"), {"--config", source("config/loopback.yaml"), "--plan", plan,
+                                        "--log", log, "--cycles", "1500"});
+  LONGS_EQUAL(0, s.exit_code);
+  const std::string text = read_file(log);
+  const std::string header = text.substr(0, text.find('\n') + 1);
+  std::string body = text.substr(header.size());
+  const std::string bad_number = dir + "/bad_number.csv";
+  {
+    std::string row = body.substr(0, body.find('\n'));
+    const std::string b = header + "0.0x" + row.substr(row.find(',')) + "\n";  // t_s broken
+    std::ofstream(bad_number) << b;
+  }
+  const std::string short_row = dir + "/short.csv";
+  std::ofstream(short_row) << header << "0.0,draw,0\n";
+  const std::string no_cols = dir + "/nocols.csv";
+  std::ofstream(no_cols) << "a,b,c\n1,2,3\n";
+  const std::string other_plan = dir + "/tiny.yaml";
+  std::ofstream(other_plan) << "version: 1\nunits: m\nframe: table\nstrokes:\n"
+                               "  - points: [[0.02, 0.02], [0.03, 0.02]]\n";
+  struct Case {
+    std::vector<std::string> args;
+    const char* says;
+  };
+  const std::vector<Case> cases = {
+      {{"--plan", plan, "--log", dir + "/none.csv", "-o", out}, "cannot open"},
+      {{"--plan", plan, "--log", bad_number, "-o", out}, "bad_number.csv:2:1: t_s"},
+      {{"--plan", plan, "--log", short_row, "-o", out}, "short.csv:2:1: expected"},
+      {{"--plan", plan, "--log", no_cols, "-o", out}, "not a sketchd log"},
+      {{"--plan", other_plan, "--log", log, "-o", out}, "not this plan's log"},
+      {{"--plan", plan, "--log", log, "-o", dir + "/nowhere"}, "not a folder"},
+      {{"--plan", plan, "--log", log, "-o", out, "--stats", no_cols}, "not sketchd's --stats"},
+      {{"--plan", plan, "--log", log}, "required"},
+  };
+  for (const Case& c : cases) {
+    const auto r = run_process(bin("sketch-render"), c.args);
+    if (r.exit_code == 0 || r.err.find(c.says) == std::string::npos)
+      FAIL(("expected '" + std::string(c.says) + "', got " + std::to_string(r.exit_code) + ": " +
+            r.err)
+               .c_str());
+    CHECK_TRUE(fs::is_empty(out));
+  }
+  // The log cut short renders, and says it is incomplete.
+  const auto ok = run_process(bin("sketch-render"), {"--plan", plan, "--log", log, "-o", out});
+  LONGS_EQUAL(0, ok.exit_code);
+  STRCMP_CONTAINS("INCOMPLETE", ok.out.c_str());
+}

@@ -1,0 +1,305 @@
+// sketch-render: a drawing run's plan and log → the overlay of planned and executed strokes (SVG
+// and PNG) and the report (text and JSON). docs/drawing.md.
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/cli_support.hpp"
+#include "sketchbot/config/loader.hpp"
+#include "sketchbot/rt/plan.hpp"
+#include "sketchbot/rt/timed_path.hpp"
+#include "sketchbot/vision/run_report.hpp"
+
+namespace {
+
+using namespace sketchbot;
+
+constexpr const char* kUsage =
+    R"(usage: sketch-render --plan PLAN.yaml --log LOG.csv -o DIR [options]
+
+Reads a drawing run back: the plan sketchd drew and the log it wrote. Writes into DIR:
+  overlay.svg, overlay.png   planned strokes (wide, light blue) under the executed pen path
+  report.txt, report.json    end-effector error per axis in the table frame (mean, mean squared
+                             error, variance, max: the paper's Table 3 figures), deviation from
+                             the planned strokes, time per phase, pen lifts, pen-down and pen-up
+                             length, the loop timing, and where it all came from
+options
+  --stats S.json   sketchd's --stats output: the stop reason and the loop timing
+  --config C       the robot config: the planned path time under its limits
+  --title TEXT     the pictures' title
+)";
+
+struct Options {
+  std::string plan, log, out_dir, stats, config, title;
+};
+
+std::optional<Options> parse(const std::vector<std::string_view>& args, std::string& err,
+                             bool& help) {
+  Options o;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string_view a = args[i];
+    if (a == "-h" || a == "--help") {
+      help = true;
+      return std::nullopt;
+    }
+    std::string* dst = a == "--plan"     ? &o.plan
+                       : a == "--log"    ? &o.log
+                       : a == "-o"       ? &o.out_dir
+                       : a == "--stats"  ? &o.stats
+                       : a == "--config" ? &o.config
+                       : a == "--title"  ? &o.title
+                                         : nullptr;
+    if (!dst) {
+      err = "unknown argument " + std::string(a) + " (see --help)";
+      return std::nullopt;
+    }
+    if (i + 1 >= args.size() || args[i + 1].empty()) {
+      err = std::string(a) + " needs a value";
+      return std::nullopt;
+    }
+    *dst = std::string(args[++i]);
+  }
+  if (o.plan.empty() || o.log.empty() || o.out_dir.empty()) {
+    err = "--plan, --log and -o are required (see --help)";
+    return std::nullopt;
+  }
+  return o;
+}
+
+// The raw value after "key": in a JSON text we wrote ourselves (sketchd's stats), from `from`.
+std::string json_raw(const std::string& j, const std::string& key, std::size_t from = 0) {
+  const std::string k = "\"" + key + "\": ";
+  const auto at = j.find(k, from);
+  if (at == std::string::npos) return {};
+  std::size_t b = at + k.size(), e = b;
+  if (e < j.size() && j[e] == '"') {
+    e = j.find('"', e + 1);
+    return e == std::string::npos ? std::string() : j.substr(b + 1, e - b - 1);
+  }
+  while (e < j.size() && j[e] != ',' && j[e] != '}' && j[e] != '\n') ++e;
+  return j.substr(b, e - b);
+}
+double json_num(const std::string& j, const std::string& key, std::size_t from = 0) {
+  const std::string v = json_raw(j, key, from);
+  double x = std::nan("");
+  if (!v.empty()) std::from_chars(v.data(), v.data() + v.size(), x);
+  return x;
+}
+
+std::string json_string(const std::string& v) {
+  std::string out = "\"";
+  for (char c : v) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) >= 0x20) out += c;
+  }
+  return out + "\"";
+}
+
+void append(std::string& s, const char* fmt, auto... args) {
+  char buf[600];
+  std::snprintf(buf, sizeof buf, fmt, args...);
+  s += buf;
+}
+
+double plan_length(const rt::Plan& p, double* up) {
+  double down = 0;
+  *up = 0;
+  for (std::size_t k = 0; k < p.strokes.size(); ++k) {
+    const auto& q = p.strokes[k].points_m;
+    for (std::size_t i = 1; i < q.size(); ++i)
+      down += std::hypot(q[i][0] - q[i - 1][0], q[i][1] - q[i - 1][1]);
+    if (k > 0) {
+      const auto& a = p.strokes[k - 1].points_m.back();
+      *up += std::hypot(q.front()[0] - a[0], q.front()[1] - a[1]);
+    }
+  }
+  return down;
+}
+
+int run(const Options& o) {
+  config::Diagnostics pdiag(o.plan);
+  auto plan = rt::load_plan(o.plan, pdiag);
+  if (!plan) {
+    std::fputs(pdiag.format_all().c_str(), stderr);
+    return 1;
+  }
+  config::Diagnostics ldiag(o.log);
+  auto run = vision::read_run_log(o.log, *plan, ldiag);
+  if (!run) {
+    std::fputs(ldiag.format_all().c_str(), stderr);
+    return 1;
+  }
+  std::string stats;
+  if (!o.stats.empty()) {
+    stats = tools::read_file(o.stats);
+    if (stats.empty() || stats.front() != '{' || json_raw(stats, "cycles").empty()) {
+      std::fprintf(stderr, "sketch-render: %s: not sketchd's --stats output\n", o.stats.c_str());
+      return 1;
+    }
+    while (!stats.empty() && (stats.back() == '\n' || stats.back() == ' ')) stats.pop_back();
+  }
+  std::optional<double> planned_s;
+  std::string config_name = o.config.empty() ? json_raw(stats, "config") : o.config;
+  if (!o.config.empty()) {
+    config::Diagnostics cdiag(o.config);
+    auto cfg = config::load_robot_config(o.config, cdiag);
+    if (!cfg) {
+      std::fputs(cdiag.format_all().c_str(), stderr);
+      return 1;
+    }
+    std::string err;
+    auto g = rt::path_geometry(*cfg, err);
+    std::optional<rt::TimedPath> path;
+    if (g) path = rt::TimedPath::build(*plan, cfg->motion, *g, err);
+    if (!path) {
+      std::fprintf(stderr, "sketch-render: %s: %s\n", o.config.c_str(), err.c_str());
+      return 1;
+    }
+    planned_s = path->duration_s();
+  }
+  std::error_code ec;
+  if (!std::filesystem::is_directory(o.out_dir, ec)) {
+    std::fprintf(stderr, "sketch-render: %s: not a folder\n", o.out_dir.c_str());
+    return 1;
+  }
+
+  const vision::RunReport& r = *run;
+  const auto& e = r.error;
+  double plan_up = 0;
+  const double plan_down = plan_length(*plan, &plan_up);
+  const int strokes = static_cast<int>(plan->strokes.size());
+  const std::string reason = stats.empty() ? std::string() : json_raw(stats, "reason");
+  // Complete: every stroke was drawn and the run ended as planned (sketchd's reason, when its
+  // stats are given; else the log must have left the draw phase).
+  const bool complete =
+      r.strokes_started == strokes &&
+      (reason.empty() ? r.final_phase != "approach" && r.final_phase != "draw" : reason == "done");
+  const std::string title =
+      o.title.empty() ? "sketchbot: " + std::filesystem::path(o.plan).filename().string() : o.title;
+  const std::string png = vision::overlay_png(*plan, r);
+  if (png.empty()) {
+    std::fprintf(stderr, "sketch-render: the PNG could not be encoded\n");
+    return 1;
+  }
+
+  // The text report.
+  std::string t;
+  append(t, "sketchbot drawing report\n");
+  append(t, "  plan        %s (%d strokes, %d pen lifts%s%s)\n", o.plan.c_str(), strokes,
+         strokes - 1, plan->source.image.empty() ? "" : ", from ", plan->source.image.c_str());
+  append(t, "  config      %s\n", config_name.empty() ? "(not given)" : config_name.c_str());
+  append(t, "  log         %s (%zu rows, cycle %.1f ms)\n", o.log.c_str(), r.rows,
+         r.period_s * 1e3);
+  append(t, "  result      %s: %s, final phase %s, %d of %d strokes drawn\n",
+         complete ? "complete" : "INCOMPLETE", reason.empty() ? "(no stats)" : reason.c_str(),
+         r.final_phase.c_str(), r.strokes_started, strokes);
+  append(t,
+         "  time        %.2f s of controller time: approach %.2f s, draw %.2f s, return %.2f s, "
+         "stop %.2f s",
+         r.controller_time_s, r.approach_s, r.draw_s, r.return_s, r.stop_s);
+  if (planned_s) append(t, " (planned path %.2f s)", *planned_s);
+  t += "\n";
+  append(t,
+         "  length      pen down %.1f mm planned, %.1f mm executed; pen up %.1f mm planned, "
+         "%.1f mm executed\n",
+         plan_down * 1e3, r.executed_down_m * 1e3, plan_up * 1e3, r.executed_up_m * 1e3);
+  append(t,
+         "  error       end effector, table frame, measured - reference, %llu pen-down samples\n",
+         static_cast<unsigned long long>(e.samples));
+  append(t, "                         x          y          z\n");
+  append(t, "    mean        %9.4f  %9.4f  %9.4f  mm\n", e.mean[0] * 1e3, e.mean[1] * 1e3,
+         e.mean[2] * 1e3);
+  append(t, "    MSE         %9.4f  %9.4f  %9.4f  mm^2\n", e.mse[0] * 1e6, e.mse[1] * 1e6,
+         e.mse[2] * 1e6);
+  append(t, "    variance    %9.4f  %9.4f  %9.4f  mm^2\n", e.variance[0] * 1e6, e.variance[1] * 1e6,
+         e.variance[2] * 1e6);
+  append(t, "    max |e|     %9.4f  %9.4f  %9.4f  mm\n", e.max_abs[0] * 1e3, e.max_abs[1] * 1e3,
+         e.max_abs[2] * 1e3);
+  append(t, "    in the plane: RMS %.3f mm, max %.3f mm\n", e.rms_xy * 1e3, e.max_xy * 1e3);
+  append(t, "  deviation   from the planned strokes: RMS %.3f mm, max %.3f mm\n",
+         r.deviation_rms_m * 1e3, r.deviation_max_m * 1e3);
+  if (!stats.empty()) {
+    const std::size_t c = stats.find("\"compute\"");
+    const std::size_t w = stats.find("\"wake_latency\"");
+    append(t,
+           "  loop        %s clock, %s cycles, %s overruns; compute p50 %.0f us, p99 %.0f us, max "
+           "%.1f us",
+           json_raw(stats, "clock").c_str(), json_raw(stats, "cycles").c_str(),
+           json_raw(stats, "overruns").c_str(), json_num(stats, "p50_us", c),
+           json_num(stats, "p99_us", c), json_num(stats, "max_us", c));
+    if (json_raw(stats, "clock") == "real")
+      append(t, "; wake-up latency p50 %.0f us, p99 %.0f us", json_num(stats, "p50_us", w),
+             json_num(stats, "p99_us", w));
+    t += "\n";
+  }
+  t += "  pictures    overlay.svg, overlay.png\n";
+
+  // The JSON report.
+  std::string j = "{\n";
+  append(j, "  \"plan\": %s, \"plan_image\": %s, \"config\": %s, \"log\": %s,\n",
+         json_string(o.plan).c_str(), json_string(plan->source.image).c_str(),
+         config_name.empty() ? "null" : json_string(config_name).c_str(),
+         json_string(o.log).c_str());
+  append(j,
+         "  \"complete\": %s, \"reason\": %s, \"final_phase\": %s, \"strokes\": %d, "
+         "\"strokes_drawn\": %d, \"pen_lifts\": %d,\n",
+         complete ? "true" : "false", reason.empty() ? "null" : json_string(reason).c_str(),
+         json_string(r.final_phase).c_str(), strokes, r.strokes_started, strokes - 1);
+  append(j,
+         "  \"time_s\": {\"controller\": %.4f, \"approach\": %.4f, \"draw\": %.4f, \"return\": "
+         "%.4f, \"stop\": %.4f, \"planned_path\": %s},\n",
+         r.controller_time_s, r.approach_s, r.draw_s, r.return_s, r.stop_s,
+         planned_s ? std::to_string(*planned_s).c_str() : "null");
+  append(j,
+         "  \"length_mm\": {\"planned_down\": %.3f, \"executed_down\": %.3f, \"planned_up\": "
+         "%.3f, \"executed_up\": %.3f},\n",
+         plan_down * 1e3, r.executed_down_m * 1e3, plan_up * 1e3, r.executed_up_m * 1e3);
+  append(j,
+         "  \"error_mm\": {\"samples\": %llu, \"mean\": [%.5f, %.5f, %.5f], \"max_abs\": [%.5f, "
+         "%.5f, %.5f], \"rms_xy\": %.5f, \"max_xy\": %.5f},\n",
+         static_cast<unsigned long long>(e.samples), e.mean[0] * 1e3, e.mean[1] * 1e3,
+         e.mean[2] * 1e3, e.max_abs[0] * 1e3, e.max_abs[1] * 1e3, e.max_abs[2] * 1e3,
+         e.rms_xy * 1e3, e.max_xy * 1e3);
+  append(j, "  \"error_mm2\": {\"mse\": [%.6f, %.6f, %.6f], \"variance\": [%.6f, %.6f, %.6f]},\n",
+         e.mse[0] * 1e6, e.mse[1] * 1e6, e.mse[2] * 1e6, e.variance[0] * 1e6, e.variance[1] * 1e6,
+         e.variance[2] * 1e6);
+  append(j, "  \"deviation_mm\": {\"rms\": %.5f, \"max\": %.5f},\n", r.deviation_rms_m * 1e3,
+         r.deviation_max_m * 1e3);
+  j += "  \"loop\": " + (stats.empty() ? std::string("null") : stats) + "\n}\n";
+
+  const std::filesystem::path d(o.out_dir);
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {(d / "overlay.svg").string(), vision::overlay_svg(*plan, r, title)},
+      {(d / "overlay.png").string(), png},
+      {(d / "report.txt").string(), t},
+      {(d / "report.json").string(), j}};
+  if (const std::string err = tools::write_files_atomically(files); !err.empty()) {
+    std::fprintf(stderr, "sketch-render: %s\n", err.c_str());
+    return 1;
+  }
+  std::fputs(t.c_str(), stdout);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string_view> args(argv + 1, argv + argc);
+  std::string err;
+  bool help = false;
+  auto o = parse(args, err, help);
+  if (help) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  if (!o) {
+    std::fprintf(stderr, "sketch-render: %s\n", err.c_str());
+    return 2;
+  }
+  return run(*o);
+}

@@ -1,0 +1,378 @@
+#include "sketchbot/vision/run_report.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+namespace sketchbot::vision {
+
+namespace {
+
+struct Field {
+  std::string_view text;
+  int column = 1;  // 1-based
+};
+
+std::vector<Field> split(std::string_view line) {
+  std::vector<Field> out;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = line.find(',', start);
+    const std::size_t end = comma == std::string_view::npos ? line.size() : comma;
+    out.push_back({line.substr(start, end - start), static_cast<int>(start) + 1});
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+bool number(std::string_view s, double& v) {
+  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  return ec == std::errc() && p == s.data() + s.size() && std::isfinite(v);
+}
+
+double point_segment(const std::array<double, 2>& p, const std::array<double, 2>& a,
+                     const std::array<double, 2>& b) {
+  const double dx = b[0] - a[0], dy = b[1] - a[1];
+  const double l2 = dx * dx + dy * dy;
+  double t = l2 > 0 ? ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2 : 0;
+  t = std::clamp(t, 0.0, 1.0);
+  return std::hypot(p[0] - (a[0] + t * dx), p[1] - (a[1] + t * dy));
+}
+
+double polyline_distance(const std::array<double, 2>& p, const rt::Stroke& s) {
+  double best = std::numeric_limits<double>::infinity();
+  const auto& q = s.points_m;
+  if (q.size() == 1) return std::hypot(p[0] - q[0][0], p[1] - q[0][1]);
+  for (std::size_t i = 1; i < q.size(); ++i)
+    best = std::min(best, point_segment(p, q[i - 1], q[i]));
+  return best;
+}
+
+// Length of a measured path, resampled: a point counts once it is `step` from the last one
+// counted (encoder quantisation makes the raw samples zigzag and would add length), and the end.
+double length(const std::vector<std::array<double, 2>>& l, double step = 0.001) {
+  if (l.size() < 2) return 0;
+  double s = 0;
+  std::array<double, 2> at = l.front();
+  for (std::size_t i = 1; i < l.size(); ++i) {
+    const double d = std::hypot(l[i][0] - at[0], l[i][1] - at[1]);
+    if (d >= step || i + 1 == l.size()) {
+      s += d;
+      at = l[i];
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+std::array<double, 4> plan_region(const rt::Plan& plan) {
+  if (plan.region_m) return *plan.region_m;
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+  for (const auto& s : plan.strokes)
+    for (const auto& p : s.points_m) {
+      x0 = std::min(x0, p[0]);
+      x1 = std::max(x1, p[0]);
+      y0 = std::min(y0, p[1]);
+      y1 = std::max(y1, p[1]);
+    }
+  if (x0 > x1) return {0, 0.1, 0, 0.1};
+  return {x0 - 0.005, x1 + 0.005, y0 - 0.005, y1 + 0.005};
+}
+
+std::optional<RunReport> read_run_log(const std::string& path, const rt::Plan& plan,
+                                      config::Diagnostics& diag) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    diag.error({}, "cannot open the log");
+    return std::nullopt;
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  if (text.empty()) {
+    diag.error({}, "the log is empty");
+    return std::nullopt;
+  }
+  RunReport r;
+  r.log_file = path;
+  // Header.
+  std::size_t pos = 0;
+  int line_no = 0;
+  auto next_line = [&](std::string_view& line) {
+    if (pos >= text.size()) return false;
+    const std::size_t nl = text.find('\n', pos);
+    const std::size_t end = nl == std::string::npos ? text.size() : nl;
+    line = std::string_view(text).substr(pos, end - pos);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    pos = end + 1;
+    ++line_no;
+    return true;
+  };
+  std::string_view line;
+  next_line(line);
+  const std::vector<Field> header = split(line);
+  std::map<std::string, std::size_t, std::less<>> col;
+  for (std::size_t i = 0; i < header.size(); ++i) col[std::string(header[i].text)] = i;
+  const char* required[] = {"t_s",     "phase",   "stroke",   "pen_down", "ref_x_m",
+                            "ref_y_m", "ref_z_m", "meas_x_m", "meas_y_m", "meas_z_m"};
+  std::array<std::size_t, 10> c{};
+  for (std::size_t k = 0; k < 10; ++k) {
+    auto it = col.find(required[k]);
+    if (it == col.end()) {
+      diag.error({1, 1}, std::string("not a sketchd log: no column '") + required[k] + "'");
+      return std::nullopt;
+    }
+    c[k] = it->second;
+  }
+  enum { T, PHASE, STROKE, PEN, RX, RY, RZ, MX, MY, MZ };
+
+  std::vector<double> times;
+  std::array<double, 3> sum{}, sum_sq{};
+  double sum_sq_xy = 0, dev_sq = 0;
+  std::vector<std::uint8_t> stroke_seen(plan.strokes.size(), 0);
+  std::vector<std::array<double, 2>> cur_down, cur_up;
+  int cur_stroke = -2;
+  std::string prev_phase;
+  double prev_t = 0;
+  bool have_prev = false;
+  while (next_line(line)) {
+    if (line.empty()) continue;
+    const std::vector<Field> f = split(line);
+    if (f.size() != header.size()) {
+      diag.error({line_no, 1}, "expected " + std::to_string(header.size()) + " fields, found " +
+                                   std::to_string(f.size()));
+      return std::nullopt;
+    }
+    double v[10] = {};
+    for (std::size_t k = 0; k < 10; ++k) {
+      if (k == PHASE) continue;
+      const Field& fk = f[c[k]];
+      if (!number(fk.text, v[k])) {
+        diag.error({line_no, fk.column}, std::string(required[k]) + ": '" + std::string(fk.text) +
+                                             "' is not a finite number");
+        return std::nullopt;
+      }
+    }
+    const std::string phase(f[c[PHASE]].text);
+    const int stroke = static_cast<int>(v[STROKE]);
+    if (stroke < -1 || stroke >= static_cast<int>(plan.strokes.size())) {
+      diag.error({line_no, f[c[STROKE]].column},
+                 "stroke " + std::to_string(stroke) + ", but the plan has " +
+                     std::to_string(plan.strokes.size()) + " strokes: not this plan's log");
+      return std::nullopt;
+    }
+    if (have_prev && v[T] < prev_t) {
+      diag.error({line_no, f[c[T]].column}, "time runs backwards");
+      return std::nullopt;
+    }
+    // Time per phase: each row's cycle goes to its phase.
+    if (have_prev) {
+      const double dt = v[T] - prev_t;
+      double* bucket = prev_phase == "approach" ? &r.approach_s
+                       : prev_phase == "draw"   ? &r.draw_s
+                       : prev_phase == "return" ? &r.return_s
+                                                : &r.stop_s;
+      *bucket += dt;
+    }
+    times.push_back(v[T]);
+    const bool down = v[PEN] != 0 && phase == "draw";
+    const std::array<double, 2> meas{v[MX], v[MY]};
+    if (down) {
+      if (stroke != cur_stroke && !cur_down.empty()) {
+        r.executed.push_back(std::move(cur_down));
+        cur_down.clear();
+      }
+      if (!cur_up.empty()) {
+        cur_up.push_back(meas);
+        r.executed_up.push_back(std::move(cur_up));
+        cur_up.clear();
+      }
+      cur_down.push_back(meas);
+      cur_stroke = stroke;
+      if (stroke >= 0) {
+        stroke_seen[static_cast<std::size_t>(stroke)] = 1;
+        const rt::Stroke& ps = plan.strokes[static_cast<std::size_t>(stroke)];
+        // The reference runs along the planned stroke; if not, the log is another plan's.
+        if (polyline_distance({v[RX], v[RY]}, ps) > 1e-3) {
+          diag.error({line_no, f[c[RX]].column}, "the reference is not on stroke " +
+                                                     std::to_string(stroke) +
+                                                     " of the plan: not this plan's log");
+          return std::nullopt;
+        }
+        const double d = polyline_distance(meas, ps);
+        dev_sq += d * d;
+        r.deviation_max_m = std::max(r.deviation_max_m, d);
+      }
+      const double e[3] = {v[MX] - v[RX], v[MY] - v[RY], v[MZ] - v[RZ]};
+      for (std::size_t k = 0; k < 3; ++k) {
+        sum[k] += e[k];
+        sum_sq[k] += e[k] * e[k];
+        r.error.max_abs[k] = std::max(r.error.max_abs[k], std::abs(e[k]));
+      }
+      const double xy2 = e[0] * e[0] + e[1] * e[1];
+      sum_sq_xy += xy2;
+      r.error.max_xy = std::max(r.error.max_xy, std::sqrt(xy2));
+      ++r.error.samples;
+    } else {
+      if (!cur_down.empty()) {
+        cur_up.push_back(cur_down.back());
+        r.executed.push_back(std::move(cur_down));
+        cur_down.clear();
+        cur_stroke = -2;
+      }
+      if (phase == "draw") cur_up.push_back(meas);
+    }
+    prev_phase = phase;
+    prev_t = v[T];
+    have_prev = true;
+    r.final_phase = phase;
+    ++r.rows;
+  }
+  if (!cur_down.empty()) r.executed.push_back(std::move(cur_down));
+  if (r.rows == 0) {
+    diag.error({line_no, 1}, "the log has no rows");
+    return std::nullopt;
+  }
+  // The cycle: the median spacing of the rows.
+  if (times.size() >= 2) {
+    std::vector<double> dt;
+    dt.reserve(times.size() - 1);
+    for (std::size_t i = 1; i < times.size(); ++i) dt.push_back(times[i] - times[i - 1]);
+    std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
+    r.period_s = dt[dt.size() / 2];
+  }
+  // The last row's cycle counts too.
+  double* last = r.final_phase == "approach" ? &r.approach_s
+                 : r.final_phase == "draw"   ? &r.draw_s
+                 : r.final_phase == "return" ? &r.return_s
+                                             : &r.stop_s;
+  *last += r.period_s;
+  r.controller_time_s = times.back() - times.front() + r.period_s;
+  for (std::uint8_t s : stroke_seen) r.strokes_started += s;
+  for (const auto& l : r.executed) r.executed_down_m += length(l);
+  for (const auto& l : r.executed_up) r.executed_up_m += length(l);
+  const double n = static_cast<double>(r.error.samples);
+  if (r.error.samples > 0) {
+    for (std::size_t k = 0; k < 3; ++k) {
+      r.error.mean[k] = sum[k] / n;
+      r.error.mse[k] = sum_sq[k] / n;
+      r.error.variance[k] = std::max(0.0, r.error.mse[k] - r.error.mean[k] * r.error.mean[k]);
+    }
+    r.error.rms_xy = std::sqrt(sum_sq_xy / n);
+    r.deviation_rms_m = std::sqrt(dev_sq / n);
+  }
+  return r;
+}
+
+std::string overlay_svg(const rt::Plan& plan, const RunReport& run, const std::string& title) {
+  const auto reg = plan_region(plan);
+  const double w = (reg[1] - reg[0]) * 1e3, h = (reg[3] - reg[2]) * 1e3, m = 3;
+  auto X = [&](double x) { return (x - reg[0]) * 1e3; };
+  auto Y = [&](double y) { return (reg[3] - y) * 1e3; };
+  char buf[200];
+  std::string s = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  std::snprintf(buf, sizeof buf,
+                "<svg xmlns=\"http://www.w3.org/2000/svg\" "
+                "xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" "
+                "width=\"%.3fmm\" height=\"%.3fmm\" ",
+                w + 2 * m, h + 2 * m);
+  s += buf;
+  std::snprintf(buf, sizeof buf, "viewBox=\"%.3f %.3f %.3f %.3f\">\n", -m, -m, w + 2 * m,
+                h + 2 * m);
+  s += buf;
+  s += "<title>";
+  for (char ch : title) {
+    if (ch == '<')
+      s += "&lt;";
+    else if (ch == '>')
+      s += "&gt;";
+    else if (ch == '&')
+      s += "&amp;";
+    else
+      s += ch;
+  }
+  s += "</title>\n";
+  std::snprintf(buf, sizeof buf,
+                "<rect id=\"region\" x=\"0\" y=\"0\" width=\"%.3f\" height=\"%.3f\" fill=\"none\" "
+                "stroke=\"#bbbbbb\" stroke-width=\"0.2\"/>\n",
+                w, h);
+  s += buf;
+  auto path = [&](const std::vector<std::array<double, 2>>& pts) {
+    std::string d = "<path d=\"";
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      std::snprintf(buf, sizeof buf, "%s%.3f %.3f", i == 0 ? "M" : (i == 1 ? "L" : " "),
+                    X(pts[i][0]), Y(pts[i][1]));
+      d += buf;
+    }
+    return d + "\"/>\n";
+  };
+  s += "<g id=\"planned\" inkscape:groupmode=\"layer\" inkscape:label=\"planned\" fill=\"none\" "
+       "stroke=\"#7fb2e5\" stroke-width=\"0.9\" stroke-linecap=\"round\" "
+       "stroke-linejoin=\"round\">\n";
+  for (const auto& st : plan.strokes) s += path(st.points_m);
+  s += "</g>\n<g id=\"executed-pen-up\" inkscape:groupmode=\"layer\" "
+       "inkscape:label=\"executed pen-up\" fill=\"none\" stroke=\"#e08080\" stroke-width=\"0.15\" "
+       "stroke-dasharray=\"0.8 0.6\">\n";
+  for (const auto& l : run.executed_up) s += path(l);
+  s += "</g>\n<g id=\"executed-pen-down\" inkscape:groupmode=\"layer\" "
+       "inkscape:label=\"executed pen-down\" fill=\"none\" stroke=\"#000000\" "
+       "stroke-width=\"0.2\">\n";
+  for (const auto& l : run.executed) s += path(l);
+  s += "</g>\n</svg>\n";
+  return s;
+}
+
+std::string overlay_png(const rt::Plan& plan, const RunReport& run, double px_per_mm) {
+  const auto reg = plan_region(plan);
+  const double margin_mm = 4, legend_mm = 8;
+  const int W = static_cast<int>(std::ceil(((reg[1] - reg[0]) * 1e3 + 2 * margin_mm) * px_per_mm));
+  const int H = static_cast<int>(
+      std::ceil(((reg[3] - reg[2]) * 1e3 + 2 * margin_mm + legend_mm) * px_per_mm));
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  constexpr int kShift = 3;
+  auto P = [&](double x, double y) {
+    const double u = ((x - reg[0]) * 1e3 + margin_mm) * px_per_mm;
+    const double v = ((reg[3] - y) * 1e3 + margin_mm) * px_per_mm;
+    return cv::Point(static_cast<int>(std::lround(u * (1 << kShift))),
+                     static_cast<int>(std::lround(v * (1 << kShift))));
+  };
+  auto poly = [&](const std::vector<std::array<double, 2>>& pts, cv::Scalar colour, int thick) {
+    std::vector<cv::Point> q;
+    q.reserve(pts.size());
+    for (const auto& p : pts) q.push_back(P(p[0], p[1]));
+    if (q.size() >= 2) cv::polylines(img, q, false, colour, thick, cv::LINE_AA, kShift);
+  };
+  cv::rectangle(img, P(reg[0], reg[3]), P(reg[1], reg[2]), cv::Scalar(190, 190, 190), 1,
+                cv::LINE_AA, kShift);
+  const int wide = std::max(2, static_cast<int>(std::lround(0.9 * px_per_mm)));
+  for (const auto& st : plan.strokes) poly(st.points_m, cv::Scalar(229, 178, 127), wide);
+  for (const auto& l : run.executed_up) poly(l, cv::Scalar(128, 128, 224), 1);
+  for (const auto& l : run.executed) poly(l, cv::Scalar(0, 0, 0), 1);
+  // Legend along the bottom.
+  const int y = H - static_cast<int>(legend_mm * px_per_mm / 2);
+  const int x0 = static_cast<int>(margin_mm * px_per_mm);
+  const double fs = 0.4 * px_per_mm / 8;
+  cv::line(img, {x0, y}, {x0 + 30, y}, cv::Scalar(229, 178, 127), wide, cv::LINE_AA);
+  cv::putText(img, "planned", {x0 + 36, y + 5}, cv::FONT_HERSHEY_SIMPLEX, fs, cv::Scalar(0, 0, 0),
+              1, cv::LINE_AA);
+  cv::line(img, {x0 + 130, y}, {x0 + 160, y}, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, "executed (pen down)", {x0 + 166, y + 5}, cv::FONT_HERSHEY_SIMPLEX, fs,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::line(img, {x0 + 340, y}, {x0 + 370, y}, cv::Scalar(128, 128, 224), 1, cv::LINE_AA);
+  cv::putText(img, "executed (pen up)", {x0 + 376, y + 5}, cv::FONT_HERSHEY_SIMPLEX, fs,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", img, png)) return {};
+  return std::string(png.begin(), png.end());
+}
+
+}  // namespace sketchbot::vision
