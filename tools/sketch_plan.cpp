@@ -251,29 +251,6 @@ std::optional<cv::Point2d> start_pose_on_table(const config::RobotConfig& cfg,
   return cv::Point2d(t.x(), t.y());
 }
 
-void append(std::string& s, const char* fmt, auto... args) {
-  char buf[512];
-  std::snprintf(buf, sizeof buf, fmt, args...);
-  s += buf;
-}
-
-std::string json_string(const std::string& v) {
-  std::string out = "\"";
-  for (char c : v) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", c);
-      out += b;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
 struct Run {
   vision::Prepared prep;
   rt::Plan plan;
@@ -418,11 +395,13 @@ int run(const Options& o) {
   };
   if (!o.stats.empty()) {
     std::string j = "{\n";
-    append(j, "  \"image\": {\"path\": %s, \"width_px\": %d, \"height_px\": %d, ",
-           json_string(o.image).c_str(), img.source_width, img.source_height);
-    append(j, "\"used_width_px\": %d, \"used_height_px\": %d},\n", img.gray.cols, img.gray.rows);
-    append(j, "  \"config\": %s,\n", o.config.empty() ? "null" : json_string(o.config).c_str());
-    append(
+    tools::appendf(j, "  \"image\": {\"path\": %s, \"width_px\": %d, \"height_px\": %d, ",
+                   tools::json_quote(o.image).c_str(), img.source_width, img.source_height);
+    tools::appendf(j, "\"used_width_px\": %d, \"used_height_px\": %d},\n", img.gray.cols,
+                   img.gray.rows);
+    tools::appendf(j, "  \"config\": %s,\n",
+                   o.config.empty() ? "null" : tools::json_quote(o.config).c_str());
+    tools::appendf(
         j,
         "  \"options\": {\"mode\": \"%s\", \"order\": \"%s\", \"seams\": %s, "
         "\"blur_sigma_px\": %.3f, \"canny_auto\": %s, \"smooth_passes\": %d, "
@@ -435,42 +414,45 @@ int run(const Options& o) {
         po.fit == kinematics::FitMode::fit ? "fit" : "stretch", po.region.x_min_m * 1e3,
         po.region.x_max_m * 1e3, po.region.y_min_m * 1e3, po.region.y_max_m * 1e3, p.home_m.x * 1e3,
         p.home_m.y * 1e3);
-    append(j,
-           "  \"edges\": {\"canny_low\": %.2f, \"canny_high\": %.2f, \"pixels\": %d, "
-           "\"skeleton_pixels\": %d, \"length_mm\": %.3f, \"coverage\": %.5f},\n",
-           p.edges.low, p.edges.high, p.edges.pixels, p.trace.skeleton_pixels,
-           p.edge_length_m * 1e3, r.coverage);
-    append(j,
-           "  \"strokes\": %d, \"closed_strokes\": %d, \"points\": %d, \"traced\": %d, "
-           "\"merged\": %d, \"dropped\": %d, \"joined\": %d,\n",
-           e.strokes, r.closed, r.points, p.traced, p.merged, p.dropped, p.order.joins);
-    append(j,
-           "  \"pen_down_mm\": %.3f, \"pen_up_mm\": %.3f, \"home_travel_mm\": %.3f, "
-           "\"pen_lifts\": %d,\n",
-           e.pen_down_m * 1e3, e.pen_up_m * 1e3, home_travel(r) * 1e3, e.pen_lifts);
-    append(j,
-           "  \"order\": {\"travel_given_mm\": %.3f, \"travel_greedy_mm\": %.3f, "
-           "\"travel_final_mm\": %.3f, \"two_opt_evaluations\": %lld, \"two_opt_passes\": %d, "
-           "\"budget_spent\": %s},\n",
-           p.order.travel_given * 1e3, p.order.travel_greedy * 1e3, p.order.travel_final * 1e3,
-           p.order.evaluations, p.order.passes, p.order.budget_spent ? "true" : "false");
-    append(j,
-           "  \"estimate_s\": {\"total\": %.3f, \"draw\": %.3f, \"travel\": %.3f, \"lift\": %.3f, "
-           "\"mean_draw_speed_mm_s\": %.3f, \"joint_limits\": %s},\n",
-           e.total_s, e.draw_s, e.travel_s, e.lift_s, e.mean_draw_speed_m_s * 1e3,
-           e.joint_limits ? "true" : "false");
-    append(j,
-           "  \"prep_ms\": {\"load\": %.4f, \"edges\": %.4f, \"trace\": %.4f, \"map\": %.4f, "
-           "\"cleanup\": %.4f, \"order\": %.4f, \"total\": %.4f}",
-           load_ms, p.ms.edges_ms, p.ms.trace_ms, p.ms.map_ms, p.ms.cleanup_ms, p.ms.order_ms,
-           load_ms + p.ms.total_ms());
+    tools::appendf(j,
+                   "  \"edges\": {\"canny_low\": %.2f, \"canny_high\": %.2f, \"pixels\": %d, "
+                   "\"skeleton_pixels\": %d, \"length_mm\": %.3f, \"coverage\": %.5f},\n",
+                   p.edges.low, p.edges.high, p.edges.pixels, p.trace.skeleton_pixels,
+                   p.edge_length_m * 1e3, r.coverage);
+    tools::appendf(j,
+                   "  \"strokes\": %d, \"closed_strokes\": %d, \"points\": %d, \"traced\": %d, "
+                   "\"merged\": %d, \"dropped\": %d, \"joined\": %d,\n",
+                   e.strokes, r.closed, r.points, p.traced, p.merged, p.dropped, p.order.joins);
+    tools::appendf(j,
+                   "  \"pen_down_mm\": %.3f, \"pen_up_mm\": %.3f, \"home_travel_mm\": %.3f, "
+                   "\"pen_lifts\": %d,\n",
+                   e.pen_down_m * 1e3, e.pen_up_m * 1e3, home_travel(r) * 1e3, e.pen_lifts);
+    tools::appendf(
+        j,
+        "  \"order\": {\"travel_given_mm\": %.3f, \"travel_greedy_mm\": %.3f, "
+        "\"travel_final_mm\": %.3f, \"two_opt_evaluations\": %lld, \"two_opt_passes\": %d, "
+        "\"budget_spent\": %s},\n",
+        p.order.travel_given * 1e3, p.order.travel_greedy * 1e3, p.order.travel_final * 1e3,
+        p.order.evaluations, p.order.passes, p.order.budget_spent ? "true" : "false");
+    tools::appendf(
+        j,
+        "  \"estimate_s\": {\"total\": %.3f, \"draw\": %.3f, \"travel\": %.3f, \"lift\": %.3f, "
+        "\"mean_draw_speed_mm_s\": %.3f, \"joint_limits\": %s},\n",
+        e.total_s, e.draw_s, e.travel_s, e.lift_s, e.mean_draw_speed_m_s * 1e3,
+        e.joint_limits ? "true" : "false");
+    tools::appendf(
+        j,
+        "  \"prep_ms\": {\"load\": %.4f, \"edges\": %.4f, \"trace\": %.4f, \"map\": %.4f, "
+        "\"cleanup\": %.4f, \"order\": %.4f, \"total\": %.4f}",
+        load_ms, p.ms.edges_ms, p.ms.trace_ms, p.ms.map_ms, p.ms.cleanup_ms, p.ms.order_ms,
+        load_ms + p.ms.total_ms());
     if (base) {
-      append(j,
-             ",\n  \"paper_method\": {\"strokes\": %d, \"pen_down_mm\": %.3f, \"pen_up_mm\": %.3f, "
-             "\"estimate_s\": %.3f, \"time_ratio\": %.4f, \"pen_down_ratio\": %.4f}",
-             base->time.strokes, base->time.pen_down_m * 1e3, base->time.pen_up_m * 1e3,
-             base->time.total_s, e.total_s / base->time.total_s,
-             e.pen_down_m / base->time.pen_down_m);
+      tools::appendf(
+          j,
+          ",\n  \"paper_method\": {\"strokes\": %d, \"pen_down_mm\": %.3f, \"pen_up_mm\": %.3f, "
+          "\"estimate_s\": %.3f, \"time_ratio\": %.4f, \"pen_down_ratio\": %.4f}",
+          base->time.strokes, base->time.pen_down_m * 1e3, base->time.pen_up_m * 1e3,
+          base->time.total_s, e.total_s / base->time.total_s, e.pen_down_m / base->time.pen_down_m);
     }
     j += "\n}\n";
     files.emplace_back(o.stats, j);
@@ -481,44 +463,49 @@ int run(const Options& o) {
   }
   if (o.quiet) return 0;
   std::string t;
-  append(t, "sketch-plan: %s (%dx%d px, used %dx%d), %s, order %s\n", o.image.c_str(),
-         img.source_width, img.source_height, img.gray.cols, img.gray.rows,
-         vision::to_string(po.mode), vision::to_string(po.order));
-  append(t, "  region      %.1f x %.1f mm at (%.1f, %.1f) mm; home (%.1f, %.1f) mm\n",
-         (po.region.x_max_m - po.region.x_min_m) * 1e3,
-         (po.region.y_max_m - po.region.y_min_m) * 1e3, po.region.x_min_m * 1e3,
-         po.region.y_min_m * 1e3, p.home_m.x * 1e3, p.home_m.y * 1e3);
-  append(t, "  edges       Canny %.0f/%.0f (%s), %d edge px, %.2f %% within 1 px of a stroke\n",
-         p.edges.low, p.edges.high, auto_canny ? "automatic" : "given", p.edges.pixels,
-         100 * r.coverage);
-  append(t,
-         "  strokes     %d (%d closed, %d points; traced %d, merged %d, dropped %d, joined %d)\n",
-         e.strokes, r.closed, r.points, p.traced, p.merged, p.dropped, p.order.joins);
-  append(t,
-         "  pen down    %.1f mm (%.2fx the edge length %.1f mm); pen up %.1f mm between strokes "
-         "+ %.1f mm from home\n",
-         e.pen_down_m * 1e3, p.edge_length_m > 0 ? e.pen_down_m / p.edge_length_m : 0.0,
-         p.edge_length_m * 1e3, e.pen_up_m * 1e3, home_travel(r) * 1e3);
-  append(t, "  travel      as traced %.1f mm, greedy %.1f mm, final %.1f mm (from home)\n",
-         p.order.travel_given * 1e3, p.order.travel_greedy * 1e3, p.order.travel_final * 1e3);
-  append(t, "  pen lifts   %d\n", e.pen_lifts);
-  append(t,
-         "  est. time   %.1f s: draw %.1f s (mean %.1f mm/s), travel %.1f s, lift/lower %.1f s "
-         "[%s]\n",
-         e.total_s, e.draw_s, e.mean_draw_speed_m_s * 1e3, e.travel_s, e.lift_s,
-         cfg ? "config limits, joint speeds applied" : "default limits, table frame only");
-  append(t,
-         "  prep time   %.2f ms: load %.2f, edges %.2f, trace %.2f, map %.2f, clean-up %.2f, "
-         "order %.2f\n",
-         load_ms + p.ms.total_ms(), load_ms, p.ms.edges_ms, p.ms.trace_ms, p.ms.map_ms,
-         p.ms.cleanup_ms, p.ms.order_ms);
+  tools::appendf(t, "sketch-plan: %s (%dx%d px, used %dx%d), %s, order %s\n", o.image.c_str(),
+                 img.source_width, img.source_height, img.gray.cols, img.gray.rows,
+                 vision::to_string(po.mode), vision::to_string(po.order));
+  tools::appendf(t, "  region      %.1f x %.1f mm at (%.1f, %.1f) mm; home (%.1f, %.1f) mm\n",
+                 (po.region.x_max_m - po.region.x_min_m) * 1e3,
+                 (po.region.y_max_m - po.region.y_min_m) * 1e3, po.region.x_min_m * 1e3,
+                 po.region.y_min_m * 1e3, p.home_m.x * 1e3, p.home_m.y * 1e3);
+  tools::appendf(
+      t, "  edges       Canny %.0f/%.0f (%s), %d edge px, %.2f %% within 1 px of a stroke\n",
+      p.edges.low, p.edges.high, auto_canny ? "automatic" : "given", p.edges.pixels,
+      100 * r.coverage);
+  tools::appendf(
+      t, "  strokes     %d (%d closed, %d points; traced %d, merged %d, dropped %d, joined %d)\n",
+      e.strokes, r.closed, r.points, p.traced, p.merged, p.dropped, p.order.joins);
+  tools::appendf(
+      t,
+      "  pen down    %.1f mm (%.2fx the edge length %.1f mm); pen up %.1f mm between strokes "
+      "+ %.1f mm from home\n",
+      e.pen_down_m * 1e3, p.edge_length_m > 0 ? e.pen_down_m / p.edge_length_m : 0.0,
+      p.edge_length_m * 1e3, e.pen_up_m * 1e3, home_travel(r) * 1e3);
+  tools::appendf(t, "  travel      as traced %.1f mm, greedy %.1f mm, final %.1f mm (from home)\n",
+                 p.order.travel_given * 1e3, p.order.travel_greedy * 1e3,
+                 p.order.travel_final * 1e3);
+  tools::appendf(t, "  pen lifts   %d\n", e.pen_lifts);
+  tools::appendf(
+      t,
+      "  est. time   %.1f s: draw %.1f s (mean %.1f mm/s), travel %.1f s, lift/lower %.1f s "
+      "[%s]\n",
+      e.total_s, e.draw_s, e.mean_draw_speed_m_s * 1e3, e.travel_s, e.lift_s,
+      cfg ? "config limits, joint speeds applied" : "default limits, table frame only");
+  tools::appendf(
+      t,
+      "  prep time   %.2f ms: load %.2f, edges %.2f, trace %.2f, map %.2f, clean-up %.2f, "
+      "order %.2f\n",
+      load_ms + p.ms.total_ms(), load_ms, p.ms.edges_ms, p.ms.trace_ms, p.ms.map_ms,
+      p.ms.cleanup_ms, p.ms.order_ms);
   if (base) {
-    append(t,
-           "  paper       border following, order as found: %d strokes, %.1f mm down, %.1f mm "
-           "up, %.1f s; this plan takes %.2fx the time, %.2fx the pen-down length\n",
-           base->time.strokes, base->time.pen_down_m * 1e3, base->time.pen_up_m * 1e3,
-           base->time.total_s, e.total_s / base->time.total_s,
-           e.pen_down_m / base->time.pen_down_m);
+    tools::appendf(
+        t,
+        "  paper       border following, order as found: %d strokes, %.1f mm down, %.1f mm "
+        "up, %.1f s; this plan takes %.2fx the time, %.2fx the pen-down length\n",
+        base->time.strokes, base->time.pen_down_m * 1e3, base->time.pen_up_m * 1e3,
+        base->time.total_s, e.total_s / base->time.total_s, e.pen_down_m / base->time.pen_down_m);
   }
   t += "  wrote       " + o.output;
   if (!o.svg.empty()) t += ", " + o.svg;

@@ -91,21 +91,6 @@ double json_num(const std::string& j, const std::string& key, std::size_t from =
   return x;
 }
 
-std::string json_string(const std::string& v) {
-  std::string out = "\"";
-  for (char c : v) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) >= 0x20) out += c;
-  }
-  return out + "\"";
-}
-
-void append(std::string& s, const char* fmt, auto... args) {
-  char buf[600];
-  std::snprintf(buf, sizeof buf, fmt, args...);
-  s += buf;
-}
-
 double plan_length(const rt::Plan& p, double* up) {
   double down = 0;
   *up = 0;
@@ -189,87 +174,97 @@ int run(const Options& o) {
 
   // The text report.
   std::string t;
-  append(t, "sketchbot drawing report\n");
-  append(t, "  plan        %s (%d strokes, %d pen lifts%s%s)\n", o.plan.c_str(), strokes,
-         strokes - 1, plan->source.image.empty() ? "" : ", from ", plan->source.image.c_str());
-  append(t, "  config      %s\n", config_name.empty() ? "(not given)" : config_name.c_str());
-  append(t, "  log         %s (%zu rows, cycle %.1f ms)\n", o.log.c_str(), r.rows,
-         r.period_s * 1e3);
-  append(t, "  result      %s: %s, final phase %s, %d of %d strokes drawn\n",
-         complete ? "complete" : "INCOMPLETE", reason.empty() ? "(no stats)" : reason.c_str(),
-         r.final_phase.c_str(), r.strokes_started, strokes);
-  append(t,
-         "  time        %.2f s of controller time: approach %.2f s, draw %.2f s, return %.2f s, "
-         "stop %.2f s",
-         r.controller_time_s, r.approach_s, r.draw_s, r.return_s, r.stop_s);
-  if (planned_s) append(t, " (planned path %.2f s)", *planned_s);
+  tools::appendf(t, "sketchbot drawing report\n");
+  tools::appendf(t, "  plan        %s (%d strokes, %d pen lifts%s%s)\n", o.plan.c_str(), strokes,
+                 strokes - 1, plan->source.image.empty() ? "" : ", from ",
+                 plan->source.image.c_str());
+  tools::appendf(t, "  config      %s\n",
+                 config_name.empty() ? "(not given)" : config_name.c_str());
+  tools::appendf(t, "  log         %s (%zu rows, cycle %.1f ms)\n", o.log.c_str(), r.rows,
+                 r.period_s * 1e3);
+  tools::appendf(t, "  result      %s: %s, final phase %s, %d of %d strokes drawn\n",
+                 complete ? "complete" : "INCOMPLETE",
+                 reason.empty() ? "(no stats)" : reason.c_str(), r.final_phase.c_str(),
+                 r.strokes_started, strokes);
+  tools::appendf(
+      t,
+      "  time        %.2f s of controller time: approach %.2f s, draw %.2f s, return %.2f s, "
+      "stop %.2f s",
+      r.controller_time_s, r.approach_s, r.draw_s, r.return_s, r.stop_s);
+  if (planned_s) tools::appendf(t, " (planned path %.2f s)", *planned_s);
   t += "\n";
-  append(t,
-         "  length      pen down %.1f mm planned, %.1f mm executed; pen up %.1f mm planned, "
-         "%.1f mm executed\n",
-         plan_down * 1e3, r.executed_down_m * 1e3, plan_up * 1e3, r.executed_up_m * 1e3);
-  append(t,
-         "  error       end effector, table frame, measured - reference, %llu pen-down samples\n",
-         static_cast<unsigned long long>(e.samples));
-  append(t, "                         x          y          z\n");
-  append(t, "    mean        %9.4f  %9.4f  %9.4f  mm\n", e.mean[0] * 1e3, e.mean[1] * 1e3,
-         e.mean[2] * 1e3);
-  append(t, "    MSE         %9.4f  %9.4f  %9.4f  mm^2\n", e.mse[0] * 1e6, e.mse[1] * 1e6,
-         e.mse[2] * 1e6);
-  append(t, "    variance    %9.4f  %9.4f  %9.4f  mm^2\n", e.variance[0] * 1e6, e.variance[1] * 1e6,
-         e.variance[2] * 1e6);
-  append(t, "    max |e|     %9.4f  %9.4f  %9.4f  mm\n", e.max_abs[0] * 1e3, e.max_abs[1] * 1e3,
-         e.max_abs[2] * 1e3);
-  append(t, "    in the plane: RMS %.3f mm, max %.3f mm\n", e.rms_xy * 1e3, e.max_xy * 1e3);
-  append(t, "  deviation   from the planned strokes: RMS %.3f mm, max %.3f mm\n",
-         r.deviation_rms_m * 1e3, r.deviation_max_m * 1e3);
+  tools::appendf(
+      t,
+      "  length      pen down %.1f mm planned, %.1f mm executed; pen up %.1f mm planned, "
+      "%.1f mm executed\n",
+      plan_down * 1e3, r.executed_down_m * 1e3, plan_up * 1e3, r.executed_up_m * 1e3);
+  tools::appendf(
+      t, "  error       end effector, table frame, measured - reference, %llu pen-down samples\n",
+      static_cast<unsigned long long>(e.samples));
+  tools::appendf(t, "                         x          y          z\n");
+  tools::appendf(t, "    mean        %9.4f  %9.4f  %9.4f  mm\n", e.mean[0] * 1e3, e.mean[1] * 1e3,
+                 e.mean[2] * 1e3);
+  tools::appendf(t, "    MSE         %9.4f  %9.4f  %9.4f  mm^2\n", e.mse[0] * 1e6, e.mse[1] * 1e6,
+                 e.mse[2] * 1e6);
+  tools::appendf(t, "    variance    %9.4f  %9.4f  %9.4f  mm^2\n", e.variance[0] * 1e6,
+                 e.variance[1] * 1e6, e.variance[2] * 1e6);
+  tools::appendf(t, "    max |e|     %9.4f  %9.4f  %9.4f  mm\n", e.max_abs[0] * 1e3,
+                 e.max_abs[1] * 1e3, e.max_abs[2] * 1e3);
+  tools::appendf(t, "    in the plane: RMS %.3f mm, max %.3f mm\n", e.rms_xy * 1e3, e.max_xy * 1e3);
+  tools::appendf(t, "  deviation   from the planned strokes: RMS %.3f mm, max %.3f mm\n",
+                 r.deviation_rms_m * 1e3, r.deviation_max_m * 1e3);
   if (!stats.empty()) {
     const std::size_t c = stats.find("\"compute\"");
     const std::size_t w = stats.find("\"wake_latency\"");
-    append(t,
-           "  loop        %s clock, %s cycles, %s overruns; compute p50 %.0f us, p99 %.0f us, max "
-           "%.1f us",
-           json_raw(stats, "clock").c_str(), json_raw(stats, "cycles").c_str(),
-           json_raw(stats, "overruns").c_str(), json_num(stats, "p50_us", c),
-           json_num(stats, "p99_us", c), json_num(stats, "max_us", c));
+    tools::appendf(
+        t,
+        "  loop        %s clock, %s cycles, %s overruns; compute p50 %.0f us, p99 %.0f us, max "
+        "%.1f us",
+        json_raw(stats, "clock").c_str(), json_raw(stats, "cycles").c_str(),
+        json_raw(stats, "overruns").c_str(), json_num(stats, "p50_us", c),
+        json_num(stats, "p99_us", c), json_num(stats, "max_us", c));
     if (json_raw(stats, "clock") == "real")
-      append(t, "; wake-up latency p50 %.0f us, p99 %.0f us", json_num(stats, "p50_us", w),
-             json_num(stats, "p99_us", w));
+      tools::appendf(t, "; wake-up latency p50 %.0f us, p99 %.0f us", json_num(stats, "p50_us", w),
+                     json_num(stats, "p99_us", w));
     t += "\n";
   }
   t += "  pictures    overlay.svg, overlay.png\n";
 
   // The JSON report.
   std::string j = "{\n";
-  append(j, "  \"plan\": %s, \"plan_image\": %s, \"config\": %s, \"log\": %s,\n",
-         json_string(o.plan).c_str(), json_string(plan->source.image).c_str(),
-         config_name.empty() ? "null" : json_string(config_name).c_str(),
-         json_string(o.log).c_str());
-  append(j,
-         "  \"complete\": %s, \"reason\": %s, \"final_phase\": %s, \"strokes\": %d, "
-         "\"strokes_drawn\": %d, \"pen_lifts\": %d,\n",
-         complete ? "true" : "false", reason.empty() ? "null" : json_string(reason).c_str(),
-         json_string(r.final_phase).c_str(), strokes, r.strokes_started, strokes - 1);
-  append(j,
-         "  \"time_s\": {\"controller\": %.4f, \"approach\": %.4f, \"draw\": %.4f, \"return\": "
-         "%.4f, \"stop\": %.4f, \"planned_path\": %s},\n",
-         r.controller_time_s, r.approach_s, r.draw_s, r.return_s, r.stop_s,
-         planned_s ? std::to_string(*planned_s).c_str() : "null");
-  append(j,
-         "  \"length_mm\": {\"planned_down\": %.3f, \"executed_down\": %.3f, \"planned_up\": "
-         "%.3f, \"executed_up\": %.3f},\n",
-         plan_down * 1e3, r.executed_down_m * 1e3, plan_up * 1e3, r.executed_up_m * 1e3);
-  append(j,
-         "  \"error_mm\": {\"samples\": %llu, \"mean\": [%.5f, %.5f, %.5f], \"max_abs\": [%.5f, "
-         "%.5f, %.5f], \"rms_xy\": %.5f, \"max_xy\": %.5f},\n",
-         static_cast<unsigned long long>(e.samples), e.mean[0] * 1e3, e.mean[1] * 1e3,
-         e.mean[2] * 1e3, e.max_abs[0] * 1e3, e.max_abs[1] * 1e3, e.max_abs[2] * 1e3,
-         e.rms_xy * 1e3, e.max_xy * 1e3);
-  append(j, "  \"error_mm2\": {\"mse\": [%.6f, %.6f, %.6f], \"variance\": [%.6f, %.6f, %.6f]},\n",
-         e.mse[0] * 1e6, e.mse[1] * 1e6, e.mse[2] * 1e6, e.variance[0] * 1e6, e.variance[1] * 1e6,
-         e.variance[2] * 1e6);
-  append(j, "  \"deviation_mm\": {\"rms\": %.5f, \"max\": %.5f},\n", r.deviation_rms_m * 1e3,
-         r.deviation_max_m * 1e3);
+  tools::appendf(j, "  \"plan\": %s, \"plan_image\": %s, \"config\": %s, \"log\": %s,\n",
+                 tools::json_quote(o.plan).c_str(), tools::json_quote(plan->source.image).c_str(),
+                 config_name.empty() ? "null" : tools::json_quote(config_name).c_str(),
+                 tools::json_quote(o.log).c_str());
+  tools::appendf(j,
+                 "  \"complete\": %s, \"reason\": %s, \"final_phase\": %s, \"strokes\": %d, "
+                 "\"strokes_drawn\": %d, \"pen_lifts\": %d,\n",
+                 complete ? "true" : "false",
+                 reason.empty() ? "null" : tools::json_quote(reason).c_str(),
+                 tools::json_quote(r.final_phase).c_str(), strokes, r.strokes_started, strokes - 1);
+  tools::appendf(
+      j,
+      "  \"time_s\": {\"controller\": %.4f, \"approach\": %.4f, \"draw\": %.4f, \"return\": "
+      "%.4f, \"stop\": %.4f, \"planned_path\": %s},\n",
+      r.controller_time_s, r.approach_s, r.draw_s, r.return_s, r.stop_s,
+      planned_s ? std::to_string(*planned_s).c_str() : "null");
+  tools::appendf(
+      j,
+      "  \"length_mm\": {\"planned_down\": %.3f, \"executed_down\": %.3f, \"planned_up\": "
+      "%.3f, \"executed_up\": %.3f},\n",
+      plan_down * 1e3, r.executed_down_m * 1e3, plan_up * 1e3, r.executed_up_m * 1e3);
+  tools::appendf(
+      j,
+      "  \"error_mm\": {\"samples\": %llu, \"mean\": [%.5f, %.5f, %.5f], \"max_abs\": [%.5f, "
+      "%.5f, %.5f], \"rms_xy\": %.5f, \"max_xy\": %.5f},\n",
+      static_cast<unsigned long long>(e.samples), e.mean[0] * 1e3, e.mean[1] * 1e3, e.mean[2] * 1e3,
+      e.max_abs[0] * 1e3, e.max_abs[1] * 1e3, e.max_abs[2] * 1e3, e.rms_xy * 1e3, e.max_xy * 1e3);
+  tools::appendf(
+      j, "  \"error_mm2\": {\"mse\": [%.6f, %.6f, %.6f], \"variance\": [%.6f, %.6f, %.6f]},\n",
+      e.mse[0] * 1e6, e.mse[1] * 1e6, e.mse[2] * 1e6, e.variance[0] * 1e6, e.variance[1] * 1e6,
+      e.variance[2] * 1e6);
+  tools::appendf(j, "  \"deviation_mm\": {\"rms\": %.5f, \"max\": %.5f},\n",
+                 r.deviation_rms_m * 1e3, r.deviation_max_m * 1e3);
   j += "  \"loop\": " + (stats.empty() ? std::string("null") : stats) + "\n}\n";
 
   const std::filesystem::path d(o.out_dir);

@@ -5,4 +5,5 @@ sketchbot_library(
   DEPS sketchbot::opencv sketchbot::kinematics)
 # The plan, its SVG and the time estimate: the stroke plan format and timed path of rt/.
 sketchbot_library(NAME vision_plan SOURCES src/plan_output.cpp src/run_report.cpp
+                          src/svg_util.cpp
                   DEPS sketchbot::vision sketchbot::rt)

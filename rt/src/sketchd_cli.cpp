@@ -307,22 +307,12 @@ int run_sketchd(const SketchdOptions& options) {
     std::string json = timing.json();
     while (!json.empty() && json.back() == '\n') json.pop_back();
     if (!json.empty() && json.back() == '}') json.pop_back();  // the object stays open
-    auto quoted = [](const std::string& v) {
-      std::string q = "\"";
-      for (char ch : v) {
-        if (ch == '"' || ch == '\\') q += '\\';
-        if (static_cast<unsigned char>(ch) >= 0x20) q += ch;
-      }
-      return q + "\"";
-    };
-    char tail[256];
-    std::snprintf(tail, sizeof tail,
-                  ",\n \"reason\": \"%s\", \"exit_code\": %d, \"tracking_rms_mm\": %.4f, "
-                  "\"tracking_max_mm\": %.4f,\n",
-                  to_string(reason), exit_code(reason), tr.rms_m() * 1e3, tr.max_m * 1e3);
-    json += tail;
-    json += " \"config\": " + quoted(options.config_path) +
-            ", \"plan\": " + quoted(options.plan_path) + "}\n";
+    tools::appendf(json,
+                   ",\n \"reason\": \"%s\", \"exit_code\": %d, \"tracking_rms_mm\": %.4f, "
+                   "\"tracking_max_mm\": %.4f,\n",
+                   to_string(reason), exit_code(reason), tr.rms_m() * 1e3, tr.max_m * 1e3);
+    json += " \"config\": " + tools::json_quote(options.config_path) +
+            ", \"plan\": " + tools::json_quote(options.plan_path) + "}\n";
     if (const std::string err = tools::write_file_atomically(options.stats_path, json);
         !err.empty()) {
       std::fprintf(stderr, "sketchd: %s\n", err.c_str());

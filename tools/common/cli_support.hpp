@@ -22,6 +22,13 @@ CsvRow parse_number_row(std::string_view line, bool allow_non_finite = false);
 /// True when a line looks like a header: it has a letter and does not parse as numbers.
 bool looks_like_header(std::string_view line);
 
+/// `value` as a JSON string literal (quotes added; `"` and `\` escaped, control characters
+/// as \u00XX).
+std::string json_quote(std::string_view value);
+
+/// printf into the end of `out`.
+void appendf(std::string& out, const char* fmt, ...) __attribute__((format(printf, 2, 3)));
+
 /// A whole file's bytes; empty when it cannot be read.
 std::string read_file(const std::string& path);
 

@@ -1,6 +1,9 @@
 #include "sketchbot/vision/plan_output.hpp"
 
+#include <algorithm>
 #include <cstdio>
+
+#include "svg_util.hpp"
 
 namespace sketchbot::vision {
 
@@ -21,31 +24,6 @@ rt::Plan to_plan(const Prepared& p, const kinematics::TableRegion& region,
   return plan;
 }
 
-namespace {
-
-void xml_escape(std::string& out, const std::string& s) {
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-}
-
-}  // namespace
-
 std::string plan_svg(const rt::Plan& plan, const kinematics::TableRegion& region,
                      const std::optional<cv::Point2d>& home_m, const std::string& title) {
   // Millimetres; SVG y runs down, table y up.
@@ -55,8 +33,8 @@ std::string plan_svg(const rt::Plan& plan, const kinematics::TableRegion& region
   auto Y = [&](double y) { return (region.y_max_m - y) * 1e3; };
   char buf[160];
   std::string s;
-  s += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  // The view includes a margin so pen-up moves from a home outside the region stay visible.
+  // The view includes a margin, and the home when it lies outside the region, so the pen-up
+  // move from there stays visible.
   double vx0 = 0, vy0 = 0, vx1 = w, vy1 = h;
   if (home_m) {
     vx0 = std::min(vx0, X(home_m->x));
@@ -65,23 +43,7 @@ std::string plan_svg(const rt::Plan& plan, const kinematics::TableRegion& region
     vy1 = std::max(vy1, Y(home_m->y));
   }
   const double m = 2;
-  std::snprintf(buf, sizeof buf,
-                "<svg xmlns=\"http://www.w3.org/2000/svg\" "
-                "xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" "
-                "width=\"%.3fmm\" height=\"%.3fmm\" ",
-                vx1 - vx0 + 2 * m, vy1 - vy0 + 2 * m);
-  s += buf;
-  std::snprintf(buf, sizeof buf, "viewBox=\"%.3f %.3f %.3f %.3f\">\n", vx0 - m, vy0 - m,
-                vx1 - vx0 + 2 * m, vy1 - vy0 + 2 * m);
-  s += buf;
-  s += "<title>";
-  xml_escape(s, title);
-  s += "</title>\n";
-  std::snprintf(buf, sizeof buf,
-                "<rect id=\"region\" x=\"0\" y=\"0\" width=\"%.3f\" height=\"%.3f\" fill=\"none\" "
-                "stroke=\"#bbbbbb\" stroke-width=\"0.2\"/>\n",
-                w, h);
-  s += buf;
+  svg::begin(s, vx0 - m, vy0 - m, vx1 - vx0 + 2 * m, vy1 - vy0 + 2 * m, title, w, h);
   s += "<g id=\"pen-up\" inkscape:groupmode=\"layer\" inkscape:label=\"pen-up\" fill=\"none\" "
        "stroke=\"#e04040\" stroke-width=\"0.15\" stroke-dasharray=\"0.8 0.6\">\n";
   std::optional<std::array<double, 2>> at;

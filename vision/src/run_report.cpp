@@ -11,6 +11,8 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "svg_util.hpp"
+
 namespace sketchbot::vision {
 
 namespace {
@@ -279,33 +281,8 @@ std::string overlay_svg(const rt::Plan& plan, const RunReport& run, const std::s
   auto X = [&](double x) { return (x - reg[0]) * 1e3; };
   auto Y = [&](double y) { return (reg[3] - y) * 1e3; };
   char buf[200];
-  std::string s = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  std::snprintf(buf, sizeof buf,
-                "<svg xmlns=\"http://www.w3.org/2000/svg\" "
-                "xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" "
-                "width=\"%.3fmm\" height=\"%.3fmm\" ",
-                w + 2 * m, h + 2 * m);
-  s += buf;
-  std::snprintf(buf, sizeof buf, "viewBox=\"%.3f %.3f %.3f %.3f\">\n", -m, -m, w + 2 * m,
-                h + 2 * m);
-  s += buf;
-  s += "<title>";
-  for (char ch : title) {
-    if (ch == '<')
-      s += "&lt;";
-    else if (ch == '>')
-      s += "&gt;";
-    else if (ch == '&')
-      s += "&amp;";
-    else
-      s += ch;
-  }
-  s += "</title>\n";
-  std::snprintf(buf, sizeof buf,
-                "<rect id=\"region\" x=\"0\" y=\"0\" width=\"%.3f\" height=\"%.3f\" fill=\"none\" "
-                "stroke=\"#bbbbbb\" stroke-width=\"0.2\"/>\n",
-                w, h);
-  s += buf;
+  std::string s;
+  svg::begin(s, -m, -m, w + 2 * m, h + 2 * m, title, w, h);
   auto path = [&](const std::vector<std::array<double, 2>>& pts) {
     std::string d = "<path d=\"";
     for (std::size_t i = 0; i < pts.size(); ++i) {
