@@ -126,12 +126,8 @@ int main(int argc, char** argv) {
     }
   }
   if (config_path.empty()) return usage_error("--config is required");
-  config::Diagnostics diag(config_path);
-  auto cfg = config::load_robot_config(config_path, diag);
-  if (!cfg) {
-    std::fputs(diag.format_all().c_str(), stderr);
-    return 1;
-  }
+  auto cfg = tools::load_config_or_report(config_path);
+  if (!cfg) return 1;
   cfg->loop.clock = config::ClockMode::real;
   if (priority >= 0) cfg->loop.priority = static_cast<int>(priority);
   if (cpu >= -1) cfg->loop.cpu = static_cast<int>(cpu);

@@ -66,12 +66,8 @@ int main(int argc, char** argv) {
 
   ArmModel model = ArmModel::nao_default();
   if (!config_path.empty()) {
-    config::Diagnostics diag(config_path);
-    auto cfg = config::load_robot_config(config_path, diag);
-    if (!cfg) {
-      std::fputs(diag.format_all().c_str(), stderr);
-      return 1;
-    }
+    auto cfg = tools::load_config_or_report(config_path);
+    if (!cfg) return 1;
     std::string err;
     auto m = ArmModel::from_config(*cfg, err);
     if (!m) {

@@ -254,26 +254,26 @@ std::optional<cv::Point2d> start_pose_on_table(const config::RobotConfig& cfg,
 struct Run {
   vision::Prepared prep;
   rt::Plan plan;
+  std::optional<rt::TimedPath> path;  ///< as sketchd will run it (estimate and preflight)
   vision::TimeEstimate time;
   double coverage = 0;
   int points = 0, closed = 0;
 };
 
 std::optional<Run> run_pipeline(const cv::Mat& gray, const vision::PrepareOptions& po,
-                                const kinematics::TableRegion& region, const Options& o, int src_w,
-                                int src_h, const config::RobotConfig* cfg,
-                                const rt::PathGeometry* geometry, std::string& err) {
+                                const std::string& image_name, int src_w, int src_h,
+                                const config::RobotConfig* cfg, const rt::PathGeometry* geometry,
+                                std::string& err) {
   auto prep = vision::prepare(gray, po, err);
   if (!prep) return std::nullopt;
   Run r;
   r.prep = std::move(*prep);
-  r.plan = vision::to_plan(r.prep, region, std::filesystem::path(o.image).filename().string(),
-                           src_w, src_h);
+  r.plan = vision::to_plan(r.prep, po.region, image_name, src_w, src_h);
   const config::MotionConfig motion = cfg ? cfg->motion : config::MotionConfig{};
   const double lift = cfg ? cfg->table.pen_up_lift_m : 0.01;
-  auto est = vision::estimate_time(r.plan, motion, geometry, lift, err);
-  if (!est) return std::nullopt;
-  r.time = *est;
+  r.path = vision::plan_path(r.plan, motion, geometry, lift, err);
+  if (!r.path) return std::nullopt;
+  r.time = vision::estimate_time(*r.path, geometry != nullptr);
   r.coverage = vision::edge_coverage(r.prep);
   for (const auto& s : r.plan.strokes) {
     r.points += static_cast<int>(s.points_m.size());
@@ -295,12 +295,8 @@ int run(const Options& o) {
   std::optional<config::RobotConfig> cfg;
   std::optional<rt::PathGeometry> geometry;
   if (!o.config.empty()) {
-    config::Diagnostics diag(o.config);
-    cfg = config::load_robot_config(o.config, diag);
-    if (!cfg) {
-      std::fputs(diag.format_all().c_str(), stderr);
-      return 1;
-    }
+    cfg = tools::load_config_or_report(o.config);
+    if (!cfg) return 1;
     std::string err;
     geometry = rt::path_geometry(*cfg, err);
     if (!geometry) {
@@ -338,8 +334,9 @@ int run(const Options& o) {
   std::string err;
   const config::RobotConfig* cfgp = cfg ? &*cfg : nullptr;
   const rt::PathGeometry* gp = geometry ? &*geometry : nullptr;
+  const std::string image_name = std::filesystem::path(o.image).filename().string();
   auto main_run =
-      run_pipeline(img.gray, po, po.region, o, img.source_width, img.source_height, cfgp, gp, err);
+      run_pipeline(img.gray, po, image_name, img.source_width, img.source_height, cfgp, gp, err);
   if (!main_run) {
     std::fprintf(stderr, "sketch-plan: %s: %s\n", o.image.c_str(), err.c_str());
     return 1;
@@ -347,13 +344,7 @@ int run(const Options& o) {
   Run& r = *main_run;
   if (cfg) {
     // The plan must be drawable: the same check sketchd makes before anything moves.
-    auto path = rt::TimedPath::build(r.plan, cfg->motion, *geometry, err);
-    if (!path) {
-      std::fprintf(stderr, "sketch-plan: %s: the plan cannot be timed: %s\n", o.config.c_str(),
-                   err.c_str());
-      return 1;
-    }
-    const rt::PreflightResult pf = rt::preflight(r.plan, *path, *geometry, cfg->loop.period_s);
+    const rt::PreflightResult pf = rt::preflight(r.plan, *r.path, *geometry, cfg->loop.period_s);
     if (!pf.ok) {
       std::fprintf(stderr, "sketch-plan: the plan fails sketchd's preflight with %s: %s\n",
                    o.config.c_str(), pf.message.c_str());
@@ -365,8 +356,8 @@ int run(const Options& o) {
     vision::PrepareOptions bo = po;
     bo.mode = vision::TraceMode::border;
     bo.order = vision::OrderMethod::none;
-    base = run_pipeline(img.gray, bo, po.region, o, img.source_width, img.source_height, cfgp, gp,
-                        err);
+    base =
+        run_pipeline(img.gray, bo, image_name, img.source_width, img.source_height, cfgp, gp, err);
     if (!base) {
       std::fprintf(stderr, "sketch-plan: %s: the paper's method: %s\n", o.image.c_str(),
                    err.c_str());
@@ -379,7 +370,7 @@ int run(const Options& o) {
   const vision::TimeEstimate& e = r.time;
   const bool auto_canny = o.prep.edges.high <= 0;
   std::vector<std::pair<std::string, std::string>> files;
-  rt::Plan plan = r.plan;
+  const rt::Plan& plan = r.plan;
   std::string yaml = "# prepared by sketch-plan from " + plan.source.image + " (" +
                      vision::to_string(po.mode) + ", order " + vision::to_string(po.order) + ")\n" +
                      rt::plan_to_yaml(plan);
@@ -416,9 +407,10 @@ int run(const Options& o) {
         p.home_m.y * 1e3);
     tools::appendf(j,
                    "  \"edges\": {\"canny_low\": %.2f, \"canny_high\": %.2f, \"pixels\": %d, "
-                   "\"skeleton_pixels\": %d, \"length_mm\": %.3f, \"coverage\": %.5f},\n",
+                   "\"skeleton_pixels\": %d, \"isolated_pixels\": %d, \"length_mm\": %.3f, "
+                   "\"coverage\": %.5f},\n",
                    p.edges.low, p.edges.high, p.edges.pixels, p.trace.skeleton_pixels,
-                   p.edge_length_m * 1e3, r.coverage);
+                   p.trace.isolated_pixels, p.edge_length_m * 1e3, r.coverage);
     tools::appendf(j,
                    "  \"strokes\": %d, \"closed_strokes\": %d, \"points\": %d, \"traced\": %d, "
                    "\"merged\": %d, \"dropped\": %d, \"joined\": %d,\n",

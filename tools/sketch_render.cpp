@@ -131,12 +131,8 @@ int run(const Options& o) {
   std::optional<double> planned_s;
   std::string config_name = o.config.empty() ? json_raw(stats, "config") : o.config;
   if (!o.config.empty()) {
-    config::Diagnostics cdiag(o.config);
-    auto cfg = config::load_robot_config(o.config, cdiag);
-    if (!cfg) {
-      std::fputs(cdiag.format_all().c_str(), stderr);
-      return 1;
-    }
+    auto cfg = tools::load_config_or_report(o.config);
+    if (!cfg) return 1;
     std::string err;
     auto g = rt::path_geometry(*cfg, err);
     std::optional<rt::TimedPath> path;

@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/cli_support.hpp"
 #include "sketchbot/config/loader.hpp"
 #include "sketchbot/hal/can/recorder.hpp"
 #include "sketchbot/hal/can/socketcan_transport.hpp"
@@ -153,12 +154,8 @@ int main(int argc, char** argv) {
   if (iface.empty()) return usage_error("--iface is required");
   if (config_path.empty()) return usage_error("--config is required");
 
-  config::Diagnostics diag(config_path);
-  auto cfg = config::load_robot_config(config_path, diag);
-  if (!cfg) {
-    std::fputs(diag.format_all().c_str(), stderr);
-    return 1;
-  }
+  auto cfg = tools::load_config_or_report(config_path);
+  if (!cfg) return 1;
   for (std::size_t i = 0; i < cfg->joints.size(); ++i) {
     const config::JointConfig& j = cfg->joints[i];
     const char* missing =

@@ -147,12 +147,8 @@ int run_sketchd(const SketchdOptions& options) {
     std::puts("sketchd " SKETCHBOT_VERSION);
     return 0;
   }
-  config::Diagnostics diag(options.config_path);
-  auto cfg = config::load_robot_config(options.config_path, diag);
-  if (!cfg) {
-    std::fputs(diag.format_all().c_str(), stderr);
-    return 1;
-  }
+  auto cfg = tools::load_config_or_report(options.config_path);
+  if (!cfg) return 1;
   if (options.plan_path.empty()) {
     std::printf("%s\n", config::summary(*cfg).c_str());
     return 0;

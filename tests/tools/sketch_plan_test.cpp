@@ -78,7 +78,16 @@ TEST(SketchPlan, WritesAPlanAnSvgAndStatsThatAgree) {
   DOUBLES_EQUAL(down * 1e3, json_number(json, "pen_down_mm"), 1e-2);
   CHECK_TRUE(json_number(json, "coverage") >= 0.99);
   CHECK_TRUE(json_number(json, "total") > 0);
-  CHECK_TRUE(json_number(json, "edges") >= 0);  // per-stage preparation time present
+  // Preparation time per stage, every stage present and the total their sum.
+  const std::string prep = json.substr(json.find("\"prep_ms\""));
+  double stages = 0;
+  for (const char* stage : {"load", "edges", "trace", "map", "cleanup", "order"}) {
+    const double ms = json_number(prep, stage);
+    CHECK_TRUE(ms >= 0);
+    stages += ms;
+  }
+  DOUBLES_EQUAL(stages, json_number(prep, "total"), 1e-3);
+  CHECK_TRUE(json_number(json, "isolated_pixels") >= 0);
   // The paper's region by default.
   for (const auto& s : p->strokes)
     for (const auto& q : s.points_m)

@@ -92,6 +92,13 @@ std::string write_temporary(const std::string& path, std::string_view content, s
 
 }  // namespace
 
+std::optional<config::RobotConfig> load_config_or_report(const std::string& path) {
+  config::Diagnostics diag(path);
+  auto cfg = config::load_robot_config(path, diag);
+  if (!cfg) std::fputs(diag.format_all().c_str(), stderr);
+  return cfg;
+}
+
 std::string json_quote(std::string_view value) {
   std::string out = "\"";
   for (char c : value) {

@@ -7,7 +7,13 @@
 #include <utility>
 #include <vector>
 
+#include "sketchbot/config/loader.hpp"
+
 namespace sketchbot::tools {
+
+/// Loads a robot config; on any error prints every diagnostic (`file:line:column: ...`) to
+/// stderr and returns nothing.
+std::optional<config::RobotConfig> load_config_or_report(const std::string& path);
 
 /// One CSV row of numbers. `error` is set when the row does not parse.
 struct CsvRow {

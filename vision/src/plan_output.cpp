@@ -76,16 +76,17 @@ std::string plan_svg(const rt::Plan& plan, const kinematics::TableRegion& region
   return s;
 }
 
-std::optional<TimeEstimate> estimate_time(const rt::Plan& plan, const config::MotionConfig& motion,
-                                          const rt::PathGeometry* geometry, double lift_m,
-                                          std::string& error) {
-  std::optional<rt::TimedPath> path =
-      geometry ? rt::TimedPath::build(plan, motion, *geometry, error)
-               : rt::TimedPath::build_planar(plan, motion, lift_m, error);
-  if (!path) return std::nullopt;
+std::optional<rt::TimedPath> plan_path(const rt::Plan& plan, const config::MotionConfig& motion,
+                                       const rt::PathGeometry* geometry, double lift_m,
+                                       std::string& error) {
+  return geometry ? rt::TimedPath::build(plan, motion, *geometry, error)
+                  : rt::TimedPath::build_planar(plan, motion, lift_m, error);
+}
+
+TimeEstimate estimate_time(const rt::TimedPath& path, bool joint_limits) {
   TimeEstimate e;
-  e.total_s = path->duration_s();
-  for (const rt::Segment& s : path->segments()) {
+  e.total_s = path.duration_s();
+  for (const rt::Segment& s : path.segments()) {
     switch (s.kind) {
       case rt::SegmentKind::draw:
         e.draw_s += s.duration_s();
@@ -99,13 +100,13 @@ std::optional<TimeEstimate> estimate_time(const rt::Plan& plan, const config::Mo
         break;
     }
   }
-  e.strokes = static_cast<int>(plan.strokes.size());
+  e.strokes = path.stroke_count();
   e.pen_lifts = e.strokes > 0 ? e.strokes - 1 : 0;
-  e.pen_down_m = path->pen_down_length_m();
-  for (const rt::Segment& s : path->segments())
+  e.pen_down_m = path.pen_down_length_m();
+  for (const rt::Segment& s : path.segments())
     if (s.kind == rt::SegmentKind::travel) e.pen_up_m += s.length_m;
   e.mean_draw_speed_m_s = e.draw_s > 0 ? e.pen_down_m / e.draw_s : 0;
-  e.joint_limits = geometry != nullptr;
+  e.joint_limits = joint_limits;
   return e;
 }
 

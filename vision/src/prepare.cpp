@@ -86,7 +86,7 @@ std::optional<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o, st
   }
 
   t0 = Clock::now();
-  Polylines lines = o.mode == TraceMode::border ? trace_border(out.edges.mask, &out.trace)
+  Polylines lines = o.mode == TraceMode::border ? trace_border(out.edges.mask)
                                                 : trace_centerline(out.edges.mask, &out.trace);
   out.traced = static_cast<int>(lines.size());
   Polylines skeleton;

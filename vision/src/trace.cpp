@@ -128,7 +128,7 @@ void thin_edges(cv::Mat& mask) {
   g.store(mask);
 }
 
-Polylines trace_border(const cv::Mat& mask, TraceCounts* counts) {
+Polylines trace_border(const cv::Mat& mask) {
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(mask.clone(), contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
   Polylines out;
@@ -142,7 +142,6 @@ Polylines trace_border(const cv::Mat& mask, TraceCounts* counts) {
     p.points.push_back(p.points.front());
     out.push_back(std::move(p));
   }
-  if (counts) counts->loops = static_cast<int>(out.size());
   return out;
 }
 
@@ -251,8 +250,6 @@ Polylines trace_centerline(const cv::Mat& mask, TraceCounts* counts) {
   if (counts) {
     counts->skeleton_pixels = skeleton;
     counts->isolated_pixels = isolated;
-    counts->loops = static_cast<int>(
-        std::count_if(out.begin(), out.end(), [](const Polyline& p) { return p.closed; }));
   }
   return out;
 }

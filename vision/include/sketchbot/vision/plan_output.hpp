@@ -34,15 +34,18 @@ struct TimeEstimate {
   double pen_down_m = 0;
   double pen_up_m = 0;  ///< travel between strokes (not from home)
   double mean_draw_speed_m_s = 0;
-  bool joint_limits = false;  ///< built with the arm: the joint speed limits applied
+  bool joint_limits = false;  ///< the path was built with the arm's joint speed limits
 };
 
-/// The time the plan takes on sketchd's timed path (rt::TimedPath): draw speed and acceleration
-/// with the junction-deviation corner rule, rest-to-rest pen-up moves at the travel limits, and
-/// the lift and lower moves of `lift_m`. With `geometry` the joint speed limits apply as well,
-/// exactly as sketchd will run it; without, the table frame alone.
-std::optional<TimeEstimate> estimate_time(const rt::Plan& plan, const config::MotionConfig& motion,
-                                          const rt::PathGeometry* geometry, double lift_m,
-                                          std::string& error);
+/// The plan's path as sketchd will run it (rt::TimedPath): draw speed and acceleration with the
+/// junction-deviation corner rule, rest-to-rest pen-up moves at the travel limits over the lift
+/// height, and — with `geometry` — every block slowed until the joint speeds stay under their
+/// limits, exactly as sketchd builds it; without, the table frame alone over `lift_m`.
+std::optional<rt::TimedPath> plan_path(const rt::Plan& plan, const config::MotionConfig& motion,
+                                       const rt::PathGeometry* geometry, double lift_m,
+                                       std::string& error);
+
+/// The time and lengths of that path, split by what the pen does.
+TimeEstimate estimate_time(const rt::TimedPath& path, bool joint_limits);
 
 }  // namespace sketchbot::vision

@@ -51,8 +51,8 @@ struct Prepared {
   Edges edges;
   kinematics::ImageToTable map;
   cv::Point2d home_m;
-  TraceCounts trace;
-  int traced = 0;  ///< polylines out of the tracer
+  TraceCounts trace;  ///< centerline mode
+  int traced = 0;     ///< polylines out of the tracer
   /// Length of the edges on the table: the centerline skeleton's pixel chains (each edge once,
   /// unsmoothed), mapped. The reference for pen-down length in either mode.
   double edge_length_m = 0;

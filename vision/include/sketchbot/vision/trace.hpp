@@ -25,17 +25,17 @@ struct Polyline {
 };
 using Polylines = std::vector<Polyline>;
 
+/// What centerline tracing saw.
 struct TraceCounts {
-  int skeleton_pixels = 0;  ///< centerline: pixels after thinning
-  int isolated_pixels = 0;  ///< centerline: single pixels (no polyline)
-  int loops = 0;            ///< closed polylines
+  int skeleton_pixels = 0;  ///< pixels after thinning
+  int isolated_pixels = 0;  ///< single pixels: edge pixels no polyline can draw
 };
 
 /// Thins a binary mask (non-zero = set) in place: Zhang–Suen, then removal of the corner pixels
 /// of 4-connected staircases, so that every remaining pixel with two neighbours lies on a chain.
 void thin_edges(cv::Mat& mask);
 
-Polylines trace_border(const cv::Mat& mask, TraceCounts* counts = nullptr);
+Polylines trace_border(const cv::Mat& mask);
 Polylines trace_centerline(const cv::Mat& mask, TraceCounts* counts = nullptr);
 
 /// Moves each interior point towards its neighbours' mean ((1, 2, 1) / 4), `passes` times; the
