@@ -155,11 +155,12 @@ int run(const Options& o) {
   const double plan_down = plan_length(*plan, &plan_up);
   const int strokes = static_cast<int>(plan->strokes.size());
   const std::string reason = stats.empty() ? std::string() : json_raw(stats, "reason");
-  // Complete: every stroke was drawn and the run ended as planned (sketchd's reason, when its
-  // stats are given; else the log must have left the draw phase).
+  // Complete: sketchd says so (its stop reason, when its stats are given); without them, every
+  // stroke has pen-down samples and the log left the draw phase.
   const bool complete =
-      r.strokes_started == strokes &&
-      (reason.empty() ? r.final_phase != "approach" && r.final_phase != "draw" : reason == "done");
+      !reason.empty()
+          ? reason == "done"
+          : r.strokes_started == strokes && r.final_phase != "approach" && r.final_phase != "draw";
   const std::string title =
       o.title.empty() ? "sketchbot: " + std::filesystem::path(o.plan).filename().string() : o.title;
   const std::string png = vision::overlay_png(*plan, r);
