@@ -1,11 +1,17 @@
-# The hardware abstraction layer: the Backend interface and clocks here, then one folder per
-# part: can/ (transports, codec, logs), sim/ (simulated actuators), and one per backend.
-sketchbot_library(NAME hal SOURCES src/backend.cpp src/clock.cpp)
+# The hardware abstraction layer (docs/architecture.md):
+#   core/        header-only vocabulary every layer may use: Result, SpscRing
+#   include/     the interface: Backend, its status and command types, Clock  (sketchbot::hal)
+#   can/         CAN frames, transports (SocketCAN, in process), candump logs, the MIT codec
+#   sim/         simulated MIT-protocol actuators answering on a CAN bus
+#   mit/         the MIT-protocol backend over any CAN transport
+#   socketcan/, loopback/, mock/   one folder per backend
+#   backends/    the factory: the one part of the HAL that knows the config
+add_subdirectory(core)
+sketchbot_library(NAME hal SOURCES src/backend.cpp src/clock.cpp DEPS sketchbot::core)
 add_subdirectory(can)
 add_subdirectory(sim)
+add_subdirectory(mit)
 add_subdirectory(socketcan)
 add_subdirectory(loopback)
-
-# The factory: the backend a robot set-up (config/) names.
-sketchbot_library(NAME hal_backends SOURCES src/make_backend.cpp
-                  DEPS sketchbot::config sketchbot::hal_loopback sketchbot::hal_socketcan)
+add_subdirectory(mock)
+add_subdirectory(backends)

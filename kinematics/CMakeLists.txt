@@ -1,4 +1,4 @@
 sketchbot_library(
   NAME kinematics
   SOURCES src/arm_model.cpp src/fk.cpp src/ik.cpp src/image_map.cpp src/calibration.cpp
-  DEPS sketchbot::config Eigen3::Eigen)
+  DEPS sketchbot::core Eigen3::Eigen)

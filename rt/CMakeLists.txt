@@ -1,6 +1,11 @@
+# rt/motion: plans, geometry, the timed path, preflight, the log format (no HAL).
+add_subdirectory(motion)
+# The online layer: controller, supervisor, PID, the loop, its timing and real-time settings,
+# the log writer and the start-up/shutdown sequence. Links the HAL interface only: the
+# programs choose the backends.
+find_package(Threads REQUIRED)
 sketchbot_library(
   NAME rt
-  SOURCES src/sketchd_cli.cpp src/plan.cpp src/timed_path.cpp src/preflight.cpp src/pid.cpp src/timing.cpp src/realtime.cpp src/controller.cpp src/loop.cpp src/log_writer.cpp
-  DEPS sketchbot::config sketchbot::kinematics sketchbot::hal_backends
-  PRIVATE_DEPS sketchbot_toolsupport)
-target_compile_definitions(sketchbot_rt PRIVATE SKETCHBOT_VERSION="${PROJECT_VERSION}")
+  SOURCES src/pid.cpp src/timing.cpp src/realtime.cpp src/controller.cpp src/loop.cpp
+          src/log_writer.cpp src/session.cpp
+  DEPS sketchbot::motion sketchbot::hal Threads::Threads)

@@ -26,20 +26,22 @@ function(sketchbot_test)
 endfunction()
 
 sketchbot_test(NAME config SOURCES config/yaml_reader_test.cpp config/loader_test.cpp
-               DEPS sketchbot::config sketchbot::kinematics)
+               DEPS sketchbot::config sketchbot::motion)
 sketchbot_test(
   NAME kinematics
   SOURCES kinematics/fk_test.cpp kinematics/ik_test.cpp kinematics/arm_model_test.cpp
           kinematics/image_map_test.cpp kinematics/calibration_test.cpp
           kinematics/alloc_test.cpp support/alloc_counter.cpp
-  DEPS sketchbot::kinematics)
+  DEPS sketchbot::kinematics sketchbot::motion)
 sketchbot_test(NAME sketchd_process SOURCES rt/sketchd_process_test.cpp rt/sketchd_cli_test.cpp
-               DEPS sketchbot::rt NEEDS sketchd)
+               DEPS sketchbot_sketchd_cli NEEDS sketchd)
+sketchbot_test(NAME motion SOURCES rt/plan_test.cpp rt/timed_path_test.cpp rt/log_format_test.cpp
+               DEPS sketchbot::motion)
 sketchbot_test(
   NAME rt
-  SOURCES rt/plan_test.cpp rt/pid_test.cpp rt/timed_path_test.cpp rt/controller_test.cpp
-          rt/timing_test.cpp rt/loop_test.cpp rt/loop_alloc_test.cpp support/alloc_counter.cpp
-  DEPS sketchbot::rt)
+  SOURCES rt/pid_test.cpp rt/controller_test.cpp rt/timing_test.cpp rt/loop_test.cpp
+          rt/loop_alloc_test.cpp rt/session_test.cpp support/alloc_counter.cpp
+  DEPS sketchbot::rt sketchbot::hal_backends)
 sketchbot_test(NAME tools SOURCES tools/sketch_kin_test.cpp tools/sketch_calibrate_test.cpp
                                   tools/sketch_sim_test.cpp
                DEPS sketchbot::config Eigen3::Eigen NEEDS sketch-kin sketch-calibrate sketch-sim)
@@ -50,7 +52,7 @@ if(SKETCHBOT_WITH_VISION)
             vision/order_test.cpp vision/prepare_test.cpp
     DEPS sketchbot::vision)
   sketchbot_test(NAME sketch_plan SOURCES tools/sketch_plan_test.cpp
-                 DEPS sketchbot::vision sketchbot::rt NEEDS sketch-plan sketchd)
+                 DEPS sketchbot::vision sketchbot::motion NEEDS sketch-plan sketchd)
   sketchbot_test(NAME sketch_draw SOURCES tools/sketch_draw_test.cpp DEPS sketchbot::vision
                  NEEDS sketch-plan sketchd sketch-render)
 endif()
@@ -59,8 +61,8 @@ sketchbot_test(
   SOURCES hal/mit_codec_test.cpp hal/candump_test.cpp hal/bus_load_test.cpp
           hal/inprocess_bus_test.cpp hal/actuator_sim_test.cpp
   DEPS sketchbot::hal_can sketchbot::hal_sim)
-sketchbot_test(NAME hal_backends SOURCES hal/mit_backend_test.cpp hal/backend_alloc_test.cpp
-               support/alloc_counter.cpp DEPS sketchbot::hal_backends)
+sketchbot_test(NAME hal_backends SOURCES hal/mit_backend_test.cpp hal/mock_backend_test.cpp
+               hal/backend_alloc_test.cpp support/alloc_counter.cpp DEPS sketchbot::hal_backends)
 
 # Hardware-in-the-loop on real vcan (tests/hil/run-hil.sh): on the host when it has vcan,
 # else inside Debian's user-mode Linux, else skipped (exit 77). The suite binary is built

@@ -1,15 +1,26 @@
+# The programs users run, and the command-line and reporting code they share. Libraries do
+# not include anything from here (docs/architecture.md).
 add_library(sketchbot_toolsupport STATIC common/cli_support.cpp)
 target_include_directories(sketchbot_toolsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sketchbot_toolsupport PUBLIC sketchbot::config PRIVATE sketchbot_defaults)
+target_link_libraries(sketchbot_toolsupport PUBLIC sketchbot::config sketchbot::core
+                      PRIVATE sketchbot_defaults)
 
-sketchbot_executable(NAME sketchd SOURCES sketchd.cpp DEPS sketchbot::rt)
+# sketchd's command line, run and reports: a library, so its tests link what sketchd runs.
+add_library(sketchbot_sketchd_cli STATIC sketchd/sketchd_cli.cpp)
+target_include_directories(sketchbot_sketchd_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sketchbot_sketchd_cli PUBLIC sketchbot::rt sketchbot::hal_backends
+                      sketchbot_toolsupport PRIVATE sketchbot_defaults)
+target_compile_definitions(sketchbot_sketchd_cli PRIVATE SKETCHBOT_VERSION="${PROJECT_VERSION}")
+
+sketchbot_executable(NAME sketchd SOURCES sketchd.cpp DEPS sketchbot_sketchd_cli)
 sketchbot_executable(NAME sketch-kin SOURCES sketch_kin.cpp
-                     DEPS sketchbot::kinematics sketchbot_toolsupport)
+                     DEPS sketchbot::motion sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-calibrate SOURCES sketch_calibrate.cpp
                      DEPS sketchbot::kinematics sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-sim SOURCES sketch_sim.cpp DEPS sketchbot::hal_backends
                      sketchbot_toolsupport)
-sketchbot_executable(NAME sketch-jitter SOURCES sketch_jitter.cpp DEPS sketchbot::rt sketchbot_toolsupport)
+sketchbot_executable(NAME sketch-jitter SOURCES sketch_jitter.cpp
+                     DEPS sketchbot::rt sketchbot::hal_backends sketchbot_toolsupport)
 if(SKETCHBOT_WITH_VISION)
   sketchbot_executable(NAME sketch-plan SOURCES sketch_plan.cpp
                        DEPS sketchbot::vision_plan sketchbot::config sketchbot_toolsupport)

@@ -83,13 +83,13 @@ int main(int argc, char** argv) {
     }
   }
   if (input.empty()) return usage_error("give the CSV file of point pairs");
-  config::CalibrationMethod method;
+  kinematics::CalibrationMethod method;
   if (method_name == "four-point") {
-    method = config::CalibrationMethod::four_point;
+    method = kinematics::CalibrationMethod::four_point;
   } else if (method_name == "lsq") {
-    method = config::CalibrationMethod::lsq;
+    method = kinematics::CalibrationMethod::lsq;
   } else if (method_name == "rigid") {
-    method = config::CalibrationMethod::rigid;
+    method = kinematics::CalibrationMethod::rigid;
   } else {
     return usage_error("--method is four-point, lsq or rigid, not '" + method_name + "'");
   }
@@ -125,7 +125,7 @@ int main(int argc, char** argv) {
 
   // Which pairs fit, which validate.
   std::vector<CalibrationPair> fit_set = pairs, test_set;
-  const bool four = method == config::CalibrationMethod::four_point;
+  const bool four = method == kinematics::CalibrationMethod::four_point;
   if (four && holdout < 0) holdout = static_cast<long>(pairs.size()) - 4;
   if (holdout > 0) {
     if (holdout >= static_cast<long>(pairs.size())) {
@@ -181,9 +181,9 @@ int main(int argc, char** argv) {
   if (output.empty()) {
     std::fputs(yaml.str().c_str(), stdout);
   } else {
-    const std::string err = tools::write_file_atomically(output, yaml.str());
-    if (!err.empty()) {
-      std::fprintf(stderr, "sketch-calibrate: %s\n", err.c_str());
+    const Result<> w = tools::write_file_atomically(output, yaml.str());
+    if (!w) {
+      std::fprintf(stderr, "sketch-calibrate: %s\n", w.error().c_str());
       return 1;
     }
     std::printf("wrote %s\n", output.c_str());

@@ -9,12 +9,13 @@
 
 #include "common/cli_support.hpp"
 #include "sketchbot/config/loader.hpp"
-#include "sketchbot/hal/make_backend.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/mock/mock_backend.hpp"
+#include "sketchbot/motion/geometry.hpp"
+#include "sketchbot/motion/plan.hpp"
+#include "sketchbot/motion/timed_path.hpp"
 #include "sketchbot/rt/controller.hpp"
-#include "sketchbot/rt/loop.hpp"
-#include "sketchbot/rt/plan.hpp"
-#include "sketchbot/rt/realtime.hpp"
-#include "sketchbot/rt/timed_path.hpp"
+#include "sketchbot/rt/session.hpp"
 
 namespace {
 
@@ -33,8 +34,8 @@ constexpr std::string_view kUsage =
     "\n"
     "  --config FILE   robot set-up; its backend is used (a virtual loop.clock is overridden)\n"
     "  --cycles N      cycles to run (default 6000: one minute at 100 Hz)\n"
-    "  --no-backend    an ideal backend that is always at the reference: timing of the\n"
-    "                  loop and the controller alone\n"
+    "  --no-backend    the mock backend (ideal actuators, always at the reference): timing\n"
+    "                  of the loop and the controller alone\n"
     "  --stats FILE    the statistics as JSON\n"
     "  --priority P    override loop.priority (SCHED_FIFO 1..99; 0 = normal scheduling)\n"
     "  --cpu C         override loop.cpu (-1 = not pinned)\n"
@@ -43,36 +44,6 @@ constexpr std::string_view kUsage =
     "\n"
     "Exit codes: 0 ok, 1 bad config or start-up (real-time settings refused under 'refuse'),\n"
     "2 usage error, 3 interrupted.\n";
-
-// The ideal actuator: it is exactly at the reference it is sent. For timing only.
-class EchoBackend final : public hal::Backend {
- public:
-  explicit EchoBackend(std::size_t n) : n_(n) {}
-  [[nodiscard]] std::string_view name() const noexcept override { return "echo"; }
-  [[nodiscard]] std::size_t joint_count() const noexcept override { return n_; }
-  [[nodiscard]] hal::CommandInterface command_interface() const noexcept override {
-    return hal::CommandInterface::effort;  // the reference is in position_rad; effort ignored
-  }
-  [[nodiscard]] bool owns_clock() const noexcept override { return false; }
-  hal::StepResult configure() override { return hal::StepResult::success(); }
-  hal::StepResult activate() override { return hal::StepResult::success(); }
-  hal::Status read(hal::JointState& s) noexcept override {
-    s.position_rad = last_.position_rad;
-    s.velocity_rad_s = last_.velocity_rad_s;
-    return hal::Status::ok;
-  }
-  hal::Status write(const hal::JointCommand& c) noexcept override {
-    last_ = c;
-    return hal::Status::ok;
-  }
-  hal::StepResult deactivate() override { return hal::StepResult::success(); }
-  void close() noexcept override {}
-  void set(const hal::JointState& s) { last_.position_rad = s.position_rad; }
-
- private:
-  std::size_t n_;
-  hal::JointCommand last_{};
-};
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) {
@@ -132,14 +103,18 @@ int main(int argc, char** argv) {
   if (priority >= 0) cfg->loop.priority = static_cast<int>(priority);
   if (cpu >= -1) cfg->loop.cpu = static_cast<int>(cpu);
   if (mlock) cfg->loop.lock_memory = true;
-  std::string error;
-  auto g = rt::path_geometry(*cfg, error);
+  auto g = motion::path_geometry(*cfg);
   if (!g) {
-    std::fprintf(stderr, "sketch-jitter: %s\n", error.c_str());
+    std::fprintf(stderr, "sketch-jitter: %s\n", g.error().c_str());
+    return 1;
+  }
+  auto model = rt::ControllerModel::from(*cfg);
+  if (!model) {
+    std::fprintf(stderr, "sketch-jitter: %s\n", model.error().c_str());
     return 1;
   }
   // Rectangles around the middle of the region, enough of them to outlast the run.
-  rt::Plan plan;
+  motion::Plan plan;
   plan.source_file = "(sketch-jitter rectangles)";
   const double cx = (cfg->table.x_min_m + cfg->table.x_max_m) / 2;
   const double cy = (cfg->table.y_min_m + cfg->table.y_max_m) / 2;
@@ -148,91 +123,79 @@ int main(int argc, char** argv) {
   const double lap_s = 4 * (w + h) / cfg->motion.draw_speed_m_s + 2;
   const auto laps = static_cast<int>(static_cast<double>(cycles) * cfg->loop.period_s / lap_s) + 2;
   for (int k = 0; k < laps; ++k) {
-    rt::Stroke s;
+    motion::Stroke s;
     s.points_m = {
         {cx - w, cy - h}, {cx + w, cy - h}, {cx + w, cy + h}, {cx - w, cy + h}, {cx - w, cy - h}};
     plan.strokes.push_back(s);
   }
-  auto path = rt::TimedPath::build(plan, cfg->motion, *g, error);
+  auto path = motion::TimedPath::build(plan, cfg->motion, *g);
   if (!path) {
-    std::fprintf(stderr, "sketch-jitter: %s\n", error.c_str());
+    std::fprintf(stderr, "sketch-jitter: %s\n", path.error().c_str());
     return 1;
   }
   hal::MonotonicClock clock;
   std::unique_ptr<hal::Backend> backend;
   if (backend_on) {
-    backend = hal::make_backend(*cfg, clock, error);
-    if (!backend) {
-      std::fprintf(stderr, "sketch-jitter: %s\n", error.c_str());
+    auto made = hal::make_backend(*cfg, clock);
+    if (!made) {
+      std::fprintf(stderr, "sketch-jitter: %s\n", made.error().c_str());
       return 1;
     }
+    backend = std::move(*made);
   } else {
-    backend = std::make_unique<EchoBackend>(cfg->joints.size());
-  }
-  if (hal::StepResult r = backend->configure(); !r.ok) {
-    std::fprintf(stderr, "sketch-jitter: backend: %s\n", r.message.c_str());
-    return 1;
-  }
-  const rt::RealtimeReport rtr = rt::apply_realtime(cfg->loop);
-  for (const auto& w2 : rtr.warnings)
-    std::fprintf(stderr, "sketch-jitter: warning: %s\n", w2.c_str());
-  if (!rtr.ok) {
-    std::fprintf(stderr, "sketch-jitter: %s\n", rtr.error.c_str());
-    return 1;
-  }
-  if (hal::StepResult r = backend->activate(); !r.ok) {
-    std::fprintf(stderr, "sketch-jitter: backend: %s\n", r.message.c_str());
-    return 1;
-  }
-  hal::JointState s;
-  if (!backend_on) {
-    // The echo backend starts where the path does.
+    // The mock backend starts where the path does.
+    hal::MockOptions mo = hal::mock_options(*cfg);
+    mo.hardware_pacing = false;
     kinematics::DrivenJoints q;
-    if (rt::table_ik(*g, path->start_m(), kinematics::DrivenJoints::Zero(), q) !=
+    if (motion::table_ik(*g, path->start_m(), kinematics::DrivenJoints::Zero(), q) !=
         kinematics::IkStatus::ok) {
       std::fprintf(stderr, "sketch-jitter: the rectangles are out of reach\n");
       return 1;
     }
-    for (std::size_t i = 0; i < cfg->joints.size(); ++i) {
-      s.position_rad[i] = cfg->joints[i].hold_rad.value_or(0.0);
-      for (int d = 0; d < 3; ++d) {
-        if (cfg->joints[i].name == config::kDrivenJoints[d]) s.position_rad[i] = q[d];
-      }
-    }
-    static_cast<EchoBackend&>(*backend).set(s);
+    for (std::size_t d = 0; d < 3; ++d)
+      mo.initial_position_rad[static_cast<std::size_t>(model->driven[d])] = q[static_cast<int>(d)];
+    backend = std::make_unique<hal::MockBackend>(std::move(mo), clock);
   }
-  backend->read(s);
-  rt::Controller ctl(*cfg, *g, *path, backend->command_interface());
-  if (hal::StepResult r = ctl.start(s); !r.ok) {
-    std::fprintf(stderr, "sketch-jitter: %s\n", r.message.c_str());
-    return 1;
-  }
+  rt::Controller ctl(*model, *g, *path, backend->command_interface());
+  rt::LoopTiming timing;
+  rt::LoopOptions o;
+  o.period_ns = static_cast<std::int64_t>(cfg->loop.period_s * 1e9 + 0.5);
+  o.max_cycles = cycles;
+  o.overrun_fault_after = cfg->loop.overrun.fault_after;
+  o.overrun_window_cycles = cfg->loop.overrun.window_cycles;
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-  rt::LoopTiming timing;
-  rt::LoopOptions o;
-  o.period_ns = static_cast<std::int64_t>(cfg->loop.period_s * 1e9 + 0.5);
-  o.real_clock = true;
-  o.max_cycles = cycles;
-  o.overrun_fault_after = cfg->loop.overrun.fault_after;
-  o.overrun_window_cycles = cfg->loop.overrun.window_cycles;
-  std::printf("sketch-jitter: %llu cycles of %.3f ms, backend %s, %s\n", cycles,
-              cfg->loop.period_s * 1e3, std::string(backend->name()).c_str(),
-              rtr.applied.empty() ? "no real-time settings applied" : "");
-  for (const auto& a : rtr.applied) std::printf("  %s\n", a.c_str());
-  const rt::LoopResult res = rt::run_loop(o, *backend, ctl, timing, nullptr, g_stop);
-  backend->deactivate();
-  backend->close();
+  rt::SessionSteps steps;
+  steps.realtime_applied = [&](const rt::RealtimeReport& r) {
+    for (const auto& w2 : r.warnings)
+      std::fprintf(stderr, "sketch-jitter: warning: %s\n", w2.c_str());
+    std::printf("sketch-jitter: %llu cycles of %.3f ms, backend %s, %s\n", cycles,
+                cfg->loop.period_s * 1e3, std::string(backend->name()).c_str(),
+                r.applied.empty() ? "no real-time settings applied" : "");
+    for (const auto& a : r.applied) std::printf("  %s\n", a.c_str());
+  };
+  const rt::SessionResult run =
+      rt::run_session({*backend, clock, cfg->loop, o, ctl, timing, nullptr, g_stop}, steps);
+  if (!run.ran) {
+    std::fprintf(stderr, "sketch-jitter: %s\n", run.startup.error().c_str());
+    if (!run.deactivated)
+      std::fprintf(stderr, "sketch-jitter: %s\n", run.deactivated.error().c_str());
+    return 1;
+  }
+  const rt::LoopResult& res = run.loop;
   std::fputs(timing.summary().c_str(), stdout);
   std::printf("stopped: %s after %llu cycles\n",
               res.hit_cycle_limit && !g_stop ? "cycle limit" : ctl.describe().c_str(),
               static_cast<unsigned long long>(res.cycles));
+  if (!run.deactivated) {
+    std::fprintf(stderr, "sketch-jitter: %s\n", run.deactivated.error().c_str());
+    return 1;
+  }
   if (!stats_path.empty()) {
-    if (const std::string err = tools::write_file_atomically(stats_path, timing.json());
-        !err.empty()) {
-      std::fprintf(stderr, "sketch-jitter: %s\n", err.c_str());
+    if (const Result<> wr = tools::write_file_atomically(stats_path, timing.json()); !wr) {
+      std::fprintf(stderr, "sketch-jitter: %s\n", wr.error().c_str());
       return 1;
     }
   }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/cli_support.hpp"
+#include "sketchbot/motion/geometry.hpp"
 #include "sketchbot/config/loader.hpp"
 #include "sketchbot/kinematics/fk.hpp"
 #include "sketchbot/kinematics/ik.hpp"
@@ -68,17 +69,16 @@ int main(int argc, char** argv) {
   if (!config_path.empty()) {
     auto cfg = tools::load_config_or_report(config_path);
     if (!cfg) return 1;
-    std::string err;
-    auto m = ArmModel::from_config(*cfg, err);
+    auto m = motion::arm_model(*cfg);
     if (!m) {
-      std::fprintf(stderr, "%s: %s\n", config_path.c_str(), err.c_str());
+      std::fprintf(stderr, "%s: %s\n", config_path.c_str(), m.error().c_str());
       return 1;
     }
     model = *m;
   }
   // The 5-value FK uses the full chain with the config's geometry and pen.
   ArmModel full = model;
-  full.kind = config::ArmModel::nao_right_arm_5dof;
+  full.kind = kinematics::ArmKind::full_5dof;
 
   bool failed = false;
   std::string line;

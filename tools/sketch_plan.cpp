@@ -14,7 +14,8 @@
 #include "common/cli_support.hpp"
 #include "sketchbot/config/loader.hpp"
 #include "sketchbot/kinematics/fk.hpp"
-#include "sketchbot/rt/preflight.hpp"
+#include "sketchbot/motion/geometry.hpp"
+#include "sketchbot/motion/preflight.hpp"
 #include "sketchbot/vision/image_io.hpp"
 #include "sketchbot/vision/plan_output.hpp"
 #include "sketchbot/vision/prepare.hpp"
@@ -220,8 +221,8 @@ std::optional<Options> parse_args(const std::vector<std::string_view>& args, std
         err = "two outputs go to the same file " + outs[i];
         return std::nullopt;
       }
-  if (std::string e = vision::check(o.prep); !e.empty()) {
-    err = e;
+  if (Result<> e = vision::check(o.prep); !e) {
+    err = e.error();
     return std::nullopt;
   }
   return o;
@@ -232,7 +233,7 @@ using Clock = std::chrono::steady_clock;
 // Where the pen starts, in the table frame: the pen position of the joints' starting angles
 // (a simulated joint's initial_rad, else its hold_rad); nullopt when a driven joint has neither.
 std::optional<cv::Point2d> start_pose_on_table(const config::RobotConfig& cfg,
-                                               const rt::PathGeometry& g) {
+                                               const motion::PathGeometry& g) {
   kinematics::DrivenJoints q = kinematics::DrivenJoints::Zero();
   for (std::size_t k = 0; k < config::kDrivenJoints.size(); ++k) {
     std::optional<double> a;
@@ -253,26 +254,26 @@ std::optional<cv::Point2d> start_pose_on_table(const config::RobotConfig& cfg,
 
 struct Run {
   vision::Prepared prep;
-  rt::Plan plan;
-  std::optional<rt::TimedPath> path;  ///< as sketchd will run it (estimate and preflight)
+  motion::Plan plan;
+  std::optional<motion::TimedPath> path;  ///< as sketchd will run it (estimate and preflight)
   vision::TimeEstimate time;
   double coverage = 0;
   int points = 0, closed = 0;
 };
 
-std::optional<Run> run_pipeline(const cv::Mat& gray, const vision::PrepareOptions& po,
-                                const std::string& image_name, int src_w, int src_h,
-                                const config::RobotConfig* cfg, const rt::PathGeometry* geometry,
-                                std::string& err) {
-  auto prep = vision::prepare(gray, po, err);
-  if (!prep) return std::nullopt;
+Result<Run> run_pipeline(const cv::Mat& gray, const vision::PrepareOptions& po,
+                         const std::string& image_name, int src_w, int src_h,
+                         const config::RobotConfig* cfg, const motion::PathGeometry* geometry) {
+  auto prep = vision::prepare(gray, po);
+  if (!prep) return Error{prep.error()};
   Run r;
   r.prep = std::move(*prep);
   r.plan = vision::to_plan(r.prep, po.region, image_name, src_w, src_h);
-  const config::MotionConfig motion = cfg ? cfg->motion : config::MotionConfig{};
+  const config::MotionConfig limits = cfg ? cfg->motion : config::MotionConfig{};
   const double lift = cfg ? cfg->table.pen_up_lift_m : 0.01;
-  r.path = vision::plan_path(r.plan, motion, geometry, lift, err);
-  if (!r.path) return std::nullopt;
+  auto path = vision::plan_path(r.plan, limits, geometry, lift);
+  if (!path) return Error{path.error()};
+  r.path = std::move(*path);
   r.time = vision::estimate_time(*r.path, geometry != nullptr);
   r.coverage = vision::edge_coverage(r.prep);
   for (const auto& s : r.plan.strokes) {
@@ -284,25 +285,26 @@ std::optional<Run> run_pipeline(const cv::Mat& gray, const vision::PrepareOption
 
 int run(const Options& o) {
   const auto t_load = Clock::now();
-  vision::LoadedImage img = vision::load_grayscale(o.image, o.size_px);
+  Result<vision::LoadedImage> loaded = vision::load_grayscale(o.image, o.size_px);
   const double load_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_load).count();
-  if (!img.error.empty()) {
-    std::fprintf(stderr, "sketch-plan: %s\n", img.error.c_str());
+  if (!loaded) {
+    std::fprintf(stderr, "sketch-plan: %s\n", loaded.error().c_str());
     return 1;
   }
+  const vision::LoadedImage& img = *loaded;
 
   vision::PrepareOptions po = o.prep;
   std::optional<config::RobotConfig> cfg;
-  std::optional<rt::PathGeometry> geometry;
+  std::optional<motion::PathGeometry> geometry;
   if (!o.config.empty()) {
     cfg = tools::load_config_or_report(o.config);
     if (!cfg) return 1;
-    std::string err;
-    geometry = rt::path_geometry(*cfg, err);
-    if (!geometry) {
-      std::fprintf(stderr, "sketch-plan: %s: %s\n", o.config.c_str(), err.c_str());
+    auto g = motion::path_geometry(*cfg);
+    if (!g) {
+      std::fprintf(stderr, "sketch-plan: %s: %s\n", o.config.c_str(), g.error().c_str());
       return 1;
     }
+    geometry = std::move(*g);
     const auto& t = cfg->table;
     kinematics::TableRegion r{t.x_min_m, t.x_max_m, t.y_min_m, t.y_max_m};
     if (o.region_mm) {
@@ -326,28 +328,27 @@ int run(const Options& o) {
     po.region = {at[0] * 1e-3, (at[0] + size[0]) * 1e-3, at[1] * 1e-3, (at[1] + size[1]) * 1e-3};
   }
   if (o.home_mm) po.home_m = cv::Point2d((*o.home_mm)[0] * 1e-3, (*o.home_mm)[1] * 1e-3);
-  if (std::string e = vision::check(po); !e.empty()) {
-    std::fprintf(stderr, "sketch-plan: %s\n", e.c_str());
+  if (Result<> e = vision::check(po); !e) {
+    std::fprintf(stderr, "sketch-plan: %s\n", e.error().c_str());
     return 1;
   }
 
-  std::string err;
   const config::RobotConfig* cfgp = cfg ? &*cfg : nullptr;
-  const rt::PathGeometry* gp = geometry ? &*geometry : nullptr;
+  const motion::PathGeometry* gp = geometry ? &*geometry : nullptr;
   const std::string image_name = std::filesystem::path(o.image).filename().string();
   auto main_run =
-      run_pipeline(img.gray, po, image_name, img.source_width, img.source_height, cfgp, gp, err);
+      run_pipeline(img.gray, po, image_name, img.source_width, img.source_height, cfgp, gp);
   if (!main_run) {
-    std::fprintf(stderr, "sketch-plan: %s: %s\n", o.image.c_str(), err.c_str());
+    std::fprintf(stderr, "sketch-plan: %s: %s\n", o.image.c_str(), main_run.error().c_str());
     return 1;
   }
   Run& r = *main_run;
   if (cfg) {
     // The plan must be drawable: the same check sketchd makes before anything moves.
-    const rt::PreflightResult pf = rt::preflight(r.plan, *r.path, *geometry, cfg->loop.period_s);
-    if (!pf.ok) {
+    const auto pf = motion::preflight(r.plan, *r.path, *geometry, cfg->loop.period_s);
+    if (!pf) {
       std::fprintf(stderr, "sketch-plan: the plan fails sketchd's preflight with %s: %s\n",
-                   o.config.c_str(), pf.message.c_str());
+                   o.config.c_str(), pf.error().c_str());
       return 1;
     }
   }
@@ -356,13 +357,13 @@ int run(const Options& o) {
     vision::PrepareOptions bo = po;
     bo.mode = vision::TraceMode::border;
     bo.order = vision::OrderMethod::none;
-    base =
-        run_pipeline(img.gray, bo, image_name, img.source_width, img.source_height, cfgp, gp, err);
-    if (!base) {
+    auto b = run_pipeline(img.gray, bo, image_name, img.source_width, img.source_height, cfgp, gp);
+    if (!b) {
       std::fprintf(stderr, "sketch-plan: %s: the paper's method: %s\n", o.image.c_str(),
-                   err.c_str());
+                   b.error().c_str());
       return 1;
     }
+    base = std::move(*b);
   }
 
   // Everything is computed; now the files, all or none.
@@ -370,10 +371,10 @@ int run(const Options& o) {
   const vision::TimeEstimate& e = r.time;
   const bool auto_canny = o.prep.edges.high <= 0;
   std::vector<std::pair<std::string, std::string>> files;
-  const rt::Plan& plan = r.plan;
+  const motion::Plan& plan = r.plan;
   std::string yaml = "# prepared by sketch-plan from " + plan.source.image + " (" +
                      vision::to_string(po.mode) + ", order " + vision::to_string(po.order) + ")\n" +
-                     rt::plan_to_yaml(plan);
+                     motion::plan_to_yaml(plan);
   files.emplace_back(o.output, yaml);
   if (!o.svg.empty())
     files.emplace_back(
@@ -449,8 +450,8 @@ int run(const Options& o) {
     j += "\n}\n";
     files.emplace_back(o.stats, j);
   }
-  if (std::string werr = tools::write_files_atomically(files); !werr.empty()) {
-    std::fprintf(stderr, "sketch-plan: %s\n", werr.c_str());
+  if (const Result<> w = tools::write_files_atomically(files); !w) {
+    std::fprintf(stderr, "sketch-plan: %s\n", w.error().c_str());
     return 1;
   }
   if (o.quiet) return 0;

@@ -11,8 +11,9 @@
 
 #include "common/cli_support.hpp"
 #include "sketchbot/config/loader.hpp"
-#include "sketchbot/rt/plan.hpp"
-#include "sketchbot/rt/timed_path.hpp"
+#include "sketchbot/motion/plan.hpp"
+#include "sketchbot/motion/geometry.hpp"
+#include "sketchbot/motion/timed_path.hpp"
 #include "sketchbot/vision/run_report.hpp"
 
 namespace {
@@ -91,7 +92,7 @@ double json_num(const std::string& j, const std::string& key, std::size_t from =
   return x;
 }
 
-double plan_length(const rt::Plan& p, double* up) {
+double plan_length(const motion::Plan& p, double* up) {
   double down = 0;
   *up = 0;
   for (std::size_t k = 0; k < p.strokes.size(); ++k) {
@@ -108,7 +109,7 @@ double plan_length(const rt::Plan& p, double* up) {
 
 int run(const Options& o) {
   config::Diagnostics pdiag(o.plan);
-  auto plan = rt::load_plan(o.plan, pdiag);
+  auto plan = motion::load_plan(o.plan, pdiag);
   if (!plan) {
     std::fputs(pdiag.format_all().c_str(), stderr);
     return 1;
@@ -133,12 +134,11 @@ int run(const Options& o) {
   if (!o.config.empty()) {
     auto cfg = tools::load_config_or_report(o.config);
     if (!cfg) return 1;
-    std::string err;
-    auto g = rt::path_geometry(*cfg, err);
-    std::optional<rt::TimedPath> path;
-    if (g) path = rt::TimedPath::build(*plan, cfg->motion, *g, err);
+    auto g = motion::path_geometry(*cfg);
+    Result<motion::TimedPath> path = g ? motion::TimedPath::build(*plan, cfg->motion, *g)
+                                       : Result<motion::TimedPath>(Error{g.error()});
     if (!path) {
-      std::fprintf(stderr, "sketch-render: %s: %s\n", o.config.c_str(), err.c_str());
+      std::fprintf(stderr, "sketch-render: %s: %s\n", o.config.c_str(), path.error().c_str());
       return 1;
     }
     planned_s = path->duration_s();
@@ -270,8 +270,8 @@ int run(const Options& o) {
       {(d / "overlay.png").string(), png},
       {(d / "report.txt").string(), t},
       {(d / "report.json").string(), j}};
-  if (const std::string err = tools::write_files_atomically(files); !err.empty()) {
-    std::fprintf(stderr, "sketch-render: %s\n", err.c_str());
+  if (const Result<> w = tools::write_files_atomically(files); !w) {
+    std::fprintf(stderr, "sketch-render: %s\n", w.error().c_str());
     return 1;
   }
   std::fputs(t.c_str(), stdout);

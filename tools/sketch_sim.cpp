@@ -11,7 +11,7 @@
 #include "sketchbot/config/loader.hpp"
 #include "sketchbot/hal/can/recorder.hpp"
 #include "sketchbot/hal/can/socketcan_transport.hpp"
-#include "sketchbot/hal/make_backend.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
 #include "sketchbot/hal/sim/actuator_sim.hpp"
 
 namespace {
@@ -182,16 +182,16 @@ int main(int argc, char** argv) {
   for (const sim::Fault& f : faults) simulator.inject(f);
   can::SocketCanTransport socket;
   const auto filters = simulator.command_filters();
-  if (StepResult r = socket.open(iface, filters, 0); !r.ok) {
-    std::fprintf(stderr, "sketch-sim: %s\n", r.message.c_str());
+  if (Result<> r = socket.open(iface, filters, 0); !r.ok()) {
+    std::fprintf(stderr, "sketch-sim: %s\n", r.error().c_str());
     return 1;
   }
   can::CandumpRecorder recorder;
   std::unique_ptr<can::RecordingTransport> recording;
   can::Transport* out = &socket;
   if (!record.empty()) {
-    if (StepResult r = recorder.open(record, iface); !r.ok) {
-      std::fprintf(stderr, "sketch-sim: %s\n", r.message.c_str());
+    if (Result<> r = recorder.open(record, iface); !r.ok()) {
+      std::fprintf(stderr, "sketch-sim: %s\n", r.error().c_str());
       return 1;
     }
     recording = std::make_unique<can::RecordingTransport>(socket, recorder, clock);

@@ -34,7 +34,11 @@ constexpr Choice<BackendType> kBackends[] = {
     {"loopback", BackendType::loopback},
     {"socketcan", BackendType::socketcan},
     {"nao", BackendType::nao},
+    {"mock", BackendType::mock},
 };
+// The mock backend: command interface (position?) and pacing (hardware?).
+constexpr Choice<bool> kMockInterfaces[] = {{"effort", false}, {"position", true}};
+constexpr Choice<bool> kMockPacings[] = {{"loop", false}, {"hardware", true}};
 constexpr Choice<NaoInterface> kNaoInterfaces[] = {
     {"dcm", NaoInterface::dcm},
     {"lola", NaoInterface::lola},
@@ -466,6 +470,48 @@ class Loader {
           set(b.lola_socket, r_.string(*v, m.path("lola_socket")));
         }
         break;
+      case BackendType::mock:
+        if (auto mm = m.optional_map("mock")) read_mock(*mm, b.mock);
+        break;
+    }
+    m.finish();
+  }
+
+  void read_mock(MapReader& m, MockBackendConfig& k) {
+    if (const Node* v = m.optional("command_interface")) {
+      set(k.position_interface,
+          r_.choice<bool>(*v, m.path("command_interface"), kMockInterfaces));
+    }
+    if (const Node* v = m.optional("pacing")) {
+      set(k.hardware_pacing, r_.choice<bool>(*v, m.path("pacing"), kMockPacings));
+    }
+    auto seconds = [&](const char* key, double& out, double lo, double hi) {
+      if (const Node* v = m.optional(key)) set(out, r_.number_in(*v, m.path(key), lo, hi));
+    };
+    auto cycle = [&](const char* key, int& out, std::int64_t lo) {
+      if (const Node* v = m.optional(key)) {
+        if (auto x = r_.integer_in(*v, m.path(key), lo, 100'000'000)) out = static_cast<int>(*x);
+      }
+    };
+    seconds("tick_s", k.tick_s, 1e-4, 1.0);
+    seconds("tick_jitter_s", k.tick_jitter_s, 0.0, 0.1);
+    seconds("write_delay_s", k.write_delay_s, 0.0, 1.0);
+    cycle("delay_from_cycle", k.delay_from_cycle, 0);
+    cycle("delay_cycles", k.delay_cycles, 0);
+    cycle("drop_from_cycle", k.drop_from_cycle, -1);
+    cycle("drop_cycles", k.drop_cycles, 1);
+    cycle("drop_every", k.drop_every, 0);
+    cycle("read_fault_at_cycle", k.read_fault_at_cycle, -1);
+    cycle("write_fault_at_cycle", k.write_fault_at_cycle, -1);
+    if (const Node* v = m.optional("fail_activate")) {
+      set(k.fail_activate, r_.boolean(*v, m.path("fail_activate")));
+    }
+    if (const Node* v = m.optional("fail_deactivate")) {
+      set(k.fail_deactivate, r_.boolean(*v, m.path("fail_deactivate")));
+    }
+    if (k.tick_jitter_s >= k.tick_s / 2) {
+      diag_.error(m.key_mark("tick_jitter_s"), m.path("tick_jitter_s") +
+                                                   ": must be less than half of tick_s");
     }
     m.finish();
   }
@@ -578,7 +624,8 @@ class Loader {
       }
     }
     // CAN ids are how frames find their actuator: required and unique on CAN backends.
-    const bool can = cfg.backend.type != BackendType::nao;
+    const bool can =
+        cfg.backend.type == BackendType::loopback || cfg.backend.type == BackendType::socketcan;
     for (std::size_t i = 0; i < cfg.joints.size() && can; ++i) {
       const JointConfig& j = cfg.joints[i];
       const std::string path = Reader::item_path("joints", i);
@@ -596,13 +643,19 @@ class Loader {
       check_actuator(cfg, j, path);
     }
     // Clock modes must fit the backend.
+    const bool mock = cfg.backend.type == BackendType::mock;
     if (cfg.loop.clock == ClockMode::virtual_clock &&
-        !(cfg.backend.type == BackendType::loopback && cfg.backend.loopback_bus == "inprocess")) {
+        !(cfg.backend.type == BackendType::loopback && cfg.backend.loopback_bus == "inprocess") &&
+        !mock) {
       diag_.error(clock_mark_,
-                  "loop.clock: 'virtual' needs the loopback backend on the in-process bus");
+                  "loop.clock: 'virtual' needs the loopback backend on the in-process bus (or "
+                  "the mock backend)");
     }
-    if (cfg.loop.clock == ClockMode::backend && cfg.backend.type != BackendType::nao) {
-      diag_.error(clock_mark_, "loop.clock: 'backend' needs a backend that ticks the loop (nao)");
+    if (cfg.loop.clock == ClockMode::backend && cfg.backend.type != BackendType::nao &&
+        !(mock && cfg.backend.mock.hardware_pacing)) {
+      diag_.error(clock_mark_,
+                  "loop.clock: 'backend' needs a backend that ticks the loop (nao, or mock with "
+                  "pacing: hardware)");
     }
   }
 

@@ -52,6 +52,8 @@ std::string_view to_string(BackendType t) {
       return "socketcan";
     case BackendType::nao:
       return "nao";
+    case BackendType::mock:
+      return "mock";
   }
   return "?";
 }
@@ -96,6 +98,9 @@ std::string summary(const RobotConfig& cfg) {
       break;
     case BackendType::nao:
       backend += " (" + std::string(to_string(cfg.backend.nao_interface)) + ")";
+      break;
+    case BackendType::mock:
+      backend += cfg.backend.mock.hardware_pacing ? " (hardware-paced)" : " (ideal)";
       break;
   }
   char buf[512];

@@ -14,4 +14,16 @@ std::string_view to_string(Status s) noexcept {
   return "?";
 }
 
+std::string_view to_string(Pacing p) noexcept {
+  switch (p) {
+    case Pacing::sleep:
+      return "sleep";
+    case Pacing::lockstep:
+      return "lockstep";
+    case Pacing::hardware:
+      return "hardware";
+  }
+  return "?";
+}
+
 }  // namespace sketchbot::hal

@@ -1,5 +1,6 @@
 #include "sketchbot/hal/clock.hpp"
 
+#include <cerrno>
 #include <ctime>
 
 namespace sketchbot::hal {
@@ -12,6 +13,14 @@ std::int64_t monotonic_ns() noexcept {
 
 std::int64_t MonotonicClock::now_ns() const noexcept {
   return monotonic_ns();
+}
+
+void MonotonicClock::sleep_until_ns(std::int64_t deadline_ns) noexcept {
+  if (deadline_ns < 0) return;
+  const timespec ts{static_cast<time_t>(deadline_ns / 1'000'000'000),
+                    static_cast<long>(deadline_ns % 1'000'000'000)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
 }
 
 }  // namespace sketchbot::hal

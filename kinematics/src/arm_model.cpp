@@ -21,11 +21,10 @@ Eigen::Isometry3d base_frame(double y_m, double z_m) {
 
 }  // namespace
 
-std::optional<ArmModel> ArmModel::make(config::ArmModel kind, const config::NaoArmGeometry& g,
-                                       const std::array<JointLimits, 5>& limits,
-                                       double wrist_yaw_hold_rad,
-                                       const std::array<double, 3>& pen_offset_m,
-                                       std::string& error) {
+Result<ArmModel> ArmModel::make(ArmKind kind, const NaoArmGeometry& g,
+                                const std::array<JointLimits, 5>& limits,
+                                double wrist_yaw_hold_rad,
+                                const std::array<double, 3>& pen_offset_m) {
   ArmModel m;
   m.kind = kind;
   m.geometry = g;
@@ -53,16 +52,15 @@ std::optional<ArmModel> ArmModel::make(config::ArmModel kind, const config::NaoA
   const double yf = c5 * py - s5 * pz;
   const double zf = s5 * py + c5 * pz;
   if (std::abs(zf) > kPlaneTolerance_m) {
-    error = "the pen tip is " + std::to_string(zf * 1e3) +
-            " mm off the arm's plane (along the elbow-roll axis, with RWristYaw held at " +
-            std::to_string(wrist_yaw_hold_rad) +
-            " rad); the drawing IK needs it in the plane: change tool.pen_offset_m or the held "
-            "RWristYaw";
-    return std::nullopt;
+    return fail("the pen tip is " + std::to_string(zf * 1e3) +
+                " mm off the arm's plane (along the elbow-roll axis, with RWristYaw held at " +
+                std::to_string(wrist_yaw_hold_rad) +
+                " rad); the drawing IK needs it in the plane: change tool.pen_offset_m or the "
+                "held RWristYaw");
   }
   m.l2_m = std::hypot(xf, yf);
   m.gamma_rad = std::atan2(yf, xf);
-  if (kind == config::ArmModel::nao_right_arm_reduced_paper) {
+  if (kind == ArmKind::reduced_paper) {
     // The paper folds ElbowOffsetY into the shoulder: exact only at RShoulderRoll = 0.
     m.l1_m = g.upper_arm_length_m;
     m.delta_rad = 0.0;
@@ -85,45 +83,18 @@ std::optional<ArmModel> ArmModel::make(config::ArmModel kind, const config::NaoA
     const bool held = i == 2 || i == 4;
     if (held ? !(limits[i].min_rad <= limits[i].max_rad)
              : !(limits[i].min_rad < limits[i].max_rad)) {
-      error = "joint " + std::string(nao::kRightArmJoints[i].name) + ": empty limits";
-      return std::nullopt;
+      return fail("joint " + std::string(nao::kRightArmJoints[i].name) + ": empty limits");
     }
   }
   if (wrist_yaw_hold_rad < limits[4].min_rad || wrist_yaw_hold_rad > limits[4].max_rad ||
       0.0 < limits[2].min_rad || 0.0 > limits[2].max_rad) {
-    error = "a held joint angle lies outside its limits";
-    return std::nullopt;
+    return fail("a held joint angle lies outside its limits");
   }
   return m;
 }
 
-std::optional<ArmModel> ArmModel::from_config(const config::RobotConfig& cfg, std::string& error) {
-  std::array<JointLimits, 5> limits{};
-  double wrist_hold = 0.0;
-  for (std::size_t i = 0; i < 5; ++i) {
-    const auto* j = cfg.joint(nao::kRightArmJoints[i].name);
-    // A reduced-model arm built without the two yaw joints has them rigid at 0.
-    const bool held = i == 2 || i == 4;
-    if (j == nullptr && held && cfg.arm.model != config::ArmModel::nao_right_arm_5dof) {
-      limits[i] = {0.0, 0.0};
-      continue;
-    }
-    if (j == nullptr) {
-      error = "joint " + std::string(nao::kRightArmJoints[i].name) + " is missing";
-      return std::nullopt;
-    }
-    limits[i] = {j->min_rad, j->max_rad};
-    if (i == 2 && j->hold_rad.value_or(0.0) != 0.0) {
-      error = "the drawing IK needs RElbowYaw held at 0";
-      return std::nullopt;
-    }
-    if (i == 4) wrist_hold = j->hold_rad.value_or(0.0);
-  }
-  return make(cfg.arm.model, cfg.arm.geometry, limits, wrist_hold, cfg.tool.pen_offset_m, error);
-}
-
-ArmModel ArmModel::nao_default(config::ArmModel kind) {
-  config::NaoArmGeometry g;
+ArmModel ArmModel::nao_default(ArmKind kind) {
+  NaoArmGeometry g;
   g.shoulder_offset_y_m = nao::kShoulderOffsetY_m;
   g.shoulder_offset_z_m = nao::kShoulderOffsetZ_m;
   g.upper_arm_length_m = nao::kUpperArmLength_m;
@@ -134,8 +105,7 @@ ArmModel ArmModel::nao_default(config::ArmModel kind) {
   for (std::size_t i = 0; i < 5; ++i) {
     limits[i] = {nao::kRightArmJoints[i].min_rad, nao::kRightArmJoints[i].max_rad};
   }
-  std::string error;
-  return *make(kind, g, limits, 0.0, {0, 0, 0}, error);
+  return *make(kind, g, limits, 0.0, {0, 0, 0});
 }
 
 NaoJoints ArmModel::expand(const DrivenJoints& q) const noexcept {

@@ -171,13 +171,13 @@ CalibrationResult fit_rigid(std::span<const CalibrationPair> pairs) {
   return res;
 }
 
-CalibrationResult fit(config::CalibrationMethod method, std::span<const CalibrationPair> pairs) {
+CalibrationResult fit(CalibrationMethod method, std::span<const CalibrationPair> pairs) {
   switch (method) {
-    case config::CalibrationMethod::four_point:
+    case CalibrationMethod::four_point:
       return fit_four_point(pairs);
-    case config::CalibrationMethod::lsq:
+    case CalibrationMethod::lsq:
       return fit_lsq(pairs);
-    case config::CalibrationMethod::rigid:
+    case CalibrationMethod::rigid:
       return fit_rigid(pairs);
   }
   return failure(CalibrationStatus::singular, "unknown method");
@@ -211,10 +211,10 @@ ResidualStats residuals(const AffineMap& map, std::span<const CalibrationPair> p
   return stats_of(errors);
 }
 
-CrossValidation leave_one_out(config::CalibrationMethod method,
+CrossValidation leave_one_out(CalibrationMethod method,
                               std::span<const CalibrationPair> pairs) {
   CrossValidation cv;
-  if (method == config::CalibrationMethod::four_point) {
+  if (method == CalibrationMethod::four_point) {
     cv.status = CalibrationStatus::too_few_pairs;
     cv.message = "the four-point method uses every pair: nothing is left to validate on";
     return cv;
@@ -236,24 +236,6 @@ CrossValidation leave_one_out(config::CalibrationMethod method,
   }
   cv.stats = stats_of(errors);
   return cv;
-}
-
-std::vector<CalibrationPair> pairs_from_config(const config::CalibrationConfig& c) {
-  std::vector<CalibrationPair> out;
-  for (const auto& p : c.point_pairs) {
-    out.push_back({Eigen::Vector3d(p.table_m[0], p.table_m[1], p.table_m[2]),
-                   Eigen::Vector3d(p.robot_m[0], p.robot_m[1], p.robot_m[2])});
-  }
-  return out;
-}
-
-CalibrationResult calibration_from_config(const config::CalibrationConfig& c) {
-  if (c.table_to_robot) {
-    CalibrationResult r;
-    r.map = AffineMap::from_rows(*c.table_to_robot);
-    return r;
-  }
-  return fit(c.method, pairs_from_config(c));
 }
 
 }  // namespace sketchbot::kinematics

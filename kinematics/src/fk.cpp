@@ -20,7 +20,7 @@ Vec3 fk_reduced(const ArmModel& m, const DrivenJoints& q) noexcept {
 }
 
 Vec3 fk(const ArmModel& m, const DrivenJoints& q) noexcept {
-  if (m.kind == config::ArmModel::nao_right_arm_5dof) return fk_full(m, m.expand(q));
+  if (m.kind == ArmKind::full_5dof) return fk_full(m, m.expand(q));
   return fk_reduced(m, q);
 }
 

@@ -5,25 +5,22 @@
 
 namespace sketchbot::kinematics {
 
-std::optional<ImageToTable> ImageToTable::make(const ImageBox& b, const TableRegion& r,
-                                               FitMode mode, VToTableY dir, std::string& error) {
+Result<ImageToTable> ImageToTable::make(const ImageBox& b, const TableRegion& r, FitMode mode,
+                                        VToTableY dir) {
   const double vals[] = {b.u_min,   b.u_max,   b.v_min,   b.v_max,
                          r.x_min_m, r.x_max_m, r.y_min_m, r.y_max_m};
   for (double v : vals) {
     if (!std::isfinite(v)) {
-      error = "non-finite image box or region";
-      return std::nullopt;
+      return fail("non-finite image box or region");
     }
   }
   const double w = b.u_max - b.u_min, h = b.v_max - b.v_min;
   const double rw = r.x_max_m - r.x_min_m, rh = r.y_max_m - r.y_min_m;
   if (!(rw > 0) || !(rh > 0)) {
-    error = "the table region has zero size";
-    return std::nullopt;
+    return fail("the table region has zero size");
   }
   if (w < 0 || h < 0 || (w == 0 && h == 0) || (mode == FitMode::stretch && (w == 0 || h == 0))) {
-    error = "the image box has no extent to map";
-    return std::nullopt;
+    return fail("the image box has no extent to map");
   }
   double kx = 0, ky = 0;  // metres per pixel along u and v
   if (mode == FitMode::stretch) {

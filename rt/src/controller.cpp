@@ -12,25 +12,8 @@ namespace sketchbot::rt {
 using Eigen::Vector3d;
 using kinematics::DrivenJoints;
 using kinematics::IkStatus;
+using motion::table_ik;
 using Joints = std::array<double, hal::kMaxJoints>;
-
-const char* to_string(Phase p) noexcept {
-  switch (p) {
-    case Phase::approach:
-      return "approach";
-    case Phase::draw:
-      return "draw";
-    case Phase::ret:
-      return "return";
-    case Phase::stop_lift:
-      return "stop-lift";
-    case Phase::stop_hold:
-      return "stop-hold";
-    case Phase::finished:
-      return "finished";
-  }
-  return "?";
-}
 
 const char* to_string(StopReason r) noexcept {
   switch (r) {
@@ -86,21 +69,54 @@ int exit_code(StopReason r) noexcept {
   return 1;
 }
 
-Controller::Controller(const config::RobotConfig& cfg, const PathGeometry& g, const TimedPath& path,
-                       hal::CommandInterface interface)
-    : cfg_(cfg), g_(g), path_(path), interface_(interface), n_(cfg.joints.size()) {
-  for (std::size_t i = 0; i < n_; ++i) {
+Result<ControllerModel> ControllerModel::from(const config::RobotConfig& cfg) {
+  if (cfg.joints.size() > hal::kMaxJoints) {
+    return fail("the controller drives at most " + std::to_string(hal::kMaxJoints) +
+                " joints; the set-up has " + std::to_string(cfg.joints.size()));
+  }
+  ControllerModel m;
+  std::array<bool, 3> found{};
+  for (std::size_t i = 0; i < cfg.joints.size(); ++i) {
     const config::JointConfig& j = cfg.joints[i];
-    pid_[i] = Pid(j.pid);
-    held_[i] = true;
-    hold_[i] = j.hold_rad.value_or(0.0);
-    for (int d = 0; d < 3; ++d) {
+    ControlledJoint c;
+    c.name = j.name;
+    c.min_rad = j.min_rad;
+    c.max_rad = j.max_rad;
+    c.max_speed_rad_s = j.max_speed_rad_s;
+    c.pid = {j.pid.kp,           j.pid.ki,           j.pid.kd, j.pid.integral_limit,
+             j.pid.output_limit, j.pid.derivative_cutoff_hz};
+    c.hold_rad = j.hold_rad.value_or(0.0);
+    c.impedance_kp = j.impedance_kp;
+    c.impedance_kd = j.impedance_kd;
+    for (std::size_t d = 0; d < 3; ++d) {
       if (j.name == config::kDrivenJoints[d]) {
-        driven_[static_cast<std::size_t>(d)] = static_cast<int>(i);
-        held_[i] = false;
+        m.driven[d] = static_cast<int>(i);
+        c.held = false;
+        found[d] = true;
       }
     }
+    m.joints.push_back(std::move(c));
   }
+  for (std::size_t d = 0; d < 3; ++d) {
+    if (!found[d]) return fail("joint " + std::string(config::kDrivenJoints[d]) + " is missing");
+  }
+  m.approach_speed_fraction = cfg.motion.approach_speed_fraction;
+  m.tracking_error_rad = cfg.safety.tracking_error_rad;
+  m.limit_margin_rad = cfg.safety.limit_margin_rad;
+  m.feedback_timeout_cycles = cfg.safety.feedback_timeout_cycles;
+  m.stop_lift_s = cfg.safety.stop_lift_s;
+  m.stop_hold_s = cfg.safety.stop_hold_s;
+  return m;
+}
+
+Controller::Controller(const ControllerModel& model, const PathGeometry& g, const TimedPath& path,
+                       hal::CommandInterface interface)
+    : m_(model), g_(g), path_(path), interface_(interface), n_(model.joints.size()) {
+  for (std::size_t i = 0; i < n_; ++i) {
+    pid_[i] = Pid(model.joints[i].pid);
+    hold_[i] = model.joints[i].hold_rad;
+  }
+  driven_ = model.driven;
   a_inv_ = g.table_to_robot.a.inverse();
   t_ = g.table_to_robot.t;
 }
@@ -123,7 +139,7 @@ double Controller::move_time(const Joints& q0, const Joints& q1) const {
   // Cosine profile: peak speed = (π/2)·Δq/T.
   double T = 0.5;
   for (std::size_t i = 0; i < n_; ++i) {
-    const double vmax = cfg_.joints[i].max_speed_rad_s * cfg_.motion.approach_speed_fraction;
+    const double vmax = m_.joints[i].max_speed_rad_s * m_.approach_speed_fraction;
     T = std::max(T, std::numbers::pi / 2 * std::abs(q1[i] - q0[i]) / vmax);
   }
   return T;
@@ -140,10 +156,10 @@ void Controller::joint_move(const Joints& q0, const Joints& q1, double T, double
   }
 }
 
-hal::StepResult Controller::start(const hal::JointState& s) {
+Result<> Controller::start(const hal::JointState& s) {
   for (std::size_t i = 0; i < n_; ++i) {
     if (!std::isfinite(s.position_rad[i])) {
-      return hal::StepResult::failure("the first measurement of " + cfg_.joints[i].name +
+      return fail("the first measurement of " + m_.joints[i].name +
                                       " is not a number");
     }
     q_home_[i] = s.position_rad[i];
@@ -155,7 +171,7 @@ hal::StepResult Controller::start(const hal::JointState& s) {
     seed[static_cast<int>(k)] = q_home_[static_cast<std::size_t>(driven_[k])];
   IkStatus st = table_ik(g_, path_.start_m(), seed, d);
   if (st != IkStatus::ok) {
-    return hal::StepResult::failure(
+    return fail(
         "the path's start (above the first stroke) has no IK solution: " +
         std::string(kinematics::message(st)));
   }
@@ -163,7 +179,7 @@ hal::StepResult Controller::start(const hal::JointState& s) {
   seed_ = d;
   st = table_ik(g_, path_.end_m(), d, d);
   if (st != IkStatus::ok) {
-    return hal::StepResult::failure("the path's end has no IK solution: " +
+    return fail("the path's end has no IK solution: " +
                                     std::string(kinematics::message(st)));
   }
   expand(d, q_end_);
@@ -178,7 +194,7 @@ hal::StepResult Controller::start(const hal::JointState& s) {
   ref_rate_ = {};
   ref_table_ = table_of(q_home_);
   anchored_ = false;
-  return hal::StepResult::success();
+  return ok();
 }
 
 void Controller::begin_stop(StopReason r, int joint, double t) noexcept {
@@ -187,7 +203,7 @@ void Controller::begin_stop(StopReason r, int joint, double t) noexcept {
   fault_joint_ = joint;
   stop_t0_ = t;
   stop_from_ = ref_table_;
-  stop_lifts_ = ref_pen_down_ && cfg_.safety.stop_lift_s > 0;
+  stop_lifts_ = ref_pen_down_ && m_.stop_lift_s > 0;
   phase_ = stop_lifts_ ? Phase::stop_lift : Phase::stop_hold;
 }
 
@@ -204,14 +220,16 @@ bool Controller::step(double t, double dt, const hal::JointState& s, hal::Status
                       bool stop_requested, bool overrun_fault, hal::JointCommand& cmd,
                       LogRecord& rec) noexcept {
   rec.t_s = t;
-  rec.status = status;
+  rec.status = status == hal::Status::ok         ? motion::LinkStatus::ok
+               : status == hal::Status::degraded ? motion::LinkStatus::degraded
+                                                 : motion::LinkStatus::fault;
   for (std::size_t i = 0; i < n_; ++i) rec.q[i] = s.position_rad[i];
   if (phase_ == Phase::finished) return finish(reason_, fault_joint_, cmd);
 
   // The supervisor: faults it cannot act through first.
   if (status == hal::Status::fault) return finish(StopReason::backend_fault, -1, cmd);
   degraded_run_ = status == hal::Status::degraded ? degraded_run_ + 1 : 0;
-  if (degraded_run_ >= cfg_.safety.feedback_timeout_cycles) {
+  if (degraded_run_ >= m_.feedback_timeout_cycles) {
     return finish(StopReason::feedback_timeout, -1, cmd);
   }
   for (std::size_t i = 0; i < n_; ++i) {
@@ -231,13 +249,13 @@ bool Controller::step(double t, double dt, const hal::JointState& s, hal::Status
   }
 
   for (std::size_t i = 0; i < n_; ++i) {
-    const config::JointConfig& j = cfg_.joints[i];
-    const double m = cfg_.safety.limit_margin_rad;
+    const ControlledJoint& j = m_.joints[i];
+    const double m = m_.limit_margin_rad;
     if (s.position_rad[i] < j.min_rad - m || s.position_rad[i] > j.max_rad + m) {
       begin_stop(StopReason::joint_limit, static_cast<int>(i), t);
       break;
     }
-    if (std::abs(ref_[i] - s.position_rad[i]) > cfg_.safety.tracking_error_rad) {
+    if (std::abs(ref_[i] - s.position_rad[i]) > m_.tracking_error_rad) {
       begin_stop(StopReason::tracking_error, static_cast<int>(i), t);
       break;
     }
@@ -296,7 +314,7 @@ bool Controller::step(double t, double dt, const hal::JointState& s, hal::Status
       }
       break;
     case Phase::stop_lift: {
-      const double x = std::clamp((t - stop_t0_) / cfg_.safety.stop_lift_s, 0.0, 1.0);
+      const double x = std::clamp((t - stop_t0_) / m_.stop_lift_s, 0.0, 1.0);
       const Vector3d p = stop_from_ + Vector3d(0, 0, g_.lift_m * x);
       DrivenJoints d;
       if (table_ik(g_, p, seed_, d) == IkStatus::ok) {
@@ -314,7 +332,7 @@ bool Controller::step(double t, double dt, const hal::JointState& s, hal::Status
     }
     case Phase::stop_hold: {
       q = ref_;
-      const double hold = reason_ == StopReason::done ? 0.2 : cfg_.safety.stop_hold_s;
+      const double hold = reason_ == StopReason::done ? 0.2 : m_.stop_hold_s;
       if (t - stop_t0_ >= hold) return finish(reason_, fault_joint_, cmd);
       break;
     }
@@ -328,7 +346,7 @@ bool Controller::step(double t, double dt, const hal::JointState& s, hal::Status
   // Per-joint PID and the command.
   cmd = hal::JointCommand{};
   for (std::size_t i = 0; i < n_; ++i) {
-    const config::JointConfig& j = cfg_.joints[i];
+    const ControlledJoint& j = m_.joints[i];
     const double e = q[i] - s.position_rad[i];
     const double e_dot = qd[i] - s.velocity_rad_s[i];
     const double u = pid_[i].update(e, e_dot, dt);
@@ -341,6 +359,7 @@ bool Controller::step(double t, double dt, const hal::JointState& s, hal::Status
     } else {
       cmd.position_rad[i] = q[i] + u;
       cmd.velocity_rad_s[i] = qd[i];
+      cmd.stiffness[i] = j.stiffness;
     }
     if (!std::isfinite(cmd.position_rad[i]) || !std::isfinite(cmd.effort_nm[i])) {
       return finish(StopReason::non_finite, static_cast<int>(i), cmd);
@@ -362,7 +381,7 @@ bool Controller::step(double t, double dt, const hal::JointState& s, hal::Status
 std::string Controller::describe() const {
   std::string s = to_string(reason_);
   if (fault_joint_ >= 0 && static_cast<std::size_t>(fault_joint_) < n_) {
-    s += " (" + cfg_.joints[static_cast<std::size_t>(fault_joint_)].name + ")";
+    s += " (" + m_.joints[static_cast<std::size_t>(fault_joint_)].name + ")";
   }
   return s;
 }

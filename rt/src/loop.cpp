@@ -1,67 +1,97 @@
 #include "sketchbot/rt/loop.hpp"
 
-#include <cerrno>
-#include <ctime>
-
 namespace sketchbot::rt {
-namespace {
 
-void sleep_until(std::int64_t deadline_ns) noexcept {
-  timespec ts{static_cast<time_t>(deadline_ns / 1'000'000'000),
-              static_cast<long>(deadline_ns % 1'000'000'000)};
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
-}
-
-}  // namespace
-
-LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, Controller& controller,
-                    LoopTiming& timing, hal::SpscRing<LogRecord>* log,
-                    const std::atomic<bool>& stop) noexcept {
+LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clock,
+                    Controller& controller, LoopTiming& timing,
+                    core::SpscRing<LogRecord>* log, const std::atomic<bool>& stop) noexcept {
   LoopResult r;
+  const hal::Pacing pacing = backend.pacing();
+  if (pacing == hal::Pacing::lockstep && !clock.is_virtual()) {
+    r.refused = "a lock-step backend needs a virtual clock";
+    return r;
+  }
+  if (pacing == hal::Pacing::sleep && clock.is_virtual()) {
+    r.refused = "a backend paced by the loop's timer needs the real clock";
+    return r;
+  }
   timing.period_ns = o.period_ns;
-  timing.real_clock = o.real_clock;
-  const double dt = static_cast<double>(o.period_ns) * 1e-9;
+  timing.real_clock = pacing != hal::Pacing::lockstep;
+  timing.pacing = pacing;
+  const double period_s = static_cast<double>(o.period_ns) * 1e-9;
   hal::JointState state;
   hal::JointCommand cmd;
   LogRecord rec;
   double bucket = 0;
   const double drain = static_cast<double>(o.overrun_fault_after) / o.overrun_window_cycles;
-  std::int64_t next = hal::monotonic_ns() + o.period_ns;
+  auto overrun = [&](std::int64_t missed) {
+    ++timing.overruns;
+    timing.missed_slots += static_cast<std::uint64_t>(missed);
+    bucket += 1;
+  };
+  auto on_time = [&] { bucket = bucket > drain ? bucket - drain : 0; };
+  std::int64_t next = clock.now_ns() + o.period_ns;
+  std::int64_t prev_tick = 0;
+  double t = 0;
+  hal::Status write_status = hal::Status::ok;
   std::uint64_t k = 0;
   for (;; ++k) {
-    std::int64_t wake;
-    if (o.real_clock) {
-      sleep_until(next);
-      wake = hal::monotonic_ns();
+    std::int64_t wake = 0;
+    if (pacing == hal::Pacing::sleep) {
+      clock.sleep_until_ns(next);
+      wake = clock.now_ns();
       timing.wake_latency.add(wake - next);
     } else {
       wake = hal::monotonic_ns();
     }
-    const hal::Status st = backend.read(state);
+    const hal::Tick tick{clock.now_ns(), o.period_ns};
+    const hal::Status read_status = backend.read(state, tick);
+    double dt = period_s;
+    if (pacing == hal::Pacing::hardware) {
+      // The device's tick has come: the cycle's dt is the time since the last one.
+      const std::int64_t now = clock.now_ns();
+      wake = hal::monotonic_ns();
+      if (k > 0) {
+        const std::int64_t interval = now - prev_tick;
+        timing.tick_interval.add(interval);
+        dt = static_cast<double>(interval) * 1e-9;
+        if (2 * interval > 3 * o.period_ns) {
+          overrun((interval + o.period_ns / 2) / o.period_ns - 1);
+        } else {
+          on_time();
+        }
+      }
+      prev_tick = now;
+    }
     const bool overrun_fault = bucket >= o.overrun_fault_after;
     const bool limit = o.max_cycles != 0 && k >= o.max_cycles;
     if (limit) r.hit_cycle_limit = true;
     const bool stop_requested = stop.load(std::memory_order_relaxed) || limit;
-    const bool more = controller.step(static_cast<double>(k) * dt, dt, state, st, stop_requested,
-                                      overrun_fault, cmd, rec);
-    backend.write(cmd);
+    // A write that failed last cycle stops the controller now, whatever read() says.
+    const hal::Status status = hal::worst(read_status, write_status);
+    const bool more =
+        controller.step(t, dt, state, status, stop_requested, overrun_fault, cmd, rec);
+    write_status = backend.write(cmd, tick);
+    if (write_status == hal::Status::fault) ++r.write_faults;
     const std::int64_t done = hal::monotonic_ns();
     timing.compute.add(done - wake);
     ++timing.cycles;
     if (log != nullptr) log->push(rec);
-    if (!o.real_clock && o.virtual_clock != nullptr) o.virtual_clock->advance_ns(o.period_ns);
+    if (pacing == hal::Pacing::lockstep) clock.sleep_until_ns(clock.now_ns() + o.period_ns);
     if (!more) break;
-    if (o.real_clock) {
+    if (pacing == hal::Pacing::hardware) {
+      t += dt;
+    } else {
+      t = static_cast<double>(k + 1) * period_s;
+    }
+    if (pacing == hal::Pacing::sleep) {
       next += o.period_ns;
       if (done > next) {
-        ++timing.overruns;
         const std::int64_t missed = (done - next) / o.period_ns + 1;
-        timing.missed_slots += static_cast<std::uint64_t>(missed);
+        overrun(missed);
         next += missed * o.period_ns;
-        bucket += 1;
       } else {
-        bucket = bucket > drain ? bucket - drain : 0;
+        on_time();
       }
     }
   }

@@ -21,16 +21,16 @@ void prefault_stack(std::size_t bytes) noexcept {
   asm volatile("" : : "r"(buf) : "memory");  // the writes are the point
 }
 
-RealtimeReport apply_realtime(const config::LoopConfig& loop) {
+Result<RealtimeReport> apply_realtime(const config::LoopConfig& loop) {
   RealtimeReport r;
+  std::string refusal;
   auto refused = [&](const std::string& what, int err) {
     const std::string msg = what + ": " + std::strerror(err) +
                             (err == EPERM ? " (needs root, CAP_SYS_NICE / CAP_IPC_LOCK, or "
                                             "rtprio/memlock limits in /etc/security/limits.conf)"
                                           : "");
     if (loop.on_permission_denied == config::PermissionPolicy::refuse) {
-      r.ok = false;
-      r.error = msg + "; loop.on_permission_denied is 'refuse'";
+      refusal = msg + "; loop.on_permission_denied is 'refuse'";
       return false;
     }
     r.warnings.push_back(msg);
@@ -41,7 +41,7 @@ RealtimeReport apply_realtime(const config::LoopConfig& loop) {
       r.applied.push_back("memory locked (mlockall)");
       prefault_stack();
     } else if (!refused("mlockall(MCL_CURRENT | MCL_FUTURE)", errno)) {
-      return r;
+      return fail(refusal);
     }
   }
   if (loop.cpu >= 0) {
@@ -52,7 +52,7 @@ RealtimeReport apply_realtime(const config::LoopConfig& loop) {
     if (e == 0) {
       r.applied.push_back("pinned to CPU " + std::to_string(loop.cpu));
     } else if (!refused("CPU affinity " + std::to_string(loop.cpu), e)) {
-      return r;
+      return fail(refusal);
     }
   }
   if (loop.priority > 0) {
@@ -75,7 +75,7 @@ RealtimeReport apply_realtime(const config::LoopConfig& loop) {
     if (e == 0) {
       r.applied.push_back("SCHED_FIFO priority " + std::to_string(loop.priority));
     } else if (!refused("SCHED_FIFO priority " + std::to_string(loop.priority), e)) {
-      return r;
+      return fail(refusal);
     }
   }
   return r;

@@ -41,15 +41,21 @@ std::string json_of(const Histogram& h) {
 }
 }  // namespace
 
+const char* LoopTiming::clock_name() const noexcept {
+  if (pacing == hal::Pacing::hardware) return "hardware";
+  return real_clock ? "real" : "virtual";
+}
+
 std::string LoopTiming::summary() const {
   char head[200];
   std::snprintf(head, sizeof head,
                 "loop: %llu cycles of %.3f ms (%s clock), %llu overruns, %llu missed slots\n",
                 static_cast<unsigned long long>(cycles), static_cast<double>(period_ns) / 1e6,
-                real_clock ? "real" : "virtual", static_cast<unsigned long long>(overruns),
+                clock_name(), static_cast<unsigned long long>(overruns),
                 static_cast<unsigned long long>(missed_slots));
   std::string s = head;
-  if (real_clock) s += line("wake latency", wake_latency);
+  if (pacing == hal::Pacing::sleep) s += line("wake latency", wake_latency);
+  if (pacing == hal::Pacing::hardware) s += line("tick interval", tick_interval);
   s += line("compute", compute);
   return s;
 }
@@ -60,9 +66,11 @@ std::string LoopTiming::json() const {
                 "{\"cycles\": %llu, \"period_ms\": %.3f, \"clock\": \"%s\", \"overruns\": %llu, "
                 "\"missed_slots\": %llu,\n \"wake_latency\": ",
                 static_cast<unsigned long long>(cycles), static_cast<double>(period_ns) / 1e6,
-                real_clock ? "real" : "virtual", static_cast<unsigned long long>(overruns),
+                clock_name(), static_cast<unsigned long long>(overruns),
                 static_cast<unsigned long long>(missed_slots));
-  return std::string(head) + json_of(wake_latency) + ",\n \"compute\": " + json_of(compute) + "}\n";
+  std::string s = std::string(head) + json_of(wake_latency);
+  if (pacing == hal::Pacing::hardware) s += ",\n \"tick_interval\": " + json_of(tick_interval);
+  return s + ",\n \"compute\": " + json_of(compute) + "}\n";
 }
 
 }  // namespace sketchbot::rt

@@ -11,7 +11,7 @@
 #include "sketchbot/hal/can/bus_load.hpp"
 #include "sketchbot/hal/can/inprocess_bus.hpp"
 #include "sketchbot/hal/can/mit_codec.hpp"
-#include "sketchbot/hal/make_backend.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
 
 namespace {
 
@@ -38,8 +38,8 @@ void BM_LoopbackCycle3Joints(benchmark::State& st) {
   cfg.backend.sim_substep_s = static_cast<double>(st.range(0)) * 1e-6;
   VirtualClock clock;
   std::string error;
-  auto be = make_backend(cfg, clock, error);
-  if (!be->configure().ok || !be->activate().ok) std::abort();
+  auto be = *make_backend(cfg, clock);
+  if (!be->configure().ok() || !be->activate().ok()) std::abort();
   JointState state;
   JointCommand cmd;
   long k = 0;
@@ -49,8 +49,8 @@ void BM_LoopbackCycle3Joints(benchmark::State& st) {
       cmd.kp[i] = 40;
       cmd.kd[i] = 1;
     }
-    benchmark::DoNotOptimize(be->read(state));
-    benchmark::DoNotOptimize(be->write(cmd));
+    benchmark::DoNotOptimize(be->read(state, {}));
+    benchmark::DoNotOptimize(be->write(cmd, {}));
     clock.advance_ns(10'000'000);
     ++k;
   }

@@ -8,9 +8,9 @@
 #include <string>
 
 #include "sketchbot/config/loader.hpp"
-#include "sketchbot/hal/make_backend.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
 #include "sketchbot/rt/controller.hpp"
-#include "sketchbot/rt/timed_path.hpp"
+#include "sketchbot/motion/timed_path.hpp"
 
 namespace {
 
@@ -18,8 +18,8 @@ using namespace sketchbot;
 
 struct Setup {
   config::RobotConfig cfg;
-  rt::PathGeometry g;
-  rt::TimedPath path;
+  motion::PathGeometry g;
+  motion::TimedPath path;
 };
 
 Setup& setup() {
@@ -28,11 +28,11 @@ Setup& setup() {
     auto cfg =
         config::load_robot_config(std::string(SKETCHBOT_SOURCE_DIR) + "/config/loopback.yaml", d);
     config::Diagnostics pd("house.yaml");
-    auto plan = rt::load_plan(std::string(SKETCHBOT_SOURCE_DIR) + "/examples/plans/house.yaml", pd);
+    auto plan = motion::load_plan(std::string(SKETCHBOT_SOURCE_DIR) + "/examples/plans/house.yaml", pd);
     if (!cfg || !plan) std::abort();
     std::string error;
-    auto g = rt::path_geometry(*cfg, error);
-    auto path = rt::TimedPath::build(*plan, cfg->motion, *g, error);
+    auto g = motion::path_geometry(*cfg);
+    auto path = motion::TimedPath::build(*plan, cfg->motion, *g);
     return new Setup{*cfg, *g, *path};
   }();
   return *s;
@@ -42,26 +42,26 @@ void BM_LoopCycleLoopback(benchmark::State& st) {
   Setup& s = setup();
   hal::VirtualClock clock;
   std::string error;
-  auto be = hal::make_backend(s.cfg, clock, error);
-  if (!be->configure().ok || !be->activate().ok) std::abort();
+  auto be = *hal::make_backend(s.cfg, clock);
+  if (!be->configure().ok() || !be->activate().ok()) std::abort();
   hal::JointState state;
-  be->read(state);
+  (void)be->read(state, {});
   rt::Controller ctl(s.cfg, s.g, s.path, be->command_interface());
-  if (!ctl.start(state).ok) std::abort();
+  if (!ctl.start(state).ok()) std::abort();
   hal::JointCommand cmd;
-  rt::LogRecord rec;
+  motion::LogRecord rec;
   long k = 0;
   for (auto _ : st) {
-    const hal::Status status = be->read(state);
+    const hal::Status status = be->read(state, {});
     if (!ctl.step(0.01 * static_cast<double>(k), 0.01, state, status, false, false, cmd, rec)) {
       st.SkipWithError("the drawing ended inside the benchmark");
       break;
     }
-    be->write(cmd);
+    (void)be->write(cmd, {});
     clock.advance_ns(10'000'000);
     if (++k > 4000) {  // stay inside the drawing: restart it
       st.PauseTiming();
-      be->read(state);
+      (void)be->read(state, {});
       ctl.start(state);
       k = 0;
       st.ResumeTiming();
@@ -78,9 +78,9 @@ void BM_ControllerStep(benchmark::State& st) {
   for (std::size_t i = 0; i < s.cfg.joints.size(); ++i) {
     state.position_rad[i] = s.cfg.joints[i].sim->initial_rad.value_or(0.0);
   }
-  if (!ctl.start(state).ok) std::abort();
+  if (!ctl.start(state).ok()) std::abort();
   hal::JointCommand cmd;
-  rt::LogRecord rec;
+  motion::LogRecord rec;
   long k = 0;
   for (auto _ : st) {
     ctl.step(0.01 * static_cast<double>(k), 0.01, state, hal::Status::ok, false, false, cmd, rec);
@@ -102,7 +102,7 @@ void BM_ThreeIk(benchmark::State& st) {
   double t = 5.0;
   for (auto _ : st) {
     for (int i = 0; i < 3; ++i) {
-      rt::table_ik(s.g, s.path.sample(t + 0.005 * i).p_m, q, q);
+      motion::table_ik(s.g, s.path.sample(t + 0.005 * i).p_m, q, q);
     }
     t += 0.01;
     if (t > s.path.duration_s() - 1) t = 5.0;

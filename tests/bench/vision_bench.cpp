@@ -28,8 +28,8 @@ const cv::Mat& image(std::int64_t i) {
     std::vector<cv::Mat> v;
     for (std::size_t k = 0; k < kImages.size(); ++k) {
       auto img = load_grayscale(path_of(static_cast<std::int64_t>(k)), 300);
-      if (!img.error.empty()) std::abort();
-      v.push_back(img.gray);
+      if (!img.ok()) std::abort();
+      v.push_back(img->gray);
     }
     return v;
   }();
@@ -83,8 +83,7 @@ void BM_Cleanup(benchmark::State& st) {
 void BM_Order(benchmark::State& st) {
   PrepareOptions o;
   o.order = OrderMethod::none;
-  std::string err;
-  const Polylines given = prepare(image(st.range(0)), o, err)->strokes;
+  const Polylines given = prepare(image(st.range(0)), o)->strokes;
   for (auto _ : st) {
     Polylines l = given;
     OrderOptions oo;
@@ -96,8 +95,7 @@ void BM_Order(benchmark::State& st) {
 
 void BM_Prepare(benchmark::State& st) {
   const cv::Mat& g = image(st.range(0));
-  std::string err;
-  for (auto _ : st) benchmark::DoNotOptimize(prepare(g, {}, err));
+  for (auto _ : st) benchmark::DoNotOptimize(prepare(g, {}));
   label(st);
 }
 

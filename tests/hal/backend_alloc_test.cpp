@@ -5,7 +5,7 @@
 #include <string>
 
 #include "sketchbot/config/loader.hpp"
-#include "sketchbot/hal/make_backend.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/process.hpp"
 
@@ -27,26 +27,26 @@ TEST(BackendAllocations, LoopbackCyclesAllocateNothingOverTenThousandCycles) {
   if (!cfg) FAIL(d.format_all().c_str());
   VirtualClock clock;
   std::string error;
-  auto backend = make_backend(*cfg, clock, error);
-  CHECK(backend->configure().ok);
-  CHECK(backend->activate().ok);
+  auto backend = *make_backend(*cfg, clock);
+  CHECK(backend->configure().ok());
+  CHECK(backend->activate().ok());
   JointState state;
   JointCommand cmd;
   int ok = 0;
   {
     AllocationCounter counter;
     for (int k = 0; k < 10000; ++k) {
-      ok += backend->read(state) == Status::ok ? 1 : 0;
+      ok += backend->read(state, {}) == Status::ok ? 1 : 0;
       for (std::size_t i = 0; i < backend->joint_count(); ++i) {
         cmd.position_rad[i] = 0.3 * std::sin(k * 1e-3 + static_cast<double>(i));
         cmd.kp[i] = 3.0;
         cmd.kd[i] = 0.1;
       }
-      ok += backend->write(cmd) == Status::ok ? 1 : 0;
+      ok += backend->write(cmd, {}) == Status::ok ? 1 : 0;
       clock.advance_ns(10'000'000);
     }
     LONGS_EQUAL(0, counter.count());
   }
   LONGS_EQUAL(20000, ok);
-  CHECK(backend->deactivate().ok);
+  CHECK(backend->deactivate().ok());
 }

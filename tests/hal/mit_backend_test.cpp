@@ -10,7 +10,7 @@
 #include "sketchbot/config/loader.hpp"
 #include "sketchbot/hal/can/bus_load.hpp"
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
-#include "sketchbot/hal/make_backend.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
 #include "support/process.hpp"
 
 using namespace sketchbot;
@@ -67,17 +67,17 @@ TEST_GROUP(MitBackend) {
 
   void start(LoopbackOptions o) {
     be = std::make_unique<LoopbackBackend>(std::move(o), clock);
-    StepResult r = be->configure();
-    if (!r.ok) FAIL(r.message.c_str());
+    Result<> r = be->configure();
+    if (!r.ok()) FAIL(r.error().c_str());
   }
   void activate() {
-    StepResult r = be->activate();
-    if (!r.ok) FAIL(r.message.c_str());
+    Result<> r = be->activate();
+    if (!r.ok()) FAIL(r.error().c_str());
   }
   // One loop cycle: read, write, then time moves on.
   Status cycle() {
-    const Status r = be->read(state);
-    const Status w = be->write(cmd);
+    const Status r = be->read(state, {});
+    const Status w = be->write(cmd, {});
     clock.advance_ns(kPeriod_ns);
     return r == Status::fault || w == Status::fault ? Status::fault : r;
   }
@@ -93,7 +93,7 @@ TEST_GROUP(MitBackend) {
 TEST(MitBackend, ActivatesReadsTheInitialStateAndTracksAPositionCommand) {
   start(three_joints());
   activate();
-  CHECK(be->read(state) == Status::ok);
+  CHECK(be->read(state, {}) == Status::ok);
   for (int i = 0; i < 3; ++i) DOUBLES_EQUAL(0.1 * (i + 1), state.position_rad[i], 4e-4);
   hold_at(0.5);
   for (int k = 0; k < 300; ++k) CHECK(cycle() == Status::ok);
@@ -108,7 +108,7 @@ TEST(MitBackend, ActivatesReadsTheInitialStateAndTracksAPositionCommand) {
     DOUBLES_EQUAL(be->simulator().model(i).position_rad(), state.position_rad[i],
                   can::lsb(can::MitRanges{}.position_rad, 16));
   }
-  CHECK(be->deactivate().ok);
+  CHECK(be->deactivate().ok());
   for (int i = 0; i < 3; ++i) CHECK(!be->simulator().motor_mode(i));
 }
 
@@ -119,11 +119,11 @@ TEST(MitBackend, MapsJointToActuatorByDirectionGearAndOffset) {
   o.mit.joints[0].offset_rad = 0.5;
   start(o);
   activate();
-  be->read(state);
+  (void)be->read(state, {});
   // The actuator stands at 0.1 rad: joint = (0.1 - 0.5) / (-2) = 0.2.
   DOUBLES_EQUAL(0.2, state.position_rad[0], 4e-4);
   hold_at(0.3, 8.0, 0.4);
-  for (int k = 0; k < 400; ++k) cycle();
+  for (int k = 0; k < 400; ++k) (void)cycle();
   // Joint 0.3 is actuator -2·0.3 + 0.5 = -0.1; joint gains are divided by gear².
   const sim::MitLaw& law = be->simulator().law(0);
   DOUBLES_EQUAL(-0.1, law.p_des, can::lsb(can::MitRanges{}.position_rad, 16));
@@ -135,7 +135,7 @@ TEST(MitBackend, MapsJointToActuatorByDirectionGearAndOffset) {
   // An effort of 1 N·m at the joint is −0.5 N·m at the actuator.
   cmd = JointCommand{};
   cmd.effort_nm[0] = 1.0;
-  cycle();
+  (void)cycle();
   DOUBLES_EQUAL(-0.5, be->simulator().law(0).t_ff, 0.01);
 }
 
@@ -150,12 +150,12 @@ TEST(MitBackend, SlotOrderOnTheWireKeepsOneReplyPendingPerId) {
   Spy spy;
   bus.attach({}, true, &spy);
   const can::Filter replies[] = {can::exact_standard_id(0), can::exact_standard_id(0x20)};
-  MitCanBackend mit("test", o.mit, bus.attach(replies, true));
-  CHECK(mit.configure().ok);
-  CHECK(mit.activate().ok);
+  MitCanBackend mit("test", o.mit, bus.attach(replies, true), c, Pacing::lockstep);
+  CHECK(mit.configure().ok());
+  CHECK(mit.activate().ok());
   spy.frames.clear();
   JointCommand zero;
-  CHECK(mit.write(zero) == Status::ok);
+  CHECK(mit.write(zero, {}) == Status::ok);
   // Wire order: slot 1 = j0 (reply 0) and j2 (reply 0x20), then slot 2 = j1 (reply 0).
   std::vector<std::string> seen;
   for (const can::Frame& f : spy.frames) seen.push_back(can::to_text(f).substr(0, 3));
@@ -167,8 +167,8 @@ TEST(MitBackend, SlotOrderOnTheWireKeepsOneReplyPendingPerId) {
 TEST(MitBackend, ReportsBusLoadPerCycle) {
   start(three_joints());
   activate();
-  cycle();
-  be->read(state);  // closes the cycle that the last write opened
+  (void)cycle();
+  (void)be->read(state, {});  // closes the cycle that the last write opened
   const can::BusLoadMeter& m = be->mit().bus_health().load;
   // 3 commands of 8 bytes + 3 replies of 8 bytes, each 111..135 bits.
   CHECK(m.last_bits() >= 6 * 111 && m.last_bits() <= 6 * 135);
@@ -184,7 +184,7 @@ TEST(MitBackend, ASilentJointDegradesThenFaultsAndIsNamed) {
   CHECK(cycle() == Status::ok);        // read shows the reply to the last good command
   CHECK(cycle() == Status::degraded);  // 1 missed
   CHECK(cycle() == Status::fault);     // read: 2 missed; this write misses the 3rd
-  CHECK(be->read(state) == Status::fault);
+  CHECK(be->read(state, {}) == Status::fault);
   CHECK(be->mit().fault() == MitFault::silent_joint);
   LONGS_EQUAL(2, be->mit().fault_joint());
   STRCMP_EQUAL("j2 (CAN id 0x003): no reply for 3 cycles in a row",
@@ -195,8 +195,8 @@ TEST(MitBackend, GarbageRepliesAreCountedDroppedAndEndInAFault) {
   start(three_joints());
   activate();
   be->simulator().inject(Fault{FaultKind::garbage, 0, 0, 0});
-  for (int k = 0; k < 4; ++k) cycle();
-  CHECK(be->read(state) == Status::fault);
+  for (int k = 0; k < 4; ++k) (void)cycle();
+  CHECK(be->read(state, {}) == Status::fault);
   CHECK(be->mit().bus_health().parse_errors >= 3);
   CHECK(be->mit().fault() == MitFault::silent_joint);
   LONGS_EQUAL(0, be->mit().fault_joint());
@@ -206,8 +206,8 @@ TEST(MitBackend, WrongIdRepliesAreUnexpectedAndTheJointGoesSilent) {
   start(three_joints());
   activate();
   be->simulator().inject(Fault{FaultKind::wrong_id, 1, 0, 0});
-  for (int k = 0; k < 4; ++k) cycle();
-  CHECK(be->read(state) == Status::fault);
+  for (int k = 0; k < 4; ++k) (void)cycle();
+  CHECK(be->read(state, {}) == Status::fault);
   CHECK(be->mit().bus_health().unexpected >= 3);
   LONGS_EQUAL(1, be->mit().fault_joint());
 }
@@ -229,7 +229,7 @@ TEST(MitBackend, LateRepliesAreCountedAsLateNotUsed) {
   CHECK(cycle() == Status::ok);        // its first late reply: missed once
   CHECK(cycle() == Status::degraded);  // the late reply came in the next cycle: dropped
   CHECK(cycle() == Status::fault);     // three in a row
-  CHECK(be->read(state) == Status::fault);
+  CHECK(be->read(state, {}) == Status::fault);
   CHECK(be->mit().joint_health(1).late >= 2);
   CHECK(be->mit().fault() == MitFault::silent_joint);
 }
@@ -257,12 +257,12 @@ TEST(MitBackend, BusOffIsAFaultAndTheRestartIsCounted) {
   CHECK(cycle() == Status::fault);
   CHECK(be->mit().fault() == MitFault::bus_off);
   CHECK(be->mit().bus_health().bus_off);
-  for (int k = 0; k < 5; ++k) cycle();
+  for (int k = 0; k < 5; ++k) (void)cycle();
   CHECK(be->mit().bus_health().restarts == 1);
   CHECK(!be->mit().bus_health().bus_off);
-  CHECK(be->read(state) == Status::fault);  // faults latch until activate()
-  CHECK(be->activate().ok);
-  CHECK(be->read(state) == Status::ok);
+  CHECK(be->read(state, {}) == Status::fault);  // faults latch until activate()
+  CHECK(be->activate().ok());
+  CHECK(be->read(state, {}) == Status::ok);
 }
 
 TEST(MitBackend, NonFiniteCommandsAreNotSentAndFault) {
@@ -270,7 +270,7 @@ TEST(MitBackend, NonFiniteCommandsAreNotSentAndFault) {
   activate();
   const std::uint64_t commands = be->simulator().counters().commands;
   cmd.effort_nm[1] = std::nan("");
-  CHECK(be->write(cmd) == Status::fault);
+  CHECK(be->write(cmd, {}) == Status::fault);
   LONGS_EQUAL(commands, be->simulator().counters().commands);
   CHECK(be->mit().fault() == MitFault::non_finite_command);
   LONGS_EQUAL(1, be->mit().fault_joint());
@@ -281,11 +281,11 @@ TEST(MitBackend, ActivationNamesTheJointsThatDoNotAnswer) {
   o.mit.activate_timeout_ns = 1'000'000;
   start(o);
   be->simulator().inject(Fault{FaultKind::silent, 1, 0, 0});
-  const StepResult r = be->activate();
-  CHECK(!r.ok);
+  const Result<> r = be->activate();
+  CHECK(!r.ok());
   STRCMP_EQUAL(
       "loopback on inprocess: no reply to 'enter motor mode' within 1 ms from j1 (CAN id 0x002)",
-      r.message.c_str());
+      r.error().c_str());
 }
 
 TEST(MitBackend, ConfigureRefusesRepliesThatCannotBeToldApart) {
@@ -294,36 +294,47 @@ TEST(MitBackend, ConfigureRefusesRepliesThatCannotBeToldApart) {
   o.mit.joints[2].can_id = 0x101;  // byte 0 = 0x01, as joint 0's
   o.sim_joints[2].can_id = 0x101;
   be = std::make_unique<LoopbackBackend>(o, clock);
-  const StepResult r = be->configure();
-  CHECK(!r.ok);
-  CHECK(r.message.find("could not be told from j0's") != std::string::npos);
+  const Result<> r = be->configure();
+  CHECK(!r.ok());
+  CHECK(r.error().find("could not be told from j0's") != std::string::npos);
 }
 
 TEST(MitBackend, TheShippedLoopbackConfigBuildsAndRuns) {
   config::Diagnostics d("loopback.yaml");
   auto cfg = config::load_robot_config(test::source("config/loopback.yaml"), d);
   if (!cfg) FAIL(d.format_all().c_str());
-  std::string error;
-  auto backend = make_backend(*cfg, clock, error);
+  auto backend = *make_backend(*cfg, clock);
   CHECK(backend != nullptr);
-  CHECK(backend->configure().ok);
-  CHECK(backend->activate().ok);
-  CHECK(backend->read(state) == Status::ok);
+  CHECK(backend->pacing() == Pacing::lockstep);
+  CHECK(backend->configure().ok());
+  CHECK(backend->activate().ok());
+  CHECK(backend->read(state, {}) == Status::ok);
   DOUBLES_EQUAL(1.0, state.position_rad[0], 2e-3);  // sim.initial_rad
   DOUBLES_EQUAL(0.8, state.position_rad[3], 2e-3);
   DOUBLES_EQUAL(0.0, state.position_rad[4], 2e-3);  // RWristYaw starts at its hold_rad
-  CHECK(backend->write(cmd) == Status::ok);
+  CHECK(backend->write(cmd, {}) == Status::ok);
   // Bus load: 5 commands + 5 replies of 8 bytes a cycle, 111..135 bits each, at 1 Mbit/s and
   // 100 Hz (10,000 bits a cycle).
   for (int k = 0; k < 100; ++k) {
-    backend->read(state);
-    backend->write(cmd);
+    (void)backend->read(state, {});
+    (void)backend->write(cmd, {});
     clock.advance_ns(kPeriod_ns);
   }
-  backend->read(state);
+  (void)backend->read(state, {});
   const can::BusLoadMeter& load = static_cast<LoopbackBackend&>(*backend).mit().bus_health().load;
   CHECK(load.mean_percent() >= 11.1 && load.max_percent() <= 13.5);
-  CHECK(backend->deactivate().ok);
+  // The same figures through the interface, as sketchd reports them.
+  const BackendReport report = backend->report();
+  CHECK(report.fault.empty());
+  LONGS_EQUAL(1, report.lines.size());
+  STRCMP_CONTAINS("bus: load mean ", report.lines[0].c_str());
+  STRCMP_CONTAINS("of 1000 kbit/s", report.lines[0].c_str());
+  bool has_replies = false;
+  for (const auto& [key, value] : report.counters) {
+    if (key == "RShoulderPitch.replies") has_replies = value >= 100;
+  }
+  CHECK(has_replies);
+  CHECK(backend->deactivate().ok());
   backend->close();
 }
 
@@ -331,27 +342,26 @@ TEST(MitBackend, TheNaoBackendIsRefusedPlainly) {
   config::Diagnostics d("loopback.yaml");
   auto cfg = config::load_robot_config(test::source("config/loopback.yaml"), d);
   cfg->backend.type = config::BackendType::nao;
-  std::string error;
-  CHECK(make_backend(*cfg, clock, error) == nullptr);
-  CHECK(error.find("backend 'nao'") != std::string::npos);
+  const auto backend = make_backend(*cfg, clock);
+  CHECK(!backend);
+  CHECK(backend.error().find("backend 'nao'") != std::string::npos);
 }
 
 TEST(MitBackend, TheLifecycleOutOfOrderIsRefusedNotACrash) {
   LoopbackOptions o = three_joints();
   be = std::make_unique<LoopbackBackend>(o, clock);
-  CHECK(!be->activate().ok);
-  CHECK(be->read(state) == Status::fault);
-  CHECK(be->write(cmd) == Status::fault);
-  CHECK(be->deactivate().ok);
+  CHECK(!be->activate().ok());
+  CHECK(be->read(state, {}) == Status::fault);
+  CHECK(be->write(cmd, {}) == Status::fault);
+  CHECK(be->deactivate().ok());
   be->close();
   // A socketcan backend that could not open its interface behaves the same.
   config::Diagnostics d("can-arm.yaml");
   auto cfg = config::load_robot_config(test::source("config/can-arm.yaml"), d);
   cfg->backend.socketcan_interface = "sbnone0";
-  std::string error;
-  auto sc = make_backend(*cfg, clock, error);
-  CHECK(!sc->configure().ok);
-  CHECK(!sc->activate().ok);
-  CHECK(sc->read(state) == Status::fault);
-  CHECK(sc->write(cmd) == Status::fault);
+  auto sc = *make_backend(*cfg, clock);
+  CHECK(!sc->configure().ok());
+  CHECK(!sc->activate().ok());
+  CHECK(sc->read(state, {}) == Status::fault);
+  CHECK(sc->write(cmd, {}) == Status::fault);
 }

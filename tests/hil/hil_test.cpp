@@ -23,7 +23,7 @@
 #include "sketchbot/hal/can/candump.hpp"
 #include "sketchbot/hal/can/socketcan_transport.hpp"
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
-#include "sketchbot/hal/make_backend.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
 #include "sketchbot/hal/socketcan/socketcan_backend.hpp"
 #include "support/process.hpp"
 
@@ -140,7 +140,7 @@ Status drive(Backend& be, double target, int cycles, int period_ms, JointState& 
   std::array<double, kMaxJoints> start{};
   Status worst = Status::ok;
   for (int k = 0; k < cycles; ++k) {
-    Status s = be.read(state);
+    Status s = be.read(state, {});
     if (k == 0) start = state.position_rad;
     if (s == Status::degraded && degraded != nullptr) ++*degraded;
     const double f = std::min(1.0, 2.0 * k / cycles);
@@ -149,7 +149,7 @@ Status drive(Backend& be, double target, int cycles, int period_ms, JointState& 
       cmd.kp[i] = 60.0;  // stiff enough that the elbow's gravity load sags it < 10 mrad
       cmd.kd[i] = 1.5;
     }
-    if (s != Status::fault) s = be.write(cmd);
+    if (s != Status::fault) s = be.write(cmd, {});
     if (s == Status::fault) return s;
     if (s == Status::degraded) worst = s;
     sleep_ms(period_ms);
@@ -158,13 +158,13 @@ Status drive(Backend& be, double target, int cycles, int period_ms, JointState& 
 }
 
 // The backend of `cfg`, configured and activated (the test fails with the reason if not).
-std::unique_ptr<Backend> started(const config::RobotConfig& cfg, const Clock& clock) {
-  std::string error;
-  auto be = make_backend(cfg, clock, error);
-  if (!be) FAIL(error.c_str());
-  StepResult r = be->configure();
-  if (r.ok) r = be->activate();
-  if (!r.ok) FAIL(r.message.c_str());
+std::unique_ptr<Backend> started(const config::RobotConfig& cfg, Clock& clock) {
+  auto made = make_backend(cfg, clock);
+  if (!made) FAIL(made.error().c_str());
+  auto be = std::move(*made);
+  Result<> r = be->configure();
+  if (r.ok()) r = be->activate();
+  if (!r.ok()) FAIL(r.error().c_str());
   return be;
 }
 
@@ -174,10 +174,10 @@ TEST_GROUP(HilTransport){};
 
 TEST(HilTransport, FiltersTimestampsAndErrorFramesOnVcan) {
   can::SocketCanTransport a, b;
-  CHECK_TEXT(a.open("vcan0", {}).ok, "open a");
+  CHECK_TEXT(a.open("vcan0", {}).ok(), "open a");
   const can::Filter only[] = {can::exact_standard_id(0x123)};
-  const StepResult r = b.open("vcan0", only);
-  CHECK_TEXT(r.ok, r.message.c_str());
+  const Result<> r = b.open("vcan0", only);
+  CHECK_TEXT(r.ok(), r.error().c_str());
   CHECK(a.send(can::make_frame(0x124, {1})) == can::TxStatus::ok);
   CHECK(a.send(can::make_frame(0x123, {0xDE, 0xAD})) == can::TxStatus::ok);
   can::Frame busoff{};
@@ -196,9 +196,9 @@ TEST(HilTransport, FiltersTimestampsAndErrorFramesOnVcan) {
 
 TEST(HilTransport, TheKernelDropCounterCountsAFullReceiveQueue) {
   can::SocketCanTransport a, b;
-  CHECK(a.open("vcan0", {}).ok);
+  CHECK(a.open("vcan0", {}).ok());
   const can::Filter only[] = {can::exact_standard_id(0x200)};
-  CHECK(b.open("vcan0", only).ok);
+  CHECK(b.open("vcan0", only).ok());
   int sent = 0;
   for (int i = 0; i < 20000; ++i)
     sent += a.send(can::make_frame(0x200, {1, 2})) == can::TxStatus::ok;
@@ -215,9 +215,9 @@ TEST(HilTransport, TheKernelDropCounterCountsAFullReceiveQueue) {
 
 TEST(HilTransport, AMissingInterfaceSaysHowToCreateIt) {
   can::SocketCanTransport t;
-  const StepResult r = t.open("vcan7", {});
-  CHECK(!r.ok);
-  CHECK(r.message.find("ip link add dev vcan7 type vcan") != std::string::npos);
+  const Result<> r = t.open("vcan7", {});
+  CHECK(!r.ok());
+  CHECK(r.error().find("ip link add dev vcan7 type vcan") != std::string::npos);
 }
 
 TEST_GROUP(HilBackend) {
@@ -243,7 +243,7 @@ TEST(HilBackend, TracksAgainstSketchSimAndCandumpSeesTheSameFrames) {
   CHECK_TEXT(status != Status::fault, mit.describe_fault().c_str());
   for (std::size_t i = 0; i < 3; ++i) DOUBLES_EQUAL(0.4, state.position_rad[i], 0.01);
   CHECK(degraded < 5);
-  CHECK(be->deactivate().ok);
+  CHECK(be->deactivate().ok());
   LONGS_EQUAL(0, mit.bus_health().unexpected);
   LONGS_EQUAL(0, mit.bus_health().parse_errors);
   CHECK(mit.bus_health().load.max_percent() > 0);
@@ -289,7 +289,7 @@ struct FaultRun {
     be = started(load("config/vcan-hil.yaml"), clock);
     JointState state;
     status = drive(*be, 0.2, 100, 2, state);
-    be->deactivate();  // best effort: a faulty actuator does not confirm
+    (void)be->deactivate();  // best effort: a faulty actuator does not confirm
   }
   MitCanBackend& mit() { return static_cast<SocketCanBackend&>(*be).mit(); }
 };
@@ -321,11 +321,11 @@ TEST(HilBackend, TheLoopbackBackendRunsItsSimulatorOnVcanToo) {
   MonotonicClock clock;
   auto be = started(cfg, clock);
   JointState state;
-  CHECK(be->read(state) != Status::fault);
+  CHECK(be->read(state, {}) != Status::fault);
   DOUBLES_EQUAL(1.0, state.position_rad[0], 2e-3);
   CHECK(drive(*be, 0.3, 200, 3, state) != Status::fault);
   DOUBLES_EQUAL(0.3, state.position_rad[3], 0.02);
-  CHECK(be->deactivate().ok);
+  CHECK(be->deactivate().ok());
 }
 
 TEST_GROUP(HilSketchd) {

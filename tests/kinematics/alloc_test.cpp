@@ -23,7 +23,7 @@ TEST(KinematicsAllocations, PositiveControlTheCounterCounts) {
 
 TEST(KinematicsAllocations, FkAndIkAllocateNothingOverTenThousandCalls) {
   const ArmModel reduced = ArmModel::nao_default();
-  const ArmModel full = ArmModel::nao_default(sketchbot::config::ArmModel::nao_right_arm_5dof);
+  const ArmModel full = ArmModel::nao_default(ArmKind::full_5dof);
   // Targets prepared before counting.
   std::mt19937_64 rng(21);
   std::uniform_real_distribution<double> u(-0.2, 0.2);

@@ -1,4 +1,4 @@
-// Building the arm model from a robot config.
+// Building the arm model from plain parameters and from a robot config (motion/geometry).
 #include <CppUTest/TestHarness.h>
 
 #include "sketchbot/config/loader.hpp"
@@ -6,6 +6,7 @@
 #include "sketchbot/kinematics/calibration.hpp"
 #include "sketchbot/kinematics/fk.hpp"
 #include "sketchbot/kinematics/ik.hpp"
+#include "sketchbot/motion/geometry.hpp"
 #include "support/process.hpp"
 
 using namespace sketchbot;
@@ -32,9 +33,8 @@ TEST(ArmModel, ExactReducedParameters) {
 }
 
 TEST(ArmModel, FromTheShippedConfig) {
-  std::string err;
-  const auto m = ArmModel::from_config(loopback(), err);
-  if (!m) FAIL(err.c_str());
+  const auto m = motion::arm_model(loopback());
+  if (!m) FAIL(m.error().c_str());
   DOUBLES_EQUAL(0.106066, m->l1_m, 1e-6);
   DOUBLES_EQUAL(-1.3265, m->limits[1].min_rad, 0);
 }
@@ -42,17 +42,16 @@ TEST(ArmModel, FromTheShippedConfig) {
 TEST(ArmModel, PenOffOfTheArmPlaneIsRefused) {
   auto cfg = loopback();
   cfg.tool.pen_offset_m = {0, 0, -0.01231};  // NAOqi's RArm point, RWristYaw held at 0
-  std::string err;
-  CHECK_FALSE(ArmModel::from_config(cfg, err).has_value());
-  STRCMP_CONTAINS("the pen tip is -12.310000 mm off the arm's plane", err.c_str());
+  const auto m = motion::arm_model(cfg);
+  CHECK_FALSE(m.ok());
+  STRCMP_CONTAINS("the pen tip is -12.310000 mm off the arm's plane", m.error().c_str());
 }
 
 TEST(ArmModel, InPlanePenChangesL2AndGamma) {
   auto cfg = loopback();
   cfg.tool.pen_offset_m = {0.02, 0.03, 0};
-  std::string err;
-  const auto m = ArmModel::from_config(cfg, err);
-  CHECK_TRUE(m.has_value());
+  const auto m = motion::arm_model(cfg);
+  CHECK_TRUE(m.ok());
   DOUBLES_EQUAL(std::hypot(0.1337, 0.03), m->l2_m, 1e-12);
   DOUBLES_EQUAL(std::atan2(0.03, 0.1337), m->gamma_rad, 1e-12);
 }
@@ -62,10 +61,9 @@ TEST(ArmModel, InPlanePenChangesL2AndGamma) {
 // this is where they are checked.
 TEST(ArmModel, ShippedDrawingRegionIsReachableEverywhereAndLifted) {
   const auto cfg = loopback();
-  std::string err;
-  const auto m = ArmModel::from_config(cfg, err);
-  CHECK_TRUE(m.has_value());
-  const CalibrationResult c = calibration_from_config(cfg.calibration);
+  const auto m = motion::arm_model(cfg);
+  CHECK_TRUE(m.ok());
+  const CalibrationResult c = motion::calibration(cfg.calibration);
   CHECK(c.status == CalibrationStatus::ok);
   const AffineMap& cal = c.map;
   const auto& t = cfg.table;
@@ -98,10 +96,10 @@ TEST(ArmModel, CalibrationFromConfigFitsPointPairs) {
     const Vec3 r = given.apply(t);
     cfg.calibration.point_pairs.push_back({{t.x(), t.y(), t.z()}, {r.x(), r.y(), r.z()}});
   }
-  const CalibrationResult fitted = calibration_from_config(cfg.calibration);
+  const CalibrationResult fitted = motion::calibration(cfg.calibration);
   CHECK(fitted.status == CalibrationStatus::ok);
   CHECK((fitted.map.a - given.a).norm() < 1e-12);
   CHECK((fitted.map.t - given.t).norm() < 1e-12);
   cfg.calibration.method = config::CalibrationMethod::four_point;  // flat table: singular
-  CHECK(calibration_from_config(cfg.calibration).status == CalibrationStatus::singular);
+  CHECK(motion::calibration(cfg.calibration).status == CalibrationStatus::singular);
 }

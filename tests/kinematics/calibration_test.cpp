@@ -7,7 +7,6 @@
 #include "sketchbot/kinematics/calibration.hpp"
 
 using namespace sketchbot::kinematics;
-using sketchbot::config::CalibrationMethod;
 
 namespace {
 

@@ -11,7 +11,6 @@
 #include "sketchbot/kinematics/nao_geometry.hpp"
 
 using namespace sketchbot::kinematics;
-namespace config = sketchbot::config;
 using sketchbot::test::urdf_tool_point;
 
 namespace {
@@ -31,10 +30,9 @@ DrivenJoints driven(const NaoJoints& q) {
 
 std::optional<ArmModel> model_with_pen(
     const Eigen::Vector3d& pen, double wrist_hold,
-    config::ArmModel kind = config::ArmModel::nao_right_arm_reduced) {
+    ArmKind kind = ArmKind::reduced) {
   const ArmModel d = ArmModel::nao_default(kind);
-  std::string err;
-  return ArmModel::make(kind, d.geometry, d.limits, wrist_hold, {pen.x(), pen.y(), pen.z()}, err);
+  return ArmModel::make(kind, d.geometry, d.limits, wrist_hold, {pen.x(), pen.y(), pen.z()}).take();
 }
 
 }  // namespace
@@ -43,7 +41,7 @@ TEST_GROUP(Fk){};
 
 TEST(Fk, FullChainMatchesTheUrdfChainOverTenThousandRandomJointVectors) {
   std::mt19937_64 rng(1);
-  const ArmModel m = ArmModel::nao_default(config::ArmModel::nao_right_arm_5dof);
+  const ArmModel m = ArmModel::nao_default(ArmKind::full_5dof);
   double worst = 0;
   for (int i = 0; i < 10000; ++i) {
     const NaoJoints q = random_within_limits(rng);
@@ -55,7 +53,7 @@ TEST(Fk, FullChainMatchesTheUrdfChainOverTenThousandRandomJointVectors) {
 TEST(Fk, FullChainWithAPenOffsetMatchesTheUrdfChain) {
   std::mt19937_64 rng(2);
   const Eigen::Vector3d pen(0.012, -0.020, 0.0);  // in the plane at RWristYaw = 0
-  const auto m = model_with_pen(pen, 0.0, config::ArmModel::nao_right_arm_5dof);
+  const auto m = model_with_pen(pen, 0.0, ArmKind::full_5dof);
   CHECK_TRUE(m.has_value());
   double worst = 0;
   for (int i = 0; i < 10000; ++i) {
@@ -107,7 +105,7 @@ TEST(Fk, ClosedFormReducedEqualsItsDhTable) {
 }
 
 TEST(Fk, ModelFkOfThe5DofKindUsesTheFullChainWithHeldJoints) {
-  const ArmModel m = ArmModel::nao_default(config::ArmModel::nao_right_arm_5dof);
+  const ArmModel m = ArmModel::nao_default(ArmKind::full_5dof);
   const DrivenJoints q(0.3, -0.4, 0.9);
   const NaoJoints full = m.expand(q);
   DOUBLES_EQUAL(0.0, full[2], 0);
@@ -117,7 +115,7 @@ TEST(Fk, ModelFkOfThe5DofKindUsesTheFullChainWithHeldJoints) {
 TEST(Fk, PaperLegacyModelIsOffByTwiceElbowOffsetTimesHalfRollSine) {
   // The paper folds ElbowOffsetY into the shoulder; exact only at RShoulderRoll = 0.
   std::mt19937_64 rng(6);
-  const ArmModel paper = ArmModel::nao_default(config::ArmModel::nao_right_arm_reduced_paper);
+  const ArmModel paper = ArmModel::nao_default(ArmKind::reduced_paper);
   double worst = 0;
   for (int i = 0; i < 2000; ++i) {
     NaoJoints q = random_within_limits(rng);

@@ -12,7 +12,6 @@
 #include "sketchbot/kinematics/nao_geometry.hpp"
 
 using namespace sketchbot::kinematics;
-namespace config = sketchbot::config;
 
 namespace {
 
@@ -33,11 +32,9 @@ DrivenJoints random_driven(std::mt19937_64& rng) {
 
 // The NAO geometry with every joint free over (-π, π]: all four branches become feasible.
 std::optional<ArmModel> wide_limits_model() {
-  std::string err;
   std::array<JointLimits, 5> wide{};
   for (auto& l : wide) l = {-std::numbers::pi, std::numbers::pi};
-  return ArmModel::make(config::ArmModel::nao_right_arm_reduced, model().geometry, wide, 0.0,
-                        {0, 0, 0}, err);
+  return ArmModel::make(ArmKind::reduced, model().geometry, wide, 0.0, {0, 0, 0}).take();
 }
 
 }  // namespace
@@ -83,13 +80,12 @@ TEST(Ik, RoundTripFromRandomJointsWithinLimits) {
 }
 
 TEST(Ik, RoundTripWithAnInPlanePenOffsetAndWithThe5DofModel) {
-  std::string err;
   const ArmModel d = ArmModel::nao_default();
   for (auto kind :
-       {config::ArmModel::nao_right_arm_reduced, config::ArmModel::nao_right_arm_5dof}) {
+       {ArmKind::reduced, ArmKind::full_5dof}) {
     // 25 mm along the forearm and 20 mm across it, in the plane: l2 and γ both change.
-    const auto m = ArmModel::make(kind, d.geometry, d.limits, 0.0, {0.025, 0.020, 0.0}, err);
-    CHECK_TRUE(m.has_value());
+    const auto m = ArmModel::make(kind, d.geometry, d.limits, 0.0, {0.025, 0.020, 0.0});
+    CHECK_TRUE(m.ok());
     CHECK(m->gamma_rad > 0.1);
     std::mt19937_64 rng(15);
     double worst = 0;

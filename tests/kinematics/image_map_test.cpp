@@ -8,9 +8,8 @@ using namespace sketchbot::kinematics;
 namespace {
 const TableRegion kPaperRegion{0.0, 0.15, 0.0, 0.10};  // 15 x 10 cm
 ImageToTable make(const ImageBox& b, FitMode mode, VToTableY dir = VToTableY::decreasing) {
-  std::string err;
-  auto m = ImageToTable::make(b, kPaperRegion, mode, dir, err);
-  if (!m) FAIL(err.c_str());
+  auto m = ImageToTable::make(b, kPaperRegion, mode, dir);
+  if (!m) FAIL(m.error().c_str());
   return *m;
 }
 void near(double x, double y, const Eigen::Vector2d& p) {
@@ -63,16 +62,15 @@ TEST(ImageMap, ALineWithNoHeightStillFits) {
 }
 
 TEST(ImageMap, Errors) {
-  std::string err;
-  CHECK_FALSE(
-      ImageToTable::make({0, 10, 0, 10}, {0, 0, 0, 1}, FitMode::fit, VToTableY::decreasing, err));
-  STRCMP_EQUAL("the table region has zero size", err.c_str());
-  CHECK_FALSE(
-      ImageToTable::make({3, 3, 4, 4}, kPaperRegion, FitMode::fit, VToTableY::decreasing, err));
-  STRCMP_EQUAL("the image box has no extent to map", err.c_str());
+  auto m = ImageToTable::make({0, 10, 0, 10}, {0, 0, 0, 1}, FitMode::fit, VToTableY::decreasing);
+  CHECK_FALSE(m);
+  STRCMP_EQUAL("the table region has zero size", m.error().c_str());
+  m = ImageToTable::make({3, 3, 4, 4}, kPaperRegion, FitMode::fit, VToTableY::decreasing);
+  CHECK_FALSE(m);
+  STRCMP_EQUAL("the image box has no extent to map", m.error().c_str());
   CHECK_FALSE(ImageToTable::make({0, 10, 4, 4}, kPaperRegion, FitMode::stretch,
-                                 VToTableY::decreasing, err));
-  CHECK_FALSE(
-      ImageToTable::make({0, NAN, 0, 1}, kPaperRegion, FitMode::fit, VToTableY::decreasing, err));
-  STRCMP_EQUAL("non-finite image box or region", err.c_str());
+                                 VToTableY::decreasing));
+  m = ImageToTable::make({0, NAN, 0, 1}, kPaperRegion, FitMode::fit, VToTableY::decreasing);
+  CHECK_FALSE(m);
+  STRCMP_EQUAL("non-finite image box or region", m.error().c_str());
 }

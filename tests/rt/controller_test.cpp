@@ -6,13 +6,14 @@
 #include <cmath>
 #include <memory>
 
-#include "rt/rt_fixtures.hpp"
+#include "rt/controller_fixtures.hpp"
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
-#include "sketchbot/hal/make_backend.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
 #include "sketchbot/rt/controller.hpp"
 #include "sketchbot/rt/loop.hpp"
 
 using namespace sketchbot;
+using namespace sketchbot::motion;
 using namespace sketchbot::rt;
 
 namespace {
@@ -23,37 +24,38 @@ struct Rig {
   std::unique_ptr<hal::Backend> backend;
   std::unique_ptr<PathGeometry> g;
   std::unique_ptr<TimedPath> path;
+  std::unique_ptr<ControllerModel> model;
   std::unique_ptr<Controller> ctl;
-  hal::SpscRing<LogRecord> ring{1 << 15};
+  core::SpscRing<LogRecord> ring{1 << 15};
   LoopTiming timing;
   std::atomic<bool> stop{false};
   std::vector<LogRecord> records;
+  Result<> deactivated;
 
   explicit Rig(const Plan& plan = test::squares(1)) { build(plan); }
   void build(const Plan& plan) {
-    std::string error;
-    g = std::make_unique<PathGeometry>(*path_geometry(cfg, error));
-    path = std::make_unique<TimedPath>(*TimedPath::build(plan, cfg.motion, *g, error));
-    backend = hal::make_backend(cfg, clock, error);
-    if (!backend->configure().ok || !backend->activate().ok) FAIL("backend start-up");
+    g = std::make_unique<PathGeometry>(*path_geometry(cfg));
+    model = std::make_unique<ControllerModel>(test::controller_model(cfg));
+    path = std::make_unique<TimedPath>(*TimedPath::build(plan, cfg.motion, *g));
+    backend = *hal::make_backend(cfg, clock);
+    if (!backend->configure().ok() || !backend->activate().ok()) FAIL("backend start-up");
     hal::JointState s;
-    backend->read(s);
-    ctl = std::make_unique<Controller>(cfg, *g, *path, backend->command_interface());
-    const hal::StepResult r = ctl->start(s);
-    if (!r.ok) FAIL(r.message.c_str());
+    (void)backend->read(s, {});
+    ctl = std::make_unique<Controller>(*model, *g, *path, backend->command_interface());
+    const Result<> r = ctl->start(s);
+    if (!r.ok()) FAIL(r.error().c_str());
   }
   hal::sim::ActuatorSimulator& sim() {
     return static_cast<hal::LoopbackBackend&>(*backend).simulator();
   }
   LoopResult run(std::uint64_t max_cycles = 0) {
     LoopOptions o;
-    o.real_clock = false;
-    o.virtual_clock = &clock;
     o.max_cycles = max_cycles;
-    const LoopResult r = run_loop(o, *backend, *ctl, timing, &ring, stop);
+    const LoopResult r = run_loop(o, *backend, clock, *ctl, timing, &ring, stop);
     LogRecord rec;
     while (ring.pop(rec)) records.push_back(rec);
-    backend->deactivate();  // what sketchd does after every run: stiffness off
+    // What sketchd does after every run: stiffness off (a silent actuator cannot confirm).
+    deactivated = backend->deactivate();
     return r;
   }
   bool all_motors_off() {
@@ -144,6 +146,8 @@ TEST(Controller, ASilentActuatorIsAFeedbackTimeoutOrABackendFault) {
     LONGS_EQUAL(5, exit_code(rig.ctl->reason()));
     CHECK(!rig.saw(Phase::stop_lift));     // no control through a silent joint: straight to off
     CHECK(rig.all_motors_off() == false);  // the silent one cannot hear 'exit motor mode'
+    CHECK(!rig.deactivated);
+    STRCMP_CONTAINS("no reply to 'exit motor mode'", rig.deactivated.error().c_str());
   }
   {
     Rig rig;
@@ -169,11 +173,11 @@ TEST(Controller, NonFiniteMeasurementsJointLimitsAndOverrunsAreEachCaught) {
   hal::JointCommand cmd;
   LogRecord rec;
   hal::Backend& be = *rig.backend;
-  be.read(s);
+  (void)be.read(s, {});
   // A NaN measurement: finish at once, limp command.
   {
-    Controller c(rig.cfg, *rig.g, *rig.path, hal::CommandInterface::effort);
-    CHECK(c.start(s).ok);
+    Controller c(*rig.model, *rig.g, *rig.path, hal::CommandInterface::effort);
+    CHECK(c.start(s).ok());
     hal::JointState bad = s;
     bad.velocity_rad_s[2] = std::nan("");
     CHECK(!c.step(0, 0.01, bad, hal::Status::ok, false, false, cmd, rec));
@@ -183,8 +187,8 @@ TEST(Controller, NonFiniteMeasurementsJointLimitsAndOverrunsAreEachCaught) {
   }
   // A joint beyond its limit (and margin): controlled stop.
   {
-    Controller c(rig.cfg, *rig.g, *rig.path, hal::CommandInterface::effort);
-    CHECK(c.start(s).ok);
+    Controller c(*rig.model, *rig.g, *rig.path, hal::CommandInterface::effort);
+    CHECK(c.start(s).ok());
     hal::JointState bad = s;
     bad.position_rad[3] = rig.cfg.joints[3].max_rad + 0.05;
     CHECK(c.step(0, 0.01, bad, hal::Status::ok, false, false, cmd, rec));
@@ -197,28 +201,28 @@ TEST(Controller, NonFiniteMeasurementsJointLimitsAndOverrunsAreEachCaught) {
   }
   // The loop's overrun escalation.
   {
-    Controller c(rig.cfg, *rig.g, *rig.path, hal::CommandInterface::effort);
-    CHECK(c.start(s).ok);
+    Controller c(*rig.model, *rig.g, *rig.path, hal::CommandInterface::effort);
+    CHECK(c.start(s).ok());
     c.step(0, 0.01, s, hal::Status::ok, false, true, cmd, rec);
     CHECK(c.reason() == StopReason::overrun);
     LONGS_EQUAL(9, exit_code(c.reason()));
   }
   // A backend fault: finish at once.
   {
-    Controller c(rig.cfg, *rig.g, *rig.path, hal::CommandInterface::effort);
-    CHECK(c.start(s).ok);
+    Controller c(*rig.model, *rig.g, *rig.path, hal::CommandInterface::effort);
+    CHECK(c.start(s).ok());
     CHECK(!c.step(0, 0.01, s, hal::Status::fault, false, false, cmd, rec));
     CHECK(c.reason() == StopReason::backend_fault);
   }
-  rig.backend->deactivate();
+  CHECK(rig.backend->deactivate().ok());
 }
 
 TEST(Controller, PositionBackendsGetTheCorrectionOnTopOfTheReference) {
   Rig rig;
   hal::JointState s;
-  rig.backend->read(s);
-  Controller c(rig.cfg, *rig.g, *rig.path, hal::CommandInterface::position);
-  CHECK(c.start(s).ok);
+  (void)rig.backend->read(s, {});
+  Controller c(*rig.model, *rig.g, *rig.path, hal::CommandInterface::position);
+  CHECK(c.start(s).ok());
   hal::JointCommand cmd;
   LogRecord rec;
   CHECK(c.step(0, 0.01, s, hal::Status::ok, false, false, cmd, rec));  // anchors: no error
@@ -232,5 +236,6 @@ TEST(Controller, PositionBackendsGetTheCorrectionOnTopOfTheReference) {
   // reference + kp·e + ki·e·dt (the integral's first step; the anchoring step added nothing)
   DOUBLES_EQUAL(rec.q_ref[0] + pid.kp * e + pid.ki * e * 0.01, cmd.position_rad[0], 1e-9);
   DOUBLES_EQUAL(0, cmd.kp[0], 0);
-  rig.backend->deactivate();
+  DOUBLES_EQUAL(1.0, cmd.stiffness[0], 0);  // position servos hold at full stiffness
+  CHECK(rig.backend->deactivate().ok());
 }

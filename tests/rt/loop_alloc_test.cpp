@@ -1,17 +1,51 @@
 // The loop body — backend read, controller step (path sample, 3 IK, PID, supervisor), backend
-// write, stats, log push — never touches the heap over more than 10,000 cycles.
+// write, stats, log push — never touches the heap over more than 10,000 cycles: on the loopback
+// backend (lock-step), and on the mock backend both lock-step and hardware-paced.
 #include <CppUTest/TestHarness.h>
 
 #include <atomic>
 
-#include "rt/rt_fixtures.hpp"
-#include "sketchbot/hal/make_backend.hpp"
+#include "rt/controller_fixtures.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/mock/mock_backend.hpp"
 #include "sketchbot/rt/controller.hpp"
 #include "sketchbot/rt/loop.hpp"
 #include "support/alloc_counter.hpp"
 
 using namespace sketchbot;
+using namespace sketchbot::motion;
 using namespace sketchbot::rt;
+
+namespace {
+
+// Runs the whole plan on `backend` (built on `clock`) with the counter armed around run_loop.
+void run_counted(const config::RobotConfig& cfg, hal::Backend& backend, hal::Clock& clock) {
+  const PathGeometry g = *path_geometry(cfg);
+  const TimedPath path = *TimedPath::build(test::squares(24), cfg.motion, g);  // ~11,000 cycles
+  const ControllerModel model = test::controller_model(cfg);
+  CHECK(backend.configure().ok() && backend.activate().ok());
+  hal::JointState s;
+  CHECK(backend.read(s, {}) != hal::Status::fault);
+  Controller ctl(model, g, path, backend.command_interface());
+  CHECK(ctl.start(s).ok());
+  core::SpscRing<LogRecord> ring(1 << 15);
+  LoopTiming timing;
+  std::atomic<bool> stop{false};
+  LoopOptions o;
+  LoopResult r;
+  {
+    test::AllocationCounter counter;
+    r = run_loop(o, backend, clock, ctl, timing, &ring, stop);
+    LONGS_EQUAL(0, counter.count());
+  }
+  CHECK(r.refused == nullptr);
+  CHECK(r.cycles >= 10000);
+  CHECK(ctl.reason() == StopReason::done);
+  LONGS_EQUAL(0, r.log_dropped);
+  CHECK(backend.deactivate().ok());
+}
+
+}  // namespace
 
 TEST_GROUP(LoopAllocations){};
 
@@ -21,33 +55,30 @@ TEST(LoopAllocations, PositiveControlTheCounterCounts) {
   CHECK(counter.count() >= 1);
 }
 
-TEST(LoopAllocations, TenThousandCyclesAllocateNothing) {
+TEST(LoopAllocations, TenThousandCyclesOnTheLoopbackBackendAllocateNothing) {
   config::RobotConfig cfg = test::loopback_config();
-  std::string error;
-  const PathGeometry g = *path_geometry(cfg, error);
-  const Plan plan = test::squares(24);  // about 11,000 cycles
-  const TimedPath path = *TimedPath::build(plan, cfg.motion, g, error);
   hal::VirtualClock clock;
-  auto backend = hal::make_backend(cfg, clock, error);
-  CHECK(backend->configure().ok && backend->activate().ok);
-  hal::JointState s;
-  backend->read(s);
-  Controller ctl(cfg, g, path, backend->command_interface());
-  CHECK(ctl.start(s).ok);
-  hal::SpscRing<LogRecord> ring(1 << 15);
-  LoopTiming timing;
-  std::atomic<bool> stop{false};
-  LoopOptions o;
-  o.real_clock = false;
-  o.virtual_clock = &clock;
-  LoopResult r;
-  {
-    test::AllocationCounter counter;
-    r = run_loop(o, *backend, ctl, timing, &ring, stop);
-    LONGS_EQUAL(0, counter.count());
-  }
-  CHECK(r.cycles >= 10000);
-  CHECK(ctl.reason() == StopReason::done);
-  LONGS_EQUAL(0, r.log_dropped);
-  backend->deactivate();
+  auto backend = *hal::make_backend(cfg, clock);
+  CHECK(backend->pacing() == hal::Pacing::lockstep);
+  run_counted(cfg, *backend, clock);
+}
+
+TEST(LoopAllocations, TenThousandCyclesOnTheMockBackendAllocateNothing) {
+  config::RobotConfig cfg = test::loopback_config();
+  hal::VirtualClock clock;
+  hal::MockBackend backend(hal::mock_options(cfg), clock);
+  CHECK(backend.pacing() == hal::Pacing::lockstep);
+  run_counted(cfg, backend, clock);
+}
+
+TEST(LoopAllocations, TenThousandHardwarePacedCyclesAllocateNothing) {
+  config::RobotConfig cfg = test::loopback_config();
+  hal::VirtualClock clock;
+  hal::MockOptions mo = hal::mock_options(cfg);
+  mo.hardware_pacing = true;
+  mo.tick_ns = 10'000'000;
+  mo.tick_jitter_ns = 300'000;
+  hal::MockBackend backend(std::move(mo), clock);
+  CHECK(backend.pacing() == hal::Pacing::hardware);
+  run_counted(cfg, backend, clock);
 }

@@ -1,49 +1,54 @@
-// The loop on the real clock: overruns stay on the grid, skip the missed slots, and the leaky
-// bucket turns repeated overruns into a controlled stop.
+// The loop with each pacing, on the mock backend: on the real clock overruns stay on the grid,
+// skip the missed slots, and the leaky bucket turns repeated overruns into a controlled stop; a
+// failed write stops at once; a hardware-paced backend gives the controller the measured dt of
+// each tick; a pacing that does not fit the clock is refused before anything runs.
 #include <CppUTest/TestHarness.h>
 
 #include <atomic>
-#include <chrono>
-#include <thread>
+#include <cmath>
+#include <vector>
 
-#include "rt/rt_fixtures.hpp"
-#include "sketchbot/hal/make_backend.hpp"
+#include "rt/controller_fixtures.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/mock/mock_backend.hpp"
 #include "sketchbot/rt/controller.hpp"
 #include "sketchbot/rt/loop.hpp"
 
 using namespace sketchbot;
+using namespace sketchbot::motion;
 using namespace sketchbot::rt;
 
 namespace {
 
-// Passes everything through; cycles first..last take `extra_ms` longer in write().
-class SlowBackend final : public hal::Backend {
- public:
-  SlowBackend(hal::Backend& inner, int first, int last, int extra_ms)
-      : inner_(inner), first_(first), last_(last), extra_ms_(extra_ms) {}
-  [[nodiscard]] std::string_view name() const noexcept override { return "slow"; }
-  [[nodiscard]] std::size_t joint_count() const noexcept override { return inner_.joint_count(); }
-  [[nodiscard]] hal::CommandInterface command_interface() const noexcept override {
-    return inner_.command_interface();
-  }
-  [[nodiscard]] bool owns_clock() const noexcept override { return false; }
-  hal::StepResult configure() override { return hal::StepResult::success(); }
-  hal::StepResult activate() override { return hal::StepResult::success(); }
-  hal::Status read(hal::JointState& s) noexcept override { return inner_.read(s); }
-  hal::Status write(const hal::JointCommand& c) noexcept override {
-    if (cycle_ >= first_ && cycle_ <= last_) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(extra_ms_));
-    }
-    ++cycle_;
-    return inner_.write(c);
-  }
-  hal::StepResult deactivate() override { return inner_.deactivate(); }
-  void close() noexcept override {}
+struct MockRig {
+  config::RobotConfig cfg = test::loopback_config();
+  PathGeometry g = *path_geometry(cfg);
+  TimedPath path = *TimedPath::build(test::squares(1), cfg.motion, g);
+  ControllerModel model;
+  std::unique_ptr<hal::MockBackend> backend;
+  std::unique_ptr<Controller> ctl;
+  core::SpscRing<LogRecord> ring{1 << 15};
+  LoopTiming timing;
+  std::atomic<bool> stop{false};
+  std::vector<LogRecord> records;
 
- private:
-  hal::Backend& inner_;
-  int first_, last_, extra_ms_;
-  int cycle_ = 0;
+  // Builds the mock on `clock`, activates it and starts the controller.
+  void start(hal::MockOptions mo, hal::Clock& clock) {
+    model = test::controller_model(cfg);
+    backend = std::make_unique<hal::MockBackend>(std::move(mo), clock);
+    if (!backend->configure() || !backend->activate()) FAIL("mock start-up");
+    hal::JointState s;
+    CHECK(backend->read(s, {}) == hal::Status::ok);
+    ctl = std::make_unique<Controller>(model, g, path, backend->command_interface());
+    CHECK(ctl->start(s).ok());
+  }
+  LoopResult run(hal::Clock& clock, LoopOptions o = {}) {
+    const LoopResult r = run_loop(o, *backend, clock, *ctl, timing, &ring, stop);
+    LogRecord rec;
+    while (ring.pop(rec)) records.push_back(rec);
+    CHECK(backend->deactivate().ok());
+    return r;
+  }
 };
 
 }  // namespace
@@ -51,35 +56,142 @@ class SlowBackend final : public hal::Backend {
 TEST_GROUP(Loop){};
 
 TEST(Loop, OverrunsSkipSlotsAndEscalateToAControlledStop) {
-  config::RobotConfig cfg = test::loopback_config();
-  std::string error;
-  const PathGeometry g = *path_geometry(cfg, error);
-  const TimedPath path = *TimedPath::build(test::squares(1), cfg.motion, g, error);
-  hal::MonotonicClock clock;  // the simulator runs on the real clock too
-  auto inner = hal::make_backend(cfg, clock, error);
-  CHECK(inner->configure().ok && inner->activate().ok);
-  SlowBackend slow(*inner, 5, 20, 25);  // 25 ms extra: each of these cycles misses 2 slots
-  hal::JointState s;
-  slow.read(s);
-  cfg.safety.stop_lift_s = 0.05;
-  cfg.safety.stop_hold_s = 0.05;
-  Controller ctl(cfg, g, path, slow.command_interface());
-  CHECK(ctl.start(s).ok);
-  LoopTiming timing;
-  std::atomic<bool> stop{false};
+  MockRig rig;
+  rig.cfg.safety.stop_lift_s = 0.05;
+  rig.cfg.safety.stop_hold_s = 0.05;
+  hal::MonotonicClock clock;
+  hal::MockOptions mo = hal::mock_options(rig.cfg);
+  mo.write_delay_ns = 25'000'000;  // 25 ms extra: each of these cycles misses 2 slots
+  mo.delay_from_cycle = 5;
+  mo.delay_cycles = 16;
+  rig.start(mo, clock);
+  CHECK(rig.backend->pacing() == hal::Pacing::sleep);
   LoopOptions o;
-  o.real_clock = true;
   o.overrun_fault_after = 3;
   o.overrun_window_cycles = 100;
-  const LoopResult r = run_loop(o, slow, ctl, timing, nullptr, stop);
-  inner->deactivate();
-  CHECK(ctl.reason() == StopReason::overrun);
-  LONGS_EQUAL(9, exit_code(ctl.reason()));
+  const LoopResult r = rig.run(clock, o);
+  CHECK(rig.ctl->reason() == StopReason::overrun);
+  LONGS_EQUAL(9, exit_code(rig.ctl->reason()));
   // Three overruns fill the bucket; the fourth cycle's check stops the controller, whose
   // controlled stop then runs through the remaining slow cycles.
-  CHECK(timing.overruns >= 3);
+  CHECK(rig.timing.overruns >= 3);
   // Each slow cycle took ~35 ms of a 10 ms grid: the next 2 or 3 deadlines were skipped.
-  CHECK(timing.missed_slots >= 2 * timing.overruns);
-  CHECK(timing.missed_slots <= 10 * timing.overruns);  // a loaded machine adds some
+  CHECK(rig.timing.missed_slots >= 2 * rig.timing.overruns);
+  CHECK(rig.timing.missed_slots <= 10 * rig.timing.overruns);  // a loaded machine adds some
   CHECK(r.cycles < 100);
+  CHECK(rig.timing.wake_latency.count() == r.cycles);
+}
+
+TEST(Loop, AFailedWriteStopsTheControllerOnTheNextCycle) {
+  MockRig rig;
+  hal::VirtualClock clock;
+  hal::MockOptions mo = hal::mock_options(rig.cfg);
+  mo.write_fault_at_cycle = 50;
+  rig.start(mo, clock);
+  const LoopResult r = rig.run(clock);
+  CHECK(rig.ctl->reason() == StopReason::backend_fault);
+  // Write 50 failed; step 51 saw it and finished (limp), and that was the last cycle.
+  LONGS_EQUAL(52, r.cycles);
+  CHECK(r.write_faults >= 1);
+  CHECK(rig.records.back().status == motion::LinkStatus::fault);
+  CHECK(rig.ctl->phase() == Phase::finished);
+  STRCMP_EQUAL("mock: write fault injected (write_fault_at_cycle)",
+               rig.backend->report().fault.c_str());
+}
+
+TEST(Loop, HardwarePacingGivesTheControllerTheMeasuredTick) {
+  MockRig rig;
+  hal::VirtualClock clock;
+  hal::MockOptions mo = hal::mock_options(rig.cfg);
+  mo.hardware_pacing = true;
+  mo.tick_ns = 12'000'000;  // LoLA's 12 ms, on a loop configured for 10 ms
+  mo.tick_jitter_ns = 1'000'000;
+  rig.start(mo, clock);
+  CHECK(rig.backend->pacing() == hal::Pacing::hardware);
+  const std::int64_t t0 = clock.now_ns();
+  const LoopResult r = rig.run(clock);
+  CHECK(r.refused == nullptr);
+  CHECK(rig.ctl->reason() == StopReason::done);
+  CHECK(rig.timing.pacing == hal::Pacing::hardware);
+  LONGS_EQUAL(r.cycles - 1, rig.timing.tick_interval.count());
+  DOUBLES_EQUAL(12'000.0, rig.timing.tick_interval.avg_ns() / 1000.0, 200.0);
+  // Two ticks each ±1 ms off the 12 ms grid: 10 to 14 ms apart.
+  CHECK(rig.timing.tick_interval.min_ns() >= 10'000'000);
+  CHECK(rig.timing.tick_interval.max_ns() <= 14'000'000);
+  CHECK(rig.timing.tick_interval.max_ns() > rig.timing.tick_interval.min_ns());  // it jitters
+  // The controller's time is the device's: each step's t is the previous one plus the
+  // measured interval, and the last one is where the device's clock stands.
+  bool varied = false;
+  for (std::size_t i = 2; i < rig.records.size(); ++i) {
+    const double dt = rig.records[i].t_s - rig.records[i - 1].t_s;
+    CHECK(dt > 0.0099 && dt < 0.0141);
+    if (std::abs(dt - 0.012) > 1e-4) varied = true;
+  }
+  CHECK(varied);
+  const double device_s = static_cast<double>(clock.now_ns() - t0) * 1e-9;
+  // The first step is at t = 0 after the start-up read's tick, the last one a tick before now.
+  DOUBLES_EQUAL(device_s, rig.records.back().t_s + 0.012, 0.003);
+  // The drawing took the plan's time, counted in measured ticks, not in 10 ms cycles.
+  CHECK(static_cast<double>(r.cycles) * 0.012 < rig.ctl->total_time_s() + 0.5);
+  LONGS_EQUAL(0, rig.timing.overruns);
+}
+
+TEST(Loop, ALateHardwareTickIsAnOverrun) {
+  MockRig rig;
+  hal::VirtualClock clock;
+  hal::MockOptions mo = hal::mock_options(rig.cfg);
+  mo.hardware_pacing = true;
+  mo.tick_ns = 10'000'000;
+  mo.write_delay_ns = 25'000'000;  // on a virtual clock the delay moves time: ticks are missed
+  mo.delay_from_cycle = 100;
+  mo.delay_cycles = 1;
+  rig.start(mo, clock);
+  const LoopResult r = rig.run(clock);
+  CHECK(rig.ctl->reason() == StopReason::done);
+  LONGS_EQUAL(1, rig.timing.overruns);
+  CHECK(rig.timing.missed_slots >= 2);
+  CHECK(r.cycles > 100);
+}
+
+TEST(Loop, DroppedRepliesAreToleratedUpToTheFeedbackTimeout) {
+  {
+    MockRig rig;
+    hal::VirtualClock clock;
+    hal::MockOptions mo = hal::mock_options(rig.cfg);
+    mo.drop_from_cycle = 100;
+    mo.drop_cycles = static_cast<std::uint64_t>(rig.cfg.safety.feedback_timeout_cycles - 1);
+    rig.start(mo, clock);
+    rig.run(clock);
+    CHECK(rig.ctl->reason() == StopReason::done);
+    CHECK(rig.backend->dropped() == mo.drop_cycles);
+  }
+  {
+    MockRig rig;
+    hal::VirtualClock clock;
+    hal::MockOptions mo = hal::mock_options(rig.cfg);
+    mo.drop_from_cycle = 100;
+    mo.drop_cycles = static_cast<std::uint64_t>(rig.cfg.safety.feedback_timeout_cycles);
+    rig.start(mo, clock);
+    const LoopResult r = rig.run(clock);
+    CHECK(rig.ctl->reason() == StopReason::feedback_timeout);
+    // Read 0 was the start-up read: the drop window starts at the loop's 100th cycle.
+    LONGS_EQUAL(100 + mo.drop_cycles - 1, r.cycles);
+  }
+}
+
+TEST(Loop, APacingThatDoesNotFitTheClockIsRefused) {
+  MockRig rig;
+  hal::MonotonicClock real;
+  hal::VirtualClock virt;
+  rig.start(hal::mock_options(rig.cfg), real);  // sleep pacing
+  CHECK(rig.backend->pacing() == hal::Pacing::sleep);
+  LoopResult r = run_loop({}, *rig.backend, virt, *rig.ctl, rig.timing, nullptr, rig.stop);
+  CHECK(r.refused != nullptr);
+  LONGS_EQUAL(0, r.cycles);
+  MockRig lockstep;
+  lockstep.start(hal::mock_options(lockstep.cfg), virt);
+  r = run_loop({}, *lockstep.backend, real, *lockstep.ctl, lockstep.timing, nullptr, lockstep.stop);
+  STRCMP_EQUAL("a lock-step backend needs a virtual clock", r.refused);
+  LONGS_EQUAL(0, lockstep.timing.cycles);
+  CHECK(rig.backend->deactivate().ok() && lockstep.backend->deactivate().ok());
 }

@@ -3,10 +3,10 @@
 
 #include <string>
 
-#include "sketchbot/rt/plan.hpp"
+#include "sketchbot/motion/plan.hpp"
 
 using namespace sketchbot;
-using namespace sketchbot::rt;
+using namespace sketchbot::motion;
 
 namespace {
 const char* kGood =

@@ -1,12 +1,13 @@
-// Shared set-up of the rt/ tests: the shipped loopback config and plans drawn by the tests.
+// Shared set-up of the rt/ and motion tests: the shipped loopback config and plans drawn by
+// the tests.
 #pragma once
 
 #include <cmath>
 #include <string>
 
 #include "sketchbot/config/loader.hpp"
-#include "sketchbot/rt/plan.hpp"
-#include "sketchbot/rt/timed_path.hpp"
+#include "sketchbot/motion/plan.hpp"
+#include "sketchbot/motion/timed_path.hpp"
 #include "support/process.hpp"
 
 namespace sketchbot::test {
@@ -19,18 +20,18 @@ inline config::RobotConfig loopback_config() {
 }
 
 /// `n` squares of side `side_m` in a row, plus a diagonal in each: corners and pen lifts.
-inline rt::Plan squares(int n = 1, double side_m = 0.04) {
-  rt::Plan p;
+inline motion::Plan squares(int n = 1, double side_m = 0.04) {
+  motion::Plan p;
   p.source_file = "test-plan.yaml";
   for (int i = 0; i < n; ++i) {
     const double x0 = 0.02 + (i % 4) * 0.022, y0 = 0.015 + (i / 4 % 3) * 0.02;
     const double s = std::min(side_m, 0.02);
     const double sx = n == 1 ? side_m : s, sy = n == 1 ? side_m : s * 0.8;
-    rt::Stroke sq;
+    motion::Stroke sq;
     sq.closed = true;
     sq.points_m = {{x0, y0}, {x0 + sx, y0}, {x0 + sx, y0 + sy}, {x0, y0 + sy}, {x0, y0}};
     sq.mark = {2 + 2 * i, 5};
-    rt::Stroke diag;
+    motion::Stroke diag;
     diag.points_m = {{x0 + 0.1 * sx, y0 + 0.1 * sy}, {x0 + 0.9 * sx, y0 + 0.9 * sy}};
     diag.mark = {3 + 2 * i, 5};
     p.strokes.push_back(sq);

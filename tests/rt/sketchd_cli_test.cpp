@@ -4,9 +4,9 @@
 #include <string_view>
 #include <vector>
 
-#include "sketchbot/rt/sketchd_cli.hpp"
+#include "sketchd/sketchd_cli.hpp"
 
-using namespace sketchbot::rt;
+using namespace sketchbot::tools;
 
 namespace {
 SketchdArgs parse(std::vector<std::string_view> a) {

@@ -5,21 +5,20 @@
 #include <cmath>
 
 #include "rt/rt_fixtures.hpp"
-#include "sketchbot/rt/preflight.hpp"
+#include "sketchbot/motion/preflight.hpp"
 
 using namespace sketchbot;
-using namespace sketchbot::rt;
+using namespace sketchbot::motion;
 
 TEST_GROUP(TimedPath) {
   config::RobotConfig cfg = test::loopback_config();
-  std::string error;
-  PathGeometry g = *path_geometry(cfg, error);
+  PathGeometry g = *path_geometry(cfg);
 };
 
 TEST(TimedPath, IsContinuousAndKeepsItsSpeedAndAccelerationLimits) {
   const Plan plan = test::squares(3);
-  auto path = TimedPath::build(plan, cfg.motion, g, error);
-  if (!path) FAIL(error.c_str());
+  auto path = TimedPath::build(plan, cfg.motion, g);
+  if (!path) FAIL(path.error().c_str());
   const double dt = 0.0005;
   PathSample prev = path->sample(0);
   double prev_speed = 0;
@@ -42,7 +41,7 @@ TEST(TimedPath, IsContinuousAndKeepsItsSpeedAndAccelerationLimits) {
 }
 
 TEST(TimedPath, StrokesAndPenUpMovesStartAndEndAtRest) {
-  auto path = TimedPath::build(test::squares(2), cfg.motion, g, error);
+  auto path = TimedPath::build(test::squares(2), cfg.motion, g);
   const auto& segs = path->segments();
   for (std::size_t i = 0; i < segs.size(); ++i) {
     const Segment& s = segs[i];
@@ -62,7 +61,7 @@ TEST(TimedPath, StrokesAndPenUpMovesStartAndEndAtRest) {
 }
 
 TEST(TimedPath, CornersSlowDownByTheJunctionDeviationRule) {
-  auto path = TimedPath::build(test::squares(1), cfg.motion, g, error);
+  auto path = TimedPath::build(test::squares(1), cfg.motion, g);
   // The square's right-angle corners: v = sqrt(a·δ·s/(1 − s)), s = sin(45°).
   const double s = std::sin(M_PI / 4);
   const double v_corner =
@@ -89,7 +88,7 @@ TEST(TimedPath, CollinearPointsDoNotSlowTheStroke) {
   Stroke st;
   st.points_m = {{0.02, 0.04}, {0.05, 0.04}, {0.08, 0.04}};
   plan.strokes.push_back(st);
-  auto path = TimedPath::build(plan, cfg.motion, g, error);
+  auto path = TimedPath::build(plan, cfg.motion, g);
   const Segment& first = path->segments()[1];
   CHECK(first.pen_down());
   DOUBLES_EQUAL(cfg.motion.draw_speed_m_s, first.v_exit, 1e-12);
@@ -104,54 +103,54 @@ TEST(TimedPath, BlocksAreSlowedUntilTheJointSpeedLimitsHold) {
   PathGeometry slow_arm = g;
   slow_arm.max_speed_rad_s = {0.5, 0.5, 0.5};
   const Plan plan = test::squares(1);
-  auto path = TimedPath::build(plan, fast, slow_arm, error);
-  if (!path) FAIL(error.c_str());
-  auto unslowed = TimedPath::build(plan, fast, g, error);
+  auto path = TimedPath::build(plan, fast, slow_arm);
+  if (!path) FAIL(path.error().c_str());
+  auto unslowed = TimedPath::build(plan, fast, g);
   CHECK(path->duration_s() > 2 * unslowed->duration_s());
-  const PreflightResult pf = preflight(plan, *path, slow_arm, 0.01);
-  CHECK_TEXT(pf.ok, pf.message.c_str());
-  CHECK(pf.peak_speed_ratio <= 1.0);
-  CHECK(pf.peak_speed_ratio > 0.5);  // slowed just enough, not to a crawl
+  const auto pf = preflight(plan, *path, slow_arm, 0.01);
+  CHECK_TEXT(pf.ok(), pf.error().c_str());
+  CHECK(pf->peak_speed_ratio <= 1.0);
+  CHECK(pf->peak_speed_ratio > 0.5);  // slowed just enough, not to a crawl
 }
 
 TEST(TimedPath, ZeroLengthAndEmptyPlansAreRefused) {
   Plan empty;
-  CHECK(!TimedPath::build(empty, cfg.motion, g, error));
-  STRCMP_EQUAL("the plan has no strokes", error.c_str());
+  const auto path = TimedPath::build(empty, cfg.motion, g);
+  CHECK(!path);
+  STRCMP_EQUAL("the plan has no strokes", path.error().c_str());
 }
 
 TEST_GROUP(Preflight) {
   config::RobotConfig cfg = test::loopback_config();
-  std::string error;
-  PathGeometry g = *path_geometry(cfg, error);
+  PathGeometry g = *path_geometry(cfg);
 };
 
 TEST(Preflight, TheShippedRegionPasses) {
   const Plan plan = test::squares(12);
-  auto path = TimedPath::build(plan, cfg.motion, g, error);
-  const PreflightResult pf = preflight(plan, *path, g, cfg.loop.period_s);
-  CHECK_TEXT(pf.ok, pf.message.c_str());
-  CHECK(pf.samples > 1000);
+  auto path = TimedPath::build(plan, cfg.motion, g);
+  const auto pf = preflight(plan, *path, g, cfg.loop.period_s);
+  CHECK_TEXT(pf.ok(), pf.error().c_str());
+  CHECK(pf->samples > 1000);
 }
 
 TEST(Preflight, AnUnreachablePointIsNamedByStrokeAndPoint) {
   Plan plan = test::squares(1);
   plan.strokes[1].points_m[1] = {0.30, 0.30};
   plan.strokes[1].mark = {9, 5};
-  auto path = TimedPath::build(plan, cfg.motion, g, error);
-  const PreflightResult pf = preflight(plan, *path, g, cfg.loop.period_s);
-  CHECK(!pf.ok);
+  auto path = TimedPath::build(plan, cfg.motion, g);
+  const auto pf = preflight(plan, *path, g, cfg.loop.period_s);
+  CHECK(!pf.ok());
   STRCMP_CONTAINS("test-plan.yaml:9:5: stroke 1, point 1 (x 0.3000, y 0.3000, z 0.0000 m): ",
-                  pf.message.c_str());
+                  pf.error().c_str());
 }
 
 TEST(Preflight, APathTooFastForTheJointsIsRefused) {
   const Plan plan = test::squares(1);
-  auto path = TimedPath::build(plan, cfg.motion, g, error);
+  auto path = TimedPath::build(plan, cfg.motion, g);
   PathGeometry slower = g;
   slower.max_speed_rad_s = {0.01, 0.01, 0.01};  // the path was timed for the real limits
-  const PreflightResult pf = preflight(plan, *path, slower, cfg.loop.period_s);
-  CHECK(!pf.ok);
-  STRCMP_CONTAINS("its speed limit", pf.message.c_str());
-  STRCMP_CONTAINS("test-plan.yaml:", pf.message.c_str());
+  const auto pf = preflight(plan, *path, slower, cfg.loop.period_s);
+  CHECK(!pf.ok());
+  STRCMP_CONTAINS("its speed limit", pf.error().c_str());
+  STRCMP_CONTAINS("test-plan.yaml:", pf.error().c_str());
 }

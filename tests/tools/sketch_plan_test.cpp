@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "sketchbot/rt/plan.hpp"
+#include "sketchbot/motion/plan.hpp"
 #include "support/process.hpp"
 
 using namespace sketchbot::test;
@@ -58,7 +58,7 @@ TEST(SketchPlan, WritesAPlanAnSvgAndStatsThatAgree) {
   LONGS_EQUAL(0, r.exit_code);
   STRCMP_CONTAINS("est. time", r.out.c_str());
   sketchbot::config::Diagnostics diag(dir + "/p.yaml");
-  auto p = sketchbot::rt::load_plan(dir + "/p.yaml", diag);
+  auto p = sketchbot::motion::load_plan(dir + "/p.yaml", diag);
   CHECK_TRUE(p.has_value());
   STRCMP_EQUAL("house.png", p->source.image.c_str());
   LONGS_EQUAL(450, p->source.width_px);
@@ -108,7 +108,7 @@ TEST(SketchPlan, WithAConfigThePlanFitsItsTableAndPassesSketchdsCheck) {
   const auto r = plan(source("examples/images/house.png"), {"--config", cfg});
   LONGS_EQUAL(0, r.exit_code);
   sketchbot::config::Diagnostics diag(dir + "/p.yaml");
-  auto p = sketchbot::rt::load_plan(dir + "/p.yaml", diag);
+  auto p = sketchbot::motion::load_plan(dir + "/p.yaml", diag);
   CHECK_TRUE(p.has_value());
   for (const auto& s : p->strokes)
     for (const auto& q : s.points_m)

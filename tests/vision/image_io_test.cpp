@@ -35,13 +35,13 @@ TEST(ImageIo, EveryFormatDecodesToTheSameGray) {
     if (std::string(ext) == ".pgm") cv::cvtColor(src, src, cv::COLOR_BGR2GRAY);
     CHECK_TRUE(cv::imwrite(path, src));
     auto img = load_grayscale(path);
-    STRCMP_EQUAL("", img.error.c_str());
-    LONGS_EQUAL(CV_8UC1, img.gray.type());
-    LONGS_EQUAL(40, img.gray.cols);
-    LONGS_EQUAL(30, img.gray.rows);
-    LONGS_EQUAL(0, img.gray.at<unsigned char>(2, 20));
-    LONGS_EQUAL(255, img.gray.at<unsigned char>(25, 30));
-    LONGS_EQUAL(128, img.gray.at<unsigned char>(15, 15));
+    STRCMP_EQUAL("", img.error().c_str());
+    LONGS_EQUAL(CV_8UC1, img->gray.type());
+    LONGS_EQUAL(40, img->gray.cols);
+    LONGS_EQUAL(30, img->gray.rows);
+    LONGS_EQUAL(0, img->gray.at<unsigned char>(2, 20));
+    LONGS_EQUAL(255, img->gray.at<unsigned char>(25, 30));
+    LONGS_EQUAL(128, img->gray.at<unsigned char>(15, 15));
   }
 }
 
@@ -49,8 +49,8 @@ TEST(ImageIo, JpegIsLossyButClose) {
   const std::string path = dir + "/card.jpg";
   CHECK_TRUE(cv::imwrite(path, card()));
   auto img = load_grayscale(path);
-  STRCMP_EQUAL("", img.error.c_str());
-  CHECK(std::abs(img.gray.at<unsigned char>(15, 15) - 128) < 8);
+  STRCMP_EQUAL("", img.error().c_str());
+  CHECK(std::abs(img->gray.at<unsigned char>(15, 15) - 128) < 8);
 }
 
 TEST(ImageIo, TransparentPixelsBecomePaper) {
@@ -59,9 +59,9 @@ TEST(ImageIo, TransparentPixelsBecomePaper) {
   const std::string path = dir + "/alpha.png";
   CHECK_TRUE(cv::imwrite(path, m));
   auto img = load_grayscale(path);
-  LONGS_EQUAL(0, img.gray.at<unsigned char>(5, 2));
-  LONGS_EQUAL(255, img.gray.at<unsigned char>(5, 8));
-  LONGS_EQUAL(4, img.source_channels);
+  LONGS_EQUAL(0, img->gray.at<unsigned char>(5, 2));
+  LONGS_EQUAL(255, img->gray.at<unsigned char>(5, 8));
+  LONGS_EQUAL(4, img->source_channels);
 }
 
 TEST(ImageIo, SixteenBitIsScaled) {
@@ -70,39 +70,39 @@ TEST(ImageIo, SixteenBitIsScaled) {
   const std::string path = dir + "/deep.png";
   CHECK_TRUE(cv::imwrite(path, m));
   auto img = load_grayscale(path);
-  LONGS_EQUAL(0, img.gray.at<unsigned char>(0, 0));
-  LONGS_EQUAL(255, img.gray.at<unsigned char>(3, 3));
+  LONGS_EQUAL(0, img->gray.at<unsigned char>(0, 0));
+  LONGS_EQUAL(255, img->gray.at<unsigned char>(3, 3));
 }
 
 TEST(ImageIo, ResizeKeepsAspect) {
   const std::string path = dir + "/card.png";
   CHECK_TRUE(cv::imwrite(path, card()));
   auto img = load_grayscale(path, 300);
-  LONGS_EQUAL(300, img.gray.cols);
-  LONGS_EQUAL(225, img.gray.rows);
-  LONGS_EQUAL(40, img.source_width);
+  LONGS_EQUAL(300, img->gray.cols);
+  LONGS_EQUAL(225, img->gray.rows);
+  LONGS_EQUAL(40, img->source_width);
 }
 
 TEST(ImageIo, MissingFile) {
   auto img = load_grayscale(dir + "/none.png");
-  CHECK_TRUE(img.gray.empty());
+  CHECK_FALSE(img.ok());
   STRCMP_EQUAL((dir + "/none.png: cannot open: No such file or directory").c_str(),
-               img.error.c_str());
+               img.error().c_str());
 }
 
 TEST(ImageIo, EmptyFile) {
   const std::string path = dir + "/empty.png";
   std::ofstream(path).close();
   auto img = load_grayscale(path);
-  STRCMP_EQUAL((path + ": the file is empty").c_str(), img.error.c_str());
+  STRCMP_EQUAL((path + ": the file is empty").c_str(), img.error().c_str());
 }
 
 TEST(ImageIo, CorruptFile) {
   const std::string path = dir + "/corrupt.png";
   std::ofstream(path) << "\x89PNG\r\n\x1a\nthis is not really a png";
   auto img = load_grayscale(path);
-  CHECK_TRUE(img.gray.empty());
-  STRCMP_CONTAINS("not an image this build can decode", img.error.c_str());
+  CHECK_FALSE(img.ok());
+  STRCMP_CONTAINS("not an image this build can decode", img.error().c_str());
 }
 
 TEST(ImageIo, TruncatedPng) {
@@ -112,6 +112,6 @@ TEST(ImageIo, TruncatedPng) {
   const std::string path = dir + "/cut.png";
   std::ofstream(path, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   auto img = load_grayscale(path);
-  CHECK_TRUE(img.gray.empty());
-  CHECK_FALSE(img.error.empty());
+  CHECK_FALSE(img.ok());
+  CHECK_FALSE(img.ok());
 }

@@ -63,9 +63,8 @@ cv::Mat text() {
 }
 
 Prepared prep(const cv::Mat& img, PrepareOptions o = {}) {
-  std::string err;
-  auto p = prepare(img, o, err);
-  if (!p) FAIL(err.c_str());
+  auto p = prepare(img, o);
+  if (!p) FAIL(p.error().c_str());
   return std::move(*p);
 }
 
@@ -103,15 +102,15 @@ TEST(Edges, GivenThresholdsAreUsedAndBadOptionsRefused) {
   const Edges e = detect_edges(shapes().img, o);
   DOUBLES_EQUAL(20, e.low, 0);
   DOUBLES_EQUAL(50, e.high, 0);
-  CHECK_TRUE(check(o).empty());
+  CHECK_TRUE(check(o).ok());
   o.low = 60;
-  CHECK_FALSE(check(o).empty());
+  CHECK_FALSE(check(o).ok());
   o = {};
   o.low = 10;
-  CHECK_FALSE(check(o).empty());  // one threshold without the other
+  CHECK_FALSE(check(o).ok());  // one threshold without the other
   o = {};
   o.blur_sigma_px = -1;
-  CHECK_FALSE(check(o).empty());
+  CHECK_FALSE(check(o).ok());
 }
 
 TEST_GROUP(Prepare){};
@@ -199,27 +198,30 @@ TEST(Prepare, TheMapKeepsTheAspectInsideTheRegion) {
 }
 
 TEST(Prepare, BadInputIsRefusedWithAReason) {
-  std::string err;
-  CHECK_FALSE(prepare(paper(), {}, err));
-  STRCMP_CONTAINS("no edges found", err.c_str());
-  CHECK_FALSE(prepare(cv::Mat(), {}, err));
-  STRCMP_CONTAINS("empty image", err.c_str());
+  auto r = prepare(paper(), {});
+  CHECK_FALSE(r);
+  STRCMP_CONTAINS("no edges found", r.error().c_str());
+  r = prepare(cv::Mat(), {});
+  CHECK_FALSE(r);
+  STRCMP_CONTAINS("empty image", r.error().c_str());
   PrepareOptions o;
   o.region = {0, 0, 0, 0.1};
-  CHECK_FALSE(prepare(shapes().img, o, err));
-  STRCMP_CONTAINS("zero or negative size", err.c_str());
+  r = prepare(shapes().img, o);
+  CHECK_FALSE(r);
+  STRCMP_CONTAINS("zero or negative size", r.error().c_str());
   o = {};
   o.region = {0, 0.01, 0, 0.01};  // 10 x 10 mm: every stroke is shorter than 50 mm
   o.min_length_m = 0.05;
-  CHECK_FALSE(prepare(text(), o, err));
-  STRCMP_CONTAINS("nothing left to draw", err.c_str());
+  r = prepare(text(), o);
+  CHECK_FALSE(r);
+  STRCMP_CONTAINS("nothing left to draw", r.error().c_str());
 }
 
 TEST(Prepare, BundledExamplesMeetTheCoverageAndLengthTargets) {
   for (const char* name : {"house.png", "chelsea.jpg", "astronaut.jpg", "horse.png", "text.png"}) {
     auto img = load_grayscale(sketchbot::test::source(std::string("examples/images/") + name), 300);
-    STRCMP_EQUAL("", img.error.c_str());
-    const Prepared p = prep(img.gray);
+    STRCMP_EQUAL("", img.error().c_str());
+    const Prepared p = prep(img->gray);
     const double cov = edge_coverage(p);
     if (cov < 0.99) FAIL((std::string(name) + ": coverage " + std::to_string(cov)).c_str());
     if (pen_down(p) > 1.1 * p.edge_length_m) FAIL(name);

@@ -56,16 +56,15 @@ bool looks_like_header(std::string_view line) {
 
 namespace {
 
-// Writes content to a new temporary file beside path; returns its name, or "" with err set.
-std::string write_temporary(const std::string& path, std::string_view content, std::string& err) {
+// Writes content to a new temporary file beside path; returns its name.
+Result<std::string> write_temporary(const std::string& path, std::string_view content) {
   const std::filesystem::path target(path);
   std::string tmp =
       (target.parent_path().empty() ? std::filesystem::path(".") : target.parent_path()).string() +
       "/." + target.filename().string() + ".tmp-XXXXXX";
   const int fd = mkstemp(tmp.data());
   if (fd < 0) {
-    err = path + ": cannot create a temporary file: " + std::strerror(errno);
-    return {};
+    return fail(path + ": cannot create a temporary file: " + std::strerror(errno));
   }
   const char* p = content.data();
   std::size_t left = content.size();
@@ -73,18 +72,18 @@ std::string write_temporary(const std::string& path, std::string_view content, s
     const ssize_t n = ::write(fd, p, left);
     if (n < 0) {
       if (errno == EINTR) continue;
-      err = path + ": write failed: " + std::strerror(errno);
+      const int e = errno;
       ::close(fd);
       ::unlink(tmp.c_str());
-      return {};
+      return fail(path + ": write failed: " + std::strerror(e));
     }
     p += n;
     left -= static_cast<std::size_t>(n);
   }
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    err = path + ": cannot flush: " + std::strerror(errno);
+    const int e = errno;
     ::unlink(tmp.c_str());
-    return {};
+    return fail(path + ": cannot flush: " + std::strerror(e));
   }
   ::chmod(tmp.c_str(), 0644);
   return tmp;
@@ -138,31 +137,30 @@ std::string read_file(const std::string& path) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-std::string write_file_atomically(const std::string& path, std::string_view content) {
+Result<> write_file_atomically(const std::string& path, std::string_view content) {
   return write_files_atomically({{path, std::string(content)}});
 }
 
-std::string write_files_atomically(const std::vector<std::pair<std::string, std::string>>& files) {
+Result<> write_files_atomically(const std::vector<std::pair<std::string, std::string>>& files) {
   std::vector<std::string> tmps;
-  std::string err;
   for (const auto& [path, content] : files) {
-    std::string tmp = write_temporary(path, content, err);
-    if (tmp.empty()) {
+    Result<std::string> tmp = write_temporary(path, content);
+    if (!tmp) {
       for (const std::string& t : tmps) ::unlink(t.c_str());
-      return err;
+      return Error{tmp.error()};
     }
-    tmps.push_back(std::move(tmp));
+    tmps.push_back(std::move(*tmp));
   }
   for (std::size_t i = 0; i < files.size(); ++i) {
     if (::rename(tmps[i].c_str(), files[i].first.c_str()) != 0) {
-      err = files[i].first + ": cannot rename into place: " + std::strerror(errno);
+      const std::string err = files[i].first + ": cannot rename into place: " + std::strerror(errno);
       for (std::size_t k = i; k < tmps.size(); ++k) ::unlink(tmps[k].c_str());
       // Files renamed before this one are complete; take them back so nothing of this set stays.
       for (std::size_t k = 0; k < i; ++k) ::unlink(files[k].first.c_str());
-      return err;
+      return fail(err);
     }
   }
-  return {};
+  return ok();
 }
 
 }  // namespace sketchbot::tools

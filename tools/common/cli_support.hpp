@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sketchbot/config/loader.hpp"
+#include "sketchbot/core/result.hpp"
 
 namespace sketchbot::tools {
 
@@ -39,12 +40,12 @@ void appendf(std::string& out, const char* fmt, ...) __attribute__((format(print
 std::string read_file(const std::string& path);
 
 /// Writes `content` to `path` atomically: a temporary file in the same folder, flushed, then
-/// renamed over the target. Returns an error message, or an empty string on success.
-std::string write_file_atomically(const std::string& path, std::string_view content);
+/// renamed over the target.
+Result<> write_file_atomically(const std::string& path, std::string_view content);
 
 /// Several files as one: every file is written to its temporary first, and only when all are
 /// complete are they renamed into place. On an error no temporary stays and none of the targets
 /// is left half-written (a failed rename removes the targets already renamed).
-std::string write_files_atomically(const std::vector<std::pair<std::string, std::string>>& files);
+Result<> write_files_atomically(const std::vector<std::pair<std::string, std::string>>& files);
 
 }  // namespace sketchbot::tools

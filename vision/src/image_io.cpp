@@ -10,18 +10,16 @@
 
 namespace sketchbot::vision {
 
-LoadedImage load_grayscale(const std::string& path, int max_side_px) {
+Result<LoadedImage> load_grayscale(const std::string& path, int max_side_px) {
   LoadedImage out;
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    out.error = path + ": cannot open: " + std::strerror(errno);
-    return out;
+    return fail(path + ": cannot open: " + std::strerror(errno));
   }
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
                                    std::istreambuf_iterator<char>());
   if (bytes.empty()) {
-    out.error = path + ": the file is empty";
-    return out;
+    return fail(path + ": the file is empty");
   }
   cv::Mat raw;
   try {
@@ -30,8 +28,7 @@ LoadedImage load_grayscale(const std::string& path, int max_side_px) {
     raw.release();
   }
   if (raw.empty() || raw.cols <= 0 || raw.rows <= 0) {
-    out.error = path + ": not an image this build can decode (PNG, JPEG, PGM, BMP, ...)";
-    return out;
+    return fail(path + ": not an image this build can decode (PNG, JPEG, PGM, BMP, ...)");
   }
   out.source_width = raw.cols;
   out.source_height = raw.rows;
@@ -69,8 +66,7 @@ LoadedImage load_grayscale(const std::string& path, int max_side_px) {
       break;
     }
     default:
-      out.error = path + ": unsupported channel count " + std::to_string(img8.channels());
-      return out;
+      return fail(path + ": unsupported channel count " + std::to_string(img8.channels()));
   }
   if (max_side_px > 0) {
     const int longer = std::max(gray.cols, gray.rows);

@@ -7,15 +7,15 @@
 
 namespace sketchbot::vision {
 
-rt::Plan to_plan(const Prepared& p, const kinematics::TableRegion& region,
+motion::Plan to_plan(const Prepared& p, const kinematics::TableRegion& region,
                  const std::string& image_name, int width_px, int height_px) {
-  rt::Plan plan;
+  motion::Plan plan;
   plan.source = {image_name, width_px, height_px};
   plan.region_m =
       std::array<double, 4>{region.x_min_m, region.x_max_m, region.y_min_m, region.y_max_m};
   plan.strokes.reserve(p.strokes.size());
   for (const Polyline& l : p.strokes) {
-    rt::Stroke s;
+    motion::Stroke s;
     s.closed = l.closed;
     s.points_m.reserve(l.points.size());
     for (const cv::Point2d& q : l.points) s.points_m.push_back({q.x, q.y});
@@ -24,7 +24,7 @@ rt::Plan to_plan(const Prepared& p, const kinematics::TableRegion& region,
   return plan;
 }
 
-std::string plan_svg(const rt::Plan& plan, const kinematics::TableRegion& region,
+std::string plan_svg(const motion::Plan& plan, const kinematics::TableRegion& region,
                      const std::optional<cv::Point2d>& home_m, const std::string& title) {
   // Millimetres; SVG y runs down, table y up.
   const double w = (region.x_max_m - region.x_min_m) * 1e3;
@@ -48,7 +48,7 @@ std::string plan_svg(const rt::Plan& plan, const kinematics::TableRegion& region
        "stroke=\"#e04040\" stroke-width=\"0.15\" stroke-dasharray=\"0.8 0.6\">\n";
   std::optional<std::array<double, 2>> at;
   if (home_m) at = std::array<double, 2>{home_m->x, home_m->y};
-  for (const rt::Stroke& st : plan.strokes) {
+  for (const motion::Stroke& st : plan.strokes) {
     if (at && !st.points_m.empty()) {
       std::snprintf(buf, sizeof buf, "<path d=\"M%.3f %.3fL%.3f %.3f\"/>\n", X((*at)[0]),
                     Y((*at)[1]), X(st.points_m.front()[0]), Y(st.points_m.front()[1]));
@@ -61,7 +61,7 @@ std::string plan_svg(const rt::Plan& plan, const kinematics::TableRegion& region
        "fill=\"none\" stroke=\"#000000\" stroke-width=\"0.35\" stroke-linecap=\"round\" "
        "stroke-linejoin=\"round\">\n";
   int k = 0;
-  for (const rt::Stroke& st : plan.strokes) {
+  for (const motion::Stroke& st : plan.strokes) {
     ++k;
     std::snprintf(buf, sizeof buf, "<path id=\"stroke-%d\" d=\"", k);
     s += buf;
@@ -76,26 +76,25 @@ std::string plan_svg(const rt::Plan& plan, const kinematics::TableRegion& region
   return s;
 }
 
-std::optional<rt::TimedPath> plan_path(const rt::Plan& plan, const config::MotionConfig& motion,
-                                       const rt::PathGeometry* geometry, double lift_m,
-                                       std::string& error) {
-  return geometry ? rt::TimedPath::build(plan, motion, *geometry, error)
-                  : rt::TimedPath::build_planar(plan, motion, lift_m, error);
+Result<motion::TimedPath> plan_path(const motion::Plan& plan, const config::MotionConfig& limits,
+                                    const motion::PathGeometry* geometry, double lift_m) {
+  return geometry ? motion::TimedPath::build(plan, limits, *geometry)
+                  : motion::TimedPath::build_planar(plan, limits, lift_m);
 }
 
-TimeEstimate estimate_time(const rt::TimedPath& path, bool joint_limits) {
+TimeEstimate estimate_time(const motion::TimedPath& path, bool joint_limits) {
   TimeEstimate e;
   e.total_s = path.duration_s();
-  for (const rt::Segment& s : path.segments()) {
+  for (const motion::Segment& s : path.segments()) {
     switch (s.kind) {
-      case rt::SegmentKind::draw:
+      case motion::SegmentKind::draw:
         e.draw_s += s.duration_s();
         break;
-      case rt::SegmentKind::travel:
+      case motion::SegmentKind::travel:
         e.travel_s += s.duration_s();
         break;
-      case rt::SegmentKind::lift:
-      case rt::SegmentKind::lower:
+      case motion::SegmentKind::lift:
+      case motion::SegmentKind::lower:
         e.lift_s += s.duration_s();
         break;
     }
@@ -103,8 +102,8 @@ TimeEstimate estimate_time(const rt::TimedPath& path, bool joint_limits) {
   e.strokes = path.stroke_count();
   e.pen_lifts = e.strokes > 0 ? e.strokes - 1 : 0;
   e.pen_down_m = path.pen_down_length_m();
-  for (const rt::Segment& s : path.segments())
-    if (s.kind == rt::SegmentKind::travel) e.pen_up_m += s.length_m;
+  for (const motion::Segment& s : path.segments())
+    if (s.kind == motion::SegmentKind::travel) e.pen_up_m += s.length_m;
   e.mean_draw_speed_m_s = e.draw_s > 0 ? e.pen_down_m / e.draw_s : 0;
   e.joint_limits = joint_limits;
   return e;

@@ -12,22 +12,22 @@ const char* to_string(TraceMode m) {
   return m == TraceMode::border ? "border" : "centerline";
 }
 
-std::string check(const PrepareOptions& o) {
-  if (std::string e = check(o.edges); !e.empty()) return e;
-  if (o.smooth_passes < 0 || o.smooth_passes > 20) return "smoothing passes must be in [0, 20]";
+Result<> check(const PrepareOptions& o) {
+  if (Result<> e = check(o.edges); !e) return e;
+  if (o.smooth_passes < 0 || o.smooth_passes > 20) return fail("smoothing passes must be in [0, 20]");
   if (!(o.simplify_m >= 0) || o.simplify_m > 0.01)
-    return "the simplify tolerance must be in [0, 10] mm";
+    return fail("the simplify tolerance must be in [0, 10] mm");
   if (!(o.min_length_m >= 0) || o.min_length_m > 0.1)
-    return "the minimum length must be in [0, 100] mm";
+    return fail("the minimum length must be in [0, 100] mm");
   if (!(o.join_radius_m >= 0) || o.join_radius_m > 0.01)
-    return "the join radius must be in [0, 10] mm";
-  if (!(o.retrace_m >= 0) || o.retrace_m > 0.1) return "the retrace length must be in [0, 100] mm";
-  if (o.two_opt_budget < 0) return "the 2-opt budget must be >= 0";
+    return fail("the join radius must be in [0, 10] mm");
+  if (!(o.retrace_m >= 0) || o.retrace_m > 0.1) return fail("the retrace length must be in [0, 100] mm");
+  if (o.two_opt_budget < 0) return fail("the 2-opt budget must be >= 0");
   const auto& r = o.region;
   if (!std::isfinite(r.x_min_m) || !std::isfinite(r.x_max_m) || !std::isfinite(r.y_min_m) ||
       !std::isfinite(r.y_max_m) || !(r.x_max_m > r.x_min_m) || !(r.y_max_m > r.y_min_m))
-    return "the drawing region has zero or negative size";
-  return {};
+    return fail("the drawing region has zero or negative size");
+  return ok();
 }
 
 double total_length(const Polylines& lines) {
@@ -55,24 +55,16 @@ double mapped_length(const Polylines& lines, const kinematics::ImageToTable& map
 
 }  // namespace
 
-std::optional<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o, std::string& error) {
+Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o) {
   if (gray.empty() || gray.type() != CV_8UC1) {
-    error = "an empty image, or not 8-bit grayscale";
-    return std::nullopt;
+    return fail("an empty image, or not 8-bit grayscale");
   }
-  if (std::string e = check(o); !e.empty()) {
-    error = e;
-    return std::nullopt;
-  }
+  if (Result<> e = check(o); !e) return Error{e.error()};
   Prepared out;
-  std::string map_error;
   const kinematics::ImageBox box{0, static_cast<double>(gray.cols), 0,
                                  static_cast<double>(gray.rows)};
-  auto map = kinematics::ImageToTable::make(box, o.region, o.fit, o.v_to_y, map_error);
-  if (!map) {
-    error = "image to table map: " + map_error;
-    return std::nullopt;
-  }
+  auto map = kinematics::ImageToTable::make(box, o.region, o.fit, o.v_to_y);
+  if (!map) return fail("image to table map: " + map.error());
   out.map = *map;
   out.home_m = o.home_m.value_or(cv::Point2d(o.region.x_min_m, o.region.y_min_m));
 
@@ -80,9 +72,9 @@ std::optional<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o, st
   out.edges = detect_edges(gray, o.edges);
   out.ms.edges_ms = ms_since(t0);
   if (out.edges.pixels == 0) {
-    error = "no edges found (Canny thresholds " + std::to_string(static_cast<int>(out.edges.low)) +
-            "/" + std::to_string(static_cast<int>(out.edges.high)) + ")";
-    return std::nullopt;
+    return fail("no edges found (Canny thresholds " +
+                std::to_string(static_cast<int>(out.edges.low)) + "/" +
+                std::to_string(static_cast<int>(out.edges.high)) + ")");
   }
 
   t0 = Clock::now();
@@ -113,8 +105,7 @@ std::optional<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o, st
   out.dropped = drop_short(lines, o.min_length_m);
   out.ms.cleanup_ms = ms_since(t0);
   if (lines.empty()) {
-    error = "nothing left to draw: every traced stroke is shorter than the minimum length";
-    return std::nullopt;
+    return fail("nothing left to draw: every traced stroke is shorter than the minimum length");
   }
 
   t0 = Clock::now();

@@ -1,44 +1,20 @@
 #include "sketchbot/vision/run_report.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
-#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "sketchbot/motion/log_format.hpp"
 #include "svg_util.hpp"
 
 namespace sketchbot::vision {
 
 namespace {
-
-struct Field {
-  std::string_view text;
-  int column = 1;  // 1-based
-};
-
-std::vector<Field> split(std::string_view line) {
-  std::vector<Field> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    const std::size_t end = comma == std::string_view::npos ? line.size() : comma;
-    out.push_back({line.substr(start, end - start), static_cast<int>(start) + 1});
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
-bool number(std::string_view s, double& v) {
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  return ec == std::errc() && p == s.data() + s.size() && std::isfinite(v);
-}
 
 double point_segment(const std::array<double, 2>& p, const std::array<double, 2>& a,
                      const std::array<double, 2>& b) {
@@ -49,7 +25,7 @@ double point_segment(const std::array<double, 2>& p, const std::array<double, 2>
   return std::hypot(p[0] - (a[0] + t * dx), p[1] - (a[1] + t * dy));
 }
 
-double polyline_distance(const std::array<double, 2>& p, const rt::Stroke& s) {
+double polyline_distance(const std::array<double, 2>& p, const motion::Stroke& s) {
   double best = std::numeric_limits<double>::infinity();
   const auto& q = s.points_m;
   if (q.size() == 1) return std::hypot(p[0] - q[0][0], p[1] - q[0][1]);
@@ -76,7 +52,7 @@ double length(const std::vector<std::array<double, 2>>& l, double step = 0.001) 
 
 }  // namespace
 
-std::array<double, 4> plan_region(const rt::Plan& plan) {
+std::array<double, 4> plan_region(const motion::Plan& plan) {
   if (plan.region_m) return *plan.region_m;
   double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
   for (const auto& s : plan.strokes)
@@ -90,7 +66,7 @@ std::array<double, 4> plan_region(const rt::Plan& plan) {
   return {x0 - 0.005, x1 + 0.005, y0 - 0.005, y1 + 0.005};
 }
 
-std::optional<RunReport> read_run_log(const std::string& path, const rt::Plan& plan,
+std::optional<RunReport> read_run_log(const std::string& path, const motion::Plan& plan,
                                       config::Diagnostics& diag) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
@@ -121,21 +97,8 @@ std::optional<RunReport> read_run_log(const std::string& path, const rt::Plan& p
   };
   std::string_view line;
   next_line(line);
-  const std::vector<Field> header = split(line);
-  std::map<std::string, std::size_t, std::less<>> col;
-  for (std::size_t i = 0; i < header.size(); ++i) col[std::string(header[i].text)] = i;
-  const char* required[] = {"t_s",     "phase",   "stroke",   "pen_down", "ref_x_m",
-                            "ref_y_m", "ref_z_m", "meas_x_m", "meas_y_m", "meas_z_m"};
-  std::array<std::size_t, 10> c{};
-  for (std::size_t k = 0; k < 10; ++k) {
-    auto it = col.find(required[k]);
-    if (it == col.end()) {
-      diag.error({1, 1}, std::string("not a sketchd log: no column '") + required[k] + "'");
-      return std::nullopt;
-    }
-    c[k] = it->second;
-  }
-  enum { T, PHASE, STROKE, PEN, RX, RY, RZ, MX, MY, MZ };
+  motion::LogLayout layout;
+  if (!motion::parse_log_header(line, layout, diag)) return std::nullopt;
 
   std::vector<double> times;
   std::array<double, 3> sum{}, sum_sq{};
@@ -143,51 +106,47 @@ std::optional<RunReport> read_run_log(const std::string& path, const rt::Plan& p
   std::vector<std::uint8_t> stroke_seen(plan.strokes.size(), 0);
   std::vector<std::array<double, 2>> cur_down, cur_up;
   int cur_stroke = -2;
-  std::string prev_phase;
+  motion::Phase prev_phase = motion::Phase::approach;
   double prev_t = 0;
   bool have_prev = false;
+  motion::LogRecord row;
   while (next_line(line)) {
     if (line.empty()) continue;
-    const std::vector<Field> f = split(line);
-    if (f.size() != header.size()) {
-      diag.error({line_no, 1}, "expected " + std::to_string(header.size()) + " fields, found " +
-                                   std::to_string(f.size()));
-      return std::nullopt;
-    }
-    double v[10] = {};
-    for (std::size_t k = 0; k < 10; ++k) {
-      if (k == PHASE) continue;
-      const Field& fk = f[c[k]];
-      if (!number(fk.text, v[k])) {
-        diag.error({line_no, fk.column}, std::string(required[k]) + ": '" + std::string(fk.text) +
-                                             "' is not a finite number");
-        return std::nullopt;
+    if (!motion::parse_log_row(layout, line, line_no, row, diag)) return std::nullopt;
+    // Columns of the fields the checks below name.
+    auto column_of = [&](std::size_t index) {
+      int col = 1;
+      for (std::size_t i = 0, seen = 0; i < line.size() && seen < index; ++i) {
+        if (line[i] == ',') {
+          ++seen;
+          col = static_cast<int>(i) + 2;
+        }
       }
-    }
-    const std::string phase(f[c[PHASE]].text);
-    const int stroke = static_cast<int>(v[STROKE]);
+      return col;
+    };
+    const int stroke = row.stroke;
     if (stroke < -1 || stroke >= static_cast<int>(plan.strokes.size())) {
-      diag.error({line_no, f[c[STROKE]].column},
+      diag.error({line_no, column_of(layout.stroke)},
                  "stroke " + std::to_string(stroke) + ", but the plan has " +
                      std::to_string(plan.strokes.size()) + " strokes: not this plan's log");
       return std::nullopt;
     }
-    if (have_prev && v[T] < prev_t) {
-      diag.error({line_no, f[c[T]].column}, "time runs backwards");
+    if (have_prev && row.t_s < prev_t) {
+      diag.error({line_no, column_of(layout.t)}, "time runs backwards");
       return std::nullopt;
     }
     // Time per phase: each row's cycle goes to its phase.
     if (have_prev) {
-      const double dt = v[T] - prev_t;
-      double* bucket = prev_phase == "approach" ? &r.approach_s
-                       : prev_phase == "draw"   ? &r.draw_s
-                       : prev_phase == "return" ? &r.return_s
-                                                : &r.stop_s;
+      const double dt = row.t_s - prev_t;
+      double* bucket = prev_phase == motion::Phase::approach ? &r.approach_s
+                       : prev_phase == motion::Phase::draw   ? &r.draw_s
+                       : prev_phase == motion::Phase::ret    ? &r.return_s
+                                                              : &r.stop_s;
       *bucket += dt;
     }
-    times.push_back(v[T]);
-    const bool down = v[PEN] != 0 && phase == "draw";
-    const std::array<double, 2> meas{v[MX], v[MY]};
+    times.push_back(row.t_s);
+    const bool down = row.pen_down != 0 && row.phase == motion::Phase::draw;
+    const std::array<double, 2> meas{row.p_meas_m[0], row.p_meas_m[1]};
     if (down) {
       if (stroke != cur_stroke && !cur_down.empty()) {
         r.executed.push_back(std::move(cur_down));
@@ -202,10 +161,10 @@ std::optional<RunReport> read_run_log(const std::string& path, const rt::Plan& p
       cur_stroke = stroke;
       if (stroke >= 0) {
         stroke_seen[static_cast<std::size_t>(stroke)] = 1;
-        const rt::Stroke& ps = plan.strokes[static_cast<std::size_t>(stroke)];
+        const motion::Stroke& ps = plan.strokes[static_cast<std::size_t>(stroke)];
         // The reference runs along the planned stroke; if not, the log is another plan's.
-        if (polyline_distance({v[RX], v[RY]}, ps) > 1e-3) {
-          diag.error({line_no, f[c[RX]].column}, "the reference is not on stroke " +
+        if (polyline_distance({row.p_ref_m[0], row.p_ref_m[1]}, ps) > 1e-3) {
+          diag.error({line_no, column_of(layout.ref[0])}, "the reference is not on stroke " +
                                                      std::to_string(stroke) +
                                                      " of the plan: not this plan's log");
           return std::nullopt;
@@ -214,7 +173,8 @@ std::optional<RunReport> read_run_log(const std::string& path, const rt::Plan& p
         dev_sq += d * d;
         r.deviation_max_m = std::max(r.deviation_max_m, d);
       }
-      const double e[3] = {v[MX] - v[RX], v[MY] - v[RY], v[MZ] - v[RZ]};
+      const double e[3] = {row.p_meas_m[0] - row.p_ref_m[0], row.p_meas_m[1] - row.p_ref_m[1],
+                           row.p_meas_m[2] - row.p_ref_m[2]};
       for (std::size_t k = 0; k < 3; ++k) {
         sum[k] += e[k];
         sum_sq[k] += e[k] * e[k];
@@ -231,12 +191,12 @@ std::optional<RunReport> read_run_log(const std::string& path, const rt::Plan& p
         cur_down.clear();
         cur_stroke = -2;
       }
-      if (phase == "draw") cur_up.push_back(meas);
+      if (row.phase == motion::Phase::draw) cur_up.push_back(meas);
     }
-    prev_phase = phase;
-    prev_t = v[T];
+    prev_phase = row.phase;
+    prev_t = row.t_s;
     have_prev = true;
-    r.final_phase = phase;
+    r.final_phase = motion::to_string(row.phase);
     ++r.rows;
   }
   if (!cur_down.empty()) r.executed.push_back(std::move(cur_down));
@@ -275,7 +235,7 @@ std::optional<RunReport> read_run_log(const std::string& path, const rt::Plan& p
   return r;
 }
 
-std::string overlay_svg(const rt::Plan& plan, const RunReport& run, const std::string& title) {
+std::string overlay_svg(const motion::Plan& plan, const RunReport& run, const std::string& title) {
   const auto reg = plan_region(plan);
   const double w = (reg[1] - reg[0]) * 1e3, h = (reg[3] - reg[2]) * 1e3, m = 3;
   auto X = [&](double x) { return (x - reg[0]) * 1e3; };
@@ -308,7 +268,7 @@ std::string overlay_svg(const rt::Plan& plan, const RunReport& run, const std::s
   return s;
 }
 
-std::string overlay_png(const rt::Plan& plan, const RunReport& run, double px_per_mm) {
+std::string overlay_png(const motion::Plan& plan, const RunReport& run, double px_per_mm) {
   const auto reg = plan_region(plan);
   const double margin_mm = 4, legend_mm = 8;
   const int W = static_cast<int>(std::ceil(((reg[1] - reg[0]) * 1e3 + 2 * margin_mm) * px_per_mm));

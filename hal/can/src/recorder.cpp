@@ -12,11 +12,11 @@ CandumpRecorder::~CandumpRecorder() {
   close();
 }
 
-StepResult CandumpRecorder::open(const std::string& path, std::string_view iface) {
+Result<> CandumpRecorder::open(const std::string& path, std::string_view iface) {
   close();
   file_ = std::fopen(path.c_str(), "w");
   if (file_ == nullptr) {
-    return StepResult::failure("CAN log '" + path + "': cannot create it: " + std::strerror(errno));
+    return fail("CAN log '" + path + "': cannot create it: " + std::strerror(errno));
   }
   const std::size_t n = iface.size() < 15 ? iface.size() : 15;
   std::memcpy(iface_, iface.data(), n);
@@ -29,7 +29,7 @@ StepResult CandumpRecorder::open(const std::string& path, std::string_view iface
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
   });
-  return StepResult::success();
+  return ok();
 }
 
 void CandumpRecorder::drain(bool final) {

@@ -33,30 +33,30 @@ void SocketCanTransport::close() noexcept {
   fd_ = -1;
 }
 
-StepResult SocketCanTransport::open(const std::string& iface, std::span<const Filter> filters,
+Result<> SocketCanTransport::open(const std::string& iface, std::span<const Filter> filters,
                                     std::uint32_t error_mask) {
   close();
   iface_ = iface;
   const std::string where = "CAN interface '" + iface + "': ";
   if (iface.empty() || iface.size() >= IFNAMSIZ) {
-    return StepResult::failure(where + "not an interface name (1 to 15 characters)");
+    return fail(where + "not an interface name (1 to 15 characters)");
   }
   const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
   if (fd < 0) {
     const int e = errno;
     if (e == EAFNOSUPPORT || e == EPROTONOSUPPORT) {
-      return StepResult::failure(
+      return fail(
           where +
           "this kernel has no SocketCAN (socket(PF_CAN, SOCK_RAW, CAN_RAW): " + errno_text(e) +
           "). Use the loopback backend on the in-process bus, or run vcan in user-mode "
           "Linux (docs/hil.md)");
     }
-    return StepResult::failure(where + "socket(PF_CAN): " + errno_text(e));
+    return fail(where + "socket(PF_CAN): " + errno_text(e));
   }
-  auto fail = [&](const std::string& what) {
+  auto failed = [&](const std::string& what) -> Result<> {
     const int e = errno;
     ::close(fd);
-    return StepResult::failure(where + what + ": " + errno_text(e));
+    return sketchbot::fail(where + what + ": " + errno_text(e));
   };
   ifreq ifr{};
   std::memcpy(ifr.ifr_name, iface.c_str(), iface.size() + 1);
@@ -64,40 +64,40 @@ StepResult SocketCanTransport::open(const std::string& iface, std::span<const Fi
     const int e = errno;
     ::close(fd);
     if (e == ENODEV) {
-      return StepResult::failure(where + "no such interface. For a virtual bus: ip link add dev " +
+      return fail(where + "no such interface. For a virtual bus: ip link add dev " +
                                  iface + " type vcan && ip link set up " + iface);
     }
-    return StepResult::failure(where + "SIOCGIFINDEX: " + errno_text(e));
+    return fail(where + "SIOCGIFINDEX: " + errno_text(e));
   }
   const int ifindex = ifr.ifr_ifindex;
   if (::ioctl(fd, SIOCGIFHWADDR, &ifr) == 0 && ifr.ifr_hwaddr.sa_family != ARPHRD_CAN) {
     ::close(fd);
-    return StepResult::failure(where + "not a CAN interface");
+    return fail(where + "not a CAN interface");
   }
   if (::ioctl(fd, SIOCGIFFLAGS, &ifr) == 0 && (ifr.ifr_flags & IFF_UP) == 0) {
     ::close(fd);
-    return StepResult::failure(where + "the interface is down (ip link set up " + iface + ")");
+    return fail(where + "the interface is down (ip link set up " + iface + ")");
   }
   std::vector<can_filter> kf;
   for (const Filter& f : filters) kf.push_back({f.id, f.mask});
   if (!kf.empty() && ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, kf.data(),
                                   static_cast<socklen_t>(kf.size() * sizeof(can_filter))) < 0) {
-    return fail("CAN_RAW_FILTER");
+    return failed("CAN_RAW_FILTER");
   }
   const can_err_mask_t mask = error_mask & CAN_ERR_MASK;
   if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &mask, sizeof mask) < 0) {
-    return fail("CAN_RAW_ERR_FILTER");
+    return failed("CAN_RAW_ERR_FILTER");
   }
   const int on = 1;
-  if (::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) < 0) return fail("SO_TIMESTAMP");
-  if (::setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) < 0) return fail("SO_RXQ_OVFL");
+  if (::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) < 0) return failed("SO_TIMESTAMP");
+  if (::setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) < 0) return failed("SO_RXQ_OVFL");
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
   addr.can_ifindex = ifindex;
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) < 0) return fail("bind");
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) < 0) return failed("bind");
   fd_ = fd;
   stats_ = TransportStats{};
-  return StepResult::success();
+  return ok();
 }
 
 TxStatus SocketCanTransport::send(const Frame& f) noexcept {

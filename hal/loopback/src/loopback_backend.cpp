@@ -9,10 +9,10 @@ LoopbackBackend::~LoopbackBackend() {
   close();
 }
 
-StepResult LoopbackBackend::configure() {
+Result<> LoopbackBackend::configure() {
   close();
   if (opt_.sim_joints.size() != opt_.mit.joints.size()) {
-    return StepResult::failure("loopback: one simulated actuator per joint is needed");
+    return fail("loopback: one simulated actuator per joint is needed");
   }
   std::vector<can::Filter> reply_filters;
   for (const MitJointSpec& j : opt_.mit.joints) {
@@ -29,19 +29,20 @@ StepResult LoopbackBackend::configure() {
     sim_->connect(sim_ep);
     host = &bus_->attach(reply_filters, true);
   } else {
-    if (StepResult r = sim_socket_.open(opt_.bus, sim_->command_filters(), 0); !r.ok) return r;
-    if (StepResult r = host_socket_.open(opt_.bus, reply_filters); !r.ok) return r;
+    if (Result<> r = sim_socket_.open(opt_.bus, sim_->command_filters(), 0); !r.ok()) return r;
+    if (Result<> r = host_socket_.open(opt_.bus, reply_filters); !r.ok()) return r;
     sim_->connect(sim_socket_);
     host = &host_socket_;
   }
   if (!opt_.record_candump.empty()) {
     recorder_ = std::make_unique<can::CandumpRecorder>();
-    if (StepResult r = recorder_->open(opt_.record_candump, host->name()); !r.ok) return r;
+    if (Result<> r = recorder_->open(opt_.record_candump, host->name()); !r.ok()) return r;
     recording_ = std::make_unique<can::RecordingTransport>(*host, *recorder_, clock_);
     host = recording_.get();
   }
-  mit_ = std::make_unique<MitCanBackend>("loopback", opt_.mit, *host);
-  if (StepResult r = mit_->configure(); !r.ok) return r;
+  // Reply deadlines on the simulator's clock: virtual in process, monotonic on a real bus.
+  mit_ = std::make_unique<MitCanBackend>("loopback", opt_.mit, *host, sim_clock, pacing());
+  if (Result<> r = mit_->configure(); !r.ok()) return r;
   if (!inprocess) {
     stop_ = false;
     sim_thread_ = std::thread([this] {
@@ -52,16 +53,16 @@ StepResult LoopbackBackend::configure() {
       }
     });
   }
-  return StepResult::success();
+  return ok();
 }
 
-StepResult LoopbackBackend::activate() {
-  if (!mit_) return StepResult::failure("loopback: activate() before configure()");
+Result<> LoopbackBackend::activate() {
+  if (!mit_) return fail("loopback: activate() before configure()");
   return mit_->activate();
 }
 
-StepResult LoopbackBackend::deactivate() {
-  if (!mit_) return StepResult::success();
+Result<> LoopbackBackend::deactivate() {
+  if (!mit_) return ok();
   return mit_->deactivate();
 }
 

@@ -11,20 +11,20 @@ SocketCanBackend::SocketCanBackend(std::string iface, MitBackendOptions options,
       record_(std::move(record_candump)),
       clock_(clock) {}
 
-StepResult SocketCanBackend::configure() {
+Result<> SocketCanBackend::configure() {
   close();
   std::vector<can::Filter> filters;
   for (const MitJointSpec& j : options_.joints)
     filters.push_back(can::exact_standard_id(j.reply_id));
-  if (StepResult r = socket_.open(iface_, filters); !r.ok) return r;
+  if (Result<> r = socket_.open(iface_, filters); !r.ok()) return r;
   can::Transport* t = &socket_;
   if (!record_.empty()) {
     recorder_ = std::make_unique<can::CandumpRecorder>();
-    if (StepResult r = recorder_->open(record_, iface_); !r.ok) return r;
+    if (Result<> r = recorder_->open(record_, iface_); !r.ok()) return r;
     recording_ = std::make_unique<can::RecordingTransport>(socket_, *recorder_, clock_);
     t = recording_.get();
   }
-  mit_ = std::make_unique<MitCanBackend>("socketcan", options_, *t);
+  mit_ = std::make_unique<MitCanBackend>("socketcan", options_, *t, clock_, Pacing::sleep);
   return mit_->configure();
 }
 

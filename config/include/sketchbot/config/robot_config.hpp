@@ -185,10 +185,29 @@ struct LoopConfig {
   OverrunConfig overrun;
 };
 
-enum class BackendType { loopback, socketcan, nao };
+enum class BackendType { loopback, socketcan, nao, mock };
 std::string_view to_string(BackendType t);
 enum class NaoInterface { dcm, lola };
 std::string_view to_string(NaoInterface i);
+
+/// The mock backend (hal/mock/): an ideal actuator that is where it was last commanded, with
+/// explicit, scheduled faults for tests and timing runs. Cycles count from 0 (the first read).
+struct MockBackendConfig {
+  bool position_interface = false;  ///< command interface: effort (default) or position
+  bool hardware_pacing = false;     ///< read() waits for the mock's own tick (like DCM/LoLA)
+  double tick_s = 0.01;             ///< hardware pacing: the tick period
+  double tick_jitter_s = 0;         ///< hardware pacing: each tick moves by up to ± this
+  double write_delay_s = 0;         ///< write() takes this much longer...
+  int delay_from_cycle = 0;         ///< ...from this cycle...
+  int delay_cycles = 0;             ///< ...for this many cycles (0: every cycle from there on)
+  int drop_from_cycle = -1;         ///< replies lost (read() degraded, state kept) from here...
+  int drop_cycles = 1;              ///< ...for this many cycles
+  int drop_every = 0;               ///< and every N-th reply (0: none)
+  int read_fault_at_cycle = -1;     ///< read() says fault from this cycle on (-1: never)
+  int write_fault_at_cycle = -1;    ///< write() says fault from this cycle on (-1: never)
+  bool fail_activate = false;       ///< activate() fails
+  bool fail_deactivate = false;     ///< deactivate() fails
+};
 
 struct BackendConfig {
   BackendType type = BackendType::loopback;
@@ -206,6 +225,7 @@ struct BackendConfig {
   std::string record_candump;      ///< record the traffic to this candump log ("" = off)
   // loopback:
   double sim_substep_s = 0.0005;  ///< the simulator's integration sub-step
+  MockBackendConfig mock;
 };
 
 /// The pen tip relative to the hand point (HandOffsetX along the forearm axis), in the wrist

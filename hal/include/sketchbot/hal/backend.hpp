@@ -8,6 +8,13 @@
 //   deactivate() de-energise: motors off / stiffness off
 //   close()      release everything
 // Joint arrays are fixed-size and indexed in the config's joint order.
+//
+// Pacing: who sets the loop's tick (docs/architecture.md).
+//   sleep     the loop sleeps to absolute deadlines on the monotonic clock (CAN actuators)
+//   lockstep  the loop advances a virtual clock one period per cycle (simulation)
+//   hardware  read() blocks until the device's own tick (NAO DCM, LoLA); the loop takes the
+//             measured time between ticks as the cycle's dt
+// Backends read time only from the clock they were given, never the system clock directly.
 #pragma once
 
 #include <array>
@@ -15,6 +22,10 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
+
+#include "sketchbot/core/result.hpp"
 
 namespace sketchbot::hal {
 
@@ -22,13 +33,26 @@ inline constexpr std::size_t kMaxJoints = 8;
 
 /// Result of a cyclic call. degraded: this cycle's data is incomplete (a missed reply, a
 /// dropped frame) but the backend can go on; fault: it cannot, the supervisor must stop.
-enum class Status : std::uint8_t { ok, degraded, fault };
+enum class [[nodiscard]] Status : std::uint8_t { ok, degraded, fault };
 std::string_view to_string(Status s) noexcept;
+/// The worse of two statuses.
+constexpr Status worst(Status a, Status b) noexcept {
+  return static_cast<std::uint8_t>(a) > static_cast<std::uint8_t>(b) ? a : b;
+}
 
 /// What the backend's actuators take as a command.
 enum class CommandInterface : std::uint8_t {
   effort,    ///< torque (N·m): the PID closes the loop on the host
-  position,  ///< target angle (rad): the actuator's own servo closes it (NAO)
+  position,  ///< target angle (rad) and stiffness: the actuator's own servo closes it (NAO)
+};
+
+enum class Pacing : std::uint8_t { sleep, lockstep, hardware };
+std::string_view to_string(Pacing p) noexcept;
+
+/// The cycle's time, as the loop sees it: now on the loop's clock and the nominal period.
+struct Tick {
+  std::int64_t now_ns = 0;
+  std::int64_t period_ns = 10'000'000;
 };
 
 struct JointState {
@@ -47,14 +71,16 @@ struct JointCommand {
   /// Actuator gains for backends that run an impedance law (MIT protocol); 0 = pure effort.
   std::array<double, kMaxJoints> kp{};
   std::array<double, kMaxJoints> kd{};
+  /// Position backends (NAO servos): the joint's stiffness, 0 (limp) to 1 (full torque).
+  std::array<double, kMaxJoints> stiffness{};
 };
 
-/// Outcome of a start-up step: ok, or a message saying what went wrong.
-struct StepResult {
-  bool ok = true;
-  std::string message;
-  static StepResult success() { return {}; }
-  static StepResult failure(std::string m) { return {false, std::move(m)}; }
+/// What a backend can say about itself after (or between) runs, for people: the fault that
+/// stopped it, one-line summaries, and named counters (start-up code; allocates).
+struct BackendReport {
+  std::string fault;               ///< "" when there is none
+  std::vector<std::string> lines;  ///< e.g. "bus: load mean 12.0 %, max 13.1 % of 1000 kbit/s"
+  std::vector<std::pair<std::string, double>> counters;
 };
 
 class Backend {
@@ -64,17 +90,19 @@ class Backend {
   [[nodiscard]] virtual std::string_view name() const noexcept = 0;
   [[nodiscard]] virtual std::size_t joint_count() const noexcept = 0;
   [[nodiscard]] virtual CommandInterface command_interface() const noexcept = 0;
-  /// True when the hardware paces the loop (NAO DCM, LoLA): read() then waits for the tick.
-  [[nodiscard]] virtual bool owns_clock() const noexcept = 0;
+  [[nodiscard]] virtual Pacing pacing() const noexcept = 0;
 
-  virtual StepResult configure() = 0;
-  virtual StepResult activate() = 0;
+  virtual Result<> configure() = 0;
+  virtual Result<> activate() = 0;
+  /// Real-time safe. With hardware pacing it blocks until the device's next tick.
+  virtual Status read(JointState& state, const Tick& tick) noexcept = 0;
   /// Real-time safe.
-  virtual Status read(JointState& state) noexcept = 0;
-  /// Real-time safe.
-  virtual Status write(const JointCommand& command) noexcept = 0;
-  virtual StepResult deactivate() = 0;
+  virtual Status write(const JointCommand& command, const Tick& tick) noexcept = 0;
+  virtual Result<> deactivate() = 0;
   virtual void close() noexcept = 0;
+
+  /// Diagnostics; not real-time safe. The default says nothing.
+  [[nodiscard]] virtual BackendReport report() const { return {}; }
 };
 
 }  // namespace sketchbot::hal

@@ -1,11 +1,12 @@
-// The NAO right-arm models: an immutable description built once at start-up from the config.
+// The NAO right-arm models: an immutable description built once at start-up from plain
+// geometry and limits (the motion library converts a robot set-up into them).
 //
 // Joint vectors:
 //   NaoJoints    (5) RShoulderPitch, RShoulderRoll, RElbowYaw, RElbowRoll, RWristYaw
 //   DrivenJoints (3) RShoulderPitch, RShoulderRoll, RElbowRoll — what the IK solves for
 // Positions are metres in the NAO torso frame (x forward, y left, z up).
 //
-// Two chains, both modified DH (../shared/design/kinematics.md, paper Tables 1 and 2 corrected):
+// Two chains, both modified DH (docs/kinematics.md, paper Tables 1 and 2 corrected):
 //   full    5 rows: base Trans(0,-SY,SZ)·Rx(+90°); rows (alpha, a, d, theta):
 //             1 (0, 0, 0, -q1)  2 (-90°, 0, 0, q2 - 90°)  3 (-90°, ElbowOffsetY, UpperArm, q3)
 //             4 (+90°, 0, 0, q4)  5 (-90°, 0, LowerArm, q5); tool (-py, -pz, HandX + px) in frame 5
@@ -21,7 +22,7 @@
 #include <optional>
 #include <string>
 
-#include "sketchbot/config/robot_config.hpp"
+#include "sketchbot/core/result.hpp"
 #include "sketchbot/kinematics/dh.hpp"
 
 namespace sketchbot::kinematics {
@@ -34,14 +35,35 @@ enum class Joint : int { shoulder_pitch = 0, shoulder_roll, elbow_yaw, elbow_rol
 /// Index in NaoJoints of each DrivenJoints entry.
 inline constexpr std::array<int, 3> kDrivenIndex = {0, 1, 3};
 
+/// Which chain the drawing IK inverts.
+enum class ArmKind {
+  /// Exact reduced 3-DOF model (yaw + planar two-link; l1 includes ElbowOffsetY).
+  reduced,
+  /// The paper's reduced variant (l1 = UpperArmLength, ElbowOffsetY folded into the shoulder):
+  /// off by up to 18.5 mm, kept only to reproduce the paper.
+  reduced_paper,
+  /// The full 5-DOF chain (paper Table 1, corrected).
+  full_5dof,
+};
+
+/// NAO arm dimensions (metres).
+struct NaoArmGeometry {
+  double shoulder_offset_y_m = 0;
+  double shoulder_offset_z_m = 0;
+  double upper_arm_length_m = 0;
+  double elbow_offset_y_m = 0;
+  double lower_arm_length_m = 0;
+  double hand_offset_x_m = 0;
+};
+
 struct JointLimits {
   double min_rad = 0;
   double max_rad = 0;
 };
 
 struct ArmModel {
-  config::ArmModel kind = config::ArmModel::nao_right_arm_reduced;
-  config::NaoArmGeometry geometry;
+  ArmKind kind = ArmKind::reduced;
+  NaoArmGeometry geometry;
   std::array<double, 3> pen_offset_m{0, 0, 0};  ///< wrist frame, from the hand point
   std::array<JointLimits, 5> limits{};
   double elbow_yaw_hold_rad = 0;  ///< always 0 for the reduced models
@@ -56,17 +78,13 @@ struct ArmModel {
   double gamma_rad = 0;  ///< direction of the pen tip from the forearm axis, in the arm plane
   Vec3 shoulder_m = Vec3::Zero();  ///< origin of the reduced chain's base frame, torso frame
 
-  /// Builds the model; returns nullopt with a reason when the config cannot be modelled (a pen
-  /// tip outside the arm's plane, a held RElbowYaw other than 0, a joint missing).
-  static std::optional<ArmModel> from_config(const config::RobotConfig& cfg, std::string& error);
   /// The official NAO geometry and limits, tool on the forearm axis, both yaws held at 0.
-  static ArmModel nao_default(config::ArmModel kind = config::ArmModel::nao_right_arm_reduced);
-  /// The same with every parameter given.
-  static std::optional<ArmModel> make(config::ArmModel kind, const config::NaoArmGeometry& g,
-                                      const std::array<JointLimits, 5>& limits,
-                                      double wrist_yaw_hold_rad,
-                                      const std::array<double, 3>& pen_offset_m,
-                                      std::string& error);
+  static ArmModel nao_default(ArmKind kind = ArmKind::reduced);
+  /// The model of every parameter given, or why it cannot be modelled (a pen tip outside the
+  /// arm's plane, empty limits, a held angle outside its limits).
+  static Result<ArmModel> make(ArmKind kind, const NaoArmGeometry& g,
+                               const std::array<JointLimits, 5>& limits, double wrist_yaw_hold_rad,
+                               const std::array<double, 3>& pen_offset_m);
 
   /// Full joint vector from the driven joints (held joints at their configured angles).
   [[nodiscard]] NaoJoints expand(const DrivenJoints& q) const noexcept;

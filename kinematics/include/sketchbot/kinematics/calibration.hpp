@@ -18,9 +18,9 @@
 #include <string>
 #include <vector>
 
-#include "sketchbot/config/robot_config.hpp"
-
 namespace sketchbot::kinematics {
+
+enum class CalibrationMethod { four_point, lsq, rigid };
 
 struct CalibrationPair {
   Eigen::Vector3d table_m;
@@ -31,7 +31,7 @@ struct AffineMap {
   Eigen::Matrix3d a = Eigen::Matrix3d::Identity();
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
   [[nodiscard]] Eigen::Vector3d apply(const Eigen::Vector3d& p) const noexcept { return a * p + t; }
-  /// From the config's 3×4 rows [a b c t].
+  /// From 3×4 rows [a b c t].
   static AffineMap from_rows(const std::array<std::array<double, 4>, 3>& rows) noexcept;
 };
 
@@ -47,7 +47,7 @@ struct CalibrationResult {
 CalibrationResult fit_four_point(std::span<const CalibrationPair> pairs);
 CalibrationResult fit_lsq(std::span<const CalibrationPair> pairs);
 CalibrationResult fit_rigid(std::span<const CalibrationPair> pairs);
-CalibrationResult fit(config::CalibrationMethod method, std::span<const CalibrationPair> pairs);
+CalibrationResult fit(CalibrationMethod method, std::span<const CalibrationPair> pairs);
 
 /// Per-axis residual statistics of predicted − measured robot points (paper Table 3).
 struct ResidualStats {
@@ -68,14 +68,7 @@ struct CrossValidation {
   std::string message;
   ResidualStats stats;
 };
-CrossValidation leave_one_out(config::CalibrationMethod method,
+CrossValidation leave_one_out(CalibrationMethod method,
                               std::span<const CalibrationPair> pairs);
-
-/// The pairs of a config's calibration block.
-std::vector<CalibrationPair> pairs_from_config(const config::CalibrationConfig& c);
-
-/// The table→robot map a config's calibration block stands for: its transform as given, or a
-/// fit of its point pairs with its method.
-CalibrationResult calibration_from_config(const config::CalibrationConfig& c);
 
 }  // namespace sketchbot::kinematics

@@ -11,6 +11,8 @@
 #include <optional>
 #include <string>
 
+#include "sketchbot/core/result.hpp"
+
 namespace sketchbot::kinematics {
 
 enum class FitMode { fit, stretch };
@@ -37,8 +39,8 @@ struct ImageToTable {
 
   /// Builds the map of `box` onto `region`. Errors: an empty region, a box with no extent (in
   /// stretch mode: in either direction), non-finite numbers.
-  static std::optional<ImageToTable> make(const ImageBox& box, const TableRegion& region,
-                                          FitMode mode, VToTableY dir, std::string& error);
+  static Result<ImageToTable> make(const ImageBox& box, const TableRegion& region, FitMode mode,
+                                   VToTableY dir);
 };
 
 }  // namespace sketchbot::kinematics

@@ -13,22 +13,32 @@
 // deactivates the backend (stiffness off): that is the safe state every stop ends in.
 // Per joint a PID (pid.hpp) closes the loop: effort backends get the reference, its rate and
 // the configured impedance gains plus the PID's effort; position backends the reference plus
-// the PID's correction. step() is real-time safe: no allocation, no exceptions, no I/O.
+// the PID's correction, at the joint's stiffness. step() is real-time safe: no allocation, no
+// exceptions, no I/O. Everything it needs of the set-up is in a ControllerModel, built once at
+// start-up; the controller keeps only state.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <string>
 
+#include <vector>
+
 #include "sketchbot/config/robot_config.hpp"
+#include "sketchbot/core/result.hpp"
 #include "sketchbot/hal/backend.hpp"
+#include "sketchbot/motion/geometry.hpp"
+#include "sketchbot/motion/log_format.hpp"
+#include "sketchbot/motion/timed_path.hpp"
 #include "sketchbot/rt/pid.hpp"
-#include "sketchbot/rt/timed_path.hpp"
 
 namespace sketchbot::rt {
 
-enum class Phase : std::uint8_t { approach, draw, ret, stop_lift, stop_hold, finished };
-const char* to_string(Phase p) noexcept;
+using motion::LogRecord;
+using motion::Phase;
+using motion::PathGeometry;
+using motion::PathSample;
+using motion::TimedPath;
 
 enum class StopReason : std::uint8_t {
   none,
@@ -47,28 +57,44 @@ const char* to_string(StopReason r) noexcept;
 /// The process exit code for a stop: 0 done, 3 signal, 4.. faults (docs/sketchd.md).
 int exit_code(StopReason r) noexcept;
 
-/// One log sample (the loop fills it, a non-real-time thread writes it).
-struct LogRecord {
-  double t_s = 0;
-  std::int32_t stroke = -1;
-  std::uint8_t pen_down = 0;
-  Phase phase = Phase::approach;
-  hal::Status status = hal::Status::ok;
-  std::array<double, hal::kMaxJoints> q_ref{};
-  std::array<double, hal::kMaxJoints> q{};
-  std::array<double, hal::kMaxJoints> effort{};
-  std::array<double, 3> p_ref_m{};   ///< reference pen position, table frame
-  std::array<double, 3> p_meas_m{};  ///< FK of the measured joints, table frame
+/// What the controller needs of one joint.
+struct ControlledJoint {
+  std::string name;
+  double min_rad = 0, max_rad = 0;
+  double max_speed_rad_s = 0;
+  PidGains pid;
+  bool held = true;     ///< not driven by the model: held at hold_rad
+  double hold_rad = 0;
+  double impedance_kp = 0, impedance_kd = 0;  ///< effort backends with an impedance law
+  double stiffness = 1.0;                     ///< position backends
+};
+
+/// The controller's immutable model of a set-up: joints, limits, gains, which joints the IK
+/// drives, the supervisor's thresholds. Built once at start-up.
+struct ControllerModel {
+  std::vector<ControlledJoint> joints;  ///< config order
+  std::array<int, 3> driven{};          ///< index of each driven joint (kDrivenJoints order)
+  double approach_speed_fraction = 0.25;
+  double tracking_error_rad = 0.15;
+  double limit_margin_rad = 0.02;
+  int feedback_timeout_cycles = 5;
+  double stop_lift_s = 0.5;
+  double stop_hold_s = 0.5;
+
+  /// From a set-up; fails when it has more joints than a backend can drive, or lacks a
+  /// driven joint.
+  static Result<ControllerModel> from(const config::RobotConfig& cfg);
 };
 
 class Controller {
  public:
-  Controller(const config::RobotConfig& cfg, const PathGeometry& g, const TimedPath& path,
+  /// All three must outlive the controller.
+  Controller(const ControllerModel& model, const PathGeometry& g, const TimedPath& path,
              hal::CommandInterface interface);
 
   /// Start-up, after the backend's first read: plans the approach and the return from the
   /// measured state. Fails (with the reason) when the state is not usable.
-  hal::StepResult start(const hal::JointState& s);
+  Result<> start(const hal::JointState& s);
 
   /// One cycle at controller time t_s (0 at start, dt_s after each cycle). Fills `cmd` and
   /// `rec`. Returns false once finished (the caller deactivates the backend). The first call
@@ -102,14 +128,13 @@ class Controller {
               std::array<double, hal::kMaxJoints>& q) const noexcept;
   Eigen::Vector3d table_of(const std::array<double, hal::kMaxJoints>& q) const noexcept;
 
-  const config::RobotConfig& cfg_;
+  const ControllerModel& m_;
   const PathGeometry& g_;
   const TimedPath& path_;
   hal::CommandInterface interface_;
   std::size_t n_ = 0;
   std::array<int, 3> driven_{};  ///< config index of each driven joint
   std::array<double, hal::kMaxJoints> hold_{};
-  std::array<bool, hal::kMaxJoints> held_{};
   std::array<Pid, hal::kMaxJoints> pid_{};
   Eigen::Matrix3d a_inv_ = Eigen::Matrix3d::Identity();  ///< robot → table
   Eigen::Vector3d t_ = Eigen::Vector3d::Zero();

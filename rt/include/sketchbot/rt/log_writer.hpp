@@ -1,6 +1,6 @@
 // The controller's log: a non-real-time thread empties the loop's SPSC ring into a CSV file
-// (written to FILE.tmp, renamed to FILE when closed), keeps the tracking-error statistics of
-// what it wrote, and draws a progress line on a terminal.
+// in the motion library's log format (written to FILE.tmp, renamed to FILE when closed), keeps
+// the tracking-error statistics of what it wrote, and draws a progress line on a terminal.
 #pragma once
 
 #include <atomic>
@@ -9,7 +9,8 @@
 #include <thread>
 #include <vector>
 
-#include "sketchbot/hal/spsc_ring.hpp"
+#include "sketchbot/core/spsc_ring.hpp"
+#include "sketchbot/core/result.hpp"
 #include "sketchbot/rt/controller.hpp"
 
 namespace sketchbot::rt {
@@ -24,14 +25,13 @@ struct TrackingStats {
 
 class LogWriter {
  public:
-  LogWriter(hal::SpscRing<LogRecord>& ring, std::vector<std::string> joint_names)
+  LogWriter(core::SpscRing<LogRecord>& ring, std::vector<std::string> joint_names)
       : ring_(ring), names_(std::move(joint_names)) {}
   ~LogWriter() { close(); }
 
   /// `path` may be empty (no file; statistics and progress only). `progress` draws a line on
   /// stderr (for terminals) with stroke k/n, percent of path time and the ETA.
-  bool open(const std::string& path, bool progress, int strokes, double total_s,
-            std::string& error);
+  Result<> open(const std::string& path, bool progress, int strokes, double total_s);
   /// Drains what is left, closes and renames the file. False when writing failed.
   bool close();
   [[nodiscard]] const TrackingStats& tracking() const { return tracking_; }
@@ -39,7 +39,7 @@ class LogWriter {
 
  private:
   void drain();
-  hal::SpscRing<LogRecord>& ring_;
+  core::SpscRing<LogRecord>& ring_;
   std::vector<std::string> names_;
   std::string path_;
   std::FILE* file_ = nullptr;

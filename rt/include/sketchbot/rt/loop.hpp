@@ -1,20 +1,28 @@
 // The hard loop: wait for the tick → read → controller step → write → stats and log.
 //
-// Real clock: clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME) to absolute deadlines,
-// `next += period` (no drift), EINTR retried. A cycle that ends after the next deadline is an
-// overrun: the loop stays on the same grid and skips the missed slots (counted), and a leaky
-// bucket (+1 per overrun, −fault_after/window_cycles per on-time cycle) makes it a fault when
-// full (loop.overrun). Virtual clock: no sleeping, the VirtualClock advances one period per
-// cycle (lock-step with the simulated backend). Log records go into an SPSC ring that a
-// writer thread empties; a full ring drops and counts, never blocks.
+// The backend's pacing() says who sets the tick (docs/architecture.md):
+//   sleep     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME) to absolute deadlines,
+//             `next += period` (no drift), EINTR retried. A cycle that ends after the next
+//             deadline is an overrun: the loop stays on the same grid and skips the missed
+//             slots (counted), and a leaky bucket (+1 per overrun, −fault_after/window_cycles
+//             per on-time cycle) makes it a fault when full (loop.overrun).
+//   lockstep  no sleeping: the virtual clock advances one period per cycle, in step with the
+//             simulated backend.
+//   hardware  read() blocks until the device's tick; the cycle's dt is the measured time
+//             since the previous tick (not necessarily the nominal period). A tick later than
+//             1.5 periods counts as an overrun, with the same bucket.
+// write()'s status is passed into the next cycle's step together with read()'s, so a failed
+// write stops the controller at once (backend fault: limp, then the caller deactivates). Log
+// records go into an SPSC ring that a writer thread empties; a full ring drops and counts,
+// never blocks.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
 
+#include "sketchbot/core/spsc_ring.hpp"
 #include "sketchbot/hal/backend.hpp"
 #include "sketchbot/hal/clock.hpp"
-#include "sketchbot/hal/spsc_ring.hpp"
 #include "sketchbot/rt/controller.hpp"
 #include "sketchbot/rt/timing.hpp"
 
@@ -22,8 +30,6 @@ namespace sketchbot::rt {
 
 struct LoopOptions {
   std::int64_t period_ns = 10'000'000;
-  bool real_clock = true;
-  hal::VirtualClock* virtual_clock = nullptr;  ///< advanced per cycle when !real_clock
   /// After this many cycles the loop asks the controller for a controlled stop (as a signal
   /// would) and runs until it has finished. 0 = no limit.
   std::uint64_t max_cycles = 0;
@@ -35,13 +41,18 @@ struct LoopResult {
   std::uint64_t cycles = 0;
   bool hit_cycle_limit = false;
   std::uint64_t log_dropped = 0;
+  std::uint64_t write_faults = 0;  ///< cycles whose write() said fault
+  /// Set (and nothing run) when the backend's pacing does not fit the clock: lockstep needs a
+  /// virtual clock, sleep a real one.
+  const char* refused = nullptr;
 };
 
-/// Runs until the controller finishes (or max_cycles). `stop` is polled each cycle (set it
-/// from a signal handler). The backend must be active; the caller deactivates it afterwards.
-/// Real-time safe inside: the loop body allocates nothing.
-LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, Controller& controller,
-                    LoopTiming& timing, hal::SpscRing<LogRecord>* log,
-                    const std::atomic<bool>& stop) noexcept;
+/// Runs until the controller finishes (or max_cycles). `clock` is the one the backend was
+/// built with. `stop` is polled each cycle (set it from a signal handler). The backend must be
+/// active; the caller deactivates it afterwards. Real-time safe inside: the loop body
+/// allocates nothing.
+LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clock,
+                    Controller& controller, LoopTiming& timing,
+                    core::SpscRing<LogRecord>* log, const std::atomic<bool>& stop) noexcept;
 
 }  // namespace sketchbot::rt

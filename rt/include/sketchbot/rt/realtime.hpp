@@ -7,18 +7,18 @@
 #include <vector>
 
 #include "sketchbot/config/robot_config.hpp"
+#include "sketchbot/core/result.hpp"
 
 namespace sketchbot::rt {
 
 struct RealtimeReport {
-  bool ok = true;                     ///< false: refused under policy `refuse`
   std::vector<std::string> applied;   ///< what took effect
   std::vector<std::string> warnings;  ///< what did not (policy `warn`)
-  std::string error;                  ///< why it stopped (policy `refuse`)
 };
 
-/// Applies the loop config to the calling thread.
-RealtimeReport apply_realtime(const config::LoopConfig& loop);
+/// Applies the loop config to the calling thread: what took effect and what did not, or why
+/// it stopped (a refusal under policy `refuse`).
+Result<RealtimeReport> apply_realtime(const config::LoopConfig& loop);
 
 /// Touches `bytes` of stack so the pages exist before the loop (no page faults in it).
 void prefault_stack(std::size_t bytes = 256 * 1024) noexcept;

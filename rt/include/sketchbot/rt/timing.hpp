@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "sketchbot/hal/backend.hpp"
+
 namespace sketchbot::rt {
 
 class Histogram {
@@ -46,15 +48,19 @@ class Histogram {
 struct LoopTiming {
   Histogram wake_latency;  ///< wake-up time − deadline
   Histogram compute;       ///< wake-up → commands written
+  Histogram tick_interval;  ///< hardware pacing: time between the device's ticks
   std::uint64_t cycles = 0;
   std::uint64_t overruns = 0;      ///< cycles that ended after the next deadline
   std::uint64_t missed_slots = 0;  ///< deadlines skipped to stay on the grid
   std::int64_t period_ns = 10'000'000;
   bool real_clock = true;
+  hal::Pacing pacing = hal::Pacing::sleep;
 
   /// cyclictest-like lines: "T: 0 ... C: cycles Min: Act: Avg: Max:" plus percentiles.
   [[nodiscard]] std::string summary() const;
   [[nodiscard]] std::string json() const;
+  /// "real", "virtual" or "hardware" (the device's tick).
+  [[nodiscard]] const char* clock_name() const noexcept;
 };
 
 }  // namespace sketchbot::rt

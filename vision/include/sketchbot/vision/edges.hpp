@@ -11,6 +11,8 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "sketchbot/core/result.hpp"
+
 namespace sketchbot::vision {
 
 struct EdgeOptions {
@@ -29,7 +31,7 @@ struct Edges {
 };
 
 /// Checks the options; returns a one-line reason or "".
-std::string check(const EdgeOptions& o);
+Result<> check(const EdgeOptions& o);
 
 /// Blur + Canny on an 8-bit grayscale image.
 Edges detect_edges(const cv::Mat& gray, const EdgeOptions& o);

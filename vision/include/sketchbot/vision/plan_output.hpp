@@ -7,21 +7,21 @@
 
 #include "sketchbot/config/robot_config.hpp"
 #include "sketchbot/kinematics/image_map.hpp"
-#include "sketchbot/rt/plan.hpp"
-#include "sketchbot/rt/timed_path.hpp"
+#include "sketchbot/motion/plan.hpp"
+#include "sketchbot/motion/timed_path.hpp"
 #include "sketchbot/vision/prepare.hpp"
 
 namespace sketchbot::vision {
 
 /// The prepared strokes as a plan: metres, table frame, the source image and the region.
-rt::Plan to_plan(const Prepared& p, const kinematics::TableRegion& region,
+motion::Plan to_plan(const Prepared& p, const kinematics::TableRegion& region,
                  const std::string& image_name, int width_px, int height_px);
 
 /// An SVG of the plan in millimetres (table x to the right, table y up, so the drawing reads
 /// as it will on the paper): the region's outline, a layer "pen-up" with the moves between
 /// strokes (dashed, from `home` to the first stroke and between strokes), and a layer
 /// "pen-down" with one path per stroke (`id="stroke-N"`, N from 1, as in the plan).
-std::string plan_svg(const rt::Plan& plan, const kinematics::TableRegion& region,
+std::string plan_svg(const motion::Plan& plan, const kinematics::TableRegion& region,
                      const std::optional<cv::Point2d>& home_m, const std::string& title);
 
 struct TimeEstimate {
@@ -37,15 +37,14 @@ struct TimeEstimate {
   bool joint_limits = false;  ///< the path was built with the arm's joint speed limits
 };
 
-/// The plan's path as sketchd will run it (rt::TimedPath): draw speed and acceleration with the
+/// The plan's path as sketchd will run it (motion::TimedPath): draw speed and acceleration with the
 /// junction-deviation corner rule, rest-to-rest pen-up moves at the travel limits over the lift
 /// height, and — with `geometry` — every block slowed until the joint speeds stay under their
 /// limits, exactly as sketchd builds it; without, the table frame alone over `lift_m`.
-std::optional<rt::TimedPath> plan_path(const rt::Plan& plan, const config::MotionConfig& motion,
-                                       const rt::PathGeometry* geometry, double lift_m,
-                                       std::string& error);
+Result<motion::TimedPath> plan_path(const motion::Plan& plan, const config::MotionConfig& limits,
+                                    const motion::PathGeometry* geometry, double lift_m);
 
 /// The time and lengths of that path, split by what the pen does.
-TimeEstimate estimate_time(const rt::TimedPath& path, bool joint_limits);
+TimeEstimate estimate_time(const motion::TimedPath& path, bool joint_limits);
 
 }  // namespace sketchbot::vision

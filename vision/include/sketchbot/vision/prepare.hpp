@@ -37,7 +37,7 @@ struct PrepareOptions {
 };
 
 /// Checks the options; returns a one-line reason or "".
-std::string check(const PrepareOptions& o);
+Result<> check(const PrepareOptions& o);
 
 struct StageTimes {
   double edges_ms = 0, trace_ms = 0, map_ms = 0, cleanup_ms = 0, order_ms = 0;
@@ -64,7 +64,7 @@ struct Prepared {
 
 /// The whole pipeline on an 8-bit grayscale image. Fails with a one-line reason for an empty
 /// image, bad options, a region the map refuses, or no edges (or nothing left to draw).
-std::optional<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o, std::string& error);
+Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o);
 
 /// Fraction of the Canny edge pixels within `radius_px` (chessboard distance, on the pixel
 /// lattice) of a pixel some stroke passes through, the strokes mapped back into the image.

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "sketchbot/config/diagnostics.hpp"
-#include "sketchbot/rt/plan.hpp"
+#include "sketchbot/motion/plan.hpp"
 
 namespace sketchbot::vision {
 
@@ -43,18 +43,18 @@ struct RunReport {
 /// Reads a sketchd log (docs/sketchd.md: the columns by name) against its plan. Every error names
 /// `log:line:column`; a log whose strokes the plan does not have, or whose pen-down reference
 /// leaves the planned stroke by more than 1 mm, is refused as another plan's.
-std::optional<RunReport> read_run_log(const std::string& path, const rt::Plan& plan,
+std::optional<RunReport> read_run_log(const std::string& path, const motion::Plan& plan,
                                       config::Diagnostics& diag);
 
 /// The overlay in millimetres: the region, the planned strokes (wide, light), the executed
 /// pen-down path (thin, dark) and the executed pen-up path (dashed), one layer each.
-std::string overlay_svg(const rt::Plan& plan, const RunReport& run, const std::string& title);
+std::string overlay_svg(const motion::Plan& plan, const RunReport& run, const std::string& title);
 
 /// The same as a PNG (OpenCV, `px_per_mm` pixels per millimetre, with a legend). Empty on
 /// failure to encode.
-std::string overlay_png(const rt::Plan& plan, const RunReport& run, double px_per_mm = 8);
+std::string overlay_png(const motion::Plan& plan, const RunReport& run, double px_per_mm = 8);
 
 /// The drawing region of a plan: its region_m, else its bounding box with a 5 mm margin.
-std::array<double, 4> plan_region(const rt::Plan& plan);
+std::array<double, 4> plan_region(const motion::Plan& plan);
 
 }  // namespace sketchbot::vision

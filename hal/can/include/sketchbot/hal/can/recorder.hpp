@@ -15,7 +15,7 @@
 #include "sketchbot/hal/backend.hpp"
 #include "sketchbot/hal/can/transport.hpp"
 #include "sketchbot/hal/clock.hpp"
-#include "sketchbot/hal/spsc_ring.hpp"
+#include "sketchbot/core/spsc_ring.hpp"
 
 namespace sketchbot::hal::can {
 
@@ -33,7 +33,7 @@ class CandumpRecorder {
   CandumpRecorder& operator=(const CandumpRecorder&) = delete;
 
   /// Start-up: creates (truncates) the file and starts the writer thread.
-  StepResult open(const std::string& path, std::string_view iface);
+  Result<> open(const std::string& path, std::string_view iface);
   /// Real-time safe. False when the ring was full (the record is lost and counted).
   bool record(const Frame& f, std::int64_t stamp_ns, char direction) noexcept {
     return ring_.push(TrafficRecord{stamp_ns, f, direction});
@@ -45,7 +45,7 @@ class CandumpRecorder {
 
  private:
   void drain(bool final);
-  SpscRing<TrafficRecord> ring_;
+  core::SpscRing<TrafficRecord> ring_;
   std::FILE* file_ = nullptr;
   char iface_[16] = {};
   std::thread writer_;

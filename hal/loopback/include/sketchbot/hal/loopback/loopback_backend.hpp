@@ -7,7 +7,8 @@
 // bus "<iface>" (e.g. vcan0): the same simulator on its own SocketCAN socket, served by a
 // thread of its own, and the backend on another socket: real kernel CAN, one process.
 // The simulator is reachable for fault injection (simulator(), before activate() or between
-// cycles on the in-process bus).
+// cycles on the in-process bus). Pacing: lockstep on the in-process bus under a virtual clock,
+// else sleep (the loop's own timer).
 #pragma once
 
 #include <atomic>
@@ -23,7 +24,7 @@
 #include "sketchbot/hal/can/socketcan_transport.hpp"
 #include "sketchbot/hal/clock.hpp"
 #include "sketchbot/hal/sim/actuator_sim.hpp"
-#include "sketchbot/hal/socketcan/mit_backend.hpp"
+#include "sketchbot/hal/mit/mit_backend.hpp"
 
 namespace sketchbot::hal {
 
@@ -47,18 +48,23 @@ class LoopbackBackend final : public Backend {
   [[nodiscard]] CommandInterface command_interface() const noexcept override {
     return CommandInterface::effort;
   }
-  [[nodiscard]] bool owns_clock() const noexcept override { return false; }
+  [[nodiscard]] Pacing pacing() const noexcept override {
+    return opt_.bus == "inprocess" && clock_.is_virtual() ? Pacing::lockstep : Pacing::sleep;
+  }
 
-  StepResult configure() override;
-  StepResult activate() override;
-  Status read(JointState& state) noexcept override {
-    return mit_ ? mit_->read(state) : Status::fault;
+  Result<> configure() override;
+  Result<> activate() override;
+  Status read(JointState& state, const Tick& tick) noexcept override {
+    return mit_ ? mit_->read(state, tick) : Status::fault;
   }
-  Status write(const JointCommand& command) noexcept override {
-    return mit_ ? mit_->write(command) : Status::fault;
+  Status write(const JointCommand& command, const Tick& tick) noexcept override {
+    return mit_ ? mit_->write(command, tick) : Status::fault;
   }
-  StepResult deactivate() override;
+  Result<> deactivate() override;
   void close() noexcept override;
+  [[nodiscard]] BackendReport report() const override {
+    return mit_ ? mit_->report() : BackendReport{};
+  }
 
   /// After configure().
   [[nodiscard]] MitCanBackend& mit() noexcept { return *mit_; }

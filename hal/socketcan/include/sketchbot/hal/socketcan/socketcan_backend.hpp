@@ -8,13 +8,13 @@
 #include "sketchbot/hal/can/recorder.hpp"
 #include "sketchbot/hal/can/socketcan_transport.hpp"
 #include "sketchbot/hal/clock.hpp"
-#include "sketchbot/hal/socketcan/mit_backend.hpp"
+#include "sketchbot/hal/mit/mit_backend.hpp"
 
 namespace sketchbot::hal {
 
 class SocketCanBackend final : public Backend {
  public:
-  /// `clock` stamps the candump log; it must outlive the backend.
+  /// `clock` keeps the reply deadlines and stamps the candump log; it must outlive the backend.
   SocketCanBackend(std::string iface, MitBackendOptions options, std::string record_candump,
                    const Clock& clock);
   ~SocketCanBackend() override { close(); }
@@ -24,21 +24,24 @@ class SocketCanBackend final : public Backend {
   [[nodiscard]] CommandInterface command_interface() const noexcept override {
     return CommandInterface::effort;
   }
-  [[nodiscard]] bool owns_clock() const noexcept override { return false; }
+  [[nodiscard]] Pacing pacing() const noexcept override { return Pacing::sleep; }
 
-  StepResult configure() override;
-  StepResult activate() override {
+  Result<> configure() override;
+  Result<> activate() override {
     return mit_ ? mit_->activate()
-                : StepResult::failure("socketcan: activate() before configure()");
+                : fail("socketcan: activate() before configure()");
   }
-  Status read(JointState& state) noexcept override {
-    return mit_ ? mit_->read(state) : Status::fault;
+  Status read(JointState& state, const Tick& tick) noexcept override {
+    return mit_ ? mit_->read(state, tick) : Status::fault;
   }
-  Status write(const JointCommand& command) noexcept override {
-    return mit_ ? mit_->write(command) : Status::fault;
+  Status write(const JointCommand& command, const Tick& tick) noexcept override {
+    return mit_ ? mit_->write(command, tick) : Status::fault;
   }
-  StepResult deactivate() override { return mit_ ? mit_->deactivate() : StepResult::success(); }
+  Result<> deactivate() override { return mit_ ? mit_->deactivate() : ok(); }
   void close() noexcept override;
+  [[nodiscard]] BackendReport report() const override {
+    return mit_ ? mit_->report() : BackendReport{};
+  }
 
   /// After configure().
   [[nodiscard]] MitCanBackend& mit() noexcept { return *mit_; }

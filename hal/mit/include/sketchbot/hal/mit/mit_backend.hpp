@@ -1,4 +1,5 @@
-// The `socketcan` backend: N MIT-protocol actuators on one CAN transport.
+// N MIT-protocol actuators on one CAN transport (any: SocketCAN, the in-process bus, a
+// recording wrapper). The `socketcan` and `loopback` backends are this over their transports.
 //
 // Per joint: a CAN id, the id its replies come back on, direction, gear ratio, offset, the
 // actuator's ranges and reply variant. Joint ↔ actuator (the actuator's output shaft):
@@ -15,7 +16,8 @@
 //
 // activate() enters motor mode (0xFC) joint by joint and needs every reply; deactivate()
 // exits it (0xFD) on all joints and reports those that did not confirm.
-// read()/write() are real-time safe (the waits are this backend's own I/O).
+// read()/write() are real-time safe (the waits are this backend's own I/O). Reply deadlines
+// are kept on the clock the backend is given (the loop's).
 #pragma once
 
 #include <array>
@@ -27,6 +29,7 @@
 #include "sketchbot/hal/can/bus_load.hpp"
 #include "sketchbot/hal/can/mit_codec.hpp"
 #include "sketchbot/hal/can/transport.hpp"
+#include "sketchbot/hal/clock.hpp"
 
 namespace sketchbot::hal {
 
@@ -87,26 +90,30 @@ struct MitBusHealth {
 
 class MitCanBackend final : public Backend {
  public:
-  /// The transport must outlive the backend and have filters passing the reply ids (and
-  /// error frames).
-  MitCanBackend(std::string name, MitBackendOptions options, can::Transport& transport);
+  /// The transport and the clock must outlive the backend; the transport's filters pass the
+  /// reply ids (and error frames). `pacing` is what the transport allows: lockstep on an
+  /// in-process bus under a virtual clock, else sleep.
+  MitCanBackend(std::string name, MitBackendOptions options, can::Transport& transport,
+                const Clock& clock, Pacing pacing = Pacing::sleep);
 
   [[nodiscard]] std::string_view name() const noexcept override { return name_; }
   [[nodiscard]] std::size_t joint_count() const noexcept override { return n_; }
   [[nodiscard]] CommandInterface command_interface() const noexcept override {
     return CommandInterface::effort;
   }
-  [[nodiscard]] bool owns_clock() const noexcept override { return false; }
+  [[nodiscard]] Pacing pacing() const noexcept override { return pacing_; }
 
-  StepResult configure() override;
-  StepResult activate() override;
-  Status read(JointState& state) noexcept override;
-  Status write(const JointCommand& command) noexcept override;
-  StepResult deactivate() override;
+  Result<> configure() override;
+  Result<> activate() override;
+  Status read(JointState& state, const Tick& tick) noexcept override;
+  Status write(const JointCommand& command, const Tick& tick) noexcept override;
+  Result<> deactivate() override;
   void close() noexcept override {}
+  /// The fault (describe_fault()), the bus load line, and the bus and per-joint counters.
+  [[nodiscard]] BackendReport report() const override;
 
   /// Start-up tool: zero joint i's position where it stands (exit motor mode, then 0xFE).
-  StepResult set_zero(std::size_t joint);
+  Result<> set_zero(std::size_t joint);
 
   [[nodiscard]] MitFault fault() const noexcept { return fault_; }
   /// The joint the fault concerns, or -1.
@@ -124,11 +131,13 @@ class MitCanBackend final : public Backend {
   void latch(MitFault f, int joint) noexcept;
   /// Sends `frames_` of the joints in `slot` and waits for their replies.
   void exchange(const std::vector<std::size_t>& slot, std::int64_t timeout_ns) noexcept;
-  StepResult special_all(can::MitSpecial s, const char* what);
+  Result<> special_all(can::MitSpecial s, const char* what);
 
   std::string name_;
   MitBackendOptions opt_;
   can::Transport& tx_;
+  const Clock& clock_;
+  Pacing pacing_;
   std::size_t n_ = 0;
   std::vector<std::vector<std::size_t>> slots_;  // built by configure()
   std::array<can::Frame, kMaxJoints> frames_{};

@@ -1,11 +1,11 @@
-#include "sketchbot/rt/timed_path.hpp"
+#include "sketchbot/motion/timed_path.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "sketchbot/kinematics/ik.hpp"
 
-namespace sketchbot::rt {
+namespace sketchbot::motion {
 
 using Eigen::Vector3d;
 using kinematics::DrivenJoints;
@@ -23,33 +23,6 @@ const char* to_string(SegmentKind k) noexcept {
       return "lower";
   }
   return "?";
-}
-
-std::optional<PathGeometry> path_geometry(const config::RobotConfig& cfg, std::string& error) {
-  auto arm = kinematics::ArmModel::from_config(cfg, error);
-  if (!arm) return std::nullopt;
-  const kinematics::CalibrationResult cal = kinematics::calibration_from_config(cfg.calibration);
-  if (cal.status != kinematics::CalibrationStatus::ok) {
-    error = "calibration: " + cal.message;
-    return std::nullopt;
-  }
-  PathGeometry g{*arm, cal.map, cfg.table.drawing_height_m, cfg.table.pen_up_lift_m, {}};
-  for (int i = 0; i < 3; ++i) {
-    const config::JointConfig* j = cfg.joint(config::kDrivenJoints[i]);
-    if (j == nullptr) {
-      error = "joint ";
-      error += config::kDrivenJoints[static_cast<std::size_t>(i)];
-      error += " is missing";
-      return std::nullopt;
-    }
-    g.max_speed_rad_s[static_cast<std::size_t>(i)] = j->max_speed_rad_s;
-  }
-  return g;
-}
-
-IkStatus table_ik(const PathGeometry& g, const Vector3d& p_table_m, const DrivenJoints& seed,
-                  DrivenJoints& q) noexcept {
-  return kinematics::ik(g.arm, g.table_to_robot.apply(p_table_m), seed, q);
 }
 
 void Segment::at(double tau, double& d, double& v) const noexcept {
@@ -194,24 +167,20 @@ double joint_speed_ratio(const std::vector<Segment>& block, const PathGeometry& 
 
 }  // namespace
 
-std::optional<TimedPath> TimedPath::build(const Plan& plan, const config::MotionConfig& motion,
-                                          const PathGeometry& g, std::string& error) {
-  return build_impl(plan, motion, &g, g.drawing_height_m, g.lift_m, error);
+Result<TimedPath> TimedPath::build(const Plan& plan, const config::MotionConfig& motion,
+                                   const PathGeometry& g) {
+  return build_impl(plan, motion, &g, g.drawing_height_m, g.lift_m);
 }
 
-std::optional<TimedPath> TimedPath::build_planar(const Plan& plan,
-                                                 const config::MotionConfig& motion, double lift_m,
-                                                 std::string& error) {
-  return build_impl(plan, motion, nullptr, 0.0, lift_m, error);
+Result<TimedPath> TimedPath::build_planar(const Plan& plan, const config::MotionConfig& motion,
+                                          double lift_m) {
+  return build_impl(plan, motion, nullptr, 0.0, lift_m);
 }
 
-std::optional<TimedPath> TimedPath::build_impl(const Plan& plan, const config::MotionConfig& motion,
-                                               const PathGeometry* g, double z, double lift_m,
-                                               std::string& error) {
-  if (plan.strokes.empty()) {
-    error = "the plan has no strokes";
-    return std::nullopt;
-  }
+Result<TimedPath> TimedPath::build_impl(const Plan& plan, const config::MotionConfig& motion,
+                                        const PathGeometry* g, double z, double lift_m) {
+  if (plan.strokes.empty()) return fail("the plan has no strokes");
+  std::string error;
   const double up = z + lift_m;
   auto at = [](const std::array<double, 2>& xy, double height) {
     return Vector3d(xy[0], xy[1], height);
@@ -258,22 +227,19 @@ std::optional<TimedPath> TimedPath::build_impl(const Plan& plan, const config::M
                        at(st.points_m.front(), up)});
     }
     moves.push_back({SegmentKind::lower, si, at(st.points_m.front(), up), start});
-    if (!append([&](Limits l) { return pen_up_block(moves, l); }, travel)) return std::nullopt;
+    if (!append([&](Limits l) { return pen_up_block(moves, l); }, travel)) return fail(error);
     std::vector<Vector3d> pts;
     for (const auto& xy : st.points_m) pts.push_back(at(xy, z));
     if (!append([&](Limits l) { return draw_block(pts, si, l, motion.junction_deviation_m); },
                 draw)) {
-      return std::nullopt;
+      return fail(error);
     }
   }
   const Vector3d last = at(plan.strokes.back().points_m.back(), z);
   const std::vector<Move> final_lift = {
       {SegmentKind::lift, path.strokes_ - 1, last, at(plan.strokes.back().points_m.back(), up)}};
-  if (!append([&](Limits l) { return pen_up_block(final_lift, l); }, travel)) return std::nullopt;
-  if (path.segments_.empty()) {
-    error = "every stroke of the plan has zero length";
-    return std::nullopt;
-  }
+  if (!append([&](Limits l) { return pen_up_block(final_lift, l); }, travel)) return fail(error);
+  if (path.segments_.empty()) return fail("every stroke of the plan has zero length");
   path.duration_s_ = t;
   return path;
 }
@@ -315,4 +281,4 @@ PathSample TimedPath::sample(double t) const noexcept {
   return out;
 }
 
-}  // namespace sketchbot::rt
+}  // namespace sketchbot::motion

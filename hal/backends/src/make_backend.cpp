@@ -1,4 +1,4 @@
-#include "sketchbot/hal/make_backend.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -89,8 +89,35 @@ std::vector<sim::SimJoint> sim_joints(const config::RobotConfig& cfg) {
   return out;
 }
 
-std::unique_ptr<Backend> make_backend(const config::RobotConfig& cfg, const Clock& clock,
-                                      std::string& error) {
+MockOptions mock_options(const config::RobotConfig& cfg) {
+  const config::MockBackendConfig& m = cfg.backend.mock;
+  MockOptions o;
+  for (std::size_t i = 0; i < cfg.joints.size(); ++i) {
+    const config::JointConfig& j = cfg.joints[i];
+    o.joint_names.push_back(j.name);
+    if (i < kMaxJoints) {
+      o.initial_position_rad[i] = std::clamp(j.hold_rad.value_or(0.0), j.min_rad, j.max_rad);
+    }
+  }
+  auto ns = [](double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); };
+  o.interface = m.position_interface ? CommandInterface::position : CommandInterface::effort;
+  o.hardware_pacing = m.hardware_pacing;
+  o.tick_ns = ns(m.tick_s);
+  o.tick_jitter_ns = ns(m.tick_jitter_s);
+  o.write_delay_ns = ns(m.write_delay_s);
+  o.delay_from_cycle = static_cast<std::uint64_t>(m.delay_from_cycle);
+  o.delay_cycles = static_cast<std::uint64_t>(m.delay_cycles);
+  o.drop_from_cycle = m.drop_from_cycle;
+  o.drop_cycles = static_cast<std::uint64_t>(m.drop_cycles);
+  o.drop_every = static_cast<std::uint64_t>(m.drop_every);
+  o.read_fault_at_cycle = m.read_fault_at_cycle;
+  o.write_fault_at_cycle = m.write_fault_at_cycle;
+  o.fail_activate = m.fail_activate;
+  o.fail_deactivate = m.fail_deactivate;
+  return o;
+}
+
+Result<std::unique_ptr<Backend>> make_backend(const config::RobotConfig& cfg, Clock& clock) {
   switch (cfg.backend.type) {
     case config::BackendType::loopback: {
       LoopbackOptions o;
@@ -99,19 +126,20 @@ std::unique_ptr<Backend> make_backend(const config::RobotConfig& cfg, const Cloc
       o.sim_substep_s = cfg.backend.sim_substep_s;
       o.bus = cfg.backend.loopback_bus;
       o.record_candump = cfg.backend.record_candump;
-      return std::make_unique<LoopbackBackend>(std::move(o), clock);
+      return std::unique_ptr<Backend>(std::make_unique<LoopbackBackend>(std::move(o), clock));
     }
     case config::BackendType::socketcan:
-      return std::make_unique<SocketCanBackend>(cfg.backend.socketcan_interface, mit_options(cfg),
-                                                cfg.backend.record_candump, clock);
+      return std::unique_ptr<Backend>(
+          std::make_unique<SocketCanBackend>(cfg.backend.socketcan_interface, mit_options(cfg),
+                                             cfg.backend.record_candump, clock));
+    case config::BackendType::mock:
+      return std::unique_ptr<Backend>(std::make_unique<MockBackend>(mock_options(cfg), clock));
     case config::BackendType::nao:
-      error = cfg.source_file +
-              ": backend 'nao' (DCM / LoLA) is not part of this build yet; use loopback or "
-              "socketcan";
-      return nullptr;
+      return fail(cfg.source_file +
+                  ": backend 'nao' (DCM / LoLA) is not part of this build yet; use loopback, "
+                  "socketcan or mock");
   }
-  error = "unknown backend";
-  return nullptr;
+  return fail("unknown backend");
 }
 
 }  // namespace sketchbot::hal

@@ -13,17 +13,15 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include "sketchbot/config/robot_config.hpp"
-#include "sketchbot/kinematics/arm_model.hpp"
-#include "sketchbot/kinematics/calibration.hpp"
-#include "sketchbot/kinematics/ik.hpp"
-#include "sketchbot/rt/plan.hpp"
+#include "sketchbot/core/result.hpp"
+#include "sketchbot/motion/geometry.hpp"
+#include "sketchbot/motion/plan.hpp"
 
-namespace sketchbot::rt {
+namespace sketchbot::motion {
 
 enum class SegmentKind : std::uint8_t { draw, lift, travel, lower };
 const char* to_string(SegmentKind k) noexcept;
@@ -53,33 +51,17 @@ struct PathSample {
   bool done = false;  ///< t at or past the end: the last point, at rest
 };
 
-/// The robot-side geometry a path needs: the arm, the table→robot map, the joint limits.
-struct PathGeometry {
-  kinematics::ArmModel arm;
-  kinematics::AffineMap table_to_robot;
-  double drawing_height_m = 0;
-  double lift_m = 0;
-  std::array<double, 3> max_speed_rad_s{};  ///< driven joints
-};
-/// From a config: the model, the calibration (fitted if given as point pairs), the heights.
-std::optional<PathGeometry> path_geometry(const config::RobotConfig& cfg, std::string& error);
-
-/// Joint angles (driven joints) of a table-frame pen position, or the IK status.
-kinematics::IkStatus table_ik(const PathGeometry& g, const Eigen::Vector3d& p_table_m,
-                              const kinematics::DrivenJoints& seed,
-                              kinematics::DrivenJoints& q) noexcept;
-
 class TimedPath {
  public:
   /// Builds the path. Fails with a message for an empty plan, or when slowing a block for the
   /// joint speed limits does not converge (IK failures are preflight's to report).
-  static std::optional<TimedPath> build(const Plan& plan, const config::MotionConfig& motion,
-                                        const PathGeometry& geometry, std::string& error);
+  static Result<TimedPath> build(const Plan& plan, const config::MotionConfig& motion,
+                                 const PathGeometry& geometry);
 
   /// The same in the table frame alone (no arm): the joint speed limits are not applied. The
   /// drawing-time estimate of an offline plan without a robot set-up.
-  static std::optional<TimedPath> build_planar(const Plan& plan, const config::MotionConfig& motion,
-                                               double lift_m, std::string& error);
+  static Result<TimedPath> build_planar(const Plan& plan, const config::MotionConfig& motion,
+                                        double lift_m);
 
   [[nodiscard]] double duration_s() const noexcept { return duration_s_; }
   [[nodiscard]] const std::vector<Segment>& segments() const noexcept { return segments_; }
@@ -94,9 +76,8 @@ class TimedPath {
   PathSample sample(double t_s) const noexcept;
 
  private:
-  static std::optional<TimedPath> build_impl(const Plan& plan, const config::MotionConfig& motion,
-                                             const PathGeometry* g, double z, double lift_m,
-                                             std::string& error);
+  static Result<TimedPath> build_impl(const Plan& plan, const config::MotionConfig& motion,
+                                      const PathGeometry* g, double z, double lift_m);
   std::vector<Segment> segments_;
   double duration_s_ = 0;
   double down_m_ = 0, up_m_ = 0;
@@ -104,4 +85,4 @@ class TimedPath {
   mutable std::size_t cursor_ = 0;
 };
 
-}  // namespace sketchbot::rt
+}  // namespace sketchbot::motion

@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <memory>
 
-namespace sketchbot::hal {
+namespace sketchbot::core {
 
 template <class T>
 class SpscRing {
@@ -60,4 +60,4 @@ class SpscRing {
   alignas(64) std::atomic<std::uint64_t> dropped_{0};
 };
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::core

@@ -1,4 +1,4 @@
-#include "sketchbot/rt/sketchd_cli.hpp"
+#include "sketchd/sketchd_cli.hpp"
 
 #include <unistd.h>
 
@@ -11,18 +11,17 @@
 
 #include "common/cli_support.hpp"
 #include "sketchbot/config/loader.hpp"
-#include "sketchbot/hal/loopback/loopback_backend.hpp"
-#include "sketchbot/hal/make_backend.hpp"
-#include "sketchbot/hal/socketcan/socketcan_backend.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/motion/geometry.hpp"
+#include "sketchbot/motion/plan.hpp"
+#include "sketchbot/motion/preflight.hpp"
+#include "sketchbot/motion/timed_path.hpp"
 #include "sketchbot/rt/controller.hpp"
 #include "sketchbot/rt/log_writer.hpp"
 #include "sketchbot/rt/loop.hpp"
-#include "sketchbot/rt/plan.hpp"
-#include "sketchbot/rt/preflight.hpp"
-#include "sketchbot/rt/realtime.hpp"
-#include "sketchbot/rt/timed_path.hpp"
+#include "sketchbot/rt/session.hpp"
 
-namespace sketchbot::rt {
+namespace sketchbot::tools {
 
 std::string_view sketchd_usage() {
   return "usage: sketchd --config FILE --check\n"
@@ -130,10 +129,8 @@ extern "C" void on_stop_signal(int) {
   g_stop.store(true, std::memory_order_relaxed);
 }
 
-const hal::MitCanBackend* mit_of(hal::Backend& b) {
-  if (auto* l = dynamic_cast<hal::LoopbackBackend*>(&b)) return &l->mit();
-  if (auto* s = dynamic_cast<hal::SocketCanBackend*>(&b)) return &s->mit();
-  return nullptr;
+void report_backend(const hal::BackendReport& r, bool with_fault) {
+  if (with_fault && !r.fault.empty()) std::printf("sketchd: backend: %s\n", r.fault.c_str());
 }
 
 }  // namespace
@@ -147,40 +144,39 @@ int run_sketchd(const SketchdOptions& options) {
     std::puts("sketchd " SKETCHBOT_VERSION);
     return 0;
   }
-  auto cfg = tools::load_config_or_report(options.config_path);
+  auto cfg = load_config_or_report(options.config_path);
   if (!cfg) return 1;
   if (options.plan_path.empty()) {
     std::printf("%s\n", config::summary(*cfg).c_str());
     return 0;
   }
   config::Diagnostics pdiag(options.plan_path);
-  auto plan = load_plan(options.plan_path, pdiag);
+  auto plan = motion::load_plan(options.plan_path, pdiag);
   if (!plan) {
     std::fputs(pdiag.format_all().c_str(), stderr);
     return 1;
   }
-  std::string error;
-  auto geometry = path_geometry(*cfg, error);
+  auto geometry = motion::path_geometry(*cfg);
   if (!geometry) {
-    std::fprintf(stderr, "%s: %s\n", cfg->source_file.c_str(), error.c_str());
+    std::fprintf(stderr, "%s: %s\n", cfg->source_file.c_str(), geometry.error().c_str());
     return 1;
   }
-  auto path = TimedPath::build(*plan, cfg->motion, *geometry, error);
+  auto path = motion::TimedPath::build(*plan, cfg->motion, *geometry);
   if (!path) {
-    std::fprintf(stderr, "%s: %s\n", plan->source_file.c_str(), error.c_str());
+    std::fprintf(stderr, "%s: %s\n", plan->source_file.c_str(), path.error().c_str());
     return 1;
   }
-  const PreflightResult pf = preflight(*plan, *path, *geometry, cfg->loop.period_s);
-  if (!pf.ok) {
-    std::fprintf(stderr, "sketchd: preflight failed: %s\n", pf.message.c_str());
+  const auto pf = motion::preflight(*plan, *path, *geometry, cfg->loop.period_s);
+  if (!pf) {
+    std::fprintf(stderr, "sketchd: preflight failed: %s\n", pf.error().c_str());
     return 1;
   }
   std::printf(
       "%s: %zu strokes, %zu points; path %.2f s, pen down %.1f mm, pen up %.1f mm; preflight ok "
       "(%zu samples, peak joint speed %.0f %% of its limit)\n",
       plan->source_file.c_str(), plan->strokes.size(), plan->point_count(), path->duration_s(),
-      path->pen_down_length_m() * 1e3, path->pen_up_length_m() * 1e3, pf.samples,
-      pf.peak_speed_ratio * 100);
+      path->pen_down_length_m() * 1e3, path->pen_up_length_m() * 1e3, pf->samples,
+      pf->peak_speed_ratio * 100);
   if (options.check_only) return 0;
   // Output folders are created; the files themselves appear only when complete.
   for (const std::string* out : {&options.log_path, &options.stats_path}) {
@@ -193,109 +189,85 @@ int run_sketchd(const SketchdOptions& options) {
       return 1;
     }
   }
+  auto model = rt::ControllerModel::from(*cfg);
+  if (!model) {
+    std::fprintf(stderr, "%s: %s\n", cfg->source_file.c_str(), model.error().c_str());
+    return 1;
+  }
 
-  // Start-up: backend, real-time settings, log.
+  // The backend on the chosen clock: virtual (lock-step) or the real monotonic one.
   const bool real =
       options.real_clock.value_or(cfg->loop.clock != config::ClockMode::virtual_clock);
-  if (!real && !(cfg->backend.type == config::BackendType::loopback &&
-                 cfg->backend.loopback_bus == "inprocess")) {
-    std::fprintf(stderr,
-                 "sketchd: --clock virtual needs the loopback backend on the in-process bus\n");
-    return 2;
-  }
   hal::MonotonicClock monotonic;
   hal::VirtualClock virtual_clock;
-  const hal::Clock& clock = real ? static_cast<const hal::Clock&>(monotonic) : virtual_clock;
-  auto backend = hal::make_backend(*cfg, clock, error);
+  hal::Clock& clock = real ? static_cast<hal::Clock&>(monotonic) : virtual_clock;
+  auto backend = hal::make_backend(*cfg, clock);
   if (!backend) {
-    std::fprintf(stderr, "sketchd: %s\n", error.c_str());
+    std::fprintf(stderr, "sketchd: %s\n", backend.error().c_str());
     return 1;
   }
-  if (hal::StepResult r = backend->configure(); !r.ok) {
-    std::fprintf(stderr, "sketchd: backend: %s\n", r.message.c_str());
-    return 1;
+  if (!real && (*backend)->pacing() != hal::Pacing::lockstep &&
+      (*backend)->pacing() != hal::Pacing::hardware) {
+    std::fprintf(stderr,
+                 "sketchd: --clock virtual needs the loopback backend on the in-process bus (or "
+                 "the mock backend)\n");
+    return 2;
   }
-  const RealtimeReport rt = apply_realtime(cfg->loop);
-  for (const std::string& w : rt.warnings)
-    std::fprintf(stderr, "sketchd: warning: %s\n", w.c_str());
-  if (!rt.ok) {
-    std::fprintf(stderr, "sketchd: %s\n", rt.error.c_str());
-    backend->close();
-    return 1;
-  }
-  // Everything that takes time is ready before the actuators are energised: between
-  // activate() and the first cycle they hold no position.
-  hal::SpscRing<LogRecord> ring(8192);
-  std::vector<std::string> names;
-  for (const auto& j : cfg->joints) names.push_back(j.name);
-  Controller controller(*cfg, *geometry, *path, backend->command_interface());
-  LogWriter writer(ring, names);
-  if (hal::StepResult r = backend->activate(); !r.ok) {
-    std::fprintf(stderr, "sketchd: backend: %s\n", r.message.c_str());
-    backend->deactivate();
-    backend->close();
-    return 1;
-  }
-  hal::JointState state;
-  hal::Status st = backend->read(state);
-  hal::StepResult started = st == hal::Status::fault
-                                ? hal::StepResult::failure("the backend's first read failed")
-                                : controller.start(state);
-  if (started.ok && !writer.open(options.log_path, isatty(2) == 1, path->stroke_count(),
-                                 controller.total_time_s(), error)) {
-    started = hal::StepResult::failure(error);
-  }
-  if (!started.ok) {
-    std::fprintf(stderr, "sketchd: %s\n", started.message.c_str());
-    backend->deactivate();
-    backend->close();
-    return 1;
-  }
+  // A signal from here on is a controlled stop: the handlers are in place before activate().
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
 
-  LoopTiming timing;
-  LoopOptions lo;
+  core::SpscRing<motion::LogRecord> ring(8192);
+  std::vector<std::string> names;
+  for (const auto& j : cfg->joints) names.push_back(j.name);
+  rt::Controller controller(*model, *geometry, *path, (*backend)->command_interface());
+  rt::LogWriter writer(ring, names);
+  rt::LoopTiming timing;
+  rt::LoopOptions lo;
   lo.period_ns = static_cast<std::int64_t>(cfg->loop.period_s * 1e9 + 0.5);
-  lo.real_clock = real;
-  lo.virtual_clock = &virtual_clock;
   lo.overrun_fault_after = cfg->loop.overrun.fault_after;
   lo.overrun_window_cycles = cfg->loop.overrun.window_cycles;
   lo.max_cycles = options.cycles;  // then a controlled stop, as for a signal
-  const LoopResult result = run_loop(lo, *backend, controller, timing, &ring, g_stop);
-
-  // Stiffness off, whatever happened.
-  const hal::StepResult off = backend->deactivate();
+  rt::SessionSteps steps;
+  steps.realtime_applied = [](const rt::RealtimeReport& r) {
+    for (const std::string& w : r.warnings) std::fprintf(stderr, "sketchd: warning: %s\n", w.c_str());
+  };
+  steps.started = [&]() -> Result<> {
+    return writer.open(options.log_path, isatty(2) == 1, path->stroke_count(),
+                       controller.total_time_s());
+  };
+  const rt::SessionResult run = rt::run_session(
+      {**backend, clock, cfg->loop, lo, controller, timing, &ring, g_stop}, steps);
+  if (!run.ran) {
+    std::fprintf(stderr, "sketchd: %s\n", run.startup.error().c_str());
+    report_backend(run.backend, true);
+    if (!run.deactivated) std::fprintf(stderr, "sketchd: %s\n", run.deactivated.error().c_str());
+    return 1;
+  }
   const bool log_ok = writer.close();
-  StopReason reason = controller.reason();
-  if (result.hit_cycle_limit && reason == StopReason::signal && !g_stop)
-    reason = StopReason::cycle_limit;
+  const rt::LoopResult& result = run.loop;
+  rt::StopReason reason = controller.reason();
+  if (result.hit_cycle_limit && reason == rt::StopReason::signal && !g_stop)
+    reason = rt::StopReason::cycle_limit;
   std::printf("sketchd: %s after %llu cycles (%.2f s of controller time)\n",
-              reason == StopReason::cycle_limit ? to_string(reason) : controller.describe().c_str(),
+              reason == rt::StopReason::cycle_limit ? rt::to_string(reason)
+                                                    : controller.describe().c_str(),
               static_cast<unsigned long long>(result.cycles),
               static_cast<double>(result.cycles) * cfg->loop.period_s);
-  if (reason == StopReason::backend_fault) {
-    if (const auto* mit = mit_of(*backend))
-      std::printf("sketchd: backend: %s\n", mit->describe_fault().c_str());
-  }
+  report_backend(run.backend, reason == rt::StopReason::backend_fault);
   std::fputs(timing.summary().c_str(), stdout);
-  const TrackingStats& tr = writer.tracking();
+  const rt::TrackingStats& tr = writer.tracking();
   std::printf("tracking (pen down, table frame): RMS %.3f mm, max %.3f mm over %llu samples\n",
               tr.rms_m() * 1e3, tr.max_m * 1e3,
               static_cast<unsigned long long>(tr.pen_down_samples));
-  if (const auto* mit = mit_of(*backend)) {
-    const auto& load = mit->bus_health().load;
-    std::printf("bus: load mean %.1f %%, max %.1f %% of %.0f kbit/s\n", load.mean_percent(),
-                load.max_percent(), cfg->backend.bitrate_bit_s / 1e3);
-  }
+  for (const std::string& line : run.backend.lines) std::printf("%s\n", line.c_str());
   if (result.log_dropped > 0) {
     std::fprintf(stderr, "sketchd: warning: %llu log records dropped (ring full)\n",
                  static_cast<unsigned long long>(result.log_dropped));
   }
-  if (!off.ok) std::fprintf(stderr, "sketchd: deactivate: %s\n", off.message.c_str());
-  backend->close();
+  if (!run.deactivated) std::fprintf(stderr, "sketchd: %s\n", run.deactivated.error().c_str());
   if (!log_ok)
     std::fprintf(stderr, "sketchd: %s: writing the log failed\n", options.log_path.c_str());
   if (!options.stats_path.empty()) {
@@ -303,21 +275,26 @@ int run_sketchd(const SketchdOptions& options) {
     std::string json = timing.json();
     while (!json.empty() && json.back() == '\n') json.pop_back();
     if (!json.empty() && json.back() == '}') json.pop_back();  // the object stays open
-    tools::appendf(json,
-                   ",\n \"reason\": \"%s\", \"exit_code\": %d, \"tracking_rms_mm\": %.4f, "
-                   "\"tracking_max_mm\": %.4f,\n",
-                   to_string(reason), exit_code(reason), tr.rms_m() * 1e3, tr.max_m * 1e3);
-    json += " \"config\": " + tools::json_quote(options.config_path) +
-            ", \"plan\": " + tools::json_quote(options.plan_path) + "}\n";
-    if (const std::string err = tools::write_file_atomically(options.stats_path, json);
-        !err.empty()) {
-      std::fprintf(stderr, "sketchd: %s\n", err.c_str());
+    appendf(json,
+            ",\n \"reason\": \"%s\", \"exit_code\": %d, \"tracking_rms_mm\": %.4f, "
+            "\"tracking_max_mm\": %.4f,\n",
+            rt::to_string(reason), rt::exit_code(reason), tr.rms_m() * 1e3, tr.max_m * 1e3);
+    appendf(json, " \"deactivated\": %s, \"backend\": {\"name\": %s, \"pacing\": \"%s\"",
+            run.deactivated ? "true" : "false", json_quote((*backend)->name()).c_str(),
+            std::string(hal::to_string((*backend)->pacing())).c_str());
+    if (!run.backend.fault.empty()) json += ", \"fault\": " + json_quote(run.backend.fault);
+    for (const auto& [key, value] : run.backend.counters)
+      appendf(json, ", %s: %.6g", json_quote(key).c_str(), value);
+    json += "},\n \"config\": " + json_quote(options.config_path) +
+            ", \"plan\": " + json_quote(options.plan_path) + "}\n";
+    if (const Result<> w = write_file_atomically(options.stats_path, json); !w) {
+      std::fprintf(stderr, "sketchd: %s\n", w.error().c_str());
       return 1;
     }
   }
-  const int code = exit_code(reason);
+  const int code = rt::exit_code(reason);
   if (code != 0) std::fprintf(stderr, "sketchd: stopped: %s\n", controller.describe().c_str());
   return code != 0 ? code : (log_ok ? 0 : 1);
 }
 
-}  // namespace sketchbot::rt
+}  // namespace sketchbot::tools

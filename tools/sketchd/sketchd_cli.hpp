@@ -1,4 +1,5 @@
-// Command line of the controller process `sketchd` (start-up code; may allocate).
+// The controller process `sketchd`: its command line, and the run that prints and reports
+// around rt::run_session (start-up code; may allocate). A library, so its tests link it.
 #pragma once
 
 #include <cstdint>
@@ -7,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-namespace sketchbot::rt {
+namespace sketchbot::tools {
 
 struct SketchdOptions {
   std::string config_path;
@@ -36,4 +37,4 @@ std::string_view sketchd_usage();
 /// code (sketchd_usage() lists them).
 int run_sketchd(const SketchdOptions& options);
 
-}  // namespace sketchbot::rt
+}  // namespace sketchbot::tools

@@ -1,11 +1,11 @@
-#include "sketchbot/rt/plan.hpp"
+#include "sketchbot/motion/plan.hpp"
 
 #include <cmath>
 #include <cstdio>
 
 #include "sketchbot/config/yaml_reader.hpp"
 
-namespace sketchbot::rt {
+namespace sketchbot::motion {
 
 using config::Diagnostics;
 using config::MapReader;
@@ -159,4 +159,4 @@ std::string plan_to_yaml(const Plan& plan) {
   return out;
 }
 
-}  // namespace sketchbot::rt
+}  // namespace sketchbot::motion

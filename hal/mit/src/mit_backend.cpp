@@ -1,6 +1,4 @@
-#include "sketchbot/hal/socketcan/mit_backend.hpp"
-
-#include "sketchbot/hal/clock.hpp"
+#include "sketchbot/hal/mit/mit_backend.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -39,33 +37,38 @@ const char* to_string(MitFault f) noexcept {
   return "?";
 }
 
-MitCanBackend::MitCanBackend(std::string name, MitBackendOptions options, can::Transport& transport)
-    : name_(std::move(name)), opt_(std::move(options)), tx_(transport) {}
+MitCanBackend::MitCanBackend(std::string name, MitBackendOptions options, can::Transport& transport,
+                             const Clock& clock, Pacing pacing)
+    : name_(std::move(name)),
+      opt_(std::move(options)),
+      tx_(transport),
+      clock_(clock),
+      pacing_(pacing) {}
 
-StepResult MitCanBackend::configure() {
+Result<> MitCanBackend::configure() {
   n_ = opt_.joints.size();
   if (n_ == 0 || n_ > kMaxJoints) {
-    return StepResult::failure(name_ + ": expected 1 to " + std::to_string(kMaxJoints) +
+    return fail(name_ + ": expected 1 to " + std::to_string(kMaxJoints) +
                                " joints, got " + std::to_string(n_));
   }
-  if (opt_.silent_cycles < 1) return StepResult::failure(name_ + ": silent_cycles must be >= 1");
+  if (opt_.silent_cycles < 1) return fail(name_ + ": silent_cycles must be >= 1");
   for (std::size_t i = 0; i < n_; ++i) {
     const MitJointSpec& j = opt_.joints[i];
     const std::string who = name_ + ": joint " + j.name + ": ";
     if (j.can_id > CAN_SFF_MASK || j.reply_id > CAN_SFF_MASK) {
-      return StepResult::failure(who + "CAN ids must be standard (0..0x7FF)");
+      return fail(who + "CAN ids must be standard (0..0x7FF)");
     }
     if (!valid(j.ranges.position_rad) || !valid(j.ranges.velocity_rad_s) ||
         !valid(j.ranges.torque_nm) || !valid(j.ranges.kp) || !valid(j.ranges.kd)) {
-      return StepResult::failure(who + "every actuator range needs min < max");
+      return fail(who + "every actuator range needs min < max");
     }
     if (!(j.gear_ratio > 0) || (j.direction != 1 && j.direction != -1)) {
-      return StepResult::failure(who + "gear ratio must be > 0 and direction ±1");
+      return fail(who + "gear ratio must be > 0 and direction ±1");
     }
     for (std::size_t k = 0; k < i; ++k) {
       const MitJointSpec& o = opt_.joints[k];
       if (o.can_id == j.can_id) {
-        return StepResult::failure(who + "CAN id " + hex_id(j.can_id) + " is also " + o.name +
+        return fail(who + "CAN id " + hex_id(j.can_id) + " is also " + o.name +
                                    "'s");
       }
       // Replies on one id are told apart by byte 0 (the id's low byte; damiao: low nibble).
@@ -73,7 +76,7 @@ StepResult MitCanBackend::configure() {
           (j.variant == can::MitVariant::damiao || o.variant == can::MitVariant::damiao) ? 0x0F
                                                                                          : 0xFF;
       if (o.reply_id == j.reply_id && (o.can_id & mask) == (j.can_id & mask)) {
-        return StepResult::failure(who + "its replies on " + hex_id(j.reply_id) +
+        return fail(who + "its replies on " + hex_id(j.reply_id) +
                                    " could not be told from " + o.name + "'s (same id in byte 0)");
       }
     }
@@ -104,7 +107,7 @@ StepResult MitCanBackend::configure() {
   bus_.load = can::BusLoadMeter(opt_.bitrate_bit_s, opt_.period_s);
   health_ = {};
   configured_ = true;
-  return StepResult::success();
+  return ok();
 }
 
 void MitCanBackend::latch(MitFault f, int joint) noexcept {
@@ -212,10 +215,12 @@ void MitCanBackend::exchange(const std::vector<std::size_t>& slot,
       latch(MitFault::transport, -1);
     }
   }
-  const std::int64_t deadline = monotonic_ns() + timeout_ns;
+  const std::int64_t deadline = clock_.now_ns() + timeout_ns;
   can::RxFrame rx;
   while (waiting > 0) {
-    const std::int64_t left = deadline - monotonic_ns();
+    // On a virtual clock `left` stays the whole timeout: the in-process bus answers within
+    // send() or not at all, and its receive() returns at once when nothing is queued.
+    const std::int64_t left = deadline - clock_.now_ns();
     const can::RxStatus s = tx_.receive(rx, left > 0 ? left : 0);
     if (s != can::RxStatus::frame) {
       if (s == can::RxStatus::error) latch(MitFault::transport, -1);
@@ -228,7 +233,7 @@ void MitCanBackend::exchange(const std::vector<std::size_t>& slot,
   for (std::size_t i : slot) pending_[i] = false;  // what did not come is late from now on
 }
 
-Status MitCanBackend::write(const JointCommand& cmd) noexcept {
+Status MitCanBackend::write(const JointCommand& cmd, const Tick& /*tick*/) noexcept {
   if (!configured_) return Status::fault;
   for (std::size_t i = 0; i < n_; ++i) {
     const MitJointSpec& j = opt_.joints[i];
@@ -257,7 +262,7 @@ Status MitCanBackend::write(const JointCommand& cmd) noexcept {
   return fault_ != MitFault::none ? Status::fault : Status::ok;
 }
 
-Status MitCanBackend::read(JointState& state) noexcept {
+Status MitCanBackend::read(JointState& state, const Tick& /*tick*/) noexcept {
   if (!configured_) return Status::fault;
   can::RxFrame rx;
   while (tx_.receive(rx, 0) == can::RxStatus::frame) handle(rx);
@@ -280,7 +285,7 @@ Status MitCanBackend::read(JointState& state) noexcept {
   return degraded ? Status::degraded : Status::ok;
 }
 
-StepResult MitCanBackend::special_all(can::MitSpecial s, const char* what) {
+Result<> MitCanBackend::special_all(can::MitSpecial s, const char* what) {
   for (std::size_t i = 0; i < n_; ++i) frames_[i] = can::make_special(opt_.joints[i].can_id, s);
   for (const auto& slot : slots_) exchange(slot, opt_.activate_timeout_ns);
   std::string missing;
@@ -291,41 +296,68 @@ StepResult MitCanBackend::special_all(can::MitSpecial s, const char* what) {
     }
   }
   if (!missing.empty()) {
-    return StepResult::failure(name_ + " on " + std::string(tx_.name()) + ": no reply to '" + what +
+    return fail(name_ + " on " + std::string(tx_.name()) + ": no reply to '" + what +
                                "' within " + std::to_string(opt_.activate_timeout_ns / 1'000'000) +
                                " ms from " + missing);
   }
-  return StepResult::success();
+  return ok();
 }
 
-StepResult MitCanBackend::activate() {
-  if (!configured_) return StepResult::failure(name_ + ": activate() before configure()");
+Result<> MitCanBackend::activate() {
+  if (!configured_) return fail(name_ + ": activate() before configure()");
   fault_ = MitFault::none;
   fault_joint_ = -1;
   have_state_ = {};
   for (auto& h : health_) h.consecutive_missed = 0;
-  StepResult r = special_all(can::MitSpecial::enter_motor_mode, "enter motor mode");
-  if (r.ok && fault_ != MitFault::none) return StepResult::failure(describe_fault());
+  Result<> r = special_all(can::MitSpecial::enter_motor_mode, "enter motor mode");
+  if (r.ok() && fault_ != MitFault::none) return fail(describe_fault());
   return r;
 }
 
-StepResult MitCanBackend::deactivate() {
-  if (!configured_) return StepResult::success();
+Result<> MitCanBackend::deactivate() {
+  if (!configured_) return ok();
   return special_all(can::MitSpecial::exit_motor_mode, "exit motor mode");
 }
 
-StepResult MitCanBackend::set_zero(std::size_t joint) {
-  if (!configured_ || joint >= n_) return StepResult::failure(name_ + ": no such joint");
+Result<> MitCanBackend::set_zero(std::size_t joint) {
+  if (!configured_ || joint >= n_) return fail(name_ + ": no such joint");
   const MitJointSpec& j = opt_.joints[joint];
   for (can::MitSpecial s : {can::MitSpecial::exit_motor_mode, can::MitSpecial::set_zero}) {
     frames_[joint] = can::make_special(j.can_id, s);
     exchange({joint}, opt_.activate_timeout_ns);
     if (!answered_[joint]) {
-      return StepResult::failure(name_ + ": " + j.name + " did not answer '" + can::to_string(s) +
+      return fail(name_ + ": " + j.name + " did not answer '" + can::to_string(s) +
                                  "'");
     }
   }
-  return StepResult::success();
+  return ok();
+}
+
+BackendReport MitCanBackend::report() const {
+  BackendReport r;
+  if (fault_ != MitFault::none) r.fault = describe_fault();
+  char line[160];
+  std::snprintf(line, sizeof line, "bus: load mean %.1f %%, max %.1f %% of %.0f kbit/s",
+                bus_.load.mean_percent(), bus_.load.max_percent(), opt_.bitrate_bit_s / 1e3);
+  r.lines.emplace_back(line);
+  auto count = [&](const char* key, std::uint64_t v) {
+    r.counters.emplace_back(key, static_cast<double>(v));
+  };
+  count("cycles", bus_.cycles);
+  count("parse_errors", bus_.parse_errors);
+  count("unexpected_frames", bus_.unexpected);
+  count("error_frames", bus_.error_frames);
+  count("bus_off_events", bus_.bus_off_events);
+  r.counters.emplace_back("bus_load_mean_percent", bus_.load.mean_percent());
+  r.counters.emplace_back("bus_load_max_percent", bus_.load.max_percent());
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::string& name = opt_.joints[i].name;
+    r.counters.emplace_back(name + ".replies", static_cast<double>(health_[i].replies));
+    r.counters.emplace_back(name + ".missed", static_cast<double>(health_[i].missed));
+    r.counters.emplace_back(name + ".late", static_cast<double>(health_[i].late));
+    r.counters.emplace_back(name + ".clamped", static_cast<double>(health_[i].clamped));
+  }
+  return r;
 }
 
 }  // namespace sketchbot::hal

@@ -11,7 +11,7 @@
 
 #include "sketchbot/config/diagnostics.hpp"
 
-namespace sketchbot::rt {
+namespace sketchbot::motion {
 
 inline constexpr int kPlanVersion = 1;
 
@@ -42,4 +42,4 @@ std::optional<Plan> parse_plan(std::string_view yaml_text, config::Diagnostics& 
 /// The plan as YAML text in the format load_plan reads (round trip exact to 1e-9 m).
 std::string plan_to_yaml(const Plan& plan);
 
-}  // namespace sketchbot::rt
+}  // namespace sketchbot::motion

@@ -1,9 +1,9 @@
-#include "sketchbot/rt/preflight.hpp"
+#include "sketchbot/motion/preflight.hpp"
 
 #include <cmath>
 #include <cstdio>
 
-namespace sketchbot::rt {
+namespace sketchbot::motion {
 
 using Eigen::Vector3d;
 using kinematics::DrivenJoints;
@@ -50,9 +50,9 @@ std::string where_sample(const Plan& plan, const Segment& seg, double t, const V
 
 }  // namespace
 
-PreflightResult preflight(const Plan& plan, const TimedPath& path, const PathGeometry& g,
-                          double period_s) {
-  PreflightResult r;
+Result<PreflightReport> preflight(const Plan& plan, const TimedPath& path, const PathGeometry& g,
+                                  double period_s) {
+  PreflightReport r;
   // Every vertex, on the paper and lifted.
   DrivenJoints seed = DrivenJoints::Zero();
   for (std::size_t i = 0; i < plan.strokes.size(); ++i) {
@@ -66,11 +66,9 @@ PreflightResult preflight(const Plan& plan, const TimedPath& path, const PathGeo
         const IkStatus st = table_ik(g, p, seed, q);
         ++r.samples;
         if (st != IkStatus::ok) {
-          r.ok = false;
-          r.message = where_point(plan, static_cast<int>(i), static_cast<int>(k), p) + ": " +
+          return fail(where_point(plan, static_cast<int>(i), static_cast<int>(k), p) + ": " +
                       std::string(kinematics::message(st)) +
-                      (z != g.drawing_height_m ? " (with the pen lifted)" : "");
-          return r;
+                      (z != g.drawing_height_m ? " (with the pen lifted)" : ""));
         }
         seed = q;
       }
@@ -88,9 +86,7 @@ PreflightResult preflight(const Plan& plan, const TimedPath& path, const PathGeo
     ++r.samples;
     const Segment& seg = path.segments()[static_cast<std::size_t>(s.segment)];
     if (st != IkStatus::ok) {
-      r.ok = false;
-      r.message = where_sample(plan, seg, t, s.p_m) + ": " + std::string(kinematics::message(st));
-      return r;
+      return fail(where_sample(plan, seg, t, s.p_m) + ": " + std::string(kinematics::message(st)));
     }
     if (have_prev) {
       for (int j = 0; j < 3; ++j) {
@@ -101,9 +97,7 @@ PreflightResult preflight(const Plan& plan, const TimedPath& path, const PathGeo
           char buf[120];
           std::snprintf(buf, sizeof buf, ": joint %d would move at %.2f× its speed limit", j,
                         ratio);
-          r.ok = false;
-          r.message = where_sample(plan, seg, t, s.p_m) + buf;
-          return r;
+          return fail(where_sample(plan, seg, t, s.p_m) + buf);
         }
       }
     }
@@ -113,4 +107,4 @@ PreflightResult preflight(const Plan& plan, const TimedPath& path, const PathGeo
   return r;
 }
 
-}  // namespace sketchbot::rt
+}  // namespace sketchbot::motion

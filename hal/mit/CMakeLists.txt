@@ -1,0 +1,2 @@
+# The MIT-protocol backend: N actuators on any CAN transport.
+sketchbot_library(NAME hal_mit SOURCES src/mit_backend.cpp DEPS sketchbot::hal_can)

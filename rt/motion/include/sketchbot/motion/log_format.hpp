@@ -1,0 +1,82 @@
+// The execution log: one row per loop cycle, the same columns for the writer (sketchd's log
+// thread) and every reader (sketch-render). docs/sketchd.md lists the columns.
+//
+//   t_s, phase, stroke, pen_down, status,
+//   q_ref_<joint>..., q_<joint>..., effort_<joint>...   (the config's joints, in its order)
+//   ref_x_m, ref_y_m, ref_z_m, meas_x_m, meas_y_m, meas_z_m   (table frame)
+//
+// format_log_row writes into a caller-owned buffer and allocates nothing; the reader finds
+// the columns by name in the header, so readers survive added columns.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "sketchbot/config/diagnostics.hpp"
+#include "sketchbot/config/robot_config.hpp"
+#include "sketchbot/core/result.hpp"
+
+namespace sketchbot::motion {
+
+/// Where the controller is in a drawing.
+enum class Phase : std::uint8_t { approach, draw, ret, stop_lift, stop_hold, finished };
+const char* to_string(Phase p) noexcept;
+/// The phase a log names ("approach", "draw", "return", "stop-lift", "stop-hold", "finished").
+bool parse_phase(std::string_view s, Phase& p) noexcept;
+
+/// The backend's status in a logged cycle (the HAL's ok / degraded / fault).
+enum class LinkStatus : std::uint8_t { ok, degraded, fault };
+const char* to_string(LinkStatus s) noexcept;
+bool parse_link_status(std::string_view s, LinkStatus& out) noexcept;
+
+/// One log sample (the loop fills it, a non-real-time thread writes it).
+struct LogRecord {
+  double t_s = 0;
+  std::int32_t stroke = -1;
+  std::uint8_t pen_down = 0;
+  Phase phase = Phase::approach;
+  LinkStatus status = LinkStatus::ok;
+  std::array<double, config::kMaxJoints> q_ref{};
+  std::array<double, config::kMaxJoints> q{};
+  std::array<double, config::kMaxJoints> effort{};
+  std::array<double, 3> p_ref_m{};   ///< reference pen position, table frame
+  std::array<double, 3> p_meas_m{};  ///< FK of the measured joints, table frame
+};
+
+/// The header line (with its newline) for these joints.
+std::string log_header(std::span<const std::string> joint_names);
+
+/// Longest row format_log_row writes for kMaxJoints joints, newline and NUL included.
+inline constexpr std::size_t kMaxLogRowChars = 64 + 3 * config::kMaxJoints * 24 + 6 * 24;
+
+/// One row with its newline into `buf` for the first `joints` joints. Returns the characters
+/// written (without the NUL), or 0 when it did not fit. No allocation.
+std::size_t format_log_row(const LogRecord& r, std::size_t joints, char* buf,
+                           std::size_t size) noexcept;
+
+/// Which column holds what, from a header line.
+struct LogLayout {
+  std::size_t columns = 0;
+  std::vector<std::string> joints;  ///< from the q_ref_<name> columns, in order
+  // Column indices; npos when absent.
+  static constexpr std::size_t npos = static_cast<std::size_t>(-1);
+  std::size_t t = npos, phase = npos, stroke = npos, pen_down = npos, status = npos;
+  std::array<std::size_t, 3> ref{npos, npos, npos}, meas{npos, npos, npos};
+  std::vector<std::size_t> q_ref, q, effort;  ///< per joint; npos when absent
+};
+
+/// The layout of a header; an error (a column the reader needs is missing: t_s, phase, stroke,
+/// pen_down, ref_*_m, meas_*_m) is reported at line 1.
+bool parse_log_header(std::string_view line, LogLayout& layout, config::Diagnostics& diag);
+
+/// One data row into `r`. Errors name line_no and the field's column: a field count other
+/// than the header's, a number that is not finite, an unknown phase or status.
+bool parse_log_row(const LogLayout& layout, std::string_view line, int line_no, LogRecord& r,
+                   config::Diagnostics& diag);
+
+}  // namespace sketchbot::motion
