@@ -39,6 +39,10 @@ if(SKETCHBOT_BUILD_BENCHMARKS)
   add_subdirectory(tests/bench)
 endif()
 
+# Every library's links against docs/architecture.md: a forbidden one stops the configure.
+include(SketchbotLayering)
+sketchbot_check_layering()
+
 if(SKETCHBOT_BUILD_TESTS)
   enable_testing()
   # Debian 12's CppUTestConfig.cmake points at /usr/lib/include (a packaging bug); its

@@ -64,6 +64,22 @@ sketchbot_test(
 sketchbot_test(NAME hal_backends SOURCES hal/mit_backend_test.cpp hal/mock_backend_test.cpp
                hal/backend_alloc_test.cpp support/alloc_counter.cpp DEPS sketchbot::hal_backends)
 
+# The layering of docs/architecture.md: every link and include of our libraries is allowed
+# (the configure step already refuses forbidden links), and the checker finds each of the eight
+# violations planted in tests/layering/bad/ (three links, four includes, one of the programs').
+add_test(NAME layering
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+                 -DLINKS=${CMAKE_BINARY_DIR}/layering-links.txt
+                 -P ${PROJECT_SOURCE_DIR}/toolchain/check-layering.cmake)
+add_test(NAME layering_catches_violations
+         COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layering/bad
+                 -DLINKS=${CMAKE_CURRENT_SOURCE_DIR}/layering/bad/links.txt
+                 -P ${PROJECT_SOURCE_DIR}/toolchain/check-layering.cmake)
+set_tests_properties(
+  layering_catches_violations
+  PROPERTIES PASS_REGULAR_EXPRESSION
+             "layering: 8 violation.*rt' links 'hal_backends'.*kinematics' links 'config'.*vision_plan' links 'rt'.*kinematics/src/bad.cpp: includes \"sketchbot/config/robot_config.hpp\".*rt/src/bad.cpp: includes \"common/cli_support.hpp\".*rt/src/bad.cpp: includes \"sketchbot/hal/loopback/loopback_backend.hpp\".*vision/src/bad.cpp: includes \"sketchbot/rt/loop.hpp\".*rt/src/bad.cpp: includes a header of the programs")
+
 # Hardware-in-the-loop on real vcan (tests/hil/run-hil.sh): on the host when it has vcan,
 # else inside Debian's user-mode Linux, else skipped (exit 77). The suite binary is built
 # everywhere; the CTest entry only in plain builds: sanitizer runtimes do not run in UML.

@@ -106,19 +106,18 @@ int main(int argc, char** argv) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
     if (n == 1 && tools::looks_like_header(line)) continue;
-    const tools::CsvRow row = tools::parse_number_row(line);
-    if (row.error.empty() && row.values.size() != 6) {
-      std::fprintf(stderr, "%s:%ld: expected 6 values, got %zu\n", input.c_str(), n,
-                   row.values.size());
+    const auto row = tools::parse_number_row(line);
+    if (row && row->size() != 6) {
+      std::fprintf(stderr, "%s:%ld: expected 6 values, got %zu\n", input.c_str(), n, row->size());
       bad = true;
       continue;
     }
-    if (!row.error.empty()) {
-      std::fprintf(stderr, "%s:%ld: %s\n", input.c_str(), n, row.error.c_str());
+    if (!row) {
+      std::fprintf(stderr, "%s:%ld: %s\n", input.c_str(), n, row.error().c_str());
       bad = true;
       continue;
     }
-    const auto& v = row.values;
+    const auto& v = *row;
     pairs.push_back({Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Vector3d(v[3], v[4], v[5])});
   }
   if (bad) return 1;

@@ -7,10 +7,10 @@
 #include <vector>
 
 #include "common/cli_support.hpp"
-#include "sketchbot/motion/geometry.hpp"
 #include "sketchbot/config/loader.hpp"
 #include "sketchbot/kinematics/fk.hpp"
 #include "sketchbot/kinematics/ik.hpp"
+#include "sketchbot/motion/geometry.hpp"
 
 namespace {
 
@@ -87,13 +87,13 @@ int main(int argc, char** argv) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
     if (n == 1 && tools::looks_like_header(line)) continue;
-    const tools::CsvRow row = tools::parse_number_row(line, mode == "ik");
-    if (!row.error.empty()) {
-      std::fprintf(stderr, "line %ld: %s\n", n, row.error.c_str());
+    const auto row = tools::parse_number_row(line, mode == "ik");
+    if (!row) {
+      std::fprintf(stderr, "line %ld: %s\n", n, row.error().c_str());
       failed = true;
       continue;
     }
-    const auto& v = row.values;
+    const auto& v = *row;
     if (mode == "fk") {
       Vec3 p;
       if (v.size() == 5) {

@@ -86,25 +86,22 @@ bool parse_pair(std::string_view s, char sep, std::array<double, 2>& out) {
   return parse_double(s.substr(0, at), out[0]) && parse_double(s.substr(at + 1), out[1]);
 }
 
-std::optional<Options> parse_args(const std::vector<std::string_view>& args, std::string& err,
-                                  bool& help) {
+Result<Options> parse_args(const std::vector<std::string_view>& args, bool& help) {
   Options o;
-  auto need = [&](std::size_t& i, std::string_view flag) -> std::optional<std::string_view> {
+  auto need = [&](std::size_t& i, std::string_view flag) -> Result<std::string_view> {
     if (i + 1 >= args.size()) {
-      err = std::string(flag) + " needs a value";
-      return std::nullopt;
+      return fail(std::string(flag) + " needs a value");
     }
     return args[++i];
   };
   auto bad = [&](std::string_view flag, std::string_view v, const char* what) {
-    err = std::string(flag) + ": '" + std::string(v) + "' is not " + what;
-    return std::nullopt;
+    return fail(std::string(flag) + ": '" + std::string(v) + "' is not " + what);
   };
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string_view a = args[i];
     if (a == "-h" || a == "--help") {
       help = true;
-      return std::nullopt;
+      return o;
     }
     if (a == "--quiet") {
       o.quiet = true;
@@ -116,7 +113,7 @@ std::optional<Options> parse_args(const std::vector<std::string_view>& args, std
       o.prep.seams = false;
     } else if (a == "-o" || a == "--output" || a == "--svg" || a == "--stats" || a == "--config") {
       auto v = need(i, a);
-      if (!v) return std::nullopt;
+      if (!v) return Error{v.error()};
       if (v->empty()) return bad(a, *v, "a file name");
       (a == "--svg"      ? o.svg
        : a == "--stats"  ? o.stats
@@ -124,19 +121,18 @@ std::optional<Options> parse_args(const std::vector<std::string_view>& args, std
                          : o.output) = std::string(*v);
     } else if (a == "--region" || a == "--origin" || a == "--home") {
       auto v = need(i, a);
-      if (!v) return std::nullopt;
+      if (!v) return Error{v.error()};
       std::array<double, 2> xy{};
       const bool size = a == "--region";
       if (!parse_pair(*v, size ? 'x' : ',', xy))
         return bad(a, *v, size ? "WxH in mm (e.g. 150x100)" : "X,Y in mm (e.g. 10,20)");
       if (size && !(xy[0] > 0 && xy[1] > 0)) {
-        err = "--region: the region has zero or negative size (" + std::string(*v) + " mm)";
-        return std::nullopt;
+        return fail("--region: the region has zero or negative size (" + std::string(*v) + " mm)");
       }
       (size ? o.region_mm : a == "--origin" ? o.origin_mm : o.home_mm) = xy;
     } else if (a == "--canny") {
       auto v = need(i, a);
-      if (!v) return std::nullopt;
+      if (!v) return Error{v.error()};
       std::array<double, 2> lh{};
       if (!parse_pair(*v, ',', lh) || !(lh[0] > 0) || !(lh[1] >= lh[0]))
         return bad(a, *v, "LOW,HIGH with 0 < LOW <= HIGH");
@@ -144,7 +140,7 @@ std::optional<Options> parse_args(const std::vector<std::string_view>& args, std
       o.prep.edges.high = lh[1];
     } else if (a == "--mode") {
       auto v = need(i, a);
-      if (!v) return std::nullopt;
+      if (!v) return Error{v.error()};
       if (*v == "centerline")
         o.prep.mode = vision::TraceMode::centerline;
       else if (*v == "border")
@@ -153,7 +149,7 @@ std::optional<Options> parse_args(const std::vector<std::string_view>& args, std
         return bad(a, *v, "centerline or border");
     } else if (a == "--order") {
       auto v = need(i, a);
-      if (!v) return std::nullopt;
+      if (!v) return Error{v.error()};
       if (*v == "none")
         o.prep.order = vision::OrderMethod::none;
       else if (*v == "greedy")
@@ -164,7 +160,7 @@ std::optional<Options> parse_args(const std::vector<std::string_view>& args, std
         return bad(a, *v, "none, greedy or two-opt");
     } else if (a == "--size" || a == "--smooth" || a == "--two-opt-budget") {
       auto v = need(i, a);
-      if (!v) return std::nullopt;
+      if (!v) return Error{v.error()};
       long long n = 0;
       auto [p, ec] = std::from_chars(v->data(), v->data() + v->size(), n);
       const long long max = a == "--size" ? 20000 : a == "--smooth" ? 20 : 1'000'000'000'000LL;
@@ -179,7 +175,7 @@ std::optional<Options> parse_args(const std::vector<std::string_view>& args, std
     } else if (a == "--blur" || a == "--simplify" || a == "--min-length" || a == "--join" ||
                a == "--retrace") {
       auto v = need(i, a);
-      if (!v) return std::nullopt;
+      if (!v) return Error{v.error()};
       double x = 0;
       if (!parse_double(*v, x) || x < 0) return bad(a, *v, "a number >= 0");
       if (a == "--blur")
@@ -193,37 +189,30 @@ std::optional<Options> parse_args(const std::vector<std::string_view>& args, std
       else
         o.prep.retrace_m = x * 1e-3;
     } else if (!a.empty() && a[0] == '-' && a != "-") {
-      err = "unknown option " + std::string(a) + " (see --help)";
-      return std::nullopt;
+      return fail("unknown option " + std::string(a) + " (see --help)");
     } else if (o.image.empty()) {
       o.image = std::string(a);
     } else {
-      err = "one image only (got '" + o.image + "' and '" + std::string(a) + "')";
-      return std::nullopt;
+      return fail("one image only (got '" + o.image + "' and '" + std::string(a) + "')");
     }
   }
   if (o.image.empty()) {
-    err = "no image given (see --help)";
-    return std::nullopt;
+    return fail("no image given (see --help)");
   }
   if (o.output.empty()) {
-    err = "no output plan given: -o PLAN.yaml";
-    return std::nullopt;
+    return fail("no output plan given: -o PLAN.yaml");
   }
   if (!o.config.empty() && o.origin_mm) {
-    err = "--origin and --config: with a config the region is placed in its table rectangle";
-    return std::nullopt;
+    return fail("--origin and --config: with a config the region is placed in its table rectangle");
   }
   const std::vector<std::string> outs = {o.output, o.svg, o.stats};
   for (std::size_t i = 0; i < outs.size(); ++i)
     for (std::size_t j = i + 1; j < outs.size(); ++j)
       if (!outs[i].empty() && outs[i] == outs[j]) {
-        err = "two outputs go to the same file " + outs[i];
-        return std::nullopt;
+        return fail("two outputs go to the same file " + outs[i]);
       }
   if (Result<> e = vision::check(o.prep); !e) {
-    err = e.error();
-    return std::nullopt;
+    return fail(e.error());
   }
   return o;
 }
@@ -512,15 +501,14 @@ int run(const Options& o) {
 
 int main(int argc, char** argv) {
   std::vector<std::string_view> args(argv + 1, argv + argc);
-  std::string err;
   bool help = false;
-  auto o = parse_args(args, err, help);
+  auto o = parse_args(args, help);
   if (help) {
     std::fputs(kUsage, stdout);
     return 0;
   }
   if (!o) {
-    std::fprintf(stderr, "sketch-plan: %s\n", err.c_str());
+    std::fprintf(stderr, "sketch-plan: %s\n", o.error().c_str());
     return 2;
   }
   return run(*o);

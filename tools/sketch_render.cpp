@@ -11,8 +11,8 @@
 
 #include "common/cli_support.hpp"
 #include "sketchbot/config/loader.hpp"
-#include "sketchbot/motion/plan.hpp"
 #include "sketchbot/motion/geometry.hpp"
+#include "sketchbot/motion/plan.hpp"
 #include "sketchbot/motion/timed_path.hpp"
 #include "sketchbot/vision/run_report.hpp"
 
@@ -39,14 +39,13 @@ struct Options {
   std::string plan, log, out_dir, stats, config, title;
 };
 
-std::optional<Options> parse(const std::vector<std::string_view>& args, std::string& err,
-                             bool& help) {
+Result<Options> parse(const std::vector<std::string_view>& args, bool& help) {
   Options o;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string_view a = args[i];
     if (a == "-h" || a == "--help") {
       help = true;
-      return std::nullopt;
+      return o;
     }
     std::string* dst = a == "--plan"     ? &o.plan
                        : a == "--log"    ? &o.log
@@ -56,18 +55,15 @@ std::optional<Options> parse(const std::vector<std::string_view>& args, std::str
                        : a == "--title"  ? &o.title
                                          : nullptr;
     if (!dst) {
-      err = "unknown argument " + std::string(a) + " (see --help)";
-      return std::nullopt;
+      return fail("unknown argument " + std::string(a) + " (see --help)");
     }
     if (i + 1 >= args.size() || args[i + 1].empty()) {
-      err = std::string(a) + " needs a value";
-      return std::nullopt;
+      return fail(std::string(a) + " needs a value");
     }
     *dst = std::string(args[++i]);
   }
   if (o.plan.empty() || o.log.empty() || o.out_dir.empty()) {
-    err = "--plan, --log and -o are required (see --help)";
-    return std::nullopt;
+    return fail("--plan, --log and -o are required (see --help)");
   }
   return o;
 }
@@ -282,15 +278,14 @@ int run(const Options& o) {
 
 int main(int argc, char** argv) {
   std::vector<std::string_view> args(argv + 1, argv + argc);
-  std::string err;
   bool help = false;
-  auto o = parse(args, err, help);
+  auto o = parse(args, help);
   if (help) {
     std::fputs(kUsage, stdout);
     return 0;
   }
   if (!o) {
-    std::fprintf(stderr, "sketch-render: %s\n", err.c_str());
+    std::fprintf(stderr, "sketch-render: %s\n", o.error().c_str());
     return 2;
   }
   return run(*o);

@@ -9,9 +9,9 @@
 
 #include "common/cli_support.hpp"
 #include "sketchbot/config/loader.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
 #include "sketchbot/hal/can/recorder.hpp"
 #include "sketchbot/hal/can/socketcan_transport.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
 #include "sketchbot/hal/sim/actuator_sim.hpp"
 
 namespace {
@@ -54,8 +54,7 @@ int usage_error(const std::string& msg) {
   return 2;
 }
 
-bool parse_fault(const std::string& spec, const config::RobotConfig& cfg, sim::Fault& out,
-                 std::string& error) {
+Result<> parse_fault(const std::string& spec, const config::RobotConfig& cfg, sim::Fault& out) {
   std::vector<std::string> parts;
   std::size_t start = 0;
   while (true) {
@@ -78,9 +77,8 @@ bool parse_fault(const std::string& spec, const config::RobotConfig& cfg, sim::F
     }
   }
   if (!found) {
-    error = "--fault '" + spec + "': unknown kind '" + kind +
-            "' (silent, stuck, garbage, nan, late, wrong-id, bus-off)";
-    return false;
+    return fail("--fault '" + spec + "': unknown kind '" + kind +
+                "' (silent, stuck, garbage, nan, late, wrong-id, bus-off)");
   }
   out.joint = -1;
   for (std::size_t i = 1; i < parts.size(); ++i) {
@@ -93,33 +91,28 @@ bool parse_fault(const std::string& spec, const config::RobotConfig& cfg, sim::F
         if (cfg.joints[j].name == value) out.joint = static_cast<int>(j);
       }
       if (out.joint < 0) {
-        error = "--fault '" + spec + "': no joint named '" + value + "' in " + cfg.source_file;
-        return false;
+        return fail("--fault '" + spec + "': no joint named '" + value + "' in " + cfg.source_file);
       }
     } else if (key == "after") {
       const unsigned long long n = std::strtoull(value.c_str(), &end, 10);
       if (value.empty() || *end != '\0') {
-        error = "--fault '" + spec + "': after= needs a whole number of frames";
-        return false;
+        return fail("--fault '" + spec + "': after= needs a whole number of frames");
       }
       out.after_frames = n;
     } else if (key == "delay_ms") {
       const double ms = std::strtod(value.c_str(), &end);
       if (value.empty() || *end != '\0' || !(ms >= 0) || ms > 60000) {
-        error = "--fault '" + spec + "': delay_ms= needs milliseconds in [0, 60000]";
-        return false;
+        return fail("--fault '" + spec + "': delay_ms= needs milliseconds in [0, 60000]");
       }
       out.delay_ns = static_cast<std::int64_t>(ms * 1e6);
     } else {
-      error = "--fault '" + spec + "': unknown field '" + key + "' (joint, after, delay_ms)";
-      return false;
+      return fail("--fault '" + spec + "': unknown field '" + key + "' (joint, after, delay_ms)");
     }
   }
   if (out.kind != sim::FaultKind::bus_off && out.joint < 0) {
-    error = "--fault '" + spec + "': " + kind + " needs joint=NAME";
-    return false;
+    return fail("--fault '" + spec + "': " + kind + " needs joint=NAME");
   }
-  return true;
+  return ok();
 }
 
 }  // namespace
@@ -169,9 +162,8 @@ int main(int argc, char** argv) {
   std::vector<sim::Fault> faults;
   for (const std::string& spec : fault_specs) {
     sim::Fault f;
-    std::string error;
-    if (!parse_fault(spec, *cfg, f, error)) {
-      std::fprintf(stderr, "sketch-sim: %s\n", error.c_str());
+    if (Result<> r = parse_fault(spec, *cfg, f); !r) {
+      std::fprintf(stderr, "sketch-sim: %s\n", r.error().c_str());
       return 1;
     }
     faults.push_back(f);

@@ -8,9 +8,9 @@
 int main(int argc, char** argv) {
   std::vector<std::string_view> args(argv + 1, argv + argc);
   auto parsed = sketchbot::tools::parse_sketchd_args(args);
-  if (!parsed.options) {
-    std::fprintf(stderr, "sketchd: %s\n", parsed.error.c_str());
+  if (!parsed) {
+    std::fprintf(stderr, "sketchd: %s\n", parsed.error().c_str());
     return 2;
   }
-  return sketchbot::tools::run_sketchd(*parsed.options);
+  return sketchbot::tools::run_sketchd(*parsed);
 }

@@ -479,8 +479,7 @@ class Loader {
 
   void read_mock(MapReader& m, MockBackendConfig& k) {
     if (const Node* v = m.optional("command_interface")) {
-      set(k.position_interface,
-          r_.choice<bool>(*v, m.path("command_interface"), kMockInterfaces));
+      set(k.position_interface, r_.choice<bool>(*v, m.path("command_interface"), kMockInterfaces));
     }
     if (const Node* v = m.optional("pacing")) {
       set(k.hardware_pacing, r_.choice<bool>(*v, m.path("pacing"), kMockPacings));
@@ -510,8 +509,8 @@ class Loader {
       set(k.fail_deactivate, r_.boolean(*v, m.path("fail_deactivate")));
     }
     if (k.tick_jitter_s >= k.tick_s / 2) {
-      diag_.error(m.key_mark("tick_jitter_s"), m.path("tick_jitter_s") +
-                                                   ": must be less than half of tick_s");
+      diag_.error(m.key_mark("tick_jitter_s"),
+                  m.path("tick_jitter_s") + ": must be less than half of tick_s");
     }
     m.finish();
   }

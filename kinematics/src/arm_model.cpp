@@ -22,8 +22,7 @@ Eigen::Isometry3d base_frame(double y_m, double z_m) {
 }  // namespace
 
 Result<ArmModel> ArmModel::make(ArmKind kind, const NaoArmGeometry& g,
-                                const std::array<JointLimits, 5>& limits,
-                                double wrist_yaw_hold_rad,
+                                const std::array<JointLimits, 5>& limits, double wrist_yaw_hold_rad,
                                 const std::array<double, 3>& pen_offset_m) {
   ArmModel m;
   m.kind = kind;

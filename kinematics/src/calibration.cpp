@@ -211,8 +211,7 @@ ResidualStats residuals(const AffineMap& map, std::span<const CalibrationPair> p
   return stats_of(errors);
 }
 
-CrossValidation leave_one_out(CalibrationMethod method,
-                              std::span<const CalibrationPair> pairs) {
+CrossValidation leave_one_out(CalibrationMethod method, std::span<const CalibrationPair> pairs) {
   CrossValidation cv;
   if (method == CalibrationMethod::four_point) {
     cv.status = CalibrationStatus::too_few_pairs;

@@ -83,7 +83,8 @@ Result<ControllerModel> ControllerModel::from(const config::RobotConfig& cfg) {
     c.min_rad = j.min_rad;
     c.max_rad = j.max_rad;
     c.max_speed_rad_s = j.max_speed_rad_s;
-    c.pid = {j.pid.kp,           j.pid.ki,           j.pid.kd, j.pid.integral_limit,
+    c.pid = {j.pid.kp,           j.pid.ki,
+             j.pid.kd,           j.pid.integral_limit,
              j.pid.output_limit, j.pid.derivative_cutoff_hz};
     c.hold_rad = j.hold_rad.value_or(0.0);
     c.impedance_kp = j.impedance_kp;
@@ -159,8 +160,7 @@ void Controller::joint_move(const Joints& q0, const Joints& q1, double T, double
 Result<> Controller::start(const hal::JointState& s) {
   for (std::size_t i = 0; i < n_; ++i) {
     if (!std::isfinite(s.position_rad[i])) {
-      return fail("the first measurement of " + m_.joints[i].name +
-                                      " is not a number");
+      return fail("the first measurement of " + m_.joints[i].name + " is not a number");
     }
     q_home_[i] = s.position_rad[i];
     pid_[i].reset();
@@ -171,16 +171,14 @@ Result<> Controller::start(const hal::JointState& s) {
     seed[static_cast<int>(k)] = q_home_[static_cast<std::size_t>(driven_[k])];
   IkStatus st = table_ik(g_, path_.start_m(), seed, d);
   if (st != IkStatus::ok) {
-    return fail(
-        "the path's start (above the first stroke) has no IK solution: " +
-        std::string(kinematics::message(st)));
+    return fail("the path's start (above the first stroke) has no IK solution: " +
+                std::string(kinematics::message(st)));
   }
   expand(d, q_start_);
   seed_ = d;
   st = table_ik(g_, path_.end_m(), d, d);
   if (st != IkStatus::ok) {
-    return fail("the path's end has no IK solution: " +
-                                    std::string(kinematics::message(st)));
+    return fail("the path's end has no IK solution: " + std::string(kinematics::message(st)));
   }
   expand(d, q_end_);
   t_approach_end_ = move_time(q_home_, q_start_);

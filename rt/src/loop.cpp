@@ -3,8 +3,8 @@
 namespace sketchbot::rt {
 
 LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clock,
-                    Controller& controller, LoopTiming& timing,
-                    core::SpscRing<LogRecord>* log, const std::atomic<bool>& stop) noexcept {
+                    Controller& controller, LoopTiming& timing, core::SpscRing<LogRecord>* log,
+                    const std::atomic<bool>& stop) noexcept {
   LoopResult r;
   const hal::Pacing pacing = backend.pacing();
   if (pacing == hal::Pacing::lockstep && !clock.is_virtual()) {

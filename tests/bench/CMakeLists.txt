@@ -13,7 +13,8 @@ target_link_libraries(bench_hal PRIVATE sketchbot_defaults sketchbot::hal_backen
 target_compile_definitions(bench_hal PRIVATE SKETCHBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_rt rt_bench.cpp)
-target_link_libraries(bench_rt PRIVATE sketchbot_defaults sketchbot::rt benchmark::benchmark)
+target_link_libraries(bench_rt PRIVATE sketchbot_defaults sketchbot::rt sketchbot::hal_backends
+                                       benchmark::benchmark)
 target_compile_definitions(bench_rt PRIVATE SKETCHBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(SKETCHBOT_WITH_VISION)

@@ -8,10 +8,10 @@
 #include <string>
 
 #include "sketchbot/config/loader.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
 #include "sketchbot/hal/can/bus_load.hpp"
 #include "sketchbot/hal/can/inprocess_bus.hpp"
 #include "sketchbot/hal/can/mit_codec.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
 
 namespace {
 
@@ -37,7 +37,6 @@ void BM_LoopbackCycle3Joints(benchmark::State& st) {
   config::RobotConfig cfg = three_joint_loopback();
   cfg.backend.sim_substep_s = static_cast<double>(st.range(0)) * 1e-6;
   VirtualClock clock;
-  std::string error;
   auto be = *make_backend(cfg, clock);
   if (!be->configure().ok() || !be->activate().ok()) std::abort();
   JointState state;

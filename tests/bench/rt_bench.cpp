@@ -9,8 +9,8 @@
 
 #include "sketchbot/config/loader.hpp"
 #include "sketchbot/hal/backends/make_backend.hpp"
-#include "sketchbot/rt/controller.hpp"
 #include "sketchbot/motion/timed_path.hpp"
+#include "sketchbot/rt/controller.hpp"
 
 namespace {
 
@@ -20,6 +20,7 @@ struct Setup {
   config::RobotConfig cfg;
   motion::PathGeometry g;
   motion::TimedPath path;
+  rt::ControllerModel model;
 };
 
 Setup& setup() {
@@ -28,12 +29,14 @@ Setup& setup() {
     auto cfg =
         config::load_robot_config(std::string(SKETCHBOT_SOURCE_DIR) + "/config/loopback.yaml", d);
     config::Diagnostics pd("house.yaml");
-    auto plan = motion::load_plan(std::string(SKETCHBOT_SOURCE_DIR) + "/examples/plans/house.yaml", pd);
+    auto plan =
+        motion::load_plan(std::string(SKETCHBOT_SOURCE_DIR) + "/examples/plans/house.yaml", pd);
     if (!cfg || !plan) std::abort();
-    std::string error;
     auto g = motion::path_geometry(*cfg);
     auto path = motion::TimedPath::build(*plan, cfg->motion, *g);
-    return new Setup{*cfg, *g, *path};
+    auto model = rt::ControllerModel::from(*cfg);
+    if (!g || !path || !model) std::abort();
+    return new Setup{*cfg, *g, *path, *model};
   }();
   return *s;
 }
@@ -41,12 +44,11 @@ Setup& setup() {
 void BM_LoopCycleLoopback(benchmark::State& st) {
   Setup& s = setup();
   hal::VirtualClock clock;
-  std::string error;
   auto be = *hal::make_backend(s.cfg, clock);
   if (!be->configure().ok() || !be->activate().ok()) std::abort();
   hal::JointState state;
   (void)be->read(state, {});
-  rt::Controller ctl(s.cfg, s.g, s.path, be->command_interface());
+  rt::Controller ctl(s.model, s.g, s.path, be->command_interface());
   if (!ctl.start(state).ok()) std::abort();
   hal::JointCommand cmd;
   motion::LogRecord rec;
@@ -62,7 +64,7 @@ void BM_LoopCycleLoopback(benchmark::State& st) {
     if (++k > 4000) {  // stay inside the drawing: restart it
       st.PauseTiming();
       (void)be->read(state, {});
-      ctl.start(state);
+      (void)ctl.start(state);
       k = 0;
       st.ResumeTiming();
     }
@@ -73,7 +75,7 @@ BENCHMARK(BM_LoopCycleLoopback);
 
 void BM_ControllerStep(benchmark::State& st) {
   Setup& s = setup();
-  rt::Controller ctl(s.cfg, s.g, s.path, hal::CommandInterface::effort);
+  rt::Controller ctl(s.model, s.g, s.path, hal::CommandInterface::effort);
   hal::JointState state;
   for (std::size_t i = 0; i < s.cfg.joints.size(); ++i) {
     state.position_rad[i] = s.cfg.joints[i].sim->initial_rad.value_or(0.0);
@@ -87,7 +89,7 @@ void BM_ControllerStep(benchmark::State& st) {
     state.position_rad = rec.q_ref;  // an ideal arm: no tracking error
     if (++k > 4000) {
       st.PauseTiming();
-      ctl.start(state);
+      (void)ctl.start(state);
       k = 0;
       st.ResumeTiming();
     }

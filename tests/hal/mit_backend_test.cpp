@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "sketchbot/config/loader.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
 #include "sketchbot/hal/can/bus_load.hpp"
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
 #include "support/process.hpp"
 
 using namespace sketchbot;

@@ -20,10 +20,10 @@
 #include <vector>
 
 #include "sketchbot/config/loader.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
 #include "sketchbot/hal/can/candump.hpp"
 #include "sketchbot/hal/can/socketcan_transport.hpp"
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
 #include "sketchbot/hal/socketcan/socketcan_backend.hpp"
 #include "support/process.hpp"
 
@@ -318,6 +318,10 @@ TEST(HilBackend, TheLoopbackBackendRunsItsSimulatorOnVcanToo) {
   config::RobotConfig cfg = load("config/loopback.yaml");
   cfg.backend.loopback_bus = "vcan0";
   cfg.loop.clock = config::ClockMode::real;
+  // Inside user-mode Linux on a loaded machine a reply can miss the in-process timing the
+  // shipped config is tuned for: wait longer, as config/vcan-hil.yaml does.
+  cfg.backend.reply_timeout_s = 0.004;
+  cfg.backend.silent_cycles = 10;
   MonotonicClock clock;
   auto be = started(cfg, clock);
   JointState state;

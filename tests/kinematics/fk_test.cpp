@@ -28,9 +28,8 @@ DrivenJoints driven(const NaoJoints& q) {
   return DrivenJoints(q[0], q[1], q[3]);
 }
 
-std::optional<ArmModel> model_with_pen(
-    const Eigen::Vector3d& pen, double wrist_hold,
-    ArmKind kind = ArmKind::reduced) {
+std::optional<ArmModel> model_with_pen(const Eigen::Vector3d& pen, double wrist_hold,
+                                       ArmKind kind = ArmKind::reduced) {
   const ArmModel d = ArmModel::nao_default(kind);
   return ArmModel::make(kind, d.geometry, d.limits, wrist_hold, {pen.x(), pen.y(), pen.z()}).take();
 }

@@ -81,8 +81,7 @@ TEST(Ik, RoundTripFromRandomJointsWithinLimits) {
 
 TEST(Ik, RoundTripWithAnInPlanePenOffsetAndWithThe5DofModel) {
   const ArmModel d = ArmModel::nao_default();
-  for (auto kind :
-       {ArmKind::reduced, ArmKind::full_5dof}) {
+  for (auto kind : {ArmKind::reduced, ArmKind::full_5dof}) {
     // 25 mm along the forearm and 20 mm across it, in the plane: l2 and γ both change.
     const auto m = ArmModel::make(kind, d.geometry, d.limits, 0.0, {0.025, 0.020, 0.0});
     CHECK_TRUE(m.ok());

@@ -68,8 +68,8 @@ TEST(ImageMap, Errors) {
   m = ImageToTable::make({3, 3, 4, 4}, kPaperRegion, FitMode::fit, VToTableY::decreasing);
   CHECK_FALSE(m);
   STRCMP_EQUAL("the image box has no extent to map", m.error().c_str());
-  CHECK_FALSE(ImageToTable::make({0, 10, 4, 4}, kPaperRegion, FitMode::stretch,
-                                 VToTableY::decreasing));
+  CHECK_FALSE(
+      ImageToTable::make({0, 10, 4, 4}, kPaperRegion, FitMode::stretch, VToTableY::decreasing));
   m = ImageToTable::make({0, NAN, 0, 1}, kPaperRegion, FitMode::fit, VToTableY::decreasing);
   CHECK_FALSE(m);
   STRCMP_EQUAL("non-finite image box or region", m.error().c_str());

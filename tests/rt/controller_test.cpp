@@ -7,8 +7,8 @@
 #include <memory>
 
 #include "rt/controller_fixtures.hpp"
-#include "sketchbot/hal/loopback/loopback_backend.hpp"
 #include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/loopback/loopback_backend.hpp"
 #include "sketchbot/rt/controller.hpp"
 #include "sketchbot/rt/loop.hpp"
 

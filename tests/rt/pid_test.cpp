@@ -10,7 +10,7 @@ using namespace sketchbot::rt;
 
 namespace {
 PidGains gains(double kp, double ki, double kd, double ilim = 100, double olim = 100,
-                       double fc = 0) {
+               double fc = 0) {
   PidGains g;
   g.kp = kp;
   g.ki = ki;

@@ -17,8 +17,8 @@
 
 namespace sketchbot::tools {
 
-CsvRow parse_number_row(std::string_view line, bool allow_non_finite) {
-  CsvRow row;
+Result<std::vector<double>> parse_number_row(std::string_view line, bool allow_non_finite) {
+  std::vector<double> row;
   std::size_t field = 0;
   while (true) {
     const std::size_t comma = line.find(',');
@@ -27,21 +27,18 @@ CsvRow parse_number_row(std::string_view line, bool allow_non_finite) {
     while (!f.empty() && std::isspace(static_cast<unsigned char>(f.back()))) f.remove_suffix(1);
     ++field;
     if (f.empty()) {
-      row.error = "field " + std::to_string(field) + " is empty";
-      return row;
+      return fail("field " + std::to_string(field) + " is empty");
     }
     if (f.front() == '+') f.remove_prefix(1);
     double v = 0;
     const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
     if (ec != std::errc() || end != f.data() + f.size()) {
-      row.error = "field " + std::to_string(field) + " '" + std::string(f) + "' is not a number";
-      return row;
+      return fail("field " + std::to_string(field) + " '" + std::string(f) + "' is not a number");
     }
     if (!allow_non_finite && !std::isfinite(v)) {
-      row.error = "field " + std::to_string(field) + " is not finite";
-      return row;
+      return fail("field " + std::to_string(field) + " is not finite");
     }
-    row.values.push_back(v);
+    row.push_back(v);
     if (comma == std::string_view::npos) break;
     line.remove_prefix(comma + 1);
   }
@@ -51,7 +48,7 @@ CsvRow parse_number_row(std::string_view line, bool allow_non_finite) {
 bool looks_like_header(std::string_view line) {
   bool letter = false;
   for (char c : line) letter = letter || std::isalpha(static_cast<unsigned char>(c)) != 0;
-  return letter && !parse_number_row(line, true).error.empty();
+  return letter && !parse_number_row(line, true).ok();
 }
 
 namespace {
@@ -153,7 +150,8 @@ Result<> write_files_atomically(const std::vector<std::pair<std::string, std::st
   }
   for (std::size_t i = 0; i < files.size(); ++i) {
     if (::rename(tmps[i].c_str(), files[i].first.c_str()) != 0) {
-      const std::string err = files[i].first + ": cannot rename into place: " + std::strerror(errno);
+      const std::string err =
+          files[i].first + ": cannot rename into place: " + std::strerror(errno);
       for (std::size_t k = i; k < tmps.size(); ++k) ::unlink(tmps[k].c_str());
       // Files renamed before this one are complete; take them back so nothing of this set stays.
       for (std::size_t k = 0; k < i; ++k) ::unlink(files[k].first.c_str());

@@ -16,15 +16,9 @@ namespace sketchbot::tools {
 /// stderr and returns nothing.
 std::optional<config::RobotConfig> load_config_or_report(const std::string& path);
 
-/// One CSV row of numbers. `error` is set when the row does not parse.
-struct CsvRow {
-  std::vector<double> values;
-  std::string error;
-};
-
 /// Splits on commas, trims blanks, parses each field as a decimal number; nan and inf are
 /// errors unless allow_non_finite.
-CsvRow parse_number_row(std::string_view line, bool allow_non_finite = false);
+Result<std::vector<double>> parse_number_row(std::string_view line, bool allow_non_finite = false);
 
 /// True when a line looks like a header: it has a letter and does not parse as numbers.
 bool looks_like_header(std::string_view line);

@@ -51,7 +51,7 @@ std::string_view sketchd_usage() {
          "then the actuators' stiffness off.\n";
 }
 
-SketchdArgs parse_sketchd_args(std::span<const std::string_view> args) {
+Result<SketchdOptions> parse_sketchd_args(std::span<const std::string_view> args) {
   SketchdOptions o;
   bool have_config = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -110,16 +110,16 @@ SketchdArgs parse_sketchd_args(std::span<const std::string_view> args) {
         o.cycles = n;
       }
     } else {
-      return {std::nullopt, "unknown argument '" + std::string(args[i]) + "' (see --help)"};
+      return fail("unknown argument '" + std::string(args[i]) + "' (see --help)");
     }
-    if (err) return {std::nullopt, *err};
+    if (err) return fail(*err);
   }
-  if (o.help || o.version) return {o, {}};
-  if (!have_config) return {std::nullopt, "--config FILE is required"};
+  if (o.help || o.version) return o;
+  if (!have_config) return fail("--config FILE is required");
   if (!o.check_only && o.plan_path.empty()) {
-    return {std::nullopt, "--plan PLAN is required to draw (or give --check)"};
+    return fail("--plan PLAN is required to draw (or give --check)");
   }
-  return {o, {}};
+  return o;
 }
 
 namespace {
@@ -232,14 +232,15 @@ int run_sketchd(const SketchdOptions& options) {
   lo.max_cycles = options.cycles;  // then a controlled stop, as for a signal
   rt::SessionSteps steps;
   steps.realtime_applied = [](const rt::RealtimeReport& r) {
-    for (const std::string& w : r.warnings) std::fprintf(stderr, "sketchd: warning: %s\n", w.c_str());
+    for (const std::string& w : r.warnings)
+      std::fprintf(stderr, "sketchd: warning: %s\n", w.c_str());
   };
   steps.started = [&]() -> Result<> {
     return writer.open(options.log_path, isatty(2) == 1, path->stroke_count(),
                        controller.total_time_s());
   };
-  const rt::SessionResult run = rt::run_session(
-      {**backend, clock, cfg->loop, lo, controller, timing, &ring, g_stop}, steps);
+  const rt::SessionResult run =
+      rt::run_session({**backend, clock, cfg->loop, lo, controller, timing, &ring, g_stop}, steps);
   if (!run.ran) {
     std::fprintf(stderr, "sketchd: %s\n", run.startup.error().c_str());
     report_backend(run.backend, true);
@@ -251,11 +252,11 @@ int run_sketchd(const SketchdOptions& options) {
   rt::StopReason reason = controller.reason();
   if (result.hit_cycle_limit && reason == rt::StopReason::signal && !g_stop)
     reason = rt::StopReason::cycle_limit;
-  std::printf("sketchd: %s after %llu cycles (%.2f s of controller time)\n",
-              reason == rt::StopReason::cycle_limit ? rt::to_string(reason)
-                                                    : controller.describe().c_str(),
-              static_cast<unsigned long long>(result.cycles),
-              static_cast<double>(result.cycles) * cfg->loop.period_s);
+  std::printf(
+      "sketchd: %s after %llu cycles (%.2f s of controller time)\n",
+      reason == rt::StopReason::cycle_limit ? rt::to_string(reason) : controller.describe().c_str(),
+      static_cast<unsigned long long>(result.cycles),
+      static_cast<double>(result.cycles) * cfg->loop.period_s);
   report_backend(run.backend, reason == rt::StopReason::backend_fault);
   std::fputs(timing.summary().c_str(), stdout);
   const rt::TrackingStats& tr = writer.tracking();

@@ -8,6 +8,8 @@
 #include <string>
 #include <string_view>
 
+#include "sketchbot/core/result.hpp"
+
 namespace sketchbot::tools {
 
 struct SketchdOptions {
@@ -22,13 +24,9 @@ struct SketchdOptions {
   bool version = false;
 };
 
-struct SketchdArgs {
-  std::optional<SketchdOptions> options;  ///< set when the arguments parse
-  std::string error;                      ///< one-line reason otherwise
-};
-
-/// Parses the arguments after the program name. Accepts `--opt value` and `--opt=value`.
-SketchdArgs parse_sketchd_args(std::span<const std::string_view> args);
+/// Parses the arguments after the program name (`--opt value` and `--opt=value`): the options,
+/// or a one-line reason.
+Result<SketchdOptions> parse_sketchd_args(std::span<const std::string_view> args);
 
 /// The --help text.
 std::string_view sketchd_usage();

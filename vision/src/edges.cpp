@@ -9,12 +9,16 @@
 namespace sketchbot::vision {
 
 Result<> check(const EdgeOptions& o) {
-  if (!(o.blur_sigma_px >= 0) || o.blur_sigma_px > 50) return fail("blur sigma must be in [0, 50] px");
+  if (!(o.blur_sigma_px >= 0) || o.blur_sigma_px > 50)
+    return fail("blur sigma must be in [0, 50] px");
   if (!(o.low >= 0) || !(o.high >= 0)) return fail("Canny thresholds must be >= 0");
-  if ((o.low > 0) != (o.high > 0)) return fail("give both Canny thresholds, or neither (automatic)");
+  if ((o.low > 0) != (o.high > 0))
+    return fail("give both Canny thresholds, or neither (automatic)");
   if (o.low > o.high) return fail("the low Canny threshold must not exceed the high one");
-  if (!(o.auto_percentile > 0 && o.auto_percentile < 1)) return fail("the percentile must be in (0, 1)");
-  if (!(o.auto_low_ratio > 0 && o.auto_low_ratio <= 1)) return fail("the low ratio must be in (0, 1]");
+  if (!(o.auto_percentile > 0 && o.auto_percentile < 1))
+    return fail("the percentile must be in (0, 1)");
+  if (!(o.auto_low_ratio > 0 && o.auto_low_ratio <= 1))
+    return fail("the low ratio must be in (0, 1]");
   if (!(o.auto_min_high >= 0)) return fail("the minimum high threshold must be >= 0");
   return ok();
 }

@@ -8,7 +8,7 @@
 namespace sketchbot::vision {
 
 motion::Plan to_plan(const Prepared& p, const kinematics::TableRegion& region,
-                 const std::string& image_name, int width_px, int height_px) {
+                     const std::string& image_name, int width_px, int height_px) {
   motion::Plan plan;
   plan.source = {image_name, width_px, height_px};
   plan.region_m =

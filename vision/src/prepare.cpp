@@ -14,14 +14,16 @@ const char* to_string(TraceMode m) {
 
 Result<> check(const PrepareOptions& o) {
   if (Result<> e = check(o.edges); !e) return e;
-  if (o.smooth_passes < 0 || o.smooth_passes > 20) return fail("smoothing passes must be in [0, 20]");
+  if (o.smooth_passes < 0 || o.smooth_passes > 20)
+    return fail("smoothing passes must be in [0, 20]");
   if (!(o.simplify_m >= 0) || o.simplify_m > 0.01)
     return fail("the simplify tolerance must be in [0, 10] mm");
   if (!(o.min_length_m >= 0) || o.min_length_m > 0.1)
     return fail("the minimum length must be in [0, 100] mm");
   if (!(o.join_radius_m >= 0) || o.join_radius_m > 0.01)
     return fail("the join radius must be in [0, 10] mm");
-  if (!(o.retrace_m >= 0) || o.retrace_m > 0.1) return fail("the retrace length must be in [0, 100] mm");
+  if (!(o.retrace_m >= 0) || o.retrace_m > 0.1)
+    return fail("the retrace length must be in [0, 100] mm");
   if (o.two_opt_budget < 0) return fail("the 2-opt budget must be >= 0");
   const auto& r = o.region;
   if (!std::isfinite(r.x_min_m) || !std::isfinite(r.x_max_m) || !std::isfinite(r.y_min_m) ||

@@ -141,7 +141,7 @@ std::optional<RunReport> read_run_log(const std::string& path, const motion::Pla
       double* bucket = prev_phase == motion::Phase::approach ? &r.approach_s
                        : prev_phase == motion::Phase::draw   ? &r.draw_s
                        : prev_phase == motion::Phase::ret    ? &r.return_s
-                                                              : &r.stop_s;
+                                                             : &r.stop_s;
       *bucket += dt;
     }
     times.push_back(row.t_s);
@@ -165,8 +165,8 @@ std::optional<RunReport> read_run_log(const std::string& path, const motion::Pla
         // The reference runs along the planned stroke; if not, the log is another plan's.
         if (polyline_distance({row.p_ref_m[0], row.p_ref_m[1]}, ps) > 1e-3) {
           diag.error({line_no, column_of(layout.ref[0])}, "the reference is not on stroke " +
-                                                     std::to_string(stroke) +
-                                                     " of the plan: not this plan's log");
+                                                              std::to_string(stroke) +
+                                                              " of the plan: not this plan's log");
           return std::nullopt;
         }
         const double d = polyline_distance(meas, ps);

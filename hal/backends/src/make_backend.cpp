@@ -129,9 +129,8 @@ Result<std::unique_ptr<Backend>> make_backend(const config::RobotConfig& cfg, Cl
       return std::unique_ptr<Backend>(std::make_unique<LoopbackBackend>(std::move(o), clock));
     }
     case config::BackendType::socketcan:
-      return std::unique_ptr<Backend>(
-          std::make_unique<SocketCanBackend>(cfg.backend.socketcan_interface, mit_options(cfg),
-                                             cfg.backend.record_candump, clock));
+      return std::unique_ptr<Backend>(std::make_unique<SocketCanBackend>(
+          cfg.backend.socketcan_interface, mit_options(cfg), cfg.backend.record_candump, clock));
     case config::BackendType::mock:
       return std::unique_ptr<Backend>(std::make_unique<MockBackend>(mock_options(cfg), clock));
     case config::BackendType::nao:

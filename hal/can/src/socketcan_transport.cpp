@@ -34,7 +34,7 @@ void SocketCanTransport::close() noexcept {
 }
 
 Result<> SocketCanTransport::open(const std::string& iface, std::span<const Filter> filters,
-                                    std::uint32_t error_mask) {
+                                  std::uint32_t error_mask) {
   close();
   iface_ = iface;
   const std::string where = "CAN interface '" + iface + "': ";
@@ -45,11 +45,10 @@ Result<> SocketCanTransport::open(const std::string& iface, std::span<const Filt
   if (fd < 0) {
     const int e = errno;
     if (e == EAFNOSUPPORT || e == EPROTONOSUPPORT) {
-      return fail(
-          where +
-          "this kernel has no SocketCAN (socket(PF_CAN, SOCK_RAW, CAN_RAW): " + errno_text(e) +
-          "). Use the loopback backend on the in-process bus, or run vcan in user-mode "
-          "Linux (docs/hil.md)");
+      return fail(where + "this kernel has no SocketCAN (socket(PF_CAN, SOCK_RAW, CAN_RAW): " +
+                  errno_text(e) +
+                  "). Use the loopback backend on the in-process bus, or run vcan in user-mode "
+                  "Linux (docs/hil.md)");
     }
     return fail(where + "socket(PF_CAN): " + errno_text(e));
   }
@@ -64,8 +63,8 @@ Result<> SocketCanTransport::open(const std::string& iface, std::span<const Filt
     const int e = errno;
     ::close(fd);
     if (e == ENODEV) {
-      return fail(where + "no such interface. For a virtual bus: ip link add dev " +
-                                 iface + " type vcan && ip link set up " + iface);
+      return fail(where + "no such interface. For a virtual bus: ip link add dev " + iface +
+                  " type vcan && ip link set up " + iface);
     }
     return fail(where + "SIOCGIFINDEX: " + errno_text(e));
   }

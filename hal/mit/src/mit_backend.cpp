@@ -48,8 +48,8 @@ MitCanBackend::MitCanBackend(std::string name, MitBackendOptions options, can::T
 Result<> MitCanBackend::configure() {
   n_ = opt_.joints.size();
   if (n_ == 0 || n_ > kMaxJoints) {
-    return fail(name_ + ": expected 1 to " + std::to_string(kMaxJoints) +
-                               " joints, got " + std::to_string(n_));
+    return fail(name_ + ": expected 1 to " + std::to_string(kMaxJoints) + " joints, got " +
+                std::to_string(n_));
   }
   if (opt_.silent_cycles < 1) return fail(name_ + ": silent_cycles must be >= 1");
   for (std::size_t i = 0; i < n_; ++i) {
@@ -68,16 +68,15 @@ Result<> MitCanBackend::configure() {
     for (std::size_t k = 0; k < i; ++k) {
       const MitJointSpec& o = opt_.joints[k];
       if (o.can_id == j.can_id) {
-        return fail(who + "CAN id " + hex_id(j.can_id) + " is also " + o.name +
-                                   "'s");
+        return fail(who + "CAN id " + hex_id(j.can_id) + " is also " + o.name + "'s");
       }
       // Replies on one id are told apart by byte 0 (the id's low byte; damiao: low nibble).
       const std::uint32_t mask =
           (j.variant == can::MitVariant::damiao || o.variant == can::MitVariant::damiao) ? 0x0F
                                                                                          : 0xFF;
       if (o.reply_id == j.reply_id && (o.can_id & mask) == (j.can_id & mask)) {
-        return fail(who + "its replies on " + hex_id(j.reply_id) +
-                                   " could not be told from " + o.name + "'s (same id in byte 0)");
+        return fail(who + "its replies on " + hex_id(j.reply_id) + " could not be told from " +
+                    o.name + "'s (same id in byte 0)");
       }
     }
   }
@@ -296,9 +295,8 @@ Result<> MitCanBackend::special_all(can::MitSpecial s, const char* what) {
     }
   }
   if (!missing.empty()) {
-    return fail(name_ + " on " + std::string(tx_.name()) + ": no reply to '" + what +
-                               "' within " + std::to_string(opt_.activate_timeout_ns / 1'000'000) +
-                               " ms from " + missing);
+    return fail(name_ + " on " + std::string(tx_.name()) + ": no reply to '" + what + "' within " +
+                std::to_string(opt_.activate_timeout_ns / 1'000'000) + " ms from " + missing);
   }
   return ok();
 }
@@ -326,8 +324,7 @@ Result<> MitCanBackend::set_zero(std::size_t joint) {
     frames_[joint] = can::make_special(j.can_id, s);
     exchange({joint}, opt_.activate_timeout_ns);
     if (!answered_[joint]) {
-      return fail(name_ + ": " + j.name + " did not answer '" + can::to_string(s) +
-                                 "'");
+      return fail(name_ + ": " + j.name + " did not answer '" + can::to_string(s) + "'");
     }
   }
   return ok();

@@ -16,8 +16,8 @@ Result<> MockBackend::configure() {
     return fail("mock: expected 1 to " + std::to_string(kMaxJoints) + " joints, got " +
                 std::to_string(n));
   }
-  if (opt_.hardware_pacing && (opt_.tick_ns <= 0 || opt_.tick_jitter_ns < 0 ||
-                               2 * opt_.tick_jitter_ns >= opt_.tick_ns)) {
+  if (opt_.hardware_pacing &&
+      (opt_.tick_ns <= 0 || opt_.tick_jitter_ns < 0 || 2 * opt_.tick_jitter_ns >= opt_.tick_ns)) {
     return fail("mock: the tick must be > 0 and its jitter below half of it");
   }
   position_ = opt_.initial_position_rad;
@@ -74,7 +74,8 @@ Status MockBackend::read(JointState& state, const Tick& /*tick*/) noexcept {
     }
     clock_.sleep_until_ns(next_tick_ns_ + jitter());
   }
-  if (opt_.read_fault_at_cycle >= 0 && cycle >= static_cast<std::uint64_t>(opt_.read_fault_at_cycle)) {
+  if (opt_.read_fault_at_cycle >= 0 &&
+      cycle >= static_cast<std::uint64_t>(opt_.read_fault_at_cycle)) {
     if (fault_ == nullptr) fault_ = "read fault injected (read_fault_at_cycle)";
     return Status::fault;
   }

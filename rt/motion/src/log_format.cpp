@@ -146,10 +146,9 @@ bool parse_log_header(std::string_view line, LogLayout& l, config::Diagnostics& 
     l.effort.push_back(e);
   }
   const std::pair<const char*, std::size_t> required[] = {
-      {"t_s", l.t},          {"phase", l.phase},        {"stroke", l.stroke},
-      {"pen_down", l.pen_down}, {kRef[0], l.ref[0]},    {kRef[1], l.ref[1]},
-      {kRef[2], l.ref[2]},   {kMeas[0], l.meas[0]},     {kMeas[1], l.meas[1]},
-      {kMeas[2], l.meas[2]}};
+      {"t_s", l.t},          {"phase", l.phase},   {"stroke", l.stroke}, {"pen_down", l.pen_down},
+      {kRef[0], l.ref[0]},   {kRef[1], l.ref[1]},  {kRef[2], l.ref[2]},  {kMeas[0], l.meas[0]},
+      {kMeas[1], l.meas[1]}, {kMeas[2], l.meas[2]}};
   for (const auto& [name, at] : required) {
     if (at == LogLayout::npos) {
       diag.error({1, 1}, std::string("not a sketchd log: no column '") + name + "'");
@@ -204,8 +203,7 @@ bool parse_log_row(const LogLayout& l, std::string_view line, int line_no, LogRe
   }
   for (std::size_t i = 0; i < l.joints.size(); ++i) {
     if (!num(l.q_ref[i], joint_col("q_ref_", i).c_str(), r.q_ref[i])) return false;
-    if (l.q[i] != LogLayout::npos && !num(l.q[i], joint_col("q_", i).c_str(), r.q[i]))
-      return false;
+    if (l.q[i] != LogLayout::npos && !num(l.q[i], joint_col("q_", i).c_str(), r.q[i])) return false;
     if (l.effort[i] != LogLayout::npos &&
         !num(l.effort[i], joint_col("effort_", i).c_str(), r.effort[i]))
       return false;

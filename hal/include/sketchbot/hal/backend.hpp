@@ -33,7 +33,7 @@ inline constexpr std::size_t kMaxJoints = 8;
 
 /// Result of a cyclic call. degraded: this cycle's data is incomplete (a missed reply, a
 /// dropped frame) but the backend can go on; fault: it cannot, the supervisor must stop.
-enum class [[nodiscard]] Status : std::uint8_t { ok, degraded, fault };
+enum class [[nodiscard]] Status : std::uint8_t{ok, degraded, fault};
 std::string_view to_string(Status s) noexcept;
 /// The worse of two statuses.
 constexpr Status worst(Status a, Status b) noexcept {

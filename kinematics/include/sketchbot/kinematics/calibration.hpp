@@ -68,7 +68,6 @@ struct CrossValidation {
   std::string message;
   ResidualStats stats;
 };
-CrossValidation leave_one_out(CalibrationMethod method,
-                              std::span<const CalibrationPair> pairs);
+CrossValidation leave_one_out(CalibrationMethod method, std::span<const CalibrationPair> pairs);
 
 }  // namespace sketchbot::kinematics

@@ -35,9 +35,9 @@
 namespace sketchbot::rt {
 
 using motion::LogRecord;
-using motion::Phase;
 using motion::PathGeometry;
 using motion::PathSample;
+using motion::Phase;
 using motion::TimedPath;
 
 enum class StopReason : std::uint8_t {
@@ -63,7 +63,7 @@ struct ControlledJoint {
   double min_rad = 0, max_rad = 0;
   double max_speed_rad_s = 0;
   PidGains pid;
-  bool held = true;     ///< not driven by the model: held at hold_rad
+  bool held = true;  ///< not driven by the model: held at hold_rad
   double hold_rad = 0;
   double impedance_kp = 0, impedance_kd = 0;  ///< effort backends with an impedance law
   double stiffness = 1.0;                     ///< position backends

@@ -9,8 +9,8 @@
 #include <thread>
 #include <vector>
 
-#include "sketchbot/core/spsc_ring.hpp"
 #include "sketchbot/core/result.hpp"
+#include "sketchbot/core/spsc_ring.hpp"
 #include "sketchbot/rt/controller.hpp"
 
 namespace sketchbot::rt {

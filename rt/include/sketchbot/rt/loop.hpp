@@ -52,7 +52,7 @@ struct LoopResult {
 /// active; the caller deactivates it afterwards. Real-time safe inside: the loop body
 /// allocates nothing.
 LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clock,
-                    Controller& controller, LoopTiming& timing,
-                    core::SpscRing<LogRecord>* log, const std::atomic<bool>& stop) noexcept;
+                    Controller& controller, LoopTiming& timing, core::SpscRing<LogRecord>* log,
+                    const std::atomic<bool>& stop) noexcept;
 
 }  // namespace sketchbot::rt

@@ -46,8 +46,8 @@ class Histogram {
 };
 
 struct LoopTiming {
-  Histogram wake_latency;  ///< wake-up time − deadline
-  Histogram compute;       ///< wake-up → commands written
+  Histogram wake_latency;   ///< wake-up time − deadline
+  Histogram compute;        ///< wake-up → commands written
   Histogram tick_interval;  ///< hardware pacing: time between the device's ticks
   std::uint64_t cycles = 0;
   std::uint64_t overruns = 0;      ///< cycles that ended after the next deadline

@@ -15,7 +15,7 @@ namespace sketchbot::vision {
 
 /// The prepared strokes as a plan: metres, table frame, the source image and the region.
 motion::Plan to_plan(const Prepared& p, const kinematics::TableRegion& region,
-                 const std::string& image_name, int width_px, int height_px);
+                     const std::string& image_name, int width_px, int height_px);
 
 /// An SVG of the plan in millimetres (table x to the right, table y up, so the drawing reads
 /// as it will on the paper): the region's outline, a layer "pen-up" with the moves between

@@ -12,10 +12,10 @@
 #include <string>
 #include <thread>
 
+#include "sketchbot/core/spsc_ring.hpp"
 #include "sketchbot/hal/backend.hpp"
 #include "sketchbot/hal/can/transport.hpp"
 #include "sketchbot/hal/clock.hpp"
-#include "sketchbot/core/spsc_ring.hpp"
 
 namespace sketchbot::hal::can {
 

@@ -33,7 +33,7 @@ class SocketCanTransport final : public Transport {
   /// frames. The message names the interface and says what to do (e.g. how to create vcan0,
   /// or that the kernel has no CAN at all).
   Result<> open(const std::string& iface, std::span<const Filter> filters,
-                  std::uint32_t error_mask = kDefaultErrorMask);
+                std::uint32_t error_mask = kDefaultErrorMask);
   void close() noexcept;
   [[nodiscard]] bool is_open() const noexcept { return fd_ >= 0; }
 

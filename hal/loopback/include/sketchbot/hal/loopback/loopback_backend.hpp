@@ -23,8 +23,8 @@
 #include "sketchbot/hal/can/recorder.hpp"
 #include "sketchbot/hal/can/socketcan_transport.hpp"
 #include "sketchbot/hal/clock.hpp"
-#include "sketchbot/hal/sim/actuator_sim.hpp"
 #include "sketchbot/hal/mit/mit_backend.hpp"
+#include "sketchbot/hal/sim/actuator_sim.hpp"
 
 namespace sketchbot::hal {
 

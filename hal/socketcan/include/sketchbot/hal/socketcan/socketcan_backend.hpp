@@ -28,8 +28,7 @@ class SocketCanBackend final : public Backend {
 
   Result<> configure() override;
   Result<> activate() override {
-    return mit_ ? mit_->activate()
-                : fail("socketcan: activate() before configure()");
+    return mit_ ? mit_->activate() : fail("socketcan: activate() before configure()");
   }
   Status read(JointState& state, const Tick& tick) noexcept override {
     return mit_ ? mit_->read(state, tick) : Status::fault;
