@@ -7,7 +7,7 @@
 # EXAMPLE, not a measured robot:
 #   geometry            a 20 cm upper arm and 15 cm forearm on a 10 cm shoulder post
 #   actuators           CubeMars AK80-9 in MIT mode (P ±12.5 rad, V ±50 rad/s, T ±18 N·m;
-#                       ../shared/design/can-protocols.md §1.4), output shaft = joint (gear 1)
+#                       the CubeMars AK manual; docs/can.md), output shaft = joint (gear 1)
 #   sim                 link inertias and the arm's weight, roughly; for sketch-sim
 #   PID, calibration    PLACEHOLDER
 version: 1

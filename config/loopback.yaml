@@ -5,7 +5,7 @@
 #
 # Where the numbers come from:
 #   MEASURED/OFFICIAL  geometry, joint limits, no-load speeds: NAO H25 documentation and the
-#                      ros-naoqi nao_description URDF (see ../shared/design/kinematics.md)
+#                      ros-naoqi nao_description URDF (see docs/kinematics.md)
 #   DERIVED            the drawing region and table placement: computed with the exact reduced
 #                      model and the joint limits (every point of the region, and 1 cm above it,
 #                      is reachable with >= 0.079 rad to spare; x >= 0.065 m keeps it in front

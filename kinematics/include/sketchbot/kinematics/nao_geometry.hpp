@@ -1,6 +1,6 @@
 // Official NAO H25 V4/V5 right-arm geometry (V6 uses the same arm), metres and radians.
 // Sources: ros-naoqi nao_description URDF (naoV40/naoV50), Aldebaran H25 links and joints
-// pages; see ../shared/design/kinematics.md. Torso frame: x forward, y left, z up.
+// pages; see docs/kinematics.md. Torso frame: x forward, y left, z up.
 #pragma once
 
 #include <array>

@@ -1,6 +1,6 @@
 // The "MIT mini-cheetah" actuator protocol (Ben Katz's firmware; CubeMars AK "MIT mode";
 // Damiao's MIT mode): bit-exact packing of commands, replies and the special frames.
-// Facts and their sources: ../shared/design/can-protocols.md §1; format in docs/can.md.
+// The protocol as we rely on it, and its sources: docs/can.md.
 //
 // Command, host → actuator, standard id = actuator id, 8 bytes, big-endian bit fields:
 //   p 16 bit | v 12 | kp 12 | kd 12 | t_ff 12
