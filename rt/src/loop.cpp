@@ -78,6 +78,7 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     ++timing.cycles;
     if (log != nullptr) log->push(rec);
     if (pacing == hal::Pacing::lockstep) clock.sleep_until_ns(clock.now_ns() + o.period_ns);
+    r.controller_time_s = t + dt;
     if (!more) break;
     if (pacing == hal::Pacing::hardware) {
       t += dt;

@@ -185,3 +185,87 @@ TEST(SketchdProcess, CyclesStopsEarlyWithAControlledStop) {
   LONGS_EQUAL(0, r.exit_code);
   STRCMP_CONTAINS("sketchd: cycle limit reached after", r.out.c_str());
 }
+
+namespace {
+// The shipped loopback config with its backend block replaced by `backend_yaml`.
+std::string mock_config(const std::string& dir, const std::string& backend_yaml) {
+  std::string text = read_file(source("config/loopback.yaml"));
+  const auto from = text.find("\nbackend:");
+  const auto to = text.find("\ntool:");
+  CHECK(from != std::string::npos && to != std::string::npos && to > from);
+  text.replace(from, to - from, "\nbackend:\n" + backend_yaml);
+  const std::string path = dir + "/mock.yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+}  // namespace
+
+TEST(SketchdProcess, DrawsOnAHardwarePacedBackendWithTheMeasuredTicks) {
+  const std::string dir = temp_dir("sketchd-mock");
+  const std::string cfg = mock_config(
+      dir, "  type: mock\n  mock: {pacing: hardware, tick_s: 0.012, tick_jitter_s: 0.0005}\n");
+  const auto r =
+      run_process(bin("sketchd"), {"--config", cfg, "--plan", source("examples/plans/house.yaml"),
+                                   "--stats", dir + "/s.json", "--log", dir + "/log.csv"});
+  LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
+  STRCMP_CONTAINS("(hardware clock)", r.out.c_str());
+  STRCMP_CONTAINS("tick interval", r.out.c_str());
+  const std::string stats = read_file(dir + "/s.json");
+  STRCMP_CONTAINS("\"clock\": \"hardware\"", stats.c_str());
+  STRCMP_CONTAINS("\"tick_interval\": {", stats.c_str());
+  STRCMP_CONTAINS("\"backend\": {\"name\": \"mock\", \"pacing\": \"hardware\"", stats.c_str());
+  // The controller's time advanced by the measured ticks (12 ms ± 0.5), not the 10 ms period.
+  std::istringstream log(read_file(dir + "/log.csv"));
+  std::string line;
+  std::getline(log, line);
+  std::vector<double> t;
+  while (std::getline(log, line)) t.push_back(std::stod(line));
+  CHECK(t.size() > 1000);
+  for (std::size_t i = 2; i < t.size(); ++i) {
+    const double dt = t[i] - t[i - 1];
+    CHECK_TEXT(dt > 0.0109 && dt < 0.0131, std::to_string(dt).c_str());
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SketchdProcess, AFailedWriteIsABackendFaultNamedByTheBackend) {
+  const std::string dir = temp_dir("sketchd-mock-wf");
+  const std::string cfg = mock_config(dir, "  type: mock\n  mock: {write_fault_at_cycle: 300}\n");
+  const auto r = run_process(
+      bin("sketchd"),
+      {"--config", cfg, "--plan", source("examples/plans/house.yaml"), "--stats", dir + "/s.json"});
+  LONGS_EQUAL(4, r.exit_code);
+  STRCMP_CONTAINS("sketchd: backend fault after 302 cycles", r.out.c_str());
+  STRCMP_CONTAINS("sketchd: backend: mock: write fault injected (write_fault_at_cycle)",
+                  r.out.c_str());
+  const std::string stats = read_file(dir + "/s.json");
+  STRCMP_CONTAINS("\"reason\": \"backend fault\"", stats.c_str());
+  STRCMP_CONTAINS("\"deactivated\": true", stats.c_str());
+  STRCMP_CONTAINS("\"fault\": \"mock: write fault injected (write_fault_at_cycle)\"",
+                  stats.c_str());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SketchdProcess, AFailedDeactivationIsReportedAndRecorded) {
+  const std::string dir = temp_dir("sketchd-mock-deact");
+  const std::string cfg = mock_config(dir, "  type: mock\n  mock: {fail_deactivate: true}\n");
+  const auto r = run_process(
+      bin("sketchd"),
+      {"--config", cfg, "--plan", source("examples/plans/house.yaml"), "--stats", dir + "/s.json"});
+  STRCMP_CONTAINS("sketchd: deactivate: mock: deactivate() fails (fail_deactivate is set)",
+                  r.err.c_str());
+  STRCMP_CONTAINS("\"deactivated\": false", read_file(dir + "/s.json").c_str());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SketchdProcess, AFailedActivationExitsOneAndSaysWhy) {
+  const std::string dir = temp_dir("sketchd-mock-act");
+  const std::string cfg = mock_config(dir, "  type: mock\n  mock: {fail_activate: true}\n");
+  const auto r = run_process(
+      bin("sketchd"),
+      {"--config", cfg, "--plan", source("examples/plans/house.yaml"), "--stats", dir + "/s.json"});
+  LONGS_EQUAL(1, r.exit_code);
+  STRCMP_EQUAL("sketchd: backend: mock: activate() fails (fail_activate is set)\n", r.err.c_str());
+  CHECK(!std::filesystem::exists(dir + "/s.json"));
+  std::filesystem::remove_all(dir);
+}

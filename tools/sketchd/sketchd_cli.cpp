@@ -255,8 +255,7 @@ int run_sketchd(const SketchdOptions& options) {
   std::printf(
       "sketchd: %s after %llu cycles (%.2f s of controller time)\n",
       reason == rt::StopReason::cycle_limit ? rt::to_string(reason) : controller.describe().c_str(),
-      static_cast<unsigned long long>(result.cycles),
-      static_cast<double>(result.cycles) * cfg->loop.period_s);
+      static_cast<unsigned long long>(result.cycles), result.controller_time_s);
   report_backend(run.backend, reason == rt::StopReason::backend_fault);
   std::fputs(timing.summary().c_str(), stdout);
   const rt::TrackingStats& tr = writer.tracking();

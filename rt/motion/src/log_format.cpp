@@ -36,6 +36,18 @@ constexpr std::array<const char*, 3> kStatusNames = {"ok", "degraded", "fault"};
 constexpr std::array<const char*, 3> kRef = {"ref_x_m", "ref_y_m", "ref_z_m"};
 constexpr std::array<const char*, 3> kMeas = {"meas_x_m", "meas_y_m", "meas_z_m"};
 
+// The enum value whose name (its index in `names`) is `s`.
+template <class E, std::size_t N>
+bool parse_name(const std::array<const char*, N>& names, std::string_view s, E& out) noexcept {
+  for (std::size_t i = 0; i < N; ++i) {
+    if (s == names[i]) {
+      out = static_cast<E>(i);
+      return true;
+    }
+  }
+  return false;
+}
+
 // Appends printf output at buf[at]; false when it does not fit.
 bool put(char* buf, std::size_t size, std::size_t& at, const char* fmt, double v) noexcept {
   if (at >= size) return false;
@@ -53,13 +65,7 @@ const char* to_string(Phase p) noexcept {
 }
 
 bool parse_phase(std::string_view s, Phase& p) noexcept {
-  for (std::size_t i = 0; i < kPhaseNames.size(); ++i) {
-    if (s == kPhaseNames[i]) {
-      p = static_cast<Phase>(i);
-      return true;
-    }
-  }
-  return false;
+  return parse_name(kPhaseNames, s, p);
 }
 
 const char* to_string(LinkStatus s) noexcept {
@@ -68,13 +74,7 @@ const char* to_string(LinkStatus s) noexcept {
 }
 
 bool parse_link_status(std::string_view s, LinkStatus& out) noexcept {
-  for (std::size_t i = 0; i < kStatusNames.size(); ++i) {
-    if (s == kStatusNames[i]) {
-      out = static_cast<LinkStatus>(i);
-      return true;
-    }
-  }
-  return false;
+  return parse_name(kStatusNames, s, out);
 }
 
 std::string log_header(std::span<const std::string> joint_names) {

@@ -42,6 +42,9 @@ struct LoopResult {
   bool hit_cycle_limit = false;
   std::uint64_t log_dropped = 0;
   std::uint64_t write_faults = 0;  ///< cycles whose write() said fault
+  /// The controller time the run covered: the last step's t plus its dt (cycles × period,
+  /// except with hardware pacing, where each cycle is the measured tick).
+  double controller_time_s = 0;
   /// Set (and nothing run) when the backend's pacing does not fit the clock: lockstep needs a
   /// virtual clock, sleep a real one.
   const char* refused = nullptr;
