@@ -1,4 +1,5 @@
 # CppUTest suites, one executable per area, each registered with CTest.
+find_package(Threads REQUIRED)
 add_library(sketchbot_test_support STATIC support/test_main.cpp support/process.cpp)
 target_include_directories(sketchbot_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sketchbot_test_support PUBLIC PkgConfig::CPPUTEST PRIVATE sketchbot_defaults)
@@ -25,6 +26,7 @@ function(sketchbot_test)
   endif()
 endfunction()
 
+sketchbot_test(NAME core SOURCES core/core_test.cpp DEPS sketchbot::core Threads::Threads)
 sketchbot_test(NAME config SOURCES config/yaml_reader_test.cpp config/loader_test.cpp
                DEPS sketchbot::config sketchbot::motion)
 sketchbot_test(

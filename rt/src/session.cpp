@@ -30,7 +30,7 @@ class Deactivator {
     if (!armed_) return;
     armed_ = false;
     Result<> r = b_.deactivate();
-    if (!r) out_.deactivated = fail("deactivate: " + r.error());
+    if (!r) out_.deactivated = with_context("deactivate: ", r);
   }
 
  private:
@@ -45,7 +45,7 @@ SessionResult run_session(const SessionParts& p, const SessionSteps& steps) {
   SessionResult out;
   Closer closer(p.backend);
   if (Result<> r = p.backend.configure(); !r) {
-    out.startup = fail("backend: " + r.error());
+    out.startup = with_context("backend: ", r);
     return out;
   }
   if (steps.prepare) {
@@ -67,7 +67,7 @@ SessionResult run_session(const SessionParts& p, const SessionSteps& steps) {
     // A backend may have energised part of its actuators before failing: deactivate anyway.
     deactivator.arm();
     if (!r) {
-      out.startup = fail("backend: " + r.error());
+      out.startup = with_context("backend: ", r);
       deactivator.now();
       out.backend = p.backend.report();
       return out;
