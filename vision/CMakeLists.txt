@@ -2,8 +2,8 @@ sketchbot_library(
   NAME vision
   SOURCES src/image_io.cpp src/edges.cpp src/trace.cpp src/cleanup.cpp src/order.cpp
           src/prepare.cpp
-  DEPS sketchbot::opencv sketchbot::kinematics sketchbot::config)
-# The plan, its SVG and the time estimate: the stroke plan format and timed path of rt/.
+  DEPS sketchbot::opencv sketchbot::kinematics)
+# The plan, its SVG, the time estimate and the run report: the motion library (rt/motion/).
 sketchbot_library(NAME vision_plan SOURCES src/plan_output.cpp src/run_report.cpp
                           src/svg_util.cpp
                   DEPS sketchbot::vision sketchbot::motion)

@@ -19,7 +19,7 @@ set(SKETCHBOT_LAYERS
     "hal_backends:config hal_loopback hal_socketcan hal_mock hal_mit hal_sim hal_can hal core"
     "motion:config kinematics core"
     "rt:motion hal config kinematics core"
-    "vision:kinematics config core opencv"
+    "vision:kinematics core opencv"
     "vision_plan:vision motion kinematics config core")
 
 # Folders of library code, each with the include prefixes (regular expressions on the path in
