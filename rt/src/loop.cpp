@@ -31,7 +31,7 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
   };
   auto on_time = [&] { bucket = bucket > drain ? bucket - drain : 0; };
   std::int64_t next = clock.now_ns() + o.period_ns;
-  std::int64_t prev_tick = 0;
+  std::int64_t prev_tick = o.previous_tick_ns;
   double t = 0;
   hal::Status write_status = hal::Status::ok;
   std::uint64_t k = 0;
@@ -51,7 +51,7 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
       // The device's tick has come: the cycle's dt is the time since the last one.
       const std::int64_t now = clock.now_ns();
       wake = hal::monotonic_ns();
-      if (k > 0) {
+      if (prev_tick > 0) {
         const std::int64_t interval = now - prev_tick;
         timing.tick_interval.add(interval);
         dt = static_cast<double>(interval) * 1e-9;

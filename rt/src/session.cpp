@@ -75,7 +75,9 @@ SessionResult run_session(const SessionParts& p, const SessionSteps& steps) {
   }
   hal::JointState state;
   const hal::Tick tick{p.clock.now_ns(), p.loop.period_ns};
-  if (p.backend.read(state, tick) == hal::Status::fault) {
+  const bool first_read_ok = p.backend.read(state, tick) != hal::Status::fault;
+  const std::int64_t first_tick_ns = p.clock.now_ns();
+  if (!first_read_ok) {
     out.startup = fail("the backend's first read failed");
   } else {
     out.startup = p.controller.start(state);
@@ -86,7 +88,10 @@ SessionResult run_session(const SessionParts& p, const SessionSteps& steps) {
     out.backend = p.backend.report();
     return out;
   }
-  out.loop = run_loop(p.loop, p.backend, p.clock, p.controller, p.timing, p.log, p.stop);
+  LoopOptions lo = p.loop;
+  // A hardware-paced backend's first read returned at a tick: the loop measures from there.
+  if (p.backend.pacing() == hal::Pacing::hardware) lo.previous_tick_ns = first_tick_ns;
+  out.loop = run_loop(lo, p.backend, p.clock, p.controller, p.timing, p.log, p.stop);
   out.ran = out.loop.refused == nullptr;
   if (out.loop.refused != nullptr) out.startup = fail(out.loop.refused);
   // Stiffness off, whatever happened.

@@ -200,3 +200,18 @@ TEST(Session, RealTimeSettingsRefusedUnderRefuseStopBeforeActivate) {
   STRCMP_CONTAINS("loop.on_permission_denied is 'refuse'", r.startup.error().c_str());
   STRCMP_EQUAL("configure prepare close", rig.sequence().c_str());
 }
+
+TEST(Session, AHardwarePacedRunMeasuresEveryCycleFromTheStartUpTick) {
+  Rig rig;
+  hal::MockOptions o = hal::mock_options(rig.cfg);
+  o.hardware_pacing = true;
+  o.tick_ns = 12'000'000;
+  const SessionResult r = rig.run(o);
+  CHECK(r.ran);
+  CHECK(rig.reason == StopReason::done);
+  // The first cycle's dt is measured from the start-up read's tick, like every other one.
+  LONGS_EQUAL(r.loop.cycles, rig.timing.tick_interval.count());
+  LONGS_EQUAL(12'000'000, rig.timing.tick_interval.min_ns());
+  LONGS_EQUAL(12'000'000, rig.timing.tick_interval.max_ns());
+  DOUBLES_EQUAL(static_cast<double>(r.loop.cycles) * 0.012, r.loop.controller_time_s, 1e-9);
+}

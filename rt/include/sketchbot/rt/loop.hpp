@@ -35,6 +35,9 @@ struct LoopOptions {
   std::uint64_t max_cycles = 0;
   int overrun_fault_after = 5;
   int overrun_window_cycles = 100;
+  /// Hardware pacing: when the tick before the first cycle came (the session's start-up read),
+  /// so the first cycle's dt is measured too. 0: unknown, the first dt is the period.
+  std::int64_t previous_tick_ns = 0;
 };
 
 struct LoopResult {
