@@ -14,6 +14,10 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/toolchain/cmake)
 option(SKETCHBOT_WITH_VISION "Build vision/ and the tools that need OpenCV" ON)
 option(SKETCHBOT_BUILD_TESTS "Build the CppUTest suites and register them with CTest" ON)
 option(SKETCHBOT_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
+# The robot's C library is older than the build machine's: link the programs statically
+# (on in the NAO presets; docs/cross.md). Tests stay dynamic (their allocation counter
+# interposes malloc, which a static glibc does not allow).
+option(SKETCHBOT_STATIC_EXECUTABLES "Link the programs (not the tests) statically" OFF)
 set(SKETCHBOT_SANITIZE "" CACHE STRING "Sanitizer build: '', 'address' (ASan+UBSan) or 'thread'")
 set_property(CACHE SKETCHBOT_SANITIZE PROPERTY STRINGS "" address thread)
 
@@ -21,6 +25,10 @@ include(SketchbotDefaults)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
+if(SKETCHBOT_STATIC_EXECUTABLES)
+  # Static programs need the archives (libyaml.a) where pkg-config names a library.
+  set(CMAKE_FIND_LIBRARY_SUFFIXES .a)
+endif()
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 if(SKETCHBOT_WITH_VISION)
   find_package(SketchbotOpenCV REQUIRED)
@@ -48,5 +56,14 @@ if(SKETCHBOT_BUILD_TESTS)
   # Debian 12's CppUTestConfig.cmake points at /usr/lib/include (a packaging bug); its
   # pkg-config file is right.
   pkg_check_modules(CPPUTEST REQUIRED IMPORTED_TARGET cpputest)
+  # cpputest.pc names -lstdc++, which the C++ driver links anyway; dropped, so that cross builds
+  # can link the C++ runtime statically (-static-libstdc++, toolchain/cross/common.cmake).
+  foreach(_prop INTERFACE_LINK_LIBRARIES INTERFACE_LINK_OPTIONS)
+    get_target_property(_items PkgConfig::CPPUTEST ${_prop})
+    if(_items)
+      list(FILTER _items EXCLUDE REGEX "^(-l)?stdc\\+\\+$")
+      set_target_properties(PkgConfig::CPPUTEST PROPERTIES ${_prop} "${_items}")
+    endif()
+  endforeach()
   add_subdirectory(tests)
 endif()

@@ -11,6 +11,19 @@ target_compile_definitions(
          SKETCHBOT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
          SKETCHBOT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 
+# A cross build runs its tests under the toolchain's emulator (CTest adds it to the command);
+# the tests that start our programs get it through SKETCHBOT_TEST_EMULATOR.
+set(_test_env "")
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  list(GET CMAKE_CROSSCOMPILING_EMULATOR 0 _emu)
+  find_program(_emu_path ${_emu} REQUIRED)
+  set(_emu_words ${CMAKE_CROSSCOMPILING_EMULATOR})
+  list(REMOVE_AT _emu_words 0)
+  list(PREPEND _emu_words ${_emu_path})
+  list(JOIN _emu_words " " _emu_line)
+  set(_test_env "SKETCHBOT_TEST_EMULATOR=${_emu_line}")
+endif()
+
 # sketchbot_test(NAME <name> SOURCES ... DEPS ...): test_<name>, run by CTest as <name>.
 function(sketchbot_test)
   cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;DEPS;NEEDS" ${ARGN})
@@ -18,6 +31,9 @@ function(sketchbot_test)
   target_link_libraries(test_${ARG_NAME} PRIVATE sketchbot_defaults sketchbot_test_support
                                                  ${ARG_DEPS})
   add_test(NAME ${ARG_NAME} COMMAND test_${ARG_NAME} -c)
+  if(_test_env)
+    set_tests_properties(${ARG_NAME} PROPERTIES ENVIRONMENT "${_test_env}")
+  endif()
   if(ARG_NEEDS)
     add_dependencies(test_${ARG_NAME} ${ARG_NEEDS})
   endif()
@@ -82,6 +98,12 @@ set_tests_properties(
   PROPERTIES PASS_REGULAR_EXPRESSION
              "layering: 8 violation.*rt' links 'hal_backends'.*kinematics' links 'config'.*vision_plan' links 'rt'.*kinematics/src/bad.cpp: includes \"sketchbot/config/robot_config.hpp\".*rt/src/bad.cpp: includes \"common/cli_support.hpp\".*rt/src/bad.cpp: includes \"sketchbot/hal/loopback/loopback_backend.hpp\".*vision/src/bad.cpp: includes \"sketchbot/rt/loop.hpp\".*rt/src/bad.cpp: includes a header of the programs")
 
+if(CMAKE_CROSSCOMPILING)
+  # The hardware-in-the-loop suite boots user-mode Linux of the build machine: a cross build
+  # cannot run it (docs/cross.md). Every other suite runs under the emulator.
+  message(STATUS "hil_vcan: not part of a cross build (it needs the build machine's kernel or user-mode Linux)")
+  return()
+endif()
 # Hardware-in-the-loop on real vcan (tests/hil/run-hil.sh): on the host when it has vcan,
 # else inside Debian's user-mode Linux, else skipped (exit 77). The suite binary is built
 # everywhere; the CTest entry only in plain builds: sanitizer runtimes do not run in UML.

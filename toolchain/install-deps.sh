@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages a kind of build needs, as listed in toolchain/debian-packages.txt.
 #
-#   toolchain/install-deps.sh [KIND...]     KIND: build vision test bench format all
+#   toolchain/install-deps.sh [KIND...]     KIND: build vision test bench format, the cross
+#                                           targets nao-v5 nao-v6 aarch64, or all
 #                                           (default: build vision test)
 #
 # Idempotent: packages already installed are left alone, and when nothing is missing it prints
@@ -18,7 +19,7 @@ if [ "${kinds[0]}" = "-h" ] || [ "${kinds[0]}" = "--help" ]; then
   exit 0
 fi
 
-known=$(sed -n 's/^\([a-z]*\):.*/\1/p' "$list")
+known=$(sed -n 's/^\([a-z0-9-]*\):.*/\1/p' "$list")
 wanted=()
 for kind in "${kinds[@]}"; do
   if [ "$kind" = all ]; then
@@ -40,8 +41,9 @@ done
 
 missing=()
 for p in "${packages[@]}"; do
-  status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
-  [ "$status" = "install ok installed" ] || missing+=("$p")
+  # One status line per installed architecture of the package (Debian multiarch).
+  dpkg-query -W -f='${Status}\n' "$p" 2>/dev/null | grep -qx "install ok installed" ||
+    missing+=("$p")
 done
 [ ${#missing[@]} -eq 0 ] && exit 0
 
@@ -55,5 +57,17 @@ fi
 
 echo "install-deps.sh: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
+# A target's packages ("name:arch") need its dpkg architecture.
+native=$(dpkg --print-architecture)
+for p in "${missing[@]}"; do
+  case "$p" in
+    *:*)
+      arch=${p##*:}
+      if [ "$arch" != "$native" ] && ! dpkg --print-foreign-architectures | grep -qx "$arch"; then
+        dpkg --add-architecture "$arch"
+      fi
+      ;;
+  esac
+done
 apt-get update -qq
 apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -1,11 +1,21 @@
 # Google Benchmark programs (preset `bench`). Figures and commands: docs/.
 find_package(benchmark REQUIRED)
-find_package(orocos_kdl REQUIRED)
+# Orocos KDL is the IK reference of bench_kinematics; a cross build (docs/cross.md) may go
+# without it and builds the other benchmarks.
+if(CMAKE_CROSSCOMPILING)
+  find_package(orocos_kdl QUIET)
+else()
+  find_package(orocos_kdl REQUIRED)
+endif()
 
-add_executable(bench_kinematics kinematics_bench.cpp)
-target_link_libraries(bench_kinematics PRIVATE sketchbot_defaults sketchbot::kinematics
-                                               benchmark::benchmark ${orocos_kdl_LIBRARIES})
-target_include_directories(bench_kinematics SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+if(orocos_kdl_FOUND)
+  add_executable(bench_kinematics kinematics_bench.cpp)
+  target_link_libraries(bench_kinematics PRIVATE sketchbot_defaults sketchbot::kinematics
+                                                 benchmark::benchmark ${orocos_kdl_LIBRARIES})
+  target_include_directories(bench_kinematics SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+else()
+  message(STATUS "bench_kinematics: not built (no Orocos KDL for this target)")
+endif()
 
 add_executable(bench_hal hal_bench.cpp)
 target_link_libraries(bench_hal PRIVATE sketchbot_defaults sketchbot::hal_backends

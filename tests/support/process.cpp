@@ -25,12 +25,17 @@ ProcessResult run_process(const std::string& program, const std::vector<std::str
   posix_spawn_file_actions_addopen(&fa, 0, in_path.c_str(), O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&fa, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_addopen(&fa, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  // Our own programs run through the target's emulator in a cross build; others (timeout, sh)
+  // are the build machine's.
+  std::vector<std::string> words = program.rfind(std::string(SKETCHBOT_BIN_DIR) + "/", 0) == 0
+                                       ? target_command(program)
+                                       : std::vector<std::string>{program};
+  for (const auto& a : args) words.push_back(a);
   std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(program.c_str()));
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  for (auto& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, program.c_str(), &fa, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) {
     r.err = "posix_spawn failed for " + program;
@@ -44,6 +49,18 @@ ProcessResult run_process(const std::string& program, const std::vector<std::str
   r.err = read_file(err_path);
   std::filesystem::remove_all(dir);
   return r;
+}
+
+std::vector<std::string> target_command(const std::string& program) {
+  // CTest passes the toolchain's CMAKE_CROSSCOMPILING_EMULATOR in SKETCHBOT_TEST_EMULATOR,
+  // words separated by spaces.
+  std::vector<std::string> words;
+  if (const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR"); emu != nullptr) {
+    std::istringstream in(emu);
+    for (std::string w; in >> w;) words.push_back(w);
+  }
+  words.push_back(program);
+  return words;
 }
 
 std::string bin(const std::string& name) {

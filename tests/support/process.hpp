@@ -24,6 +24,9 @@ std::string data(const std::string& name);
 std::string source(const std::string& rel);
 /// Reads a whole file; empty string if it cannot.
 std::string read_file(const std::string& path);
+/// The command that runs one of our programs: the program itself, or in a cross build the
+/// target's emulator and then the program (SKETCHBOT_TEST_EMULATOR).
+std::vector<std::string> target_command(const std::string& program);
 /// A fresh empty directory for one test.
 std::string temp_dir(const std::string& tag);
 
