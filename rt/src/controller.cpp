@@ -83,16 +83,13 @@ Result<ControllerModel> ControllerModel::from(const config::RobotConfig& cfg) {
     c.min_rad = j.min_rad;
     c.max_rad = j.max_rad;
     c.max_speed_rad_s = j.max_speed_rad_s;
-    c.pid = {j.pid.kp,           j.pid.ki,
-             j.pid.kd,           j.pid.integral_limit,
-             j.pid.output_limit, j.pid.derivative_cutoff_hz};
+    c.pid = j.pid;
     c.hold_rad = j.hold_rad.value_or(0.0);
     c.impedance_kp = j.impedance_kp;
     c.impedance_kd = j.impedance_kd;
     for (std::size_t d = 0; d < 3; ++d) {
       if (j.name == config::kDrivenJoints[d]) {
         m.driven[d] = static_cast<int>(i);
-        c.held = false;
         found[d] = true;
       }
     }

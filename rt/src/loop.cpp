@@ -16,7 +16,6 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     return r;
   }
   timing.period_ns = o.period_ns;
-  timing.real_clock = pacing != hal::Pacing::lockstep;
   timing.pacing = pacing;
   const double period_s = static_cast<double>(o.period_ns) * 1e-9;
   hal::JointState state;

@@ -42,8 +42,15 @@ std::string json_of(const Histogram& h) {
 }  // namespace
 
 const char* LoopTiming::clock_name() const noexcept {
-  if (pacing == hal::Pacing::hardware) return "hardware";
-  return real_clock ? "real" : "virtual";
+  switch (pacing) {
+    case hal::Pacing::hardware:
+      return "hardware";
+    case hal::Pacing::lockstep:
+      return "virtual";
+    case hal::Pacing::sleep:
+      break;
+  }
+  return "real";
 }
 
 std::string LoopTiming::summary() const {

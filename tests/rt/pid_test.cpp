@@ -9,9 +9,9 @@ using namespace sketchbot;
 using namespace sketchbot::rt;
 
 namespace {
-PidGains gains(double kp, double ki, double kd, double ilim = 100, double olim = 100,
-               double fc = 0) {
-  PidGains g;
+config::PidGains gains(double kp, double ki, double kd, double ilim = 100, double olim = 100,
+                       double fc = 0) {
+  config::PidGains g;
   g.kp = kp;
   g.ki = ki;
   g.kd = kd;

@@ -80,20 +80,15 @@ Status MockBackend::read(JointState& state, const Tick& /*tick*/) noexcept {
     return Status::fault;
   }
   const std::size_t n = opt_.joint_names.size();
-  if (dropped_at(cycle)) {
-    ++dropped_;
-    // The state of the last reply stands.
-    for (std::size_t i = 0; i < n; ++i) {
-      state.position_rad[i] = position_[i];
-      state.velocity_rad_s[i] = velocity_[i];
-    }
-    return Status::degraded;
-  }
   for (std::size_t i = 0; i < n; ++i) {
     state.position_rad[i] = position_[i];
     state.velocity_rad_s[i] = velocity_[i];
-    state.effort_nm[i] = last_.effort_nm[i];
   }
+  if (dropped_at(cycle)) {
+    ++dropped_;  // the state of the last reply stands
+    return Status::degraded;
+  }
+  for (std::size_t i = 0; i < n; ++i) state.effort_nm[i] = last_.effort_nm[i];
   state.stamp_ns = static_cast<std::uint64_t>(clock_.now_ns());
   return Status::ok;
 }

@@ -62,9 +62,8 @@ struct ControlledJoint {
   std::string name;
   double min_rad = 0, max_rad = 0;
   double max_speed_rad_s = 0;
-  PidGains pid;
-  bool held = true;  ///< not driven by the model: held at hold_rad
-  double hold_rad = 0;
+  config::PidGains pid;
+  double hold_rad = 0;                        ///< where a joint the model does not drive is held
   double impedance_kp = 0, impedance_kd = 0;  ///< effort backends with an impedance law
   double stiffness = 1.0;                     ///< position backends
 };

@@ -10,23 +10,14 @@
 // Real-time safe: no allocation, no exceptions, no branches on anything but numbers.
 #pragma once
 
-namespace sketchbot::rt {
+#include "sketchbot/config/robot_config.hpp"
 
-/// Per-joint gains. Units follow the backend's command interface: N·m/rad for effort
-/// backends, rad/rad (a position correction) for position backends.
-struct PidGains {
-  double kp = 0;
-  double ki = 0;
-  double kd = 0;
-  double integral_limit = 0;        ///< clamp of the integral term, in output units
-  double output_limit = 0;          ///< clamp of the PID output, in output units
-  double derivative_cutoff_hz = 0;  ///< low-pass on the derivative; 0 = unfiltered
-};
+namespace sketchbot::rt {
 
 class Pid {
  public:
   Pid() = default;
-  explicit Pid(const PidGains& g) noexcept : g_(g) {}
+  explicit Pid(const config::PidGains& g) noexcept : g_(g) {}
 
   void reset() noexcept {
     integral_ = 0;
@@ -40,10 +31,10 @@ class Pid {
   [[nodiscard]] double integral() const noexcept { return integral_; }
   [[nodiscard]] double output() const noexcept { return output_; }
   [[nodiscard]] bool saturated() const noexcept { return saturated_; }
-  [[nodiscard]] const PidGains& gains() const noexcept { return g_; }
+  [[nodiscard]] const config::PidGains& gains() const noexcept { return g_; }
 
  private:
-  PidGains g_;
+  config::PidGains g_;
   double integral_ = 0;
   double d_filtered_ = 0;
   double output_ = 0;

@@ -53,7 +53,6 @@ struct LoopTiming {
   std::uint64_t overruns = 0;      ///< cycles that ended after the next deadline
   std::uint64_t missed_slots = 0;  ///< deadlines skipped to stay on the grid
   std::int64_t period_ns = 10'000'000;
-  bool real_clock = true;
   hal::Pacing pacing = hal::Pacing::sleep;
 
   /// cyclictest-like lines: "T: 0 ... C: cycles Min: Act: Avg: Max:" plus percentiles.
