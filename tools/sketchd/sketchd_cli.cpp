@@ -129,8 +129,9 @@ extern "C" void on_stop_signal(int) {
   g_stop.store(true, std::memory_order_relaxed);
 }
 
-void report_backend(const hal::BackendReport& r, bool with_fault) {
-  if (with_fault && !r.fault.empty()) std::printf("sketchd: backend: %s\n", r.fault.c_str());
+// The fault the backend says stopped it, if any.
+void print_fault(const hal::BackendReport& r) {
+  if (!r.fault.empty()) std::printf("sketchd: backend: %s\n", r.fault.c_str());
 }
 
 }  // namespace
@@ -243,7 +244,7 @@ int run_sketchd(const SketchdOptions& options) {
       rt::run_session({**backend, clock, cfg->loop, lo, controller, timing, &ring, g_stop}, steps);
   if (!run.ran) {
     std::fprintf(stderr, "sketchd: %s\n", run.startup.error().c_str());
-    report_backend(run.backend, true);
+    print_fault(run.backend);
     if (!run.deactivated) std::fprintf(stderr, "sketchd: %s\n", run.deactivated.error().c_str());
     return 1;
   }
@@ -256,7 +257,7 @@ int run_sketchd(const SketchdOptions& options) {
       "sketchd: %s after %llu cycles (%.2f s of controller time)\n",
       reason == rt::StopReason::cycle_limit ? rt::to_string(reason) : controller.describe().c_str(),
       static_cast<unsigned long long>(result.cycles), result.controller_time_s);
-  report_backend(run.backend, reason == rt::StopReason::backend_fault);
+  if (reason == rt::StopReason::backend_fault) print_fault(run.backend);
   std::fputs(timing.summary().c_str(), stdout);
   const rt::TrackingStats& tr = writer.tracking();
   std::printf("tracking (pen down, table frame): RMS %.3f mm, max %.3f mm over %llu samples\n",
