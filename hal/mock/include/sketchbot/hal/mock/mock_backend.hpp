@@ -67,15 +67,8 @@ class MockBackend final : public Backend {
   void close() noexcept override {}
   [[nodiscard]] BackendReport report() const override;
 
-  /// Where the joints are now (the state read() returns); for tests and set-up.
-  void set_position(const std::array<double, kMaxJoints>& q) noexcept { position_ = q; }
-  [[nodiscard]] const JointCommand& last_command() const noexcept { return last_; }
-  [[nodiscard]] std::uint64_t reads() const noexcept { return reads_; }
-  [[nodiscard]] std::uint64_t writes() const noexcept { return writes_; }
   [[nodiscard]] std::uint64_t dropped() const noexcept { return dropped_; }
   [[nodiscard]] bool active() const noexcept { return active_; }
-  /// Hardware pacing: the nominal time of the last tick (before its jitter).
-  [[nodiscard]] std::int64_t nominal_tick_ns() const noexcept { return next_tick_ns_; }
 
  private:
   [[nodiscard]] bool dropped_at(std::uint64_t cycle) const noexcept;
