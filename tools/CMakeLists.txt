@@ -19,6 +19,8 @@ sketchbot_executable(NAME sketch-calibrate SOURCES sketch_calibrate.cpp
                      DEPS sketchbot::kinematics sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-sim SOURCES sketch_sim.cpp DEPS sketchbot::hal_backends
                      sketchbot_toolsupport)
+sketchbot_executable(NAME sketch-lola-sim SOURCES sketch_lola_sim.cpp
+                     DEPS sketchbot::hal_nao_sim sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-jitter SOURCES sketch_jitter.cpp
                      DEPS sketchbot::rt sketchbot::hal_backends sketchbot_toolsupport)
 if(SKETCHBOT_WITH_VISION)

@@ -38,6 +38,14 @@ constexpr Choice<BackendType> kBackends[] = {
 };
 // The mock backend: command interface (position?) and pacing (hardware?).
 constexpr Choice<bool> kMockInterfaces[] = {{"effort", false}, {"position", true}};
+constexpr Choice<DcmLink> kDcmLinks[] = {{"fake", DcmLink::fake}, {"naoqi", DcmLink::naoqi}};
+// Every NAO joint, as LoLA and the DCM name them (hal/nao/joints.hpp has their order).
+constexpr std::string_view kNaoJoints[] = {
+    "HeadYaw",    "HeadPitch",   "LShoulderPitch", "LShoulderRoll",  "LElbowYaw",
+    "LElbowRoll", "LWristYaw",   "LHipYawPitch",   "LHipRoll",       "LHipPitch",
+    "LKneePitch", "LAnklePitch", "LAnkleRoll",     "RHipRoll",       "RHipPitch",
+    "RKneePitch", "RAnklePitch", "RAnkleRoll",     "RShoulderPitch", "RShoulderRoll",
+    "RElbowYaw",  "RElbowRoll",  "RWristYaw",      "LHand",          "RHand"};
 constexpr Choice<bool> kMockPacings[] = {{"loop", false}, {"hardware", true}};
 constexpr Choice<NaoInterface> kNaoInterfaces[] = {
     {"dcm", NaoInterface::dcm},
@@ -202,6 +210,9 @@ class Loader {
           set(j.impedance_kd, r_.number_in(*v, imp->path("kd"), 0.0, 1e4));
         }
         imp->finish();
+      }
+      if (const Node* v = m.optional("stiffness")) {
+        set(j.stiffness, r_.number_in(*v, m.path("stiffness"), 0.0, 1.0));
       }
       if (auto a = m.optional_map("actuator")) j.actuator = read_actuator(*a);
       if (auto sm = m.optional_map("sim")) j.sim = read_sim(*sm);
@@ -468,13 +479,67 @@ class Loader {
         }
         if (const Node* v = m.optional("lola_socket")) {
           set(b.lola_socket, r_.string(*v, m.path("lola_socket")));
+          if (b.lola_socket.empty() || b.lola_socket.size() > 107) {
+            r_.error(*v, m.path("lola_socket"), "a Unix socket path is 1 to 107 bytes");
+          }
         }
+        read_nao(m, b.nao);
         break;
       case BackendType::mock:
         if (auto mm = m.optional_map("mock")) read_mock(*mm, b.mock);
         break;
     }
     m.finish();
+  }
+
+  void read_nao(MapReader& m, NaoBackendConfig& k) {
+    if (const Node* v = m.optional("stiffness_ramp_s")) {
+      set(k.stiffness_ramp_s, r_.number_in(*v, m.path("stiffness_ramp_s"), 0.0, 10.0));
+    }
+    if (const Node* v = m.optional("missed_packets_fault")) {
+      if (auto x = r_.integer_in(*v, m.path("missed_packets_fault"), 1, 1000)) {
+        k.missed_packets_fault = static_cast<int>(*x);
+      }
+    }
+    if (const Node* v = m.optional("connect_timeout_s")) {
+      set(k.connect_timeout_s, r_.number_in(*v, m.path("connect_timeout_s"), 0.0, 600.0));
+    }
+    if (const Node* v = m.optional("other_joints")) {
+      const std::string path = m.path("other_joints");
+      if (v->kind != NodeKind::mapping) {
+        r_.error(*v, path, "expected a mapping of NAO joint names to stiffness 0..1");
+      } else {
+        for (const auto& [key, value] : v->entries) {
+          const std::string kp = path + "." + key->text;
+          auto s = r_.number_in(*value, kp, 0.0, 1.0);
+          if (!s) continue;
+          bool known = false;
+          for (std::string_view n : kNaoJoints) known = known || n == key->text;
+          if (!known) {
+            r_.error(*key, kp, "not a NAO joint (LoLA's 25 names, e.g. HeadYaw, LShoulderPitch)");
+            continue;
+          }
+          k.other_joints.emplace_back(key->text, *s);
+        }
+      }
+    }
+    if (auto d = m.optional_map("dcm")) {
+      if (const Node* v = d->optional("link")) {
+        set(k.dcm_link, r_.choice<DcmLink>(*v, d->path("link"), kDcmLinks));
+      }
+      if (auto f = d->optional_map("fake")) {
+        if (const Node* v = f->optional("lag_s")) {
+          set(k.dcm_fake_lag_s, r_.number_above(*v, f->path("lag_s"), 0.0, 1.0));
+        }
+        if (const Node* v = f->optional("delay_cycles")) {
+          if (auto x = r_.integer_in(*v, f->path("delay_cycles"), 0, 7)) {
+            k.dcm_fake_delay_cycles = static_cast<int>(*x);
+          }
+        }
+        f->finish();
+      }
+      d->finish();
+    }
   }
 
   void read_mock(MapReader& m, MockBackendConfig& k) {

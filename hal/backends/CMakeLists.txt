@@ -2,4 +2,4 @@
 sketchbot_library(
   NAME hal_backends
   SOURCES src/make_backend.cpp
-  DEPS sketchbot::config sketchbot::hal_loopback sketchbot::hal_socketcan sketchbot::hal_mock)
+  DEPS sketchbot::config sketchbot::hal_loopback sketchbot::hal_socketcan sketchbot::hal_mock sketchbot::hal_nao sketchbot::hal_nao_sim)

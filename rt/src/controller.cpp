@@ -87,6 +87,7 @@ Result<ControllerModel> ControllerModel::from(const config::RobotConfig& cfg) {
     c.hold_rad = j.hold_rad.value_or(0.0);
     c.impedance_kp = j.impedance_kp;
     c.impedance_kd = j.impedance_kd;
+    c.stiffness = j.stiffness;
     for (std::size_t d = 0; d < 3; ++d) {
       if (j.name == config::kDrivenJoints[d]) {
         m.driven[d] = static_cast<int>(i);

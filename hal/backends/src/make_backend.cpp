@@ -117,6 +117,40 @@ MockOptions mock_options(const config::RobotConfig& cfg) {
   return o;
 }
 
+Result<nao::NaoArmOptions> nao_arm_options(const config::RobotConfig& cfg) {
+  nao::NaoArmOptions o;
+  for (std::size_t i = 0; i < cfg.joints.size() && i < kMaxJoints; ++i) {
+    const config::JointConfig& j = cfg.joints[i];
+    o.joint_names.push_back(j.name);
+    o.min_rad[i] = j.min_rad;
+    o.max_rad[i] = j.max_rad;
+    o.stiffness[i] = j.stiffness;
+  }
+  for (const auto& [name, stiffness] : cfg.backend.nao.other_joints) {
+    const int k = nao::joint_index(name);
+    if (k < 0)
+      return fail(cfg.source_file + ": backend.other_joints: '" + name + "' is not a NAO joint");
+    if (cfg.joint(name) != nullptr) {
+      return fail(cfg.source_file + ": backend.other_joints." + name +
+                  ": the arm drives this joint; its stiffness is joints[].stiffness");
+    }
+    o.other_stiffness[static_cast<std::size_t>(k)] = stiffness;
+  }
+  o.ramp_s = cfg.backend.nao.stiffness_ramp_s;
+  return o;
+}
+
+Result<nao::LolaOptions> lola_options(const config::RobotConfig& cfg) {
+  auto arm = nao_arm_options(cfg);
+  if (!arm) return fail(arm.error());
+  nao::LolaOptions o;
+  o.socket_path = cfg.backend.lola_socket;
+  o.arm = std::move(*arm);
+  o.missed_packets_fault = cfg.backend.nao.missed_packets_fault;
+  o.connect_timeout_s = cfg.backend.nao.connect_timeout_s;
+  return o;
+}
+
 Result<std::unique_ptr<Backend>> make_backend(const config::RobotConfig& cfg, Clock& clock) {
   switch (cfg.backend.type) {
     case config::BackendType::loopback: {
@@ -134,9 +168,12 @@ Result<std::unique_ptr<Backend>> make_backend(const config::RobotConfig& cfg, Cl
     case config::BackendType::mock:
       return std::unique_ptr<Backend>(std::make_unique<MockBackend>(mock_options(cfg), clock));
     case config::BackendType::nao:
-      return fail(cfg.source_file +
-                  ": backend 'nao' (DCM / LoLA) is not part of this build yet; use loopback, "
-                  "socketcan or mock");
+      if (cfg.backend.nao_interface == config::NaoInterface::lola) {
+        auto o = lola_options(cfg);
+        if (!o) return fail(o.error());
+        return std::unique_ptr<Backend>(std::make_unique<nao::LolaBackend>(std::move(*o), clock));
+      }
+      return fail(cfg.source_file + ": backend nao, interface dcm: not built yet");
   }
   return fail("unknown backend");
 }

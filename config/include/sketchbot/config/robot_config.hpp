@@ -116,6 +116,8 @@ struct JointConfig {
   /// is added as feed-forward. 0, 0: pure effort.
   double impedance_kp = 0;
   double impedance_kd = 0;
+  /// Position backends (NAO): the stiffness the joint is driven with, 0..1.
+  double stiffness = 1.0;
 };
 
 /// How the timed path moves the pen (table frame).
@@ -209,6 +211,22 @@ struct MockBackendConfig {
   bool fail_deactivate = false;     ///< deactivate() fails
 };
 
+enum class DcmLink { fake, naoqi };
+
+/// The NAO backends (hal/nao/, docs/nao.md).
+struct NaoBackendConfig {
+  double stiffness_ramp_s = 1.0;   ///< stiffness ramps on activate and deactivate
+  int missed_packets_fault = 5;    ///< LoLA packets / DCM cycles missed in a row: fault
+  double connect_timeout_s = 5.0;  ///< LoLA: how long activate() waits for the socket
+  /// Joints the arm does not drive, by NAO name, held at their start position with this
+  /// stiffness; every joint not listed is limp (stiffness 0) at its measured position.
+  std::vector<std::pair<std::string, double>> other_joints;
+  /// DCM: the in-process DCM fake (hal/nao/sim/), or the real DCM from inside NAOqi.
+  DcmLink dcm_link = DcmLink::fake;
+  double dcm_fake_lag_s = 0.02;   ///< the fake's servo time constant
+  int dcm_fake_delay_cycles = 1;  ///< the fake's command → motion delay
+};
+
 struct BackendConfig {
   BackendType type = BackendType::loopback;
   /// loopback: "inprocess" for the embedded bus, or a CAN interface name (e.g. vcan0).
@@ -218,6 +236,7 @@ struct BackendConfig {
   /// nao: which interface, and LoLA's Unix socket.
   NaoInterface nao_interface = NaoInterface::dcm;
   std::string lola_socket = "/tmp/robocup";
+  NaoBackendConfig nao;
   // CAN backends (loopback, socketcan):
   int silent_cycles = 3;           ///< cycles without a reply that make a joint's fault
   double reply_timeout_s = 0.002;  ///< how long a slot waits for its replies

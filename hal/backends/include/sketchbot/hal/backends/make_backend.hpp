@@ -12,6 +12,8 @@
 #include "sketchbot/hal/clock.hpp"
 #include "sketchbot/hal/mit/mit_backend.hpp"
 #include "sketchbot/hal/mock/mock_backend.hpp"
+#include "sketchbot/hal/nao/arm.hpp"
+#include "sketchbot/hal/nao/lola_backend.hpp"
 #include "sketchbot/hal/sim/actuator_sim.hpp"
 
 namespace sketchbot::hal {
@@ -32,5 +34,13 @@ std::vector<sim::SimJoint> sim_joints(const config::RobotConfig& cfg);
 /// The mock backend's options from a set-up: its mock block, the joints' names, and initial
 /// positions at hold_rad (else 0) clamped into each joint's limits.
 MockOptions mock_options(const config::RobotConfig& cfg);
+
+/// The NAO arm mapping of a set-up: its joints (NAO names), limits and stiffness, the ramp,
+/// and the other joints' stiffness (backend.other_joints). Fails on an other joint that is
+/// also driven.
+Result<nao::NaoArmOptions> nao_arm_options(const config::RobotConfig& cfg);
+
+/// The LoLA backend's options from a set-up (backend type nao, interface lola).
+Result<nao::LolaOptions> lola_options(const config::RobotConfig& cfg);
 
 }  // namespace sketchbot::hal

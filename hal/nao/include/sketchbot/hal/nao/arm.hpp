@@ -1,0 +1,105 @@
+// What both NAO backends (LoLA, DCM) do with the body: map our joints (config order) onto the
+// NAO's 25, turn a JointCommand into 25 positions and stiffnesses, ramp stiffness, and watch
+// the joints' temperature status. Real-time safe after configure(): no allocation.
+//
+// Joints: the config's joints are driven with the command's position (clamped to their
+// limits) and stiffness. Every other joint is commanded at its measured position with
+// stiffness 0 (limp: nothing else is energised, the safe default for a seated robot), unless
+// `other_stiffness` gives it a stiffness; then it is held where it stood at activate().
+// Temperature status, every tick, on the driven joints: 2 (very hot, stiffness reduced by more
+// than 30 %) is counted and reported; 3 (critical, the robot cut the stiffness) is a fault
+// naming the joint.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sketchbot/core/result.hpp"
+#include "sketchbot/hal/backend.hpp"
+#include "sketchbot/hal/nao/joints.hpp"
+
+namespace sketchbot::hal::nao {
+
+struct NaoArmOptions {
+  std::vector<std::string> joint_names;  ///< config order; each a name of kJointNames
+  std::array<double, kMaxJoints> min_rad{}, max_rad{};
+  /// The stiffness each driven joint ramps to on activate (the controller commands the same).
+  std::array<double, kMaxJoints> stiffness{};
+  /// Joints not driven, by NAO index: held at their activate-time position with this stiffness;
+  /// 0 (the default) leaves them limp.
+  std::array<double, kJointCount> other_stiffness{};
+  double ramp_s = 1.0;  ///< stiffness ramps on activate and on deactivate take this long
+};
+
+/// One body snapshot, in NAO order.
+struct BodyState {
+  std::array<float, kJointCount> position{};
+  std::array<float, kJointCount> stiffness{};
+  std::array<std::uint8_t, kJointCount> status{};
+};
+
+/// One body command, in NAO order.
+struct BodyCommand {
+  std::array<float, kJointCount> position{};
+  std::array<float, kJointCount> stiffness{};
+};
+
+class NaoArm {
+ public:
+  explicit NaoArm(NaoArmOptions options) : opt_(std::move(options)) {}
+
+  /// Maps the names; fails on an unknown or repeated joint.
+  Result<> configure();
+  [[nodiscard]] std::size_t joint_count() const noexcept { return opt_.joint_names.size(); }
+  [[nodiscard]] const NaoArmOptions& options() const noexcept { return opt_; }
+  /// NAO index of our joint i.
+  [[nodiscard]] int index(std::size_t i) const noexcept { return index_[i]; }
+
+  /// Records where the body stands: the hold positions of the joints `other_stiffness` keeps.
+  void capture_hold(const BodyState& body) noexcept;
+
+  /// Our joints' positions from a body snapshot. Velocity comes from the previous snapshot
+  /// `dt_s` earlier (0 when dt_s <= 0).
+  void measure(const BodyState& body, double dt_s, JointState& out) noexcept;
+
+  /// Checks the driven joints' temperature status: fault on 3 (the first such joint in
+  /// `fault_joint`), degraded counted on 2 (the call still says ok).
+  Status check_temperature(const BodyState& body) noexcept;
+
+  /// The command for the body: our joints from `cmd` (position clamped, stiffness × scale),
+  /// the others held or limp. Returns false (and commands our joints limp at their measured
+  /// position) when the command holds a NaN or infinity.
+  bool compose(const JointCommand& cmd, double scale, const BodyState& body,
+               BodyCommand& out) const noexcept;
+  /// The command that holds our joints at `hold` (NAO order, e.g. the last sent) with its
+  /// stiffness × scale, the others as in compose(). The ramps use it.
+  void compose_hold(const BodyCommand& hold, double scale, const BodyState& body,
+                    BodyCommand& out) const noexcept;
+  /// Our joints where the body stands (within their limits) at their target stiffness: what
+  /// the activate ramp scales from 0 to 1.
+  void hold_here(const BodyState& body, BodyCommand& out) const noexcept;
+  /// Everything limp: each joint at its measured position, stiffness 0.
+  static void compose_limp(const BodyState& body, BodyCommand& out) noexcept;
+
+  [[nodiscard]] int fault_joint() const noexcept { return fault_joint_; }
+  [[nodiscard]] int very_hot_joint() const noexcept { return very_hot_joint_; }
+  [[nodiscard]] std::uint64_t very_hot_ticks() const noexcept { return very_hot_ticks_; }
+  /// One line about the temperature (start-up code).
+  [[nodiscard]] std::string temperature_line() const;
+
+ private:
+  void others(double scale, const BodyState& body, BodyCommand& out) const noexcept;
+
+  NaoArmOptions opt_;
+  std::array<int, kMaxJoints> index_{};
+  std::array<bool, kJointCount> driven_{};
+  std::array<float, kJointCount> hold_{};
+  std::array<float, kMaxJoints> previous_{};
+  bool have_previous_ = false;
+  int fault_joint_ = -1, very_hot_joint_ = -1;
+  std::uint64_t very_hot_ticks_ = 0;
+};
+
+}  // namespace sketchbot::hal::nao

@@ -1,0 +1,272 @@
+// sketch-lola-sim: LoLA's side of the socket for a simulated NAO V6 (docs/nao.md).
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <string_view>
+#include <thread>
+#include <vector>
+
+#include "common/cli_support.hpp"
+#include "sketchbot/hal/nao/joints.hpp"
+#include "sketchbot/hal/nao/sim/lola_server.hpp"
+
+namespace {
+
+using namespace sketchbot;
+using namespace sketchbot::hal::nao;
+
+constexpr std::string_view kUsage =
+    "usage: sketch-lola-sim [--socket PATH] [--config FILE] [--initial JOINT=RAD]...\n"
+    "                       [--late-policy hold|limp] [--fault SPEC]... [--delay-cycles N]\n"
+    "                       [--time-constant S] [--record CSV] [--stats JSON]\n"
+    "                       [--packets N] [--duration S] [--once]\n"
+    "\n"
+    "Serves a LoLA socket for a simulated NAO V6: an exact 896-byte msgpack sensor map every\n"
+    "12 ms on an absolute timer, and the client's replies read as a msgpack stream (split and\n"
+    "concatenated maps are legal; the last value of a key wins) driving 25 simulated joint\n"
+    "servos (lag, speed limits, stiffness). sketchd with backend nao/lola draws against it.\n"
+    "\n"
+    "  --socket PATH        the socket to serve (default /tmp/robocup)\n"
+    "  --config FILE        start the set-up's joints at sim.initial_rad or hold_rad\n"
+    "  --initial J=RAD      start joint J (a NAO name) at RAD\n"
+    "  --late-policy P      a cycle without a reply: hold the last command (default) or limp\n"
+    "  --fault SPEC         KIND[,key=value]...:\n"
+    "                         drop,from=N[,count=M]        packets not sent (count 0 = all)\n"
+    "                         late,from=N,ms=X[,count=M]   packets sent X ms late\n"
+    "                         disconnect,at=N[,down_s=S]   close the client, accept no one for S "
+    "s\n"
+    "                         temperature,joint=J,status=S[,from=N]   status 0..3 on joint J\n"
+    "                       N counts packets from the first client's accept (0 = the first)\n"
+    "  --delay-cycles N     command → motion delay (default 1)\n"
+    "  --time-constant S    servo time constant at full stiffness (default 0.025)\n"
+    "  --record CSV         write what was received each cycle (positions, stiffness)\n"
+    "  --stats JSON         write counters and the final stiffness of every joint at the end\n"
+    "  --packets N          stop after N packets\n"
+    "  --duration S         stop after S seconds\n"
+    "  --once               stop when the first client has left (1 s grace to come back)\n"
+    "\n"
+    "Prints 'sketch-lola-sim: ready on PATH' once it listens, and a summary when it stops.\n"
+    "Exit codes: 0 stopped, 1 socket or file error, 2 usage error.\n";
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) {
+  g_stop.store(true);
+}
+
+int usage_error(const std::string& msg) {
+  std::fprintf(stderr, "sketch-lola-sim: %s (see --help)\n", msg.c_str());
+  return 2;
+}
+
+bool parse_int(const std::string& s, std::int64_t& out) {
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(s.c_str(), &end, 10);
+  if (s.empty() || *end != '\0' || errno != 0) return false;
+  out = v;
+  return true;
+}
+
+bool parse_double(const std::string& s, double& out) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0' || !(v == v) || v > 1e9 || v < -1e9) return false;
+  out = v;
+  return true;
+}
+
+Result<> parse_fault(const std::string& spec, sim::LolaFaults& f) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t c = spec.find(',', start);
+    parts.push_back(spec.substr(start, c == std::string::npos ? std::string::npos : c - start));
+    if (c == std::string::npos) break;
+    start = c + 1;
+  }
+  const std::string kind = parts[0];
+  std::int64_t from = -1, count = 0, at = -1, status = -1;
+  double ms = 0, down = 0;
+  int joint = -1;
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    const std::size_t eq = parts[i].find('=');
+    if (eq == std::string::npos)
+      return fail("--fault " + spec + ": '" + parts[i] + "' is not key=value");
+    const std::string k = parts[i].substr(0, eq), v = parts[i].substr(eq + 1);
+    bool ok = true;
+    if (k == "from") {
+      ok = parse_int(v, from) && from >= 0;
+    } else if (k == "count") {
+      ok = parse_int(v, count) && count >= 0;
+    } else if (k == "at") {
+      ok = parse_int(v, at) && at >= 0;
+    } else if (k == "status") {
+      ok = parse_int(v, status) && status >= 0 && status <= 3;
+    } else if (k == "ms") {
+      ok = parse_double(v, ms) && ms > 0 && ms < 1000;
+    } else if (k == "down_s") {
+      ok = parse_double(v, down) && down >= 0 && down < 3600;
+    } else if (k == "joint") {
+      joint = joint_index(v);
+      ok = joint >= 0;
+    } else {
+      return fail("--fault " + spec + ": unknown key '" + k + "'");
+    }
+    if (!ok) return fail("--fault " + spec + ": bad value for " + k + ": '" + v + "'");
+  }
+  if (kind == "drop") {
+    if (from < 0) return fail("--fault " + spec + ": drop needs from=N");
+    f.drop_from = from;
+    f.drop_count = count;
+  } else if (kind == "late") {
+    if (from < 0 || ms <= 0) return fail("--fault " + spec + ": late needs from=N and ms=X");
+    f.late_from = from;
+    f.late_count = count;
+    f.late_ms = ms;
+  } else if (kind == "disconnect") {
+    if (at < 0) return fail("--fault " + spec + ": disconnect needs at=N");
+    f.disconnect_at = at;
+    f.disconnect_down_s = down;
+  } else if (kind == "temperature") {
+    if (joint < 0 || status < 0) {
+      return fail("--fault " + spec + ": temperature needs joint=NAME and status=0..3");
+    }
+    f.temperature.push_back({joint, static_cast<int>(status), from < 0 ? 0 : from});
+  } else {
+    return fail("--fault " + spec + ": unknown kind '" + kind +
+                "' (drop, late, disconnect, temperature)");
+  }
+  return ok();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sim::LolaServerOptions o;
+  std::string stats_path, config_path;
+  std::vector<std::pair<int, double>> initial;
+  double duration_s = 0;
+  // The default start: the arm bent in front of the body, as a seated NAO holds it.
+  o.plant.initial_rad[static_cast<std::size_t>(joint_index("RShoulderPitch"))] = 1.0;
+  o.plant.initial_rad[static_cast<std::size_t>(joint_index("RShoulderRoll"))] = -0.3;
+  o.plant.initial_rad[static_cast<std::size_t>(joint_index("RElbowRoll"))] = 0.8;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](std::string& out) {
+      if (i + 1 >= argc) return false;
+      out = argv[++i];
+      return true;
+    };
+    std::string v;
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage.data(), stdout);
+      return 0;
+    } else if (a == "--once") {
+      o.exit_when_client_leaves = true;
+    } else if (!value(v)) {
+      return a.rfind("--", 0) == 0 ? usage_error(a + " needs a value")
+                                   : usage_error("unexpected argument '" + a + "'");
+    } else if (a == "--socket") {
+      o.socket_path = v;
+    } else if (a == "--config") {
+      config_path = v;
+    } else if (a == "--initial") {
+      const std::size_t eq = v.find('=');
+      double rad = 0;
+      const int j = eq == std::string::npos ? -1 : joint_index(v.substr(0, eq));
+      if (j < 0 || !parse_double(v.substr(eq + 1), rad)) {
+        return usage_error("--initial " + v + ": expected NAOJOINT=RAD");
+      }
+      initial.emplace_back(j, rad);
+    } else if (a == "--late-policy") {
+      if (v == "hold") {
+        o.late_policy = sim::LatePolicy::hold;
+      } else if (v == "limp") {
+        o.late_policy = sim::LatePolicy::limp;
+      } else {
+        return usage_error("--late-policy: expected hold or limp, got '" + v + "'");
+      }
+    } else if (a == "--fault") {
+      if (auto r = parse_fault(v, o.faults); !r) return usage_error(r.error());
+    } else if (a == "--delay-cycles") {
+      std::int64_t n = 0;
+      if (!parse_int(v, n) || n < 0 || n > 7) return usage_error("--delay-cycles: 0 to 7");
+      o.plant.delay_ticks = static_cast<int>(n);
+    } else if (a == "--time-constant") {
+      if (!parse_double(v, o.plant.time_constant_s) || o.plant.time_constant_s <= 0 ||
+          o.plant.time_constant_s > 10) {
+        return usage_error("--time-constant: a number of seconds in (0, 10]");
+      }
+    } else if (a == "--record") {
+      o.record_path = v;
+    } else if (a == "--stats") {
+      stats_path = v;
+    } else if (a == "--packets") {
+      if (!parse_int(v, o.max_packets) || o.max_packets < 1) {
+        return usage_error("--packets: a count >= 1");
+      }
+    } else if (a == "--duration") {
+      if (!parse_double(v, duration_s) || duration_s <= 0) {
+        return usage_error("--duration: a number of seconds > 0");
+      }
+    } else {
+      return usage_error("unknown option '" + a + "'");
+    }
+  }
+  if (!config_path.empty()) {
+    auto cfg = tools::load_config_or_report(config_path);
+    if (!cfg) return 1;
+    for (const config::JointConfig& j : cfg->joints) {
+      const int k = joint_index(j.name);
+      if (k < 0) continue;
+      double q = j.hold_rad.value_or(o.plant.initial_rad[static_cast<std::size_t>(k)]);
+      if (j.sim && j.sim->initial_rad) q = *j.sim->initial_rad;
+      o.plant.initial_rad[static_cast<std::size_t>(k)] = q;
+    }
+  }
+  for (const auto& [j, rad] : initial) o.plant.initial_rad[static_cast<std::size_t>(j)] = rad;
+
+  sim::LolaServer server(o);
+  if (auto r = server.open(); !r) {
+    std::fprintf(stderr, "%s\n", r.error().c_str());
+    return 1;
+  }
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::fprintf(stderr, "sketch-lola-sim: ready on %s\n", o.socket_path.c_str());
+  std::thread timer;
+  if (duration_s > 0) {
+    timer = std::thread([duration_s] {
+      const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s);
+      while (!g_stop.load() && std::chrono::steady_clock::now() < end) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+      g_stop.store(true);
+    });
+  }
+  server.run(g_stop);
+  g_stop.store(true);
+  if (timer.joinable()) timer.join();
+  const sim::LolaServerStats& s = server.stats();
+  std::fprintf(stderr,
+               "sketch-lola-sim: %llu packets, %llu replies, %llu cycles without a reply, %llu "
+               "maps, %llu clients, %llu garbage%s%s\n",
+               static_cast<unsigned long long>(s.packets),
+               static_cast<unsigned long long>(s.replies), static_cast<unsigned long long>(s.late),
+               static_cast<unsigned long long>(s.maps), static_cast<unsigned long long>(s.clients),
+               static_cast<unsigned long long>(s.garbage), s.garbage_message.empty() ? "" : ": ",
+               s.garbage_message.c_str());
+  if (!stats_path.empty()) {
+    if (auto r = tools::write_file_atomically(stats_path, server.stats_json() + "\n"); !r) {
+      std::fprintf(stderr, "sketch-lola-sim: %s\n", r.error().c_str());
+      return 1;
+    }
+  }
+  return 0;
+}
