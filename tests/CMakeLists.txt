@@ -81,6 +81,22 @@ sketchbot_test(
   DEPS sketchbot::hal_can sketchbot::hal_sim)
 sketchbot_test(NAME hal_backends SOURCES hal/mit_backend_test.cpp hal/mock_backend_test.cpp
                hal/backend_alloc_test.cpp support/alloc_counter.cpp DEPS sketchbot::hal_backends)
+# The NAO side: LoLA's codec against msgpack-c where its headers are installed (header-only;
+# libmsgpack-cxx-dev), the LoLA backend against LoLA's simulated server, the DCM fake and the
+# DCM backend.
+find_path(SKETCHBOT_MSGPACK_C_INCLUDE msgpack.hpp)
+sketchbot_test(
+  NAME hal_nao
+  SOURCES hal/nao/lola_codec_test.cpp hal/nao/lola_backend_test.cpp hal/nao/dcm_test.cpp
+          support/alloc_counter.cpp
+  DEPS sketchbot::hal_nao_sim Threads::Threads TIMEOUT 300)
+if(SKETCHBOT_MSGPACK_C_INCLUDE)
+  target_include_directories(test_hal_nao SYSTEM PRIVATE ${SKETCHBOT_MSGPACK_C_INCLUDE})
+  target_compile_definitions(test_hal_nao PRIVATE SKETCHBOT_HAVE_MSGPACK_C=1)
+else()
+  message(STATUS "hal_nao: msgpack-c not found; LoLA's codec is tested without its reference")
+  target_compile_definitions(test_hal_nao PRIVATE SKETCHBOT_HAVE_MSGPACK_C=0)
+endif()
 
 # The layering of docs/architecture.md: every link and include of our libraries is allowed
 # (the configure step already refuses forbidden links), and the checker finds each of the eight

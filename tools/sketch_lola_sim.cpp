@@ -150,10 +150,6 @@ int main(int argc, char** argv) {
   std::string stats_path, config_path;
   std::vector<std::pair<int, double>> initial;
   double duration_s = 0;
-  // The default start: the arm bent in front of the body, as a seated NAO holds it.
-  o.plant.initial_rad[static_cast<std::size_t>(joint_index("RShoulderPitch"))] = 1.0;
-  o.plant.initial_rad[static_cast<std::size_t>(joint_index("RShoulderRoll"))] = -0.3;
-  o.plant.initial_rad[static_cast<std::size_t>(joint_index("RElbowRoll"))] = 0.8;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](std::string& out) {

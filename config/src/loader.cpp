@@ -708,12 +708,15 @@ class Loader {
     }
     // Clock modes must fit the backend.
     const bool mock = cfg.backend.type == BackendType::mock;
+    const bool dcm_fake = cfg.backend.type == BackendType::nao &&
+                          cfg.backend.nao_interface == NaoInterface::dcm &&
+                          cfg.backend.nao.dcm_link == DcmLink::fake;
     if (cfg.loop.clock == ClockMode::virtual_clock &&
         !(cfg.backend.type == BackendType::loopback && cfg.backend.loopback_bus == "inprocess") &&
-        !mock) {
+        !mock && !dcm_fake) {
       diag_.error(clock_mark_,
-                  "loop.clock: 'virtual' needs the loopback backend on the in-process bus (or "
-                  "the mock backend)");
+                  "loop.clock: 'virtual' needs a simulation in this process: the loopback backend "
+                  "on the in-process bus, the mock backend, or nao/dcm with the DCM fake");
     }
     if (cfg.loop.clock == ClockMode::backend && cfg.backend.type != BackendType::nao &&
         !(mock && cfg.backend.mock.hardware_pacing)) {

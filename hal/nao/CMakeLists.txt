@@ -6,6 +6,6 @@ find_package(Threads REQUIRED)
 sketchbot_library(
   NAME hal_nao
   SOURCES src/msgpack.cpp src/lola_codec.cpp src/arm.cpp src/lola_transport.cpp
-          src/lola_backend.cpp
+          src/lola_backend.cpp src/dcm_backend.cpp
   DEPS sketchbot::hal Threads::Threads)
 add_subdirectory(sim)

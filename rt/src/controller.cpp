@@ -207,8 +207,14 @@ bool Controller::finish(StopReason r, int joint, hal::JointCommand& cmd) noexcep
   if (reason_ == StopReason::none || reason_ == StopReason::done) reason_ = r;
   if (fault_joint_ < 0) fault_joint_ = joint;
   phase_ = Phase::finished;
-  cmd = hal::JointCommand{};  // limp until the caller deactivates
-  for (std::size_t i = 0; i < n_; ++i) cmd.position_rad[i] = ref_[i];
+  // Effort backends: no effort until the caller deactivates. Position backends (NAO): held at
+  // the reference at the joint's stiffness, which the backend's deactivate() ramps to 0; a
+  // sudden 0 here would drop the arm before that ramp could start.
+  cmd = hal::JointCommand{};
+  for (std::size_t i = 0; i < n_; ++i) {
+    cmd.position_rad[i] = ref_[i];
+    if (interface_ == hal::CommandInterface::position) cmd.stiffness[i] = m_.joints[i].stiffness;
+  }
   return false;
 }
 

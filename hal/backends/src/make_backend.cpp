@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
+#include "sketchbot/hal/nao/dcm_backend.hpp"
+#include "sketchbot/hal/nao/sim/dcm_fake.hpp"
 #include "sketchbot/hal/socketcan/socketcan_backend.hpp"
 
 namespace sketchbot::hal {
@@ -173,7 +175,34 @@ Result<std::unique_ptr<Backend>> make_backend(const config::RobotConfig& cfg, Cl
         if (!o) return fail(o.error());
         return std::unique_ptr<Backend>(std::make_unique<nao::LolaBackend>(std::move(*o), clock));
       }
-      return fail(cfg.source_file + ": backend nao, interface dcm: not built yet");
+      {
+        auto arm = nao_arm_options(cfg);
+        if (!arm) return fail(arm.error());
+        nao::DcmOptions o;
+        o.arm = std::move(*arm);
+        o.missed_cycles_fault = cfg.backend.nao.missed_packets_fault;
+        if (cfg.backend.nao.dcm_link == config::DcmLink::naoqi) {
+          nao::DcmLink* link = nao::process_dcm_link();
+          if (link == nullptr) {
+            return fail(cfg.source_file +
+                        ": backend.dcm.link naoqi: no NAOqi DCM in this process; the real DCM is "
+                        "reached only from inside NAOqi, by the sketchbot module built with the "
+                        "NAOqi SDK (docs/nao.md). Use link: fake to run against the DCM fake");
+          }
+          return std::unique_ptr<Backend>(
+              std::make_unique<nao::DcmBackend>(std::move(o), *link, clock));
+        }
+        nao::sim::DcmFakeOptions f;
+        for (const config::JointConfig& j : cfg.joints) {
+          const int k = nao::joint_index(j.name);
+          if (k >= 0 && j.sim && j.sim->initial_rad)
+            f.plant.initial_rad[static_cast<std::size_t>(k)] = *j.sim->initial_rad;
+        }
+        f.plant.time_constant_s = cfg.backend.nao.dcm_fake_lag_s;
+        f.plant.delay_ticks = cfg.backend.nao.dcm_fake_delay_cycles;
+        return std::unique_ptr<Backend>(std::make_unique<nao::DcmBackend>(
+            std::move(o), std::make_unique<nao::sim::DcmFake>(std::move(f), clock), clock));
+      }
   }
   return fail("unknown backend");
 }

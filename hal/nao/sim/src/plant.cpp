@@ -30,6 +30,10 @@ PlantOptions PlantOptions::nao() {
   set("LElbowRoll", -1.54462, -0.0349066, 7.19407);
   set("LWristYaw", -1.82387, 1.82387, 24.6229);
   set("LHand", 0.0, 1.0, 8.33);
+  // A seated NAO's right arm, bent in front of the body.
+  o.initial_rad[static_cast<std::size_t>(joint_index("RShoulderPitch"))] = 1.0;
+  o.initial_rad[static_cast<std::size_t>(joint_index("RShoulderRoll"))] = -0.3;
+  o.initial_rad[static_cast<std::size_t>(joint_index("RElbowRoll"))] = 0.8;
   return o;
 }
 

@@ -21,7 +21,8 @@ struct PlantOptions {
   int delay_ticks = 1;  ///< 0..7
   std::array<double, kJointCount> min_rad{}, max_rad{}, max_speed_rad_s{};
   std::array<double, kJointCount> initial_rad{};
-  /// The official limits and speeds: the arm's from the V5 URDF, the others' rounded.
+  /// The official limits and speeds (the arm's from the V5 URDF, the others' rounded), and a
+  /// seated NAO's right arm bent in front of the body as the start.
   static PlantOptions nao();
 };
 
