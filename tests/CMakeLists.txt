@@ -90,6 +90,8 @@ sketchbot_test(
   SOURCES hal/nao/lola_codec_test.cpp hal/nao/lola_backend_test.cpp hal/nao/dcm_test.cpp
           support/alloc_counter.cpp
   DEPS sketchbot::hal_nao_sim Threads::Threads TIMEOUT 300)
+sketchbot_test(NAME nao_process SOURCES rt/nao_process_test.cpp NEEDS sketchd sketch-lola-sim
+               TIMEOUT 300)
 if(SKETCHBOT_MSGPACK_C_INCLUDE)
   target_include_directories(test_hal_nao SYSTEM PRIVATE ${SKETCHBOT_MSGPACK_C_INCLUDE})
   target_compile_definitions(test_hal_nao PRIVATE SKETCHBOT_HAVE_MSGPACK_C=1)

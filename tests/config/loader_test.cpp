@@ -313,7 +313,7 @@ TEST(ConfigErrors, CanIdBeyondStandardRange) {
 TEST(ConfigErrors, VirtualClockNeedsTheInProcessBus) {
   const std::string text = replaced(base_text(), "bus: inprocess", "bus: vcan0");
   expect_error(text, mark_of(text, "clock: virtual", 7),
-               "loop.clock: 'virtual' needs the loopback backend");
+               "loop.clock: 'virtual' needs a simulation in this process");
 }
 
 TEST(ConfigErrors, SocketcanNeedsAnInterface) {
@@ -512,5 +512,56 @@ TEST(ConfigCan, ShippedCanConfigsLoad) {
     Diagnostics d(f);
     auto cfg = load_robot_config(std::string(SKETCHBOT_SOURCE_DIR) + "/" + f, d);
     if (!cfg) FAIL(d.format_all().c_str());
+  }
+}
+
+// ---- the NAO set-ups ----
+
+namespace {
+std::string nao_v6_text() {
+  return read_file(source("config/nao-v6.yaml"));
+}
+}  // namespace
+
+TEST(ConfigErrors, NaoOtherJointsMustBeNaoJoints) {
+  const std::string text =
+      replaced(nao_v6_text(), "other_joints: {}", "other_joints: {HeadYaw: 0.3, LThumb: 0.2}");
+  expect_error(text, mark_of(text, "LThumb"), "backend.other_joints.LThumb: not a NAO joint");
+}
+
+TEST(ConfigErrors, NaoOtherJointStiffnessInZeroToOne) {
+  const std::string text =
+      replaced(nao_v6_text(), "other_joints: {}", "other_joints: {HeadYaw: 1.5}");
+  expect_error(text, mark_of(text, "HeadYaw: 1.5", 9),
+               "backend.other_joints.HeadYaw: 1.5 is out of range");
+}
+
+TEST(ConfigErrors, JointStiffnessInZeroToOne) {
+  const std::string text = replaced(nao_v6_text(), "stiffness: 0.8 ", "stiffness: -0.1 ");
+  expect_error(text, mark_of(text, "-0.1"), "joints[0].stiffness");
+}
+
+TEST(ConfigErrors, NaoDcmLinkIsFakeOrNaoqi) {
+  std::string text = read_file(source("config/nao-v5.yaml"));
+  text = replaced(text, "link: naoqi", "link: qi");
+  expect_error(text, mark_of(text, "link: qi", 6), "backend.dcm.link: expected one of fake, naoqi");
+}
+
+TEST(ConfigErrors, LolaCannotRunOnAVirtualClock) {
+  const std::string text = replaced(nao_v6_text(), "clock: backend", "clock: virtual");
+  expect_error(text, mark_of(text, "clock: virtual", 7),
+               "loop.clock: 'virtual' needs a simulation");
+}
+
+TEST_GROUP(NaoConfigs){};
+
+TEST(NaoConfigs, BothShippedNaoSetUpsLoad) {
+  for (const char* f : {"config/nao-v6.yaml", "config/nao-v5.yaml"}) {
+    Diagnostics d(f);
+    const auto cfg = load_robot_config(source(f), d);
+    CHECK_TEXT(cfg.has_value(), d.format_all().c_str());
+    CHECK(cfg->backend.type == BackendType::nao);
+    DOUBLES_EQUAL(0.8, cfg->joints[0].stiffness, 0);
+    DOUBLES_EQUAL(1.0, cfg->backend.nao.stiffness_ramp_s, 0);
   }
 }

@@ -338,13 +338,28 @@ TEST(MitBackend, TheShippedLoopbackConfigBuildsAndRuns) {
   backend->close();
 }
 
-TEST(MitBackend, TheNaoBackendIsRefusedPlainly) {
+TEST(MitBackend, TheFactoryBuildsTheNaoBackendsAndRefusesTheRealDcmOutsideNaoqi) {
   config::Diagnostics d("loopback.yaml");
   auto cfg = config::load_robot_config(test::source("config/loopback.yaml"), d);
   cfg->backend.type = config::BackendType::nao;
-  const auto backend = make_backend(*cfg, clock);
-  CHECK(!backend);
-  CHECK(backend.error().find("backend 'nao'") != std::string::npos);
+  cfg->backend.nao_interface = config::NaoInterface::dcm;
+  cfg->backend.nao.dcm_link = config::DcmLink::fake;
+  auto fake = make_backend(*cfg, clock);
+  CHECK(fake.ok());
+  STRCMP_EQUAL("dcm", std::string((*fake)->name()).c_str());
+  cfg->backend.nao.dcm_link = config::DcmLink::naoqi;
+  const auto real = make_backend(*cfg, clock);
+  CHECK(!real);
+  CHECK(real.error().find("no NAOqi DCM in this process") != std::string::npos);
+  cfg->backend.nao_interface = config::NaoInterface::lola;
+  auto lola = make_backend(*cfg, clock);
+  CHECK(lola.ok());
+  STRCMP_EQUAL("lola", std::string((*lola)->name()).c_str());
+  CHECK_FALSE((*lola)->configure().ok());  // LoLA ticks in real time; this clock is virtual
+  cfg->backend.nao.other_joints = {{"RElbowRoll", 0.5}};
+  const auto both = make_backend(*cfg, clock);
+  CHECK(!both);
+  CHECK(both.error().find("the arm drives this joint") != std::string::npos);
 }
 
 TEST(MitBackend, TheLifecycleOutOfOrderIsRefusedNotACrash) {

@@ -226,27 +226,22 @@ Result<> LolaBackend::activate() {
 Result<> LolaBackend::deactivate() {
   if (!configured_ || !have_body_) return ok();  // nothing was energised
   active_ = false;
-  const Fault before = fault_;
-  if (!socket_.connected()) {
-    const std::int64_t give_up = clock_.now_ns() + 500'000'000;
-    while (!socket_.connect() && clock_.now_ns() < give_up) {
-      clock_.sleep_until_ns(clock_.now_ns() + 10'000'000);
-    }
-    if (!socket_.connected()) {
-      return fail("lola: the socket " + opt_.socket_path + " is gone (" +
-                  std::strerror(socket_.last_errno()) +
-                  "); the stiffness could not be ramped down: LoLA keeps whatever it does "
-                  "without a client");
-    }
-    ++reconnects_;
+  // A packet to answer first. The socket may be coming back (next_packet() reconnects), so
+  // this waits up to a second, longer than a fault's missed count.
+  const std::int64_t give_up = clock_.now_ns() + 1'000'000'000;
+  while (!reply_owed_ && clock_.now_ns() < give_up) {
+    missed_in_row_ = 0;
+    (void)next_packet();
+  }
+  if (!reply_owed_) {
+    return fail("lola: deactivate: no sensor packet from " + opt_.socket_path + " for 1 s" +
+                (socket_.last_errno() != 0
+                     ? std::string(" (") + std::strerror(socket_.last_errno()) + ")"
+                     : std::string()) +
+                "; the stiffness could not be ramped down: the robot keeps whatever LoLA does "
+                "without a client");
   }
   missed_in_row_ = 0;
-  if (!reply_owed_) {
-    const Status s = next_packet();
-    if (s == Status::fault && fault_ == Fault::missed && before != Fault::missed) {
-      return fail("lola: deactivate: no sensor packet; the stiffness could not be ramped down");
-    }
-  }
   const BodyCommand hold = last_;
   if (auto r = exchange_ramp(hold, 1.0, 0.0, "deactivate"); !r) return r;
   // Limp: every joint at its measured position, stiffness 0, for a few packets.

@@ -1,0 +1,238 @@
+// sketchd drawing on the NAO backends as a user runs it: against sketch-lola-sim in its own
+// process (real clock, LoLA's 12 ms), and against the DCM fake (virtual clock). Each injected
+// fault must end in the defined safe state: the exit code naming the cause, stiffness 0 as
+// the simulator saw it (not as the test would set it), and the log complete up to the fault.
+#include <CppUTest/TestHarness.h>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "support/process.hpp"
+
+extern char** environ;
+
+using namespace sketchbot::test;
+
+namespace {
+
+// A small plan: one 30 mm stroke, about 6 s with the approach and the return.
+const char* kPlan =
+    "version: 1\nunits: m\nframe: table\nregion_m: {x: [0.0, 0.12], y: [0.0, 0.08]}\n"
+    "strokes:\n  - points: [[0.030, 0.020], [0.060, 0.020], [0.060, 0.035]]\n";
+
+struct Run {
+  std::string dir;
+  std::string socket, config, plan, log, stats, sim_stats, sim_err;
+};
+
+Run prepare(const std::string& tag, const std::string& config_file, const std::string& edit_from,
+            const std::string& edit_to) {
+  Run r;
+  r.dir = temp_dir("nao-" + tag);
+  r.socket = "/tmp/sketchbot-nao-" + tag + "-" + std::to_string(::getpid());
+  r.config = r.dir + "/robot.yaml";
+  r.plan = r.dir + "/plan.yaml";
+  r.log = r.dir + "/log.csv";
+  r.stats = r.dir + "/stats.json";
+  r.sim_stats = r.dir + "/sim.json";
+  r.sim_err = r.dir + "/sim.err";
+  std::string cfg = read_file(source(config_file));
+  const std::size_t at = cfg.find(edit_from);
+  CHECK_TEXT(at != std::string::npos, edit_from.c_str());
+  cfg.replace(at, edit_from.size(), edit_to);
+  std::ofstream(r.config) << cfg;
+  std::ofstream(r.plan) << kPlan;
+  return r;
+}
+
+// sketch-lola-sim in the background until it leaves by itself (--once).
+class Sim {
+ public:
+  Sim(const Run& r, const std::vector<std::string>& extra) {
+    std::vector<std::string> args = target_command(bin("sketch-lola-sim"));
+    for (const char* a : {"--socket", r.socket.c_str(), "--once", "--stats", r.sim_stats.c_str()}) {
+      args.emplace_back(a);
+    }
+    args.insert(args.end(), extra.begin(), extra.end());
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 2, r.sim_err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ok_ = posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ) == 0;
+    posix_spawn_file_actions_destroy(&fa);
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (ok_ && read_file(r.sim_err).find("ready") == std::string::npos &&
+           std::chrono::steady_clock::now() < end) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  ~Sim() { wait(); }
+  int wait() {
+    if (pid_ > 0) {
+      int st = 0;
+      waitpid(pid_, &st, 0);
+      status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      pid_ = -1;
+    }
+    return status_;
+  }
+  [[nodiscard]] bool started() const { return ok_; }
+
+ private:
+  pid_t pid_ = -1;
+  bool ok_ = false;
+  int status_ = -1;
+};
+
+double json_number(const std::string& json, const std::string& key) {
+  const std::regex re("\"" + key + "\": (-?[0-9.eE+-]+)");
+  std::smatch m;
+  if (!std::regex_search(json, m, re)) return -1e300;
+  return std::stod(m[1].str());
+}
+
+// Every arm joint's stiffness, as the simulator applied it at the end, is 0.
+void check_arm_limp(const std::string& sim_json) {
+  for (const char* j :
+       {"RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw"}) {
+    DOUBLES_EQUAL_TEXT(0.0, json_number(sim_json, j), 0,
+                       (std::string(j) + " in " + sim_json).c_str());
+  }
+}
+
+// The log holds one row per cycle the loop ran.
+void check_log_complete(const Run& r) {
+  const std::string stats = read_file(r.stats);
+  const double cycles = json_number(stats, "cycles");
+  CHECK(cycles > 0);
+  const std::string log = read_file(r.log);
+  const auto rows = static_cast<double>(std::count(log.begin(), log.end(), '\n')) - 1;  // header
+  DOUBLES_EQUAL(cycles, rows, 0);
+}
+
+ProcessResult sketchd(const Run& r) {
+  std::vector<std::string> cmd = target_command(bin("sketchd"));
+  const std::string program = cmd.front();
+  cmd.erase(cmd.begin());
+  for (const std::string& a : {std::string("--config"), r.config, std::string("--plan"), r.plan,
+                               std::string("--log"), r.log, std::string("--stats"), r.stats}) {
+    cmd.push_back(a);
+  }
+  return run_process(program, cmd);
+}
+
+const char* kSocketLine = "lola_socket: /tmp/robocup ";
+
+}  // namespace
+
+TEST_GROUP(NaoProcess){};
+
+TEST(NaoProcess, SketchdDrawsAgainstSketchLolaSim) {
+  Run r = prepare("draw", "config/nao-v6.yaml", kSocketLine, "lola_socket: PATH ");
+  {
+    std::string cfg = read_file(r.config);
+    cfg.replace(cfg.find("PATH"), 4, r.socket);
+    std::ofstream(r.config) << cfg;
+  }
+  Sim sim(r, {});
+  CHECK(sim.started());
+  const ProcessResult p = sketchd(r);
+  LONGS_EQUAL_TEXT(0, p.exit_code, p.err.c_str());
+  CHECK(p.out.find("done after") != std::string::npos);
+  CHECK(p.out.find("lola: reply latency") != std::string::npos);
+  LONGS_EQUAL(0, sim.wait());
+  const std::string s = read_file(r.sim_stats);
+  check_arm_limp(s);
+  DOUBLES_EQUAL(0, json_number(s, "garbage"), 0);
+  CHECK(json_number(s, "replies") > 300);
+  check_log_complete(r);
+  const std::string st = read_file(r.stats);
+  CHECK(st.find("\"deactivated\": true") != std::string::npos);
+  CHECK(json_number(st, "tracking_max_mm") < 3.0);
+}
+
+namespace {
+
+void fault_run(const std::string& tag, const std::vector<std::string>& sim_args, int exit_code,
+               const std::string& message, bool deactivated) {
+  Run r = prepare(tag, "config/nao-v6.yaml", kSocketLine, "lola_socket: PATH ");
+  {
+    std::string cfg = read_file(r.config);
+    cfg.replace(cfg.find("PATH"), 4, r.socket);
+    std::ofstream(r.config) << cfg;
+  }
+  Sim sim(r, sim_args);
+  CHECK(sim.started());
+  const ProcessResult p = sketchd(r);
+  LONGS_EQUAL_TEXT(exit_code, p.exit_code, p.err.c_str());
+  const std::string said = p.out + p.err;
+  CHECK_TEXT(said.find(message) != std::string::npos, said.c_str());
+  sim.wait();
+  check_arm_limp(read_file(r.sim_stats));
+  check_log_complete(r);
+  const std::string st = read_file(r.stats);
+  CHECK_TEXT(st.find(deactivated ? "\"deactivated\": true" : "\"deactivated\": false") !=
+                 std::string::npos,
+             st.c_str());
+}
+
+}  // namespace
+
+TEST(NaoProcess, CriticalTemperatureStopsAndRampsDown) {
+  fault_run("temp", {"--fault", "temperature,joint=RElbowRoll,status=3,from=250"}, 4,
+            "RElbowRoll reached status 3", true);
+}
+
+TEST(NaoProcess, ADisconnectLongerThanTheMissedCountIsAFaultThenTheRampRunsOnReconnect) {
+  fault_run("disconnect", {"--fault", "disconnect,at=250,down_s=0.3"}, 4,
+            "LoLA packets missed in a row", true);
+}
+
+TEST(NaoProcess, LolaFallingSilentCannotBeRampedDownAndSaysSo) {
+  // No packets from packet 250 on: nothing can be commanded any more. sketchd says the
+  // deactivation failed; with the limp policy the (simulated) robot drops the stiffness itself.
+  fault_run("silent", {"--fault", "drop,from=250", "--late-policy", "limp"}, 4,
+            "LoLA packets missed in a row", false);
+}
+
+TEST(NaoProcess, SketchdDrawsAgainstTheDcmFake) {
+  Run r = prepare("dcm", "config/nao-v5.yaml", "    link: naoqi ", "    link: fake  ");
+  std::vector<std::string> cmd = {"--config", r.config, "--plan", r.plan,    "--clock",
+                                  "virtual",  "--log",  r.log,    "--stats", r.stats};
+  std::vector<std::string> full = target_command(bin("sketchd"));
+  const std::string program = full.front();
+  full.erase(full.begin());
+  full.insert(full.end(), cmd.begin(), cmd.end());
+  const ProcessResult p = run_process(program, full);
+  LONGS_EQUAL_TEXT(0, p.exit_code, p.err.c_str());
+  CHECK(p.out.find("dcm: ") != std::string::npos);
+  check_log_complete(r);
+  const std::string st = read_file(r.stats);
+  CHECK(st.find("\"deactivated\": true") != std::string::npos);
+  CHECK(json_number(st, "hardness_commands") >= 200);  // both ramps, step by step
+}
+
+TEST(NaoProcess, TheNaoqiLinkIsRefusedOutsideNaoqi) {
+  Run r = prepare("naoqi", "config/nao-v5.yaml", "loop:\n", "loop:\n");
+  std::ofstream(r.plan) << kPlan;
+  std::vector<std::string> full = target_command(bin("sketchd"));
+  const std::string program = full.front();
+  full.erase(full.begin());
+  for (const std::string& a : {std::string("--config"), r.config, std::string("--plan"), r.plan}) {
+    full.push_back(a);
+  }
+  const ProcessResult p = run_process(program, full);
+  LONGS_EQUAL(1, p.exit_code);
+  CHECK_TEXT(p.err.find("no NAOqi DCM in this process") != std::string::npos, p.err.c_str());
+}
