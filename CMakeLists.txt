@@ -17,6 +17,8 @@ option(SKETCHBOT_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 # The robot's C library is older than the build machine's: link the programs statically
 # (on in the NAO presets; docs/cross.md). Tests stay dynamic (their allocation counter
 # interposes malloc, which a static glibc does not allow).
+option(SKETCHBOT_WITH_NAOQI
+       "Build the DCM binding and the NAOqi module (needs the NAOqi C++ SDK: NAOQI_SDK)" OFF)
 option(SKETCHBOT_STATIC_EXECUTABLES "Link the programs (not the tests) statically" OFF)
 set(SKETCHBOT_SANITIZE "" CACHE STRING "Sanitizer build: '', 'address' (ASan+UBSan) or 'thread'")
 set_property(CACHE SKETCHBOT_SANITIZE PROPERTY STRINGS "" address thread)

@@ -29,3 +29,11 @@ if(SKETCHBOT_WITH_VISION)
   sketchbot_executable(NAME sketch-render SOURCES sketch_render.cpp
                        DEPS sketchbot::vision_plan sketchbot::config sketchbot_toolsupport)
 endif()
+
+# The NAOqi module (NAO V4/V5): sketchd inside NAOqi on the real DCM. Only with the NAOqi SDK
+# (SKETCHBOT_WITH_NAOQI; docs/nao.md); not built or tested otherwise.
+if(SKETCHBOT_WITH_NAOQI)
+  add_library(sketchbot_naoqi SHARED naoqi/sketchbot_module.cpp)
+  target_link_libraries(sketchbot_naoqi PRIVATE sketchbot_defaults sketchbot_sketchd_cli
+                                                sketchbot::hal_nao_naoqi)
+endif()

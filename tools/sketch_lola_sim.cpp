@@ -37,6 +37,8 @@ constexpr std::string_view kUsage =
     "  --fault SPEC         KIND[,key=value]...:\n"
     "                         drop,from=N[,count=M]        packets not sent (count 0 = all)\n"
     "                         late,from=N,ms=X[,count=M]   packets sent X ms late\n"
+    "                         lose,from=N[,count=M]        the replies to these packets count\n"
+    "                                                      as missing (late policy applies)\n"
     "                         disconnect,at=N[,down_s=S]   close the client, accept no one for S "
     "s\n"
     "                         temperature,joint=J,status=S[,from=N]   status 0..3 on joint J\n"
@@ -127,6 +129,10 @@ Result<> parse_fault(const std::string& spec, sim::LolaFaults& f) {
     f.late_from = from;
     f.late_count = count;
     f.late_ms = ms;
+  } else if (kind == "lose") {
+    if (from < 0) return fail("--fault " + spec + ": lose needs from=N");
+    f.lose_from = from;
+    f.lose_count = count;
   } else if (kind == "disconnect") {
     if (at < 0) return fail("--fault " + spec + ": disconnect needs at=N");
     f.disconnect_at = at;
@@ -138,7 +144,7 @@ Result<> parse_fault(const std::string& spec, sim::LolaFaults& f) {
     f.temperature.push_back({joint, static_cast<int>(status), from < 0 ? 0 : from});
   } else {
     return fail("--fault " + spec + ": unknown kind '" + kind +
-                "' (drop, late, disconnect, temperature)");
+                "' (drop, late, lose, disconnect, temperature)");
   }
   return ok();
 }

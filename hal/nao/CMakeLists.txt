@@ -9,3 +9,6 @@ sketchbot_library(
           src/lola_backend.cpp src/dcm_backend.cpp
   DEPS sketchbot::hal Threads::Threads)
 add_subdirectory(sim)
+if(SKETCHBOT_WITH_NAOQI)
+  add_subdirectory(naoqi)
+endif()

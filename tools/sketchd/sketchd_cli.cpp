@@ -129,6 +129,14 @@ extern "C" void on_stop_signal(int) {
   g_stop.store(true, std::memory_order_relaxed);
 }
 
+}  // namespace
+
+void request_stop() noexcept {
+  g_stop.store(true, std::memory_order_relaxed);
+}
+
+namespace {
+
 // The fault the backend says stopped it, if any.
 void print_fault(const hal::BackendReport& r) {
   if (!r.fault.empty()) std::printf("sketchd: backend: %s\n", r.fault.c_str());

@@ -35,4 +35,8 @@ std::string_view sketchd_usage();
 /// code (sketchd_usage() lists them).
 int run_sketchd(const SketchdOptions& options);
 
+/// Asks a running run_sketchd() for a controlled stop, as SIGINT/SIGTERM do (the NAOqi
+/// module's stop(), which has no signal to send). Async-signal-safe.
+void request_stop() noexcept;
+
 }  // namespace sketchbot::tools

@@ -23,7 +23,28 @@ const char* to_string(UpdateType u) noexcept {
 
 namespace {
 DcmLink* g_process_link = nullptr;
+
+// Waits for the semaphore until `deadline_ns` on CLOCK_MONOTONIC. glibc 2.30+ has
+// sem_clockwait; older C libraries (NAOqi OS 2.1's, for the NAOqi module) only the
+// CLOCK_REALTIME sem_timedwait, so the deadline is moved onto that clock.
+int wait_until(sem_t& s, std::int64_t deadline_ns) noexcept {
+#if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 30))
+  const timespec ts{static_cast<time_t>(deadline_ns / 1'000'000'000),
+                    static_cast<long>(deadline_ns % 1'000'000'000)};
+  return sem_clockwait(&s, CLOCK_MONOTONIC, &ts);
+#else
+  timespec mono{}, real{};
+  clock_gettime(CLOCK_MONOTONIC, &mono);
+  clock_gettime(CLOCK_REALTIME, &real);
+  const std::int64_t left =
+      deadline_ns - (static_cast<std::int64_t>(mono.tv_sec) * 1'000'000'000 + mono.tv_nsec);
+  const std::int64_t r =
+      static_cast<std::int64_t>(real.tv_sec) * 1'000'000'000 + real.tv_nsec + (left > 0 ? left : 0);
+  const timespec ts{static_cast<time_t>(r / 1'000'000'000), static_cast<long>(r % 1'000'000'000)};
+  return sem_timedwait(&s, &ts);
+#endif
 }
+}  // namespace
 
 void register_process_dcm_link(DcmLink* link) noexcept {
   g_process_link = link;
@@ -162,9 +183,7 @@ Status DcmBackend::next_cycle() noexcept {
     const std::int64_t now = clock_.now_ns();
     const std::int64_t deadline =
         have_body_ ? std::max(last_ns_ + cycle * 3 / 2, now) : now + cycle * 3 / 2;
-    const timespec ts{static_cast<time_t>(deadline / 1'000'000'000),
-                      static_cast<long>(deadline % 1'000'000'000)};
-    while (sem_clockwait(&wake_, CLOCK_MONOTONIC, &ts) != 0 && errno == EINTR) {
+    while (wait_until(wake_, deadline) != 0 && errno == EINTR) {
     }
     while (sem_trywait(&wake_) == 0) {  // more than one cycle passed: the newest wins
     }

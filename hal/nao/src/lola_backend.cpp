@@ -117,7 +117,7 @@ Status LolaBackend::next_packet() noexcept {
   return Status::ok;
 }
 
-bool LolaBackend::reply(const BodyCommand& c) noexcept {
+bool LolaBackend::reply(const BodyCommand& c, bool covering) noexcept {
   LolaActuators a{};
   a.position = c.position;
   a.stiffness = c.stiffness;
@@ -129,7 +129,12 @@ bool LolaBackend::reply(const BodyCommand& c) noexcept {
     return false;
   }
   ++replies_;
-  latency_.add(clock_.now_ns() - last_packet_ns_);
+  const std::int64_t late = clock_.now_ns() - last_packet_ns_;
+  if (covering) {
+    max_covering_ns_ = std::max(max_covering_ns_, late);
+  } else {
+    latency_.add(late);
+  }
   return true;
 }
 
@@ -137,7 +142,7 @@ Status LolaBackend::read(JointState& state, const Tick& /*tick*/) noexcept {
   if (!configured_ || !have_body_) return Status::fault;
   if (reply_owed_) {
     ++covered_ticks_;  // a tick went by without write(): answer it with the last command
-    reply(last_);
+    reply(last_, true);
   }
   const Status s = next_packet();
   if (missed_in_row_ == 0 && s != Status::degraded) {
@@ -290,7 +295,9 @@ BackendReport LolaBackend::report() const {
   r.lines.push_back("lola: reply latency p50 " + us(latency_.quantile_ns(0.5)) + " us, p99 " +
                     us(latency_.quantile_ns(0.99)) + " us, max " + us(latency_.max_ns()) +
                     " us over " + std::to_string(latency_.count()) +
-                    " replies (the cycle is 12 ms)");
+                    " replies of the loop and the ramps (the cycle is 12 ms); " +
+                    std::to_string(covered_ticks_) + " ticks without write() answered with the " +
+                    "last command, the latest " + us(max_covering_ns_) + " us after its packet");
   if (first_parse_error_) {
     r.lines.push_back("lola: first unparsable packet (#" +
                       std::to_string(first_parse_error_packet_) +
@@ -315,7 +322,8 @@ BackendReport LolaBackend::report() const {
                 {"very_hot_ticks", d(arm_.very_hot_ticks())},
                 {"reply_latency_p50_us", d(latency_.quantile_ns(0.5)) / 1e3},
                 {"reply_latency_p99_us", d(latency_.quantile_ns(0.99)) / 1e3},
-                {"reply_latency_max_us", d(latency_.max_ns()) / 1e3}};
+                {"reply_latency_max_us", d(latency_.max_ns()) / 1e3},
+                {"covering_reply_max_us", d(max_covering_ns_) / 1e3}};
   return r;
 }
 

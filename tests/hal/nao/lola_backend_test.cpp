@@ -271,3 +271,27 @@ TEST(LolaBackend, NoAllocationPerTick) {
   LONGS_EQUAL(0, n);
   CHECK(b.deactivate().ok());
 }
+
+TEST(LolaBackend, LostRepliesFollowTheLatePolicy) {
+  // The simulator takes the replies to packets 30.. as not arrived: with the limp policy the
+  // arm loses its stiffness although the backend keeps answering.
+  const std::string path = socket_path("lost");
+  sim::LolaServerOptions so;
+  so.socket_path = path;
+  so.late_policy = sim::LatePolicy::limp;
+  so.faults.lose_from = 30;
+  so.max_packets = 45;
+  Server srv(so);
+  MonotonicClock clock;
+  LolaBackend b(options(path), clock);
+  CHECK(b.configure().ok());
+  CHECK(b.activate().ok());
+  JointState s;
+  (void)run_ticks(b, 40, 0.8, s);
+  srv.finish();
+  const sim::LolaServerStats& st = srv.server.stats();
+  CHECK(st.lost >= 10);
+  CHECK(st.late >= 10);
+  DOUBLES_EQUAL(0.0, st.final_stiffness[static_cast<std::size_t>(idx("RElbowRoll"))], 0);
+  b.close();
+}

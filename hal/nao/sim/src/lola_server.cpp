@@ -81,6 +81,8 @@ Result<> LolaServer::open() {
     if (record_ == nullptr) {
       return fail("sketch-lola-sim: " + o_.record_path + ": " + std::strerror(errno));
     }
+    // A large buffer: the cycle should not wait for the disk (about 40 s of rows per flush).
+    std::setvbuf(record_, nullptr, _IOFBF, 1 << 23);
     std::fputs("tick,t_s,client,reply,maps", record_);
     for (const char* what : {"Position", "Stiffness"}) {
       for (std::string_view n : kJointNames) {
@@ -198,7 +200,9 @@ void LolaServer::run(const std::atomic<bool>& stop) {
     const bool counting = had_client_;
     if (client_fd_ >= 0) read_client();
     // What arrived since the last packet answers it; nothing is a late reply.
-    const bool reply = client_fd_ >= 0 && replied_ && !fresh;
+    const bool lost = counting && tick > 0 && in_window(tick - 1, f.lose_from, f.lose_count);
+    if (lost && replied_) ++stats_.lost;
+    const bool reply = client_fd_ >= 0 && replied_ && !fresh && !lost;
     if (reply) {
       plant_.command(received_.position, received_.stiffness);
       ++stats_.replies;
@@ -282,6 +286,7 @@ std::string LolaServer::stats_json() const {
   num("delayed_packets", s.delayed);
   num("ignored", s.ignored);
   num("overruns", s.overruns);
+  num("lost_replies", s.lost);
   std::string msg;
   for (char c : s.garbage_message) {
     if (c == '"' || c == '\\') msg += '\\';

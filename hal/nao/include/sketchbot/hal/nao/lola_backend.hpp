@@ -83,7 +83,8 @@ class LolaBackend final : public Backend {
   /// Waits for the next packet and parses it; keeps body_ and the counters. Missed packets
   /// (timeouts, parse errors, a closed socket) count; returns the tick's status.
   Status next_packet() noexcept;
-  bool reply(const BodyCommand& c) noexcept;
+  /// Sends a reply; `covering`: for a tick without write() (its latency is kept apart).
+  bool reply(const BodyCommand& c, bool covering = false) noexcept;
   Result<> exchange_ramp(const BodyCommand& hold, double from, double to, const char* what);
 
   LolaOptions opt_;
@@ -104,6 +105,7 @@ class LolaBackend final : public Backend {
   std::uint64_t missed_ = 0, max_missed_in_row_ = 0, bad_packets_ = 0, reconnects_ = 0,
                 disconnects_ = 0, covered_ticks_ = 0, replies_ = 0, failed_replies_ = 0;
   LatencyHistogram latency_;
+  std::int64_t max_covering_ns_ = 0;
 };
 
 }  // namespace sketchbot::hal::nao

@@ -37,6 +37,8 @@ struct LolaFaults {
   std::int64_t late_from = -1;      ///< packets sent late, from this one...
   std::int64_t late_count = 0;      ///< ...this many (0: all)
   double late_ms = 0;               ///< ...by this much
+  std::int64_t lose_from = -1;      ///< replies to these packets count as not arrived in time...
+  std::int64_t lose_count = 0;      ///< ...this many (0: all); the late policy applies
   std::int64_t disconnect_at = -1;  ///< close the client at this packet...
   double disconnect_down_s = 0;     ///< ...and accept no one for this long
   std::vector<TemperatureFault> temperature;
@@ -54,7 +56,7 @@ struct LolaServerOptions {
 
 struct LolaServerStats {
   std::uint64_t packets = 0, replies = 0, late = 0, maps = 0, garbage = 0, clients = 0, dropped = 0,
-                delayed = 0, ignored = 0, overruns = 0;
+                delayed = 0, ignored = 0, overruns = 0, lost = 0;
   std::string garbage_message;                       ///< the first broken stream, for people
   std::array<float, kJointCount> final_stiffness{};  ///< as applied at the end
   std::array<float, kJointCount> final_position{};

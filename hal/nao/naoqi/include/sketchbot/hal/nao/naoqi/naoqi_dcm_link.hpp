@@ -1,0 +1,49 @@
+// The real DCM behind DcmLink, from inside NAOqi (NAO V4/V5, NAOqi 2.1). Built only with the
+// NAOqi C++ SDK (cmake -DSKETCHBOT_WITH_NAOQI=ON -DNAOQI_SDK=...; docs/nao.md): it is NOT
+// compiled or tested in our CI, which has no SDK. Everything it does is the thin part:
+//   create_alias     DCMProxy::createAlias, checking the returned keys (an unknown one comes
+//                    back as "")
+//   sensor_pointers  ALMemoryProxy::getDataPtr on "Device/SubDeviceList/<key>"
+//   connect          atPreProcess / atPostProcess on the DCM's module; disconnect() removes them
+//   set_alias        DCMProxy::setAlias with an ALValue laid out once per alias at start-up
+//                    ("time-separate", importance 0), whose numbers are overwritten in place
+//   time_ms          DCMProxy::getTime(offset)
+// The DCM semantics it relies on are the ones the DCM fake (hal/nao/sim/) reproduces.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sketchbot/hal/nao/dcm_link.hpp"
+
+namespace AL {
+class ALBroker;
+}
+namespace boost {
+template <class T>
+class shared_ptr;
+}
+
+namespace sketchbot::hal::nao {
+
+class NaoqiDcmLink final : public DcmLink {
+ public:
+  explicit NaoqiDcmLink(boost::shared_ptr<AL::ALBroker> broker);
+  ~NaoqiDcmLink() override;
+
+  Result<int> create_alias(const std::string& name, const std::vector<std::string>& keys) override;
+  Result<std::vector<const float*>> sensor_pointers(const std::vector<std::string>& keys) override;
+  Result<> connect(std::function<void()> pre, std::function<void()> post) override;
+  void disconnect() noexcept override;
+  std::int32_t time_ms(std::int32_t offset_ms) noexcept override;
+  bool set_alias(const AliasCommand& c) noexcept override;
+  [[nodiscard]] std::int64_t cycle_ns() const noexcept override { return 10'000'000; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sketchbot::hal::nao
