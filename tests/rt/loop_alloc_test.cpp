@@ -82,3 +82,17 @@ TEST(LoopAllocations, TenThousandHardwarePacedCyclesAllocateNothing) {
   CHECK(backend.pacing() == hal::Pacing::hardware);
   run_counted(cfg, backend, clock);
 }
+
+TEST(LoopAllocations, TenThousandCyclesOnTheDcmBackendAndTheDcmFakeAllocateNothing) {
+  // The NAO V4/V5 path: the DCM backend, its mailboxes and the DCM fake's cycle (timed-command
+  // buffers, interpolation, the plant), stepped on the virtual clock by the hardware pacing.
+  config::RobotConfig cfg = test::loopback_config();
+  cfg.backend.type = config::BackendType::nao;
+  cfg.backend.nao_interface = config::NaoInterface::dcm;
+  cfg.backend.nao.dcm_link = config::DcmLink::fake;
+  hal::VirtualClock clock;
+  auto backend = *hal::make_backend(cfg, clock);
+  CHECK(backend->pacing() == hal::Pacing::hardware);
+  CHECK(backend->command_interface() == hal::CommandInterface::position);
+  run_counted(cfg, *backend, clock);
+}

@@ -18,6 +18,7 @@ set(SKETCHBOT_LAYERS
     "hal_mock:hal core"
     "hal_nao:hal core"
     "hal_nao_sim:hal_nao hal core"
+    "hal_nao_naoqi:hal_nao hal core"
     "hal_backends:config hal_loopback hal_socketcan hal_mock hal_nao hal_nao_sim hal_mit hal_sim hal_can hal core"
     "motion:config kinematics core"
     "rt:motion hal config kinematics core"
