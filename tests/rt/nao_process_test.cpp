@@ -9,9 +9,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -95,11 +96,12 @@ class Sim {
   int status_ = -1;
 };
 
+// The number after the first `"key": ` (no std::regex: GCC 12 warns inside it under ASan).
 double json_number(const std::string& json, const std::string& key) {
-  const std::regex re("\"" + key + "\": (-?[0-9.eE+-]+)");
-  std::smatch m;
-  if (!std::regex_search(json, m, re)) return -1e300;
-  return std::stod(m[1].str());
+  const std::string needle = "\"" + key + "\": ";
+  const std::size_t at = json.find(needle);
+  if (at == std::string::npos) return -1e300;
+  return std::strtod(json.c_str() + at + needle.size(), nullptr);
 }
 
 // Every arm joint's stiffness, as the simulator applied it at the end, is 0.
