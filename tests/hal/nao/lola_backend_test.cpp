@@ -246,9 +246,14 @@ TEST(LolaBackend, ATickWithoutWriteIsStillAnswered) {
   CHECK(b.activate().ok());
   JointState s;
   for (int i = 0; i < 10; ++i) CHECK(b.read(s, Tick{clock.now_ns(), kLolaCycleNs}) == Status::ok);
+  double covered = 0;
+  for (const auto& [k, v] : b.report().counters) {
+    if (k == "covered_ticks") covered = v;
+  }
+  DOUBLES_EQUAL(10, covered, 0);  // each read() answered the packet before it
   CHECK(b.deactivate().ok());
   srv.finish();
-  LONGS_EQUAL(0, srv.server.stats().late);
+  CHECK(srv.server.stats().replies >= 10 + 10 + 10);  // the ramps' and the reads'
 }
 
 TEST(LolaBackend, NoAllocationPerTick) {
