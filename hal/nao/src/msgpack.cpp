@@ -159,7 +159,7 @@ bool Reader::str(std::string_view& s) noexcept {
   } else if (t == 0xd9 || t == 0xda || t == 0xdb) {
     const int w = t == 0xd9 ? 1 : t == 0xda ? 2 : 4;
     if (!need(1 + static_cast<std::size_t>(w))) return false;
-    len = be(off_ + 1, w);
+    len = static_cast<std::size_t>(be(off_ + 1, w));  // w <= 4: fits
     head += static_cast<std::size_t>(w);
   } else {
     return fail(Error::bad_type);
@@ -281,7 +281,7 @@ bool Reader::skip(int depth) noexcept {
     case 0xc6: {
       const int w = t == 0xc4 ? 1 : t == 0xc5 ? 2 : 4;
       if (!need(1 + static_cast<std::size_t>(w))) return false;
-      len = be(off_ + 1, w);
+      len = static_cast<std::size_t>(be(off_ + 1, w));  // w <= 4: fits
       head += static_cast<std::size_t>(w);
       break;
     }
@@ -290,7 +290,7 @@ bool Reader::skip(int depth) noexcept {
     case 0xc9: {
       const int w = t == 0xc7 ? 1 : t == 0xc8 ? 2 : 4;
       if (!need(2 + static_cast<std::size_t>(w))) return false;
-      len = be(off_ + 1, w);
+      len = static_cast<std::size_t>(be(off_ + 1, w));  // w <= 4: fits
       head += static_cast<std::size_t>(w) + 1;
       break;
     }

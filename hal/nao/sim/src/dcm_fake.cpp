@@ -231,14 +231,13 @@ void DcmFake::step() noexcept {
 }
 
 void DcmFake::run_thread() {
-  timespec next{};
-  clock_gettime(CLOCK_MONOTONIC, &next);
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  std::int64_t next_ns = static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
   while (running_.load(std::memory_order_relaxed)) {
-    next.tv_nsec += o_.cycle_ns;
-    while (next.tv_nsec >= 1'000'000'000) {
-      next.tv_nsec -= 1'000'000'000;
-      ++next.tv_sec;
-    }
+    next_ns += o_.cycle_ns;
+    const timespec next{static_cast<time_t>(next_ns / 1'000'000'000),
+                        static_cast<long>(next_ns % 1'000'000'000)};
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
     }
     cycle();
