@@ -28,6 +28,11 @@ Result<> NaoArm::configure() {
   return ok();
 }
 
+long NaoArm::ramp_steps(std::int64_t cycle_ns) const noexcept {
+  const double n = std::ceil(opt_.ramp_s * 1e9 / static_cast<double>(cycle_ns));
+  return std::max(1L, std::lround(n));
+}
+
 void NaoArm::capture_hold(const BodyState& body) noexcept {
   hold_ = body.position;
 }

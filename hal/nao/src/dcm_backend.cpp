@@ -246,8 +246,7 @@ Status DcmBackend::write(const JointCommand& command, const Tick& /*tick*/) noex
 }
 
 Result<> DcmBackend::ramp(const BodyCommand& hold, double from, double to, const char* what) {
-  const auto n = std::max<long>(1, std::lround(std::ceil(arm_.options().ramp_s * 1e9 /
-                                                         static_cast<double>(link_.cycle_ns()))));
+  const long n = arm_.ramp_steps(link_.cycle_ns());
   for (long k = 1; k <= n; ++k) {
     const double scale = from + (to - from) * static_cast<double>(k) / static_cast<double>(n);
     arm_.compose_hold(hold, scale, body_, out_);

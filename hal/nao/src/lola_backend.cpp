@@ -168,8 +168,7 @@ Status LolaBackend::write(const JointCommand& command, const Tick& /*tick*/) noe
 
 Result<> LolaBackend::exchange_ramp(const BodyCommand& hold, double from, double to,
                                     const char* what) {
-  const auto n = std::max<long>(
-      1, std::lround(std::ceil(arm_.options().ramp_s * 1e9 / static_cast<double>(kLolaCycleNs))));
+  const long n = arm_.ramp_steps(kLolaCycleNs);
   for (long k = 1; k <= n; ++k) {
     const double scale = from + (to - from) * static_cast<double>(k) / static_cast<double>(n);
     if (reply_owed_) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <thread>
 
+#include "hal/nao/test_arm.hpp"
 #include "sketchbot/hal/clock.hpp"
 #include "sketchbot/hal/nao/dcm_backend.hpp"
 #include "sketchbot/hal/nao/mailbox.hpp"
@@ -208,23 +209,9 @@ TEST(Mailbox, ConcurrentWriterAndReaderSeeWholeValues) {
 
 namespace {
 
-NaoArmOptions arm() {
-  NaoArmOptions a;
-  a.joint_names = {"RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw"};
-  const double lo[] = {-2.0857, -1.3265, -2.0857, 0.0349, -1.8239};
-  const double hi[] = {2.0857, 0.3142, 2.0857, 1.5446, 1.8239};
-  for (std::size_t i = 0; i < 5; ++i) {
-    a.min_rad[i] = lo[i];
-    a.max_rad[i] = hi[i];
-    a.stiffness[i] = 0.8;
-  }
-  a.ramp_s = 0.1;  // 10 cycles
-  return a;
-}
-
 DcmOptions dcm_options() {
   DcmOptions o;
-  o.arm = arm();
+  o.arm = test::nao_test_arm(0.1);  // 10-cycle ramps
   o.missed_cycles_fault = 3;
   return o;
 }
@@ -243,18 +230,30 @@ Status tick(Backend& b, JointState& s, double elbow) {
 
 const int kElbowIndex = joint_index("RElbowRoll");
 
+// A DCM fake on clock C and the backend on it, configured and activated.
+template <class C>
+struct Rig {
+  explicit Rig(sim::DcmFakeOptions o = {}, bool record = false)
+      : fake(std::move(o), clock), b(dcm_options(), fake, clock) {
+    fake.record_sends(record);
+    CHECK(b.configure().ok());
+    CHECK(b.activate().ok());
+  }
+  C clock;
+  sim::DcmFake fake;
+  DcmBackend b;
+  JointState s;
+};
+
 }  // namespace
 
 TEST_GROUP(DcmBackend){};
 
 TEST(DcmBackend, SendsOneTimedPositionCommandPerCycleAndHardnessOnlyOnChange) {
-  VirtualClock clock;
-  sim::DcmFake fake({}, clock);
-  fake.record_sends(true);
-  DcmBackend b(dcm_options(), fake, clock);
-  CHECK(b.configure().ok());
-  CHECK(b.activate().ok());
-  JointState s;
+  Rig<VirtualClock> rig({}, true);
+  sim::DcmFake& fake = rig.fake;
+  DcmBackend& b = rig.b;
+  JointState& s = rig.s;
   for (int i = 0; i < 20; ++i) LONGS_EQUAL(0, static_cast<int>(tick(b, s, 1.0)));
   const auto sends = fake.sends();
   // Activate: 10 ramp cycles, each a position and a hardness command (the hardness changes);
@@ -291,16 +290,14 @@ TEST(DcmBackend, SendsOneTimedPositionCommandPerCycleAndHardnessOnlyOnChange) {
 }
 
 TEST(DcmBackend, TemperatureStatusThreeIsAFault) {
-  VirtualClock clock;
   sim::DcmFakeOptions o;
   o.temperature_joint = joint_index("RShoulderPitch");
   o.temperature_status = 3;
   o.temperature_from_cycle = 30;
-  sim::DcmFake fake(o, clock);
-  DcmBackend b(dcm_options(), fake, clock);
-  CHECK(b.configure().ok());
-  CHECK(b.activate().ok());
-  JointState s;
+  Rig<VirtualClock> rig(o);
+  sim::DcmFake& fake = rig.fake;
+  DcmBackend& b = rig.b;
+  JointState& s = rig.s;
   Status r = Status::ok;
   for (int i = 0; i < 40 && r != Status::fault; ++i) r = tick(b, s, 1.0);
   LONGS_EQUAL(static_cast<int>(Status::fault), static_cast<int>(r));
@@ -310,14 +307,11 @@ TEST(DcmBackend, TemperatureStatusThreeIsAFault) {
 }
 
 TEST(DcmBackend, AFrozenDcmIsMissedCyclesThenAFault) {
-  VirtualClock clock;
   sim::DcmFakeOptions o;
   o.freeze_from_cycle = 25;
-  sim::DcmFake fake(o, clock);
-  DcmBackend b(dcm_options(), fake, clock);
-  CHECK(b.configure().ok());
-  CHECK(b.activate().ok());
-  JointState s;
+  Rig<VirtualClock> rig(o);
+  DcmBackend& b = rig.b;
+  JointState& s = rig.s;
   int degraded = 0;
   Status r = Status::ok;
   for (int i = 0; i < 40 && r != Status::fault; ++i) {
@@ -332,12 +326,10 @@ TEST(DcmBackend, AFrozenDcmIsMissedCyclesThenAFault) {
 }
 
 TEST(DcmBackend, ALoopThatStopsWritingIsSentLimpByPreProcess) {
-  VirtualClock clock;
-  sim::DcmFake fake({}, clock);
-  DcmBackend b(dcm_options(), fake, clock);
-  CHECK(b.configure().ok());
-  CHECK(b.activate().ok());
-  JointState s;
+  Rig<VirtualClock> rig;
+  sim::DcmFake& fake = rig.fake;
+  DcmBackend& b = rig.b;
+  JointState& s = rig.s;
   for (int i = 0; i < 5; ++i) (void)tick(b, s, 1.0);
   // The loop stops: nobody calls read() or write(); the DCM keeps cycling.
   for (int i = 0; i < 5; ++i) fake.step();
@@ -348,12 +340,10 @@ TEST(DcmBackend, ALoopThatStopsWritingIsSentLimpByPreProcess) {
 }
 
 TEST(DcmBackend, ThreadedOnTheRealClock) {
-  MonotonicClock clock;
-  sim::DcmFake fake({}, clock);
-  DcmBackend b(dcm_options(), fake, clock);
-  CHECK(b.configure().ok());
-  CHECK(b.activate().ok());
-  JointState s;
+  Rig<MonotonicClock> rig;
+  sim::DcmFake& fake = rig.fake;
+  DcmBackend& b = rig.b;
+  JointState& s = rig.s;
   Status worst_status = Status::ok;
   for (int i = 0; i < 50; ++i) worst_status = worst(worst_status, tick(b, s, 1.1));
   CHECK(worst_status != Status::fault);
@@ -362,39 +352,24 @@ TEST(DcmBackend, ThreadedOnTheRealClock) {
   DOUBLES_EQUAL(0.0, fake.memory("RElbowRoll/Hardness/Actuator/Value"), 0);
 }
 
+namespace {
+template <class C>
+std::size_t allocations(int ticks) {
+  Rig<C> r;
+  std::size_t n = 0;
+  {
+    test::AllocationCounter count;  // on the real clock the DCM thread's cycles count too
+    for (int i = 0; i < ticks; ++i) (void)tick(r.b, r.s, 0.5 + 0.0002 * i);
+    n = count.count();
+  }
+  CHECK(r.b.deactivate().ok());
+  return n;
+}
+}  // namespace
+
 TEST(DcmBackend, NoAllocationPerTickSteppedOrThreaded) {
-  {
-    VirtualClock clock;
-    sim::DcmFake fake({}, clock);
-    DcmBackend b(dcm_options(), fake, clock);
-    CHECK(b.configure().ok());
-    CHECK(b.activate().ok());
-    JointState s;
-    std::size_t n = 0;
-    {
-      test::AllocationCounter count;
-      for (int i = 0; i < 3000; ++i) (void)tick(b, s, 0.5 + 0.0002 * i);
-      n = count.count();
-    }
-    LONGS_EQUAL(0, n);
-    CHECK(b.deactivate().ok());
-  }
-  {
-    MonotonicClock clock;
-    sim::DcmFake fake({}, clock);
-    DcmBackend b(dcm_options(), fake, clock);
-    CHECK(b.configure().ok());
-    CHECK(b.activate().ok());
-    JointState s;
-    std::size_t n = 0;
-    {
-      test::AllocationCounter count;  // the DCM thread's cycles count too
-      for (int i = 0; i < 100; ++i) (void)tick(b, s, 0.9);
-      n = count.count();
-    }
-    LONGS_EQUAL(0, n);
-    CHECK(b.deactivate().ok());
-  }
+  LONGS_EQUAL(0, allocations<VirtualClock>(3000));
+  LONGS_EQUAL(0, allocations<MonotonicClock>(100));
 }
 
 TEST(DcmBackend, VirtualClockNeedsASteppedLink) {

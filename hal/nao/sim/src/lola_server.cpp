@@ -292,22 +292,22 @@ std::string LolaServer::stats_json() const {
     if (c == '"' || c == '\\') msg += '\\';
     msg += c;
   }
-  j += "\"garbage_message\": \"" + msg + "\", \"final_stiffness\": {";
-  char b[64];
-  for (std::size_t i = 0; i < kJointCount; ++i) {
-    std::snprintf(b, sizeof b, "%s\"%.*s\": %.4f", i ? ", " : "",
-                  static_cast<int>(kJointNames[i].size()), kJointNames[i].data(),
-                  static_cast<double>(s.final_stiffness[i]));
-    j += b;
-  }
-  j += "}, \"final_position\": {";
-  for (std::size_t i = 0; i < kJointCount; ++i) {
-    std::snprintf(b, sizeof b, "%s\"%.*s\": %.5f", i ? ", " : "",
-                  static_cast<int>(kJointNames[i].size()), kJointNames[i].data(),
-                  static_cast<double>(s.final_position[i]));
-    j += b;
-  }
-  j += "}}";
+  j += "\"garbage_message\": \"" + msg + "\"";
+  // Every joint's final value, by name.
+  auto per_joint = [&](const char* key, const std::array<float, kJointCount>& v, int digits) {
+    j += std::string(", \"") + key + "\": {";
+    char b[64];
+    for (std::size_t i = 0; i < kJointCount; ++i) {
+      std::snprintf(b, sizeof b, "%s\"%.*s\": %.*f", i ? ", " : "",
+                    static_cast<int>(kJointNames[i].size()), kJointNames[i].data(), digits,
+                    static_cast<double>(v[i]));
+      j += b;
+    }
+    j += "}";
+  };
+  per_joint("final_stiffness", s.final_stiffness, 4);
+  per_joint("final_position", s.final_position, 5);
+  j += "}";
   return j;
 }
 

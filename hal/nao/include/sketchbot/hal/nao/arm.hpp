@@ -57,6 +57,9 @@ class NaoArm {
   /// NAO index of our joint i.
   [[nodiscard]] int index(std::size_t i) const noexcept { return index_[i]; }
 
+  /// How many ticks of `cycle_ns` a stiffness ramp takes (at least 1).
+  [[nodiscard]] long ramp_steps(std::int64_t cycle_ns) const noexcept;
+
   /// Records where the body stands: the hold positions of the joints `other_stiffness` keeps.
   void capture_hold(const BodyState& body) noexcept;
 
