@@ -29,7 +29,9 @@ Result<> NaoArm::configure() {
 }
 
 long NaoArm::ramp_steps(std::int64_t cycle_ns) const noexcept {
-  const double n = std::ceil(opt_.ramp_s * 1e9 / static_cast<double>(cycle_ns));
+  // A whole number of ticks stays whole: 0.1 s / 10 ms is 10, not 11 where x87's extended
+  // precision (the i686 build) leaves 10.000000000000000055.
+  const double n = std::ceil(opt_.ramp_s * 1e9 / static_cast<double>(cycle_ns) - 1e-6);
   return std::max(1L, std::lround(n));
 }
 
