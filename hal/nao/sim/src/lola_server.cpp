@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <ctime>
@@ -50,6 +51,10 @@ LolaServer::LolaServer(LolaServerOptions o) : o_(std::move(o)), plant_(o_.plant)
 }
 
 LolaServer::~LolaServer() {
+  if (writer_.joinable()) {
+    writing_.store(false);
+    writer_.join();
+  }
   drop_client();
   if (listen_fd_ >= 0) {
     ::close(listen_fd_);
@@ -81,8 +86,6 @@ Result<> LolaServer::open() {
     if (record_ == nullptr) {
       return fail("sketch-lola-sim: " + o_.record_path + ": " + std::strerror(errno));
     }
-    // A large buffer: the cycle should not wait for the disk (about 40 s of rows per flush).
-    std::setvbuf(record_, nullptr, _IOFBF, 1 << 23);
     std::fputs("tick,t_s,client,reply,maps", record_);
     for (const char* what : {"Position", "Stiffness"}) {
       for (std::string_view n : kJointNames) {
@@ -90,8 +93,31 @@ Result<> LolaServer::open() {
       }
     }
     std::fputc('\n', record_);
+    rows_ = std::make_unique<core::SpscRing<Row>>(1 << 14);  // about 3 minutes of cycles
+    writing_.store(true);
+    writer_ = std::thread([this] { write_rows(); });
   }
   return ok();
+}
+
+void LolaServer::write_rows() {
+  Row r{};
+  for (;;) {
+    const bool more = writing_.load();
+    bool any = false;
+    while (rows_->pop(r)) {
+      any = true;
+      std::fprintf(record_, "%lld,%.3f,%d,%d,%llu", static_cast<long long>(r.tick),
+                   static_cast<double>(r.tick) * 0.012, r.client ? 1 : 0, r.reply ? 1 : 0,
+                   static_cast<unsigned long long>(r.maps));
+      for (float v : r.position) std::fprintf(record_, ",%.6f", static_cast<double>(v));
+      for (float v : r.stiffness) std::fprintf(record_, ",%.4f", static_cast<double>(v));
+      std::fputc('\n', record_);
+    }
+    if (!more) break;  // drained after the last push
+    if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::fflush(record_);
 }
 
 void LolaServer::accept_client(std::int64_t /*now_ns*/) {
@@ -215,13 +241,10 @@ void LolaServer::run(const std::atomic<bool>& stop) {
         plant_.command(q, zero);
       }
     }
-    if (record_ != nullptr && counting) {
-      std::fprintf(record_, "%lld,%.3f,%d,%d,%llu", static_cast<long long>(tick),
-                   static_cast<double>(tick) * 0.012, client_fd_ >= 0 ? 1 : 0, reply ? 1 : 0,
-                   static_cast<unsigned long long>(stats_.maps));
-      for (float v : received_.position) std::fprintf(record_, ",%.6f", static_cast<double>(v));
-      for (float v : received_.stiffness) std::fprintf(record_, ",%.4f", static_cast<double>(v));
-      std::fputc('\n', record_);
+    if (rows_ && counting) {
+      const Row row{tick,        client_fd_ >= 0,    reply,
+                    stats_.maps, received_.position, received_.stiffness};
+      if (!rows_->push(row)) ++stats_.record_dropped;
     }
     replied_ = false;
     plant_.step(kLolaCycleNs * 1e-9);
@@ -267,7 +290,10 @@ void LolaServer::run(const std::atomic<bool>& stop) {
     stats_.final_stiffness[i] = plant_.applied_stiffness(i);
     stats_.final_position[i] = plant_.measured(i);
   }
-  if (record_ != nullptr) std::fflush(record_);
+  if (writer_.joinable()) {
+    writing_.store(false);
+    writer_.join();
+  }
 }
 
 std::string LolaServer::stats_json() const {
@@ -287,6 +313,7 @@ std::string LolaServer::stats_json() const {
   num("ignored", s.ignored);
   num("overruns", s.overruns);
   num("lost_replies", s.lost);
+  num("record_dropped", s.record_dropped);
   std::string msg;
   for (char c : s.garbage_message) {
     if (c == '"' || c == '\\') msg += '\\';

@@ -14,10 +14,13 @@
 #include <atomic>
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "sketchbot/core/result.hpp"
+#include "sketchbot/core/spsc_ring.hpp"
 #include "sketchbot/hal/nao/lola_codec.hpp"
 #include "sketchbot/hal/nao/sim/plant.hpp"
 
@@ -57,7 +60,8 @@ struct LolaServerOptions {
 struct LolaServerStats {
   std::uint64_t packets = 0, replies = 0, late = 0, maps = 0, garbage = 0, clients = 0, dropped = 0,
                 delayed = 0, ignored = 0, overruns = 0, lost = 0;
-  std::string garbage_message;                       ///< the first broken stream, for people
+  std::uint64_t record_dropped = 0;  ///< --record rows lost because the writer fell behind
+  std::string garbage_message;       ///< the first broken stream, for people
   std::array<float, kJointCount> final_stiffness{};  ///< as applied at the end
   std::array<float, kJointCount> final_position{};
 };
@@ -95,7 +99,19 @@ class LolaServer {
   bool replied_ = false;      // a complete map arrived since the last packet
   LolaSensors sensors_{};
   std::array<std::uint8_t, kLolaSensorPacketSize + 64> tx_{};
+  // --record: the cycle pushes rows into a ring, a writer thread formats and writes them, so
+  // the 12 ms timer never waits for the disk.
+  struct Row {
+    std::int64_t tick;
+    bool client, reply;
+    std::uint64_t maps;
+    std::array<float, kJointCount> position, stiffness;
+  };
+  void write_rows();
   std::FILE* record_ = nullptr;
+  std::unique_ptr<core::SpscRing<Row>> rows_;
+  std::thread writer_;
+  std::atomic<bool> writing_{false};
   LolaServerStats stats_;
 };
 
