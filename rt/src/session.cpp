@@ -73,12 +73,20 @@ SessionResult run_session(const SessionParts& p, const SessionSteps& steps) {
       return out;
     }
   }
+  // The approach is planned from the first state, so it must be complete: a degraded read (a
+  // missed tick, a silent joint) is read again, up to kFirstReadTries ticks.
+  constexpr int kFirstReadTries = 10;
   hal::JointState state;
-  const hal::Tick tick{p.clock.now_ns(), p.loop.period_ns};
-  const bool first_read_ok = p.backend.read(state, tick) != hal::Status::fault;
+  hal::Status first = hal::Status::degraded;
+  for (int i = 0; i < kFirstReadTries && first == hal::Status::degraded; ++i) {
+    first = p.backend.read(state, hal::Tick{p.clock.now_ns(), p.loop.period_ns});
+  }
   const std::int64_t first_tick_ns = p.clock.now_ns();
-  if (!first_read_ok) {
+  if (first == hal::Status::fault) {
     out.startup = fail("the backend's first read failed");
+  } else if (first == hal::Status::degraded) {
+    out.startup = fail("the backend gave no complete state in " + std::to_string(kFirstReadTries) +
+                       " reads; not planning a move from it");
   } else {
     out.startup = p.controller.start(state);
   }

@@ -177,6 +177,30 @@ TEST(Session, EachStartUpFailureStopsThereAndDeactivatesWhatWasActivated) {
   }
 }
 
+TEST(Session, TheFirstStateMustBeCompleteBeforeAMoveIsPlannedFromIt) {
+  {
+    // Three lost replies at start-up: read again until a complete state comes.
+    Rig rig;
+    hal::MockOptions o = hal::mock_options(rig.cfg);
+    o.drop_from_cycle = 0;
+    o.drop_cycles = 3;
+    const SessionResult r = rig.run(o);
+    CHECK_TEXT(r.startup.ok(), r.startup.error().c_str());
+    CHECK(r.ran);
+  }
+  {
+    // Nothing complete within ten reads: no start, and the backend deactivated.
+    Rig rig;
+    hal::MockOptions o = hal::mock_options(rig.cfg);
+    o.drop_from_cycle = 0;
+    o.drop_cycles = 50;
+    const SessionResult r = rig.run(o);
+    STRCMP_CONTAINS("no complete state in 10 reads", r.startup.error().c_str());
+    CHECK(!r.ran);
+    STRCMP_EQUAL("configure prepare realtime activate deactivate close", rig.sequence().c_str());
+  }
+}
+
 TEST(Session, ABackendFaultInTheLoopStillEndsDeactivated) {
   Rig rig;
   hal::MockOptions o = hal::mock_options(rig.cfg);

@@ -181,8 +181,10 @@ Status DcmBackend::next_cycle() noexcept {
     link_.step();
   } else {
     const std::int64_t now = clock_.now_ns();
+    // Due 1.5 cycles after the last sensors; a caller later than that still waits half a
+    // cycle, since the next postProcess is then about to run.
     const std::int64_t deadline =
-        have_body_ ? std::max(last_ns_ + cycle * 3 / 2, now) : now + cycle * 3 / 2;
+        have_body_ ? std::max(last_ns_ + cycle * 3 / 2, now + cycle / 2) : now + cycle * 3 / 2;
     while (wait_until(wake_, deadline) != 0 && errno == EINTR) {
     }
     while (sem_trywait(&wake_) == 0) {  // more than one cycle passed: the newest wins
@@ -228,9 +230,11 @@ Status DcmBackend::read(JointState& state, const Tick& /*tick*/) noexcept {
   wrote_since_read_ = false;
   const Status s = next_cycle();
   if (missed_in_row_ == 0) {
-    arm_.measure(body_, static_cast<double>(last_ns_ - previous_ns_) * 1e-9, state);
-    state.stamp_ns = static_cast<std::uint64_t>(last_ns_);
+    arm_.measure(body_, static_cast<double>(last_ns_ - previous_ns_) * 1e-9, measured_);
+    measured_.stamp_ns = static_cast<std::uint64_t>(last_ns_);
   }
+  // A missed cycle gives the last measurement again (never the caller's untouched state).
+  state = measured_;
   return s;
 }
 
@@ -286,6 +290,8 @@ Result<> DcmBackend::activate() {
     return fail("dcm: " + arm_.temperature_line() + "; not energising the arm");
   }
   arm_.capture_hold(body_);
+  arm_.measure(body_, 0.0, measured_);
+  measured_.stamp_ns = static_cast<std::uint64_t>(last_ns_);
   BodyCommand hold;
   arm_.hold_here(body_, hold);
   if (auto r = ramp(hold, 0.0, 1.0, "activate"); !r) return r;

@@ -54,8 +54,10 @@ Result<> LolaBackend::configure() {
 
 Status LolaBackend::next_packet() noexcept {
   const std::int64_t now = clock_.now_ns();
+  // Due 1.5 cycles after the last packet; a caller that comes later than that still waits
+  // half a cycle, since the next packet is then about to arrive.
   const std::int64_t deadline =
-      have_body_ ? std::max(last_packet_ns_ + kLateNs, now) : now + kLateNs;
+      have_body_ ? std::max(last_packet_ns_ + kLateNs, now + kLolaCycleNs / 2) : now + kLateNs;
   auto missed = [&]() noexcept {
     ++missed_;
     ++missed_in_row_;
@@ -147,10 +149,11 @@ Status LolaBackend::read(JointState& state, const Tick& /*tick*/) noexcept {
   const Status s = next_packet();
   if (missed_in_row_ == 0 && s != Status::degraded) {
     const double dt = static_cast<double>(last_packet_ns_ - previous_packet_ns_) * 1e-9;
-    arm_.measure(body_, dt, state);
-    state.stamp_ns = static_cast<std::uint64_t>(last_packet_ns_);
+    arm_.measure(body_, dt, measured_);
+    measured_.stamp_ns = static_cast<std::uint64_t>(last_packet_ns_);
   }
-  // A missed packet leaves `state` as it was: the last measurement stands.
+  // A missed packet gives the last measurement again (never the caller's untouched state).
+  state = measured_;
   return s;
 }
 
@@ -217,6 +220,8 @@ Result<> LolaBackend::activate() {
     return fail("lola: " + arm_.temperature_line() + "; not energising the arm");
   }
   arm_.capture_hold(body_);
+  arm_.measure(body_, 0.0, measured_);
+  measured_.stamp_ns = static_cast<std::uint64_t>(last_packet_ns_);
   BodyCommand hold;
   arm_.hold_here(body_, hold);
   if (auto r = exchange_ramp(hold, 0.0, 1.0, "activate"); !r) return r;

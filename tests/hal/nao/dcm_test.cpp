@@ -325,6 +325,16 @@ TEST(DcmBackend, AFrozenDcmIsMissedCyclesThenAFault) {
   CHECK_FALSE(d.ok());  // a frozen DCM cannot take the ramp down: said, not hidden
 }
 
+TEST(DcmBackend, AMissedCycleGivesTheLastMeasurementNotTheCallersState) {
+  sim::DcmFakeOptions o;
+  o.freeze_from_cycle = 11;  // the first cycle and the 10-cycle ramp ran
+  Rig<VirtualClock> rig(o);
+  JointState fresh{};
+  LONGS_EQUAL(static_cast<int>(Status::degraded), static_cast<int>(rig.b.read(fresh, Tick{})));
+  DOUBLES_EQUAL(1.0, fresh.position_rad[0], 0.01);
+  DOUBLES_EQUAL(0.8, fresh.position_rad[3], 0.01);
+}
+
 TEST(DcmBackend, ALoopThatStopsWritingIsSentLimpByPreProcess) {
   Rig<VirtualClock> rig;
   sim::DcmFake& fake = rig.fake;

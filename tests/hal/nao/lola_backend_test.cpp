@@ -258,3 +258,19 @@ TEST(LolaBackend, LostRepliesFollowTheLatePolicy) {
   DOUBLES_EQUAL(0.0, st.final_stiffness[static_cast<std::size_t>(idx("RElbowRoll"))], 0);
   r.b.close();
 }
+
+TEST(LolaBackend, AMissedTickGivesTheLastMeasurementNotTheCallersState) {
+  // The first packets after activate are not sent: the caller's fresh (all-zero) state must
+  // come back holding the arm's last measured pose, or a controller would plan from zeros.
+  Rig r("first-missed", [](sim::LolaServerOptions& so) {
+    so.faults.drop_from = 11;  // the first packet and the 10-packet ramp went through
+    so.faults.drop_count = 2;
+  });
+  JointState fresh{};
+  const Status st = r.b.read(fresh, Tick{r.clock.now_ns(), kLolaCycleNs});
+  LONGS_EQUAL(static_cast<int>(Status::degraded), static_cast<int>(st));
+  DOUBLES_EQUAL(1.0, fresh.position_rad[0], 0.01);  // RShoulderPitch of the seated pose
+  DOUBLES_EQUAL(0.8, fresh.position_rad[3], 0.01);  // RElbowRoll
+  CHECK(fresh.stamp_ns > 0);
+  CHECK(r.b.deactivate().ok());
+}

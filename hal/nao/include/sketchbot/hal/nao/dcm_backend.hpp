@@ -109,6 +109,7 @@ class DcmBackend final : public Backend {
   sem_t wake_{};
   bool sem_ok_ = false;
   BodyState body_{};
+  JointState measured_{};  ///< our joints at the last sensors (what a missed cycle gives)
   BodyCommand last_{}, out_{};
   std::uint64_t serial_ = 0;
   std::int64_t last_ns_ = 0, previous_ns_ = 0;

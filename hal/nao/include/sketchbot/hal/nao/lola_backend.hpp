@@ -93,7 +93,8 @@ class LolaBackend final : public Backend {
   LolaSocket socket_;
   LolaSensors sensors_{};
   BodyState body_{};
-  BodyCommand last_{};  ///< the last command sent (what a tick without write() repeats)
+  JointState measured_{};  ///< our joints at the last packet (what a missed tick gives)
+  BodyCommand last_{};     ///< the last command sent (what a tick without write() repeats)
   BodyCommand out_{};
   std::array<std::uint8_t, kLolaActuatorPacketSize + 16> tx_{};
   std::int64_t last_packet_ns_ = 0, previous_packet_ns_ = 0;
