@@ -300,7 +300,11 @@ std::string LolaServer::stats_json() const {
   const LolaServerStats& s = stats_;
   std::string j = "{";
   auto num = [&](const char* k, std::uint64_t v) {
-    j += "\"" + std::string(k) + "\": " + std::to_string(v) + ", ";
+    j += '"';
+    j += k;
+    j += "\": ";
+    j += std::to_string(v);
+    j += ", ";
   };
   num("packets", s.packets);
   num("replies", s.replies);
@@ -322,7 +326,9 @@ std::string LolaServer::stats_json() const {
   j += "\"garbage_message\": \"" + msg + "\"";
   // Every joint's final value, by name.
   auto per_joint = [&](const char* key, const std::array<float, kJointCount>& v, int digits) {
-    j += std::string(", \"") + key + "\": {";
+    j += ", \"";
+    j += key;
+    j += "\": {";
     char b[64];
     for (std::size_t i = 0; i < kJointCount; ++i) {
       std::snprintf(b, sizeof b, "%s\"%.*s\": %.*f", i ? ", " : "",
