@@ -228,13 +228,11 @@ Result<> LolaBackend::activate() {
   if (fault_ == Fault::temperature) {
     return fail("lola: " + arm_.temperature_line() + " during the stiffness ramp");
   }
-  active_ = true;
   return ok();
 }
 
 Result<> LolaBackend::deactivate() {
   if (!configured_ || !have_body_) return ok();  // nothing was energised
-  active_ = false;
   // A packet to answer first. The socket may be coming back (next_packet() reconnects), so
   // this waits up to a second, longer than a fault's missed count.
   const std::int64_t give_up = clock_.now_ns() + 1'000'000'000;

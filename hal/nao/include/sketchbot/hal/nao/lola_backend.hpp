@@ -75,9 +75,6 @@ class LolaBackend final : public Backend {
   void close() noexcept override;
   [[nodiscard]] BackendReport report() const override;
 
-  [[nodiscard]] const LatencyHistogram& latency() const noexcept { return latency_; }
-  [[nodiscard]] const LolaSensors& sensors() const noexcept { return sensors_; }
-
  private:
   enum class Fault : std::uint8_t { none, missed, temperature, command };
   /// Waits for the next packet and parses it; keeps body_ and the counters. Missed packets
@@ -98,7 +95,7 @@ class LolaBackend final : public Backend {
   BodyCommand out_{};
   std::array<std::uint8_t, kLolaActuatorPacketSize + 16> tx_{};
   std::int64_t last_packet_ns_ = 0, previous_packet_ns_ = 0;
-  bool reply_owed_ = false, have_body_ = false, configured_ = false, active_ = false;
+  bool reply_owed_ = false, have_body_ = false, configured_ = false;
   int missed_in_row_ = 0;
   Fault fault_ = Fault::none;
   ParseError first_parse_error_{};
