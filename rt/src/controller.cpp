@@ -184,6 +184,7 @@ Result<> Controller::start(const hal::JointState& s) {
   t_return_end_ = t_draw_end_ + move_time(q_end_, q_home_);
   phase_ = Phase::approach;
   reason_ = StopReason::none;
+  stopping_for_ = StopReason::none;
   fault_joint_ = -1;
   degraded_run_ = 0;
   ref_ = q_home_;
@@ -193,14 +194,27 @@ Result<> Controller::start(const hal::JointState& s) {
   return ok();
 }
 
-void Controller::begin_stop(StopReason r, int joint, double t) noexcept {
-  if (phase_ == Phase::stop_lift || phase_ == Phase::stop_hold || phase_ == Phase::finished) return;
+bool Controller::begin_stop(StopReason r, int joint, double t) noexcept {
+  if (phase_ == Phase::finished) return false;
+  if (phase_ == Phase::stop_lift || phase_ == Phase::stop_hold) {
+    // Already stopping: another stop request or the overrun bucket changes nothing, nor does
+    // the fault that started this stop, still present. A new fault (another check, or the same
+    // check on another joint) escalates to limp at once: the stop's own motion is no longer
+    // trusted (a stuck encoder must not be driven for another stop_lift_s + stop_hold_s).
+    if (r == StopReason::signal || r == StopReason::overrun) return false;
+    if (r == reason_ && joint == fault_joint_) return false;
+    if (reason_ != StopReason::done) stopping_for_ = reason_;
+    reason_ = r;
+    fault_joint_ = joint;
+    return true;
+  }
   reason_ = r;
   fault_joint_ = joint;
   stop_t0_ = t;
   stop_from_ = ref_table_;
   stop_lifts_ = ref_pen_down_ && m_.stop_lift_s > 0;
   phase_ = stop_lifts_ ? Phase::stop_lift : Phase::stop_hold;
+  return false;
 }
 
 bool Controller::finish(StopReason r, int joint, hal::JointCommand& cmd) noexcept {
@@ -254,11 +268,13 @@ bool Controller::step(double t, double dt, const hal::JointState& s, hal::Status
     const ControlledJoint& j = m_.joints[i];
     const double m = m_.limit_margin_rad;
     if (s.position_rad[i] < j.min_rad - m || s.position_rad[i] > j.max_rad + m) {
-      begin_stop(StopReason::joint_limit, static_cast<int>(i), t);
+      if (begin_stop(StopReason::joint_limit, static_cast<int>(i), t))
+        return finish(reason_, fault_joint_, cmd);
       break;
     }
     if (std::abs(ref_[i] - s.position_rad[i]) > m_.tracking_error_rad) {
-      begin_stop(StopReason::tracking_error, static_cast<int>(i), t);
+      if (begin_stop(StopReason::tracking_error, static_cast<int>(i), t))
+        return finish(reason_, fault_joint_, cmd);
       break;
     }
   }
@@ -384,6 +400,10 @@ std::string Controller::describe() const {
   std::string s = to_string(reason_);
   if (fault_joint_ >= 0 && static_cast<std::size_t>(fault_joint_) < n_) {
     s += " (" + m_.joints[static_cast<std::size_t>(fault_joint_)].name + ")";
+  }
+  if (stopping_for_ != StopReason::none) {
+    s += std::string(" during the controlled stop for ") + to_string(stopping_for_) +
+         ", so it went limp at once";
   }
   return s;
 }

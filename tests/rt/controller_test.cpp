@@ -135,6 +135,84 @@ TEST(Controller, AStuckEncoderTripsTheTrackingBound) {
   CHECK(rig.all_motors_off());
 }
 
+// Drives the controller cycle by cycle on the rig's backend; `tamper` may change the state
+// the controller sees. Returns the cycle in which step() returned false (or -1).
+template <class Tamper>
+int drive(Rig& rig, int cycles, Tamper tamper) {
+  hal::JointState s;
+  hal::JointCommand cmd;
+  LogRecord rec;
+  for (int k = 0; k < cycles; ++k) {
+    const hal::Tick tick{rig.clock.now_ns(), 10'000'000};
+    const hal::Status st = rig.backend->read(s, tick);
+    bool stop = false;
+    tamper(k, s, stop);
+    const bool more = rig.ctl->step(k * 0.01, 0.01, s, st, stop, false, cmd, rec);
+    (void)rig.backend->write(cmd, tick);
+    rig.records.push_back(rec);
+    rig.clock.sleep_until_ns(rig.clock.now_ns() + 10'000'000);
+    if (!more) return k;
+  }
+  return -1;
+}
+
+TEST(Controller, ANewFaultDuringAControlledStopGoesLimpAtOnce) {
+  // A signal at cycle 400 starts the stop (lift 0.5 s + hold 0.5 s); at 420, in the lift, the
+  // elbow's measurement jumps 0.3 rad (beyond the tracking bound): finished in that cycle.
+  Rig rig;
+  const int end = drive(rig, 2000, [](int k, hal::JointState& s, bool& stop) {
+    stop = k >= 400;
+    if (k >= 420) s.position_rad[2] += 0.3;
+  });
+  LONGS_EQUAL(420, end);
+  CHECK(rig.records[419].phase == Phase::stop_lift);
+  CHECK(rig.ctl->reason() == StopReason::tracking_error);
+  LONGS_EQUAL(8, exit_code(rig.ctl->reason()));
+  STRCMP_EQUAL(
+      "tracking error (RElbowYaw) during the controlled stop for stopped by a signal, so it went "
+      "limp at once",
+      rig.ctl->describe().c_str());
+}
+
+TEST(Controller, TheFaultThatStartedTheStopStillPresentLetsTheStopFinish) {
+  // A tracking error on the shoulder from cycle 400 on: the stop runs its lift and hold (about
+  // 100 cycles), it does not escalate on its own cause.
+  Rig rig;
+  const int end = drive(rig, 2000, [](int k, hal::JointState& s, bool&) {
+    if (k >= 400) s.position_rad[0] += 0.3;
+  });
+  CHECK(rig.ctl->reason() == StopReason::tracking_error);
+  CHECK_TEXT(end >= 400 + 95 && end <= 400 + 105, std::to_string(end).c_str());
+  STRCMP_EQUAL("tracking error (RShoulderPitch)", rig.ctl->describe().c_str());
+}
+
+TEST(Controller, AJointLimitDuringATrackingStopEscalates) {
+  Rig rig;
+  const double beyond = rig.cfg.joints[0].max_rad + 0.5;
+  const int end = drive(rig, 2000, [&](int k, hal::JointState& s, bool&) {
+    if (k >= 400) s.position_rad[1] += 0.3;  // tracking error on the shoulder roll
+    if (k >= 430) s.position_rad[0] = beyond;
+  });
+  LONGS_EQUAL(430, end);
+  CHECK(rig.ctl->reason() == StopReason::joint_limit);
+  LONGS_EQUAL(7, exit_code(rig.ctl->reason()));
+}
+
+TEST(Controller, AFaultInTheFinalHoldAfterTheReturnEscalatesToo) {
+  // The drawing is done and the arm holds 0.2 s before finishing: a tracking error there
+  // finishes at once and is the exit code, not "done".
+  Rig rig;
+  int hold_start = -1;
+  const int end = drive(rig, 100000, [&](int k, hal::JointState& s, bool&) {
+    if (hold_start < 0 && rig.ctl->phase() == Phase::stop_hold) hold_start = k;
+    if (hold_start >= 0 && k >= hold_start + 5) s.position_rad[2] += 0.3;
+  });
+  CHECK(hold_start > 0);
+  LONGS_EQUAL(hold_start + 5, end);
+  CHECK(rig.ctl->reason() == StopReason::tracking_error);
+  STRCMP_EQUAL("tracking error (RElbowYaw)", rig.ctl->describe().c_str());
+}
+
 TEST(Controller, ASilentActuatorIsAFeedbackTimeoutOrABackendFault) {
   {
     Rig rig;

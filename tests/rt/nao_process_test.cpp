@@ -203,8 +203,9 @@ TEST(NaoProcess, ADisconnectLongerThanTheMissedCountIsAFaultThenTheRampRunsOnRec
 
 TEST(NaoProcess, LolaFallingSilentCannotBeRampedDownAndSaysSo) {
   // No packets from packet 250 on: nothing can be commanded any more. sketchd says the
-  // deactivation failed; with the limp policy the (simulated) robot drops the stiffness itself.
-  fault_run("silent", {"--fault", "drop,from=250", "--late-policy", "limp"}, 4,
+  // deactivation failed, with its own exit code (11, over the fault's 4); with the limp policy
+  // the (simulated) robot drops the stiffness itself.
+  fault_run("silent", {"--fault", "drop,from=250", "--late-policy", "limp"}, 11,
             "LoLA packets missed in a row", false);
 }
 

@@ -258,15 +258,21 @@ TEST(SketchdProcess, AFailedWriteIsABackendFaultNamedByTheBackend) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(SketchdProcess, AFailedDeactivationIsReportedAndRecorded) {
+TEST(SketchdProcess, AFailedDeactivationHasItsOwnExitCodeOverADrawingThatFinished) {
   const std::string dir = temp_dir("sketchd-mock-deact");
   const std::string cfg = mock_config(dir, "  type: mock\n  mock: {fail_deactivate: true}\n");
   const auto r = run_process(
       bin("sketchd"),
       {"--config", cfg, "--plan", source("examples/plans/house.yaml"), "--stats", dir + "/s.json"});
+  // The drawing itself finished ("done"), but the arm may still be energised: exit 11.
+  LONGS_EQUAL(11, r.exit_code);
+  STRCMP_CONTAINS("sketchd: done after", r.out.c_str());
   STRCMP_CONTAINS("sketchd: deactivate: mock: deactivate() fails (fail_deactivate is set)",
                   r.err.c_str());
-  STRCMP_CONTAINS("\"deactivated\": false", read_file(dir + "/s.json").c_str());
+  STRCMP_CONTAINS("the actuators may still be energised (exit 11)", r.err.c_str());
+  const std::string stats = read_file(dir + "/s.json");
+  STRCMP_CONTAINS("\"deactivated\": false", stats.c_str());
+  STRCMP_CONTAINS("\"reason\": \"done\", \"exit_code\": 11", stats.c_str());
   std::filesystem::remove_all(dir);
 }
 

@@ -47,8 +47,9 @@ std::string_view sketchd_usage() {
          "Exit codes: 0 drawn (or checked), 1 invalid config or plan, or a failed preflight or\n"
          "start-up, 2 usage error, 3 stopped by SIGINT/SIGTERM, 4 backend fault, 5 feedback\n"
          "timeout, 6 non-finite value, 7 joint limit, 8 tracking error, 9 loop overruns,\n"
-         "10 IK failure. Every stop ends with the pen lifted (when it can be), the arm held,\n"
-         "then the actuators' stiffness off.\n";
+         "10 IK failure, 11 the backend could not confirm its deactivation (the actuators may\n"
+         "still be energised: this wins over every other code). Every stop ends with the pen\n"
+         "lifted (when it can be), the arm held, then the actuators' stiffness off.\n";
 }
 
 Result<SketchdOptions> parse_sketchd_args(std::span<const std::string_view> args) {
@@ -136,6 +137,12 @@ void request_stop() noexcept {
 }
 
 namespace {
+
+// Exit code when deactivate() failed: whatever stopped the run, the arm may still be energised.
+constexpr int kExitNotDeactivated = 11;
+constexpr const char* kNotDeactivated =
+    "sketchd: the backend did not confirm its deactivation: the actuators may still be "
+    "energised (exit 11)\n";
 
 // The fault the backend says stopped it, if any.
 void print_fault(const hal::BackendReport& r) {
@@ -253,7 +260,10 @@ int run_sketchd(const SketchdOptions& options) {
   if (!run.ran) {
     std::fprintf(stderr, "sketchd: %s\n", run.startup.error().c_str());
     print_fault(run.backend);
-    if (!run.deactivated) std::fprintf(stderr, "sketchd: %s\n", run.deactivated.error().c_str());
+    if (!run.deactivated) {
+      std::fprintf(stderr, "sketchd: %s\n%s", run.deactivated.error().c_str(), kNotDeactivated);
+      return kExitNotDeactivated;
+    }
     return 1;
   }
   const bool log_ok = writer.close();
@@ -279,6 +289,9 @@ int run_sketchd(const SketchdOptions& options) {
   if (!run.deactivated) std::fprintf(stderr, "sketchd: %s\n", run.deactivated.error().c_str());
   if (!log_ok)
     std::fprintf(stderr, "sketchd: %s: writing the log failed\n", options.log_path.c_str());
+  // The process's exit code: a failed deactivation wins, then the stop's reason, then the log.
+  const int code = rt::exit_code(reason);
+  const int exit_with = !run.deactivated ? kExitNotDeactivated : code != 0 ? code : log_ok ? 0 : 1;
   if (!options.stats_path.empty()) {
     // The timing, then what the run was and how it ended.
     std::string json = timing.json();
@@ -287,7 +300,7 @@ int run_sketchd(const SketchdOptions& options) {
     appendf(json,
             ",\n \"reason\": \"%s\", \"exit_code\": %d, \"tracking_rms_mm\": %.4f, "
             "\"tracking_max_mm\": %.4f,\n",
-            rt::to_string(reason), rt::exit_code(reason), tr.rms_m() * 1e3, tr.max_m * 1e3);
+            rt::to_string(reason), exit_with, tr.rms_m() * 1e3, tr.max_m * 1e3);
     appendf(json, " \"deactivated\": %s, \"backend\": {\"name\": %s, \"pacing\": \"%s\"",
             run.deactivated ? "true" : "false", json_quote((*backend)->name()).c_str(),
             std::string(hal::to_string((*backend)->pacing())).c_str());
@@ -301,9 +314,9 @@ int run_sketchd(const SketchdOptions& options) {
       return 1;
     }
   }
-  const int code = rt::exit_code(reason);
   if (code != 0) std::fprintf(stderr, "sketchd: stopped: %s\n", controller.describe().c_str());
-  return code != 0 ? code : (log_ok ? 0 : 1);
+  if (!run.deactivated) std::fputs(kNotDeactivated, stderr);
+  return exit_with;
 }
 
 }  // namespace sketchbot::tools

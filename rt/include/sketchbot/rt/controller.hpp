@@ -9,8 +9,9 @@
 // loop's overrun escalation, and a stop request (SIGINT/SIGTERM). A fault the loop can still
 // act on (limits, tracking, overrun, stop request, IK failure) starts the controlled stop:
 // pen up over safety.stop_lift_s (if it is down), hold safety.stop_hold_s, then finish; one it
-// cannot (backend, feedback, NaN) finishes at once. When step() returns false the caller
-// deactivates the backend (stiffness off): that is the safe state every stop ends in.
+// cannot (backend, feedback, NaN) finishes at once, and so does a new fault raised during a
+// controlled stop (another check, or the same check on another joint). When step() returns false
+// the caller deactivates the backend (stiffness off): that is the safe state every stop ends in.
 // Per joint a PID (pid.hpp) closes the loop: effort backends get the reference, its rate and
 // the configured impedance gains plus the PID's effort; position backends the reference plus
 // the PID's correction, at the joint's stiffness. step() is real-time safe: no allocation, no
@@ -113,7 +114,9 @@ class Controller {
   [[nodiscard]] std::size_t joint_count() const noexcept { return n_; }
 
  private:
-  void begin_stop(StopReason r, int joint, double t) noexcept;
+  // Starts the controlled stop; true when a stop is already under way and this new fault
+  // escalates it to finish at once.
+  bool begin_stop(StopReason r, int joint, double t) noexcept;
   bool finish(StopReason r, int joint, hal::JointCommand& cmd) noexcept;
   // Joint-space move q0 → q1 over T: cosine profile.
   void joint_move(const std::array<double, hal::kMaxJoints>& q0,
@@ -145,6 +148,7 @@ class Controller {
 
   Phase phase_ = Phase::approach;
   StopReason reason_ = StopReason::none;
+  StopReason stopping_for_ = StopReason::none;  ///< the stop a new fault escalated, if any
   int fault_joint_ = -1;
   int degraded_run_ = 0;
   kinematics::DrivenJoints seed_ = kinematics::DrivenJoints::Zero();
