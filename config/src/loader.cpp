@@ -135,7 +135,11 @@ class Loader {
     gain("ki", pid.ki, true);
     gain("kd", pid.kd, true);
     gain("integral_limit", pid.integral_limit, true);
-    gain("output_limit", pid.output_limit, true);
+    // No "0 = unlimited": every joint's PID output is clamped, so the actuator's torque check
+    // (and the robot) always has a bound.
+    if (const Node* v = m.required("output_limit")) {
+      set(pid.output_limit, r_.number_above(*v, m.path("output_limit"), 0.0, 1e6));
+    }
     gain("derivative_cutoff_hz", pid.derivative_cutoff_hz, false);
     m.finish();
   }
@@ -168,7 +172,8 @@ class Loader {
         }
       }
       if (const Node* v = m.required("max_speed_rad_s")) {
-        set(j.max_speed_rad_s, r_.number_above(*v, m.path("max_speed_rad_s"), 0.0, 1000.0));
+        // A lower bound too: speeds near 0 make paths (and the samples that check them) endless.
+        set(j.max_speed_rad_s, r_.number_in(*v, m.path("max_speed_rad_s"), 0.01, 1000.0));
       }
       if (auto pid = m.required_map("pid")) read_pid(*pid, j.pid);
       if (const Node* v = m.optional("hold_rad")) {
@@ -607,15 +612,17 @@ class Loader {
   }
 
   void read_motion(MapReader& m, MotionConfig& c) {
-    auto positive = [&](std::string_view key, double& out, double hi) {
-      if (const Node* v = m.optional(key)) set(out, r_.number_above(*v, m.path(key), 0.0, hi));
+    // Closed ranges with a lower bound: a speed near 0 would make the path's duration (and
+    // the number of samples the preflight checks) explode.
+    auto within = [&](std::string_view key, double& out, double lo, double hi) {
+      if (const Node* v = m.optional(key)) set(out, r_.number_in(*v, m.path(key), lo, hi));
     };
-    positive("draw_speed_m_s", c.draw_speed_m_s, 10.0);
-    positive("draw_accel_m_s2", c.draw_accel_m_s2, 100.0);
-    positive("travel_speed_m_s", c.travel_speed_m_s, 10.0);
-    positive("travel_accel_m_s2", c.travel_accel_m_s2, 100.0);
-    positive("junction_deviation_m", c.junction_deviation_m, 0.1);
-    positive("approach_speed_fraction", c.approach_speed_fraction, 1.0);
+    within("draw_speed_m_s", c.draw_speed_m_s, 1e-3, 10.0);
+    within("draw_accel_m_s2", c.draw_accel_m_s2, 1e-2, 100.0);
+    within("travel_speed_m_s", c.travel_speed_m_s, 1e-3, 10.0);
+    within("travel_accel_m_s2", c.travel_accel_m_s2, 1e-2, 100.0);
+    within("junction_deviation_m", c.junction_deviation_m, 1e-6, 0.1);
+    within("approach_speed_fraction", c.approach_speed_fraction, 0.01, 1.0);
     m.finish();
   }
 

@@ -3,6 +3,7 @@
 #include <yaml.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -90,24 +91,41 @@ class DocumentBuilder {
         case YAML_SEQUENCE_START_EVENT: {
           Node& n = make(NodeKind::sequence, mark, ev.e.data.sequence_start.anchor);
           if (!attach(n)) return false;
-          stack_.push_back(Open{&n, nullptr});
+          stack_.push_back(Open{&n, nullptr, expanded_nodes_ - 1});
           break;
         }
         case YAML_MAPPING_START_EVENT: {
           Node& n = make(NodeKind::mapping, mark, ev.e.data.mapping_start.anchor);
           if (!attach(n)) return false;
-          stack_.push_back(Open{&n, nullptr});
+          stack_.push_back(Open{&n, nullptr, expanded_nodes_ - 1});
           break;
         }
         case YAML_SEQUENCE_END_EVENT:
-        case YAML_MAPPING_END_EVENT:
+        case YAML_MAPPING_END_EVENT: {
+          const Open done = stack_.back();
           stack_.pop_back();
+          expanded_[done.node] = expanded_nodes_ - done.expanded_before;
           break;
+        }
         case YAML_ALIAS_EVENT: {
           const std::string name(reinterpret_cast<const char*>(ev.e.data.alias.anchor));
           auto it = anchors_.find(name);
           if (it == anchors_.end()) {
             diag_.error(mark, "unknown alias '*" + name + "'");
+            return false;
+          }
+          // An alias to a node still open refers to itself: a cycle no reader could walk.
+          const auto size = expanded_.find(it->second);
+          if (it->second->kind != NodeKind::scalar && size == expanded_.end()) {
+            diag_.error(mark, "alias '*" + name + "' refers to a node that contains it");
+            return false;
+          }
+          // Aliases share nodes, but every reader walks them expanded: bound what they expand
+          // to (a few kB of nested aliases can otherwise stand for 10^10 nodes).
+          expanded_nodes_ += size == expanded_.end() ? 1 : size->second;
+          if (expanded_nodes_ > kMaxExpandedNodes) {
+            diag_.error(mark, "aliases expand the document past " +
+                                  std::to_string(kMaxExpandedNodes) + " nodes; refused");
             return false;
           }
           if (!attach(*it->second)) return false;
@@ -122,10 +140,12 @@ class DocumentBuilder {
  private:
   struct Open {
     Node* node;
-    const Node* pending_key;  // mappings: key waiting for its value
+    const Node* pending_key;            // mappings: key waiting for its value
+    std::uint64_t expanded_before = 0;  // the count when it opened
   };
 
   Node& make(NodeKind kind, Mark mark, const yaml_char_t* anchor) {
+    ++expanded_nodes_;
     Node& n = doc_.nodes_.emplace_back();
     n.kind = kind;
     n.mark = mark;
@@ -185,6 +205,8 @@ class DocumentBuilder {
   Diagnostics& diag_;
   std::vector<Open> stack_;
   std::unordered_map<std::string, const Node*> anchors_;
+  std::unordered_map<const Node*, std::uint64_t> expanded_;  // closed collections' sizes
+  std::uint64_t expanded_nodes_ = 0;  // the document's size with every alias expanded
 };
 
 std::optional<Document> Document::parse(std::string_view text, Diagnostics& diag) {

@@ -230,6 +230,24 @@ TEST(ConfigErrors, NegativeSpeedIsOutOfRange) {
   expect_error(text, mark_of(text, "-1"), "joints[0].max_speed_rad_s: -1 is out of range");
 }
 
+TEST(ConfigErrors, SpeedsNearZeroAreRefusedByALowerBound) {
+  // A crawl would make the timed path (and the preflight's samples) explode.
+  const std::string text =
+      replaced(base_text(), "\nloop:", "\nmotion: {draw_speed_m_s: 1e-9}\nloop:");
+  expect_error(text, mark_of(text, "1e-9"),
+               "motion.draw_speed_m_s: 1e-09 is out of range [0.001, 10]");
+  const std::string joint =
+      replaced(base_text(), "max_speed_rad_s: 8.27", "max_speed_rad_s: 0.000001");
+  expect_error(joint, mark_of(joint, "0.000001"),
+               "joints[0].max_speed_rad_s: 1e-06 is out of range");
+}
+
+TEST(ConfigErrors, AnOutputLimitOfZeroIsNotUnlimitedButRefused) {
+  const std::string text = replaced(base_text(), "output_limit: 2.0", "output_limit: 0");
+  expect_error(text, mark_of(text, "0, derivative"),
+               "joints[0].pid.output_limit: 0 is out of range (0, 1000000]");
+}
+
 TEST(ConfigErrors, NanIsNotFinite) {
   const std::string text = replaced(base_text(), "drawing_height_m: 0.0", "drawing_height_m: .nan");
   expect_error(text, mark_of(text, ".nan"),

@@ -109,3 +109,36 @@ TEST(YamlReader, UnknownAliasIsAnError) {
   CHECK_FALSE(Document::parse("a: *nowhere\n", d).has_value());
   STRCMP_CONTAINS("k.yaml:1:4: unknown alias '*nowhere'", d.format_all().c_str());
 }
+
+TEST(YamlReader, AnAliasToANodeThatContainsItIsRefused) {
+  Diagnostics d("k.yaml");
+  CHECK_FALSE(Document::parse("a: &loop [1, *loop]\n", d).has_value());
+  STRCMP_CONTAINS("k.yaml:1:14: alias '*loop' refers to a node that contains it",
+                  d.format_all().c_str());
+  Diagnostics m("m.yaml");
+  CHECK_FALSE(Document::parse("a: &m {b: {c: *m}}\n", m).has_value());
+  STRCMP_CONTAINS("alias '*m' refers to a node that contains it", m.format_all().c_str());
+}
+
+TEST(YamlReader, NestedAliasesThatExpandToBillionsOfNodesAreRefused) {
+  // Each level lists the one before ten times: 10 levels stand for 10^10 points, in 600 bytes.
+  std::string text = "l0: &l0 [[0.1, 0.1]]\n";
+  for (int k = 1; k <= 10; ++k) {
+    const std::string p = "*l" + std::to_string(k - 1);
+    text += "l" + std::to_string(k) + ": &l" + std::to_string(k) + " [";
+    for (int i = 0; i < 10; ++i) {
+      if (i > 0) text += ", ";
+      text += p;
+    }
+    text += "]\n";
+  }
+  CHECK(text.size() < 1000);
+  Diagnostics d("bomb.yaml");
+  CHECK_FALSE(Document::parse(text, d).has_value());
+  STRCMP_CONTAINS("aliases expand the document past 16777216 nodes; refused",
+                  d.format_all().c_str());
+  // The same pattern a few levels deep stays allowed: aliases are legitimate YAML.
+  Diagnostics ok("ok.yaml");
+  CHECK(Document::parse("l0: &l0 [[0.1, 0.1]]\nl1: &l1 [*l0, *l0, *l0]\nl2: [*l1, *l1, *l1]\n", ok)
+            .has_value());
+}

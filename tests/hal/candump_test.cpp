@@ -74,6 +74,10 @@ TEST(Candump, NamesTheProblemAndItsColumn) {
   check_error("vcan0 001#00", CandumpError::no_timestamp, 1);
   check_error("(12) vcan0 001#00", CandumpError::bad_timestamp, 4);
   check_error("(1.x) vcan0 001#00", CandumpError::bad_timestamp, 4);
+  // 12 digits of seconds ×1e9 would overflow int64: refused at the digit that crosses.
+  check_error("(999999999999.000000) vcan0 001#00", CandumpError::timestamp_range, 11);
+  check_error("(9223372036.000000) vcan0 001#00", CandumpError::timestamp_range, 11);
+  CHECK(parse_ok("(9223372035.999999) vcan0 001#00").time_ns == 9223372035'999999000);
   check_error("(1.0)", CandumpError::no_interface, 6);
   check_error("(1.0) averyveryverylongname0 001#00", CandumpError::interface_too_long, 7);
   check_error("(1.0) vcan0", CandumpError::no_frame, 12);

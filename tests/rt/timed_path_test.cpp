@@ -120,6 +120,17 @@ TEST(TimedPath, ZeroLengthAndEmptyPlansAreRefused) {
   STRCMP_EQUAL("the plan has no strokes", path.error().c_str());
 }
 
+TEST(TimedPath, ACrawlBelowTheLoadersBoundsIsRefusedNotOverflowed) {
+  // Built directly (the loader would refuse these speeds): the path would take years; the
+  // sampling is bounded and the build says why it refuses.
+  config::MotionConfig crawl = cfg.motion;
+  crawl.draw_speed_m_s = 1e-9;
+  crawl.travel_speed_m_s = 1e-9;
+  const auto path = TimedPath::build(test::squares(1), crawl, g);
+  CHECK(!path);
+  STRCMP_CONTAINS("over the 24 h a drawing may take", path.error().c_str());
+}
+
 TEST_GROUP(Preflight) {
   config::RobotConfig cfg = test::loopback_config();
   PathGeometry g = *path_geometry(cfg);

@@ -102,7 +102,65 @@ TEST(ImageIo, CorruptFile) {
   std::ofstream(path) << "\x89PNG\r\n\x1a\nthis is not really a png";
   auto img = load_grayscale(path);
   CHECK_FALSE(img.ok());
-  STRCMP_CONTAINS("not an image this build can decode", img.error().c_str());
+  STRCMP_CONTAINS("not an image this build reads", img.error().c_str());
+}
+
+namespace {
+std::string bytes_of(std::initializer_list<int> b) {
+  std::string s;
+  for (int c : b) s += static_cast<char>(c);
+  return s;
+}
+}  // namespace
+
+TEST(ImageIo, AHeaderDeclaringAHugeImageIsRefusedBeforeDecoding) {
+  // Each is a few dozen bytes whose header declares 100000 x 100000 pixels (40 GB as RGBA).
+  const std::string png =
+      bytes_of({0x89, 'P',  'N',  'G', '\r', '\n', 0x1A, '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R', 0,
+                1,    0x86, 0xA0, 0,   1,    0x86, 0xA0, 8,    6, 0, 0, 0,  0,   0,   0,   0});
+  const std::string jpeg = bytes_of({0xFF, 0xD8, 0xFF, 0xE0, 0,    4,    0, 0, 0xFF, 0xC0, 0,
+                                     11,   8,    0xFF, 0xFF, 0xFF, 0xFF, 1, 1, 0x11, 0});
+  std::string bmp = bytes_of({'B', 'M', 0, 0,    0,    0, 0, 0,    0,    0,    54,   0, 0, 0,  40,
+                              0,   0,   0, 0xA0, 0x86, 1, 0, 0x60, 0x79, 0xFE, 0xFF, 1, 0, 24, 0});
+  const std::string pgm = "P5\n# a comment\n100000 100000\n255\n";
+  struct Case {
+    const char* name;
+    const std::string& bytes;
+    const char* says;
+  };
+  for (const Case& c : {Case{"huge.png", png, "the PNG header declares 100000 x 100000 pixels"},
+                        Case{"huge.jpg", jpeg, "the JPEG header declares 65535 x 65535 pixels"},
+                        Case{"huge.bmp", bmp, "the BMP header declares 100000 x 100000 pixels"},
+                        Case{"huge.pgm", pgm, "the PNM header declares 100000 x 100000 pixels"}}) {
+    const std::string path = dir + "/" + c.name;
+    std::ofstream(path, std::ios::binary) << c.bytes;
+    auto img = load_grayscale(path);
+    CHECK_FALSE(img.ok());
+    STRCMP_CONTAINS(c.says, img.error().c_str());
+    STRCMP_CONTAINS("at most 30000 per side and 50 megapixels are read", img.error().c_str());
+  }
+}
+
+TEST(ImageIo, HeadersOfEveryFormatGiveTheirSize) {
+  for (const char* ext : {".png", ".jpg", ".bmp", ".pgm", ".ppm"}) {
+    std::vector<unsigned char> buf;
+    cv::Mat m = card();
+    if (std::string(ext) == ".pgm") cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);
+    CHECK(cv::imencode(ext, m, buf));
+    const auto h = sketchbot::vision::read_image_header(buf);
+    CHECK_TEXT(h.has_value(), ext);
+    LONGS_EQUAL(40, h->width);
+    LONGS_EQUAL(30, h->height);
+  }
+  // Every prefix of a real PNG or JPEG either gives the true size or nothing; never a crash.
+  for (const char* ext : {".png", ".jpg"}) {
+    std::vector<unsigned char> buf;
+    CHECK(cv::imencode(ext, card(), buf));
+    for (std::size_t n = 0; n < std::min<std::size_t>(buf.size(), 400); ++n) {
+      const auto h = sketchbot::vision::read_image_header(std::span(buf.data(), n));
+      if (h) CHECK(h->width == 40 && h->height == 30);
+    }
+  }
 }
 
 TEST(ImageIo, TruncatedPng) {

@@ -30,6 +30,8 @@ const char* to_string(CandumpError e) noexcept {
       return "expected a timestamp '(SEC.FRAC)'";
     case CandumpError::bad_timestamp:
       return "malformed timestamp: expected '(' digits '.' 1 to 9 digits ')'";
+    case CandumpError::timestamp_range:
+      return "timestamp out of range: over 9223372035 s (nanoseconds would overflow 64 bits)";
     case CandumpError::no_interface:
       return "expected an interface name after the timestamp";
     case CandumpError::interface_too_long:
@@ -63,9 +65,12 @@ CandumpParse parse_candump_line(std::string_view line, CandumpEntry& out) noexce
   // SEC
   std::int64_t sec = 0;
   std::size_t digits = 0;
+  // The largest whole second whose nanoseconds (plus a fraction) fit in an int64.
+  constexpr std::int64_t kMaxSec = (INT64_MAX - 999'999'999) / 1'000'000'000;
   while (i < n && line[i] >= '0' && line[i] <= '9') {
     if (digits >= 12) return fail(CandumpError::bad_timestamp, i);
     sec = sec * 10 + (line[i] - '0');
+    if (sec > kMaxSec) return fail(CandumpError::timestamp_range, i);
     ++i;
     ++digits;
   }

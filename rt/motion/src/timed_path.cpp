@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "sketchbot/kinematics/ik.hpp"
 
@@ -136,9 +137,12 @@ double joint_speed_ratio(const std::vector<Segment>& block, const PathGeometry& 
   DrivenJoints prev = DrivenJoints::Zero();
   bool have_prev = false;
   constexpr double dt = 0.002;
+  // Bounded samples per segment, whatever its duration (a 10 min segment is sampled coarser).
+  constexpr double kMaxSteps = 300000;
   for (const Segment& s : block) {
     const double T = s.duration_s();
-    const int steps = std::max(1, static_cast<int>(std::ceil(T / dt)));
+    if (!std::isfinite(T)) return std::numeric_limits<double>::infinity();
+    const int steps = static_cast<int>(std::clamp(std::ceil(T / dt), 1.0, kMaxSteps));
     for (int k = 0; k <= steps; ++k) {
       const double tau = T * k / steps;
       double d, v;
@@ -240,6 +244,10 @@ Result<TimedPath> TimedPath::build_impl(const Plan& plan, const config::MotionCo
       {SegmentKind::lift, path.strokes_ - 1, last, at(plan.strokes.back().points_m.back(), up)}};
   if (!append([&](Limits l) { return pen_up_block(final_lift, l); }, travel)) return fail(error);
   if (path.segments_.empty()) return fail("every stroke of the plan has zero length");
+  if (!(t <= kMaxPathDurationS)) {
+    return fail("the path would take " + std::to_string(t / 3600) +
+                " h, over the 24 h a drawing may take (speeds too low?)");
+  }
   path.duration_s_ = t;
   return path;
 }

@@ -3,9 +3,11 @@
 // Start-up code only. The tree is what the typed readers (yaml_reader.hpp) walk; it keeps every
 // node's line and column so that errors can point at the exact place. Parsing rejects, with a
 // file:line:column message: malformed YAML, more than one document, non-scalar mapping keys and
-// duplicate keys. Aliases (*name) resolve to the anchored node; merge keys (<<) are not special.
+// duplicate keys. Aliases (*name) resolve to the anchored node (not to one that contains the alias,
+// and within kMaxExpandedNodes expanded); merge keys (<<) are not special.
 #pragma once
 
+#include <cstdint>
 #include <deque>
 #include <optional>
 #include <string>
@@ -39,6 +41,11 @@ struct Node {
            (text.empty() || text == "~" || text == "null" || text == "Null" || text == "NULL");
   }
 };
+
+/// The most nodes a document may stand for with every alias expanded (a plan of a million
+/// points is about 3 million); beyond it parse() refuses, as it refuses an alias to a node
+/// that contains it.
+inline constexpr std::uint64_t kMaxExpandedNodes = 1ull << 24;
 
 class Document {
  public:

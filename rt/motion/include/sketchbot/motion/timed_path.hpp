@@ -51,6 +51,9 @@ struct PathSample {
   bool done = false;  ///< t at or past the end: the last point, at rest
 };
 
+/// The longest path build() accepts (a drawing of a day is a configuration error).
+inline constexpr double kMaxPathDurationS = 24 * 3600.0;
+
 class TimedPath {
  public:
   /// Builds the path. Fails with a message for an empty plan, or when slowing a block for the

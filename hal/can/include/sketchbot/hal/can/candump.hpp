@@ -34,6 +34,7 @@ enum class CandumpError : std::uint8_t {
   ok,
   no_timestamp,  ///< expected '(' SEC '.' FRAC ')'
   bad_timestamp,
+  timestamp_range,  ///< seconds too large for a 64-bit count of nanoseconds
   no_interface,
   interface_too_long,
   no_frame,
