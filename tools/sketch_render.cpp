@@ -157,6 +157,25 @@ int run(const Options& o) {
       !reason.empty()
           ? reason == "done"
           : r.strokes_started == strokes && r.final_phase != "approach" && r.final_phase != "draw";
+  // The log: every cycle there? Gaps in its cycle numbers, and rows short of the cycles
+  // sketchd's stats count (records dropped at the end show only there).
+  std::uint64_t missing = r.log_missing_cycles;
+  std::uint64_t gaps = r.log_gaps;
+  const double stats_cycles = stats.empty() ? std::nan("") : json_num(stats, "cycles");
+  if (r.has_cycles && std::isfinite(stats_cycles) &&
+      stats_cycles > static_cast<double>(r.rows + missing)) {
+    missing = static_cast<std::uint64_t>(stats_cycles) - r.rows;
+    ++gaps;
+  }
+  const double dropped = stats.empty() ? std::nan("") : json_num(stats, "log_dropped");
+  const bool log_complete = r.has_cycles && missing == 0;
+  std::string log_state = !r.has_cycles  ? "no cycle column: gaps cannot be seen"
+                          : log_complete ? "every cycle"
+                                         : "GAPS: " + std::to_string(gaps) + " gap(s), " +
+                                               std::to_string(missing) + " cycle(s) missing";
+  if (std::isfinite(dropped) && dropped > 0)
+    log_state += "; sketchd dropped " + std::to_string(static_cast<long long>(dropped)) +
+                 " record(s) (ring full)";
   const std::string title =
       o.title.empty() ? "sketchbot: " + std::filesystem::path(o.plan).filename().string() : o.title;
   const std::string png = vision::overlay_png(*plan, r);
@@ -173,8 +192,8 @@ int run(const Options& o) {
                  plan->source.image.c_str());
   tools::appendf(t, "  config      %s\n",
                  config_name.empty() ? "(not given)" : config_name.c_str());
-  tools::appendf(t, "  log         %s (%zu rows, cycle %.1f ms)\n", o.log.c_str(), r.rows,
-                 r.period_s * 1e3);
+  tools::appendf(t, "  log         %s (%zu rows, cycle %.1f ms; %s)\n", o.log.c_str(), r.rows,
+                 r.period_s * 1e3, log_state.c_str());
   tools::appendf(t, "  result      %s: %s, final phase %s, %d of %d strokes drawn\n",
                  complete ? "complete" : "INCOMPLETE",
                  reason.empty() ? "(no stats)" : reason.c_str(), r.final_phase.c_str(),
@@ -235,6 +254,9 @@ int run(const Options& o) {
                  complete ? "true" : "false",
                  reason.empty() ? "null" : tools::json_quote(reason).c_str(),
                  tools::json_quote(r.final_phase).c_str(), strokes, r.strokes_started, strokes - 1);
+  tools::appendf(j, "  \"log_complete\": %s, \"log_gaps\": %llu, \"log_missing_cycles\": %llu,\n",
+                 log_complete ? "true" : "false", static_cast<unsigned long long>(gaps),
+                 static_cast<unsigned long long>(missing));
   tools::appendf(
       j,
       "  \"time_s\": {\"controller\": %.4f, \"approach\": %.4f, \"draw\": %.4f, \"return\": "

@@ -1,8 +1,12 @@
 #include "sketchbot/rt/log_writer.hpp"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <thread>
 
 namespace sketchbot::rt {
 
@@ -10,7 +14,8 @@ double TrackingStats::rms_m() const {
   return pen_down_samples == 0 ? 0.0 : std::sqrt(sum_sq_m2 / static_cast<double>(pen_down_samples));
 }
 
-Result<> LogWriter::open(const std::string& path, bool progress, int strokes, double total_s) {
+Result<> LogWriter::open(const std::string& path, bool progress, int strokes, double total_s,
+                         int loop_cpu) {
   path_ = path;
   progress_ = progress;
   strokes_ = strokes;
@@ -21,14 +26,55 @@ Result<> LogWriter::open(const std::string& path, bool progress, int strokes, do
     std::fputs(motion::log_header(names_).c_str(), file_);
   }
   stop_ = false;
-  open_ = true;
-  thread_ = std::thread([this] {
-    while (!stop_.load(std::memory_order_acquire)) {
-      drain();
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  // Normal scheduling, explicitly (a thread would inherit the loop's SCHED_FIFO), and off the
+  // loop's CPU when there is another one.
+  pthread_attr_t attr;
+  pthread_attr_init(&attr);
+  pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
+  pthread_attr_setschedpolicy(&attr, SCHED_OTHER);
+  sched_param none{};
+  pthread_attr_setschedparam(&attr, &none);
+  cpu_set_t cpus;
+  CPU_ZERO(&cpus);
+  const long online = sysconf(_SC_NPROCESSORS_ONLN);
+  std::string list;
+  for (long c = 0; c < online && c < CPU_SETSIZE; ++c) {
+    if (c == loop_cpu && online > 1) continue;
+    CPU_SET(static_cast<int>(c), &cpus);
+    if (!list.empty()) list += ',';
+    list += std::to_string(c);
+  }
+  if (CPU_COUNT(&cpus) > 0) pthread_attr_setaffinity_np(&attr, sizeof cpus, &cpus);
+  const int e = pthread_create(&thread_, &attr, &LogWriter::thread_main, this);
+  pthread_attr_destroy(&attr);
+  if (e != 0) {
+    if (file_ != nullptr) {
+      std::fclose(file_);
+      file_ = nullptr;
+      std::remove((path + ".tmp").c_str());
     }
-  });
+    return fail(std::string("cannot start the log writer thread: ") + std::strerror(e));
+  }
+  thread_started_ = true;
+  placement_ = "SCHED_OTHER on CPUs " + list;
+  open_ = true;
   return ok();
+}
+
+void* LogWriter::thread_main(void* self) {
+  auto* w = static_cast<LogWriter*>(self);
+  while (!w->stop_.load(std::memory_order_acquire)) {
+    w->drain();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return nullptr;
+}
+
+bool LogWriter::thread_scheduling(int& policy, cpu_set_t& cpus) const {
+  if (!thread_started_) return false;
+  sched_param p{};
+  if (pthread_getschedparam(thread_, &policy, &p) != 0) return false;
+  return pthread_getaffinity_np(thread_, sizeof cpus, &cpus) == 0;
 }
 
 void LogWriter::drain() {
@@ -64,7 +110,10 @@ void LogWriter::drain() {
 bool LogWriter::close() {
   if (!open_) return !failed_;
   stop_.store(true, std::memory_order_release);
-  if (thread_.joinable()) thread_.join();
+  if (thread_started_) {
+    pthread_join(thread_, nullptr);
+    thread_started_ = false;
+  }
   drain();
   if (progress_) std::fputc('\n', stderr);
   open_ = false;

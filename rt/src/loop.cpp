@@ -1,6 +1,18 @@
 #include "sketchbot/rt/loop.hpp"
 
+#include <thread>
+
 namespace sketchbot::rt {
+namespace {
+
+constexpr std::int64_t kLogStallNs = 5'000'000'000;
+
+// Virtual clock only (no real-time budget): lets the log writer run.
+void wait_for_log_writer() noexcept {
+  std::this_thread::yield();
+}
+
+}  // namespace
 
 LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clock,
                     Controller& controller, LoopTiming& timing, core::SpscRing<LogRecord>* log,
@@ -29,6 +41,27 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     bucket += 1;
   };
   auto on_time = [&] { bucket = bucket > drain ? bucket - drain : 0; };
+  // The log: on the real clock a full ring drops the record (counted: the loop never waits);
+  // on the virtual clock nothing is real-time, so it waits for the writer (back-pressure),
+  // up to kLogStallNs of wall time once, after which a writer that is gone is not waited for.
+  const bool back_pressure = clock.is_virtual();
+  bool writer_stalled = false;
+  auto push_log = [&](core::SpscRing<LogRecord>& ring, const LogRecord& record) {
+    if (!back_pressure || writer_stalled) {
+      ring.push(record);
+      return;
+    }
+    if (ring.try_push(record)) return;
+    const std::int64_t give_up = hal::monotonic_ns() + kLogStallNs;
+    while (!ring.try_push(record)) {
+      if (hal::monotonic_ns() > give_up) {
+        writer_stalled = true;
+        ring.count_drop();
+        return;
+      }
+      wait_for_log_writer();
+    }
+  };
   std::int64_t next = clock.now_ns() + o.period_ns;
   std::int64_t prev_tick = o.previous_tick_ns;
   double t = 0;
@@ -75,7 +108,8 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     const std::int64_t done = hal::monotonic_ns();
     timing.compute.add(done - wake);
     ++timing.cycles;
-    if (log != nullptr) log->push(rec);
+    rec.cycle = k;
+    if (log != nullptr) push_log(*log, rec);
     if (pacing == hal::Pacing::lockstep) clock.sleep_until_ns(clock.now_ns() + o.period_ns);
     r.controller_time_s = t + dt;
     if (!more) break;

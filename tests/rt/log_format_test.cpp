@@ -25,6 +25,7 @@ LogRecord sample() {
   r.effort = {1.5, -2.5};
   r.p_ref_m = {0.01, 0.02, 0.0};
   r.p_meas_m = {0.0101, 0.0199, 0.0001};
+  r.cycle = 912;
   return r;
 }
 
@@ -43,11 +44,11 @@ TEST_GROUP(LogFormat){};
 TEST(LogFormat, HeaderAndRowByteForByte) {
   STRCMP_EQUAL(
       "t_s,phase,stroke,pen_down,status,q_ref_A,q_ref_B,q_A,q_B,effort_A,effort_B,"
-      "ref_x_m,ref_y_m,ref_z_m,meas_x_m,meas_y_m,meas_z_m\n",
+      "ref_x_m,ref_y_m,ref_z_m,meas_x_m,meas_y_m,meas_z_m,cycle\n",
       log_header(kJoints).c_str());
   STRCMP_EQUAL(
       "1.2300,draw,4,1,degraded,0.100000,-0.200000,0.110000,-0.210000,1.500000,-2.500000,"
-      "0.010000,0.020000,0.000000,0.010100,0.019900,0.000100\n",
+      "0.010000,0.020000,0.000000,0.010100,0.019900,0.000100,912\n",
       row_of(sample()).c_str());
 }
 
@@ -74,6 +75,7 @@ TEST(LogFormat, RoundTrip) {
     DOUBLES_EQUAL(-0.21, out.q[1], 1e-12);
     DOUBLES_EQUAL(-2.5, out.effort[1], 1e-12);
     DOUBLES_EQUAL(0.0199, out.p_meas_m[1], 1e-12);
+    LONGS_EQUAL(912, out.cycle);
   }
 }
 
@@ -89,6 +91,7 @@ TEST(LogFormat, RowsThatDoNotFitAreRefusedNotTruncated) {
   for (auto* a : {&big.q_ref, &big.q, &big.effort}) a->fill(-1e12);
   big.p_ref_m = {-1e12, -1e12, -1e12};
   big.p_meas_m = big.p_ref_m;
+  big.cycle = UINT64_MAX;
   CHECK(format_log_row(big, config::kMaxJoints, buf, sizeof buf) > 0);
 }
 
@@ -113,7 +116,7 @@ TEST(LogFormat, BadHeadersAndRowsNameLineAndColumn) {
     CHECK(!parse_log_row(l, row, 7, r, d));
     return d.format(d.errors()[0]);
   };
-  STRCMP_EQUAL("log.csv:7:1: expected 17 fields, found 3", error_of("1,draw,2").c_str());
+  STRCMP_EQUAL("log.csv:7:1: expected 18 fields, found 3", error_of("1,draw,2").c_str());
   std::string bad = good;
   bad.replace(0, 6, "nan");
   STRCMP_EQUAL("log.csv:7:1: t_s: 'nan' is not a finite number", error_of(bad).c_str());
@@ -123,6 +126,9 @@ TEST(LogFormat, BadHeadersAndRowsNameLineAndColumn) {
   bad = good;
   bad.replace(bad.find("degraded"), 8, "meh");
   STRCMP_CONTAINS("status: 'meh' is not ok, degraded or fault", error_of(bad).c_str());
+  bad = good;
+  bad.replace(bad.rfind(",912"), 4, ",9.5");
+  STRCMP_CONTAINS("cycle: '9.5' is not a cycle number", error_of(bad).c_str());
   bad = good;
   bad.replace(bad.find(",4,"), 3, ",4.5,");
   STRCMP_CONTAINS("stroke: '4.5' is not a stroke index", error_of(bad).c_str());

@@ -4,14 +4,20 @@
 // each tick; a pacing that does not fit the clock is refused before anything runs.
 #include <CppUTest/TestHarness.h>
 
+#include <pthread.h>
+#include <sched.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <cmath>
+#include <thread>
 #include <vector>
 
 #include "rt/controller_fixtures.hpp"
 #include "sketchbot/hal/backends/make_backend.hpp"
 #include "sketchbot/hal/mock/mock_backend.hpp"
 #include "sketchbot/rt/controller.hpp"
+#include "sketchbot/rt/log_writer.hpp"
 #include "sketchbot/rt/loop.hpp"
 
 using namespace sketchbot;
@@ -196,4 +202,91 @@ TEST(Loop, APacingThatDoesNotFitTheClockIsRefused) {
   STRCMP_EQUAL("a lock-step backend needs a virtual clock", r.refused);
   LONGS_EQUAL(0, lockstep.timing.cycles);
   CHECK(rig.backend->deactivate().ok() && lockstep.backend->deactivate().ok());
+}
+
+TEST(Loop, OnTheVirtualClockAFullRingWaitsForTheWriterAndLosesNothing) {
+  // A 16-record ring and a slow writer: every cycle reaches it, in order.
+  MockRig rig;
+  hal::VirtualClock clock;
+  rig.start(hal::mock_options(rig.cfg), clock);
+  core::SpscRing<LogRecord> ring(16);
+  std::atomic<bool> done{false};
+  std::vector<std::uint64_t> cycles;
+  std::thread writer([&] {
+    LogRecord rec;
+    for (int n = 0;;) {
+      if (ring.pop(rec)) {
+        cycles.push_back(rec.cycle);
+        if (++n % 8 == 0) std::this_thread::sleep_for(std::chrono::microseconds(200));
+      } else if (done.load()) {
+        break;
+      }
+    }
+  });
+  const LoopResult r = run_loop({}, *rig.backend, clock, *rig.ctl, rig.timing, &ring, rig.stop);
+  done = true;
+  writer.join();
+  CHECK(rig.ctl->reason() == StopReason::done);
+  LONGS_EQUAL(0, r.log_dropped);
+  LONGS_EQUAL(r.cycles, cycles.size());
+  for (std::size_t i = 0; i < cycles.size(); ++i) LONGS_EQUAL(i, cycles[i]);
+}
+
+TEST(Loop, OnTheRealClockAFullRingDropsAndCountsButNeverWaits) {
+  // Nobody drains the 16-record ring: the loop keeps its grid and counts every lost record.
+  MockRig rig;
+  rig.cfg.safety.stop_lift_s = 0.02;
+  rig.cfg.safety.stop_hold_s = 0.02;
+  hal::MonotonicClock clock;
+  rig.start(hal::mock_options(rig.cfg), clock);
+  core::SpscRing<LogRecord> ring(16);
+  LoopOptions o;
+  o.period_ns = 2'000'000;
+  o.max_cycles = 100;
+  o.overrun_fault_after = 1000000;  // a loaded machine must not end this run early
+  o.overrun_window_cycles = 1000000;
+  const std::int64_t t0 = hal::monotonic_ns();
+  const LoopResult r = run_loop(o, *rig.backend, clock, *rig.ctl, rig.timing, &ring, rig.stop);
+  const std::int64_t wall = hal::monotonic_ns() - t0;
+  CHECK(r.cycles > 100);
+  // Waiting for a writer (as the virtual clock does) would have taken 5 s at the first full
+  // ring; the run took its cycles' time.
+  CHECK_TEXT(wall < 3'000'000'000, std::to_string(wall).c_str());
+  LONGS_EQUAL(r.cycles - 16, r.log_dropped);
+  LogRecord rec;
+  for (std::uint64_t i = 0; i < 16; ++i) {
+    CHECK(ring.pop(rec));
+    LONGS_EQUAL(i, rec.cycle);  // the first 16 made it; the rest were dropped, not waited for
+  }
+}
+
+TEST(Loop, TheLogWriterRunsWithNormalSchedulingOffTheLoopsCpu) {
+  // This thread plays the loop: SCHED_FIFO 10 (when the machine allows it), pinned to CPU 0.
+  // The writer it starts must not inherit either.
+  sched_param fifo{};
+  fifo.sched_priority = 10;
+  const bool rt = pthread_setschedparam(pthread_self(), SCHED_FIFO, &fifo) == 0;
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  CPU_SET(0, &one);
+  cpu_set_t before;
+  pthread_getaffinity_np(pthread_self(), sizeof before, &before);
+  CHECK(pthread_setaffinity_np(pthread_self(), sizeof one, &one) == 0);
+  core::SpscRing<LogRecord> ring(16);
+  LogWriter writer(ring, {"A"});
+  CHECK(writer.open("", false, 1, 1.0, 0).ok());
+  int policy = -1;
+  cpu_set_t cpus;
+  CHECK(writer.thread_scheduling(policy, cpus));
+  writer.close();
+  sched_param normal{};
+  pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
+  pthread_setaffinity_np(pthread_self(), sizeof before, &before);
+  LONGS_EQUAL(SCHED_OTHER, policy);
+  if (sysconf(_SC_NPROCESSORS_ONLN) > 1) {
+    CHECK_FALSE(CPU_ISSET(0, &cpus));
+    LONGS_EQUAL(sysconf(_SC_NPROCESSORS_ONLN) - 1, CPU_COUNT(&cpus));
+    STRCMP_CONTAINS("SCHED_OTHER on CPUs 1", writer.placement().c_str());
+  }
+  if (!rt) UT_PRINT("SCHED_FIFO not permitted here: only the CPU placement was tested");
 }

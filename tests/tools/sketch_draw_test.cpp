@@ -9,6 +9,7 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "support/process.hpp"
 
@@ -156,4 +157,48 @@ TEST(SketchDraw, RenderRefusesBadInputAndWritesNothing) {
   const auto ok = run_process(bin("sketch-render"), {"--plan", plan, "--log", log, "-o", out});
   LONGS_EQUAL(0, ok.exit_code);
   STRCMP_CONTAINS("INCOMPLETE", ok.out.c_str());
+}
+
+TEST(SketchDraw, RenderFlagsALogWithGaps) {
+  // A complete run's log with five rows taken out of the middle (what a full ring on the real
+  // clock leaves): the report says where the log has gaps; the untouched log has none.
+  const std::string plan = source("examples/plans/house.yaml");
+  const std::string log = dir + "/log.csv", stats = dir + "/s.json";
+  auto s = run_process(bin("sketchd"), {"--config", source("config/loopback.yaml"), "--plan", plan,
+                                        "--log", log, "--stats", stats});
+  LONGS_EQUAL(0, s.exit_code);
+  STRCMP_CONTAINS("\"log_dropped\": 0", read_file(stats).c_str());
+  const std::string whole = dir + "/whole", holed = dir + "/holed";
+  fs::create_directory(whole);
+  fs::create_directory(holed);
+  auto r = run_process(bin("sketch-render"),
+                       {"--plan", plan, "--log", log, "--stats", stats, "-o", whole});
+  LONGS_EQUAL(0, r.exit_code);
+  STRCMP_CONTAINS("every cycle", read_file(whole + "/report.txt").c_str());
+  STRCMP_CONTAINS("\"log_complete\": true, \"log_gaps\": 0",
+                  read_file(whole + "/report.json").c_str());
+
+  std::istringstream in(read_file(log));
+  std::string line, cut;
+  for (int i = 0; std::getline(in, line); ++i) {
+    if (i >= 1000 && i < 1005) continue;  // rows 999..1003 of the data
+    cut += line + "\n";
+  }
+  const std::string cut_log = dir + "/cut.csv";
+  std::ofstream(cut_log) << cut;
+  r = run_process(bin("sketch-render"),
+                  {"--plan", plan, "--log", cut_log, "--stats", stats, "-o", holed});
+  LONGS_EQUAL(0, r.exit_code);
+  STRCMP_CONTAINS("GAPS: 1 gap(s), 5 cycle(s) missing", read_file(holed + "/report.txt").c_str());
+  STRCMP_CONTAINS("\"log_complete\": false, \"log_gaps\": 1, \"log_missing_cycles\": 5",
+                  read_file(holed + "/report.json").c_str());
+  // The last rows missing show against the stats' cycle count.
+  const std::string tail_log = dir + "/tail.csv";
+  std::ofstream(tail_log) << read_file(log).substr(
+      0, read_file(log).rfind('\n', read_file(log).size() - 2) + 1);
+  fs::remove_all(holed);
+  fs::create_directory(holed);
+  r = run_process(bin("sketch-render"),
+                  {"--plan", plan, "--log", tail_log, "--stats", stats, "-o", holed});
+  STRCMP_CONTAINS("GAPS: 1 gap(s), 1 cycle(s) missing", read_file(holed + "/report.txt").c_str());
 }

@@ -253,7 +253,7 @@ int run_sketchd(const SketchdOptions& options) {
   };
   steps.started = [&]() -> Result<> {
     return writer.open(options.log_path, isatty(2) == 1, path->stroke_count(),
-                       controller.total_time_s());
+                       controller.total_time_s(), cfg->loop.cpu);
   };
   const rt::SessionResult run =
       rt::run_session({**backend, clock, cfg->loop, lo, controller, timing, &ring, g_stop}, steps);
@@ -283,7 +283,9 @@ int run_sketchd(const SketchdOptions& options) {
               static_cast<unsigned long long>(tr.pen_down_samples));
   for (const std::string& line : run.backend.lines) std::printf("%s\n", line.c_str());
   if (result.log_dropped > 0) {
-    std::fprintf(stderr, "sketchd: warning: %llu log records dropped (ring full)\n",
+    std::fprintf(stderr,
+                 "sketchd: warning: %llu log records dropped (ring full): the log has gaps "
+                 "(its cycle column shows where)\n",
                  static_cast<unsigned long long>(result.log_dropped));
   }
   if (!run.deactivated) std::fprintf(stderr, "sketchd: %s\n", run.deactivated.error().c_str());
@@ -301,6 +303,10 @@ int run_sketchd(const SketchdOptions& options) {
             ",\n \"reason\": \"%s\", \"exit_code\": %d, \"tracking_rms_mm\": %.4f, "
             "\"tracking_max_mm\": %.4f,\n",
             rt::to_string(reason), exit_with, tr.rms_m() * 1e3, tr.max_m * 1e3);
+    appendf(json, " \"log_dropped\": %llu, \"log_rows\": %llu, \"log_writer\": %s,\n",
+            static_cast<unsigned long long>(result.log_dropped),
+            static_cast<unsigned long long>(writer.written()),
+            json_quote(writer.placement()).c_str());
     appendf(json, " \"deactivated\": %s, \"backend\": {\"name\": %s, \"pacing\": \"%s\"",
             run.deactivated ? "true" : "false", json_quote((*backend)->name()).c_str(),
             std::string(hal::to_string((*backend)->pacing())).c_str());

@@ -108,6 +108,7 @@ std::optional<RunReport> read_run_log(const std::string& path, const motion::Pla
   int cur_stroke = -2;
   motion::Phase prev_phase = motion::Phase::approach;
   double prev_t = 0;
+  std::uint64_t prev_cycle = 0;
   bool have_prev = false;
   motion::LogRecord row;
   while (next_line(line)) {
@@ -134,6 +135,20 @@ std::optional<RunReport> read_run_log(const std::string& path, const motion::Pla
     if (have_prev && row.t_s < prev_t) {
       diag.error({line_no, column_of(layout.t)}, "time runs backwards");
       return std::nullopt;
+    }
+    // Gaps: rows the loop could not hand to the writer (a full ring on the real clock).
+    if (layout.cycle != motion::LogLayout::npos) {
+      r.has_cycles = true;
+      const std::uint64_t expected = have_prev ? prev_cycle + 1 : 0;
+      if (have_prev && row.cycle <= prev_cycle) {
+        diag.error({line_no, column_of(layout.cycle)}, "the cycle number runs backwards");
+        return std::nullopt;
+      }
+      if (row.cycle != expected) {
+        ++r.log_gaps;
+        r.log_missing_cycles += row.cycle - expected;
+      }
+      prev_cycle = row.cycle;
     }
     // Time per phase: each row's cycle goes to its phase.
     if (have_prev) {

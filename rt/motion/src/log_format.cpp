@@ -84,7 +84,7 @@ std::string log_header(std::span<const std::string> joint_names) {
   }
   for (const char* c : kRef) head += std::string(",") + c;
   for (const char* c : kMeas) head += std::string(",") + c;
-  head += '\n';
+  head += ",cycle\n";
   return head;
 }
 
@@ -106,6 +106,11 @@ std::size_t format_log_row(const LogRecord& r, std::size_t joints, char* buf,
   for (double v : r.p_meas_m) {
     if (!put(buf, size, at, ",%.6f", v)) return 0;
   }
+  if (at >= size) return 0;
+  const int c =
+      std::snprintf(buf + at, size - at, ",%llu", static_cast<unsigned long long>(r.cycle));
+  if (c < 0 || static_cast<std::size_t>(c) >= size - at) return 0;
+  at += static_cast<std::size_t>(c);
   if (at + 1 >= size) return 0;
   buf[at++] = '\n';
   buf[at] = '\0';
@@ -123,6 +128,7 @@ bool parse_log_header(std::string_view line, LogLayout& l, config::Diagnostics& 
     if (c == "stroke") l.stroke = i;
     if (c == "pen_down") l.pen_down = i;
     if (c == "status") l.status = i;
+    if (c == "cycle") l.cycle = i;
     for (std::size_t k = 0; k < 3; ++k) {
       if (c == kRef[k]) l.ref[k] = i;
       if (c == kMeas[k]) l.meas[k] = i;
@@ -186,6 +192,16 @@ bool parse_log_row(const LogLayout& l, std::string_view line, int line_no, LogRe
   }
   r.stroke = static_cast<std::int32_t>(stroke);
   r.pen_down = pen != 0 ? 1 : 0;
+  if (l.cycle != LogLayout::npos) {
+    double cycle = 0;
+    if (!num(l.cycle, "cycle", cycle)) return false;
+    if (cycle != std::floor(cycle) || cycle < 0 || cycle > 9e15) {
+      diag.error({line_no, f[l.cycle].column},
+                 "cycle: '" + std::string(f[l.cycle].text) + "' is not a cycle number");
+      return false;
+    }
+    r.cycle = static_cast<std::uint64_t>(cycle);
+  }
   if (!parse_phase(f[l.phase].text, r.phase)) {
     diag.error({line_no, f[l.phase].column},
                "phase: '" + std::string(f[l.phase].text) + "' is not a phase");

@@ -1,12 +1,17 @@
 // The controller's log: a non-real-time thread empties the loop's SPSC ring into a CSV file
 // in the motion library's log format (written to FILE.tmp, renamed to FILE when closed), keeps
 // the tracking-error statistics of what it wrote, and draws a progress line on a terminal.
+// The thread never competes with the loop: it is created with normal scheduling (SCHED_OTHER,
+// not the loop's inherited SCHED_FIFO) and, when the loop is pinned and there is another CPU,
+// on the CPUs other than the loop's.
 #pragma once
+
+#include <pthread.h>
+#include <sched.h>
 
 #include <atomic>
 #include <cstdio>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "sketchbot/core/result.hpp"
@@ -31,19 +36,28 @@ class LogWriter {
 
   /// `path` may be empty (no file; statistics and progress only). `progress` draws a line on
   /// stderr (for terminals) with stroke k/n, percent of path time and the ETA.
-  Result<> open(const std::string& path, bool progress, int strokes, double total_s);
+  /// `loop_cpu` is the CPU the loop is pinned to (-1: not pinned).
+  Result<> open(const std::string& path, bool progress, int strokes, double total_s,
+                int loop_cpu = -1);
   /// Drains what is left, closes and renames the file. False when writing failed.
   bool close();
   [[nodiscard]] const TrackingStats& tracking() const { return tracking_; }
   [[nodiscard]] std::uint64_t written() const { return written_; }
+  /// Where the thread runs, e.g. "SCHED_OTHER on CPUs 0, 2-3" (for the start-up report).
+  [[nodiscard]] const std::string& placement() const { return placement_; }
+  /// The thread's scheduling policy and CPU set as the kernel has them (while open).
+  [[nodiscard]] bool thread_scheduling(int& policy, cpu_set_t& cpus) const;
 
  private:
   void drain();
+  static void* thread_main(void* self);
   core::SpscRing<LogRecord>& ring_;
   std::vector<std::string> names_;
   std::string path_;
   std::FILE* file_ = nullptr;
-  std::thread thread_;
+  pthread_t thread_{};
+  bool thread_started_ = false;
+  std::string placement_;
   std::atomic<bool> stop_{false};
   bool progress_ = false;
   bool failed_ = false;

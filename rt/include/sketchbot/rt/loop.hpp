@@ -43,6 +43,8 @@ struct LoopOptions {
 struct LoopResult {
   std::uint64_t cycles = 0;
   bool hit_cycle_limit = false;
+  /// Log records lost to a full ring: the real clock drops (never waits); the virtual clock
+  /// waits for the writer and drops only when it has been stalled for 5 s.
   std::uint64_t log_dropped = 0;
   std::uint64_t write_faults = 0;  ///< cycles whose write() said fault
   /// The controller time the run covered: the last step's t plus its dt (cycles × period,

@@ -27,11 +27,14 @@ struct RunReport {
   double period_s = 0;           ///< the log's cycle (median row spacing)
   double controller_time_s = 0;  ///< first to last row, plus one cycle
   double approach_s = 0, draw_s = 0, return_s = 0, stop_s = 0;
-  std::string final_phase;     ///< the last row's phase ("finished" after any stop)
-  int strokes_started = 0;     ///< distinct strokes with a pen-down sample
-  double executed_down_m = 0;  ///< measured path length, pen down (resampled every 1 mm)
-  double executed_up_m = 0;    ///< measured path length in the table plane, pen up, draw phase
-  AxisErrors error;            ///< pen-down samples of the draw phase
+  std::string final_phase;               ///< the last row's phase ("finished" after any stop)
+  bool has_cycles = false;               ///< the log has the cycle column (gaps can be seen)
+  std::uint64_t log_gaps = 0;            ///< places where cycle numbers jump
+  std::uint64_t log_missing_cycles = 0;  ///< rows missing in them (and before the first)
+  int strokes_started = 0;               ///< distinct strokes with a pen-down sample
+  double executed_down_m = 0;            ///< measured path length, pen down (resampled every 1 mm)
+  double executed_up_m = 0;  ///< measured path length in the table plane, pen up, draw phase
+  AxisErrors error;          ///< pen-down samples of the draw phase
   /// Distance of each measured pen-down point from its planned stroke (in the table plane).
   double deviation_rms_m = 0, deviation_max_m = 0;
   /// The executed pen-down path, one polyline per stretch of pen-down rows (x, y).

@@ -2,7 +2,8 @@
 //
 // One thread calls push(), one other thread calls pop(); neither blocks or allocates. The
 // storage is allocated once, at construction (start-up). A full ring refuses the push and
-// counts it: push() returns false, dropped() tells how many were lost.
+// counts it: push() returns false, dropped() tells how many were lost. try_push() refuses
+// without counting, for a producer that may wait (back-pressure).
 #pragma once
 
 #include <atomic>
@@ -27,16 +28,22 @@ class SpscRing {
 
   /// Producer side. False (and counted) when the ring is full.
   bool push(const T& item) noexcept {
+    if (try_push(item)) return true;
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+
+  /// Producer side: false when the ring is full, not counted (the caller waits and retries,
+  /// or gives up with count_drop()).
+  bool try_push(const T& item) noexcept {
     const std::size_t head = head_.load(std::memory_order_relaxed);
     const std::size_t tail = tail_.load(std::memory_order_acquire);
-    if (head - tail > mask_) {
-      dropped_.fetch_add(1, std::memory_order_relaxed);
-      return false;
-    }
+    if (head - tail > mask_) return false;
     slots_[head & mask_] = item;
     head_.store(head + 1, std::memory_order_release);
     return true;
   }
+  void count_drop() noexcept { dropped_.fetch_add(1, std::memory_order_relaxed); }
 
   /// Consumer side. False when the ring is empty.
   bool pop(T& out) noexcept {

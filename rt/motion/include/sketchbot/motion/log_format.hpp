@@ -4,6 +4,7 @@
 //   t_s, phase, stroke, pen_down, status,
 //   q_ref_<joint>..., q_<joint>..., effort_<joint>...   (the config's joints, in its order)
 //   ref_x_m, ref_y_m, ref_z_m, meas_x_m, meas_y_m, meas_z_m   (table frame)
+//   cycle   (the loop's cycle number, 0 first: a log with a gap in it has lost rows)
 //
 // format_log_row writes into a caller-owned buffer and allocates nothing; the reader finds
 // the columns by name in the header, so readers survive added columns.
@@ -36,6 +37,7 @@ bool parse_link_status(std::string_view s, LinkStatus& out) noexcept;
 
 /// One log sample (the loop fills it, a non-real-time thread writes it).
 struct LogRecord {
+  std::uint64_t cycle = 0;  ///< the loop's cycle number (the loop sets it)
   double t_s = 0;
   std::int32_t stroke = -1;
   std::uint8_t pen_down = 0;
@@ -52,7 +54,7 @@ struct LogRecord {
 std::string log_header(std::span<const std::string> joint_names);
 
 /// Longest row format_log_row writes for kMaxJoints joints, newline and NUL included.
-inline constexpr std::size_t kMaxLogRowChars = 64 + 3 * config::kMaxJoints * 24 + 6 * 24;
+inline constexpr std::size_t kMaxLogRowChars = 64 + 3 * config::kMaxJoints * 24 + 6 * 24 + 24;
 
 /// One row with its newline into `buf` for the first `joints` joints. Returns the characters
 /// written (without the NUL), or 0 when it did not fit. No allocation.
@@ -66,6 +68,7 @@ struct LogLayout {
   // Column indices; npos when absent.
   static constexpr std::size_t npos = static_cast<std::size_t>(-1);
   std::size_t t = npos, phase = npos, stroke = npos, pen_down = npos, status = npos;
+  std::size_t cycle = npos;  ///< optional (logs before it had no cycle column)
   std::array<std::size_t, 3> ref{npos, npos, npos}, meas{npos, npos, npos};
   std::vector<std::size_t> q_ref, q, effort;  ///< per joint; npos when absent
 };
