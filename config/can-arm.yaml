@@ -75,7 +75,7 @@ loop:
 backend:
   type: socketcan
   interface: can0
-  silent_cycles: 3
+  silent_cycles: 5
   reply_timeout_s: 0.002            # per slot; three actuators share reply id 0: three slots
   bitrate_bit_s: 1000000
 

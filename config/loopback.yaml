@@ -109,7 +109,10 @@ loop:
 backend:
   type: loopback
   bus: inprocess
-  silent_cycles: 3                  # a joint silent for 3 cycles (30 ms) is a fault
+  silent_cycles: 5                  # a joint silent for 5 cycles (50 ms) is the backend's fault; the
+                                    # supervisor's feedback timeout (3 cycles) comes first
+  reply_timeout_s: 0.0015           # per slot: 5 slots (all joints answer on id 0) x 1.5 ms fit
+                                    # in 80 % of the period
   bitrate_bit_s: 1000000            # for the bus-load figure
   sim_substep_s: 0.001              # simulator RK4 sub-step (10 per cycle)
 

@@ -85,6 +85,10 @@ loop:
   clock: backend                    # the interface paces the loop (measured dt per tick)
   overrun: {fault_after: 5, window_cycles: 100}
 
+safety:
+  feedback_timeout_cycles: 2        # below missed_packets_fault: two DCM cycles without fresh
+                                    # sensors stop the drawing before the backend's fault
+
 backend:
   type: nao
   interface: dcm

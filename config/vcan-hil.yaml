@@ -86,10 +86,11 @@ loop:
 backend:
   type: socketcan
   interface: vcan0
-  silent_cycles: 3
-  reply_timeout_s: 0.02             # per slot (two: reply id 0 is shared by two joints). Generous:
-                                    # inside user-mode Linux a reply can take milliseconds to be
-                                    # scheduled; on a real bus it comes in about 0.3 ms
+  silent_cycles: 5
+  reply_timeout_s: 0.004            # per slot (two: reply id 0 is shared by two joints), so 8 ms of
+                                    # the 10 ms period at most. Generous: inside user-mode Linux a
+                                    # reply can take milliseconds to be scheduled; on a real bus it
+                                    # comes in about 0.3 ms
   bitrate_bit_s: 1000000
 
 tool:

@@ -448,9 +448,11 @@ class Loader {
     // Only the keys of the chosen type are known; others are reported as unknown.
     auto can_keys = [&] {
       if (const Node* v = m.optional("silent_cycles")) {
+        silent_mark_ = v->mark;
         set(b.silent_cycles, r_.integer_in(*v, m.path("silent_cycles"), 1, 1000));
       }
       if (const Node* v = m.optional("reply_timeout_s")) {
+        reply_timeout_mark_ = v->mark;
         set(b.reply_timeout_s, r_.number_above(*v, m.path("reply_timeout_s"), 0.0, 1.0));
       }
       if (const Node* v = m.optional("bitrate_bit_s")) {
@@ -502,6 +504,7 @@ class Loader {
       set(k.stiffness_ramp_s, r_.number_in(*v, m.path("stiffness_ramp_s"), 0.0, 10.0));
     }
     if (const Node* v = m.optional("missed_packets_fault")) {
+      silent_mark_ = v->mark;
       if (auto x = r_.integer_in(*v, m.path("missed_packets_fault"), 1, 1000)) {
         k.missed_packets_fault = static_cast<int>(*x);
       }
@@ -634,6 +637,7 @@ class Loader {
       set(c.limit_margin_rad, r_.number_in(*v, m.path("limit_margin_rad"), 0.0, 1.0));
     }
     if (const Node* v = m.optional("feedback_timeout_cycles")) {
+      feedback_mark_ = v->mark;
       set(c.feedback_timeout_cycles,
           r_.integer_in(*v, m.path("feedback_timeout_cycles"), 1, 100000));
     }
@@ -713,6 +717,7 @@ class Loader {
       }
       check_actuator(cfg, j, path);
     }
+    check_supervision(cfg, can);
     // Clock modes must fit the backend.
     const bool mock = cfg.backend.type == BackendType::mock;
     const bool dcm_fake = cfg.backend.type == BackendType::nao &&
@@ -730,6 +735,50 @@ class Loader {
       diag_.error(clock_mark_,
                   "loop.clock: 'backend' needs a backend that ticks the loop (nao, or mock with "
                   "pacing: hardware)");
+    }
+  }
+
+  // Every supervisor check must be reachable, and the reply slots must fit in a cycle.
+  void check_supervision(const RobotConfig& cfg, bool can) {
+    const int feedback = cfg.safety.feedback_timeout_cycles;
+    const bool nao = cfg.backend.type == BackendType::nao;
+    if (can || nao) {
+      const int backend = can ? cfg.backend.silent_cycles : cfg.backend.nao.missed_packets_fault;
+      const char* key = can ? "backend.silent_cycles" : "backend.missed_packets_fault";
+      if (feedback >= backend) {
+        diag_.error(feedback_mark_, "safety.feedback_timeout_cycles (" + std::to_string(feedback) +
+                                        ") must be below " + key + " (" + std::to_string(backend) +
+                                        "): otherwise the backend's fault always comes first "
+                                        "and the supervisor's feedback timeout can never fire");
+      }
+    }
+    if (!can) return;
+    // Joints sharing a reply id are polled in successive slots, each waiting up to
+    // reply_timeout_s: together at most 80 % of the period, the rest for the cycle's work.
+    std::size_t slots = 0;
+    std::string shared;
+    for (const JointConfig& a : cfg.joints) {
+      std::size_t n = 0;
+      std::string names;
+      for (const JointConfig& b : cfg.joints) {
+        if (b.can_reply_id.value_or(0) != a.can_reply_id.value_or(0)) continue;
+        ++n;
+        if (!names.empty()) names += ", ";
+        names += b.name;
+      }
+      if (n > slots) {
+        slots = n;
+        shared = names + " share reply id " + std::to_string(a.can_reply_id.value_or(0));
+      }
+    }
+    const double busy = static_cast<double>(slots) * cfg.backend.reply_timeout_s;
+    if (busy > 0.8 * cfg.loop.period_s + 1e-12) {
+      char b[200];
+      std::snprintf(b, sizeof b,
+                    ": %zu reply slots x %g s = %g ms do not fit in 80 %% of the %g ms loop period",
+                    slots, cfg.backend.reply_timeout_s, busy * 1e3, cfg.loop.period_s * 1e3);
+      diag_.error(reply_timeout_mark_,
+                  "backend.reply_timeout_s" + std::string(b) + " (" + shared + ")");
     }
   }
 
@@ -786,6 +835,8 @@ class Loader {
   Diagnostics& diag_;
   Reader r_;
   Mark clock_mark_{1, 1};  // where loop.clock was given
+  // Where these were given (else the top of the file), for the cross-checks.
+  Mark feedback_mark_{1, 1}, silent_mark_{1, 1}, reply_timeout_mark_{1, 1};
 };
 
 }  // namespace

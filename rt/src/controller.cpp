@@ -1,6 +1,7 @@
 #include "sketchbot/rt/controller.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -103,6 +104,8 @@ Result<ControllerModel> ControllerModel::from(const config::RobotConfig& cfg) {
   m.tracking_error_rad = cfg.safety.tracking_error_rad;
   m.limit_margin_rad = cfg.safety.limit_margin_rad;
   m.feedback_timeout_cycles = cfg.safety.feedback_timeout_cycles;
+  m.max_feedback_age_ns = static_cast<std::int64_t>(
+      std::llround((cfg.safety.feedback_timeout_cycles + 1) * cfg.loop.period_s * 1e9));
   m.stop_lift_s = cfg.safety.stop_lift_s;
   m.stop_hold_s = cfg.safety.stop_hold_s;
   return m;
@@ -187,6 +190,7 @@ Result<> Controller::start(const hal::JointState& s) {
   stopping_for_ = StopReason::none;
   fault_joint_ = -1;
   degraded_run_ = 0;
+  stale_age_ns_ = -1;
   ref_ = q_home_;
   ref_rate_ = {};
   ref_table_ = table_of(q_home_);
@@ -232,9 +236,9 @@ bool Controller::finish(StopReason r, int joint, hal::JointCommand& cmd) noexcep
   return false;
 }
 
-bool Controller::step(double t, double dt, const hal::JointState& s, hal::Status status,
-                      bool stop_requested, bool overrun_fault, hal::JointCommand& cmd,
-                      LogRecord& rec) noexcept {
+bool Controller::step(double t, double dt, std::int64_t now_ns, const hal::JointState& s,
+                      hal::Status status, bool stop_requested, bool overrun_fault,
+                      hal::JointCommand& cmd, LogRecord& rec) noexcept {
   rec.t_s = t;
   rec.status = status == hal::Status::ok         ? motion::LinkStatus::ok
                : status == hal::Status::degraded ? motion::LinkStatus::degraded
@@ -245,8 +249,19 @@ bool Controller::step(double t, double dt, const hal::JointState& s, hal::Status
   // The supervisor: faults it cannot act through first.
   if (status == hal::Status::fault) return finish(StopReason::backend_fault, -1, cmd);
   degraded_run_ = status == hal::Status::degraded ? degraded_run_ + 1 : 0;
+  // The joint to name: the first one the backend marks stale.
+  const int stale = s.stale_joints == 0 ? -1 : std::countr_zero(s.stale_joints);
   if (degraded_run_ >= m_.feedback_timeout_cycles) {
-    return finish(StopReason::feedback_timeout, -1, cmd);
+    return finish(StopReason::feedback_timeout, stale, cmd);
+  }
+  // The oldest part of the measurement, aged on the loop's clock: a backend that goes on
+  // saying ok with old data is a feedback timeout too.
+  if (now_ns > 0 && s.stamp_ns != 0) {
+    const std::int64_t age = now_ns - static_cast<std::int64_t>(s.stamp_ns);
+    if (age > m_.max_feedback_age_ns) {
+      stale_age_ns_ = age;
+      return finish(StopReason::feedback_timeout, stale, cmd);
+    }
   }
   for (std::size_t i = 0; i < n_; ++i) {
     if (!std::isfinite(s.position_rad[i]) || !std::isfinite(s.velocity_rad_s[i])) {
@@ -400,6 +415,13 @@ std::string Controller::describe() const {
   std::string s = to_string(reason_);
   if (fault_joint_ >= 0 && static_cast<std::size_t>(fault_joint_) < n_) {
     s += " (" + m_.joints[static_cast<std::size_t>(fault_joint_)].name + ")";
+  }
+  if (stale_age_ns_ >= 0) {
+    char b[96];
+    std::snprintf(b, sizeof b, ": the measurement was %.1f ms old (at most %.1f ms)",
+                  static_cast<double>(stale_age_ns_) * 1e-6,
+                  static_cast<double>(m_.max_feedback_age_ns) * 1e-6);
+    s += b;
   }
   if (stopping_for_ != StopReason::none) {
     s += std::string(" during the controlled stop for ") + to_string(stopping_for_) +

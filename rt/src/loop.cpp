@@ -78,6 +78,8 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     }
     const hal::Tick tick{clock.now_ns(), o.period_ns};
     const hal::Status read_status = backend.read(state, tick);
+    // The state's age is taken against the time read() returned (it may have blocked).
+    const std::int64_t measured_at = pacing == hal::Pacing::sleep ? tick.now_ns : clock.now_ns();
     double dt = period_s;
     if (pacing == hal::Pacing::hardware) {
       // The device's tick has come: the cycle's dt is the time since the last one.
@@ -102,7 +104,7 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     // A write that failed last cycle stops the controller now, whatever read() says.
     const hal::Status status = hal::worst(read_status, write_status);
     const bool more =
-        controller.step(t, dt, state, status, stop_requested, overrun_fault, cmd, rec);
+        controller.step(t, dt, measured_at, state, status, stop_requested, overrun_fault, cmd, rec);
     write_status = backend.write(cmd, tick);
     if (write_status == hal::Status::fault) ++r.write_faults;
     const std::int64_t done = hal::monotonic_ns();

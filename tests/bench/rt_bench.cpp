@@ -55,7 +55,7 @@ void BM_LoopCycleLoopback(benchmark::State& st) {
   long k = 0;
   for (auto _ : st) {
     const hal::Status status = be->read(state, {});
-    if (!ctl.step(0.01 * static_cast<double>(k), 0.01, state, status, false, false, cmd, rec)) {
+    if (!ctl.step(0.01 * static_cast<double>(k), 0.01, 0, state, status, false, false, cmd, rec)) {
       st.SkipWithError("the drawing ended inside the benchmark");
       break;
     }
@@ -85,7 +85,8 @@ void BM_ControllerStep(benchmark::State& st) {
   motion::LogRecord rec;
   long k = 0;
   for (auto _ : st) {
-    ctl.step(0.01 * static_cast<double>(k), 0.01, state, hal::Status::ok, false, false, cmd, rec);
+    ctl.step(0.01 * static_cast<double>(k), 0.01, 0, state, hal::Status::ok, false, false, cmd,
+             rec);
     state.position_rad = rec.q_ref;  // an ideal arm: no tracking error
     if (++k > 4000) {
       st.PauseTiming();

@@ -248,6 +248,27 @@ TEST(ConfigErrors, AnOutputLimitOfZeroIsNotUnlimitedButRefused) {
                "joints[0].pid.output_limit: 0 is out of range (0, 1000000]");
 }
 
+TEST(ConfigErrors, TheFeedbackTimeoutMustComeBeforeTheBackendsOwnFault) {
+  // Otherwise the backend's silent-joint fault always fires first: the check is unreachable.
+  const std::string text =
+      replaced(base_text(), "\nloop:", "\nsafety: {feedback_timeout_cycles: 5}\nloop:");
+  expect_error(text, mark_of(text, "5}"),
+               "safety.feedback_timeout_cycles (5) must be below backend.silent_cycles (5)");
+  const std::string nao = read_file(source("config/nao-v6.yaml"));
+  const std::string t2 = replaced(nao, "\nloop:", "\nsafety: {feedback_timeout_cycles: 7}\nloop:");
+  expect_error(t2, mark_of(t2, "7}"), "must be below backend.missed_packets_fault (5)");
+}
+
+TEST(ConfigErrors, ReplySlotsMustFitInTheLoopPeriod) {
+  // Five joints answer on reply id 0: five slots of 2 ms = 10 ms, the whole 10 ms period.
+  const std::string text =
+      replaced(base_text(), "reply_timeout_s: 0.0015", "reply_timeout_s: 0.002");
+  expect_error(text, mark_of(text, "0.002  "),
+               "backend.reply_timeout_s: 5 reply slots x 0.002 s = 10 ms do not fit in 80 % of "
+               "the 10 ms loop period (RShoulderPitch, RShoulderRoll, RElbowYaw, RElbowRoll, "
+               "RWristYaw share reply id 0)");
+}
+
 TEST(ConfigErrors, NanIsNotFinite) {
   const std::string text = replaced(base_text(), "drawing_height_m: 0.0", "drawing_height_m: .nan");
   expect_error(text, mark_of(text, ".nan"),
@@ -499,7 +520,7 @@ TEST(ConfigErrors, SimNeedsAPositiveInertia) {
 }
 
 TEST(ConfigErrors, BackendCanKeysAreChecked) {
-  const std::string text = replaced(base_text(), "silent_cycles: 3 ", "silent_cycles: 0 ");
+  const std::string text = replaced(base_text(), "silent_cycles: 5 ", "silent_cycles: 0 ");
   expect_error(text, mark_of(text, "silent_cycles: 0", 15),
                "backend.silent_cycles: 0 is out of range [1, 1000]");
 }
@@ -521,7 +542,7 @@ TEST(ConfigCan, ReadsActuatorAndSimBlocks) {
   LONGS_EQUAL(4096, j.sim->encoder_counts_per_rev);
   DOUBLES_EQUAL(1.0, *j.sim->initial_rad, 0);
   CHECK(!cfg->joints[2].sim->initial_rad.has_value());
-  LONGS_EQUAL(3, cfg->backend.silent_cycles);
+  LONGS_EQUAL(5, cfg->backend.silent_cycles);
   DOUBLES_EQUAL(0.001, cfg->backend.sim_substep_s, 0);
 }
 

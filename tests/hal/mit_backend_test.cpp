@@ -191,6 +191,26 @@ TEST(MitBackend, ASilentJointDegradesThenFaultsAndIsNamed) {
                be->mit().describe_fault().c_str());
 }
 
+TEST(MitBackend, TheStateCarriesTheOldestStampAndMarksTheStaleJoint) {
+  // One stale joint must not hide behind the fresh replies of the others: the state's stamp
+  // is the stalest joint's, and its bit is set.
+  start(three_joints());
+  activate();
+  be->simulator().inject(Fault{FaultKind::silent, 2, 3, 0});
+  CHECK(cycle() == Status::ok);
+  const std::int64_t last_good = clock.now_ns();
+  CHECK(cycle() == Status::ok);
+  LONGS_EQUAL(0, state.stale_joints);
+  CHECK(static_cast<std::int64_t>(state.stamp_ns) >= last_good - kPeriod_ns);
+  CHECK(cycle() == Status::degraded);
+  LONGS_EQUAL(1u << 2, state.stale_joints);
+  const std::uint64_t stale_stamp = state.stamp_ns;
+  (void)cycle();
+  // The others answered again; the stamp stays the silent joint's.
+  LONGS_EQUAL(stale_stamp, state.stamp_ns);
+  CHECK(static_cast<std::int64_t>(state.stamp_ns) < clock.now_ns() - 2 * kPeriod_ns);
+}
+
 TEST(MitBackend, GarbageRepliesAreCountedDroppedAndEndInAFault) {
   start(three_joints());
   activate();

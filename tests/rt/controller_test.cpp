@@ -147,7 +147,7 @@ int drive(Rig& rig, int cycles, Tamper tamper) {
     const hal::Status st = rig.backend->read(s, tick);
     bool stop = false;
     tamper(k, s, stop);
-    const bool more = rig.ctl->step(k * 0.01, 0.01, s, st, stop, false, cmd, rec);
+    const bool more = rig.ctl->step(k * 0.01, 0.01, 0, s, st, stop, false, cmd, rec);
     (void)rig.backend->write(cmd, tick);
     rig.records.push_back(rec);
     rig.clock.sleep_until_ns(rig.clock.now_ns() + 10'000'000);
@@ -215,20 +215,23 @@ TEST(Controller, AFaultInTheFinalHoldAfterTheReturnEscalatesToo) {
 
 TEST(Controller, ASilentActuatorIsAFeedbackTimeoutOrABackendFault) {
   {
+    // The defaults: the supervisor's 3 degraded cycles come before the backend's 5 silent ones.
     Rig rig;
-    rig.cfg.safety.feedback_timeout_cycles = 2;  // before the backend's own 3 silent cycles
-    rig.build(test::squares(1));
     rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::silent, 3, 100, 0});
     rig.run();
     CHECK(rig.ctl->reason() == StopReason::feedback_timeout);
     LONGS_EQUAL(5, exit_code(rig.ctl->reason()));
+    STRCMP_EQUAL("feedback timeout (RElbowRoll)", rig.ctl->describe().c_str());
     CHECK(!rig.saw(Phase::stop_lift));     // no control through a silent joint: straight to off
     CHECK(rig.all_motors_off() == false);  // the silent one cannot hear 'exit motor mode'
     CHECK(!rig.deactivated);
     STRCMP_CONTAINS("no reply to 'exit motor mode'", rig.deactivated.error().c_str());
   }
   {
+    // A supervisor set later than the backend (the loader refuses this): the backend's fault.
     Rig rig;
+    rig.cfg.safety.feedback_timeout_cycles = 8;
+    rig.build(test::squares(1));
     rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::silent, 3, 100, 0});
     rig.run();
     CHECK(rig.ctl->reason() == StopReason::backend_fault);
@@ -258,7 +261,7 @@ TEST(Controller, NonFiniteMeasurementsJointLimitsAndOverrunsAreEachCaught) {
     CHECK(c.start(s).ok());
     hal::JointState bad = s;
     bad.velocity_rad_s[2] = std::nan("");
-    CHECK(!c.step(0, 0.01, bad, hal::Status::ok, false, false, cmd, rec));
+    CHECK(!c.step(0, 0.01, 0, bad, hal::Status::ok, false, false, cmd, rec));
     CHECK(c.reason() == StopReason::non_finite);
     LONGS_EQUAL(6, exit_code(c.reason()));
     DOUBLES_EQUAL(0, cmd.effort_nm[0] + cmd.kp[0] + cmd.kd[0], 0);
@@ -269,27 +272,51 @@ TEST(Controller, NonFiniteMeasurementsJointLimitsAndOverrunsAreEachCaught) {
     CHECK(c.start(s).ok());
     hal::JointState bad = s;
     bad.position_rad[3] = rig.cfg.joints[3].max_rad + 0.05;
-    CHECK(c.step(0, 0.01, bad, hal::Status::ok, false, false, cmd, rec));
+    CHECK(c.step(0, 0.01, 0, bad, hal::Status::ok, false, false, cmd, rec));
     CHECK(c.reason() == StopReason::joint_limit);
     LONGS_EQUAL(3, c.fault_joint());
     LONGS_EQUAL(7, exit_code(c.reason()));
     int k = 1;
-    while (c.step(0.01 * k, 0.01, s, hal::Status::ok, false, false, cmd, rec) && k < 1000) ++k;
+    while (c.step(0.01 * k, 0.01, 0, s, hal::Status::ok, false, false, cmd, rec) && k < 1000) ++k;
     CHECK(c.phase() == Phase::finished);
   }
   // The loop's overrun escalation.
   {
     Controller c(*rig.model, *rig.g, *rig.path, hal::CommandInterface::effort);
     CHECK(c.start(s).ok());
-    c.step(0, 0.01, s, hal::Status::ok, false, true, cmd, rec);
+    c.step(0, 0.01, 0, s, hal::Status::ok, false, true, cmd, rec);
     CHECK(c.reason() == StopReason::overrun);
     LONGS_EQUAL(9, exit_code(c.reason()));
+  }
+  // An old measurement, though the backend says ok: a feedback timeout, at once.
+  {
+    Controller c(*rig.model, *rig.g, *rig.path, hal::CommandInterface::effort);
+    CHECK(c.start(s).ok());
+    hal::JointState old = s;
+    old.stamp_ns = 1'000'000'000;
+    CHECK(c.step(0, 0.01, 1'030'000'000, old, hal::Status::ok, false, false, cmd, rec));
+    CHECK(!c.step(0.01, 0.01, 1'050'000'000, old, hal::Status::ok, false, false, cmd, rec));
+    CHECK(c.reason() == StopReason::feedback_timeout);
+    LONGS_EQUAL(5, exit_code(c.reason()));
+    STRCMP_EQUAL("feedback timeout: the measurement was 50.0 ms old (at most 40.0 ms)",
+                 c.describe().c_str());
+  }
+  // Degraded feedback names the joint the backend marks stale.
+  {
+    Controller c(*rig.model, *rig.g, *rig.path, hal::CommandInterface::effort);
+    CHECK(c.start(s).ok());
+    hal::JointState stale = s;
+    stale.stale_joints = 1u << 2;
+    CHECK(c.step(0, 0.01, 0, stale, hal::Status::degraded, false, false, cmd, rec));
+    CHECK(c.step(0.01, 0.01, 0, stale, hal::Status::degraded, false, false, cmd, rec));
+    CHECK(!c.step(0.02, 0.01, 0, stale, hal::Status::degraded, false, false, cmd, rec));
+    STRCMP_EQUAL("feedback timeout (RElbowYaw)", c.describe().c_str());
   }
   // A backend fault: finish at once.
   {
     Controller c(*rig.model, *rig.g, *rig.path, hal::CommandInterface::effort);
     CHECK(c.start(s).ok());
-    CHECK(!c.step(0, 0.01, s, hal::Status::fault, false, false, cmd, rec));
+    CHECK(!c.step(0, 0.01, 0, s, hal::Status::fault, false, false, cmd, rec));
     CHECK(c.reason() == StopReason::backend_fault);
   }
   CHECK(rig.backend->deactivate().ok());
@@ -303,11 +330,11 @@ TEST(Controller, PositionBackendsGetTheCorrectionOnTopOfTheReference) {
   CHECK(c.start(s).ok());
   hal::JointCommand cmd;
   LogRecord rec;
-  CHECK(c.step(0, 0.01, s, hal::Status::ok, false, false, cmd, rec));  // anchors: no error
+  CHECK(c.step(0, 0.01, 0, s, hal::Status::ok, false, false, cmd, rec));  // anchors: no error
   DOUBLES_EQUAL(s.position_rad[0], cmd.position_rad[0], 1e-12);
   hal::JointState off = s;
   off.position_rad[0] -= 0.01;  // 10 mrad behind
-  CHECK(c.step(0.01, 0.01, off, hal::Status::ok, false, false, cmd, rec));
+  CHECK(c.step(0.01, 0.01, 0, off, hal::Status::ok, false, false, cmd, rec));
   const config::PidGains& pid = rig.cfg.joints[0].pid;
   const double e = rec.q_ref[0] - off.position_rad[0];
   CHECK(e > 0.009);

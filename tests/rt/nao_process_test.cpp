@@ -196,9 +196,10 @@ TEST(NaoProcess, CriticalTemperatureStopsAndRampsDown) {
             "RElbowRoll reached status 3", true);
 }
 
-TEST(NaoProcess, ADisconnectLongerThanTheMissedCountIsAFaultThenTheRampRunsOnReconnect) {
-  fault_run("disconnect", {"--fault", "disconnect,at=250,down_s=0.3"}, 4,
-            "LoLA packets missed in a row", true);
+TEST(NaoProcess, ADisconnectIsAFeedbackTimeoutThenTheRampRunsOnReconnect) {
+  // The supervisor's feedback timeout (3 ticks) comes before the backend's 5 missed packets.
+  fault_run("disconnect", {"--fault", "disconnect,at=250,down_s=0.3"}, 5,
+            "sketchd: stopped: feedback timeout", true);
 }
 
 TEST(NaoProcess, LolaFallingSilentCannotBeRampedDownAndSaysSo) {
@@ -206,7 +207,7 @@ TEST(NaoProcess, LolaFallingSilentCannotBeRampedDownAndSaysSo) {
   // deactivation failed, with its own exit code (11, over the fault's 4); with the limp policy
   // the (simulated) robot drops the stiffness itself.
   fault_run("silent", {"--fault", "drop,from=250", "--late-policy", "limp"}, 11,
-            "LoLA packets missed in a row", false);
+            "sketchd: stopped: feedback timeout", false);
 }
 
 TEST(NaoProcess, SketchdDrawsAgainstTheDcmFake) {

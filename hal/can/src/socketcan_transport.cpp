@@ -10,6 +10,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
@@ -136,13 +137,23 @@ RxStatus SocketCanTransport::receive(RxFrame& out, std::int64_t timeout_ns) noex
         ++stats_.rx_bad_size;
         continue;  // not a classic frame (CAN FD is not enabled): drop, look again
       }
-      out.stamp_ns = 0;
+      // The kernel stamps on CLOCK_REALTIME; the loop compares on CLOCK_MONOTONIC. Moved
+      // across by the offset between the two clocks now (a wall-clock step is not a delay).
+      const std::int64_t mono_now = monotonic_ns();
+      out.stamp_ns = mono_now;
       for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
         if (c->cmsg_level != SOL_SOCKET) continue;
         if (c->cmsg_type == SO_TIMESTAMP) {
           timeval tv{};
           std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
-          out.stamp_ns = static_cast<std::int64_t>(tv.tv_sec) * 1'000'000'000 + tv.tv_usec * 1000;
+          timespec wall{};
+          clock_gettime(CLOCK_REALTIME, &wall);
+          const std::int64_t kernel =
+              static_cast<std::int64_t>(tv.tv_sec) * 1'000'000'000 + tv.tv_usec * 1000;
+          const std::int64_t wall_ns =
+              static_cast<std::int64_t>(wall.tv_sec) * 1'000'000'000 + wall.tv_nsec;
+          // Never later than now (the stamp was taken before recvmsg returned).
+          out.stamp_ns = std::min(mono_now, kernel - (wall_ns - mono_now));
         } else if (c->cmsg_type == SO_RXQ_OVFL) {
           std::uint32_t drops = 0;
           std::memcpy(&drops, CMSG_DATA(c), sizeof drops);

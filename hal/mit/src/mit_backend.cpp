@@ -1,6 +1,7 @@
 #include "sketchbot/hal/mit/mit_backend.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <ctime>
 
@@ -268,7 +269,8 @@ Status MitCanBackend::read(JointState& state, const Tick& /*tick*/) noexcept {
   bus_.load.end_cycle();
   ++bus_.cycles;
   bool degraded = false;
-  std::int64_t newest = 0;
+  std::int64_t oldest = INT64_MAX;
+  std::uint32_t stale = 0;
   for (std::size_t i = 0; i < n_; ++i) {
     const MitJointSpec& j = opt_.joints[i];
     const double k = j.direction * j.gear_ratio;
@@ -276,10 +278,19 @@ Status MitCanBackend::read(JointState& state, const Tick& /*tick*/) noexcept {
     state.position_rad[i] = (r.position_rad - j.offset_rad) / k;
     state.velocity_rad_s[i] = r.velocity_rad_s / k;
     state.effort_nm[i] = r.torque_nm * k;
-    if (stamp_ns_[i] > newest) newest = stamp_ns_[i];
-    if (!have_state_[i] || health_[i].consecutive_missed > 0) degraded = true;
+    // The oldest stamp: one stale joint must not hide behind the others' fresh replies.
+    if (!have_state_[i]) {
+      oldest = 0;
+    } else if (stamp_ns_[i] < oldest) {
+      oldest = stamp_ns_[i];
+    }
+    if (!have_state_[i] || health_[i].consecutive_missed > 0) {
+      degraded = true;
+      stale |= 1u << i;
+    }
   }
-  state.stamp_ns = static_cast<std::uint64_t>(newest);
+  state.stamp_ns = static_cast<std::uint64_t>(n_ == 0 || oldest == INT64_MAX ? 0 : oldest);
+  state.stale_joints = stale;
   if (fault_ != MitFault::none) return Status::fault;
   return degraded ? Status::degraded : Status::ok;
 }

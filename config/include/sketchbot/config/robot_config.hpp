@@ -134,9 +134,11 @@ struct MotionConfig {
 struct SafetyConfig {
   double tracking_error_rad = 0.15;  ///< |reference − measured| per joint
   double limit_margin_rad = 0.02;    ///< measured beyond a joint limit by more: fault
-  int feedback_timeout_cycles = 5;   ///< backend degraded this many cycles in a row: fault
-  double stop_lift_s = 0.5;          ///< controlled stop: pen up over this time
-  double stop_hold_s = 0.5;          ///< then hold this long, then stiffness off
+  /// Backend degraded this many cycles in a row, or its measurement older than this many
+  /// cycles plus one: fault. Below backend.silent_cycles / missed_packets_fault (checked).
+  int feedback_timeout_cycles = 3;
+  double stop_lift_s = 0.5;  ///< controlled stop: pen up over this time
+  double stop_hold_s = 0.5;  ///< then hold this long, then stiffness off
 };
 
 /// The drawing surface, in the table frame.
@@ -238,7 +240,7 @@ struct BackendConfig {
   std::string lola_socket = "/tmp/robocup";
   NaoBackendConfig nao;
   // CAN backends (loopback, socketcan):
-  int silent_cycles = 3;           ///< cycles without a reply that make a joint's fault
+  int silent_cycles = 5;           ///< cycles without a reply that make a joint's fault
   double reply_timeout_s = 0.002;  ///< how long a slot waits for its replies
   double bitrate_bit_s = 1e6;      ///< the bus's bit rate, for the bus-load figure
   std::string record_candump;      ///< record the traffic to this candump log ("" = off)

@@ -59,9 +59,11 @@ struct JointState {
   std::array<double, kMaxJoints> position_rad{};
   std::array<double, kMaxJoints> velocity_rad_s{};
   std::array<double, kMaxJoints> effort_nm{};
-  /// When the newest part of the state arrived: the transport's receive stamp (SocketCAN:
-  /// the kernel's, CLOCK_REALTIME; in process: the loop's clock). 0 = not known.
+  /// When the *oldest* part of the state arrived, on the loop's clock (Tick::now_ns): the
+  /// stalest joint sets it, so the supervisor sees its age. 0 = not known.
   std::uint64_t stamp_ns = 0;
+  /// Bit i set: joint i's value is not fresh this cycle (no reply, nothing measured yet).
+  std::uint32_t stale_joints = 0;
 };
 
 struct JointCommand {

@@ -4,7 +4,8 @@
 // fraction of each joint's speed limit) → draw (the timed path: table → robot → IK, central
 // differences for the reference rates) → return (joint space, back where it started) → done.
 // Each cycle the supervisor checks, in this order: the backend's status (fault), feedback
-// (degraded for safety.feedback_timeout_cycles in a row), NaN/inf in the measurement, joint
+// (degraded for safety.feedback_timeout_cycles in a row, or the oldest measurement older than
+// that many periods plus one), NaN/inf in the measurement, joint
 // limits (± safety.limit_margin_rad), the tracking error (safety.tracking_error_rad), the
 // loop's overrun escalation, and a stop request (SIGINT/SIGTERM). A fault the loop can still
 // act on (limits, tracking, overrun, stop request, IK failure) starts the controlled stop:
@@ -77,7 +78,10 @@ struct ControllerModel {
   double approach_speed_fraction = 0.25;
   double tracking_error_rad = 0.15;
   double limit_margin_rad = 0.02;
-  int feedback_timeout_cycles = 5;
+  int feedback_timeout_cycles = 3;
+  /// The oldest measurement may be this old before it is a feedback timeout:
+  /// (feedback_timeout_cycles + 1) loop periods.
+  std::int64_t max_feedback_age_ns = 40'000'000;
   double stop_lift_s = 0.5;
   double stop_hold_s = 0.5;
 
@@ -100,8 +104,10 @@ class Controller {
   /// `rec`. Returns false once finished (the caller deactivates the backend). The first call
   /// starts the approach from the state it is given (bumpless: the arm may have moved since
   /// start(), e.g. sagged while its actuators were limp).
-  bool step(double t_s, double dt_s, const hal::JointState& s, hal::Status status,
-            bool stop_requested, bool overrun_fault, hal::JointCommand& cmd,
+  /// `now_ns` is the cycle's time on the loop's clock (Tick::now_ns), against which the
+  /// state's stamp is aged (0: not checked).
+  bool step(double t_s, double dt_s, std::int64_t now_ns, const hal::JointState& s,
+            hal::Status status, bool stop_requested, bool overrun_fault, hal::JointCommand& cmd,
             LogRecord& rec) noexcept;
 
   [[nodiscard]] Phase phase() const noexcept { return phase_; }
@@ -151,6 +157,7 @@ class Controller {
   StopReason stopping_for_ = StopReason::none;  ///< the stop a new fault escalated, if any
   int fault_joint_ = -1;
   int degraded_run_ = 0;
+  std::int64_t stale_age_ns_ = -1;  ///< the age that made a feedback timeout, or -1
   kinematics::DrivenJoints seed_ = kinematics::DrivenJoints::Zero();
   std::array<double, hal::kMaxJoints> ref_{}, ref_rate_{};
   Eigen::Vector3d ref_table_ = Eigen::Vector3d::Zero();

@@ -35,8 +35,9 @@ enum class RxStatus : std::uint8_t { frame, timeout, error };
 
 struct RxFrame {
   Frame frame{};
-  std::int64_t stamp_ns = 0;  ///< receive time: kernel software stamp (CLOCK_REALTIME) on
-                              ///< SocketCAN, the bus clock in process
+  /// Receive time on the loop's clock: SocketCAN's kernel software stamp (CLOCK_REALTIME)
+  /// moved onto CLOCK_MONOTONIC; in process, the bus clock.
+  std::int64_t stamp_ns = 0;
 };
 
 struct TransportStats {
