@@ -20,8 +20,10 @@ option(SKETCHBOT_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 option(SKETCHBOT_WITH_NAOQI
        "Build the DCM binding and the NAOqi module (needs the NAOqi C++ SDK: NAOQI_SDK)" OFF)
 option(SKETCHBOT_STATIC_EXECUTABLES "Link the programs (not the tests) statically" OFF)
-set(SKETCHBOT_SANITIZE "" CACHE STRING "Sanitizer build: '', 'address' (ASan+UBSan) or 'thread'")
-set_property(CACHE SKETCHBOT_SANITIZE PROPERTY STRINGS "" address thread)
+set(SKETCHBOT_SANITIZE "" CACHE STRING
+    "Sanitizer build: '', 'address' (ASan+UBSan), 'thread', 'fuzzer' (libFuzzer) or 'realtime'")
+set_property(CACHE SKETCHBOT_SANITIZE PROPERTY STRINGS "" address thread fuzzer realtime)
+option(SKETCHBOT_BUILD_FUZZERS "Build the libFuzzer targets (tests/fuzz; the fuzz preset)" OFF)
 
 include(SketchbotDefaults)
 
@@ -47,6 +49,9 @@ add_subdirectory(tools)
 
 if(SKETCHBOT_BUILD_BENCHMARKS)
   add_subdirectory(tests/bench)
+endif()
+if(SKETCHBOT_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Every library's links against docs/architecture.md: a forbidden one stops the configure.

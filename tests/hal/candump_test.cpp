@@ -81,6 +81,10 @@ TEST(Candump, NamesTheProblemAndItsColumn) {
   check_error("(1.0)", CandumpError::no_interface, 6);
   check_error("(1.0) averyveryverylongname0 001#00", CandumpError::interface_too_long, 7);
   check_error("(1.0) vcan0", CandumpError::no_frame, 12);
+  // From a fuzz run (tests/fuzz/regressions/fuzz_candump/): a NUL and control bytes in the
+  // interface name were taken as a name; Linux names are printable ASCII.
+  check_error(std::string("(1.0) v\x0c\0ca\xff 001#00", 23).c_str(), CandumpError::bad_interface,
+              8);
   check_error("(1.0) vcan0 01#00", CandumpError::bad_id, 13);
   check_error("(1.0) vcan0 800#00", CandumpError::bad_id, 13);
   check_error("(1.0) vcan0 001#0", CandumpError::bad_data, 17);

@@ -141,6 +141,17 @@ TEST(ImageIo, AHeaderDeclaringAHugeImageIsRefusedBeforeDecoding) {
   }
 }
 
+TEST(ImageIo, APnmMagicWithoutWhitespaceIsNotHandedToAnotherDecoder) {
+  // libFuzzer's find (tests/fuzz/regressions/fuzz_image/): "P533..." with "DICM" at byte 128.
+  // Taken for PNM, OpenCV gave it to its DICOM decoder, which aborted on an assertion.
+  const std::string path = dir + "/p533.pgm";
+  std::ofstream(path, std::ios::binary) << sketchbot::test::read_file(sketchbot::test::source(
+      "tests/fuzz/regressions/fuzz_image/pnm-magic-without-space-went-to-gdcm"));
+  auto img = load_grayscale(path);
+  CHECK_FALSE(img.ok());
+  STRCMP_CONTAINS("not an image this build reads", img.error().c_str());
+}
+
 TEST(ImageIo, HeadersOfEveryFormatGiveTheirSize) {
   for (const char* ext : {".png", ".jpg", ".bmp", ".pgm", ".ppm"}) {
     std::vector<unsigned char> buf;

@@ -7,8 +7,25 @@ if(SKETCHBOT_SANITIZE STREQUAL "address")
   set(_san -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
 elseif(SKETCHBOT_SANITIZE STREQUAL "thread")
   set(_san -fsanitize=thread -fno-omit-frame-pointer)
+elseif(SKETCHBOT_SANITIZE STREQUAL "fuzzer")
+  # libFuzzer's coverage on our code (the fuzz targets link -fsanitize=fuzzer), ASan + UBSan.
+  set(_san -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+           -fno-omit-frame-pointer)
+elseif(SKETCHBOT_SANITIZE STREQUAL "realtime")
+  # RealtimeSanitizer: any allocation, lock or blocking call inside a SKETCHBOT_NONBLOCKING
+  # function (and what it calls) is reported. -Wfunction-effects is the compile-time half,
+  # which would demand the marker on every callee: off, the run-time half is the check.
+  set(_san -fsanitize=realtime -fno-omit-frame-pointer)
+  target_compile_options(sketchbot_defaults INTERFACE -Wno-function-effects)
 elseif(NOT SKETCHBOT_SANITIZE STREQUAL "")
-  message(FATAL_ERROR "SKETCHBOT_SANITIZE must be '', 'address' or 'thread', not '${SKETCHBOT_SANITIZE}'")
+  message(FATAL_ERROR
+          "SKETCHBOT_SANITIZE must be '', 'address', 'thread', 'fuzzer' or 'realtime', not "
+          "'${SKETCHBOT_SANITIZE}'")
+endif()
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  # clang-22 on Debian 12's libstdc++ 12: std::stable_sort's get_temporary_buffer is deprecated
+  # there (a library matter; GCC builds keep the warning for our own code).
+  target_compile_options(sketchbot_defaults INTERFACE -Wno-deprecated-declarations)
 endif()
 if(_san)
   target_compile_options(sketchbot_defaults INTERFACE ${_san})

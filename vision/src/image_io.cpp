@@ -30,6 +30,10 @@ std::int64_t le32s(const unsigned char* p) {
   return static_cast<std::int32_t>(u);
 }
 
+// The sniffing below must pick the decoder imdecode will pick: each check is at least as
+// strict as OpenCV's signature for that format (BMP "BM", JPEG FF D8 FF, the PNG signature,
+// PNM "P1".."P6" then whitespace), and those decoders come before every other in its list.
+
 // PNM: "P1".."P6", then width and height as decimal tokens, comments (#...) allowed between.
 std::optional<ImageHeader> pnm_header(std::span<const unsigned char> b) {
   std::size_t i = 2;
@@ -96,12 +100,16 @@ std::optional<ImageHeader> read_image_header(std::span<const unsigned char> b) {
     const std::int64_t h = le32s(&b[22]);
     return ImageHeader{"BMP", le32s(&b[18]), h < 0 ? -h : h};
   }
-  if (b.size() >= 3 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6') return pnm_header(b);
+  // As strict as OpenCV's own check (whitespace after the magic): a looser sniff would let
+  // imdecode hand the bytes to whichever other decoder claims them (fuzzing found GDCM taking a
+  // "P533..." file as DICOM and aborting on an assertion).
+  if (b.size() >= 3 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6' && std::isspace(b[2]) != 0)
+    return pnm_header(b);
   return std::nullopt;
 }
 
 namespace {
-Result<LoadedImage> decode(const std::string& path, const std::vector<unsigned char>& bytes,
+Result<LoadedImage> decode(const std::string& path, std::span<const unsigned char> bytes,
                            const ImageHeader& header, int max_side_px);
 }  // namespace
 
@@ -110,8 +118,13 @@ Result<LoadedImage> load_grayscale(const std::string& path, int max_side_px) {
   if (!in) {
     return fail(path + ": cannot open: " + std::strerror(errno));
   }
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                   std::istreambuf_iterator<char>());
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                         std::istreambuf_iterator<char>());
+  return decode_grayscale(bytes, path, max_side_px);
+}
+
+Result<LoadedImage> decode_grayscale(std::span<const unsigned char> bytes, const std::string& path,
+                                     int max_side_px) {
   if (bytes.empty()) {
     return fail(path + ": the file is empty");
   }
@@ -142,10 +155,13 @@ Result<LoadedImage> load_grayscale(const std::string& path, int max_side_px) {
 
 namespace {
 
-Result<LoadedImage> decode(const std::string& path, const std::vector<unsigned char>& bytes,
+Result<LoadedImage> decode(const std::string& path, std::span<const unsigned char> bytes,
                            const ImageHeader& header, int max_side_px) {
   LoadedImage out;
-  const cv::Mat raw = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  // imdecode only reads the buffer; the Mat header wraps it without a copy.
+  const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8U,
+                    const_cast<unsigned char*>(bytes.data()));
+  const cv::Mat raw = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
   if (raw.empty() || raw.cols <= 0 || raw.rows <= 0) {
     return fail(path + ": cannot decode the " + header.format + " image (corrupt data)");
   }

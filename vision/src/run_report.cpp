@@ -75,7 +75,11 @@ std::optional<RunReport> read_run_log(const std::string& path, const motion::Pla
   }
   std::stringstream ss;
   ss << in.rdbuf();
-  const std::string text = ss.str();
+  return parse_run_log(ss.str(), path, plan, diag);
+}
+
+std::optional<RunReport> parse_run_log(std::string_view text, const std::string& path,
+                                       const motion::Plan& plan, config::Diagnostics& diag) {
   if (text.empty()) {
     diag.error({}, "the log is empty");
     return std::nullopt;
@@ -89,7 +93,7 @@ std::optional<RunReport> read_run_log(const std::string& path, const motion::Pla
     if (pos >= text.size()) return false;
     const std::size_t nl = text.find('\n', pos);
     const std::size_t end = nl == std::string::npos ? text.size() : nl;
-    line = std::string_view(text).substr(pos, end - pos);
+    line = text.substr(pos, end - pos);
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     pos = end + 1;
     ++line_no;

@@ -34,6 +34,8 @@ const char* to_string(CandumpError e) noexcept {
       return "timestamp out of range: over 9223372035 s (nanoseconds would overflow 64 bits)";
     case CandumpError::no_interface:
       return "expected an interface name after the timestamp";
+    case CandumpError::bad_interface:
+      return "interface name with a control or non-ASCII character";
     case CandumpError::interface_too_long:
       return "interface name longer than 15 characters";
     case CandumpError::no_frame:
@@ -95,6 +97,10 @@ CandumpParse parse_candump_line(std::string_view line, CandumpEntry& out) noexce
   const std::size_t iface_start = i;
   while (i < n && !is_space(line[i])) ++i;
   if (i - iface_start > 15) return fail(CandumpError::interface_too_long, iface_start);
+  for (std::size_t k = iface_start; k < i; ++k) {
+    const auto c = static_cast<unsigned char>(line[k]);
+    if (c < 0x21 || c > 0x7E) return fail(CandumpError::bad_interface, k);
+  }
   std::memcpy(out.iface, line.data() + iface_start, i - iface_start);
   out.iface[i - iface_start] = '\0';
   while (i < n && is_space(line[i])) ++i;

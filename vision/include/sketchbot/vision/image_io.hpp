@@ -39,4 +39,8 @@ inline constexpr std::int64_t kMaxImagePixels = 50'000'000;
 /// undecodable data; every OpenCV exception (and allocation failure) becomes such an error.
 Result<LoadedImage> load_grayscale(const std::string& path, int max_side_px = 0);
 
+/// The same from the file's bytes (`path` names it in the messages).
+Result<LoadedImage> decode_grayscale(std::span<const unsigned char> bytes, const std::string& path,
+                                     int max_side_px = 0);
+
 }  // namespace sketchbot::vision

@@ -48,6 +48,9 @@ struct RunReport {
 /// leaves the planned stroke by more than 1 mm, is refused as another plan's.
 std::optional<RunReport> read_run_log(const std::string& path, const motion::Plan& plan,
                                       config::Diagnostics& diag);
+/// The same from the log's text (`path` is what the report calls it).
+std::optional<RunReport> parse_run_log(std::string_view text, const std::string& path,
+                                       const motion::Plan& plan, config::Diagnostics& diag);
 
 /// The overlay in millimetres: the region, the planned strokes (wide, light), the executed
 /// pen-down path (thin, dark) and the executed pen-up path (dashed), one layer each.

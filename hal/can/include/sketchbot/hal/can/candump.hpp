@@ -37,6 +37,7 @@ enum class CandumpError : std::uint8_t {
   timestamp_range,  ///< seconds too large for a 64-bit count of nanoseconds
   no_interface,
   interface_too_long,
+  bad_interface,  ///< a control, NUL or non-ASCII byte in the interface name
   no_frame,
   bad_id,       ///< not 3 or 8 hex digits before '#'
   bad_data,     ///< odd digit count, a non-hex character or more than 8 bytes

@@ -1,0 +1,97 @@
+# sketchbot robot set-up: the right arm of a real NAO V6 over LoLA (docs/config-format.md, docs/nao.md).
+#
+# The right arm of a NAO V6 (NAOqi 2.8 RoboCup image), driven over LoLA's Unix socket: one
+# sensor packet every 12 ms, answered in the same cycle with Position and Stiffness for all 25
+# joints. Every joint but the arm is limp (stiffness 0) unless backend.other_joints says
+# otherwise: the robot must sit. Try it first against sketch-lola-sim (docs/nao.md).
+#
+# Where the numbers come from:
+#   MEASURED/OFFICIAL  geometry, joint limits, no-load speeds: NAO H25 documentation and the
+#                      ros-naoqi nao_description URDF (see docs/kinematics.md)
+#   DERIVED            the drawing region and table placement: computed with the exact reduced
+#                      model and the joint limits (every point of the region, and 1 cm above it,
+#                      is reachable with >= 0.079 rad to spare; x >= 0.065 m keeps it in front
+#                      of the chest). Script-free check: tests/config_test.cpp.
+#   PLACEHOLDER        PID gains, stiffness, the stiffness ramp: not measured on any robot.
+#   PLACEHOLDER        calibration: the nominal placement below, not fitted from point pairs.
+version: 1
+name: nao-v6-right-arm-lola
+
+arm:
+  model: nao_right_arm_reduced      # exact reduced 3-DOF (l1 = 106.066 mm with the δ offset)
+  geometry_m:                       # OFFICIAL
+    shoulder_offset_y: 0.098
+    shoulder_offset_z: 0.100
+    upper_arm_length: 0.105
+    elbow_offset_y: 0.015
+    lower_arm_length: 0.05595
+    hand_offset_x: 0.05775
+
+# Chain order. Limits and speeds OFFICIAL (V5 URDF; V6 uses the same joint set; the V6 values
+# are not independently verified). pid and stiffness PLACEHOLDER: NAO's servos close the
+# position loop themselves; the host PID adds a small correction (rad per rad of error) that
+# integrates away the sag under load. Measure on the robot and tune.
+joints:
+  - name: RShoulderPitch
+    limits_rad: [-2.0857, 2.0857]
+    max_speed_rad_s: 8.27
+    pid: {kp: 0.2, ki: 1.0, kd: 0.0, integral_limit: 0.05, output_limit: 0.1, derivative_cutoff_hz: 20}
+    stiffness: 0.8                  # PLACEHOLDER
+  - name: RShoulderRoll
+    limits_rad: [-1.3265, 0.3142]
+    max_speed_rad_s: 7.19
+    pid: {kp: 0.2, ki: 1.0, kd: 0.0, integral_limit: 0.05, output_limit: 0.1, derivative_cutoff_hz: 20}
+    stiffness: 0.8                  # PLACEHOLDER
+  - name: RElbowYaw
+    limits_rad: [-2.0857, 2.0857]
+    max_speed_rad_s: 8.27
+    hold_rad: 0.0                   # the reduced model is exact only at RElbowYaw = 0
+    pid: {kp: 0.2, ki: 1.0, kd: 0.0, integral_limit: 0.05, output_limit: 0.1, derivative_cutoff_hz: 20}
+    stiffness: 0.6                  # PLACEHOLDER
+  - name: RElbowRoll
+    limits_rad: [0.0349, 1.5446]
+    max_speed_rad_s: 7.19
+    pid: {kp: 0.2, ki: 1.0, kd: 0.0, integral_limit: 0.05, output_limit: 0.1, derivative_cutoff_hz: 20}
+    stiffness: 0.8                  # PLACEHOLDER
+  - name: RWristYaw
+    limits_rad: [-1.8239, 1.8239]
+    max_speed_rad_s: 24.6
+    hold_rad: 0.0                   # does not move a pen on the forearm axis
+    pid: {kp: 0.2, ki: 1.0, kd: 0.0, integral_limit: 0.05, output_limit: 0.1, derivative_cutoff_hz: 20}
+    stiffness: 0.5                  # PLACEHOLDER
+
+# Table frame: origin at a corner of the paper; x to the robot's right, y away from the robot,
+# z up. DERIVED region: 120 x 80 mm.
+table:
+  region_m: {x: [0.0, 0.12], y: [0.0, 0.08]}
+  drawing_height_m: 0.0
+  pen_up_lift_m: 0.01
+
+# p_robot = A·p_table + t (rows [a, b, c, t]). PLACEHOLDER nominal placement: the table corner at
+# torso (0.065, -0.040, -0.050) m; table x = -torso y, table y = torso x.
+calibration:
+  table_to_robot:
+    - [0.0, 1.0, 0.0, 0.065]
+    - [-1.0, 0.0, 0.0, -0.040]
+    - [0.0, 0.0, 1.0, -0.050]
+
+loop:
+  period_s: 0.012                    # the interface's own cycle; the loop runs on its ticks
+  priority: 50                      # SCHED_FIFO on the robot (needs CAP_SYS_NICE or root)
+  cpu: -1
+  lock_memory: true
+  on_permission_denied: warn
+  clock: backend                    # the interface paces the loop (measured dt per tick)
+  overrun: {fault_after: 5, window_cycles: 100}
+
+backend:
+  type: nao
+  interface: lola
+  lola_socket: /tmp/robocup         # LoLA's socket on the robot
+  stiffness_ramp_s: 1.0             # PLACEHOLDER: ramps on activate and deactivate
+  missed_packets_fault: 5           # 5 packets (60 ms) without sensor data: fault
+  connect_timeout_s: 5.0
+  other_joints: {}                  # e.g. {HeadYaw: 0.3} to hold the head; default limp
+
+tool:
+  pen_offset_m: [0.0, 0.0, 0.0]     # pen tip on the forearm axis at HandOffsetX
