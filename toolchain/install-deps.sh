@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages a kind of build needs, as listed in toolchain/debian-packages.txt.
 #
-#   toolchain/install-deps.sh [KIND...]     KIND: build vision test bench format, the cross
+#   toolchain/install-deps.sh [KIND...]     KIND: build vision test bench fuzz format, the cross
 #                                           targets nao-v5 nao-v6 aarch64, or all
 #                                           (default: build vision test)
 #

@@ -30,6 +30,12 @@ constexpr Choice<PermissionPolicy> kPolicies[] = {
     {"warn", PermissionPolicy::warn},
     {"refuse", PermissionPolicy::refuse},
 };
+constexpr Choice<SimFaultKind> kSimFaults[] = {
+    {"silent", SimFaultKind::silent},   {"stuck_encoder", SimFaultKind::stuck_encoder},
+    {"garbage", SimFaultKind::garbage}, {"nan", SimFaultKind::nan},
+    {"late", SimFaultKind::late},       {"wrong_id", SimFaultKind::wrong_id},
+    {"bus_off", SimFaultKind::bus_off}, {"encoder_offset", SimFaultKind::encoder_offset},
+};
 constexpr Choice<BackendType> kBackends[] = {
     {"loopback", BackendType::loopback},
     {"socketcan", BackendType::socketcan},
@@ -471,6 +477,7 @@ class Loader {
         if (const Node* v = m.optional("sim_substep_s")) {
           set(b.sim_substep_s, r_.number_above(*v, m.path("sim_substep_s"), 0.0, 0.01));
         }
+        if (const Node* v = m.optional("sim_faults")) read_sim_faults(*v, b.sim_faults);
         can_keys();
         break;
       case BackendType::socketcan:
@@ -547,6 +554,34 @@ class Loader {
         f->finish();
       }
       d->finish();
+    }
+  }
+
+  void read_sim_faults(const Node& list, std::vector<SimFaultConfig>& out) {
+    if (!r_.list(list, "backend.sim_faults")) return;
+    for (std::size_t i = 0; i < list.items.size(); ++i) {
+      const Node& item = *list.items[i];
+      MapReader m(r_, item, Reader::item_path("backend.sim_faults", i), item.mark);
+      if (!m.valid()) continue;
+      SimFaultConfig f;
+      f.mark = item.mark;
+      if (const Node* v = m.required("kind")) {
+        set(f.kind, r_.choice<SimFaultKind>(*v, m.path("kind"), kSimFaults));
+      }
+      if (const Node* v = m.optional("joint")) set(f.joint, r_.string(*v, m.path("joint")));
+      if (const Node* v = m.optional("after_frames")) {
+        if (auto x = r_.integer_in(*v, m.path("after_frames"), 0, 1'000'000'000)) {
+          f.after_frames = static_cast<std::uint64_t>(*x);
+        }
+      }
+      if (const Node* v = m.optional("delay_s")) {
+        set(f.delay_s, r_.number_in(*v, m.path("delay_s"), 0.0, 60.0));
+      }
+      if (const Node* v = m.optional("offset_rad")) {
+        set(f.offset_rad, r_.number_in(*v, m.path("offset_rad"), -10.0, 10.0));
+      }
+      m.finish();
+      out.push_back(std::move(f));
     }
   }
 
@@ -718,6 +753,20 @@ class Loader {
       check_actuator(cfg, j, path);
     }
     check_supervision(cfg, can);
+    for (std::size_t i = 0; i < cfg.backend.sim_faults.size(); ++i) {
+      const SimFaultConfig& f = cfg.backend.sim_faults[i];
+      const std::string path = Reader::item_path("backend.sim_faults", i);
+      const bool bus = f.kind == SimFaultKind::bus_off;
+      bool known = false;
+      for (const JointConfig& j : cfg.joints) known = known || j.name == f.joint;
+      if (bus && !f.joint.empty()) {
+        diag_.error(f.mark, path + ".joint: bus_off affects the whole bus, not one joint");
+      } else if (!bus && !known) {
+        diag_.error(f.mark, path + ".joint: " +
+                                (f.joint.empty() ? std::string("this kind needs the joint")
+                                                 : "no joint named '" + f.joint + "'"));
+      }
+    }
     // Clock modes must fit the backend.
     const bool mock = cfg.backend.type == BackendType::mock;
     const bool dcm_fake = cfg.backend.type == BackendType::nao &&

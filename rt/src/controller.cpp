@@ -238,7 +238,7 @@ bool Controller::finish(StopReason r, int joint, hal::JointCommand& cmd) noexcep
 
 bool Controller::step(double t, double dt, std::int64_t now_ns, const hal::JointState& s,
                       hal::Status status, bool stop_requested, bool overrun_fault,
-                      hal::JointCommand& cmd, LogRecord& rec) noexcept {
+                      hal::JointCommand& cmd, LogRecord& rec) noexcept SKETCHBOT_NONBLOCKING {
   rec.t_s = t;
   rec.status = status == hal::Status::ok         ? motion::LinkStatus::ok
                : status == hal::Status::degraded ? motion::LinkStatus::degraded

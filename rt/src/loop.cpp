@@ -9,6 +9,7 @@ constexpr std::int64_t kLogStallNs = 5'000'000'000;
 
 // Virtual clock only (no real-time budget): lets the log writer run.
 void wait_for_log_writer() noexcept {
+  SKETCHBOT_RT_BLOCKING_OK("the virtual clock waits for the log writer: nothing is real time");
   std::this_thread::yield();
 }
 
@@ -16,7 +17,7 @@ void wait_for_log_writer() noexcept {
 
 LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clock,
                     Controller& controller, LoopTiming& timing, core::SpscRing<LogRecord>* log,
-                    const std::atomic<bool>& stop) noexcept {
+                    const std::atomic<bool>& stop) noexcept SKETCHBOT_NONBLOCKING {
   LoopResult r;
   const hal::Pacing pacing = backend.pacing();
   if (pacing == hal::Pacing::lockstep && !clock.is_virtual()) {
@@ -70,6 +71,7 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
   for (;; ++k) {
     std::int64_t wake = 0;
     if (pacing == hal::Pacing::sleep) {
+      SKETCHBOT_RT_BLOCKING_OK("the loop's own pacing: clock_nanosleep to the next deadline");
       clock.sleep_until_ns(next);
       wake = clock.now_ns();
       timing.wake_latency.add(wake - next);

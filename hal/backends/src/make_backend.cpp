@@ -91,6 +91,52 @@ std::vector<sim::SimJoint> sim_joints(const config::RobotConfig& cfg) {
   return out;
 }
 
+std::vector<sim::Fault> sim_faults(const config::RobotConfig& cfg) {
+  std::vector<sim::Fault> out;
+  for (const config::SimFaultConfig& c : cfg.backend.sim_faults) {
+    sim::Fault f;
+    switch (c.kind) {
+      case config::SimFaultKind::silent:
+        f.kind = sim::FaultKind::silent;
+        break;
+      case config::SimFaultKind::stuck_encoder:
+        f.kind = sim::FaultKind::stuck_encoder;
+        break;
+      case config::SimFaultKind::garbage:
+        f.kind = sim::FaultKind::garbage;
+        break;
+      case config::SimFaultKind::nan:
+        f.kind = sim::FaultKind::nan;
+        break;
+      case config::SimFaultKind::late:
+        f.kind = sim::FaultKind::late;
+        break;
+      case config::SimFaultKind::wrong_id:
+        f.kind = sim::FaultKind::wrong_id;
+        break;
+      case config::SimFaultKind::bus_off:
+        f.kind = sim::FaultKind::bus_off;
+        break;
+      case config::SimFaultKind::encoder_offset:
+        f.kind = sim::FaultKind::encoder_offset;
+        break;
+    }
+    f.joint = -1;
+    for (std::size_t i = 0; i < cfg.joints.size(); ++i) {
+      if (cfg.joints[i].name == c.joint) f.joint = static_cast<int>(i);
+    }
+    f.after_frames = c.after_frames;
+    f.delay_ns = static_cast<std::int64_t>(std::llround(c.delay_s * 1e9));
+    // At the actuator: the joint's offset through its direction and gear.
+    if (f.joint >= 0) {
+      const config::JointConfig& j = cfg.joints[static_cast<std::size_t>(f.joint)];
+      f.offset_rad = j.direction * j.gear_ratio * c.offset_rad;
+    }
+    out.push_back(f);
+  }
+  return out;
+}
+
 MockOptions mock_options(const config::RobotConfig& cfg) {
   const config::MockBackendConfig& m = cfg.backend.mock;
   MockOptions o;
@@ -162,6 +208,7 @@ Result<std::unique_ptr<Backend>> make_backend(const config::RobotConfig& cfg, Cl
       o.sim_substep_s = cfg.backend.sim_substep_s;
       o.bus = cfg.backend.loopback_bus;
       o.record_candump = cfg.backend.record_candump;
+      o.faults = sim_faults(cfg);
       return std::unique_ptr<Backend>(std::make_unique<LoopbackBackend>(std::move(o), clock));
     }
     case config::BackendType::socketcan:

@@ -16,6 +16,8 @@
 #include <ctime>
 #include <vector>
 
+#include "sketchbot/core/realtime.hpp"
+
 namespace sketchbot::hal::can {
 namespace {
 
@@ -101,6 +103,7 @@ Result<> SocketCanTransport::open(const std::string& iface, std::span<const Filt
 }
 
 TxStatus SocketCanTransport::send(const Frame& f) noexcept {
+  SKETCHBOT_RT_BLOCKING_OK("the backend's own I/O: the CAN socket");
   if (fd_ < 0) return TxStatus::error;
   for (;;) {
     const ssize_t n = ::send(fd_, &f, sizeof f, MSG_DONTWAIT);
@@ -121,6 +124,7 @@ TxStatus SocketCanTransport::send(const Frame& f) noexcept {
 }
 
 RxStatus SocketCanTransport::receive(RxFrame& out, std::int64_t timeout_ns) noexcept {
+  SKETCHBOT_RT_BLOCKING_OK("the backend's own I/O: the CAN socket");
   if (fd_ < 0) return RxStatus::error;
   const std::int64_t deadline = monotonic_ns() + (timeout_ns > 0 ? timeout_ns : 0);
   for (;;) {

@@ -21,6 +21,7 @@ Result<> LoopbackBackend::configure() {
   const bool inprocess = opt_.bus == "inprocess";
   const Clock& sim_clock = inprocess ? clock_ : static_cast<const Clock&>(monotonic_);
   sim_ = std::make_unique<sim::ActuatorSimulator>(opt_.sim_joints, opt_.sim_substep_s, sim_clock);
+  for (const sim::Fault& f : opt_.faults) sim_->inject(f);
   can::Transport* host = nullptr;
   if (inprocess) {
     bus_ = std::make_unique<can::InProcessBus>(clock_, "inprocess");
@@ -54,6 +55,21 @@ Result<> LoopbackBackend::configure() {
     });
   }
   return ok();
+}
+
+BackendReport LoopbackBackend::report() const {
+  BackendReport r = mit_ ? mit_->report() : BackendReport{};
+  if (sim_) {
+    int on = 0;
+    for (std::size_t i = 0; i < sim_->joint_count(); ++i) {
+      const bool m = sim_->motor_mode(i);
+      on += m ? 1 : 0;
+      r.counters.emplace_back("sim." + opt_.sim_joints[i].name + ".motor_on", m ? 1.0 : 0.0);
+    }
+    r.lines.push_back("simulator: " + std::to_string(on) + " of " +
+                      std::to_string(sim_->joint_count()) + " actuators still in motor mode");
+  }
+  return r;
 }
 
 Result<> LoopbackBackend::activate() {

@@ -61,7 +61,7 @@ bool MockBackend::dropped_at(std::uint64_t cycle) const noexcept {
   return opt_.drop_every > 0 && cycle % opt_.drop_every == opt_.drop_every - 1;
 }
 
-Status MockBackend::read(JointState& state, const Tick& /*tick*/) noexcept {
+Status MockBackend::read(JointState& state, const Tick& /*tick*/) noexcept SKETCHBOT_NONBLOCKING {
   if (!configured_) return Status::fault;
   const std::uint64_t cycle = reads_++;
   if (opt_.hardware_pacing) {
@@ -72,6 +72,7 @@ Status MockBackend::read(JointState& state, const Tick& /*tick*/) noexcept {
     if (next_tick_ns_ < now) {
       next_tick_ns_ += (now - next_tick_ns_ + opt_.tick_ns - 1) / opt_.tick_ns * opt_.tick_ns;
     }
+    SKETCHBOT_RT_BLOCKING_OK("the simulated device's tick: the backend's own wait");
     clock_.sleep_until_ns(next_tick_ns_ + jitter());
   }
   if (opt_.read_fault_at_cycle >= 0 &&
@@ -93,11 +94,13 @@ Status MockBackend::read(JointState& state, const Tick& /*tick*/) noexcept {
   return Status::ok;
 }
 
-Status MockBackend::write(const JointCommand& command, const Tick& /*tick*/) noexcept {
+Status MockBackend::write(const JointCommand& command,
+                          const Tick& /*tick*/) noexcept SKETCHBOT_NONBLOCKING {
   if (!configured_) return Status::fault;
   const std::uint64_t cycle = writes_++;
   if (opt_.write_delay_ns > 0 && cycle >= opt_.delay_from_cycle &&
       (opt_.delay_cycles == 0 || cycle < opt_.delay_from_cycle + opt_.delay_cycles)) {
+    SKETCHBOT_RT_BLOCKING_OK("the simulated slow device I/O (write_delay_ns)");
     clock_.sleep_until_ns(clock_.now_ns() + opt_.write_delay_ns);
   }
   if (opt_.write_fault_at_cycle >= 0 &&

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <ctime>
 
+#include "sketchbot/core/realtime.hpp"
+
 namespace sketchbot::hal::nao {
 
 const char* to_string(UpdateType u) noexcept {
@@ -28,6 +30,7 @@ DcmLink* g_process_link = nullptr;
 // sem_clockwait; older C libraries (NAOqi OS 2.1's, for the NAOqi module) only the
 // CLOCK_REALTIME sem_timedwait, so the deadline is moved onto that clock.
 int wait_until(sem_t& s, std::int64_t deadline_ns) noexcept {
+  SKETCHBOT_RT_BLOCKING_OK("the backend's own wait: the DCM's tick");
 #if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 30))
   const timespec ts{static_cast<time_t>(deadline_ns / 1'000'000'000),
                     static_cast<long>(deadline_ns % 1'000'000'000)};
@@ -224,7 +227,7 @@ Status DcmBackend::next_cycle() noexcept {
   return Status::ok;
 }
 
-Status DcmBackend::read(JointState& state, const Tick& /*tick*/) noexcept {
+Status DcmBackend::read(JointState& state, const Tick& /*tick*/) noexcept SKETCHBOT_NONBLOCKING {
   if (!configured_ || !connected_ || !have_body_) return Status::fault;
   if (!wrote_since_read_) publish(last_);  // a tick without write(): the last command again
   wrote_since_read_ = false;
@@ -238,7 +241,8 @@ Status DcmBackend::read(JointState& state, const Tick& /*tick*/) noexcept {
   return s;
 }
 
-Status DcmBackend::write(const JointCommand& command, const Tick& /*tick*/) noexcept {
+Status DcmBackend::write(const JointCommand& command,
+                         const Tick& /*tick*/) noexcept SKETCHBOT_NONBLOCKING {
   if (!configured_ || !connected_) return Status::fault;
   const bool finite = arm_.compose(command, 1.0, body_, out_);
   publish(out_);

@@ -9,6 +9,8 @@
 #include <cstring>
 #include <ctime>
 
+#include "sketchbot/core/realtime.hpp"
+
 namespace sketchbot::hal::nao {
 
 LolaSocket::~LolaSocket() {
@@ -50,6 +52,7 @@ void LolaSocket::disconnect() noexcept {
 }
 
 bool LolaSocket::drain() noexcept {
+  SKETCHBOT_RT_BLOCKING_OK("the backend's own I/O: LoLA's socket");
   for (;;) {
     if (rx_len_ == rx_.size()) {
       // Eight packets queued: keep the newest whole ones' tail (everything but the oldest).
@@ -89,6 +92,7 @@ bool LolaSocket::drain() noexcept {
 }
 
 LolaSocket::Wait LolaSocket::wait_packet(Clock& clock, std::int64_t deadline_ns) noexcept {
+  SKETCHBOT_RT_BLOCKING_OK("the backend's own I/O: LoLA's socket");
   have_packet_ = false;
   for (;;) {
     if (fd_ < 0) return Wait::disconnected;
@@ -110,6 +114,7 @@ LolaSocket::Wait LolaSocket::wait_packet(Clock& clock, std::int64_t deadline_ns)
 }
 
 bool LolaSocket::flush_pending() noexcept {
+  SKETCHBOT_RT_BLOCKING_OK("the backend's own I/O: LoLA's socket");
   while (pending_len_ > 0) {
     const ssize_t n = ::send(fd_, pending_.data(), pending_len_, MSG_DONTWAIT | MSG_NOSIGNAL);
     if (n > 0) {
@@ -128,6 +133,7 @@ bool LolaSocket::flush_pending() noexcept {
 }
 
 bool LolaSocket::send(const std::uint8_t* data, std::size_t n) noexcept {
+  SKETCHBOT_RT_BLOCKING_OK("the backend's own I/O: LoLA's socket");
   if (fd_ < 0) return false;
   if (!flush_pending()) {
     if (fd_ >= 0) ++send_blocked_;  // still full: this reply is dropped, not queued

@@ -22,6 +22,8 @@ const char* to_string(FaultKind k) noexcept {
       return "wrong-id";
     case FaultKind::bus_off:
       return "bus-off";
+    case FaultKind::encoder_offset:
+      return "encoder-offset";
   }
   return "?";
 }
@@ -141,6 +143,9 @@ void ActuatorSimulator::reply(Joint& j, std::size_t index, std::int64_t now) noe
       r.position_rad = j.model.measured_position_rad() - j.zero_offset_rad;
       r.velocity_rad_s = j.model.velocity_rad_s();
     }
+    const Fault* shifted = nullptr;
+    if (active(FaultKind::encoder_offset, ji, j.frames, &shifted))
+      r.position_rad += shifted->offset_rad;
     r.torque_nm = j.enabled ? j.model.motor_torque_nm(j.law) : 0.0;
     if (active(FaultKind::nan, ji, j.frames)) {
       r.position_rad = r.velocity_rad_s = r.torque_nm = std::numeric_limits<double>::quiet_NaN();

@@ -229,6 +229,27 @@ struct NaoBackendConfig {
   int dcm_fake_delay_cycles = 1;  ///< the fake's command → motion delay
 };
 
+/// A fault the loopback backend's simulator injects (docs/reliability.md): the same kinds as
+/// sketch-sim's --fault, plus a shifted encoder.
+enum class SimFaultKind : std::uint8_t {
+  silent,          ///< the joint neither applies nor answers
+  stuck_encoder,   ///< the reported position freezes
+  garbage,         ///< unparseable replies
+  nan,             ///< the state turns NaN
+  late,            ///< replies delay_s late
+  wrong_id,        ///< replies carry another id
+  bus_off,         ///< the bus goes off (delay_s: restart after; 0 never)
+  encoder_offset,  ///< the reported position is offset_rad off (a slipped encoder)
+};
+struct SimFaultConfig {
+  SimFaultKind kind = SimFaultKind::silent;
+  std::string joint;               ///< "" for bus_off
+  std::uint64_t after_frames = 0;  ///< active once the joint (bus: the sim) received this many
+  double delay_s = 0;
+  double offset_rad = 0;
+  Mark mark;
+};
+
 struct BackendConfig {
   BackendType type = BackendType::loopback;
   /// loopback: "inprocess" for the embedded bus, or a CAN interface name (e.g. vcan0).
@@ -245,7 +266,8 @@ struct BackendConfig {
   double bitrate_bit_s = 1e6;      ///< the bus's bit rate, for the bus-load figure
   std::string record_candump;      ///< record the traffic to this candump log ("" = off)
   // loopback:
-  double sim_substep_s = 0.0005;  ///< the simulator's integration sub-step
+  double sim_substep_s = 0.0005;           ///< the simulator's integration sub-step
+  std::vector<SimFaultConfig> sim_faults;  ///< injected at configure()
   MockBackendConfig mock;
 };
 

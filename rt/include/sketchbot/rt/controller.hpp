@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "sketchbot/config/robot_config.hpp"
+#include "sketchbot/core/realtime.hpp"
 #include "sketchbot/core/result.hpp"
 #include "sketchbot/hal/backend.hpp"
 #include "sketchbot/motion/geometry.hpp"
@@ -108,7 +109,7 @@ class Controller {
   /// state's stamp is aged (0: not checked).
   bool step(double t_s, double dt_s, std::int64_t now_ns, const hal::JointState& s,
             hal::Status status, bool stop_requested, bool overrun_fault, hal::JointCommand& cmd,
-            LogRecord& rec) noexcept;
+            LogRecord& rec) noexcept SKETCHBOT_NONBLOCKING;
 
   [[nodiscard]] Phase phase() const noexcept { return phase_; }
   [[nodiscard]] StopReason reason() const noexcept { return reason_; }

@@ -17,6 +17,8 @@
 // never blocks.
 #pragma once
 
+#include "sketchbot/core/realtime.hpp"
+
 #include <atomic>
 #include <cstdint>
 
@@ -61,6 +63,6 @@ struct LoopResult {
 /// allocates nothing.
 LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clock,
                     Controller& controller, LoopTiming& timing, core::SpscRing<LogRecord>* log,
-                    const std::atomic<bool>& stop) noexcept;
+                    const std::atomic<bool>& stop) noexcept SKETCHBOT_NONBLOCKING;
 
 }  // namespace sketchbot::rt

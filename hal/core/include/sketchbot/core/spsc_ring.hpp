@@ -11,6 +11,8 @@
 #include <cstdint>
 #include <memory>
 
+#include "sketchbot/core/realtime.hpp"
+
 namespace sketchbot::core {
 
 template <class T>
@@ -27,7 +29,7 @@ class SpscRing {
   [[nodiscard]] std::size_t capacity() const noexcept { return mask_ + 1; }
 
   /// Producer side. False (and counted) when the ring is full.
-  bool push(const T& item) noexcept {
+  bool push(const T& item) noexcept SKETCHBOT_NONBLOCKING {
     if (try_push(item)) return true;
     dropped_.fetch_add(1, std::memory_order_relaxed);
     return false;
@@ -35,7 +37,7 @@ class SpscRing {
 
   /// Producer side: false when the ring is full, not counted (the caller waits and retries,
   /// or gives up with count_drop()).
-  bool try_push(const T& item) noexcept {
+  bool try_push(const T& item) noexcept SKETCHBOT_NONBLOCKING {
     const std::size_t head = head_.load(std::memory_order_relaxed);
     const std::size_t tail = tail_.load(std::memory_order_acquire);
     if (head - tail > mask_) return false;

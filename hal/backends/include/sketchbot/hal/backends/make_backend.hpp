@@ -30,6 +30,8 @@ MitBackendOptions mit_options(const config::RobotConfig& cfg);
 /// coordinates; the initial angle is sim.initial_rad, else hold_rad, else 0 clamped into the
 /// joint's limits.
 std::vector<sim::SimJoint> sim_joints(const config::RobotConfig& cfg);
+/// The loopback simulator's faults from backend.sim_faults (joint offsets at the actuator).
+std::vector<sim::Fault> sim_faults(const config::RobotConfig& cfg);
 
 /// The mock backend's options from a set-up: its mock block, the joints' names, and initial
 /// positions at hold_rad (else 0) clamped into each joint's limits.

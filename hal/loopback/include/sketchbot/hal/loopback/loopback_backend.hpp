@@ -11,6 +11,8 @@
 // else sleep (the loop's own timer).
 #pragma once
 
+#include "sketchbot/core/realtime.hpp"
+
 #include <atomic>
 #include <memory>
 #include <optional>
@@ -32,8 +34,9 @@ struct LoopbackOptions {
   MitBackendOptions mit;
   std::vector<sim::SimJoint> sim_joints;  ///< same order as mit.joints
   double sim_substep_s = 0.0005;
-  std::string bus = "inprocess";  ///< or a CAN interface name
-  std::string record_candump;     ///< "" = no traffic log
+  std::string bus = "inprocess";   ///< or a CAN interface name
+  std::string record_candump;      ///< "" = no traffic log
+  std::vector<sim::Fault> faults;  ///< injected into the simulator at configure()
 };
 
 class LoopbackBackend final : public Backend {
@@ -54,17 +57,18 @@ class LoopbackBackend final : public Backend {
 
   Result<> configure() override;
   Result<> activate() override;
-  Status read(JointState& state, const Tick& tick) noexcept override {
+  Status read(JointState& state, const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override {
     return mit_ ? mit_->read(state, tick) : Status::fault;
   }
-  Status write(const JointCommand& command, const Tick& tick) noexcept override {
+  Status write(const JointCommand& command,
+               const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override {
     return mit_ ? mit_->write(command, tick) : Status::fault;
   }
   Result<> deactivate() override;
   void close() noexcept override;
-  [[nodiscard]] BackendReport report() const override {
-    return mit_ ? mit_->report() : BackendReport{};
-  }
+  /// The MIT backend's report, plus what the simulator itself says of each joint at the end:
+  /// `sim.<joint>.motor_on` (1: still in motor mode on the actuator's side).
+  [[nodiscard]] BackendReport report() const override;
 
   /// After configure().
   [[nodiscard]] MitCanBackend& mit() noexcept { return *mit_; }

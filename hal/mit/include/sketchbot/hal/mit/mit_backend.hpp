@@ -20,6 +20,8 @@
 // are kept on the clock the backend is given (the loop's).
 #pragma once
 
+#include "sketchbot/core/realtime.hpp"
+
 #include <array>
 #include <cstdint>
 #include <string>
@@ -105,8 +107,9 @@ class MitCanBackend final : public Backend {
 
   Result<> configure() override;
   Result<> activate() override;
-  Status read(JointState& state, const Tick& tick) noexcept override;
-  Status write(const JointCommand& command, const Tick& tick) noexcept override;
+  Status read(JointState& state, const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override;
+  Status write(const JointCommand& command,
+               const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override;
   Result<> deactivate() override;
   void close() noexcept override {}
   /// The fault (describe_fault()), the bus load line, and the bus and per-joint counters.

@@ -16,6 +16,8 @@
 // real one. read()/write() are real-time safe.
 #pragma once
 
+#include "sketchbot/core/realtime.hpp"
+
 #include <array>
 #include <cstdint>
 #include <string>
@@ -61,8 +63,9 @@ class MockBackend final : public Backend {
 
   Result<> configure() override;
   Result<> activate() override;
-  Status read(JointState& state, const Tick& tick) noexcept override;
-  Status write(const JointCommand& command, const Tick& tick) noexcept override;
+  Status read(JointState& state, const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override;
+  Status write(const JointCommand& command,
+               const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override;
   Result<> deactivate() override;
   void close() noexcept override {}
   [[nodiscard]] BackendReport report() const override;

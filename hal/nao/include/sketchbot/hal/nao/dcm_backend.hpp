@@ -17,6 +17,8 @@
 // LoLA backend does. read()/write() and both hooks are real-time safe.
 #pragma once
 
+#include "sketchbot/core/realtime.hpp"
+
 #include <semaphore.h>
 
 #include <array>
@@ -59,8 +61,9 @@ class DcmBackend final : public Backend {
 
   Result<> configure() override;
   Result<> activate() override;
-  Status read(JointState& state, const Tick& tick) noexcept override;
-  Status write(const JointCommand& command, const Tick& tick) noexcept override;
+  Status read(JointState& state, const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override;
+  Status write(const JointCommand& command,
+               const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override;
   Result<> deactivate() override;
   void close() noexcept override;
   [[nodiscard]] BackendReport report() const override;

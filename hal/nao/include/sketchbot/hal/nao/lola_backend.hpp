@@ -20,6 +20,8 @@
 // read()/write() are real-time safe: no allocation, no locks, no printing.
 #pragma once
 
+#include "sketchbot/core/realtime.hpp"
+
 #include <array>
 #include <cstdint>
 #include <string>
@@ -69,8 +71,9 @@ class LolaBackend final : public Backend {
 
   Result<> configure() override;
   Result<> activate() override;
-  Status read(JointState& state, const Tick& tick) noexcept override;
-  Status write(const JointCommand& command, const Tick& tick) noexcept override;
+  Status read(JointState& state, const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override;
+  Status write(const JointCommand& command,
+               const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override;
   Result<> deactivate() override;
   void close() noexcept override;
   [[nodiscard]] BackendReport report() const override;

@@ -36,14 +36,15 @@ struct SimJoint {
 };
 
 enum class FaultKind : std::uint8_t {
-  silent,         ///< the joint neither applies nor answers anything (link lost)
-  stuck_encoder,  ///< the reported position freezes, velocity reads 0; the joint still moves
-  garbage,        ///< replies are 3 bytes of junk (an unparseable length)
-  nan,            ///< the state turns NaN; replies carry what firmware sends for NaN (zeros)
-  late,           ///< replies leave delay_ns after the command
-  wrong_id,       ///< replies carry another id in byte 0 (the joint's id XOR 0x80)
-  bus_off,        ///< an error frame (bus-off) goes out, then nothing answers until delay_ns
-                  ///< later (0: never), when a restarted error frame follows
+  silent,          ///< the joint neither applies nor answers anything (link lost)
+  stuck_encoder,   ///< the reported position freezes, velocity reads 0; the joint still moves
+  garbage,         ///< replies are 3 bytes of junk (an unparseable length)
+  nan,             ///< the state turns NaN; replies carry what firmware sends for NaN (zeros)
+  late,            ///< replies leave delay_ns after the command
+  wrong_id,        ///< replies carry another id in byte 0 (the joint's id XOR 0x80)
+  bus_off,         ///< an error frame (bus-off) goes out, then nothing answers until delay_ns
+                   ///< later (0: never), when a restarted error frame follows
+  encoder_offset,  ///< the reported position is offset_rad off the true one (a slipped encoder)
 };
 const char* to_string(FaultKind k) noexcept;
 
@@ -52,6 +53,7 @@ struct Fault {
   int joint = -1;                  ///< index; bus_off affects the whole bus (joint ignored)
   std::uint64_t after_frames = 0;  ///< active once the joint (bus: the sim) has received this many
   std::int64_t delay_ns = 0;       ///< late: reply delay; bus_off: restart after
+  double offset_rad = 0;           ///< encoder_offset: at the actuator
 };
 
 struct SimCounters {

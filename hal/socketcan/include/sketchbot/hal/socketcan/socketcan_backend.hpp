@@ -2,6 +2,8 @@
 // interface, optionally recorded to a candump log, carrying an MitCanBackend.
 #pragma once
 
+#include "sketchbot/core/realtime.hpp"
+
 #include <memory>
 #include <string>
 
@@ -30,10 +32,11 @@ class SocketCanBackend final : public Backend {
   Result<> activate() override {
     return mit_ ? mit_->activate() : fail("socketcan: activate() before configure()");
   }
-  Status read(JointState& state, const Tick& tick) noexcept override {
+  Status read(JointState& state, const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override {
     return mit_ ? mit_->read(state, tick) : Status::fault;
   }
-  Status write(const JointCommand& command, const Tick& tick) noexcept override {
+  Status write(const JointCommand& command,
+               const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override {
     return mit_ ? mit_->write(command, tick) : Status::fault;
   }
   Result<> deactivate() override { return mit_ ? mit_->deactivate() : ok(); }
