@@ -346,15 +346,22 @@ TEST(MitBackend, TheShippedLoopbackConfigBuildsAndRuns) {
   // The same figures through the interface, as sketchd reports them.
   const BackendReport report = backend->report();
   CHECK(report.fault.empty());
-  LONGS_EQUAL(1, report.lines.size());
+  LONGS_EQUAL(2, report.lines.size());
   STRCMP_CONTAINS("bus: load mean ", report.lines[0].c_str());
   STRCMP_CONTAINS("of 1000 kbit/s", report.lines[0].c_str());
+  STRCMP_EQUAL("simulator: 5 of 5 actuators still in motor mode", report.lines[1].c_str());
   bool has_replies = false;
   for (const auto& [key, value] : report.counters) {
     if (key == "RShoulderPitch.replies") has_replies = value >= 100;
   }
   CHECK(has_replies);
   CHECK(backend->deactivate().ok());
+  // After deactivate, the simulator's side says every motor is off.
+  const BackendReport after = backend->report();
+  STRCMP_EQUAL("simulator: 0 of 5 actuators still in motor mode", after.lines[1].c_str());
+  for (const auto& [key, value] : after.counters) {
+    if (key.ends_with(".motor_on")) DOUBLES_EQUAL(0, value, 0);
+  }
   backend->close();
 }
 
