@@ -53,6 +53,8 @@ sketchbot_test(
   DEPS sketchbot::kinematics sketchbot::motion)
 sketchbot_test(NAME sketchd_process SOURCES rt/sketchd_process_test.cpp rt/sketchd_cli_test.cpp
                DEPS sketchbot_sketchd_cli NEEDS sketchd)
+sketchbot_test(NAME fault_matrix SOURCES rt/fault_matrix_test.cpp
+               DEPS sketchbot::rt sketchbot::hal_backends NEEDS sketchd TIMEOUT 300)
 sketchbot_test(NAME motion SOURCES rt/plan_test.cpp rt/timed_path_test.cpp rt/log_format_test.cpp
                DEPS sketchbot::motion)
 sketchbot_test(

@@ -225,6 +225,7 @@ bool Controller::finish(StopReason r, int joint, hal::JointCommand& cmd) noexcep
   if (reason_ == StopReason::none || reason_ == StopReason::done) reason_ = r;
   if (fault_joint_ < 0) fault_joint_ = joint;
   phase_ = Phase::finished;
+  finished_now_ = true;
   // Effort backends: no effort until the caller deactivates. Position backends (NAO): held at
   // the reference at the joint's stiffness, which the backend's deactivate() ramps to 0; a
   // sudden 0 here would drop the arm before that ramp could start.
@@ -239,6 +240,32 @@ bool Controller::finish(StopReason r, int joint, hal::JointCommand& cmd) noexcep
 bool Controller::step(double t, double dt, std::int64_t now_ns, const hal::JointState& s,
                       hal::Status status, bool stop_requested, bool overrun_fault,
                       hal::JointCommand& cmd, LogRecord& rec) noexcept SKETCHBOT_NONBLOCKING {
+  finished_now_ = false;
+  const bool more = cycle(t, dt, now_ns, s, status, stop_requested, overrun_fault, cmd, rec);
+  if (finished_now_) {
+    // The finishing cycle's log row says so, with what was commanded: held at the reference
+    // (position backends) or no effort (effort backends).
+    rec.phase = Phase::finished;
+    rec.stroke = -1;
+    rec.pen_down = 0;
+    bool finite = true;
+    for (std::size_t i = 0; i < n_; ++i) {
+      rec.q_ref[i] = ref_[i];
+      rec.effort[i] = 0;
+      finite = finite && std::isfinite(rec.q[i]);
+    }
+    const Vector3d pm = finite ? table_of(rec.q) : ref_table_;
+    for (int k = 0; k < 3; ++k) {
+      rec.p_ref_m[static_cast<std::size_t>(k)] = ref_table_[k];
+      rec.p_meas_m[static_cast<std::size_t>(k)] = pm[k];
+    }
+  }
+  return more;
+}
+
+bool Controller::cycle(double t, double dt, std::int64_t now_ns, const hal::JointState& s,
+                       hal::Status status, bool stop_requested, bool overrun_fault,
+                       hal::JointCommand& cmd, LogRecord& rec) noexcept {
   rec.t_s = t;
   rec.status = status == hal::Status::ok         ? motion::LinkStatus::ok
                : status == hal::Status::degraded ? motion::LinkStatus::degraded

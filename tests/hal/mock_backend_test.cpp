@@ -57,9 +57,11 @@ TEST(MockBackend, IsWhereItWasLastCommanded) {
   CHECK(!m.active());
   const BackendReport r = m.report();
   CHECK(r.fault.empty());
-  LONGS_EQUAL(3, r.counters.size());
+  LONGS_EQUAL(4, r.counters.size());
   STRCMP_EQUAL("reads", r.counters[0].first.c_str());
   DOUBLES_EQUAL(2, r.counters[0].second, 0);
+  STRCMP_EQUAL("mock.energised", r.counters[3].first.c_str());
+  DOUBLES_EQUAL(0, r.counters[3].second, 0);
 }
 
 TEST(MockBackend, PacingFollowsTheClockUnlessHardwarePaced) {

@@ -123,7 +123,9 @@ BackendReport MockBackend::report() const {
   if (fault_ != nullptr) r.fault = std::string("mock: ") + fault_;
   r.counters = {{"reads", static_cast<double>(reads_)},
                 {"writes", static_cast<double>(writes_)},
-                {"dropped_replies", static_cast<double>(dropped_)}};
+                {"dropped_replies", static_cast<double>(dropped_)},
+                // The mock's own side: still energised (activated and not deactivated)?
+                {"mock.energised", active_ ? 1.0 : 0.0}};
   return r;
 }
 

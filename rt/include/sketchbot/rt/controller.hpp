@@ -125,6 +125,10 @@ class Controller {
   // escalates it to finish at once.
   bool begin_stop(StopReason r, int joint, double t) noexcept;
   bool finish(StopReason r, int joint, hal::JointCommand& cmd) noexcept;
+  // step() without the finishing row's log fields.
+  bool cycle(double t_s, double dt_s, std::int64_t now_ns, const hal::JointState& s,
+             hal::Status status, bool stop_requested, bool overrun_fault, hal::JointCommand& cmd,
+             LogRecord& rec) noexcept;
   // Joint-space move q0 → q1 over T: cosine profile.
   void joint_move(const std::array<double, hal::kMaxJoints>& q0,
                   const std::array<double, hal::kMaxJoints>& q1, double T, double tau,
@@ -166,7 +170,9 @@ class Controller {
   double stop_t0_ = 0;
   Eigen::Vector3d stop_from_ = Eigen::Vector3d::Zero();
   bool stop_lifts_ = false;
-  bool anchored_ = false;  ///< the first step re-anchors the approach at what it measures
+  bool anchored_ = false;
+  bool finished_now_ = false;  ///< this step finished (its log row says so)  ///< the first step
+                               ///< re-anchors the approach at what it measures
 };
 
 }  // namespace sketchbot::rt

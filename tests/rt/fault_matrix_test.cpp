@@ -1,0 +1,359 @@
+// The fault matrix (docs/reliability.md): each fault injected through a simulator's own fault
+// options into the real sketchd process, and four things checked of every run:
+//   1. the exit code;
+//   2. the safe state within a bounded number of cycles (from the fault's onset to its
+//      detection, and from the detection to the last cycle);
+//   3. stiffness off as the simulator itself reports it (the loopback simulator's per-joint
+//      motor mode, the mock's own energised flag), not as the test would set it;
+//   4. a log with every cycle up to the end: cycle numbers 0..n-1 without a gap, as many rows
+//      as the stats count, and the last row finished.
+// LoLA's disconnect and silence run against sketch-lola-sim in nao_process_test.cpp; an IK
+// failure mid-path cannot pass sketchd's preflight, so it runs through the loop here.
+#include <CppUTest/TestHarness.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "rt/controller_fixtures.hpp"
+#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/loopback/loopback_backend.hpp"
+#include "sketchbot/motion/log_format.hpp"
+#include "sketchbot/rt/loop.hpp"
+#include "support/process.hpp"
+
+using namespace sketchbot;
+using namespace sketchbot::test;
+
+namespace {
+
+struct Row {
+  std::uint64_t cycle = 0;
+  motion::Phase phase = motion::Phase::approach;
+  motion::LinkStatus status = motion::LinkStatus::ok;
+};
+
+struct Outcome {
+  ProcessResult p;
+  std::string stats;
+  std::vector<Row> rows;
+  bool has_log = false;
+};
+
+// The number after "key": in the stats JSON; NaN when absent.
+double stat(const std::string& json, const std::string& key) {
+  const std::string k = "\"" + key + "\": ";
+  const auto at = json.find(k);
+  if (at == std::string::npos) return std::nan("");
+  return std::strtod(json.c_str() + at + k.size(), nullptr);
+}
+
+// loopback.yaml with its backend block replaced.
+std::string config_with_backend(const std::string& dir, const std::string& backend_yaml) {
+  std::string text = read_file(source("config/loopback.yaml"));
+  const auto from = text.find("\nbackend:");
+  const auto to = text.find("\ntool:");
+  text.replace(from, to - from, "\nbackend:\n" + backend_yaml);
+  const std::string path = dir + "/robot.yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string loopback_with_fault(const std::string& dir, const std::string& fault) {
+  return config_with_backend(dir,
+                             "  type: loopback\n  bus: inprocess\n  silent_cycles: 5\n"
+                             "  reply_timeout_s: 0.0015\n  sim_faults:\n    - " +
+                                 fault + "\n");
+}
+
+Outcome run_sketchd(const std::string& dir, const std::string& cfg, std::vector<std::string> extra,
+                    const std::string& plan = source("examples/plans/house.yaml"),
+                    const std::string& signal_after_s = "") {
+  std::vector<std::string> args = {"--config",       cfg,       "--plan",       plan, "--log",
+                                   dir + "/log.csv", "--stats", dir + "/s.json"};
+  for (auto& e : extra) args.push_back(e);
+  Outcome o;
+  if (signal_after_s.empty()) {
+    o.p = run_process(bin("sketchd"), args);
+  } else {
+    std::vector<std::string> t = {"--preserve-status", "-s", "TERM", signal_after_s};
+    for (const std::string& w : target_command(bin("sketchd"))) t.push_back(w);
+    for (auto& a : args) t.push_back(a);
+    o.p = run_process("/usr/bin/timeout", t);
+  }
+  if (std::filesystem::exists(dir + "/s.json")) o.stats = read_file(dir + "/s.json");
+  o.has_log = std::filesystem::exists(dir + "/log.csv");
+  if (!o.has_log) return o;
+  std::istringstream in(read_file(dir + "/log.csv"));
+  std::string line;
+  std::getline(in, line);
+  config::Diagnostics d("log.csv");
+  motion::LogLayout layout;
+  if (!motion::parse_log_header(line, layout, d)) FAIL(d.format_all().c_str());
+  int n = 1;
+  while (std::getline(in, line)) {
+    motion::LogRecord r;
+    if (!motion::parse_log_row(layout, line, ++n, r, d)) FAIL(d.format_all().c_str());
+    o.rows.push_back({r.cycle, r.phase, r.status});
+  }
+  return o;
+}
+
+// 4. Every cycle logged, as many as the stats count, ending finished.
+void check_log_complete(const Outcome& o) {
+  CHECK_TEXT(o.has_log, o.p.err.c_str());
+  CHECK(!o.rows.empty());
+  for (std::size_t i = 0; i < o.rows.size(); ++i) {
+    if (o.rows[i].cycle != i) FAIL(("log gap at row " + std::to_string(i)).c_str());
+  }
+  DOUBLES_EQUAL(static_cast<double>(o.rows.size()), stat(o.stats, "cycles"), 0);
+  DOUBLES_EQUAL(0, stat(o.stats, "log_dropped"), 0);
+  CHECK(o.rows.back().phase == motion::Phase::finished);
+}
+
+// The first cycle at or after `from` that shows the supervisor acting: a stop phase, or the
+// backend's status other than ok.
+std::uint64_t detection(const Outcome& o, std::uint64_t from) {
+  for (const Row& r : o.rows) {
+    if (r.cycle < from) continue;
+    if (r.status != motion::LinkStatus::ok || r.phase == motion::Phase::stop_lift ||
+        r.phase == motion::Phase::stop_hold || r.phase == motion::Phase::finished)
+      return r.cycle;
+  }
+  FAIL("the fault was never acted on");
+  return 0;
+}
+
+// 2. Detected within `detect` cycles of the onset, safe (finished) within `settle` more.
+void check_bounded(const Outcome& o, std::uint64_t onset, std::uint64_t detect,
+                   std::uint64_t settle) {
+  const std::uint64_t d = detection(o, onset > 3 ? onset - 3 : 0);
+  const std::uint64_t end = o.rows.back().cycle;
+  CHECK_TEXT(d <= onset + detect,
+             ("detected at " + std::to_string(d) + ", onset " + std::to_string(onset)).c_str());
+  CHECK_TEXT(end - d <= settle,
+             ("safe " + std::to_string(end - d) + " cycles after detection").c_str());
+}
+
+// 3. The simulator's side: every actuator out of motor mode, except `still_on` (a joint that
+// can no longer hear the command).
+void check_motors_off(const Outcome& o, const std::string& still_on = "") {
+  for (const char* j :
+       {"RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw"}) {
+    const double on = stat(o.stats, std::string("sim.") + j + ".motor_on");
+    CHECK_TEXT(!std::isnan(on), o.stats.c_str());
+    DOUBLES_EQUAL_TEXT(j == still_on ? 1.0 : 0.0, on, 0, j);
+  }
+}
+
+}  // namespace
+
+TEST_GROUP(FaultMatrix) {
+  std::string dir;
+  void setup() override {
+    dir = temp_dir("faults");
+  }
+  void teardown() override {
+    std::filesystem::remove_all(dir);
+  }
+};
+
+// Loopback faults start at a joint's Nth frame: activate sends one, then one command a cycle,
+// so frame N arrives in cycle N - 2 (the onsets below).
+
+TEST(FaultMatrix, SilentJoint) {
+  const Outcome o = run_sketchd(
+      dir, loopback_with_fault(dir, "{kind: silent, joint: RElbowRoll, after_frames: 1202}"),
+      {"--clock", "virtual"});
+  // Feedback timeout after 3 degraded cycles, at once; the silent actuator cannot confirm it
+  // left motor mode: exit 11, and the simulator says so too.
+  LONGS_EQUAL_TEXT(11, o.p.exit_code, o.p.err.c_str());
+  STRCMP_CONTAINS("sketchd: stopped: feedback timeout (RElbowRoll)", o.p.err.c_str());
+  check_bounded(o, 1200, 2, 3);
+  check_motors_off(o, "RElbowRoll");
+  check_log_complete(o);
+}
+
+TEST(FaultMatrix, StuckEncoder) {
+  const Outcome o = run_sketchd(
+      dir, loopback_with_fault(dir, "{kind: stuck_encoder, joint: RElbowRoll, after_frames: 1202}"),
+      {"--clock", "virtual"});
+  LONGS_EQUAL_TEXT(8, o.p.exit_code, o.p.err.c_str());
+  STRCMP_CONTAINS("tracking error (RElbowRoll)", o.p.err.c_str());
+  // The error grows with the reference's motion (0.15 rad must build up): detected within
+  // 3 s, then the controlled stop (lift 0.5 s + hold 0.5 s).
+  check_bounded(o, 1200, 300, 102);
+  check_motors_off(o);
+  check_log_complete(o);
+}
+
+TEST(FaultMatrix, NanReply) {
+  const Outcome o = run_sketchd(
+      dir, loopback_with_fault(dir, "{kind: nan, joint: RElbowYaw, after_frames: 1202}"),
+      {"--clock", "virtual"});
+  // The firmware sends zeros for NaN: a saturated reply, the backend's fault, at once.
+  LONGS_EQUAL_TEXT(4, o.p.exit_code, o.p.err.c_str());
+  STRCMP_CONTAINS("RElbowYaw", o.p.out.c_str());
+  check_bounded(o, 1200, 2, 1);
+  check_motors_off(o);
+  check_log_complete(o);
+}
+
+TEST(FaultMatrix, LateReplies) {
+  const Outcome o =
+      run_sketchd(dir,
+                  loopback_with_fault(
+                      dir, "{kind: late, joint: RShoulderRoll, after_frames: 1202, delay_s: 0.02}"),
+                  {"--clock", "virtual"});
+  // Every reply misses its slot: degraded, and the feedback timeout after 3 cycles. Its late
+  // answer to 'exit motor mode' misses deactivate's window too: the simulator's actuator is off,
+  // but the host could not confirm it (exit 11).
+  LONGS_EQUAL_TEXT(11, o.p.exit_code, o.p.err.c_str());
+  STRCMP_CONTAINS("sketchd: stopped: feedback timeout (RShoulderRoll)", o.p.err.c_str());
+  DOUBLES_EQUAL(5, stat(o.stats, "exit_code"), 11 - 5);
+  check_bounded(o, 1200, 2, 3);
+  check_motors_off(o);
+  check_log_complete(o);
+}
+
+TEST(FaultMatrix, BusOff) {
+  const Outcome o = run_sketchd(
+      dir, loopback_with_fault(dir, "{kind: bus_off, after_frames: 6000}"), {"--clock", "virtual"});
+  // The controller leaves the bus and does not come back: the backend's fault at once, and no
+  // actuator hears 'exit motor mode' (exit 11: the simulator's actuators stay in motor mode; on
+  // real actuators their CAN timeout has to take over).
+  LONGS_EQUAL_TEXT(11, o.p.exit_code, o.p.err.c_str());
+  STRCMP_CONTAINS("bus-off", o.p.out.c_str());
+  STRCMP_CONTAINS("backend fault", o.p.err.c_str());
+  // The simulator counts the frames it receives, 5 commands a cycle: 6000 is cycle 1198.
+  check_bounded(o, 1198, 2, 1);
+  for (const char* j : {"RShoulderPitch", "RElbowRoll"}) {
+    DOUBLES_EQUAL(1.0, stat(o.stats, std::string("sim.") + j + ".motor_on"), 0);
+  }
+  check_log_complete(o);
+}
+
+TEST(FaultMatrix, GarbageFrames) {
+  const Outcome o = run_sketchd(
+      dir, loopback_with_fault(dir, "{kind: garbage, joint: RWristYaw, after_frames: 1202}"),
+      {"--clock", "virtual"});
+  // Unparseable replies are counted and dropped: the joint has no reply, degraded, the
+  // feedback timeout names it. Its actuator still takes 'exit motor mode' (the simulator says
+  // it is off), but its answer is garbage too: unconfirmed, exit 11.
+  LONGS_EQUAL_TEXT(11, o.p.exit_code, o.p.err.c_str());
+  STRCMP_CONTAINS("sketchd: stopped: feedback timeout (RWristYaw)", o.p.err.c_str());
+  check_bounded(o, 1200, 2, 3);
+  check_motors_off(o);
+  check_log_complete(o);
+}
+
+TEST(FaultMatrix, JointLimitBreach) {
+  // A slipped encoder reports the elbow 3 rad off: beyond its limit at once.
+  const Outcome o = run_sketchd(
+      dir,
+      loopback_with_fault(
+          dir, "{kind: encoder_offset, joint: RElbowRoll, after_frames: 1202, offset_rad: 3.0}"),
+      {"--clock", "virtual"});
+  LONGS_EQUAL_TEXT(7, o.p.exit_code, o.p.err.c_str());
+  STRCMP_CONTAINS("joint limit (RElbowRoll)", o.p.err.c_str());
+  check_bounded(o, 1200, 2, 102);
+  check_motors_off(o);
+  check_log_complete(o);
+}
+
+TEST(FaultMatrix, SigtermMidStroke) {
+  const Outcome o = run_sketchd(dir, source("config/loopback.yaml"), {"--clock", "real"},
+                                source("examples/plans/house.yaml"), "3");
+  LONGS_EQUAL_TEXT(3, o.p.exit_code, o.p.err.c_str());
+  // The signal came at about 3 s (300 cycles): lift, hold, finish.
+  check_bounded(o, 280, 40, 102);
+  check_motors_off(o);
+  check_log_complete(o);
+}
+
+TEST(FaultMatrix, OverrunBurst) {
+  const Outcome o = run_sketchd(
+      dir,
+      config_with_backend(dir,
+                          "  type: mock\n  mock: {write_delay_s: 0.03, delay_from_cycle: "
+                          "200, delay_cycles: 40}\n"),
+      {"--clock", "real"});
+  // Each slow cycle misses slots; the bucket (fault_after 5 in 100) trips within a few.
+  LONGS_EQUAL_TEXT(9, o.p.exit_code, o.p.err.c_str());
+  check_bounded(o, 200, 8, 102);
+  DOUBLES_EQUAL(0, stat(o.stats, "mock.energised"), 0);
+  check_log_complete(o);
+}
+
+TEST(FaultMatrix, FailingWrite) {
+  const Outcome o = run_sketchd(
+      dir, config_with_backend(dir, "  type: mock\n  mock: {write_fault_at_cycle: 300}\n"),
+      {"--clock", "virtual"});
+  LONGS_EQUAL_TEXT(4, o.p.exit_code, o.p.err.c_str());
+  STRCMP_CONTAINS("write fault injected", o.p.out.c_str());
+  // Write 300 failed; cycle 301 acted on it.
+  check_bounded(o, 300, 1, 1);
+  DOUBLES_EQUAL(0, stat(o.stats, "mock.energised"), 0);
+  check_log_complete(o);
+}
+
+TEST(FaultMatrix, APlanPointOutOfReachMovesNothing) {
+  const std::string plan = dir + "/far.yaml";
+  std::ofstream(plan) << "version: 1\nunits: m\nframe: table\nstrokes:\n"
+                         "  - points: [[0.02, 0.02], [0.9, 0.02]]\n";
+  const Outcome o = run_sketchd(dir, source("config/loopback.yaml"), {"--clock", "virtual"}, plan);
+  // The preflight refuses before the backend exists: nothing was energised, nothing written.
+  LONGS_EQUAL(1, o.p.exit_code);
+  STRCMP_CONTAINS("preflight failed", o.p.err.c_str());
+  STRCMP_CONTAINS("far.yaml:5:", o.p.err.c_str());
+  CHECK(!o.has_log);
+  CHECK(o.stats.empty());
+}
+
+TEST(FaultMatrix, AnIkFailureMidPathStopsUnderControl) {
+  // The preflight refuses any plan whose path leaves the reachable space, so through sketchd
+  // this cannot happen. Here the path is built without it and run by the real loop on the
+  // loopback backend: the point out of reach is an IK failure, a controlled stop, exit 10.
+  config::RobotConfig cfg = loopback_config();
+  const motion::PathGeometry g = *motion::path_geometry(cfg);
+  // A square, a stroke that runs out to 0.9 m and back, the square again.
+  motion::Plan plan = test::squares(1);
+  const motion::Stroke square = plan.strokes.front();
+  motion::Stroke far = square;
+  far.closed = false;
+  far.points_m = {{0.05, 0.05}, {0.9, 0.05}, {0.05, 0.06}};
+  plan.strokes.push_back(far);
+  plan.strokes.push_back(square);
+  const motion::TimedPath path = *motion::TimedPath::build(plan, cfg.motion, g);
+  hal::VirtualClock clock;
+  auto backend = *hal::make_backend(cfg, clock);
+  CHECK(backend->configure().ok());
+  CHECK(backend->activate().ok());
+  hal::JointState s;
+  (void)backend->read(s, {});
+  const rt::ControllerModel model = controller_model(cfg);
+  rt::Controller ctl(model, g, path, backend->command_interface());
+  CHECK(ctl.start(s).ok());
+  core::SpscRing<motion::LogRecord> ring(1 << 15);
+  rt::LoopTiming timing;
+  std::atomic<bool> stop{false};
+  const rt::LoopResult r = rt::run_loop({}, *backend, clock, ctl, timing, &ring, stop);
+  CHECK(ctl.reason() == rt::StopReason::ik_failure);
+  LONGS_EQUAL(10, rt::exit_code(ctl.reason()));
+  CHECK(backend->deactivate().ok());
+  auto& sim = static_cast<hal::LoopbackBackend&>(*backend).simulator();
+  for (std::size_t i = 0; i < sim.joint_count(); ++i) CHECK(!sim.motor_mode(i));
+  motion::LogRecord rec;
+  std::uint64_t n = 0, stop_rows = 0;
+  while (ring.pop(rec)) {
+    LONGS_EQUAL(n, rec.cycle);
+    ++n;
+    if (rec.phase == motion::Phase::stop_lift || rec.phase == motion::Phase::stop_hold) ++stop_rows;
+  }
+  LONGS_EQUAL(r.cycles, n);
+  CHECK(stop_rows > 0 && stop_rows <= 102);
+}
