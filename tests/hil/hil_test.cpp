@@ -25,6 +25,7 @@
 #include "sketchbot/hal/can/socketcan_transport.hpp"
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
 #include "sketchbot/hal/socketcan/socketcan_backend.hpp"
+#include "support/alloc_counter.hpp"
 #include "support/process.hpp"
 
 using namespace sketchbot;
@@ -239,7 +240,14 @@ TEST(HilBackend, TracksAgainstSketchSimAndCandumpSeesTheSameFrames) {
   JointState state;
   int degraded = 0;
   auto& mit = static_cast<SocketCanBackend&>(*be).mit();
-  const Status status = drive(*be, 0.4, 300, 4, state, &degraded);
+  // The SocketCAN backend's read/write on a real bus, with the recorder's writer thread
+  // running: not one allocation (any thread of this process counts).
+  Status status = Status::ok;
+  {
+    test::AllocationCounter counter;
+    status = drive(*be, 0.4, 300, 4, state, &degraded);
+    LONGS_EQUAL(0, counter.count());
+  }
   CHECK_TEXT(status != Status::fault, mit.describe_fault().c_str());
   for (std::size_t i = 0; i < 3; ++i) DOUBLES_EQUAL(0.4, state.position_rad[i], 0.01);
   CHECK(degraded < 5);

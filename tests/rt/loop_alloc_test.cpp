@@ -1,9 +1,15 @@
 // The loop body — backend read, controller step (path sample, 3 IK, PID, supervisor), backend
 // write, stats, log push — never touches the heap over more than 10,000 cycles: on the loopback
-// backend (lock-step), and on the mock backend both lock-step and hardware-paced.
+// backend (lock-step), and on the mock backend both lock-step and hardware-paced. And on every
+// other path through it: a mid-stroke controlled stop, injected faults (a controlled stop, one
+// that finishes at once, one that escalates during the stop), a log ring that fills on the real
+// clock, the real clock's sleep, the candump recorder with its writer thread. The counter counts
+// every thread (the log and recorder writers too).
 #include <CppUTest/TestHarness.h>
 
 #include <atomic>
+#include <filesystem>
+#include <thread>
 
 #include "rt/controller_fixtures.hpp"
 #include "sketchbot/hal/backends/make_backend.hpp"
@@ -11,6 +17,7 @@
 #include "sketchbot/rt/controller.hpp"
 #include "sketchbot/rt/loop.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/process.hpp"
 
 using namespace sketchbot;
 using namespace sketchbot::motion;
@@ -45,9 +52,160 @@ void run_counted(const config::RobotConfig& cfg, hal::Backend& backend, hal::Clo
   CHECK(backend.deactivate().ok());
 }
 
+// One counted run of `plan` with a ring of `ring_slots`; returns the controller's stop reason.
+struct Counted {
+  LoopResult result;
+  StopReason reason = StopReason::none;
+};
+Counted run_counted_with(const config::RobotConfig& cfg, hal::Backend& backend, hal::Clock& clock,
+                         const Plan& plan, LoopOptions o, std::size_t ring_slots,
+                         bool drain_in_thread) {
+  const PathGeometry g = *path_geometry(cfg);
+  const TimedPath path = *TimedPath::build(plan, cfg.motion, g);
+  const ControllerModel model = test::controller_model(cfg);
+  CHECK(backend.configure().ok() && backend.activate().ok());
+  hal::JointState s;
+  CHECK(backend.read(s, {}) != hal::Status::fault);
+  Controller ctl(model, g, path, backend.command_interface());
+  CHECK(ctl.start(s).ok());
+  core::SpscRing<LogRecord> ring(ring_slots);
+  LoopTiming timing;
+  std::atomic<bool> stop{false}, done{false};
+  Counted c;
+  {
+    // The consumer is started before counting (a thread's creation allocates).
+    std::thread consumer;
+    if (drain_in_thread) {
+      consumer = std::thread([&] {
+        LogRecord rec;
+        while (!done.load()) {
+          while (ring.pop(rec)) {
+          }
+          std::this_thread::yield();
+        }
+      });
+    }
+    {
+      test::AllocationCounter counter;
+      c.result = run_loop(o, backend, clock, ctl, timing, &ring, stop);
+      LONGS_EQUAL(0, counter.count());
+    }
+    done = true;
+    if (consumer.joinable()) consumer.join();
+  }
+  c.reason = ctl.reason();
+  (void)backend.deactivate();
+  return c;
+}
+
 }  // namespace
 
 TEST_GROUP(LoopAllocations){};
+
+TEST(LoopAllocations, AMidStrokeControlledStopAllocatesNothing) {
+  config::RobotConfig cfg = test::loopback_config();
+  hal::VirtualClock clock;
+  auto backend = *hal::make_backend(cfg, clock);
+  LoopOptions o;
+  o.max_cycles = 2500;  // mid-drawing: pen up, hold, finish
+  const Counted c = run_counted_with(cfg, *backend, clock, test::squares(24), o, 1 << 15, false);
+  CHECK(c.result.hit_cycle_limit);
+  CHECK(c.result.cycles > 2500 && c.result.cycles < 2700);
+}
+
+TEST(LoopAllocations, InjectedFaultsAllocateNothingOnTheirWayToTheSafeState) {
+  struct Case {
+    config::SimFaultConfig fault;
+    StopReason reason;
+  };
+  auto fault = [](config::SimFaultKind k, const char* joint, double offset = 0) {
+    config::SimFaultConfig f;
+    f.kind = k;
+    f.joint = joint;
+    f.after_frames = 1500;
+    f.offset_rad = offset;
+    return f;
+  };
+  const Case cases[] = {
+      // a controlled stop (tracking), a finish at once (the backend's saturated-reply fault),
+      // a feedback timeout, and a joint-limit stop
+      {fault(config::SimFaultKind::stuck_encoder, "RElbowRoll"), StopReason::tracking_error},
+      {fault(config::SimFaultKind::nan, "RElbowYaw"), StopReason::backend_fault},
+      {fault(config::SimFaultKind::garbage, "RWristYaw"), StopReason::feedback_timeout},
+      {fault(config::SimFaultKind::encoder_offset, "RElbowRoll", 3.0), StopReason::joint_limit},
+  };
+  for (const Case& k : cases) {
+    config::RobotConfig cfg = test::loopback_config();
+    cfg.backend.sim_faults = {k.fault};
+    hal::VirtualClock clock;
+    auto backend = *hal::make_backend(cfg, clock);
+    const Counted c = run_counted_with(cfg, *backend, clock, test::squares(24), {}, 1 << 15, false);
+    CHECK_TEXT(c.reason == k.reason, to_string(c.reason));
+  }
+}
+
+TEST(LoopAllocations, ANewFaultDuringTheStopEscalatesWithoutAllocating) {
+  // The stop for --cycles starts at 1500; a slipped encoder at ~1520 trips the joint limit in
+  // it: limp at once.
+  config::RobotConfig cfg = test::loopback_config();
+  config::SimFaultConfig f;
+  f.kind = config::SimFaultKind::encoder_offset;
+  f.joint = "RElbowRoll";
+  f.after_frames = 1522;
+  f.offset_rad = 3.0;
+  cfg.backend.sim_faults = {f};
+  hal::VirtualClock clock;
+  auto backend = *hal::make_backend(cfg, clock);
+  LoopOptions o;
+  o.max_cycles = 1500;
+  const Counted c = run_counted_with(cfg, *backend, clock, test::squares(24), o, 1 << 15, false);
+  CHECK(c.reason == StopReason::joint_limit);
+  CHECK(c.result.cycles < 1500 + 40);
+}
+
+TEST(LoopAllocations, TheRealClockSleepAndAFullRingAllocateNothing) {
+  // The real clock (clock_nanosleep to each deadline) at 2 ms, and a 16-record ring nobody
+  // drains: the loop drops and counts, without allocating.
+  config::RobotConfig cfg = test::loopback_config();
+  cfg.safety.stop_lift_s = 0.05;
+  cfg.safety.stop_hold_s = 0.05;
+  hal::MonotonicClock clock;
+  hal::MockBackend backend(hal::mock_options(cfg), clock);
+  CHECK(backend.pacing() == hal::Pacing::sleep);
+  LoopOptions o;
+  o.period_ns = 2'000'000;
+  o.max_cycles = 400;
+  o.overrun_fault_after = 1000000;
+  o.overrun_window_cycles = 1000000;
+  const Counted c = run_counted_with(cfg, backend, clock, test::squares(4), o, 16, false);
+  CHECK(c.result.cycles > 400);
+  LONGS_EQUAL(c.result.cycles - 16, c.result.log_dropped);
+}
+
+TEST(LoopAllocations, TheVirtualClocksBackPressureAllocatesNothing) {
+  // A 16-record ring and a consumer thread: the loop waits for it instead of dropping.
+  config::RobotConfig cfg = test::loopback_config();
+  hal::VirtualClock clock;
+  auto backend = *hal::make_backend(cfg, clock);
+  const Counted c = run_counted_with(cfg, *backend, clock, test::squares(4), {}, 16, true);
+  LONGS_EQUAL(0, c.result.log_dropped);
+  CHECK(c.reason == StopReason::done);
+}
+
+TEST(LoopAllocations, TheCandumpRecorderAllocatesNothing) {
+  // The loopback backend recording its bus: frames into the recorder's ring, its writer thread
+  // formatting candump lines into the file.
+  const std::string dir = test::temp_dir("alloc-candump");
+  config::RobotConfig cfg = test::loopback_config();
+  cfg.backend.record_candump = dir + "/bus.log";
+  hal::VirtualClock clock;
+  auto backend = *hal::make_backend(cfg, clock);
+  const Counted c = run_counted_with(cfg, *backend, clock, test::squares(4), {}, 1 << 15, false);
+  CHECK(c.reason == StopReason::done);
+  backend->close();
+  CHECK(test::read_file(dir + "/bus.log").size() > 100000);
+  std::filesystem::remove_all(dir);
+}
 
 TEST(LoopAllocations, PositiveControlTheCounterCounts) {
   test::AllocationCounter counter;

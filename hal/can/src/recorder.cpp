@@ -18,6 +18,9 @@ Result<> CandumpRecorder::open(const std::string& path, std::string_view iface) 
   if (file_ == nullptr) {
     return fail("CAN log '" + path + "': cannot create it: " + std::strerror(errno));
   }
+  // Our own buffer: stdio would allocate one at the first write, during the run.
+  file_buffer_.resize(1 << 16);
+  std::setvbuf(file_, file_buffer_.data(), _IOFBF, file_buffer_.size());
   const std::size_t n = iface.size() < 15 ? iface.size() : 15;
   std::memcpy(iface_, iface.data(), n);
   iface_[n] = '\0';

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "sketchbot/core/spsc_ring.hpp"
 #include "sketchbot/hal/backend.hpp"
@@ -47,6 +48,7 @@ class CandumpRecorder {
   void drain(bool final);
   core::SpscRing<TrafficRecord> ring_;
   std::FILE* file_ = nullptr;
+  std::vector<char> file_buffer_;  ///< stdio's buffer, allocated at open (not at the first write)
   char iface_[16] = {};
   std::thread writer_;
   std::atomic<bool> stop_{false};
