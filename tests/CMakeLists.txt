@@ -55,6 +55,10 @@ sketchbot_test(NAME sketchd_process SOURCES rt/sketchd_process_test.cpp rt/sketc
                DEPS sketchbot_sketchd_cli NEEDS sketchd)
 sketchbot_test(NAME fault_matrix SOURCES rt/fault_matrix_test.cpp
                DEPS sketchbot::rt sketchbot::hal_backends NEEDS sketchd TIMEOUT 300)
+# Soak: 10 minutes on the real clock; not in the default run (label soak, docs/reliability.md).
+sketchbot_test(NAME soak SOURCES rt/soak_test.cpp support/alloc_counter.cpp
+               DEPS sketchbot::rt sketchbot::hal_backends TIMEOUT 1500)
+set_tests_properties(soak PROPERTIES LABELS soak)
 sketchbot_test(NAME motion SOURCES rt/plan_test.cpp rt/timed_path_test.cpp rt/log_format_test.cpp
                DEPS sketchbot::motion)
 sketchbot_test(
