@@ -80,8 +80,11 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     }
     const hal::Tick tick{clock.now_ns(), o.period_ns};
     const hal::Status read_status = backend.read(state, tick);
-    // The state's age is taken against the time read() returned (it may have blocked).
-    const std::int64_t measured_at = pacing == hal::Pacing::sleep ? tick.now_ns : clock.now_ns();
+    // The state's age: on the loop's timer, against this cycle's deadline (a loop that woke
+    // late is the overrun policy's business, not stale feedback: a 30 ms scheduling stall on a
+    // shared machine must not read as a dead joint); otherwise against the time read()
+    // returned (it may have blocked for the device's tick).
+    const std::int64_t measured_at = pacing == hal::Pacing::sleep ? next : clock.now_ns();
     double dt = period_s;
     if (pacing == hal::Pacing::hardware) {
       // The device's tick has come: the cycle's dt is the time since the last one.

@@ -1,7 +1,7 @@
 // Soak (CTest label `soak`, not in the default run; docs/reliability.md): sketchd's loop on the
 // loopback backend with the real clock for at least 10 minutes (60,000 cycles at 100 Hz), as
-// sketchd runs it — the shipped config's real-time settings, the log writer thread writing the
-// CSV — in this process, so that the allocation counter and getrusage see it. Checks: 0
+// sketchd runs it on a robot — SCHED_FIFO 80 and locked memory (where permitted), the log
+// writer thread writing the CSV — in this process, so that the allocation counter and getrusage see it. Checks: 0
 // allocations in the loop, 0 major page faults, overruns within the policy (the drawing ends
 // done, not by the overrun escalation), the log complete (every cycle written, none dropped);
 // prints the figures. SKETCHBOT_SOAK_S sets the length (default 600 s).
@@ -33,6 +33,10 @@ TEST(Soak, TenMinutesOnTheRealClock) {
   const double want_s = env != nullptr ? std::atof(env) : 600.0;
   config::Diagnostics d("config/loopback.yaml");
   config::RobotConfig cfg = *config::load_robot_config(test::source("config/loopback.yaml"), d);
+  // As a robot would run it: SCHED_FIFO 80 and memory locked (warnings where not permitted).
+  cfg.loop.priority = 80;
+  cfg.loop.lock_memory = true;
+  cfg.loop.on_permission_denied = config::PermissionPolicy::warn;
   config::Diagnostics pd("house.yaml");
   motion::Plan house = *motion::load_plan(test::source("examples/plans/house.yaml"), pd);
   const motion::PathGeometry g = *motion::path_geometry(cfg);
@@ -84,19 +88,19 @@ TEST(Soak, TenMinutesOnTheRealClock) {
   const long major = after.ru_majflt - before.ru_majflt;
   const long minor = after.ru_minflt - before.ru_minflt;
   char line[512];
-  std::snprintf(line, sizeof line,
-                "soak: %llu cycles (%.1f s), %zu allocations, %ld major / %ld minor page faults, "
-                "%llu overruns (%llu missed slots), wake latency p50 %.0f us, p99 %.0f us, max "
-                "%.0f us; compute p99 %.0f us, max %.0f us; %llu log rows, %llu dropped",
-                static_cast<unsigned long long>(r.cycles), r.controller_time_s, allocations, major,
-                minor, static_cast<unsigned long long>(timing.overruns),
-                static_cast<unsigned long long>(timing.missed_slots),
-                timing.wake_latency.percentile_us(0.5), timing.wake_latency.percentile_us(0.99),
-                static_cast<double>(timing.wake_latency.max_ns()) * 1e-3,
-                timing.compute.percentile_us(0.99),
-                static_cast<double>(timing.compute.max_ns()) * 1e-3,
-                static_cast<unsigned long long>(writer.written()),
-                static_cast<unsigned long long>(r.log_dropped));
+  std::snprintf(
+      line, sizeof line,
+      "soak: %s after %llu cycles (%.1f s), %zu allocations, %ld major / %ld minor page faults, "
+      "%llu overruns (%llu missed slots), wake latency p50 %.0f us, p99 %.0f us, max "
+      "%.0f us; compute p99 %.0f us, max %.0f us; %llu log rows, %llu dropped",
+      rt::to_string(ctl.reason()), static_cast<unsigned long long>(r.cycles), r.controller_time_s,
+      allocations, major, minor, static_cast<unsigned long long>(timing.overruns),
+      static_cast<unsigned long long>(timing.missed_slots), timing.wake_latency.percentile_us(0.5),
+      timing.wake_latency.percentile_us(0.99),
+      static_cast<double>(timing.wake_latency.max_ns()) * 1e-3, timing.compute.percentile_us(0.99),
+      static_cast<double>(timing.compute.max_ns()) * 1e-3,
+      static_cast<unsigned long long>(writer.written()),
+      static_cast<unsigned long long>(r.log_dropped));
   UT_PRINT(line);
   std::FILE* f =
       std::fopen((std::filesystem::temp_directory_path() / "sketchbot-soak.txt").c_str(), "w");
