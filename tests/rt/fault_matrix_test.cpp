@@ -165,105 +165,81 @@ TEST_GROUP(FaultMatrix) {
 
 // Loopback faults start at a joint's Nth frame: activate sends one, then one command a cycle,
 // so frame N arrives in cycle N - 2 (the onsets below).
+struct LoopbackFault {
+  const char* fault;  ///< one backend.sim_faults entry
+  int exit_code;
+  const char* says;  ///< in sketchd's output
+  std::uint64_t onset, detect, settle;
+  const char* still_on = "";  ///< the joint the simulator says is still in motor mode
+};
 
-TEST(FaultMatrix, SilentJoint) {
-  const Outcome o = run_sketchd(
-      dir, loopback_with_fault(dir, "{kind: silent, joint: RElbowRoll, after_frames: 1202}"),
-      {"--clock", "virtual"});
-  // Feedback timeout after 3 degraded cycles, at once; the silent actuator cannot confirm it
-  // left motor mode: exit 11, and the simulator says so too.
-  LONGS_EQUAL_TEXT(11, o.p.exit_code, o.p.err.c_str());
-  STRCMP_CONTAINS("sketchd: stopped: feedback timeout (RElbowRoll)", o.p.err.c_str());
-  check_bounded(o, 1200, 2, 3);
-  check_motors_off(o, "RElbowRoll");
-  check_log_complete(o);
-}
-
-TEST(FaultMatrix, StuckEncoder) {
-  const Outcome o = run_sketchd(
-      dir, loopback_with_fault(dir, "{kind: stuck_encoder, joint: RElbowRoll, after_frames: 1202}"),
-      {"--clock", "virtual"});
-  LONGS_EQUAL_TEXT(8, o.p.exit_code, o.p.err.c_str());
-  STRCMP_CONTAINS("tracking error (RElbowRoll)", o.p.err.c_str());
-  // The error grows with the reference's motion (0.15 rad must build up): detected within
-  // 4 s (2.8 s here), then the controlled stop (lift 0.5 s + hold 0.5 s).
-  check_bounded(o, 1200, 400, 102);
-  check_motors_off(o);
-  check_log_complete(o);
-}
-
-TEST(FaultMatrix, NanReply) {
-  const Outcome o = run_sketchd(
-      dir, loopback_with_fault(dir, "{kind: nan, joint: RElbowYaw, after_frames: 1202}"),
-      {"--clock", "virtual"});
-  // The firmware sends zeros for NaN: a saturated reply, the backend's fault, at once.
-  LONGS_EQUAL_TEXT(4, o.p.exit_code, o.p.err.c_str());
-  STRCMP_CONTAINS("RElbowYaw", o.p.out.c_str());
-  check_bounded(o, 1200, 2, 1);
-  check_motors_off(o);
-  check_log_complete(o);
-}
-
-TEST(FaultMatrix, LateReplies) {
-  const Outcome o =
-      run_sketchd(dir,
-                  loopback_with_fault(
-                      dir, "{kind: late, joint: RShoulderRoll, after_frames: 1202, delay_s: 0.02}"),
-                  {"--clock", "virtual"});
-  // Every reply misses its slot: degraded, and the feedback timeout after 3 cycles. Its late
-  // answer to 'exit motor mode' misses deactivate's window too: the simulator's actuator is off,
-  // but the host could not confirm it (exit 11).
-  LONGS_EQUAL_TEXT(11, o.p.exit_code, o.p.err.c_str());
-  STRCMP_CONTAINS("sketchd: stopped: feedback timeout (RShoulderRoll)", o.p.err.c_str());
-  DOUBLES_EQUAL(5, stat(o.stats, "exit_code"), 11 - 5);
-  check_bounded(o, 1200, 2, 3);
-  check_motors_off(o);
-  check_log_complete(o);
-}
-
-TEST(FaultMatrix, BusOff) {
-  const Outcome o = run_sketchd(
-      dir, loopback_with_fault(dir, "{kind: bus_off, after_frames: 6000}"), {"--clock", "virtual"});
-  // The controller leaves the bus and does not come back: the backend's fault at once, and no
-  // actuator hears 'exit motor mode' (exit 11: the simulator's actuators stay in motor mode; on
-  // real actuators their CAN timeout has to take over).
-  LONGS_EQUAL_TEXT(11, o.p.exit_code, o.p.err.c_str());
-  STRCMP_CONTAINS("bus-off", o.p.out.c_str());
-  STRCMP_CONTAINS("backend fault", o.p.err.c_str());
-  // The simulator counts the frames it receives, 5 commands a cycle: 6000 is cycle 1198.
-  check_bounded(o, 1198, 2, 1);
-  for (const char* j : {"RShoulderPitch", "RElbowRoll"}) {
-    DOUBLES_EQUAL(1.0, stat(o.stats, std::string("sim.") + j + ".motor_on"), 0);
+// sketchd on the loopback backend with the fault, and the four checks.
+void expect(const std::string& dir, const LoopbackFault& f) {
+  const Outcome o = run_sketchd(dir, loopback_with_fault(dir, f.fault), {"--clock", "virtual"});
+  LONGS_EQUAL_TEXT(f.exit_code, o.p.exit_code, o.p.err.c_str());
+  STRCMP_CONTAINS(f.says, (o.p.out + o.p.err).c_str());
+  DOUBLES_EQUAL(f.exit_code, stat(o.stats, "exit_code"), 0);
+  check_bounded(o, f.onset, f.detect, f.settle);
+  if (std::string(f.still_on) == "*") {
+    for (const char* j : {"RShoulderPitch", "RElbowRoll"})
+      DOUBLES_EQUAL(1.0, stat(o.stats, std::string("sim.") + j + ".motor_on"), 0);
+  } else {
+    check_motors_off(o, f.still_on);
   }
   check_log_complete(o);
 }
 
+TEST(FaultMatrix, SilentJoint) {
+  // Feedback timeout after 3 degraded cycles, at once; the silent actuator cannot confirm it
+  // left motor mode: exit 11, and the simulator says it is still on.
+  expect(dir, {"{kind: silent, joint: RElbowRoll, after_frames: 1202}", 11,
+               "sketchd: stopped: feedback timeout (RElbowRoll)", 1200, 2, 3, "RElbowRoll"});
+}
+
+TEST(FaultMatrix, StuckEncoder) {
+  // The error grows with the reference's motion (0.15 rad must build up): detected within
+  // 4 s (2.8 s here), then the controlled stop (lift 0.5 s + hold 0.5 s).
+  expect(dir, {"{kind: stuck_encoder, joint: RElbowRoll, after_frames: 1202}", 8,
+               "sketchd: stopped: tracking error (RElbowRoll)", 1200, 400, 102});
+}
+
+TEST(FaultMatrix, NanReply) {
+  // The firmware sends zeros for NaN: a saturated reply, the backend's fault, at once.
+  expect(
+      dir,
+      {"{kind: nan, joint: RElbowYaw, after_frames: 1202}", 4,
+       "backend: RElbowYaw (CAN id 0x003): reply position or velocity at the end of its code range",
+       1200, 2, 1});
+}
+
+TEST(FaultMatrix, LateReplies) {
+  // Every reply misses its slot: degraded, and the feedback timeout after 3 cycles. Its late
+  // answer to 'exit motor mode' misses deactivate's window too: the simulator's actuator is off,
+  // but the host could not confirm it (exit 11).
+  expect(dir, {"{kind: late, joint: RShoulderRoll, after_frames: 1202, delay_s: 0.02}", 11,
+               "sketchd: stopped: feedback timeout (RShoulderRoll)", 1200, 2, 3});
+}
+
+TEST(FaultMatrix, BusOff) {
+  // The controller leaves the bus and does not come back: the backend's fault at once, and no
+  // actuator hears 'exit motor mode' (exit 11: the simulator's actuators stay in motor mode; on
+  // real actuators their CAN timeout has to take over). The simulator counts the frames it
+  // receives, 5 commands a cycle: 6000 is cycle 1198.
+  expect(dir, {"{kind: bus_off, after_frames: 6000}", 11, "bus-off", 1198, 2, 1, "*"});
+}
+
 TEST(FaultMatrix, GarbageFrames) {
-  const Outcome o = run_sketchd(
-      dir, loopback_with_fault(dir, "{kind: garbage, joint: RWristYaw, after_frames: 1202}"),
-      {"--clock", "virtual"});
   // Unparseable replies are counted and dropped: the joint has no reply, degraded, the
   // feedback timeout names it. Its actuator still takes 'exit motor mode' (the simulator says
   // it is off), but its answer is garbage too: unconfirmed, exit 11.
-  LONGS_EQUAL_TEXT(11, o.p.exit_code, o.p.err.c_str());
-  STRCMP_CONTAINS("sketchd: stopped: feedback timeout (RWristYaw)", o.p.err.c_str());
-  check_bounded(o, 1200, 2, 3);
-  check_motors_off(o);
-  check_log_complete(o);
+  expect(dir, {"{kind: garbage, joint: RWristYaw, after_frames: 1202}", 11,
+               "sketchd: stopped: feedback timeout (RWristYaw)", 1200, 2, 3});
 }
 
 TEST(FaultMatrix, JointLimitBreach) {
-  // A slipped encoder reports the elbow 3 rad off: beyond its limit at once.
-  const Outcome o = run_sketchd(
-      dir,
-      loopback_with_fault(
-          dir, "{kind: encoder_offset, joint: RElbowRoll, after_frames: 1202, offset_rad: 3.0}"),
-      {"--clock", "virtual"});
-  LONGS_EQUAL_TEXT(7, o.p.exit_code, o.p.err.c_str());
-  STRCMP_CONTAINS("joint limit (RElbowRoll)", o.p.err.c_str());
-  check_bounded(o, 1200, 2, 102);
-  check_motors_off(o);
-  check_log_complete(o);
+  // A slipped encoder reports the elbow 3 rad off: beyond its limit at once, a controlled stop.
+  expect(dir, {"{kind: encoder_offset, joint: RElbowRoll, after_frames: 1202, offset_rad: 3.0}", 7,
+               "sketchd: stopped: joint limit (RElbowRoll)", 1200, 2, 102});
 }
 
 TEST(FaultMatrix, SigtermMidStroke) {

@@ -25,33 +25,6 @@ using namespace sketchbot::rt;
 
 namespace {
 
-// Runs the whole plan on `backend` (built on `clock`) with the counter armed around run_loop.
-void run_counted(const config::RobotConfig& cfg, hal::Backend& backend, hal::Clock& clock) {
-  const PathGeometry g = *path_geometry(cfg);
-  const TimedPath path = *TimedPath::build(test::squares(24), cfg.motion, g);  // ~11,000 cycles
-  const ControllerModel model = test::controller_model(cfg);
-  CHECK(backend.configure().ok() && backend.activate().ok());
-  hal::JointState s;
-  CHECK(backend.read(s, {}) != hal::Status::fault);
-  Controller ctl(model, g, path, backend.command_interface());
-  CHECK(ctl.start(s).ok());
-  core::SpscRing<LogRecord> ring(1 << 15);
-  LoopTiming timing;
-  std::atomic<bool> stop{false};
-  LoopOptions o;
-  LoopResult r;
-  {
-    test::AllocationCounter counter;
-    r = run_loop(o, backend, clock, ctl, timing, &ring, stop);
-    LONGS_EQUAL(0, counter.count());
-  }
-  CHECK(r.refused == nullptr);
-  CHECK(r.cycles >= 10000);
-  CHECK(ctl.reason() == StopReason::done);
-  LONGS_EQUAL(0, r.log_dropped);
-  CHECK(backend.deactivate().ok());
-}
-
 // One counted run of `plan` with a ring of `ring_slots`; returns the controller's stop reason.
 struct Counted {
   LoopResult result;
@@ -96,6 +69,15 @@ Counted run_counted_with(const config::RobotConfig& cfg, hal::Backend& backend, 
   c.reason = ctl.reason();
   (void)backend.deactivate();
   return c;
+}
+
+// The whole of a long plan (about 11,000 cycles), which must end done with nothing dropped.
+void run_counted(const config::RobotConfig& cfg, hal::Backend& backend, hal::Clock& clock) {
+  const Counted c = run_counted_with(cfg, backend, clock, test::squares(24), {}, 1 << 15, false);
+  CHECK(c.result.refused == nullptr);
+  CHECK(c.result.cycles >= 10000);
+  CHECK(c.reason == StopReason::done);
+  LONGS_EQUAL(0, c.result.log_dropped);
 }
 
 }  // namespace

@@ -1,10 +1,10 @@
 // Soak (CTest label `soak`, not in the default run; docs/reliability.md): sketchd's loop on the
 // loopback backend with the real clock for at least 10 minutes (60,000 cycles at 100 Hz), as
 // sketchd runs it on a robot — SCHED_FIFO 80 and locked memory (where permitted), the log
-// writer thread writing the CSV — in this process, so that the allocation counter and getrusage see it. Checks: 0
-// allocations in the loop, 0 major page faults, overruns within the policy (the drawing ends
-// done, not by the overrun escalation), the log complete (every cycle written, none dropped);
-// prints the figures. SKETCHBOT_SOAK_S sets the length (default 600 s).
+// writer thread writing the CSV — in this process, so that the allocation counter and getrusage see
+// it. Checks: 0 allocations in the loop, 0 major page faults, overruns within the policy (the
+// drawing ends done, not by the overrun escalation), the log complete (every cycle written, none
+// dropped); prints the figures. SKETCHBOT_SOAK_S sets the length (default 600 s).
 #include <CppUTest/TestHarness.h>
 #include <sys/resource.h>
 
