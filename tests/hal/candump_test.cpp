@@ -83,8 +83,18 @@ TEST(Candump, NamesTheProblemAndItsColumn) {
   check_error("(1.0) vcan0", CandumpError::no_frame, 12);
   // From a fuzz run (tests/fuzz/regressions/fuzz_candump/): a NUL and control bytes in the
   // interface name were taken as a name; Linux names are printable ASCII.
-  check_error(std::string("(1.0) v\x0c\0ca\xff 001#00", 23).c_str(), CandumpError::bad_interface,
-              8);
+  check_error(
+      "(1.0) v\x0c"
+      "ca 001#00",
+      CandumpError::bad_interface, 8);
+  {
+    // The whole line, NUL included (a C string would end at it): the NUL is refused too.
+    static constexpr char kLine[] = "(1.0) v\0ca 001#00";
+    CandumpEntry e;
+    const CandumpParse p = parse_candump_line(std::string_view(kLine, sizeof kLine - 1), e);
+    STRCMP_EQUAL(to_string(CandumpError::bad_interface), to_string(p.error));
+    LONGS_EQUAL(8, p.column);
+  }
   check_error("(1.0) vcan0 01#00", CandumpError::bad_id, 13);
   check_error("(1.0) vcan0 800#00", CandumpError::bad_id, 13);
   check_error("(1.0) vcan0 001#0", CandumpError::bad_data, 17);

@@ -43,20 +43,23 @@ Counted run_counted_with(const config::RobotConfig& cfg, hal::Backend& backend, 
   CHECK(ctl.start(s).ok());
   core::SpscRing<LogRecord> ring(ring_slots);
   LoopTiming timing;
-  std::atomic<bool> stop{false}, done{false};
+  std::atomic<bool> stop{false}, done{false}, running{false};
   Counted c;
   {
-    // The consumer is started before counting (a thread's creation allocates).
+    // The consumer is started, and running, before counting (a thread's creation allocates).
     std::thread consumer;
     if (drain_in_thread) {
       consumer = std::thread([&] {
         LogRecord rec;
+        running = true;
         while (!done.load()) {
           while (ring.pop(rec)) {
           }
           std::this_thread::yield();
         }
       });
+      // Its start-up (TLS, the sanitizer's thread registration) allocates: not counted.
+      while (!running.load()) std::this_thread::yield();
     }
     {
       test::AllocationCounter counter;
