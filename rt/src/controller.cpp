@@ -225,7 +225,6 @@ bool Controller::finish(StopReason r, int joint, hal::JointCommand& cmd) noexcep
   if (reason_ == StopReason::none || reason_ == StopReason::done) reason_ = r;
   if (fault_joint_ < 0) fault_joint_ = joint;
   phase_ = Phase::finished;
-  finished_now_ = true;
   // Effort backends: no effort until the caller deactivates. Position backends (NAO): held at
   // the reference at the joint's stiffness, which the backend's deactivate() ramps to 0; a
   // sudden 0 here would drop the arm before that ramp could start.
@@ -240,9 +239,8 @@ bool Controller::finish(StopReason r, int joint, hal::JointCommand& cmd) noexcep
 bool Controller::step(double t, double dt, std::int64_t now_ns, const hal::JointState& s,
                       hal::Status status, bool stop_requested, bool overrun_fault,
                       hal::JointCommand& cmd, LogRecord& rec) noexcept SKETCHBOT_NONBLOCKING {
-  finished_now_ = false;
   const bool more = cycle(t, dt, now_ns, s, status, stop_requested, overrun_fault, cmd, rec);
-  if (finished_now_) {
+  if (!more) {  // cycle() returns false exactly when it finished
     // The finishing cycle's log row says so, with what was commanded: held at the reference
     // (position backends) or no effort (effort backends).
     rec.phase = Phase::finished;

@@ -71,8 +71,10 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
   for (;; ++k) {
     std::int64_t wake = 0;
     if (pacing == hal::Pacing::sleep) {
-      SKETCHBOT_RT_BLOCKING_OK("the loop's own pacing: clock_nanosleep to the next deadline");
-      clock.sleep_until_ns(next);
+      {
+        SKETCHBOT_RT_BLOCKING_OK("the loop's own pacing: clock_nanosleep to the next deadline");
+        clock.sleep_until_ns(next);
+      }
       wake = clock.now_ns();
       timing.wake_latency.add(wake - next);
     } else {

@@ -290,7 +290,7 @@ Status MitCanBackend::read(JointState& state, const Tick& /*tick*/) noexcept SKE
       stale |= 1u << i;
     }
   }
-  state.stamp_ns = static_cast<std::uint64_t>(n_ == 0 || oldest == INT64_MAX ? 0 : oldest);
+  state.stamp_ns = static_cast<std::uint64_t>(oldest == INT64_MAX ? 0 : oldest);
   state.stale_joints = stale;
   if (fault_ != MitFault::none) return Status::fault;
   return degraded ? Status::degraded : Status::ok;

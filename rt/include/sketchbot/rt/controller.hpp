@@ -170,9 +170,7 @@ class Controller {
   double stop_t0_ = 0;
   Eigen::Vector3d stop_from_ = Eigen::Vector3d::Zero();
   bool stop_lifts_ = false;
-  bool anchored_ = false;
-  bool finished_now_ = false;  ///< this step finished (its log row says so)  ///< the first step
-                               ///< re-anchors the approach at what it measures
+  bool anchored_ = false;  ///< the first step re-anchors the approach at what it measures
 };
 
 }  // namespace sketchbot::rt
