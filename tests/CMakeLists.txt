@@ -73,7 +73,7 @@ if(SKETCHBOT_WITH_VISION)
   sketchbot_test(
     NAME vision
     SOURCES vision/image_io_test.cpp vision/trace_test.cpp vision/cleanup_test.cpp
-            vision/order_test.cpp vision/prepare_test.cpp
+            vision/order_test.cpp vision/prepare_test.cpp vision/ink_test.cpp
     DEPS sketchbot::vision)
   sketchbot_test(NAME sketch_plan SOURCES tools/sketch_plan_test.cpp
                  DEPS sketchbot::vision sketchbot::motion NEEDS sketch-plan sketchd)

@@ -26,9 +26,10 @@ using namespace sketchbot;
 
 constexpr const char* kUsage = R"(usage: sketch-plan IMAGE -o PLAN.yaml [options]
 
-Prepares a stroke plan for sketchd from a picture: Canny edges, strokes traced once along each
-edge (or the paper's border following), simplified, merged, ordered to cut pen-up travel, and
-mapped onto the drawing region of the table. Prints statistics. docs/sketch-plan.md.
+Prepares a stroke plan for sketchd from a picture: the centreline of its ink lines (line art,
+text) or its Canny edges (photos), each traced once (or the paper's border following),
+simplified, merged, ordered to cut pen-up travel, and mapped onto the drawing region of the
+table. Prints statistics. docs/sketch-plan.md.
 
 output
   -o, --output PLAN.yaml   the stroke plan (docs/plan-format.md)
@@ -45,13 +46,20 @@ robot set-up and region
   --origin X,Y             the region's lower-left corner in mm (default 0,0; not with --config)
   --stretch                fill the region (the paper's map) instead of keeping the aspect
   --home X,Y               where the pen starts, in mm in the table frame
-image and edges
+image, ink and edges
   --size PX                scale the image so its longer side is PX (default 300, the paper's;
                            0 keeps it as it is)
   --blur SIGMA             Gaussian blur before Canny, in pixels (default 1.4; 0 = none)
   --canny LOW,HIGH         Canny thresholds (default: automatic, see the docs)
 strokes
-  --mode centerline|border trace each edge once (default) or follow borders (the paper)
+  --mode auto|ink|centerline|border
+                           ink: the centreline of the dark lines, each once (line art,
+                           text); centerline: each Canny edge once (photos); border: the
+                           paper's border following; auto (default) picks ink or
+                           centerline by the rule in the docs and says why
+  --ink-threshold otsu|N   ink below N on the flattened picture (default otsu)
+  --paper auto|PX          the disc that finds the paper's shading, in px, removed before
+                           the threshold (default auto, 5 % of the longer side; 0 = none)
   --smooth N               smoothing passes over the traced pixel chains (default 2)
   --simplify MM            Douglas-Peucker tolerance (default 0.25)
   --min-length MM          drop strokes shorter than this (default 0.5)
@@ -141,12 +149,31 @@ Result<Options> parse_args(const std::vector<std::string_view>& args, bool& help
     } else if (a == "--mode") {
       auto v = need(i, a);
       if (!v) return Error{v.error()};
-      if (*v == "centerline")
+      if (*v == "auto")
+        o.prep.mode = vision::TraceMode::automatic;
+      else if (*v == "ink")
+        o.prep.mode = vision::TraceMode::ink;
+      else if (*v == "centerline")
         o.prep.mode = vision::TraceMode::centerline;
       else if (*v == "border")
         o.prep.mode = vision::TraceMode::border;
       else
-        return bad(a, *v, "centerline or border");
+        return bad(a, *v, "auto, ink, centerline or border");
+    } else if (a == "--ink-threshold" || a == "--paper") {
+      auto v = need(i, a);
+      if (!v) return Error{v.error()};
+      const bool thr = a == "--ink-threshold";
+      long long n = 0;
+      auto [p, ec] = std::from_chars(v->data(), v->data() + v->size(), n);
+      if (thr && *v == "otsu")
+        o.prep.ink.threshold = -1;
+      else if (!thr && *v == "auto")
+        o.prep.ink.background_px = -1;
+      else if (ec != std::errc() || p != v->data() + v->size() || n < 0 || n > 255)
+        return bad(a, *v,
+                   thr ? "otsu or an integer in [0, 255]" : "auto or an integer in [0, 255]");
+      else
+        (thr ? o.prep.ink.threshold : o.prep.ink.background_px) = static_cast<int>(n);
     } else if (a == "--order") {
       auto v = need(i, a);
       if (!v) return Error{v.error()};
@@ -341,7 +368,7 @@ int run(const Options& o) {
       return 1;
     }
   }
-  std::optional<Run> base;
+  std::optional<Run> base, edge_run;
   if (o.compare) {
     vision::PrepareOptions bo = po;
     bo.mode = vision::TraceMode::border;
@@ -353,6 +380,18 @@ int run(const Options& o) {
       return 1;
     }
     base = std::move(*b);
+    if (r.prep.mode == vision::TraceMode::ink) {
+      vision::PrepareOptions eo = po;
+      eo.mode = vision::TraceMode::centerline;
+      auto c =
+          run_pipeline(img.gray, eo, image_name, img.source_width, img.source_height, cfgp, gp);
+      if (!c) {
+        std::fprintf(stderr, "sketch-plan: %s: the edge mode: %s\n", o.image.c_str(),
+                     c.error().c_str());
+        return 1;
+      }
+      edge_run = std::move(*c);
+    }
   }
 
   // Everything is computed; now the files, all or none.
@@ -362,7 +401,7 @@ int run(const Options& o) {
   std::vector<std::pair<std::string, std::string>> files;
   const motion::Plan& plan = r.plan;
   std::string yaml = "# prepared by sketch-plan from " + plan.source.image + " (" +
-                     vision::to_string(po.mode) + ", order " + vision::to_string(po.order) + ")\n" +
+                     vision::to_string(p.mode) + ", order " + vision::to_string(po.order) + ")\n" +
                      motion::plan_to_yaml(plan);
   files.emplace_back(o.output, yaml);
   if (!o.svg.empty())
@@ -395,12 +434,27 @@ int run(const Options& o) {
         po.fit == kinematics::FitMode::fit ? "fit" : "stretch", po.region.x_min_m * 1e3,
         po.region.x_max_m * 1e3, po.region.y_min_m * 1e3, po.region.y_max_m * 1e3, p.home_m.x * 1e3,
         p.home_m.y * 1e3);
+    tools::appendf(j, "  \"mode_chosen\": \"%s\", \"mode_reason\": %s,\n",
+                   vision::to_string(p.mode), tools::json_quote(p.mode_reason).c_str());
+    if (p.ink) {
+      const vision::Ink& k = *p.ink;
+      tools::appendf(j,
+                     "  \"ink\": {\"threshold\": %d, \"paper_px\": %d, \"fraction\": %.5f, "
+                     "\"contrast\": %.2f, \"wide_px\": %d, \"wide_share\": %.5f, "
+                     "\"width_px\": %.2f},\n",
+                     k.threshold, k.background_px, k.ink_fraction, k.contrast, k.wide_px,
+                     k.wide_share, k.width_px);
+    } else {
+      j += "  \"ink\": null,\n";
+    }
     tools::appendf(j,
-                   "  \"edges\": {\"canny_low\": %.2f, \"canny_high\": %.2f, \"pixels\": %d, "
+                   "  \"edges\": {\"reference\": \"%s\", \"canny_low\": %.2f, \"canny_high\": "
+                   "%.2f, \"pixels\": %d, "
                    "\"skeleton_pixels\": %d, \"isolated_pixels\": %d, \"length_mm\": %.3f, "
                    "\"coverage\": %.5f},\n",
-                   p.edges.low, p.edges.high, p.edges.pixels, p.trace.skeleton_pixels,
-                   p.trace.isolated_pixels, p.edge_length_m * 1e3, r.coverage);
+                   p.mode == vision::TraceMode::ink ? "ink skeleton" : "canny edges", p.edges.low,
+                   p.edges.high, p.edges.pixels, p.trace.skeleton_pixels, p.trace.isolated_pixels,
+                   p.edge_length_m * 1e3, r.coverage);
     tools::appendf(j,
                    "  \"strokes\": %d, \"closed_strokes\": %d, \"points\": %d, \"traced\": %d, "
                    "\"merged\": %d, \"dropped\": %d, \"joined\": %d,\n",
@@ -436,6 +490,14 @@ int run(const Options& o) {
           base->time.strokes, base->time.pen_down_m * 1e3, base->time.pen_up_m * 1e3,
           base->time.total_s, e.total_s / base->time.total_s, e.pen_down_m / base->time.pen_down_m);
     }
+    if (edge_run) {
+      tools::appendf(
+          j,
+          ",\n  \"edge_mode\": {\"strokes\": %d, \"pen_down_mm\": %.3f, \"estimate_s\": %.3f, "
+          "\"time_ratio\": %.4f, \"pen_down_ratio\": %.4f}",
+          edge_run->time.strokes, edge_run->time.pen_down_m * 1e3, edge_run->time.total_s,
+          e.total_s / edge_run->time.total_s, e.pen_down_m / edge_run->time.pen_down_m);
+    }
     j += "\n}\n";
     files.emplace_back(o.stats, j);
   }
@@ -447,15 +509,26 @@ int run(const Options& o) {
   std::string t;
   tools::appendf(t, "sketch-plan: %s (%dx%d px, used %dx%d), %s, order %s\n", o.image.c_str(),
                  img.source_width, img.source_height, img.gray.cols, img.gray.rows,
-                 vision::to_string(po.mode), vision::to_string(po.order));
+                 vision::to_string(p.mode), vision::to_string(po.order));
   tools::appendf(t, "  region      %.1f x %.1f mm at (%.1f, %.1f) mm; home (%.1f, %.1f) mm\n",
                  (po.region.x_max_m - po.region.x_min_m) * 1e3,
                  (po.region.y_max_m - po.region.y_min_m) * 1e3, po.region.x_min_m * 1e3,
                  po.region.y_min_m * 1e3, p.home_m.x * 1e3, p.home_m.y * 1e3);
-  tools::appendf(
-      t, "  edges       Canny %.0f/%.0f (%s), %d edge px, %.2f %% within 1 px of a stroke\n",
-      p.edges.low, p.edges.high, auto_canny ? "automatic" : "given", p.edges.pixels,
-      100 * r.coverage);
+  if (po.mode == vision::TraceMode::automatic)
+    tools::appendf(t, "  mode        %s, chosen: %s\n", vision::to_string(p.mode),
+                   p.mode_reason.c_str());
+  if (p.mode == vision::TraceMode::ink)
+    tools::appendf(t,
+                   "  ink         threshold %d (%s) after the paper's shading (%d px disc); "
+                   "%.1f %% of the picture, lines %.1f px wide; %d skeleton px, %.2f %% within "
+                   "1 px of a stroke\n",
+                   p.ink->threshold, po.ink.threshold < 0 ? "Otsu" : "given", p.ink->background_px,
+                   100 * p.ink->ink_fraction, p.ink->width_px, p.edges.pixels, 100 * r.coverage);
+  else
+    tools::appendf(
+        t, "  edges       Canny %.0f/%.0f (%s), %d edge px, %.2f %% within 1 px of a stroke\n",
+        p.edges.low, p.edges.high, auto_canny ? "automatic" : "given", p.edges.pixels,
+        100 * r.coverage);
   tools::appendf(
       t, "  strokes     %d (%d closed, %d points; traced %d, merged %d, dropped %d, joined %d)\n",
       e.strokes, r.closed, r.points, p.traced, p.merged, p.dropped, p.order.joins);
@@ -488,6 +561,13 @@ int run(const Options& o) {
         "up, %.1f s; this plan takes %.2fx the time, %.2fx the pen-down length\n",
         base->time.strokes, base->time.pen_down_m * 1e3, base->time.pen_up_m * 1e3,
         base->time.total_s, e.total_s / base->time.total_s, e.pen_down_m / base->time.pen_down_m);
+  }
+  if (edge_run) {
+    tools::appendf(t,
+                   "  edge mode   each Canny edge once: %d strokes, %.1f mm down, %.1f s; this "
+                   "plan takes %.2fx the time, %.2fx the pen-down length\n",
+                   edge_run->time.strokes, edge_run->time.pen_down_m * 1e3, edge_run->time.total_s,
+                   e.total_s / edge_run->time.total_s, e.pen_down_m / edge_run->time.pen_down_m);
   }
   t += "  wrote       " + o.output;
   if (!o.svg.empty()) t += ", " + o.svg;

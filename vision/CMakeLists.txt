@@ -1,7 +1,7 @@
 sketchbot_library(
   NAME vision
   SOURCES src/image_io.cpp src/edges.cpp src/trace.cpp src/cleanup.cpp src/order.cpp
-          src/prepare.cpp
+          src/prepare.cpp src/ink.cpp
   DEPS sketchbot::opencv sketchbot::kinematics)
 # The plan, its SVG, the time estimate and the run report: the motion library (rt/motion/).
 sketchbot_library(NAME vision_plan SOURCES src/plan_output.cpp src/run_report.cpp

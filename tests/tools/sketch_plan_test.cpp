@@ -161,7 +161,10 @@ TEST(SketchPlan, BadInputGetsOneLineAndNoFiles) {
       {{house, "-o", out + "/p.yaml", "--region", "wide"}, "WxH", 2},
       {{house, "-o", out + "/p.yaml", "--frobnicate"}, "unknown option", 2},
       {{house}, "-o PLAN.yaml", 2},
-      {{house, "-o", out + "/p.yaml", "--mode", "contours"}, "centerline or border", 2},
+      {{house, "-o", out + "/p.yaml", "--mode", "contours"}, "auto, ink, centerline or border", 2},
+      {{house, "-o", out + "/p.yaml", "--ink-threshold", "256"}, "otsu or an integer", 2},
+      {{house, "-o", out + "/p.yaml", "--paper", "wide"}, "auto or an integer", 2},
+      {{blank, "-o", out + "/p.yaml", "--mode", "ink"}, "no ink found", 1},
       {{house, "-o", out + "/p.yaml", "--canny", "50,10"}, "LOW,HIGH", 2},
       {{house, "-o", out + "/p.yaml", "--stats", out + "/p.yaml"}, "same file", 2},
       {{house, "-o", out + "/nodir/p.yaml", "--svg", out + "/p.svg"}, "nodir", 1},
@@ -188,6 +191,6 @@ TEST(SketchPlan, BadInputGetsOneLineAndNoFiles) {
 TEST(SketchPlan, HelpDescribesTheOptions) {
   const auto r = run_process(bin("sketch-plan"), {"--help"});
   LONGS_EQUAL(0, r.exit_code);
-  STRCMP_CONTAINS("--mode centerline|border", r.out.c_str());
+  STRCMP_CONTAINS("--mode auto|ink|centerline|border", r.out.c_str());
   STRCMP_CONTAINS("--region WxH", r.out.c_str());
 }

@@ -1,5 +1,6 @@
 #include "sketchbot/vision/prepare.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
@@ -9,11 +10,22 @@
 namespace sketchbot::vision {
 
 const char* to_string(TraceMode m) {
-  return m == TraceMode::border ? "border" : "centerline";
+  switch (m) {
+    case TraceMode::automatic:
+      return "auto";
+    case TraceMode::ink:
+      return "ink";
+    case TraceMode::centerline:
+      return "centerline";
+    case TraceMode::border:
+      return "border";
+  }
+  return "?";
 }
 
 Result<> check(const PrepareOptions& o) {
   if (Result<> e = check(o.edges); !e) return e;
+  if (Result<> e = check(o.ink); !e) return e;
   if (o.smooth_passes < 0 || o.smooth_passes > 20)
     return fail("smoothing passes must be in [0, 20]");
   if (!(o.simplify_m >= 0) || o.simplify_m > 0.01)
@@ -71,25 +83,48 @@ Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o) {
   out.home_m = o.home_m.value_or(cv::Point2d(o.region.x_min_m, o.region.y_min_m));
 
   auto t0 = Clock::now();
-  out.edges = detect_edges(gray, o.edges);
-  out.ms.edges_ms = ms_since(t0);
-  if (out.edges.pixels == 0) {
-    return fail("no edges found (Canny thresholds " +
-                std::to_string(static_cast<int>(out.edges.low)) + "/" +
-                std::to_string(static_cast<int>(out.edges.high)) + ")");
+  out.mode = o.mode;
+  if (o.mode == TraceMode::automatic || o.mode == TraceMode::ink) {
+    out.ink = find_ink(gray, o.ink);
+    if (o.mode == TraceMode::automatic)
+      out.mode =
+          looks_like_line_art(*out.ink, &out.mode_reason) ? TraceMode::ink : TraceMode::centerline;
   }
-
-  t0 = Clock::now();
-  Polylines lines = o.mode == TraceMode::border ? trace_border(out.edges.mask)
-                                                : trace_centerline(out.edges.mask, &out.trace);
+  Polylines lines, skeleton;
+  if (out.mode == TraceMode::ink) {
+    if (cv::countNonZero(out.ink->mask) == 0)
+      return fail("no ink found (threshold " + std::to_string(out.ink->threshold) + ")");
+    out.ms.edges_ms = ms_since(t0);
+    t0 = Clock::now();
+    // Spurs up to the line's width: thinning leaves them at a thick line's corners and ends.
+    const int spur = std::clamp(static_cast<int>(std::lround(out.ink->width_px)), 2, 10);
+    lines = trace_centerline(out.ink->mask, &out.trace, spur);
+    straighten_ends(lines, out.ink->width_px);
+    for (Polyline& l : lines)  // a straightened end stays in the image
+      for (cv::Point2d& q : l.points)
+        q = {std::clamp(q.x, 0.0, static_cast<double>(gray.cols)),
+             std::clamp(q.y, 0.0, static_cast<double>(gray.rows))};
+    out.edges.mask = out.trace.skeleton;
+    out.edges.pixels = out.trace.skeleton_pixels;
+  } else {
+    out.edges = detect_edges(gray, o.edges);
+    out.ms.edges_ms = ms_since(t0);
+    if (out.edges.pixels == 0) {
+      return fail("no edges found (Canny thresholds " +
+                  std::to_string(static_cast<int>(out.edges.low)) + "/" +
+                  std::to_string(static_cast<int>(out.edges.high)) + ")");
+    }
+    t0 = Clock::now();
+    lines = out.mode == TraceMode::border ? trace_border(out.edges.mask)
+                                          : trace_centerline(out.edges.mask, &out.trace);
+  }
   out.traced = static_cast<int>(lines.size());
-  Polylines skeleton;
-  if (o.mode == TraceMode::centerline) {
+  if (out.mode != TraceMode::border) {
     skeleton = lines;
     smooth(lines, o.smooth_passes);
   }
   out.ms.trace_ms = ms_since(t0);
-  if (o.mode == TraceMode::border) skeleton = trace_centerline(out.edges.mask);  // untimed
+  if (out.mode == TraceMode::border) skeleton = trace_centerline(out.edges.mask);  // untimed
   out.edge_length_m = mapped_length(skeleton, out.map);
 
   t0 = Clock::now();
@@ -147,6 +182,91 @@ double edge_coverage(const Prepared& p, int radius_px) {
   cv::Mat hit;
   cv::bitwise_and(edges, drawn, hit);
   return static_cast<double>(cv::countNonZero(hit)) / p.edges.pixels;
+}
+
+}  // namespace sketchbot::vision
+
+namespace sketchbot::vision {
+
+double side_by_side_length(const Prepared& p, double within_px) {
+  struct Sample {
+    cv::Point2d at, dir;
+    std::size_t stroke;
+    double arc, stroke_length;
+    bool closed;
+  };
+  std::vector<Sample> samples;
+  constexpr double kStep = 0.5;
+  for (std::size_t k = 0; k < p.strokes.size(); ++k) {
+    const Polyline& l = p.strokes[k];
+    std::vector<cv::Point2d> q;
+    for (const cv::Point2d& t : l.points)
+      q.emplace_back((t.x - p.map.x0) / p.map.sx, (t.y - p.map.y0) / p.map.sy);
+    double total = 0;
+    for (std::size_t i = 1; i < q.size(); ++i) total += cv::norm(q[i] - q[i - 1]);
+    double arc = 0, next = 0.5 * kStep;
+    for (std::size_t i = 1; i < q.size(); ++i) {
+      const cv::Point2d d = q[i] - q[i - 1];
+      const double len = cv::norm(d);
+      if (len <= 0) continue;
+      while (next <= arc + len) {
+        samples.push_back({q[i - 1] + d * ((next - arc) / len), d / len, k, next, total, l.closed});
+        next += kStep;
+      }
+      arc += len;
+    }
+  }
+  if (samples.empty() || !(within_px > 0)) return 0;
+  // A grid of cells within_px wide: partners are in the 3×3 cells around a sample.
+  const double cell = within_px;
+  auto key = [&](const cv::Point2d& a) {
+    return std::pair<long, long>(static_cast<long>(std::floor(a.x / cell)),
+                                 static_cast<long>(std::floor(a.y / cell)));
+  };
+  std::vector<std::size_t> order(samples.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return key(samples[a].at) != key(samples[b].at) ? key(samples[a].at) < key(samples[b].at)
+                                                    : a < b;
+  });
+  std::vector<std::pair<long, long>> keys(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) keys[i] = key(samples[order[i]].at);
+  const double cos_max = std::cos(25.0 * M_PI / 180.0);
+  std::vector<std::uint8_t> flag(samples.size(), 0);
+  for (std::size_t si = 0; si < samples.size(); ++si) {
+    const Sample& s = samples[si];
+    const auto [cx, cy] = key(s.at);
+    bool found = false;
+    for (long dx = -1; dx <= 1 && !found; ++dx) {
+      for (long dy = -1; dy <= 1 && !found; ++dy) {
+        const std::pair<long, long> c(cx + dx, cy + dy);
+        auto it = std::lower_bound(keys.begin(), keys.end(), c);
+        for (; it != keys.end() && *it == c && !found; ++it) {
+          const Sample& o = samples[order[static_cast<std::size_t>(it - keys.begin())]];
+          const double dist = cv::norm(o.at - s.at);
+          if (dist <= 0.75 || dist > within_px) continue;
+          if (std::abs(o.dir.dot(s.dir)) < cos_max) continue;
+          if (o.stroke == s.stroke) {
+            double along = std::abs(o.arc - s.arc);
+            if (s.closed) along = std::min(along, s.stroke_length - along);
+            if (along <= 3 * within_px) continue;
+          }
+          found = true;
+        }
+      }
+    }
+    flag[si] = found;
+  }
+  // Only runs at least 3 × within_px long along a stroke: lines that merely pass close (a
+  // crossing, a small window's panes) are the picture, not a second pass.
+  std::size_t beside = 0;
+  for (std::size_t i = 0; i < samples.size();) {
+    std::size_t j = i;
+    while (j < samples.size() && flag[j] == flag[i] && samples[j].stroke == samples[i].stroke) ++j;
+    if (flag[i] && static_cast<double>(j - i) * kStep >= 3 * within_px) beside += j - i;
+    i = j;
+  }
+  return static_cast<double>(beside) * kStep * p.map.scale_x();
 }
 
 }  // namespace sketchbot::vision

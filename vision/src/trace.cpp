@@ -66,8 +66,10 @@ enum Dir { E = 0, SE, S, SW, W, NW, N, NE };
 void remove_corners(Grid& g, const std::vector<std::size_t>& set) {
   // Corner pixels of staircases: two orthogonal neighbours that touch each other diagonally,
   // and nothing on the opposite side, so every other neighbour still touches one of the two.
+  // Only pixels of thin lines (at most three neighbours): on a thick blob's boundary the same
+  // pattern is everywhere, and deleting it there would peel the blob from one side.
   for (std::size_t i : set) {
-    if (!g.px[i]) continue;
+    if (!g.px[i] || g.degree(i) > 3) continue;
     auto on = [&](int d) { return g.at(i, d); };
     if ((on(N) && on(E) && !on(S) && !on(SW) && !on(W)) ||
         (on(E) && on(S) && !on(N) && !on(NW) && !on(W)) ||
@@ -84,34 +86,85 @@ void thin(Grid& g) {
   // Staircases first: thinning would otherwise erode a 4-connected staircase from its tip
   // (its end pixels have two neighbours) and lose edge pixels.
   remove_corners(g, set);
-  // Zhang–Suen's two sub-iterations, but each pixel is tested on the current state and deleted
-  // at once (sequential): the parallel original erases 2×2 squares and two-pixel-thick
-  // diagonals entirely, while deleting only pixels that are simple at that moment (one 0→1
-  // transition around them, at least two neighbours) keeps every component and every end.
+  // Zhang–Suen's two sub-iterations. Each sub-iteration marks its candidates on the state at
+  // its start, as the textbook parallel form does, so a thick line is peeled one layer from
+  // each side in turn and the skeleton stays in its middle. The candidates are then deleted one
+  // by one, each only if it is still simple at that moment (at least two neighbours, one 0→1
+  // transition around it): the parallel form alone erases 2×2 squares and two-pixel-thick
+  // diagonals, and deleting only simple pixels keeps every component and every end.
   // Ring P2..P9 = N NE E SE S SW W NW.
   constexpr std::array<int, 8> ring = {N, NE, E, SE, S, SW, W, NW};
+  auto simple = [&](std::size_t i, std::array<int, 8>& p) {
+    int b = 0;
+    for (std::size_t k = 0; k < 8; ++k) b += p[k] = g.at(i, ring[k]);
+    if (b < 2 || b > 6) return false;
+    int a = 0;
+    for (std::size_t k = 0; k < 8; ++k) a += (p[k] == 0 && p[(k + 1) % 8] == 1);
+    return a == 1;
+  };
+  std::vector<std::size_t> marked;
   for (bool changed = true; changed;) {
     changed = false;
     for (int sub = 0; sub < 2; ++sub) {
+      marked.clear();
       for (std::size_t i : set) {
         if (!g.px[i]) continue;
         std::array<int, 8> p{};
-        int b = 0;
-        for (std::size_t k = 0; k < 8; ++k) b += p[k] = g.at(i, ring[k]);
-        if (b < 2 || b > 6) continue;
-        int a = 0;
-        for (std::size_t k = 0; k < 8; ++k) a += (p[k] == 0 && p[(k + 1) % 8] == 1);
-        if (a != 1) continue;
+        if (!simple(i, p)) continue;
         // p[0]=P2 (N), p[2]=P4 (E), p[4]=P6 (S), p[6]=P8 (W)
         if (sub == 0 ? (p[0] && p[2] && p[4]) || (p[2] && p[4] && p[6])
                      : (p[0] && p[2] && p[6]) || (p[0] && p[4] && p[6]))
           continue;
+        marked.push_back(i);
+      }
+      for (std::size_t i : marked) {
+        std::array<int, 8> p{};
+        if (!simple(i, p)) continue;
         g.px[i] = 0;
         changed = true;
       }
     }
   }
   remove_corners(g, set);
+}
+
+// Spurs: a chain from an end pixel that reaches a junction (a pixel with three or more
+// neighbours) within `max_len` pixels is removed, the junction kept. Thinning a thick line
+// leaves such spurs at its corners and ends. A short line between two ends is not a spur.
+// One pass, decided on the skeleton before any removal, so a spur's removal cannot make its
+// junction's other branches spurs in turn.
+void prune(Grid& g, int max_len) {
+  if (max_len <= 0) return;
+  std::vector<std::size_t> ends, walk, doomed;
+  for (std::size_t i = 0; i < g.px.size(); ++i)
+    if (g.px[i] && g.degree(i) == 1) ends.push_back(i);
+  for (std::size_t e : ends) {
+    walk.assign({e});
+    std::size_t prev = e, cur = e;
+    bool spur = false;
+    for (int step = 0; step < max_len; ++step) {
+      std::size_t next = prev;
+      for (int d = 0; d < 8; ++d) {
+        if (!g.at(cur, d)) continue;
+        const std::size_t q = g.nb(cur, d);
+        if (q != prev && std::find(walk.begin(), walk.end(), q) == walk.end()) {
+          next = q;
+          break;
+        }
+      }
+      if (next == prev) break;  // the other end of a short line
+      if (g.degree(next) >= 3) {
+        spur = true;
+        break;
+      }
+      if (g.degree(next) != 2) break;  // an end
+      walk.push_back(next);
+      prev = cur;
+      cur = next;
+    }
+    if (spur) doomed.insert(doomed.end(), walk.begin(), walk.end());
+  }
+  for (std::size_t i : doomed) g.px[i] = 0;
 }
 
 std::size_t find_root(std::vector<std::size_t>& parent, std::size_t a) {
@@ -145,10 +198,14 @@ Polylines trace_border(const cv::Mat& mask) {
   return out;
 }
 
-Polylines trace_centerline(const cv::Mat& mask, TraceCounts* counts) {
+Polylines trace_centerline(const cv::Mat& mask, TraceCounts* counts, int prune_px) {
   CV_Assert(mask.type() == CV_8UC1);
   Grid g(mask);
   thin(g);
+  if (prune_px > 0) {
+    prune(g, prune_px);
+    thin(g);  // a junction left with two neighbours can leave a corner pixel
+  }
   const std::size_t n = g.px.size();
   // 0 = empty, 1 = chain pixel (two neighbours), 2 = node (end, junction, isolated)
   std::vector<std::uint8_t> kind(n, 0);
@@ -248,10 +305,60 @@ Polylines trace_centerline(const cv::Mat& mask, TraceCounts* counts) {
     if (chain.size() >= 2) emit(chain, closed);
   }
   if (counts) {
+    counts->skeleton = cv::Mat(mask.size(), CV_8UC1);
+    g.store(counts->skeleton);
     counts->skeleton_pixels = skeleton;
     counts->isolated_pixels = isolated;
   }
   return out;
+}
+
+void straighten_ends(Polylines& lines, double len_px) {
+  if (!(len_px > 0)) return;
+  // Ends shared by no other polyline (a node pixel ends several; a junction cluster's pixels
+  // are within 1.5 px of each other).
+  std::vector<cv::Point2d> ends;
+  for (const Polyline& l : lines)
+    if (!l.closed && l.points.size() >= 2) {
+      ends.push_back(l.points.front());
+      ends.push_back(l.points.back());
+    }
+  auto lone = [&](const cv::Point2d& e) {
+    int n = 0;
+    for (const cv::Point2d& q : ends) n += cv::norm(q - e) <= 1.5;
+    return n == 1;
+  };
+  for (Polyline& l : lines) {
+    if (l.closed || l.points.size() < 3 || l.length() < 4 * len_px) continue;
+    for (int side = 0; side < 2; ++side) {
+      auto& p = l.points;
+      if (side == 1) std::reverse(p.begin(), p.end());
+      if (lone(p.front())) {
+        // Drop the first len_px of the chain, then go back along the direction of the next
+        // 2 × len_px by the same length.
+        double arc = 0;
+        std::size_t i = 0;
+        while (i + 1 < p.size() && arc + cv::norm(p[i + 1] - p[i]) <= len_px) {
+          arc += cv::norm(p[i + 1] - p[i]);
+          ++i;
+        }
+        std::size_t j = i;
+        double run = 0;
+        while (j + 1 < p.size() && run < 2 * len_px) {
+          run += cv::norm(p[j + 1] - p[j]);
+          ++j;
+        }
+        const cv::Point2d d = p[i] - p[j];
+        const double dl = cv::norm(d);
+        if (i > 0 && dl > 0) {
+          const cv::Point2d tip = p[i] + d * (arc / dl);
+          p.erase(p.begin(), p.begin() + static_cast<std::ptrdiff_t>(i));
+          p.insert(p.begin(), tip);
+        }
+      }
+      if (side == 1) std::reverse(p.begin(), p.end());
+    }
+  }
 }
 
 void smooth(Polylines& lines, int passes) {

@@ -11,17 +11,24 @@
 
 #include "sketchbot/kinematics/image_map.hpp"
 #include "sketchbot/vision/edges.hpp"
+#include "sketchbot/vision/ink.hpp"
 #include "sketchbot/vision/order.hpp"
 #include "sketchbot/vision/trace.hpp"
 
 namespace sketchbot::vision {
 
-enum class TraceMode { centerline, border };
+/// What is traced:
+///   automatic   ink for line art and text, centerline for anything else (looks_like_line_art)
+///   ink         the dark strokes (find_ink), thinned to their centreline: each ink line once
+///   centerline  the Canny edges, each once
+///   border      the paper's method: Suzuki–Abe border following around the Canny edges
+enum class TraceMode { automatic, ink, centerline, border };
 const char* to_string(TraceMode m);
 
 struct PrepareOptions {
   EdgeOptions edges;
-  TraceMode mode = TraceMode::centerline;
+  TraceMode mode = TraceMode::automatic;
+  InkOptions ink;
   int smooth_passes = 2;  ///< centerline only: (1, 2, 1) passes over the pixel chains
   kinematics::TableRegion region{0.0, 0.15, 0.0, 0.10};  ///< the paper's 15 × 10 cm
   kinematics::FitMode fit = kinematics::FitMode::fit;
@@ -47,14 +54,18 @@ struct StageTimes {
 };
 
 struct Prepared {
-  Polylines strokes;  ///< table frame, metres, in drawing order
+  Polylines strokes;                       ///< table frame, metres, in drawing order
+  TraceMode mode = TraceMode::centerline;  ///< the mode used (never automatic)
+  std::string mode_reason;                 ///< why automatic chose it (with the figures)
+  std::optional<Ink> ink;                  ///< found by automatic and ink modes
+  /// The lines the strokes should cover: the Canny edges, or in ink mode the ink's skeleton.
   Edges edges;
   kinematics::ImageToTable map;
   cv::Point2d home_m;
   TraceCounts trace;  ///< centerline mode
   int traced = 0;     ///< polylines out of the tracer
-  /// Length of the edges on the table: the centerline skeleton's pixel chains (each edge once,
-  /// unsmoothed), mapped. The reference for pen-down length in either mode.
+  /// Length of the lines on the table: the skeleton's pixel chains (each edge or ink line once,
+  /// unsmoothed), mapped. The reference for pen-down length in every mode.
   double edge_length_m = 0;
   int merged = 0;   ///< joins of near ends before ordering
   int dropped = 0;  ///< too short
@@ -69,6 +80,15 @@ Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o);
 /// Fraction of the Canny edge pixels within `radius_px` (chessboard distance, on the pixel
 /// lattice) of a pixel some stroke passes through, the strokes mapped back into the image.
 double edge_coverage(const Prepared& p, int radius_px = 1);
+
+/// Pen-down length (table units) that runs beside another pass: the strokes, mapped back into
+/// the image and sampled every ½ px, where another pass runs parallel (directions within 25°)
+/// more than ¾ px and at most `within_px` away. "Another pass" is another stroke, or the same
+/// stroke more than 3 × within_px further along it. Only runs of such samples at least
+/// 3 × within_px long count (lines that merely pass close are the picture). Border following around
+/// an ink line draws its two sides this way; an ink line drawn once along its middle does not, and
+/// a retraced piece lies on top of its first pass (not beside it).
+double side_by_side_length(const Prepared& p, double within_px);
 
 /// Total length of the polylines.
 double total_length(const Polylines& lines);

@@ -29,6 +29,7 @@ using Polylines = std::vector<Polyline>;
 struct TraceCounts {
   int skeleton_pixels = 0;  ///< pixels after thinning
   int isolated_pixels = 0;  ///< single pixels: edge pixels no polyline can draw
+  cv::Mat skeleton;         ///< CV_8UC1, 255 on the skeleton that was traced
 };
 
 /// Thins a binary mask (non-zero = set) in place: Zhang–Suen, then removal of the corner pixels
@@ -36,7 +37,15 @@ struct TraceCounts {
 void thin_edges(cv::Mat& mask);
 
 Polylines trace_border(const cv::Mat& mask);
-Polylines trace_centerline(const cv::Mat& mask, TraceCounts* counts = nullptr);
+/// With prune_px > 0, spurs are removed after thinning: chains from an end pixel that reach a
+/// junction within prune_px pixels (thinning a thick line leaves them at its corners and ends).
+Polylines trace_centerline(const cv::Mat& mask, TraceCounts* counts = nullptr, int prune_px = 0);
+
+/// Thinning bends a thick line's skeleton into a corner of its end cap. At every free end (one
+/// no other polyline shares) of an open polyline at least 4 × len_px long, the first len_px of
+/// the chain is replaced by a straight piece as long, in the direction of the chain's next
+/// 2 × len_px.
+void straighten_ends(Polylines& lines, double len_px);
 
 /// Moves each interior point towards its neighbours' mean ((1, 2, 1) / 4), `passes` times; the
 /// ends of open polylines stay, loops wrap. With two passes (the default) no point of a lattice
