@@ -76,7 +76,7 @@ if(SKETCHBOT_WITH_VISION)
             vision/order_test.cpp vision/prepare_test.cpp vision/ink_test.cpp
     DEPS sketchbot::vision)
   sketchbot_test(NAME sketch_plan SOURCES tools/sketch_plan_test.cpp
-                 DEPS sketchbot::vision sketchbot::motion NEEDS sketch-plan sketchd)
+                 DEPS sketchbot::vision_plan sketchbot::motion NEEDS sketch-plan sketchd)
   sketchbot_test(NAME sketch_draw SOURCES tools/sketch_draw_test.cpp DEPS sketchbot::vision
                  NEEDS sketch-plan sketchd sketch-render)
 endif()

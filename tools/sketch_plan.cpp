@@ -64,8 +64,9 @@ strokes
   --simplify MM            Douglas-Peucker tolerance (default 0.25)
   --min-length MM          drop strokes shorter than this (default 0.5)
   --join MM                join stroke ends this close (default 0.5; 0 = never)
-  --retrace MM             draw junction branches up to this long twice (there and back)
-                           when that saves a pen lift (default 4; 0 = never)
+  --retrace auto|MM        route each part as a postman tour: pair its odd junctions by
+                           paths up to this long, drawn twice instead of lifting the pen
+                           (default auto: what a lift costs under the time model; 0 = never)
   --order none|greedy|two-opt   stroke order (default two-opt)
   --no-seams               enter loops only at their first point
   --two-opt-budget N       2-opt move evaluations at most (default 4000000)
@@ -78,6 +79,7 @@ struct Options {
   std::optional<std::array<double, 2>> region_mm, origin_mm, home_mm;
   int size_px = 300;
   bool quiet = false, compare = false;
+  bool retrace_auto = true;  ///< the retrace limit from the time model
   vision::PrepareOptions prep;
 };
 
@@ -203,6 +205,10 @@ Result<Options> parse_args(const std::vector<std::string_view>& args, bool& help
                a == "--retrace") {
       auto v = need(i, a);
       if (!v) return Error{v.error()};
+      if (a == "--retrace" && *v == "auto") {
+        o.retrace_auto = true;
+        continue;
+      }
       double x = 0;
       if (!parse_double(*v, x) || x < 0) return bad(a, *v, "a number >= 0");
       if (a == "--blur")
@@ -213,8 +219,10 @@ Result<Options> parse_args(const std::vector<std::string_view>& args, bool& help
         o.prep.min_length_m = x * 1e-3;
       else if (a == "--join")
         o.prep.join_radius_m = x * 1e-3;
-      else
+      else {
         o.prep.retrace_m = x * 1e-3;
+        o.retrace_auto = false;
+      }
     } else if (!a.empty() && a[0] == '-' && a != "-") {
       return fail("unknown option " + std::string(a) + " (see --help)");
     } else if (o.image.empty()) {
@@ -274,6 +282,7 @@ struct Run {
   std::optional<motion::TimedPath> path;  ///< as sketchd will run it (estimate and preflight)
   vision::TimeEstimate time;
   double coverage = 0;
+  double retraced_m = 0;  ///< pen-down length drawn a second time
   int points = 0, closed = 0;
 };
 
@@ -292,6 +301,7 @@ Result<Run> run_pipeline(const cv::Mat& gray, const vision::PrepareOptions& po,
   r.path = std::move(*path);
   r.time = vision::estimate_time(*r.path, geometry != nullptr);
   r.coverage = vision::edge_coverage(r.prep);
+  r.retraced_m = vision::retraced_length_m(r.plan);
   for (const auto& s : r.plan.strokes) {
     r.points += static_cast<int>(s.points_m.size());
     r.closed += s.closed;
@@ -344,6 +354,19 @@ int run(const Options& o) {
     po.region = {at[0] * 1e-3, (at[0] + size[0]) * 1e-3, at[1] * 1e-3, (at[1] + size[1]) * 1e-3};
   }
   if (o.home_mm) po.home_m = cv::Point2d((*o.home_mm)[0] * 1e-3, (*o.home_mm)[1] * 1e-3);
+  if (o.retrace_auto) {
+    // What a lift costs, as pen-down length, with these limits, lift and arm.
+    const auto be = vision::retrace_break_even_m(cfg ? cfg->motion : config::MotionConfig{},
+                                                 geometry ? &*geometry : nullptr,
+                                                 cfg ? cfg->table.pen_up_lift_m : 0.01,
+                                                 {0.5 * (po.region.x_min_m + po.region.x_max_m),
+                                                  0.5 * (po.region.y_min_m + po.region.y_max_m)});
+    if (!be) {
+      std::fprintf(stderr, "sketch-plan: %s\n", be.error().c_str());
+      return 1;
+    }
+    po.retrace_m = std::min(*be, 0.1);
+  }
   if (Result<> e = vision::check(po); !e) {
     std::fprintf(stderr, "sketch-plan: %s\n", e.error().c_str());
     return 1;
@@ -443,7 +466,7 @@ int run(const Options& o) {
                      "\"contrast\": %.2f, \"wide_px\": %d, \"wide_share\": %.5f, "
                      "\"width_px\": %.2f},\n",
                      k.threshold, k.background_px, k.ink_fraction, k.contrast, k.wide_px,
-                     k.wide_share, k.width_px);
+                     k.wide_share, p.ink_width_px);
     } else {
       j += "  \"ink\": null,\n";
     }
@@ -460,9 +483,10 @@ int run(const Options& o) {
                    "\"merged\": %d, \"dropped\": %d, \"joined\": %d,\n",
                    e.strokes, r.closed, r.points, p.traced, p.merged, p.dropped, p.order.joins);
     tools::appendf(j,
-                   "  \"pen_down_mm\": %.3f, \"pen_up_mm\": %.3f, \"home_travel_mm\": %.3f, "
-                   "\"pen_lifts\": %d,\n",
-                   e.pen_down_m * 1e3, e.pen_up_m * 1e3, home_travel(r) * 1e3, e.pen_lifts);
+                   "  \"pen_down_mm\": %.3f, \"retraced_mm\": %.3f, \"pen_up_mm\": %.3f, "
+                   "\"home_travel_mm\": %.3f, \"pen_lifts\": %d, \"bridged\": %d,\n",
+                   e.pen_down_m * 1e3, r.retraced_m * 1e3, e.pen_up_m * 1e3, home_travel(r) * 1e3,
+                   e.pen_lifts, p.bridged);
     tools::appendf(
         j,
         "  \"order\": {\"travel_given_mm\": %.3f, \"travel_greedy_mm\": %.3f, "
@@ -523,21 +547,23 @@ int run(const Options& o) {
                    "%.1f %% of the picture, lines %.1f px wide; %d skeleton px, %.2f %% within "
                    "1 px of a stroke\n",
                    p.ink->threshold, po.ink.threshold < 0 ? "Otsu" : "given", p.ink->background_px,
-                   100 * p.ink->ink_fraction, p.ink->width_px, p.edges.pixels, 100 * r.coverage);
+                   100 * p.ink->ink_fraction, p.ink_width_px, p.edges.pixels, 100 * r.coverage);
   else
     tools::appendf(
         t, "  edges       Canny %.0f/%.0f (%s), %d edge px, %.2f %% within 1 px of a stroke\n",
         p.edges.low, p.edges.high, auto_canny ? "automatic" : "given", p.edges.pixels,
         100 * r.coverage);
   tools::appendf(
-      t, "  strokes     %d (%d closed, %d points; traced %d, merged %d, dropped %d, joined %d)\n",
-      e.strokes, r.closed, r.points, p.traced, p.merged, p.dropped, p.order.joins);
+      t,
+      "  strokes     %d (%d closed, %d points; traced %d, gaps bridged %d, merged %d, dropped %d, "
+      "joined %d)\n",
+      e.strokes, r.closed, r.points, p.traced, p.bridged, p.merged, p.dropped, p.order.joins);
   tools::appendf(
       t,
-      "  pen down    %.1f mm (%.2fx the edge length %.1f mm); pen up %.1f mm between strokes "
-      "+ %.1f mm from home\n",
+      "  pen down    %.1f mm (%.2fx the line length %.1f mm; %.1f mm of it retraced); pen up "
+      "%.1f mm between strokes + %.1f mm from home\n",
       e.pen_down_m * 1e3, p.edge_length_m > 0 ? e.pen_down_m / p.edge_length_m : 0.0,
-      p.edge_length_m * 1e3, e.pen_up_m * 1e3, home_travel(r) * 1e3);
+      p.edge_length_m * 1e3, r.retraced_m * 1e3, e.pen_up_m * 1e3, home_travel(r) * 1e3);
   tools::appendf(t, "  travel      as traced %.1f mm, greedy %.1f mm, final %.1f mm (from home)\n",
                  p.order.travel_given * 1e3, p.order.travel_greedy * 1e3,
                  p.order.travel_final * 1e3);

@@ -1,7 +1,8 @@
 // Stroke preparation per stage, on the bundled example images scaled to 300 px (the paper's
-// size): decoding, edges (blur + Canny), tracing, clean-up (map, simplify, merge, drop),
-// ordering, and the whole pipeline after decoding. The reference in the same run is the
-// paper's own pipeline (blur, Canny, findContours). Figures: docs/sketch-plan.md.
+// size): decoding, edges (blur + Canny) or ink (flatten, threshold, rule), tracing, clean-up
+// (simplify, drop), routing (gap bridging and the postman merge), ordering, and the whole
+// pipeline after decoding (automatic mode, as sketch-plan runs it). The reference in the same run
+// is the paper's own pipeline (blur, Canny, findContours). Figures: docs/sketch-plan.md.
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -9,6 +10,7 @@
 
 #include "sketchbot/vision/cleanup.hpp"
 #include "sketchbot/vision/image_io.hpp"
+#include "sketchbot/vision/ink.hpp"
 #include "sketchbot/vision/prepare.hpp"
 
 namespace {
@@ -62,20 +64,53 @@ void BM_TraceCenterline(benchmark::State& st) {
   label(st);
 }
 
-void BM_Cleanup(benchmark::State& st) {
-  const Edges e = detect_edges(image(st.range(0)), {});
-  Polylines traced = trace_centerline(e.mask);
+void BM_Ink(benchmark::State& st) {
+  const cv::Mat& g = image(st.range(0));
+  for (auto _ : st) {
+    const Ink ink = find_ink(g, {});
+    benchmark::DoNotOptimize(looks_like_line_art(ink, nullptr));
+  }
+  label(st);
+}
+
+// The traced lines of the mode automatic picks, mapped to the paper's 15 cm and simplified.
+Polylines traced_mapped(std::int64_t i) {
+  PrepareOptions o;
+  o.order = OrderMethod::none;
+  o.retrace_m = 0;
+  o.join_radius_m = 0;
+  o.min_length_m = 0;
+  const Prepared p = *prepare(image(i), o);
+  const bool ink = p.mode == TraceMode::ink;
+  Polylines traced =
+      ink ? trace_centerline(p.ink->mask, nullptr, 2) : trace_centerline(p.edges.mask);
   smooth(traced, 2);
   const double s = 0.15 / 300;
   for (auto& l : traced)
-    for (auto& p : l.points) p *= s;
+    for (auto& q : l.points) q *= s;
+  simplify(traced, o.simplify_m);
+  return traced;
+}
+
+void BM_Cleanup(benchmark::State& st) {
+  const Polylines traced = traced_mapped(st.range(0));
   const PrepareOptions o;
   for (auto _ : st) {
     Polylines l = traced;
     simplify(l, o.simplify_m);
-    merge_near_ends(l, o.join_radius_m, o.retrace_m);
     drop_short(l, o.min_length_m);
     benchmark::DoNotOptimize(l);
+  }
+  label(st);
+}
+
+void BM_Routing(benchmark::State& st) {
+  const Polylines traced = traced_mapped(st.range(0));
+  const PrepareOptions o;
+  for (auto _ : st) {
+    Polylines l = traced;
+    bridge_gaps(l, o.join_radius_m);
+    benchmark::DoNotOptimize(merge_near_ends(l, o.join_radius_m, o.retrace_m));
   }
   label(st);
 }
@@ -113,7 +148,9 @@ void BM_PaperPipeline(benchmark::State& st) {
 BENCHMARK(BM_Load)->IMAGES;
 BENCHMARK(BM_Edges)->IMAGES;
 BENCHMARK(BM_TraceCenterline)->IMAGES;
+BENCHMARK(BM_Ink)->IMAGES;
 BENCHMARK(BM_Cleanup)->IMAGES;
+BENCHMARK(BM_Routing)->IMAGES;
 BENCHMARK(BM_Order)->IMAGES;
 BENCHMARK(BM_Prepare)->IMAGES;
 BENCHMARK(BM_PaperPipeline)->IMAGES;

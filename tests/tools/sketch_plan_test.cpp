@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "sketchbot/motion/plan.hpp"
+#include "sketchbot/vision/plan_output.hpp"
 #include "support/process.hpp"
 
 using namespace sketchbot::test;
@@ -119,20 +120,54 @@ TEST(SketchPlan, WithAConfigThePlanFitsItsTableAndPassesSketchdsCheck) {
   LONGS_EQUAL(0, c.exit_code);
 }
 
-TEST(SketchPlan, TakesAtMostHalfThePapersTimeOnLineArtAndText) {
-  for (const char* name : {"house.png", "text.png", "horse.png"}) {
-    const auto r = plan(source(std::string("examples/images/") + name), {"--compare"});
+TEST(SketchPlan, MeetsTheTimeTargetsAgainstThePapersMethod) {
+  // Line art and text: ink mode and postman routing, at most 0.40 of the paper's time and 0.55
+  // of the pen-down length; the silhouette 0.5; every one covering >= 99 % of its lines.
+  struct Case {
+    const char* name;
+    double time;
+  };
+  for (const Case c : {Case{"house.png", 0.40}, Case{"text.png", 0.40}, Case{"horse.png", 0.5}}) {
+    const auto r = plan(source(std::string("examples/images/") + c.name), {"--compare"});
     LONGS_EQUAL(0, r.exit_code);
     const std::string json = read_file(dir + "/p.json");
     const double ratio = json_number(json, "time_ratio");
-    if (!(ratio <= 0.5))
-      FAIL((std::string(name) + ": time ratio " + std::to_string(ratio)).c_str());
+    if (!(ratio <= c.time))
+      FAIL((std::string(c.name) + ": time ratio " + std::to_string(ratio)).c_str());
     CHECK_TRUE(json_number(json, "pen_down_ratio") <= 0.55);
+    CHECK_TRUE(json_number(json, "coverage") >= 0.99);
   }
-  // Photos: the measured ratio is about 0.58 (docs/sketch-plan.md says why); hold it there.
-  const auto r = plan(source("examples/images/chelsea.jpg"), {"--compare"});
-  LONGS_EQUAL(0, r.exit_code);
-  CHECK_TRUE(json_number(read_file(dir + "/p.json"), "time_ratio") <= 0.62);
+  // Photos: measured 0.54 (chelsea) and 0.58 (astronaut), not the 0.5 aimed at
+  // (docs/sketch-plan.md says why); hold them there.
+  for (const Case c : {Case{"chelsea.jpg", 0.56}, Case{"astronaut.jpg", 0.60}}) {
+    const auto r = plan(source(std::string("examples/images/") + c.name), {"--compare"});
+    LONGS_EQUAL(0, r.exit_code);
+    const std::string json = read_file(dir + "/p.json");
+    if (!(json_number(json, "time_ratio") <= c.time)) FAIL(c.name);
+    CHECK_TRUE(json_number(json, "coverage") >= 0.99);
+    CHECK_TRUE(json_number(json, "retraced_mm") > 0);
+  }
+}
+
+TEST(SketchPlan, RetracedSegmentsAreTheRepeatsInPlanOrder) {
+  sketchbot::motion::Plan p;
+  auto stroke = [](std::vector<std::array<double, 2>> pts) {
+    sketchbot::motion::Stroke s;
+    s.points_m = std::move(pts);
+    return s;
+  };
+  // A line with a spur drawn out and back, then a stroke that repeats the first segment reversed.
+  p.strokes.push_back(stroke({{0, 0}, {0.01, 0}, {0.01, 0.003}, {0.01, 0}, {0.02, 0}}));
+  p.strokes.push_back(stroke({{0.01, 0}, {0, 0}, {0, 0.01}}));
+  const auto again = sketchbot::vision::retraced_segments(p);
+  CHECK_TRUE((again[0] == std::vector<std::uint8_t>{0, 0, 1, 0}));
+  CHECK_TRUE((again[1] == std::vector<std::uint8_t>{1, 0}));
+  DOUBLES_EQUAL(0.003 + 0.01, sketchbot::vision::retraced_length_m(p), 1e-15);
+  // The preview shows them in their own layer.
+  const std::string svg =
+      sketchbot::vision::plan_svg(p, {0, 0.03, 0, 0.02}, std::nullopt, "retraced");
+  const std::string layer = svg.substr(svg.find("id=\"retraced\""));
+  LONGS_EQUAL(2, count(layer, "<path"));
 }
 
 TEST(SketchPlan, BadInputGetsOneLineAndNoFiles) {
@@ -193,4 +228,16 @@ TEST(SketchPlan, HelpDescribesTheOptions) {
   LONGS_EQUAL(0, r.exit_code);
   STRCMP_CONTAINS("--mode auto|ink|centerline|border", r.out.c_str());
   STRCMP_CONTAINS("--region WxH", r.out.c_str());
+}
+
+TEST(SketchPlan, TheDefaultRetraceLimitIsTheTimeModelsBreakEven) {
+  // Under the default limits and a 10 mm lift, a lift costs as much as retracing ~13 mm; the
+  // library's default is that figure, and retracing it takes as long as the lift it saves.
+  const auto be = sketchbot::vision::retrace_break_even_m({}, nullptr, 0.01, {0.075, 0.05});
+  CHECK_TRUE(be.ok());
+  DOUBLES_EQUAL(sketchbot::vision::PrepareOptions{}.retrace_m, *be, 1e-4);
+  // Faster drawing makes retracing cheaper: a longer break-even.
+  sketchbot::config::MotionConfig fast;
+  fast.draw_speed_m_s = 0.04;
+  CHECK_TRUE(*sketchbot::vision::retrace_break_even_m(fast, nullptr, 0.01, {0.075, 0.05}) > *be);
 }

@@ -1,7 +1,9 @@
 // Douglas–Peucker, dropping and the Euler-trail merge, against hand-made cases and invariants.
 #include <CppUTest/TestHarness.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numeric>
 #include <random>
 
@@ -175,4 +177,130 @@ TEST(Merge, StrokeCountIsTheEulerBoundOnRandomGraphs) {
     for (const auto& l : p) drawn += l.length();
     DOUBLES_EQUAL(total, drawn, 1e-9);
   }
+}
+
+TEST(Merge, ACombIsOneStrokeWhenItsTeethAreRetraced) {
+  // A back of 40 with four teeth of 2: ten odd nodes, five strokes without retracing; with a
+  // limit of 3, every tooth is drawn out and back and the comb is one stroke.
+  Polylines comb;
+  for (int k = 0; k < 5; ++k) comb.push_back(line({{8.0 * k, 0}, {8.0 * (k + 1), 0}}));
+  for (int k = 1; k <= 4; ++k) comb.push_back(line({{8.0 * k, 0}, {8.0 * k, 2}}));
+  Polylines a = comb;
+  merge_near_ends(a, 0.1, 0);
+  LONGS_EQUAL(5, a.size());
+  Polylines b = comb;
+  merge_near_ends(b, 0.1, 3);
+  LONGS_EQUAL(1, b.size());
+  DOUBLES_EQUAL(40 + 4 * 2 * 2, b[0].length(), 1e-9);
+  // A limit under the teeth's length retraces nothing.
+  Polylines c = comb;
+  merge_near_ends(c, 0.1, 1.9);
+  LONGS_EQUAL(5, c.size());
+}
+
+TEST(Merge, ThePostmanPairingIsNearTheExactOptimumOnRandomGraphs) {
+  // The cost of a drawing: each stroke C (a lift), each retraced length 1. The exact optimum per
+  // connected part: over every set of odd-node pairs joined by their shortest paths,
+  // Σ paths + C · max(1, unpaired / 2). The greedy pairing (shortest first) stays within 25 %
+  // of it, and never draws a path longer than C.
+  std::mt19937 rng(5);
+  const double C = 25;
+  double sum_ratio = 0, worst = 1;
+  int graphs = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int nodes = 10;
+    std::vector<cv::Point2d> at;
+    for (int i = 0; i < nodes; ++i) at.emplace_back((i % 4) * 10.0, (i / 4) * 10.0);
+    std::uniform_int_distribution<int> pick(0, nodes - 1);
+    Polylines p;
+    std::vector<int> deg(nodes, 0);
+    std::vector<std::vector<double>> d(nodes, std::vector<double>(nodes, 1e18));
+    for (int v = 0; v < nodes; ++v) d[v][v] = 0;
+    double total = 0;
+    for (int e = 0; e < 12; ++e) {
+      const int a = pick(rng), b = pick(rng);
+      if (a == b) continue;
+      const cv::Point2d mid = 0.5 * (at[a] + at[b]) + cv::Point2d(0.3 * e, 0.2);
+      p.push_back(line({at[a], mid, at[b]}));
+      const double len = p.back().length();
+      total += len;
+      ++deg[a], ++deg[b];
+      d[a][b] = d[b][a] = std::min(d[a][b], len);
+    }
+    for (int k = 0; k < nodes; ++k)
+      for (int i = 0; i < nodes; ++i)
+        for (int j = 0; j < nodes; ++j) d[i][j] = std::min(d[i][j], d[i][k] + d[k][j]);
+    // Parts and their odd nodes.
+    std::vector<std::vector<int>> parts;
+    std::vector<int> seen(nodes, 0);
+    for (int v = 0; v < nodes; ++v) {
+      if (seen[v] || deg[v] == 0) continue;
+      parts.emplace_back();
+      for (int u = 0; u < nodes; ++u)
+        if (d[v][u] < 1e17) {
+          seen[u] = 1;
+          if (deg[u] % 2) parts.back().push_back(u);
+        }
+    }
+    double best = 0;
+    for (const auto& odd : parts) {
+      // Best over partial matchings: recursion on the first unmatched node (pair it or leave it).
+      std::function<double(std::vector<int>, int)> go = [&](std::vector<int> left, int unpaired) {
+        if (left.empty()) return C * std::max(1, unpaired / 2);
+        const int v = left.back();
+        left.pop_back();
+        double b = go(left, unpaired + 1);
+        for (std::size_t i = 0; i < left.size(); ++i) {
+          std::vector<int> rest = left;
+          const int u = rest[i];
+          rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(i));
+          b = std::min(b, d[v][u] + go(rest, unpaired));
+        }
+        return b;
+      };
+      best += go(odd, 0);
+    }
+    merge_near_ends(p, 0.01, C);
+    double drawn = 0;
+    for (const auto& l : p) drawn += l.length();
+    const double got = C * static_cast<double>(p.size()) + (drawn - total);
+    const double ratio = got / best;
+    CHECK_TRUE(ratio >= 1 - 1e-9);  // the optimum is a lower bound
+    worst = std::max(worst, ratio);
+    sum_ratio += ratio;
+    ++graphs;
+  }
+  if (worst > 1.25) FAIL(("worst ratio " + std::to_string(worst)).c_str());
+  UT_PRINT(("postman greedy / optimum: mean " + std::to_string(sum_ratio / graphs) + ", worst " +
+            std::to_string(worst))
+               .c_str());
+}
+
+TEST_GROUP(Bridge){};
+
+TEST(Bridge, AnEndNearALineIsJoinedToItAndFartherOnesAreNot) {
+  // A stem ending 0.3 below a bar's middle: bridged onto (10, 0), the bar split there.
+  Polylines t{line({{0, 0}, {20, 0}}), line({{10, -0.3}, {10, -5}})};
+  LONGS_EQUAL(1, bridge_gaps(t, 0.5));
+  LONGS_EQUAL(3, t.size());
+  CHECK_TRUE(t[1].points.front() == cv::Point2d(10, 0));
+  // Then it merges as a T: two strokes, or one with the stem retraced.
+  Polylines u = t;
+  merge_near_ends(u, 0.01, 0);
+  LONGS_EQUAL(2, u.size());
+  merge_near_ends(t, 0.01, 6);
+  LONGS_EQUAL(1, t.size());
+  // 0.6 away: left alone. Near the bar's own end: merging's business, not a bridge.
+  Polylines far{line({{0, 0}, {20, 0}}), line({{10, -0.6}, {10, -5}})};
+  LONGS_EQUAL(0, bridge_gaps(far, 0.5));
+  Polylines end{line({{0, 0}, {20, 0}}), line({{20.2, -0.2}, {25, -5}})};
+  LONGS_EQUAL(0, bridge_gaps(end, 0.5));
+  // A loop split by a bridge opens there and stays one piece.
+  Polylines ring{line({{0, 0}, {10, 0}, {10, 10}, {0, 10}, {0, 0}}, true),
+                 line({{5, 10.2}, {5, 15}})};
+  LONGS_EQUAL(1, bridge_gaps(ring, 0.5));
+  LONGS_EQUAL(2, ring.size());
+  CHECK_FALSE(ring[0].closed);
+  DOUBLES_EQUAL(40, ring[0].length(), 1e-9);
+  CHECK_TRUE(ring[0].points.front() == cv::Point2d(5, 10));
 }

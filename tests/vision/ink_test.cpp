@@ -67,7 +67,7 @@ TEST(Ink, AThickLineIsDrawnOnceAlongItsMiddle) {
   const double len_px = total_length(p.strokes) / p.map.scale_x();
   const double true_px = cv::norm(b - a);
   CHECK_TRUE(len_px >= true_px - 4 && len_px <= true_px + 9);
-  DOUBLES_EQUAL(10, p.ink->width_px, 1.5);  // antialiased: about a pixel wider at the threshold
+  DOUBLES_EQUAL(10, p.ink_width_px, 1.5);  // antialiased: about a pixel wider at the threshold
   // The edge mode draws both sides.
   const Prepared e = prep(m, TraceMode::centerline);
   CHECK_TRUE(total_length(e.strokes) / p.map.scale_x() >= 1.8 * true_px);
@@ -188,7 +188,7 @@ TEST(Ink, TheExamplesAreDrawnOnceWithTheirSkeletonCovered) {
     if (cover < 0.999) FAIL((std::string(name) + ": coverage " + std::to_string(cover)).c_str());
     // No two passes side by side within the ink's width (plus the pixel either side), where the
     // edge mode's outlines run beside each other for much of their length.
-    const double within = std::max(2.0, ink.ink->width_px) + 1.5;
+    const double within = std::max(2.0, ink.ink_width_px) + 1.5;
     const double beside_ink = side_by_side_length(ink, within) / total_length(ink.strokes);
     const double beside_edge = side_by_side_length(edge, within) / total_length(edge.strokes);
     if (beside_ink > 0.02 || beside_edge < 0.2)

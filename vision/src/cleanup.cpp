@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numeric>
+#include <optional>
 #include <utility>
 
 namespace sketchbot::vision {
@@ -84,6 +86,117 @@ int drop_short(Polylines& lines, double min_length) {
   return static_cast<int>(before - lines.size());
 }
 
+int bridge_gaps(Polylines& lines, double radius) {
+  if (!(radius > 0)) return 0;
+  // Segments in a grid of radius-wide cells.
+  struct Seg {
+    std::size_t line, i;  // points[i] → points[i + 1]
+  };
+  std::vector<Seg> segs;
+  for (std::size_t k = 0; k < lines.size(); ++k)
+    for (std::size_t i = 0; i + 1 < lines[k].points.size(); ++i) segs.push_back({k, i});
+  auto cell = [&](double v) { return static_cast<long>(std::floor(v / radius)); };
+  std::vector<std::pair<std::pair<long, long>, std::size_t>> grid;
+  for (std::size_t j = 0; j < segs.size(); ++j) {
+    const auto& p = lines[segs[j].line].points;
+    const cv::Point2d a = p[segs[j].i], b = p[segs[j].i + 1];
+    for (long x = cell(std::min(a.x, b.x)); x <= cell(std::max(a.x, b.x)); ++x)
+      for (long y = cell(std::min(a.y, b.y)); y <= cell(std::max(a.y, b.y)); ++y)
+        grid.push_back({{x, y}, j});
+  }
+  std::sort(grid.begin(), grid.end());
+  // For each free end of an open line: the nearest point of another line within the radius,
+  // not within the radius of that line's own ends (end meeting end is merge's business).
+  struct Cut {
+    std::size_t line, i;  // split lines[line] in segment i at `at`
+    cv::Point2d at;
+    std::size_t from;  // the line whose end reaches it
+    bool front;
+  };
+  std::vector<Cut> cuts;
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    const Polyline& l = lines[k];
+    if (l.closed || l.points.size() < 2) continue;
+    for (int side = 0; side < 2; ++side) {
+      const cv::Point2d e = side == 0 ? l.points.front() : l.points.back();
+      double best = radius;
+      std::optional<Cut> pick;
+      for (long x = cell(e.x) - 1; x <= cell(e.x) + 1; ++x)
+        for (long y = cell(e.y) - 1; y <= cell(e.y) + 1; ++y) {
+          auto it = std::lower_bound(grid.begin(), grid.end(),
+                                     std::make_pair(std::make_pair(x, y), std::size_t{0}));
+          for (; it != grid.end() && it->first == std::make_pair(x, y); ++it) {
+            const Seg& sg = segs[it->second];
+            if (sg.line == k) continue;
+            const auto& p = lines[sg.line].points;
+            const cv::Point2d a = p[sg.i], b = p[sg.i + 1];
+            const cv::Point2d ab = b - a;
+            const double l2 = ab.dot(ab);
+            const double t = l2 > 0 ? std::clamp((e - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+            const cv::Point2d q = a + t * ab;
+            const double d = cv::norm(e - q);
+            if (d >= best) continue;
+            const Polyline& o = lines[sg.line];
+            if (!o.closed && (cv::norm(q - o.points.front()) <= radius ||
+                              cv::norm(q - o.points.back()) <= radius))
+              continue;
+            best = d;
+            pick = Cut{sg.line, sg.i, q, k, side == 0};
+          }
+        }
+      if (pick) cuts.push_back(*pick);
+    }
+  }
+  if (cuts.empty()) return 0;
+  // The reaching ends move onto their cut points; then each cut line is split at its cuts.
+  for (const Cut& c : cuts) {
+    auto& p = lines[c.from].points;
+    if (c.front)
+      p.insert(p.begin(), c.at);
+    else
+      p.push_back(c.at);
+  }
+  std::sort(cuts.begin(), cuts.end(), [](const Cut& a, const Cut& b) {
+    return a.line != b.line ? a.line < b.line : a.i != b.i ? a.i < b.i : a.at.x < b.at.x;
+  });
+  Polylines out;
+  std::size_t c = 0;
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    if (c >= cuts.size() || cuts[c].line != k) {
+      out.push_back(std::move(lines[k]));
+      continue;
+    }
+    // Split (a loop opens at its first cut and ends there).
+    const Polyline& l = lines[k];
+    std::vector<std::vector<cv::Point2d>> pieces(1);
+    std::size_t first = c;
+    for (std::size_t i = 0; i < l.points.size(); ++i) {
+      pieces.back().push_back(l.points[i]);
+      while (c < cuts.size() && cuts[c].line == k && cuts[c].i == i) {
+        pieces.back().push_back(cuts[c].at);
+        pieces.emplace_back(1, cuts[c].at);
+        ++c;
+      }
+    }
+    (void)first;
+    if (l.closed && pieces.size() > 1) {
+      // The last piece runs back to the first point: join it onto the first piece.
+      auto last = std::move(pieces.back());
+      pieces.pop_back();
+      last.insert(last.end(), pieces.front().begin() + 1, pieces.front().end());
+      pieces.front() = std::move(last);
+    }
+    for (auto& pc : pieces) {
+      Polyline np;
+      np.points = std::move(pc);
+      np.closed = false;
+      out.push_back(std::move(np));
+    }
+  }
+  lines.swap(out);
+  return static_cast<int>(cuts.size());
+}
+
 int merge_near_ends(Polylines& lines, double radius, double retrace_max) {
   // The graph: open polylines are edges, their ends clustered within `radius` are nodes.
   std::vector<std::size_t> edge_of;  // edge → index in lines
@@ -155,24 +268,85 @@ int merge_near_ends(Polylines& lines, double radius, double retrace_max) {
   }
   std::vector<int> odd_in(nodes, 0);
   for (std::size_t v = 0; v < nodes; ++v) odd_in[croot(v)] += degree[v] % 2;
-  // Retrace short edges between two odd nodes while their component needs more than one stroke
-  // (more than two odd nodes): the pen goes there and back instead of lifting.
+  // The postman's step: in each component that needs more than one stroke (more than two odd
+  // nodes), pair odd nodes by their shortest paths through the component, shortest first, while
+  // the path is no longer than retrace_max and the component still has more than two; each
+  // path's edges are doubled (the pen draws them again instead of lifting). Every pair saves
+  // one stroke; retrace_max is what a lift costs, as pen-down length.
   if (retrace_max > 0) {
-    std::vector<std::size_t> cand;
-    for (std::size_t e = 0; e < m; ++e)
-      if (edges[e].a != edges[e].b && lines[edges[e].poly].length() <= retrace_max)
-        cand.push_back(e);
-    std::sort(cand.begin(), cand.end(), [&](std::size_t x, std::size_t y) {
-      const double lx = lines[edges[x].poly].length(), ly = lines[edges[y].poly].length();
-      return lx != ly ? lx < ly : x < y;
+    struct Arc {
+      std::size_t to, edge;
+      double len;
+    };
+    std::vector<std::vector<Arc>> adj(nodes);
+    std::vector<double> len(m);
+    for (std::size_t e = 0; e < m; ++e) {
+      len[e] = lines[edges[e].poly].length();
+      if (edges[e].a == edges[e].b) continue;
+      adj[edges[e].a].push_back({edges[e].b, e, len[e]});
+      adj[edges[e].b].push_back({edges[e].a, e, len[e]});
+    }
+    // Bounded Dijkstra from every odd node of a component that needs it: candidate pairs and,
+    // per source, the edge each reached node was reached by.
+    struct Pair {
+      double d;
+      std::size_t s, t;
+    };
+    std::vector<Pair> pairs;
+    std::vector<std::vector<std::pair<std::size_t, std::size_t>>> tree(nodes);  // (node, edge)
+    std::vector<double> dist(nodes, -1);
+    std::vector<std::size_t> via(nodes, static_cast<std::size_t>(-1)), touched;
+    using Item = std::pair<double, std::size_t>;
+    std::vector<Item> heap;
+    for (std::size_t s = 0; s < nodes; ++s) {
+      if (degree[s] % 2 == 0 || odd_in[croot(s)] <= 2) continue;
+      heap.assign({{0.0, s}});
+      dist[s] = 0;
+      touched.assign({s});
+      while (!heap.empty()) {
+        std::pop_heap(heap.begin(), heap.end(), std::greater<>());
+        const auto [d, v] = heap.back();
+        heap.pop_back();
+        if (d > dist[v]) continue;
+        if (v != s) {
+          tree[s].emplace_back(v, via[v]);
+          if (degree[v] % 2 == 1 && s < v) pairs.push_back({d, s, v});
+        }
+        for (const Arc& x : adj[v]) {
+          const double nd = d + x.len;
+          if (nd > retrace_max) continue;
+          if (dist[x.to] < 0) touched.push_back(x.to);
+          if (dist[x.to] < 0 || nd < dist[x.to]) {
+            dist[x.to] = nd;
+            via[x.to] = x.edge;
+            heap.emplace_back(nd, x.to);
+            std::push_heap(heap.begin(), heap.end(), std::greater<>());
+          }
+        }
+      }
+      for (std::size_t v : touched) dist[v] = -1;
+    }
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
+      return x.d != y.d ? x.d < y.d : x.s != y.s ? x.s < y.s : x.t < y.t;
     });
-    for (std::size_t e : cand) {
-      const Edge ed = edges[e];
-      if (degree[ed.a] % 2 == 0 || degree[ed.b] % 2 == 0 || odd_in[croot(ed.a)] <= 2) continue;
-      edges.push_back(ed);
-      ++degree[ed.a];
-      ++degree[ed.b];
-      odd_in[croot(ed.a)] -= 2;
+    std::vector<std::uint8_t> matched(nodes, 0);
+    for (const Pair& pr : pairs) {
+      if (matched[pr.s] || matched[pr.t] || odd_in[croot(pr.s)] <= 2) continue;
+      matched[pr.s] = matched[pr.t] = 1;
+      // Walk s's tree back from t, doubling each edge.
+      auto reached_by = [&](std::size_t v) {
+        for (const auto& [node, edge] : tree[pr.s])
+          if (node == v) return edge;
+        return static_cast<std::size_t>(-1);
+      };
+      for (std::size_t v = pr.t; v != pr.s;) {
+        const Edge copy = edges[reached_by(v)];
+        edges.push_back(copy);
+        ++degree[copy.a];
+        ++degree[copy.b];
+        v = copy.a == v ? copy.b : copy.a;
+      }
+      odd_in[croot(pr.s)] -= 2;
     }
   }
   // Pair the odd nodes of each component by virtual links; then every node is even.

@@ -117,26 +117,6 @@ Ink find_ink(const cv::Mat& gray, const InkOptions& o) {
     }
   }
   ink.ink_fraction = n0 / static_cast<double>(gray.total());
-  // Width: on the ink's centreline a pixel's distance d to the paper is about half the line's
-  // width plus half a pixel, so a line of w whole pixels has d = (w + 1) / 2 for odd w and
-  // w / 2 for even w; 2d − 0.5 is off by half a pixel either way. The median over the
-  // centreline.
-  if (n0 > 0) {
-    cv::Mat dist, skel = ink.mask.clone();
-    cv::distanceTransform(ink.mask, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
-    thin_edges(skel);
-    std::vector<float> w;
-    for (int r = 0; r < skel.rows; ++r) {
-      const std::uint8_t* sk = skel.ptr<std::uint8_t>(r);
-      const float* d = dist.ptr<float>(r);
-      for (int c = 0; c < skel.cols; ++c)
-        if (sk[c]) w.push_back(2 * d[c] - 0.5f);
-    }
-    if (!w.empty()) {
-      std::nth_element(w.begin(), w.begin() + static_cast<std::ptrdiff_t>(w.size() / 2), w.end());
-      ink.width_px = std::max(1.0f, w[w.size() / 2]);
-    }
-  }
   // Lines or areas: what survives an opening with a disc of 1/60 of the longer side (5 px at
   // 300 px). Lines up to about 4 px wide there vanish; an area, or a line so wide that its
   // outline is the better drawing, stays.
@@ -148,6 +128,24 @@ Ink find_ink(const cv::Mat& gray, const InkOptions& o) {
     ink.wide_share = cv::countNonZero(opened) / n0;
   }
   return ink;
+}
+
+double ink_width_px(const cv::Mat& ink, const cv::Mat& skeleton) {
+  // On the ink's centreline a pixel's distance d to the paper is about half the line's width
+  // plus half a pixel: a line of w whole pixels has d = (w + 1) / 2 for odd w and w / 2 for
+  // even w, so 2d − 0.5 is off by half a pixel either way. The median over the centreline.
+  cv::Mat dist;
+  cv::distanceTransform(ink, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  std::vector<float> w;
+  for (int r = 0; r < skeleton.rows; ++r) {
+    const std::uint8_t* sk = skeleton.ptr<std::uint8_t>(r);
+    const float* d = dist.ptr<float>(r);
+    for (int c = 0; c < skeleton.cols; ++c)
+      if (sk[c]) w.push_back(2 * d[c] - 0.5f);
+  }
+  if (w.empty()) return 1.0;
+  std::nth_element(w.begin(), w.begin() + static_cast<std::ptrdiff_t>(w.size() / 2), w.end());
+  return std::max(1.0f, w[w.size() / 2]);
 }
 
 bool looks_like_line_art(const Ink& ink, std::string* why) {

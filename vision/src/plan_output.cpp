@@ -1,6 +1,7 @@
 #include "sketchbot/vision/plan_output.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "svg_util.hpp"
@@ -72,7 +73,73 @@ std::string plan_svg(const motion::Plan& plan, const kinematics::TableRegion& re
     }
     s += "\"/>\n";
   }
+  s += "</g>\n";
+  s += "<g id=\"retraced\" inkscape:groupmode=\"layer\" inkscape:label=\"retraced\" "
+       "fill=\"none\" stroke=\"#e08000\" stroke-width=\"0.35\" stroke-linecap=\"round\" "
+       "stroke-linejoin=\"round\">\n";
+  const auto again = retraced_segments(plan);
+  for (std::size_t n = 0; n < plan.strokes.size(); ++n) {
+    const auto& pts = plan.strokes[n].points_m;
+    for (std::size_t i = 0; i < again[n].size();) {
+      if (!again[n][i]) {
+        ++i;
+        continue;
+      }
+      std::size_t j = i;
+      while (j < again[n].size() && again[n][j]) ++j;
+      s += "<path d=\"";
+      for (std::size_t q = i; q <= j; ++q) {
+        std::snprintf(buf, sizeof buf, "%s%.3f %.3f", q == i ? "M" : (q == i + 1 ? "L" : " "),
+                      X(pts[q][0]), Y(pts[q][1]));
+        s += buf;
+      }
+      s += "\"/>\n";
+      i = j;
+    }
+  }
   s += "</g>\n</svg>\n";
+  return s;
+}
+
+std::vector<std::vector<std::uint8_t>> retraced_segments(const motion::Plan& plan) {
+  using Seg = std::array<double, 4>;
+  std::vector<Seg> seen;
+  std::vector<std::vector<std::uint8_t>> out(plan.strokes.size());
+  // Each segment with its ends in a fixed order, so either direction gives the same key.
+  auto key = [](const std::array<double, 2>& a, const std::array<double, 2>& b) {
+    return a < b ? Seg{a[0], a[1], b[0], b[1]} : Seg{b[0], b[1], a[0], a[1]};
+  };
+  for (const motion::Stroke& st : plan.strokes)
+    for (std::size_t i = 0; i + 1 < st.points_m.size(); ++i)
+      seen.push_back(key(st.points_m[i], st.points_m[i + 1]));
+  // A segment is retraced when an equal one comes earlier in plan order: the first occurrence
+  // of each key is the first pass.
+  std::vector<std::size_t> idx(seen.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  std::stable_sort(idx.begin(), idx.end(),
+                   [&](std::size_t a, std::size_t b) { return seen[a] < seen[b]; });
+  std::vector<std::uint8_t> again(seen.size(), 0);
+  for (std::size_t i = 1; i < idx.size(); ++i)
+    if (seen[idx[i]] == seen[idx[i - 1]]) again[idx[i]] = 1;
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < plan.strokes.size(); ++k) {
+    const std::size_t segs =
+        plan.strokes[k].points_m.size() > 0 ? plan.strokes[k].points_m.size() - 1 : 0;
+    out[k].assign(again.begin() + static_cast<std::ptrdiff_t>(n),
+                  again.begin() + static_cast<std::ptrdiff_t>(n + segs));
+    n += segs;
+  }
+  return out;
+}
+
+double retraced_length_m(const motion::Plan& plan) {
+  const auto again = retraced_segments(plan);
+  double s = 0;
+  for (std::size_t k = 0; k < plan.strokes.size(); ++k) {
+    const auto& p = plan.strokes[k].points_m;
+    for (std::size_t i = 0; i < again[k].size(); ++i)
+      if (again[k][i]) s += std::hypot(p[i + 1][0] - p[i][0], p[i + 1][1] - p[i][1]);
+  }
   return s;
 }
 
@@ -107,6 +174,46 @@ TimeEstimate estimate_time(const motion::TimedPath& path, bool joint_limits) {
   e.mean_draw_speed_m_s = e.draw_s > 0 ? e.pen_down_m / e.draw_s : 0;
   e.joint_limits = joint_limits;
   return e;
+}
+
+}  // namespace sketchbot::vision
+
+namespace sketchbot::vision {
+
+Result<double> retrace_break_even_m(const config::MotionConfig& limits,
+                                    const motion::PathGeometry* geometry, double lift_m,
+                                    const cv::Point2d& at) {
+  using P = std::array<double, 2>;
+  auto time_of = [&](const std::vector<std::vector<P>>& strokes) -> Result<double> {
+    motion::Plan plan;
+    for (const auto& pts : strokes) {
+      motion::Stroke st;
+      st.points_m = pts;
+      plan.strokes.push_back(std::move(st));
+    }
+    auto path = plan_path(plan, limits, geometry, lift_m);
+    if (!path) return Error{path.error()};
+    return estimate_time(*path, geometry != nullptr).total_s;
+  };
+  const double x = at.x - 0.0205, y = at.y;
+  const P a0{x, y}, a1{x + 0.020, y}, b0{x + 0.021, y}, b1{x + 0.041, y};
+  auto apart = time_of({{a0, a1}, {b0, b1}});
+  auto joined = time_of({{a0, a1, b0, b1}});
+  if (!apart || !joined) return Error{!apart ? apart.error() : joined.error()};
+  const double lift = *apart - *joined;
+  // A spur at the stroke's middle, at right angles, drawn out and back.
+  const P m{x + 0.010, y};
+  auto spur = [&](double len) { return time_of({{a0, m, P{m[0], y + len}, m, a1}}); };
+  auto plain = time_of({{a0, a1}});
+  auto s5 = spur(0.005), s15 = spur(0.015);
+  if (!plain || !s5 || !s15) return fail("the retrace cost: a path the model refuses");
+  // A spur of L adds 2L of pen-down, of which L is drawn anyway: a metre retraced costs half the
+  // slope; the intercept is the spur's fixed cost (the reversal's stop, the corners).
+  const double slope = (*s15 - *s5) / 0.010;
+  const double c0 = (*s5 - *plain) - slope * 0.005;
+  const double k = 0.5 * slope;
+  if (!(k > 0) || !(lift > c0)) return 0.0;  // retracing never pays
+  return (lift - c0) / k;
 }
 
 }  // namespace sketchbot::vision

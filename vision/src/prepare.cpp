@@ -96,10 +96,13 @@ Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o) {
       return fail("no ink found (threshold " + std::to_string(out.ink->threshold) + ")");
     out.ms.edges_ms = ms_since(t0);
     t0 = Clock::now();
+    cv::Mat thinned = out.ink->mask.clone();
+    thin_edges(thinned);
+    out.ink_width_px = ink_width_px(out.ink->mask, thinned);
     // Spurs up to the line's width: thinning leaves them at a thick line's corners and ends.
-    const int spur = std::clamp(static_cast<int>(std::lround(out.ink->width_px)), 2, 10);
-    lines = trace_centerline(out.ink->mask, &out.trace, spur);
-    straighten_ends(lines, out.ink->width_px);
+    const int spur = std::clamp(static_cast<int>(std::lround(out.ink_width_px)), 2, 10);
+    lines = trace_centerline(thinned, &out.trace, spur);
+    straighten_ends(lines, out.ink_width_px);
     for (Polyline& l : lines)  // a straightened end stays in the image
       for (cv::Point2d& q : l.points)
         q = {std::clamp(q.x, 0.0, static_cast<double>(gray.cols)),
@@ -138,6 +141,7 @@ Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o) {
 
   t0 = Clock::now();
   if (o.simplify_m > 0) simplify(lines, o.simplify_m);
+  out.bridged = bridge_gaps(lines, o.join_radius_m);
   out.merged = merge_near_ends(lines, o.join_radius_m, o.retrace_m);
   out.dropped = drop_short(lines, o.min_length_m);
   out.ms.cleanup_ms = ms_since(t0);
@@ -243,8 +247,12 @@ double side_by_side_length(const Prepared& p, double within_px) {
         auto it = std::lower_bound(keys.begin(), keys.end(), c);
         for (; it != keys.end() && *it == c && !found; ++it) {
           const Sample& o = samples[order[static_cast<std::size_t>(it - keys.begin())]];
-          const double dist = cv::norm(o.at - s.at);
-          if (dist <= 0.75 || dist > within_px) continue;
+          // Across the line, not along it: a retraced pass's own samples a little further on
+          // are on top, not beside.
+          const cv::Point2d rel = o.at - s.at;
+          const double across = std::abs(rel.x * s.dir.y - rel.y * s.dir.x);
+          if (across <= 0.75 || across > within_px || std::abs(rel.dot(s.dir)) > within_px)
+            continue;
           if (std::abs(o.dir.dot(s.dir)) < cos_max) continue;
           if (o.stroke == s.stroke) {
             double along = std::abs(o.arc - s.arc);

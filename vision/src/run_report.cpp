@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "sketchbot/motion/log_format.hpp"
+#include "sketchbot/vision/plan_output.hpp"
 #include "svg_util.hpp"
 
 namespace sketchbot::vision {
@@ -254,6 +255,23 @@ std::optional<RunReport> parse_run_log(std::string_view text, const std::string&
   return r;
 }
 
+namespace {
+// The runs of retraced segments as polylines.
+std::vector<std::vector<std::array<double, 2>>> retraced_pieces(const motion::Plan& plan) {
+  std::vector<std::vector<std::array<double, 2>>> out;
+  const auto again = retraced_segments(plan);
+  for (std::size_t k = 0; k < plan.strokes.size(); ++k) {
+    const auto& pts = plan.strokes[k].points_m;
+    for (std::size_t i = 0; i < again[k].size(); ++i) {
+      if (!again[k][i]) continue;
+      if (i == 0 || !again[k][i - 1]) out.push_back({pts[i]});
+      out.back().push_back(pts[i + 1]);
+    }
+  }
+  return out;
+}
+}  // namespace
+
 std::string overlay_svg(const motion::Plan& plan, const RunReport& run, const std::string& title) {
   const auto reg = plan_region(plan);
   const double w = (reg[1] - reg[0]) * 1e3, h = (reg[3] - reg[2]) * 1e3, m = 3;
@@ -275,6 +293,10 @@ std::string overlay_svg(const motion::Plan& plan, const RunReport& run, const st
        "stroke=\"#7fb2e5\" stroke-width=\"0.9\" stroke-linecap=\"round\" "
        "stroke-linejoin=\"round\">\n";
   for (const auto& st : plan.strokes) s += path(st.points_m);
+  s += "</g>\n<g id=\"planned-retraced\" inkscape:groupmode=\"layer\" "
+       "inkscape:label=\"planned, drawn a second time\" fill=\"none\" stroke=\"#f0a040\" "
+       "stroke-width=\"0.9\" stroke-linecap=\"round\">\n";
+  for (const auto& seg : retraced_pieces(plan)) s += path(seg);
   s += "</g>\n<g id=\"executed-pen-up\" inkscape:groupmode=\"layer\" "
        "inkscape:label=\"executed pen-up\" fill=\"none\" stroke=\"#e08080\" stroke-width=\"0.15\" "
        "stroke-dasharray=\"0.8 0.6\">\n";
@@ -311,6 +333,7 @@ std::string overlay_png(const motion::Plan& plan, const RunReport& run, double p
                 cv::LINE_AA, kShift);
   const int wide = std::max(2, static_cast<int>(std::lround(0.9 * px_per_mm)));
   for (const auto& st : plan.strokes) poly(st.points_m, cv::Scalar(229, 178, 127), wide);
+  for (const auto& seg : retraced_pieces(plan)) poly(seg, cv::Scalar(64, 160, 240), wide);
   for (const auto& l : run.executed_up) poly(l, cv::Scalar(128, 128, 224), 1);
   for (const auto& l : run.executed) poly(l, cv::Scalar(0, 0, 0), 1);
   // Legend along the bottom.
@@ -325,6 +348,9 @@ std::string overlay_png(const motion::Plan& plan, const RunReport& run, double p
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::line(img, {x0 + 340, y}, {x0 + 370, y}, cv::Scalar(128, 128, 224), 1, cv::LINE_AA);
   cv::putText(img, "executed (pen up)", {x0 + 376, y + 5}, cv::FONT_HERSHEY_SIMPLEX, fs,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::line(img, {x0 + 540, y}, {x0 + 570, y}, cv::Scalar(64, 160, 240), wide, cv::LINE_AA);
+  cv::putText(img, "planned, drawn again", {x0 + 576, y + 5}, cv::FONT_HERSHEY_SIMPLEX, fs,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   std::vector<unsigned char> png;
   if (!cv::imencode(".png", img, png)) return {};

@@ -38,6 +38,10 @@ struct Ink {
 /// Finds the ink of an 8-bit grayscale image.
 Ink find_ink(const cv::Mat& gray, const InkOptions& o);
 
+/// The median width of the ink's lines, in pixels, from its skeleton (its thinned mask): twice
+/// the distance to the paper on the skeleton, less half a pixel.
+double ink_width_px(const cv::Mat& ink, const cv::Mat& skeleton);
+
 /// The automatic mode's rule: line art, to be drawn along the ink's centreline, when
 ///   - the ink covers kMinInk..kMaxInk of the picture (a minority, but there is some),
 ///   - it is dark against the paper: contrast ≥ kMinContrast, and

@@ -2,8 +2,10 @@
 // the drawing-time estimate. Host only.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "sketchbot/config/robot_config.hpp"
 #include "sketchbot/kinematics/image_map.hpp"
@@ -20,9 +22,17 @@ motion::Plan to_plan(const Prepared& p, const kinematics::TableRegion& region,
 /// An SVG of the plan in millimetres (table x to the right, table y up, so the drawing reads
 /// as it will on the paper): the region's outline, a layer "pen-up" with the moves between
 /// strokes (dashed, from `home` to the first stroke and between strokes), and a layer
-/// "pen-down" with one path per stroke (`id="stroke-N"`, N from 1, as in the plan).
+/// "pen-down" with one path per stroke (`id="stroke-N"`, N from 1, as in the plan), and a layer
+/// "retraced" over it with the segments drawn a second time (retraced_segments).
 std::string plan_svg(const motion::Plan& plan, const kinematics::TableRegion& region,
                      const std::optional<cv::Point2d>& home_m, const std::string& title);
+
+/// The segments drawn a second time: flags[k][i] is 1 when segment i of stroke k (points i to
+/// i + 1) repeats, either way round, a segment drawn before it in plan order. Merging retraces
+/// by copying a polyline's points, so a retraced segment is an exact copy.
+std::vector<std::vector<std::uint8_t>> retraced_segments(const motion::Plan& plan);
+/// Their total length.
+double retraced_length_m(const motion::Plan& plan);
 
 struct TimeEstimate {
   double total_s = 0;   ///< from lowering onto the first stroke to lifting off the last
@@ -46,5 +56,17 @@ Result<motion::TimedPath> plan_path(const motion::Plan& plan, const config::Moti
 
 /// The time and lengths of that path, split by what the pen does.
 TimeEstimate estimate_time(const motion::TimedPath& path, bool joint_limits);
+
+/// What a pen lift costs, as pen-down length, under the same time model (plan_path): the
+/// retrace length L at which drawing a branch again (out and back, pen down) takes as long as
+/// lifting, hopping 1 mm and lowering instead. Measured on small plans at `at` (the region's
+/// centre): T_lift = T(two 20 mm strokes, 1 mm apart) − T(the two joined pen-down). The cost of
+/// retracing: T(a 20 mm stroke with an L-long spur drawn out and back) − T(without), at L = 5
+/// and 15 mm, a straight line through both; of the 2L a spur adds, L is drawn anyway, so a
+/// metre retraced costs half its slope, and its intercept (the reversal's stop, the corners)
+/// is a retrace's fixed cost. L = (T_lift − intercept) / (slope / 2).
+Result<double> retrace_break_even_m(const config::MotionConfig& limits,
+                                    const motion::PathGeometry* geometry, double lift_m,
+                                    const cv::Point2d& at);
 
 }  // namespace sketchbot::vision

@@ -35,8 +35,11 @@ struct PrepareOptions {
   kinematics::VToTableY v_to_y = kinematics::VToTableY::decreasing;
   double simplify_m = 0.00025;    ///< Douglas–Peucker tolerance; 0 = keep every point
   double min_length_m = 0.0005;   ///< strokes shorter than this are dropped
-  double join_radius_m = 0.0005;  ///< ends this close are joined; 0 = never
-  double retrace_m = 0.004;       ///< edges up to this long are drawn twice to save a lift
+  double join_radius_m = 0.0005;  ///< the pen's line width: ends and gaps this close are joined
+  /// Postman routing: odd junctions are paired by paths up to this long, drawn twice instead
+  /// of lifting. The default is what a lift costs under the default motion limits and a 10 mm
+  /// lift (vision::retrace_break_even_m, 12.97 mm); sketch-plan computes it for its limits.
+  double retrace_m = 0.013;
   OrderMethod order = OrderMethod::two_opt;
   bool seams = true;
   long long two_opt_budget = 4'000'000;
@@ -58,6 +61,7 @@ struct Prepared {
   TraceMode mode = TraceMode::centerline;  ///< the mode used (never automatic)
   std::string mode_reason;                 ///< why automatic chose it (with the figures)
   std::optional<Ink> ink;                  ///< found by automatic and ink modes
+  double ink_width_px = 0;                 ///< ink mode: the lines' median width (ink_width_px)
   /// The lines the strokes should cover: the Canny edges, or in ink mode the ink's skeleton.
   Edges edges;
   kinematics::ImageToTable map;
@@ -67,6 +71,7 @@ struct Prepared {
   /// Length of the lines on the table: the skeleton's pixel chains (each edge or ink line once,
   /// unsmoothed), mapped. The reference for pen-down length in every mode.
   double edge_length_m = 0;
+  int bridged = 0;  ///< ends extended onto another line across a gap under the join radius
   int merged = 0;   ///< joins of near ends before ordering
   int dropped = 0;  ///< too short
   OrderStats order;
@@ -83,7 +88,8 @@ double edge_coverage(const Prepared& p, int radius_px = 1);
 
 /// Pen-down length (table units) that runs beside another pass: the strokes, mapped back into
 /// the image and sampled every ½ px, where another pass runs parallel (directions within 25°)
-/// more than ¾ px and at most `within_px` away. "Another pass" is another stroke, or the same
+/// more than ¾ px and at most `within_px` away across the line (and at most within_px along
+/// it). "Another pass" is another stroke, or the same
 /// stroke more than 3 × within_px further along it. Only runs of such samples at least
 /// 3 × within_px long count (lines that merely pass close are the picture). Border following around
 /// an ink line draws its two sides this way; an ink line drawn once along its middle does not, and
