@@ -36,6 +36,8 @@ endif()
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 if(SKETCHBOT_WITH_VISION)
   find_package(SketchbotOpenCV REQUIRED)
+  find_package(PNG REQUIRED)
+  find_package(JPEG REQUIRED)
 endif()
 
 add_subdirectory(config)

@@ -74,10 +74,12 @@ if(SKETCHBOT_WITH_VISION)
     NAME vision
     SOURCES vision/image_io_test.cpp vision/trace_test.cpp vision/cleanup_test.cpp
             vision/order_test.cpp vision/prepare_test.cpp vision/ink_test.cpp
-    DEPS sketchbot::vision)
+    DEPS sketchbot::vision sketchbot::opencv_imgcodecs)
   sketchbot_test(NAME sketch_plan SOURCES tools/sketch_plan_test.cpp
-                 DEPS sketchbot::vision_plan sketchbot::motion NEEDS sketch-plan sketchd)
-  sketchbot_test(NAME sketch_draw SOURCES tools/sketch_draw_test.cpp DEPS sketchbot::vision
+                 DEPS sketchbot::vision_plan sketchbot::motion sketchbot::opencv_imgcodecs
+                 NEEDS sketch-plan sketchd)
+  sketchbot_test(NAME sketch_draw SOURCES tools/sketch_draw_test.cpp
+                 DEPS sketchbot::vision sketchbot::opencv_imgcodecs
                  NEEDS sketch-plan sketchd sketch-render)
 endif()
 sketchbot_test(

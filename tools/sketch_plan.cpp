@@ -1,5 +1,7 @@
 // sketch-plan: offline stroke preparation. Image → edges → strokes → ordered stroke plan in the
 // table frame, with an SVG preview and statistics. docs/sketch-plan.md.
+#include <malloc.h>
+
 #include <Eigen/LU>
 #include <charconv>
 #include <chrono>
@@ -606,6 +608,12 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A small tool should start like one (docs/sketch-plan.md, "Start-up"). One thread: a 300 px
+  // picture takes a few ms, less than starting OpenCV's thread pool. Freed images stay in the
+  // heap for the next stage instead of going back to the kernel and faulting in again.
+  cv::setNumThreads(0);
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 128 << 20);
   std::vector<std::string_view> args(argv + 1, argv + argc);
   bool help = false;
   auto o = parse_args(args, help);

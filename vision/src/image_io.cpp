@@ -8,10 +8,11 @@
 #include <fstream>
 #include <iterator>
 #include <new>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <vector>
+
+#include "codecs.hpp"
 
 namespace sketchbot::vision {
 
@@ -30,9 +31,8 @@ std::int64_t le32s(const unsigned char* p) {
   return static_cast<std::int32_t>(u);
 }
 
-// The sniffing below must pick the decoder imdecode will pick: each check is at least as
-// strict as OpenCV's signature for that format (BMP "BM", JPEG FF D8 FF, the PNG signature,
-// PNM "P1".."P6" then whitespace), and those decoders come before every other in its list.
+// The sniffing below picks the decoder (codecs.hpp): the PNG signature, JPEG FF D8, BMP "BM",
+// PNM "P1".."P6" then whitespace. Nothing else is decoded at all.
 
 // PNM: "P1".."P6", then width and height as decimal tokens, comments (#...) allowed between.
 std::optional<ImageHeader> pnm_header(std::span<const unsigned char> b) {
@@ -100,9 +100,9 @@ std::optional<ImageHeader> read_image_header(std::span<const unsigned char> b) {
     const std::int64_t h = le32s(&b[22]);
     return ImageHeader{"BMP", le32s(&b[18]), h < 0 ? -h : h};
   }
-  // As strict as OpenCV's own check (whitespace after the magic): a looser sniff would let
-  // imdecode hand the bytes to whichever other decoder claims them (fuzzing found GDCM taking a
-  // "P533..." file as DICOM and aborting on an assertion).
+  // Whitespace after the magic, as the format says. (When OpenCV's imdecode still decoded,
+  // a looser sniff let it hand "P533..." to its DICOM decoder, which aborted; the file is kept
+  // as a regression input.)
   if (b.size() >= 3 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6' && std::isspace(b[2]) != 0)
     return pnm_header(b);
   return std::nullopt;
@@ -158,12 +158,22 @@ namespace {
 Result<LoadedImage> decode(const std::string& path, std::span<const unsigned char> bytes,
                            const ImageHeader& header, int max_side_px) {
   LoadedImage out;
-  // imdecode only reads the buffer; the Mat header wraps it without a copy.
-  const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8U,
-                    const_cast<unsigned char*>(bytes.data()));
-  const cv::Mat raw = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
+  const Result<cv::Mat> decoded = header.format == "PNG"    ? codecs::decode_png(bytes)
+                                  : header.format == "JPEG" ? codecs::decode_jpeg(bytes)
+                                  : header.format == "BMP"  ? codecs::decode_bmp(bytes)
+                                                            : codecs::decode_pnm(bytes);
+  if (!decoded)
+    return fail(path + ": cannot decode the " + header.format + " image: " + decoded.error());
+  const cv::Mat& raw = *decoded;
   if (raw.empty() || raw.cols <= 0 || raw.rows <= 0) {
     return fail(path + ": cannot decode the " + header.format + " image (corrupt data)");
+  }
+  // The decoded size must be the one the header declared (and bounded).
+  if (raw.cols != header.width || raw.rows != header.height) {
+    return fail(path + ": the " + header.format + " image decodes to " + std::to_string(raw.cols) +
+                " x " + std::to_string(raw.rows) + " pixels, not the " +
+                std::to_string(header.width) + " x " + std::to_string(header.height) +
+                " its header declares");
   }
   out.source_width = raw.cols;
   out.source_height = raw.rows;

@@ -5,10 +5,10 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "codecs.hpp"
 #include "sketchbot/motion/log_format.hpp"
 #include "sketchbot/vision/plan_output.hpp"
 #include "svg_util.hpp"
@@ -352,9 +352,7 @@ std::string overlay_png(const motion::Plan& plan, const RunReport& run, double p
   cv::line(img, {x0 + 540, y}, {x0 + 570, y}, cv::Scalar(64, 160, 240), wide, cv::LINE_AA);
   cv::putText(img, "planned, drawn again", {x0 + 576, y + 5}, cv::FONT_HERSHEY_SIMPLEX, fs,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  std::vector<unsigned char> png;
-  if (!cv::imencode(".png", img, png)) return {};
-  return std::string(png.begin(), png.end());
+  return codecs::encode_png(img);
 }
 
 }  // namespace sketchbot::vision

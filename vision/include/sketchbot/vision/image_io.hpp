@@ -1,4 +1,5 @@
-// Loading the picture to draw (host only; OpenCV imgcodecs).
+// Loading the picture to draw (host only): PNG through libpng, JPEG through libjpeg-turbo, PNM
+// and BMP by our own readers (vision/src/codecs.hpp); OpenCV only for what follows.
 #pragma once
 
 #include <cstdint>
@@ -31,12 +32,13 @@ std::optional<ImageHeader> read_image_header(std::span<const unsigned char> byte
 inline constexpr std::int64_t kMaxImageSidePx = 30000;
 inline constexpr std::int64_t kMaxImagePixels = 50'000'000;
 
-/// Reads PNG, JPEG, PGM, BMP (anything imgcodecs decodes) and converts it to 8-bit grayscale;
+/// Reads PNG, JPEG, PNM (P1–P6) and BMP and converts it to 8-bit grayscale;
 /// an alpha channel is composited onto white (transparent = paper). With max_side_px > 0 the
 /// image is scaled (area interpolation, aspect kept) so its longer side is max_side_px.
 /// Errors (one line naming the file): missing or unreadable file, a format other than those,
 /// a header declaring more than kMaxImageSidePx or kMaxImagePixels (refused before decoding),
-/// undecodable data; every OpenCV exception (and allocation failure) becomes such an error.
+/// undecodable data (the decoder's reason), a decoded size other than the header's; every
+/// OpenCV exception (and allocation failure) becomes such an error.
 Result<LoadedImage> load_grayscale(const std::string& path, int max_side_px = 0);
 
 /// The same from the file's bytes (`path` names it in the messages).
