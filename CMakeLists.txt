@@ -38,6 +38,7 @@ if(SKETCHBOT_WITH_VISION)
   find_package(SketchbotOpenCV REQUIRED)
   find_package(PNG REQUIRED)
   find_package(JPEG REQUIRED)
+  find_package(LibXml2 REQUIRED)
 endif()
 
 add_subdirectory(config)

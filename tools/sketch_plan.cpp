@@ -3,11 +3,16 @@
 #include <malloc.h>
 
 #include <Eigen/LU>
+#include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -21,12 +26,13 @@
 #include "sketchbot/vision/image_io.hpp"
 #include "sketchbot/vision/plan_output.hpp"
 #include "sketchbot/vision/prepare.hpp"
+#include "sketchbot/vision/svg_input.hpp"
 
 namespace {
 
 using namespace sketchbot;
 
-constexpr const char* kUsage = R"(usage: sketch-plan IMAGE -o PLAN.yaml [options]
+constexpr const char* kUsage = R"(usage: sketch-plan IMAGE|DRAWING.svg -o PLAN.yaml [options]
 
 Prepares a stroke plan for sketchd from a picture: the centreline of its ink lines (line art,
 text) or its Canny edges (photos), each traced once (or the paper's border following),
@@ -53,6 +59,12 @@ image, ink and edges
                            0 keeps it as it is)
   --blur SIGMA             Gaussian blur before Canny, in pixels (default 1.4; 0 = none)
   --canny LOW,HIGH         Canny thresholds (default: automatic, see the docs)
+SVG input (an .svg file, or one that starts like SVG)
+  --flatten MM             curves at most this far from their polylines (default 0.1)
+  --layers A,B             only these top-level layers, by id or inkscape:label (default:
+                           every visible one)
+  --actual-size            draw at the SVG's own size, its origin at the region's top-left
+                           corner (default: fit its page onto the region, as a picture)
 strokes
   --mode auto|ink|centerline|border
                            ink: the centreline of the dark lines, each once (line art,
@@ -82,6 +94,9 @@ struct Options {
   int size_px = 300;
   bool quiet = false, compare = false;
   bool retrace_auto = true;  ///< the retrace limit from the time model
+  double flatten_mm = 0.1;   ///< SVG curves: at most this far from the polyline, on the paper
+  std::vector<std::string> layers;
+  bool actual_size = false;
   vision::PrepareOptions prep;
 };
 
@@ -121,6 +136,27 @@ Result<Options> parse_args(const std::vector<std::string_view>& args, bool& help
       o.compare = true;
     } else if (a == "--stretch") {
       o.prep.fit = kinematics::FitMode::stretch;
+    } else if (a == "--actual-size") {
+      o.actual_size = true;
+    } else if (a == "--layers") {
+      auto v = need(i, a);
+      if (!v) return Error{v.error()};
+      std::string_view rest = *v;
+      while (!rest.empty()) {
+        const std::size_t c = rest.find(',');
+        const std::string_view one = rest.substr(0, c);
+        if (one.empty()) return bad(a, *v, "a comma-separated list of layer ids or labels");
+        o.layers.emplace_back(one);
+        rest = c == std::string_view::npos ? std::string_view{} : rest.substr(c + 1);
+      }
+      if (o.layers.empty()) return bad(a, *v, "a comma-separated list of layer ids or labels");
+    } else if (a == "--flatten") {
+      auto v = need(i, a);
+      if (!v) return Error{v.error()};
+      double x = 0;
+      if (!parse_double(*v, x) || !(x >= 0.001) || x > 5)
+        return bad(a, *v, "a number of mm in [0.001, 5]");
+      o.flatten_mm = x;
     } else if (a == "--no-seams") {
       o.prep.seams = false;
     } else if (a == "-o" || a == "--output" || a == "--svg" || a == "--stats" || a == "--config") {
@@ -288,10 +324,12 @@ struct Run {
   int points = 0, closed = 0;
 };
 
-Result<Run> run_pipeline(const cv::Mat& gray, const vision::PrepareOptions& po,
+using PrepareFn = std::function<Result<vision::Prepared>(const vision::PrepareOptions&)>;
+
+Result<Run> run_pipeline(const PrepareFn& prepare, const vision::PrepareOptions& po,
                          const std::string& image_name, int src_w, int src_h,
                          const config::RobotConfig* cfg, const motion::PathGeometry* geometry) {
-  auto prep = vision::prepare(gray, po);
+  auto prep = prepare(po);
   if (!prep) return Error{prep.error()};
   Run r;
   r.prep = std::move(*prep);
@@ -311,15 +349,50 @@ Result<Run> run_pipeline(const cv::Mat& gray, const vision::PrepareOptions& po,
   return r;
 }
 
+// SVG by its extension or its first bytes.
+bool is_svg_file(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".svg") return true;
+  std::ifstream in(path, std::ios::binary);
+  std::string head(4096, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
+  return vision::looks_like_svg(head);
+}
+
 int run(const Options& o) {
   const auto t_load = Clock::now();
-  Result<vision::LoadedImage> loaded = vision::load_grayscale(o.image, o.size_px);
-  const double load_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_load).count();
-  if (!loaded) {
-    std::fprintf(stderr, "sketch-plan: %s\n", loaded.error().c_str());
-    return 1;
+  const bool svg_input = is_svg_file(o.image);
+  vision::LoadedImage img;
+  std::string svg_text;
+  if (svg_input) {
+    std::ifstream in(o.image, std::ios::binary);
+    if (!in) {
+      std::fprintf(stderr, "sketch-plan: %s: cannot open: %s\n", o.image.c_str(),
+                   std::strerror(errno));
+      return 1;
+    }
+    svg_text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (o.compare) {
+      std::fprintf(stderr,
+                   "sketch-plan: --compare compares with the paper's method on a picture, "
+                   "not on SVG\n");
+      return 2;
+    }
+  } else {
+    if (o.actual_size || !o.layers.empty()) {
+      std::fprintf(stderr, "sketch-plan: --actual-size and --layers are for SVG input\n");
+      return 2;
+    }
+    Result<vision::LoadedImage> loaded = vision::load_grayscale(o.image, o.size_px);
+    if (!loaded) {
+      std::fprintf(stderr, "sketch-plan: %s\n", loaded.error().c_str());
+      return 1;
+    }
+    img = std::move(*loaded);
   }
-  const vision::LoadedImage& img = *loaded;
+  double load_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_load).count();
 
   vision::PrepareOptions po = o.prep;
   std::optional<config::RobotConfig> cfg;
@@ -377,8 +450,68 @@ int run(const Options& o) {
   const config::RobotConfig* cfgp = cfg ? &*cfg : nullptr;
   const motion::PathGeometry* gp = geometry ? &*geometry : nullptr;
   const std::string image_name = std::filesystem::path(o.image).filename().string();
-  auto main_run =
-      run_pipeline(img.gray, po, image_name, img.source_width, img.source_height, cfgp, gp);
+  const PrepareFn from_image = [&](const vision::PrepareOptions& x) {
+    return vision::prepare(img.gray, x);
+  };
+  // SVG: the page onto the region (as a picture's box), or at its actual size with its user
+  // origin at the region's top-left corner; flattened to the tolerance on the paper.
+  std::optional<vision::SvgDrawing> drawing;
+  std::optional<kinematics::ImageToTable> svg_map;
+  if (svg_input) {
+    const auto t0 = Clock::now();
+    const auto& rg = po.region;
+    auto map_of = [&](const vision::SvgPage& page) -> Result<kinematics::ImageToTable> {
+      if (o.actual_size) {
+        if (!(page.mm_per_unit > 0))
+          return fail("--actual-size: the root <svg> gives no absolute width and height");
+        const double k = page.mm_per_unit * 1e-3;
+        return kinematics::ImageToTable{k, -k, rg.x_min_m, rg.y_max_m};
+      }
+      return kinematics::ImageToTable::make({page.x, page.x + page.w, page.y, page.y + page.h}, rg,
+                                            po.fit, kinematics::VToTableY::decreasing);
+    };
+    vision::SvgOptions so;
+    so.layers = o.layers;
+    so.tolerance = [&](const vision::SvgPage& page) {
+      const auto m = map_of(page);
+      if (!m) return 0.0;
+      return o.flatten_mm * 1e-3 / std::min(m->scale_x(), m->scale_y());
+    };
+    auto d = vision::read_svg(svg_text, o.image, so);
+    if (!d) {
+      std::fprintf(stderr, "sketch-plan: %s\n", d.error().c_str());
+      return 1;
+    }
+    auto m = map_of(d->page);
+    if (!m) {
+      std::fprintf(stderr, "sketch-plan: %s: %s\n", o.image.c_str(), m.error().c_str());
+      return 1;
+    }
+    if (o.actual_size) {
+      for (const auto& l : d->lines)
+        for (const auto& q : l.points) {
+          const Eigen::Vector2d t = m->apply(q.x, q.y);
+          if (t.x() < rg.x_min_m - 1e-9 || t.x() > rg.x_max_m + 1e-9 || t.y() < rg.y_min_m - 1e-9 ||
+              t.y() > rg.y_max_m + 1e-9) {
+            std::fprintf(stderr,
+                         "sketch-plan: %s: at its actual size the drawing reaches (%.1f, %.1f) mm, "
+                         "outside the region; drop --actual-size to fit it\n",
+                         o.image.c_str(), t.x() * 1e3, t.y() * 1e3);
+            return 1;
+          }
+        }
+    }
+    drawing = std::move(*d);
+    svg_map = *m;
+    load_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    img.source_width = static_cast<int>(std::lround(drawing->page.w));
+    img.source_height = static_cast<int>(std::lround(drawing->page.h));
+  }
+  const PrepareFn from_svg = [&](const vision::PrepareOptions& x) {
+    return vision::prepare_lines(drawing->lines, *svg_map, x);
+  };
+  auto main_run = run_pipeline(svg_input ? from_svg : from_image, po, image_name, img.source_width,
+                               img.source_height, cfgp, gp);
   if (!main_run) {
     std::fprintf(stderr, "sketch-plan: %s: %s\n", o.image.c_str(), main_run.error().c_str());
     return 1;
@@ -398,7 +531,8 @@ int run(const Options& o) {
     vision::PrepareOptions bo = po;
     bo.mode = vision::TraceMode::border;
     bo.order = vision::OrderMethod::none;
-    auto b = run_pipeline(img.gray, bo, image_name, img.source_width, img.source_height, cfgp, gp);
+    auto b =
+        run_pipeline(from_image, bo, image_name, img.source_width, img.source_height, cfgp, gp);
     if (!b) {
       std::fprintf(stderr, "sketch-plan: %s: the paper's method: %s\n", o.image.c_str(),
                    b.error().c_str());
@@ -409,7 +543,7 @@ int run(const Options& o) {
       vision::PrepareOptions eo = po;
       eo.mode = vision::TraceMode::centerline;
       auto c =
-          run_pipeline(img.gray, eo, image_name, img.source_width, img.source_height, cfgp, gp);
+          run_pipeline(from_image, eo, image_name, img.source_width, img.source_height, cfgp, gp);
       if (!c) {
         std::fprintf(stderr, "sketch-plan: %s: the edge mode: %s\n", o.image.c_str(),
                      c.error().c_str());
@@ -461,6 +595,18 @@ int run(const Options& o) {
         p.home_m.y * 1e3);
     tools::appendf(j, "  \"mode_chosen\": \"%s\", \"mode_reason\": %s,\n",
                    vision::to_string(p.mode), tools::json_quote(p.mode_reason).c_str());
+    if (drawing) {
+      std::string notes;
+      for (const auto& n : drawing->notes)
+        notes += (notes.empty() ? "" : ", ") + tools::json_quote(n);
+      tools::appendf(j,
+                     "  \"svg\": {\"shapes\": %d, \"page\": [%.4f, %.4f, %.4f, %.4f], "
+                     "\"mm_per_unit\": %.6f, \"flatten_mm\": %.4f, \"actual_size\": %s, "
+                     "\"notes\": [%s]},\n",
+                     drawing->shapes, drawing->page.x, drawing->page.y, drawing->page.w,
+                     drawing->page.h, drawing->page.mm_per_unit, o.flatten_mm,
+                     o.actual_size ? "true" : "false", notes.c_str());
+    }
     if (p.ink) {
       const vision::Ink& k = *p.ink;
       tools::appendf(j,
@@ -476,10 +622,13 @@ int run(const Options& o) {
                    "  \"edges\": {\"reference\": \"%s\", \"canny_low\": %.2f, \"canny_high\": "
                    "%.2f, \"pixels\": %d, "
                    "\"skeleton_pixels\": %d, \"isolated_pixels\": %d, \"length_mm\": %.3f, "
-                   "\"coverage\": %.5f},\n",
-                   p.mode == vision::TraceMode::ink ? "ink skeleton" : "canny edges", p.edges.low,
-                   p.edges.high, p.edges.pixels, p.trace.skeleton_pixels, p.trace.isolated_pixels,
-                   p.edge_length_m * 1e3, r.coverage);
+                   "\"coverage\": %s},\n",
+                   p.mode == vision::TraceMode::ink   ? "ink skeleton"
+                   : p.mode == vision::TraceMode::svg ? "svg lines"
+                                                      : "canny edges",
+                   p.edges.low, p.edges.high, p.edges.pixels, p.trace.skeleton_pixels,
+                   p.trace.isolated_pixels, p.edge_length_m * 1e3,
+                   drawing ? "null" : std::to_string(r.coverage).c_str());
     tools::appendf(j,
                    "  \"strokes\": %d, \"closed_strokes\": %d, \"points\": %d, \"traced\": %d, "
                    "\"merged\": %d, \"dropped\": %d, \"joined\": %d,\n",
@@ -533,17 +682,27 @@ int run(const Options& o) {
   }
   if (o.quiet) return 0;
   std::string t;
-  tools::appendf(t, "sketch-plan: %s (%dx%d px, used %dx%d), %s, order %s\n", o.image.c_str(),
-                 img.source_width, img.source_height, img.gray.cols, img.gray.rows,
-                 vision::to_string(p.mode), vision::to_string(po.order));
+  if (drawing)
+    tools::appendf(t, "sketch-plan: %s (SVG), order %s\n", o.image.c_str(),
+                   vision::to_string(po.order));
+  else
+    tools::appendf(t, "sketch-plan: %s (%dx%d px, used %dx%d), %s, order %s\n", o.image.c_str(),
+                   img.source_width, img.source_height, img.gray.cols, img.gray.rows,
+                   vision::to_string(p.mode), vision::to_string(po.order));
   tools::appendf(t, "  region      %.1f x %.1f mm at (%.1f, %.1f) mm; home (%.1f, %.1f) mm\n",
                  (po.region.x_max_m - po.region.x_min_m) * 1e3,
                  (po.region.y_max_m - po.region.y_min_m) * 1e3, po.region.x_min_m * 1e3,
                  po.region.y_min_m * 1e3, p.home_m.x * 1e3, p.home_m.y * 1e3);
-  if (po.mode == vision::TraceMode::automatic)
+  if (po.mode == vision::TraceMode::automatic && !drawing)
     tools::appendf(t, "  mode        %s, chosen: %s\n", vision::to_string(p.mode),
                    p.mode_reason.c_str());
-  if (p.mode == vision::TraceMode::ink)
+  if (drawing) {
+    tools::appendf(
+        t, "  svg         %d shapes on a %.4g x %.4g page, %s; curves flattened to %.3g mm\n",
+        drawing->shapes, drawing->page.w, drawing->page.h,
+        o.actual_size ? "at its actual size" : "fitted to the region", o.flatten_mm);
+    for (const auto& n : drawing->notes) tools::appendf(t, "  note        %s\n", n.c_str());
+  } else if (p.mode == vision::TraceMode::ink)
     tools::appendf(t,
                    "  ink         threshold %d (%s) after the paper's shading (%d px disc); "
                    "%.1f %% of the picture, lines %.1f px wide; %d skeleton px, %.2f %% within "

@@ -241,3 +241,73 @@ TEST(SketchPlan, TheDefaultRetraceLimitIsTheTimeModelsBreakEven) {
   fast.draw_speed_m_s = 0.04;
   CHECK_TRUE(*sketchbot::vision::retrace_break_even_m(fast, nullptr, 0.01, {0.075, 0.05}) > *be);
 }
+
+TEST(SketchPlan, ItsOwnSvgReadsBackIntoTheSameStrokes) {
+  // house.png → plan + SVG preview; the preview's pen-down layer read back at its actual size,
+  // every clean-up off: the same strokes, to the SVG's 1 µm rounding.
+  LONGS_EQUAL(0, plan(source("examples/images/house.png")).exit_code);
+  sketchbot::config::Diagnostics d1(dir + "/p.yaml");
+  const auto first = sketchbot::motion::load_plan(dir + "/p.yaml", d1);
+  CHECK_TRUE(first.has_value());
+  fs::rename(dir + "/p.svg", dir + "/house.svg");
+  const auto r = run_process(
+      bin("sketch-plan"), {dir + "/house.svg", "-o", dir + "/back.yaml", "--layers", "pen-down",
+                           "--actual-size", "--simplify", "0", "--join", "0", "--retrace", "0",
+                           "--min-length", "0", "--order", "none", "--stats", dir + "/back.json"});
+  if (r.exit_code != 0) FAIL(r.err.c_str());
+  sketchbot::config::Diagnostics d2(dir + "/back.yaml");
+  const auto back = sketchbot::motion::load_plan(dir + "/back.yaml", d2);
+  CHECK_TRUE(back.has_value());
+  LONGS_EQUAL(first->strokes.size(), back->strokes.size());
+  for (std::size_t k = 0; k < first->strokes.size(); ++k) {
+    const auto& a = first->strokes[k].points_m;
+    const auto& b = back->strokes[k].points_m;
+    LONGS_EQUAL(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i)
+      CHECK_TRUE(std::hypot(a[i][0] - b[i][0], a[i][1] - b[i][1]) < 1.5e-6);
+  }
+  STRCMP_CONTAINS("\"mode_chosen\": \"svg\"", read_file(dir + "/back.json").c_str());
+  // With the defaults the SVG goes through the whole pipeline, fitted onto the region.
+  const auto fitted = run_process(bin("sketch-plan"), {dir + "/house.svg", "-o", dir + "/f.yaml"});
+  LONGS_EQUAL(0, fitted.exit_code);
+  STRCMP_CONTAINS("fitted to the region", fitted.out.c_str());
+}
+
+TEST(SketchPlan, BadSvgGetsItsLineAndNoFiles) {
+  const std::string out = dir + "/out";
+  fs::create_directory(out);
+  const std::string broken = dir + "/broken.svg";
+  std::ofstream(broken) << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"10mm\" "
+                           "height=\"10mm\">\n<path id=\"p\" d=\"M0 0 L\"/>\n<g>\n</svg>\n";
+  const std::string badpath = dir + "/badpath.svg";
+  std::ofstream(badpath) << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"10mm\" "
+                            "height=\"10mm\">\n<path id=\"p\" d=\"M0 0 L\"/>\n</svg>\n";
+  const std::string big = dir + "/big.svg";
+  std::ofstream(big) << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"500mm\" "
+                        "height=\"10mm\" viewBox=\"0 0 500 10\"><line x2=\"500\"/></svg>\n";
+  struct Case {
+    std::vector<std::string> args;
+    const char* says;
+    int code;
+  };
+  const std::vector<Case> cases = {
+      {{broken, "-o", out + "/p.yaml"}, "broken.svg:4:", 1},
+      {{badpath, "-o", out + "/p.yaml"}, "badpath.svg:2: <path id=\"p\">: bad path data", 1},
+      {{big, "-o", out + "/p.yaml", "--actual-size"}, "outside the region", 1},
+      {{badpath, "-o", out + "/p.yaml", "--layers", ""}, "comma-separated", 2},
+      {{badpath, "-o", out + "/p.yaml", "--flatten", "0"}, "[0.001, 5]", 2},
+      {{badpath, "-o", out + "/p.yaml", "--compare"}, "not on SVG", 2},
+      {{source("examples/images/house.png"), "-o", out + "/p.yaml", "--actual-size"},
+       "for SVG input",
+       2},
+  };
+  for (const Case& c : cases) {
+    const auto r = run_process(bin("sketch-plan"), c.args);
+    if (r.exit_code != c.code || r.err.find(c.says) == std::string::npos)
+      FAIL(("expected exit " + std::to_string(c.code) + " and '" + c.says + "', got " +
+            std::to_string(r.exit_code) + ": " + r.err)
+               .c_str());
+    LONGS_EQUAL(1, count(r.err, "\n"));
+    LONGS_EQUAL(0, files_in(out));
+  }
+}

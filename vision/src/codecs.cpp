@@ -175,8 +175,9 @@ struct Field {
   }
   [[nodiscard]] unsigned char get(std::uint32_t px) const {
     if (bits == 0) return 255;
-    const std::uint32_t v = (px >> shift) & ((1u << bits) - 1u);
-    return static_cast<unsigned char>((v * 255u + ((1u << bits) - 1u) / 2) / ((1u << bits) - 1u));
+    const std::uint64_t full = (std::uint64_t{1} << bits) - 1;  // bits may be 32
+    const std::uint64_t v = (std::uint64_t{px} >> shift) & full;
+    return static_cast<unsigned char>((v * 255 + full / 2) / full);
   }
 };
 

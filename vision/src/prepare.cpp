@@ -19,6 +19,8 @@ const char* to_string(TraceMode m) {
       return "centerline";
     case TraceMode::border:
       return "border";
+    case TraceMode::svg:
+      return "svg";
   }
   return "?";
 }
@@ -65,6 +67,44 @@ double mapped_length(const Polylines& lines, const kinematics::ImageToTable& map
     }
   }
   return s;
+}
+
+}  // namespace
+
+namespace {
+
+// From the traced lines (image units) on: map, clean up, route, order.
+Result<> route(Prepared& out, Polylines lines, const PrepareOptions& o) {
+  auto t0 = Clock::now();
+  for (Polyline& l : lines) {
+    for (cv::Point2d& p : l.points) {
+      const Eigen::Vector2d q = out.map.apply(p.x, p.y);
+      p = {q.x(), q.y()};
+    }
+  }
+  out.ms.map_ms = ms_since(t0);
+
+  t0 = Clock::now();
+  if (o.simplify_m > 0) simplify(lines, o.simplify_m);
+  out.bridged = bridge_gaps(lines, o.join_radius_m);
+  out.merged = merge_near_ends(lines, o.join_radius_m, o.retrace_m);
+  out.dropped = drop_short(lines, o.min_length_m);
+  out.ms.cleanup_ms = ms_since(t0);
+  if (lines.empty()) {
+    return fail("nothing left to draw: every stroke is shorter than the minimum length");
+  }
+
+  t0 = Clock::now();
+  OrderOptions oo;
+  oo.method = o.order;
+  oo.home = out.home_m;
+  oo.seams = o.seams;
+  oo.two_opt_budget = o.two_opt_budget;
+  oo.join_radius = o.join_radius_m;
+  out.order = order_strokes(lines, oo);
+  out.ms.order_ms = ms_since(t0);
+  out.strokes = std::move(lines);
+  return ok();
 }
 
 }  // namespace
@@ -129,36 +169,20 @@ Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o) {
   out.ms.trace_ms = ms_since(t0);
   if (out.mode == TraceMode::border) skeleton = trace_centerline(out.edges.mask);  // untimed
   out.edge_length_m = mapped_length(skeleton, out.map);
+  if (Result<> r = route(out, std::move(lines), o); !r) return Error{r.error()};
+  return out;
+}
 
-  t0 = Clock::now();
-  for (Polyline& l : lines) {
-    for (cv::Point2d& p : l.points) {
-      const Eigen::Vector2d q = out.map.apply(p.x, p.y);
-      p = {q.x(), q.y()};
-    }
-  }
-  out.ms.map_ms = ms_since(t0);
-
-  t0 = Clock::now();
-  if (o.simplify_m > 0) simplify(lines, o.simplify_m);
-  out.bridged = bridge_gaps(lines, o.join_radius_m);
-  out.merged = merge_near_ends(lines, o.join_radius_m, o.retrace_m);
-  out.dropped = drop_short(lines, o.min_length_m);
-  out.ms.cleanup_ms = ms_since(t0);
-  if (lines.empty()) {
-    return fail("nothing left to draw: every traced stroke is shorter than the minimum length");
-  }
-
-  t0 = Clock::now();
-  OrderOptions oo;
-  oo.method = o.order;
-  oo.home = out.home_m;
-  oo.seams = o.seams;
-  oo.two_opt_budget = o.two_opt_budget;
-  oo.join_radius = o.join_radius_m;
-  out.order = order_strokes(lines, oo);
-  out.ms.order_ms = ms_since(t0);
-  out.strokes = std::move(lines);
+Result<Prepared> prepare_lines(Polylines lines, const kinematics::ImageToTable& map,
+                               const PrepareOptions& o) {
+  if (Result<> e = check(o); !e) return Error{e.error()};
+  Prepared out;
+  out.mode = TraceMode::svg;  // not traced: given
+  out.map = map;
+  out.home_m = o.home_m.value_or(cv::Point2d(o.region.x_min_m, o.region.y_min_m));
+  out.traced = static_cast<int>(lines.size());
+  out.edge_length_m = mapped_length(lines, map);
+  if (Result<> r = route(out, std::move(lines), o); !r) return Error{r.error()};
   return out;
 }
 

@@ -22,7 +22,8 @@ namespace sketchbot::vision {
 ///   ink         the dark strokes (find_ink), thinned to their centreline: each ink line once
 ///   centerline  the Canny edges, each once
 ///   border      the paper's method: Suzuki–Abe border following around the Canny edges
-enum class TraceMode { automatic, ink, centerline, border };
+///   svg         not traced: lines given (an SVG drawing, prepare_lines)
+enum class TraceMode { automatic, ink, centerline, border, svg };
 const char* to_string(TraceMode m);
 
 struct PrepareOptions {
@@ -81,6 +82,11 @@ struct Prepared {
 /// The whole pipeline on an 8-bit grayscale image. Fails with a one-line reason for an empty
 /// image, bad options, a region the map refuses, or no edges (or nothing left to draw).
 Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o);
+
+/// The same from given lines (SVG input): `lines` in the units `map` maps (an SVG's root user
+/// units), then map, simplify, bridge, merge and route, drop, order. No edges, no coverage.
+Result<Prepared> prepare_lines(Polylines lines, const kinematics::ImageToTable& map,
+                               const PrepareOptions& o);
 
 /// Fraction of the Canny edge pixels within `radius_px` (chessboard distance, on the pixel
 /// lattice) of a pixel some stroke passes through, the strokes mapped back into the image.
