@@ -47,8 +47,11 @@ done
 mkdir -p "$out"
 
 echo "== sketch-plan"
+# A picture is compared with the paper's method; SVG line art has nothing to compare with.
+compare=(--compare)
+[[ "${image,,}" == *.svg ]] && compare=()
 "$bin/sketch-plan" "$image" -o "$out/plan.yaml" --svg "$out/plan.svg" --stats "$out/plan-stats.json" \
-  --config "$config" --compare "${plan_args[@]}"
+  --config "$config" "${compare[@]}" "${plan_args[@]}"
 echo "== sketchd ($clock clock)"
 status=0
 "$bin/sketchd" --config "$config" --plan "$out/plan.yaml" --clock "$clock" \

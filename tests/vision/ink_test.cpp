@@ -201,3 +201,18 @@ TEST(Ink, TheExamplesAreDrawnOnceWithTheirSkeletonCovered) {
   CHECK_TRUE(total_length(prep(house, TraceMode::ink).strokes) <=
              0.55 * total_length(prep(house, TraceMode::centerline).strokes));
 }
+
+TEST(Ink, ShortThickDiagonalsKeepTheirLength) {
+  // The house's sun rays at 300 px: 3 px wide, about 9 px long, at 45°. Zhang–Suen alone
+  // erodes such a line from both tips to a stub; kept tips leave it its length.
+  cv::Mat m = paper(100, 100);
+  cv::line(m, {20, 20}, {27, 27}, cv::Scalar(0), 3, cv::LINE_AA);
+  cv::line(m, {70, 20}, {63, 27}, cv::Scalar(0), 3, cv::LINE_AA);
+  cv::line(m, {20, 80}, {80, 80}, cv::Scalar(0), 3, cv::LINE_AA);  // something long beside them
+  const Prepared p = prep(m, TraceMode::ink);
+  LONGS_EQUAL(3, p.strokes.size());
+  for (const Polyline& l : p.strokes) {
+    const double px = l.length() / p.map.scale_x();
+    if (px < 7) FAIL(("a stroke of " + std::to_string(px) + " px").c_str());
+  }
+}

@@ -137,11 +137,11 @@ Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o) {
     out.ms.edges_ms = ms_since(t0);
     t0 = Clock::now();
     cv::Mat thinned = out.ink->mask.clone();
-    thin_edges(thinned);
+    thin_edges(thinned, true);
     out.ink_width_px = ink_width_px(out.ink->mask, thinned);
     // Spurs up to the line's width: thinning leaves them at a thick line's corners and ends.
     const int spur = std::clamp(static_cast<int>(std::lround(out.ink_width_px)), 2, 10);
-    lines = trace_centerline(thinned, &out.trace, spur);
+    lines = trace_centerline(thinned, &out.trace, spur, true);
     straighten_ends(lines, out.ink_width_px);
     for (Polyline& l : lines)  // a straightened end stays in the image
       for (cv::Point2d& q : l.points)

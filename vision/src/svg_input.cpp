@@ -239,6 +239,14 @@ struct Reader {
     throw Failure{file_name + ":" + std::to_string(xmlGetLineNo(n)) + ": <" + name_of(n) +
                   (id.empty() ? "" : " id=\"" + id + "\"") + ">: " + what};
   }
+  xmlNode* current = nullptr;  // the element being read, for messages
+  [[noreturn]] void too_many() {
+    fail_at(current, "more than " + std::to_string(kMaxSvgPoints) + " points after flattening");
+  }
+  // Room for `more` points, counting what is drawn already.
+  void grow(const std::vector<cv::Point2d>& pts, std::size_t more) {
+    if (points + pts.size() + more > kMaxSvgPoints) too_many();
+  }
   void emit(Polyline l, xmlNode* n) {
     if (l.points.size() < 2) return;
     points += l.points.size();
@@ -266,6 +274,7 @@ struct Reader {
     };
     // The curve lies in the control points' hull: both within tol of the chord is enough.
     if (depth >= 18 || std::max(dist(p1, p0, p3), dist(p2, p0, p3)) <= tol) {
+      grow(pts, 1);
       pts.push_back(p3);
       return;
     }
@@ -279,14 +288,13 @@ struct Reader {
   void arc(std::vector<cv::Point2d>& pts, const Affine& ctm, cv::Point2d c, double rx, double ry,
            double phi, double t0, double dt) {
     const double r = std::max(rx, ry) * ctm.max_scale();
-    int n = 1;
-    if (r > tol) {
-      const double step = 2 * std::acos(1 - tol / r);
-      n = std::max(1, static_cast<int>(std::ceil(std::abs(dt) / step)));
-    } else {
-      n = std::max(1, static_cast<int>(std::ceil(std::abs(dt) / (M_PI / 2))));
-    }
-    n = std::min(n, 1 << 20);
+    // The chord's sagitta r (1 − cos(step / 2)) is the tolerance; a quarter turn at most.
+    double step = r > tol ? 2 * std::acos(1 - tol / r) : M_PI / 2;
+    if (!(step > 0)) step = 1e-9;
+    const double count = std::ceil(std::abs(dt) / std::min(step, M_PI / 2));
+    if (!(count <= static_cast<double>(kMaxSvgPoints))) too_many();
+    const int n = std::max(1, static_cast<int>(count));
+    grow(pts, static_cast<std::size_t>(n));
     const double cp = std::cos(phi), sp = std::sin(phi);
     for (int k = 1; k <= n; ++k) {
       const double t = t0 + dt * k / n;
@@ -352,6 +360,7 @@ struct Reader {
         return base + cv::Point2d(x, y);
       };
       const char up = static_cast<char>(std::toupper(static_cast<unsigned char>(cmd)));
+      grow(l.points, 2);
       if (l.points.empty() && up != 'M' && up != 'Z') l.points.push_back(ctm.apply(cur));
       switch (up) {
         case 'M': {
@@ -461,6 +470,7 @@ struct Reader {
   }
 
   void shape(xmlNode* n, const Affine& ctm) {
+    current = n;
     const std::string nm = name_of(n);
     if (property(n, "fill") != "none" && nm != "line" && nm != "polyline")
       notes.insert("fill is ignored: shapes are drawn by their outline");
@@ -596,6 +606,8 @@ struct Reader {
   std::set<std::string> found;
 };
 
+void quiet(void*, const char*, ...) {}
+
 }  // namespace
 
 bool looks_like_svg(std::span<const char> text) {
@@ -628,9 +640,12 @@ Result<SvgDrawing> read_svg(std::span<const char> text, const std::string& path,
     f->column = e->int2;
     f->msg = e->message ? e->message : "not well-formed XML";
   });
+  // libxml2 reports some errors (encoding) through its generic handler: not to stderr.
+  xmlSetGenericErrorFunc(nullptr, quiet);
   xmlDocPtr doc = xmlReadMemory(text.data(), static_cast<int>(text.size()), path.c_str(), nullptr,
                                 XML_PARSE_NONET | XML_PARSE_NOWARNING);
   xmlSetStructuredErrorFunc(nullptr, nullptr);
+  xmlSetGenericErrorFunc(nullptr, nullptr);
   if (!doc || first.set) {
     if (doc) xmlFreeDoc(doc);
     std::string msg = first.set ? first.msg : "not well-formed XML";

@@ -79,7 +79,7 @@ void remove_corners(Grid& g, const std::vector<std::size_t>& set) {
   }
 }
 
-void thin(Grid& g) {
+void thin(Grid& g, bool keep_tips) {
   std::vector<std::size_t> set;
   for (std::size_t i = 0; i < g.px.size(); ++i)
     if (g.px[i]) set.push_back(i);
@@ -111,6 +111,18 @@ void thin(Grid& g) {
         if (!g.px[i]) continue;
         std::array<int, 8> p{};
         if (!simple(i, p)) continue;
+        // A tip: two neighbours that touch each other. Zhang–Suen deletes it, and a two- or
+        // three-pixel-wide diagonal line (ink) then erodes from both tips to a stub. Canny's
+        // one-pixel edges keep the textbook rule: their tips are noise more often than not.
+        int b = 0, first = -1;
+        for (int k = 0; k < 8; ++k)
+          if (p[static_cast<std::size_t>(k)]) {
+            ++b;
+            if (first < 0) first = k;
+          }
+        if (keep_tips && b == 2 &&
+            (p[static_cast<std::size_t>((first + 1) % 8)] || (first == 0 && p[7])))
+          continue;
         // p[0]=P2 (N), p[2]=P4 (E), p[4]=P6 (S), p[6]=P8 (W)
         if (sub == 0 ? (p[0] && p[2] && p[4]) || (p[2] && p[4] && p[6])
                      : (p[0] && p[2] && p[6]) || (p[0] && p[4] && p[6]))
@@ -174,10 +186,10 @@ std::size_t find_root(std::vector<std::size_t>& parent, std::size_t a) {
 
 }  // namespace
 
-void thin_edges(cv::Mat& mask) {
+void thin_edges(cv::Mat& mask, bool keep_tips) {
   CV_Assert(mask.type() == CV_8UC1);
   Grid g(mask);
-  thin(g);
+  thin(g, keep_tips);
   g.store(mask);
 }
 
@@ -198,13 +210,13 @@ Polylines trace_border(const cv::Mat& mask) {
   return out;
 }
 
-Polylines trace_centerline(const cv::Mat& mask, TraceCounts* counts, int prune_px) {
+Polylines trace_centerline(const cv::Mat& mask, TraceCounts* counts, int prune_px, bool keep_tips) {
   CV_Assert(mask.type() == CV_8UC1);
   Grid g(mask);
-  thin(g);
+  thin(g, keep_tips);
   if (prune_px > 0) {
     prune(g, prune_px);
-    thin(g);  // a junction left with two neighbours can leave a corner pixel
+    thin(g, keep_tips);  // a junction left with two neighbours can leave a corner pixel
   }
   const std::size_t n = g.px.size();
   // 0 = empty, 1 = chain pixel (two neighbours), 2 = node (end, junction, isolated)

@@ -34,12 +34,15 @@ struct TraceCounts {
 
 /// Thins a binary mask (non-zero = set) in place: Zhang–Suen, then removal of the corner pixels
 /// of 4-connected staircases, so that every remaining pixel with two neighbours lies on a chain.
-void thin_edges(cv::Mat& mask);
+/// With keep_tips, a pixel whose only two neighbours touch each other (the tip of a thick
+/// diagonal line) is kept as an end: ink lines keep their length; Canny edges do not need it.
+void thin_edges(cv::Mat& mask, bool keep_tips = false);
 
 Polylines trace_border(const cv::Mat& mask);
 /// With prune_px > 0, spurs are removed after thinning: chains from an end pixel that reach a
 /// junction within prune_px pixels (thinning a thick line leaves them at its corners and ends).
-Polylines trace_centerline(const cv::Mat& mask, TraceCounts* counts = nullptr, int prune_px = 0);
+Polylines trace_centerline(const cv::Mat& mask, TraceCounts* counts = nullptr, int prune_px = 0,
+                           bool keep_tips = false);
 
 /// Thinning bends a thick line's skeleton into a corner of its end cap. At every free end (one
 /// no other polyline shares) of an open polyline at least 4 × len_px long, the first len_px of
