@@ -469,10 +469,12 @@ struct Reader {
     pts.back() = ctm.apply(p2);  // exactly at the end point
   }
 
-  void shape(xmlNode* n, const Affine& ctm) {
+  void shape(xmlNode* n, const Affine& ctm, const std::string& inherited_fill) {
     current = n;
     const std::string nm = name_of(n);
-    if (property(n, "fill") != "none" && nm != "line" && nm != "polyline")
+    std::string fill = property(n, "fill");
+    if (fill.empty() || fill == "inherit") fill = inherited_fill;
+    if (fill != "none" && nm != "line")
       notes.insert("fill is ignored: shapes are drawn by their outline");
     if (!property(n, "stroke-width").empty()) notes.insert("stroke widths are ignored");
     if (!property(n, "stroke").empty() && property(n, "stroke") != "none")
@@ -557,7 +559,8 @@ struct Reader {
            property(n, "visibility") == "collapse";
   }
 
-  void walk(xmlNode* parent, const Affine& ctm, int depth, bool top) {
+  // `fill` is the inherited fill (SVG's initial value is black).
+  void walk(xmlNode* parent, const Affine& ctm, int depth, bool top, const std::string& fill) {
     if (depth > 256) fail_at(parent, "nested more than 256 deep");
     for (xmlNode* n = parent->children; n; n = n->next) {
       if (n->type != XML_ELEMENT_NODE) continue;
@@ -566,6 +569,8 @@ struct Reader {
         if (nm == "g" && top) ++hidden_layers;
         continue;
       }
+      std::string own_fill = property(n, "fill");
+      if (own_fill.empty() || own_fill == "inherit") own_fill = fill;
       Affine m = ctm;
       if (has_attr(n, "transform")) {
         const std::string t = attr(n, "transform");
@@ -584,14 +589,14 @@ struct Reader {
           if (!id.empty()) found.insert(id);
           if (!label.empty()) found.insert(label);
         }
-        walk(n, m, depth + 1, false);
+        walk(n, m, depth + 1, false, own_fill);
       } else if (nm == "svg") {
-        walk(n, m.then(viewport(n)), depth + 1, false);
+        walk(n, m.then(viewport(n)), depth + 1, false, own_fill);
       } else if (top && !opt.layers.empty()) {
         continue;  // only the layers asked for
       } else if (nm == "path" || nm == "line" || nm == "polyline" || nm == "polygon" ||
                  nm == "rect" || nm == "circle" || nm == "ellipse") {
-        shape(n, m);
+        shape(n, m, fill);
       } else if (nm == "text") {
         notes.insert("text is skipped: convert it to paths to draw it");
       } else if (nm == "image") {
@@ -691,7 +696,8 @@ Result<SvgDrawing> read_svg(std::span<const char> text, const std::string& path,
     if (!(rd.tol > 0) || !std::isfinite(rd.tol))
       rd.fail_at(root, "a flattening tolerance of no size");
     rd.out.tolerance = rd.tol;
-    rd.walk(root, Affine{}, 0, true);
+    std::string root_fill = property(root, "fill");
+    rd.walk(root, Affine{}, 0, true, root_fill.empty() ? "black" : root_fill);
   } catch (const Failure& f) {
     return fail(f.msg);
   }
