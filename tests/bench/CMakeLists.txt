@@ -30,6 +30,7 @@ target_compile_definitions(bench_rt PRIVATE SKETCHBOT_SOURCE_DIR="${PROJECT_SOUR
 if(SKETCHBOT_WITH_VISION)
   add_executable(bench_vision vision_bench.cpp)
   target_link_libraries(bench_vision PRIVATE sketchbot_defaults sketchbot::vision
+                                             sketchbot::opencv_imgcodecs
                                              benchmark::benchmark)
   target_compile_definitions(bench_vision PRIVATE SKETCHBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -5,6 +5,10 @@
 // is the paper's own pipeline (blur, Canny, findContours). Figures: docs/sketch-plan.md.
 #include <benchmark/benchmark.h>
 
+#include <fstream>
+#include <iterator>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
@@ -45,6 +49,25 @@ void label(benchmark::State& st) {
 void BM_Load(benchmark::State& st) {
   const std::string p = path_of(st.range(0));
   for (auto _ : st) benchmark::DoNotOptimize(load_grayscale(p, 300));
+  label(st);
+}
+
+// The reference for decoding, in the same run: what the loader did before issue 16, OpenCV's
+// imdecode (libpng and libjpeg-turbo inside it too), then the same gray conversion and resize.
+void BM_LoadImdecode(benchmark::State& st) {
+  std::ifstream in(path_of(st.range(0)), std::ios::binary);
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                         std::istreambuf_iterator<char>());
+  for (auto _ : st) {
+    cv::Mat raw = cv::imdecode(bytes, cv::IMREAD_UNCHANGED), gray, out;
+    if (raw.channels() == 3)
+      cv::cvtColor(raw, gray, cv::COLOR_BGR2GRAY);
+    else
+      gray = raw;
+    const double s = 300.0 / std::max(gray.cols, gray.rows);
+    cv::resize(gray, out, cv::Size(), s, s, cv::INTER_AREA);
+    benchmark::DoNotOptimize(out.data);
+  }
   label(st);
 }
 
@@ -146,6 +169,7 @@ void BM_PaperPipeline(benchmark::State& st) {
 
 #define IMAGES DenseRange(0, static_cast<int>(kImages.size()) - 1)->Unit(benchmark::kMicrosecond)
 BENCHMARK(BM_Load)->IMAGES;
+BENCHMARK(BM_LoadImdecode)->IMAGES;
 BENCHMARK(BM_Edges)->IMAGES;
 BENCHMARK(BM_TraceCenterline)->IMAGES;
 BENCHMARK(BM_Ink)->IMAGES;

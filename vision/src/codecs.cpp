@@ -43,12 +43,12 @@ void png_on_error(png_structp png, png_const_charp msg) {
 void png_on_warning(png_structp, png_const_charp) {}
 
 // The setjmp frame holds nothing with a destructor: a longjmp out of libpng skips no C++
-// clean-up. `rows` points into a buffer the caller owns.
+// clean-up. The image and the row pointers into it belong to the caller.
 struct PngShape {
   png_uint_32 width = 0, height = 0;
   int channels = 0, depth = 0;
 };
-bool png_run(png_structp png, png_infop info, PngShape& shape, std::vector<unsigned char>& buf,
+bool png_run(png_structp png, png_infop info, PngShape& shape, cv::Mat& out,
              std::vector<png_bytep>& rows) {
   if (setjmp(png_jmpbuf(png))) return false;
   png_read_info(png, info);
@@ -70,10 +70,14 @@ bool png_run(png_structp png, png_infop info, PngShape& shape, std::vector<unsig
   shape.height = png_get_image_height(png, info);
   shape.channels = png_get_channels(png, info);
   shape.depth = png_get_bit_depth(png, info);
-  const std::size_t stride = png_get_rowbytes(png, info);
-  buf.resize(stride * shape.height);
+  if ((shape.depth != 8 && shape.depth != 16) || shape.channels < 1 || shape.channels > 4)
+    return false;
+  // Straight into the image: no second buffer to fault in and copy.
+  out.create(static_cast<int>(shape.height), static_cast<int>(shape.width),
+             CV_MAKETYPE(shape.depth == 16 ? CV_16U : CV_8U, shape.channels));
+  if (png_get_rowbytes(png, info) != out.cols * out.elemSize()) return false;
   rows.resize(shape.height);
-  for (png_uint_32 r = 0; r < shape.height; ++r) rows[r] = buf.data() + r * stride;
+  for (png_uint_32 r = 0; r < shape.height; ++r) rows[r] = out.ptr(static_cast<int>(r));
   png_read_image(png, rows.data());
   png_read_end(png, nullptr);
   return true;
@@ -100,7 +104,7 @@ struct JpegShape {
   bool cmyk = false;
 };
 bool jpeg_run(jpeg_decompress_struct& d, JpegError& err, std::span<const unsigned char> bytes,
-              JpegShape& shape, std::vector<unsigned char>& buf, bool& started) {
+              JpegShape& shape, cv::Mat& out, bool& started) {
   if (setjmp(err.jump)) return false;
   jpeg_create_decompress(&d);
   started = true;
@@ -116,10 +120,11 @@ bool jpeg_run(jpeg_decompress_struct& d, JpegError& err, std::span<const unsigne
   shape.width = d.output_width;
   shape.height = d.output_height;
   shape.channels = d.output_components;
-  const std::size_t stride = static_cast<std::size_t>(shape.width) * shape.channels;
-  buf.resize(stride * shape.height);
+  // Straight into the image: no second buffer to fault in and copy.
+  out.create(static_cast<int>(shape.height), static_cast<int>(shape.width),
+             CV_MAKETYPE(CV_8U, shape.channels));
   while (d.output_scanline < d.output_height) {
-    JSAMPROW row = buf.data() + d.output_scanline * stride;
+    JSAMPROW row = out.ptr(static_cast<int>(d.output_scanline));
     jpeg_read_scanlines(&d, &row, 1);
   }
   jpeg_finish_decompress(&d);
@@ -198,17 +203,13 @@ Result<cv::Mat> decode_png(std::span<const unsigned char> bytes) {
   // The header already passed our size bound; libpng's own limits stay as a second guard.
   png_set_user_limits(png, 30000, 30000);
   PngShape shape;
-  std::vector<unsigned char> buf;
+  cv::Mat m;
   std::vector<png_bytep> rows;
-  const bool ok = png_run(png, info, shape, buf, rows);
+  const bool ok = png_run(png, info, shape, m, rows);
   png_destroy_read_struct(&png, &info, nullptr);
-  if (!ok) return fail(std::string("corrupt PNG data (") + err.msg + ")");
-  if (shape.depth != 8 && shape.depth != 16) return fail("unsupported PNG bit depth");
-  const int type = CV_MAKETYPE(shape.depth == 16 ? CV_16U : CV_8U, shape.channels);
-  cv::Mat m(static_cast<int>(shape.height), static_cast<int>(shape.width), type);
-  const std::size_t stride = buf.size() / std::max<png_uint_32>(shape.height, 1);
-  for (int r = 0; r < m.rows; ++r)
-    std::memcpy(m.ptr(r), buf.data() + static_cast<std::size_t>(r) * stride, m.cols * m.elemSize());
+  if (!ok)
+    return fail(err.msg[0] ? std::string("corrupt PNG data (") + err.msg + ")"
+                           : std::string("an unsupported PNG layout"));
   return m;
 }
 
@@ -219,15 +220,12 @@ Result<cv::Mat> decode_jpeg(std::span<const unsigned char> bytes) {
   err.mgr.error_exit = jpeg_on_error;
   err.mgr.output_message = jpeg_on_message;
   JpegShape shape;
-  std::vector<unsigned char> buf;
+  cv::Mat m;
   bool started = false;
-  const bool ok = jpeg_run(d, err, bytes, shape, buf, started);
+  const bool ok = jpeg_run(d, err, bytes, shape, m, started);
   if (started) jpeg_destroy_decompress(&d);
   if (shape.cmyk) return fail("CMYK JPEG images are not read; convert it to RGB or grey");
   if (!ok) return fail(std::string("corrupt JPEG data (") + err.msg + ")");
-  cv::Mat m(static_cast<int>(shape.height), static_cast<int>(shape.width),
-            CV_MAKETYPE(CV_8U, shape.channels));
-  std::memcpy(m.data, buf.data(), buf.size());
   return m;
 }
 

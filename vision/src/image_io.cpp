@@ -118,8 +118,16 @@ Result<LoadedImage> load_grayscale(const std::string& path, int max_side_px) {
   if (!in) {
     return fail(path + ": cannot open: " + std::strerror(errno));
   }
-  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                         std::istreambuf_iterator<char>());
+  // In one read of the file's size (a stream iterator goes byte by byte).
+  std::vector<unsigned char> bytes;
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (size > 0) {
+    bytes.resize(static_cast<std::size_t>(size));
+    in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
+    bytes.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
+  }
   return decode_grayscale(bytes, path, max_side_px);
 }
 
