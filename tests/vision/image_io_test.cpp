@@ -386,3 +386,18 @@ TEST(ImageIo, BadDataInsideAGoodHeaderNamesTheFileAndTheReason) {
     if (img.error().find(c.says) == std::string::npos) FAIL(img.error().c_str());
   }
 }
+
+TEST(ImageIo, APnmCommentEndsAtCarriageReturnForTheHeaderAndTheDecoderAlike) {
+  // The fuzzer found the sniffer (comments to LF) and the decoder (to CR or LF) reading
+  // different sizes, so the bound checked one and the decoder allocated the other.
+  const std::string ok_cr = "P2\n#c\r2 1\n255\n0 255\n";
+  const auto img = sketchbot::vision::decode_grayscale(
+      std::vector<unsigned char>(ok_cr.begin(), ok_cr.end()), "cr.pgm");
+  STRCMP_EQUAL("", img.error().c_str());
+  LONGS_EQUAL(2, img->gray.cols);
+  const std::string huge = "P5\n#c\r30000 30000\n255\n";
+  const auto big = sketchbot::vision::decode_grayscale(
+      std::vector<unsigned char>(huge.begin(), huge.end()), "huge.pgm");
+  CHECK_FALSE(big.ok());
+  STRCMP_CONTAINS("megapixels are read", big.error().c_str());
+}

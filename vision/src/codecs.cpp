@@ -1,5 +1,7 @@
 #include "codecs.hpp"
 
+#include "sketchbot/vision/image_io.hpp"
+
 #include <jpeglib.h>
 #include <png.h>
 
@@ -16,6 +18,12 @@
 namespace sketchbot::vision::codecs {
 
 namespace {
+
+// Every decoder checks the size it is about to allocate against the loader's bound itself, not
+// only the header the loader sniffed (the fuzzer found the two reading a PNM header apart).
+bool too_big(std::int64_t w, std::int64_t h) {
+  return w <= 0 || h <= 0 || w > kMaxImageSidePx || h > kMaxImageSidePx || w * h > kMaxImagePixels;
+}
 
 // ---- PNG (libpng) ----------------------------------------------------------------------------
 
@@ -70,7 +78,8 @@ bool png_run(png_structp png, png_infop info, PngShape& shape, cv::Mat& out,
   shape.height = png_get_image_height(png, info);
   shape.channels = png_get_channels(png, info);
   shape.depth = png_get_bit_depth(png, info);
-  if ((shape.depth != 8 && shape.depth != 16) || shape.channels < 1 || shape.channels > 4)
+  if ((shape.depth != 8 && shape.depth != 16) || shape.channels < 1 || shape.channels > 4 ||
+      too_big(shape.width, shape.height))
     return false;
   // Straight into the image: no second buffer to fault in and copy.
   out.create(static_cast<int>(shape.height), static_cast<int>(shape.width),
@@ -116,6 +125,10 @@ bool jpeg_run(jpeg_decompress_struct& d, JpegError& err, std::span<const unsigne
   }
   // As OpenCV asks: grey stays grey, anything else becomes BGR; the default (accurate) DCT.
   d.out_color_space = d.num_components == 1 ? JCS_GRAYSCALE : JCS_EXT_BGR;
+  if (too_big(d.image_width, d.image_height)) {
+    std::snprintf(err.msg, sizeof err.msg, "a frame of too many pixels");
+    return false;
+  }
   jpeg_start_decompress(&d);
   shape.width = d.output_width;
   shape.height = d.output_height;
@@ -235,6 +248,7 @@ Result<cv::Mat> decode_pnm(std::span<const unsigned char> bytes) {
   std::int64_t w = 0, h = 0, maxval = 1;
   if (!rd.number(w, 1 << 30) || !rd.number(h, 1 << 30) || w <= 0 || h <= 0)
     return fail("a PNM header without a valid size");
+  if (too_big(w, h)) return fail("a PNM header declaring too many pixels");
   const bool bitmap = kind == '1' || kind == '4';
   if (!bitmap && (!rd.number(maxval, 65535) || maxval < 1))
     return fail("a PNM header without a maxval in [1, 65535]");
@@ -337,6 +351,7 @@ Result<cv::Mat> decode_bmp(std::span<const unsigned char> b) {
   const bool top_down = h < 0;
   if (h < 0) h = -h;
   if (w <= 0 || h <= 0) return fail("a BMP with no pixels");
+  if (too_big(w, h)) return fail("a BMP header declaring too many pixels");
   if (bpp != 1 && bpp != 4 && bpp != 8 && bpp != 16 && bpp != 24 && bpp != 32)
     return fail("a BMP bit depth this build does not read (" + std::to_string(bpp) + ")");
   // The palette.

@@ -41,8 +41,8 @@ std::optional<ImageHeader> pnm_header(std::span<const unsigned char> b) {
   for (std::int64_t& out : v) {
     for (;;) {
       while (i < b.size() && std::isspace(b[i]) != 0) ++i;
-      if (i < b.size() && b[i] == '#') {
-        while (i < b.size() && b[i] != '\n') ++i;
+      if (i < b.size() && b[i] == '#') {  // to the end of the line, CR or LF (as the decoder)
+        while (i < b.size() && b[i] != '\n' && b[i] != '\r') ++i;
         continue;
       }
       break;
