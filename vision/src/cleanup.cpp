@@ -169,7 +169,6 @@ int bridge_gaps(Polylines& lines, double radius) {
     // Split (a loop opens at its first cut and ends there).
     const Polyline& l = lines[k];
     std::vector<std::vector<cv::Point2d>> pieces(1);
-    std::size_t first = c;
     for (std::size_t i = 0; i < l.points.size(); ++i) {
       pieces.back().push_back(l.points[i]);
       while (c < cuts.size() && cuts[c].line == k && cuts[c].i == i) {
@@ -178,7 +177,6 @@ int bridge_gaps(Polylines& lines, double radius) {
         ++c;
       }
     }
-    (void)first;
     if (l.closed && pieces.size() > 1) {
       // The last piece runs back to the first point: join it onto the first piece.
       auto last = std::move(pieces.back());

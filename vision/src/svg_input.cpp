@@ -374,17 +374,12 @@ struct Reader {
           cur = pt();
           l.points.push_back(ctm.apply(cur));
           break;
-        case 'H': {
-          double x = 0;
-          need(x);
-          cur.x = rel ? cur.x + x : x;
-          l.points.push_back(ctm.apply(cur));
-          break;
-        }
-        case 'V': {
-          double y = 0;
-          need(y);
-          cur.y = rel ? cur.y + y : y;
+        case 'H':
+        case 'V': {  // one coordinate; the other stays
+          double v = 0;
+          need(v);
+          double& c = up == 'H' ? cur.x : cur.y;
+          c = rel ? c + v : v;
           l.points.push_back(ctm.apply(cur));
           break;
         }
