@@ -149,24 +149,7 @@ bool jpeg_run(jpeg_decompress_struct& d, JpegError& err, std::span<const unsigne
 struct Reader {
   std::span<const unsigned char> b;
   std::size_t i = 0;
-  // Whitespace and comments, then a decimal number.
-  bool number(std::int64_t& out, std::int64_t max) {
-    for (;;) {
-      while (i < b.size() && std::isspace(b[i]) != 0) ++i;
-      if (i < b.size() && b[i] == '#') {
-        while (i < b.size() && b[i] != '\n' && b[i] != '\r') ++i;
-        continue;
-      }
-      break;
-    }
-    std::size_t digits = 0;
-    out = 0;
-    while (i < b.size() && b[i] >= '0' && b[i] <= '9') {
-      out = out * 10 + (b[i++] - '0');
-      if (++digits > 9 || out > max) return false;
-    }
-    return digits > 0;
-  }
+  bool number(std::int64_t& out, std::int64_t max) { return pnm_number(b, i, out, max); }
 };
 
 // ---- BMP -------------------------------------------------------------------------------------
@@ -200,6 +183,25 @@ struct Field {
 };
 
 }  // namespace
+
+bool pnm_number(std::span<const unsigned char> b, std::size_t& i, std::int64_t& out,
+                std::int64_t max) {
+  for (;;) {
+    while (i < b.size() && std::isspace(b[i]) != 0) ++i;
+    if (i < b.size() && b[i] == '#') {  // to the end of the line, CR or LF
+      while (i < b.size() && b[i] != '\n' && b[i] != '\r') ++i;
+      continue;
+    }
+    break;
+  }
+  std::size_t digits = 0;
+  out = 0;
+  while (i < b.size() && b[i] >= '0' && b[i] <= '9') {
+    out = out * 10 + (b[i++] - '0');
+    if (++digits > 9 || out > max) return false;
+  }
+  return digits > 0;
+}
 
 Result<cv::Mat> decode_png(std::span<const unsigned char> bytes) {
   PngError err;

@@ -5,6 +5,7 @@
 // Errors are one line, without the file name. Host only; used by image_io.cpp.
 #pragma once
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <span>
 #include <string>
@@ -17,6 +18,12 @@ Result<cv::Mat> decode_png(std::span<const unsigned char> bytes);
 Result<cv::Mat> decode_jpeg(std::span<const unsigned char> bytes);
 Result<cv::Mat> decode_pnm(std::span<const unsigned char> bytes);
 Result<cv::Mat> decode_bmp(std::span<const unsigned char> bytes);
+
+/// A PNM header's number from b[i] on: whitespace and comments (# to the end of the line, CR or
+/// LF) skipped, then at most 9 decimal digits, at most `max`; i moves past it. The loader's
+/// sniffer and the decoder both read the header with it, so they cannot read it apart.
+bool pnm_number(std::span<const unsigned char> b, std::size_t& i, std::int64_t& out,
+                std::int64_t max);
 
 /// A PNG of an 8-bit BGR image (for sketch-render's overlay); empty on failure.
 std::string encode_png(const cv::Mat& bgr);

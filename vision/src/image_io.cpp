@@ -38,22 +38,8 @@ std::int64_t le32s(const unsigned char* p) {
 std::optional<ImageHeader> pnm_header(std::span<const unsigned char> b) {
   std::size_t i = 2;
   std::array<std::int64_t, 2> v{};
-  for (std::int64_t& out : v) {
-    for (;;) {
-      while (i < b.size() && std::isspace(b[i]) != 0) ++i;
-      if (i < b.size() && b[i] == '#') {  // to the end of the line, CR or LF (as the decoder)
-        while (i < b.size() && b[i] != '\n' && b[i] != '\r') ++i;
-        continue;
-      }
-      break;
-    }
-    std::size_t digits = 0;
-    while (i < b.size() && b[i] >= '0' && b[i] <= '9') {
-      if (++digits > 9) return std::nullopt;
-      out = out * 10 + (b[i++] - '0');
-    }
-    if (digits == 0) return std::nullopt;
-  }
+  for (std::int64_t& out : v)
+    if (!codecs::pnm_number(b, i, out, 999'999'999)) return std::nullopt;
   return ImageHeader{"PNM", v[0], v[1]};
 }
 
