@@ -2,7 +2,8 @@
 #
 # Same structure as the NAO arm's reduced model: a yaw joint at the shoulder, then two parallel
 # joints (shoulder and elbow) moving the pen in a vertical plane. The joints take the reduced
-# model's roles and names (docs/config-format.md); there is no elbow yaw or wrist yaw.
+# model's roles by their places in the chain (docs/config-format.md), under their own names;
+# there is no elbow yaw or wrist yaw.
 #
 # EXAMPLE, not a measured robot:
 #   geometry            a 20 cm upper arm and 15 cm forearm on a 10 cm shoulder post
@@ -24,7 +25,7 @@ arm:
     hand_offset_x: 0.03
 
 joints:
-  - name: RShoulderPitch            # the yaw joint of the reduced model
+  - name: base_yaw                  # the yaw joint of the reduced model (its shoulder pitch)
     limits_rad: [-1.5, 1.5]
     max_speed_rad_s: 6.0
     pid: {kp: 5.0, ki: 50.0, kd: 0.0, integral_limit: 3.0, output_limit: 12.0, derivative_cutoff_hz: 40}
@@ -34,7 +35,7 @@ joints:
     actuator: &ak80_9
       {model: AK80-9, variant: cubemars, position_rad: [-12.5, 12.5], velocity_rad_s: [-50, 50], torque_nm: [-18, 18]}
     sim: {inertia_kg_m2: 0.06, viscous_nm_s_rad: 0.2, coulomb_nm: 0.05, torque_limit_nm: 18, encoder_counts_per_rev: 16384, initial_rad: 0.8}
-  - name: RShoulderRoll             # shoulder, parallel to the elbow
+  - name: shoulder                  # parallel to the elbow (the model's shoulder roll)
     limits_rad: [-1.4, 0.3]
     max_speed_rad_s: 6.0
     pid: {kp: 5.0, ki: 50.0, kd: 0.0, integral_limit: 3.0, output_limit: 15.0, derivative_cutoff_hz: 40}
@@ -43,7 +44,7 @@ joints:
     can_reply_id: 0
     actuator: *ak80_9
     sim: {inertia_kg_m2: 0.06, viscous_nm_s_rad: 0.2, coulomb_nm: 0.05, torque_limit_nm: 18, encoder_counts_per_rev: 16384, initial_rad: -0.3}
-  - name: RElbowRoll                # elbow
+  - name: elbow                     # the model's elbow roll
     limits_rad: [0.05, 2.4]
     max_speed_rad_s: 6.0
     pid: {kp: 2.0, ki: 20.0, kd: 0.0, integral_limit: 1.5, output_limit: 10.0, derivative_cutoff_hz: 40}

@@ -44,13 +44,13 @@ endfunction()
 
 sketchbot_test(NAME core SOURCES core/core_test.cpp DEPS sketchbot::core Threads::Threads)
 sketchbot_test(NAME config SOURCES config/yaml_reader_test.cpp config/loader_test.cpp
-               DEPS sketchbot::config sketchbot::motion)
+               DEPS sketchbot::hal_backends sketchbot::motion)
 sketchbot_test(
   NAME kinematics
   SOURCES kinematics/fk_test.cpp kinematics/ik_test.cpp kinematics/arm_model_test.cpp
           kinematics/image_map_test.cpp kinematics/calibration_test.cpp
           kinematics/alloc_test.cpp support/alloc_counter.cpp
-  DEPS sketchbot::kinematics sketchbot::motion)
+  DEPS sketchbot::kinematics sketchbot::motion sketchbot::hal_backends)
 sketchbot_test(NAME sketchd_process SOURCES rt/sketchd_process_test.cpp rt/sketchd_cli_test.cpp
                DEPS sketchbot_sketchd_cli NEEDS sketchd)
 sketchbot_test(NAME fault_matrix SOURCES rt/fault_matrix_test.cpp
@@ -60,7 +60,7 @@ sketchbot_test(NAME soak SOURCES rt/soak_test.cpp support/alloc_counter.cpp
                DEPS sketchbot::rt sketchbot::hal_backends TIMEOUT 1500)
 set_tests_properties(soak PROPERTIES LABELS soak)
 sketchbot_test(NAME motion SOURCES rt/plan_test.cpp rt/timed_path_test.cpp rt/log_format_test.cpp
-               DEPS sketchbot::motion)
+               DEPS sketchbot::motion sketchbot::hal_backends)
 sketchbot_test(
   NAME rt
   SOURCES rt/pid_test.cpp rt/controller_test.cpp rt/timing_test.cpp rt/loop_test.cpp
@@ -68,7 +68,7 @@ sketchbot_test(
   DEPS sketchbot::rt sketchbot::hal_backends)
 sketchbot_test(NAME tools SOURCES tools/sketch_kin_test.cpp tools/sketch_calibrate_test.cpp
                                   tools/sketch_sim_test.cpp
-               DEPS sketchbot::config Eigen3::Eigen NEEDS sketch-kin sketch-calibrate sketch-sim)
+               DEPS sketchbot::hal_backends Eigen3::Eigen NEEDS sketch-kin sketch-calibrate sketch-sim)
 if(SKETCHBOT_WITH_VISION)
   sketchbot_test(
     NAME vision

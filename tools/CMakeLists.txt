@@ -2,7 +2,7 @@
 # not include anything from here (docs/architecture.md).
 add_library(sketchbot_toolsupport STATIC common/cli_support.cpp)
 target_include_directories(sketchbot_toolsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sketchbot_toolsupport PUBLIC sketchbot::config sketchbot::core
+target_link_libraries(sketchbot_toolsupport PUBLIC sketchbot::hal_backends sketchbot::config sketchbot::core
                       PRIVATE sketchbot_defaults)
 
 # sketchd's command line, run and reports: a library, so its tests link what sketchd runs.

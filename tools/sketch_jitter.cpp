@@ -8,8 +8,7 @@
 #include <string_view>
 
 #include "common/cli_support.hpp"
-#include "sketchbot/config/loader.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/mock/mock_backend.hpp"
 #include "sketchbot/motion/geometry.hpp"
 #include "sketchbot/motion/plan.hpp"
@@ -97,8 +96,9 @@ int main(int argc, char** argv) {
     }
   }
   if (config_path.empty()) return usage_error("--config is required");
-  auto cfg = tools::load_config_or_report(config_path);
-  if (!cfg) return 1;
+  auto setup = tools::load_setup_or_report(config_path);
+  if (!setup) return 1;
+  config::RobotConfig* cfg = &setup->robot;
   cfg->loop.clock = config::ClockMode::real;
   if (priority >= 0) cfg->loop.priority = static_cast<int>(priority);
   if (cpu >= -1) cfg->loop.cpu = static_cast<int>(cpu);
@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
   hal::MonotonicClock clock;
   std::unique_ptr<hal::Backend> backend;
   if (backend_on) {
-    auto made = hal::make_backend(*cfg, clock);
+    auto made = hal::make_backend(*setup, clock);
     if (!made) {
       std::fprintf(stderr, "sketch-jitter: %s\n", made.error().c_str());
       return 1;
@@ -144,7 +144,9 @@ int main(int argc, char** argv) {
     backend = std::move(*made);
   } else {
     // The mock backend starts where the path does.
-    hal::MockOptions mo = hal::mock_options(*cfg);
+    // The set-up's own mock settings where it is a mock, else an ideal mock of its joints.
+    const auto* own = std::get_if<hal::MockOptions>(&setup->backend);
+    hal::MockOptions mo = own != nullptr ? *own : hal::mock_options(*cfg);
     mo.hardware_pacing = false;
     kinematics::DrivenJoints q;
     if (motion::table_ik(*g, path->start_m(), kinematics::DrivenJoints::Zero(), q) !=

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "common/cli_support.hpp"
-#include "sketchbot/config/loader.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/kinematics/fk.hpp"
 #include "sketchbot/kinematics/ik.hpp"
 #include "sketchbot/motion/geometry.hpp"
@@ -67,8 +67,9 @@ int main(int argc, char** argv) {
 
   ArmModel model = ArmModel::nao_default();
   if (!config_path.empty()) {
-    auto cfg = tools::load_config_or_report(config_path);
-    if (!cfg) return 1;
+    auto setup = tools::load_setup_or_report(config_path);
+    if (!setup) return 1;
+    config::RobotConfig* cfg = &setup->robot;
     auto m = motion::arm_model(*cfg);
     if (!m) {
       std::fprintf(stderr, "%s: %s\n", config_path.c_str(), m.error().c_str());

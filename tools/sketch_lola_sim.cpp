@@ -122,17 +122,17 @@ Result<> parse_fault(const std::string& spec, sim::LolaFaults& f) {
   }
   if (kind == "drop") {
     if (from < 0) return fail("--fault " + spec + ": drop needs from=N");
-    f.drop_from = from;
-    f.drop_count = count;
+    f.drop.from = from;
+    f.drop.count = count;
   } else if (kind == "late") {
     if (from < 0 || ms <= 0) return fail("--fault " + spec + ": late needs from=N and ms=X");
-    f.late_from = from;
-    f.late_count = count;
+    f.late.from = from;
+    f.late.count = count;
     f.late_ms = ms;
   } else if (kind == "lose") {
     if (from < 0) return fail("--fault " + spec + ": lose needs from=N");
-    f.lose_from = from;
-    f.lose_count = count;
+    f.lose.from = from;
+    f.lose.count = count;
   } else if (kind == "disconnect") {
     if (at < 0) return fail("--fault " + spec + ": disconnect needs at=N");
     f.disconnect_at = at;
@@ -220,14 +220,14 @@ int main(int argc, char** argv) {
     }
   }
   if (!config_path.empty()) {
-    auto cfg = tools::load_config_or_report(config_path);
-    if (!cfg) return 1;
-    for (const config::JointConfig& j : cfg->joints) {
-      const int k = joint_index(j.name);
-      if (k < 0) continue;
-      double q = j.hold_rad.value_or(o.plant.initial_rad[static_cast<std::size_t>(k)]);
-      if (j.sim && j.sim->initial_rad) q = *j.sim->initial_rad;
-      o.plant.initial_rad[static_cast<std::size_t>(k)] = q;
+    auto setup = tools::load_setup_or_report(config_path);
+    if (!setup) return 1;
+    config::RobotConfig* cfg = &setup->robot;
+    const auto start = hal::start_angles(*setup);
+    for (std::size_t i = 0; i < cfg->joints.size(); ++i) {
+      const int k = joint_index(cfg->joints[i].name);
+      if (k < 0 || !start[i]) continue;
+      o.plant.initial_rad[static_cast<std::size_t>(k)] = *start[i];
     }
   }
   for (const auto& [j, rad] : initial) o.plant.initial_rad[static_cast<std::size_t>(j)] = rad;

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "common/cli_support.hpp"
-#include "sketchbot/config/loader.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/kinematics/fk.hpp"
 #include "sketchbot/motion/geometry.hpp"
 #include "sketchbot/motion/preflight.hpp"
@@ -293,16 +293,14 @@ Result<Options> parse_args(const std::vector<std::string_view>& args, bool& help
 using Clock = std::chrono::steady_clock;
 
 // Where the pen starts, in the table frame: the pen position of the joints' starting angles
-// (a simulated joint's initial_rad, else its hold_rad); nullopt when a driven joint has neither.
-std::optional<cv::Point2d> start_pose_on_table(const config::RobotConfig& cfg,
+// (a simulated joint's initial angle, else its hold_rad); nullopt when a driven joint has neither.
+std::optional<cv::Point2d> start_pose_on_table(const hal::Setup& setup,
                                                const motion::PathGeometry& g) {
   kinematics::DrivenJoints q = kinematics::DrivenJoints::Zero();
-  for (std::size_t k = 0; k < config::kDrivenJoints.size(); ++k) {
-    std::optional<double> a;
-    for (const auto& j : cfg.joints) {
-      if (j.name != config::kDrivenJoints[k]) continue;
-      a = j.sim && j.sim->initial_rad ? j.sim->initial_rad : j.hold_rad;
-    }
+  const auto start = hal::start_angles(setup);
+  const kinematics::JointLayout layout = setup.robot.layout();
+  for (std::size_t k = 0; k < 3; ++k) {
+    const std::optional<double>& a = start[static_cast<std::size_t>(layout.driven[k])];
     if (!a) return std::nullopt;
     q[static_cast<int>(k)] = *a;
   }
@@ -395,11 +393,13 @@ int run(const Options& o) {
   double load_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_load).count();
 
   vision::PrepareOptions po = o.prep;
-  std::optional<config::RobotConfig> cfg;
+  std::optional<hal::Setup> setup;
+  const config::RobotConfig* cfg = nullptr;
   std::optional<motion::PathGeometry> geometry;
   if (!o.config.empty()) {
-    cfg = tools::load_config_or_report(o.config);
-    if (!cfg) return 1;
+    setup = tools::load_setup_or_report(o.config);
+    if (!setup) return 1;
+    cfg = &setup->robot;
     auto g = motion::path_geometry(*cfg);
     if (!g) {
       std::fprintf(stderr, "sketch-plan: %s: %s\n", o.config.c_str(), g.error().c_str());
@@ -422,7 +422,7 @@ int run(const Options& o) {
       r = {cx - w / 2, cx + w / 2, cy - h / 2, cy + h / 2};
     }
     po.region = r;
-    if (!o.home_mm) po.home_m = start_pose_on_table(*cfg, *geometry);
+    if (!o.home_mm) po.home_m = start_pose_on_table(*setup, *geometry);
   } else {
     const std::array<double, 2> size = o.region_mm.value_or(std::array<double, 2>{150, 100});
     const std::array<double, 2> at = o.origin_mm.value_or(std::array<double, 2>{0, 0});
@@ -447,7 +447,7 @@ int run(const Options& o) {
     return 1;
   }
 
-  const config::RobotConfig* cfgp = cfg ? &*cfg : nullptr;
+  const config::RobotConfig* cfgp = cfg;
   const motion::PathGeometry* gp = geometry ? &*geometry : nullptr;
   const std::string image_name = std::filesystem::path(o.image).filename().string();
   const PrepareFn from_image = [&](const vision::PrepareOptions& x) {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "common/cli_support.hpp"
-#include "sketchbot/config/loader.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/motion/geometry.hpp"
 #include "sketchbot/motion/plan.hpp"
 #include "sketchbot/motion/timed_path.hpp"
@@ -128,8 +128,9 @@ int run(const Options& o) {
   std::optional<double> planned_s;
   std::string config_name = o.config.empty() ? json_raw(stats, "config") : o.config;
   if (!o.config.empty()) {
-    auto cfg = tools::load_config_or_report(o.config);
-    if (!cfg) return 1;
+    auto setup = tools::load_setup_or_report(o.config);
+    if (!setup) return 1;
+    config::RobotConfig* cfg = &setup->robot;
     auto g = motion::path_geometry(*cfg);
     Result<motion::TimedPath> path = g ? motion::TimedPath::build(*plan, cfg->motion, *g)
                                        : Result<motion::TimedPath>(Error{g.error()});

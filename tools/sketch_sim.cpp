@@ -8,8 +8,7 @@
 #include <vector>
 
 #include "common/cli_support.hpp"
-#include "sketchbot/config/loader.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/can/recorder.hpp"
 #include "sketchbot/hal/can/socketcan_transport.hpp"
 #include "sketchbot/hal/sim/actuator_sim.hpp"
@@ -98,7 +97,7 @@ Result<> parse_fault(const std::string& spec, const config::RobotConfig& cfg, si
       if (value.empty() || *end != '\0') {
         return fail("--fault '" + spec + "': after= needs a whole number of frames");
       }
-      out.after_frames = n;
+      out.active.from = static_cast<std::int64_t>(n);
     } else if (key == "delay_ms") {
       const double ms = std::strtod(value.c_str(), &end);
       if (value.empty() || *end != '\0' || !(ms >= 0) || ms > 60000) {
@@ -147,15 +146,25 @@ int main(int argc, char** argv) {
   if (iface.empty()) return usage_error("--iface is required");
   if (config_path.empty()) return usage_error("--config is required");
 
-  auto cfg = tools::load_config_or_report(config_path);
-  if (!cfg) return 1;
+  auto setup = tools::load_setup_or_report(config_path);
+  if (!setup) return 1;
+  config::RobotConfig* cfg = &setup->robot;
+  // The CAN backends' readers require every joint's can_id and actuator; the sim block is
+  // what only sketch-sim needs.
+  const std::vector<sim::SimJoint>* simulated = hal::sim_joints(*setup);
+  if (simulated == nullptr) {
+    std::fprintf(stderr, "%s: backend %.*s is not a CAN arm; sketch-sim plays CAN actuators\n",
+                 config_path.c_str(), static_cast<int>(hal::backend_type(setup->backend).size()),
+                 hal::backend_type(setup->backend).data());
+    return 1;
+  }
   for (std::size_t i = 0; i < cfg->joints.size(); ++i) {
     const config::JointConfig& j = cfg->joints[i];
-    const char* missing =
-        !j.can_id ? "can_id" : (!j.actuator ? "actuator" : (!j.sim ? "sim" : nullptr));
-    if (missing != nullptr) {
-      std::fprintf(stderr, "%s:%d:%d: joints[%zu] (%s): sketch-sim needs its %s\n",
-                   config_path.c_str(), j.mark.line, j.mark.column, i, j.name.c_str(), missing);
+    bool has_sim = false;
+    for (const sim::SimJoint& s : *simulated) has_sim = has_sim || s.name == j.name;
+    if (!has_sim) {
+      std::fprintf(stderr, "%s:%d:%d: joints[%zu] (%s): sketch-sim needs its sim\n",
+                   config_path.c_str(), j.mark.line, j.mark.column, i, j.name.c_str());
       return 1;
     }
   }
@@ -170,7 +179,8 @@ int main(int argc, char** argv) {
   }
 
   MonotonicClock clock;
-  sim::ActuatorSimulator simulator(sim_joints(*cfg), cfg->backend.sim_substep_s, clock);
+  const auto* loopback = std::get_if<hal::LoopbackOptions>(&setup->backend);
+  sim::ActuatorSimulator simulator(*simulated, loopback ? loopback->sim_substep_s : 0.0005, clock);
   for (const sim::Fault& f : faults) simulator.inject(f);
   can::SocketCanTransport socket;
   const auto filters = simulator.command_filters();

@@ -229,6 +229,14 @@ const Node* MapReader::required(std::string_view key) {
   return n;
 }
 
+bool MapReader::has(std::string_view key) const {
+  if (node_ == nullptr) return false;
+  for (const auto& [k, v] : node_->entries) {
+    if (k->text == key) return true;
+  }
+  return false;
+}
+
 Mark MapReader::key_mark(std::string_view key) const {
   if (node_ != nullptr) {
     for (const auto& [k, v] : node_->entries) {
@@ -268,6 +276,43 @@ std::optional<MapReader> MapReader::required_map(std::string_view key) {
   MapReader sub(reader_, *n, path(key), key_mark(key));
   if (!sub.valid()) return std::nullopt;
   return sub;
+}
+
+const Node* MapReader::number(std::string_view key, double& out, double lo, double hi, Need need) {
+  const Node* v = get(key, need);
+  if (v == nullptr) return nullptr;
+  auto x = reader_.number_in(*v, path(key), lo, hi);
+  if (!x) return nullptr;
+  out = *x;
+  return v;
+}
+
+const Node* MapReader::number_above(std::string_view key, double& out, double lo, double hi,
+                                    Need need) {
+  const Node* v = get(key, need);
+  if (v == nullptr) return nullptr;
+  auto x = reader_.number_above(*v, path(key), lo, hi);
+  if (!x) return nullptr;
+  out = *x;
+  return v;
+}
+
+const Node* MapReader::boolean(std::string_view key, bool& out, Need need) {
+  const Node* v = get(key, need);
+  if (v == nullptr) return nullptr;
+  auto x = reader_.boolean(*v, path(key));
+  if (!x) return nullptr;
+  out = *x;
+  return v;
+}
+
+const Node* MapReader::string(std::string_view key, std::string& out, Need need) {
+  const Node* v = get(key, need);
+  if (v == nullptr) return nullptr;
+  auto x = reader_.string(*v, path(key));
+  if (!x) return nullptr;
+  out = std::move(*x);
+  return v;
 }
 
 }  // namespace sketchbot::config

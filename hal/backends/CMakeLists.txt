@@ -1,5 +1,6 @@
-# The factory: the backend a robot set-up (config/) names.
+# The set-up reader and backend factory: the one place of the HAL that knows every backend.
 sketchbot_library(
   NAME hal_backends
-  SOURCES src/make_backend.cpp
-  DEPS sketchbot::config sketchbot::hal_loopback sketchbot::hal_socketcan sketchbot::hal_mock sketchbot::hal_nao sketchbot::hal_nao_sim)
+  SOURCES src/setup.cpp
+  DEPS sketchbot::config sketchbot::hal_loopback sketchbot::hal_socketcan sketchbot::hal_mock
+       sketchbot::hal_nao sketchbot::hal_nao_sim)

@@ -1,2 +1,2 @@
 # The `socketcan` backend: the MIT backend on a SocketCAN socket.
-sketchbot_library(NAME hal_socketcan SOURCES src/socketcan_backend.cpp DEPS sketchbot::hal_mit)
+sketchbot_library(NAME hal_socketcan SOURCES src/socketcan_backend.cpp src/socketcan_settings.cpp DEPS sketchbot::hal_mit)

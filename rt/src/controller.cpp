@@ -76,7 +76,13 @@ Result<ControllerModel> ControllerModel::from(const config::RobotConfig& cfg) {
                 " joints; the set-up has " + std::to_string(cfg.joints.size()));
   }
   ControllerModel m;
-  std::array<bool, 3> found{};
+  const kinematics::JointLayout layout = cfg.layout();
+  for (std::size_t d = 0; d < 3; ++d) {
+    if (layout.driven[d] < 0 || static_cast<std::size_t>(layout.driven[d]) >= cfg.joints.size()) {
+      return fail("the set-up's joint list does not fit the arm model");
+    }
+    m.driven[d] = layout.driven[d];
+  }
   for (std::size_t i = 0; i < cfg.joints.size(); ++i) {
     const config::JointConfig& j = cfg.joints[i];
     ControlledJoint c;
@@ -89,16 +95,7 @@ Result<ControllerModel> ControllerModel::from(const config::RobotConfig& cfg) {
     c.impedance_kp = j.impedance_kp;
     c.impedance_kd = j.impedance_kd;
     c.stiffness = j.stiffness;
-    for (std::size_t d = 0; d < 3; ++d) {
-      if (j.name == config::kDrivenJoints[d]) {
-        m.driven[d] = static_cast<int>(i);
-        found[d] = true;
-      }
-    }
     m.joints.push_back(std::move(c));
-  }
-  for (std::size_t d = 0; d < 3; ++d) {
-    if (!found[d]) return fail("joint " + std::string(config::kDrivenJoints[d]) + " is missing");
   }
   m.approach_speed_fraction = cfg.motion.approach_speed_fraction;
   m.tracking_error_rad = cfg.safety.tracking_error_rad;

@@ -7,8 +7,7 @@
 #include <cmath>
 #include <string>
 
-#include "sketchbot/config/loader.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/can/bus_load.hpp"
 #include "sketchbot/hal/can/inprocess_bus.hpp"
 #include "sketchbot/hal/can/mit_codec.hpp"
@@ -18,24 +17,29 @@ namespace {
 using namespace sketchbot;
 using namespace sketchbot::hal;
 
-config::RobotConfig three_joint_loopback() {
+// The CAN arm of config/can-arm.yaml on the in-process loopback bus: its MIT settings and the
+// actuators its sim blocks describe.
+Setup three_joint_loopback() {
   config::Diagnostics d("can-arm.yaml");
-  auto cfg =
-      config::load_robot_config(std::string(SKETCHBOT_SOURCE_DIR) + "/config/can-arm.yaml", d);
+  auto cfg = load_setup(std::string(SKETCHBOT_SOURCE_DIR) + "/config/can-arm.yaml", d);
   if (!cfg) {
     std::fputs(d.format_all().c_str(), stderr);
     std::abort();
   }
-  cfg->backend.type = config::BackendType::loopback;
-  cfg->backend.loopback_bus = "inprocess";
-  return *cfg;
+  const auto& sc = std::get<SocketCanSetup>(cfg->backend);
+  LoopbackOptions o;
+  o.mit = sc.socketcan.can.mit;
+  o.sim_joints = sc.sim_joints;
+  o.bus = "inprocess";
+  cfg->backend = std::move(o);
+  return std::move(*cfg);
 }
 
 // Arg: simulator sub-step in µs (500: the configured default, 20 RK4 steps per joint per
 // cycle; 10000: one step per cycle, so the figure is mostly the backend and the bus).
 void BM_LoopbackCycle3Joints(benchmark::State& st) {
-  config::RobotConfig cfg = three_joint_loopback();
-  cfg.backend.sim_substep_s = static_cast<double>(st.range(0)) * 1e-6;
+  Setup cfg = three_joint_loopback();
+  std::get<LoopbackOptions>(cfg.backend).sim_substep_s = static_cast<double>(st.range(0)) * 1e-6;
   VirtualClock clock;
   auto be = *make_backend(cfg, clock);
   if (!be->configure().ok() || !be->activate().ok()) std::abort();

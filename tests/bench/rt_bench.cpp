@@ -7,8 +7,7 @@
 #include <atomic>
 #include <string>
 
-#include "sketchbot/config/loader.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/motion/timed_path.hpp"
 #include "sketchbot/rt/controller.hpp"
 
@@ -18,6 +17,8 @@ using namespace sketchbot;
 
 struct Setup {
   config::RobotConfig cfg;
+  std::vector<std::optional<double>> start;  ///< each joint's start angle
+  hal::Setup whole;
   motion::PathGeometry g;
   motion::TimedPath path;
   rt::ControllerModel model;
@@ -26,17 +27,16 @@ struct Setup {
 Setup& setup() {
   static Setup* s = [] {
     config::Diagnostics d("loopback.yaml");
-    auto cfg =
-        config::load_robot_config(std::string(SKETCHBOT_SOURCE_DIR) + "/config/loopback.yaml", d);
+    auto cfg = hal::load_setup(std::string(SKETCHBOT_SOURCE_DIR) + "/config/loopback.yaml", d);
     config::Diagnostics pd("house.yaml");
     auto plan =
         motion::load_plan(std::string(SKETCHBOT_SOURCE_DIR) + "/examples/plans/house.yaml", pd);
     if (!cfg || !plan) std::abort();
-    auto g = motion::path_geometry(*cfg);
-    auto path = motion::TimedPath::build(*plan, cfg->motion, *g);
-    auto model = rt::ControllerModel::from(*cfg);
+    auto g = motion::path_geometry(cfg->robot);
+    auto path = motion::TimedPath::build(*plan, cfg->robot.motion, *g);
+    auto model = rt::ControllerModel::from(cfg->robot);
     if (!g || !path || !model) std::abort();
-    return new Setup{*cfg, *g, *path, *model};
+    return new Setup{cfg->robot, hal::start_angles(*cfg), *cfg, *g, *path, *model};
   }();
   return *s;
 }
@@ -44,7 +44,7 @@ Setup& setup() {
 void BM_LoopCycleLoopback(benchmark::State& st) {
   Setup& s = setup();
   hal::VirtualClock clock;
-  auto be = *hal::make_backend(s.cfg, clock);
+  auto be = *hal::make_backend(s.whole, clock);
   if (!be->configure().ok() || !be->activate().ok()) std::abort();
   hal::JointState state;
   (void)be->read(state, {});
@@ -78,7 +78,7 @@ void BM_ControllerStep(benchmark::State& st) {
   rt::Controller ctl(s.model, s.g, s.path, hal::CommandInterface::effort);
   hal::JointState state;
   for (std::size_t i = 0; i < s.cfg.joints.size(); ++i) {
-    state.position_rad[i] = s.cfg.joints[i].sim->initial_rad.value_or(0.0);
+    state.position_rad[i] = s.start[i].value_or(0.0);
   }
   if (!ctl.start(state).ok()) std::abort();
   hal::JointCommand cmd;

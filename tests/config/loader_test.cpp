@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <string>
 
-#include "sketchbot/config/loader.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/kinematics/nao_geometry.hpp"
 #include "support/process.hpp"
 
@@ -13,6 +13,27 @@ using sketchbot::test::read_file;
 using sketchbot::test::source;
 
 namespace {
+
+namespace hal = sketchbot::hal;
+namespace kin = sketchbot::kinematics;
+
+// A whole set-up as the tests read it: config/'s sections, and the backend's settings.
+struct Loaded : RobotConfig {
+  hal::BackendSettings settings;
+};
+std::optional<Loaded> loaded(std::optional<hal::Setup> s) {
+  if (!s) return std::nullopt;
+  Loaded l;
+  static_cast<RobotConfig&>(l) = std::move(s->robot);
+  l.settings = std::move(s->backend);
+  return l;
+}
+std::optional<Loaded> parse_robot_config(std::string_view text, Diagnostics& d) {
+  return loaded(hal::parse_setup(text, d));
+}
+std::optional<Loaded> load_robot_config(const std::string& path, Diagnostics& d) {
+  return loaded(hal::load_setup(path, d));
+}
 
 std::string base_text() {
   return read_file(source("config/loopback.yaml"));
@@ -116,8 +137,8 @@ TEST(ShippedConfigs, LoopbackHasTheOfficialNaoGeometryAndLimits) {
     DOUBLES_EQUAL(nao::kRightArmJoints[i].max_rad, cfg->joints[i].max_rad, 0);
     DOUBLES_EQUAL(nao::kRightArmJoints[i].max_speed_rad_s, cfg->joints[i].max_speed_rad_s, 0);
   }
-  CHECK(cfg->arm.model == ArmModel::nao_right_arm_reduced);
-  CHECK(cfg->backend.type == BackendType::loopback);
+  CHECK(cfg->arm.model == kin::ArmKind::reduced);
+  CHECK(hal::backend_type(cfg->settings) == "loopback");
   CHECK(cfg->loop.clock == ClockMode::virtual_clock);
   DOUBLES_EQUAL(0.01, cfg->loop.period_s, 0);
   LONGS_EQUAL(3, cfg->driven_joint_count());
@@ -134,8 +155,9 @@ TEST(ShippedConfigs, ValuesAreReadIntoTheStructs) {
   DOUBLES_EQUAL(40, j->pid.derivative_cutoff_hz, 0);
   DOUBLES_EQUAL(2.0, j->impedance_kp, 0);
   DOUBLES_EQUAL(0.07, j->impedance_kd, 0);
-  LONGS_EQUAL(4, *j->can_id);
-  LONGS_EQUAL(0, *j->can_reply_id);
+  const hal::MitJointSpec& m = std::get<hal::LoopbackOptions>(cfg->settings).mit.joints[3];
+  LONGS_EQUAL(4, m.can_id);
+  LONGS_EQUAL(0, m.reply_id);
   CHECK_FALSE(j->hold_rad.has_value());
   CHECK(cfg->joint("RWristYaw")->hold_rad.has_value());
   DOUBLES_EQUAL(0.12, cfg->table.x_max_m, 0);
@@ -305,31 +327,30 @@ TEST(ConfigErrors, UnknownArmModelListsTheChoices) {
                "nao_right_arm_5dof; got 'scara'");
 }
 
-TEST(ConfigErrors, JointsOutOfChainOrder) {
-  std::string text = replaced(base_text(), "name: RShoulderRoll", "name: RTMP");
-  text = replaced(text, "name: RShoulderPitch", "name: RShoulderRoll");
-  text = replaced(text, "name: RTMP", "name: RShoulderPitch");
+TEST(ConfigErrors, JointNamesAreFreeOffTheNao) {
+  // The model goes by place in the chain; a CAN arm names its joints as its builder likes.
+  std::string text = replaced(base_text(), "name: RShoulderPitch", "name: base_yaw");
+  text = replaced(text, "name: RElbowRoll", "name: elbow");
   Diagnostics d("t.yaml");
-  CHECK_FALSE(parse_robot_config(text, d).has_value());
-  LONGS_EQUAL(2, d.errors().size());
-  const Mark first = mark_of(text, "- name: RShoulderRoll", 2);
-  LONGS_EQUAL(first.line, d.errors()[0].mark.line);
-  LONGS_EQUAL(first.column, d.errors()[0].mark.column);
-  STRCMP_CONTAINS("joints[0].name: expected 'RShoulderPitch' here", d.errors()[0].message.c_str());
+  auto cfg = parse_robot_config(text, d);
+  if (!cfg) FAIL(d.format_all().c_str());
+  STRCMP_EQUAL("base_yaw", cfg->joints[0].name.c_str());
+  LONGS_EQUAL(3, cfg->layout().driven[2]);
 }
 
 TEST(ConfigErrors, ReducedModelNeedsElbowYawAtZero) {
   const std::string text = replaced(base_text(), "hold_rad: 0.0                   # the reduced",
                                     "hold_rad: 0.3                   # the reduced");
   expect_error(text, mark_of(text, "name: RElbowYaw"),
-               "joints[2].hold_rad: the reduced model is exact only with RElbowYaw held at 0");
+               "joints[2].hold_rad: the reduced model is exact only with the elbow yaw held at 0");
 }
 
 TEST(ConfigErrors, DrivenJointCannotBeHeld) {
   const std::string text = replaced(base_text(), "    max_speed_rad_s: 7.19\n",
                                     "    max_speed_rad_s: 7.19\n    hold_rad: 0.1\n");
   expect_error(text, mark_of(text, "name: RShoulderRoll"),
-               "RShoulderRoll is driven by model nao_right_arm_reduced; it cannot have a hold_rad");
+               "joints[1]: RShoulderRoll (the shoulder roll) is driven by model "
+               "nao_right_arm_reduced; it cannot have a hold_rad");
 }
 
 TEST(ConfigErrors, HeldAngleOutsideLimits) {
@@ -413,7 +434,7 @@ TEST(ConfigErrors, PointPairsAreRead) {
   auto cfg = parse_robot_config(text, d);
   if (!cfg) FAIL(d.format_all().c_str());
   LONGS_EQUAL(4, cfg->calibration.point_pairs.size());
-  CHECK(cfg->calibration.method == CalibrationMethod::rigid);
+  CHECK(cfg->calibration.method == kin::CalibrationMethod::rigid);
   DOUBLES_EQUAL(0.165, cfg->calibration.point_pairs[3].robot_m[0], 0);
   CHECK_FALSE(cfg->calibration.table_to_robot.has_value());
 }
@@ -531,19 +552,20 @@ TEST(ConfigCan, ReadsActuatorAndSimBlocks) {
   Diagnostics d("t.yaml");
   auto cfg = parse_robot_config(base_text(), d);
   if (!cfg) FAIL(d.format_all().c_str());
-  const JointConfig& j = cfg->joints[0];
-  CHECK(j.actuator.has_value());
-  STRCMP_EQUAL("AK60-6", j.actuator->model.c_str());
-  CHECK(j.actuator->variant == MitVariant::cubemars);
-  DOUBLES_EQUAL(-45, j.actuator->velocity_rad_s[0], 0);
-  DOUBLES_EQUAL(500, j.actuator->kp[1], 0);  // default
-  CHECK(j.sim.has_value());
-  DOUBLES_EQUAL(0.24, j.sim->gravity_nm, 0);
-  LONGS_EQUAL(4096, j.sim->encoder_counts_per_rev);
-  DOUBLES_EQUAL(1.0, *j.sim->initial_rad, 0);
-  CHECK(!cfg->joints[2].sim->initial_rad.has_value());
-  LONGS_EQUAL(5, cfg->backend.silent_cycles);
-  DOUBLES_EQUAL(0.001, cfg->backend.sim_substep_s, 0);
+  const auto& o = std::get<hal::LoopbackOptions>(cfg->settings);
+  const hal::MitJointSpec& j = o.mit.joints[0];
+  STRCMP_EQUAL("AK60-6", j.model.c_str());
+  CHECK(j.variant == sketchbot::hal::can::MitVariant::cubemars);
+  DOUBLES_EQUAL(-45, j.ranges.velocity_rad_s.min, 0);
+  DOUBLES_EQUAL(500, j.ranges.kp.max, 0);  // default
+  LONGS_EQUAL(5, o.sim_joints.size());
+  DOUBLES_EQUAL(0.24, o.sim_joints[0].params.gravity_nm, 0);
+  LONGS_EQUAL(4096, o.sim_joints[0].params.encoder_counts_per_rev);
+  DOUBLES_EQUAL(1.0, o.sim_joints[0].initial_position_rad, 0);
+  // No initial_rad: the joint's hold_rad (RElbowYaw: 0).
+  DOUBLES_EQUAL(0.0, o.sim_joints[2].initial_position_rad, 0);
+  LONGS_EQUAL(5, o.mit.silent_cycles);
+  DOUBLES_EQUAL(0.001, o.sim_substep_s, 0);
 }
 
 TEST(ConfigCan, ShippedCanConfigsLoad) {
@@ -587,7 +609,7 @@ TEST(ConfigErrors, NaoDcmLinkIsFakeOrNaoqi) {
 }
 
 TEST(ConfigErrors, LolaCannotRunOnAVirtualClock) {
-  const std::string text = replaced(nao_v6_text(), "clock: backend", "clock: virtual");
+  const std::string text = replaced(nao_v6_text(), "clock: real ", "clock: virtual");
   expect_error(text, mark_of(text, "clock: virtual", 7),
                "loop.clock: 'virtual' needs a simulation");
 }
@@ -599,8 +621,21 @@ TEST(NaoConfigs, BothShippedNaoSetUpsLoad) {
     Diagnostics d(f);
     const auto cfg = load_robot_config(source(f), d);
     CHECK_TEXT(cfg.has_value(), d.format_all().c_str());
-    CHECK(cfg->backend.type == BackendType::nao);
+    CHECK(hal::backend_type(cfg->settings) == "nao");
     DOUBLES_EQUAL(0.8, cfg->joints[0].stiffness, 0);
-    DOUBLES_EQUAL(1.0, cfg->backend.nao.stiffness_ramp_s, 0);
+    DOUBLES_EQUAL(1.0, std::get<hal::nao::NaoSettings>(cfg->settings).lola.arm.ramp_s, 0);
   }
+}
+
+TEST(NaoConfigs, JointsOutOfChainOrder) {
+  std::string text = replaced(nao_v6_text(), "name: RShoulderRoll", "name: RTMP");
+  text = replaced(text, "name: RShoulderPitch", "name: RShoulderRoll");
+  text = replaced(text, "name: RTMP", "name: RShoulderPitch");
+  Diagnostics d("t.yaml");
+  CHECK_FALSE(parse_robot_config(text, d).has_value());
+  LONGS_EQUAL(2, d.errors().size());
+  const Mark first = mark_of(text, "- name: RShoulderRoll", 2);
+  LONGS_EQUAL(first.line, d.errors()[0].mark.line);
+  LONGS_EQUAL(first.column, d.errors()[0].mark.column);
+  STRCMP_CONTAINS("joints[0].name: expected 'RShoulderPitch' here", d.errors()[0].message.c_str());
 }

@@ -5,7 +5,7 @@
 #include <optional>
 #include <string_view>
 
-#include "sketchbot/config/loader.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/motion/geometry.hpp"
 #include "sketchbot/motion/plan.hpp"
 #include "sketchbot/motion/preflight.hpp"
@@ -22,9 +22,9 @@ const Arm& arm() {
   static const Arm a = [] {
     Arm x;
     sketchbot::config::Diagnostics d(SKETCHBOT_FUZZ_CONFIG);
-    auto cfg = sketchbot::config::load_robot_config(SKETCHBOT_FUZZ_CONFIG, d);
+    auto cfg = sketchbot::hal::load_setup(SKETCHBOT_FUZZ_CONFIG, d);
     if (!cfg) __builtin_trap();
-    x.cfg = *cfg;
+    x.cfg = cfg->robot;
     auto g = sketchbot::motion::path_geometry(x.cfg);
     if (!g) __builtin_trap();
     x.geometry = *g;

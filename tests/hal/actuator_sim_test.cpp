@@ -211,7 +211,7 @@ TEST(ActuatorSim, ZeroIsHonouredOnlyOutsideMotorMode) {
 }
 
 TEST(ActuatorSim, SilentJointAnswersNothingFromItsNthFrame) {
-  sim->inject(Fault{FaultKind::silent, 0, 3, 0});
+  sim->inject(Fault{FaultKind::silent, 0, {3, 0}, 0});
   LONGS_EQUAL(1, exchange(command(1, 0)).size());
   LONGS_EQUAL(1, exchange(command(1, 0)).size());
   LONGS_EQUAL(0, exchange(command(1, 0)).size());
@@ -219,8 +219,8 @@ TEST(ActuatorSim, SilentJointAnswersNothingFromItsNthFrame) {
 }
 
 TEST(ActuatorSim, GarbageNanAndWrongIdReplies) {
-  sim->inject(Fault{FaultKind::garbage, 0, 0, 0});
-  sim->inject(Fault{FaultKind::nan, 1, 2, 0});
+  sim->inject(Fault{FaultKind::garbage, 0, {0, 0}, 0});
+  sim->inject(Fault{FaultKind::nan, 1, {2, 0}, 0});
   const auto g = exchange(command(1, 0));
   LONGS_EQUAL(3, g[0].len);
   MitReply m;
@@ -230,12 +230,12 @@ TEST(ActuatorSim, GarbageNanAndWrongIdReplies) {
   CHECK(n.saturated());
   LONGS_EQUAL(0, n.raw_position);
   sim->clear_faults();
-  sim->inject(Fault{FaultKind::wrong_id, 0, 0, 0});
+  sim->inject(Fault{FaultKind::wrong_id, 0, {0, 0}, 0});
   LONGS_EQUAL(0x81, decoded(exchange(command(1, 0))[0]).motor_id);
 }
 
 TEST(ActuatorSim, LateRepliesLeaveAfterTheirDelay) {
-  sim->inject(Fault{FaultKind::late, 0, 0, 15'000'000});
+  sim->inject(Fault{FaultKind::late, 0, {0, 0}, 15'000'000});
   LONGS_EQUAL(0, exchange(command(1, 0)).size());
   clock.advance_ns(10'000'000);
   LONGS_EQUAL(0, exchange(command(2, 0)).size() - 1);  // only joint b's own reply
@@ -248,7 +248,7 @@ TEST(ActuatorSim, LateRepliesLeaveAfterTheirDelay) {
 
 TEST(ActuatorSim, StuckEncoderFreezesThePositionWhileTheJointMoves) {
   exchange(make_special(1, MitSpecial::enter_motor_mode));
-  sim->inject(Fault{FaultKind::stuck_encoder, 0, 3, 0});
+  sim->inject(Fault{FaultKind::stuck_encoder, 0, {3, 0}, 0});
   exchange(command(1, 0.3));
   clock.advance_ns(10'000'000);
   const MitReply frozen = decoded(exchange(command(1, 0.3))[0]);  // frame 3: the fault starts
@@ -262,7 +262,7 @@ TEST(ActuatorSim, StuckEncoderFreezesThePositionWhileTheJointMoves) {
 }
 
 TEST(ActuatorSim, BusOffSendsAnErrorFrameGoesQuietAndRestarts) {
-  sim->inject(Fault{FaultKind::bus_off, -1, 2, 50'000'000});
+  sim->inject(Fault{FaultKind::bus_off, -1, {2, 0}, 50'000'000});
   LONGS_EQUAL(1, exchange(command(1, 0)).size());
   const auto off = exchange(command(1, 0));
   LONGS_EQUAL(1, off.size());

@@ -4,8 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "sketchbot/config/loader.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/process.hpp"
 
@@ -23,7 +22,7 @@ TEST(BackendAllocations, PositiveControlTheCounterCounts) {
 
 TEST(BackendAllocations, LoopbackCyclesAllocateNothingOverTenThousandCycles) {
   config::Diagnostics d("loopback.yaml");
-  auto cfg = config::load_robot_config(test::source("config/loopback.yaml"), d);
+  auto cfg = hal::load_setup(test::source("config/loopback.yaml"), d);
   if (!cfg) FAIL(d.format_all().c_str());
   VirtualClock clock;
   std::string error;

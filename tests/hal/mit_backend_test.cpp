@@ -7,8 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "sketchbot/config/loader.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/can/bus_load.hpp"
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
 #include "support/process.hpp"
@@ -179,7 +178,7 @@ TEST(MitBackend, ASilentJointDegradesThenFaultsAndIsNamed) {
   start(three_joints());
   activate();
   // Frame 1 was 'enter motor mode'; silent from its 3rd frame: 1 good command, then nothing.
-  be->simulator().inject(Fault{FaultKind::silent, 2, 3, 0});
+  be->simulator().inject(Fault{FaultKind::silent, 2, {3, 0}, 0});
   CHECK(cycle() == Status::ok);
   CHECK(cycle() == Status::ok);        // read shows the reply to the last good command
   CHECK(cycle() == Status::degraded);  // 1 missed
@@ -196,7 +195,7 @@ TEST(MitBackend, TheStateCarriesTheOldestStampAndMarksTheStaleJoint) {
   // is the stalest joint's, and its bit is set.
   start(three_joints());
   activate();
-  be->simulator().inject(Fault{FaultKind::silent, 2, 3, 0});
+  be->simulator().inject(Fault{FaultKind::silent, 2, {3, 0}, 0});
   CHECK(cycle() == Status::ok);
   const std::int64_t last_good = clock.now_ns();
   CHECK(cycle() == Status::ok);
@@ -214,7 +213,7 @@ TEST(MitBackend, TheStateCarriesTheOldestStampAndMarksTheStaleJoint) {
 TEST(MitBackend, GarbageRepliesAreCountedDroppedAndEndInAFault) {
   start(three_joints());
   activate();
-  be->simulator().inject(Fault{FaultKind::garbage, 0, 0, 0});
+  be->simulator().inject(Fault{FaultKind::garbage, 0, {0, 0}, 0});
   for (int k = 0; k < 4; ++k) (void)cycle();
   CHECK(be->read(state, {}) == Status::fault);
   CHECK(be->mit().bus_health().parse_errors >= 3);
@@ -225,7 +224,7 @@ TEST(MitBackend, GarbageRepliesAreCountedDroppedAndEndInAFault) {
 TEST(MitBackend, WrongIdRepliesAreUnexpectedAndTheJointGoesSilent) {
   start(three_joints());
   activate();
-  be->simulator().inject(Fault{FaultKind::wrong_id, 1, 0, 0});
+  be->simulator().inject(Fault{FaultKind::wrong_id, 1, {0, 0}, 0});
   for (int k = 0; k < 4; ++k) (void)cycle();
   CHECK(be->read(state, {}) == Status::fault);
   CHECK(be->mit().bus_health().unexpected >= 3);
@@ -235,7 +234,7 @@ TEST(MitBackend, WrongIdRepliesAreUnexpectedAndTheJointGoesSilent) {
 TEST(MitBackend, NanRepliesAreSaturatedCodesAndAFault) {
   start(three_joints());
   activate();
-  be->simulator().inject(Fault{FaultKind::nan, 0, 3, 0});
+  be->simulator().inject(Fault{FaultKind::nan, 0, {3, 0}, 0});
   CHECK(cycle() == Status::ok);
   CHECK(cycle() == Status::fault);
   CHECK(be->mit().fault() == MitFault::saturated_reply);
@@ -245,7 +244,7 @@ TEST(MitBackend, NanRepliesAreSaturatedCodesAndAFault) {
 TEST(MitBackend, LateRepliesAreCountedAsLateNotUsed) {
   start(three_joints());
   activate();
-  be->simulator().inject(Fault{FaultKind::late, 1, 0, 5'000'000});  // half a cycle late
+  be->simulator().inject(Fault{FaultKind::late, 1, {0, 0}, 5'000'000});  // half a cycle late
   CHECK(cycle() == Status::ok);        // its first late reply: missed once
   CHECK(cycle() == Status::degraded);  // the late reply came in the next cycle: dropped
   CHECK(cycle() == Status::fault);     // three in a row
@@ -257,7 +256,7 @@ TEST(MitBackend, LateRepliesAreCountedAsLateNotUsed) {
 TEST(MitBackend, AStuckEncoderShowsAsFrozenFeedbackWhileTheJointMoves) {
   start(three_joints());
   activate();
-  be->simulator().inject(Fault{FaultKind::stuck_encoder, 0, 0, 0});
+  be->simulator().inject(Fault{FaultKind::stuck_encoder, 0, {0, 0}, 0});
   cmd.effort_nm[0] = 0.05;
   CHECK(cycle() == Status::ok);
   const double frozen = state.position_rad[0];
@@ -272,7 +271,8 @@ TEST(MitBackend, AStuckEncoderShowsAsFrozenFeedbackWhileTheJointMoves) {
 TEST(MitBackend, BusOffIsAFaultAndTheRestartIsCounted) {
   start(three_joints());
   activate();
-  be->simulator().inject(Fault{FaultKind::bus_off, -1, 7, 30'000'000});  // frames 1-3: activation
+  be->simulator().inject(
+      Fault{FaultKind::bus_off, -1, {7, 0}, 30'000'000});  // frames 1-3: activation
   CHECK(cycle() == Status::ok);
   CHECK(cycle() == Status::fault);
   CHECK(be->mit().fault() == MitFault::bus_off);
@@ -300,7 +300,7 @@ TEST(MitBackend, ActivationNamesTheJointsThatDoNotAnswer) {
   LoopbackOptions o = three_joints();
   o.mit.activate_timeout_ns = 1'000'000;
   start(o);
-  be->simulator().inject(Fault{FaultKind::silent, 1, 0, 0});
+  be->simulator().inject(Fault{FaultKind::silent, 1, {0, 0}, 0});
   const Result<> r = be->activate();
   CHECK(!r.ok());
   STRCMP_EQUAL(
@@ -321,7 +321,7 @@ TEST(MitBackend, ConfigureRefusesRepliesThatCannotBeToldApart) {
 
 TEST(MitBackend, TheShippedLoopbackConfigBuildsAndRuns) {
   config::Diagnostics d("loopback.yaml");
-  auto cfg = config::load_robot_config(test::source("config/loopback.yaml"), d);
+  auto cfg = hal::load_setup(test::source("config/loopback.yaml"), d);
   if (!cfg) FAIL(d.format_all().c_str());
   auto backend = *make_backend(*cfg, clock);
   CHECK(backend != nullptr);
@@ -367,26 +367,22 @@ TEST(MitBackend, TheShippedLoopbackConfigBuildsAndRuns) {
 
 TEST(MitBackend, TheFactoryBuildsTheNaoBackendsAndRefusesTheRealDcmOutsideNaoqi) {
   config::Diagnostics d("loopback.yaml");
-  auto cfg = config::load_robot_config(test::source("config/loopback.yaml"), d);
-  cfg->backend.type = config::BackendType::nao;
-  cfg->backend.nao_interface = config::NaoInterface::dcm;
-  cfg->backend.nao.dcm_link = config::DcmLink::fake;
+  auto cfg = hal::load_setup(test::source("config/nao-v5.yaml"), d);
+  if (!cfg) FAIL(d.format_all().c_str());
+  auto& nao = std::get<nao::NaoSettings>(cfg->backend);
+  nao.link = nao::DcmLinkKind::fake;
   auto fake = make_backend(*cfg, clock);
   CHECK(fake.ok());
   STRCMP_EQUAL("dcm", std::string((*fake)->name()).c_str());
-  cfg->backend.nao.dcm_link = config::DcmLink::naoqi;
+  nao.link = nao::DcmLinkKind::naoqi;
   const auto real = make_backend(*cfg, clock);
   CHECK(!real);
   CHECK(real.error().find("no NAOqi DCM in this process") != std::string::npos);
-  cfg->backend.nao_interface = config::NaoInterface::lola;
+  nao.interface = nao::Interface::lola;
   auto lola = make_backend(*cfg, clock);
   CHECK(lola.ok());
   STRCMP_EQUAL("lola", std::string((*lola)->name()).c_str());
   CHECK_FALSE((*lola)->configure().ok());  // LoLA ticks in real time; this clock is virtual
-  cfg->backend.nao.other_joints = {{"RElbowRoll", 0.5}};
-  const auto both = make_backend(*cfg, clock);
-  CHECK(!both);
-  CHECK(both.error().find("the arm drives this joint") != std::string::npos);
 }
 
 TEST(MitBackend, TheLifecycleOutOfOrderIsRefusedNotACrash) {
@@ -399,8 +395,8 @@ TEST(MitBackend, TheLifecycleOutOfOrderIsRefusedNotACrash) {
   be->close();
   // A socketcan backend that could not open its interface behaves the same.
   config::Diagnostics d("can-arm.yaml");
-  auto cfg = config::load_robot_config(test::source("config/can-arm.yaml"), d);
-  cfg->backend.socketcan_interface = "sbnone0";
+  auto cfg = hal::load_setup(test::source("config/can-arm.yaml"), d);
+  std::get<SocketCanSetup>(cfg->backend).socketcan.interface = "sbnone0";
   auto sc = *make_backend(*cfg, clock);
   CHECK(!sc->configure().ok());
   CHECK(!sc->activate().ok());

@@ -5,8 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "sketchbot/config/loader.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/mock/mock_backend.hpp"
 #include "support/process.hpp"
 
@@ -126,8 +125,8 @@ TEST(MockBackend, JitterIsBoundedAndRepeatable) {
 
 TEST(MockBackend, DroppedRepliesKeepTheStateAndDegrade) {
   MockOptions o = two_joints();
-  o.drop_from_cycle = 2;
-  o.drop_cycles = 2;
+  o.drop_window.from = 2;
+  o.drop_window.count = 2;
   o.drop_every = 10;
   MockBackend m(o, clock);
   CHECK(m.configure().ok() && m.activate().ok());
@@ -166,8 +165,8 @@ TEST(MockBackend, ScheduledFaultsLatchAndAreReported) {
 TEST(MockBackend, WriteDelayMovesTheClock) {
   MockOptions o = two_joints();
   o.write_delay_ns = 3'000'000;
-  o.delay_from_cycle = 1;
-  o.delay_cycles = 2;
+  o.delay_window.from = 1;
+  o.delay_window.count = 2;
   MockBackend m(o, clock);
   CHECK(m.configure().ok() && m.activate().ok());
   std::int64_t before = clock.now_ns();
@@ -218,21 +217,21 @@ TEST(MockBackend, TheFactoryBuildsItFromAConfig) {
   const std::string path = dir + "/mock.yaml";
   write_text(path, mock_yaml);
   config::Diagnostics d(path);
-  auto cfg = config::load_robot_config(path, d);
+  auto cfg = hal::load_setup(path, d);
   if (!cfg) FAIL(d.format_all().c_str());
-  CHECK(cfg->backend.type == config::BackendType::mock);
+  CHECK(backend_type(cfg->backend) == "mock");
   auto be = make_backend(*cfg, clock);
   CHECK(be.ok());
   CHECK((*be)->pacing() == Pacing::hardware);
   CHECK((*be)->command_interface() == CommandInterface::position);
-  LONGS_EQUAL(cfg->joints.size(), (*be)->joint_count());
-  const MockOptions o = mock_options(*cfg);
+  LONGS_EQUAL(cfg->robot.joints.size(), (*be)->joint_count());
+  const MockOptions o = std::get<MockOptions>(cfg->backend);
   LONGS_EQUAL(12'000'000, o.tick_ns);
   LONGS_EQUAL(1'000'000, o.tick_jitter_ns);
   LONGS_EQUAL(7, o.drop_every);
   // Initial positions at hold_rad (else 0) inside the limits.
-  for (std::size_t i = 0; i < cfg->joints.size(); ++i) {
-    const auto& j = cfg->joints[i];
+  for (std::size_t i = 0; i < cfg->robot.joints.size(); ++i) {
+    const auto& j = cfg->robot.joints[i];
     CHECK(o.initial_position_rad[i] >= j.min_rad && o.initial_position_rad[i] <= j.max_rad);
   }
 }
@@ -246,7 +245,7 @@ TEST(MockBackend, BadMockSettingsAreNamedByLineAndColumn) {
          "\nbackend:\n  type: mock\n  mock:\n    pacing: sometimes\n    tick_s: 0\n";
   write_text(path, yaml);
   config::Diagnostics d(path);
-  CHECK(!config::load_robot_config(path, d));
+  CHECK(!hal::load_setup(path, d));
   const std::string all = d.format_all();
   STRCMP_CONTAINS("backend.mock.pacing", all.c_str());
   STRCMP_CONTAINS("backend.mock.tick_s", all.c_str());

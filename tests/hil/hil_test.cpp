@@ -19,8 +19,7 @@
 #include <thread>
 #include <vector>
 
-#include "sketchbot/config/loader.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/can/candump.hpp"
 #include "sketchbot/hal/can/socketcan_transport.hpp"
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
@@ -103,11 +102,11 @@ class Child {
   std::string output_;
 };
 
-config::RobotConfig load(const char* rel) {
+Setup load(const char* rel) {
   config::Diagnostics d(rel);
-  auto cfg = config::load_robot_config(test::source(rel), d);
+  auto cfg = hal::load_setup(test::source(rel), d);
   if (!cfg) FAIL(d.format_all().c_str());
-  return *cfg;
+  return std::move(*cfg);
 }
 
 std::string sim_program() {
@@ -159,7 +158,7 @@ Status drive(Backend& be, double target, int cycles, int period_ms, JointState& 
 }
 
 // The backend of `cfg`, configured and activated (the test fails with the reason if not).
-std::unique_ptr<Backend> started(const config::RobotConfig& cfg, Clock& clock) {
+std::unique_ptr<Backend> started(const Setup& cfg, Clock& clock) {
   auto made = make_backend(cfg, clock);
   if (!made) FAIL(made.error().c_str());
   auto be = std::move(*made);
@@ -229,8 +228,8 @@ TEST_GROUP(HilBackend) {
 };
 
 TEST(HilBackend, TracksAgainstSketchSimAndCandumpSeesTheSameFrames) {
-  config::RobotConfig cfg = load("config/vcan-hil.yaml");
-  cfg.backend.record_candump = dir + "/host.log";
+  Setup cfg = load("config/vcan-hil.yaml");
+  std::get<SocketCanSetup>(cfg.backend).socketcan.can.record_candump = dir + "/host.log";
   Child candump("candump", {"-L", "vcan0"}, dir + "/candump.log");
   Child sim(sim_program(), {"--iface", "vcan0", "--config", test::source("config/vcan-hil.yaml")});
   CHECK_TEXT(sim.wait_for("ready on vcan0", 5000), sim.output().c_str());
@@ -323,13 +322,14 @@ TEST(HilBackend, GarbageRepliesAreCountedNotCrashedOn) {
 }
 
 TEST(HilBackend, TheLoopbackBackendRunsItsSimulatorOnVcanToo) {
-  config::RobotConfig cfg = load("config/loopback.yaml");
-  cfg.backend.loopback_bus = "vcan0";
-  cfg.loop.clock = config::ClockMode::real;
+  Setup cfg = load("config/loopback.yaml");
+  auto& loopback = std::get<LoopbackOptions>(cfg.backend);
+  loopback.bus = "vcan0";
+  cfg.robot.loop.clock = config::ClockMode::real;
   // Inside user-mode Linux on a loaded machine a reply can miss the in-process timing the
   // shipped config is tuned for: wait longer, as config/vcan-hil.yaml does.
-  cfg.backend.reply_timeout_s = 0.004;
-  cfg.backend.silent_cycles = 10;
+  loopback.mit.reply_timeout_ns = 4'000'000;
+  loopback.mit.silent_cycles = 10;
   MonotonicClock clock;
   auto be = started(cfg, clock);
   JointState state;

@@ -1,7 +1,7 @@
 // Building the arm model from plain parameters and from a robot config (motion/geometry).
 #include <CppUTest/TestHarness.h>
 
-#include "sketchbot/config/loader.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/kinematics/arm_model.hpp"
 #include "sketchbot/kinematics/calibration.hpp"
 #include "sketchbot/kinematics/fk.hpp"
@@ -15,9 +15,9 @@ using namespace sketchbot::kinematics;
 namespace {
 config::RobotConfig loopback() {
   config::Diagnostics d("loopback.yaml");
-  auto cfg = config::load_robot_config(test::source("config/loopback.yaml"), d);
-  if (!cfg) FAIL(d.format_all().c_str());
-  return *cfg;
+  auto s = hal::load_setup(test::source("config/loopback.yaml"), d);
+  if (!s) FAIL(d.format_all().c_str());
+  return s->robot;
 }
 }  // namespace
 
@@ -91,7 +91,7 @@ TEST(ArmModel, CalibrationFromConfigFitsPointPairs) {
   auto cfg = loopback();
   const AffineMap given = AffineMap::from_rows(*cfg.calibration.table_to_robot);
   cfg.calibration.table_to_robot.reset();
-  cfg.calibration.method = config::CalibrationMethod::rigid;
+  cfg.calibration.method = kinematics::CalibrationMethod::rigid;
   for (const Vec3& t : {Vec3(0, 0, 0), Vec3(0.12, 0, 0), Vec3(0, 0.08, 0), Vec3(0.12, 0.08, 0)}) {
     const Vec3 r = given.apply(t);
     cfg.calibration.point_pairs.push_back({{t.x(), t.y(), t.z()}, {r.x(), r.y(), r.z()}});
@@ -100,6 +100,6 @@ TEST(ArmModel, CalibrationFromConfigFitsPointPairs) {
   CHECK(fitted.status == CalibrationStatus::ok);
   CHECK((fitted.map.a - given.a).norm() < 1e-12);
   CHECK((fitted.map.t - given.t).norm() < 1e-12);
-  cfg.calibration.method = config::CalibrationMethod::four_point;  // flat table: singular
+  cfg.calibration.method = kinematics::CalibrationMethod::four_point;  // flat table: singular
   CHECK(motion::calibration(cfg.calibration).status == CalibrationStatus::singular);
 }

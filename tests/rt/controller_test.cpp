@@ -7,7 +7,7 @@
 #include <memory>
 
 #include "rt/controller_fixtures.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
 #include "sketchbot/rt/controller.hpp"
 #include "sketchbot/rt/loop.hpp"
@@ -19,7 +19,8 @@ using namespace sketchbot::rt;
 namespace {
 
 struct Rig {
-  config::RobotConfig cfg = test::loopback_config();
+  hal::Setup setup = test::loopback_setup();
+  config::RobotConfig& cfg = setup.robot;
   hal::VirtualClock clock;
   std::unique_ptr<hal::Backend> backend;
   std::unique_ptr<PathGeometry> g;
@@ -37,7 +38,7 @@ struct Rig {
     g = std::make_unique<PathGeometry>(*path_geometry(cfg));
     model = std::make_unique<ControllerModel>(test::controller_model(cfg));
     path = std::make_unique<TimedPath>(*TimedPath::build(plan, cfg.motion, *g));
-    backend = *hal::make_backend(cfg, clock);
+    backend = *hal::make_backend(setup, clock);
     if (!backend->configure().ok() || !backend->activate().ok()) FAIL("backend start-up");
     hal::JointState s;
     (void)backend->read(s, {});
@@ -125,7 +126,7 @@ TEST(Controller, ASignalWhileDrawingLiftsThePenHoldsAndStops) {
 
 TEST(Controller, AStuckEncoderTripsTheTrackingBound) {
   Rig rig;
-  rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::stuck_encoder, 0, 50, 0});
+  rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::stuck_encoder, 0, {50, 0}, 0});
   rig.run();
   CHECK(rig.ctl->reason() == StopReason::tracking_error);
   LONGS_EQUAL(8, exit_code(rig.ctl->reason()));
@@ -217,7 +218,7 @@ TEST(Controller, ASilentActuatorIsAFeedbackTimeoutOrABackendFault) {
   {
     // The defaults: the supervisor's 3 degraded cycles come before the backend's 5 silent ones.
     Rig rig;
-    rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::silent, 3, 100, 0});
+    rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::silent, 3, {100, 0}, 0});
     rig.run();
     CHECK(rig.ctl->reason() == StopReason::feedback_timeout);
     LONGS_EQUAL(5, exit_code(rig.ctl->reason()));
@@ -232,7 +233,7 @@ TEST(Controller, ASilentActuatorIsAFeedbackTimeoutOrABackendFault) {
     Rig rig;
     rig.cfg.safety.feedback_timeout_cycles = 8;
     rig.build(test::squares(1));
-    rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::silent, 3, 100, 0});
+    rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::silent, 3, {100, 0}, 0});
     rig.run();
     CHECK(rig.ctl->reason() == StopReason::backend_fault);
     LONGS_EQUAL(4, exit_code(rig.ctl->reason()));
@@ -241,7 +242,7 @@ TEST(Controller, ASilentActuatorIsAFeedbackTimeoutOrABackendFault) {
 
 TEST(Controller, ANanReplyIsABackendFaultAndStopsAtOnce) {
   Rig rig;
-  rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::nan, 1, 80, 0});
+  rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::nan, 1, {80, 0}, 0});
   const LoopResult r = rig.run();
   CHECK(rig.ctl->reason() == StopReason::backend_fault);
   CHECK(r.cycles < 90);

@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "rt/controller_fixtures.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
 #include "sketchbot/motion/log_format.hpp"
 #include "sketchbot/rt/loop.hpp"
@@ -302,7 +302,8 @@ TEST(FaultMatrix, AnIkFailureMidPathStopsUnderControl) {
   // The preflight refuses any plan whose path leaves the reachable space, so through sketchd
   // this cannot happen. Here the path is built without it and run by the real loop on the
   // loopback backend: the point out of reach is an IK failure, a controlled stop, exit 10.
-  config::RobotConfig cfg = loopback_config();
+  hal::Setup setup = loopback_setup();
+  config::RobotConfig& cfg = setup.robot;
   const motion::PathGeometry g = *motion::path_geometry(cfg);
   // A square, a stroke that runs out to 0.9 m and back, the square again.
   motion::Plan plan = test::squares(1);
@@ -314,7 +315,7 @@ TEST(FaultMatrix, AnIkFailureMidPathStopsUnderControl) {
   plan.strokes.push_back(square);
   const motion::TimedPath path = *motion::TimedPath::build(plan, cfg.motion, g);
   hal::VirtualClock clock;
-  auto backend = *hal::make_backend(cfg, clock);
+  auto backend = *hal::make_backend(setup, clock);
   CHECK(backend->configure().ok());
   CHECK(backend->activate().ok());
   hal::JointState s;

@@ -83,7 +83,7 @@ TEST(LogFormat, RowsThatDoNotFitAreRefusedNotTruncated) {
   char small[20];
   LONGS_EQUAL(0, format_log_row(sample(), 2, small, sizeof small));
   char buf[kMaxLogRowChars];
-  LONGS_EQUAL(0, format_log_row(sample(), config::kMaxJoints + 1, buf, sizeof buf));
+  LONGS_EQUAL(0, format_log_row(sample(), kMaxJoints + 1, buf, sizeof buf));
   // The longest row fits the documented bound.
   LogRecord big = sample();
   big.t_s = 1e9;
@@ -92,7 +92,7 @@ TEST(LogFormat, RowsThatDoNotFitAreRefusedNotTruncated) {
   big.p_ref_m = {-1e12, -1e12, -1e12};
   big.p_meas_m = big.p_ref_m;
   big.cycle = UINT64_MAX;
-  CHECK(format_log_row(big, config::kMaxJoints, buf, sizeof buf) > 0);
+  CHECK(format_log_row(big, kMaxJoints, buf, sizeof buf) > 0);
 }
 
 TEST(LogFormat, BadHeadersAndRowsNameLineAndColumn) {

@@ -12,7 +12,7 @@
 #include <thread>
 
 #include "rt/controller_fixtures.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/mock/mock_backend.hpp"
 #include "sketchbot/rt/controller.hpp"
 #include "sketchbot/rt/loop.hpp"
@@ -88,9 +88,10 @@ void run_counted(const config::RobotConfig& cfg, hal::Backend& backend, hal::Clo
 TEST_GROUP(LoopAllocations){};
 
 TEST(LoopAllocations, AMidStrokeControlledStopAllocatesNothing) {
-  config::RobotConfig cfg = test::loopback_config();
+  hal::Setup setup = test::loopback_setup();
+  config::RobotConfig& cfg = setup.robot;
   hal::VirtualClock clock;
-  auto backend = *hal::make_backend(cfg, clock);
+  auto backend = *hal::make_backend(setup, clock);
   LoopOptions o;
   o.max_cycles = 2500;  // mid-drawing: pen up, hold, finish
   const Counted c = run_counted_with(cfg, *backend, clock, test::squares(24), o, 1 << 15, false);
@@ -100,30 +101,35 @@ TEST(LoopAllocations, AMidStrokeControlledStopAllocatesNothing) {
 
 TEST(LoopAllocations, InjectedFaultsAllocateNothingOnTheirWayToTheSafeState) {
   struct Case {
-    config::SimFaultConfig fault;
+    hal::sim::Fault fault;
     StopReason reason;
   };
-  auto fault = [](config::SimFaultKind k, const char* joint, double offset = 0) {
-    config::SimFaultConfig f;
+  // loopback.yaml's joints drive their actuators directly (direction 1, gear 1, no offset).
+  const config::RobotConfig names = test::loopback_config();
+  auto fault = [&](hal::sim::FaultKind k, const char* joint, double offset = 0) {
+    hal::sim::Fault f;
     f.kind = k;
-    f.joint = joint;
-    f.after_frames = 1500;
+    for (std::size_t i = 0; i < names.joints.size(); ++i) {
+      if (names.joints[i].name == joint) f.joint = static_cast<int>(i);
+    }
+    f.active.from = 1500;
     f.offset_rad = offset;
     return f;
   };
   const Case cases[] = {
       // a controlled stop (tracking), a finish at once (the backend's saturated-reply fault),
       // a feedback timeout, and a joint-limit stop
-      {fault(config::SimFaultKind::stuck_encoder, "RElbowRoll"), StopReason::tracking_error},
-      {fault(config::SimFaultKind::nan, "RElbowYaw"), StopReason::backend_fault},
-      {fault(config::SimFaultKind::garbage, "RWristYaw"), StopReason::feedback_timeout},
-      {fault(config::SimFaultKind::encoder_offset, "RElbowRoll", 3.0), StopReason::joint_limit},
+      {fault(hal::sim::FaultKind::stuck_encoder, "RElbowRoll"), StopReason::tracking_error},
+      {fault(hal::sim::FaultKind::nan, "RElbowYaw"), StopReason::backend_fault},
+      {fault(hal::sim::FaultKind::garbage, "RWristYaw"), StopReason::feedback_timeout},
+      {fault(hal::sim::FaultKind::encoder_offset, "RElbowRoll", 3.0), StopReason::joint_limit},
   };
   for (const Case& k : cases) {
-    config::RobotConfig cfg = test::loopback_config();
-    cfg.backend.sim_faults = {k.fault};
+    hal::Setup setup = test::loopback_setup();
+    config::RobotConfig& cfg = setup.robot;
+    test::loopback_options(setup).faults = {k.fault};
     hal::VirtualClock clock;
-    auto backend = *hal::make_backend(cfg, clock);
+    auto backend = *hal::make_backend(setup, clock);
     const Counted c = run_counted_with(cfg, *backend, clock, test::squares(24), {}, 1 << 15, false);
     CHECK_TEXT(c.reason == k.reason, to_string(c.reason));
   }
@@ -132,15 +138,16 @@ TEST(LoopAllocations, InjectedFaultsAllocateNothingOnTheirWayToTheSafeState) {
 TEST(LoopAllocations, ANewFaultDuringTheStopEscalatesWithoutAllocating) {
   // The stop for --cycles starts at 1500; a slipped encoder at ~1520 trips the joint limit in
   // it: limp at once.
-  config::RobotConfig cfg = test::loopback_config();
-  config::SimFaultConfig f;
-  f.kind = config::SimFaultKind::encoder_offset;
-  f.joint = "RElbowRoll";
-  f.after_frames = 1522;
+  hal::Setup setup = test::loopback_setup();
+  config::RobotConfig& cfg = setup.robot;
+  hal::sim::Fault f;
+  f.kind = hal::sim::FaultKind::encoder_offset;
+  f.joint = 3;  // RElbowRoll
+  f.active.from = 1522;
   f.offset_rad = 3.0;
-  cfg.backend.sim_faults = {f};
+  test::loopback_options(setup).faults = {f};
   hal::VirtualClock clock;
-  auto backend = *hal::make_backend(cfg, clock);
+  auto backend = *hal::make_backend(setup, clock);
   LoopOptions o;
   o.max_cycles = 1500;
   const Counted c = run_counted_with(cfg, *backend, clock, test::squares(24), o, 1 << 15, false);
@@ -151,7 +158,8 @@ TEST(LoopAllocations, ANewFaultDuringTheStopEscalatesWithoutAllocating) {
 TEST(LoopAllocations, TheRealClockSleepAndAFullRingAllocateNothing) {
   // The real clock (clock_nanosleep to each deadline) at 2 ms, and a 16-record ring nobody
   // drains: the loop drops and counts, without allocating.
-  config::RobotConfig cfg = test::loopback_config();
+  hal::Setup setup = test::loopback_setup();
+  config::RobotConfig& cfg = setup.robot;
   cfg.safety.stop_lift_s = 0.05;
   cfg.safety.stop_hold_s = 0.05;
   hal::MonotonicClock clock;
@@ -169,9 +177,10 @@ TEST(LoopAllocations, TheRealClockSleepAndAFullRingAllocateNothing) {
 
 TEST(LoopAllocations, TheVirtualClocksBackPressureAllocatesNothing) {
   // A 16-record ring and a consumer thread: the loop waits for it instead of dropping.
-  config::RobotConfig cfg = test::loopback_config();
+  hal::Setup setup = test::loopback_setup();
+  config::RobotConfig& cfg = setup.robot;
   hal::VirtualClock clock;
-  auto backend = *hal::make_backend(cfg, clock);
+  auto backend = *hal::make_backend(setup, clock);
   const Counted c = run_counted_with(cfg, *backend, clock, test::squares(4), {}, 16, true);
   LONGS_EQUAL(0, c.result.log_dropped);
   CHECK(c.reason == StopReason::done);
@@ -181,10 +190,11 @@ TEST(LoopAllocations, TheCandumpRecorderAllocatesNothing) {
   // The loopback backend recording its bus: frames into the recorder's ring, its writer thread
   // formatting candump lines into the file.
   const std::string dir = test::temp_dir("alloc-candump");
-  config::RobotConfig cfg = test::loopback_config();
-  cfg.backend.record_candump = dir + "/bus.log";
+  hal::Setup setup = test::loopback_setup();
+  config::RobotConfig& cfg = setup.robot;
+  test::loopback_options(setup).record_candump = dir + "/bus.log";
   hal::VirtualClock clock;
-  auto backend = *hal::make_backend(cfg, clock);
+  auto backend = *hal::make_backend(setup, clock);
   const Counted c = run_counted_with(cfg, *backend, clock, test::squares(4), {}, 1 << 15, false);
   CHECK(c.reason == StopReason::done);
   backend->close();
@@ -199,15 +209,17 @@ TEST(LoopAllocations, PositiveControlTheCounterCounts) {
 }
 
 TEST(LoopAllocations, TenThousandCyclesOnTheLoopbackBackendAllocateNothing) {
-  config::RobotConfig cfg = test::loopback_config();
+  hal::Setup setup = test::loopback_setup();
+  config::RobotConfig& cfg = setup.robot;
   hal::VirtualClock clock;
-  auto backend = *hal::make_backend(cfg, clock);
+  auto backend = *hal::make_backend(setup, clock);
   CHECK(backend->pacing() == hal::Pacing::lockstep);
   run_counted(cfg, *backend, clock);
 }
 
 TEST(LoopAllocations, TenThousandCyclesOnTheMockBackendAllocateNothing) {
-  config::RobotConfig cfg = test::loopback_config();
+  hal::Setup setup = test::loopback_setup();
+  config::RobotConfig& cfg = setup.robot;
   hal::VirtualClock clock;
   hal::MockBackend backend(hal::mock_options(cfg), clock);
   CHECK(backend.pacing() == hal::Pacing::lockstep);
@@ -215,7 +227,8 @@ TEST(LoopAllocations, TenThousandCyclesOnTheMockBackendAllocateNothing) {
 }
 
 TEST(LoopAllocations, TenThousandHardwarePacedCyclesAllocateNothing) {
-  config::RobotConfig cfg = test::loopback_config();
+  hal::Setup setup = test::loopback_setup();
+  config::RobotConfig& cfg = setup.robot;
   hal::VirtualClock clock;
   hal::MockOptions mo = hal::mock_options(cfg);
   mo.hardware_pacing = true;
@@ -229,12 +242,15 @@ TEST(LoopAllocations, TenThousandHardwarePacedCyclesAllocateNothing) {
 TEST(LoopAllocations, TenThousandCyclesOnTheDcmBackendAndTheDcmFakeAllocateNothing) {
   // The NAO V4/V5 path: the DCM backend, its mailboxes and the DCM fake's cycle (timed-command
   // buffers, interpolation, the plant), stepped on the virtual clock by the hardware pacing.
-  config::RobotConfig cfg = test::loopback_config();
-  cfg.backend.type = config::BackendType::nao;
-  cfg.backend.nao_interface = config::NaoInterface::dcm;
-  cfg.backend.nao.dcm_link = config::DcmLink::fake;
+  hal::Setup setup = test::loopback_setup();
+  config::RobotConfig& cfg = setup.robot;
+  // The loopback arm's joints (NAO names) driven through the DCM fake instead.
+  hal::nao::NaoSettings nao =
+      std::get<hal::nao::NaoSettings>(test::shipped_setup("nao-v5.yaml").backend);
+  nao.link = hal::nao::DcmLinkKind::fake;
+  setup.backend = nao;
   hal::VirtualClock clock;
-  auto backend = *hal::make_backend(cfg, clock);
+  auto backend = *hal::make_backend(setup, clock);
   CHECK(backend->pacing() == hal::Pacing::hardware);
   CHECK(backend->command_interface() == hal::CommandInterface::position);
   run_counted(cfg, *backend, clock);

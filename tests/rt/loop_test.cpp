@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "rt/controller_fixtures.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/mock/mock_backend.hpp"
 #include "sketchbot/rt/controller.hpp"
 #include "sketchbot/rt/log_writer.hpp"
@@ -27,7 +27,8 @@ using namespace sketchbot::rt;
 namespace {
 
 struct MockRig {
-  config::RobotConfig cfg = test::loopback_config();
+  hal::Setup setup = test::loopback_setup();
+  config::RobotConfig& cfg = setup.robot;
   PathGeometry g = *path_geometry(cfg);
   TimedPath path = *TimedPath::build(test::squares(1), cfg.motion, g);
   ControllerModel model;
@@ -68,8 +69,8 @@ TEST(Loop, OverrunsSkipSlotsAndEscalateToAControlledStop) {
   hal::MonotonicClock clock;
   hal::MockOptions mo = hal::mock_options(rig.cfg);
   mo.write_delay_ns = 25'000'000;  // 25 ms extra: each of these cycles misses 2 slots
-  mo.delay_from_cycle = 5;
-  mo.delay_cycles = 16;
+  mo.delay_window.from = 5;
+  mo.delay_window.count = 16;
   rig.start(mo, clock);
   CHECK(rig.backend->pacing() == hal::Pacing::sleep);
   LoopOptions o;
@@ -151,8 +152,8 @@ TEST(Loop, ALateHardwareTickIsAnOverrun) {
   mo.hardware_pacing = true;
   mo.tick_ns = 10'000'000;
   mo.write_delay_ns = 25'000'000;  // on a virtual clock the delay moves time: ticks are missed
-  mo.delay_from_cycle = 100;
-  mo.delay_cycles = 1;
+  mo.delay_window.from = 100;
+  mo.delay_window.count = 1;
   rig.start(mo, clock);
   const LoopResult r = rig.run(clock);
   CHECK(rig.ctl->reason() == StopReason::done);
@@ -166,24 +167,24 @@ TEST(Loop, DroppedRepliesAreToleratedUpToTheFeedbackTimeout) {
     MockRig rig;
     hal::VirtualClock clock;
     hal::MockOptions mo = hal::mock_options(rig.cfg);
-    mo.drop_from_cycle = 100;
-    mo.drop_cycles = static_cast<std::uint64_t>(rig.cfg.safety.feedback_timeout_cycles - 1);
+    mo.drop_window.from = 100;
+    mo.drop_window.count = rig.cfg.safety.feedback_timeout_cycles - 1;
     rig.start(mo, clock);
     rig.run(clock);
     CHECK(rig.ctl->reason() == StopReason::done);
-    CHECK(rig.backend->dropped() == mo.drop_cycles);
+    CHECK(rig.backend->dropped() == static_cast<std::uint64_t>(mo.drop_window.count));
   }
   {
     MockRig rig;
     hal::VirtualClock clock;
     hal::MockOptions mo = hal::mock_options(rig.cfg);
-    mo.drop_from_cycle = 100;
-    mo.drop_cycles = static_cast<std::uint64_t>(rig.cfg.safety.feedback_timeout_cycles);
+    mo.drop_window.from = 100;
+    mo.drop_window.count = rig.cfg.safety.feedback_timeout_cycles;
     rig.start(mo, clock);
     const LoopResult r = rig.run(clock);
     CHECK(rig.ctl->reason() == StopReason::feedback_timeout);
     // Read 0 was the start-up read: the drop window starts at the loop's 100th cycle.
-    LONGS_EQUAL(100 + mo.drop_cycles - 1, r.cycles);
+    LONGS_EQUAL(100 + mo.drop_window.count - 1, r.cycles);
   }
 }
 

@@ -5,18 +5,29 @@
 #include <cmath>
 #include <string>
 
-#include "sketchbot/config/loader.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/motion/plan.hpp"
 #include "sketchbot/motion/timed_path.hpp"
 #include "support/process.hpp"
 
 namespace sketchbot::test {
 
+/// A shipped set-up (config/NAME), or an exception with its messages.
+inline hal::Setup shipped_setup(const std::string& name) {
+  config::Diagnostics d(name);
+  auto s = hal::load_setup(source("config/" + name), d);
+  if (!s) throw std::runtime_error(d.format_all());
+  return std::move(*s);
+}
+inline hal::Setup loopback_setup() {
+  return shipped_setup("loopback.yaml");
+}
 inline config::RobotConfig loopback_config() {
-  config::Diagnostics d("loopback.yaml");
-  auto cfg = config::load_robot_config(source("config/loopback.yaml"), d);
-  if (!cfg) throw std::runtime_error(d.format_all());
-  return *cfg;
+  return loopback_setup().robot;
+}
+/// The loopback backend's options of a set-up.
+inline hal::LoopbackOptions& loopback_options(hal::Setup& s) {
+  return std::get<hal::LoopbackOptions>(s.backend);
 }
 
 /// `n` squares of side `side_m` in a row, plus a diagonal in each: corners and pen lifts.

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "rt/controller_fixtures.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/mock/mock_backend.hpp"
 #include "sketchbot/rt/session.hpp"
 
@@ -57,7 +57,8 @@ class Recording final : public hal::Backend {
 };
 
 struct Rig {
-  config::RobotConfig cfg = test::loopback_config();
+  hal::Setup setup = test::loopback_setup();
+  config::RobotConfig& cfg = setup.robot;
   PathGeometry g = *path_geometry(cfg);
   TimedPath path = *TimedPath::build(test::squares(1), cfg.motion, g);
   ControllerModel model = test::controller_model(cfg);
@@ -182,8 +183,8 @@ TEST(Session, TheFirstStateMustBeCompleteBeforeAMoveIsPlannedFromIt) {
     // Three lost replies at start-up: read again until a complete state comes.
     Rig rig;
     hal::MockOptions o = hal::mock_options(rig.cfg);
-    o.drop_from_cycle = 0;
-    o.drop_cycles = 3;
+    o.drop_window.from = 0;
+    o.drop_window.count = 3;
     const SessionResult r = rig.run(o);
     CHECK_TEXT(r.startup.ok(), r.startup.error().c_str());
     CHECK(r.ran);
@@ -192,8 +193,8 @@ TEST(Session, TheFirstStateMustBeCompleteBeforeAMoveIsPlannedFromIt) {
     // Nothing complete within ten reads: no start, and the backend deactivated.
     Rig rig;
     hal::MockOptions o = hal::mock_options(rig.cfg);
-    o.drop_from_cycle = 0;
-    o.drop_cycles = 50;
+    o.drop_window.from = 0;
+    o.drop_window.count = 50;
     const SessionResult r = rig.run(o);
     STRCMP_CONTAINS("no complete state in 10 reads", r.startup.error().c_str());
     CHECK(!r.ran);

@@ -15,8 +15,7 @@
 #include <string>
 
 #include "rt/controller_fixtures.hpp"
-#include "sketchbot/config/loader.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/motion/plan.hpp"
 #include "sketchbot/rt/log_writer.hpp"
 #include "sketchbot/rt/loop.hpp"
@@ -32,7 +31,8 @@ TEST(Soak, TenMinutesOnTheRealClock) {
   const char* env = std::getenv("SKETCHBOT_SOAK_S");
   const double want_s = env != nullptr ? std::atof(env) : 600.0;
   config::Diagnostics d("config/loopback.yaml");
-  config::RobotConfig cfg = *config::load_robot_config(test::source("config/loopback.yaml"), d);
+  hal::Setup setup = *hal::load_setup(test::source("config/loopback.yaml"), d);
+  config::RobotConfig& cfg = setup.robot;
   // As a robot would run it: SCHED_FIFO 80 and memory locked (warnings where not permitted).
   cfg.loop.priority = 80;
   cfg.loop.lock_memory = true;
@@ -47,7 +47,7 @@ TEST(Soak, TenMinutesOnTheRealClock) {
   }
   const motion::TimedPath path = *motion::TimedPath::build(plan, cfg.motion, g);
   hal::MonotonicClock clock;
-  auto backend = *hal::make_backend(cfg, clock);
+  auto backend = *hal::make_backend(setup, clock);
   CHECK(backend->pacing() == hal::Pacing::sleep);
   CHECK(backend->configure().ok());
   auto rtr = rt::apply_realtime(cfg.loop);

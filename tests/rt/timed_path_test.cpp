@@ -11,7 +11,8 @@ using namespace sketchbot;
 using namespace sketchbot::motion;
 
 TEST_GROUP(TimedPath) {
-  config::RobotConfig cfg = test::loopback_config();
+  hal::Setup setup = test::loopback_setup();
+  config::RobotConfig& cfg = setup.robot;
   PathGeometry g = *path_geometry(cfg);
 };
 
@@ -132,7 +133,8 @@ TEST(TimedPath, ACrawlBelowTheLoadersBoundsIsRefusedNotOverflowed) {
 }
 
 TEST_GROUP(Preflight) {
-  config::RobotConfig cfg = test::loopback_config();
+  hal::Setup setup = test::loopback_setup();
+  config::RobotConfig& cfg = setup.robot;
   PathGeometry g = *path_geometry(cfg);
 };
 

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <random>
 
-#include "sketchbot/config/loader.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "support/process.hpp"
 
 using namespace sketchbot::test;
@@ -62,9 +62,9 @@ TEST(SketchCalibrate, LsqFitWritesACalibrationBlockTheConfigLoaderAccepts) {
   std::string block = read_file(out);
   cfg.replace(from, to - from, block);
   sketchbot::config::Diagnostics d("spliced.yaml");
-  auto loaded = sketchbot::config::parse_robot_config(cfg, d);
+  auto loaded = sketchbot::hal::parse_setup(cfg, d);
   if (!loaded) FAIL(d.format_all().c_str());
-  const auto& t = *loaded->calibration.table_to_robot;
+  const auto& t = *loaded->robot.calibration.table_to_robot;
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) DOUBLES_EQUAL(truth_rotation()(i, j), t[i][j], 0.02);
     DOUBLES_EQUAL(kTruthT[i], t[i][3], 0.001);

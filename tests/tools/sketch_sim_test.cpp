@@ -63,7 +63,7 @@ TEST(SketchSim, AConfigWithoutSimBlocksIsRefusedAtTheJoint) {
       run_process(bin("sketch-sim"), {"--iface", "vcan0", "--config", dir + "/arm.yaml"});
   LONGS_EQUAL(1, r.exit_code);
   CHECK_TEXT(
-      contains(r.err, dir + "/arm.yaml:27:5: joints[0] (RShoulderPitch): sketch-sim needs its sim"),
+      contains(r.err, dir + "/arm.yaml:28:5: joints[0] (base_yaw): sketch-sim needs its sim"),
       r.err.c_str());
 }
 

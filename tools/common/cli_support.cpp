@@ -88,11 +88,11 @@ Result<std::string> write_temporary(const std::string& path, std::string_view co
 
 }  // namespace
 
-std::optional<config::RobotConfig> load_config_or_report(const std::string& path) {
+std::optional<hal::Setup> load_setup_or_report(const std::string& path) {
   config::Diagnostics diag(path);
-  auto cfg = config::load_robot_config(path, diag);
-  if (!cfg) std::fputs(diag.format_all().c_str(), stderr);
-  return cfg;
+  auto setup = hal::load_setup(path, diag);
+  if (!setup) std::fputs(diag.format_all().c_str(), stderr);
+  return setup;
 }
 
 std::string json_quote(std::string_view value) {

@@ -10,8 +10,7 @@
 #include <memory>
 
 #include "common/cli_support.hpp"
-#include "sketchbot/config/loader.hpp"
-#include "sketchbot/hal/backends/make_backend.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/motion/geometry.hpp"
 #include "sketchbot/motion/plan.hpp"
 #include "sketchbot/motion/preflight.hpp"
@@ -160,10 +159,11 @@ int run_sketchd(const SketchdOptions& options) {
     std::puts("sketchd " SKETCHBOT_VERSION);
     return 0;
   }
-  auto cfg = load_config_or_report(options.config_path);
-  if (!cfg) return 1;
+  auto setup = load_setup_or_report(options.config_path);
+  if (!setup) return 1;
+  config::RobotConfig* cfg = &setup->robot;
   if (options.plan_path.empty()) {
-    std::printf("%s\n", config::summary(*cfg).c_str());
+    std::printf("%s\n", hal::summary(*setup).c_str());
     return 0;
   }
   config::Diagnostics pdiag(options.plan_path);
@@ -217,7 +217,7 @@ int run_sketchd(const SketchdOptions& options) {
   hal::MonotonicClock monotonic;
   hal::VirtualClock virtual_clock;
   hal::Clock& clock = real ? static_cast<hal::Clock&>(monotonic) : virtual_clock;
-  auto backend = hal::make_backend(*cfg, clock);
+  auto backend = hal::make_backend(*setup, clock);
   if (!backend) {
     std::fprintf(stderr, "sketchd: %s\n", backend.error().c_str());
     return 1;

@@ -54,9 +54,8 @@ std::int64_t MockBackend::jitter() noexcept {
 }
 
 bool MockBackend::dropped_at(std::uint64_t cycle) const noexcept {
-  if (opt_.drop_from_cycle >= 0) {
-    const auto from = static_cast<std::uint64_t>(opt_.drop_from_cycle);
-    if (cycle >= from && cycle < from + opt_.drop_cycles) return true;
+  if (opt_.drop_window.contains(static_cast<std::int64_t>(cycle))) {
+    return true;
   }
   return opt_.drop_every > 0 && cycle % opt_.drop_every == opt_.drop_every - 1;
 }
@@ -98,8 +97,7 @@ Status MockBackend::write(const JointCommand& command,
                           const Tick& /*tick*/) noexcept SKETCHBOT_NONBLOCKING {
   if (!configured_) return Status::fault;
   const std::uint64_t cycle = writes_++;
-  if (opt_.write_delay_ns > 0 && cycle >= opt_.delay_from_cycle &&
-      (opt_.delay_cycles == 0 || cycle < opt_.delay_from_cycle + opt_.delay_cycles)) {
+  if (opt_.write_delay_ns > 0 && opt_.delay_window.contains(static_cast<std::int64_t>(cycle))) {
     SKETCHBOT_RT_BLOCKING_OK("the simulated slow device I/O (write_delay_ns)");
     clock_.sleep_until_ns(clock_.now_ns() + opt_.write_delay_ns);
   }

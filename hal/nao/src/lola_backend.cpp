@@ -44,7 +44,7 @@ LolaBackend::LolaBackend(LolaOptions options, Clock& clock)
 
 Result<> LolaBackend::configure() {
   if (clock_.is_virtual()) {
-    return fail("lola: LoLA ticks in real time; run with the real clock (loop.clock: backend)");
+    return fail("lola: LoLA ticks in real time; run with the real clock (loop.clock: real)");
   }
   if (opt_.missed_packets_fault < 1) return fail("lola: missed_packets_fault must be >= 1");
   if (auto r = arm_.configure(); !r) return r;

@@ -57,7 +57,7 @@ bool ActuatorSimulator::active(FaultKind k, int joint, std::uint64_t frames,
     if (f.kind != k) continue;
     const bool bus_wide = k == FaultKind::bus_off;
     if (!bus_wide && f.joint != joint) continue;
-    if (frames >= f.after_frames) {
+    if (f.active.contains(static_cast<std::int64_t>(frames))) {
       if (which != nullptr) *which = &f;
       return true;
     }

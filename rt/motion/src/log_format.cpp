@@ -90,7 +90,7 @@ std::string log_header(std::span<const std::string> joint_names) {
 
 std::size_t format_log_row(const LogRecord& r, std::size_t joints, char* buf,
                            std::size_t size) noexcept {
-  if (joints > config::kMaxJoints || size == 0) return 0;
+  if (joints > kMaxJoints || size == 0) return 0;
   const int n = std::snprintf(buf, size, "%.4f,%s,%d,%d,%s", r.t_s, to_string(r.phase), r.stroke,
                               r.pen_down, to_string(r.status));
   if (n < 0 || static_cast<std::size_t>(n) >= size) return 0;
@@ -138,8 +138,8 @@ bool parse_log_header(std::string_view line, LogLayout& l, config::Diagnostics& 
       l.q_ref.push_back(i);
     }
   }
-  if (l.joints.size() > config::kMaxJoints) {
-    diag.error({1, 1}, "more than " + std::to_string(config::kMaxJoints) + " joints");
+  if (l.joints.size() > kMaxJoints) {
+    diag.error({1, 1}, "more than " + std::to_string(kMaxJoints) + " joints");
     return false;
   }
   for (const std::string& name : l.joints) {

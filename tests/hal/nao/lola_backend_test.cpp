@@ -168,8 +168,8 @@ TEST(LolaBackend, MidRunStiffnessIsTheTargetAndOthersAreLimp) {
 
 TEST(LolaBackend, MissedPacketsDegradeThenFault) {
   Rig r("missed", [](sim::LolaServerOptions& so) {
-    so.faults.drop_from = 30;
-    so.faults.drop_count = 0;  // LoLA goes silent
+    so.faults.drop.from = 30;
+    so.faults.drop.count = 0;  // LoLA goes silent
   });
   int degraded = 0;
   Status st = Status::ok;
@@ -247,7 +247,7 @@ TEST(LolaBackend, LostRepliesFollowTheLatePolicy) {
   // arm loses its stiffness although the backend keeps answering.
   Rig r("lost", [](sim::LolaServerOptions& so) {
     so.late_policy = sim::LatePolicy::limp;
-    so.faults.lose_from = 30;
+    so.faults.lose.from = 30;
     so.max_packets = 45;
   });
   (void)run_ticks(r.b, 40, 0.8, r.s);
@@ -263,8 +263,8 @@ TEST(LolaBackend, AMissedTickGivesTheLastMeasurementNotTheCallersState) {
   // The first packets after activate are not sent: the caller's fresh (all-zero) state must
   // come back holding the arm's last measured pose, or a controller would plan from zeros.
   Rig r("first-missed", [](sim::LolaServerOptions& so) {
-    so.faults.drop_from = 11;  // the first packet and the 10-packet ramp went through
-    so.faults.drop_count = 2;
+    so.faults.drop.from = 11;  // the first packet and the 10-packet ramp went through
+    so.faults.drop.count = 2;
   });
   JointState fresh{};
   const Status st = r.b.read(fresh, Tick{r.clock.now_ns(), kLolaCycleNs});

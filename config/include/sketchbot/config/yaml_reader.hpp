@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <initializer_list>
 #include <optional>
 #include <span>
 #include <string>
@@ -24,11 +25,23 @@
 
 namespace sketchbot::config {
 
+/// One word of an enumeration as the config spells it.
 template <class E>
 struct Choice {
   std::string_view name;
   E value;
 };
+
+/// The config's word for `value` in `table` ("?" if it has none).
+template <class E>
+std::string_view name_of(std::span<const Choice<E>> table, E value) {
+  for (const auto& c : table) {
+    if (c.value == value) return c.name;
+  }
+  return "?";
+}
+
+enum class Need { optional, required };
 
 class Reader {
  public:
@@ -111,13 +124,52 @@ class MapReader {
   /// Mark of a key (not its value), for messages about the entry as a whole.
   [[nodiscard]] Mark key_mark(std::string_view key) const;
   [[nodiscard]] Mark mark() const { return where_; }
+  /// Whether the mapping has `key` (without asking for it).
+  [[nodiscard]] bool has(std::string_view key) const;
   void finish();
 
   /// A sub-mapping under `key`; invalid (and reported) if present but not a mapping.
   std::optional<MapReader> optional_map(std::string_view key);
   std::optional<MapReader> required_map(std::string_view key);
 
+  // Typed keys: each reads `key` (reporting it when required and missing), checks it, and
+  // assigns `out` only when the value is good; it returns the value's node then, else null.
+  /// A number in [lo, hi] (hi >= 1e300: no upper bound).
+  const Node* number(std::string_view key, double& out, double lo, double hi,
+                     Need need = Need::optional);
+  /// A number in (lo, hi].
+  const Node* number_above(std::string_view key, double& out, double lo, double hi = 1e300,
+                           Need need = Need::optional);
+  /// An integer in [lo, hi], into any integer type that holds that range.
+  template <class I>
+  const Node* integer(std::string_view key, I& out, std::int64_t lo, std::int64_t hi,
+                      Need need = Need::optional) {
+    const Node* v = get(key, need);
+    if (v == nullptr) return nullptr;
+    auto x = reader_.integer_in(*v, path(key), lo, hi);
+    if (!x) return nullptr;
+    out = static_cast<I>(*x);
+    return v;
+  }
+  const Node* boolean(std::string_view key, bool& out, Need need = Need::optional);
+  const Node* string(std::string_view key, std::string& out, Need need = Need::optional);
+  /// One of the words of `options`.
+  template <class E>
+  const Node* choice(std::string_view key, E& out, std::span<const Choice<E>> options,
+                     Need need = Need::optional) {
+    const Node* v = get(key, need);
+    if (v == nullptr) return nullptr;
+    auto x = reader_.choice<E>(*v, path(key), options);
+    if (!x) return nullptr;
+    out = *x;
+    return v;
+  }
+  [[nodiscard]] Reader& reader() { return reader_; }
+
  private:
+  const Node* get(std::string_view key, Need need) {
+    return need == Need::required ? required(key) : optional(key);
+  }
   Reader& reader_;
   const Node* node_ = nullptr;
   std::string path_;
@@ -125,5 +177,29 @@ class MapReader {
   std::vector<std::string_view> known_;
   std::vector<bool> used_;
 };
+
+/// A table row for read_numbers(): a bounded number key of struct S. `open_below`: the range
+/// is (lo, hi] instead of [lo, hi].
+template <class S>
+struct NumberField {
+  std::string_view key;
+  double S::*member;
+  double lo;
+  double hi;
+  bool open_below = false;
+  Need need = Need::optional;
+};
+
+/// Reads every row of `fields` from `m` into `out`.
+template <class S>
+void read_numbers(MapReader& m, S& out, std::initializer_list<NumberField<S>> fields) {
+  for (const auto& f : fields) {
+    if (f.open_below) {
+      m.number_above(f.key, out.*f.member, f.lo, f.hi, f.need);
+    } else {
+      m.number(f.key, out.*f.member, f.lo, f.hi, f.need);
+    }
+  }
+}
 
 }  // namespace sketchbot::config

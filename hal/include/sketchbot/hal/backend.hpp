@@ -25,11 +25,12 @@
 #include <utility>
 #include <vector>
 
+#include "sketchbot/core/limits.hpp"
 #include "sketchbot/core/result.hpp"
 
 namespace sketchbot::hal {
 
-inline constexpr std::size_t kMaxJoints = 8;
+using sketchbot::kMaxJoints;  // core/limits.hpp
 
 /// Result of a cyclic call. degraded: this cycle's data is incomplete (a missed reply, a
 /// dropped frame) but the backend can go on; fault: it cannot, the supervisor must stop.

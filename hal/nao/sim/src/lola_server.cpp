@@ -26,10 +26,6 @@ void sleep_until(std::int64_t t) {
   }
 }
 
-bool in_window(std::int64_t k, std::int64_t from, std::int64_t count) {
-  return from >= 0 && k >= from && (count == 0 || k < from + count);
-}
-
 void copy_string(std::array<char, 24>& dst, const char* s) {
   std::strncpy(dst.data(), s, dst.size() - 1);
   dst[dst.size() - 1] = '\0';
@@ -226,7 +222,7 @@ void LolaServer::run(const std::atomic<bool>& stop) {
     const bool counting = had_client_;
     if (client_fd_ >= 0) read_client();
     // What arrived since the last packet answers it; nothing is a late reply.
-    const bool lost = counting && tick > 0 && in_window(tick - 1, f.lose_from, f.lose_count);
+    const bool lost = counting && tick > 0 && f.lose.contains(tick - 1);
     if (lost && replied_) ++stats_.lost;
     const bool reply = client_fd_ >= 0 && replied_ && !fresh && !lost;
     if (reply) {
@@ -254,10 +250,10 @@ void LolaServer::run(const std::atomic<bool>& stop) {
       }
     }
     if (client_fd_ >= 0) {
-      if (counting && in_window(tick, f.drop_from, f.drop_count)) {
+      if (counting && f.drop.contains(tick)) {
         ++stats_.dropped;
       } else {
-        if (counting && in_window(tick, f.late_from, f.late_count) && f.late_ms > 0) {
+        if (counting && f.late.contains(tick) && f.late_ms > 0) {
           ++stats_.delayed;
           sleep_until(now + static_cast<std::int64_t>(f.late_ms * 1e6));
         }

@@ -24,6 +24,7 @@
 
 #include "sketchbot/core/result.hpp"
 #include "sketchbot/kinematics/dh.hpp"
+#include "sketchbot/kinematics/model_types.hpp"
 
 namespace sketchbot::kinematics {
 
@@ -34,32 +35,6 @@ using DrivenJoints = Eigen::Matrix<double, 3, 1>;
 enum class Joint : int { shoulder_pitch = 0, shoulder_roll, elbow_yaw, elbow_roll, wrist_yaw };
 /// Index in NaoJoints of each DrivenJoints entry.
 inline constexpr std::array<int, 3> kDrivenIndex = {0, 1, 3};
-
-/// Which chain the drawing IK inverts.
-enum class ArmKind {
-  /// Exact reduced 3-DOF model (yaw + planar two-link; l1 includes ElbowOffsetY).
-  reduced,
-  /// The paper's reduced variant (l1 = UpperArmLength, ElbowOffsetY folded into the shoulder):
-  /// off by up to 18.5 mm, kept only to reproduce the paper.
-  reduced_paper,
-  /// The full 5-DOF chain (paper Table 1, corrected).
-  full_5dof,
-};
-
-/// NAO arm dimensions (metres).
-struct NaoArmGeometry {
-  double shoulder_offset_y_m = 0;
-  double shoulder_offset_z_m = 0;
-  double upper_arm_length_m = 0;
-  double elbow_offset_y_m = 0;
-  double lower_arm_length_m = 0;
-  double hand_offset_x_m = 0;
-};
-
-struct JointLimits {
-  double min_rad = 0;
-  double max_rad = 0;
-};
 
 struct ArmModel {
   ArmKind kind = ArmKind::reduced;

@@ -18,9 +18,9 @@
 #include <string>
 #include <vector>
 
-namespace sketchbot::kinematics {
+#include "sketchbot/kinematics/model_types.hpp"
 
-enum class CalibrationMethod { four_point, lsq, rigid };
+namespace sketchbot::kinematics {
 
 struct CalibrationPair {
   Eigen::Vector3d table_m;

@@ -81,7 +81,7 @@ loop:
   cpu: -1
   lock_memory: true
   on_permission_denied: warn
-  clock: backend                    # the interface paces the loop (measured dt per tick)
+  clock: real                       # the interface paces the loop (its backend has hardware pacing)
   overrun: {fault_after: 5, window_cycles: 100}
 
 backend:

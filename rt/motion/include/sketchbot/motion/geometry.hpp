@@ -14,13 +14,8 @@
 
 namespace sketchbot::motion {
 
-/// The kinematic model kind a config names.
-kinematics::ArmKind arm_kind(config::ArmModel m) noexcept;
-/// The calibration method a config names.
-kinematics::CalibrationMethod calibration_method(config::CalibrationMethod m) noexcept;
-
-/// The arm model of a set-up, or why it cannot be modelled (a joint missing, RElbowYaw held
-/// other than 0, a pen tip outside the arm's plane, ...).
+/// The arm model of a set-up, or why it cannot be modelled (a joint list that breaks the
+/// model's roles, a pen tip outside the arm's plane, ...).
 Result<kinematics::ArmModel> arm_model(const config::RobotConfig& cfg);
 
 /// The point pairs of a calibration block.

@@ -43,9 +43,9 @@ struct LogRecord {
   std::uint8_t pen_down = 0;
   Phase phase = Phase::approach;
   LinkStatus status = LinkStatus::ok;
-  std::array<double, config::kMaxJoints> q_ref{};
-  std::array<double, config::kMaxJoints> q{};
-  std::array<double, config::kMaxJoints> effort{};
+  std::array<double, kMaxJoints> q_ref{};
+  std::array<double, kMaxJoints> q{};
+  std::array<double, kMaxJoints> effort{};
   std::array<double, 3> p_ref_m{};   ///< reference pen position, table frame
   std::array<double, 3> p_meas_m{};  ///< FK of the measured joints, table frame
 };
@@ -54,7 +54,7 @@ struct LogRecord {
 std::string log_header(std::span<const std::string> joint_names);
 
 /// Longest row format_log_row writes for kMaxJoints joints, newline and NUL included.
-inline constexpr std::size_t kMaxLogRowChars = 64 + 3 * config::kMaxJoints * 24 + 6 * 24 + 24;
+inline constexpr std::size_t kMaxLogRowChars = 64 + 3 * kMaxJoints * 24 + 6 * 24 + 24;
 
 /// One row with its newline into `buf` for the first `joints` joints. Returns the characters
 /// written (without the NUL), or 0 when it did not fit. No allocation.

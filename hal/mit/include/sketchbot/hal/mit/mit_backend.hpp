@@ -37,6 +37,7 @@ namespace sketchbot::hal {
 
 struct MitJointSpec {
   std::string name;
+  std::string model;  ///< the actuator's model name, for messages (e.g. "AK80-9")
   std::uint32_t can_id = 1;
   std::uint32_t reply_id = 0;
   int direction = 1;

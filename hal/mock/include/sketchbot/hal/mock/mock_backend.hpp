@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "sketchbot/core/window.hpp"
 #include "sketchbot/hal/backend.hpp"
 #include "sketchbot/hal/clock.hpp"
 
@@ -36,10 +37,8 @@ struct MockOptions {
   std::int64_t tick_ns = 10'000'000;
   std::int64_t tick_jitter_ns = 0;
   std::int64_t write_delay_ns = 0;
-  std::uint64_t delay_from_cycle = 0;
-  std::uint64_t delay_cycles = 0;  ///< 0: every cycle from delay_from_cycle on
-  std::int64_t drop_from_cycle = -1;
-  std::uint64_t drop_cycles = 1;
+  Window delay_window{0, 0};  ///< cycles whose write() takes write_delay_ns longer
+  Window drop_window{-1, 1};  ///< cycles whose reply is lost (read() degraded, state kept)
   std::uint64_t drop_every = 0;
   std::int64_t read_fault_at_cycle = -1;
   std::int64_t write_fault_at_cycle = -1;

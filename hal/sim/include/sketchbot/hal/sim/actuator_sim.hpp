@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "sketchbot/core/window.hpp"
 #include "sketchbot/hal/can/inprocess_bus.hpp"
 #include "sketchbot/hal/can/mit_codec.hpp"
 #include "sketchbot/hal/clock.hpp"
@@ -50,10 +51,12 @@ const char* to_string(FaultKind k) noexcept;
 
 struct Fault {
   FaultKind kind = FaultKind::silent;
-  int joint = -1;                  ///< index; bus_off affects the whole bus (joint ignored)
-  std::uint64_t after_frames = 0;  ///< active once the joint (bus: the sim) has received this many
-  std::int64_t delay_ns = 0;       ///< late: reply delay; bus_off: restart after
-  double offset_rad = 0;           ///< encoder_offset: at the actuator
+  int joint = -1;  ///< index; bus_off affects the whole bus (joint ignored)
+  /// Frames the joint (bus_off: the simulator) has received while the fault is on; the
+  /// default is from the first frame on.
+  Window active{0, 0};
+  std::int64_t delay_ns = 0;  ///< late: reply delay; bus_off: restart after
+  double offset_rad = 0;      ///< encoder_offset: at the actuator
 };
 
 struct SimCounters {

@@ -21,6 +21,7 @@
 
 #include "sketchbot/core/result.hpp"
 #include "sketchbot/core/spsc_ring.hpp"
+#include "sketchbot/core/window.hpp"
 #include "sketchbot/hal/nao/lola_codec.hpp"
 #include "sketchbot/hal/nao/sim/plant.hpp"
 
@@ -35,13 +36,11 @@ struct TemperatureFault {
 };
 
 struct LolaFaults {
-  std::int64_t drop_from = -1;      ///< packets not sent (missing), from this one...
-  std::int64_t drop_count = 0;      ///< ...this many (0: all from there on)
-  std::int64_t late_from = -1;      ///< packets sent late, from this one...
-  std::int64_t late_count = 0;      ///< ...this many (0: all)
+  Window drop;                      ///< packets not sent (missing)
+  Window late;                      ///< packets sent late...
   double late_ms = 0;               ///< ...by this much
-  std::int64_t lose_from = -1;      ///< replies to these packets count as not arrived in time...
-  std::int64_t lose_count = 0;      ///< ...this many (0: all); the late policy applies
+  Window lose;                      ///< replies to these packets count as not arrived in time
+                                    ///< (the late policy applies)
   std::int64_t disconnect_at = -1;  ///< close the client at this packet...
   double disconnect_down_s = 0;     ///< ...and accept no one for this long
   std::vector<TemperatureFault> temperature;

@@ -1,0 +1,70 @@
+#include "sketchbot/config/setup_reader.hpp"
+
+#include "sections.hpp"
+
+namespace sketchbot::config {
+
+SetupReader::SetupReader(Diagnostics& diag, Document doc) : doc_(std::move(doc)), reader_(diag) {}
+
+SetupReader::~SetupReader() = default;
+
+std::unique_ptr<SetupReader> SetupReader::load(const std::string& path, Diagnostics& diag) {
+  auto doc = Document::load(path, diag);
+  if (!doc) return nullptr;
+  std::unique_ptr<SetupReader> s(new SetupReader(diag, std::move(*doc)));
+  s->read();
+  return s;
+}
+
+std::unique_ptr<SetupReader> SetupReader::parse(std::string_view yaml_text, Diagnostics& diag) {
+  auto doc = Document::parse(yaml_text, diag);
+  if (!doc) return nullptr;
+  std::unique_ptr<SetupReader> s(new SetupReader(diag, std::move(*doc)));
+  s->read();
+  return s;
+}
+
+void SetupReader::read() {
+  using namespace sections;
+  cfg_.source_file = diag().file();
+  top_.emplace(reader_, doc_.root());
+  MapReader& top = *top_;
+  if (!top.valid()) return;
+  if (const Node* v = top.required("version")) {
+    if (auto ver = reader_.integer(*v, "version"); ver && *ver != kConfigVersion) {
+      reader_.error(*v, "version",
+                    "unsupported config version " + std::to_string(*ver) + " (this build reads " +
+                        std::to_string(kConfigVersion) + ")");
+    }
+  }
+  top.string("name", cfg_.name);
+  if (auto m = top.required_map("arm")) read_arm(*m, cfg_.arm);
+  const Node* joints = top.required("joints");
+  const Mark joints_mark = top.key_mark("joints");
+  if (auto m = top.required_map("table")) read_table(*m, cfg_.table);
+  if (auto m = top.required_map("calibration")) read_calibration(*m, cfg_.calibration);
+  if (auto m = top.optional_map("loop")) read_loop(*m, cfg_.loop);
+  if (auto m = top.required_map("backend")) {
+    cfg_.backend.mark = top.key_mark("backend");
+    backend_.emplace(std::move(*m));
+  }
+  if (auto m = top.optional_map("tool")) read_tool(*m, cfg_.tool);
+  if (auto m = top.optional_map("motion")) read_motion(*m, cfg_.motion);
+  if (auto m = top.optional_map("safety")) read_safety(*m, cfg_.safety);
+  if (joints != nullptr) read_joints(reader_, *joints, joints_mark, cfg_, joints_);
+  // The model's rules need the whole list; on a list already wrong they would only repeat it.
+  if (diag().ok() && !cfg_.joints.empty()) check_joint_roles(reader_, cfg_);
+}
+
+std::optional<RobotConfig> SetupReader::finish() {
+  if (!finished_) {
+    finished_ = true;
+    if (top_) top_->finish();
+    if (backend_) backend_->finish();
+    for (MapReader& j : joints_) j.finish();
+  }
+  if (!diag().ok()) return std::nullopt;
+  return cfg_;
+}
+
+}  // namespace sketchbot::config

@@ -1,0 +1,69 @@
+// A whole robot set-up: config/'s sections and the backend's own settings, read in one pass
+// (docs/config-format.md), and the factory that builds its backend. The one place of the HAL
+// that knows every backend. Start-up code.
+//
+// Adding a backend: its settings struct and reader next to it (hal/<name>/<name>_settings.hpp,
+// through config::SetupReader), one alternative in BackendSettings, one row in the type table
+// of setup.cpp, one case in make_backend().
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "sketchbot/config/robot_config.hpp"
+#include "sketchbot/core/result.hpp"
+#include "sketchbot/hal/backend.hpp"
+#include "sketchbot/hal/clock.hpp"
+#include "sketchbot/hal/loopback/loopback_settings.hpp"
+#include "sketchbot/hal/mock/mock_settings.hpp"
+#include "sketchbot/hal/nao/nao_settings.hpp"
+#include "sketchbot/hal/socketcan/socketcan_settings.hpp"
+
+namespace sketchbot::hal {
+
+/// backend type socketcan: the arm on a CAN interface, and the simulated actuators its sim
+/// blocks describe (for sketch-sim, which plays them on the interface; empty without blocks).
+struct SocketCanSetup {
+  SocketCanSettings socketcan;
+  std::vector<sim::SimJoint> sim_joints;
+};
+
+/// The backend block of a set-up, one alternative per backend type.
+using BackendSettings =
+    std::variant<LoopbackOptions, SocketCanSetup, nao::NaoSettings, MockOptions>;
+
+struct Setup {
+  config::RobotConfig robot;
+  BackendSettings backend;
+};
+
+/// Reads `path` (messages name it as given); every error goes to `diag` with file:line:column,
+/// and nothing of a half-read set-up is returned.
+std::optional<Setup> load_setup(const std::string& path, config::Diagnostics& diag);
+/// The same for YAML text; `diag.file()` names it.
+std::optional<Setup> parse_setup(std::string_view yaml_text, config::Diagnostics& diag);
+
+/// backend.type as the config spells it ("loopback", "socketcan", "nao", "mock").
+std::string_view backend_type(const BackendSettings& b) noexcept;
+/// One line describing the set-up (what `sketchd --check` prints).
+std::string summary(const Setup& s);
+
+/// The MIT arm of a CAN set-up (loopback, socketcan), or null.
+const MitBackendOptions* mit_options(const Setup& s) noexcept;
+/// The simulated actuators of a CAN set-up (loopback; socketcan with sim blocks), or null.
+const std::vector<sim::SimJoint>* sim_joints(const Setup& s) noexcept;
+/// Each joint's start angle where the set-up says one: a simulated joint's initial angle,
+/// else its hold_rad; nullopt where neither is given.
+std::vector<std::optional<double>> start_angles(const Setup& s);
+
+/// The backend of a set-up, unconfigured (the caller runs the lifecycle), or why not (a backend
+/// this build does not have). `clock` is the loop's (virtual for lock-step runs): backends keep
+/// their time on it, simulations step to it, logs are stamped with it. It must outlive the
+/// backend.
+Result<std::unique_ptr<Backend>> make_backend(const Setup& s, Clock& clock);
+
+}  // namespace sketchbot::hal

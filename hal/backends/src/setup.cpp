@@ -1,0 +1,161 @@
+#include "sketchbot/hal/backends/setup.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sketchbot/config/setup_reader.hpp"
+#include "sketchbot/hal/loopback/loopback_backend.hpp"
+#include "sketchbot/hal/nao/dcm_backend.hpp"
+#include "sketchbot/hal/nao/sim/dcm_fake.hpp"
+#include "sketchbot/hal/socketcan/socketcan_backend.hpp"
+
+namespace sketchbot::hal {
+namespace {
+
+BackendSettings read_socketcan(config::SetupReader& setup) {
+  SocketCanSetup s;
+  s.socketcan = read_socketcan_settings(setup);
+  s.sim_joints = sim_joints(setup.config(), s.socketcan.can.mit, sim::read_sim_blocks(setup));
+  return s;
+}
+
+// backend.type: the word, and the reader of that backend's settings.
+struct BackendType {
+  std::string_view name;
+  BackendSettings (*read)(config::SetupReader&);
+};
+constexpr BackendType kTypes[] = {
+    {"loopback",
+     [](config::SetupReader& s) -> BackendSettings { return read_loopback_settings(s); }},
+    {"socketcan", read_socketcan},
+    {"nao", [](config::SetupReader& s) -> BackendSettings { return nao::read_nao_settings(s); }},
+    {"mock", [](config::SetupReader& s) -> BackendSettings { return read_mock_settings(s); }},
+};
+static_assert(std::size(kTypes) == std::variant_size_v<BackendSettings>);
+
+// Whether the backend runs a simulation in this process (which a virtual clock can step).
+bool simulated_here(const BackendSettings& b) {
+  if (const auto* l = std::get_if<LoopbackOptions>(&b)) return l->bus == "inprocess";
+  if (const auto* n = std::get_if<nao::NaoSettings>(&b)) {
+    return n->interface == nao::Interface::dcm && n->link == nao::DcmLinkKind::fake;
+  }
+  return std::holds_alternative<MockOptions>(b);
+}
+
+std::optional<Setup> read(std::unique_ptr<config::SetupReader> reader) {
+  if (!reader) return std::nullopt;
+  config::SetupReader& setup = *reader;
+  Setup out;
+  std::size_t type = 0;  // a bad or missing type is reported; the block is read as loopback's
+  if (config::MapReader* b = setup.backend()) {
+    if (const config::Node* v = b->required("type")) {
+      std::vector<config::Choice<std::size_t>> names;
+      for (std::size_t i = 0; i < std::size(kTypes); ++i) names.push_back({kTypes[i].name, i});
+      if (auto t = setup.reader().choice<std::size_t>(*v, b->path("type"), names)) type = *t;
+    }
+  }
+  out.backend = kTypes[type].read(setup);
+  auto robot = setup.finish();
+  if (!robot) return std::nullopt;
+  out.robot = std::move(*robot);
+  if (out.robot.loop.clock == config::ClockMode::virtual_clock && !simulated_here(out.backend)) {
+    setup.diag().error(out.robot.loop.clock_mark,
+                       "loop.clock: 'virtual' needs a simulation in this process: the loopback "
+                       "backend on the in-process bus, the mock backend, or nao/dcm with the DCM "
+                       "fake");
+    return std::nullopt;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::optional<Setup> load_setup(const std::string& path, config::Diagnostics& diag) {
+  return read(config::SetupReader::load(path, diag));
+}
+
+std::optional<Setup> parse_setup(std::string_view yaml_text, config::Diagnostics& diag) {
+  return read(config::SetupReader::parse(yaml_text, diag));
+}
+
+std::string_view backend_type(const BackendSettings& b) noexcept {
+  return kTypes[b.index()].name;
+}
+
+std::string summary(const Setup& s) {
+  std::string backend(backend_type(s.backend));
+  if (const auto* l = std::get_if<LoopbackOptions>(&s.backend)) {
+    backend += " (" + l->bus + ")";
+  } else if (const auto* c = std::get_if<SocketCanSetup>(&s.backend)) {
+    backend += " (" + c->socketcan.interface + ")";
+  } else if (const auto* n = std::get_if<nao::NaoSettings>(&s.backend)) {
+    backend += " (" + std::string(nao::to_string(n->interface)) + ")";
+  } else if (const auto* m = std::get_if<MockOptions>(&s.backend)) {
+    backend += m->hardware_pacing ? " (hardware-paced)" : " (ideal)";
+  }
+  return config::summary(s.robot, backend);
+}
+
+const MitBackendOptions* mit_options(const Setup& s) noexcept {
+  if (const auto* l = std::get_if<LoopbackOptions>(&s.backend)) return &l->mit;
+  if (const auto* c = std::get_if<SocketCanSetup>(&s.backend)) return &c->socketcan.can.mit;
+  return nullptr;
+}
+
+const std::vector<sim::SimJoint>* sim_joints(const Setup& s) noexcept {
+  if (const auto* l = std::get_if<LoopbackOptions>(&s.backend)) return &l->sim_joints;
+  if (const auto* c = std::get_if<SocketCanSetup>(&s.backend)) return &c->sim_joints;
+  return nullptr;
+}
+
+std::vector<std::optional<double>> start_angles(const Setup& s) {
+  std::vector<std::optional<double>> out;
+  for (const config::JointConfig& j : s.robot.joints) out.push_back(j.hold_rad);
+  const MitBackendOptions* mit = mit_options(s);
+  const std::vector<sim::SimJoint>* sims = sim_joints(s);
+  if (mit == nullptr || sims == nullptr) return out;
+  for (const sim::SimJoint& sj : *sims) {
+    for (std::size_t i = 0; i < mit->joints.size() && i < out.size(); ++i) {
+      const MitJointSpec& m = mit->joints[i];
+      if (m.name != sj.name) continue;
+      // Back through the transmission: actuator = direction·gear·joint + offset.
+      out[i] = (sj.initial_position_rad - m.offset_rad) / (m.direction * m.gear_ratio);
+    }
+  }
+  return out;
+}
+
+Result<std::unique_ptr<Backend>> make_backend(const Setup& s, Clock& clock) {
+  using Made = Result<std::unique_ptr<Backend>>;
+  if (const auto* l = std::get_if<LoopbackOptions>(&s.backend)) {
+    return Made(std::make_unique<LoopbackBackend>(*l, clock));
+  }
+  if (const auto* c = std::get_if<SocketCanSetup>(&s.backend)) {
+    return Made(std::make_unique<SocketCanBackend>(c->socketcan.interface, c->socketcan.can.mit,
+                                                   c->socketcan.can.record_candump, clock));
+  }
+  if (const auto* m = std::get_if<MockOptions>(&s.backend)) {
+    return Made(std::make_unique<MockBackend>(*m, clock));
+  }
+  const auto& n = std::get<nao::NaoSettings>(s.backend);
+  if (n.interface == nao::Interface::lola) {
+    return Made(std::make_unique<nao::LolaBackend>(n.lola, clock));
+  }
+  if (n.link == nao::DcmLinkKind::naoqi) {
+    nao::DcmLink* link = nao::process_dcm_link();
+    if (link == nullptr) {
+      return fail(s.robot.source_file +
+                  ": backend.dcm.link naoqi: no NAOqi DCM in this process; the real DCM is "
+                  "reached only from inside NAOqi, by the sketchbot module built with the "
+                  "NAOqi SDK (docs/nao.md). Use link: fake to run against the DCM fake");
+    }
+    return Made(std::make_unique<nao::DcmBackend>(n.dcm, *link, clock));
+  }
+  nao::sim::DcmFakeOptions f;
+  f.plant.time_constant_s = n.fake.lag_s;
+  f.plant.delay_ticks = n.fake.delay_cycles;
+  return Made(std::make_unique<nao::DcmBackend>(
+      n.dcm, std::make_unique<nao::sim::DcmFake>(std::move(f), clock), clock));
+}
+
+}  // namespace sketchbot::hal

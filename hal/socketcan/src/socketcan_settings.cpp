@@ -1,0 +1,16 @@
+#include "sketchbot/hal/socketcan/socketcan_settings.hpp"
+
+namespace sketchbot::hal {
+
+SocketCanSettings read_socketcan_settings(config::SetupReader& setup) {
+  SocketCanSettings s;
+  if (config::MapReader* b = setup.backend()) {
+    if (const config::Node* v = b->string("interface", s.interface, config::Need::required)) {
+      check_ifname(setup.reader(), *v, b->path("interface"), s.interface);
+    }
+  }
+  s.can = read_mit_settings(setup, "socketcan");
+  return s;
+}
+
+}  // namespace sketchbot::hal
