@@ -19,7 +19,7 @@
 #include "sketchbot/motion/plan.hpp"
 #include "sketchbot/rt/log_writer.hpp"
 #include "sketchbot/rt/loop.hpp"
-#include "sketchbot/rt/realtime.hpp"
+#include "sketchbot/rt/thread_settings.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/process.hpp"
 

@@ -16,7 +16,7 @@
 #include <ctime>
 #include <vector>
 
-#include "sketchbot/core/realtime.hpp"
+#include "sketchbot/core/rt_annotations.hpp"
 
 namespace sketchbot::hal::can {
 namespace {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <ctime>
 
-#include "sketchbot/core/realtime.hpp"
+#include "sketchbot/core/rt_annotations.hpp"
 
 namespace sketchbot::hal::nao {
 

@@ -9,7 +9,7 @@
 #include <cstring>
 #include <ctime>
 
-#include "sketchbot/core/realtime.hpp"
+#include "sketchbot/core/rt_annotations.hpp"
 
 namespace sketchbot::hal::nao {
 

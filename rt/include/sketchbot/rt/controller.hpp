@@ -27,8 +27,8 @@
 #include <vector>
 
 #include "sketchbot/config/robot_config.hpp"
-#include "sketchbot/core/realtime.hpp"
 #include "sketchbot/core/result.hpp"
+#include "sketchbot/core/rt_annotations.hpp"
 #include "sketchbot/hal/backend.hpp"
 #include "sketchbot/motion/geometry.hpp"
 #include "sketchbot/motion/log_format.hpp"

@@ -17,7 +17,7 @@
 // never blocks.
 #pragma once
 
-#include "sketchbot/core/realtime.hpp"
+#include "sketchbot/core/rt_annotations.hpp"
 
 #include <atomic>
 #include <cstdint>

@@ -20,7 +20,7 @@
 #include "sketchbot/hal/clock.hpp"
 #include "sketchbot/rt/controller.hpp"
 #include "sketchbot/rt/loop.hpp"
-#include "sketchbot/rt/realtime.hpp"
+#include "sketchbot/rt/thread_settings.hpp"
 #include "sketchbot/rt/timing.hpp"
 
 namespace sketchbot::rt {

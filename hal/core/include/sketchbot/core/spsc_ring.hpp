@@ -11,7 +11,7 @@
 #include <cstdint>
 #include <memory>
 
-#include "sketchbot/core/realtime.hpp"
+#include "sketchbot/core/rt_annotations.hpp"
 
 namespace sketchbot::core {
 

@@ -11,7 +11,7 @@
 // else sleep (the loop's own timer).
 #pragma once
 
-#include "sketchbot/core/realtime.hpp"
+#include "sketchbot/core/rt_annotations.hpp"
 
 #include <atomic>
 #include <memory>

@@ -20,7 +20,7 @@
 // are kept on the clock the backend is given (the loop's).
 #pragma once
 
-#include "sketchbot/core/realtime.hpp"
+#include "sketchbot/core/rt_annotations.hpp"
 
 #include <array>
 #include <cstdint>

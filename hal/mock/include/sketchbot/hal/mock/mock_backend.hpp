@@ -16,7 +16,7 @@
 // real one. read()/write() are real-time safe.
 #pragma once
 
-#include "sketchbot/core/realtime.hpp"
+#include "sketchbot/core/rt_annotations.hpp"
 
 #include <array>
 #include <cstdint>

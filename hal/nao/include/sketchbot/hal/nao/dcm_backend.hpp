@@ -17,7 +17,7 @@
 // LoLA backend does. read()/write() and both hooks are real-time safe.
 #pragma once
 
-#include "sketchbot/core/realtime.hpp"
+#include "sketchbot/core/rt_annotations.hpp"
 
 #include <semaphore.h>
 

@@ -20,7 +20,7 @@
 // read()/write() are real-time safe: no allocation, no locks, no printing.
 #pragma once
 
-#include "sketchbot/core/realtime.hpp"
+#include "sketchbot/core/rt_annotations.hpp"
 
 #include <array>
 #include <cstdint>

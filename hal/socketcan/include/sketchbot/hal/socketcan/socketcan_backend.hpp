@@ -2,7 +2,7 @@
 // interface, optionally recorded to a candump log, carrying an MitCanBackend.
 #pragma once
 
-#include "sketchbot/core/realtime.hpp"
+#include "sketchbot/core/rt_annotations.hpp"
 
 #include <memory>
 #include <string>

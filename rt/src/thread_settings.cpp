@@ -1,4 +1,4 @@
-#include "sketchbot/rt/realtime.hpp"
+#include "sketchbot/rt/thread_settings.hpp"
 
 #include <pthread.h>
 #include <sched.h>
