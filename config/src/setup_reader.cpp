@@ -67,4 +67,15 @@ std::optional<RobotConfig> SetupReader::finish() {
   return cfg_;
 }
 
+void check_feedback_timeout_below(Diagnostics& diag, const RobotConfig& cfg, int backend_cycles,
+                                  std::string_view backend_key) {
+  const int feedback = cfg.safety.feedback_timeout_cycles;
+  if (feedback < backend_cycles) return;
+  diag.error(cfg.safety.feedback_timeout_mark,
+             "safety.feedback_timeout_cycles (" + std::to_string(feedback) + ") must be below " +
+                 std::string(backend_key) + " (" + std::to_string(backend_cycles) +
+                 "): otherwise the backend's fault always comes first and the supervisor's "
+                 "feedback timeout can never fire");
+}
+
 }  // namespace sketchbot::config

@@ -80,14 +80,7 @@ void check_ranges(config::Diagnostics& diag, const config::JointConfig& j, const
 // Every supervisor check must be reachable, and the reply slots must fit in a cycle.
 void check_supervision(config::Diagnostics& diag, const config::RobotConfig& cfg,
                        const MitBackendOptions& o, config::Mark reply_timeout_mark) {
-  const int feedback = cfg.safety.feedback_timeout_cycles;
-  if (feedback >= o.silent_cycles) {
-    diag.error(cfg.safety.feedback_timeout_mark,
-               "safety.feedback_timeout_cycles (" + std::to_string(feedback) +
-                   ") must be below backend.silent_cycles (" + std::to_string(o.silent_cycles) +
-                   "): otherwise the backend's fault always comes first and the supervisor's "
-                   "feedback timeout can never fire");
-  }
+  config::check_feedback_timeout_below(diag, cfg, o.silent_cycles, "backend.silent_cycles");
   // Joints sharing a reply id are polled in successive slots, each waiting up to
   // reply_timeout_s: together at most 80 % of the period, the rest for the cycle's work.
   std::size_t slots = 0;

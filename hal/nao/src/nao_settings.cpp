@@ -109,14 +109,8 @@ NaoSettings read_nao_settings(config::SetupReader& setup) {
       d->finish();
     }
   }
-  const int feedback = cfg.safety.feedback_timeout_cycles;
-  if (setup.diag().ok() && feedback >= missed) {
-    setup.diag().error(cfg.safety.feedback_timeout_mark,
-                       "safety.feedback_timeout_cycles (" + std::to_string(feedback) +
-                           ") must be below backend.missed_packets_fault (" +
-                           std::to_string(missed) +
-                           "): otherwise the backend's fault always comes first and the "
-                           "supervisor's feedback timeout can never fire");
+  if (setup.diag().ok()) {
+    config::check_feedback_timeout_below(setup.diag(), cfg, missed, "backend.missed_packets_fault");
   }
   s.lola.arm = arm;
   s.lola.missed_packets_fault = missed;

@@ -63,4 +63,10 @@ class SetupReader {
   bool finished_ = false;
 };
 
+/// The supervisor's feedback timeout must come before the backend's own fault (`backend_key`,
+/// e.g. "backend.silent_cycles", at `backend_cycles`), or it could never fire; reported at
+/// safety.feedback_timeout_cycles.
+void check_feedback_timeout_below(Diagnostics& diag, const RobotConfig& cfg, int backend_cycles,
+                                  std::string_view backend_key);
+
 }  // namespace sketchbot::config
