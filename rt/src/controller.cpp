@@ -16,60 +16,6 @@ using kinematics::IkStatus;
 using motion::table_ik;
 using Joints = std::array<double, hal::kMaxJoints>;
 
-const char* to_string(StopReason r) noexcept {
-  switch (r) {
-    case StopReason::none:
-      return "running";
-    case StopReason::done:
-      return "done";
-    case StopReason::signal:
-      return "stopped by a signal";
-    case StopReason::backend_fault:
-      return "backend fault";
-    case StopReason::feedback_timeout:
-      return "feedback timeout";
-    case StopReason::non_finite:
-      return "non-finite value";
-    case StopReason::joint_limit:
-      return "joint limit";
-    case StopReason::tracking_error:
-      return "tracking error";
-    case StopReason::overrun:
-      return "loop overruns";
-    case StopReason::ik_failure:
-      return "IK failure";
-    case StopReason::cycle_limit:
-      return "cycle limit reached";
-  }
-  return "?";
-}
-
-int exit_code(StopReason r) noexcept {
-  switch (r) {
-    case StopReason::none:
-    case StopReason::done:
-    case StopReason::cycle_limit:
-      return 0;
-    case StopReason::signal:
-      return 3;
-    case StopReason::backend_fault:
-      return 4;
-    case StopReason::feedback_timeout:
-      return 5;
-    case StopReason::non_finite:
-      return 6;
-    case StopReason::joint_limit:
-      return 7;
-    case StopReason::tracking_error:
-      return 8;
-    case StopReason::overrun:
-      return 9;
-    case StopReason::ik_failure:
-      return 10;
-  }
-  return 1;
-}
-
 Result<ControllerModel> ControllerModel::from(const config::RobotConfig& cfg) {
   if (cfg.joints.size() > hal::kMaxJoints) {
     return fail("the controller drives at most " + std::to_string(hal::kMaxJoints) +
@@ -98,10 +44,16 @@ Result<ControllerModel> ControllerModel::from(const config::RobotConfig& cfg) {
     m.joints.push_back(std::move(c));
   }
   m.approach_speed_fraction = cfg.motion.approach_speed_fraction;
-  m.tracking_error_rad = cfg.safety.tracking_error_rad;
-  m.limit_margin_rad = cfg.safety.limit_margin_rad;
-  m.feedback_timeout_cycles = cfg.safety.feedback_timeout_cycles;
-  m.max_feedback_age_ns = static_cast<std::int64_t>(
+  SupervisorLimits& sv = m.supervisor;
+  sv.joints = cfg.joints.size();
+  for (std::size_t i = 0; i < cfg.joints.size(); ++i) {
+    sv.min_rad[i] = cfg.joints[i].min_rad;
+    sv.max_rad[i] = cfg.joints[i].max_rad;
+  }
+  sv.tracking_error_rad = cfg.safety.tracking_error_rad;
+  sv.limit_margin_rad = cfg.safety.limit_margin_rad;
+  sv.feedback_timeout_cycles = cfg.safety.feedback_timeout_cycles;
+  sv.max_feedback_age_ns = static_cast<std::int64_t>(
       std::llround((cfg.safety.feedback_timeout_cycles + 1) * cfg.loop.period_s * 1e9));
   m.stop_lift_s = cfg.safety.stop_lift_s;
   m.stop_hold_s = cfg.safety.stop_hold_s;
@@ -110,7 +62,12 @@ Result<ControllerModel> ControllerModel::from(const config::RobotConfig& cfg) {
 
 Controller::Controller(const ControllerModel& model, const PathGeometry& g, const TimedPath& path,
                        hal::CommandInterface interface)
-    : m_(model), g_(g), path_(path), interface_(interface), n_(model.joints.size()) {
+    : m_(model),
+      g_(g),
+      path_(path),
+      interface_(interface),
+      n_(model.joints.size()),
+      supervisor_(model.supervisor) {
   for (std::size_t i = 0; i < n_; ++i) {
     pid_[i] = Pid(model.joints[i].pid);
     hold_[i] = model.joints[i].hold_rad;
@@ -186,8 +143,7 @@ Result<> Controller::start(const hal::JointState& s) {
   reason_ = StopReason::none;
   stopping_for_ = StopReason::none;
   fault_joint_ = -1;
-  degraded_run_ = 0;
-  stale_age_ns_ = -1;
+  supervisor_.reset();
   ref_ = q_home_;
   ref_rate_ = {};
   ref_table_ = table_of(q_home_);
@@ -233,10 +189,9 @@ bool Controller::finish(StopReason r, int joint, hal::JointCommand& cmd) noexcep
   return false;
 }
 
-bool Controller::step(double t, double dt, std::int64_t now_ns, const hal::JointState& s,
-                      hal::Status status, bool stop_requested, bool overrun_fault,
-                      hal::JointCommand& cmd, LogRecord& rec) noexcept SKETCHBOT_NONBLOCKING {
-  const bool more = cycle(t, dt, now_ns, s, status, stop_requested, overrun_fault, cmd, rec);
+bool Controller::step(const CycleInput& in, const hal::JointState& s, hal::JointCommand& cmd,
+                      LogRecord& rec) noexcept SKETCHBOT_NONBLOCKING {
+  const bool more = cycle(in, s, cmd, rec);
   if (!more) {  // cycle() returns false exactly when it finished
     // The finishing cycle's log row says so, with what was commanded: held at the reference
     // (position backends) or no effort (effort backends).
@@ -258,37 +213,19 @@ bool Controller::step(double t, double dt, std::int64_t now_ns, const hal::Joint
   return more;
 }
 
-bool Controller::cycle(double t, double dt, std::int64_t now_ns, const hal::JointState& s,
-                       hal::Status status, bool stop_requested, bool overrun_fault,
-                       hal::JointCommand& cmd, LogRecord& rec) noexcept {
+bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::JointCommand& cmd,
+                       LogRecord& rec) noexcept {
+  const double t = in.t_s, dt = in.dt_s;
   rec.t_s = t;
-  rec.status = status == hal::Status::ok         ? motion::LinkStatus::ok
-               : status == hal::Status::degraded ? motion::LinkStatus::degraded
-                                                 : motion::LinkStatus::fault;
+  rec.status = in.status == hal::Status::ok         ? motion::LinkStatus::ok
+               : in.status == hal::Status::degraded ? motion::LinkStatus::degraded
+                                                    : motion::LinkStatus::fault;
   for (std::size_t i = 0; i < n_; ++i) rec.q[i] = s.position_rad[i];
   if (phase_ == Phase::finished) return finish(reason_, fault_joint_, cmd);
 
-  // The supervisor: faults it cannot act through first.
-  if (status == hal::Status::fault) return finish(StopReason::backend_fault, -1, cmd);
-  degraded_run_ = status == hal::Status::degraded ? degraded_run_ + 1 : 0;
-  // The joint to name: the first one the backend marks stale.
-  const int stale = s.stale_joints == 0 ? -1 : std::countr_zero(s.stale_joints);
-  if (degraded_run_ >= m_.feedback_timeout_cycles) {
-    return finish(StopReason::feedback_timeout, stale, cmd);
-  }
-  // The oldest part of the measurement, aged on the loop's clock: a backend that goes on
-  // saying ok with old data is a feedback timeout too.
-  if (now_ns > 0 && s.stamp_ns != 0) {
-    const std::int64_t age = now_ns - static_cast<std::int64_t>(s.stamp_ns);
-    if (age > m_.max_feedback_age_ns) {
-      stale_age_ns_ = age;
-      return finish(StopReason::feedback_timeout, stale, cmd);
-    }
-  }
-  for (std::size_t i = 0; i < n_; ++i) {
-    if (!std::isfinite(s.position_rad[i]) || !std::isfinite(s.velocity_rad_s[i])) {
-      return finish(StopReason::non_finite, static_cast<int>(i), cmd);
-    }
+  // The supervisor: faults the controller cannot act through first.
+  if (const Finding f = supervisor_.check_feedback(s, in.status, in.now_ns); f.failed()) {
+    return finish(f.reason, f.joint, cmd);
   }
   // The first cycle starts the approach where the arm is now.
   if (!anchored_) {
@@ -301,22 +238,11 @@ bool Controller::cycle(double t, double dt, std::int64_t now_ns, const hal::Join
     t_return_end_ = t_draw_end_ + std::max(return_s, move_time(q_end_, q_home_));
   }
 
-  for (std::size_t i = 0; i < n_; ++i) {
-    const ControlledJoint& j = m_.joints[i];
-    const double m = m_.limit_margin_rad;
-    if (s.position_rad[i] < j.min_rad - m || s.position_rad[i] > j.max_rad + m) {
-      if (begin_stop(StopReason::joint_limit, static_cast<int>(i), t))
-        return finish(reason_, fault_joint_, cmd);
-      break;
-    }
-    if (std::abs(ref_[i] - s.position_rad[i]) > m_.tracking_error_rad) {
-      if (begin_stop(StopReason::tracking_error, static_cast<int>(i), t))
-        return finish(reason_, fault_joint_, cmd);
-      break;
-    }
+  if (const Finding f = supervisor_.check_motion(s, ref_); f.failed()) {
+    if (begin_stop(f.reason, f.joint, t)) return finish(reason_, fault_joint_, cmd);
   }
-  if (overrun_fault) begin_stop(StopReason::overrun, -1, t);
-  if (stop_requested) begin_stop(StopReason::signal, -1, t);
+  if (in.overrun_fault) begin_stop(StopReason::overrun, -1, t);
+  if (in.stop_requested) begin_stop(StopReason::signal, -1, t);
 
   // The reference.
   Joints q{}, qd{};
@@ -438,11 +364,11 @@ std::string Controller::describe() const {
   if (fault_joint_ >= 0 && static_cast<std::size_t>(fault_joint_) < n_) {
     s += " (" + m_.joints[static_cast<std::size_t>(fault_joint_)].name + ")";
   }
-  if (stale_age_ns_ >= 0) {
+  if (supervisor_.stale_age_ns() >= 0) {
     char b[96];
     std::snprintf(b, sizeof b, ": the measurement was %.1f ms old (at most %.1f ms)",
-                  static_cast<double>(stale_age_ns_) * 1e-6,
-                  static_cast<double>(m_.max_feedback_age_ns) * 1e-6);
+                  static_cast<double>(supervisor_.stale_age_ns()) * 1e-6,
+                  static_cast<double>(m_.supervisor.max_feedback_age_ns) * 1e-6);
     s += b;
   }
   if (stopping_for_ != StopReason::none) {

@@ -80,8 +80,7 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     } else {
       wake = hal::monotonic_ns();
     }
-    const hal::Tick tick{clock.now_ns(), o.period_ns};
-    const hal::Status read_status = backend.read(state, tick);
+    const hal::Status read_status = backend.read(state);
     // The state's age: on the loop's timer, against this cycle's deadline (a loop that woke
     // late is the overrun policy's business, not stale feedback: a 30 ms scheduling stall on a
     // shared machine must not read as a dead joint); otherwise against the time read()
@@ -110,9 +109,9 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     const bool stop_requested = stop.load(std::memory_order_relaxed) || limit;
     // A write that failed last cycle stops the controller now, whatever read() says.
     const hal::Status status = hal::worst(read_status, write_status);
-    const bool more =
-        controller.step(t, dt, measured_at, state, status, stop_requested, overrun_fault, cmd, rec);
-    write_status = backend.write(cmd, tick);
+    const bool more = controller.step({t, dt, measured_at, status, stop_requested, overrun_fault},
+                                      state, cmd, rec);
+    write_status = backend.write(cmd);
     if (write_status == hal::Status::fault) ++r.write_faults;
     const std::int64_t done = hal::monotonic_ns();
     timing.compute.add(done - wake);

@@ -79,7 +79,7 @@ SessionResult run_session(const SessionParts& p, const SessionSteps& steps) {
   hal::JointState state;
   hal::Status first = hal::Status::degraded;
   for (int i = 0; i < kFirstReadTries && first == hal::Status::degraded; ++i) {
-    first = p.backend.read(state, hal::Tick{p.clock.now_ns(), p.loop.period_ns});
+    first = p.backend.read(state);
   }
   const std::int64_t first_tick_ns = p.clock.now_ns();
   if (first == hal::Status::fault) {

@@ -52,8 +52,8 @@ void BM_LoopbackCycle3Joints(benchmark::State& st) {
       cmd.kp[i] = 40;
       cmd.kd[i] = 1;
     }
-    benchmark::DoNotOptimize(be->read(state, {}));
-    benchmark::DoNotOptimize(be->write(cmd, {}));
+    benchmark::DoNotOptimize(be->read(state));
+    benchmark::DoNotOptimize(be->write(cmd));
     clock.advance_ns(10'000'000);
     ++k;
   }

@@ -47,23 +47,24 @@ void BM_LoopCycleLoopback(benchmark::State& st) {
   auto be = *hal::make_backend(s.whole, clock);
   if (!be->configure().ok() || !be->activate().ok()) std::abort();
   hal::JointState state;
-  (void)be->read(state, {});
+  (void)be->read(state);
   rt::Controller ctl(s.model, s.g, s.path, be->command_interface());
   if (!ctl.start(state).ok()) std::abort();
   hal::JointCommand cmd;
   motion::LogRecord rec;
   long k = 0;
   for (auto _ : st) {
-    const hal::Status status = be->read(state, {});
-    if (!ctl.step(0.01 * static_cast<double>(k), 0.01, 0, state, status, false, false, cmd, rec)) {
+    const hal::Status status = be->read(state);
+    if (!ctl.step({0.01 * static_cast<double>(k), 0.01, 0, status, false, false}, state, cmd,
+                  rec)) {
       st.SkipWithError("the drawing ended inside the benchmark");
       break;
     }
-    (void)be->write(cmd, {});
+    (void)be->write(cmd);
     clock.advance_ns(10'000'000);
     if (++k > 4000) {  // stay inside the drawing: restart it
       st.PauseTiming();
-      (void)be->read(state, {});
+      (void)be->read(state);
       (void)ctl.start(state);
       k = 0;
       st.ResumeTiming();
@@ -85,7 +86,7 @@ void BM_ControllerStep(benchmark::State& st) {
   motion::LogRecord rec;
   long k = 0;
   for (auto _ : st) {
-    ctl.step(0.01 * static_cast<double>(k), 0.01, 0, state, hal::Status::ok, false, false, cmd,
+    ctl.step({0.01 * static_cast<double>(k), 0.01, 0, hal::Status::ok, false, false}, state, cmd,
              rec);
     state.position_rad = rec.q_ref;  // an ideal arm: no tracking error
     if (++k > 4000) {

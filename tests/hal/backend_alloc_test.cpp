@@ -35,13 +35,13 @@ TEST(BackendAllocations, LoopbackCyclesAllocateNothingOverTenThousandCycles) {
   {
     AllocationCounter counter;
     for (int k = 0; k < 10000; ++k) {
-      ok += backend->read(state, {}) == Status::ok ? 1 : 0;
+      ok += backend->read(state) == Status::ok ? 1 : 0;
       for (std::size_t i = 0; i < backend->joint_count(); ++i) {
         cmd.position_rad[i] = 0.3 * std::sin(k * 1e-3 + static_cast<double>(i));
         cmd.kp[i] = 3.0;
         cmd.kd[i] = 0.1;
       }
-      ok += backend->write(cmd, {}) == Status::ok ? 1 : 0;
+      ok += backend->write(cmd) == Status::ok ? 1 : 0;
       clock.advance_ns(10'000'000);
     }
     LONGS_EQUAL(0, counter.count());

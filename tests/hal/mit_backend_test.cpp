@@ -75,8 +75,8 @@ TEST_GROUP(MitBackend) {
   }
   // One loop cycle: read, write, then time moves on.
   Status cycle() {
-    const Status r = be->read(state, {});
-    const Status w = be->write(cmd, {});
+    const Status r = be->read(state);
+    const Status w = be->write(cmd);
     clock.advance_ns(kPeriod_ns);
     return r == Status::fault || w == Status::fault ? Status::fault : r;
   }
@@ -92,7 +92,7 @@ TEST_GROUP(MitBackend) {
 TEST(MitBackend, ActivatesReadsTheInitialStateAndTracksAPositionCommand) {
   start(three_joints());
   activate();
-  CHECK(be->read(state, {}) == Status::ok);
+  CHECK(be->read(state) == Status::ok);
   for (int i = 0; i < 3; ++i) DOUBLES_EQUAL(0.1 * (i + 1), state.position_rad[i], 4e-4);
   hold_at(0.5);
   for (int k = 0; k < 300; ++k) CHECK(cycle() == Status::ok);
@@ -118,7 +118,7 @@ TEST(MitBackend, MapsJointToActuatorByDirectionGearAndOffset) {
   o.mit.joints[0].offset_rad = 0.5;
   start(o);
   activate();
-  (void)be->read(state, {});
+  (void)be->read(state);
   // The actuator stands at 0.1 rad: joint = (0.1 - 0.5) / (-2) = 0.2.
   DOUBLES_EQUAL(0.2, state.position_rad[0], 4e-4);
   hold_at(0.3, 8.0, 0.4);
@@ -154,7 +154,7 @@ TEST(MitBackend, SlotOrderOnTheWireKeepsOneReplyPendingPerId) {
   CHECK(mit.activate().ok());
   spy.frames.clear();
   JointCommand zero;
-  CHECK(mit.write(zero, {}) == Status::ok);
+  CHECK(mit.write(zero) == Status::ok);
   // Wire order: slot 1 = j0 (reply 0) and j2 (reply 0x20), then slot 2 = j1 (reply 0).
   std::vector<std::string> seen;
   for (const can::Frame& f : spy.frames) seen.push_back(can::to_text(f).substr(0, 3));
@@ -167,7 +167,7 @@ TEST(MitBackend, ReportsBusLoadPerCycle) {
   start(three_joints());
   activate();
   (void)cycle();
-  (void)be->read(state, {});  // closes the cycle that the last write opened
+  (void)be->read(state);  // closes the cycle that the last write opened
   const can::BusLoadMeter& m = be->mit().bus_health().load;
   // 3 commands of 8 bytes + 3 replies of 8 bytes, each 111..135 bits.
   CHECK(m.last_bits() >= 6 * 111 && m.last_bits() <= 6 * 135);
@@ -183,7 +183,7 @@ TEST(MitBackend, ASilentJointDegradesThenFaultsAndIsNamed) {
   CHECK(cycle() == Status::ok);        // read shows the reply to the last good command
   CHECK(cycle() == Status::degraded);  // 1 missed
   CHECK(cycle() == Status::fault);     // read: 2 missed; this write misses the 3rd
-  CHECK(be->read(state, {}) == Status::fault);
+  CHECK(be->read(state) == Status::fault);
   CHECK(be->mit().fault() == MitFault::silent_joint);
   LONGS_EQUAL(2, be->mit().fault_joint());
   STRCMP_EQUAL("j2 (CAN id 0x003): no reply for 3 cycles in a row",
@@ -215,7 +215,7 @@ TEST(MitBackend, GarbageRepliesAreCountedDroppedAndEndInAFault) {
   activate();
   be->simulator().inject(Fault{FaultKind::garbage, 0, {0, 0}, 0});
   for (int k = 0; k < 4; ++k) (void)cycle();
-  CHECK(be->read(state, {}) == Status::fault);
+  CHECK(be->read(state) == Status::fault);
   CHECK(be->mit().bus_health().parse_errors >= 3);
   CHECK(be->mit().fault() == MitFault::silent_joint);
   LONGS_EQUAL(0, be->mit().fault_joint());
@@ -226,7 +226,7 @@ TEST(MitBackend, WrongIdRepliesAreUnexpectedAndTheJointGoesSilent) {
   activate();
   be->simulator().inject(Fault{FaultKind::wrong_id, 1, {0, 0}, 0});
   for (int k = 0; k < 4; ++k) (void)cycle();
-  CHECK(be->read(state, {}) == Status::fault);
+  CHECK(be->read(state) == Status::fault);
   CHECK(be->mit().bus_health().unexpected >= 3);
   LONGS_EQUAL(1, be->mit().fault_joint());
 }
@@ -248,7 +248,7 @@ TEST(MitBackend, LateRepliesAreCountedAsLateNotUsed) {
   CHECK(cycle() == Status::ok);        // its first late reply: missed once
   CHECK(cycle() == Status::degraded);  // the late reply came in the next cycle: dropped
   CHECK(cycle() == Status::fault);     // three in a row
-  CHECK(be->read(state, {}) == Status::fault);
+  CHECK(be->read(state) == Status::fault);
   CHECK(be->mit().joint_health(1).late >= 2);
   CHECK(be->mit().fault() == MitFault::silent_joint);
 }
@@ -280,9 +280,9 @@ TEST(MitBackend, BusOffIsAFaultAndTheRestartIsCounted) {
   for (int k = 0; k < 5; ++k) (void)cycle();
   CHECK(be->mit().bus_health().restarts == 1);
   CHECK(!be->mit().bus_health().bus_off);
-  CHECK(be->read(state, {}) == Status::fault);  // faults latch until activate()
+  CHECK(be->read(state) == Status::fault);  // faults latch until activate()
   CHECK(be->activate().ok());
-  CHECK(be->read(state, {}) == Status::ok);
+  CHECK(be->read(state) == Status::ok);
 }
 
 TEST(MitBackend, NonFiniteCommandsAreNotSentAndFault) {
@@ -290,7 +290,7 @@ TEST(MitBackend, NonFiniteCommandsAreNotSentAndFault) {
   activate();
   const std::uint64_t commands = be->simulator().counters().commands;
   cmd.effort_nm[1] = std::nan("");
-  CHECK(be->write(cmd, {}) == Status::fault);
+  CHECK(be->write(cmd) == Status::fault);
   LONGS_EQUAL(commands, be->simulator().counters().commands);
   CHECK(be->mit().fault() == MitFault::non_finite_command);
   LONGS_EQUAL(1, be->mit().fault_joint());
@@ -328,19 +328,19 @@ TEST(MitBackend, TheShippedLoopbackConfigBuildsAndRuns) {
   CHECK(backend->pacing() == Pacing::lockstep);
   CHECK(backend->configure().ok());
   CHECK(backend->activate().ok());
-  CHECK(backend->read(state, {}) == Status::ok);
+  CHECK(backend->read(state) == Status::ok);
   DOUBLES_EQUAL(1.0, state.position_rad[0], 2e-3);  // sim.initial_rad
   DOUBLES_EQUAL(0.8, state.position_rad[3], 2e-3);
   DOUBLES_EQUAL(0.0, state.position_rad[4], 2e-3);  // RWristYaw starts at its hold_rad
-  CHECK(backend->write(cmd, {}) == Status::ok);
+  CHECK(backend->write(cmd) == Status::ok);
   // Bus load: 5 commands + 5 replies of 8 bytes a cycle, 111..135 bits each, at 1 Mbit/s and
   // 100 Hz (10,000 bits a cycle).
   for (int k = 0; k < 100; ++k) {
-    (void)backend->read(state, {});
-    (void)backend->write(cmd, {});
+    (void)backend->read(state);
+    (void)backend->write(cmd);
     clock.advance_ns(kPeriod_ns);
   }
-  (void)backend->read(state, {});
+  (void)backend->read(state);
   const can::BusLoadMeter& load = static_cast<LoopbackBackend&>(*backend).mit().bus_health().load;
   CHECK(load.mean_percent() >= 11.1 && load.max_percent() <= 13.5);
   // The same figures through the interface, as sketchd reports them.
@@ -389,8 +389,8 @@ TEST(MitBackend, TheLifecycleOutOfOrderIsRefusedNotACrash) {
   LoopbackOptions o = three_joints();
   be = std::make_unique<LoopbackBackend>(o, clock);
   CHECK(!be->activate().ok());
-  CHECK(be->read(state, {}) == Status::fault);
-  CHECK(be->write(cmd, {}) == Status::fault);
+  CHECK(be->read(state) == Status::fault);
+  CHECK(be->write(cmd) == Status::fault);
   CHECK(be->deactivate().ok());
   be->close();
   // A socketcan backend that could not open its interface behaves the same.
@@ -400,6 +400,6 @@ TEST(MitBackend, TheLifecycleOutOfOrderIsRefusedNotACrash) {
   auto sc = *make_backend(*cfg, clock);
   CHECK(!sc->configure().ok());
   CHECK(!sc->activate().ok());
-  CHECK(sc->read(state, {}) == Status::fault);
-  CHECK(sc->write(cmd, {}) == Status::fault);
+  CHECK(sc->read(state) == Status::fault);
+  CHECK(sc->write(cmd) == Status::fault);
 }

@@ -43,11 +43,11 @@ TEST(MockBackend, IsWhereItWasLastCommanded) {
   MockBackend m(two_joints(), clock);
   CHECK(m.pacing() == Pacing::lockstep);
   CHECK(m.configure().ok() && m.activate().ok());
-  CHECK(m.read(s, {}) == Status::ok);
+  CHECK(m.read(s) == Status::ok);
   DOUBLES_EQUAL(0.25, s.position_rad[0], 0);
   DOUBLES_EQUAL(-0.5, s.position_rad[1], 0);
-  CHECK(m.write(at(1.0, 2.0), {}) == Status::ok);
-  CHECK(m.read(s, {}) == Status::ok);
+  CHECK(m.write(at(1.0, 2.0)) == Status::ok);
+  CHECK(m.read(s) == Status::ok);
   DOUBLES_EQUAL(1.0, s.position_rad[0], 0);
   DOUBLES_EQUAL(2.0, s.position_rad[1], 0);
   DOUBLES_EQUAL(0.2, s.velocity_rad_s[1], 0);
@@ -81,12 +81,12 @@ TEST(MockBackend, HardwarePacedReadsWaitForTheNextTickOnAVirtualClock) {
   CHECK(m.configure().ok() && m.activate().ok());
   const std::int64_t t0 = clock.now_ns();
   for (int k = 1; k <= 5; ++k) {
-    CHECK(m.read(s, {}) == Status::ok);
+    CHECK(m.read(s) == Status::ok);
     LONGS_EQUAL(t0 + k * 12'000'000, clock.now_ns());
   }
   // Late by 30 ms: the ticks that passed are gone, the next one on the grid comes.
   clock.advance_ns(30'000'000);
-  CHECK(m.read(s, {}) == Status::ok);
+  CHECK(m.read(s) == Status::ok);
   LONGS_EQUAL(t0 + 8 * 12'000'000, clock.now_ns());  // 72 and 84 ms passed, 96 comes
 }
 
@@ -98,7 +98,7 @@ TEST(MockBackend, HardwarePacedReadsWaitOnTheRealClock) {
   MockBackend m(o, real);
   CHECK(m.configure().ok() && m.activate().ok());
   const std::int64_t t0 = real.now_ns();
-  for (int k = 0; k < 4; ++k) CHECK(m.read(s, {}) == Status::ok);
+  for (int k = 0; k < 4; ++k) CHECK(m.read(s) == Status::ok);
   CHECK(real.now_ns() - t0 >= 20'000'000);
 }
 
@@ -113,7 +113,7 @@ TEST(MockBackend, JitterIsBoundedAndRepeatable) {
     MockBackend m(o, c);
     CHECK(m.configure().ok() && m.activate().ok());
     for (int k = 1; k <= 200; ++k) {
-      CHECK(m.read(s, {}) == Status::ok);
+      CHECK(m.read(s) == Status::ok);
       const std::int64_t off = c.now_ns() - k * 10'000'000;
       CHECK(off >= -1'000'000 && off <= 1'000'000);
       out->push_back(c.now_ns());
@@ -132,8 +132,8 @@ TEST(MockBackend, DroppedRepliesKeepTheStateAndDegrade) {
   CHECK(m.configure().ok() && m.activate().ok());
   Status seen[12];
   for (int k = 0; k < 12; ++k) {
-    seen[k] = m.read(s, {});
-    CHECK(m.write(at(k, -k), {}) == Status::ok);
+    seen[k] = m.read(s);
+    CHECK(m.write(at(k, -k)) == Status::ok);
   }
   for (int k = 0; k < 12; ++k) {
     const bool dropped = k == 2 || k == 3 || k == 9;
@@ -147,18 +147,18 @@ TEST(MockBackend, ScheduledFaultsLatchAndAreReported) {
   o.read_fault_at_cycle = 3;
   MockBackend m(o, clock);
   CHECK(m.configure().ok() && m.activate().ok());
-  for (int k = 0; k < 3; ++k) CHECK(m.read(s, {}) == Status::ok);
-  CHECK(m.read(s, {}) == Status::fault);
-  CHECK(m.read(s, {}) == Status::fault);
+  for (int k = 0; k < 3; ++k) CHECK(m.read(s) == Status::ok);
+  CHECK(m.read(s) == Status::fault);
+  CHECK(m.read(s) == Status::fault);
   STRCMP_EQUAL("mock: read fault injected (read_fault_at_cycle)", m.report().fault.c_str());
 
   MockOptions w = two_joints();
   w.write_fault_at_cycle = 1;
   MockBackend mw(w, clock);
   CHECK(mw.configure().ok() && mw.activate().ok());
-  CHECK(mw.write(at(1, 1), {}) == Status::ok);
-  CHECK(mw.write(at(2, 2), {}) == Status::fault);
-  CHECK(mw.read(s, {}) == Status::ok);
+  CHECK(mw.write(at(1, 1)) == Status::ok);
+  CHECK(mw.write(at(2, 2)) == Status::fault);
+  CHECK(mw.read(s) == Status::ok);
   DOUBLES_EQUAL(1.0, s.position_rad[0], 0);  // the failed command never arrived
 }
 
@@ -171,7 +171,7 @@ TEST(MockBackend, WriteDelayMovesTheClock) {
   CHECK(m.configure().ok() && m.activate().ok());
   std::int64_t before = clock.now_ns();
   for (int k = 0; k < 4; ++k) {
-    CHECK(m.write(at(0, 0), {}) == Status::ok);
+    CHECK(m.write(at(0, 0)) == Status::ok);
     const std::int64_t took = clock.now_ns() - before;
     LONGS_EQUAL(k == 1 || k == 2 ? 3'000'000 : 0, took);
     before = clock.now_ns();
@@ -182,8 +182,8 @@ TEST(MockBackend, TheLifecycleCanFailOnRequestAndOutOfOrder) {
   MockOptions o = two_joints();
   MockBackend unconfigured(o, clock);
   CHECK(!unconfigured.activate());
-  CHECK(unconfigured.read(s, {}) == Status::fault);
-  CHECK(unconfigured.write(at(0, 0), {}) == Status::fault);
+  CHECK(unconfigured.read(s) == Status::fault);
+  CHECK(unconfigured.write(at(0, 0)) == Status::fault);
   o.fail_activate = true;
   MockBackend a(o, clock);
   CHECK(a.configure().ok());

@@ -140,7 +140,7 @@ Status drive(Backend& be, double target, int cycles, int period_ms, JointState& 
   std::array<double, kMaxJoints> start{};
   Status worst = Status::ok;
   for (int k = 0; k < cycles; ++k) {
-    Status s = be.read(state, {});
+    Status s = be.read(state);
     if (k == 0) start = state.position_rad;
     if (s == Status::degraded && degraded != nullptr) ++*degraded;
     const double f = std::min(1.0, 2.0 * k / cycles);
@@ -149,7 +149,7 @@ Status drive(Backend& be, double target, int cycles, int period_ms, JointState& 
       cmd.kp[i] = 60.0;  // stiff enough that the elbow's gravity load sags it < 10 mrad
       cmd.kd[i] = 1.5;
     }
-    if (s != Status::fault) s = be.write(cmd, {});
+    if (s != Status::fault) s = be.write(cmd);
     if (s == Status::fault) return s;
     if (s == Status::degraded) worst = s;
     sleep_ms(period_ms);
@@ -333,7 +333,7 @@ TEST(HilBackend, TheLoopbackBackendRunsItsSimulatorOnVcanToo) {
   MonotonicClock clock;
   auto be = started(cfg, clock);
   JointState state;
-  CHECK(be->read(state, {}) != Status::fault);
+  CHECK(be->read(state) != Status::fault);
   DOUBLES_EQUAL(1.0, state.position_rad[0], 2e-3);
   CHECK(drive(*be, 0.3, 200, 3, state) != Status::fault);
   DOUBLES_EQUAL(0.3, state.position_rad[3], 0.02);

@@ -41,7 +41,7 @@ struct Rig {
     backend = *hal::make_backend(setup, clock);
     if (!backend->configure().ok() || !backend->activate().ok()) FAIL("backend start-up");
     hal::JointState s;
-    (void)backend->read(s, {});
+    (void)backend->read(s);
     ctl = std::make_unique<Controller>(*model, *g, *path, backend->command_interface());
     const Result<> r = ctl->start(s);
     if (!r.ok()) FAIL(r.error().c_str());
@@ -144,12 +144,11 @@ int drive(Rig& rig, int cycles, Tamper tamper) {
   hal::JointCommand cmd;
   LogRecord rec;
   for (int k = 0; k < cycles; ++k) {
-    const hal::Tick tick{rig.clock.now_ns(), 10'000'000};
-    const hal::Status st = rig.backend->read(s, tick);
+    const hal::Status st = rig.backend->read(s);
     bool stop = false;
     tamper(k, s, stop);
-    const bool more = rig.ctl->step(k * 0.01, 0.01, 0, s, st, stop, false, cmd, rec);
-    (void)rig.backend->write(cmd, tick);
+    const bool more = rig.ctl->step({k * 0.01, 0.01, 0, st, stop, false}, s, cmd, rec);
+    (void)rig.backend->write(cmd);
     rig.records.push_back(rec);
     rig.clock.sleep_until_ns(rig.clock.now_ns() + 10'000'000);
     if (!more) return k;
@@ -255,14 +254,14 @@ TEST(Controller, NonFiniteMeasurementsJointLimitsAndOverrunsAreEachCaught) {
   hal::JointCommand cmd;
   LogRecord rec;
   hal::Backend& be = *rig.backend;
-  (void)be.read(s, {});
+  (void)be.read(s);
   // A NaN measurement: finish at once, limp command.
   {
     Controller c(*rig.model, *rig.g, *rig.path, hal::CommandInterface::effort);
     CHECK(c.start(s).ok());
     hal::JointState bad = s;
     bad.velocity_rad_s[2] = std::nan("");
-    CHECK(!c.step(0, 0.01, 0, bad, hal::Status::ok, false, false, cmd, rec));
+    CHECK(!c.step({0, 0.01, 0, hal::Status::ok, false, false}, bad, cmd, rec));
     CHECK(c.reason() == StopReason::non_finite);
     LONGS_EQUAL(6, exit_code(c.reason()));
     DOUBLES_EQUAL(0, cmd.effort_nm[0] + cmd.kp[0] + cmd.kd[0], 0);
@@ -273,19 +272,19 @@ TEST(Controller, NonFiniteMeasurementsJointLimitsAndOverrunsAreEachCaught) {
     CHECK(c.start(s).ok());
     hal::JointState bad = s;
     bad.position_rad[3] = rig.cfg.joints[3].max_rad + 0.05;
-    CHECK(c.step(0, 0.01, 0, bad, hal::Status::ok, false, false, cmd, rec));
+    CHECK(c.step({0, 0.01, 0, hal::Status::ok, false, false}, bad, cmd, rec));
     CHECK(c.reason() == StopReason::joint_limit);
     LONGS_EQUAL(3, c.fault_joint());
     LONGS_EQUAL(7, exit_code(c.reason()));
     int k = 1;
-    while (c.step(0.01 * k, 0.01, 0, s, hal::Status::ok, false, false, cmd, rec) && k < 1000) ++k;
+    while (c.step({0.01 * k, 0.01, 0, hal::Status::ok, false, false}, s, cmd, rec) && k < 1000) ++k;
     CHECK(c.phase() == Phase::finished);
   }
   // The loop's overrun escalation.
   {
     Controller c(*rig.model, *rig.g, *rig.path, hal::CommandInterface::effort);
     CHECK(c.start(s).ok());
-    c.step(0, 0.01, 0, s, hal::Status::ok, false, true, cmd, rec);
+    c.step({0, 0.01, 0, hal::Status::ok, false, true}, s, cmd, rec);
     CHECK(c.reason() == StopReason::overrun);
     LONGS_EQUAL(9, exit_code(c.reason()));
   }
@@ -295,8 +294,8 @@ TEST(Controller, NonFiniteMeasurementsJointLimitsAndOverrunsAreEachCaught) {
     CHECK(c.start(s).ok());
     hal::JointState old = s;
     old.stamp_ns = 1'000'000'000;
-    CHECK(c.step(0, 0.01, 1'030'000'000, old, hal::Status::ok, false, false, cmd, rec));
-    CHECK(!c.step(0.01, 0.01, 1'050'000'000, old, hal::Status::ok, false, false, cmd, rec));
+    CHECK(c.step({0, 0.01, 1'030'000'000, hal::Status::ok, false, false}, old, cmd, rec));
+    CHECK(!c.step({0.01, 0.01, 1'050'000'000, hal::Status::ok, false, false}, old, cmd, rec));
     CHECK(c.reason() == StopReason::feedback_timeout);
     LONGS_EQUAL(5, exit_code(c.reason()));
     STRCMP_EQUAL("feedback timeout: the measurement was 50.0 ms old (at most 40.0 ms)",
@@ -308,16 +307,16 @@ TEST(Controller, NonFiniteMeasurementsJointLimitsAndOverrunsAreEachCaught) {
     CHECK(c.start(s).ok());
     hal::JointState stale = s;
     stale.stale_joints = 1u << 2;
-    CHECK(c.step(0, 0.01, 0, stale, hal::Status::degraded, false, false, cmd, rec));
-    CHECK(c.step(0.01, 0.01, 0, stale, hal::Status::degraded, false, false, cmd, rec));
-    CHECK(!c.step(0.02, 0.01, 0, stale, hal::Status::degraded, false, false, cmd, rec));
+    CHECK(c.step({0, 0.01, 0, hal::Status::degraded, false, false}, stale, cmd, rec));
+    CHECK(c.step({0.01, 0.01, 0, hal::Status::degraded, false, false}, stale, cmd, rec));
+    CHECK(!c.step({0.02, 0.01, 0, hal::Status::degraded, false, false}, stale, cmd, rec));
     STRCMP_EQUAL("feedback timeout (RElbowYaw)", c.describe().c_str());
   }
   // A backend fault: finish at once.
   {
     Controller c(*rig.model, *rig.g, *rig.path, hal::CommandInterface::effort);
     CHECK(c.start(s).ok());
-    CHECK(!c.step(0, 0.01, 0, s, hal::Status::fault, false, false, cmd, rec));
+    CHECK(!c.step({0, 0.01, 0, hal::Status::fault, false, false}, s, cmd, rec));
     CHECK(c.reason() == StopReason::backend_fault);
   }
   CHECK(rig.backend->deactivate().ok());
@@ -326,16 +325,16 @@ TEST(Controller, NonFiniteMeasurementsJointLimitsAndOverrunsAreEachCaught) {
 TEST(Controller, PositionBackendsGetTheCorrectionOnTopOfTheReference) {
   Rig rig;
   hal::JointState s;
-  (void)rig.backend->read(s, {});
+  (void)rig.backend->read(s);
   Controller c(*rig.model, *rig.g, *rig.path, hal::CommandInterface::position);
   CHECK(c.start(s).ok());
   hal::JointCommand cmd;
   LogRecord rec;
-  CHECK(c.step(0, 0.01, 0, s, hal::Status::ok, false, false, cmd, rec));  // anchors: no error
+  CHECK(c.step({0, 0.01, 0, hal::Status::ok, false, false}, s, cmd, rec));  // anchors: no error
   DOUBLES_EQUAL(s.position_rad[0], cmd.position_rad[0], 1e-12);
   hal::JointState off = s;
   off.position_rad[0] -= 0.01;  // 10 mrad behind
-  CHECK(c.step(0.01, 0.01, 0, off, hal::Status::ok, false, false, cmd, rec));
+  CHECK(c.step({0.01, 0.01, 0, hal::Status::ok, false, false}, off, cmd, rec));
   const config::PidGains& pid = rig.cfg.joints[0].pid;
   const double e = rec.q_ref[0] - off.position_rad[0];
   CHECK(e > 0.009);

@@ -319,7 +319,7 @@ TEST(FaultMatrix, AnIkFailureMidPathStopsUnderControl) {
   CHECK(backend->configure().ok());
   CHECK(backend->activate().ok());
   hal::JointState s;
-  (void)backend->read(s, {});
+  (void)backend->read(s);
   const rt::ControllerModel model = controller_model(cfg);
   rt::Controller ctl(model, g, path, backend->command_interface());
   CHECK(ctl.start(s).ok());

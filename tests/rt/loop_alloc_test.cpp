@@ -38,7 +38,7 @@ Counted run_counted_with(const config::RobotConfig& cfg, hal::Backend& backend, 
   const ControllerModel model = test::controller_model(cfg);
   CHECK(backend.configure().ok() && backend.activate().ok());
   hal::JointState s;
-  CHECK(backend.read(s, {}) != hal::Status::fault);
+  CHECK(backend.read(s) != hal::Status::fault);
   Controller ctl(model, g, path, backend.command_interface());
   CHECK(ctl.start(s).ok());
   core::SpscRing<LogRecord> ring(ring_slots);

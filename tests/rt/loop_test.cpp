@@ -45,7 +45,7 @@ struct MockRig {
     backend = std::make_unique<hal::MockBackend>(std::move(mo), clock);
     if (!backend->configure() || !backend->activate()) FAIL("mock start-up");
     hal::JointState s;
-    CHECK(backend->read(s, {}) == hal::Status::ok);
+    CHECK(backend->read(s) == hal::Status::ok);
     ctl = std::make_unique<Controller>(model, g, path, backend->command_interface());
     CHECK(ctl->start(s).ok());
   }

@@ -36,13 +36,11 @@ class Recording final : public hal::Backend {
     log_.push_back("activate");
     return mock_.activate();
   }
-  hal::Status read(hal::JointState& s, const hal::Tick& t) noexcept override {
+  hal::Status read(hal::JointState& s) noexcept override {
     ++reads_;
-    return mock_.read(s, t);
+    return mock_.read(s);
   }
-  hal::Status write(const hal::JointCommand& c, const hal::Tick& t) noexcept override {
-    return mock_.write(c, t);
-  }
+  hal::Status write(const hal::JointCommand& c) noexcept override { return mock_.write(c); }
   Result<> deactivate() override {
     log_.push_back("deactivate");
     return mock_.deactivate();

@@ -55,7 +55,7 @@ TEST(Soak, TenMinutesOnTheRealClock) {
   for (const std::string& w : rtr->warnings) UT_PRINT(w.c_str());
   CHECK(backend->activate().ok());
   hal::JointState s;
-  CHECK(backend->read(s, {clock.now_ns(), 10'000'000}) == hal::Status::ok);
+  CHECK(backend->read(s) == hal::Status::ok);
   const rt::ControllerModel model = test::controller_model(cfg);
   rt::Controller ctl(model, g, path, backend->command_interface());
   CHECK(ctl.start(s).ok());

@@ -233,8 +233,7 @@ void MitCanBackend::exchange(const std::vector<std::size_t>& slot,
   for (std::size_t i : slot) pending_[i] = false;  // what did not come is late from now on
 }
 
-Status MitCanBackend::write(const JointCommand& cmd,
-                            const Tick& /*tick*/) noexcept SKETCHBOT_NONBLOCKING {
+Status MitCanBackend::write(const JointCommand& cmd) noexcept SKETCHBOT_NONBLOCKING {
   if (!configured_) return Status::fault;
   for (std::size_t i = 0; i < n_; ++i) {
     const MitJointSpec& j = opt_.joints[i];
@@ -263,7 +262,7 @@ Status MitCanBackend::write(const JointCommand& cmd,
   return fault_ != MitFault::none ? Status::fault : Status::ok;
 }
 
-Status MitCanBackend::read(JointState& state, const Tick& /*tick*/) noexcept SKETCHBOT_NONBLOCKING {
+Status MitCanBackend::read(JointState& state) noexcept SKETCHBOT_NONBLOCKING {
   if (!configured_) return Status::fault;
   can::RxFrame rx;
   while (tx_.receive(rx, 0) == can::RxStatus::frame) handle(rx);

@@ -60,7 +60,7 @@ bool MockBackend::dropped_at(std::uint64_t cycle) const noexcept {
   return opt_.drop_every > 0 && cycle % opt_.drop_every == opt_.drop_every - 1;
 }
 
-Status MockBackend::read(JointState& state, const Tick& /*tick*/) noexcept SKETCHBOT_NONBLOCKING {
+Status MockBackend::read(JointState& state) noexcept SKETCHBOT_NONBLOCKING {
   if (!configured_) return Status::fault;
   const std::uint64_t cycle = reads_++;
   if (opt_.hardware_pacing) {
@@ -93,8 +93,7 @@ Status MockBackend::read(JointState& state, const Tick& /*tick*/) noexcept SKETC
   return Status::ok;
 }
 
-Status MockBackend::write(const JointCommand& command,
-                          const Tick& /*tick*/) noexcept SKETCHBOT_NONBLOCKING {
+Status MockBackend::write(const JointCommand& command) noexcept SKETCHBOT_NONBLOCKING {
   if (!configured_) return Status::fault;
   const std::uint64_t cycle = writes_++;
   if (opt_.write_delay_ns > 0 && opt_.delay_window.contains(static_cast<std::int64_t>(cycle))) {

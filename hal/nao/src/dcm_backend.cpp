@@ -227,7 +227,7 @@ Status DcmBackend::next_cycle() noexcept {
   return Status::ok;
 }
 
-Status DcmBackend::read(JointState& state, const Tick& /*tick*/) noexcept SKETCHBOT_NONBLOCKING {
+Status DcmBackend::read(JointState& state) noexcept SKETCHBOT_NONBLOCKING {
   if (!configured_ || !connected_ || !have_body_) return Status::fault;
   if (!wrote_since_read_) publish(last_);  // a tick without write(): the last command again
   wrote_since_read_ = false;
@@ -241,8 +241,7 @@ Status DcmBackend::read(JointState& state, const Tick& /*tick*/) noexcept SKETCH
   return s;
 }
 
-Status DcmBackend::write(const JointCommand& command,
-                         const Tick& /*tick*/) noexcept SKETCHBOT_NONBLOCKING {
+Status DcmBackend::write(const JointCommand& command) noexcept SKETCHBOT_NONBLOCKING {
   if (!configured_ || !connected_) return Status::fault;
   const bool finite = arm_.compose(command, 1.0, body_, out_);
   publish(out_);

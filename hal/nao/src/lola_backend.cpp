@@ -140,7 +140,7 @@ bool LolaBackend::reply(const BodyCommand& c, bool covering) noexcept {
   return true;
 }
 
-Status LolaBackend::read(JointState& state, const Tick& /*tick*/) noexcept SKETCHBOT_NONBLOCKING {
+Status LolaBackend::read(JointState& state) noexcept SKETCHBOT_NONBLOCKING {
   if (!configured_ || !have_body_) return Status::fault;
   if (reply_owed_) {
     ++covered_ticks_;  // a tick went by without write(): answer it with the last command
@@ -157,8 +157,7 @@ Status LolaBackend::read(JointState& state, const Tick& /*tick*/) noexcept SKETC
   return s;
 }
 
-Status LolaBackend::write(const JointCommand& command,
-                          const Tick& /*tick*/) noexcept SKETCHBOT_NONBLOCKING {
+Status LolaBackend::write(const JointCommand& command) noexcept SKETCHBOT_NONBLOCKING {
   if (!configured_) return Status::fault;
   if (!reply_owed_) return Status::ok;  // this tick's packet was missed: nothing to answer
   const bool finite = arm_.compose(command, 1.0, body_, out_);

@@ -217,7 +217,7 @@ DcmOptions dcm_options() {
 }
 
 Status tick(Backend& b, JointState& s, double elbow) {
-  const Status r = b.read(s, Tick{});
+  const Status r = b.read(s);
   if (r == Status::fault) return r;
   JointCommand c{};
   for (std::size_t j = 0; j < 5; ++j) {
@@ -225,7 +225,7 @@ Status tick(Backend& b, JointState& s, double elbow) {
     c.stiffness[j] = 0.8;
   }
   c.position_rad[3] = elbow;
-  return worst(r, b.write(c, Tick{}));
+  return worst(r, b.write(c));
 }
 
 const int kElbowIndex = joint_index("RElbowRoll");
@@ -330,7 +330,7 @@ TEST(DcmBackend, AMissedCycleGivesTheLastMeasurementNotTheCallersState) {
   o.freeze_from_cycle = 11;  // the first cycle and the 10-cycle ramp ran
   Rig<VirtualClock> rig(o);
   JointState fresh{};
-  LONGS_EQUAL(static_cast<int>(Status::degraded), static_cast<int>(rig.b.read(fresh, Tick{})));
+  LONGS_EQUAL(static_cast<int>(Status::degraded), static_cast<int>(rig.b.read(fresh)));
   DOUBLES_EQUAL(1.0, fresh.position_rad[0], 0.01);
   DOUBLES_EQUAL(0.8, fresh.position_rad[3], 0.01);
 }
@@ -344,7 +344,7 @@ TEST(DcmBackend, ALoopThatStopsWritingIsSentLimpByPreProcess) {
   // The loop stops: nobody calls read() or write(); the DCM keeps cycling.
   for (int i = 0; i < 5; ++i) fake.step();
   DOUBLES_EQUAL(0.0, fake.memory("RElbowRoll/Hardness/Actuator/Value"), 0);
-  LONGS_EQUAL(static_cast<int>(Status::fault), static_cast<int>(b.read(s, Tick{})));
+  LONGS_EQUAL(static_cast<int>(Status::fault), static_cast<int>(b.read(s)));
   CHECK(b.report().fault.find("preProcess sent the body limp") != std::string::npos);
   CHECK(b.deactivate().ok());
 }

@@ -62,7 +62,7 @@ Status run_ticks(LolaBackend& b, int n, double q_elbow, JointState& s) {
   MonotonicClock clock;
   Status worst_status = Status::ok;
   for (int i = 0; i < n; ++i) {
-    const Status r = b.read(s, Tick{clock.now_ns(), kLolaCycleNs});
+    const Status r = b.read(s);
     worst_status = worst(worst_status, r);
     if (r == Status::fault) break;
     JointCommand c{};
@@ -71,7 +71,7 @@ Status run_ticks(LolaBackend& b, int n, double q_elbow, JointState& s) {
       c.stiffness[j] = 0.8;
     }
     c.position_rad[3] = q_elbow;
-    worst_status = worst(worst_status, b.write(c, Tick{clock.now_ns(), kLolaCycleNs}));
+    worst_status = worst(worst_status, b.write(c));
   }
   return worst_status;
 }
@@ -174,12 +174,12 @@ TEST(LolaBackend, MissedPacketsDegradeThenFault) {
   int degraded = 0;
   Status st = Status::ok;
   for (int i = 0; i < 60 && st != Status::fault; ++i) {
-    st = r.b.read(r.s, Tick{r.clock.now_ns(), kLolaCycleNs});
+    st = r.b.read(r.s);
     if (st == Status::degraded) ++degraded;
     JointCommand c{};
     for (std::size_t j = 0; j < 5; ++j)
       c.position_rad[j] = r.s.position_rad[j], c.stiffness[j] = 0.8;
-    (void)r.b.write(c, Tick{r.clock.now_ns(), kLolaCycleNs});
+    (void)r.b.write(c);
   }
   LONGS_EQUAL(static_cast<int>(Status::fault), static_cast<int>(st));
   LONGS_EQUAL(2, degraded);  // missed_packets_fault = 3: two degraded, the third a fault
@@ -221,8 +221,7 @@ TEST(LolaBackend, TemperatureStatusTwoIsCountedThreeIsAFaultNamingTheJoint) {
 
 TEST(LolaBackend, ATickWithoutWriteIsStillAnswered) {
   Rig r("covered");
-  for (int i = 0; i < 10; ++i)
-    CHECK(r.b.read(r.s, Tick{r.clock.now_ns(), kLolaCycleNs}) == Status::ok);
+  for (int i = 0; i < 10; ++i) CHECK(r.b.read(r.s) == Status::ok);
   DOUBLES_EQUAL(10, r.counter("covered_ticks"), 0);  // each read() answered the packet before it
   CHECK(r.b.deactivate().ok());
   r.srv.finish();
@@ -267,7 +266,7 @@ TEST(LolaBackend, AMissedTickGivesTheLastMeasurementNotTheCallersState) {
     so.faults.drop.count = 2;
   });
   JointState fresh{};
-  const Status st = r.b.read(fresh, Tick{r.clock.now_ns(), kLolaCycleNs});
+  const Status st = r.b.read(fresh);
   LONGS_EQUAL(static_cast<int>(Status::degraded), static_cast<int>(st));
   DOUBLES_EQUAL(1.0, fresh.position_rad[0], 0.01);  // RShoulderPitch of the seated pose
   DOUBLES_EQUAL(0.8, fresh.position_rad[3], 0.01);  // RElbowRoll

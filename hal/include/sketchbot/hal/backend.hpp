@@ -50,17 +50,11 @@ enum class CommandInterface : std::uint8_t {
 enum class Pacing : std::uint8_t { sleep, lockstep, hardware };
 std::string_view to_string(Pacing p) noexcept;
 
-/// The cycle's time, as the loop sees it: now on the loop's clock and the nominal period.
-struct Tick {
-  std::int64_t now_ns = 0;
-  std::int64_t period_ns = 10'000'000;
-};
-
 struct JointState {
   std::array<double, kMaxJoints> position_rad{};
   std::array<double, kMaxJoints> velocity_rad_s{};
   std::array<double, kMaxJoints> effort_nm{};
-  /// When the *oldest* part of the state arrived, on the loop's clock (Tick::now_ns): the
+  /// When the *oldest* part of the state arrived, on the loop's clock (the Clock it was given): the
   /// stalest joint sets it, so the supervisor sees its age. 0 = not known.
   std::uint64_t stamp_ns = 0;
   /// Bit i set: joint i's value is not fresh this cycle (no reply, nothing measured yet).
@@ -98,9 +92,9 @@ class Backend {
   virtual Result<> configure() = 0;
   virtual Result<> activate() = 0;
   /// Real-time safe. With hardware pacing it blocks until the device's next tick.
-  virtual Status read(JointState& state, const Tick& tick) noexcept = 0;
+  virtual Status read(JointState& state) noexcept = 0;
   /// Real-time safe.
-  virtual Status write(const JointCommand& command, const Tick& tick) noexcept = 0;
+  virtual Status write(const JointCommand& command) noexcept = 0;
   virtual Result<> deactivate() = 0;
   virtual void close() noexcept = 0;
 

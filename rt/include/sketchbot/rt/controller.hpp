@@ -34,6 +34,7 @@
 #include "sketchbot/motion/log_format.hpp"
 #include "sketchbot/motion/timed_path.hpp"
 #include "sketchbot/rt/pid.hpp"
+#include "sketchbot/rt/supervisor.hpp"
 
 namespace sketchbot::rt {
 
@@ -42,23 +43,6 @@ using motion::PathGeometry;
 using motion::PathSample;
 using motion::Phase;
 using motion::TimedPath;
-
-enum class StopReason : std::uint8_t {
-  none,
-  done,              ///< the plan was drawn and the arm returned
-  signal,            ///< SIGINT/SIGTERM: controlled stop
-  backend_fault,     ///< the backend said fault
-  feedback_timeout,  ///< degraded feedback for too many cycles
-  non_finite,        ///< NaN/inf in a measurement or a command
-  joint_limit,       ///< a measured joint beyond its limit and margin
-  tracking_error,    ///< |reference − measured| above the bound
-  overrun,           ///< the loop's overrun escalation tripped
-  ik_failure,        ///< a reference the IK could not solve (preflight should prevent it)
-  cycle_limit,       ///< --cycles reached before the end
-};
-const char* to_string(StopReason r) noexcept;
-/// The process exit code for a stop: 0 done, 3 signal, 4.. faults (docs/sketchd.md).
-int exit_code(StopReason r) noexcept;
 
 /// What the controller needs of one joint.
 struct ControlledJoint {
@@ -75,20 +59,26 @@ struct ControlledJoint {
 /// drives, the supervisor's thresholds. Built once at start-up.
 struct ControllerModel {
   std::vector<ControlledJoint> joints;  ///< config order
-  std::array<int, 3> driven{};          ///< index of each driven joint (kDrivenJoints order)
+  std::array<int, 3> driven{};          ///< index of each driven joint (the model's layout)
   double approach_speed_fraction = 0.25;
-  double tracking_error_rad = 0.15;
-  double limit_margin_rad = 0.02;
-  int feedback_timeout_cycles = 3;
-  /// The oldest measurement may be this old before it is a feedback timeout:
-  /// (feedback_timeout_cycles + 1) loop periods.
-  std::int64_t max_feedback_age_ns = 40'000'000;
+  SupervisorLimits supervisor;  ///< the safety block and the joints' limits
   double stop_lift_s = 0.5;
   double stop_hold_s = 0.5;
 
-  /// From a set-up; fails when it has more joints than a backend can drive, or lacks a
-  /// driven joint.
+  /// From a set-up; fails when it has more joints than a backend can drive, or its joint list
+  /// does not fit the arm model.
   static Result<ControllerModel> from(const config::RobotConfig& cfg);
+};
+
+/// What the loop gives the controller each cycle, besides the measured state.
+struct CycleInput {
+  double t_s = 0;           ///< controller time: 0 at start, dt_s more after each cycle
+  double dt_s = 0.01;       ///< this cycle's length
+  std::int64_t now_ns = 0;  ///< the cycle's time on the loop's clock, against which the
+                            ///< state's stamp is aged (0: not checked)
+  hal::Status status = hal::Status::ok;  ///< what the backend's read() said
+  bool stop_requested = false;           ///< SIGINT/SIGTERM: the controlled stop
+  bool overrun_fault = false;            ///< the loop's overrun escalation tripped
 };
 
 class Controller {
@@ -105,10 +95,7 @@ class Controller {
   /// `rec`. Returns false once finished (the caller deactivates the backend). The first call
   /// starts the approach from the state it is given (bumpless: the arm may have moved since
   /// start(), e.g. sagged while its actuators were limp).
-  /// `now_ns` is the cycle's time on the loop's clock (Tick::now_ns), against which the
-  /// state's stamp is aged (0: not checked).
-  bool step(double t_s, double dt_s, std::int64_t now_ns, const hal::JointState& s,
-            hal::Status status, bool stop_requested, bool overrun_fault, hal::JointCommand& cmd,
+  bool step(const CycleInput& in, const hal::JointState& s, hal::JointCommand& cmd,
             LogRecord& rec) noexcept SKETCHBOT_NONBLOCKING;
 
   [[nodiscard]] Phase phase() const noexcept { return phase_; }
@@ -126,8 +113,7 @@ class Controller {
   bool begin_stop(StopReason r, int joint, double t) noexcept;
   bool finish(StopReason r, int joint, hal::JointCommand& cmd) noexcept;
   // step() without the finishing row's log fields.
-  bool cycle(double t_s, double dt_s, std::int64_t now_ns, const hal::JointState& s,
-             hal::Status status, bool stop_requested, bool overrun_fault, hal::JointCommand& cmd,
+  bool cycle(const CycleInput& in, const hal::JointState& s, hal::JointCommand& cmd,
              LogRecord& rec) noexcept;
   // Joint-space move q0 → q1 over T: cosine profile.
   void joint_move(const std::array<double, hal::kMaxJoints>& q0,
@@ -149,6 +135,7 @@ class Controller {
   std::array<int, 3> driven_{};  ///< config index of each driven joint
   std::array<double, hal::kMaxJoints> hold_{};
   std::array<Pid, hal::kMaxJoints> pid_{};
+  Supervisor supervisor_;
   Eigen::Matrix3d a_inv_ = Eigen::Matrix3d::Identity();  ///< robot → table
   Eigen::Vector3d t_ = Eigen::Vector3d::Zero();
 
@@ -161,8 +148,6 @@ class Controller {
   StopReason reason_ = StopReason::none;
   StopReason stopping_for_ = StopReason::none;  ///< the stop a new fault escalated, if any
   int fault_joint_ = -1;
-  int degraded_run_ = 0;
-  std::int64_t stale_age_ns_ = -1;  ///< the age that made a feedback timeout, or -1
   kinematics::DrivenJoints seed_ = kinematics::DrivenJoints::Zero();
   std::array<double, hal::kMaxJoints> ref_{}, ref_rate_{};
   Eigen::Vector3d ref_table_ = Eigen::Vector3d::Zero();

@@ -57,12 +57,11 @@ class LoopbackBackend final : public Backend {
 
   Result<> configure() override;
   Result<> activate() override;
-  Status read(JointState& state, const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override {
-    return mit_ ? mit_->read(state, tick) : Status::fault;
+  Status read(JointState& state) noexcept SKETCHBOT_NONBLOCKING override {
+    return mit_ ? mit_->read(state) : Status::fault;
   }
-  Status write(const JointCommand& command,
-               const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override {
-    return mit_ ? mit_->write(command, tick) : Status::fault;
+  Status write(const JointCommand& command) noexcept SKETCHBOT_NONBLOCKING override {
+    return mit_ ? mit_->write(command) : Status::fault;
   }
   Result<> deactivate() override;
   void close() noexcept override;

@@ -71,9 +71,8 @@ class LolaBackend final : public Backend {
 
   Result<> configure() override;
   Result<> activate() override;
-  Status read(JointState& state, const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override;
-  Status write(const JointCommand& command,
-               const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override;
+  Status read(JointState& state) noexcept SKETCHBOT_NONBLOCKING override;
+  Status write(const JointCommand& command) noexcept SKETCHBOT_NONBLOCKING override;
   Result<> deactivate() override;
   void close() noexcept override;
   [[nodiscard]] BackendReport report() const override;

@@ -32,12 +32,11 @@ class SocketCanBackend final : public Backend {
   Result<> activate() override {
     return mit_ ? mit_->activate() : fail("socketcan: activate() before configure()");
   }
-  Status read(JointState& state, const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override {
-    return mit_ ? mit_->read(state, tick) : Status::fault;
+  Status read(JointState& state) noexcept SKETCHBOT_NONBLOCKING override {
+    return mit_ ? mit_->read(state) : Status::fault;
   }
-  Status write(const JointCommand& command,
-               const Tick& tick) noexcept SKETCHBOT_NONBLOCKING override {
-    return mit_ ? mit_->write(command, tick) : Status::fault;
+  Status write(const JointCommand& command) noexcept SKETCHBOT_NONBLOCKING override {
+    return mit_ ? mit_->write(command) : Status::fault;
   }
   Result<> deactivate() override { return mit_ ? mit_->deactivate() : ok(); }
   void close() noexcept override;
