@@ -28,16 +28,17 @@ std::string line(const char* name, const Histogram& h) {
                 static_cast<double>(h.max_ns()) / 1000.0);
   return buf;
 }
-std::string json_of(const Histogram& h) {
-  char buf[320];
-  std::snprintf(
-      buf, sizeof buf,
-      "{\"count\": %llu, \"min_us\": %.3f, \"avg_us\": %.3f, \"p50_us\": %.0f, "
-      "\"p99_us\": %.0f, \"p999_us\": %.0f, \"max_us\": %.3f, \"overflow\": %llu}",
-      static_cast<unsigned long long>(h.count()), static_cast<double>(h.min_ns()) / 1000.0,
-      h.avg_ns() / 1000.0, h.percentile_us(0.5), h.percentile_us(0.99), h.percentile_us(0.999),
-      static_cast<double>(h.max_ns()) / 1000.0, static_cast<unsigned long long>(h.overflow()));
-  return buf;
+void write_histogram(JsonWriter& w, std::string_view name, const Histogram& h) {
+  w.key(name).begin_object();
+  w.field("count", h.count());
+  w.field_fixed("min_us", static_cast<double>(h.min_ns()) / 1000.0, 3);
+  w.field_fixed("avg_us", h.avg_ns() / 1000.0, 3);
+  w.field_fixed("p50_us", h.percentile_us(0.5), 0);
+  w.field_fixed("p99_us", h.percentile_us(0.99), 0);
+  w.field_fixed("p999_us", h.percentile_us(0.999), 0);
+  w.field_fixed("max_us", static_cast<double>(h.max_ns()) / 1000.0, 3);
+  w.field("overflow", h.overflow());
+  w.end_object();
 }
 }  // namespace
 
@@ -67,17 +68,24 @@ std::string LoopTiming::summary() const {
   return s;
 }
 
+void LoopTiming::write_json(JsonWriter& w) const {
+  w.field("cycles", cycles);
+  w.field_fixed("period_ms", static_cast<double>(period_ns) / 1e6, 3);
+  w.field("clock", clock_name());
+  w.field("overruns", overruns);
+  w.field("missed_slots", missed_slots);
+  w.newline();
+  write_histogram(w, "wake_latency", wake_latency);
+  if (pacing == hal::Pacing::hardware) write_histogram(w.newline(), "tick_interval", tick_interval);
+  write_histogram(w.newline(), "compute", compute);
+}
+
 std::string LoopTiming::json() const {
-  char head[200];
-  std::snprintf(head, sizeof head,
-                "{\"cycles\": %llu, \"period_ms\": %.3f, \"clock\": \"%s\", \"overruns\": %llu, "
-                "\"missed_slots\": %llu,\n \"wake_latency\": ",
-                static_cast<unsigned long long>(cycles), static_cast<double>(period_ns) / 1e6,
-                clock_name(), static_cast<unsigned long long>(overruns),
-                static_cast<unsigned long long>(missed_slots));
-  std::string s = std::string(head) + json_of(wake_latency);
-  if (pacing == hal::Pacing::hardware) s += ",\n \"tick_interval\": " + json_of(tick_interval);
-  return s + ",\n \"compute\": " + json_of(compute) + "}\n";
+  JsonWriter w;
+  w.begin_object();
+  write_json(w);
+  w.end_object();
+  return w.str() + "\n";
 }
 
 }  // namespace sketchbot::rt

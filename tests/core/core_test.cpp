@@ -2,12 +2,16 @@
 #include <CppUTest/TestHarness.h>
 
 #include <atomic>
+#include <cmath>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <thread>
 
+#include "sketchbot/core/json_writer.hpp"
 #include "sketchbot/core/result.hpp"
 #include "sketchbot/core/spsc_ring.hpp"
+#include "sketchbot/core/window.hpp"
 
 using namespace sketchbot;
 
@@ -101,4 +105,52 @@ TEST(SpscRing, ATwoThreadStreamArrivesInOrder) {
   consumer.join();
   CHECK(in_order);
   LONGS_EQUAL(kCount, expect);
+}
+
+TEST_GROUP(JsonWriter){};
+
+TEST(JsonWriter, NestsAndPlacesEveryComma) {
+  sketchbot::JsonWriter w;
+  w.begin_object().field("a", 1).key("b").begin_array().value(2).value(true).null().end_array();
+  w.key("c").begin_object().end_object().field("d", std::uint64_t{18446744073709551615u});
+  w.end_object();
+  STRCMP_EQUAL(R"({"a": 1, "b": [2, true, null], "c": {}, "d": 18446744073709551615})",
+               w.str().c_str());
+  CHECK(w.complete());
+}
+
+TEST(JsonWriter, EscapesQuotesBackslashesAndControlBytes) {
+  sketchbot::JsonWriter w;
+  w.value(std::string_view("a\"b\\c\n\x01", 7));
+  STRCMP_EQUAL(R"("a\"b\\c\u000a\u0001")", w.str().c_str());
+}
+
+TEST(JsonWriter, NumbersKeepTheirFormatAndNonFiniteIsNull) {
+  sketchbot::JsonWriter w;
+  w.begin_array().value(0.1).fixed(2.0, 3).fixed(1.5, 0).value(std::nan("")).fixed(HUGE_VAL, 2);
+  w.end_array();
+  STRCMP_EQUAL("[0.1, 2.000, 2, null, null]", w.str().c_str());
+}
+
+TEST(JsonWriter, NewlineBreaksBeforeTheNextMemberOnly) {
+  sketchbot::JsonWriter w;
+  w.begin_object().field("a", 1).newline().field("b", 2).end_object();
+  STRCMP_EQUAL("{\"a\": 1,\n \"b\": 2}", w.str().c_str());
+  CHECK(!sketchbot::JsonWriter().begin_object().complete());
+}
+
+TEST_GROUP(Window){};
+
+TEST(Window, FromCountAndForever) {
+  constexpr sketchbot::Window never{};
+  CHECK(!never.contains(0));
+  constexpr sketchbot::Window two{3, 2};
+  CHECK(!two.contains(2));
+  CHECK(two.contains(3));
+  CHECK(two.contains(4));
+  CHECK(!two.contains(5));
+  constexpr sketchbot::Window on{7, 0};
+  CHECK(!on.contains(6));
+  CHECK(on.contains(7));
+  CHECK(on.contains(1'000'000'000));
 }

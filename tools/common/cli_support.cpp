@@ -1,5 +1,7 @@
 #include "cli_support.hpp"
 
+#include "sketchbot/core/json_writer.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -96,20 +98,7 @@ std::optional<hal::Setup> load_setup_or_report(const std::string& path) {
 }
 
 std::string json_quote(std::string_view value) {
-  std::string out = "\"";
-  for (char c : value) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-      out += b;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
+  return JsonWriter().value(value).str();
 }
 
 void appendf(std::string& out, const char* fmt, ...) {

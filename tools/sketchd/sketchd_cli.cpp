@@ -296,26 +296,23 @@ int run_sketchd(const SketchdOptions& options) {
   const int exit_with = !run.deactivated ? kExitNotDeactivated : code != 0 ? code : log_ok ? 0 : 1;
   if (!options.stats_path.empty()) {
     // The timing, then what the run was and how it ended.
-    std::string json = timing.json();
-    while (!json.empty() && json.back() == '\n') json.pop_back();
-    if (!json.empty() && json.back() == '}') json.pop_back();  // the object stays open
-    appendf(json,
-            ",\n \"reason\": \"%s\", \"exit_code\": %d, \"tracking_rms_mm\": %.4f, "
-            "\"tracking_max_mm\": %.4f,\n",
-            rt::to_string(reason), exit_with, tr.rms_m() * 1e3, tr.max_m * 1e3);
-    appendf(json, " \"log_dropped\": %llu, \"log_rows\": %llu, \"log_writer\": %s,\n",
-            static_cast<unsigned long long>(result.log_dropped),
-            static_cast<unsigned long long>(writer.written()),
-            json_quote(writer.placement()).c_str());
-    appendf(json, " \"deactivated\": %s, \"backend\": {\"name\": %s, \"pacing\": \"%s\"",
-            run.deactivated ? "true" : "false", json_quote((*backend)->name()).c_str(),
-            std::string(hal::to_string((*backend)->pacing())).c_str());
-    if (!run.backend.fault.empty()) json += ", \"fault\": " + json_quote(run.backend.fault);
-    for (const auto& [key, value] : run.backend.counters)
-      appendf(json, ", %s: %.6g", json_quote(key).c_str(), value);
-    json += "},\n \"config\": " + json_quote(options.config_path) +
-            ", \"plan\": " + json_quote(options.plan_path) + "}\n";
-    if (const Result<> w = write_file_atomically(options.stats_path, json); !w) {
+    JsonWriter j;
+    j.begin_object();
+    timing.write_json(j);
+    j.newline().field("reason", rt::to_string(reason)).field("exit_code", exit_with);
+    j.field_fixed("tracking_rms_mm", tr.rms_m() * 1e3, 4);
+    j.field_fixed("tracking_max_mm", tr.max_m * 1e3, 4);
+    j.newline().field("log_dropped", result.log_dropped).field("log_rows", writer.written());
+    j.field("log_writer", writer.placement());
+    j.newline().field("deactivated", static_cast<bool>(run.deactivated));
+    j.key("backend").begin_object().field("name", (*backend)->name());
+    j.field("pacing", hal::to_string((*backend)->pacing()));
+    if (!run.backend.fault.empty()) j.field("fault", run.backend.fault);
+    for (const auto& [key, value] : run.backend.counters) j.field(key, value);
+    j.end_object();
+    j.newline().field("config", options.config_path).field("plan", options.plan_path);
+    j.end_object();
+    if (const Result<> w = write_file_atomically(options.stats_path, j.str() + "\n"); !w) {
       std::fprintf(stderr, "sketchd: %s\n", w.error().c_str());
       return 1;
     }

@@ -1,4 +1,5 @@
 #include "sketchbot/hal/nao/sim/lola_server.hpp"
+#include "sketchbot/core/json_writer.hpp"
 
 #include <fcntl.h>
 #include <sys/socket.h>
@@ -294,50 +295,26 @@ void LolaServer::run(const std::atomic<bool>& stop) {
 
 std::string LolaServer::stats_json() const {
   const LolaServerStats& s = stats_;
-  std::string j = "{";
-  auto num = [&](const char* k, std::uint64_t v) {
-    j += '"';
-    j += k;
-    j += "\": ";
-    j += std::to_string(v);
-    j += ", ";
-  };
-  num("packets", s.packets);
-  num("replies", s.replies);
-  num("late_replies", s.late);
-  num("maps", s.maps);
-  num("garbage", s.garbage);
-  num("clients", s.clients);
-  num("dropped_packets", s.dropped);
-  num("delayed_packets", s.delayed);
-  num("ignored", s.ignored);
-  num("overruns", s.overruns);
-  num("lost_replies", s.lost);
-  num("record_dropped", s.record_dropped);
-  std::string msg;
-  for (char c : s.garbage_message) {
-    if (c == '"' || c == '\\') msg += '\\';
-    msg += c;
-  }
-  j += "\"garbage_message\": \"" + msg + "\"";
+  JsonWriter j;
+  j.begin_object();
+  j.field("packets", s.packets).field("replies", s.replies).field("late_replies", s.late);
+  j.field("maps", s.maps).field("garbage", s.garbage).field("clients", s.clients);
+  j.field("dropped_packets", s.dropped).field("delayed_packets", s.delayed);
+  j.field("ignored", s.ignored).field("overruns", s.overruns).field("lost_replies", s.lost);
+  j.field("record_dropped", s.record_dropped);
+  j.field("garbage_message", s.garbage_message);
   // Every joint's final value, by name.
-  auto per_joint = [&](const char* key, const std::array<float, kJointCount>& v, int digits) {
-    j += ", \"";
-    j += key;
-    j += "\": {";
-    char b[64];
+  auto per_joint = [&](std::string_view key, const std::array<float, kJointCount>& v, int digits) {
+    j.key(key).begin_object();
     for (std::size_t i = 0; i < kJointCount; ++i) {
-      std::snprintf(b, sizeof b, "%s\"%.*s\": %.*f", i ? ", " : "",
-                    static_cast<int>(kJointNames[i].size()), kJointNames[i].data(), digits,
-                    static_cast<double>(v[i]));
-      j += b;
+      j.field_fixed(kJointNames[i], static_cast<double>(v[i]), digits);
     }
-    j += "}";
+    j.end_object();
   };
   per_joint("final_stiffness", s.final_stiffness, 4);
   per_joint("final_position", s.final_position, 5);
-  j += "}";
-  return j;
+  j.end_object();
+  return j.str();
 }
 
 }  // namespace sketchbot::hal::nao::sim

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "sketchbot/core/json_writer.hpp"
 #include "sketchbot/hal/backend.hpp"
 
 namespace sketchbot::rt {
@@ -58,6 +59,8 @@ struct LoopTiming {
   /// cyclictest-like lines: "T: 0 ... C: cycles Min: Act: Avg: Max:" plus percentiles.
   [[nodiscard]] std::string summary() const;
   [[nodiscard]] std::string json() const;
+  /// The same members into an object the caller has open (sketchd's stats add their own).
+  void write_json(JsonWriter& w) const;
   /// "real", "virtual" or "hardware" (the device's tick).
   [[nodiscard]] const char* clock_name() const noexcept;
 };
