@@ -8,6 +8,8 @@
 #
 #   tools/jitter-compare.sh [BIN_DIR] [CONFIG] [ROUNDS] [N] [PRIORITY] [CPU] [MAIN_CPU]
 #   defaults: build/default/bin config/loopback.yaml 5 1000 80 1 0 (MAIN_CPU "same": CPU)
+#   PLOT=FILE.svg: after the rounds, one more sketch-jitter run draws its histograms with the
+#   last round's cyclictest histogram overlaid (sketch-jitter --plot --overlay).
 set -euo pipefail
 BIN=${1:-build/default/bin}
 CONFIG=${2:-config/loopback.yaml}
@@ -25,7 +27,7 @@ for r in $(seq 1 "$ROUNDS"); do
   "$BIN/sketch-jitter" --config "$CONFIG" --cycles "$N" --priority "$PRIO" --cpu "$CPU" --mlock \
     --stats "$tmp/sj$r.json" >"$tmp/sj$r.txt" 2>&1
   cyclictest -m -p "$PRIO" -a "$CPU" --mainaffinity="$MAIN" -i 10000 -l "$N" -q -h 20000 \
-    >"$tmp/ct$r.txt" 2>&1
+    >"$tmp/ct$r.txt" 2>"$tmp/ct$r.err"
   # sketch-jitter: the JSON's wake_latency block; cyclictest: percentiles of its histogram.
   sed -n 's/.*"wake_latency": {[^}]*"p50_us": \([0-9.]*\), "p99_us": \([0-9.]*\).*/\1 \2/p' \
     "$tmp/sj$r.json" >>"$tmp/sj.txt"
@@ -42,3 +44,8 @@ echo "median over $ROUNDS rounds of $N cycles (priority $PRIO, CPU $CPU, cyclict
 echo "  wake-up latency p50: sketch-jitter $sj50 us, cyclictest $ct50 us"
 echo "  wake-up latency p99: sketch-jitter $sj99 us, cyclictest $ct99 us, ratio $(awk "BEGIN {printf \"%.2f\", $sj99/$ct99}")"
 echo "  compute (wake -> commands written) p50 $cp50 us, p99 $cp99 us"
+if [ -n "${PLOT:-}" ]; then
+  "$BIN/sketch-jitter" --config "$CONFIG" --cycles "$N" --priority "$PRIO" --cpu "$CPU" --mlock \
+    --plot "$PLOT" --overlay "cyclictest=$tmp/ct$ROUNDS.txt" >/dev/null
+  echo "plot: $PLOT (one more sketch-jitter run, with round $ROUNDS's cyclictest histogram)"
+fi

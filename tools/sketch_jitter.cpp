@@ -6,8 +6,10 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "common/cli_support.hpp"
+#include "common/latency_plot.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/mock/mock_backend.hpp"
 #include "sketchbot/motion/geometry.hpp"
@@ -22,7 +24,8 @@ using namespace sketchbot;
 
 constexpr std::string_view kUsage =
     "usage: sketch-jitter --config FILE [--cycles N] [--no-backend] [--stats S.json]\n"
-    "                     [--priority P] [--cpu C] [--mlock]\n"
+    "                     [--priority P] [--cpu C] [--mlock] [--plot OUT.svg]\n"
+    "                     [--overlay LABEL=HISTOGRAM]...\n"
     "\n"
     "Runs sketchd's hard loop on the real clock with the config's loop settings (period,\n"
     "SCHED_FIFO priority, CPU, memory locking) for N cycles, drawing rectangles in the middle\n"
@@ -36,6 +39,9 @@ constexpr std::string_view kUsage =
     "  --no-backend    the mock backend (ideal actuators, always at the reference): timing\n"
     "                  of the loop and the controller alone\n"
     "  --stats FILE    the statistics as JSON\n"
+    "  --plot FILE     the latency histograms as an SVG picture: log counts against log us,\n"
+    "                  min / p50 / p99 / max marked, the period and the overrun threshold\n"
+    "  --overlay L=F   also plot the histogram of `cyclictest -h N` saved in F, labelled L\n"
     "  --priority P    override loop.priority (SCHED_FIFO 1..99; 0 = normal scheduling)\n"
     "  --cpu C         override loop.cpu (-1 = not pinned)\n"
     "  --mlock         override loop.lock_memory to true\n"
@@ -57,7 +63,8 @@ int usage_error(const std::string& m) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string config_path, stats_path;
+  std::string config_path, stats_path, plot_path;
+  std::vector<tools::LatencySeries> overlays;
   unsigned long long cycles = 6000;
   bool backend_on = true;
   bool mlock = false;
@@ -80,11 +87,25 @@ int main(int argc, char** argv) {
         return usage_error(a + " is out of range");
       }
       (a == "--priority" ? priority : cpu) = v;
-    } else if (a == "--config" || a == "--stats" || a == "--cycles") {
+    } else if (a == "--config" || a == "--stats" || a == "--cycles" || a == "--plot" ||
+               a == "--overlay") {
       if (i + 1 >= argc) return usage_error(a + " needs a value");
       const std::string v = argv[++i];
       if (a == "--config") config_path = v;
       if (a == "--stats") stats_path = v;
+      if (a == "--plot") plot_path = v;
+      if (a == "--overlay") {
+        const auto eq = v.find('=');
+        if (eq == std::string::npos || eq == 0 || eq + 1 == v.size()) {
+          return usage_error("--overlay needs LABEL=FILE");
+        }
+        auto h = tools::read_cyclictest_histogram(v.substr(eq + 1), v.substr(0, eq));
+        if (!h) {
+          std::fprintf(stderr, "sketch-jitter: %s\n", h.error().c_str());
+          return 1;
+        }
+        overlays.push_back(std::move(*h));
+      }
       if (a == "--cycles") {
         char* end = nullptr;
         cycles = std::strtoull(v.c_str(), &end, 10);
@@ -197,6 +218,38 @@ int main(int argc, char** argv) {
   }
   if (!stats_path.empty()) {
     if (const Result<> wr = tools::write_file_atomically(stats_path, timing.json()); !wr) {
+      std::fprintf(stderr, "sketch-jitter: %s\n", wr.error().c_str());
+      return 1;
+    }
+  }
+  if (!plot_path.empty()) {
+    tools::LatencyPlot plot;
+    plot.period_us = static_cast<double>(timing.period_ns) / 1e3;
+    char title[160];
+    std::snprintf(
+        title, sizeof title, "sketch-jitter: %llu cycles of %.3g ms, %s clock, backend %.*s",
+        static_cast<unsigned long long>(res.cycles), plot.period_us / 1e3, timing.clock_name(),
+        static_cast<int>(backend->name().size()), backend->name().data());
+    plot.title = title;
+    auto series = [](std::string label, const rt::Histogram& hist) {
+      tools::LatencySeries s;
+      s.label = std::move(label);
+      s.counts.assign(hist.bins().begin(), hist.bins().end() - 1);  // the overflow bin has no µs
+      s.min_us = static_cast<double>(hist.min_ns()) / 1e3;
+      s.p50_us = hist.percentile_us(0.5);
+      s.p99_us = hist.percentile_us(0.99);
+      s.max_us = static_cast<double>(hist.max_ns()) / 1e3;
+      return s;
+    };
+    if (timing.wake_latency.count() > 0) {
+      plot.series.push_back(series("wake-up latency", timing.wake_latency));
+    }
+    plot.series.push_back(series("compute (wake-up to commands written)", timing.compute));
+    for (const auto& s : overlays) plot.series.push_back(s);
+    // A wake-up later than this leaves the cycle less than its p99 compute time: an overrun.
+    plot.overrun_threshold_us = plot.period_us - timing.compute.percentile_us(0.99);
+    if (const Result<> wr = tools::write_file_atomically(plot_path, tools::latency_plot_svg(plot));
+        !wr) {
       std::fprintf(stderr, "sketch-jitter: %s\n", wr.error().c_str());
       return 1;
     }

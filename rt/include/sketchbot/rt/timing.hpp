@@ -37,6 +37,8 @@ class Histogram {
   /// The bin (µs) below which fraction p of the samples lie (p in 0..1); its upper edge.
   [[nodiscard]] double percentile_us(double p) const noexcept;
   [[nodiscard]] std::uint64_t overflow() const noexcept { return bins_.back(); }
+  /// The counts: bin i holds [i, i + 1) µs; the last bin is the overflow.
+  [[nodiscard]] const std::vector<std::uint64_t>& bins() const noexcept { return bins_; }
 
  private:
   std::vector<std::uint64_t> bins_;
