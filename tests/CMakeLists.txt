@@ -8,7 +8,6 @@ target_compile_definitions(
   # No CppUTest `new` macros: they break system headers included after TestHarness.h.
   PUBLIC CPPUTEST_MEM_LEAK_DETECTION_DISABLED
          SKETCHBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-         SKETCHBOT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
          SKETCHBOT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 
 # A cross build runs its tests under the toolchain's emulator (CTest adds it to the command);

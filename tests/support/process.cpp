@@ -66,9 +66,6 @@ std::vector<std::string> target_command(const std::string& program) {
 std::string bin(const std::string& name) {
   return std::string(SKETCHBOT_BIN_DIR) + "/" + name;
 }
-std::string data(const std::string& name) {
-  return std::string(SKETCHBOT_TEST_DATA_DIR) + "/" + name;
-}
 std::string source(const std::string& rel) {
   return std::string(SKETCHBOT_SOURCE_DIR) + "/" + rel;
 }

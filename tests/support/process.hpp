@@ -18,8 +18,6 @@ ProcessResult run_process(const std::string& program, const std::vector<std::str
 
 /// Path of one of our built programs (in the build's bin/).
 std::string bin(const std::string& name);
-/// Path under tests/data/.
-std::string data(const std::string& name);
 /// Path under the source tree.
 std::string source(const std::string& rel);
 /// Reads a whole file; empty string if it cannot.

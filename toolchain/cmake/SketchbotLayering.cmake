@@ -33,7 +33,7 @@ set(SKETCHBOT_INCLUDE_RULES
     "kinematics:sketchbot/kinematics/|sketchbot/core/"
     "hal/include:sketchbot/hal/[a-z_]+\\.hpp|sketchbot/core/"
     "hal/src:sketchbot/hal/[a-z_]+\\.hpp|sketchbot/core/"
-    "hal/can:sketchbot/hal/can/|sketchbot/hal/[a-z_]+\\.hpp|sketchbot/core/"
+    "hal/can:sketchbot/hal/can/|sketchbot/hal/clock\\.hpp|sketchbot/core/"
     "hal/sim:sketchbot/config/|sketchbot/hal/sim/|sketchbot/hal/can/|sketchbot/hal/[a-z_]+\\.hpp|sketchbot/core/"
     "hal/mit:sketchbot/config/|sketchbot/hal/mit/|sketchbot/hal/can/|sketchbot/hal/[a-z_]+\\.hpp|sketchbot/core/"
     "hal/socketcan:sketchbot/config/|sketchbot/hal/socketcan/|sketchbot/hal/mit/|sketchbot/hal/can/|sketchbot/hal/[a-z_]+\\.hpp|sketchbot/core/"

@@ -1,5 +1,7 @@
-// Offline stroke preparation, the whole pipeline: edges → polylines → image→table map →
-// clean-up → order. Host only; allocates freely.
+// Offline stroke preparation, the whole pipeline for a picture: lines (the ink's centrelines,
+// or the Canny edges, chosen by TraceMode) → polylines → image→table map → clean-up and
+// postman routing → order. SVG line art joins it at the map (svg_input.hpp). Host only;
+// allocates freely.
 //
 // The map is the paper's eq. 7–8 (kinematics::ImageToTable) of the image box [0, w] × [0, h]
 // onto the region; everything after it works in table metres, so tolerances are lengths on

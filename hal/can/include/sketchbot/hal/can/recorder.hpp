@@ -13,8 +13,8 @@
 #include <thread>
 #include <vector>
 
+#include "sketchbot/core/result.hpp"
 #include "sketchbot/core/spsc_ring.hpp"
-#include "sketchbot/hal/backend.hpp"
 #include "sketchbot/hal/can/transport.hpp"
 #include "sketchbot/hal/clock.hpp"
 

@@ -11,7 +11,7 @@
 #include <span>
 #include <string>
 
-#include "sketchbot/hal/backend.hpp"
+#include "sketchbot/core/result.hpp"
 #include "sketchbot/hal/can/transport.hpp"
 
 namespace sketchbot::hal::can {
