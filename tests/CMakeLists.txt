@@ -50,15 +50,10 @@ sketchbot_test(
           kinematics/image_map_test.cpp kinematics/calibration_test.cpp
           kinematics/alloc_test.cpp support/alloc_counter.cpp
   DEPS sketchbot::kinematics sketchbot::motion sketchbot::hal_backends)
-sketchbot_test(NAME sketchd_process SOURCES rt/sketchd_process_test.cpp rt/sketchd_cli_test.cpp
-               DEPS sketchbot_sketchd_cli NEEDS sketchd)
-sketchbot_test(NAME fault_matrix SOURCES rt/fault_matrix_test.cpp
-               DEPS sketchbot::rt sketchbot::hal_backends NEEDS sketchd TIMEOUT 300)
-# Soak: 10 minutes on the real clock; not in the default run (label soak, docs/reliability.md).
-sketchbot_test(NAME soak SOURCES rt/soak_test.cpp support/alloc_counter.cpp
-               DEPS sketchbot::rt sketchbot::hal_backends TIMEOUT 1500)
-set_tests_properties(soak PROPERTIES LABELS soak)
-sketchbot_test(NAME motion SOURCES rt/plan_test.cpp rt/timed_path_test.cpp rt/log_format_test.cpp
+sketchbot_test(NAME sketchd SOURCES tools/sketchd/sketchd_cli_test.cpp
+               DEPS sketchbot_sketchd_cli)
+sketchbot_test(NAME motion
+               SOURCES motion/plan_test.cpp motion/timed_path_test.cpp motion/log_format_test.cpp
                DEPS sketchbot::motion sketchbot::hal_backends)
 sketchbot_test(
   NAME rt
@@ -78,9 +73,6 @@ if(SKETCHBOT_WITH_VISION)
   sketchbot_test(NAME sketch_plan SOURCES tools/sketch_plan_test.cpp
                  DEPS sketchbot::vision_plan sketchbot::motion sketchbot::opencv_imgcodecs
                  NEEDS sketch-plan sketchd)
-  sketchbot_test(NAME sketch_draw SOURCES tools/sketch_draw_test.cpp
-                 DEPS sketchbot::vision sketchbot::opencv_imgcodecs
-                 NEEDS sketch-plan sketchd sketch-render)
 endif()
 sketchbot_test(
   NAME hal_can
@@ -98,8 +90,24 @@ sketchbot_test(
   SOURCES hal/nao/lola_codec_test.cpp hal/nao/lola_backend_test.cpp hal/nao/dcm_test.cpp
           support/alloc_counter.cpp
   DEPS sketchbot::hal_nao_sim Threads::Threads TIMEOUT 300)
-sketchbot_test(NAME nao_process SOURCES rt/nao_process_test.cpp NEEDS sketchd sketch-lola-sim
+# System tests: the programs run as processes, end to end, on the simulated arms (CTest label
+# system; tests/system/).
+sketchbot_test(NAME sketchd_process SOURCES system/sketchd_process_test.cpp NEEDS sketchd)
+sketchbot_test(NAME fault_matrix SOURCES system/fault_matrix_test.cpp
+               DEPS sketchbot::rt sketchbot::hal_backends NEEDS sketchd TIMEOUT 300)
+sketchbot_test(NAME nao_process SOURCES system/nao_process_test.cpp NEEDS sketchd sketch-lola-sim
                TIMEOUT 300)
+set_tests_properties(sketchd_process fault_matrix nao_process PROPERTIES LABELS system)
+if(SKETCHBOT_WITH_VISION)
+  sketchbot_test(NAME sketch_draw SOURCES system/sketch_draw_test.cpp
+                 DEPS sketchbot::vision sketchbot::opencv_imgcodecs
+                 NEEDS sketch-plan sketchd sketch-render)
+  set_tests_properties(sketch_draw PROPERTIES LABELS system)
+endif()
+# Soak: 10 minutes on the real clock; not in the default run (label soak, docs/reliability.md).
+sketchbot_test(NAME soak SOURCES system/soak_test.cpp support/alloc_counter.cpp
+               DEPS sketchbot::rt sketchbot::hal_backends TIMEOUT 1500)
+set_tests_properties(soak PROPERTIES LABELS soak)
 if(SKETCHBOT_MSGPACK_C_INCLUDE)
   target_include_directories(test_hal_nao SYSTEM PRIVATE ${SKETCHBOT_MSGPACK_C_INCLUDE})
   target_compile_definitions(test_hal_nao PRIVATE SKETCHBOT_HAVE_MSGPACK_C=1)

@@ -3,7 +3,7 @@
 
 #include <stdexcept>
 
-#include "rt/rt_fixtures.hpp"
+#include "support/setups.hpp"
 #include "sketchbot/rt/controller.hpp"
 
 namespace sketchbot::test {

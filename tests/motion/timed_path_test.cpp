@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "rt/rt_fixtures.hpp"
+#include "support/setups.hpp"
 #include "sketchbot/motion/preflight.hpp"
 
 using namespace sketchbot;
