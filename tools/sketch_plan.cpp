@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "common/cli_support.hpp"
+#include "sketchbot/core/json_writer.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/kinematics/fk.hpp"
 #include "sketchbot/motion/geometry.hpp"
@@ -359,19 +360,28 @@ bool is_svg_file(const std::string& path) {
   return vision::looks_like_svg(head);
 }
 
-int run(const Options& o) {
-  const auto t_load = Clock::now();
-  const bool svg_input = is_svg_file(o.image);
+// ---- The steps of a run: load → map → prepare → preflight → write. Each prints its own
+// failure and returns the exit code (0: go on).
+
+// The picture (decoded) or the SVG text.
+struct Input {
+  bool svg = false;
   vision::LoadedImage img;
   std::string svg_text;
-  if (svg_input) {
-    std::ifstream in(o.image, std::ios::binary);
-    if (!in) {
+  double load_ms = 0;
+};
+
+int load_input(const Options& o, Input& in) {
+  const auto t0 = Clock::now();
+  in.svg = is_svg_file(o.image);
+  if (in.svg) {
+    std::ifstream f(o.image, std::ios::binary);
+    if (!f) {
       std::fprintf(stderr, "sketch-plan: %s: cannot open: %s\n", o.image.c_str(),
                    std::strerror(errno));
       return 1;
     }
-    svg_text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    in.svg_text.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
     if (o.compare) {
       std::fprintf(stderr,
                    "sketch-plan: --compare compares with the paper's method on a picture, "
@@ -388,25 +398,35 @@ int run(const Options& o) {
       std::fprintf(stderr, "sketch-plan: %s\n", loaded.error().c_str());
       return 1;
     }
-    img = std::move(*loaded);
+    in.img = std::move(*loaded);
   }
-  double load_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_load).count();
+  in.load_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return 0;
+}
 
-  vision::PrepareOptions po = o.prep;
+// Where the drawing goes: the set-up (if any), its geometry, and the preparation options with
+// the region, the home position and the retrace limit filled in.
+struct Target {
   std::optional<hal::Setup> setup;
-  const config::RobotConfig* cfg = nullptr;
   std::optional<motion::PathGeometry> geometry;
+  vision::PrepareOptions po;
+  [[nodiscard]] const config::RobotConfig* cfg() const { return setup ? &setup->robot : nullptr; }
+  [[nodiscard]] const motion::PathGeometry* g() const { return geometry ? &*geometry : nullptr; }
+};
+
+int map_to_table(const Options& o, Target& tg) {
+  vision::PrepareOptions& po = tg.po;
+  po = o.prep;
   if (!o.config.empty()) {
-    setup = tools::load_setup_or_report(o.config);
-    if (!setup) return 1;
-    cfg = &setup->robot;
-    auto g = motion::path_geometry(*cfg);
+    tg.setup = tools::load_setup_or_report(o.config);
+    if (!tg.setup) return 1;
+    auto g = motion::path_geometry(tg.setup->robot);
     if (!g) {
       std::fprintf(stderr, "sketch-plan: %s: %s\n", o.config.c_str(), g.error().c_str());
       return 1;
     }
-    geometry = std::move(*g);
-    const auto& t = cfg->table;
+    tg.geometry = std::move(*g);
+    const auto& t = tg.setup->robot.table;
     kinematics::TableRegion r{t.x_min_m, t.x_max_m, t.y_min_m, t.y_max_m};
     if (o.region_mm) {
       const double w = (*o.region_mm)[0] * 1e-3, h = (*o.region_mm)[1] * 1e-3;
@@ -422,7 +442,7 @@ int run(const Options& o) {
       r = {cx - w / 2, cx + w / 2, cy - h / 2, cy + h / 2};
     }
     po.region = r;
-    if (!o.home_mm) po.home_m = start_pose_on_table(*setup, *geometry);
+    if (!o.home_mm) po.home_m = start_pose_on_table(*tg.setup, *tg.geometry);
   } else {
     const std::array<double, 2> size = o.region_mm.value_or(std::array<double, 2>{150, 100});
     const std::array<double, 2> at = o.origin_mm.value_or(std::array<double, 2>{0, 0});
@@ -431,8 +451,8 @@ int run(const Options& o) {
   if (o.home_mm) po.home_m = cv::Point2d((*o.home_mm)[0] * 1e-3, (*o.home_mm)[1] * 1e-3);
   if (o.retrace_auto) {
     // What a lift costs, as pen-down length, with these limits, lift and arm.
-    const auto be = vision::retrace_break_even_m(cfg ? cfg->motion : config::MotionConfig{},
-                                                 geometry ? &*geometry : nullptr,
+    const config::RobotConfig* cfg = tg.cfg();
+    const auto be = vision::retrace_break_even_m(cfg ? cfg->motion : config::MotionConfig{}, tg.g(),
                                                  cfg ? cfg->table.pen_up_lift_m : 0.01,
                                                  {0.5 * (po.region.x_min_m + po.region.x_max_m),
                                                   0.5 * (po.region.y_min_m + po.region.y_max_m)});
@@ -446,248 +466,272 @@ int run(const Options& o) {
     std::fprintf(stderr, "sketch-plan: %s\n", e.error().c_str());
     return 1;
   }
+  return 0;
+}
 
-  const config::RobotConfig* cfgp = cfg;
-  const motion::PathGeometry* gp = geometry ? &*geometry : nullptr;
+// The plan, and with --compare the same picture by the paper's method and the edge mode.
+struct Runs {
+  Run main;
+  std::optional<Run> paper, edges;
+  std::optional<vision::SvgDrawing> drawing;  ///< SVG input
+};
+
+// SVG: the page onto the region (as a picture's box), or at its actual size with its user
+// origin at the region's top-left corner; flattened to the tolerance on the paper.
+int read_drawing(const Options& o, Input& in, const vision::PrepareOptions& po,
+                 vision::SvgDrawing& drawing, kinematics::ImageToTable& map) {
+  const auto t0 = Clock::now();
+  const auto& rg = po.region;
+  auto map_of = [&](const vision::SvgPage& page) -> Result<kinematics::ImageToTable> {
+    if (o.actual_size) {
+      if (!(page.mm_per_unit > 0))
+        return fail("--actual-size: the root <svg> gives no absolute width and height");
+      const double k = page.mm_per_unit * 1e-3;
+      return kinematics::ImageToTable{k, -k, rg.x_min_m, rg.y_max_m};
+    }
+    return kinematics::ImageToTable::make({page.x, page.x + page.w, page.y, page.y + page.h}, rg,
+                                          po.fit, kinematics::VToTableY::decreasing);
+  };
+  vision::SvgOptions so;
+  so.layers = o.layers;
+  so.tolerance = [&](const vision::SvgPage& page) {
+    const auto m = map_of(page);
+    if (!m) return 0.0;
+    return o.flatten_mm * 1e-3 / std::min(m->scale_x(), m->scale_y());
+  };
+  auto d = vision::read_svg(in.svg_text, o.image, so);
+  if (!d) {
+    std::fprintf(stderr, "sketch-plan: %s\n", d.error().c_str());
+    return 1;
+  }
+  auto m = map_of(d->page);
+  if (!m) {
+    std::fprintf(stderr, "sketch-plan: %s: %s\n", o.image.c_str(), m.error().c_str());
+    return 1;
+  }
+  if (o.actual_size) {
+    for (const auto& l : d->lines)
+      for (const auto& q : l.points) {
+        const Eigen::Vector2d t = m->apply(q.x, q.y);
+        if (t.x() < rg.x_min_m - 1e-9 || t.x() > rg.x_max_m + 1e-9 || t.y() < rg.y_min_m - 1e-9 ||
+            t.y() > rg.y_max_m + 1e-9) {
+          std::fprintf(stderr,
+                       "sketch-plan: %s: at its actual size the drawing reaches (%.1f, %.1f) mm, "
+                       "outside the region; drop --actual-size to fit it\n",
+                       o.image.c_str(), t.x() * 1e3, t.y() * 1e3);
+          return 1;
+        }
+      }
+  }
+  drawing = std::move(*d);
+  map = *m;
+  in.load_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  in.img.source_width = static_cast<int>(std::lround(drawing.page.w));
+  in.img.source_height = static_cast<int>(std::lround(drawing.page.h));
+  return 0;
+}
+
+int prepare_runs(const Options& o, Input& in, const Target& tg, Runs& runs) {
   const std::string image_name = std::filesystem::path(o.image).filename().string();
   const PrepareFn from_image = [&](const vision::PrepareOptions& x) {
-    return vision::prepare(img.gray, x);
+    return vision::prepare(in.img.gray, x);
   };
-  // SVG: the page onto the region (as a picture's box), or at its actual size with its user
-  // origin at the region's top-left corner; flattened to the tolerance on the paper.
-  std::optional<vision::SvgDrawing> drawing;
-  std::optional<kinematics::ImageToTable> svg_map;
-  if (svg_input) {
-    const auto t0 = Clock::now();
-    const auto& rg = po.region;
-    auto map_of = [&](const vision::SvgPage& page) -> Result<kinematics::ImageToTable> {
-      if (o.actual_size) {
-        if (!(page.mm_per_unit > 0))
-          return fail("--actual-size: the root <svg> gives no absolute width and height");
-        const double k = page.mm_per_unit * 1e-3;
-        return kinematics::ImageToTable{k, -k, rg.x_min_m, rg.y_max_m};
-      }
-      return kinematics::ImageToTable::make({page.x, page.x + page.w, page.y, page.y + page.h}, rg,
-                                            po.fit, kinematics::VToTableY::decreasing);
-    };
-    vision::SvgOptions so;
-    so.layers = o.layers;
-    so.tolerance = [&](const vision::SvgPage& page) {
-      const auto m = map_of(page);
-      if (!m) return 0.0;
-      return o.flatten_mm * 1e-3 / std::min(m->scale_x(), m->scale_y());
-    };
-    auto d = vision::read_svg(svg_text, o.image, so);
-    if (!d) {
-      std::fprintf(stderr, "sketch-plan: %s\n", d.error().c_str());
-      return 1;
-    }
-    auto m = map_of(d->page);
-    if (!m) {
-      std::fprintf(stderr, "sketch-plan: %s: %s\n", o.image.c_str(), m.error().c_str());
-      return 1;
-    }
-    if (o.actual_size) {
-      for (const auto& l : d->lines)
-        for (const auto& q : l.points) {
-          const Eigen::Vector2d t = m->apply(q.x, q.y);
-          if (t.x() < rg.x_min_m - 1e-9 || t.x() > rg.x_max_m + 1e-9 || t.y() < rg.y_min_m - 1e-9 ||
-              t.y() > rg.y_max_m + 1e-9) {
-            std::fprintf(stderr,
-                         "sketch-plan: %s: at its actual size the drawing reaches (%.1f, %.1f) mm, "
-                         "outside the region; drop --actual-size to fit it\n",
-                         o.image.c_str(), t.x() * 1e3, t.y() * 1e3);
-            return 1;
-          }
-        }
-    }
-    drawing = std::move(*d);
-    svg_map = *m;
-    load_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    img.source_width = static_cast<int>(std::lround(drawing->page.w));
-    img.source_height = static_cast<int>(std::lround(drawing->page.h));
+  kinematics::ImageToTable svg_map;
+  if (in.svg) {
+    runs.drawing.emplace();
+    if (int rc = read_drawing(o, in, tg.po, *runs.drawing, svg_map)) return rc;
   }
   const PrepareFn from_svg = [&](const vision::PrepareOptions& x) {
-    return vision::prepare_lines(drawing->lines, *svg_map, x);
+    return vision::prepare_lines(runs.drawing->lines, svg_map, x);
   };
-  auto main_run = run_pipeline(svg_input ? from_svg : from_image, po, image_name, img.source_width,
-                               img.source_height, cfgp, gp);
+  auto pipeline = [&](const PrepareFn& how, const vision::PrepareOptions& po) {
+    return run_pipeline(how, po, image_name, in.img.source_width, in.img.source_height, tg.cfg(),
+                        tg.g());
+  };
+  auto main_run = pipeline(in.svg ? from_svg : from_image, tg.po);
   if (!main_run) {
     std::fprintf(stderr, "sketch-plan: %s: %s\n", o.image.c_str(), main_run.error().c_str());
     return 1;
   }
-  Run& r = *main_run;
-  if (cfg) {
-    // The plan must be drawable: the same check sketchd makes before anything moves.
-    const auto pf = motion::preflight(r.plan, *r.path, *geometry, cfg->loop.period_s);
-    if (!pf) {
-      std::fprintf(stderr, "sketch-plan: the plan fails sketchd's preflight with %s: %s\n",
-                   o.config.c_str(), pf.error().c_str());
+  runs.main = std::move(*main_run);
+  if (!o.compare) return 0;
+  vision::PrepareOptions bo = tg.po;
+  bo.mode = vision::TraceMode::border;
+  bo.order = vision::OrderMethod::none;
+  auto b = pipeline(from_image, bo);
+  if (!b) {
+    std::fprintf(stderr, "sketch-plan: %s: the paper's method: %s\n", o.image.c_str(),
+                 b.error().c_str());
+    return 1;
+  }
+  runs.paper = std::move(*b);
+  if (runs.main.prep.mode == vision::TraceMode::ink) {
+    vision::PrepareOptions eo = tg.po;
+    eo.mode = vision::TraceMode::centerline;
+    auto c = pipeline(from_image, eo);
+    if (!c) {
+      std::fprintf(stderr, "sketch-plan: %s: the edge mode: %s\n", o.image.c_str(),
+                   c.error().c_str());
       return 1;
     }
+    runs.edges = std::move(*c);
   }
-  std::optional<Run> base, edge_run;
-  if (o.compare) {
-    vision::PrepareOptions bo = po;
-    bo.mode = vision::TraceMode::border;
-    bo.order = vision::OrderMethod::none;
-    auto b =
-        run_pipeline(from_image, bo, image_name, img.source_width, img.source_height, cfgp, gp);
-    if (!b) {
-      std::fprintf(stderr, "sketch-plan: %s: the paper's method: %s\n", o.image.c_str(),
-                   b.error().c_str());
-      return 1;
-    }
-    base = std::move(*b);
-    if (r.prep.mode == vision::TraceMode::ink) {
-      vision::PrepareOptions eo = po;
-      eo.mode = vision::TraceMode::centerline;
-      auto c =
-          run_pipeline(from_image, eo, image_name, img.source_width, img.source_height, cfgp, gp);
-      if (!c) {
-        std::fprintf(stderr, "sketch-plan: %s: the edge mode: %s\n", o.image.c_str(),
-                     c.error().c_str());
-        return 1;
-      }
-      edge_run = std::move(*c);
-    }
-  }
+  return 0;
+}
 
-  // Everything is computed; now the files, all or none.
-  const auto& p = r.prep;
-  const vision::TimeEstimate& e = r.time;
-  const bool auto_canny = o.prep.edges.high <= 0;
-  std::vector<std::pair<std::string, std::string>> files;
-  const motion::Plan& plan = r.plan;
-  std::string yaml = "# prepared by sketch-plan from " + plan.source.image + " (" +
-                     vision::to_string(p.mode) + ", order " + vision::to_string(po.order) + ")\n" +
-                     motion::plan_to_yaml(plan);
-  files.emplace_back(o.output, yaml);
-  if (!o.svg.empty())
-    files.emplace_back(
-        o.svg, vision::plan_svg(plan, po.region, p.home_m, "sketch-plan: " + plan.source.image));
-  const auto home_travel = [&](const Run& x) {
+// The plan must be drawable: the same check sketchd makes before anything moves.
+int check_preflight(const Options& o, const Target& tg, const Runs& runs) {
+  if (!tg.setup) return 0;
+  const auto pf = motion::preflight(runs.main.plan, *runs.main.path, *tg.geometry,
+                                    tg.setup->robot.loop.period_s);
+  if (!pf) {
+    std::fprintf(stderr, "sketch-plan: the plan fails sketchd's preflight with %s: %s\n",
+                 o.config.c_str(), pf.error().c_str());
+    return 1;
+  }
+  return 0;
+}
+
+// What a run made, for people (to_text) and for programs (to_json, the --stats file).
+struct PlanReport {
+  const Options& o;
+  const Input& in;
+  const Target& tg;
+  const Runs& runs;
+
+  [[nodiscard]] double home_travel_m(const Run& x) const {
     return x.plan.strokes.empty()
                ? 0.0
                : std::hypot(x.plan.strokes.front().points_m.front()[0] - x.prep.home_m.x,
                             x.plan.strokes.front().points_m.front()[1] - x.prep.home_m.y);
-  };
-  if (!o.stats.empty()) {
-    std::string j = "{\n";
-    tools::appendf(j, "  \"image\": {\"path\": %s, \"width_px\": %d, \"height_px\": %d, ",
-                   tools::json_quote(o.image).c_str(), img.source_width, img.source_height);
-    tools::appendf(j, "\"used_width_px\": %d, \"used_height_px\": %d},\n", img.gray.cols,
-                   img.gray.rows);
-    tools::appendf(j, "  \"config\": %s,\n",
-                   o.config.empty() ? "null" : tools::json_quote(o.config).c_str());
-    tools::appendf(
-        j,
-        "  \"options\": {\"mode\": \"%s\", \"order\": \"%s\", \"seams\": %s, "
-        "\"blur_sigma_px\": %.3f, \"canny_auto\": %s, \"smooth_passes\": %d, "
-        "\"simplify_mm\": %.4f, \"min_length_mm\": %.4f, \"join_mm\": %.4f, "
-        "\"retrace_mm\": %.4f, "
-        "\"fit\": \"%s\", \"region_mm\": [%.3f, %.3f, %.3f, %.3f], \"home_mm\": [%.3f, %.3f]},\n",
-        vision::to_string(po.mode), vision::to_string(po.order), po.seams ? "true" : "false",
-        po.edges.blur_sigma_px, auto_canny ? "true" : "false", po.smooth_passes,
-        po.simplify_m * 1e3, po.min_length_m * 1e3, po.join_radius_m * 1e3, po.retrace_m * 1e3,
-        po.fit == kinematics::FitMode::fit ? "fit" : "stretch", po.region.x_min_m * 1e3,
-        po.region.x_max_m * 1e3, po.region.y_min_m * 1e3, po.region.y_max_m * 1e3, p.home_m.x * 1e3,
-        p.home_m.y * 1e3);
-    tools::appendf(j, "  \"mode_chosen\": \"%s\", \"mode_reason\": %s,\n",
-                   vision::to_string(p.mode), tools::json_quote(p.mode_reason).c_str());
-    if (drawing) {
-      std::string notes;
-      for (const auto& n : drawing->notes)
-        notes += (notes.empty() ? "" : ", ") + tools::json_quote(n);
-      tools::appendf(j,
-                     "  \"svg\": {\"shapes\": %d, \"page\": [%.4f, %.4f, %.4f, %.4f], "
-                     "\"mm_per_unit\": %.6f, \"flatten_mm\": %.4f, \"actual_size\": %s, "
-                     "\"notes\": [%s]},\n",
-                     drawing->shapes, drawing->page.x, drawing->page.y, drawing->page.w,
-                     drawing->page.h, drawing->page.mm_per_unit, o.flatten_mm,
-                     o.actual_size ? "true" : "false", notes.c_str());
-    }
-    if (p.ink) {
-      const vision::Ink& k = *p.ink;
-      tools::appendf(j,
-                     "  \"ink\": {\"threshold\": %d, \"paper_px\": %d, \"fraction\": %.5f, "
-                     "\"contrast\": %.2f, \"wide_px\": %d, \"wide_share\": %.5f, "
-                     "\"width_px\": %.2f},\n",
-                     k.threshold, k.background_px, k.ink_fraction, k.contrast, k.wide_px,
-                     k.wide_share, p.ink_width_px);
-    } else {
-      j += "  \"ink\": null,\n";
-    }
-    tools::appendf(j,
-                   "  \"edges\": {\"reference\": \"%s\", \"canny_low\": %.2f, \"canny_high\": "
-                   "%.2f, \"pixels\": %d, "
-                   "\"skeleton_pixels\": %d, \"isolated_pixels\": %d, \"length_mm\": %.3f, "
-                   "\"coverage\": %s},\n",
-                   p.mode == vision::TraceMode::ink   ? "ink skeleton"
-                   : p.mode == vision::TraceMode::svg ? "svg lines"
-                                                      : "canny edges",
-                   p.edges.low, p.edges.high, p.edges.pixels, p.trace.skeleton_pixels,
-                   p.trace.isolated_pixels, p.edge_length_m * 1e3,
-                   drawing ? "null" : std::to_string(r.coverage).c_str());
-    tools::appendf(j,
-                   "  \"strokes\": %d, \"closed_strokes\": %d, \"points\": %d, \"traced\": %d, "
-                   "\"merged\": %d, \"dropped\": %d, \"joined\": %d,\n",
-                   e.strokes, r.closed, r.points, p.traced, p.merged, p.dropped, p.order.joins);
-    tools::appendf(j,
-                   "  \"pen_down_mm\": %.3f, \"retraced_mm\": %.3f, \"pen_up_mm\": %.3f, "
-                   "\"home_travel_mm\": %.3f, \"pen_lifts\": %d, \"bridged\": %d,\n",
-                   e.pen_down_m * 1e3, r.retraced_m * 1e3, e.pen_up_m * 1e3, home_travel(r) * 1e3,
-                   e.pen_lifts, p.bridged);
-    tools::appendf(
-        j,
-        "  \"order\": {\"travel_given_mm\": %.3f, \"travel_greedy_mm\": %.3f, "
-        "\"travel_final_mm\": %.3f, \"two_opt_evaluations\": %lld, \"two_opt_passes\": %d, "
-        "\"budget_spent\": %s},\n",
-        p.order.travel_given * 1e3, p.order.travel_greedy * 1e3, p.order.travel_final * 1e3,
-        p.order.evaluations, p.order.passes, p.order.budget_spent ? "true" : "false");
-    tools::appendf(
-        j,
-        "  \"estimate_s\": {\"total\": %.3f, \"draw\": %.3f, \"travel\": %.3f, \"lift\": %.3f, "
-        "\"mean_draw_speed_mm_s\": %.3f, \"joint_limits\": %s},\n",
-        e.total_s, e.draw_s, e.travel_s, e.lift_s, e.mean_draw_speed_m_s * 1e3,
-        e.joint_limits ? "true" : "false");
-    tools::appendf(
-        j,
-        "  \"prep_ms\": {\"load\": %.4f, \"edges\": %.4f, \"trace\": %.4f, \"map\": %.4f, "
-        "\"cleanup\": %.4f, \"order\": %.4f, \"total\": %.4f}",
-        load_ms, p.ms.edges_ms, p.ms.trace_ms, p.ms.map_ms, p.ms.cleanup_ms, p.ms.order_ms,
-        load_ms + p.ms.total_ms());
-    if (base) {
-      tools::appendf(
-          j,
-          ",\n  \"paper_method\": {\"strokes\": %d, \"pen_down_mm\": %.3f, \"pen_up_mm\": %.3f, "
-          "\"estimate_s\": %.3f, \"time_ratio\": %.4f, \"pen_down_ratio\": %.4f}",
-          base->time.strokes, base->time.pen_down_m * 1e3, base->time.pen_up_m * 1e3,
-          base->time.total_s, e.total_s / base->time.total_s, e.pen_down_m / base->time.pen_down_m);
-    }
-    if (edge_run) {
-      tools::appendf(
-          j,
-          ",\n  \"edge_mode\": {\"strokes\": %d, \"pen_down_mm\": %.3f, \"estimate_s\": %.3f, "
-          "\"time_ratio\": %.4f, \"pen_down_ratio\": %.4f}",
-          edge_run->time.strokes, edge_run->time.pen_down_m * 1e3, edge_run->time.total_s,
-          e.total_s / edge_run->time.total_s, e.pen_down_m / edge_run->time.pen_down_m);
-    }
-    j += "\n}\n";
-    files.emplace_back(o.stats, j);
   }
-  if (const Result<> w = tools::write_files_atomically(files); !w) {
-    std::fprintf(stderr, "sketch-plan: %s\n", w.error().c_str());
-    return 1;
+  [[nodiscard]] bool auto_canny() const { return o.prep.edges.high <= 0; }
+  [[nodiscard]] std::string to_json() const;
+  [[nodiscard]] std::string to_text() const;
+};
+
+std::string PlanReport::to_json() const {
+  const Run& r = runs.main;
+  const vision::Prepared& p = r.prep;
+  const vision::TimeEstimate& e = r.time;
+  const vision::PrepareOptions& po = tg.po;
+  JsonWriter j;
+  j.begin_object();
+  j.key("image").begin_object().field("path", o.image).field("width_px", in.img.source_width);
+  j.field("height_px", in.img.source_height).field("used_width_px", in.img.gray.cols);
+  j.field("used_height_px", in.img.gray.rows).end_object();
+  j.newline().key("config");
+  if (o.config.empty()) {
+    j.null();
+  } else {
+    j.value(o.config);
   }
-  if (o.quiet) return 0;
+  j.newline().key("options").begin_object();
+  j.field("mode", vision::to_string(po.mode)).field("order", vision::to_string(po.order));
+  j.field("seams", po.seams).field_fixed("blur_sigma_px", po.edges.blur_sigma_px, 3);
+  j.field("canny_auto", auto_canny()).field("smooth_passes", po.smooth_passes);
+  j.field_fixed("simplify_mm", po.simplify_m * 1e3, 4);
+  j.field_fixed("min_length_mm", po.min_length_m * 1e3, 4);
+  j.field_fixed("join_mm", po.join_radius_m * 1e3, 4);
+  j.field_fixed("retrace_mm", po.retrace_m * 1e3, 4);
+  j.field("fit", po.fit == kinematics::FitMode::fit ? "fit" : "stretch");
+  j.key("region_mm").begin_array();
+  for (double v : {po.region.x_min_m, po.region.x_max_m, po.region.y_min_m, po.region.y_max_m}) {
+    j.fixed(v * 1e3, 3);
+  }
+  j.end_array().key("home_mm").begin_array().fixed(p.home_m.x * 1e3, 3);
+  j.fixed(p.home_m.y * 1e3, 3).end_array().end_object();
+  j.newline().field("mode_chosen", vision::to_string(p.mode)).field("mode_reason", p.mode_reason);
+  if (runs.drawing) {
+    const vision::SvgDrawing& d = *runs.drawing;
+    j.newline().key("svg").begin_object().field("shapes", d.shapes).key("page").begin_array();
+    for (double v : {d.page.x, d.page.y, d.page.w, d.page.h}) j.fixed(v, 4);
+    j.end_array().field_fixed("mm_per_unit", d.page.mm_per_unit, 6);
+    j.field_fixed("flatten_mm", o.flatten_mm, 4).field("actual_size", o.actual_size);
+    j.key("notes").begin_array();
+    for (const auto& n : d.notes) j.value(n);
+    j.end_array().end_object();
+  }
+  j.newline().key("ink");
+  if (p.ink) {
+    const vision::Ink& k = *p.ink;
+    j.begin_object().field("threshold", k.threshold).field("paper_px", k.background_px);
+    j.field_fixed("fraction", k.ink_fraction, 5).field_fixed("contrast", k.contrast, 2);
+    j.field("wide_px", k.wide_px).field_fixed("wide_share", k.wide_share, 5);
+    j.field_fixed("width_px", p.ink_width_px, 2).end_object();
+  } else {
+    j.null();
+  }
+  j.newline().key("edges").begin_object();
+  j.field("reference", p.mode == vision::TraceMode::ink   ? "ink skeleton"
+                       : p.mode == vision::TraceMode::svg ? "svg lines"
+                                                          : "canny edges");
+  j.field_fixed("canny_low", p.edges.low, 2).field_fixed("canny_high", p.edges.high, 2);
+  j.field("pixels", p.edges.pixels).field("skeleton_pixels", p.trace.skeleton_pixels);
+  j.field("isolated_pixels", p.trace.isolated_pixels);
+  j.field_fixed("length_mm", p.edge_length_m * 1e3, 3).key("coverage");
+  if (runs.drawing) {
+    j.null();
+  } else {
+    j.value(r.coverage);
+  }
+  j.end_object();
+  j.newline().field("strokes", e.strokes).field("closed_strokes", r.closed);
+  j.field("points", r.points).field("traced", p.traced).field("merged", p.merged);
+  j.field("dropped", p.dropped).field("joined", p.order.joins);
+  j.newline().field_fixed("pen_down_mm", e.pen_down_m * 1e3, 3);
+  j.field_fixed("retraced_mm", r.retraced_m * 1e3, 3);
+  j.field_fixed("pen_up_mm", e.pen_up_m * 1e3, 3);
+  j.field_fixed("home_travel_mm", home_travel_m(r) * 1e3, 3);
+  j.field("pen_lifts", e.pen_lifts).field("bridged", p.bridged);
+  j.newline().key("order").begin_object();
+  j.field_fixed("travel_given_mm", p.order.travel_given * 1e3, 3);
+  j.field_fixed("travel_greedy_mm", p.order.travel_greedy * 1e3, 3);
+  j.field_fixed("travel_final_mm", p.order.travel_final * 1e3, 3);
+  j.field("two_opt_evaluations", p.order.evaluations).field("two_opt_passes", p.order.passes);
+  j.field("budget_spent", p.order.budget_spent).end_object();
+  j.newline().key("estimate_s").begin_object().field_fixed("total", e.total_s, 3);
+  j.field_fixed("draw", e.draw_s, 3).field_fixed("travel", e.travel_s, 3);
+  j.field_fixed("lift", e.lift_s, 3);
+  j.field_fixed("mean_draw_speed_mm_s", e.mean_draw_speed_m_s * 1e3, 3);
+  j.field("joint_limits", e.joint_limits).end_object();
+  j.newline().key("prep_ms").begin_object().field_fixed("load", in.load_ms, 4);
+  j.field_fixed("edges", p.ms.edges_ms, 4).field_fixed("trace", p.ms.trace_ms, 4);
+  j.field_fixed("map", p.ms.map_ms, 4).field_fixed("cleanup", p.ms.cleanup_ms, 4);
+  j.field_fixed("order", p.ms.order_ms, 4);
+  j.field_fixed("total", in.load_ms + p.ms.total_ms(), 4).end_object();
+  if (runs.paper) {
+    const vision::TimeEstimate& b = runs.paper->time;
+    j.newline().key("paper_method").begin_object().field("strokes", b.strokes);
+    j.field_fixed("pen_down_mm", b.pen_down_m * 1e3, 3);
+    j.field_fixed("pen_up_mm", b.pen_up_m * 1e3, 3).field_fixed("estimate_s", b.total_s, 3);
+    j.field_fixed("time_ratio", e.total_s / b.total_s, 4);
+    j.field_fixed("pen_down_ratio", e.pen_down_m / b.pen_down_m, 4).end_object();
+  }
+  if (runs.edges) {
+    const vision::TimeEstimate& c = runs.edges->time;
+    j.newline().key("edge_mode").begin_object().field("strokes", c.strokes);
+    j.field_fixed("pen_down_mm", c.pen_down_m * 1e3, 3).field_fixed("estimate_s", c.total_s, 3);
+    j.field_fixed("time_ratio", e.total_s / c.total_s, 4);
+    j.field_fixed("pen_down_ratio", e.pen_down_m / c.pen_down_m, 4).end_object();
+  }
+  j.end_object();
+  return j.str() + "\n";
+}
+
+std::string PlanReport::to_text() const {
+  const Run& r = runs.main;
+  const vision::Prepared& p = r.prep;
+  const vision::TimeEstimate& e = r.time;
+  const vision::PrepareOptions& po = tg.po;
+  const vision::SvgDrawing* drawing = runs.drawing ? &*runs.drawing : nullptr;
   std::string t;
   if (drawing)
     tools::appendf(t, "sketch-plan: %s (SVG), order %s\n", o.image.c_str(),
                    vision::to_string(po.order));
   else
     tools::appendf(t, "sketch-plan: %s (%dx%d px, used %dx%d), %s, order %s\n", o.image.c_str(),
-                   img.source_width, img.source_height, img.gray.cols, img.gray.rows,
+                   in.img.source_width, in.img.source_height, in.img.gray.cols, in.img.gray.rows,
                    vision::to_string(p.mode), vision::to_string(po.order));
   tools::appendf(t, "  region      %.1f x %.1f mm at (%.1f, %.1f) mm; home (%.1f, %.1f) mm\n",
                  (po.region.x_max_m - po.region.x_min_m) * 1e3,
@@ -712,7 +756,7 @@ int run(const Options& o) {
   else
     tools::appendf(
         t, "  edges       Canny %.0f/%.0f (%s), %d edge px, %.2f %% within 1 px of a stroke\n",
-        p.edges.low, p.edges.high, auto_canny ? "automatic" : "given", p.edges.pixels,
+        p.edges.low, p.edges.high, auto_canny() ? "automatic" : "given", p.edges.pixels,
         100 * r.coverage);
   tools::appendf(
       t,
@@ -724,7 +768,7 @@ int run(const Options& o) {
       "  pen down    %.1f mm (%.2fx the line length %.1f mm; %.1f mm of it retraced); pen up "
       "%.1f mm between strokes + %.1f mm from home\n",
       e.pen_down_m * 1e3, p.edge_length_m > 0 ? e.pen_down_m / p.edge_length_m : 0.0,
-      p.edge_length_m * 1e3, r.retraced_m * 1e3, e.pen_up_m * 1e3, home_travel(r) * 1e3);
+      p.edge_length_m * 1e3, r.retraced_m * 1e3, e.pen_up_m * 1e3, home_travel_m(r) * 1e3);
   tools::appendf(t, "  travel      as traced %.1f mm, greedy %.1f mm, final %.1f mm (from home)\n",
                  p.order.travel_given * 1e3, p.order.travel_greedy * 1e3,
                  p.order.travel_final * 1e3);
@@ -734,33 +778,68 @@ int run(const Options& o) {
       "  est. time   %.1f s: draw %.1f s (mean %.1f mm/s), travel %.1f s, lift/lower %.1f s "
       "[%s]\n",
       e.total_s, e.draw_s, e.mean_draw_speed_m_s * 1e3, e.travel_s, e.lift_s,
-      cfg ? "config limits, joint speeds applied" : "default limits, table frame only");
+      tg.setup ? "config limits, joint speeds applied" : "default limits, table frame only");
   tools::appendf(
       t,
       "  prep time   %.2f ms: load %.2f, edges %.2f, trace %.2f, map %.2f, clean-up %.2f, "
       "order %.2f\n",
-      load_ms + p.ms.total_ms(), load_ms, p.ms.edges_ms, p.ms.trace_ms, p.ms.map_ms,
+      in.load_ms + p.ms.total_ms(), in.load_ms, p.ms.edges_ms, p.ms.trace_ms, p.ms.map_ms,
       p.ms.cleanup_ms, p.ms.order_ms);
-  if (base) {
-    tools::appendf(
-        t,
-        "  paper       border following, order as found: %d strokes, %.1f mm down, %.1f mm "
-        "up, %.1f s; this plan takes %.2fx the time, %.2fx the pen-down length\n",
-        base->time.strokes, base->time.pen_down_m * 1e3, base->time.pen_up_m * 1e3,
-        base->time.total_s, e.total_s / base->time.total_s, e.pen_down_m / base->time.pen_down_m);
+  if (runs.paper) {
+    const vision::TimeEstimate& b = runs.paper->time;
+    tools::appendf(t,
+                   "  paper       border following, order as found: %d strokes, %.1f mm down, "
+                   "%.1f mm up, %.1f s; this plan takes %.2fx the time, %.2fx the pen-down "
+                   "length\n",
+                   b.strokes, b.pen_down_m * 1e3, b.pen_up_m * 1e3, b.total_s,
+                   e.total_s / b.total_s, e.pen_down_m / b.pen_down_m);
   }
-  if (edge_run) {
+  if (runs.edges) {
+    const vision::TimeEstimate& c = runs.edges->time;
     tools::appendf(t,
                    "  edge mode   each Canny edge once: %d strokes, %.1f mm down, %.1f s; this "
                    "plan takes %.2fx the time, %.2fx the pen-down length\n",
-                   edge_run->time.strokes, edge_run->time.pen_down_m * 1e3, edge_run->time.total_s,
-                   e.total_s / edge_run->time.total_s, e.pen_down_m / edge_run->time.pen_down_m);
+                   c.strokes, c.pen_down_m * 1e3, c.total_s, e.total_s / c.total_s,
+                   e.pen_down_m / c.pen_down_m);
   }
   t += "  wrote       " + o.output;
   if (!o.svg.empty()) t += ", " + o.svg;
   if (!o.stats.empty()) t += ", " + o.stats;
   t += "\n";
-  std::fputs(t.c_str(), stdout);
+  return t;
+}
+
+// Everything is computed; now the files, all or none.
+int write_outputs(const Options& o, const Target& tg, const Runs& runs, const PlanReport& rep) {
+  const motion::Plan& plan = runs.main.plan;
+  std::vector<std::pair<std::string, std::string>> files;
+  files.emplace_back(o.output, "# prepared by sketch-plan from " + plan.source.image + " (" +
+                                   vision::to_string(runs.main.prep.mode) + ", order " +
+                                   vision::to_string(tg.po.order) + ")\n" +
+                                   motion::plan_to_yaml(plan));
+  if (!o.svg.empty()) {
+    files.emplace_back(o.svg, vision::plan_svg(plan, tg.po.region, runs.main.prep.home_m,
+                                               "sketch-plan: " + plan.source.image));
+  }
+  if (!o.stats.empty()) files.emplace_back(o.stats, rep.to_json());
+  if (const Result<> w = tools::write_files_atomically(files); !w) {
+    std::fprintf(stderr, "sketch-plan: %s\n", w.error().c_str());
+    return 1;
+  }
+  return 0;
+}
+
+int run(const Options& o) {
+  Input in;
+  if (int rc = load_input(o, in)) return rc;
+  Target tg;
+  if (int rc = map_to_table(o, tg)) return rc;
+  Runs runs;
+  if (int rc = prepare_runs(o, in, tg, runs)) return rc;
+  if (int rc = check_preflight(o, tg, runs)) return rc;
+  const PlanReport report{o, in, tg, runs};
+  if (int rc = write_outputs(o, tg, runs, report)) return rc;
+  if (!o.quiet) std::fputs(report.to_text().c_str(), stdout);
   return 0;
 }
 

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "support/setups.hpp"
 #include "sketchbot/motion/preflight.hpp"
+#include "support/setups.hpp"
 
 using namespace sketchbot;
 using namespace sketchbot::motion;

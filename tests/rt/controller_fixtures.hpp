@@ -3,8 +3,8 @@
 
 #include <stdexcept>
 
-#include "support/setups.hpp"
 #include "sketchbot/rt/controller.hpp"
+#include "support/setups.hpp"
 
 namespace sketchbot::test {
 
