@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/cli_support.hpp"
+#include "sketchbot/core/json_writer.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/motion/geometry.hpp"
 #include "sketchbot/motion/plan.hpp"
@@ -103,94 +104,68 @@ double plan_length(const motion::Plan& p, double* up) {
   return down;
 }
 
-int run(const Options& o) {
-  config::Diagnostics pdiag(o.plan);
-  auto plan = motion::load_plan(o.plan, pdiag);
-  if (!plan) {
-    std::fputs(pdiag.format_all().c_str(), stderr);
-    return 1;
-  }
-  config::Diagnostics ldiag(o.log);
-  auto run = vision::read_run_log(o.log, *plan, ldiag);
-  if (!run) {
-    std::fputs(ldiag.format_all().c_str(), stderr);
-    return 1;
-  }
-  std::string stats;
-  if (!o.stats.empty()) {
-    stats = tools::read_file(o.stats);
-    if (stats.empty() || stats.front() != '{' || json_raw(stats, "cycles").empty()) {
-      std::fprintf(stderr, "sketch-render: %s: not sketchd's --stats output\n", o.stats.c_str());
-      return 1;
-    }
-    while (!stats.empty() && (stats.back() == '\n' || stats.back() == ' ')) stats.pop_back();
-  }
+// What a drawing run came to: the plan against the log (and sketchd's stats, if given), for
+// people (to_text, report.txt) and programs (to_json, report.json).
+struct DrawingReport {
+  const Options& o;
+  const motion::Plan& plan;
+  const vision::RunReport& r;
+  std::string stats;  ///< sketchd's --stats text, or ""
+  std::string config_name;
   std::optional<double> planned_s;
-  std::string config_name = o.config.empty() ? json_raw(stats, "config") : o.config;
-  if (!o.config.empty()) {
-    auto setup = tools::load_setup_or_report(o.config);
-    if (!setup) return 1;
-    config::RobotConfig* cfg = &setup->robot;
-    auto g = motion::path_geometry(*cfg);
-    Result<motion::TimedPath> path = g ? motion::TimedPath::build(*plan, cfg->motion, *g)
-                                       : Result<motion::TimedPath>(Error{g.error()});
-    if (!path) {
-      std::fprintf(stderr, "sketch-render: %s: %s\n", o.config.c_str(), path.error().c_str());
-      return 1;
-    }
-    planned_s = path->duration_s();
-  }
-  std::error_code ec;
-  if (!std::filesystem::is_directory(o.out_dir, ec)) {
-    std::fprintf(stderr, "sketch-render: %s: not a folder\n", o.out_dir.c_str());
-    return 1;
-  }
+  int strokes = 0;
+  double plan_down = 0, plan_up = 0;
+  std::string reason{};
+  bool complete = false;
+  std::uint64_t gaps = 0, missing = 0;
+  bool log_complete = false;
+  std::string log_state{};
 
-  const vision::RunReport& r = *run;
-  const auto& e = r.error;
-  double plan_up = 0;
-  const double plan_down = plan_length(*plan, &plan_up);
-  const int strokes = static_cast<int>(plan->strokes.size());
-  const std::string reason = stats.empty() ? std::string() : json_raw(stats, "reason");
+  [[nodiscard]] std::string to_text() const;
+  [[nodiscard]] std::string to_json() const;
+};
+
+DrawingReport drawing_report(const Options& o, const motion::Plan& plan, const vision::RunReport& r,
+                             const std::string& stats, const std::string& config_name,
+                             std::optional<double> planned_s) {
+  DrawingReport d{o, plan, r, stats, config_name, planned_s};
+  d.plan_down = plan_length(plan, &d.plan_up);
+  d.strokes = static_cast<int>(plan.strokes.size());
+  d.reason = stats.empty() ? std::string() : json_raw(stats, "reason");
   // Complete: sketchd says so (its stop reason, when its stats are given); without them, every
   // stroke has pen-down samples and the log left the draw phase.
-  const bool complete =
-      !reason.empty()
-          ? reason == "done"
-          : r.strokes_started == strokes && r.final_phase != "approach" && r.final_phase != "draw";
+  d.complete = !d.reason.empty() ? d.reason == "done"
+                                 : r.strokes_started == d.strokes && r.final_phase != "approach" &&
+                                       r.final_phase != "draw";
   // The log: every cycle there? Gaps in its cycle numbers, and rows short of the cycles
   // sketchd's stats count (records dropped at the end show only there).
-  std::uint64_t missing = r.log_missing_cycles;
-  std::uint64_t gaps = r.log_gaps;
+  d.missing = r.log_missing_cycles;
+  d.gaps = r.log_gaps;
   const double stats_cycles = stats.empty() ? std::nan("") : json_num(stats, "cycles");
   if (r.has_cycles && std::isfinite(stats_cycles) &&
-      stats_cycles > static_cast<double>(r.rows + missing)) {
-    missing = static_cast<std::uint64_t>(stats_cycles) - r.rows;
-    ++gaps;
+      stats_cycles > static_cast<double>(r.rows + d.missing)) {
+    d.missing = static_cast<std::uint64_t>(stats_cycles) - r.rows;
+    ++d.gaps;
   }
   const double dropped = stats.empty() ? std::nan("") : json_num(stats, "log_dropped");
-  const bool log_complete = r.has_cycles && missing == 0;
-  std::string log_state = !r.has_cycles  ? "no cycle column: gaps cannot be seen"
-                          : log_complete ? "every cycle"
-                                         : "GAPS: " + std::to_string(gaps) + " gap(s), " +
-                                               std::to_string(missing) + " cycle(s) missing";
+  d.log_complete = r.has_cycles && d.missing == 0;
+  d.log_state = !r.has_cycles    ? "no cycle column: gaps cannot be seen"
+                : d.log_complete ? "every cycle"
+                                 : "GAPS: " + std::to_string(d.gaps) + " gap(s), " +
+                                       std::to_string(d.missing) + " cycle(s) missing";
   if (std::isfinite(dropped) && dropped > 0)
-    log_state += "; sketchd dropped " + std::to_string(static_cast<long long>(dropped)) +
-                 " record(s) (ring full)";
-  const std::string title =
-      o.title.empty() ? "sketchbot: " + std::filesystem::path(o.plan).filename().string() : o.title;
-  const std::string png = vision::overlay_png(*plan, r);
-  if (png.empty()) {
-    std::fprintf(stderr, "sketch-render: the PNG could not be encoded\n");
-    return 1;
-  }
+    d.log_state += "; sketchd dropped " + std::to_string(static_cast<long long>(dropped)) +
+                   " record(s) (ring full)";
+  return d;
+}
 
-  // The text report.
+std::string DrawingReport::to_text() const {
+  const auto& e = r.error;
   std::string t;
   tools::appendf(t, "sketchbot drawing report\n");
   tools::appendf(t, "  plan        %s (%d strokes, %d pen lifts%s%s)\n", o.plan.c_str(), strokes,
-                 strokes - 1, plan->source.image.empty() ? "" : ", from ",
-                 plan->source.image.c_str());
+                 strokes - 1, plan.source.image.empty() ? "" : ", from ",
+                 plan.source.image.c_str());
   tools::appendf(t, "  config      %s\n",
                  config_name.empty() ? "(not given)" : config_name.c_str());
   tools::appendf(t, "  log         %s (%zu rows, cycle %.1f ms; %s)\n", o.log.c_str(), r.rows,
@@ -243,52 +218,126 @@ int run(const Options& o) {
   }
   t += "  pictures    overlay.svg, overlay.png\n";
 
-  // The JSON report.
-  std::string j = "{\n";
-  tools::appendf(j, "  \"plan\": %s, \"plan_image\": %s, \"config\": %s, \"log\": %s,\n",
-                 tools::json_quote(o.plan).c_str(), tools::json_quote(plan->source.image).c_str(),
-                 config_name.empty() ? "null" : tools::json_quote(config_name).c_str(),
-                 tools::json_quote(o.log).c_str());
-  tools::appendf(j,
-                 "  \"complete\": %s, \"reason\": %s, \"final_phase\": %s, \"strokes\": %d, "
-                 "\"strokes_drawn\": %d, \"pen_lifts\": %d,\n",
-                 complete ? "true" : "false",
-                 reason.empty() ? "null" : tools::json_quote(reason).c_str(),
-                 tools::json_quote(r.final_phase).c_str(), strokes, r.strokes_started, strokes - 1);
-  tools::appendf(j, "  \"log_complete\": %s, \"log_gaps\": %llu, \"log_missing_cycles\": %llu,\n",
-                 log_complete ? "true" : "false", static_cast<unsigned long long>(gaps),
-                 static_cast<unsigned long long>(missing));
-  tools::appendf(
-      j,
-      "  \"time_s\": {\"controller\": %.4f, \"approach\": %.4f, \"draw\": %.4f, \"return\": "
-      "%.4f, \"stop\": %.4f, \"planned_path\": %s},\n",
-      r.controller_time_s, r.approach_s, r.draw_s, r.return_s, r.stop_s,
-      planned_s ? std::to_string(*planned_s).c_str() : "null");
-  tools::appendf(
-      j,
-      "  \"length_mm\": {\"planned_down\": %.3f, \"executed_down\": %.3f, \"planned_up\": "
-      "%.3f, \"executed_up\": %.3f},\n",
-      plan_down * 1e3, r.executed_down_m * 1e3, plan_up * 1e3, r.executed_up_m * 1e3);
-  tools::appendf(
-      j,
-      "  \"error_mm\": {\"samples\": %llu, \"mean\": [%.5f, %.5f, %.5f], \"max_abs\": [%.5f, "
-      "%.5f, %.5f], \"rms_xy\": %.5f, \"max_xy\": %.5f},\n",
-      static_cast<unsigned long long>(e.samples), e.mean[0] * 1e3, e.mean[1] * 1e3, e.mean[2] * 1e3,
-      e.max_abs[0] * 1e3, e.max_abs[1] * 1e3, e.max_abs[2] * 1e3, e.rms_xy * 1e3, e.max_xy * 1e3);
-  tools::appendf(
-      j, "  \"error_mm2\": {\"mse\": [%.6f, %.6f, %.6f], \"variance\": [%.6f, %.6f, %.6f]},\n",
-      e.mse[0] * 1e6, e.mse[1] * 1e6, e.mse[2] * 1e6, e.variance[0] * 1e6, e.variance[1] * 1e6,
-      e.variance[2] * 1e6);
-  tools::appendf(j, "  \"deviation_mm\": {\"rms\": %.5f, \"max\": %.5f},\n",
-                 r.deviation_rms_m * 1e3, r.deviation_max_m * 1e3);
-  j += "  \"loop\": " + (stats.empty() ? std::string("null") : stats) + "\n}\n";
+  return t;
+}
 
+std::string DrawingReport::to_json() const {
+  const auto& e = r.error;
+  JsonWriter j;
+  j.begin_object().field("plan", o.plan).field("plan_image", plan.source.image).key("config");
+  if (config_name.empty()) {
+    j.null();
+  } else {
+    j.value(config_name);
+  }
+  j.field("log", o.log);
+  j.newline().field("complete", complete).key("reason");
+  if (reason.empty()) {
+    j.null();
+  } else {
+    j.value(reason);
+  }
+  j.field("final_phase", r.final_phase).field("strokes", strokes);
+  j.field("strokes_drawn", r.strokes_started).field("pen_lifts", strokes - 1);
+  j.newline().field("log_complete", log_complete).field("log_gaps", gaps);
+  j.field("log_missing_cycles", missing);
+  j.newline().key("time_s").begin_object().field_fixed("controller", r.controller_time_s, 4);
+  j.field_fixed("approach", r.approach_s, 4).field_fixed("draw", r.draw_s, 4);
+  j.field_fixed("return", r.return_s, 4).field_fixed("stop", r.stop_s, 4).key("planned_path");
+  if (planned_s) {
+    j.fixed(*planned_s, 6);
+  } else {
+    j.null();
+  }
+  j.end_object();
+  j.newline().key("length_mm").begin_object().field_fixed("planned_down", plan_down * 1e3, 3);
+  j.field_fixed("executed_down", r.executed_down_m * 1e3, 3);
+  j.field_fixed("planned_up", plan_up * 1e3, 3);
+  j.field_fixed("executed_up", r.executed_up_m * 1e3, 3).end_object();
+  auto xyz = [&](std::string_view key, const auto& v, double scale, int decimals) {
+    j.key(key).begin_array();
+    for (int k = 0; k < 3; ++k) j.fixed(v[static_cast<std::size_t>(k)] * scale, decimals);
+    j.end_array();
+  };
+  j.newline().key("error_mm").begin_object().field("samples", e.samples);
+  xyz("mean", e.mean, 1e3, 5);
+  xyz("max_abs", e.max_abs, 1e3, 5);
+  j.field_fixed("rms_xy", e.rms_xy * 1e3, 5).field_fixed("max_xy", e.max_xy * 1e3, 5);
+  j.end_object();
+  j.newline().key("error_mm2").begin_object();
+  xyz("mse", e.mse, 1e6, 6);
+  xyz("variance", e.variance, 1e6, 6);
+  j.end_object();
+  j.newline().key("deviation_mm").begin_object().field_fixed("rms", r.deviation_rms_m * 1e3, 5);
+  j.field_fixed("max", r.deviation_max_m * 1e3, 5).end_object();
+  j.newline().key("loop");
+  if (stats.empty()) {
+    j.null();
+  } else {
+    j.json(stats);  // sketchd's own JSON, as it wrote it
+  }
+  j.end_object();
+  return j.str() + "\n";
+}
+
+int run(const Options& o) {
+  config::Diagnostics pdiag(o.plan);
+  auto plan = motion::load_plan(o.plan, pdiag);
+  if (!plan) {
+    std::fputs(pdiag.format_all().c_str(), stderr);
+    return 1;
+  }
+  config::Diagnostics ldiag(o.log);
+  auto run = vision::read_run_log(o.log, *plan, ldiag);
+  if (!run) {
+    std::fputs(ldiag.format_all().c_str(), stderr);
+    return 1;
+  }
+  std::string stats;
+  if (!o.stats.empty()) {
+    stats = tools::read_file(o.stats);
+    if (stats.empty() || stats.front() != '{' || json_raw(stats, "cycles").empty()) {
+      std::fprintf(stderr, "sketch-render: %s: not sketchd's --stats output\n", o.stats.c_str());
+      return 1;
+    }
+    while (!stats.empty() && (stats.back() == '\n' || stats.back() == ' ')) stats.pop_back();
+  }
+  std::optional<double> planned_s;
+  std::string config_name = o.config.empty() ? json_raw(stats, "config") : o.config;
+  if (!o.config.empty()) {
+    auto setup = tools::load_setup_or_report(o.config);
+    if (!setup) return 1;
+    config::RobotConfig* cfg = &setup->robot;
+    auto g = motion::path_geometry(*cfg);
+    Result<motion::TimedPath> path = g ? motion::TimedPath::build(*plan, cfg->motion, *g)
+                                       : Result<motion::TimedPath>(Error{g.error()});
+    if (!path) {
+      std::fprintf(stderr, "sketch-render: %s: %s\n", o.config.c_str(), path.error().c_str());
+      return 1;
+    }
+    planned_s = path->duration_s();
+  }
+  std::error_code ec;
+  if (!std::filesystem::is_directory(o.out_dir, ec)) {
+    std::fprintf(stderr, "sketch-render: %s: not a folder\n", o.out_dir.c_str());
+    return 1;
+  }
+
+  const DrawingReport rep = drawing_report(o, *plan, *run, stats, config_name, planned_s);
+  const std::string title =
+      o.title.empty() ? "sketchbot: " + std::filesystem::path(o.plan).filename().string() : o.title;
+  const std::string png = vision::overlay_png(*plan, *run);
+  if (png.empty()) {
+    std::fprintf(stderr, "sketch-render: the PNG could not be encoded\n");
+    return 1;
+  }
+  const std::string t = rep.to_text();
   const std::filesystem::path d(o.out_dir);
   const std::vector<std::pair<std::string, std::string>> files = {
-      {(d / "overlay.svg").string(), vision::overlay_svg(*plan, r, title)},
+      {(d / "overlay.svg").string(), vision::overlay_svg(*plan, *run, title)},
       {(d / "overlay.png").string(), png},
       {(d / "report.txt").string(), t},
-      {(d / "report.json").string(), j}};
+      {(d / "report.json").string(), rep.to_json()}};
   if (const Result<> w = tools::write_files_atomically(files); !w) {
     std::fprintf(stderr, "sketch-render: %s\n", w.error().c_str());
     return 1;

@@ -50,6 +50,8 @@ class JsonWriter {
     return number(v, fmt);
   }
   JsonWriter& null() { return raw("null"); }
+  /// An already-written JSON value (another program's output), copied as it is.
+  JsonWriter& json(std::string_view text) { return raw(text); }
 
   /// key(k).value(v) in one.
   template <class T>
