@@ -11,7 +11,7 @@
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/can/recorder.hpp"
 #include "sketchbot/hal/can/socketcan_transport.hpp"
-#include "sketchbot/hal/sim/actuator_sim.hpp"
+#include "sketchbot/hal/mit/sim/actuator_sim.hpp"
 
 namespace {
 
@@ -53,7 +53,8 @@ int usage_error(const std::string& msg) {
   return 2;
 }
 
-Result<> parse_fault(const std::string& spec, const config::RobotConfig& cfg, sim::Fault& out) {
+Result<> parse_fault(const std::string& spec, const config::RobotConfig& cfg,
+                     mit::sim::Fault& out) {
   std::vector<std::string> parts;
   std::size_t start = 0;
   while (true) {
@@ -63,11 +64,11 @@ Result<> parse_fault(const std::string& spec, const config::RobotConfig& cfg, si
     start = comma + 1;
   }
   const std::string& kind = parts[0];
-  static const std::pair<const char*, sim::FaultKind> kKinds[] = {
-      {"silent", sim::FaultKind::silent},   {"stuck", sim::FaultKind::stuck_encoder},
-      {"garbage", sim::FaultKind::garbage}, {"nan", sim::FaultKind::nan},
-      {"late", sim::FaultKind::late},       {"wrong-id", sim::FaultKind::wrong_id},
-      {"bus-off", sim::FaultKind::bus_off}};
+  static const std::pair<const char*, mit::sim::FaultKind> kKinds[] = {
+      {"silent", mit::sim::FaultKind::silent},   {"stuck", mit::sim::FaultKind::stuck_encoder},
+      {"garbage", mit::sim::FaultKind::garbage}, {"nan", mit::sim::FaultKind::nan},
+      {"late", mit::sim::FaultKind::late},       {"wrong-id", mit::sim::FaultKind::wrong_id},
+      {"bus-off", mit::sim::FaultKind::bus_off}};
   bool found = false;
   for (const auto& [name, k] : kKinds) {
     if (kind == name) {
@@ -108,7 +109,7 @@ Result<> parse_fault(const std::string& spec, const config::RobotConfig& cfg, si
       return fail("--fault '" + spec + "': unknown field '" + key + "' (joint, after, delay_ms)");
     }
   }
-  if (out.kind != sim::FaultKind::bus_off && out.joint < 0) {
+  if (out.kind != mit::sim::FaultKind::bus_off && out.joint < 0) {
     return fail("--fault '" + spec + "': " + kind + " needs joint=NAME");
   }
   return ok();
@@ -151,7 +152,7 @@ int main(int argc, char** argv) {
   config::RobotConfig* cfg = &setup->robot;
   // The CAN backends' readers require every joint's can_id and actuator; the sim block is
   // what only sketch-sim needs.
-  const std::vector<sim::SimJoint>* simulated = hal::sim_joints(*setup);
+  const std::vector<mit::sim::SimJoint>* simulated = hal::sim_joints(*setup);
   if (simulated == nullptr) {
     std::fprintf(stderr, "%s: backend %.*s is not a CAN arm; sketch-sim plays CAN actuators\n",
                  config_path.c_str(), static_cast<int>(hal::backend_type(setup->backend).size()),
@@ -161,16 +162,16 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < cfg->joints.size(); ++i) {
     const config::JointConfig& j = cfg->joints[i];
     bool has_sim = false;
-    for (const sim::SimJoint& s : *simulated) has_sim = has_sim || s.name == j.name;
+    for (const mit::sim::SimJoint& s : *simulated) has_sim = has_sim || s.name == j.name;
     if (!has_sim) {
       std::fprintf(stderr, "%s:%d:%d: joints[%zu] (%s): sketch-sim needs its sim\n",
                    config_path.c_str(), j.mark.line, j.mark.column, i, j.name.c_str());
       return 1;
     }
   }
-  std::vector<sim::Fault> faults;
+  std::vector<mit::sim::Fault> faults;
   for (const std::string& spec : fault_specs) {
-    sim::Fault f;
+    mit::sim::Fault f;
     if (Result<> r = parse_fault(spec, *cfg, f); !r) {
       std::fprintf(stderr, "sketch-sim: %s\n", r.error().c_str());
       return 1;
@@ -180,8 +181,9 @@ int main(int argc, char** argv) {
 
   MonotonicClock clock;
   const auto* loopback = std::get_if<hal::LoopbackOptions>(&setup->backend);
-  sim::ActuatorSimulator simulator(*simulated, loopback ? loopback->sim_substep_s : 0.0005, clock);
-  for (const sim::Fault& f : faults) simulator.inject(f);
+  mit::sim::ActuatorSimulator simulator(*simulated, loopback ? loopback->sim_substep_s : 0.0005,
+                                        clock);
+  for (const mit::sim::Fault& f : faults) simulator.inject(f);
   can::SocketCanTransport socket;
   const auto filters = simulator.command_filters();
   if (Result<> r = socket.open(iface, filters, 0); !r.ok()) {
@@ -228,7 +230,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sketch-sim: writing %s failed\n", record.c_str());
     return 1;
   }
-  const sim::SimCounters& c = simulator.counters();
+  const mit::sim::SimCounters& c = simulator.counters();
   std::printf(
       "sketch-sim: stopped after %.1f s: %llu frames received (%llu commands, %llu special), "
       "%llu replies sent, %llu ignored, %llu send failures\n",

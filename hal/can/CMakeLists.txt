@@ -2,6 +2,6 @@
 find_package(Threads REQUIRED)
 sketchbot_library(
   NAME hal_can
-  SOURCES src/frame.cpp src/mit_codec.cpp src/candump.cpp src/bus_load.cpp src/inprocess_bus.cpp
+  SOURCES src/frame.cpp src/candump.cpp src/bus_load.cpp src/inprocess_bus.cpp
           src/socketcan_transport.cpp src/recorder.cpp
   DEPS sketchbot::hal Threads::Threads)

@@ -10,7 +10,7 @@
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/can/bus_load.hpp"
 #include "sketchbot/hal/can/inprocess_bus.hpp"
-#include "sketchbot/hal/can/mit_codec.hpp"
+#include "sketchbot/hal/mit/mit_codec.hpp"
 
 namespace {
 
@@ -93,15 +93,15 @@ void BM_BusOnly6Frames(benchmark::State& st) {
 BENCHMARK(BM_BusOnly6Frames);
 
 void BM_Codec3CommandsAnd3Replies(benchmark::State& st) {
-  const can::MitRanges r;
+  const mit::MitRanges r;
   can::Frame f{};
-  can::MitReply reply;
+  mit::MitReply reply;
   double x = 0.1;
   for (auto _ : st) {
     for (int i = 0; i < 3; ++i) {
-      can::encode_command(1, can::MitCommand{x, 0.5, 40, 1, 0.2}, r, f);
+      mit::encode_command(1, mit::MitCommand{x, 0.5, 40, 1, 0.2}, r, f);
       f.len = 8;
-      benchmark::DoNotOptimize(can::decode_reply(f, r, can::MitVariant::cubemars, reply));
+      benchmark::DoNotOptimize(mit::decode_reply(f, r, mit::MitVariant::cubemars, reply));
       x += 1e-6;
     }
   }

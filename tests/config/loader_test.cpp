@@ -155,7 +155,7 @@ TEST(ShippedConfigs, ValuesAreReadIntoTheStructs) {
   DOUBLES_EQUAL(40, j->pid.derivative_cutoff_hz, 0);
   DOUBLES_EQUAL(2.0, j->impedance_kp, 0);
   DOUBLES_EQUAL(0.07, j->impedance_kd, 0);
-  const hal::MitJointSpec& m = std::get<hal::LoopbackOptions>(cfg->settings).mit.joints[3];
+  const hal::mit::MitJointSpec& m = std::get<hal::LoopbackOptions>(cfg->settings).mit.joints[3];
   LONGS_EQUAL(4, m.can_id);
   LONGS_EQUAL(0, m.reply_id);
   CHECK_FALSE(j->hold_rad.has_value());
@@ -553,9 +553,9 @@ TEST(ConfigCan, ReadsActuatorAndSimBlocks) {
   auto cfg = parse_robot_config(base_text(), d);
   if (!cfg) FAIL(d.format_all().c_str());
   const auto& o = std::get<hal::LoopbackOptions>(cfg->settings);
-  const hal::MitJointSpec& j = o.mit.joints[0];
+  const hal::mit::MitJointSpec& j = o.mit.joints[0];
   STRCMP_EQUAL("AK60-6", j.model.c_str());
-  CHECK(j.variant == sketchbot::hal::can::MitVariant::cubemars);
+  CHECK(j.variant == sketchbot::hal::mit::MitVariant::cubemars);
   DOUBLES_EQUAL(-45, j.ranges.velocity_rad_s.min, 0);
   DOUBLES_EQUAL(500, j.ranges.kp.max, 0);  // default
   LONGS_EQUAL(5, o.sim_joints.size());

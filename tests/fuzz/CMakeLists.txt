@@ -17,7 +17,7 @@ target_compile_definitions(fuzz_plan
                            PRIVATE SKETCHBOT_FUZZ_CONFIG="${PROJECT_SOURCE_DIR}/config/loopback.yaml")
 sketchbot_fuzzer(fuzz_log sketchbot::vision_plan sketchbot::motion)
 sketchbot_fuzzer(fuzz_candump sketchbot::hal_can)
-sketchbot_fuzzer(fuzz_mit sketchbot::hal_can)
+sketchbot_fuzzer(fuzz_mit sketchbot::hal_mit)
 sketchbot_fuzzer(fuzz_image sketchbot::vision)
 sketchbot_fuzzer(fuzz_svg sketchbot::vision)
 sketchbot_fuzzer(fuzz_lola sketchbot::hal_nao)

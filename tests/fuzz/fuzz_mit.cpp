@@ -6,10 +6,11 @@
 #include <cstdint>
 #include <cstring>
 
-#include "sketchbot/hal/can/mit_codec.hpp"
+#include "sketchbot/hal/mit/mit_codec.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace sketchbot::hal::can;
+  using namespace sketchbot::hal::mit;
   if (size < 1) return 0;
   Frame f{};
   f.can_id = 0;

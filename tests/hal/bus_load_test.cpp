@@ -5,9 +5,10 @@
 #include <random>
 
 #include "sketchbot/hal/can/bus_load.hpp"
-#include "sketchbot/hal/can/mit_codec.hpp"
+#include "sketchbot/hal/mit/mit_codec.hpp"
 
 using namespace sketchbot::hal::can;
+using namespace sketchbot::hal::mit;
 
 TEST_GROUP(BusLoad){};
 

@@ -298,20 +298,20 @@ struct FaultRun {
     status = drive(*be, 0.2, 100, 2, state);
     (void)be->deactivate();  // best effort: a faulty actuator does not confirm
   }
-  MitCanBackend& mit() { return static_cast<SocketCanBackend&>(*be).mit(); }
+  mit::MitCanBackend& mit() { return static_cast<SocketCanBackend&>(*be).mit(); }
 };
 
 TEST(HilBackend, ASilentActuatorIsAFaultNamingIt) {
   FaultRun run("silent,joint=RElbowRoll,after=20");
   CHECK(run.status == Status::fault);
-  CHECK(run.mit().fault() == MitFault::silent_joint);
+  CHECK(run.mit().fault() == mit::MitFault::silent_joint);
   CHECK(run.mit().describe_fault().find("RElbowRoll (CAN id 0x003)") != std::string::npos);
 }
 
 TEST(HilBackend, BusOffFromTheSimulatorIsAFault) {
   FaultRun run("bus-off,after=30");
   CHECK(run.status == Status::fault);
-  CHECK(run.mit().fault() == MitFault::bus_off);
+  CHECK(run.mit().fault() == mit::MitFault::bus_off);
 }
 
 TEST(HilBackend, GarbageRepliesAreCountedNotCrashedOn) {

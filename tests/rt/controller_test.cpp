@@ -46,7 +46,7 @@ struct Rig {
     const Result<> r = ctl->start(s);
     if (!r.ok()) FAIL(r.error().c_str());
   }
-  hal::sim::ActuatorSimulator& sim() {
+  hal::mit::sim::ActuatorSimulator& sim() {
     return static_cast<hal::LoopbackBackend&>(*backend).simulator();
   }
   LoopResult run(std::uint64_t max_cycles = 0) {
@@ -126,7 +126,7 @@ TEST(Controller, ASignalWhileDrawingLiftsThePenHoldsAndStops) {
 
 TEST(Controller, AStuckEncoderTripsTheTrackingBound) {
   Rig rig;
-  rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::stuck_encoder, 0, {50, 0}, 0});
+  rig.sim().inject(hal::mit::sim::Fault{hal::mit::sim::FaultKind::stuck_encoder, 0, {50, 0}, 0});
   rig.run();
   CHECK(rig.ctl->reason() == StopReason::tracking_error);
   LONGS_EQUAL(8, exit_code(rig.ctl->reason()));
@@ -217,7 +217,7 @@ TEST(Controller, ASilentActuatorIsAFeedbackTimeoutOrABackendFault) {
   {
     // The defaults: the supervisor's 3 degraded cycles come before the backend's 5 silent ones.
     Rig rig;
-    rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::silent, 3, {100, 0}, 0});
+    rig.sim().inject(hal::mit::sim::Fault{hal::mit::sim::FaultKind::silent, 3, {100, 0}, 0});
     rig.run();
     CHECK(rig.ctl->reason() == StopReason::feedback_timeout);
     LONGS_EQUAL(5, exit_code(rig.ctl->reason()));
@@ -232,7 +232,7 @@ TEST(Controller, ASilentActuatorIsAFeedbackTimeoutOrABackendFault) {
     Rig rig;
     rig.cfg.safety.feedback_timeout_cycles = 8;
     rig.build(test::squares(1));
-    rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::silent, 3, {100, 0}, 0});
+    rig.sim().inject(hal::mit::sim::Fault{hal::mit::sim::FaultKind::silent, 3, {100, 0}, 0});
     rig.run();
     CHECK(rig.ctl->reason() == StopReason::backend_fault);
     LONGS_EQUAL(4, exit_code(rig.ctl->reason()));
@@ -241,7 +241,7 @@ TEST(Controller, ASilentActuatorIsAFeedbackTimeoutOrABackendFault) {
 
 TEST(Controller, ANanReplyIsABackendFaultAndStopsAtOnce) {
   Rig rig;
-  rig.sim().inject(hal::sim::Fault{hal::sim::FaultKind::nan, 1, {80, 0}, 0});
+  rig.sim().inject(hal::mit::sim::Fault{hal::mit::sim::FaultKind::nan, 1, {80, 0}, 0});
   const LoopResult r = rig.run();
   CHECK(rig.ctl->reason() == StopReason::backend_fault);
   CHECK(r.cycles < 90);

@@ -101,13 +101,13 @@ TEST(LoopAllocations, AMidStrokeControlledStopAllocatesNothing) {
 
 TEST(LoopAllocations, InjectedFaultsAllocateNothingOnTheirWayToTheSafeState) {
   struct Case {
-    hal::sim::Fault fault;
+    hal::mit::sim::Fault fault;
     StopReason reason;
   };
   // loopback.yaml's joints drive their actuators directly (direction 1, gear 1, no offset).
   const config::RobotConfig names = test::loopback_config();
-  auto fault = [&](hal::sim::FaultKind k, const char* joint, double offset = 0) {
-    hal::sim::Fault f;
+  auto fault = [&](hal::mit::sim::FaultKind k, const char* joint, double offset = 0) {
+    hal::mit::sim::Fault f;
     f.kind = k;
     for (std::size_t i = 0; i < names.joints.size(); ++i) {
       if (names.joints[i].name == joint) f.joint = static_cast<int>(i);
@@ -119,10 +119,10 @@ TEST(LoopAllocations, InjectedFaultsAllocateNothingOnTheirWayToTheSafeState) {
   const Case cases[] = {
       // a controlled stop (tracking), a finish at once (the backend's saturated-reply fault),
       // a feedback timeout, and a joint-limit stop
-      {fault(hal::sim::FaultKind::stuck_encoder, "RElbowRoll"), StopReason::tracking_error},
-      {fault(hal::sim::FaultKind::nan, "RElbowYaw"), StopReason::backend_fault},
-      {fault(hal::sim::FaultKind::garbage, "RWristYaw"), StopReason::feedback_timeout},
-      {fault(hal::sim::FaultKind::encoder_offset, "RElbowRoll", 3.0), StopReason::joint_limit},
+      {fault(hal::mit::sim::FaultKind::stuck_encoder, "RElbowRoll"), StopReason::tracking_error},
+      {fault(hal::mit::sim::FaultKind::nan, "RElbowYaw"), StopReason::backend_fault},
+      {fault(hal::mit::sim::FaultKind::garbage, "RWristYaw"), StopReason::feedback_timeout},
+      {fault(hal::mit::sim::FaultKind::encoder_offset, "RElbowRoll", 3.0), StopReason::joint_limit},
   };
   for (const Case& k : cases) {
     hal::Setup setup = test::loopback_setup();
@@ -140,8 +140,8 @@ TEST(LoopAllocations, ANewFaultDuringTheStopEscalatesWithoutAllocating) {
   // it: limp at once.
   hal::Setup setup = test::loopback_setup();
   config::RobotConfig& cfg = setup.robot;
-  hal::sim::Fault f;
-  f.kind = hal::sim::FaultKind::encoder_offset;
+  hal::mit::sim::Fault f;
+  f.kind = hal::mit::sim::FaultKind::encoder_offset;
   f.joint = 3;  // RElbowRoll
   f.active.from = 1522;
   f.offset_rad = 3.0;

@@ -15,7 +15,7 @@ namespace {
 BackendSettings read_socketcan(config::SetupReader& setup) {
   SocketCanSetup s;
   s.socketcan = read_socketcan_settings(setup);
-  s.sim_joints = sim_joints(setup.config(), s.socketcan.can.mit, sim::read_sim_blocks(setup));
+  s.sim_joints = sim_joints(setup.config(), s.socketcan.can.mit, mit::sim::read_sim_blocks(setup));
   return s;
 }
 
@@ -96,13 +96,13 @@ std::string summary(const Setup& s) {
   return config::summary(s.robot, backend);
 }
 
-const MitBackendOptions* mit_options(const Setup& s) noexcept {
+const mit::MitBackendOptions* mit_options(const Setup& s) noexcept {
   if (const auto* l = std::get_if<LoopbackOptions>(&s.backend)) return &l->mit;
   if (const auto* c = std::get_if<SocketCanSetup>(&s.backend)) return &c->socketcan.can.mit;
   return nullptr;
 }
 
-const std::vector<sim::SimJoint>* sim_joints(const Setup& s) noexcept {
+const std::vector<mit::sim::SimJoint>* sim_joints(const Setup& s) noexcept {
   if (const auto* l = std::get_if<LoopbackOptions>(&s.backend)) return &l->sim_joints;
   if (const auto* c = std::get_if<SocketCanSetup>(&s.backend)) return &c->sim_joints;
   return nullptr;
@@ -111,12 +111,12 @@ const std::vector<sim::SimJoint>* sim_joints(const Setup& s) noexcept {
 std::vector<std::optional<double>> start_angles(const Setup& s) {
   std::vector<std::optional<double>> out;
   for (const config::JointConfig& j : s.robot.joints) out.push_back(j.hold_rad);
-  const MitBackendOptions* mit = mit_options(s);
-  const std::vector<sim::SimJoint>* sims = sim_joints(s);
+  const mit::MitBackendOptions* mit = mit_options(s);
+  const std::vector<mit::sim::SimJoint>* sims = sim_joints(s);
   if (mit == nullptr || sims == nullptr) return out;
-  for (const sim::SimJoint& sj : *sims) {
+  for (const mit::sim::SimJoint& sj : *sims) {
     for (std::size_t i = 0; i < mit->joints.size() && i < out.size(); ++i) {
-      const MitJointSpec& m = mit->joints[i];
+      const mit::MitJointSpec& m = mit->joints[i];
       if (m.name != sj.name) continue;
       // Back through the transmission: actuator = direction·gear·joint + offset.
       out[i] = (sj.initial_position_rad - m.offset_rad) / (m.direction * m.gear_ratio);

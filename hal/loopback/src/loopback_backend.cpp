@@ -15,13 +15,14 @@ Result<> LoopbackBackend::configure() {
     return fail("loopback: one simulated actuator per joint is needed");
   }
   std::vector<can::Filter> reply_filters;
-  for (const MitJointSpec& j : opt_.mit.joints) {
+  for (const mit::MitJointSpec& j : opt_.mit.joints) {
     reply_filters.push_back(can::exact_standard_id(j.reply_id));
   }
   const bool inprocess = opt_.bus == "inprocess";
   const Clock& sim_clock = inprocess ? clock_ : static_cast<const Clock&>(monotonic_);
-  sim_ = std::make_unique<sim::ActuatorSimulator>(opt_.sim_joints, opt_.sim_substep_s, sim_clock);
-  for (const sim::Fault& f : opt_.faults) sim_->inject(f);
+  sim_ =
+      std::make_unique<mit::sim::ActuatorSimulator>(opt_.sim_joints, opt_.sim_substep_s, sim_clock);
+  for (const mit::sim::Fault& f : opt_.faults) sim_->inject(f);
   can::Transport* host = nullptr;
   if (inprocess) {
     bus_ = std::make_unique<can::InProcessBus>(clock_, "inprocess");
@@ -42,7 +43,7 @@ Result<> LoopbackBackend::configure() {
     host = recording_.get();
   }
   // Reply deadlines on the simulator's clock: virtual in process, monotonic on a real bus.
-  mit_ = std::make_unique<MitCanBackend>("loopback", opt_.mit, *host, sim_clock, pacing());
+  mit_ = std::make_unique<mit::MitCanBackend>("loopback", opt_.mit, *host, sim_clock, pacing());
   if (Result<> r = mit_->configure(); !r.ok()) return r;
   if (!inprocess) {
     stop_ = false;

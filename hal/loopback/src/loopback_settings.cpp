@@ -6,15 +6,16 @@
 
 namespace sketchbot::hal {
 
-std::vector<sim::SimJoint> sim_joints(const config::RobotConfig& cfg, const MitBackendOptions& mit,
-                                      const std::vector<std::optional<sim::SimBlock>>& blocks) {
-  std::vector<sim::SimJoint> out;
+std::vector<mit::sim::SimJoint> sim_joints(
+    const config::RobotConfig& cfg, const mit::MitBackendOptions& mit,
+    const std::vector<std::optional<mit::sim::SimBlock>>& blocks) {
+  std::vector<mit::sim::SimJoint> out;
   for (std::size_t i = 0; i < cfg.joints.size() && i < mit.joints.size() && i < blocks.size();
        ++i) {
     if (!blocks[i]) continue;
     const config::JointConfig& j = cfg.joints[i];
-    const MitJointSpec& m = mit.joints[i];
-    sim::SimJoint s;
+    const mit::MitJointSpec& m = mit.joints[i];
+    mit::sim::SimJoint s;
     s.name = j.name;
     s.can_id = m.can_id;
     s.reply_id = m.reply_id;
@@ -31,8 +32,8 @@ std::vector<sim::SimJoint> sim_joints(const config::RobotConfig& cfg, const MitB
 
 LoopbackOptions read_loopback_settings(config::SetupReader& setup) {
   LoopbackOptions o;
-  MitArmSettings can = read_mit_settings(setup, "loopback");
-  const auto blocks = sim::read_sim_blocks(setup);
+  mit::MitArmSettings can = mit::read_mit_settings(setup, "loopback");
+  const auto blocks = mit::sim::read_sim_blocks(setup);
   for (std::size_t i = 0; i < blocks.size(); ++i) {
     if (!blocks[i]) {
       setup.diag().error(setup.config().joints[i].mark,
@@ -41,16 +42,16 @@ LoopbackOptions read_loopback_settings(config::SetupReader& setup) {
     }
   }
   o.sim_joints = sim_joints(setup.config(), can.mit, blocks);
-  o.faults = sim::read_sim_faults(setup);
+  o.faults = mit::sim::read_sim_faults(setup);
   // At the actuator: each fault's offset through its joint's direction and gear.
-  for (sim::Fault& f : o.faults) {
+  for (mit::sim::Fault& f : o.faults) {
     if (f.joint < 0 || static_cast<std::size_t>(f.joint) >= can.mit.joints.size()) continue;
-    const MitJointSpec& m = can.mit.joints[static_cast<std::size_t>(f.joint)];
+    const mit::MitJointSpec& m = can.mit.joints[static_cast<std::size_t>(f.joint)];
     f.offset_rad = m.direction * m.gear_ratio * f.offset_rad;
   }
   if (config::MapReader* b = setup.backend()) {
     if (const config::Node* v = b->string("bus", o.bus)) {
-      check_ifname(setup.reader(), *v, b->path("bus"), o.bus);
+      mit::check_ifname(setup.reader(), *v, b->path("bus"), o.bus);
     }
     b->number_above("sim_substep_s", o.sim_substep_s, 0.0, 0.01);
   }

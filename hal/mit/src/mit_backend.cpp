@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <ctime>
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::mit {
 namespace {
 
 std::string hex_id(std::uint32_t id) {
@@ -14,7 +14,7 @@ std::string hex_id(std::uint32_t id) {
   return buf;
 }
 
-bool valid(can::Range r) {
+bool valid(mit::Range r) {
   return std::isfinite(r.min) && std::isfinite(r.max) && r.min < r.max;
 }
 
@@ -73,7 +73,7 @@ Result<> MitCanBackend::configure() {
       }
       // Replies on one id are told apart by byte 0 (the id's low byte; damiao: low nibble).
       const std::uint32_t mask =
-          (j.variant == can::MitVariant::damiao || o.variant == can::MitVariant::damiao) ? 0x0F
+          (j.variant == mit::MitVariant::damiao || o.variant == mit::MitVariant::damiao) ? 0x0F
                                                                                          : 0xFF;
       if (o.reply_id == j.reply_id && (o.can_id & mask) == (j.can_id & mask)) {
         return fail(who + "its replies on " + hex_id(j.reply_id) + " could not be told from " +
@@ -167,11 +167,11 @@ void MitCanBackend::handle(const can::RxFrame& rx) noexcept {
     if (j.reply_id != id) continue;
     on_reply_id = true;
     if (f.len < 1) break;
-    const bool damiao = j.variant == can::MitVariant::damiao;
+    const bool damiao = j.variant == mit::MitVariant::damiao;
     const std::uint32_t mask = damiao ? 0x0F : 0xFF;
     if ((f.data[0] & mask) != (j.can_id & mask)) continue;
-    can::MitReply r;
-    if (can::decode_reply(f, j.ranges, j.variant, r) != can::DecodeStatus::ok) {
+    mit::MitReply r;
+    if (mit::decode_reply(f, j.ranges, j.variant, r) != mit::DecodeStatus::ok) {
       ++bus_.parse_errors;
       return;
     }
@@ -238,10 +238,10 @@ Status MitCanBackend::write(const JointCommand& cmd) noexcept SKETCHBOT_NONBLOCK
   for (std::size_t i = 0; i < n_; ++i) {
     const MitJointSpec& j = opt_.joints[i];
     const double k = j.direction * j.gear_ratio;
-    const can::MitCommand c{k * cmd.position_rad[i] + j.offset_rad, k * cmd.velocity_rad_s[i],
+    const mit::MitCommand c{k * cmd.position_rad[i] + j.offset_rad, k * cmd.velocity_rad_s[i],
                             cmd.kp[i] / (j.gear_ratio * j.gear_ratio),
                             cmd.kd[i] / (j.gear_ratio * j.gear_ratio), cmd.effort_nm[i] / k};
-    const can::EncodeResult r = can::encode_command(j.can_id, c, j.ranges, frames_[i]);
+    const mit::EncodeResult r = mit::encode_command(j.can_id, c, j.ranges, frames_[i]);
     if (!r.ok) {
       latch(MitFault::non_finite_command, static_cast<int>(i));
       return Status::fault;
@@ -274,7 +274,7 @@ Status MitCanBackend::read(JointState& state) noexcept SKETCHBOT_NONBLOCKING {
   for (std::size_t i = 0; i < n_; ++i) {
     const MitJointSpec& j = opt_.joints[i];
     const double k = j.direction * j.gear_ratio;
-    const can::MitReply& r = last_[i];
+    const mit::MitReply& r = last_[i];
     state.position_rad[i] = (r.position_rad - j.offset_rad) / k;
     state.velocity_rad_s[i] = r.velocity_rad_s / k;
     state.effort_nm[i] = r.torque_nm * k;
@@ -295,8 +295,8 @@ Status MitCanBackend::read(JointState& state) noexcept SKETCHBOT_NONBLOCKING {
   return degraded ? Status::degraded : Status::ok;
 }
 
-Result<> MitCanBackend::special_all(can::MitSpecial s, const char* what) {
-  for (std::size_t i = 0; i < n_; ++i) frames_[i] = can::make_special(opt_.joints[i].can_id, s);
+Result<> MitCanBackend::special_all(mit::MitSpecial s, const char* what) {
+  for (std::size_t i = 0; i < n_; ++i) frames_[i] = mit::make_special(opt_.joints[i].can_id, s);
   for (const auto& slot : slots_) exchange(slot, opt_.activate_timeout_ns);
   std::string missing;
   for (std::size_t i = 0; i < n_; ++i) {
@@ -318,24 +318,24 @@ Result<> MitCanBackend::activate() {
   fault_joint_ = -1;
   have_state_ = {};
   for (auto& h : health_) h.consecutive_missed = 0;
-  Result<> r = special_all(can::MitSpecial::enter_motor_mode, "enter motor mode");
+  Result<> r = special_all(mit::MitSpecial::enter_motor_mode, "enter motor mode");
   if (r.ok() && fault_ != MitFault::none) return fail(describe_fault());
   return r;
 }
 
 Result<> MitCanBackend::deactivate() {
   if (!configured_) return ok();
-  return special_all(can::MitSpecial::exit_motor_mode, "exit motor mode");
+  return special_all(mit::MitSpecial::exit_motor_mode, "exit motor mode");
 }
 
 Result<> MitCanBackend::set_zero(std::size_t joint) {
   if (!configured_ || joint >= n_) return fail(name_ + ": no such joint");
   const MitJointSpec& j = opt_.joints[joint];
-  for (can::MitSpecial s : {can::MitSpecial::exit_motor_mode, can::MitSpecial::set_zero}) {
-    frames_[joint] = can::make_special(j.can_id, s);
+  for (mit::MitSpecial s : {mit::MitSpecial::exit_motor_mode, mit::MitSpecial::set_zero}) {
+    frames_[joint] = mit::make_special(j.can_id, s);
     exchange({joint}, opt_.activate_timeout_ns);
     if (!answered_[joint]) {
-      return fail(name_ + ": " + j.name + " did not answer '" + can::to_string(s) + "'");
+      return fail(name_ + ": " + j.name + " did not answer '" + to_string(s) + "'");
     }
   }
   return ok();
@@ -368,4 +368,4 @@ BackendReport MitCanBackend::report() const {
   return r;
 }
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::mit

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <numbers>
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::mit {
 namespace {
 
 using config::MapReader;
@@ -12,10 +12,10 @@ using config::Need;
 using config::Node;
 using config::Reader;
 
-constexpr config::Choice<can::MitVariant> kVariants[] = {
-    {"katz", can::MitVariant::katz},
-    {"cubemars", can::MitVariant::cubemars},
-    {"damiao", can::MitVariant::damiao},
+constexpr config::Choice<mit::MitVariant> kVariants[] = {
+    {"katz", mit::MitVariant::katz},
+    {"cubemars", mit::MitVariant::cubemars},
+    {"damiao", mit::MitVariant::damiao},
 };
 constexpr double kMaxAngle_rad = 4 * std::numbers::pi;
 constexpr std::uint32_t kMaxStdCanId = 0x7FF;
@@ -27,7 +27,7 @@ std::string fmt(double x) {
 }
 
 // [min, max] with min < max, both within ±limit.
-void span(MapReader& m, std::string_view key, double limit, Need need, can::Range& out) {
+void span(MapReader& m, std::string_view key, double limit, Need need, mit::Range& out) {
   const Node* v = need == Need::required ? m.required(key) : m.optional(key);
   if (v == nullptr) return;
   auto s = m.reader().numbers<2>(*v, m.path(key));
@@ -42,7 +42,7 @@ void span(MapReader& m, std::string_view key, double limit, Need need, can::Rang
 
 void read_actuator(MapReader& m, MitJointSpec& s) {
   m.string("model", s.model);
-  m.choice<can::MitVariant>("variant", s.variant, kVariants, Need::required);
+  m.choice<mit::MitVariant>("variant", s.variant, kVariants, Need::required);
   span(m, "position_rad", 1000.0, Need::required, s.ranges.position_rad);
   span(m, "velocity_rad_s", 10000.0, Need::required, s.ranges.velocity_rad_s);
   span(m, "torque_nm", 10000.0, Need::required, s.ranges.torque_nm);
@@ -55,7 +55,7 @@ void read_actuator(MapReader& m, MitJointSpec& s) {
 // speed limit and the PID's largest effort.
 void check_ranges(config::Diagnostics& diag, const config::JointConfig& j, const MitJointSpec& s,
                   const std::string& path) {
-  const can::MitRanges& a = s.ranges;
+  const mit::MitRanges& a = s.ranges;
   const double k = s.gear_ratio;
   const double p_lo = s.offset_rad + s.direction * k * (s.direction > 0 ? j.min_rad : j.max_rad);
   const double p_hi = s.offset_rad + s.direction * k * (s.direction > 0 ? j.max_rad : j.min_rad);
@@ -195,4 +195,4 @@ MitArmSettings read_mit_settings(config::SetupReader& setup, std::string_view ty
   return s;
 }
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::mit

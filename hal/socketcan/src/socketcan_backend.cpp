@@ -4,7 +4,7 @@
 
 namespace sketchbot::hal {
 
-SocketCanBackend::SocketCanBackend(std::string iface, MitBackendOptions options,
+SocketCanBackend::SocketCanBackend(std::string iface, mit::MitBackendOptions options,
                                    std::string record_candump, const Clock& clock)
     : iface_(std::move(iface)),
       options_(std::move(options)),
@@ -14,7 +14,7 @@ SocketCanBackend::SocketCanBackend(std::string iface, MitBackendOptions options,
 Result<> SocketCanBackend::configure() {
   close();
   std::vector<can::Filter> filters;
-  for (const MitJointSpec& j : options_.joints)
+  for (const mit::MitJointSpec& j : options_.joints)
     filters.push_back(can::exact_standard_id(j.reply_id));
   if (Result<> r = socket_.open(iface_, filters); !r.ok()) return r;
   can::Transport* t = &socket_;
@@ -24,7 +24,7 @@ Result<> SocketCanBackend::configure() {
     recording_ = std::make_unique<can::RecordingTransport>(socket_, *recorder_, clock_);
     t = recording_.get();
   }
-  mit_ = std::make_unique<MitCanBackend>("socketcan", options_, *t, clock_, Pacing::sleep);
+  mit_ = std::make_unique<mit::MitCanBackend>("socketcan", options_, *t, clock_, Pacing::sleep);
   return mit_->configure();
 }
 

@@ -6,10 +6,10 @@ SocketCanSettings read_socketcan_settings(config::SetupReader& setup) {
   SocketCanSettings s;
   if (config::MapReader* b = setup.backend()) {
     if (const config::Node* v = b->string("interface", s.interface, config::Need::required)) {
-      check_ifname(setup.reader(), *v, b->path("interface"), s.interface);
+      mit::check_ifname(setup.reader(), *v, b->path("interface"), s.interface);
     }
   }
-  s.can = read_mit_settings(setup, "socketcan");
+  s.can = mit::read_mit_settings(setup, "socketcan");
   return s;
 }
 

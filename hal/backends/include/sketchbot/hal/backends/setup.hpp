@@ -29,7 +29,7 @@ namespace sketchbot::hal {
 /// blocks describe (for sketch-sim, which plays them on the interface; empty without blocks).
 struct SocketCanSetup {
   SocketCanSettings socketcan;
-  std::vector<sim::SimJoint> sim_joints;
+  std::vector<mit::sim::SimJoint> sim_joints;
 };
 
 /// The backend block of a set-up, one alternative per backend type.
@@ -53,9 +53,9 @@ std::string_view backend_type(const BackendSettings& b) noexcept;
 std::string summary(const Setup& s);
 
 /// The MIT arm of a CAN set-up (loopback, socketcan), or null.
-const MitBackendOptions* mit_options(const Setup& s) noexcept;
+const mit::MitBackendOptions* mit_options(const Setup& s) noexcept;
 /// The simulated actuators of a CAN set-up (loopback; socketcan with sim blocks), or null.
-const std::vector<sim::SimJoint>* sim_joints(const Setup& s) noexcept;
+const std::vector<mit::sim::SimJoint>* sim_joints(const Setup& s) noexcept;
 /// Each joint's start angle where the set-up says one: a simulated joint's initial angle,
 /// else its hold_rad; nullopt where neither is given.
 std::vector<std::optional<double>> start_angles(const Setup& s);

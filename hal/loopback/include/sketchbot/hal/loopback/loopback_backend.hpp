@@ -26,17 +26,17 @@
 #include "sketchbot/hal/can/socketcan_transport.hpp"
 #include "sketchbot/hal/clock.hpp"
 #include "sketchbot/hal/mit/mit_backend.hpp"
-#include "sketchbot/hal/sim/actuator_sim.hpp"
+#include "sketchbot/hal/mit/sim/actuator_sim.hpp"
 
 namespace sketchbot::hal {
 
 struct LoopbackOptions {
-  MitBackendOptions mit;
-  std::vector<sim::SimJoint> sim_joints;  ///< same order as mit.joints
+  mit::MitBackendOptions mit;
+  std::vector<mit::sim::SimJoint> sim_joints;  ///< same order as mit.joints
   double sim_substep_s = 0.0005;
-  std::string bus = "inprocess";   ///< or a CAN interface name
-  std::string record_candump;      ///< "" = no traffic log
-  std::vector<sim::Fault> faults;  ///< injected into the simulator at configure()
+  std::string bus = "inprocess";        ///< or a CAN interface name
+  std::string record_candump;           ///< "" = no traffic log
+  std::vector<mit::sim::Fault> faults;  ///< injected into the simulator at configure()
 };
 
 class LoopbackBackend final : public Backend {
@@ -70,8 +70,8 @@ class LoopbackBackend final : public Backend {
   [[nodiscard]] BackendReport report() const override;
 
   /// After configure().
-  [[nodiscard]] MitCanBackend& mit() noexcept { return *mit_; }
-  [[nodiscard]] sim::ActuatorSimulator& simulator() noexcept { return *sim_; }
+  [[nodiscard]] mit::MitCanBackend& mit() noexcept { return *mit_; }
+  [[nodiscard]] mit::sim::ActuatorSimulator& simulator() noexcept { return *sim_; }
 
  private:
   LoopbackOptions opt_;
@@ -79,10 +79,10 @@ class LoopbackBackend final : public Backend {
   MonotonicClock monotonic_;
   std::unique_ptr<can::InProcessBus> bus_;
   can::SocketCanTransport host_socket_, sim_socket_;
-  std::unique_ptr<sim::ActuatorSimulator> sim_;
+  std::unique_ptr<mit::sim::ActuatorSimulator> sim_;
   std::unique_ptr<can::CandumpRecorder> recorder_;
   std::unique_ptr<can::RecordingTransport> recording_;
-  std::unique_ptr<MitCanBackend> mit_;
+  std::unique_ptr<mit::MitCanBackend> mit_;
   std::thread sim_thread_;
   std::atomic<bool> stop_{false};
 };

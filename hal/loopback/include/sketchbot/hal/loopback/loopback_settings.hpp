@@ -11,7 +11,7 @@
 
 #include "sketchbot/config/setup_reader.hpp"
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
-#include "sketchbot/hal/sim/sim_settings.hpp"
+#include "sketchbot/hal/mit/sim/sim_settings.hpp"
 
 namespace sketchbot::hal {
 
@@ -21,7 +21,8 @@ LoopbackOptions read_loopback_settings(config::SetupReader& setup);
 /// The simulated actuators of a CAN arm, in actuator coordinates: each joint's MIT spec with
 /// its sim block (joints without one are left out); the initial angle is sim.initial_rad,
 /// else hold_rad, else 0 clamped into the joint's limits.
-std::vector<sim::SimJoint> sim_joints(const config::RobotConfig& cfg, const MitBackendOptions& mit,
-                                      const std::vector<std::optional<sim::SimBlock>>& blocks);
+std::vector<mit::sim::SimJoint> sim_joints(
+    const config::RobotConfig& cfg, const mit::MitBackendOptions& mit,
+    const std::vector<std::optional<mit::sim::SimBlock>>& blocks);
 
 }  // namespace sketchbot::hal

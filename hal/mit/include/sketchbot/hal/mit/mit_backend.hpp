@@ -29,11 +29,11 @@
 
 #include "sketchbot/hal/backend.hpp"
 #include "sketchbot/hal/can/bus_load.hpp"
-#include "sketchbot/hal/can/mit_codec.hpp"
 #include "sketchbot/hal/can/transport.hpp"
 #include "sketchbot/hal/clock.hpp"
+#include "sketchbot/hal/mit/mit_codec.hpp"
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::mit {
 
 struct MitJointSpec {
   std::string name;
@@ -43,8 +43,8 @@ struct MitJointSpec {
   int direction = 1;
   double gear_ratio = 1;
   double offset_rad = 0;
-  can::MitRanges ranges;
-  can::MitVariant variant = can::MitVariant::cubemars;
+  mit::MitRanges ranges;
+  mit::MitVariant variant = mit::MitVariant::cubemars;
 };
 
 struct MitBackendOptions {
@@ -134,7 +134,7 @@ class MitCanBackend final : public Backend {
   void latch(MitFault f, int joint) noexcept;
   /// Sends `frames_` of the joints in `slot` and waits for their replies.
   void exchange(const std::vector<std::size_t>& slot, std::int64_t timeout_ns) noexcept;
-  Result<> special_all(can::MitSpecial s, const char* what);
+  Result<> special_all(mit::MitSpecial s, const char* what);
 
   std::string name_;
   MitBackendOptions opt_;
@@ -146,7 +146,7 @@ class MitCanBackend final : public Backend {
   std::array<can::Frame, kMaxJoints> frames_{};
   std::array<bool, kMaxJoints> pending_{};
   std::array<bool, kMaxJoints> answered_{};
-  std::array<can::MitReply, kMaxJoints> last_{};
+  std::array<mit::MitReply, kMaxJoints> last_{};
   std::array<bool, kMaxJoints> have_state_{};
   std::array<std::int64_t, kMaxJoints> stamp_ns_{};
   std::array<MitJointHealth, kMaxJoints> health_{};
@@ -156,4 +156,4 @@ class MitCanBackend final : public Backend {
   bool configured_ = false;
 };
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::mit

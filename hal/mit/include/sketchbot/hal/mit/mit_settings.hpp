@@ -14,7 +14,7 @@
 #include "sketchbot/config/setup_reader.hpp"
 #include "sketchbot/hal/mit/mit_backend.hpp"
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::mit {
 
 struct MitArmSettings {
   MitBackendOptions mit;
@@ -32,4 +32,4 @@ MitArmSettings read_mit_settings(config::SetupReader& setup, std::string_view ty
 bool check_ifname(config::Reader& r, const config::Node& v, const std::string& path,
                   const std::string& name);
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::mit

@@ -1,5 +1,5 @@
 // The `socketcan` backend as the config builds it: a SocketCAN socket on the configured
-// interface, optionally recorded to a candump log, carrying an MitCanBackend.
+// interface, optionally recorded to a candump log, carrying an mit::MitCanBackend.
 #pragma once
 
 #include "sketchbot/core/rt_annotations.hpp"
@@ -17,7 +17,7 @@ namespace sketchbot::hal {
 class SocketCanBackend final : public Backend {
  public:
   /// `clock` keeps the reply deadlines and stamps the candump log; it must outlive the backend.
-  SocketCanBackend(std::string iface, MitBackendOptions options, std::string record_candump,
+  SocketCanBackend(std::string iface, mit::MitBackendOptions options, std::string record_candump,
                    const Clock& clock);
   ~SocketCanBackend() override { close(); }
 
@@ -45,18 +45,18 @@ class SocketCanBackend final : public Backend {
   }
 
   /// After configure().
-  [[nodiscard]] MitCanBackend& mit() noexcept { return *mit_; }
+  [[nodiscard]] mit::MitCanBackend& mit() noexcept { return *mit_; }
   [[nodiscard]] const can::SocketCanTransport& socket() const noexcept { return socket_; }
 
  private:
   std::string iface_;
-  MitBackendOptions options_;
+  mit::MitBackendOptions options_;
   std::string record_;
   const Clock& clock_;
   can::SocketCanTransport socket_;
   std::unique_ptr<can::CandumpRecorder> recorder_;
   std::unique_ptr<can::RecordingTransport> recording_;
-  std::unique_ptr<MitCanBackend> mit_;
+  std::unique_ptr<mit::MitCanBackend> mit_;
 };
 
 }  // namespace sketchbot::hal

@@ -11,7 +11,7 @@ namespace sketchbot::hal {
 
 struct SocketCanSettings {
   std::string interface;  ///< e.g. can0, vcan0
-  MitArmSettings can;
+  mit::MitArmSettings can;
 };
 
 /// The socketcan backend's settings; errors go to the setup's diagnostics.

@@ -1,9 +1,9 @@
-#include "sketchbot/hal/sim/actuator_model.hpp"
+#include "sketchbot/hal/mit/sim/actuator_model.hpp"
 
 #include <cmath>
 #include <numbers>
 
-namespace sketchbot::hal::sim {
+namespace sketchbot::hal::mit::sim {
 namespace {
 double clamp(double x, double lim) noexcept {
   return x < -lim ? -lim : (x > lim ? lim : x);
@@ -69,4 +69,4 @@ double ActuatorModel::measured_position_rad() const noexcept {
   return std::round(position_ / count) * count;
 }
 
-}  // namespace sketchbot::hal::sim
+}  // namespace sketchbot::hal::mit::sim

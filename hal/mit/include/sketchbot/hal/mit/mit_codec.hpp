@@ -18,7 +18,9 @@
 
 #include "sketchbot/hal/can/frame.hpp"
 
-namespace sketchbot::hal::can {
+namespace sketchbot::hal::mit {
+
+using can::Frame;
 
 /// A closed range [min, max], min < max.
 struct Range {
@@ -131,4 +133,4 @@ double uint_to_float(std::uint32_t u, Range r, int bits) noexcept;
 /// One LSB of a field: (max − min)/(2^bits − 1).
 double lsb(Range r, int bits) noexcept;
 
-}  // namespace sketchbot::hal::can
+}  // namespace sketchbot::hal::mit

@@ -10,7 +10,7 @@
 
 #include <cstdint>
 
-namespace sketchbot::hal::sim {
+namespace sketchbot::hal::mit::sim {
 
 struct ActuatorParams {
   double inertia_kg_m2 = 0.01;     ///< J, rotor + link at the output
@@ -58,4 +58,4 @@ class ActuatorModel {
   double velocity_ = 0;
 };
 
-}  // namespace sketchbot::hal::sim
+}  // namespace sketchbot::hal::mit::sim

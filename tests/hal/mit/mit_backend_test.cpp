@@ -14,15 +14,15 @@
 
 using namespace sketchbot;
 using namespace sketchbot::hal;
-using sim::Fault;
-using sim::FaultKind;
+using mit::sim::Fault;
+using mit::sim::FaultKind;
 
 namespace {
 
 constexpr std::int64_t kPeriod_ns = 10'000'000;
 
-sim::ActuatorParams params() {
-  sim::ActuatorParams p;
+mit::sim::ActuatorParams params() {
+  mit::sim::ActuatorParams p;
   p.inertia_kg_m2 = 0.004;
   p.viscous_nm_s_rad = 0.02;
   p.torque_limit_nm = 5;
@@ -34,12 +34,12 @@ LoopbackOptions three_joints() {
   LoopbackOptions o;
   const std::uint32_t reply[] = {0, 0, 0x20};
   for (std::uint32_t i = 0; i < 3; ++i) {
-    MitJointSpec j;
+    mit::MitJointSpec j;
     j.name = "j" + std::to_string(i);
     j.can_id = i + 1;
     j.reply_id = reply[i];
     o.mit.joints.push_back(j);
-    sim::SimJoint s;
+    mit::sim::SimJoint s;
     s.name = j.name;
     s.can_id = j.can_id;
     s.reply_id = j.reply_id;
@@ -100,12 +100,12 @@ TEST(MitBackend, ActivatesReadsTheInitialStateAndTracksAPositionCommand) {
     // The law settles where kp·(p_des − p) + kd·v_des + t_ff = 0, with the values as the
     // actuator decoded them: 0 rad/s and 0 N·m do not encode exactly (half an LSB low), which
     // leaves a small offset the host's PID integrates away.
-    const sim::MitLaw& law = be->simulator().law(i);
+    const mit::sim::MitLaw& law = be->simulator().law(i);
     const double settled = law.p_des + (law.kd * law.v_des + law.t_ff) / law.kp;
     DOUBLES_EQUAL(settled, be->simulator().model(i).position_rad(), 1e-6);
     DOUBLES_EQUAL(0.5, settled, 3e-3);
     DOUBLES_EQUAL(be->simulator().model(i).position_rad(), state.position_rad[i],
-                  can::lsb(can::MitRanges{}.position_rad, 16));
+                  mit::lsb(mit::MitRanges{}.position_rad, 16));
   }
   CHECK(be->deactivate().ok());
   for (int i = 0; i < 3; ++i) CHECK(!be->simulator().motor_mode(i));
@@ -124,10 +124,10 @@ TEST(MitBackend, MapsJointToActuatorByDirectionGearAndOffset) {
   hold_at(0.3, 8.0, 0.4);
   for (int k = 0; k < 400; ++k) (void)cycle();
   // Joint 0.3 is actuator -2·0.3 + 0.5 = -0.1; joint gains are divided by gear².
-  const sim::MitLaw& law = be->simulator().law(0);
-  DOUBLES_EQUAL(-0.1, law.p_des, can::lsb(can::MitRanges{}.position_rad, 16));
-  DOUBLES_EQUAL(2.0, law.kp, can::lsb(can::MitRanges{}.kp, 12));
-  DOUBLES_EQUAL(0.1, law.kd, can::lsb(can::MitRanges{}.kd, 12));
+  const mit::sim::MitLaw& law = be->simulator().law(0);
+  DOUBLES_EQUAL(-0.1, law.p_des, mit::lsb(mit::MitRanges{}.position_rad, 16));
+  DOUBLES_EQUAL(2.0, law.kp, mit::lsb(mit::MitRanges{}.kp, 12));
+  DOUBLES_EQUAL(0.1, law.kd, mit::lsb(mit::MitRanges{}.kd, 12));
   const double settled = law.p_des + (law.kd * law.v_des + law.t_ff) / law.kp;
   DOUBLES_EQUAL(settled, be->simulator().model(0).position_rad(), 1e-6);
   DOUBLES_EQUAL((settled - 0.5) / -2.0, state.position_rad[0], 4e-4);
@@ -143,13 +143,13 @@ TEST(MitBackend, SlotOrderOnTheWireKeepsOneReplyPendingPerId) {
   VirtualClock c;
   can::InProcessBus bus(c);
   LoopbackOptions o = three_joints();
-  sim::ActuatorSimulator sim(o.sim_joints, 0.0005, c);
+  mit::sim::ActuatorSimulator sim(o.sim_joints, 0.0005, c);
   const auto sim_filters = sim.command_filters();
   sim.connect(bus.attach(sim_filters, false, &sim));
   Spy spy;
   bus.attach({}, true, &spy);
   const can::Filter replies[] = {can::exact_standard_id(0), can::exact_standard_id(0x20)};
-  MitCanBackend mit("test", o.mit, bus.attach(replies, true), c, Pacing::lockstep);
+  mit::MitCanBackend mit("test", o.mit, bus.attach(replies, true), c, Pacing::lockstep);
   CHECK(mit.configure().ok());
   CHECK(mit.activate().ok());
   spy.frames.clear();
@@ -184,7 +184,7 @@ TEST(MitBackend, ASilentJointDegradesThenFaultsAndIsNamed) {
   CHECK(cycle() == Status::degraded);  // 1 missed
   CHECK(cycle() == Status::fault);     // read: 2 missed; this write misses the 3rd
   CHECK(be->read(state) == Status::fault);
-  CHECK(be->mit().fault() == MitFault::silent_joint);
+  CHECK(be->mit().fault() == mit::MitFault::silent_joint);
   LONGS_EQUAL(2, be->mit().fault_joint());
   STRCMP_EQUAL("j2 (CAN id 0x003): no reply for 3 cycles in a row",
                be->mit().describe_fault().c_str());
@@ -217,7 +217,7 @@ TEST(MitBackend, GarbageRepliesAreCountedDroppedAndEndInAFault) {
   for (int k = 0; k < 4; ++k) (void)cycle();
   CHECK(be->read(state) == Status::fault);
   CHECK(be->mit().bus_health().parse_errors >= 3);
-  CHECK(be->mit().fault() == MitFault::silent_joint);
+  CHECK(be->mit().fault() == mit::MitFault::silent_joint);
   LONGS_EQUAL(0, be->mit().fault_joint());
 }
 
@@ -237,7 +237,7 @@ TEST(MitBackend, NanRepliesAreSaturatedCodesAndAFault) {
   be->simulator().inject(Fault{FaultKind::nan, 0, {3, 0}, 0});
   CHECK(cycle() == Status::ok);
   CHECK(cycle() == Status::fault);
-  CHECK(be->mit().fault() == MitFault::saturated_reply);
+  CHECK(be->mit().fault() == mit::MitFault::saturated_reply);
   LONGS_EQUAL(0, be->mit().fault_joint());
 }
 
@@ -250,7 +250,7 @@ TEST(MitBackend, LateRepliesAreCountedAsLateNotUsed) {
   CHECK(cycle() == Status::fault);     // three in a row
   CHECK(be->read(state) == Status::fault);
   CHECK(be->mit().joint_health(1).late >= 2);
-  CHECK(be->mit().fault() == MitFault::silent_joint);
+  CHECK(be->mit().fault() == mit::MitFault::silent_joint);
 }
 
 TEST(MitBackend, AStuckEncoderShowsAsFrozenFeedbackWhileTheJointMoves) {
@@ -275,7 +275,7 @@ TEST(MitBackend, BusOffIsAFaultAndTheRestartIsCounted) {
       Fault{FaultKind::bus_off, -1, {7, 0}, 30'000'000});  // frames 1-3: activation
   CHECK(cycle() == Status::ok);
   CHECK(cycle() == Status::fault);
-  CHECK(be->mit().fault() == MitFault::bus_off);
+  CHECK(be->mit().fault() == mit::MitFault::bus_off);
   CHECK(be->mit().bus_health().bus_off);
   for (int k = 0; k < 5; ++k) (void)cycle();
   CHECK(be->mit().bus_health().restarts == 1);
@@ -292,7 +292,7 @@ TEST(MitBackend, NonFiniteCommandsAreNotSentAndFault) {
   cmd.effort_nm[1] = std::nan("");
   CHECK(be->write(cmd) == Status::fault);
   LONGS_EQUAL(commands, be->simulator().counters().commands);
-  CHECK(be->mit().fault() == MitFault::non_finite_command);
+  CHECK(be->mit().fault() == mit::MitFault::non_finite_command);
   LONGS_EQUAL(1, be->mit().fault_joint());
 }
 

@@ -1,8 +1,12 @@
-#include "sketchbot/hal/can/mit_codec.hpp"
+#include "sketchbot/hal/mit/mit_codec.hpp"
 
 #include <cmath>
 
-namespace sketchbot::hal::can {
+namespace sketchbot::hal::mit {
+
+using can::is_error;
+using can::is_extended;
+using can::is_remote;
 namespace {
 
 constexpr std::uint32_t max_code(int bits) noexcept {
@@ -239,4 +243,4 @@ bool classify_special(const Frame& f, MitSpecial& out) noexcept {
   }
 }
 
-}  // namespace sketchbot::hal::can
+}  // namespace sketchbot::hal::mit

@@ -6,9 +6,10 @@
 #include <random>
 #include <string>
 
-#include "sketchbot/hal/can/mit_codec.hpp"
+#include "sketchbot/hal/mit/mit_codec.hpp"
 
 using namespace sketchbot::hal::can;
+using namespace sketchbot::hal::mit;
 
 namespace {
 MitRanges ak80_9() {

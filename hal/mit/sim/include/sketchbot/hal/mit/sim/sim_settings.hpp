@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "sketchbot/config/setup_reader.hpp"
-#include "sketchbot/hal/sim/actuator_sim.hpp"
+#include "sketchbot/hal/mit/sim/actuator_sim.hpp"
 
-namespace sketchbot::hal::sim {
+namespace sketchbot::hal::mit::sim {
 
 /// A joint's sim block: the motor + link model at the actuator's output shaft, and the joint
 /// angle it starts at.
@@ -28,4 +28,4 @@ std::vector<std::optional<SimBlock>> read_sim_blocks(config::SetupReader& setup)
 /// the actuator through the joint's transmission).
 std::vector<Fault> read_sim_faults(config::SetupReader& setup);
 
-}  // namespace sketchbot::hal::sim
+}  // namespace sketchbot::hal::mit::sim

@@ -1,9 +1,9 @@
-#include "sketchbot/hal/sim/sim_settings.hpp"
+#include "sketchbot/hal/mit/sim/sim_settings.hpp"
 
 #include <cmath>
 #include <numbers>
 
-namespace sketchbot::hal::sim {
+namespace sketchbot::hal::mit::sim {
 namespace {
 
 using config::MapReader;
@@ -94,4 +94,4 @@ std::vector<Fault> read_sim_faults(config::SetupReader& setup) {
   return out;
 }
 
-}  // namespace sketchbot::hal::sim
+}  // namespace sketchbot::hal::mit::sim

@@ -6,11 +6,12 @@
 #include <vector>
 
 #include "sketchbot/hal/can/inprocess_bus.hpp"
-#include "sketchbot/hal/sim/actuator_sim.hpp"
+#include "sketchbot/hal/mit/sim/actuator_sim.hpp"
 
 using namespace sketchbot::hal;
 using namespace sketchbot::hal::can;
-using namespace sketchbot::hal::sim;
+using namespace sketchbot::hal::mit;
+using namespace sketchbot::hal::mit::sim;
 
 namespace {
 

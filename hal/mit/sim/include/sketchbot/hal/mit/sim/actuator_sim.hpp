@@ -20,18 +20,18 @@
 
 #include "sketchbot/core/window.hpp"
 #include "sketchbot/hal/can/inprocess_bus.hpp"
-#include "sketchbot/hal/can/mit_codec.hpp"
 #include "sketchbot/hal/clock.hpp"
-#include "sketchbot/hal/sim/actuator_model.hpp"
+#include "sketchbot/hal/mit/mit_codec.hpp"
+#include "sketchbot/hal/mit/sim/actuator_model.hpp"
 
-namespace sketchbot::hal::sim {
+namespace sketchbot::hal::mit::sim {
 
 struct SimJoint {
   std::string name;
   std::uint32_t can_id = 1;    ///< commands arrive on this id; byte 0 of replies
   std::uint32_t reply_id = 0;  ///< replies go out on this id
-  can::MitRanges ranges;
-  can::MitVariant variant = can::MitVariant::cubemars;
+  mit::MitRanges ranges;
+  mit::MitVariant variant = mit::MitVariant::cubemars;
   ActuatorParams params;
   double initial_position_rad = 0;  ///< actuator coordinates
 };
@@ -132,4 +132,4 @@ class ActuatorSimulator final : public can::FrameListener {
   SimCounters counters_;
 };
 
-}  // namespace sketchbot::hal::sim
+}  // namespace sketchbot::hal::mit::sim

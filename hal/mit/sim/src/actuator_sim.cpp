@@ -1,8 +1,8 @@
-#include "sketchbot/hal/sim/actuator_sim.hpp"
+#include "sketchbot/hal/mit/sim/actuator_sim.hpp"
 
 #include <limits>
 
-namespace sketchbot::hal::sim {
+namespace sketchbot::hal::mit::sim {
 
 using can::Frame;
 
@@ -129,7 +129,7 @@ void ActuatorSimulator::reply(Joint& j, std::size_t index, std::int64_t now) noe
   if (active(FaultKind::garbage, ji, j.frames)) {
     f = can::make_frame(j.cfg.reply_id, {0xAA, 0x55, 0xAA});
   } else {
-    can::MitReply r;
+    mit::MitReply r;
     r.motor_id = static_cast<std::uint8_t>(j.cfg.can_id & 0xFF);
     if (active(FaultKind::wrong_id, ji, j.frames)) r.motor_id ^= 0x80;
     if (active(FaultKind::stuck_encoder, ji, j.frames)) {
@@ -154,7 +154,7 @@ void ActuatorSimulator::reply(Joint& j, std::size_t index, std::int64_t now) noe
     r.rotor_temperature_c = 32;
     r.status = j.enabled ? 1 : 0;
     r.voltage_v = 24;
-    can::encode_reply(j.cfg.reply_id, r, j.cfg.ranges, j.cfg.variant, f);
+    mit::encode_reply(j.cfg.reply_id, r, j.cfg.ranges, j.cfg.variant, f);
   }
   const Fault* late = nullptr;
   if (active(FaultKind::late, ji, j.frames, &late) && late->delay_ns > 0) {
@@ -205,29 +205,29 @@ void ActuatorSimulator::on_frame(const can::RxFrame& rx) noexcept {
   }
   ++j->frames;
   if (active(FaultKind::silent, static_cast<int>(index), j->frames)) return;
-  can::MitSpecial special{};
-  if (can::classify_special(f, special)) {
+  mit::MitSpecial special{};
+  if (mit::classify_special(f, special)) {
     ++counters_.specials;
     switch (special) {
-      case can::MitSpecial::enter_motor_mode:
+      case mit::MitSpecial::enter_motor_mode:
         j->enabled = true;
         j->law = MitLaw{};
         break;
-      case can::MitSpecial::exit_motor_mode:
+      case mit::MitSpecial::exit_motor_mode:
         j->enabled = false;
         j->law = MitLaw{};
         break;
-      case can::MitSpecial::set_zero:
+      case mit::MitSpecial::set_zero:
         if (!j->enabled) j->zero_offset_rad = j->model.measured_position_rad();
         break;
-      case can::MitSpecial::clear_error:
+      case mit::MitSpecial::clear_error:
         break;
     }
     reply(*j, index, now);
     return;
   }
-  can::MitCommand c{};
-  if (!can::decode_command(f, j->cfg.ranges, c)) {
+  mit::MitCommand c{};
+  if (!mit::decode_command(f, j->cfg.ranges, c)) {
     ++counters_.ignored;
     reply(*j, index, now);  // the firmware answers whatever it received
     return;
@@ -240,4 +240,4 @@ void ActuatorSimulator::on_frame(const can::RxFrame& rx) noexcept {
   }
 }
 
-}  // namespace sketchbot::hal::sim
+}  // namespace sketchbot::hal::mit::sim

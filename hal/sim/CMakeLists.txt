@@ -1,3 +1,0 @@
-# Simulated MIT-protocol actuators (motor + link models) answering on a CAN bus.
-sketchbot_library(NAME hal_sim SOURCES src/actuator_model.cpp src/actuator_sim.cpp src/sim_settings.cpp
-                  DEPS sketchbot::hal_can sketchbot::config)
