@@ -157,7 +157,7 @@ int main(int argc, char** argv) {
   hal::MonotonicClock clock;
   std::unique_ptr<hal::Backend> backend;
   if (backend_on) {
-    auto made = hal::make_backend(*setup, clock);
+    auto made = hal::backends::make_backend(*setup, clock);
     if (!made) {
       std::fprintf(stderr, "sketch-jitter: %s\n", made.error().c_str());
       return 1;
@@ -166,8 +166,8 @@ int main(int argc, char** argv) {
   } else {
     // The mock backend starts where the path does.
     // The set-up's own mock settings where it is a mock, else an ideal mock of its joints.
-    const auto* own = std::get_if<hal::MockOptions>(&setup->backend);
-    hal::MockOptions mo = own != nullptr ? *own : hal::mock_options(*cfg);
+    const auto* own = std::get_if<hal::mock::MockOptions>(&setup->backend);
+    hal::mock::MockOptions mo = own != nullptr ? *own : hal::mock::mock_options(*cfg);
     mo.hardware_pacing = false;
     kinematics::DrivenJoints q;
     if (motion::table_ik(*g, path->start_m(), kinematics::DrivenJoints::Zero(), q) !=
@@ -177,7 +177,7 @@ int main(int argc, char** argv) {
     }
     for (std::size_t d = 0; d < 3; ++d)
       mo.initial_position_rad[static_cast<std::size_t>(model->driven[d])] = q[static_cast<int>(d)];
-    backend = std::make_unique<hal::MockBackend>(std::move(mo), clock);
+    backend = std::make_unique<hal::mock::MockBackend>(std::move(mo), clock);
   }
   rt::Controller ctl(*model, *g, *path, backend->command_interface());
   rt::LoopTiming timing;

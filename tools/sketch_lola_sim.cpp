@@ -223,7 +223,7 @@ int main(int argc, char** argv) {
     auto setup = tools::load_setup_or_report(config_path);
     if (!setup) return 1;
     config::RobotConfig* cfg = &setup->robot;
-    const auto start = hal::start_angles(*setup);
+    const auto start = hal::backends::start_angles(*setup);
     for (std::size_t i = 0; i < cfg->joints.size(); ++i) {
       const int k = joint_index(cfg->joints[i].name);
       if (k < 0 || !start[i]) continue;

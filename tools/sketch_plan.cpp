@@ -295,10 +295,10 @@ using Clock = std::chrono::steady_clock;
 
 // Where the pen starts, in the table frame: the pen position of the joints' starting angles
 // (a simulated joint's initial angle, else its hold_rad); nullopt when a driven joint has neither.
-std::optional<cv::Point2d> start_pose_on_table(const hal::Setup& setup,
+std::optional<cv::Point2d> start_pose_on_table(const hal::backends::Setup& setup,
                                                const motion::PathGeometry& g) {
   kinematics::DrivenJoints q = kinematics::DrivenJoints::Zero();
-  const auto start = hal::start_angles(setup);
+  const auto start = hal::backends::start_angles(setup);
   const kinematics::JointLayout layout = setup.robot.layout();
   for (std::size_t k = 0; k < 3; ++k) {
     const std::optional<double>& a = start[static_cast<std::size_t>(layout.driven[k])];
@@ -407,7 +407,7 @@ int load_input(const Options& o, Input& in) {
 // Where the drawing goes: the set-up (if any), its geometry, and the preparation options with
 // the region, the home position and the retrace limit filled in.
 struct Target {
-  std::optional<hal::Setup> setup;
+  std::optional<hal::backends::Setup> setup;
   std::optional<motion::PathGeometry> geometry;
   vision::PrepareOptions po;
   [[nodiscard]] const config::RobotConfig* cfg() const { return setup ? &setup->robot : nullptr; }

@@ -17,6 +17,11 @@ namespace {
 
 using namespace sketchbot;
 using namespace sketchbot::hal;
+using namespace sketchbot::hal::mit;
+using namespace sketchbot::hal::loopback;
+using namespace sketchbot::hal::socketcan;
+using namespace sketchbot::hal::mock;
+using namespace sketchbot::hal::backends;
 
 constexpr std::string_view kUsage =
     "usage: sketch-sim --iface IFACE --config FILE [--fault SPEC]... [--record LOG]\n"
@@ -152,11 +157,12 @@ int main(int argc, char** argv) {
   config::RobotConfig* cfg = &setup->robot;
   // The CAN backends' readers require every joint's can_id and actuator; the sim block is
   // what only sketch-sim needs.
-  const std::vector<mit::sim::SimJoint>* simulated = hal::sim_joints(*setup);
+  const std::vector<mit::sim::SimJoint>* simulated = hal::backends::sim_joints(*setup);
   if (simulated == nullptr) {
     std::fprintf(stderr, "%s: backend %.*s is not a CAN arm; sketch-sim plays CAN actuators\n",
-                 config_path.c_str(), static_cast<int>(hal::backend_type(setup->backend).size()),
-                 hal::backend_type(setup->backend).data());
+                 config_path.c_str(),
+                 static_cast<int>(hal::backends::backend_type(setup->backend).size()),
+                 hal::backends::backend_type(setup->backend).data());
     return 1;
   }
   for (std::size_t i = 0; i < cfg->joints.size(); ++i) {
@@ -180,7 +186,7 @@ int main(int argc, char** argv) {
   }
 
   MonotonicClock clock;
-  const auto* loopback = std::get_if<hal::LoopbackOptions>(&setup->backend);
+  const auto* loopback = std::get_if<hal::loopback::LoopbackOptions>(&setup->backend);
   mit::sim::ActuatorSimulator simulator(*simulated, loopback ? loopback->sim_substep_s : 0.0005,
                                         clock);
   for (const mit::sim::Fault& f : faults) simulator.inject(f);

@@ -18,7 +18,7 @@ using namespace sketchbot;
 struct Setup {
   config::RobotConfig cfg;
   std::vector<std::optional<double>> start;  ///< each joint's start angle
-  hal::Setup whole;
+  hal::backends::Setup whole;
   motion::PathGeometry g;
   motion::TimedPath path;
   rt::ControllerModel model;
@@ -27,7 +27,8 @@ struct Setup {
 Setup& setup() {
   static Setup* s = [] {
     config::Diagnostics d("loopback.yaml");
-    auto cfg = hal::load_setup(std::string(SKETCHBOT_SOURCE_DIR) + "/config/loopback.yaml", d);
+    auto cfg =
+        hal::backends::load_setup(std::string(SKETCHBOT_SOURCE_DIR) + "/config/loopback.yaml", d);
     config::Diagnostics pd("house.yaml");
     auto plan =
         motion::load_plan(std::string(SKETCHBOT_SOURCE_DIR) + "/examples/plans/house.yaml", pd);
@@ -36,7 +37,7 @@ Setup& setup() {
     auto path = motion::TimedPath::build(*plan, cfg->robot.motion, *g);
     auto model = rt::ControllerModel::from(cfg->robot);
     if (!g || !path || !model) std::abort();
-    return new Setup{cfg->robot, hal::start_angles(*cfg), *cfg, *g, *path, *model};
+    return new Setup{cfg->robot, hal::backends::start_angles(*cfg), *cfg, *g, *path, *model};
   }();
   return *s;
 }
@@ -44,7 +45,7 @@ Setup& setup() {
 void BM_LoopCycleLoopback(benchmark::State& st) {
   Setup& s = setup();
   hal::VirtualClock clock;
-  auto be = *hal::make_backend(s.whole, clock);
+  auto be = *hal::backends::make_backend(s.whole, clock);
   if (!be->configure().ok() || !be->activate().ok()) std::abort();
   hal::JointState state;
   (void)be->read(state);

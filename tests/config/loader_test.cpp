@@ -19,9 +19,9 @@ namespace kin = sketchbot::kinematics;
 
 // A whole set-up as the tests read it: config/'s sections, and the backend's settings.
 struct Loaded : RobotConfig {
-  hal::BackendSettings settings;
+  hal::backends::BackendSettings settings;
 };
-std::optional<Loaded> loaded(std::optional<hal::Setup> s) {
+std::optional<Loaded> loaded(std::optional<hal::backends::Setup> s) {
   if (!s) return std::nullopt;
   Loaded l;
   static_cast<RobotConfig&>(l) = std::move(s->robot);
@@ -29,10 +29,10 @@ std::optional<Loaded> loaded(std::optional<hal::Setup> s) {
   return l;
 }
 std::optional<Loaded> parse_robot_config(std::string_view text, Diagnostics& d) {
-  return loaded(hal::parse_setup(text, d));
+  return loaded(hal::backends::parse_setup(text, d));
 }
 std::optional<Loaded> load_robot_config(const std::string& path, Diagnostics& d) {
-  return loaded(hal::load_setup(path, d));
+  return loaded(hal::backends::load_setup(path, d));
 }
 
 std::string base_text() {
@@ -138,7 +138,7 @@ TEST(ShippedConfigs, LoopbackHasTheOfficialNaoGeometryAndLimits) {
     DOUBLES_EQUAL(nao::kRightArmJoints[i].max_speed_rad_s, cfg->joints[i].max_speed_rad_s, 0);
   }
   CHECK(cfg->arm.model == kin::ArmKind::reduced);
-  CHECK(hal::backend_type(cfg->settings) == "loopback");
+  CHECK(hal::backends::backend_type(cfg->settings) == "loopback");
   CHECK(cfg->loop.clock == ClockMode::virtual_clock);
   DOUBLES_EQUAL(0.01, cfg->loop.period_s, 0);
   LONGS_EQUAL(3, cfg->driven_joint_count());
@@ -155,7 +155,8 @@ TEST(ShippedConfigs, ValuesAreReadIntoTheStructs) {
   DOUBLES_EQUAL(40, j->pid.derivative_cutoff_hz, 0);
   DOUBLES_EQUAL(2.0, j->impedance_kp, 0);
   DOUBLES_EQUAL(0.07, j->impedance_kd, 0);
-  const hal::mit::MitJointSpec& m = std::get<hal::LoopbackOptions>(cfg->settings).mit.joints[3];
+  const hal::mit::MitJointSpec& m =
+      std::get<hal::loopback::LoopbackOptions>(cfg->settings).mit.joints[3];
   LONGS_EQUAL(4, m.can_id);
   LONGS_EQUAL(0, m.reply_id);
   CHECK_FALSE(j->hold_rad.has_value());
@@ -552,7 +553,7 @@ TEST(ConfigCan, ReadsActuatorAndSimBlocks) {
   Diagnostics d("t.yaml");
   auto cfg = parse_robot_config(base_text(), d);
   if (!cfg) FAIL(d.format_all().c_str());
-  const auto& o = std::get<hal::LoopbackOptions>(cfg->settings);
+  const auto& o = std::get<hal::loopback::LoopbackOptions>(cfg->settings);
   const hal::mit::MitJointSpec& j = o.mit.joints[0];
   STRCMP_EQUAL("AK60-6", j.model.c_str());
   CHECK(j.variant == sketchbot::hal::mit::MitVariant::cubemars);
@@ -621,7 +622,7 @@ TEST(NaoConfigs, BothShippedNaoSetUpsLoad) {
     Diagnostics d(f);
     const auto cfg = load_robot_config(source(f), d);
     CHECK_TEXT(cfg.has_value(), d.format_all().c_str());
-    CHECK(hal::backend_type(cfg->settings) == "nao");
+    CHECK(hal::backends::backend_type(cfg->settings) == "nao");
     DOUBLES_EQUAL(0.8, cfg->joints[0].stiffness, 0);
     DOUBLES_EQUAL(1.0, std::get<hal::nao::NaoSettings>(cfg->settings).lola.arm.ramp_s, 0);
   }

@@ -22,7 +22,7 @@ const Arm& arm() {
   static const Arm a = [] {
     Arm x;
     sketchbot::config::Diagnostics d(SKETCHBOT_FUZZ_CONFIG);
-    auto cfg = sketchbot::hal::load_setup(SKETCHBOT_FUZZ_CONFIG, d);
+    auto cfg = sketchbot::hal::backends::load_setup(SKETCHBOT_FUZZ_CONFIG, d);
     if (!cfg) __builtin_trap();
     x.cfg = cfg->robot;
     auto g = sketchbot::motion::path_geometry(x.cfg);

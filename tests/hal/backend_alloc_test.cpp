@@ -10,6 +10,11 @@
 
 using namespace sketchbot;
 using namespace sketchbot::hal;
+using namespace sketchbot::hal::mit;
+using namespace sketchbot::hal::loopback;
+using namespace sketchbot::hal::socketcan;
+using namespace sketchbot::hal::mock;
+using namespace sketchbot::hal::backends;
 using sketchbot::test::AllocationCounter;
 
 TEST_GROUP(BackendAllocations){};
@@ -22,7 +27,7 @@ TEST(BackendAllocations, PositiveControlTheCounterCounts) {
 
 TEST(BackendAllocations, LoopbackCyclesAllocateNothingOverTenThousandCycles) {
   config::Diagnostics d("loopback.yaml");
-  auto cfg = hal::load_setup(test::source("config/loopback.yaml"), d);
+  auto cfg = hal::backends::load_setup(test::source("config/loopback.yaml"), d);
   if (!cfg) FAIL(d.format_all().c_str());
   VirtualClock clock;
   std::string error;

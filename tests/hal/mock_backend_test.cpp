@@ -11,6 +11,11 @@
 
 using namespace sketchbot;
 using namespace sketchbot::hal;
+using namespace sketchbot::hal::mit;
+using namespace sketchbot::hal::loopback;
+using namespace sketchbot::hal::socketcan;
+using namespace sketchbot::hal::mock;
+using namespace sketchbot::hal::backends;
 
 namespace {
 
@@ -217,7 +222,7 @@ TEST(MockBackend, TheFactoryBuildsItFromAConfig) {
   const std::string path = dir + "/mock.yaml";
   write_text(path, mock_yaml);
   config::Diagnostics d(path);
-  auto cfg = hal::load_setup(path, d);
+  auto cfg = hal::backends::load_setup(path, d);
   if (!cfg) FAIL(d.format_all().c_str());
   CHECK(backend_type(cfg->backend) == "mock");
   auto be = make_backend(*cfg, clock);
@@ -245,7 +250,7 @@ TEST(MockBackend, BadMockSettingsAreNamedByLineAndColumn) {
          "\nbackend:\n  type: mock\n  mock:\n    pacing: sometimes\n    tick_s: 0\n";
   write_text(path, yaml);
   config::Diagnostics d(path);
-  CHECK(!hal::load_setup(path, d));
+  CHECK(!hal::backends::load_setup(path, d));
   const std::string all = d.format_all();
   STRCMP_CONTAINS("backend.mock.pacing", all.c_str());
   STRCMP_CONTAINS("backend.mock.tick_s", all.c_str());

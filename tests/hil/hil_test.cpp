@@ -29,6 +29,11 @@
 
 using namespace sketchbot;
 using namespace sketchbot::hal;
+using namespace sketchbot::hal::mit;
+using namespace sketchbot::hal::loopback;
+using namespace sketchbot::hal::socketcan;
+using namespace sketchbot::hal::mock;
+using namespace sketchbot::hal::backends;
 
 namespace {
 
@@ -104,7 +109,7 @@ class Child {
 
 Setup load(const char* rel) {
   config::Diagnostics d(rel);
-  auto cfg = hal::load_setup(test::source(rel), d);
+  auto cfg = hal::backends::load_setup(test::source(rel), d);
   if (!cfg) FAIL(d.format_all().c_str());
   return std::move(*cfg);
 }

@@ -15,7 +15,7 @@ using namespace sketchbot::kinematics;
 namespace {
 config::RobotConfig loopback() {
   config::Diagnostics d("loopback.yaml");
-  auto s = hal::load_setup(test::source("config/loopback.yaml"), d);
+  auto s = hal::backends::load_setup(test::source("config/loopback.yaml"), d);
   if (!s) FAIL(d.format_all().c_str());
   return s->robot;
 }

@@ -11,7 +11,7 @@ using namespace sketchbot;
 using namespace sketchbot::motion;
 
 TEST_GROUP(TimedPath) {
-  hal::Setup setup = test::loopback_setup();
+  hal::backends::Setup setup = test::loopback_setup();
   config::RobotConfig& cfg = setup.robot;
   PathGeometry g = *path_geometry(cfg);
 };
@@ -133,7 +133,7 @@ TEST(TimedPath, ACrawlBelowTheLoadersBoundsIsRefusedNotOverflowed) {
 }
 
 TEST_GROUP(Preflight) {
-  hal::Setup setup = test::loopback_setup();
+  hal::backends::Setup setup = test::loopback_setup();
   config::RobotConfig& cfg = setup.robot;
   PathGeometry g = *path_geometry(cfg);
 };

@@ -19,7 +19,7 @@ using namespace sketchbot::rt;
 namespace {
 
 struct Rig {
-  hal::Setup setup = test::loopback_setup();
+  hal::backends::Setup setup = test::loopback_setup();
   config::RobotConfig& cfg = setup.robot;
   hal::VirtualClock clock;
   std::unique_ptr<hal::Backend> backend;
@@ -38,7 +38,7 @@ struct Rig {
     g = std::make_unique<PathGeometry>(*path_geometry(cfg));
     model = std::make_unique<ControllerModel>(test::controller_model(cfg));
     path = std::make_unique<TimedPath>(*TimedPath::build(plan, cfg.motion, *g));
-    backend = *hal::make_backend(setup, clock);
+    backend = *hal::backends::make_backend(setup, clock);
     if (!backend->configure().ok() || !backend->activate().ok()) FAIL("backend start-up");
     hal::JointState s;
     (void)backend->read(s);
@@ -47,7 +47,7 @@ struct Rig {
     if (!r.ok()) FAIL(r.error().c_str());
   }
   hal::mit::sim::ActuatorSimulator& sim() {
-    return static_cast<hal::LoopbackBackend&>(*backend).simulator();
+    return static_cast<hal::loopback::LoopbackBackend&>(*backend).simulator();
   }
   LoopResult run(std::uint64_t max_cycles = 0) {
     LoopOptions o;

@@ -88,10 +88,10 @@ void run_counted(const config::RobotConfig& cfg, hal::Backend& backend, hal::Clo
 TEST_GROUP(LoopAllocations){};
 
 TEST(LoopAllocations, AMidStrokeControlledStopAllocatesNothing) {
-  hal::Setup setup = test::loopback_setup();
+  hal::backends::Setup setup = test::loopback_setup();
   config::RobotConfig& cfg = setup.robot;
   hal::VirtualClock clock;
-  auto backend = *hal::make_backend(setup, clock);
+  auto backend = *hal::backends::make_backend(setup, clock);
   LoopOptions o;
   o.max_cycles = 2500;  // mid-drawing: pen up, hold, finish
   const Counted c = run_counted_with(cfg, *backend, clock, test::squares(24), o, 1 << 15, false);
@@ -125,11 +125,11 @@ TEST(LoopAllocations, InjectedFaultsAllocateNothingOnTheirWayToTheSafeState) {
       {fault(hal::mit::sim::FaultKind::encoder_offset, "RElbowRoll", 3.0), StopReason::joint_limit},
   };
   for (const Case& k : cases) {
-    hal::Setup setup = test::loopback_setup();
+    hal::backends::Setup setup = test::loopback_setup();
     config::RobotConfig& cfg = setup.robot;
     test::loopback_options(setup).faults = {k.fault};
     hal::VirtualClock clock;
-    auto backend = *hal::make_backend(setup, clock);
+    auto backend = *hal::backends::make_backend(setup, clock);
     const Counted c = run_counted_with(cfg, *backend, clock, test::squares(24), {}, 1 << 15, false);
     CHECK_TEXT(c.reason == k.reason, to_string(c.reason));
   }
@@ -138,7 +138,7 @@ TEST(LoopAllocations, InjectedFaultsAllocateNothingOnTheirWayToTheSafeState) {
 TEST(LoopAllocations, ANewFaultDuringTheStopEscalatesWithoutAllocating) {
   // The stop for --cycles starts at 1500; a slipped encoder at ~1520 trips the joint limit in
   // it: limp at once.
-  hal::Setup setup = test::loopback_setup();
+  hal::backends::Setup setup = test::loopback_setup();
   config::RobotConfig& cfg = setup.robot;
   hal::mit::sim::Fault f;
   f.kind = hal::mit::sim::FaultKind::encoder_offset;
@@ -147,7 +147,7 @@ TEST(LoopAllocations, ANewFaultDuringTheStopEscalatesWithoutAllocating) {
   f.offset_rad = 3.0;
   test::loopback_options(setup).faults = {f};
   hal::VirtualClock clock;
-  auto backend = *hal::make_backend(setup, clock);
+  auto backend = *hal::backends::make_backend(setup, clock);
   LoopOptions o;
   o.max_cycles = 1500;
   const Counted c = run_counted_with(cfg, *backend, clock, test::squares(24), o, 1 << 15, false);
@@ -158,12 +158,12 @@ TEST(LoopAllocations, ANewFaultDuringTheStopEscalatesWithoutAllocating) {
 TEST(LoopAllocations, TheRealClockSleepAndAFullRingAllocateNothing) {
   // The real clock (clock_nanosleep to each deadline) at 2 ms, and a 16-record ring nobody
   // drains: the loop drops and counts, without allocating.
-  hal::Setup setup = test::loopback_setup();
+  hal::backends::Setup setup = test::loopback_setup();
   config::RobotConfig& cfg = setup.robot;
   cfg.safety.stop_lift_s = 0.05;
   cfg.safety.stop_hold_s = 0.05;
   hal::MonotonicClock clock;
-  hal::MockBackend backend(hal::mock_options(cfg), clock);
+  hal::mock::MockBackend backend(hal::mock::mock_options(cfg), clock);
   CHECK(backend.pacing() == hal::Pacing::sleep);
   LoopOptions o;
   o.period_ns = 2'000'000;
@@ -177,10 +177,10 @@ TEST(LoopAllocations, TheRealClockSleepAndAFullRingAllocateNothing) {
 
 TEST(LoopAllocations, TheVirtualClocksBackPressureAllocatesNothing) {
   // A 16-record ring and a consumer thread: the loop waits for it instead of dropping.
-  hal::Setup setup = test::loopback_setup();
+  hal::backends::Setup setup = test::loopback_setup();
   config::RobotConfig& cfg = setup.robot;
   hal::VirtualClock clock;
-  auto backend = *hal::make_backend(setup, clock);
+  auto backend = *hal::backends::make_backend(setup, clock);
   const Counted c = run_counted_with(cfg, *backend, clock, test::squares(4), {}, 16, true);
   LONGS_EQUAL(0, c.result.log_dropped);
   CHECK(c.reason == StopReason::done);
@@ -190,11 +190,11 @@ TEST(LoopAllocations, TheCandumpRecorderAllocatesNothing) {
   // The loopback backend recording its bus: frames into the recorder's ring, its writer thread
   // formatting candump lines into the file.
   const std::string dir = test::temp_dir("alloc-candump");
-  hal::Setup setup = test::loopback_setup();
+  hal::backends::Setup setup = test::loopback_setup();
   config::RobotConfig& cfg = setup.robot;
   test::loopback_options(setup).record_candump = dir + "/bus.log";
   hal::VirtualClock clock;
-  auto backend = *hal::make_backend(setup, clock);
+  auto backend = *hal::backends::make_backend(setup, clock);
   const Counted c = run_counted_with(cfg, *backend, clock, test::squares(4), {}, 1 << 15, false);
   CHECK(c.reason == StopReason::done);
   backend->close();
@@ -209,32 +209,32 @@ TEST(LoopAllocations, PositiveControlTheCounterCounts) {
 }
 
 TEST(LoopAllocations, TenThousandCyclesOnTheLoopbackBackendAllocateNothing) {
-  hal::Setup setup = test::loopback_setup();
+  hal::backends::Setup setup = test::loopback_setup();
   config::RobotConfig& cfg = setup.robot;
   hal::VirtualClock clock;
-  auto backend = *hal::make_backend(setup, clock);
+  auto backend = *hal::backends::make_backend(setup, clock);
   CHECK(backend->pacing() == hal::Pacing::lockstep);
   run_counted(cfg, *backend, clock);
 }
 
 TEST(LoopAllocations, TenThousandCyclesOnTheMockBackendAllocateNothing) {
-  hal::Setup setup = test::loopback_setup();
+  hal::backends::Setup setup = test::loopback_setup();
   config::RobotConfig& cfg = setup.robot;
   hal::VirtualClock clock;
-  hal::MockBackend backend(hal::mock_options(cfg), clock);
+  hal::mock::MockBackend backend(hal::mock::mock_options(cfg), clock);
   CHECK(backend.pacing() == hal::Pacing::lockstep);
   run_counted(cfg, backend, clock);
 }
 
 TEST(LoopAllocations, TenThousandHardwarePacedCyclesAllocateNothing) {
-  hal::Setup setup = test::loopback_setup();
+  hal::backends::Setup setup = test::loopback_setup();
   config::RobotConfig& cfg = setup.robot;
   hal::VirtualClock clock;
-  hal::MockOptions mo = hal::mock_options(cfg);
+  hal::mock::MockOptions mo = hal::mock::mock_options(cfg);
   mo.hardware_pacing = true;
   mo.tick_ns = 10'000'000;
   mo.tick_jitter_ns = 300'000;
-  hal::MockBackend backend(std::move(mo), clock);
+  hal::mock::MockBackend backend(std::move(mo), clock);
   CHECK(backend.pacing() == hal::Pacing::hardware);
   run_counted(cfg, backend, clock);
 }
@@ -242,7 +242,7 @@ TEST(LoopAllocations, TenThousandHardwarePacedCyclesAllocateNothing) {
 TEST(LoopAllocations, TenThousandCyclesOnTheDcmBackendAndTheDcmFakeAllocateNothing) {
   // The NAO V4/V5 path: the DCM backend, its mailboxes and the DCM fake's cycle (timed-command
   // buffers, interpolation, the plant), stepped on the virtual clock by the hardware pacing.
-  hal::Setup setup = test::loopback_setup();
+  hal::backends::Setup setup = test::loopback_setup();
   config::RobotConfig& cfg = setup.robot;
   // The loopback arm's joints (NAO names) driven through the DCM fake instead.
   hal::nao::NaoSettings nao =
@@ -250,7 +250,7 @@ TEST(LoopAllocations, TenThousandCyclesOnTheDcmBackendAndTheDcmFakeAllocateNothi
   nao.link = hal::nao::DcmLinkKind::fake;
   setup.backend = nao;
   hal::VirtualClock clock;
-  auto backend = *hal::make_backend(setup, clock);
+  auto backend = *hal::backends::make_backend(setup, clock);
   CHECK(backend->pacing() == hal::Pacing::hardware);
   CHECK(backend->command_interface() == hal::CommandInterface::position);
   run_counted(cfg, *backend, clock);

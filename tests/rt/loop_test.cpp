@@ -27,12 +27,12 @@ using namespace sketchbot::rt;
 namespace {
 
 struct MockRig {
-  hal::Setup setup = test::loopback_setup();
+  hal::backends::Setup setup = test::loopback_setup();
   config::RobotConfig& cfg = setup.robot;
   PathGeometry g = *path_geometry(cfg);
   TimedPath path = *TimedPath::build(test::squares(1), cfg.motion, g);
   ControllerModel model;
-  std::unique_ptr<hal::MockBackend> backend;
+  std::unique_ptr<hal::mock::MockBackend> backend;
   std::unique_ptr<Controller> ctl;
   core::SpscRing<LogRecord> ring{1 << 15};
   LoopTiming timing;
@@ -40,9 +40,9 @@ struct MockRig {
   std::vector<LogRecord> records;
 
   // Builds the mock on `clock`, activates it and starts the controller.
-  void start(hal::MockOptions mo, hal::Clock& clock) {
+  void start(hal::mock::MockOptions mo, hal::Clock& clock) {
     model = test::controller_model(cfg);
-    backend = std::make_unique<hal::MockBackend>(std::move(mo), clock);
+    backend = std::make_unique<hal::mock::MockBackend>(std::move(mo), clock);
     if (!backend->configure() || !backend->activate()) FAIL("mock start-up");
     hal::JointState s;
     CHECK(backend->read(s) == hal::Status::ok);
@@ -67,7 +67,7 @@ TEST(Loop, OverrunsSkipSlotsAndEscalateToAControlledStop) {
   rig.cfg.safety.stop_lift_s = 0.05;
   rig.cfg.safety.stop_hold_s = 0.05;
   hal::MonotonicClock clock;
-  hal::MockOptions mo = hal::mock_options(rig.cfg);
+  hal::mock::MockOptions mo = hal::mock::mock_options(rig.cfg);
   mo.write_delay_ns = 25'000'000;  // 25 ms extra: each of these cycles misses 2 slots
   mo.delay_window.from = 5;
   mo.delay_window.count = 16;
@@ -92,7 +92,7 @@ TEST(Loop, OverrunsSkipSlotsAndEscalateToAControlledStop) {
 TEST(Loop, AFailedWriteStopsTheControllerOnTheNextCycle) {
   MockRig rig;
   hal::VirtualClock clock;
-  hal::MockOptions mo = hal::mock_options(rig.cfg);
+  hal::mock::MockOptions mo = hal::mock::mock_options(rig.cfg);
   mo.write_fault_at_cycle = 50;
   rig.start(mo, clock);
   const LoopResult r = rig.run(clock);
@@ -109,7 +109,7 @@ TEST(Loop, AFailedWriteStopsTheControllerOnTheNextCycle) {
 TEST(Loop, HardwarePacingGivesTheControllerTheMeasuredTick) {
   MockRig rig;
   hal::VirtualClock clock;
-  hal::MockOptions mo = hal::mock_options(rig.cfg);
+  hal::mock::MockOptions mo = hal::mock::mock_options(rig.cfg);
   mo.hardware_pacing = true;
   mo.tick_ns = 12'000'000;  // LoLA's 12 ms, on a loop configured for 10 ms
   mo.tick_jitter_ns = 1'000'000;
@@ -148,7 +148,7 @@ TEST(Loop, HardwarePacingGivesTheControllerTheMeasuredTick) {
 TEST(Loop, ALateHardwareTickIsAnOverrun) {
   MockRig rig;
   hal::VirtualClock clock;
-  hal::MockOptions mo = hal::mock_options(rig.cfg);
+  hal::mock::MockOptions mo = hal::mock::mock_options(rig.cfg);
   mo.hardware_pacing = true;
   mo.tick_ns = 10'000'000;
   mo.write_delay_ns = 25'000'000;  // on a virtual clock the delay moves time: ticks are missed
@@ -166,7 +166,7 @@ TEST(Loop, DroppedRepliesAreToleratedUpToTheFeedbackTimeout) {
   {
     MockRig rig;
     hal::VirtualClock clock;
-    hal::MockOptions mo = hal::mock_options(rig.cfg);
+    hal::mock::MockOptions mo = hal::mock::mock_options(rig.cfg);
     mo.drop_window.from = 100;
     mo.drop_window.count = rig.cfg.safety.feedback_timeout_cycles - 1;
     rig.start(mo, clock);
@@ -177,7 +177,7 @@ TEST(Loop, DroppedRepliesAreToleratedUpToTheFeedbackTimeout) {
   {
     MockRig rig;
     hal::VirtualClock clock;
-    hal::MockOptions mo = hal::mock_options(rig.cfg);
+    hal::mock::MockOptions mo = hal::mock::mock_options(rig.cfg);
     mo.drop_window.from = 100;
     mo.drop_window.count = rig.cfg.safety.feedback_timeout_cycles;
     rig.start(mo, clock);
@@ -192,13 +192,13 @@ TEST(Loop, APacingThatDoesNotFitTheClockIsRefused) {
   MockRig rig;
   hal::MonotonicClock real;
   hal::VirtualClock virt;
-  rig.start(hal::mock_options(rig.cfg), real);  // sleep pacing
+  rig.start(hal::mock::mock_options(rig.cfg), real);  // sleep pacing
   CHECK(rig.backend->pacing() == hal::Pacing::sleep);
   LoopResult r = run_loop({}, *rig.backend, virt, *rig.ctl, rig.timing, nullptr, rig.stop);
   CHECK(r.refused != nullptr);
   LONGS_EQUAL(0, r.cycles);
   MockRig lockstep;
-  lockstep.start(hal::mock_options(lockstep.cfg), virt);
+  lockstep.start(hal::mock::mock_options(lockstep.cfg), virt);
   r = run_loop({}, *lockstep.backend, real, *lockstep.ctl, lockstep.timing, nullptr, lockstep.stop);
   STRCMP_EQUAL("a lock-step backend needs a virtual clock", r.refused);
   LONGS_EQUAL(0, lockstep.timing.cycles);
@@ -209,7 +209,7 @@ TEST(Loop, OnTheVirtualClockAFullRingWaitsForTheWriterAndLosesNothing) {
   // A 16-record ring and a slow writer: every cycle reaches it, in order.
   MockRig rig;
   hal::VirtualClock clock;
-  rig.start(hal::mock_options(rig.cfg), clock);
+  rig.start(hal::mock::mock_options(rig.cfg), clock);
   core::SpscRing<LogRecord> ring(16);
   std::atomic<bool> done{false};
   std::vector<std::uint64_t> cycles;
@@ -239,7 +239,7 @@ TEST(Loop, OnTheRealClockAFullRingDropsAndCountsButNeverWaits) {
   rig.cfg.safety.stop_lift_s = 0.02;
   rig.cfg.safety.stop_hold_s = 0.02;
   hal::MonotonicClock clock;
-  rig.start(hal::mock_options(rig.cfg), clock);
+  rig.start(hal::mock::mock_options(rig.cfg), clock);
   core::SpscRing<LogRecord> ring(16);
   LoopOptions o;
   o.period_ns = 2'000'000;

@@ -20,7 +20,7 @@ namespace {
 // Records the lifecycle calls of the mock it wraps.
 class Recording final : public hal::Backend {
  public:
-  Recording(hal::MockOptions o, hal::Clock& clock, std::vector<std::string>& log)
+  Recording(hal::mock::MockOptions o, hal::Clock& clock, std::vector<std::string>& log)
       : mock_(std::move(o), clock), log_(log) {}
   [[nodiscard]] std::string_view name() const noexcept override { return "recording"; }
   [[nodiscard]] std::size_t joint_count() const noexcept override { return mock_.joint_count(); }
@@ -50,12 +50,12 @@ class Recording final : public hal::Backend {
   int reads_ = 0;
 
  private:
-  hal::MockBackend mock_;
+  hal::mock::MockBackend mock_;
   std::vector<std::string>& log_;
 };
 
 struct Rig {
-  hal::Setup setup = test::loopback_setup();
+  hal::backends::Setup setup = test::loopback_setup();
   config::RobotConfig& cfg = setup.robot;
   PathGeometry g = *path_geometry(cfg);
   TimedPath path = *TimedPath::build(test::squares(1), cfg.motion, g);
@@ -70,7 +70,7 @@ struct Rig {
     cfg.loop.priority = 0;
     cfg.loop.cpu = -1;
   }
-  SessionResult run(hal::MockOptions o, SessionSteps steps = {}) {
+  SessionResult run(hal::mock::MockOptions o, SessionSteps steps = {}) {
     Recording be(std::move(o), clock, log);
     Controller ctl(model, g, path, be.command_interface());
     SessionSteps s = steps;
@@ -103,7 +103,7 @@ TEST_GROUP(Session){};
 
 TEST(Session, RunsEveryStepInOrderAndEndsDeactivatedAndClosed) {
   Rig rig;
-  const SessionResult r = rig.run(hal::mock_options(rig.cfg));
+  const SessionResult r = rig.run(hal::mock::mock_options(rig.cfg));
   CHECK_TEXT(r.startup.ok(), r.startup.error().c_str());
   CHECK(r.ran);
   CHECK(r.was_active);
@@ -117,7 +117,7 @@ TEST(Session, RunsEveryStepInOrderAndEndsDeactivatedAndClosed) {
 
 TEST(Session, AFailedDeactivateIsReportedNotSwallowed) {
   Rig rig;
-  hal::MockOptions o = hal::mock_options(rig.cfg);
+  hal::mock::MockOptions o = hal::mock::mock_options(rig.cfg);
   o.fail_deactivate = true;
   const SessionResult r = rig.run(o);
   CHECK(r.ran);
@@ -129,7 +129,7 @@ TEST(Session, AFailedDeactivateIsReportedNotSwallowed) {
 TEST(Session, EachStartUpFailureStopsThereAndDeactivatesWhatWasActivated) {
   {
     Rig rig;
-    hal::MockOptions o = hal::mock_options(rig.cfg);
+    hal::mock::MockOptions o = hal::mock::mock_options(rig.cfg);
     o.joint_names.clear();
     const SessionResult r = rig.run(o);
     CHECK(!r.ran);
@@ -140,14 +140,14 @@ TEST(Session, EachStartUpFailureStopsThereAndDeactivatesWhatWasActivated) {
     Rig rig;
     SessionSteps s;
     s.prepare = [] { return Result<>(fail("the log folder is read-only")); };
-    const SessionResult r = rig.run(hal::mock_options(rig.cfg), s);
+    const SessionResult r = rig.run(hal::mock::mock_options(rig.cfg), s);
     STRCMP_EQUAL("the log folder is read-only", r.startup.error().c_str());
     STRCMP_EQUAL("configure prepare close", rig.sequence().c_str());
     CHECK(!r.was_active);
   }
   {
     Rig rig;
-    hal::MockOptions o = hal::mock_options(rig.cfg);
+    hal::mock::MockOptions o = hal::mock::mock_options(rig.cfg);
     o.fail_activate = true;
     const SessionResult r = rig.run(o);
     STRCMP_EQUAL("backend: mock: activate() fails (fail_activate is set)",
@@ -157,7 +157,7 @@ TEST(Session, EachStartUpFailureStopsThereAndDeactivatesWhatWasActivated) {
   }
   {
     Rig rig;
-    hal::MockOptions o = hal::mock_options(rig.cfg);
+    hal::mock::MockOptions o = hal::mock::mock_options(rig.cfg);
     o.read_fault_at_cycle = 0;
     const SessionResult r = rig.run(o);
     STRCMP_EQUAL("the backend's first read failed", r.startup.error().c_str());
@@ -168,7 +168,7 @@ TEST(Session, EachStartUpFailureStopsThereAndDeactivatesWhatWasActivated) {
     Rig rig;
     SessionSteps s;
     s.started = [] { return Result<>(fail("cannot create the log")); };
-    const SessionResult r = rig.run(hal::mock_options(rig.cfg), s);
+    const SessionResult r = rig.run(hal::mock::mock_options(rig.cfg), s);
     STRCMP_EQUAL("cannot create the log", r.startup.error().c_str());
     STRCMP_EQUAL("configure prepare realtime activate started deactivate close",
                  rig.sequence().c_str());
@@ -180,7 +180,7 @@ TEST(Session, TheFirstStateMustBeCompleteBeforeAMoveIsPlannedFromIt) {
   {
     // Three lost replies at start-up: read again until a complete state comes.
     Rig rig;
-    hal::MockOptions o = hal::mock_options(rig.cfg);
+    hal::mock::MockOptions o = hal::mock::mock_options(rig.cfg);
     o.drop_window.from = 0;
     o.drop_window.count = 3;
     const SessionResult r = rig.run(o);
@@ -190,7 +190,7 @@ TEST(Session, TheFirstStateMustBeCompleteBeforeAMoveIsPlannedFromIt) {
   {
     // Nothing complete within ten reads: no start, and the backend deactivated.
     Rig rig;
-    hal::MockOptions o = hal::mock_options(rig.cfg);
+    hal::mock::MockOptions o = hal::mock::mock_options(rig.cfg);
     o.drop_window.from = 0;
     o.drop_window.count = 50;
     const SessionResult r = rig.run(o);
@@ -202,7 +202,7 @@ TEST(Session, TheFirstStateMustBeCompleteBeforeAMoveIsPlannedFromIt) {
 
 TEST(Session, ABackendFaultInTheLoopStillEndsDeactivated) {
   Rig rig;
-  hal::MockOptions o = hal::mock_options(rig.cfg);
+  hal::mock::MockOptions o = hal::mock::mock_options(rig.cfg);
   o.read_fault_at_cycle = 200;
   const SessionResult r = rig.run(o);
   CHECK(r.ran);
@@ -217,7 +217,7 @@ TEST(Session, RealTimeSettingsRefusedUnderRefuseStopBeforeActivate) {
   // No machine has CPU 1000: pinning is refused even for root.
   rig.cfg.loop.cpu = 1000;
   rig.cfg.loop.on_permission_denied = config::PermissionPolicy::refuse;
-  const SessionResult r = rig.run(hal::mock_options(rig.cfg));
+  const SessionResult r = rig.run(hal::mock::mock_options(rig.cfg));
   CHECK(!r.ran);
   STRCMP_CONTAINS("CPU affinity 1000", r.startup.error().c_str());
   STRCMP_CONTAINS("loop.on_permission_denied is 'refuse'", r.startup.error().c_str());
@@ -226,7 +226,7 @@ TEST(Session, RealTimeSettingsRefusedUnderRefuseStopBeforeActivate) {
 
 TEST(Session, AHardwarePacedRunMeasuresEveryCycleFromTheStartUpTick) {
   Rig rig;
-  hal::MockOptions o = hal::mock_options(rig.cfg);
+  hal::mock::MockOptions o = hal::mock::mock_options(rig.cfg);
   o.hardware_pacing = true;
   o.tick_ns = 12'000'000;
   const SessionResult r = rig.run(o);

@@ -13,21 +13,21 @@
 namespace sketchbot::test {
 
 /// A shipped set-up (config/NAME), or an exception with its messages.
-inline hal::Setup shipped_setup(const std::string& name) {
+inline hal::backends::Setup shipped_setup(const std::string& name) {
   config::Diagnostics d(name);
-  auto s = hal::load_setup(source("config/" + name), d);
+  auto s = hal::backends::load_setup(source("config/" + name), d);
   if (!s) throw std::runtime_error(d.format_all());
   return std::move(*s);
 }
-inline hal::Setup loopback_setup() {
+inline hal::backends::Setup loopback_setup() {
   return shipped_setup("loopback.yaml");
 }
 inline config::RobotConfig loopback_config() {
   return loopback_setup().robot;
 }
 /// The loopback backend's options of a set-up.
-inline hal::LoopbackOptions& loopback_options(hal::Setup& s) {
-  return std::get<hal::LoopbackOptions>(s.backend);
+inline hal::loopback::LoopbackOptions& loopback_options(hal::backends::Setup& s) {
+  return std::get<hal::loopback::LoopbackOptions>(s.backend);
 }
 
 /// `n` squares of side `side_m` in a row, plus a diagonal in each: corners and pen lifts.

@@ -302,7 +302,7 @@ TEST(FaultMatrix, AnIkFailureMidPathStopsUnderControl) {
   // The preflight refuses any plan whose path leaves the reachable space, so through sketchd
   // this cannot happen. Here the path is built without it and run by the real loop on the
   // loopback backend: the point out of reach is an IK failure, a controlled stop, exit 10.
-  hal::Setup setup = loopback_setup();
+  hal::backends::Setup setup = loopback_setup();
   config::RobotConfig& cfg = setup.robot;
   const motion::PathGeometry g = *motion::path_geometry(cfg);
   // A square, a stroke that runs out to 0.9 m and back, the square again.
@@ -315,7 +315,7 @@ TEST(FaultMatrix, AnIkFailureMidPathStopsUnderControl) {
   plan.strokes.push_back(square);
   const motion::TimedPath path = *motion::TimedPath::build(plan, cfg.motion, g);
   hal::VirtualClock clock;
-  auto backend = *hal::make_backend(setup, clock);
+  auto backend = *hal::backends::make_backend(setup, clock);
   CHECK(backend->configure().ok());
   CHECK(backend->activate().ok());
   hal::JointState s;
@@ -330,7 +330,7 @@ TEST(FaultMatrix, AnIkFailureMidPathStopsUnderControl) {
   CHECK(ctl.reason() == rt::StopReason::ik_failure);
   LONGS_EQUAL(10, rt::exit_code(ctl.reason()));
   CHECK(backend->deactivate().ok());
-  auto& sim = static_cast<hal::LoopbackBackend&>(*backend).simulator();
+  auto& sim = static_cast<hal::loopback::LoopbackBackend&>(*backend).simulator();
   for (std::size_t i = 0; i < sim.joint_count(); ++i) CHECK(!sim.motor_mode(i));
   motion::LogRecord rec;
   std::uint64_t n = 0, stop_rows = 0;

@@ -31,7 +31,7 @@ TEST(Soak, TenMinutesOnTheRealClock) {
   const char* env = std::getenv("SKETCHBOT_SOAK_S");
   const double want_s = env != nullptr ? std::atof(env) : 600.0;
   config::Diagnostics d("config/loopback.yaml");
-  hal::Setup setup = *hal::load_setup(test::source("config/loopback.yaml"), d);
+  hal::backends::Setup setup = *hal::backends::load_setup(test::source("config/loopback.yaml"), d);
   config::RobotConfig& cfg = setup.robot;
   // As a robot would run it: SCHED_FIFO 80 and memory locked (warnings where not permitted).
   cfg.loop.priority = 80;
@@ -47,7 +47,7 @@ TEST(Soak, TenMinutesOnTheRealClock) {
   }
   const motion::TimedPath path = *motion::TimedPath::build(plan, cfg.motion, g);
   hal::MonotonicClock clock;
-  auto backend = *hal::make_backend(setup, clock);
+  auto backend = *hal::backends::make_backend(setup, clock);
   CHECK(backend->pacing() == hal::Pacing::sleep);
   CHECK(backend->configure().ok());
   auto rtr = rt::apply_realtime(cfg.loop);

@@ -62,7 +62,7 @@ TEST(SketchCalibrate, LsqFitWritesACalibrationBlockTheConfigLoaderAccepts) {
   std::string block = read_file(out);
   cfg.replace(from, to - from, block);
   sketchbot::config::Diagnostics d("spliced.yaml");
-  auto loaded = sketchbot::hal::parse_setup(cfg, d);
+  auto loaded = sketchbot::hal::backends::parse_setup(cfg, d);
   if (!loaded) FAIL(d.format_all().c_str());
   const auto& t = *loaded->robot.calibration.table_to_robot;
   for (int i = 0; i < 3; ++i) {

@@ -90,9 +90,9 @@ Result<std::string> write_temporary(const std::string& path, std::string_view co
 
 }  // namespace
 
-std::optional<hal::Setup> load_setup_or_report(const std::string& path) {
+std::optional<hal::backends::Setup> load_setup_or_report(const std::string& path) {
   config::Diagnostics diag(path);
-  auto setup = hal::load_setup(path, diag);
+  auto setup = hal::backends::load_setup(path, diag);
   if (!setup) std::fputs(diag.format_all().c_str(), stderr);
   return setup;
 }

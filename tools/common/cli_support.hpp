@@ -14,7 +14,7 @@ namespace sketchbot::tools {
 
 /// Loads a robot set-up (config/'s sections and the backend's settings); on any error prints
 /// every diagnostic (`file:line:column: ...`) to stderr and returns nothing.
-std::optional<hal::Setup> load_setup_or_report(const std::string& path);
+std::optional<hal::backends::Setup> load_setup_or_report(const std::string& path);
 
 /// Splits on commas, trims blanks, parses each field as a decimal number; nan and inf are
 /// errors unless allow_non_finite.

@@ -27,7 +27,7 @@ namespace {
 class SketchbotModule : public AL::ALModule {
  public:
   SketchbotModule(boost::shared_ptr<AL::ALBroker> broker, const std::string& name)
-      : AL::ALModule(broker, name), link_(new sketchbot::hal::nao::NaoqiDcmLink(broker)) {
+      : AL::ALModule(broker, name), link_(new sketchbot::hal::nao::naoqi::NaoqiDcmLink(broker)) {
     setModuleDescription("sketchbot: draws a stroke plan with the right arm through the DCM");
     functionName("draw", getName(), "Start drawing a plan (sketchd --config --plan --log --stats)");
     addParam("config", "robot set-up (backend nao, interface dcm, link naoqi)");
@@ -66,7 +66,7 @@ class SketchbotModule : public AL::ALModule {
   int status() { return status_.load(); }
 
  private:
-  std::unique_ptr<sketchbot::hal::nao::NaoqiDcmLink> link_;
+  std::unique_ptr<sketchbot::hal::nao::naoqi::NaoqiDcmLink> link_;
   std::thread thread_;
   std::atomic<int> status_{0};
 };

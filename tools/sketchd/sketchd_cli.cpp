@@ -163,7 +163,7 @@ int run_sketchd(const SketchdOptions& options) {
   if (!setup) return 1;
   config::RobotConfig* cfg = &setup->robot;
   if (options.plan_path.empty()) {
-    std::printf("%s\n", hal::summary(*setup).c_str());
+    std::printf("%s\n", hal::backends::summary(*setup).c_str());
     return 0;
   }
   config::Diagnostics pdiag(options.plan_path);
@@ -217,7 +217,7 @@ int run_sketchd(const SketchdOptions& options) {
   hal::MonotonicClock monotonic;
   hal::VirtualClock virtual_clock;
   hal::Clock& clock = real ? static_cast<hal::Clock&>(monotonic) : virtual_clock;
-  auto backend = hal::make_backend(*setup, clock);
+  auto backend = hal::backends::make_backend(*setup, clock);
   if (!backend) {
     std::fprintf(stderr, "sketchd: %s\n", backend.error().c_str());
     return 1;

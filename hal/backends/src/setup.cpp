@@ -9,13 +9,14 @@
 #include "sketchbot/hal/nao/sim/dcm_fake.hpp"
 #include "sketchbot/hal/socketcan/socketcan_backend.hpp"
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::backends {
 namespace {
 
 BackendSettings read_socketcan(config::SetupReader& setup) {
   SocketCanSetup s;
-  s.socketcan = read_socketcan_settings(setup);
-  s.sim_joints = sim_joints(setup.config(), s.socketcan.can.mit, mit::sim::read_sim_blocks(setup));
+  s.socketcan = socketcan::read_socketcan_settings(setup);
+  s.sim_joints =
+      loopback::sim_joints(setup.config(), s.socketcan.can.mit, mit::sim::read_sim_blocks(setup));
   return s;
 }
 
@@ -26,20 +27,20 @@ struct BackendType {
 };
 constexpr BackendType kTypes[] = {
     {"loopback",
-     [](config::SetupReader& s) -> BackendSettings { return read_loopback_settings(s); }},
+     [](config::SetupReader& s) -> BackendSettings { return loopback::read_loopback_settings(s); }},
     {"socketcan", read_socketcan},
     {"nao", [](config::SetupReader& s) -> BackendSettings { return nao::read_nao_settings(s); }},
-    {"mock", [](config::SetupReader& s) -> BackendSettings { return read_mock_settings(s); }},
+    {"mock", [](config::SetupReader& s) -> BackendSettings { return mock::read_mock_settings(s); }},
 };
 static_assert(std::size(kTypes) == std::variant_size_v<BackendSettings>);
 
 // Whether the backend runs a simulation in this process (which a virtual clock can step).
 bool simulated_here(const BackendSettings& b) {
-  if (const auto* l = std::get_if<LoopbackOptions>(&b)) return l->bus == "inprocess";
+  if (const auto* l = std::get_if<loopback::LoopbackOptions>(&b)) return l->bus == "inprocess";
   if (const auto* n = std::get_if<nao::NaoSettings>(&b)) {
     return n->interface == nao::Interface::dcm && n->link == nao::DcmLinkKind::fake;
   }
-  return std::holds_alternative<MockOptions>(b);
+  return std::holds_alternative<mock::MockOptions>(b);
 }
 
 std::optional<Setup> read(std::unique_ptr<config::SetupReader> reader) {
@@ -84,26 +85,26 @@ std::string_view backend_type(const BackendSettings& b) noexcept {
 
 std::string summary(const Setup& s) {
   std::string backend(backend_type(s.backend));
-  if (const auto* l = std::get_if<LoopbackOptions>(&s.backend)) {
+  if (const auto* l = std::get_if<loopback::LoopbackOptions>(&s.backend)) {
     backend += " (" + l->bus + ")";
   } else if (const auto* c = std::get_if<SocketCanSetup>(&s.backend)) {
     backend += " (" + c->socketcan.interface + ")";
   } else if (const auto* n = std::get_if<nao::NaoSettings>(&s.backend)) {
     backend += " (" + std::string(nao::to_string(n->interface)) + ")";
-  } else if (const auto* m = std::get_if<MockOptions>(&s.backend)) {
+  } else if (const auto* m = std::get_if<mock::MockOptions>(&s.backend)) {
     backend += m->hardware_pacing ? " (hardware-paced)" : " (ideal)";
   }
   return config::summary(s.robot, backend);
 }
 
 const mit::MitBackendOptions* mit_options(const Setup& s) noexcept {
-  if (const auto* l = std::get_if<LoopbackOptions>(&s.backend)) return &l->mit;
+  if (const auto* l = std::get_if<loopback::LoopbackOptions>(&s.backend)) return &l->mit;
   if (const auto* c = std::get_if<SocketCanSetup>(&s.backend)) return &c->socketcan.can.mit;
   return nullptr;
 }
 
 const std::vector<mit::sim::SimJoint>* sim_joints(const Setup& s) noexcept {
-  if (const auto* l = std::get_if<LoopbackOptions>(&s.backend)) return &l->sim_joints;
+  if (const auto* l = std::get_if<loopback::LoopbackOptions>(&s.backend)) return &l->sim_joints;
   if (const auto* c = std::get_if<SocketCanSetup>(&s.backend)) return &c->sim_joints;
   return nullptr;
 }
@@ -127,15 +128,15 @@ std::vector<std::optional<double>> start_angles(const Setup& s) {
 
 Result<std::unique_ptr<Backend>> make_backend(const Setup& s, Clock& clock) {
   using Made = Result<std::unique_ptr<Backend>>;
-  if (const auto* l = std::get_if<LoopbackOptions>(&s.backend)) {
-    return Made(std::make_unique<LoopbackBackend>(*l, clock));
+  if (const auto* l = std::get_if<loopback::LoopbackOptions>(&s.backend)) {
+    return Made(std::make_unique<loopback::LoopbackBackend>(*l, clock));
   }
   if (const auto* c = std::get_if<SocketCanSetup>(&s.backend)) {
-    return Made(std::make_unique<SocketCanBackend>(c->socketcan.interface, c->socketcan.can.mit,
-                                                   c->socketcan.can.record_candump, clock));
+    return Made(std::make_unique<socketcan::SocketCanBackend>(
+        c->socketcan.interface, c->socketcan.can.mit, c->socketcan.can.record_candump, clock));
   }
-  if (const auto* m = std::get_if<MockOptions>(&s.backend)) {
-    return Made(std::make_unique<MockBackend>(*m, clock));
+  if (const auto* m = std::get_if<mock::MockOptions>(&s.backend)) {
+    return Made(std::make_unique<mock::MockBackend>(*m, clock));
   }
   const auto& n = std::get<nao::NaoSettings>(s.backend);
   if (n.interface == nao::Interface::lola) {
@@ -158,4 +159,4 @@ Result<std::unique_ptr<Backend>> make_backend(const Setup& s, Clock& clock) {
       n.dcm, std::make_unique<nao::sim::DcmFake>(std::move(f), clock), clock));
 }
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::backends

@@ -1,6 +1,6 @@
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::loopback {
 
 LoopbackBackend::LoopbackBackend(LoopbackOptions options, const Clock& clock)
     : opt_(std::move(options)), clock_(clock) {}
@@ -96,4 +96,4 @@ void LoopbackBackend::close() noexcept {
   sim_.reset();
 }
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::loopback

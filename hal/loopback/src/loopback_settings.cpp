@@ -4,7 +4,7 @@
 
 #include "sketchbot/hal/mit/mit_settings.hpp"
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::loopback {
 
 std::vector<mit::sim::SimJoint> sim_joints(
     const config::RobotConfig& cfg, const mit::MitBackendOptions& mit,
@@ -60,4 +60,4 @@ LoopbackOptions read_loopback_settings(config::SetupReader& setup) {
   return o;
 }
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::loopback

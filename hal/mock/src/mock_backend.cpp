@@ -1,6 +1,6 @@
 #include "sketchbot/hal/mock/mock_backend.hpp"
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::mock {
 
 MockBackend::MockBackend(MockOptions options, Clock& clock)
     : opt_(std::move(options)), clock_(clock) {}
@@ -126,4 +126,4 @@ BackendReport MockBackend::report() const {
   return r;
 }
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::mock

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::mock {
 namespace {
 
 constexpr config::Choice<CommandInterface> kInterfaces[] = {
@@ -72,4 +72,4 @@ MockOptions read_mock_settings(config::SetupReader& setup) {
   return o;
 }
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::mock

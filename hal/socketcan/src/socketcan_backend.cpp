@@ -2,7 +2,7 @@
 
 #include <vector>
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::socketcan {
 
 SocketCanBackend::SocketCanBackend(std::string iface, mit::MitBackendOptions options,
                                    std::string record_candump, const Clock& clock)
@@ -36,4 +36,4 @@ void SocketCanBackend::close() noexcept {
   socket_.close();
 }
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::socketcan

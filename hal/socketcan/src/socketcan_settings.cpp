@@ -1,6 +1,6 @@
 #include "sketchbot/hal/socketcan/socketcan_settings.hpp"
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::socketcan {
 
 SocketCanSettings read_socketcan_settings(config::SetupReader& setup) {
   SocketCanSettings s;
@@ -13,4 +13,4 @@ SocketCanSettings read_socketcan_settings(config::SetupReader& setup) {
   return s;
 }
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::socketcan

@@ -14,6 +14,11 @@
 
 using namespace sketchbot;
 using namespace sketchbot::hal;
+using namespace sketchbot::hal::mit;
+using namespace sketchbot::hal::loopback;
+using namespace sketchbot::hal::socketcan;
+using namespace sketchbot::hal::mock;
+using namespace sketchbot::hal::backends;
 using mit::sim::Fault;
 using mit::sim::FaultKind;
 
@@ -321,7 +326,7 @@ TEST(MitBackend, ConfigureRefusesRepliesThatCannotBeToldApart) {
 
 TEST(MitBackend, TheShippedLoopbackConfigBuildsAndRuns) {
   config::Diagnostics d("loopback.yaml");
-  auto cfg = hal::load_setup(test::source("config/loopback.yaml"), d);
+  auto cfg = hal::backends::load_setup(test::source("config/loopback.yaml"), d);
   if (!cfg) FAIL(d.format_all().c_str());
   auto backend = *make_backend(*cfg, clock);
   CHECK(backend != nullptr);
@@ -367,7 +372,7 @@ TEST(MitBackend, TheShippedLoopbackConfigBuildsAndRuns) {
 
 TEST(MitBackend, TheFactoryBuildsTheNaoBackendsAndRefusesTheRealDcmOutsideNaoqi) {
   config::Diagnostics d("loopback.yaml");
-  auto cfg = hal::load_setup(test::source("config/nao-v5.yaml"), d);
+  auto cfg = hal::backends::load_setup(test::source("config/nao-v5.yaml"), d);
   if (!cfg) FAIL(d.format_all().c_str());
   auto& nao = std::get<nao::NaoSettings>(cfg->backend);
   nao.link = nao::DcmLinkKind::fake;
@@ -395,7 +400,7 @@ TEST(MitBackend, TheLifecycleOutOfOrderIsRefusedNotACrash) {
   be->close();
   // A socketcan backend that could not open its interface behaves the same.
   config::Diagnostics d("can-arm.yaml");
-  auto cfg = hal::load_setup(test::source("config/can-arm.yaml"), d);
+  auto cfg = hal::backends::load_setup(test::source("config/can-arm.yaml"), d);
   std::get<SocketCanSetup>(cfg->backend).socketcan.interface = "sbnone0";
   auto sc = *make_backend(*cfg, clock);
   CHECK(!sc->configure().ok());

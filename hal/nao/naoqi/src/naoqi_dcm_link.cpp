@@ -12,7 +12,7 @@
 #include <boost/bind.hpp>
 #include <boost/shared_ptr.hpp>
 
-namespace sketchbot::hal::nao {
+namespace sketchbot::hal::nao::naoqi {
 
 struct NaoqiDcmLink::Impl {
   boost::shared_ptr<AL::ALBroker> broker;
@@ -145,4 +145,4 @@ bool NaoqiDcmLink::set_alias(const AliasCommand& c) noexcept {
   return true;
 }
 
-}  // namespace sketchbot::hal::nao
+}  // namespace sketchbot::hal::nao::naoqi

@@ -23,18 +23,18 @@
 #include "sketchbot/hal/nao/nao_settings.hpp"
 #include "sketchbot/hal/socketcan/socketcan_settings.hpp"
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::backends {
 
 /// backend type socketcan: the arm on a CAN interface, and the simulated actuators its sim
 /// blocks describe (for sketch-sim, which plays them on the interface; empty without blocks).
 struct SocketCanSetup {
-  SocketCanSettings socketcan;
+  socketcan::SocketCanSettings socketcan;
   std::vector<mit::sim::SimJoint> sim_joints;
 };
 
 /// The backend block of a set-up, one alternative per backend type.
 using BackendSettings =
-    std::variant<LoopbackOptions, SocketCanSetup, nao::NaoSettings, MockOptions>;
+    std::variant<loopback::LoopbackOptions, SocketCanSetup, nao::NaoSettings, mock::MockOptions>;
 
 struct Setup {
   config::RobotConfig robot;
@@ -66,4 +66,4 @@ std::vector<std::optional<double>> start_angles(const Setup& s);
 /// backend.
 Result<std::unique_ptr<Backend>> make_backend(const Setup& s, Clock& clock);
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::backends

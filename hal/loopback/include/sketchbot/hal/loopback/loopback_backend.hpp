@@ -28,7 +28,7 @@
 #include "sketchbot/hal/mit/mit_backend.hpp"
 #include "sketchbot/hal/mit/sim/actuator_sim.hpp"
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::loopback {
 
 struct LoopbackOptions {
   mit::MitBackendOptions mit;
@@ -87,4 +87,4 @@ class LoopbackBackend final : public Backend {
   std::atomic<bool> stop_{false};
 };
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::loopback

@@ -13,7 +13,7 @@
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
 #include "sketchbot/hal/mit/sim/sim_settings.hpp"
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::loopback {
 
 /// The loopback backend's options; errors go to the setup's diagnostics.
 LoopbackOptions read_loopback_settings(config::SetupReader& setup);
@@ -25,4 +25,4 @@ std::vector<mit::sim::SimJoint> sim_joints(
     const config::RobotConfig& cfg, const mit::MitBackendOptions& mit,
     const std::vector<std::optional<mit::sim::SimBlock>>& blocks);
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::loopback

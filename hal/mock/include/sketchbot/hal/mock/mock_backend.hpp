@@ -27,7 +27,7 @@
 #include "sketchbot/hal/backend.hpp"
 #include "sketchbot/hal/clock.hpp"
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::mock {
 
 struct MockOptions {
   std::vector<std::string> joint_names;  ///< one per joint (1..kMaxJoints)
@@ -87,4 +87,4 @@ class MockBackend final : public Backend {
   const char* fault_ = nullptr;  ///< the first fault, for report()
 };
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::mock

@@ -14,7 +14,7 @@
 #include "sketchbot/config/setup_reader.hpp"
 #include "sketchbot/hal/mock/mock_backend.hpp"
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::mock {
 
 /// An ideal mock of a set-up's joints: their names, each starting at hold_rad (else 0) clamped
 /// into its limits; the rest at MockOptions' defaults.
@@ -23,4 +23,4 @@ MockOptions mock_options(const config::RobotConfig& cfg);
 /// The mock backend's options; errors go to the setup's diagnostics.
 MockOptions read_mock_settings(config::SetupReader& setup);
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::mock

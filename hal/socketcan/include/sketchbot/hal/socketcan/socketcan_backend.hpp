@@ -12,7 +12,7 @@
 #include "sketchbot/hal/clock.hpp"
 #include "sketchbot/hal/mit/mit_backend.hpp"
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::socketcan {
 
 class SocketCanBackend final : public Backend {
  public:
@@ -59,4 +59,4 @@ class SocketCanBackend final : public Backend {
   std::unique_ptr<mit::MitCanBackend> mit_;
 };
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::socketcan

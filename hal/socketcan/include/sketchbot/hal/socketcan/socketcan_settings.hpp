@@ -7,7 +7,7 @@
 #include "sketchbot/config/setup_reader.hpp"
 #include "sketchbot/hal/mit/mit_settings.hpp"
 
-namespace sketchbot::hal {
+namespace sketchbot::hal::socketcan {
 
 struct SocketCanSettings {
   std::string interface;  ///< e.g. can0, vcan0
@@ -17,4 +17,4 @@ struct SocketCanSettings {
 /// The socketcan backend's settings; errors go to the setup's diagnostics.
 SocketCanSettings read_socketcan_settings(config::SetupReader& setup);
 
-}  // namespace sketchbot::hal
+}  // namespace sketchbot::hal::socketcan

@@ -26,7 +26,7 @@ template <class T>
 class shared_ptr;
 }
 
-namespace sketchbot::hal::nao {
+namespace sketchbot::hal::nao::naoqi {
 
 class NaoqiDcmLink final : public DcmLink {
  public:
@@ -46,4 +46,4 @@ class NaoqiDcmLink final : public DcmLink {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace sketchbot::hal::nao
+}  // namespace sketchbot::hal::nao::naoqi
