@@ -3,8 +3,9 @@
 // Everything outside the hard loop that can fail returns Result<T> (Result<> when there is no
 // value): backend lifecycle steps, model and path construction, preflight, file writes. The
 // message is one line for a person, naming the file, joint or step. Parsers that report many
-// errors at once with positions keep config::Diagnostics and return a Result whose message is
-// the first of them. The hard loop never returns a Result: it returns status enums and counts.
+// errors at once with positions (the set-up, plan and log readers) collect them in
+// config::Diagnostics and return an optional instead: nothing, and every message there. The
+// hard loop never returns a Result: it returns status enums and counts.
 // Header only, the standard library alone, so every layer may use it (docs/architecture.md).
 #pragma once
 
