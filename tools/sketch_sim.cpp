@@ -19,8 +19,6 @@ using namespace sketchbot;
 using namespace sketchbot::hal;
 using namespace sketchbot::hal::mit;
 using namespace sketchbot::hal::loopback;
-using namespace sketchbot::hal::socketcan;
-using namespace sketchbot::hal::mock;
 using namespace sketchbot::hal::backends;
 
 constexpr std::string_view kUsage =
