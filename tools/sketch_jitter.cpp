@@ -60,6 +60,37 @@ int usage_error(const std::string& m) {
   return 2;
 }
 
+// The run's histograms (and any overlays) as the --plot picture.
+std::string latency_plot(const rt::LoopTiming& timing, std::uint64_t cycles,
+                         std::string_view backend, std::vector<tools::LatencySeries> overlays) {
+  tools::LatencyPlot plot;
+  plot.period_us = static_cast<double>(timing.period_ns) / 1e3;
+  char title[160];
+  std::snprintf(title, sizeof title,
+                "sketch-jitter: %llu cycles of %.3g ms, %s clock, backend %.*s",
+                static_cast<unsigned long long>(cycles), plot.period_us / 1e3, timing.clock_name(),
+                static_cast<int>(backend.size()), backend.data());
+  plot.title = title;
+  auto series = [](std::string label, const rt::Histogram& hist) {
+    tools::LatencySeries s;
+    s.label = std::move(label);
+    s.counts.assign(hist.bins().begin(), hist.bins().end() - 1);  // the overflow bin has no µs
+    s.min_us = static_cast<double>(hist.min_ns()) / 1e3;
+    s.p50_us = hist.percentile_us(0.5);
+    s.p99_us = hist.percentile_us(0.99);
+    s.max_us = static_cast<double>(hist.max_ns()) / 1e3;
+    return s;
+  };
+  if (timing.wake_latency.count() > 0) {
+    plot.series.push_back(series("wake-up latency", timing.wake_latency));
+  }
+  plot.series.push_back(series("compute (wake-up to commands written)", timing.compute));
+  for (auto& s : overlays) plot.series.push_back(std::move(s));
+  // A wake-up later than this leaves the cycle less than its p99 compute time: an overrun.
+  plot.overrun_threshold_us = plot.period_us - timing.compute.percentile_us(0.99);
+  return tools::latency_plot_svg(plot);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -223,33 +254,8 @@ int main(int argc, char** argv) {
     }
   }
   if (!plot_path.empty()) {
-    tools::LatencyPlot plot;
-    plot.period_us = static_cast<double>(timing.period_ns) / 1e3;
-    char title[160];
-    std::snprintf(
-        title, sizeof title, "sketch-jitter: %llu cycles of %.3g ms, %s clock, backend %.*s",
-        static_cast<unsigned long long>(res.cycles), plot.period_us / 1e3, timing.clock_name(),
-        static_cast<int>(backend->name().size()), backend->name().data());
-    plot.title = title;
-    auto series = [](std::string label, const rt::Histogram& hist) {
-      tools::LatencySeries s;
-      s.label = std::move(label);
-      s.counts.assign(hist.bins().begin(), hist.bins().end() - 1);  // the overflow bin has no µs
-      s.min_us = static_cast<double>(hist.min_ns()) / 1e3;
-      s.p50_us = hist.percentile_us(0.5);
-      s.p99_us = hist.percentile_us(0.99);
-      s.max_us = static_cast<double>(hist.max_ns()) / 1e3;
-      return s;
-    };
-    if (timing.wake_latency.count() > 0) {
-      plot.series.push_back(series("wake-up latency", timing.wake_latency));
-    }
-    plot.series.push_back(series("compute (wake-up to commands written)", timing.compute));
-    for (const auto& s : overlays) plot.series.push_back(s);
-    // A wake-up later than this leaves the cycle less than its p99 compute time: an overrun.
-    plot.overrun_threshold_us = plot.period_us - timing.compute.percentile_us(0.99);
-    if (const Result<> wr = tools::write_file_atomically(plot_path, tools::latency_plot_svg(plot));
-        !wr) {
+    const std::string svg = latency_plot(timing, res.cycles, backend->name(), std::move(overlays));
+    if (const Result<> wr = tools::write_file_atomically(plot_path, svg); !wr) {
       std::fprintf(stderr, "sketch-jitter: %s\n", wr.error().c_str());
       return 1;
     }

@@ -186,14 +186,24 @@ int link_odd_nodes(Multigraph& g) {
   return links;
 }
 
-Polylines euler_strokes(const Multigraph& g, const Polylines& lines) {
+namespace {
+
+// One step of a walk: the node reached, the edge it was reached by (npos at the start) and the
+// end of that edge the walk left from.
+struct Step {
+  std::size_t node;
+  std::size_t edge;
+  int from;
+};
+
+// Incidence lists: (edge, 0) leaves by the edge's front node, (edge, 1) by its back.
+using Incidence = std::vector<std::vector<std::pair<std::size_t, int>>>;
+
+// Hierholzer's circuit from `s` over the unused edges of its part: at each node the straightest
+// unused real edge (by the directions of the polylines' end segments), then a virtual one.
+std::vector<Step> circuit_from(std::size_t s, const Multigraph& g, const Polylines& lines,
+                               const Incidence& inc, std::vector<std::uint8_t>& used) {
   const std::vector<Edge>& edges = g.edges;
-  // Incidence lists: (edge, 0) leaves by the edge's front node, (edge, 1) by its back.
-  std::vector<std::vector<std::pair<std::size_t, int>>> inc(g.nodes);
-  for (std::size_t e = 0; e < edges.size(); ++e) {
-    inc[edges[e].a].emplace_back(e, 0);
-    inc[edges[e].b].emplace_back(e, 1);
-  }
   // Direction of travel leaving a real edge's end inward, and arriving at its other end.
   auto out_dir = [&](std::size_t e, int from) {
     const auto& p = lines[edges[e].poly].points;
@@ -203,15 +213,92 @@ Polylines euler_strokes(const Multigraph& g, const Polylines& lines) {
     const auto& p = lines[edges[e].poly].points;
     return from == 0 ? unit(p.back() - p[p.size() - 2]) : unit(p[0] - p[1]);
   };
-  std::vector<std::uint8_t> used(edges.size(), 0);
-  struct Step {
-    std::size_t node;
-    std::size_t edge;  // arrived by; npos at the start
-    int from;          // the edge was traversed from its end `from`
+  std::vector<Step> stack{{s, npos, 0}}, circuit;
+  while (!stack.empty()) {
+    const Step top = stack.back();
+    std::size_t best = npos;
+    int best_from = 0;
+    double best_dot = -2;
+    const bool have_dir = top.edge != npos && edges[top.edge].real;
+    const cv::Point2d dir = have_dir ? in_dir(top.edge, top.from) : cv::Point2d(0, 0);
+    for (const auto& [e, from] : inc[top.node]) {
+      if (used[e] || !edges[e].real) continue;
+      const double dot = have_dir ? dir.dot(out_dir(e, from)) : 0.0;
+      if (best == npos || dot > best_dot + 1e-12) {
+        best = e;
+        best_from = from;
+        best_dot = dot;
+      }
+    }
+    if (best == npos) {
+      for (const auto& [e, from] : inc[top.node]) {
+        if (!used[e]) {
+          best = e;
+          best_from = from;
+          break;
+        }
+      }
+    }
+    if (best == npos) {
+      circuit.push_back(top);
+      stack.pop_back();
+      continue;
+    }
+    used[best] = 1;
+    const std::size_t next = best_from == 0 ? edges[best].b : edges[best].a;
+    stack.push_back({next, best, best_from});
+  }
+  std::reverse(circuit.begin(), circuit.end());
+  return circuit;
+}
+
+// A circuit's polylines as strokes, cut at its virtual links (rotated to begin right after
+// one); a circuit without them is one closed stroke. Strokes of fewer than two points go.
+void cut_at_links(const std::vector<Step>& circuit, const Multigraph& g, const Polylines& lines,
+                  Polylines& out) {
+  const std::vector<Edge>& edges = g.edges;
+  // circuit[0] is the start (no edge); circuit[i] arrived by its edge.
+  std::vector<Step> walk(circuit.begin() + 1, circuit.end());
+  auto first_virtual =
+      std::find_if(walk.begin(), walk.end(), [&](const Step& st) { return !edges[st.edge].real; });
+  const bool closed = first_virtual == walk.end();
+  if (!closed) std::rotate(walk.begin(), first_virtual + 1, walk.end());
+  Polyline cur;
+  auto flush = [&] {
+    if (cur.points.size() >= 2) out.push_back(std::move(cur));
+    cur = Polyline{};
   };
+  for (const Step& st : walk) {
+    if (!edges[st.edge].real) {
+      flush();
+      continue;
+    }
+    const auto& p = lines[edges[st.edge].poly].points;
+    auto add = [&](const cv::Point2d& q) {
+      if (cur.points.empty() || cur.points.back() != q) cur.points.push_back(q);
+    };
+    if (st.from == 0)
+      for (const auto& q : p) add(q);
+    else
+      for (auto it = p.rbegin(); it != p.rend(); ++it) add(*it);
+  }
+  if (closed && cur.points.size() >= 3) {
+    if (cur.points.front() != cur.points.back()) cur.points.push_back(cur.points.front());
+    cur.closed = true;
+  }
+  flush();
+}
+
+}  // namespace
+
+Polylines euler_strokes(const Multigraph& g, const Polylines& lines) {
+  Incidence inc(g.nodes);
+  for (std::size_t e = 0; e < g.edges.size(); ++e) {
+    inc[g.edges[e].a].emplace_back(e, 0);
+    inc[g.edges[e].b].emplace_back(e, 1);
+  }
+  std::vector<std::uint8_t> used(g.edges.size(), 0), part_done(g.nodes, 0);
   Polylines out;
-  std::vector<std::uint8_t> part_done(g.nodes, 0);
-  std::vector<Step> stack, circuit;
   for (std::size_t start = 0; start < g.nodes; ++start) {
     const std::size_t c = g.part[start];
     if (part_done[c]) continue;
@@ -221,81 +308,13 @@ Polylines euler_strokes(const Multigraph& g, const Polylines& lines) {
     for (std::size_t v = start; v < g.nodes; ++v) {
       if (g.part[v] != c) continue;
       const bool has_virtual = std::any_of(inc[v].begin(), inc[v].end(),
-                                           [&](const auto& x) { return !edges[x.first].real; });
+                                           [&](const auto& x) { return !g.edges[x.first].real; });
       if (has_virtual) {
         s = v;
         break;
       }
     }
-    // Hierholzer; at each node the straightest unused real edge, then a virtual one.
-    stack.assign({{s, npos, 0}});
-    circuit.clear();
-    while (!stack.empty()) {
-      const Step top = stack.back();
-      std::size_t best = npos;
-      int best_from = 0;
-      double best_dot = -2;
-      const bool have_dir = top.edge != npos && edges[top.edge].real;
-      const cv::Point2d dir = have_dir ? in_dir(top.edge, top.from) : cv::Point2d(0, 0);
-      for (const auto& [e, from] : inc[top.node]) {
-        if (used[e] || !edges[e].real) continue;
-        const double dot = have_dir ? dir.dot(out_dir(e, from)) : 0.0;
-        if (best == npos || dot > best_dot + 1e-12) {
-          best = e;
-          best_from = from;
-          best_dot = dot;
-        }
-      }
-      if (best == npos) {
-        for (const auto& [e, from] : inc[top.node]) {
-          if (!used[e]) {
-            best = e;
-            best_from = from;
-            break;
-          }
-        }
-      }
-      if (best == npos) {
-        circuit.push_back(top);
-        stack.pop_back();
-        continue;
-      }
-      used[best] = 1;
-      const std::size_t next = best_from == 0 ? edges[best].b : edges[best].a;
-      stack.push_back({next, best, best_from});
-    }
-    std::reverse(circuit.begin(), circuit.end());
-    // circuit[0] is the start (no edge); circuit[i] arrived by its edge. Rotate so that the
-    // walk begins right after a virtual link, then cut at every virtual link.
-    std::vector<Step> walk(circuit.begin() + 1, circuit.end());
-    auto first_virtual = std::find_if(walk.begin(), walk.end(),
-                                      [&](const Step& st) { return !edges[st.edge].real; });
-    const bool circuit_closed = first_virtual == walk.end();
-    if (!circuit_closed) std::rotate(walk.begin(), first_virtual + 1, walk.end());
-    Polyline cur;
-    auto flush = [&] {
-      if (cur.points.size() >= 2) out.push_back(std::move(cur));
-      cur = Polyline{};
-    };
-    for (const Step& st : walk) {
-      if (!edges[st.edge].real) {
-        flush();
-        continue;
-      }
-      const auto& p = lines[edges[st.edge].poly].points;
-      auto add = [&](const cv::Point2d& q) {
-        if (cur.points.empty() || cur.points.back() != q) cur.points.push_back(q);
-      };
-      if (st.from == 0)
-        for (const auto& q : p) add(q);
-      else
-        for (auto it = p.rbegin(); it != p.rend(); ++it) add(*it);
-    }
-    if (circuit_closed && cur.points.size() >= 3) {
-      if (cur.points.front() != cur.points.back()) cur.points.push_back(cur.points.front());
-      cur.closed = true;
-    }
-    flush();
+    cut_at_links(circuit_from(s, g, lines, inc, used), g, lines, out);
   }
   return out;
 }
