@@ -17,6 +17,7 @@
 #include "sketchbot/config/robot_config.hpp"
 #include "sketchbot/core/result.hpp"
 #include "sketchbot/hal/backend.hpp"
+#include "sketchbot/hal/backends/cia402_arm.hpp"
 #include "sketchbot/hal/clock.hpp"
 #include "sketchbot/hal/loopback/loopback_settings.hpp"
 #include "sketchbot/hal/mock/mock_settings.hpp"
@@ -32,9 +33,10 @@ struct SocketCanSetup {
   std::vector<mit::sim::SimJoint> sim_joints;
 };
 
-/// The backend block of a set-up, one alternative per backend type.
-using BackendSettings =
-    std::variant<loopback::LoopbackOptions, SocketCanSetup, nao::NaoSettings, mock::MockOptions>;
+/// The backend block of a set-up: one alternative per backend type, and the CiA 402 arm (type
+/// loopback or socketcan with `protocol: cia402`; the MIT protocol is the default).
+using BackendSettings = std::variant<loopback::LoopbackOptions, SocketCanSetup, nao::NaoSettings,
+                                     mock::MockOptions, Cia402ArmOptions>;
 
 struct Setup {
   config::RobotConfig robot;
@@ -52,13 +54,15 @@ std::string_view backend_type(const BackendSettings& b) noexcept;
 /// One line describing the set-up (what `sketchd --check` prints).
 std::string summary(const Setup& s);
 
-/// The MIT arm of a CAN set-up (loopback, socketcan), or null.
+/// The MIT arm of a CAN set-up (loopback, socketcan with protocol mit), or null.
 const mit::MitBackendOptions* mit_options(const Setup& s) noexcept;
 /// The simulated actuators of a CAN set-up (loopback; socketcan with sim blocks), or null.
 const std::vector<mit::sim::SimJoint>* sim_joints(const Setup& s) noexcept;
 /// Each joint's start angle where the set-up says one: a simulated joint's initial angle,
 /// else its hold_rad; nullopt where neither is given.
 std::vector<std::optional<double>> start_angles(const Setup& s);
+/// The CiA 402 arm of a set-up (protocol cia402), or null.
+const Cia402ArmOptions* cia402_options(const Setup& s) noexcept;
 
 /// The backend of a set-up, unconfigured (the caller runs the lifecycle), or why not (a backend
 /// this build does not have). `clock` is the loop's (virtual for lock-step runs): backends keep

@@ -1,0 +1,7 @@
+# CANopen: the CiA 301 frames (NMT, SYNC, heartbeat, EMCY, SDO), an SDO client, the CiA 402
+# state machine, and the backend driving CiA 402 drives over any CAN transport.
+sketchbot_library(NAME hal_canopen
+                  SOURCES src/canopen_codec.cpp src/cia402.cpp src/sdo_client.cpp
+                          src/cia402_backend.cpp src/cia402_settings.cpp
+                  DEPS sketchbot::hal_can sketchbot::config)
+add_subdirectory(sim)
