@@ -79,6 +79,10 @@ sketchbot_test(
   SOURCES hal/mit/mit_codec_test.cpp hal/candump_test.cpp hal/bus_load_test.cpp
           hal/inprocess_bus_test.cpp hal/mit/actuator_sim_test.cpp
   DEPS sketchbot::hal_can sketchbot::hal_mit_sim)
+sketchbot_test(NAME hal_canopen
+               SOURCES hal/canopen/canopen_codec_test.cpp hal/canopen/drive_sim_test.cpp
+                       hal/canopen/cia402_backend_test.cpp support/alloc_counter.cpp
+               DEPS sketchbot::hal_backends)
 sketchbot_test(NAME hal_backends SOURCES hal/mit/mit_backend_test.cpp hal/mock_backend_test.cpp
                hal/backend_alloc_test.cpp support/alloc_counter.cpp DEPS sketchbot::hal_backends)
 # The NAO side: LoLA's codec against msgpack-c where its headers are installed (header-only;

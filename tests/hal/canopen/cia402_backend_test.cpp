@@ -1,0 +1,247 @@
+// The CiA 402 backend against simulated drives on the in-process bus, through the set-up of
+// config/cia402-loopback.yaml: configure() leaves the drives mapped as asked (read from the
+// drives themselves), activate() and deactivate() walk the state machine, the cycle moves the
+// joints and allocates nothing, and each fault ends where docs/can.md says.
+#include <CppUTest/TestHarness.h>
+
+#include <cmath>
+#include <string>
+
+#include "sketchbot/hal/backends/cia402_arm.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/process.hpp"
+
+using namespace sketchbot;
+using namespace sketchbot::hal;
+using namespace sketchbot::hal::backends;
+using sketchbot::hal::canopen::DriveState;
+
+namespace {
+
+Cia402ArmOptions shipped() {
+  config::Diagnostics d("cia402-loopback.yaml");
+  auto s = load_setup(test::source("config/cia402-loopback.yaml"), d);
+  if (!s) FAIL(d.format_all().c_str());
+  const Cia402ArmOptions* c = cia402_options(*s);
+  CHECK(c != nullptr);
+  return *c;
+}
+
+struct Arm {
+  VirtualClock clock;
+  Cia402Arm arm;
+  JointState state;
+  JointCommand cmd;
+  explicit Arm(Cia402ArmOptions o) : arm(std::move(o), clock) {}
+  void up() {
+    Result<> r = arm.configure();
+    CHECK_TEXT(r.ok(), r.error().c_str());
+    r = arm.activate();
+    CHECK_TEXT(r.ok(), r.error().c_str());
+    CHECK(arm.read(state) != Status::fault);
+    for (std::size_t i = 0; i < arm.joint_count(); ++i) cmd.position_rad[i] = state.position_rad[i];
+  }
+  Status cycle() {
+    clock.advance_ns(10'000'000);
+    const Status r = arm.read(state);
+    const Status w = arm.write(cmd);
+    return worst(r, w);
+  }
+};
+
+}  // namespace
+
+TEST_GROUP(Cia402Backend){};
+
+TEST(Cia402Backend, ConfigureMapsThePdosAndWritesTheLimitsToTheDrive) {
+  Arm a(shipped());
+  a.up();
+  canopen::sim::DriveSimulator& sim = a.arm.simulator();
+  for (std::size_t i = 0; i < 3; ++i) {
+    std::uint32_t v = 0;
+    auto obj = [&](std::uint16_t index, std::uint8_t sub) {
+      CHECK(sim.object(i, {index, sub}, v));
+      return v;
+    };
+    LONGS_EQUAL(8, obj(0x6060, 0));
+    LONGS_EQUAL(2, obj(0x1600, 0));
+    LONGS_EQUAL(0x60400010, obj(0x1600, 1));
+    LONGS_EQUAL(0x607A0020, obj(0x1600, 2));
+    LONGS_EQUAL(0x60410010, obj(0x1A00, 1));
+    LONGS_EQUAL(0x60640020, obj(0x1A00, 2));
+    LONGS_EQUAL(0x606C0020, obj(0x1A01, 1));
+    LONGS_EQUAL(0x60770010, obj(0x1A01, 2));
+    LONGS_EQUAL(1, obj(0x1800, 2));
+    CHECK((obj(0x1802, 1) & canopen::kPdoInvalid) != 0);  // the drive's own TPDO3: off
+    CHECK((obj(0x1401, 1) & canopen::kPdoInvalid) != 0);
+    LONGS_EQUAL(0x007F0032, obj(0x1016, 1));  // the host (127) at 50 ms, from activate()
+    LONGS_EQUAL(50, obj(0x1017, 0));
+    LONGS_EQUAL(3, obj(0x6007, 0));
+    LONGS_EQUAL(2, obj(0x605A, 0));
+    LONGS_EQUAL(std::lround(0.1 * 10430.378), obj(0x6065, 0));
+    LONGS_EQUAL(20, obj(0x6066, 0));
+    CHECK(sim.state(i) == DriveState::operation_enabled);
+    CHECK(a.arm.drives().device_names()[i].find("CiA 402") != std::string::npos);
+  }
+  // Software limits from the joints' limits: base_yaw ±1.5 rad.
+  std::uint32_t lo = 0, hi = 0;
+  CHECK(sim.object(0, {0x607D, 1}, lo));
+  CHECK(sim.object(0, {0x607D, 2}, hi));
+  LONGS_EQUAL(-15646, static_cast<std::int32_t>(lo));
+  LONGS_EQUAL(15646, static_cast<std::int32_t>(hi));
+  CHECK(a.arm.deactivate().ok());
+  for (std::size_t i = 0; i < 3; ++i) {
+    CHECK(sim.state(i) == DriveState::switch_on_disabled);
+    CHECK(sim.nmt(i) == canopen::NmtState::pre_operational);
+    std::uint32_t consumer = 1;
+    CHECK(sim.object(i, {0x1016, 1}, consumer));
+    LONGS_EQUAL(0, consumer);  // no longer watching the host
+  }
+}
+
+TEST(Cia402Backend, TheJointsFollowAndTheCycleAllocatesNothing) {
+  Arm a(shipped());
+  a.up();
+  const double q0 = a.state.position_rad[2];
+  int ok = 0;
+  {
+    test::AllocationCounter counter;
+    for (int k = 0; k < 5000; ++k) {
+      a.cmd.position_rad[2] = q0 + 0.3 * std::sin(k * 2e-3);
+      ok += a.cycle() == Status::ok ? 1 : 0;
+    }
+    LONGS_EQUAL(0, counter.count());
+  }
+  LONGS_EQUAL(5000, ok);
+  // The drive's servo is one cycle behind the target: within 0.02 rad of it.
+  DOUBLES_EQUAL(a.cmd.position_rad[2], a.state.position_rad[2], 0.02);
+  CHECK(a.arm.deactivate().ok());
+}
+
+TEST(Cia402Backend, ADriveInFaultAndALateBootUpAreMetNotRefused) {
+  Cia402ArmOptions o = shipped();
+  o.faults = {{canopen::sim::FaultKind::boot_in_fault, 1, {0, 0}, 0, 0},
+              {canopen::sim::FaultKind::late_boot, 2, {0, 0}, 0, 700'000'000}};
+  Arm a(std::move(o));
+  a.up();  // fault reset for the one, a 0.7 s wait for the other
+  CHECK(a.arm.simulator().state(1) == DriveState::operation_enabled);
+  CHECK(a.clock.now_ns() >= 700'000'000);
+  CHECK(a.arm.deactivate().ok());
+}
+
+TEST(Cia402Backend, ADriveThatNeverBootsIsNamed) {
+  Cia402ArmOptions o = shipped();
+  o.drives.boot_timeout_ns = 200'000'000;
+  o.faults = {{canopen::sim::FaultKind::late_boot, 1, {0, 0}, 0, 5'000'000'000}};
+  Arm a(std::move(o));
+  Result<> r = a.arm.configure();
+  CHECK_FALSE(r.ok());
+  STRCMP_CONTAINS(
+      "no boot-up (heartbeat 0x00) within 200 ms of NMT reset communication from "
+      "shoulder (node 2)",
+      r.error().c_str());
+}
+
+TEST(Cia402Backend, AnEmergencyIsAFaultNamingTheJointAndTheCode) {
+  Cia402ArmOptions o = shipped();
+  Arm a(std::move(o));
+  a.up();
+  a.arm.simulator().inject({canopen::sim::FaultKind::emcy, 0, {0, 0}, 0x4310, 0});
+  Status s = Status::ok;
+  for (int k = 0; k < 5 && s != Status::fault; ++k) s = a.cycle();
+  CHECK(s == Status::fault);
+  STRCMP_EQUAL("base_yaw (node 1): EMCY excess temperature of the drive (0x4310)",
+               a.arm.drives().describe_fault().c_str());
+  CHECK(a.arm.deactivate().ok());  // the faulted drive is reset to Switch on disabled
+}
+
+TEST(Cia402Backend, ABlockedJointTripsTheDrivesFollowingError) {
+  Arm a(shipped());
+  a.up();
+  a.arm.simulator().inject({canopen::sim::FaultKind::blocked, 2, {0, 0}, 0, 0});
+  const double q0 = a.state.position_rad[2];
+  Status s = Status::ok;
+  int k = 0;
+  for (; k < 200 && s != Status::fault; ++k) {
+    a.cmd.position_rad[2] = q0 + 0.01 * k;  // 1 rad/s: 0.1 rad of error after 100 ms
+    s = a.cycle();
+  }
+  CHECK(s == Status::fault);
+  CHECK(k > 9 && k < 20);
+  STRCMP_CONTAINS("elbow (node 3): EMCY following error (0x8611)",
+                  a.arm.drives().describe_fault().c_str());
+  CHECK(a.arm.deactivate().ok());
+}
+
+TEST(Cia402Backend, ASilentDriveFaultsTheOthersStopAndItStopsItself) {
+  Arm a(shipped());
+  a.up();
+  a.arm.simulator().inject({canopen::sim::FaultKind::silent, 1, {0, 0}, 0, 0});
+  Status s = Status::ok;
+  int k = 0;
+  for (; k < 20 && s != Status::fault; ++k) s = a.cycle();
+  CHECK(s == Status::fault);
+  LONGS_EQUAL(5, k);  // silent_cycles
+  STRCMP_CONTAINS("shoulder (node 2): no TPDO for 5 cycles",
+                  a.arm.drives().describe_fault().c_str());
+  const std::int64_t stop_at = a.clock.now_ns();
+  Result<> r = a.arm.deactivate();
+  CHECK_FALSE(r.ok());
+  STRCMP_CONTAINS("not confirmed in Switch on disabled: shoulder (node 2); each guards itself",
+                  r.error().c_str());
+  canopen::sim::DriveSimulator& sim = a.arm.simulator();
+  CHECK(sim.state(0) == DriveState::switch_on_disabled);
+  CHECK(sim.state(2) == DriveState::switch_on_disabled);
+  // The silent one heard nothing since the fault began: its own heartbeat consumer stops it
+  // within its 50 ms of the last heartbeat it heard, plus one cycle (the host's steps here).
+  a.clock.advance_ns(100'000'000);
+  sim.poll();
+  const auto& rec = sim.record(1);
+  CHECK(sim.state(1) != DriveState::operation_enabled);
+  STRCMP_EQUAL("heartbeat loss", rec.left_because);
+  CHECK(rec.left_enabled_at_ns - rec.last_host_heartbeat_ns <= 60'000'000);
+  CHECK(rec.left_enabled_at_ns < stop_at + 60'000'000);
+}
+
+TEST(Cia402Backend, WhenTheHostStopsEveryDriveLeavesOperationEnabledWithinTheTimeout) {
+  Arm a(shipped());
+  a.up();
+  for (int k = 0; k < 50; ++k) CHECK(a.cycle() == Status::ok);
+  // The host dies: no more frames. Time goes on; the drives run their timers.
+  canopen::sim::DriveSimulator& sim = a.arm.simulator();
+  for (int ms = 0; ms < 100; ++ms) {
+    a.clock.advance_ns(1'000'000);
+    sim.poll();
+  }
+  const std::int64_t period = 10'000'000, timeout = 50'000'000;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto& rec = sim.record(i);
+    CHECK(sim.state(i) != DriveState::operation_enabled);
+    STRCMP_EQUAL("heartbeat loss", rec.left_because);
+    CHECK(rec.left_enabled_at_ns - rec.last_host_heartbeat_ns <= timeout + period);
+  }
+}
+
+TEST(Cia402Backend, TorqueModeRunsTheImpedanceLawOnTheHost) {
+  Cia402ArmOptions o = shipped();
+  o.drives.mode = canopen::Cia402Mode::cst;
+  Arm a(std::move(o));
+  CHECK(a.arm.command_interface() == CommandInterface::effort);
+  a.up();
+  std::uint32_t mode = 0;
+  CHECK(a.arm.simulator().object(0, {0x6060, 0}, mode));
+  LONGS_EQUAL(10, mode);
+  std::uint32_t map = 0;
+  CHECK(a.arm.simulator().object(0, {0x1600, 2}, map));
+  LONGS_EQUAL(0x60710010, map);
+  const double target = a.state.position_rad[0] + 0.2;
+  for (std::size_t i = 0; i < 3; ++i) {
+    a.cmd.kp[i] = 100;
+    a.cmd.kd[i] = 4;
+  }
+  a.cmd.position_rad[0] = target;
+  for (int k = 0; k < 200; ++k) CHECK(a.cycle() == Status::ok);
+  DOUBLES_EQUAL(target, a.state.position_rad[0], 0.01);
+  CHECK(a.arm.deactivate().ok());
+}
