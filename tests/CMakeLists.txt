@@ -145,7 +145,7 @@ endif()
 # Hardware-in-the-loop on real vcan (tests/hil/run-hil.sh): on the host when it has vcan,
 # else inside Debian's user-mode Linux, else skipped (exit 77). The suite binary is built
 # everywhere; the CTest entry only in plain builds: sanitizer runtimes do not run in UML.
-add_executable(test_hil hil/hil_test.cpp support/alloc_counter.cpp)
+add_executable(test_hil hil/hil_test.cpp hil/hil_cia402_test.cpp support/alloc_counter.cpp)
 target_link_libraries(test_hil PRIVATE sketchbot_defaults sketchbot_test_support
                                        sketchbot::hal_backends)
 add_dependencies(test_hil sketch-sim sketchd)

@@ -1,4 +1,5 @@
-// sketch-sim: simulated MIT-protocol actuators on a real CAN interface (vcan0, can0).
+// sketch-sim: simulated CAN actuators on a real CAN interface (vcan0, can0): MIT-protocol
+// actuators or CiA 402 drives, as the set-up's backend.protocol says.
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +12,7 @@
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/can/recorder.hpp"
 #include "sketchbot/hal/can/socketcan_transport.hpp"
+#include "sketchbot/hal/canopen/sim/drive_sim.hpp"
 #include "sketchbot/hal/mit/sim/actuator_sim.hpp"
 
 namespace {
@@ -22,29 +24,40 @@ using namespace sketchbot::hal::loopback;
 using namespace sketchbot::hal::backends;
 
 constexpr std::string_view kUsage =
-    "usage: sketch-sim --iface IFACE --config FILE [--fault SPEC]... [--record LOG]\n"
-    "                  [--duration S]\n"
+    "usage: sketch-sim --iface IFACE --config FILE [--protocol mit|cia402] [--fault SPEC]...\n"
+    "                  [--record LOG] [--duration S]\n"
     "\n"
-    "Plays the set-up's joints as simulated MIT-protocol actuators on a CAN interface: each\n"
-    "answers frames on its can_id (commands, enter/exit motor mode, zero) with a reply on its\n"
-    "can_reply_id, and moves as its sim block says (motor + link model, docs/can.md). Whoever\n"
-    "sends MIT commands on the interface drives them: the socketcan backend, python-can,\n"
-    "cansend.\n"
+    "Plays the set-up's joints as simulated actuators on a CAN interface, each moving as its\n"
+    "sim block says (motor + link model, docs/can.md), in the protocol of the set-up's\n"
+    "backend.protocol (--protocol must agree when given):\n"
+    "  mit     MIT-protocol actuators: each answers frames on its can_id (commands, enter/exit\n"
+    "          motor mode, zero) with a reply on its can_reply_id\n"
+    "  cia402  CiA 402 drives at the joints' node_ids: NMT, SDO server, PDOs, SYNC, heartbeat\n"
+    "          producer and consumer, EMCY; each quick-stops on its own when the host's\n"
+    "          heartbeat stops (docs/can.md)\n"
+    "Whoever speaks that protocol on the interface drives them: the socketcan backend,\n"
+    "python-can, cansend.\n"
     "\n"
     "  --iface IFACE   CAN interface (e.g. vcan0)\n"
-    "  --config FILE   robot set-up; every joint needs can_id, actuator and sim blocks\n"
+    "  --config FILE   robot set-up; every joint needs its ids and a sim block\n"
+    "  --protocol P    mit or cia402 (default: the set-up's)\n"
     "  --fault SPEC    inject a fault; SPEC is KIND[,joint=NAME][,after=N][,delay_ms=MS]\n"
-    "                  KIND: silent, stuck, garbage, nan, late, wrong-id (need joint=) or\n"
+    "                  [,code=HEX]\n"
+    "                  mit KIND: silent, stuck, garbage, nan, late, wrong-id (need joint=) or\n"
     "                  bus-off (whole bus; delay_ms = restart after, 0 = never);\n"
+    "                  cia402 KIND (need joint=): emcy (code=, default 4310), blocked, silent,\n"
+    "                  no-sdo-reply, late-boot (delay_ms), boot-in-fault;\n"
     "                  after=N: from the joint's (bus-off: the sim's) N-th received frame on\n"
     "                  (default 0: at once); late: delay_ms = how late the replies are\n"
     "  --record LOG    write every frame seen and sent as a candump log\n"
     "  --duration S    stop after S seconds (default: run until SIGINT/SIGTERM)\n"
     "  --help          this text\n"
     "\n"
-    "Prints 'sketch-sim: ready on IFACE (N actuators)' once it listens, and a summary when it\n"
-    "stops. Exit codes: 0 stopped by signal or --duration, 1 bad config, interface or fault,\n"
-    "2 usage error.\n";
+    "Prints 'sketch-sim: ready on IFACE (N actuators)' (cia402: N drives) once it listens, and\n"
+    "a summary when it stops; for each drive, when it left Operation enabled and how long after\n"
+    "the host's last heartbeat.\n"
+    "Exit codes: 0 stopped by signal or --duration, 1 bad config, interface or fault, 2 usage\n"
+    "error.\n";
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) {
@@ -56,8 +69,17 @@ int usage_error(const std::string& msg) {
   return 2;
 }
 
-Result<> parse_fault(const std::string& spec, const config::RobotConfig& cfg,
-                     mit::sim::Fault& out) {
+// The fields of a --fault SPEC: KIND[,joint=NAME][,after=N][,delay_ms=MS][,code=HEX].
+struct FaultFields {
+  std::string kind;
+  int joint = -1;
+  std::int64_t after = 0;
+  std::int64_t delay_ns = 0;
+  std::uint32_t code = 0x4310;
+};
+
+Result<FaultFields> parse_fault_fields(const std::string& spec, const config::RobotConfig& cfg,
+                                       bool with_code) {
   std::vector<std::string> parts;
   std::size_t start = 0;
   while (true) {
@@ -66,24 +88,8 @@ Result<> parse_fault(const std::string& spec, const config::RobotConfig& cfg,
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
-  const std::string& kind = parts[0];
-  static const std::pair<const char*, mit::sim::FaultKind> kKinds[] = {
-      {"silent", mit::sim::FaultKind::silent},   {"stuck", mit::sim::FaultKind::stuck_encoder},
-      {"garbage", mit::sim::FaultKind::garbage}, {"nan", mit::sim::FaultKind::nan},
-      {"late", mit::sim::FaultKind::late},       {"wrong-id", mit::sim::FaultKind::wrong_id},
-      {"bus-off", mit::sim::FaultKind::bus_off}};
-  bool found = false;
-  for (const auto& [name, k] : kKinds) {
-    if (kind == name) {
-      out.kind = k;
-      found = true;
-    }
-  }
-  if (!found) {
-    return fail("--fault '" + spec + "': unknown kind '" + kind +
-                "' (silent, stuck, garbage, nan, late, wrong-id, bus-off)");
-  }
-  out.joint = -1;
+  FaultFields out;
+  out.kind = parts[0];
   for (std::size_t i = 1; i < parts.size(); ++i) {
     const std::size_t eq = parts[i].find('=');
     const std::string key = parts[i].substr(0, eq);
@@ -101,66 +107,163 @@ Result<> parse_fault(const std::string& spec, const config::RobotConfig& cfg,
       if (value.empty() || *end != '\0') {
         return fail("--fault '" + spec + "': after= needs a whole number of frames");
       }
-      out.active.from = static_cast<std::int64_t>(n);
+      out.after = static_cast<std::int64_t>(n);
     } else if (key == "delay_ms") {
       const double ms = std::strtod(value.c_str(), &end);
       if (value.empty() || *end != '\0' || !(ms >= 0) || ms > 60000) {
         return fail("--fault '" + spec + "': delay_ms= needs milliseconds in [0, 60000]");
       }
       out.delay_ns = static_cast<std::int64_t>(ms * 1e6);
+    } else if (key == "code" && with_code) {
+      const unsigned long c = std::strtoul(value.c_str(), &end, 16);
+      if (value.empty() || *end != '\0' || c > 0xFFFF) {
+        return fail("--fault '" + spec + "': code= needs a 16-bit hexadecimal EMCY code");
+      }
+      out.code = static_cast<std::uint32_t>(c);
     } else {
-      return fail("--fault '" + spec + "': unknown field '" + key + "' (joint, after, delay_ms)");
+      return fail("--fault '" + spec + "': unknown field '" + key + "' (joint, after, delay_ms" +
+                  (with_code ? ", code)" : ")"));
     }
   }
-  if (out.kind != mit::sim::FaultKind::bus_off && out.joint < 0) {
-    return fail("--fault '" + spec + "': " + kind + " needs joint=NAME");
+  return out;
+}
+
+// The kind of a fault by its word, or why not.
+template <class Kind, std::size_t N>
+Result<Kind> fault_kind(const std::string& spec, const std::string& word,
+                        const std::pair<const char*, Kind> (&kinds)[N], const char* what) {
+  std::string names;
+  for (const auto& [name, k] : kinds) {
+    if (word == name) return k;
+    names += names.empty() ? name : std::string(", ") + name;
+  }
+  return fail("--fault '" + spec + "': unknown kind '" + word + "'" + what + " (" + names + ")");
+}
+
+Result<> parse_fault(const std::string& spec, const config::RobotConfig& cfg,
+                     mit::sim::Fault& out) {
+  auto fields = parse_fault_fields(spec, cfg, false);
+  if (!fields) return Error{fields.error()};
+  using mit::sim::FaultKind;
+  static const std::pair<const char*, FaultKind> kKinds[] = {
+      {"silent", FaultKind::silent},   {"stuck", FaultKind::stuck_encoder},
+      {"garbage", FaultKind::garbage}, {"nan", FaultKind::nan},
+      {"late", FaultKind::late},       {"wrong-id", FaultKind::wrong_id},
+      {"bus-off", FaultKind::bus_off}};
+  auto kind = fault_kind(spec, fields->kind, kKinds, "");
+  if (!kind) return Error{kind.error()};
+  out.kind = *kind;
+  out.joint = fields->joint;
+  out.active.from = fields->after;
+  out.delay_ns = fields->delay_ns;
+  if (out.kind != FaultKind::bus_off && out.joint < 0) {
+    return fail("--fault '" + spec + "': " + fields->kind + " needs joint=NAME");
   }
   return ok();
 }
 
-}  // namespace
+// --fault for CiA 402 drives.
+Result<> parse_drive_fault(const std::string& spec, const config::RobotConfig& cfg,
+                           canopen::sim::Fault& out) {
+  auto fields = parse_fault_fields(spec, cfg, true);
+  if (!fields) return Error{fields.error()};
+  using canopen::sim::FaultKind;
+  static const std::pair<const char*, FaultKind> kKinds[] = {
+      {"emcy", FaultKind::emcy},           {"blocked", FaultKind::blocked},
+      {"silent", FaultKind::silent},       {"no-sdo-reply", FaultKind::no_sdo_reply},
+      {"late-boot", FaultKind::late_boot}, {"boot-in-fault", FaultKind::boot_in_fault}};
+  auto kind = fault_kind(spec, fields->kind, kKinds, " for CiA 402 drives");
+  if (!kind) return Error{kind.error()};
+  out.kind = *kind;
+  out.drive = fields->joint;
+  out.active.from = fields->after;
+  out.delay_ns = fields->delay_ns;
+  out.code = static_cast<std::uint16_t>(fields->code);
+  if (out.drive < 0) return fail("--fault '" + spec + "': " + fields->kind + " needs joint=NAME");
+  return ok();
+}
 
-int main(int argc, char** argv) {
-  std::string iface, config_path, record;
-  std::vector<std::string> fault_specs;
+struct Options {
+  std::string iface, record;
   double duration_s = 0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-    if (a == "--help" || a == "-h") {
-      std::fwrite(kUsage.data(), 1, kUsage.size(), stdout);
-      return 0;
-    } else if (a == "--iface" || a == "--config" || a == "--fault" || a == "--record" ||
-               a == "--duration") {
-      const char* v = value();
-      if (v == nullptr) return usage_error(a + " needs a value");
-      if (a == "--iface") iface = v;
-      if (a == "--config") config_path = v;
-      if (a == "--fault") fault_specs.emplace_back(v);
-      if (a == "--record") record = v;
-      if (a == "--duration") {
-        char* end = nullptr;
-        duration_s = std::strtod(v, &end);
-        if (*end != '\0' || !(duration_s > 0)) return usage_error("--duration needs seconds > 0");
-      }
-    } else {
-      return usage_error("unknown argument '" + a + "'");
-    }
-  }
-  if (iface.empty()) return usage_error("--iface is required");
-  if (config_path.empty()) return usage_error("--config is required");
+};
+struct Served {
+  double seconds = 0;
+};
 
-  auto setup = tools::load_setup_or_report(config_path);
-  if (!setup) return 1;
-  config::RobotConfig* cfg = &setup->robot;
+// Opens the interface, serves frames to `sim` until a signal or the duration, and writes the
+// candump log. The simulator's clock is a MonotonicClock.
+template <class Sim>
+int serve(Sim& sim, const std::vector<can::Filter>& filters, const std::string& what,
+          const Options& o, Served& served) {
+  MonotonicClock clock;
+  can::SocketCanTransport socket;
+  if (Result<> r = socket.open(o.iface, filters, 0); !r.ok()) {
+    std::fprintf(stderr, "sketch-sim: %s\n", r.error().c_str());
+    return 1;
+  }
+  can::CandumpRecorder recorder;
+  std::unique_ptr<can::RecordingTransport> recording;
+  can::Transport* out = &socket;
+  if (!o.record.empty()) {
+    if (Result<> r = recorder.open(o.record, o.iface); !r.ok()) {
+      std::fprintf(stderr, "sketch-sim: %s\n", r.error().c_str());
+      return 1;
+    }
+    recording = std::make_unique<can::RecordingTransport>(socket, recorder, clock);
+    out = recording.get();
+  }
+  sim.connect(*out);
+
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  const std::int64_t t0 = clock.now_ns();
+  const std::int64_t stop_at =
+      o.duration_s > 0 ? t0 + static_cast<std::int64_t>(o.duration_s * 1e9) : 0;
+  can::RxFrame rx;
+  int rx_errors = 0;
+  bool ready = false;
+  while (g_stop == 0 && (stop_at == 0 || clock.now_ns() < stop_at)) {
+    if (!ready) {
+      // Listening now; for drives, the power comes on (their boot-up goes out).
+      if constexpr (requires { sim.power_on(); }) sim.power_on();
+      std::printf("sketch-sim: ready on %s (%s)\n", o.iface.c_str(), what.c_str());
+      std::fflush(stdout);
+      ready = true;
+    }
+    // 1 ms: the drives' timers (heartbeats, their guard) run at least this often.
+    const can::RxStatus s = out->receive(rx, 1'000'000);
+    if (s == can::RxStatus::frame) {
+      sim.on_frame(rx);
+    } else if (s == can::RxStatus::error && ++rx_errors > 100) {
+      std::fprintf(stderr, "sketch-sim: %s: receive keeps failing (errno %d)\n", o.iface.c_str(),
+                   socket.stats().last_errno);
+      return 1;
+    }
+    sim.poll();
+  }
+  if (!o.record.empty() && !recorder.close()) {
+    std::fprintf(stderr, "sketch-sim: writing %s failed\n", o.record.c_str());
+    return 1;
+  }
+  served.seconds = static_cast<double>(clock.now_ns() - t0) * 1e-9;
+  return 0;
+}
+
+int run_mit(const Setup& setup, const std::string& config_path,
+            const std::vector<std::string>& fault_specs, const Options& o) {
+  const config::RobotConfig* cfg = &setup.robot;
   // The CAN backends' readers require every joint's can_id and actuator; the sim block is
   // what only sketch-sim needs.
-  const std::vector<mit::sim::SimJoint>* simulated = hal::backends::sim_joints(*setup);
+  const std::vector<mit::sim::SimJoint>* simulated = hal::backends::sim_joints(setup);
   if (simulated == nullptr) {
     std::fprintf(stderr, "%s: backend %.*s is not a CAN arm; sketch-sim plays CAN actuators\n",
                  config_path.c_str(),
-                 static_cast<int>(hal::backends::backend_type(setup->backend).size()),
-                 hal::backends::backend_type(setup->backend).data());
+                 static_cast<int>(hal::backends::backend_type(setup.backend).size()),
+                 hal::backends::backend_type(setup.backend).data());
     return 1;
   }
   for (std::size_t i = 0; i < cfg->joints.size(); ++i) {
@@ -183,62 +286,21 @@ int main(int argc, char** argv) {
     faults.push_back(f);
   }
 
-  MonotonicClock clock;
-  const auto* loopback = std::get_if<hal::loopback::LoopbackOptions>(&setup->backend);
+  MonotonicClock clock;  // the simulator's: CLOCK_MONOTONIC, the time line serve() keeps
+  const auto* loopback = std::get_if<hal::loopback::LoopbackOptions>(&setup.backend);
   mit::sim::ActuatorSimulator simulator(*simulated, loopback ? loopback->sim_substep_s : 0.0005,
                                         clock);
   for (const mit::sim::Fault& f : faults) simulator.inject(f);
-  can::SocketCanTransport socket;
-  const auto filters = simulator.command_filters();
-  if (Result<> r = socket.open(iface, filters, 0); !r.ok()) {
-    std::fprintf(stderr, "sketch-sim: %s\n", r.error().c_str());
-    return 1;
-  }
-  can::CandumpRecorder recorder;
-  std::unique_ptr<can::RecordingTransport> recording;
-  can::Transport* out = &socket;
-  if (!record.empty()) {
-    if (Result<> r = recorder.open(record, iface); !r.ok()) {
-      std::fprintf(stderr, "sketch-sim: %s\n", r.error().c_str());
-      return 1;
-    }
-    recording = std::make_unique<can::RecordingTransport>(socket, recorder, clock);
-    out = recording.get();
-  }
-  simulator.connect(*out);
-
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-
-  std::printf("sketch-sim: ready on %s (%zu actuators)\n", iface.c_str(), cfg->joints.size());
-  std::fflush(stdout);
-  const std::int64_t t0 = clock.now_ns();
-  const std::int64_t stop_at =
-      duration_s > 0 ? t0 + static_cast<std::int64_t>(duration_s * 1e9) : 0;
-  can::RxFrame rx;
-  int rx_errors = 0;
-  while (g_stop == 0 && (stop_at == 0 || clock.now_ns() < stop_at)) {
-    const can::RxStatus s = out->receive(rx, 2'000'000);
-    if (s == can::RxStatus::frame) {
-      simulator.on_frame(rx);
-    } else if (s == can::RxStatus::error && ++rx_errors > 100) {
-      std::fprintf(stderr, "sketch-sim: %s: receive keeps failing (errno %d)\n", iface.c_str(),
-                   socket.stats().last_errno);
-      return 1;
-    }
-    simulator.poll();
-  }
-  if (!record.empty() && !recorder.close()) {
-    std::fprintf(stderr, "sketch-sim: writing %s failed\n", record.c_str());
-    return 1;
-  }
+  Served served;
+  if (const int rc = serve(simulator, simulator.command_filters(),
+                           std::to_string(simulator.joint_count()) + " actuators", o, served);
+      rc != 0)
+    return rc;
   const mit::sim::SimCounters& c = simulator.counters();
   std::printf(
       "sketch-sim: stopped after %.1f s: %llu frames received (%llu commands, %llu special), "
       "%llu replies sent, %llu ignored, %llu send failures\n",
-      static_cast<double>(clock.now_ns() - t0) * 1e-9, static_cast<unsigned long long>(c.frames),
+      served.seconds, static_cast<unsigned long long>(c.frames),
       static_cast<unsigned long long>(c.commands), static_cast<unsigned long long>(c.specials),
       static_cast<unsigned long long>(c.replies), static_cast<unsigned long long>(c.ignored),
       static_cast<unsigned long long>(c.send_failures));
@@ -248,4 +310,101 @@ int main(int argc, char** argv) {
                 simulator.motor_mode(i) ? "motor mode" : "off");
   }
   return 0;
+}
+
+int run_cia402(const Setup& setup, const std::string& config_path,
+               const std::vector<std::string>& fault_specs, const Options& o) {
+  const hal::backends::Cia402ArmOptions& arm = *hal::backends::cia402_options(setup);
+  if (arm.sim_drives.size() != setup.robot.joints.size()) {
+    std::fprintf(stderr, "%s: sketch-sim needs a sim block for every joint to play its drive\n",
+                 config_path.c_str());
+    return 1;
+  }
+  MonotonicClock clock;  // the simulator's: CLOCK_MONOTONIC, the time line serve() keeps
+  const auto* loopback = std::get_if<hal::backends::Cia402ArmOptions>(&setup.backend);
+  canopen::sim::DriveSimulator sim(arm.sim_drives, loopback ? loopback->sim_substep_s : 0.0005,
+                                   clock);
+  for (const std::string& spec : fault_specs) {
+    canopen::sim::Fault f;
+    if (Result<> r = parse_drive_fault(spec, setup.robot, f); !r) {
+      std::fprintf(stderr, "sketch-sim: %s\n", r.error().c_str());
+      return 1;
+    }
+    sim.inject(f);
+  }
+  Served served;
+  if (const int rc =
+          serve(sim, sim.filters(), std::to_string(sim.drive_count()) + " drives", o, served);
+      rc != 0)
+    return rc;
+  std::printf("sketch-sim: stopped after %.1f s\n", served.seconds);
+  for (std::size_t i = 0; i < sim.drive_count(); ++i) {
+    const canopen::sim::DriveRecord& r = sim.record(i);
+    std::printf("  %-16s node %u: %s, %s; %llu SYNC, %llu SDO, %llu EMCY; p %+.4f rad",
+                sim.spec(i).name.c_str(), sim.spec(i).node, canopen::to_string(sim.state(i)),
+                canopen::to_string(sim.nmt(i)), static_cast<unsigned long long>(r.syncs),
+                static_cast<unsigned long long>(r.sdo_requests),
+                static_cast<unsigned long long>(r.emcy_sent), sim.model(i).position_rad());
+    if (r.left_enabled_at_ns >= 0) {
+      std::printf("; left Operation enabled (%s)", r.left_because);
+      if (r.last_host_heartbeat_ns >= 0) {
+        std::printf(" %.1f ms after the host's last heartbeat",
+                    static_cast<double>(r.left_enabled_at_ns - r.last_host_heartbeat_ns) * 1e-6);
+      }
+    }
+    std::printf("\n");
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string iface, config_path, record, protocol;
+  std::vector<std::string> fault_specs;
+  double duration_s = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
+    if (a == "--help" || a == "-h") {
+      std::fwrite(kUsage.data(), 1, kUsage.size(), stdout);
+      return 0;
+    } else if (a == "--iface" || a == "--config" || a == "--fault" || a == "--record" ||
+               a == "--duration" || a == "--protocol") {
+      const char* v = value();
+      if (v == nullptr) return usage_error(a + " needs a value");
+      if (a == "--iface") iface = v;
+      if (a == "--config") config_path = v;
+      if (a == "--fault") fault_specs.emplace_back(v);
+      if (a == "--record") record = v;
+      if (a == "--protocol") {
+        protocol = v;
+        if (protocol != "mit" && protocol != "cia402") {
+          return usage_error("--protocol is mit or cia402, not '" + protocol + "'");
+        }
+      }
+      if (a == "--duration") {
+        char* end = nullptr;
+        duration_s = std::strtod(v, &end);
+        if (*end != '\0' || !(duration_s > 0)) return usage_error("--duration needs seconds > 0");
+      }
+    } else {
+      return usage_error("unknown argument '" + a + "'");
+    }
+  }
+  if (iface.empty()) return usage_error("--iface is required");
+  if (config_path.empty()) return usage_error("--config is required");
+
+  auto setup = tools::load_setup_or_report(config_path);
+  if (!setup) return 1;
+  const bool cia402 = hal::backends::cia402_options(*setup) != nullptr;
+  if (!protocol.empty() && (protocol == "cia402") != cia402) {
+    std::fprintf(stderr,
+                 "%s: backend.protocol is %s; --protocol %s would play drives nobody talks to\n",
+                 config_path.c_str(), cia402 ? "cia402" : "mit", protocol.c_str());
+    return 1;
+  }
+  const Options o{iface, record, duration_s};
+  return cia402 ? run_cia402(*setup, config_path, fault_specs, o)
+                : run_mit(*setup, config_path, fault_specs, o);
 }

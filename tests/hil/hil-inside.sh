@@ -6,7 +6,11 @@ BIN_DIR=$1
 cd "$(dirname "$0")/../.." || exit 1
 echo "hil: $(ip -brief link show vcan0 2>&1)"
 start=$(date +%s)
-"$BIN_DIR/test_hil" -c -v
+if [ -n "${SKETCHBOT_HIL_GROUP:-}" ]; then
+  "$BIN_DIR/test_hil" -c -v -g "$SKETCHBOT_HIL_GROUP"
+else
+  "$BIN_DIR/test_hil" -c -v
+fi
 rc=$?
 echo "hil: suite took $(( $(date +%s) - start )) s, exit code $rc"
 exit $rc

@@ -2,6 +2,7 @@
 # Hardware-in-the-loop on real vcan: runs tests/hil/hil-inside.sh where a vcan0 exists.
 #
 #   run-hil.sh BIN_DIR [SHIM.so]
+#   SKETCHBOT_HIL_GROUP=HilCia402 run-hil.sh ...   runs one test group only
 #
 # 1. The host has vcan (vcan0 up, or it can be created): run the HIL suite directly.
 # 2. Else, Debian's user-mode Linux (linux.uml) is installed: boot it with the host's file
@@ -38,6 +39,7 @@ start=$(date +%s)
 LD_PRELOAD="$PRELOAD" timeout 240 "$UML" mem=768M root=/dev/root rootfstype=hostfs rootflags=/ rw \
   init="$HERE/uml-init.sh" con=null con0=fd:0,fd:1 \
   SKETCHBOT_HIL_BIN="$BIN_DIR" SKETCHBOT_HIL_OUT="$OUT" SKETCHBOT_HIL_DIR="$HERE" \
+  SKETCHBOT_HIL_GROUP="${SKETCHBOT_HIL_GROUP:-}" \
   </dev/null >"$OUT/console.txt" 2>&1 || true
 end=$(date +%s)
 if [ ! -f "$OUT/rc" ]; then

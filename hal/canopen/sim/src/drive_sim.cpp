@@ -840,15 +840,19 @@ void DriveSimulator::timers(std::int64_t now) noexcept {
 
 void DriveSimulator::on_frame(const can::RxFrame& rx) noexcept {
   const std::int64_t now = clock_.now_ns();
+  // The frame counts from when it reached the bus (its receive stamp), not from when this
+  // process got to it: a simulator scheduled late must not take the host for silent.
+  const std::int64_t at = rx.stamp_ns > 0 && rx.stamp_ns <= now ? rx.stamp_ns : now;
   advance_to(now);
-  timers(now);
+  timers(at);
   const Frame& f = rx.frame;
   if (can::is_error(f) || can::is_extended(f) || can::is_remote(f)) return;
   for (std::size_t i = 0; i < drives_.size(); ++i) {
     ++drives_[i].record.frames;
     if (active(FaultKind::silent, i)) continue;
-    handle(i, f, now);
+    handle(i, f, at);
   }
+  timers(now);
 }
 
 void DriveSimulator::poll() noexcept {
