@@ -154,5 +154,7 @@ target_link_libraries(sketchbot_uml_shim PRIVATE sketchbot_defaults ${CMAKE_DL_L
 if(SKETCHBOT_SANITIZE STREQUAL "")
   add_test(NAME hil_vcan COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hil/run-hil.sh
                                  $<TARGET_FILE_DIR:test_hil> $<TARGET_FILE:sketchbot_uml_shim>)
-  set_tests_properties(hil_vcan PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # Alone: it measures timing (heartbeats, reply waits) inside user-mode Linux, which the other
+  # tests' load would disturb.
+  set_tests_properties(hil_vcan PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
 endif()

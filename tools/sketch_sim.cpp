@@ -340,11 +340,17 @@ int run_cia402(const Setup& setup, const std::string& config_path,
   std::printf("sketch-sim: stopped after %.1f s\n", served.seconds);
   for (std::size_t i = 0; i < sim.drive_count(); ++i) {
     const canopen::sim::DriveRecord& r = sim.record(i);
-    std::printf("  %-16s node %u: %s, %s; %llu SYNC, %llu SDO, %llu EMCY; p %+.4f rad",
+    std::printf("  %-16s node %u: %s, %s; %llu SYNC, %llu SDO, %llu EMCY, %llu host heartbeats",
                 sim.spec(i).name.c_str(), sim.spec(i).node, canopen::to_string(sim.state(i)),
                 canopen::to_string(sim.nmt(i)), static_cast<unsigned long long>(r.syncs),
                 static_cast<unsigned long long>(r.sdo_requests),
-                static_cast<unsigned long long>(r.emcy_sent), sim.model(i).position_rad());
+                static_cast<unsigned long long>(r.emcy_sent),
+                static_cast<unsigned long long>(r.host_heartbeats));
+    if (r.last_host_heartbeat_ns >= 0) {
+      std::printf(" (the last %.3f s before the end)",
+                  static_cast<double>(clock.now_ns() - r.last_host_heartbeat_ns) * 1e-9);
+    }
+    std::printf("; p %+.4f rad", sim.model(i).position_rad());
     if (r.left_enabled_at_ns >= 0) {
       std::printf("; left Operation enabled (%s)", r.left_because);
       if (r.last_host_heartbeat_ns >= 0) {

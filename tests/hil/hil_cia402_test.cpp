@@ -27,8 +27,11 @@ namespace {
 // config/cia402-arm.yaml for inside user-mode Linux: no real-time settings (one CPU, protocol
 // tests, not timing). Each cycle there costs sketch-sim four received and six sent frames, and
 // under user-mode Linux every one of those system calls is slow: the TPDOs' wait is 6 ms of the
-// 10 ms cycle, and six late cycles in a row (not three) are a feedback timeout.
-std::string hil_config(const std::string& dir) {
+// 10 ms cycle, and six late cycles in a row (not three) are a feedback timeout. The host
+// process there can stall for 140 ms (measured in candump logs): where the host lives on, the
+// drives wait `heartbeat_timeout_ms` for its heartbeat (the tests say which), not the
+// shipped 50 ms.
+std::string hil_config(const std::string& dir, int heartbeat_timeout_ms) {
   std::string text = test::read_file(test::source("config/cia402-arm.yaml"));
   auto replace = [&](const std::string& from, const std::string& to) {
     const auto at = text.find(from);
@@ -41,8 +44,10 @@ std::string hil_config(const std::string& dir) {
           "  overrun: {fault_after: 50, window_cycles: 100}");
   replace("  reply_timeout_s: 0.002", "  reply_timeout_s: 0.006");
   replace("  silent_cycles: 5", "  silent_cycles: 10");
+  replace("  heartbeat_timeout_ms: 50",
+          "  heartbeat_timeout_ms: " + std::to_string(heartbeat_timeout_ms));
   text += "\nsafety:\n  feedback_timeout_cycles: 6\n";
-  const std::string path = dir + "/cia402-hil.yaml";
+  const std::string path = dir + "/cia402-hil-" + std::to_string(heartbeat_timeout_ms) + ".yaml";
   std::ofstream(path) << text;
   return path;
 }
@@ -88,11 +93,13 @@ std::string square_plan(const std::string& dir, int laps) {
 
 }  // namespace
 
+constexpr int kLongTimeout_ms = 500;  // the host lives on: its stalls must not trip the drives
+
 TEST_GROUP(HilCia402) {
   std::string dir, cfg;
   void setup() override {
     dir = test::temp_dir("hil-cia402");
-    cfg = hil_config(dir);
+    cfg = hil_config(dir, kLongTimeout_ms);
   }
 };
 
@@ -173,13 +180,15 @@ TEST(HilCia402, SketchdDrawsAgainstSketchSim) {
 }
 
 TEST(HilCia402, KillingSketchdMidStrokeLeavesEveryDriveToStopItself) {
-  Child sim(sim_program(), {"--iface", "vcan0", "--config", cfg, "--protocol", "cia402"});
+  // The shipped 50 ms: what is measured happens after the host is gone.
+  const std::string shipped = hil_config(dir, 50);
+  Child sim(sim_program(), {"--iface", "vcan0", "--config", shipped, "--protocol", "cia402"});
   CHECK_TEXT(sim.wait_for("ready on vcan0", 5000), sim.output().c_str());
   Child sketchd(test::bin("sketchd"),
-                {"--config", cfg, "--plan", square_plan(dir, 3), "--log", dir + "/log.csv"});
-  // The plan draws for about 30 s after a 1 s approach: at 6 s the pen is down mid-stroke.
-  sleep_ms(6000);
-  LONGS_EQUAL(128 + SIGKILL, sketchd.stop(SIGKILL));
+                {"--config", shipped, "--plan", square_plan(dir, 3), "--log", dir + "/log.csv"});
+  // The plan draws for about 30 s after a 1 s approach: at 3.5 s the pen is down mid-stroke.
+  sleep_ms(3500);
+  LONGS_EQUAL_TEXT(128 + SIGKILL, sketchd.stop(SIGKILL), sketchd.output().c_str());
   sleep_ms(300);  // the drives' heartbeat consumers (50 ms) run out
   LONGS_EQUAL(0, sim.stop());
   for (const char* j : {"base_yaw", "shoulder", "elbow"}) {
@@ -203,11 +212,12 @@ TEST(HilCia402, ASilentDriveStopsItselfTheOthersAreStoppedAndTheExitSaysSo) {
   LONGS_EQUAL_TEXT(11, r.exit_code, (r.out + r.err).c_str());
   STRCMP_CONTAINS("shoulder (node 2)", r.err.c_str());
   STRCMP_CONTAINS("each guards itself", r.err.c_str());
-  sleep_ms(300);
+  sleep_ms(800);
   LONGS_EQUAL(0, sim.stop());
   const Left silent = left_of(sim.output(), "shoulder");
   STRCMP_EQUAL_TEXT("heartbeat loss", silent.because.c_str(), sim.output().c_str());
-  CHECK_TEXT(silent.after_ms >= 50.0 && silent.after_ms <= 60.0, sim.output().c_str());
+  CHECK_TEXT(silent.after_ms >= kLongTimeout_ms && silent.after_ms <= kLongTimeout_ms + 10,
+             sim.output().c_str());
   for (const char* j : {"base_yaw", "elbow"}) {
     STRCMP_EQUAL_TEXT("controlword", left_of(sim.output(), j).because.c_str(),
                       sim.output().c_str());

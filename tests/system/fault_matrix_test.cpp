@@ -71,6 +71,18 @@ std::string loopback_with_fault(const std::string& dir, const std::string& fault
                                  fault + "\n");
 }
 
+// config/cia402-loopback.yaml with one simulated drive fault.
+std::string cia402_with_fault(const std::string& dir, const std::string& fault) {
+  std::string text = read_file(source("config/cia402-loopback.yaml"));
+  const std::string key = "  sim_substep_s: 0.0005\n";
+  const auto at = text.find(key);
+  if (at == std::string::npos) FAIL("cia402-loopback.yaml has no sim_substep_s line");
+  text.insert(at + key.size(), "  sim_faults:\n    - " + fault + "\n");
+  const std::string path = dir + "/cia402.yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
 Outcome run_sketchd(const std::string& dir, const std::string& cfg, std::vector<std::string> extra,
                     const std::string& plan = source("examples/plans/house.yaml"),
                     const std::string& signal_after_s = "") {
@@ -148,6 +160,15 @@ void check_motors_off(const Outcome& o, const std::string& still_on = "") {
     const double on = stat(o.stats, std::string("sim.") + j + ".motor_on");
     CHECK_TEXT(!std::isnan(on), o.stats.c_str());
     DOUBLES_EQUAL_TEXT(j == still_on ? 1.0 : 0.0, on, 0, j);
+  }
+}
+
+// 3. for CiA 402 drives: each simulated drive itself says it is out of Operation enabled.
+void check_drives_off(const Outcome& o) {
+  for (const char* j : {"base_yaw", "shoulder", "elbow"}) {
+    const double on = stat(o.stats, std::string("sim.") + j + ".enabled");
+    CHECK_TEXT(!std::isnan(on), o.stats.c_str());
+    DOUBLES_EQUAL_TEXT(0.0, on, 0, j);
   }
 }
 
@@ -341,4 +362,62 @@ TEST(FaultMatrix, AnIkFailureMidPathStopsUnderControl) {
   }
   LONGS_EQUAL(r.cycles, n);
   CHECK(stop_rows > 0 && stop_rows <= 102);
+}
+
+// CiA 402 drives (config/cia402-loopback.yaml). Their faults start at the simulator's Nth
+// received frame: frame 3000 arrives in cycle 608 of house.yaml (about 4.5 frames a cycle after
+// configure()'s SDO traffic).
+TEST(FaultMatrix, Cia402Emergency) {
+  // The drive's EMCY is the backend's fault in the same cycle, naming joint and code; the
+  // faulted drive is reset to Switch on disabled and the others are walked there: confirmed.
+  const Outcome o = run_sketchd(
+      dir, cia402_with_fault(dir, "{kind: emcy, joint: elbow, after_frames: 3000, code: 0x4310}"),
+      {"--clock", "virtual"});
+  LONGS_EQUAL_TEXT(4, o.p.exit_code, o.p.err.c_str());
+  STRCMP_CONTAINS("elbow (node 3): EMCY excess temperature of the drive (0x4310)", o.p.out.c_str());
+  check_bounded(o, 608, 2, 1);
+  check_drives_off(o);
+  check_log_complete(o);
+}
+
+TEST(FaultMatrix, Cia402FollowingError) {
+  // A jammed elbow: the drive's own following-error check (0x6065 = 0.1 rad for 0x6066 =
+  // 20 ms) faults it once the reference has moved 0.1 rad away.
+  const Outcome o =
+      run_sketchd(dir, cia402_with_fault(dir, "{kind: blocked, joint: elbow, after_frames: 3000}"),
+                  {"--clock", "virtual"});
+  LONGS_EQUAL_TEXT(4, o.p.exit_code, o.p.err.c_str());
+  STRCMP_CONTAINS("elbow (node 3): EMCY following error (0x8611)", o.p.out.c_str());
+  check_bounded(o, 608, 300, 1);
+  check_drives_off(o);
+  check_log_complete(o);
+}
+
+TEST(FaultMatrix, Cia402SilentDrive) {
+  // The supervisor's feedback timeout (3 cycles) names the drive; the others are walked off and
+  // confirmed; the silent one cannot be (exit 11) but stops itself on losing the host's
+  // heartbeat (the simulator says so).
+  const Outcome o = run_sketchd(
+      dir, cia402_with_fault(dir, "{kind: silent, joint: shoulder, after_frames: 3000}"),
+      {"--clock", "virtual"});
+  LONGS_EQUAL_TEXT(11, o.p.exit_code, o.p.err.c_str());
+  STRCMP_CONTAINS("sketchd: stopped: feedback timeout (shoulder)", o.p.err.c_str());
+  STRCMP_CONTAINS("each guards itself", o.p.err.c_str());
+  check_bounded(o, 608, 2, 3);
+  check_drives_off(o);
+  check_log_complete(o);
+}
+
+TEST(FaultMatrix, Cia402SigtermMidStroke) {
+  if (const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR");
+      emu != nullptr && std::string(emu).find("qemu-i386") != std::string::npos) {
+    UT_PRINT("skipped under qemu-i386: signal delivery to the emulated process (docs/cross.md)");
+    return;
+  }
+  const Outcome o = run_sketchd(dir, source("config/cia402-loopback.yaml"), {"--clock", "real"},
+                                source("examples/plans/house.yaml"), "3");
+  LONGS_EQUAL_TEXT(3, o.p.exit_code, o.p.err.c_str());
+  check_bounded(o, 280, 40, 102);
+  check_drives_off(o);
+  check_log_complete(o);
 }

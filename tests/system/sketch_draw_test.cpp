@@ -106,6 +106,26 @@ TEST(SketchDraw, APictureIsPreparedDrawnAndReportedWithinBounds) {
   CHECK_TRUE(num(rep, "cycles") > 100);
 }
 
+TEST(SketchDraw, TheBundledHouseDrawsOnTheCia402Arm) {
+  // The main job with config/cia402-loopback.yaml: the CAN arm of CiA 402 drives in CSP.
+  const std::string out = dir + "/house";
+  const std::string bin_dir = fs::path(bin("sketchd")).parent_path().string();
+  const auto r =
+      run_process("/usr/bin/env", {"SKETCHBOT_BIN=" + bin_dir, source("tools/sketch-draw.sh"),
+                                   source("examples/images/house.png"), "-o", out, "--config",
+                                   source("config/cia402-loopback.yaml")});
+  if (r.exit_code != 0) FAIL((r.out + r.err).c_str());
+  const std::string rep = read_file(out + "/report.json");
+  CHECK_TRUE(rep.find("\"complete\": true") != std::string::npos);
+  STRCMP_CONTAINS("cia402-loopback.yaml", rep.c_str());
+  CHECK_TRUE(num(rep, "rms_xy") < 0.4);
+  const std::string stats = read_file(out + "/sketchd-stats.json");
+  for (const char* j : {"base_yaw", "shoulder", "elbow"}) {
+    DOUBLES_EQUAL(0, num(stats, std::string(j) + ".missed"), 0);
+    DOUBLES_EQUAL(0, num(stats, std::string("sim.") + j + ".enabled"), 0);
+  }
+}
+
 TEST(SketchDraw, RenderRefusesBadInputAndWritesNothing) {
   const std::string out = dir + "/r";
   fs::create_directory(out);
