@@ -14,7 +14,7 @@ build=${1:?usage: run-fuzz.sh BUILD_DIR SECONDS [TARGET...]}
 seconds=${2:?usage: run-fuzz.sh BUILD_DIR SECONDS [TARGET...]}
 shift 2
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_config fuzz_plan fuzz_log fuzz_candump fuzz_mit fuzz_image fuzz_svg fuzz_lola)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_config fuzz_plan fuzz_log fuzz_candump fuzz_mit fuzz_image fuzz_svg fuzz_lola fuzz_canopen)
 out="$build/fuzz-out"
 mkdir -p "$out"
 

@@ -52,6 +52,26 @@ TEST(SketchSim, BadFaultSpecsAreNamed) {
   CHECK(contains(r.err, "after= needs a whole number of frames"));
 }
 
+TEST(SketchSim, TheProtocolMustBeTheSetUpsAndCia402FaultsAreNamed) {
+  const std::string cfg = source("config/cia402-arm.yaml");
+  auto r = run_process(bin("sketch-sim"), {"--iface", "vcan0", "--config", cfg, "--protocol", "x"});
+  LONGS_EQUAL(2, r.exit_code);
+  CHECK(contains(r.err, "--protocol is mit or cia402, not 'x'"));
+  r = run_process(bin("sketch-sim"), {"--iface", "vcan0", "--config", cfg, "--protocol", "mit"});
+  LONGS_EQUAL(1, r.exit_code);
+  CHECK(contains(r.err, "backend.protocol is cia402; --protocol mit would play drives nobody"));
+  r = run_process(bin("sketch-sim"), {"--iface", "vcan0", "--config", cfg, "--fault", "stuck"});
+  LONGS_EQUAL(1, r.exit_code);
+  CHECK(contains(r.err, "unknown kind 'stuck' for CiA 402 drives (emcy, blocked, silent"));
+  r = run_process(bin("sketch-sim"),
+                  {"--iface", "vcan0", "--config", cfg, "--fault", "emcy,joint=elbow,code=zz"});
+  LONGS_EQUAL(1, r.exit_code);
+  CHECK(contains(r.err, "code= needs a 16-bit hexadecimal EMCY code"));
+  r = run_process(bin("sketch-sim"), {"--iface", "vcan0", "--config", cfg, "--fault", "silent"});
+  LONGS_EQUAL(1, r.exit_code);
+  CHECK(contains(r.err, "silent needs joint=NAME"));
+}
+
 TEST(SketchSim, AConfigWithoutSimBlocksIsRefusedAtTheJoint) {
   const std::string dir = temp_dir("sketch-sim");
   std::string text = read_file(source("config/can-arm.yaml"));

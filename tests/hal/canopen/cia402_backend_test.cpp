@@ -245,3 +245,23 @@ TEST(Cia402Backend, TorqueModeRunsTheImpedanceLawOnTheHost) {
   DOUBLES_EQUAL(target, a.state.position_rad[0], 0.01);
   CHECK(a.arm.deactivate().ok());
 }
+
+TEST(Cia402Backend, ADriveThatIsNotCia402OrLacksTheModeIsRefusedNamingTheObject) {
+  Cia402ArmOptions o = shipped();
+  o.sim_drives[1].device_type = 0x00000191;  // CiA 401: I/O modules
+  Arm a(std::move(o));
+  Result<> r = a.arm.configure();
+  CHECK_FALSE(r.ok());
+  STRCMP_CONTAINS("shoulder (node 2): object 0x1000 (device type) is 0x0191: not a CiA 402 drive",
+                  r.error().c_str());
+  Cia402ArmOptions t = shipped();
+  t.drives.mode = canopen::Cia402Mode::cst;
+  t.sim_drives[2].supported_modes = 1u << 7;  // CSP only
+  Arm b(std::move(t));
+  r = b.arm.configure();
+  CHECK_FALSE(r.ok());
+  STRCMP_CONTAINS(
+      "elbow (node 3): object 0x6502 (supported drive modes) does not offer cyclic "
+      "synchronous torque (10)",
+      r.error().c_str());
+}

@@ -8,9 +8,6 @@ namespace {
 
 using can::Frame;
 
-constexpr std::uint32_t kDeviceType = 0x00020192;  // CiA 402, servo drive
-constexpr std::uint32_t kSupportedModes = (1u << 0) | (1u << 7) | (1u << 8) | (1u << 9);
-
 std::int32_t as_i32(std::uint32_t v) noexcept {
   return static_cast<std::int32_t>(v);
 }
@@ -73,7 +70,7 @@ void DriveSimulator::build_dictionary(Drive& d) {
     e = Entry{index, sub, size, a, mappable, v, v};
     return &e;
   };
-  add(0x1000, 0, 4, ro, kDeviceType);
+  add(0x1000, 0, 4, ro, d.spec.device_type);
   add(0x1001, 0, 1, ro, 0);
   add(0x1008, 0, 0, ro, 0);  // the device name, a visible string
   add(0x1016, 0, 1, ro, 1);
@@ -137,7 +134,7 @@ void DriveSimulator::build_dictionary(Drive& d) {
   add(0x60C2, 0, 1, ro, 2);
   add(0x60C2, 1, 1, rw, 1);
   add(0x60C2, 2, 1, rw, raw(-3, 1));
-  add(0x6502, 0, 4, ro, kSupportedModes);
+  add(0x6502, 0, 4, ro, d.spec.supported_modes);
 }
 
 DriveSimulator::Entry* DriveSimulator::find(Drive& d, std::uint16_t index,
@@ -561,7 +558,7 @@ std::uint32_t DriveSimulator::sdo_write(Drive& d, Entry& e, std::uint32_t v,
   }
   if (idx == 0x6060) {
     const std::int8_t mode = as_i8(v);
-    if (mode < 0 || mode > 31 || (kSupportedModes & (1u << (mode - 1))) == 0 || mode == 0) {
+    if (mode < 1 || mode > 31 || (d.spec.supported_modes & (1u << (mode - 1))) == 0) {
       return abort_code::bad_value;
     }
   }

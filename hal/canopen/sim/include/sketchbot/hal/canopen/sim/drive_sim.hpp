@@ -50,6 +50,9 @@ struct DriveSpec {
   double quick_stop_kd = 2;    ///< braking while stopping, N·m·s/rad
   double stop_time_s = 0.1;    ///< how long a quick stop / fault reaction brakes before power off
   std::string device_name = "sketchbot simulated CiA 402 drive";
+  std::uint32_t device_type = 0x00020192;  ///< 0x1000: CiA 402, servo drive
+  /// 0x6502, bit (mode - 1): profile position, CSP, CSV, CST by default.
+  std::uint32_t supported_modes = (1u << 0) | (1u << 7) | (1u << 8) | (1u << 9);
 };
 
 enum class FaultKind : std::uint8_t {
