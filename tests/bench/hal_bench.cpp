@@ -1,5 +1,6 @@
 // HAL benchmarks: one loopback backend cycle (read + write: 3 MIT commands encoded and sent,
 // 3 simulated actuators stepped 10 ms and answering, 3 replies decoded) on the in-process bus,
+// the same with CiA 402 drives,
 // against references measured in the same run: the bus alone carrying the same 6 frames
 // (an echo listener instead of the simulator) and the codec alone. Figures: docs/can.md.
 #include <benchmark/benchmark.h>
@@ -63,6 +64,35 @@ void BM_LoopbackCycle3Joints(benchmark::State& st) {
   benchmark::DoNotOptimize(state.position_rad[0]);
 }
 BENCHMARK(BM_LoopbackCycle3Joints)->Arg(500)->Arg(10000);
+
+// The same arm on CiA 402 drives (config/cia402-loopback.yaml): 3 RPDOs and a SYNC sent, 3
+// simulated drives stepped 10 ms and answering with 6 TPDOs, the host heartbeat every other
+// cycle. Arg: the simulator's sub-step in µs, as above.
+void BM_Cia402Cycle3Drives(benchmark::State& st) {
+  config::Diagnostics d("cia402-loopback.yaml");
+  auto cfg = load_setup(std::string(SKETCHBOT_SOURCE_DIR) + "/config/cia402-loopback.yaml", d);
+  if (!cfg) std::abort();
+  std::get<Cia402ArmOptions>(cfg->backend).sim_substep_s = static_cast<double>(st.range(0)) * 1e-6;
+  VirtualClock clock;
+  auto be = *make_backend(*cfg, clock);
+  if (!be->configure().ok() || !be->activate().ok()) std::abort();
+  JointState state;
+  JointCommand cmd;
+  if (be->read(state) == Status::fault) std::abort();
+  const auto start = state.position_rad;
+  long k = 0;
+  for (auto _ : st) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      cmd.position_rad[i] = start[i] + 0.3 * std::sin(1e-3 * static_cast<double>(k));
+    }
+    benchmark::DoNotOptimize(be->read(state));
+    benchmark::DoNotOptimize(be->write(cmd));
+    clock.advance_ns(10'000'000);
+    ++k;
+  }
+  benchmark::DoNotOptimize(state.position_rad[0]);
+}
+BENCHMARK(BM_Cia402Cycle3Drives)->Arg(500)->Arg(10000);
 
 struct Echo final : can::FrameListener {
   can::InProcessEndpoint* out = nullptr;

@@ -6,7 +6,8 @@
 # Runs BUILD_DIR/bin/sketchd through each loop path on the loopback and mock backends: a whole
 # drawing with the log (every record pushed), a controlled stop (--cycles), SIGTERM on the real
 # clock, a failed write, the hardware-paced tick, lost replies up to the feedback timeout, a
-# stuck encoder's controlled stop and the overrun escalation. Any allocation, lock or blocking
+# stuck encoder's controlled stop and the overrun escalation; and on CiA 402 drives (the
+# loopback backend's cia402 protocol): a whole drawing and a drive's EMCY. Any allocation, lock or blocking
 # call inside a SKETCHBOT_NONBLOCKING function is a report, which halts sketchd; the run fails
 # on any report or on an exit code other than the path's own.
 set -uo pipefail
@@ -56,6 +57,14 @@ run() {
   fi
 }
 
+# config/cia402-loopback.yaml with one simulated drive fault ($2).
+cia402_fault() {
+  local out="$work/$1.yaml"
+  sed "s/^  sim_substep_s: 0.0005\$/  sim_substep_s: 0.0005\n  sim_faults: [$2]/" \
+    "$src/config/cia402-loopback.yaml" >"$out"
+  echo "$out"
+}
+
 loopback="$src/config/loopback.yaml"
 run drawing 0 0 --config "$loopback" --plan "$plan" --clock virtual
 run controlled-stop 0 0 --config "$loopback" --plan "$plan" --clock virtual --cycles 1500
@@ -76,6 +85,9 @@ run hardware-tick 0 0 --config "$(config hw '  type: mock
 run overruns 9 0 --config "$(config slow '  type: mock
   mock: {write_delay_s: 0.03, delay_from_cycle: 50, delay_cycles: 40}')" --plan "$plan" \
   --clock real
+run cia402-drawing 0 0 --config "$src/config/cia402-loopback.yaml" --plan "$plan" --clock virtual
+run cia402-emcy 4 0 --config "$(cia402_fault emcy '{kind: emcy, joint: elbow, after_frames: 3000}')" \
+  --plan "$plan" --clock virtual
 [ "$failures" -eq 0 ] && echo "rtsan: every path clean" && exit 0
 echo "rtsan: $failures path(s) failed"
 exit 1

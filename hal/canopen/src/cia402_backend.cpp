@@ -631,6 +631,7 @@ Result<> Cia402Backend::activate() {
   if (!r) return r;
   if (fault_ != Cia402Fault::none) return fail(describe_fault());
   active_ = true;
+  load_ = can::BusLoadMeter(opt_.bitrate_bit_s, opt_.period_s);  // the cyclic load from here
   return ok();
 }
 

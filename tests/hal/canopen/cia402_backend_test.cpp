@@ -4,7 +4,9 @@
 // joints and allocates nothing, and each fault ends where docs/can.md says.
 #include <CppUTest/TestHarness.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "sketchbot/hal/backends/cia402_arm.hpp"
@@ -264,4 +266,39 @@ TEST(Cia402Backend, ADriveThatIsNotCia402OrLacksTheModeIsRefusedNamingTheObject)
       "elbow (node 3): object 0x6502 (supported drive modes) does not offer cyclic "
       "synchronous torque (10)",
       r.error().c_str());
+}
+
+TEST(Cia402Backend, BusLoadAt100HzForThreeAndSixDrives) {
+  // Per cycle: an RPDO (6 bytes) per drive, one SYNC, two TPDOs (6 bytes) per drive, the
+  // host's heartbeat every other cycle, each drive's every fifth. Stuff bits counted exactly.
+  for (std::size_t n : {3u, 6u}) {
+    Cia402ArmOptions o = shipped();
+    while (o.drives.joints.size() < n) {
+      const std::size_t k = o.drives.joints.size();
+      o.drives.joints.push_back(o.drives.joints[k - 3]);
+      o.drives.joints.back().name += std::to_string(k);
+      o.drives.joints.back().node = static_cast<std::uint8_t>(k + 1);
+      o.sim_drives.push_back(o.sim_drives[k - 3]);
+      o.sim_drives.back().node = static_cast<std::uint8_t>(k + 1);
+    }
+    Arm a(std::move(o));
+    a.up();
+    int lo = 1 << 30, hi = 0;
+    for (int k = 0; k < 1000; ++k) {
+      CHECK(a.cycle() == Status::ok);
+      const int bits = a.arm.drives().bus_load().last_bits();
+      if (k == 0) continue;  // the first read closes a cycle nothing was sent in
+      lo = std::min(lo, bits);
+      hi = std::max(hi, bits);
+    }
+    const auto& load = a.arm.drives().bus_load();
+    const double nd = static_cast<double>(n);
+    // Bounds from the frame lengths (can-protocols.md §5): 47 + 8·len .. 55 + 10·len bits.
+    const double min_bits = nd * 3 * 95 + 47 + 0.5 * 55 + 0.2 * nd * 55;
+    const double max_bits = nd * 3 * 115 + 55 + 0.5 * 65 + 0.2 * nd * 65;
+    CHECK(load.mean_bits() >= min_bits && load.mean_bits() <= max_bits);
+    std::printf("\n  %zu drives at 100 Hz, 1 Mbit/s: mean %.1f %%, cycles %.1f to %.1f %%", n,
+                load.mean_percent(), lo / 100.0, hi / 100.0);
+    CHECK(a.arm.deactivate().ok());
+  }
 }

@@ -156,6 +156,9 @@ class Cia402Backend final : public Backend {
   [[nodiscard]] const std::vector<std::string>& device_names() const noexcept { return names_; }
   [[nodiscard]] const Cia402Options& options() const noexcept { return opt_; }
   [[nodiscard]] const SdoStats& sdo_stats() const noexcept { return sdo_.stats(); }
+  /// The cyclic bus load, from the first cycle after activate() (start-up's SDO traffic is
+  /// not in it).
+  [[nodiscard]] const can::BusLoadMeter& bus_load() const noexcept { return load_; }
 
  private:
   void handle(const can::RxFrame& rx) noexcept;
