@@ -82,7 +82,7 @@ struct Cia402Options {
   int following_error_timeout_ms = 20;       ///< 0x6066
   std::int16_t abort_connection_option = 3;  ///< 0x6007: 3 = quick stop
   std::int16_t quick_stop_option = 2;        ///< 0x605A: 2 = quick-stop ramp, then power off
-  int silent_cycles = 3;
+  int silent_cycles = 5;  ///< above the supervisor's feedback timeout (3), as on MIT
   std::int64_t reply_timeout_ns = 2'000'000;
   std::int64_t sdo_timeout_ns = 50'000'000;
   std::int64_t boot_timeout_ns = 2'000'000'000;
