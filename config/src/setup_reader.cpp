@@ -67,6 +67,43 @@ std::optional<RobotConfig> SetupReader::finish() {
   return cfg_;
 }
 
+void read_direction(MapReader& m, std::string_view key, int& out) {
+  const Node* v = m.optional(key);
+  if (v == nullptr) return;
+  auto d = m.reader().integer(*v, m.path(key));
+  if (!d) return;
+  if (*d != 1 && *d != -1) {
+    m.reader().error(*v, m.path(key), "expected 1 or -1, got " + describe(*v));
+    return;
+  }
+  out = static_cast<int>(*d);
+}
+
+void for_each_backend_item(
+    SetupReader& setup, std::string_view key,
+    const std::function<void(MapReader& item, const Node& node, const std::string& path)>& fn) {
+  MapReader* b = setup.backend();
+  if (b == nullptr) return;
+  const Node* list = b->optional(key);
+  if (list == nullptr) return;
+  Reader& r = setup.reader();
+  const std::string base = "backend." + std::string(key);
+  if (!r.list(*list, base)) return;
+  for (std::size_t i = 0; i < list->items.size(); ++i) {
+    const Node& item = *list->items[i];
+    const std::string path = Reader::item_path(base, i);
+    MapReader m(r, item, path, item.mark);
+    if (m.valid()) fn(m, item, path);
+  }
+}
+
+int joint_index(const RobotConfig& cfg, std::string_view name) {
+  for (std::size_t k = 0; k < cfg.joints.size(); ++k) {
+    if (cfg.joints[k].name == name) return static_cast<int>(k);
+  }
+  return -1;
+}
+
 void check_feedback_timeout_below(Diagnostics& diag, const RobotConfig& cfg, int backend_cycles,
                                   std::string_view backend_key) {
   const int feedback = cfg.safety.feedback_timeout_cycles;

@@ -20,6 +20,21 @@ Frame sdo_frame(std::uint32_t id, std::uint8_t command, ObjectAddress o) noexcep
   return f;
 }
 
+// A code and its text, for the tables of CiA 301 / 402 below.
+struct Known {
+  std::uint32_t code;
+  const char* text;
+};
+
+// "text (0x....)" for a code in `table`, or null.
+template <std::size_t N>
+const char* find_text(const Known (&table)[N], std::uint32_t code) {
+  for (const Known& k : table) {
+    if (k.code == code) return k.text;
+  }
+  return nullptr;
+}
+
 bool plain_data_frame(const Frame& f) noexcept {
   return !can::is_error(f) && !can::is_extended(f) && !can::is_remote(f);
 }
@@ -151,10 +166,6 @@ Frame emcy_frame(const Emcy& e) noexcept {
 
 std::string emcy_text(std::uint16_t code) {
   // The codes CiA 301 (table 21) and CiA 402 name that a drive is likely to send.
-  struct Known {
-    std::uint16_t code;
-    const char* text;
-  };
   static constexpr Known kKnown[] = {
       {0x0000, "error reset or no error"},
       {0x1000, "generic error"},
@@ -184,9 +195,7 @@ std::string emcy_text(std::uint16_t code) {
   };
   char hex[8];
   std::snprintf(hex, sizeof hex, "0x%04X", code);
-  for (const Known& k : kKnown) {
-    if (k.code == code) return std::string(k.text) + " (" + hex + ")";
-  }
+  if (const char* t = find_text(kKnown, code)) return std::string(t) + " (" + hex + ")";
   const char* cls = "unknown error class";
   switch (code >> 12) {
     case 0x1:
@@ -352,10 +361,6 @@ Frame sdo_upload_segment(std::uint8_t node, bool toggle, std::span<const std::ui
 
 std::string abort_text(std::uint32_t code) {
   // CiA 301, table 22 (SDO abort codes).
-  struct Known {
-    std::uint32_t code;
-    const char* text;
-  };
   static constexpr Known kKnown[] = {
       {0x05030000, "toggle bit not alternated"},
       {0x05040000, "SDO protocol timed out"},
@@ -399,9 +404,7 @@ std::string abort_text(std::uint32_t code) {
   };
   char hex[16];
   std::snprintf(hex, sizeof hex, "0x%08X", code);
-  for (const Known& k : kKnown) {
-    if (k.code == code) return std::string(k.text) + " (" + hex + ")";
-  }
+  if (const char* t = find_text(kKnown, code)) return std::string(t) + " (" + hex + ")";
   return std::string("abort code ") + hex + " (not in CiA 301; see the drive's manual)";
 }
 

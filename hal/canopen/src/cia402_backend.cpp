@@ -1,5 +1,7 @@
 #include "sketchbot/hal/canopen/cia402_backend.hpp"
 
+#include "sketchbot/hal/freshness.hpp"
+
 #include <cmath>
 #include <cstdio>
 
@@ -288,13 +290,9 @@ Status Cia402Backend::write(const JointCommand& cmd) noexcept SKETCHBOT_NONBLOCK
   }
   cycle(true);
   for (std::size_t i = 0; i < n_; ++i) {
-    if (got1_[i] && got2_[i]) {
-      health_[i].consecutive_missed = 0;
-    } else {
-      ++health_[i].missed;
-      if (++health_[i].consecutive_missed >= opt_.silent_cycles) {
-        latch(Cia402Fault::silent_drive, static_cast<int>(i));
-      }
+    if (count_reply(got1_[i] && got2_[i], health_[i].missed, health_[i].consecutive_missed,
+                    opt_.silent_cycles)) {
+      latch(Cia402Fault::silent_drive, static_cast<int>(i));
     }
   }
   return fault_ != Cia402Fault::none ? Status::fault : Status::ok;
@@ -309,9 +307,7 @@ Status Cia402Backend::read(JointState& state) noexcept SKETCHBOT_NONBLOCKING {
   const std::int64_t now = clock_.now_ns();
   const std::int64_t hb_limit =
       static_cast<std::int64_t>(opt_.drive_heartbeat_timeout_ms) * 1'000'000;
-  bool degraded = false;
-  std::int64_t oldest = INT64_MAX;
-  std::uint32_t stale = 0;
+  StateStamp stamp;
   for (std::size_t i = 0; i < n_; ++i) {
     const Cia402JointSpec& j = opt_.joints[i];
     const double k = j.direction * j.gear_ratio;
@@ -321,18 +317,9 @@ Status Cia402Backend::read(JointState& state) noexcept SKETCHBOT_NONBLOCKING {
     if (active_ && opt_.drive_heartbeat_ms > 0 && now - heartbeat_ns_[i] > hb_limit) {
       latch(Cia402Fault::heartbeat_lost, static_cast<int>(i));
     }
-    if (!have_state_[i]) {
-      oldest = 0;
-    } else if (stamp_ns_[i] < oldest) {
-      oldest = stamp_ns_[i];
-    }
-    if (!have_state_[i] || health_[i].consecutive_missed > 0) {
-      degraded = true;
-      stale |= 1u << i;
-    }
+    stamp.add(i, have_state_[i], stamp_ns_[i], health_[i].consecutive_missed == 0);
   }
-  state.stamp_ns = static_cast<std::uint64_t>(oldest == INT64_MAX ? 0 : oldest);
-  state.stale_joints = stale;
+  const bool degraded = stamp.write(state);
   if (fault_ != Cia402Fault::none) return Status::fault;
   return degraded ? Status::degraded : Status::ok;
 }

@@ -24,7 +24,6 @@ Cia402ArmSettings read_cia402_settings(config::SetupReader& setup, std::string_v
   Cia402Options& o = s.drives;
   const config::RobotConfig& cfg = setup.config();
   config::Diagnostics& diag = setup.diag();
-  Reader& r = setup.reader();
   o.period_s = cfg.loop.period_s;
   const auto joints = setup.joints();
   for (std::size_t i = 0; i < joints.size(); ++i) {
@@ -40,15 +39,7 @@ Cia402ArmSettings read_cia402_settings(config::SetupReader& setup, std::string_v
       diag.error(j.mark, path + ": backend " + std::string(type) +
                              " with protocol cia402 needs a node_id (1..127) for every joint");
     }
-    if (const Node* v = m.optional("direction")) {
-      if (auto d = r.integer(*v, m.path("direction"))) {
-        if (*d != 1 && *d != -1) {
-          r.error(*v, m.path("direction"), "expected 1 or -1, got " + describe(*v));
-        } else {
-          spec.direction = static_cast<int>(*d);
-        }
-      }
-    }
+    config::read_direction(m, "direction", spec.direction);
     m.number_above("gear_ratio", spec.gear_ratio, 0.0, 1e4);
     m.number("offset_rad", spec.offset_rad, -kMaxAngle_rad, kMaxAngle_rad);
     m.number_above("counts_per_rad", spec.counts_per_rad, 0.0, 1e9);

@@ -1,5 +1,7 @@
 #include "sketchbot/hal/mit/mit_backend.hpp"
 
+#include "sketchbot/hal/freshness.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -250,13 +252,9 @@ Status MitCanBackend::write(const JointCommand& cmd) noexcept SKETCHBOT_NONBLOCK
   }
   for (const auto& slot : slots_) exchange(slot, opt_.reply_timeout_ns);
   for (std::size_t i = 0; i < n_; ++i) {
-    if (answered_[i]) {
-      health_[i].consecutive_missed = 0;
-    } else {
-      ++health_[i].missed;
-      if (++health_[i].consecutive_missed >= opt_.silent_cycles) {
-        latch(MitFault::silent_joint, static_cast<int>(i));
-      }
+    if (count_reply(answered_[i], health_[i].missed, health_[i].consecutive_missed,
+                    opt_.silent_cycles)) {
+      latch(MitFault::silent_joint, static_cast<int>(i));
     }
   }
   return fault_ != MitFault::none ? Status::fault : Status::ok;
@@ -268,9 +266,7 @@ Status MitCanBackend::read(JointState& state) noexcept SKETCHBOT_NONBLOCKING {
   while (tx_.receive(rx, 0) == can::RxStatus::frame) handle(rx);
   bus_.load.end_cycle();
   ++bus_.cycles;
-  bool degraded = false;
-  std::int64_t oldest = INT64_MAX;
-  std::uint32_t stale = 0;
+  StateStamp stamp;
   for (std::size_t i = 0; i < n_; ++i) {
     const MitJointSpec& j = opt_.joints[i];
     const double k = j.direction * j.gear_ratio;
@@ -278,19 +274,9 @@ Status MitCanBackend::read(JointState& state) noexcept SKETCHBOT_NONBLOCKING {
     state.position_rad[i] = (r.position_rad - j.offset_rad) / k;
     state.velocity_rad_s[i] = r.velocity_rad_s / k;
     state.effort_nm[i] = r.torque_nm * k;
-    // The oldest stamp: one stale joint must not hide behind the others' fresh replies.
-    if (!have_state_[i]) {
-      oldest = 0;
-    } else if (stamp_ns_[i] < oldest) {
-      oldest = stamp_ns_[i];
-    }
-    if (!have_state_[i] || health_[i].consecutive_missed > 0) {
-      degraded = true;
-      stale |= 1u << i;
-    }
+    stamp.add(i, have_state_[i], stamp_ns_[i], health_[i].consecutive_missed == 0);
   }
-  state.stamp_ns = static_cast<std::uint64_t>(oldest == INT64_MAX ? 0 : oldest);
-  state.stale_joints = stale;
+  const bool degraded = stamp.write(state);
   if (fault_ != MitFault::none) return Status::fault;
   return degraded ? Status::degraded : Status::ok;
 }

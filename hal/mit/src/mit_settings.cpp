@@ -146,15 +146,7 @@ MitArmSettings read_mit_settings(config::SetupReader& setup, std::string_view ty
       }
     }
     m.integer("can_reply_id", spec.reply_id, 0, kMaxStdCanId);
-    if (const Node* v = m.optional("direction")) {
-      if (auto d = setup.reader().integer(*v, m.path("direction"))) {
-        if (*d != 1 && *d != -1) {
-          setup.reader().error(*v, m.path("direction"), "expected 1 or -1, got " + describe(*v));
-        } else {
-          spec.direction = static_cast<int>(*d);
-        }
-      }
-    }
+    config::read_direction(m, "direction", spec.direction);
     m.number("offset_rad", spec.offset_rad, -kMaxAngle_rad, kMaxAngle_rad);
     m.number_above("gear_ratio", spec.gear_ratio, 0.0, 1e4);
     const bool has_actuator = m.has("actuator");

@@ -10,6 +10,7 @@
 // Start-up code only.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -62,6 +63,20 @@ class SetupReader {
   std::vector<MapReader> joints_;
   bool finished_ = false;
 };
+
+/// A ±1 (a joint's `direction`) under `key` of `m`, into `out` when good; other integers are
+/// reported.
+void read_direction(MapReader& m, std::string_view key, int& out);
+
+/// Each mapping of the list under backend.`key` (e.g. sim_faults), with its path
+/// ("backend.sim_faults[2]") and node; a missing key is no list, a non-list or a non-mapping
+/// item is reported. The callback calls finish() on the reader when done with it.
+void for_each_backend_item(
+    SetupReader& setup, std::string_view key,
+    const std::function<void(MapReader& item, const Node& node, const std::string& path)>& fn);
+
+/// The index of the joint named `name`, or -1.
+int joint_index(const RobotConfig& cfg, std::string_view name);
 
 /// The supervisor's feedback timeout must come before the backend's own fault (`backend_key`,
 /// e.g. "backend.silent_cycles", at `backend_cycles`), or it could never fire; reported at

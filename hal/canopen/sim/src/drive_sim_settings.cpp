@@ -48,37 +48,26 @@ std::vector<DriveSpec> drive_specs(const config::RobotConfig& cfg, const Cia402O
 
 std::vector<Fault> read_drive_faults(config::SetupReader& setup) {
   std::vector<Fault> out;
-  MapReader* b = setup.backend();
-  if (b == nullptr) return out;
-  const Node* list = b->optional("sim_faults");
-  if (list == nullptr) return out;
-  Reader& r = setup.reader();
   const config::RobotConfig& cfg = setup.config();
-  if (!r.list(*list, "backend.sim_faults")) return out;
-  for (std::size_t i = 0; i < list->items.size(); ++i) {
-    const Node& item = *list->items[i];
-    const std::string path = Reader::item_path("backend.sim_faults", i);
-    MapReader m(r, item, path, item.mark);
-    if (!m.valid()) continue;
-    Fault f;
-    f.drive = -1;
-    m.choice<FaultKind>("kind", f.kind, kKinds, Need::required);
-    std::string joint;
-    m.string("joint", joint, Need::required);
-    m.integer("after_frames", f.active.from, 0, 1'000'000'000);
-    m.integer("code", f.code, 0, 0xFFFF);
-    double delay_s = 0;
-    m.number("delay_s", delay_s, 0.0, 60.0);
-    f.delay_ns = static_cast<std::int64_t>(std::llround(delay_s * 1e9));
-    m.finish();
-    for (std::size_t k = 0; k < cfg.joints.size(); ++k) {
-      if (cfg.joints[k].name == joint) f.drive = static_cast<int>(k);
-    }
-    if (f.drive < 0 && !joint.empty()) {
-      r.diag().error(item.mark, path + ".joint: no joint named '" + joint + "'");
-    }
-    out.push_back(f);
-  }
+  Reader& r = setup.reader();
+  config::for_each_backend_item(
+      setup, "sim_faults", [&](MapReader& m, const Node& item, const std::string& path) {
+        Fault f;
+        m.choice<FaultKind>("kind", f.kind, kKinds, Need::required);
+        std::string joint;
+        m.string("joint", joint, Need::required);
+        m.integer("after_frames", f.active.from, 0, 1'000'000'000);
+        m.integer("code", f.code, 0, 0xFFFF);
+        double delay_s = 0;
+        m.number("delay_s", delay_s, 0.0, 60.0);
+        f.delay_ns = static_cast<std::int64_t>(std::llround(delay_s * 1e9));
+        m.finish();
+        f.drive = config::joint_index(cfg, joint);
+        if (f.drive < 0 && !joint.empty()) {
+          r.diag().error(item.mark, path + ".joint: no joint named '" + joint + "'");
+        }
+        out.push_back(f);
+      });
   return out;
 }
 

@@ -56,41 +56,31 @@ std::vector<std::optional<SimBlock>> read_sim_blocks(config::SetupReader& setup)
 
 std::vector<Fault> read_sim_faults(config::SetupReader& setup) {
   std::vector<Fault> out;
-  MapReader* b = setup.backend();
-  if (b == nullptr) return out;
-  const Node* list = b->optional("sim_faults");
-  if (list == nullptr) return out;
-  Reader& r = setup.reader();
   const config::RobotConfig& cfg = setup.config();
-  if (!r.list(*list, "backend.sim_faults")) return out;
-  for (std::size_t i = 0; i < list->items.size(); ++i) {
-    const Node& item = *list->items[i];
-    const std::string path = Reader::item_path("backend.sim_faults", i);
-    MapReader m(r, item, path, item.mark);
-    if (!m.valid()) continue;
-    Fault f;
-    m.choice<FaultKind>("kind", f.kind, kFaultKinds, Need::required);
-    std::string joint;
-    m.string("joint", joint);
-    m.integer("after_frames", f.active.from, 0, 1'000'000'000);
-    double delay_s = 0;
-    m.number("delay_s", delay_s, 0.0, 60.0);
-    f.delay_ns = static_cast<std::int64_t>(std::llround(delay_s * 1e9));
-    m.number("offset_rad", f.offset_rad, -10.0, 10.0);
-    m.finish();
-    for (std::size_t k = 0; k < cfg.joints.size(); ++k) {
-      if (cfg.joints[k].name == joint) f.joint = static_cast<int>(k);
-    }
-    const bool bus = f.kind == FaultKind::bus_off;
-    if (bus && !joint.empty()) {
-      r.diag().error(item.mark, path + ".joint: bus_off affects the whole bus, not one joint");
-    } else if (!bus && f.joint < 0) {
-      r.diag().error(item.mark, path + ".joint: " +
-                                    (joint.empty() ? std::string("this kind needs the joint")
-                                                   : "no joint named '" + joint + "'"));
-    }
-    out.push_back(f);
-  }
+  Reader& r = setup.reader();
+  config::for_each_backend_item(
+      setup, "sim_faults", [&](MapReader& m, const Node& item, const std::string& path) {
+        Fault f;
+        m.choice<FaultKind>("kind", f.kind, kFaultKinds, Need::required);
+        std::string joint;
+        m.string("joint", joint);
+        m.integer("after_frames", f.active.from, 0, 1'000'000'000);
+        double delay_s = 0;
+        m.number("delay_s", delay_s, 0.0, 60.0);
+        f.delay_ns = static_cast<std::int64_t>(std::llround(delay_s * 1e9));
+        m.number("offset_rad", f.offset_rad, -10.0, 10.0);
+        m.finish();
+        f.joint = config::joint_index(cfg, joint);
+        const bool bus = f.kind == FaultKind::bus_off;
+        if (bus && !joint.empty()) {
+          r.diag().error(item.mark, path + ".joint: bus_off affects the whole bus, not one joint");
+        } else if (!bus && f.joint < 0) {
+          r.diag().error(item.mark, path + ".joint: " +
+                                        (joint.empty() ? std::string("this kind needs the joint")
+                                                       : "no joint named '" + joint + "'"));
+        }
+        out.push_back(f);
+      });
   return out;
 }
 
