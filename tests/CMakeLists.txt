@@ -143,18 +143,19 @@ if(CMAKE_CROSSCOMPILING)
   return()
 endif()
 # Hardware-in-the-loop on real vcan (tests/hil/run-hil.sh): on the host when it has vcan,
-# else inside Debian's user-mode Linux, else skipped (exit 77). The suite binary is built
-# everywhere; the CTest entry only in plain builds: sanitizer runtimes do not run in UML.
+# else inside Debian's user-mode Linux, else skipped (exit 77). Only in plain builds: sanitizer
+# runtimes do not run in UML, so sanitizer builds do not build the suite either.
+if(NOT SKETCHBOT_SANITIZE STREQUAL "")
+  return()
+endif()
 add_executable(test_hil hil/hil_test.cpp hil/hil_cia402_test.cpp support/alloc_counter.cpp)
 target_link_libraries(test_hil PRIVATE sketchbot_defaults sketchbot_test_support
                                        sketchbot::hal_backends)
 add_dependencies(test_hil sketch-sim sketchd)
 add_library(sketchbot_uml_shim SHARED hil/uml_xstate_shim.cpp)
 target_link_libraries(sketchbot_uml_shim PRIVATE sketchbot_defaults ${CMAKE_DL_LIBS})
-if(SKETCHBOT_SANITIZE STREQUAL "")
-  add_test(NAME hil_vcan COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hil/run-hil.sh
-                                 $<TARGET_FILE_DIR:test_hil> $<TARGET_FILE:sketchbot_uml_shim>)
-  # Alone: it measures timing (heartbeats, reply waits) inside user-mode Linux, which the other
-  # tests' load would disturb.
-  set_tests_properties(hil_vcan PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
-endif()
+add_test(NAME hil_vcan COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hil/run-hil.sh
+                               $<TARGET_FILE_DIR:test_hil> $<TARGET_FILE:sketchbot_uml_shim>)
+# Alone: it measures timing (heartbeats, reply waits) inside user-mode Linux, which the other
+# tests' load would disturb.
+set_tests_properties(hil_vcan PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)

@@ -34,3 +34,11 @@ if(SKETCHBOT_WITH_VISION)
                                              benchmark::benchmark)
   target_compile_definitions(bench_vision PRIVATE SKETCHBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# `benchmarks`: every benchmark program this build has (the bench build preset builds only it).
+add_custom_target(benchmarks)
+foreach(b bench_kinematics bench_hal bench_rt bench_vision)
+  if(TARGET ${b})
+    add_dependencies(benchmarks ${b})
+  endif()
+endforeach()

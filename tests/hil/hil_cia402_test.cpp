@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -59,8 +59,8 @@ Setup load_path(const std::string& path) {
   return std::move(*s);
 }
 
-// sketch-sim's summary line of a drive: how long after the host's last heartbeat it left
-// Operation enabled, and why; -1 when it says neither.
+// sketch-sim's summary line of a drive ("left Operation enabled (WHY) N ms after the host's
+// last heartbeat"): why it left and how long after; "" and -1 when it says neither.
 struct Left {
   std::string because;
   double after_ms = -1;
@@ -69,13 +69,18 @@ Left left_of(const std::string& out, const std::string& joint) {
   Left l;
   std::istringstream in(out);
   std::string line;
-  const std::regex re("left Operation enabled \\(([^)]*)\\)(?: ([0-9.]+) ms after)?");
+  const std::string key = "left Operation enabled (";
   while (std::getline(in, line)) {
     if (line.find("  " + joint + " ") != 0) continue;
-    std::smatch m;
-    if (std::regex_search(line, m, re)) {
-      l.because = m[1];
-      if (m[2].matched) l.after_ms = std::stod(m[2]);
+    const auto at = line.find(key);
+    if (at == std::string::npos) continue;
+    const auto close = line.find(')', at + key.size());
+    if (close == std::string::npos) continue;
+    l.because = line.substr(at + key.size(), close - at - key.size());
+    const auto ms = line.find(" ms after", close);
+    if (ms != std::string::npos) {
+      const auto num = line.rfind(' ', ms - 1);
+      l.after_ms = std::stod(line.substr(num + 1, ms - num - 1));
     }
   }
   return l;
@@ -222,4 +227,41 @@ TEST(HilCia402, ASilentDriveStopsItselfTheOthersAreStoppedAndTheExitSaysSo) {
     STRCMP_EQUAL_TEXT("controlword", left_of(sim.output(), j).because.c_str(),
                       sim.output().c_str());
   }
+}
+
+TEST(HilCia402, TheLoopbackBackendRunsItsDrivesOnVcanToo) {
+  // config/cia402-loopback.yaml with its simulated drives on vcan0: their own socket and thread,
+  // the backend on another socket, the real clock.
+  Setup s = load_path(test::source("config/cia402-loopback.yaml"));
+  auto& arm = std::get<Cia402ArmOptions>(s.backend);
+  arm.bus = "vcan0";
+  s.robot.loop.clock = config::ClockMode::real;
+  arm.drives.reply_timeout_ns = 6'000'000;  // inside user-mode Linux, as hil_config()
+  arm.drives.silent_cycles = 20;
+  arm.drives.heartbeat_timeout_ms = kLongTimeout_ms;
+  MonotonicClock clock;
+  auto made = make_backend(s, clock);
+  CHECK(made.ok());
+  Backend& be = **made;
+  CHECK(be.pacing() == Pacing::sleep);
+  Result<> r = be.configure();
+  if (r.ok()) r = be.activate();
+  CHECK_TEXT(r.ok(), r.error().c_str());
+  JointState state;
+  JointCommand cmd;
+  CHECK(be.read(state) != Status::fault);
+  DOUBLES_EQUAL(0.8, state.position_rad[0], 2e-3);  // the sim block's initial angle
+  const auto start = state.position_rad;
+  Status worst = Status::ok;
+  for (int k = 0; k < 200; ++k) {
+    cmd.position_rad[2] = start[2] + std::min(1.0, k / 100.0) * 0.3;
+    for (std::size_t i = 0; i < 2; ++i) cmd.position_rad[i] = start[i];
+    worst = hal::worst(worst, be.read(state));
+    worst = hal::worst(worst, be.write(cmd));
+    sleep_ms(4);
+  }
+  CHECK_TEXT(worst != Status::fault, static_cast<Cia402Arm&>(be).drives().describe_fault().c_str());
+  DOUBLES_EQUAL(start[2] + 0.3, state.position_rad[2], 0.02);
+  CHECK(be.deactivate().ok());
+  be.close();
 }
