@@ -443,7 +443,6 @@ void DriveSimulator::apply_rpdo(Drive& d, Pdo& p) noexcept {
       static_cast<double>(period_v) * std::pow(10.0, as_i8(value(d, 0x60C2, 2)));
   if (d.state == DriveState::operation_enabled) {
     d.target_velocity = d.have_target && period_s > 0 ? (rad - d.target_rad) / period_s : 0.0;
-    d.last_target_rad = d.target_rad;
     d.target_rad = rad;
     d.have_target = true;
   }
@@ -453,7 +452,7 @@ void DriveSimulator::apply_rpdo(Drive& d, Pdo& p) noexcept {
       std::fmax(-max_pm, std::fmin(max_pm, torque_pm)) / 1000.0 * d.spec.rated_torque_nm;
 }
 
-void DriveSimulator::send_tpdo(Drive& d, Pdo& p, int k) noexcept {
+void DriveSimulator::send_tpdo(Drive& d, Pdo& p) noexcept {
   if (!resolve(d, p)) return;
   Frame f{};
   f.can_id = p.cob->value & CAN_SFF_MASK;
@@ -474,7 +473,6 @@ void DriveSimulator::send_tpdo(Drive& d, Pdo& p, int k) noexcept {
   p.sent_once = true;
   send(f);
   ++d.record.tpdos_sent;
-  (void)k;
 }
 
 void DriveSimulator::on_sync(Drive& d, std::int64_t now) noexcept {
@@ -502,14 +500,13 @@ void DriveSimulator::on_sync(Drive& d, std::int64_t now) noexcept {
     }
   }
   refresh_inputs(d);
-  for (int k = 0; k < 4; ++k) {
-    Pdo& p = d.tpdo[static_cast<std::size_t>(k)];
+  for (Pdo& p : d.tpdo) {
     if ((p.cob->value & kPdoInvalid) != 0) continue;
     const std::uint32_t type = p.type->value;
     if (type == 0 || type > 240) continue;
     if (++p.syncs >= type) {
       p.syncs = 0;
-      send_tpdo(d, p, k + 1);
+      send_tpdo(d, p);
     }
   }
 }

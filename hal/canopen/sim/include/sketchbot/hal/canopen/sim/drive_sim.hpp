@@ -164,7 +164,7 @@ class DriveSimulator final : public can::FrameListener {
     bool booted = false;
     std::int64_t boot_at_ns = 0;
     std::uint16_t last_controlword = 0;
-    double target_rad = 0, last_target_rad = 0, target_velocity = 0;
+    double target_rad = 0, target_velocity = 0;
     double target_torque_nm = 0;
     bool have_target = false;
     std::int64_t stop_started_ns = 0;
@@ -197,7 +197,7 @@ class DriveSimulator final : public can::FrameListener {
   bool resolve(Drive& d, Pdo& p) noexcept;
   void on_sync(Drive& d, std::int64_t now) noexcept;
   void apply_rpdo(Drive& d, Pdo& p) noexcept;
-  void send_tpdo(Drive& d, Pdo& p, int k) noexcept;
+  void send_tpdo(Drive& d, Pdo& p) noexcept;
   void controlword(Drive& d, std::uint16_t cw, std::int64_t now) noexcept;
   void enter(Drive& d, DriveState s, std::int64_t now, const char* why) noexcept;
   void raise(Drive& d, std::uint16_t code) noexcept;
