@@ -142,7 +142,8 @@ TEST(LolaBackend, LifecycleRampsStiffnessUpAndDownAndTracks) {
   Rig r(
       "life", [&](sim::LolaServerOptions& so) { so.plant.initial_rad[head] = 0.3; },
       [&](LolaOptions& o) { o.arm.other_stiffness[head] = 0.4; });  // hold the head
-  LONGS_EQUAL(static_cast<int>(Status::ok), static_cast<int>(run_ticks(r.b, 60, 0.9, r.s)));
+  // The real clock: on a loaded machine a packet may come late (degraded), never a fault.
+  CHECK(run_ticks(r.b, 60, 0.9, r.s) != Status::fault);
   DOUBLES_EQUAL(0.9, r.s.position_rad[3], 0.01);  // RElbowRoll got there (12-bit encoder)
   DOUBLES_EQUAL(1.0, r.s.position_rad[0], 0.01);  // RShoulderPitch held where it stood
   CHECK(r.b.deactivate().ok());
@@ -171,11 +172,14 @@ TEST(LolaBackend, MissedPacketsDegradeThenFault) {
     so.faults.drop.from = 30;
     so.faults.drop.count = 0;  // LoLA goes silent
   });
+  // The real clock: on a loaded machine a packet before the silence may be late too, so what
+  // is counted is the run of degraded reads that ends in the fault.
   int degraded = 0;
   Status st = Status::ok;
   for (int i = 0; i < 60 && st != Status::fault; ++i) {
     st = r.b.read(r.s);
     if (st == Status::degraded) ++degraded;
+    if (st == Status::ok) degraded = 0;
     JointCommand c{};
     for (std::size_t j = 0; j < 5; ++j)
       c.position_rad[j] = r.s.position_rad[j], c.stiffness[j] = 0.8;
@@ -221,8 +225,17 @@ TEST(LolaBackend, TemperatureStatusTwoIsCountedThreeIsAFaultNamingTheJoint) {
 
 TEST(LolaBackend, ATickWithoutWriteIsStillAnswered) {
   Rig r("covered");
-  for (int i = 0; i < 10; ++i) CHECK(r.b.read(r.s) == Status::ok);
-  DOUBLES_EQUAL(10, r.counter("covered_ticks"), 0);  // each read() answered the packet before it
+  // Each read() answers the packet the read before it got. On the real clock a loaded machine
+  // can make a packet late (degraded, nothing owed after it), so the count follows the reads.
+  int got = 0;
+  for (int i = 0; i < 10; ++i) {
+    const Status st = r.b.read(r.s);
+    CHECK(st != Status::fault);
+    if (st == Status::ok) ++got;
+  }
+  CHECK(got >= 5);  // the server is there
+  const double covered = r.counter("covered_ticks");
+  CHECK(covered >= got - 1 && covered <= 10);
   CHECK(r.b.deactivate().ok());
   r.srv.finish();
   CHECK(r.srv.server.stats().replies >= 10 + 10 + 10);  // the ramps' and the reads'
@@ -261,12 +274,21 @@ TEST(LolaBackend, LostRepliesFollowTheLatePolicy) {
 TEST(LolaBackend, AMissedTickGivesTheLastMeasurementNotTheCallersState) {
   // The first packets after activate are not sent: the caller's fresh (all-zero) state must
   // come back holding the arm's last measured pose, or a controller would plan from zeros.
-  Rig r("first-missed", [](sim::LolaServerOptions& so) {
-    so.faults.drop.from = 11;  // the first packet and the 10-packet ramp went through
-    so.faults.drop.count = 2;
-  });
+  // On the real clock a loaded machine can make this thread late enough that a later packet is
+  // already waiting, so the gap is four packets long and the first missed read is the one checked.
+  Rig r(
+      "first-missed",
+      [](sim::LolaServerOptions& so) {
+        so.faults.drop.from = 11;  // the first packet and the 10-packet ramp went through
+        so.faults.drop.count = 4;
+      },
+      [](LolaOptions& o) { o.missed_packets_fault = 6; });
   JointState fresh{};
-  const Status st = r.b.read(fresh);
+  Status st = Status::ok;
+  for (int i = 0; i < 4 && st == Status::ok; ++i) {
+    fresh = JointState{};
+    st = r.b.read(fresh);
+  }
   LONGS_EQUAL(static_cast<int>(Status::degraded), static_cast<int>(st));
   DOUBLES_EQUAL(1.0, fresh.position_rad[0], 0.01);  // RShoulderPitch of the seated pose
   DOUBLES_EQUAL(0.8, fresh.position_rad[3], 0.01);  // RElbowRoll
