@@ -54,6 +54,7 @@ sketchbot_test(NAME sketchd SOURCES tools/sketchd/sketchd_cli_test.cpp
                DEPS sketchbot_sketchd_cli)
 sketchbot_test(NAME motion
                SOURCES motion/plan_test.cpp motion/timed_path_test.cpp motion/log_format_test.cpp
+                       support/alloc_counter.cpp
                DEPS sketchbot::motion sketchbot::hal_backends)
 sketchbot_test(
   NAME rt

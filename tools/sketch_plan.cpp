@@ -460,7 +460,7 @@ int map_to_table(const Options& o, Target& tg) {
       std::fprintf(stderr, "sketch-plan: %s\n", be.error().c_str());
       return 1;
     }
-    po.retrace_m = std::min(*be, 0.1);
+    po.retrace_m = std::min(*be, vision::kMaxRetraceM);
   }
   if (Result<> e = vision::check(po); !e) {
     std::fprintf(stderr, "sketch-plan: %s\n", e.error().c_str());

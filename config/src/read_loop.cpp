@@ -60,7 +60,9 @@ void read_motion(MapReader& m, MotionConfig& c) {
                       {"draw_accel_m_s2", &M::draw_accel_m_s2, 1e-2, 100.0},
                       {"travel_speed_m_s", &M::travel_speed_m_s, 1e-3, 10.0},
                       {"travel_accel_m_s2", &M::travel_accel_m_s2, 1e-2, 100.0},
-                      {"junction_deviation_m", &M::junction_deviation_m, 1e-6, 0.1},
+                      {"corner_tolerance_m", &M::corner_tolerance_m, 1e-6, 1e-3},
+                      {"short_hop_m", &M::short_hop_m, 0.0, 0.05},
+                      {"short_hop_height_m", &M::short_hop_height_m, 5e-4, 0.05},
                       {"approach_speed_fraction", &M::approach_speed_fraction, 0.01, 1.0},
                   });
   m.finish();

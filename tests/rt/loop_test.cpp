@@ -138,8 +138,10 @@ TEST(Loop, HardwarePacingGivesTheControllerTheMeasuredTick) {
   const double device_s = static_cast<double>(clock.now_ns() - t0) * 1e-9;
   // The first step is at t = 0 after the start-up read's tick, the last one a tick before now.
   DOUBLES_EQUAL(device_s, rig.records.back().t_s + 0.012, 0.003);
+  // The controller's time ends one measured tick after the last step: that tick is 10 to 14 ms
+  // long (each tick ±1 ms off the grid), so within 2 ms of the mean interval.
   DOUBLES_EQUAL(rig.records.back().t_s + rig.timing.tick_interval.avg_ns() * 1e-9,
-                r.controller_time_s, 0.0011);
+                r.controller_time_s, 0.0021);
   // The drawing took the plan's time, counted in measured ticks, not in 10 ms cycles.
   CHECK(static_cast<double>(r.cycles) * 0.012 < rig.ctl->total_time_s() + 0.5);
   LONGS_EQUAL(0, rig.timing.overruns);

@@ -231,7 +231,7 @@ TEST(SketchPlan, HelpDescribesTheOptions) {
 }
 
 TEST(SketchPlan, TheDefaultRetraceLimitIsTheTimeModelsBreakEven) {
-  // Under the default limits and a 10 mm lift, a lift costs as much as retracing ~13 mm; the
+  // Under the default limits and a 10 mm lift, a lift costs as much as retracing 14 mm; the
   // library's default is that figure, and retracing it takes as long as the lift it saves.
   const auto be = sketchbot::vision::retrace_break_even_m({}, nullptr, 0.01, {0.075, 0.05});
   CHECK_TRUE(be.ok());

@@ -169,8 +169,7 @@ TimeEstimate estimate_time(const motion::TimedPath& path, bool joint_limits) {
   e.strokes = path.stroke_count();
   e.pen_lifts = e.strokes > 0 ? e.strokes - 1 : 0;
   e.pen_down_m = path.pen_down_length_m();
-  for (const motion::Segment& s : path.segments())
-    if (s.kind == motion::SegmentKind::travel) e.pen_up_m += s.length_m;
+  e.pen_up_m = path.pen_up_length_m();
   e.mean_draw_speed_m_s = e.draw_s > 0 ? e.pen_down_m / e.draw_s : 0;
   e.joint_limits = joint_limits;
   return e;
@@ -195,25 +194,24 @@ Result<double> retrace_break_even_m(const config::MotionConfig& limits,
     if (!path) return Error{path.error()};
     return estimate_time(*path, geometry != nullptr).total_s;
   };
-  const double x = at.x - 0.0205, y = at.y;
-  const P a0{x, y}, a1{x + 0.020, y}, b0{x + 0.021, y}, b1{x + 0.041, y};
-  auto apart = time_of({{a0, a1}, {b0, b1}});
-  auto joined = time_of({{a0, a1, b0, b1}});
-  if (!apart || !joined) return Error{!apart ? apart.error() : joined.error()};
-  const double lift = *apart - *joined;
-  // A spur at the stroke's middle, at right angles, drawn out and back.
-  const P m{x + 0.010, y};
-  auto spur = [&](double len) { return time_of({{a0, m, P{m[0], y + len}, m, a1}}); };
-  auto plain = time_of({{a0, a1}});
-  auto s5 = spur(0.005), s15 = spur(0.015);
-  if (!plain || !s5 || !s15) return fail("the retrace cost: a path the model refuses");
-  // A spur of L adds 2L of pen-down, of which L is drawn anyway: a metre retraced costs half the
-  // slope; the intercept is the spur's fixed cost (the reversal's stop, the corners).
-  const double slope = (*s15 - *s5) / 0.010;
-  const double c0 = (*s5 - *plain) - slope * 0.005;
-  const double k = 0.5 * slope;
-  if (!(k > 0) || !(lift > c0)) return 0.0;  // retracing never pays
-  return (lift - c0) / k;
+  // A 20 mm stroke with a spur of length L at right angles from its middle m: drawn out and
+  // back in one stroke, or drawn out, the pen lifted at its end and lowered at m again.
+  const double x = at.x - 0.010, y = at.y;
+  const P a0{x, y}, m{x + 0.010, y}, a1{x + 0.020, y};
+  auto cheaper_retraced = [&](double L) -> Result<bool> {
+    const P e{m[0], y + L};
+    auto retraced = time_of({{a0, m, e, m, a1}});
+    auto lifted = time_of({{a0, m, e}, {m, a1}});
+    if (!retraced || !lifted) return Error{!retraced ? retraced.error() : lifted.error()};
+    return *retraced <= *lifted;
+  };
+  // The hop's cost is not linear in L (a short hop stays low): the longest L that still pays.
+  for (double L = kMaxRetraceM; L >= 0.0005 - 1e-12; L -= 0.0005) {
+    auto r = cheaper_retraced(L);
+    if (!r) return Error{r.error()};
+    if (*r) return L;
+  }
+  return 0.0;  // retracing never pays
 }
 
 }  // namespace sketchbot::vision

@@ -25,9 +25,14 @@ std::string where_sample(const Plan& plan, const Segment& seg, double t, const V
   const Stroke& s = plan.strokes[static_cast<std::size_t>(seg.stroke)];
   switch (seg.kind) {
     case SegmentKind::draw:
-      std::snprintf(buf, sizeof buf, "%s:%d:%d: stroke %d, between points %d and %d",
-                    plan.source_file.c_str(), s.mark.line, s.mark.column, seg.stroke, seg.point,
-                    seg.point + 1);
+      if (seg.arc) {
+        std::snprintf(buf, sizeof buf, "%s:%d:%d: stroke %d, rounding the corner at point %d",
+                      plan.source_file.c_str(), s.mark.line, s.mark.column, seg.stroke, seg.point);
+      } else {
+        std::snprintf(buf, sizeof buf, "%s:%d:%d: stroke %d, between points %d and %d",
+                      plan.source_file.c_str(), s.mark.line, s.mark.column, seg.stroke, seg.point,
+                      seg.point + 1);
+      }
       break;
     case SegmentKind::lift:
       std::snprintf(buf, sizeof buf, "%s:%d:%d: lifting the pen after stroke %d",

@@ -26,147 +26,208 @@ const char* to_string(SegmentKind k) noexcept {
   return "?";
 }
 
-void Segment::at(double tau, double& d, double& v) const noexcept {
-  if (tau < t_acc_s) {
-    d = v_entry * tau + 0.5 * accel * tau * tau;
-    v = v_entry + accel * tau;
-  } else if (tau < t_acc_s + t_cruise_s) {
-    d = (v_peak * v_peak - v_entry * v_entry) / (2 * accel) + v_peak * (tau - t_acc_s);
-    v = v_peak;
-  } else {
-    const double left = std::max(0.0, duration_s() - tau);  // time to the segment's end
-    d = length_m - (v_exit * left + 0.5 * accel * left * left);
-    v = v_exit + accel * left;
-  }
+void Segment::at(double d, Vector3d& p, Vector3d& tangent) const noexcept {
   d = std::clamp(d, 0.0, length_m);
+  if (!arc) {
+    p = from_m + dir * d;
+    tangent = dir;
+    return;
+  }
+  const double a = d / radius_m;
+  const double c = std::cos(a), s = std::sin(a);
+  p = center_m + radius_m * (c * e1 + s * e2);
+  tangent = -s * e1 + c * e2;
 }
 
 namespace {
 
-// A segment from a to b with the given speeds; fills the profile.
-Segment make_segment(SegmentKind kind, int stroke, int point, const Vector3d& a, const Vector3d& b,
-                     double v0, double v1, double vmax, double accel) {
+constexpr double kCollinearRad = 1e-6;        // a smaller turn needs no arc
+constexpr double kReversalRad = M_PI - 1e-3;  // a larger turn is a sharp corner: stop there
+constexpr double kJointSpeedShare = 0.95;     // of max_speed_rad_s, for the sampling between knots
+
+// The pieces of the path as they are appended, and where the pen must be at rest.
+struct Pieces {
+  std::vector<Segment> segs;
+  std::vector<char> stop_before;  // the junction before the piece is sharp (or the path start)
+  double s = 0;
+  void push(Segment seg, bool stop) {
+    seg.s_start_m = s;
+    s += seg.length_m;
+    segs.push_back(seg);
+    stop_before.push_back(stop ? 1 : 0);
+  }
+};
+
+struct PieceInfo {
+  SegmentKind kind;
+  int stroke;
+  int point;
+};
+
+Segment line(const PieceInfo& info, const Vector3d& a, const Vector3d& b) {
   Segment s;
-  s.kind = kind;
-  s.stroke = stroke;
-  s.point = point;
+  s.kind = info.kind;
+  s.stroke = info.stroke;
+  s.point = info.point;
   s.from_m = a;
   s.to_m = b;
   s.length_m = (b - a).norm();
   s.dir = s.length_m > 0 ? Vector3d((b - a) / s.length_m) : Vector3d::UnitX();
-  s.accel = accel;
-  const double L = s.length_m;
-  v0 = std::min(v0, vmax);
-  v1 = std::min(v1, vmax);
-  // Highest speed reachable between the two ends, capped by the cruise speed.
-  const double vp =
-      std::min(vmax, std::sqrt(std::max(0.0, (2 * accel * L + v0 * v0 + v1 * v1) / 2)));
-  const double d_acc = std::max(0.0, (vp * vp - v0 * v0) / (2 * accel));
-  const double d_dec = std::max(0.0, (vp * vp - v1 * v1) / (2 * accel));
-  s.v_entry = v0;
-  s.v_exit = v1;
-  s.v_peak = vp;
-  s.t_acc_s = (vp - v0) / accel;
-  s.t_dec_s = (vp - v1) / accel;
-  s.t_cruise_s = vp > 0 ? std::max(0.0, L - d_acc - d_dec) / vp : 0.0;
   return s;
 }
 
-struct Limits {
-  double speed, accel;
-};
+// The tangent arc from t1 (heading u1) turning by phi toward heading u2, tangent length l.
+Segment fillet(const PieceInfo& info, const Vector3d& t1, const Vector3d& u1, const Vector3d& u2,
+               double phi, double l) {
+  Segment s;
+  s.kind = info.kind;
+  s.stroke = info.stroke;
+  s.point = info.point;
+  s.arc = true;
+  s.radius_m = l / std::tan(phi / 2);
+  const Vector3d n = (u2 - u1.dot(u2) * u1).normalized();  // toward the centre
+  s.center_m = t1 + s.radius_m * n;
+  s.e1 = -n;
+  s.e2 = u1;
+  s.dir = u1;
+  s.from_m = t1;
+  s.length_m = s.radius_m * phi;
+  Vector3d tangent;
+  s.at(s.length_m, s.to_m, tangent);
+  return s;
+}
 
-// A pen-down polyline: junction speeds, then backward and forward passes.
-std::vector<Segment> draw_block(const std::vector<Vector3d>& pts, int stroke, Limits lim,
-                                double deviation_m) {
-  std::vector<Vector3d> p;
-  std::vector<int> index;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    if (p.empty() || (pts[i] - p.back()).norm() > 1e-9) {
-      p.push_back(pts[i]);
-      index.push_back(static_cast<int>(i));
-    }
+// Appends the polyline p as lines with a fillet at each interior corner. tangent_len(phi) is
+// the wanted tangent length of a corner turning by phi (capped at half of either neighbour);
+// info(i, arc) names the piece of segment i, or of the arc at vertex i. The pen rests at p's
+// ends and at every sharp corner.
+template <class Info, class TangentLen>
+void add_polyline(Pieces& out, const std::vector<Vector3d>& p, Info info, TangentLen tangent_len) {
+  const std::size_t n = p.size() - 1;
+  std::vector<Vector3d> u(n);
+  std::vector<double> len(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    len[i] = (p[i + 1] - p[i]).norm();
+    u[i] = (p[i + 1] - p[i]) / len[i];
   }
-  std::vector<Segment> out;
-  if (p.size() < 2) return out;
-  const std::size_t n = p.size() - 1;  // segments
-  std::vector<double> v(p.size(), 0.0);
+  // Per interior vertex: its turn, its tangent length; a sharp corner has phi < 0.
+  std::vector<double> phi(p.size(), 0.0), tl(p.size(), 0.0);
   for (std::size_t i = 1; i < n; ++i) {
-    const Vector3d u1 = (p[i] - p[i - 1]).normalized();
-    const Vector3d u2 = (p[i + 1] - p[i]).normalized();
-    const double cos_interior = std::clamp(-u1.dot(u2), -1.0, 1.0);
-    const double s = std::sqrt((1 - cos_interior) / 2);  // sin(θ/2), θ interior angle
-    v[i] = s >= 1 - 1e-9 ? lim.speed
-                         : std::min(lim.speed, std::sqrt(lim.accel * deviation_m * s / (1 - s)));
+    const double a = std::acos(std::clamp(u[i - 1].dot(u[i]), -1.0, 1.0));
+    if (a < kCollinearRad) continue;
+    const double l =
+        a > kReversalRad ? 0.0 : std::min({tangent_len(a), 0.5 * len[i - 1], 0.5 * len[i]});
+    if (!(l > 1e-12)) {
+      phi[i] = -1;  // sharp
+      continue;
+    }
+    phi[i] = a;
+    tl[i] = l;
   }
-  for (std::size_t i = n; i-- > 0;) {
-    v[i] =
-        std::min(v[i], std::sqrt(v[i + 1] * v[i + 1] + 2 * lim.accel * (p[i + 1] - p[i]).norm()));
-  }
+  bool stop = true;
+  Vector3d cur = p[0];
   for (std::size_t i = 0; i < n; ++i) {
-    v[i + 1] =
-        std::min(v[i + 1], std::sqrt(v[i] * v[i] + 2 * lim.accel * (p[i + 1] - p[i]).norm()));
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    out.push_back(make_segment(SegmentKind::draw, stroke, index[i], p[i], p[i + 1], v[i], v[i + 1],
-                               lim.speed, lim.accel));
-  }
-  return out;
-}
-
-struct Move {
-  SegmentKind kind;
-  int stroke;
-  Vector3d a, b;
-};
-
-std::vector<Segment> pen_up_block(const std::vector<Move>& moves, Limits lim) {
-  std::vector<Segment> out;
-  for (const Move& m : moves) {
-    if ((m.b - m.a).norm() <= 1e-9) continue;
-    out.push_back(make_segment(m.kind, m.stroke, 0, m.a, m.b, 0, 0, lim.speed, lim.accel));
-  }
-  return out;
-}
-
-// Sampled peak of |joint speed| / limit over a block; 0 when nothing could be solved.
-double joint_speed_ratio(const std::vector<Segment>& block, const PathGeometry& g) {
-  double worst = 0;
-  DrivenJoints seed = DrivenJoints::Zero();
-  bool have_seed = false;
-  DrivenJoints prev = DrivenJoints::Zero();
-  bool have_prev = false;
-  constexpr double dt = 0.002;
-  // Bounded samples per segment, whatever its duration (a 10 min segment is sampled coarser).
-  constexpr double kMaxSteps = 300000;
-  for (const Segment& s : block) {
-    const double T = s.duration_s();
-    if (!std::isfinite(T)) return std::numeric_limits<double>::infinity();
-    const int steps = static_cast<int>(std::clamp(std::ceil(T / dt), 1.0, kMaxSteps));
-    for (int k = 0; k <= steps; ++k) {
-      const double tau = T * k / steps;
-      double d, v;
-      s.at(tau, d, v);
-      const Vector3d p = s.from_m + s.dir * d;
-      DrivenJoints q;
-      if (table_ik(g, p, have_seed ? seed : DrivenJoints::Zero(), q) != IkStatus::ok) {
-        have_prev = false;
-        continue;
-      }
-      seed = q;
-      have_seed = true;
-      const double h = T / steps;
-      if (have_prev && k > 0 && h > 0) {
-        for (int j = 0; j < 3; ++j) {
-          worst = std::max(
-              worst, std::abs(q[j] - prev[j]) / h / g.max_speed_rad_s[static_cast<std::size_t>(j)]);
-        }
-      }
-      prev = q;
-      have_prev = true;
+    const std::size_t v = i + 1;  // the vertex this segment runs into
+    const bool filleted = v < n && phi[v] > 0;
+    const Vector3d end = filleted ? Vector3d(p[v] - u[i] * tl[v]) : p[v];
+    if ((end - cur).norm() > 1e-12) {
+      out.push(line(info(i, false), cur, end), stop);
+      stop = false;
+    }
+    cur = end;
+    if (v == n) break;
+    if (filleted) {
+      Segment a = fillet(info(v, true), end, u[i], u[v], phi[v], tl[v]);
+      cur = a.to_m;
+      out.push(a, stop);
+      stop = false;
+    } else if (phi[v] < 0) {
+      stop = true;
+      cur = p[v];
     }
   }
-  return worst;
+}
+
+struct Hop {
+  const config::MotionConfig& m;
+  double lift_m;
+  [[nodiscard]] double r_max() const {
+    return m.travel_speed_m_s * m.travel_speed_m_s / m.travel_accel_m_s2;
+  }
+
+  // From a (the end of stroke `before`) to b (the start of stroke `after`), both on the paper.
+  void add(Pieces& out, const Vector3d& a, const Vector3d& b, int before, int after) const {
+    const Vector3d up = Vector3d::UnitZ();
+    Vector3d d = b - a;
+    d.z() = 0;
+    const double D = d.norm();
+    const double rm = r_max();
+    auto tangent_len = [rm](double phi) { return rm * std::tan(phi / 2); };
+    const bool full =
+        lift_m > 2 * kTakeoffVerticalM && D >= std::max(m.short_hop_m, 2 * kTakeoffZoneM + 0.001);
+    if (full) {
+      const Vector3d u = d / D;
+      const double hv = kTakeoffVerticalM, zone = kTakeoffZoneM;
+      // The fillet over the zone's edge dips below its corner: raise the level run until the
+      // fillet is at the lift height where it leaves the zone.
+      double H = lift_m;
+      for (int it = 0; it < 50; ++it) {
+        const double steep = std::hypot(zone, H - hv);
+        const double alpha = std::atan2(H - hv, zone);
+        const double l = std::min({tangent_len(alpha), 0.5 * steep, 0.5 * (D - 2 * zone)});
+        const double r = l / std::tan(alpha / 2);
+        const double next = lift_m + 1e-7 + r - std::sqrt(std::max(0.0, r * r - l * l));
+        const bool settled = std::abs(next - H) < 1e-10;
+        H = next;
+        if (settled) break;
+      }
+      const std::vector<Vector3d> p = {
+          a, a + hv * up, a + zone * u + H * up, b - zone * u + H * up, b + hv * up, b};
+      const SegmentKind seg_kind[] = {SegmentKind::lift, SegmentKind::lift, SegmentKind::travel,
+                                      SegmentKind::lower, SegmentKind::lower};
+      add_polyline(
+          out, p,
+          [&](std::size_t i, bool arc) {
+            const SegmentKind k =
+                arc ? (i <= 2 ? SegmentKind::lift : SegmentKind::lower) : seg_kind[i];
+            return PieceInfo{k, k == SegmentKind::lift ? before : after, 0};
+          },
+          tangent_len);
+      return;
+    }
+    const double h = std::min(lift_m, m.short_hop_height_m);
+    if (D < 1e-7) {
+      add_polyline(
+          out, {a, a + h * up, b},
+          [&](std::size_t i, bool) {
+            return i == 0 ? PieceInfo{SegmentKind::lift, before, 0}
+                          : PieceInfo{SegmentKind::lower, after, 0};
+          },
+          tangent_len);
+      return;
+    }
+    add_polyline(
+        out, {a, a + h * up, b + h * up, b},
+        [&](std::size_t i, bool arc) {
+          if (arc) {
+            return i == 1 ? PieceInfo{SegmentKind::lift, before, 0}
+                          : PieceInfo{SegmentKind::lower, after, 0};
+          }
+          const SegmentKind k = i == 0   ? SegmentKind::lift
+                                : i == 1 ? SegmentKind::travel
+                                         : SegmentKind::lower;
+          return PieceInfo{k, k == SegmentKind::lift ? before : after, 0};
+        },
+        tangent_len);
+  }
+};
+
+// The tangent length of a pen-down corner turning by phi whose arc stays within tol of the
+// polyline: the arc's middle is farthest from it, r·(1 − cos(phi/2)) from either line.
+double corner_tangent_len(double phi, double tol) {
+  const double gap = 1 - std::cos(phi / 2);
+  if (!(gap > 0)) return std::numeric_limits<double>::infinity();
+  return tol / gap * std::tan(phi / 2);
 }
 
 }  // namespace
@@ -184,77 +245,171 @@ Result<TimedPath> TimedPath::build_planar(const Plan& plan, const config::Motion
 Result<TimedPath> TimedPath::build_impl(const Plan& plan, const config::MotionConfig& motion,
                                         const PathGeometry* g, double z, double lift_m) {
   if (plan.strokes.empty()) return fail("the plan has no strokes");
-  std::string error;
-  const double up = z + lift_m;
-  auto at = [](const std::array<double, 2>& xy, double height) {
-    return Vector3d(xy[0], xy[1], height);
-  };
+  auto at = [z](const std::array<double, 2>& xy) { return Vector3d(xy[0], xy[1], z); };
+  const Vector3d up = lift_m * Vector3d::UnitZ();
   TimedPath path;
   path.strokes_ = static_cast<int>(plan.strokes.size());
-  double t = 0;
-  auto append = [&](auto make, Limits lim) -> bool {
-    std::vector<Segment> block = make(lim);
-    for (int attempt = 0; attempt < 12; ++attempt) {
-      const double r = g ? joint_speed_ratio(block, *g) : 0.0;
-      if (r <= 0.95) break;
-      if (attempt == 11) {
-        error = "the joint speed limits cannot be met even at a fraction of the configured speeds";
-        return false;
-      }
-      const double k = 0.95 / r * 0.97;
-      lim.speed *= k;
-      lim.accel *= k * k;
-      block = make(lim);
-    }
-    for (Segment& s : block) {
-      s.t_start_s = t;
-      t += s.duration_s();
-      (s.pen_down() ? path.down_m_ : path.up_m_) += s.length_m;
-      path.segments_.push_back(s);
-    }
-    return true;
-  };
-  const Limits draw{motion.draw_speed_m_s, motion.draw_accel_m_s2};
-  const Limits travel{motion.travel_speed_m_s, motion.travel_accel_m_s2};
+
+  // 1. The geometry.
+  Pieces pieces;
+  const Hop hop{motion, lift_m};
+  const Vector3d first = at(plan.strokes.front().points_m.front());
+  pieces.push(line({SegmentKind::lower, 0, 0}, first + up, first), true);
   for (std::size_t i = 0; i < plan.strokes.size(); ++i) {
     const Stroke& st = plan.strokes[i];
     const int si = static_cast<int>(i);
-    // Pen-up moves before the stroke: from the previous stroke's end (or, for the first,
-    // from above its own start) lifted, over, and down.
-    std::vector<Move> moves;
-    const Vector3d start = at(st.points_m.front(), z);
-    if (i > 0) {
-      const Vector3d prev_end = at(plan.strokes[i - 1].points_m.back(), z);
-      moves.push_back(
-          {SegmentKind::lift, si - 1, prev_end, at(plan.strokes[i - 1].points_m.back(), up)});
-      moves.push_back({SegmentKind::travel, si, at(plan.strokes[i - 1].points_m.back(), up),
-                       at(st.points_m.front(), up)});
+    if (i > 0)
+      hop.add(pieces, at(plan.strokes[i - 1].points_m.back()), at(st.points_m.front()), si - 1, si);
+    std::vector<Vector3d> p;
+    std::vector<int> index;
+    for (std::size_t k = 0; k < st.points_m.size(); ++k) {
+      const Vector3d q = at(st.points_m[k]);
+      if (p.empty() || (q - p.back()).norm() > 1e-9) {
+        p.push_back(q);
+        index.push_back(static_cast<int>(k));
+      }
     }
-    moves.push_back({SegmentKind::lower, si, at(st.points_m.front(), up), start});
-    if (!append([&](Limits l) { return pen_up_block(moves, l); }, travel)) return fail(error);
-    std::vector<Vector3d> pts;
-    for (const auto& xy : st.points_m) pts.push_back(at(xy, z));
-    if (!append([&](Limits l) { return draw_block(pts, si, l, motion.junction_deviation_m); },
-                draw)) {
-      return fail(error);
+    if (p.size() < 2) continue;  // a dot: the pen lands and leaves
+    add_polyline(
+        pieces, p,
+        [&](std::size_t k, bool) {
+          return PieceInfo{SegmentKind::draw, si, index[k]};
+        },
+        [&](double phi) { return corner_tangent_len(phi, motion.corner_tolerance_m); });
+  }
+  const Vector3d last = at(plan.strokes.back().points_m.back());
+  pieces.push(line({SegmentKind::lift, path.strokes_ - 1, 0}, last, last + up), true);
+  std::vector<Segment>& segs = pieces.segs;
+  if (pieces.s <= 0) return fail("every stroke of the plan has zero length");
+
+  // 2. The grid, its speed bounds.
+  auto cruise = [&](const Segment& s) {
+    return s.pen_down() ? motion.draw_speed_m_s : motion.travel_speed_m_s;
+  };
+  auto accel = [&](const Segment& s) {
+    return s.pen_down() ? motion.draw_accel_m_s2 : motion.travel_accel_m_s2;
+  };
+  std::vector<Knot>& kn = path.knots_;
+  std::vector<char> stop;
+  for (std::size_t k = 0; k < segs.size(); ++k) {
+    const Segment& s = segs[k];
+    if (s.length_m <= 0) continue;
+    const int n = std::max(2, static_cast<int>(std::ceil(s.length_m / kKnotSpacingM)));
+    for (int j = 0; j < n; ++j) {
+      Knot q;
+      q.s_m = s.s_start_m + s.length_m * j / n;
+      q.segment = static_cast<int>(k);
+      kn.push_back(q);
+      stop.push_back(j == 0 && pieces.stop_before[k]);
     }
   }
-  const Vector3d last = at(plan.strokes.back().points_m.back(), z);
-  const std::vector<Move> final_lift = {
-      {SegmentKind::lift, path.strokes_ - 1, last, at(plan.strokes.back().points_m.back(), up)}};
-  if (!append([&](Limits l) { return pen_up_block(final_lift, l); }, travel)) return fail(error);
-  if (path.segments_.empty()) return fail("every stroke of the plan has zero length");
+  {
+    Knot end;
+    end.s_m = pieces.s;
+    end.segment = static_cast<int>(segs.size() - 1);
+    kn.push_back(end);
+    stop.push_back(1);
+  }
+  const std::size_t N = kn.size();
+  auto position = [&](std::size_t i) {
+    const Segment& s = segs[static_cast<std::size_t>(kn[i].segment)];
+    Vector3d p, t;
+    s.at(kn[i].s_m - s.s_start_m, p, t);
+    return p;
+  };
+  std::vector<double> cap(N - 1), a(N - 1);
+  for (std::size_t i = 0; i + 1 < N; ++i) {
+    const Segment& s = segs[static_cast<std::size_t>(kn[i].segment)];
+    cap[i] = cruise(s);
+    a[i] = accel(s);
+    if (s.arc) cap[i] = std::min(cap[i], std::sqrt(a[i] * s.radius_m));
+  }
+  if (g) {
+    // The joint speeds per metre of path, by IK at the knots: the bound where they bind.
+    DrivenJoints seed = DrivenJoints::Zero(), prev = DrivenJoints::Zero();
+    bool have_prev = false;
+    for (std::size_t i = 0; i < N; ++i) {
+      DrivenJoints q;
+      if (table_ik(*g, position(i), seed, q) != IkStatus::ok) {
+        have_prev = false;
+        continue;
+      }
+      seed = q;
+      if (have_prev && i > 0) {
+        const double ds = kn[i].s_m - kn[i - 1].s_m;
+        for (int j = 0; j < 3; ++j) {
+          const double dq = std::abs(q[j] - prev[j]);
+          if (dq > 0) {
+            cap[i - 1] =
+                std::min(cap[i - 1], kJointSpeedShare *
+                                         g->max_speed_rad_s[static_cast<std::size_t>(j)] * ds / dq);
+          }
+        }
+      }
+      prev = q;
+      have_prev = true;
+    }
+  }
+  // 3. Backward and forward passes, then the times.
+  std::vector<double> v(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    v[i] = stop[i] ? 0.0 : std::min(i > 0 ? cap[i - 1] : 0.0, i + 1 < N ? cap[i] : 0.0);
+  }
+  for (std::size_t i = N - 1; i-- > 0;) {
+    v[i] = std::min(v[i], std::sqrt(v[i + 1] * v[i + 1] + 2 * a[i] * (kn[i + 1].s_m - kn[i].s_m)));
+  }
+  for (std::size_t i = 0; i + 1 < N; ++i) {
+    v[i + 1] = std::min(v[i + 1], std::sqrt(v[i] * v[i] + 2 * a[i] * (kn[i + 1].s_m - kn[i].s_m)));
+  }
+  double t = 0;
+  for (std::size_t i = 0; i < N; ++i) {
+    kn[i].v_m_s = v[i];
+    kn[i].t_s = t;
+    if (i + 1 == N) break;
+    const double ds = kn[i + 1].s_m - kn[i].s_m;
+    const double vs = v[i] + v[i + 1];
+    if (!(vs > 0)) return fail("the path has a piece it cannot time (two stops in one interval)");
+    t += 2 * ds / vs;
+    kn[i].accel = (v[i + 1] * v[i + 1] - v[i] * v[i]) / (2 * ds);
+    if (!(t <= kMaxPathDurationS)) break;
+  }
   if (!(t <= kMaxPathDurationS)) {
-    return fail("the path would take " + std::to_string(t / 3600) +
-                " h, over the 24 h a drawing may take (speeds too low?)");
+    return fail(
+        "the path would take more than 24 h, the longest a drawing may take (speeds too "
+        "low, or joint speed limits that bind everywhere?)");
   }
+  // 4. Each piece's times and speeds (a piece's intervals are consecutive).
+  std::vector<char> seen(segs.size(), 0);
+  for (std::size_t i = 0; i + 1 < N; ++i) {
+    const auto k = static_cast<std::size_t>(kn[i].segment);
+    Segment& s = segs[k];
+    if (!seen[k]) {
+      seen[k] = 1;
+      s.t_start_s = kn[i].t_s;
+      s.v_entry = s.v_peak = kn[i].v_m_s;
+    }
+    s.t_span_s = kn[i + 1].t_s - s.t_start_s;
+    s.v_exit = kn[i + 1].v_m_s;
+    s.v_peak = std::max({s.v_peak, kn[i].v_m_s, kn[i + 1].v_m_s});
+  }
+  // The plan's lengths: its polylines, and the straight distances between strokes.
+  for (std::size_t i = 0; i < plan.strokes.size(); ++i) {
+    const auto& pts = plan.strokes[i].points_m;
+    for (std::size_t k = 1; k < pts.size(); ++k)
+      path.down_m_ += std::hypot(pts[k][0] - pts[k - 1][0], pts[k][1] - pts[k - 1][1]);
+    if (i > 0) {
+      const auto& prev_end = plan.strokes[i - 1].points_m.back();
+      path.up_m_ += std::hypot(pts.front()[0] - prev_end[0], pts.front()[1] - prev_end[1]);
+    }
+  }
+  path.segments_ = std::move(segs);
   path.duration_s_ = t;
   return path;
 }
 
 PathSample TimedPath::sample(double t) const noexcept {
   PathSample out;
-  if (segments_.empty()) {
+  if (knots_.size() < 2) {
     out.done = true;
     return out;
   }
@@ -268,24 +423,29 @@ PathSample TimedPath::sample(double t) const noexcept {
     return out;
   }
   if (t < 0) t = 0;
-  if (cursor_ >= segments_.size() || segments_[cursor_].t_start_s > t) {
-    // Jumped back: binary search for the last segment starting at or before t.
-    std::size_t lo = 0, hi = segments_.size();
+  const std::size_t last = knots_.size() - 2;  // the last interval
+  if (cursor_ > last || knots_[cursor_].t_s > t) {
+    // Jumped back: binary search for the last knot at or before t.
+    std::size_t lo = 0, hi = last + 1;
     while (hi - lo > 1) {
       const std::size_t mid = (lo + hi) / 2;
-      (segments_[mid].t_start_s <= t ? lo : hi) = mid;
+      (knots_[mid].t_s <= t ? lo : hi) = mid;
     }
     cursor_ = lo;
   }
-  while (cursor_ + 1 < segments_.size() && segments_[cursor_].t_end_s() <= t) ++cursor_;
-  const Segment& s = segments_[cursor_];
-  double d, v;
-  s.at(t - s.t_start_s, d, v);
-  out.p_m = s.from_m + s.dir * d;
-  out.v_m_s = s.dir * v;
-  out.pen_down = s.pen_down();
-  out.stroke = s.stroke;
-  out.segment = static_cast<int>(cursor_);
+  while (cursor_ < last && knots_[cursor_ + 1].t_s <= t) ++cursor_;
+  const Knot& k = knots_[cursor_];
+  const double tau = t - k.t_s;
+  const double s_m =
+      std::min(knots_[cursor_ + 1].s_m, k.s_m + k.v_m_s * tau + 0.5 * k.accel * tau * tau);
+  const double v = std::max(0.0, k.v_m_s + k.accel * tau);
+  const Segment& seg = segments_[static_cast<std::size_t>(k.segment)];
+  Vector3d tangent;
+  seg.at(s_m - seg.s_start_m, out.p_m, tangent);
+  out.v_m_s = tangent * v;
+  out.pen_down = seg.pen_down();
+  out.stroke = seg.stroke;
+  out.segment = k.segment;
   return out;
 }
 

@@ -62,7 +62,12 @@ struct MotionConfig {
   double draw_accel_m_s2 = 0.2;    ///< pen-down acceleration
   double travel_speed_m_s = 0.05;  ///< pen-up moves (lift, travel, lower)
   double travel_accel_m_s2 = 0.4;
-  double junction_deviation_m = 2e-4;     ///< corner speed rule (GRBL): larger = faster corners
+  /// Pen-down corners are blended by arcs that stay this close to the planned polyline.
+  double corner_tolerance_m = 5e-5;
+  /// A pen-up hop shorter than this (between the strokes' ends, on the paper) stays low: it
+  /// rises short_hop_height_m (at most the lift) instead of the full table.pen_up_lift_m.
+  double short_hop_m = 0.006;
+  double short_hop_height_m = 0.003;
   double approach_speed_fraction = 0.25;  ///< joint-space approach/return, of each max speed
 };
 

@@ -57,14 +57,15 @@ Result<motion::TimedPath> plan_path(const motion::Plan& plan, const config::Moti
 /// The time and lengths of that path, split by what the pen does.
 TimeEstimate estimate_time(const motion::TimedPath& path, bool joint_limits);
 
+/// The longest retrace retrace_break_even_m considers.
+inline constexpr double kMaxRetraceM = 0.1;
+
 /// What a pen lift costs, as pen-down length, under the same time model (plan_path): the
-/// retrace length L at which drawing a branch again (out and back, pen down) takes as long as
-/// lifting, hopping 1 mm and lowering instead. Measured on small plans at `at` (the region's
-/// centre): T_lift = T(two 20 mm strokes, 1 mm apart) − T(the two joined pen-down). The cost of
-/// retracing: T(a 20 mm stroke with an L-long spur drawn out and back) − T(without), at L = 5
-/// and 15 mm, a straight line through both; of the 2L a spur adds, L is drawn anyway, so a
-/// metre retraced costs half its slope, and its intercept (the reversal's stop, the corners)
-/// is a retrace's fixed cost. L = (T_lift − intercept) / (slope / 2).
+/// longest spur L (in 0.5 mm steps, up to kMaxRetraceM) for which drawing it out and back in
+/// one stroke takes no longer than drawing it out, lifting the pen at its end and landing at
+/// its foot again. Measured on a 20 mm stroke at `at` (the region's centre) with the spur at
+/// right angles from its middle. The hop is not linear in L (hops under motion.short_hop_m
+/// stay low), so this is a scan, not a fit; 0 when retracing never pays.
 Result<double> retrace_break_even_m(const config::MotionConfig& limits,
                                     const motion::PathGeometry* geometry, double lift_m,
                                     const cv::Point2d& at);

@@ -41,8 +41,9 @@ struct PrepareOptions {
   double join_radius_m = 0.0005;  ///< the pen's line width: ends and gaps this close are joined
   /// Postman routing: odd junctions are paired by paths up to this long, drawn twice instead
   /// of lifting. The default is what a lift costs under the default motion limits and a 10 mm
-  /// lift (vision::retrace_break_even_m, 12.97 mm); sketch-plan computes it for its limits.
-  double retrace_m = 0.013;
+  /// lift (vision::retrace_break_even_m, 14 mm with the blended hops of the timed path; it was
+  /// 12.97 mm with rest-to-rest lifts); sketch-plan computes it for its limits.
+  double retrace_m = 0.014;
   OrderMethod order = OrderMethod::two_opt;
   bool seams = true;
   long long two_opt_budget = 4'000'000;

@@ -1,15 +1,28 @@
-// The timed path: a stroke plan turned, once at start-up, into straight segments with
-// velocity profiles, in the table frame; sampled each cycle without allocation.
+// The timed path: a stroke plan turned, once at start-up, into one smooth curve of lines and
+// circular arcs in the table frame, time-parameterised on a grid of arc length; sampled each
+// cycle without allocation. docs/sketchd.md "Timed path" has the rules and their figures.
 //
-// Pen-down strokes run at motion.draw_speed_m_s and draw_accel_m_s2; at each vertex the
-// speed is capped by the junction-deviation rule v² = a·δ·s/(1 − s), s = sin(θ/2), θ the
-// interior angle (GRBL, saxi), and forward/backward passes make every segment's entry and
-// exit speeds reachable; strokes start and end at rest. Between strokes the pen lifts by
-// table.pen_up_lift_m, travels lifted, and lowers, each a rest-to-rest move at the travel
-// speed and acceleration. Each segment's profile is a trapezoid (or triangle).
-// Joint speed limits: a block (a stroke, or the pen-up moves between two) whose sampled joint
-// speeds exceed 95 % of a joint's max_speed_rad_s is slowed (speed ·k, acceleration ·k²)
-// until they do not.
+// Geometry.
+//  - Pen down: each stroke's polyline, every corner blended by a tangent arc that stays within
+//    motion.corner_tolerance_m of the polyline (its middle is the farthest), its tangent length at
+//    most half of either neighbouring segment. A reversal (turn > 179.9°) is a sharp corner: the
+//    pen stops there.
+//  - Pen up, a hop from one stroke's end A to the next one's start B (both on the paper): one
+//    curve with continuous velocity. It leaves A straight up (kTakeoffVerticalM, the fillet
+//    after it takes at most half), climbs to the lift height within kTakeoffZoneM of A (measured
+//    on the paper), runs level, and lands on B the same way. Outside those two zones it is at
+//    least table.pen_up_lift_m above the paper; the fillet over the zone's edge is raised so
+//    that it is. A hop shorter than motion.short_hop_m stays low: it rises
+//    min(short_hop_height_m, lift) and keeps at least half of that off the vertical legs.
+//  - The first stroke is lowered onto from straight above it; the last one is left straight up.
+//    The pen is at rest wherever it meets or leaves the paper.
+// Timing. Knots every kKnotSpacingM of arc length (at least two intervals per piece). Each
+// knot's speed bound is the lowest of: the cruise speed of its pieces (draw or travel), the
+// centripetal bound v² ≤ a·r on an arc, and the joint speed bound 0.95·max_speed_rad_s·Δs/|Δq|
+// of its intervals (q by IK at the knots); 0 at a sharp corner and at both ends. A backward
+// and a forward pass under the tangential acceleration limit give the time-optimal speeds on
+// that grid (with first-order constraints and a state-independent acceleration box this is
+// what TOPP-RA's reachability computes); each interval then has constant acceleration.
 #pragma once
 
 #include <Eigen/Core>
@@ -23,23 +36,39 @@
 
 namespace sketchbot::motion {
 
+/// Horizontal distance from the take-off and landing points within which a hop may be lower
+/// than the lift height.
+inline constexpr double kTakeoffZoneM = 0.002;
+/// Every hop leaves and meets the paper along this vertical segment (of which the fillet at its
+/// top takes at most half).
+inline constexpr double kTakeoffVerticalM = 0.001;
+/// The grid the time parametrisation runs on.
+inline constexpr double kKnotSpacingM = 0.0005;
+
 enum class SegmentKind : std::uint8_t { draw, lift, travel, lower };
 const char* to_string(SegmentKind k) noexcept;
 
+/// One piece of the path: a line or a circular arc, and when the pen runs along it.
 struct Segment {
   SegmentKind kind = SegmentKind::draw;
   int stroke = 0;  ///< draw: its stroke; lift: the stroke before; travel/lower: the one after
-  int point = 0;   ///< draw: index of the segment's first point in the stroke
+  int point = 0;   ///< draw: the stroke's point the piece starts at (an arc: its corner)
+  bool arc = false;
   Eigen::Vector3d from_m = Eigen::Vector3d::Zero(), to_m = Eigen::Vector3d::Zero();  ///< table
-  Eigen::Vector3d dir = Eigen::Vector3d::UnitX();
+  Eigen::Vector3d dir = Eigen::Vector3d::UnitX();  ///< a line's direction; an arc's at its start
+  /// An arc: p(d) = center + r·(cos(d/r)·e1 + sin(d/r)·e2), d from 0 to length.
+  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d e1 = Eigen::Vector3d::UnitX(), e2 = Eigen::Vector3d::UnitY();
+  double radius_m = 0;
   double length_m = 0;
-  double v_entry = 0, v_peak = 0, v_exit = 0, accel = 0;
-  double t_start_s = 0, t_acc_s = 0, t_cruise_s = 0, t_dec_s = 0;
-  [[nodiscard]] double duration_s() const noexcept { return t_acc_s + t_cruise_s + t_dec_s; }
-  [[nodiscard]] double t_end_s() const noexcept { return t_start_s + duration_s(); }
+  double s_start_m = 0;  ///< arc length of the whole path at its start
+  double v_entry = 0, v_peak = 0, v_exit = 0;
+  double t_start_s = 0, t_span_s = 0;
+  [[nodiscard]] double duration_s() const noexcept { return t_span_s; }
+  [[nodiscard]] double t_end_s() const noexcept { return t_start_s + t_span_s; }
   [[nodiscard]] bool pen_down() const noexcept { return kind == SegmentKind::draw; }
-  /// Distance along the segment (clamped to its length) and speed, tau seconds into it.
-  void at(double tau, double& d_m, double& v_m_s) const noexcept;
+  /// Position and unit tangent d metres into the piece (clamped to it).
+  void at(double d, Eigen::Vector3d& p, Eigen::Vector3d& tangent) const noexcept;
 };
 
 struct PathSample {
@@ -56,6 +85,13 @@ inline constexpr double kMaxPathDurationS = 24 * 3600.0;
 
 class TimedPath {
  public:
+  /// One grid point of the time parametrisation.
+  struct Knot {
+    double s_m = 0, v_m_s = 0, t_s = 0;
+    double accel = 0;  ///< on the interval to the next knot (constant there)
+    int segment = 0;   ///< the piece that interval lies on
+  };
+
   /// Builds the path. Fails with a message for an empty plan, or when slowing a block for the
   /// joint speed limits does not converge (IK failures are preflight's to report).
   static Result<TimedPath> build(const Plan& plan, const config::MotionConfig& motion,
@@ -68,10 +104,13 @@ class TimedPath {
 
   [[nodiscard]] double duration_s() const noexcept { return duration_s_; }
   [[nodiscard]] const std::vector<Segment>& segments() const noexcept { return segments_; }
+  [[nodiscard]] const std::vector<Knot>& knots() const noexcept { return knots_; }
   [[nodiscard]] int stroke_count() const noexcept { return strokes_; }
   /// The path's first point (lifted above the first stroke's start) and its last.
   [[nodiscard]] Eigen::Vector3d start_m() const { return segments_.front().from_m; }
   [[nodiscard]] Eigen::Vector3d end_m() const { return segments_.back().to_m; }
+  /// The plan's lengths: its strokes' polylines (the path rounds their corners), and the
+  /// straight distances on the paper from each stroke's end to the next one's start.
   [[nodiscard]] double pen_down_length_m() const noexcept { return down_m_; }
   [[nodiscard]] double pen_up_length_m() const noexcept { return up_m_; }
 
@@ -82,6 +121,7 @@ class TimedPath {
   static Result<TimedPath> build_impl(const Plan& plan, const config::MotionConfig& motion,
                                       const PathGeometry* g, double z, double lift_m);
   std::vector<Segment> segments_;
+  std::vector<Knot> knots_;
   double duration_s_ = 0;
   double down_m_ = 0, up_m_ = 0;
   int strokes_ = 0;
