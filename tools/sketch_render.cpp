@@ -201,6 +201,14 @@ std::string DrawingReport::to_text() const {
   tools::appendf(t, "    in the plane: RMS %.3f mm, max %.3f mm\n", e.rms_xy * 1e3, e.max_xy * 1e3);
   tools::appendf(t, "  deviation   from the planned strokes: RMS %.3f mm, max %.3f mm\n",
                  r.deviation_rms_m * 1e3, r.deviation_max_m * 1e3);
+  const vision::MotionFigures& m = r.motion;
+  tools::appendf(t,
+                 "  motion      pen down %.2f s (mean %.2f mm/s), %d hops %.2f s (%.3f s each); "
+                 "reference off the plan at most %.4f mm; lowest hop %.2f mm (hops >= 6 mm: "
+                 "%.2f mm) away from take-off and landing\n",
+                 m.pen_down_s, m.pen_down_s > 0 ? plan_down * 1e3 / m.pen_down_s : 0.0, m.hops,
+                 m.hops_s, m.hops > 0 ? m.hops_s / m.hops : 0.0, m.reference_off_plan_max_m * 1e3,
+                 m.lowest_up_m * 1e3, m.lowest_up_full_m * 1e3);
   if (!stats.empty()) {
     const std::size_t c = stats.find("\"compute\"");
     const std::size_t w = stats.find("\"wake_latency\"");
@@ -270,6 +278,23 @@ std::string DrawingReport::to_json() const {
   j.end_object();
   j.newline().key("deviation_mm").begin_object().field_fixed("rms", r.deviation_rms_m * 1e3, 5);
   j.field_fixed("max", r.deviation_max_m * 1e3, 5).end_object();
+  const vision::MotionFigures& m = r.motion;
+  auto mm_or_null = [&](std::string_view key, double v) {
+    j.key(key);
+    if (std::isfinite(v)) {
+      j.fixed(v * 1e3, 4);
+    } else {
+      j.null();
+    }
+  };
+  j.newline().key("motion").begin_object().field_fixed("pen_down_s", m.pen_down_s, 3);
+  j.field_fixed("mean_down_speed_mm_s", m.pen_down_s > 0 ? plan_down * 1e3 / m.pen_down_s : 0.0, 3);
+  j.field("hops", m.hops).field_fixed("hops_s", m.hops_s, 3);
+  j.field_fixed("hop_s", m.hops > 0 ? m.hops_s / m.hops : 0.0, 4);
+  j.field_fixed("reference_off_plan_max_mm", m.reference_off_plan_max_m * 1e3, 5);
+  mm_or_null("lowest_hop_mm", m.lowest_up_m);
+  mm_or_null("lowest_full_hop_mm", m.lowest_up_full_m);
+  j.end_object();
   j.newline().key("loop");
   if (stats.empty()) {
     j.null();

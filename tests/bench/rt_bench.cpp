@@ -116,6 +116,39 @@ void BM_ThreeIk(benchmark::State& st) {
 }
 BENCHMARK(BM_ThreeIk);
 
+// The timed path's build at start-up (geometry, the 0.5 mm grid with an IK per knot, the two
+// passes) for the bundled house and for chelsea.yaml, the largest bundled plan.
+void BM_TimedPathBuild(benchmark::State& st) {
+  Setup& s = setup();
+  const char* name = st.range(0) == 0 ? "house.yaml" : "chelsea.yaml";
+  config::Diagnostics pd(name);
+  auto plan = motion::load_plan(std::string(SKETCHBOT_SOURCE_DIR) + "/examples/plans/" + name, pd);
+  if (!plan) std::abort();
+  std::size_t knots = 0;
+  for (auto _ : st) {
+    auto path = motion::TimedPath::build(*plan, s.cfg.motion, s.g);
+    if (!path) std::abort();
+    knots = path->knots().size();
+    benchmark::DoNotOptimize(path->duration_s());
+  }
+  st.counters["knots"] = static_cast<double>(knots);
+  st.SetLabel(name);
+}
+BENCHMARK(BM_TimedPathBuild)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// One sample of the path in increasing time (the controller takes three a cycle).
+void BM_PathSample(benchmark::State& st) {
+  Setup& s = setup();
+  double t = 0, sum = 0;
+  for (auto _ : st) {
+    sum += s.path.sample(t).p_m.x();
+    t += 0.005;
+    if (t > s.path.duration_s()) t = 0;
+  }
+  benchmark::DoNotOptimize(sum);
+}
+BENCHMARK(BM_PathSample);
+
 }  // namespace
 
 BENCHMARK_MAIN();

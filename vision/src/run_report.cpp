@@ -116,6 +116,28 @@ std::optional<RunReport> parse_run_log(std::string_view text, const std::string&
   std::uint64_t prev_cycle = 0;
   bool have_prev = false;
   motion::LogRecord row;
+  // The pen-up reference since the last pen-down row (a hop, once the pen is down again).
+  MotionFigures& mf = r.motion;
+  mf.lowest_up_m = mf.lowest_up_full_m = std::numeric_limits<double>::infinity();
+  std::vector<std::array<double, 3>> hop;
+  int last_down_stroke = -1;
+  double last_down_t = 0, paper_z = 0;
+  auto end_hop = [&](int next_stroke, double t) {
+    if (last_down_stroke < 0 || next_stroke < 0) return;
+    const auto& a = plan.strokes[static_cast<std::size_t>(last_down_stroke)].points_m.back();
+    const auto& b = plan.strokes[static_cast<std::size_t>(next_stroke)].points_m.front();
+    const double D = std::hypot(b[0] - a[0], b[1] - a[1]);
+    for (const auto& p : hop) {
+      const double from_ends =
+          std::min(std::hypot(p[0] - a[0], p[1] - a[1]), std::hypot(p[0] - b[0], p[1] - b[1]));
+      if (from_ends <= MotionFigures::kZoneM) continue;
+      mf.lowest_up_m = std::min(mf.lowest_up_m, p[2] - paper_z);
+      if (D >= MotionFigures::kFullHopM)
+        mf.lowest_up_full_m = std::min(mf.lowest_up_full_m, p[2] - paper_z);
+    }
+    ++mf.hops;
+    mf.hops_s += t - last_down_t;
+  };
   while (next_line(line)) {
     if (line.empty()) continue;
     if (!motion::parse_log_row(layout, line, line_no, row, diag)) return std::nullopt;
@@ -189,6 +211,13 @@ std::optional<RunReport> parse_run_log(std::string_view text, const std::string&
                                                               " of the plan: not this plan's log");
           return std::nullopt;
         }
+        mf.reference_off_plan_max_m = std::max(
+            mf.reference_off_plan_max_m, polyline_distance({row.p_ref_m[0], row.p_ref_m[1]}, ps));
+        if (stroke != last_down_stroke || !hop.empty()) end_hop(stroke, row.t_s);
+        hop.clear();
+        last_down_stroke = stroke;
+        last_down_t = row.t_s;
+        paper_z = row.p_ref_m[2];
         const double d = polyline_distance(meas, ps);
         dev_sq += d * d;
         r.deviation_max_m = std::max(r.deviation_max_m, d);
@@ -211,7 +240,10 @@ std::optional<RunReport> parse_run_log(std::string_view text, const std::string&
         cur_down.clear();
         cur_stroke = -2;
       }
-      if (row.phase == motion::Phase::draw) cur_up.push_back(meas);
+      if (row.phase == motion::Phase::draw) {
+        cur_up.push_back(meas);
+        if (last_down_stroke >= 0) hop.push_back(row.p_ref_m);
+      }
     }
     prev_phase = row.phase;
     prev_t = row.t_s;
@@ -220,6 +252,8 @@ std::optional<RunReport> parse_run_log(std::string_view text, const std::string&
     ++r.rows;
   }
   if (!cur_down.empty()) r.executed.push_back(std::move(cur_down));
+  if (!std::isfinite(mf.lowest_up_m)) mf.lowest_up_m = std::nan("");
+  if (!std::isfinite(mf.lowest_up_full_m)) mf.lowest_up_full_m = std::nan("");
   if (r.rows == 0) {
     diag.error({line_no, 1}, "the log has no rows");
     return std::nullopt;
@@ -250,6 +284,7 @@ std::optional<RunReport> parse_run_log(std::string_view text, const std::string&
       r.error.variance[k] = std::max(0.0, r.error.mse[k] - r.error.mean[k] * r.error.mean[k]);
     }
     r.error.rms_xy = std::sqrt(sum_sq_xy / n);
+    mf.pen_down_s = n * r.period_s;
     r.deviation_rms_m = std::sqrt(dev_sq / n);
   }
   return r;

@@ -21,8 +21,26 @@ struct AxisErrors {
   double rms_xy = 0, max_xy = 0;  ///< of the in-plane error's length
 };
 
+/// How the reference moved (docs/sketchd.md "Timed path"): the figures of the motion rules.
+struct MotionFigures {
+  /// Pen-up stretches of the reference between two pen-down ones, and their time in total.
+  int hops = 0;
+  double hops_s = 0;
+  double pen_down_s = 0;  ///< draw-phase rows with the pen down, one cycle each
+  /// The reference's largest distance from its planned stroke while the pen is down (in the
+  /// table plane): the corner blending's tolerance, as executed.
+  double reference_off_plan_max_m = 0;
+  /// The reference's lowest height above the paper during a hop, farther than kZoneM (on the
+  /// paper) from the hop's take-off and landing points: over every hop, and over those whose
+  /// ends are at least kFullHopM apart (shorter ones stay low by design). NaN when none.
+  double lowest_up_m = 0, lowest_up_full_m = 0;
+  static constexpr double kZoneM = 0.002;
+  static constexpr double kFullHopM = 0.006;
+};
+
 struct RunReport {
   std::string log_file;
+  MotionFigures motion;
   std::size_t rows = 0;
   double period_s = 0;           ///< the log's cycle (median row spacing)
   double controller_time_s = 0;  ///< first to last row, plus one cycle
