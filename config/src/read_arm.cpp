@@ -88,6 +88,7 @@ void read_joints(Reader& r, const Node& list, Mark list_mark, RobotConfig& cfg,
     read_limits(r, m, j);
     // A lower bound too: speeds near 0 make paths (and the samples that check them) endless.
     m.number("max_speed_rad_s", j.max_speed_rad_s, 0.01, 1000.0, Need::required);
+    m.number_above("max_accel_rad_s2", j.max_accel_rad_s2, 0.0, 1e5);
     if (auto pid = m.required_map("pid")) read_pid(*pid, j.pid);
     if (const Node* v = m.optional("hold_rad")) {
       if (auto h = r.number(*v, m.path("hold_rad"))) {

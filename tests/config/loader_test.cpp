@@ -701,3 +701,26 @@ TEST(Cia402Settings, AnUnknownModeAndAnMitKeyAreNamed) {
   text = replaced(cia402_text(), "    node_id: 1\n", "    node_id: 1\n    can_id: 1\n");
   expect_error(text, mark_of(text, "can_id"), "can_id");
 }
+
+TEST(ConfigErrors, MotionRulesAndJointAccelerationsAreReadAndBounded) {
+  const std::string text =
+      replaced(replaced(base_text(), "\nloop:",
+                        "\nmotion: {corner_tolerance_m: 0.00002, short_hop_m: 0.004, "
+                        "short_hop_height_m: 0.002}\nloop:"),
+               "max_speed_rad_s: 8.27", "max_speed_rad_s: 8.27\n    max_accel_rad_s2: 40");
+  Diagnostics d("t.yaml");
+  auto cfg = parse_robot_config(text, d);
+  CHECK_TEXT(cfg.has_value(), d.format_all().c_str());
+  DOUBLES_EQUAL(2e-5, cfg->motion.corner_tolerance_m, 0);
+  DOUBLES_EQUAL(0.004, cfg->motion.short_hop_m, 0);
+  DOUBLES_EQUAL(0.002, cfg->motion.short_hop_height_m, 0);
+  DOUBLES_EQUAL(40, cfg->joints[0].max_accel_rad_s2, 0);
+  DOUBLES_EQUAL(0, cfg->joints[1].max_accel_rad_s2, 0);  // not given: not limited
+  const std::string loose =
+      replaced(base_text(), "\nloop:", "\nmotion: {corner_tolerance_m: 0.002}\nloop:");
+  expect_error(loose, mark_of(loose, "0.002}"),
+               "motion.corner_tolerance_m: 0.002 is out of range [1e-06, 0.001]");
+  const std::string zero = replaced(base_text(), "max_speed_rad_s: 8.27",
+                                    "max_speed_rad_s: 8.27\n    max_accel_rad_s2: 0");
+  expect_error(zero, mark_of(zero, "0\n    pid"), "joints[0].max_accel_rad_s2: 0 is out of range");
+}

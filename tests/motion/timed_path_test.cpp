@@ -340,3 +340,60 @@ TEST(Preflight, APathTooFastForTheJointsIsRefused) {
   STRCMP_CONTAINS("its speed limit", pf.error().c_str());
   STRCMP_CONTAINS("test-plan.yaml:", pf.error().c_str());
 }
+
+TEST_GROUP(TimedPathJointAcceleration) {
+  hal::backends::Setup setup = test::loopback_setup();
+  config::RobotConfig& cfg = setup.robot;
+  PathGeometry g = *path_geometry(cfg);
+};
+
+TEST(TimedPathJointAcceleration, HoldsAtEverySampleAndSlowsOnlyWhereItBinds) {
+  const Plan plan = test::squares(3);
+  PathGeometry limited = g;
+  limited.max_accel_rad_s2 = {1.0, 1.0, 1.0};
+  auto path = TimedPath::build(plan, cfg.motion, limited);
+  if (!path) FAIL(path.error().c_str());
+  const double T = 0.002;
+  kinematics::DrivenJoints q0, q1, q2, seed = kinematics::DrivenJoints::Zero();
+  double worst = 0, worst_t = 0;
+  CHECK(table_ik(limited, path->sample(0).p_m, seed, q0) == kinematics::IkStatus::ok);
+  CHECK(table_ik(limited, path->sample(T).p_m, q0, q1) == kinematics::IkStatus::ok);
+  for (double t = 2 * T; t <= path->duration_s(); t += T) {
+    CHECK(table_ik(limited, path->sample(t).p_m, q1, q2) == kinematics::IkStatus::ok);
+    for (int j = 0; j < 3; ++j) {
+      const double acc = std::abs(q2[j] - 2 * q1[j] + q0[j]) / (T * T);
+      if (acc > worst) worst = acc, worst_t = t;
+    }
+    q0 = q1;
+    q1 = q2;
+  }
+  // Slowed where the limit binds (the corners), not everywhere: the sides still reach the
+  // cruise, and the path is slower than without the limit.
+  int at_cruise = 0;
+  for (double t = 0; t <= path->duration_s(); t += 0.01) {
+    const PathSample s = path->sample(t);
+    if (s.pen_down && s.v_m_s.norm() >= cfg.motion.draw_speed_m_s - 1e-9) ++at_cruise;
+  }
+  CHECK_TEXT(at_cruise > 200, std::to_string(at_cruise).c_str());
+  CHECK(path->duration_s() > TimedPath::build(plan, cfg.motion, g)->duration_s() + 0.5);
+  const auto pf = preflight(plan, *path, limited, 0.01);
+  CHECK_TEXT(pf.ok(), pf.error().c_str());
+  CHECK(pf->peak_accel_ratio > 0.8 && pf->peak_accel_ratio <= 1.0);
+  const PathSample at = path->sample(worst_t);
+  const Segment& seg = path->segments()[static_cast<std::size_t>(at.segment)];
+  CHECK_TEXT(worst <= 1.0, (std::to_string(worst) + " at t " + std::to_string(worst_t) + " seg " +
+                            std::to_string(at.segment) + " " + to_string(seg.kind) +
+                            (seg.arc ? " arc" : " line") + " v " + std::to_string(at.v_m_s.norm()))
+                               .c_str());
+}
+
+TEST(TimedPathJointAcceleration, APathTimedWithoutTheLimitIsRefusedByThePreflight) {
+  const Plan plan = test::squares(1);
+  auto path = TimedPath::build(plan, cfg.motion, g);  // no acceleration limit
+  PathGeometry limited = g;
+  limited.max_accel_rad_s2 = {0.2, 0.2, 0.2};
+  const auto pf = preflight(plan, *path, limited, 0.01);
+  CHECK(!pf.ok());
+  STRCMP_CONTAINS("would accelerate at", pf.error().c_str());
+  STRCMP_CONTAINS("test-plan.yaml:", pf.error().c_str());
+}

@@ -187,12 +187,15 @@ int run_sketchd(const SketchdOptions& options) {
     std::fprintf(stderr, "sketchd: preflight failed: %s\n", pf.error().c_str());
     return 1;
   }
+  char accel[64] = "";
+  if (pf->peak_accel_ratio > 0)
+    std::snprintf(accel, sizeof accel, ", acceleration %.0f %%", pf->peak_accel_ratio * 100);
   std::printf(
       "%s: %zu strokes, %zu points; path %.2f s, pen down %.1f mm, pen up %.1f mm; preflight ok "
-      "(%zu samples, peak joint speed %.0f %% of its limit)\n",
+      "(%zu samples, peak joint speed %.0f %% of its limit%s)\n",
       plan->source_file.c_str(), plan->strokes.size(), plan->point_count(), path->duration_s(),
       path->pen_down_length_m() * 1e3, path->pen_up_length_m() * 1e3, pf->samples,
-      pf->peak_speed_ratio * 100);
+      pf->peak_speed_ratio * 100, accel);
   if (options.check_only) return 0;
   // Output folders are created; the files themselves appear only when complete.
   for (const std::string* out : {&options.log_path, &options.stats_path}) {

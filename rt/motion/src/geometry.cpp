@@ -45,10 +45,12 @@ Result<PathGeometry> path_geometry(const config::RobotConfig& cfg) {
   if (!arm) return Error{arm.error()};
   const kinematics::CalibrationResult cal = calibration(cfg.calibration);
   if (cal.status != kinematics::CalibrationStatus::ok) return fail("calibration: " + cal.message);
-  PathGeometry g{*arm, cal.map, cfg.table.drawing_height_m, cfg.table.pen_up_lift_m, {}};
+  PathGeometry g{*arm, cal.map, cfg.table.drawing_height_m, cfg.table.pen_up_lift_m, {}, {}};
   const kinematics::JointLayout layout = cfg.layout();
   for (std::size_t i = 0; i < 3; ++i) {
-    g.max_speed_rad_s[i] = cfg.joints[static_cast<std::size_t>(layout.driven[i])].max_speed_rad_s;
+    const config::JointConfig& j = cfg.joints[static_cast<std::size_t>(layout.driven[i])];
+    g.max_speed_rad_s[i] = j.max_speed_rad_s;
+    g.max_accel_rad_s2[i] = j.max_accel_rad_s2;
   }
   return g;
 }

@@ -80,8 +80,8 @@ Result<PreflightReport> preflight(const Plan& plan, const TimedPath& path, const
     }
   }
   // Every cycle's sample, and the joint speed between consecutive ones.
-  DrivenJoints prev = DrivenJoints::Zero();
-  bool have_prev = false;
+  DrivenJoints prev = DrivenJoints::Zero(), prev2 = DrivenJoints::Zero();
+  bool have_prev = false, have_prev2 = false;
   const auto n = static_cast<long>(std::ceil(path.duration_s() / period_s));
   for (long k = 0; k <= n; ++k) {
     const double t = std::min(path.duration_s(), static_cast<double>(k) * period_s);
@@ -106,6 +106,23 @@ Result<PreflightReport> preflight(const Plan& plan, const TimedPath& path, const
         }
       }
     }
+    if (have_prev2) {
+      for (int j = 0; j < 3; ++j) {
+        const double limit = g.max_accel_rad_s2[static_cast<std::size_t>(j)];
+        if (!(limit > 0)) continue;
+        const double ratio =
+            std::abs(q[j] - 2 * prev[j] + prev2[j]) / (period_s * period_s) / limit;
+        r.peak_accel_ratio = std::max(r.peak_accel_ratio, ratio);
+        if (ratio > 1.0) {
+          char buf[120];
+          std::snprintf(buf, sizeof buf, ": joint %d would accelerate at %.2f× its limit", j,
+                        ratio);
+          return fail(where_sample(plan, seg, t, s.p_m) + buf);
+        }
+      }
+    }
+    prev2 = prev;
+    have_prev2 = have_prev;
     prev = q;
     have_prev = true;
   }

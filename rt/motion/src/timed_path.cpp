@@ -44,6 +44,7 @@ namespace {
 constexpr double kCollinearRad = 1e-6;        // a smaller turn needs no arc
 constexpr double kReversalRad = M_PI - 1e-3;  // a larger turn is a sharp corner: stop there
 constexpr double kJointSpeedShare = 0.95;     // of max_speed_rad_s, for the sampling between knots
+constexpr double kArcStepRad = M_PI / 24;     // the most an arc turns between two knots
 
 // The pieces of the path as they are appended, and where the pen must be at rest.
 struct Pieces {
@@ -294,7 +295,11 @@ Result<TimedPath> TimedPath::build_impl(const Plan& plan, const config::MotionCo
   for (std::size_t k = 0; k < segs.size(); ++k) {
     const Segment& s = segs[k];
     if (s.length_m <= 0) continue;
-    const int n = std::max(2, static_cast<int>(std::ceil(s.length_m / kKnotSpacingM)));
+    // An arc's intervals turn by at most kArcStepRad, so that what the knots see of the joints
+    // (their directions change along it) holds between them too.
+    const double turn = s.arc ? s.length_m / s.radius_m : 0.0;
+    const int n = std::max({2, static_cast<int>(std::ceil(s.length_m / kKnotSpacingM)),
+                            static_cast<int>(std::ceil(turn / kArcStepRad))});
     for (int j = 0; j < n; ++j) {
       Knot q;
       q.s_m = s.s_start_m + s.length_m * j / n;
@@ -324,43 +329,142 @@ Result<TimedPath> TimedPath::build_impl(const Plan& plan, const config::MotionCo
     a[i] = accel(s);
     if (s.arc) cap[i] = std::min(cap[i], std::sqrt(a[i] * s.radius_m));
   }
+  // The joints at the knots (IK, seeded along the path); a knot the IK cannot solve has no
+  // joint bounds (preflight reports it).
+  std::vector<DrivenJoints> qs(g ? N : 0, DrivenJoints::Zero());
+  std::vector<char> q_ok(g ? N : 0, 0);
   if (g) {
-    // The joint speeds per metre of path, by IK at the knots: the bound where they bind.
-    DrivenJoints seed = DrivenJoints::Zero(), prev = DrivenJoints::Zero();
-    bool have_prev = false;
+    DrivenJoints seed = DrivenJoints::Zero();
     for (std::size_t i = 0; i < N; ++i) {
-      DrivenJoints q;
-      if (table_ik(*g, position(i), seed, q) != IkStatus::ok) {
-        have_prev = false;
-        continue;
+      if (table_ik(*g, position(i), seed, qs[i]) == IkStatus::ok) {
+        q_ok[i] = 1;
+        seed = qs[i];
       }
-      seed = q;
-      if (have_prev && i > 0) {
-        const double ds = kn[i].s_m - kn[i - 1].s_m;
-        for (int j = 0; j < 3; ++j) {
-          const double dq = std::abs(q[j] - prev[j]);
-          if (dq > 0) {
-            cap[i - 1] =
-                std::min(cap[i - 1], kJointSpeedShare *
-                                         g->max_speed_rad_s[static_cast<std::size_t>(j)] * ds / dq);
-          }
+    }
+    // The joint speeds per metre of path: the bound where they bind.
+    for (std::size_t i = 0; i + 1 < N; ++i) {
+      if (!q_ok[i] || !q_ok[i + 1]) continue;
+      const double ds = kn[i + 1].s_m - kn[i].s_m;
+      for (int jt = 0; jt < 3; ++jt) {
+        const double dq = std::abs(qs[i + 1][jt] - qs[i][jt]);
+        if (dq > 0) {
+          cap[i] = std::min(cap[i], kJointSpeedShare *
+                                        g->max_speed_rad_s[static_cast<std::size_t>(jt)] * ds / dq);
         }
       }
-      prev = q;
-      have_prev = true;
     }
   }
-  // 3. Backward and forward passes, then the times.
-  std::vector<double> v(N);
+  // Joint accelerations along the path: q̈ = q'·s̈ + q''·ṡ². Each interval's constant s̈ = u
+  // must keep |q̈| within the limit at both of its ends, x = ṡ² there; q' and q'' there come
+  // from IK at two more points inside the interval (one-sided second-order differences, so a
+  // corner's change of curvature at a piece junction is not averaged away).
+  struct Bound {
+    double cs, d, ce, e, alpha;  // |cs·u + d·x_start| ≤ alpha and |ce·u + e·x_end| ≤ alpha
+  };
+  const bool joint_accel = g && std::any_of(g->max_accel_rad_s2.begin(), g->max_accel_rad_s2.end(),
+                                            [](double v) { return v > 0; });
+  std::vector<std::array<Bound, 3>> jb(joint_accel ? N - 1 : 0);
+  std::vector<char> jb_ok(joint_accel ? N - 1 : 0, 0);
+  if (joint_accel) {
+    for (std::size_t i = 0; i + 1 < N; ++i) {
+      if (!q_ok[i] || !q_ok[i + 1]) continue;
+      const Segment& seg = segs[static_cast<std::size_t>(kn[i].segment)];
+      const double s0 = kn[i].s_m - seg.s_start_m, s1 = kn[i + 1].s_m - seg.s_start_m;
+      const double h = std::min(5e-5, (s1 - s0) / 4);
+      DrivenJoints qa, qb, qc, qd;
+      Vector3d p, tangent;
+      bool ok = true;
+      auto solve = [&](double d, const DrivenJoints& near, DrivenJoints& q) {
+        seg.at(d, p, tangent);
+        ok = ok && table_ik(*g, p, near, q) == IkStatus::ok;
+      };
+      solve(s0 + h, qs[i], qa);
+      solve(s0 + 2 * h, qa, qb);
+      solve(s1 - 2 * h, qs[i + 1], qc);
+      solve(s1 - h, qs[i + 1], qd);
+      if (!ok) continue;
+      jb_ok[i] = 1;
+      for (int jt = 0; jt < 3; ++jt) {
+        const double alpha = g->max_accel_rad_s2[static_cast<std::size_t>(jt)];
+        if (!(alpha > 0)) {
+          jb[i][static_cast<std::size_t>(jt)] = Bound{0, 0, 0, 0, 1e300};
+          continue;
+        }
+        const double q0 = qs[i][jt], q1 = qa[jt], q2 = qb[jt];
+        const double r0 = qs[i + 1][jt], r1 = qd[jt], r2 = qc[jt];
+        jb[i][static_cast<std::size_t>(jt)] =
+            Bound{(-3 * q0 + 4 * q1 - q2) / (2 * h), (q0 - 2 * q1 + q2) / (h * h),
+                  (3 * r0 - 4 * r1 + r2) / (2 * h), (r0 - 2 * r1 + r2) / (h * h),
+                  kJointSpeedShare * alpha};
+      }
+    }
+  }
+  // 3. Backward and forward passes on x = v², then the times. Every bound of an interval is
+  // linear in the one unknown x of a step; the step takes the largest x they allow.
+  std::vector<double> x(N);
   for (std::size_t i = 0; i < N; ++i) {
-    v[i] = stop[i] ? 0.0 : std::min(i > 0 ? cap[i - 1] : 0.0, i + 1 < N ? cap[i] : 0.0);
+    const double vl = stop[i] ? 0.0 : std::min(i > 0 ? cap[i - 1] : 0.0, i + 1 < N ? cap[i] : 0.0);
+    x[i] = vl * vl;
   }
+  struct Range {
+    double lo = 0, hi;
+    void add(double A, double B, double alpha) {  // |A·y + B| ≤ alpha
+      if (A > 0) {
+        hi = std::min(hi, (alpha - B) / A);
+        lo = std::max(lo, (-alpha - B) / A);
+      } else if (A < 0) {
+        hi = std::min(hi, (-alpha - B) / A);
+        lo = std::max(lo, (alpha - B) / A);
+      } else if (std::abs(B) > alpha) {
+        hi = -1;  // cannot hold whatever y is
+      }
+    }
+    [[nodiscard]] double pick() const { return hi >= lo ? hi : std::max(0.0, std::min(hi, lo)); }
+  };
+  // Backward: the largest x[i] from which some x[i + 1] in [0, its bound] is reachable under
+  // the interval's bounds. Without joint accelerations that is x[i + 1] = its bound; with them
+  // the end's bound depends on x[i + 1] too, so a few values of it are tried (x = u = 0 always
+  // holds, so the reachable x[i] form an interval from 0: the forward pass stays inside it).
+  int infeasible = 0;
   for (std::size_t i = N - 1; i-- > 0;) {
-    v[i] = std::min(v[i], std::sqrt(v[i + 1] * v[i + 1] + 2 * a[i] * (kn[i + 1].s_m - kn[i].s_m)));
+    const double h = 2 * (kn[i + 1].s_m - kn[i].s_m);
+    const bool with_joints = joint_accel && jb_ok[i];
+    if (!with_joints) {
+      x[i] = std::min(x[i], x[i + 1] + a[i] * h);
+      continue;
+    }
+    // x[i + 1] cannot exceed what x[i]'s own bound accelerates to.
+    const double z_max = std::min(x[i + 1], x[i] + a[i] * h);
+    double best = -1;
+    for (int k = 0; k <= 16; ++k) {
+      const double X = z_max * (1 - k / 16.0);
+      Range r{0, x[i]};
+      r.add(-1 / h, X / h, a[i]);  // the tangential acceleration u = (X − y)/h
+      for (const Bound& b : jb[i]) {
+        r.add(b.d - b.cs / h, b.cs * X / h, b.alpha);
+        r.add(-b.ce / h, b.ce * X / h + b.e * X, b.alpha);
+      }
+      if (r.hi >= r.lo) best = std::max(best, r.hi);
+    }
+    infeasible += best < 0;  // cannot be: x = u = 0 holds every bound
+    x[i] = std::max(0.0, best);
   }
-  for (std::size_t i = 0; i + 1 < N; ++i) {
-    v[i + 1] = std::min(v[i + 1], std::sqrt(v[i] * v[i] + 2 * a[i] * (kn[i + 1].s_m - kn[i].s_m)));
+  for (std::size_t i = 0; i + 1 < N; ++i) {  // z = x[i + 1] with Y = x[i] known
+    const double h = 2 * (kn[i + 1].s_m - kn[i].s_m), Y = x[i];
+    Range r{0, x[i + 1]};
+    r.add(1 / h, -Y / h, a[i]);
+    if (joint_accel && jb_ok[i]) {
+      for (const Bound& b : jb[i]) {
+        r.add(b.cs / h, -b.cs * Y / h + b.d * Y, b.alpha);
+        r.add(b.ce / h + b.e, -b.ce * Y / h, b.alpha);
+      }
+    }
+    infeasible += r.hi < r.lo;
+    x[i + 1] = r.pick();
   }
+  (void)infeasible;  // ties at a vertex of the bounds (rounding); the preflight checks the result
+  std::vector<double> v(N);
+  for (std::size_t i = 0; i < N; ++i) v[i] = std::sqrt(std::max(0.0, x[i]));
   double t = 0;
   for (std::size_t i = 0; i < N; ++i) {
     kn[i].v_m_s = v[i];

@@ -42,6 +42,8 @@ struct JointConfig {
   double min_rad = 0;
   double max_rad = 0;
   double max_speed_rad_s = 0;
+  /// The timed path keeps the joint's acceleration under this; 0 (the default): not limited.
+  double max_accel_rad_s2 = 0;
   PidGains pid;
   /// Joints the model does not drive are held at this angle.
   std::optional<double> hold_rad;

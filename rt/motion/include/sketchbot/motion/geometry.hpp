@@ -30,7 +30,8 @@ struct PathGeometry {
   kinematics::AffineMap table_to_robot;
   double drawing_height_m = 0;
   double lift_m = 0;
-  std::array<double, 3> max_speed_rad_s{};  ///< driven joints
+  std::array<double, 3> max_speed_rad_s{};   ///< driven joints
+  std::array<double, 3> max_accel_rad_s2{};  ///< driven joints; 0: not limited
 };
 /// From a config: the model, the calibration (fitted if given as point pairs), the heights.
 Result<PathGeometry> path_geometry(const config::RobotConfig& cfg);

@@ -13,6 +13,9 @@ namespace sketchbot::motion {
 struct PreflightReport {
   std::size_t samples = 0;      ///< path samples checked (one per cycle, plus every vertex)
   double peak_speed_ratio = 0;  ///< highest joint speed over its limit, between cycles
+  /// Highest joint acceleration (second difference over three cycles) over its limit, for the
+  /// joints that have one (max_accel_rad_s2); 0 when none has.
+  double peak_accel_ratio = 0;
 };
 
 /// The report, or the first failure: stroke, point, where, why (plan file:line:column).
