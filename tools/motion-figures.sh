@@ -28,16 +28,16 @@ num() {
   [[ -n "$after" ]] && text="${text#*\"$after\"}"
   sed -n "s/.*\"$key\": *\(null\|-\?[0-9.]*\).*/\1/p" <<<"$text" | head -1
 }
-echo "| plan | controller s | hops | s per hop | pen down s | mean pen-down mm/s | tracking RMS mm | reference off plan mm | lowest hop (>= 6 mm) mm |"
-echo "|---|---|---|---|---|---|---|---|---|"
+echo "| plan | controller s | hops | s per hop | pen down s | mean pen-down mm/s | tracking RMS mm | reference off plan mm | lowest hop (>= 6 mm) mm | lowest hop (all) mm |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
 for p in "${plans[@]}"; do
   "$sketchd" --config "$config" --plan "$p" --clock virtual --log "$work/log.csv" \
     --stats "$work/stats.json" >"$work/sketchd.txt" 2>&1 || { cat "$work/sketchd.txt" >&2; exit 1; }
   "$bin/sketch-render" --plan "$p" --log "$work/log.csv" --stats "$work/stats.json" \
     -o "$work" >/dev/null
   r="$(tr -d '\n' <"$work/report.json")"
-  printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$(basename "$(dirname "$p")")/$(basename "$p")" \
+  printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$(basename "$(dirname "$p")")/$(basename "$p")" \
     "$(num "$r" controller)" "$(num "$r" hops)" "$(num "$r" hop_s)" "$(num "$r" pen_down_s)" \
     "$(num "$r" mean_down_speed_mm_s)" "$(num "$r" tracking_rms_mm)" \
-    "$(num "$r" reference_off_plan_max_mm)" "$(num "$r" lowest_full_hop_mm)"
+    "$(num "$r" reference_off_plan_max_mm)" "$(num "$r" lowest_full_hop_mm)" "$(num "$r" lowest_hop_mm)"
 done
