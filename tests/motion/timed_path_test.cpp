@@ -337,17 +337,11 @@ TEST(Preflight, APathTooFastForTheJointsIsRefused) {
   slower.max_speed_rad_s = {0.01, 0.01, 0.01};  // the path was timed for the real limits
   const auto pf = preflight(plan, *path, slower, cfg.loop.period_s);
   CHECK(!pf.ok());
-  STRCMP_CONTAINS("its speed limit", pf.error().c_str());
+  STRCMP_CONTAINS("would move at", pf.error().c_str());
   STRCMP_CONTAINS("test-plan.yaml:", pf.error().c_str());
 }
 
-TEST_GROUP(TimedPathJointAcceleration) {
-  hal::backends::Setup setup = test::loopback_setup();
-  config::RobotConfig& cfg = setup.robot;
-  PathGeometry g = *path_geometry(cfg);
-};
-
-TEST(TimedPathJointAcceleration, HoldsAtEverySampleAndSlowsOnlyWhereItBinds) {
+TEST(TimedPath, JointAccelerationLimitsHoldAtEverySampleAndSlowOnlyWhereTheyBind) {
   const Plan plan = test::squares(3);
   PathGeometry limited = g;
   limited.max_accel_rad_s2 = {1.0, 1.0, 1.0};
@@ -387,7 +381,7 @@ TEST(TimedPathJointAcceleration, HoldsAtEverySampleAndSlowsOnlyWhereItBinds) {
                                .c_str());
 }
 
-TEST(TimedPathJointAcceleration, APathTimedWithoutTheLimitIsRefusedByThePreflight) {
+TEST(Preflight, APathTimedWithoutAJointAccelerationLimitIsRefused) {
   const Plan plan = test::squares(1);
   auto path = TimedPath::build(plan, cfg.motion, g);  // no acceleration limit
   PathGeometry limited = g;

@@ -82,6 +82,7 @@ Result<PreflightReport> preflight(const Plan& plan, const TimedPath& path, const
   // Every cycle's sample, and the joint speed between consecutive ones.
   DrivenJoints prev = DrivenJoints::Zero(), prev2 = DrivenJoints::Zero();
   bool have_prev = false, have_prev2 = false;
+  std::string failure;
   const auto n = static_cast<long>(std::ceil(path.duration_s() / period_s));
   for (long k = 0; k <= n; ++k) {
     const double t = std::min(path.duration_s(), static_cast<double>(k) * period_s);
@@ -93,32 +94,23 @@ Result<PreflightReport> preflight(const Plan& plan, const TimedPath& path, const
     if (st != IkStatus::ok) {
       return fail(where_sample(plan, seg, t, s.p_m) + ": " + std::string(kinematics::message(st)));
     }
-    if (have_prev) {
-      for (int j = 0; j < 3; ++j) {
-        const double ratio =
-            std::abs(q[j] - prev[j]) / period_s / g.max_speed_rad_s[static_cast<std::size_t>(j)];
-        r.peak_speed_ratio = std::max(r.peak_speed_ratio, ratio);
-        if (ratio > 1.0) {
-          char buf[120];
-          std::snprintf(buf, sizeof buf, ": joint %d would move at %.2f× its speed limit", j,
-                        ratio);
-          return fail(where_sample(plan, seg, t, s.p_m) + buf);
-        }
-      }
-    }
-    if (have_prev2) {
-      for (int j = 0; j < 3; ++j) {
-        const double limit = g.max_accel_rad_s2[static_cast<std::size_t>(j)];
-        if (!(limit > 0)) continue;
-        const double ratio =
-            std::abs(q[j] - 2 * prev[j] + prev2[j]) / (period_s * period_s) / limit;
-        r.peak_accel_ratio = std::max(r.peak_accel_ratio, ratio);
-        if (ratio > 1.0) {
-          char buf[120];
-          std::snprintf(buf, sizeof buf, ": joint %d would accelerate at %.2f× its limit", j,
-                        ratio);
-          return fail(where_sample(plan, seg, t, s.p_m) + buf);
-        }
+    // A joint's rate over its limit: the peak kept, over 1 the first failure.
+    auto over = [&](double ratio, double& peak, int j, const char* what) -> bool {
+      peak = std::max(peak, ratio);
+      if (ratio <= 1.0) return false;
+      char buf[120];
+      std::snprintf(buf, sizeof buf, ": joint %d would %s at %.2f× its limit", j, what, ratio);
+      failure = where_sample(plan, seg, t, s.p_m) + buf;
+      return true;
+    };
+    for (int j = 0; j < 3 && have_prev; ++j) {
+      const auto jk = static_cast<std::size_t>(j);
+      const double speed = std::abs(q[j] - prev[j]) / period_s;
+      if (over(speed / g.max_speed_rad_s[jk], r.peak_speed_ratio, j, "move")) return fail(failure);
+      if (!have_prev2 || !(g.max_accel_rad_s2[jk] > 0)) continue;
+      const double accel = std::abs(q[j] - 2 * prev[j] + prev2[j]) / (period_s * period_s);
+      if (over(accel / g.max_accel_rad_s2[jk], r.peak_accel_ratio, j, "accelerate")) {
+        return fail(failure);
       }
     }
     prev2 = prev;
