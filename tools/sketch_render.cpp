@@ -202,13 +202,22 @@ std::string DrawingReport::to_text() const {
   tools::appendf(t, "  deviation   from the planned strokes: RMS %.3f mm, max %.3f mm\n",
                  r.deviation_rms_m * 1e3, r.deviation_max_m * 1e3);
   const vision::MotionFigures& m = r.motion;
+  auto mm = [](double v) {
+    char b[32];
+    if (std::isfinite(v)) {
+      std::snprintf(b, sizeof b, "%.2f mm", v * 1e3);
+    } else {
+      std::snprintf(b, sizeof b, "none");
+    }
+    return std::string(b);
+  };
   tools::appendf(t,
                  "  motion      pen down %.2f s (mean %.2f mm/s), %d hops %.2f s (%.3f s each); "
-                 "reference off the plan at most %.4f mm; lowest hop %.2f mm (hops >= 6 mm: "
-                 "%.2f mm) away from take-off and landing\n",
+                 "reference off the plan at most %.4f mm; lowest hop %s (hops >= 6 mm: %s) "
+                 "away from take-off and landing\n",
                  m.pen_down_s, m.pen_down_s > 0 ? plan_down * 1e3 / m.pen_down_s : 0.0, m.hops,
                  m.hops_s, m.hops > 0 ? m.hops_s / m.hops : 0.0, m.reference_off_plan_max_m * 1e3,
-                 m.lowest_up_m * 1e3, m.lowest_up_full_m * 1e3);
+                 mm(m.lowest_up_m).c_str(), mm(m.lowest_up_full_m).c_str());
   if (!stats.empty()) {
     const std::size_t c = stats.find("\"compute\"");
     const std::size_t w = stats.find("\"wake_latency\"");
