@@ -104,6 +104,15 @@ TEST(SketchDraw, APictureIsPreparedDrawnAndReportedWithinBounds) {
   DOUBLES_EQUAL(num(plan_stats, "pen_down_mm"), pd, 0.01);
   // The loop timing came along.
   CHECK_TRUE(num(rep, "cycles") > 100);
+  // The motion rules, as executed (docs/sketchd.md "Timed path"): the reference keeps to the
+  // corner tolerance (0.05 mm, plus the log's 1 µm rounding), the one hop between the outlines
+  // (far apart) keeps the 10 mm lift outside its take-off and landing zones.
+  const std::size_t m = rep.find("\"motion\"");
+  CHECK_TRUE(m != std::string::npos);
+  DOUBLES_EQUAL(1, num(rep, "hops", m), 0);
+  CHECK_TRUE(num(rep, "reference_off_plan_max_mm", m) <= 0.0515);
+  CHECK_TRUE(num(rep, "lowest_full_hop_mm", m) >= 10.0 - 1e-3);
+  CHECK_TRUE(num(rep, "lowest_full_hop_mm", m) <= 13.0);
 }
 
 TEST(SketchDraw, TheBundledHouseDrawsOnTheCia402Arm) {
