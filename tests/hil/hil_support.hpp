@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -103,6 +104,17 @@ inline Setup load(const char* rel) {
   auto cfg = hal::backends::load_setup(test::source(rel), d);
   if (!cfg) FAIL(d.format_all().c_str());
   return std::move(*cfg);
+}
+
+// The backend of `cfg`, configured and activated (the test fails with the reason if not).
+inline std::unique_ptr<hal::Backend> started(const Setup& cfg, hal::Clock& clock) {
+  auto made = hal::backends::make_backend(cfg, clock);
+  if (!made) FAIL(made.error().c_str());
+  auto be = std::move(*made);
+  Result<> r = be->configure();
+  if (r.ok()) r = be->activate();
+  if (!r.ok()) FAIL(r.error().c_str());
+  return be;
 }
 
 inline std::string sim_program() {

@@ -63,17 +63,6 @@ Status drive(Backend& be, double target, int cycles, int period_ms, JointState& 
   return worst;
 }
 
-// The backend of `cfg`, configured and activated (the test fails with the reason if not).
-std::unique_ptr<Backend> started(const Setup& cfg, Clock& clock) {
-  auto made = make_backend(cfg, clock);
-  if (!made) FAIL(made.error().c_str());
-  auto be = std::move(*made);
-  Result<> r = be->configure();
-  if (r.ok()) r = be->activate();
-  if (!r.ok()) FAIL(r.error().c_str());
-  return be;
-}
-
 }  // namespace
 
 TEST_GROUP(HilTransport){};

@@ -129,10 +129,6 @@ TEST(TimedPath, PenUpHopsKeepTheLiftHeightOutsideTheTakeOffAndLandingZones) {
     const PathSample s = path->sample(t);
     if (s.pen_down || s.done) continue;
     CHECK(s.p_m.z() >= z0 - 1e-12);  // never below the paper
-    const int next = s.segment + 1 < static_cast<int>(path->segments().size())
-                         ? path->segments()[static_cast<std::size_t>(s.segment)].stroke
-                         : -1;
-    (void)next;
     // The hop's ends: the strokes around this sample.
     const Segment& seg = path->segments()[static_cast<std::size_t>(s.segment)];
     const int before = seg.kind == SegmentKind::lift ? seg.stroke : seg.stroke - 1;
@@ -156,7 +152,7 @@ TEST(TimedPath, PenUpHopsKeepTheLiftHeightOutsideTheTakeOffAndLandingZones) {
   }
   CHECK(full_checked > 100);
   CHECK(short_checked > 10);
-  CHECK(lowest_full < z0 + lift + 0.005);  // and does not fly needlessly high either
+  CHECK(lowest_full < lift + 0.005);  // and does not fly needlessly high either
 }
 
 TEST(TimedPath, PenDownStaysWithinTheCornerToleranceOfThePolyline) {

@@ -10,6 +10,7 @@
 
 #include "codecs.hpp"
 #include "sketchbot/motion/log_format.hpp"
+#include "sketchbot/motion/timed_path.hpp"
 #include "sketchbot/vision/plan_output.hpp"
 #include "svg_util.hpp"
 
@@ -117,6 +118,8 @@ std::optional<RunReport> parse_run_log(std::string_view text, const std::string&
   bool have_prev = false;
   motion::LogRecord row;
   // The pen-up reference since the last pen-down row (a hop, once the pen is down again).
+  // Hops this long are full ones under the default motion limits; shorter ones stay low.
+  const double full_hop_m = config::MotionConfig{}.short_hop_m;
   MotionFigures& mf = r.motion;
   mf.lowest_up_m = mf.lowest_up_full_m = std::numeric_limits<double>::infinity();
   std::vector<std::array<double, 3>> hop;
@@ -130,10 +133,9 @@ std::optional<RunReport> parse_run_log(std::string_view text, const std::string&
     for (const auto& p : hop) {
       const double from_ends =
           std::min(std::hypot(p[0] - a[0], p[1] - a[1]), std::hypot(p[0] - b[0], p[1] - b[1]));
-      if (from_ends <= MotionFigures::kZoneM) continue;
+      if (from_ends <= motion::kTakeoffZoneM) continue;
       mf.lowest_up_m = std::min(mf.lowest_up_m, p[2] - paper_z);
-      if (D >= MotionFigures::kFullHopM)
-        mf.lowest_up_full_m = std::min(mf.lowest_up_full_m, p[2] - paper_z);
+      if (D >= full_hop_m) mf.lowest_up_full_m = std::min(mf.lowest_up_full_m, p[2] - paper_z);
     }
     ++mf.hops;
     mf.hops_s += t - last_down_t;
@@ -205,14 +207,14 @@ std::optional<RunReport> parse_run_log(std::string_view text, const std::string&
         stroke_seen[static_cast<std::size_t>(stroke)] = 1;
         const motion::Stroke& ps = plan.strokes[static_cast<std::size_t>(stroke)];
         // The reference runs along the planned stroke; if not, the log is another plan's.
-        if (polyline_distance({row.p_ref_m[0], row.p_ref_m[1]}, ps) > 1e-3) {
+        const double ref_off = polyline_distance({row.p_ref_m[0], row.p_ref_m[1]}, ps);
+        if (ref_off > 1e-3) {
           diag.error({line_no, column_of(layout.ref[0])}, "the reference is not on stroke " +
                                                               std::to_string(stroke) +
                                                               " of the plan: not this plan's log");
           return std::nullopt;
         }
-        mf.reference_off_plan_max_m = std::max(
-            mf.reference_off_plan_max_m, polyline_distance({row.p_ref_m[0], row.p_ref_m[1]}, ps));
+        mf.reference_off_plan_max_m = std::max(mf.reference_off_plan_max_m, ref_off);
         if (stroke != last_down_stroke || !hop.empty()) end_hop(stroke, row.t_s);
         hop.clear();
         last_down_stroke = stroke;

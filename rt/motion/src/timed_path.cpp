@@ -43,7 +43,7 @@ namespace {
 
 constexpr double kCollinearRad = 1e-6;        // a smaller turn needs no arc
 constexpr double kReversalRad = M_PI - 1e-3;  // a larger turn is a sharp corner: stop there
-constexpr double kJointSpeedShare = 0.95;     // of max_speed_rad_s, for the sampling between knots
+constexpr double kJointLimitShare = 0.95;     // of a joint's limits, for what lies between knots
 constexpr double kArcStepRad = M_PI / 24;     // the most an arc turns between two knots
 
 // The pieces of the path as they are appended, and where the pen must be at rest.
@@ -65,11 +65,16 @@ struct PieceInfo {
   int point;
 };
 
-Segment line(const PieceInfo& info, const Vector3d& a, const Vector3d& b) {
+Segment piece(const PieceInfo& info) {
   Segment s;
   s.kind = info.kind;
   s.stroke = info.stroke;
   s.point = info.point;
+  return s;
+}
+
+Segment line(const PieceInfo& info, const Vector3d& a, const Vector3d& b) {
+  Segment s = piece(info);
   s.from_m = a;
   s.to_m = b;
   s.length_m = (b - a).norm();
@@ -80,10 +85,7 @@ Segment line(const PieceInfo& info, const Vector3d& a, const Vector3d& b) {
 // The tangent arc from t1 (heading u1) turning by phi toward heading u2, tangent length l.
 Segment fillet(const PieceInfo& info, const Vector3d& t1, const Vector3d& u1, const Vector3d& u2,
                double phi, double l) {
-  Segment s;
-  s.kind = info.kind;
-  s.stroke = info.stroke;
-  s.point = info.point;
+  Segment s = piece(info);
   s.arc = true;
   s.radius_m = l / std::tan(phi / 2);
   const Vector3d n = (u2 - u1.dot(u2) * u1).normalized();  // toward the centre
@@ -149,6 +151,18 @@ void add_polyline(Pieces& out, const std::vector<Vector3d>& p, Info info, Tangen
   }
 }
 
+// The pieces of a hop whose level run is segment `level`: before it the lift (named by the
+// stroke before), after it the lowering (by the stroke after); an arc at vertex v joins
+// segments v − 1 and v.
+auto hop_piece(std::size_t level, int before, int after) {
+  return [=](std::size_t i, bool arc) {
+    const SegmentKind k = (arc ? i <= level : i < level) ? SegmentKind::lift
+                          : !arc && i == level           ? SegmentKind::travel
+                                                         : SegmentKind::lower;
+    return PieceInfo{k, k == SegmentKind::lift ? before : after, 0};
+  };
+}
+
 struct Hop {
   const config::MotionConfig& m;
   double lift_m;
@@ -184,16 +198,7 @@ struct Hop {
       }
       const std::vector<Vector3d> p = {
           a, a + hv * up, a + zone * u + H * up, b - zone * u + H * up, b + hv * up, b};
-      const SegmentKind seg_kind[] = {SegmentKind::lift, SegmentKind::lift, SegmentKind::travel,
-                                      SegmentKind::lower, SegmentKind::lower};
-      add_polyline(
-          out, p,
-          [&](std::size_t i, bool arc) {
-            const SegmentKind k =
-                arc ? (i <= 2 ? SegmentKind::lift : SegmentKind::lower) : seg_kind[i];
-            return PieceInfo{k, k == SegmentKind::lift ? before : after, 0};
-          },
-          tangent_len);
+      add_polyline(out, p, hop_piece(2, before, after), tangent_len);
       return;
     }
     const double h = std::min(lift_m, m.short_hop_height_m);
@@ -207,19 +212,7 @@ struct Hop {
           tangent_len);
       return;
     }
-    add_polyline(
-        out, {a, a + h * up, b + h * up, b},
-        [&](std::size_t i, bool arc) {
-          if (arc) {
-            return i == 1 ? PieceInfo{SegmentKind::lift, before, 0}
-                          : PieceInfo{SegmentKind::lower, after, 0};
-          }
-          const SegmentKind k = i == 0   ? SegmentKind::lift
-                                : i == 1 ? SegmentKind::travel
-                                         : SegmentKind::lower;
-          return PieceInfo{k, k == SegmentKind::lift ? before : after, 0};
-        },
-        tangent_len);
+    add_polyline(out, {a, a + h * up, b + h * up, b}, hop_piece(1, before, after), tangent_len);
   }
 };
 
@@ -348,7 +341,7 @@ Result<TimedPath> TimedPath::build_impl(const Plan& plan, const config::MotionCo
       for (int jt = 0; jt < 3; ++jt) {
         const double dq = std::abs(qs[i + 1][jt] - qs[i][jt]);
         if (dq > 0) {
-          cap[i] = std::min(cap[i], kJointSpeedShare *
+          cap[i] = std::min(cap[i], kJointLimitShare *
                                         g->max_speed_rad_s[static_cast<std::size_t>(jt)] * ds / dq);
         }
       }
@@ -395,7 +388,7 @@ Result<TimedPath> TimedPath::build_impl(const Plan& plan, const config::MotionCo
         jb[i][static_cast<std::size_t>(jt)] =
             Bound{(-3 * q0 + 4 * q1 - q2) / (2 * h), (q0 - 2 * q1 + q2) / (h * h),
                   (3 * r0 - 4 * r1 + r2) / (2 * h), (r0 - 2 * r1 + r2) / (h * h),
-                  kJointSpeedShare * alpha};
+                  kJointLimitShare * alpha};
       }
     }
   }
@@ -425,7 +418,6 @@ Result<TimedPath> TimedPath::build_impl(const Plan& plan, const config::MotionCo
   // the interval's bounds. Without joint accelerations that is x[i + 1] = its bound; with them
   // the end's bound depends on x[i + 1] too, so a few values of it are tried (x = u = 0 always
   // holds, so the reachable x[i] form an interval from 0: the forward pass stays inside it).
-  int infeasible = 0;
   for (std::size_t i = N - 1; i-- > 0;) {
     const double h = 2 * (kn[i + 1].s_m - kn[i].s_m);
     const bool with_joints = joint_accel && jb_ok[i];
@@ -446,8 +438,7 @@ Result<TimedPath> TimedPath::build_impl(const Plan& plan, const config::MotionCo
       }
       if (r.hi >= r.lo) best = std::max(best, r.hi);
     }
-    infeasible += best < 0;  // cannot be: x = u = 0 holds every bound
-    x[i] = std::max(0.0, best);
+    x[i] = std::max(0.0, best);  // best ≥ 0: X = y = 0 holds every bound
   }
   for (std::size_t i = 0; i + 1 < N; ++i) {  // z = x[i + 1] with Y = x[i] known
     const double h = 2 * (kn[i + 1].s_m - kn[i].s_m), Y = x[i];
@@ -459,10 +450,8 @@ Result<TimedPath> TimedPath::build_impl(const Plan& plan, const config::MotionCo
         r.add(b.ce / h + b.e, -b.ce * Y / h, b.alpha);
       }
     }
-    infeasible += r.hi < r.lo;
-    x[i + 1] = r.pick();
+    x[i + 1] = r.pick();  // hi < lo only by rounding at a vertex of the bounds
   }
-  (void)infeasible;  // ties at a vertex of the bounds (rounding); the preflight checks the result
   std::vector<double> v(N);
   for (std::size_t i = 0; i < N; ++i) v[i] = std::sqrt(std::max(0.0, x[i]));
   double t = 0;

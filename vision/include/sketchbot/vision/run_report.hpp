@@ -30,12 +30,11 @@ struct MotionFigures {
   /// The reference's largest distance from its planned stroke while the pen is down (in the
   /// table plane): the corner blending's tolerance, as executed.
   double reference_off_plan_max_m = 0;
-  /// The reference's lowest height above the paper during a hop, farther than kZoneM (on the
-  /// paper) from the hop's take-off and landing points: over every hop, and over those whose
-  /// ends are at least kFullHopM apart (shorter ones stay low by design). NaN when none.
+  /// The reference's lowest height above the paper during a hop, farther than
+  /// motion::kTakeoffZoneM (on the paper) from the hop's take-off and landing points: over every
+  /// hop, and over those whose ends are at least the default motion.short_hop_m apart (shorter
+  /// ones stay low by design). NaN when none.
   double lowest_up_m = 0, lowest_up_full_m = 0;
-  static constexpr double kZoneM = 0.002;
-  static constexpr double kFullHopM = 0.006;
 };
 
 struct RunReport {

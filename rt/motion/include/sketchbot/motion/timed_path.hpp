@@ -92,8 +92,8 @@ class TimedPath {
     int segment = 0;   ///< the piece that interval lies on
   };
 
-  /// Builds the path. Fails with a message for an empty plan, or when slowing a block for the
-  /// joint speed limits does not converge (IK failures are preflight's to report).
+  /// Builds the path. Fails with a message for an empty plan, a plan of zero length, or a path
+  /// longer than kMaxPathDurationS (IK failures are preflight's to report).
   static Result<TimedPath> build(const Plan& plan, const config::MotionConfig& motion,
                                  const PathGeometry& geometry);
 
