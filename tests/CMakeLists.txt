@@ -93,6 +93,7 @@ find_path(SKETCHBOT_MSGPACK_C_INCLUDE msgpack.hpp)
 sketchbot_test(
   NAME hal_nao
   SOURCES hal/nao/lola_codec_test.cpp hal/nao/lola_backend_test.cpp hal/nao/dcm_test.cpp
+          hal/nao/plant_test.cpp
           support/alloc_counter.cpp
   DEPS sketchbot::hal_nao_sim Threads::Threads TIMEOUT 300)
 # System tests: the programs run as processes, end to end, on the simulated arms (CTest label

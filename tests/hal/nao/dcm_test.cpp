@@ -144,6 +144,7 @@ TEST(DcmFake, TheSensorLagsTheActuator) {
   sim::DcmFakeOptions o;
   o.plant.delay_ticks = 2;
   o.plant.time_constant_s = 0.02;
+  o.plant.arm.enabled = false;  // the simple servo: this is about the delay, not the body
   Fixture f(o);
   auto h = f.fake.create_alias("h", {"RElbowRoll/Hardness/Actuator/Value"});
   std::int32_t t = f.fake.time_ms(0);

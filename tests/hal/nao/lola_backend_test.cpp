@@ -58,16 +58,24 @@ int idx(const char* name) {
 }
 
 // Runs n ticks, commanding `q` for every joint at its stiffness; returns the worst status.
-Status run_ticks(LolaBackend& b, int n, double q_elbow, JointState& s) {
+Status run_ticks(LolaBackend& b, int n, double q_elbow, JointState& s,
+                 std::array<double, 5>* first = nullptr) {
   MonotonicClock clock;
   Status worst_status = Status::ok;
+  // The other joints are held where the first read finds them: a target that followed the
+  // measurement would let gravity walk the arm down (the simulated body has weight).
+  std::array<double, 5> hold{};
   for (int i = 0; i < n; ++i) {
     const Status r = b.read(s);
     worst_status = worst(worst_status, r);
     if (r == Status::fault) break;
+    if (i == 0) {
+      std::copy_n(s.position_rad.begin(), 5, hold.begin());
+      if (first) *first = hold;
+    }
     JointCommand c{};
     for (std::size_t j = 0; j < 5; ++j) {
-      c.position_rad[j] = s.position_rad[j];
+      c.position_rad[j] = hold[j];
       c.stiffness[j] = 0.8;
     }
     c.position_rad[3] = q_elbow;
@@ -143,9 +151,14 @@ TEST(LolaBackend, LifecycleRampsStiffnessUpAndDownAndTracks) {
       "life", [&](sim::LolaServerOptions& so) { so.plant.initial_rad[head] = 0.3; },
       [&](LolaOptions& o) { o.arm.other_stiffness[head] = 0.4; });  // hold the head
   // The real clock: on a loaded machine a packet may come late (degraded), never a fault.
-  CHECK(run_ticks(r.b, 60, 0.9, r.s) != Status::fault);
+  std::array<double, 5> first{};
+  CHECK(run_ticks(r.b, 60, 0.9, r.s, &first) != Status::fault);
   DOUBLES_EQUAL(0.9, r.s.position_rad[3], 0.01);  // RElbowRoll got there (12-bit encoder)
-  DOUBLES_EQUAL(1.0, r.s.position_rad[0], 0.01);  // RShoulderPitch held where it stood
+  // RShoulderPitch held where it stood after the ramp (the limp arm sank a little before it:
+  // the simulated body has weight), within the servo's sag.
+  DOUBLES_EQUAL(first[0], r.s.position_rad[0], 0.03);
+  CHECK(first[0] > 0.99);
+  CHECK(first[0] < 1.2);
   CHECK(r.b.deactivate().ok());
   r.srv.finish();
   const sim::LolaServerStats& st = r.srv.server.stats();

@@ -212,10 +212,9 @@ void DcmFake::cycle() noexcept {
   for (std::size_t j = 0; j < kJointCount; ++j) {
     float* m = &memory_[j * kMemoryKinds.size()];
     m[kPosSens] = plant_.measured(j);
-    m[kTempStatus] = static_cast<float>(plant_.status[j]);
-    m[kTempValue] = 30.0f + 15.0f * static_cast<float>(plant_.status[j]);
-    m[kCurrent] = static_cast<float>(0.05 * plant_.applied_stiffness(j) +
-                                     0.02 * std::abs(plant_.velocity(j)));
+    m[kTempStatus] = static_cast<float>(plant_.temperature_status(j));
+    m[kTempValue] = static_cast<float>(plant_.temperature_c(j));
+    m[kCurrent] = static_cast<float>(plant_.current_a(j));
   }
   cycles_.fetch_add(1, std::memory_order_relaxed);
   if (post_) post_();

@@ -184,10 +184,9 @@ void LolaServer::send_packet(std::int64_t /*packet*/, std::int64_t /*now_ns*/) {
   for (std::size_t i = 0; i < kJointCount; ++i) {
     sensors_.position[i] = plant_.measured(i);
     sensors_.stiffness[i] = plant_.applied_stiffness(i);
-    sensors_.status[i] = plant_.status[i];
-    sensors_.temperature[i] = 30.0f + 15.0f * static_cast<float>(plant_.status[i]);
-    sensors_.current[i] =
-        static_cast<float>(0.05 * sensors_.stiffness[i] + 0.02 * std::abs(plant_.velocity(i)));
+    sensors_.status[i] = plant_.temperature_status(i);
+    sensors_.temperature[i] = static_cast<float>(plant_.temperature_c(i));
+    sensors_.current[i] = static_cast<float>(plant_.current_a(i));
   }
   const std::size_t n = pack_sensors(sensors_, tx_.data(), tx_.size());
   if (n != kLolaSensorPacketSize) return;  // cannot happen with our strings; never send a bad one

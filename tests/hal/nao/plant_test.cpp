@@ -1,0 +1,163 @@
+// The simulated NAO body (hal/nao/sim/plant.hpp): gravity against a hand computation, an arm
+// that falls when limp and sags at low stiffness, the table that stops the pen, and motors that
+// heat up holding the arm out and cool when it rests.
+#include <CppUTest/TestHarness.h>
+
+#include <cmath>
+
+#include "sketchbot/hal/nao/sim/plant.hpp"
+
+using namespace sketchbot::hal::nao;
+using namespace sketchbot::hal::nao::sim;
+
+namespace {
+
+constexpr double kTick = 0.012;
+
+std::size_t at(const char* name) { return static_cast<std::size_t>(joint_index(name)); }
+
+struct Arm {
+  explicit Arm(PlantOptions o = PlantOptions::nao()) : options(o), plant(options) {}
+  // Commands every joint at `q` (NAO order) with stiffness s on the arm, for `seconds`.
+  void hold(double s, double seconds) {
+    std::array<float, kJointCount> stiff{};
+    for (std::size_t k : Plant::arm_index()) stiff[k] = static_cast<float>(s);
+    const int n = static_cast<int>(std::lround(seconds / kTick));
+    for (int i = 0; i < n; ++i) {
+      plant.command(target, stiff);
+      plant.step(kTick);
+    }
+  }
+  PlantOptions options;
+  Plant plant;
+  std::array<float, kJointCount> target{};
+};
+
+// The arm held straight forward (every arm joint at 0), from the starting pose's options.
+PlantOptions straight_forward() {
+  PlantOptions o = PlantOptions::nao();
+  for (std::size_t k : Plant::arm_index()) o.initial_rad[k] = 0.0;
+  o.initial_rad[at("RElbowRoll")] = 0.0349066;  // its lower limit: as straight as it goes
+  return o;
+}
+
+}  // namespace
+
+TEST_GROUP(Plant){};
+
+TEST(Plant, GravityOnTheShoulderMatchesAHandSum) {
+  // Straight forward, horizontal: the shoulder pitch carries g·Σ m·x of everything outboard
+  // (+ about y lowers the arm). x of each centre of mass from the URDF, by hand.
+  PlantOptions o = straight_forward();
+  o.initial_rad[at("RElbowRoll")] = 0.0;
+  o.min_rad[at("RElbowRoll")] = 0.0;
+  const Plant p(o);
+  const double pen = o.arm.pen_mass_kg;
+  const double sum = 0.09304 * -0.00165 + 0.15777 * 0.02455 + 0.06483 * (0.105 - 0.02744) +
+                     0.07761 * (0.105 + 0.02556) + 0.18533 * (0.105 + 0.05595 + 0.03434) +
+                     pen * (0.105 + 0.05595 + 0.05775);
+  DOUBLES_EQUAL(9.81 * sum, p.gravity_torque_nm(at("RShoulderPitch")), 1e-9);
+  // The elbow roll's axis is vertical there: gravity does not turn it.
+  DOUBLES_EQUAL(0.0, p.gravity_torque_nm(at("RElbowRoll")), 1e-9);
+  // Hanging straight down (pitch π/2), only the centres' small z offsets (now along x) pull.
+  o.initial_rad[at("RShoulderPitch")] = std::numbers::pi / 2;
+  const double z_sum =
+      0.09304 * 0.00014 + 0.15777 * 0.0033 - 0.06483 * 0.00014 + 0.07761 * 0.00076 + 0.18533 * 0.00308;
+  DOUBLES_EQUAL(9.81 * z_sum, Plant(o).gravity_torque_nm(at("RShoulderPitch")), 1e-9);
+}
+
+TEST(Plant, AStiffArmHoldsAndALimpArmFalls) {
+  Arm a(straight_forward());
+  for (std::size_t k : Plant::arm_index()) a.target[k] = static_cast<float>(a.options.initial_rad[k]);
+  a.hold(1.0, 1.0);
+  const std::size_t pitch = at("RShoulderPitch");
+  // Held at full stiffness: the servo's gain leaves a small sag (the gravity torque over kp).
+  const double sag = a.plant.position()[pitch];
+  CHECK(sag > 0.005);
+  CHECK(sag < 0.06);
+  const double z0 = a.plant.tool_point_m()[2];
+  a.hold(0.0, 1.0);  // limp: stiffness 0 is no torque at all
+  CHECK(a.plant.position()[pitch] > 1.2);  // it swung down, towards hanging
+  CHECK(a.plant.tool_point_m()[2] < z0 - 0.12);
+}
+
+TEST(Plant, LowStiffnessSagsUnderTheArmsWeight) {
+  // At 0.2 the shoulder has 0.27 N·m, less than the ~0.55 N·m its straight arm weighs: it
+  // sinks until the weight's lever is short enough (about where cos(pitch) = 0.27/0.55).
+  Arm a(straight_forward());
+  for (std::size_t k : Plant::arm_index()) a.target[k] = static_cast<float>(a.options.initial_rad[k]);
+  const std::size_t pitch = at("RShoulderPitch");
+  const double g0 = a.plant.gravity_torque_nm(pitch);
+  a.hold(0.2, 2.0);
+  const double q = a.plant.position()[pitch];
+  const double limit = 0.2 * a.options.arm.stall_nm[0];
+  CHECK(q > 0.5);
+  CHECK(q < 1.5);
+  // Settled where the torque limit holds the weight (within the gear's friction).
+  CHECK(std::abs(a.plant.gravity_torque_nm(pitch) - limit) < 0.06);
+  CHECK(g0 > limit);
+  // At 0.8 the same arm stays within a few degrees.
+  Arm b(straight_forward());
+  b.target = a.target;
+  b.hold(0.8, 2.0);
+  CHECK(b.plant.position()[pitch] < 0.06);
+}
+
+TEST(Plant, TheTableStopsAFallingPen) {
+  PlantOptions o = PlantOptions::nao();
+  o.initial_rad[at("RShoulderPitch")] = 0.5;
+  o.initial_rad[at("RShoulderRoll")] = -0.3;
+  o.initial_rad[at("RElbowRoll")] = 0.8;
+  const Plant start(o);
+  const auto tip = start.tool_point_m();
+  o.table.present = true;
+  o.table.z_m = tip[2] - 0.02;  // 2 cm under the pen
+  o.table.edge_x_m = tip[0] - 0.05;
+  Arm a(o);
+  for (std::size_t k : Plant::arm_index()) a.target[k] = static_cast<float>(o.initial_rad[k]);
+  a.hold(0.0, 2.0);
+  // It fell onto the paper and rests there: no deeper than the contact's give.
+  const double z = a.plant.tool_point_m()[2];
+  CHECK(z < o.table.z_m + 0.001);
+  CHECK(z > o.table.z_m - 0.002);
+  CHECK(a.plant.contact_force_n() > 0.5);
+  CHECK(a.plant.max_strike_speed_m_s() > 0.1);  // a free fall of 2 cm and more
+}
+
+TEST(Plant, HoldingTheArmOutHeatsTheShoulderAndRestingCoolsIt) {
+  Arm a(straight_forward());
+  for (std::size_t k : Plant::arm_index()) a.target[k] = static_cast<float>(a.options.initial_rad[k]);
+  const std::size_t pitch = at("RShoulderPitch");
+  // Straight forward is the heaviest pose (~0.55 N·m): hot within minutes, very hot later.
+  double last = a.plant.temperature_c(pitch);
+  bool rising = true;
+  int first_hot = -1, first_very_hot = -1;
+  for (int minute = 1; minute <= 10; ++minute) {
+    a.hold(0.8, 60.0);
+    const double t = a.plant.temperature_c(pitch);
+    rising = rising && t > last;
+    last = t;
+    const int s = a.plant.temperature_status(pitch);
+    if (s >= 1 && first_hot < 0) first_hot = minute;
+    if (s >= 2 && first_very_hot < 0) first_very_hot = minute;
+  }
+  CHECK(rising);
+  CHECK(a.plant.current_a(pitch) > 0.3);
+  CHECK(first_hot >= 2);  // from the current alone, no fault injected
+  CHECK(first_very_hot > first_hot);
+  CHECK(a.plant.applied_stiffness(pitch) < 0.8f * 0.7f);  // the robot cut it by more than 30 %
+  // Hanging at rest the shoulder carries nothing and cools.
+  a.target[pitch] = static_cast<float>(std::numbers::pi / 2);
+  a.hold(0.8, 600.0);
+  CHECK(a.plant.temperature_c(pitch) < last - 5.0);
+  CHECK_EQUAL(0, a.plant.temperature_status(pitch));
+}
+
+TEST(Plant, AnInjectedStatusStillCutsTheStiffness) {
+  Arm a;
+  const std::size_t elbow = at("RElbowRoll");
+  a.plant.status[elbow] = 3;
+  a.hold(1.0, 0.1);
+  CHECK_EQUAL(3, a.plant.temperature_status(elbow));
+  DOUBLES_EQUAL(0.0, a.plant.applied_stiffness(elbow), 1e-9);
+}
