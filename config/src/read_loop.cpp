@@ -1,6 +1,8 @@
 // The loop, motion and safety sections.
 #include "sections.hpp"
 
+#include <cmath>
+
 namespace sketchbot::config::sections {
 namespace {
 
@@ -68,7 +70,7 @@ void read_motion(MapReader& m, MotionConfig& c) {
   m.finish();
 }
 
-void read_safety(MapReader& m, SafetyConfig& c) {
+void read_safety(MapReader& m, SafetyConfig& c, const Node*& rest) {
   using S = SafetyConfig;
   read_numbers<S>(m, c,
                   {
@@ -76,11 +78,50 @@ void read_safety(MapReader& m, SafetyConfig& c) {
                       {"limit_margin_rad", &S::limit_margin_rad, 0.0, 1.0},
                       {"stop_lift_s", &S::stop_lift_s, 0.0, 60.0},
                       {"stop_hold_s", &S::stop_hold_s, 0.0, 60.0},
+                      {"stiffness_ramp_down_s", &S::stiffness_ramp_down_s, 0.0, 30.0},
+                      {"fault_hold_stiffness", &S::fault_hold_stiffness, 0.0, 1.0},
                   });
+  rest = m.optional("rest_pose");
+  if (rest != nullptr) c.rest_pose_mark = rest->mark;
   if (const Node* v = m.integer("feedback_timeout_cycles", c.feedback_timeout_cycles, 1, 100000)) {
     c.feedback_timeout_mark = v->mark;
   }
   m.finish();
+}
+
+void resolve_rest_pose(Reader& r, const Node& rest, RobotConfig& cfg) {
+  const std::string path = "safety.rest_pose";
+  if (rest.kind != NodeKind::mapping) {
+    r.error(rest, path, "expected a mapping of the set-up's joint names to angles (rad)");
+    return;
+  }
+  std::vector<double> q(cfg.joints.size(), std::nan(""));
+  for (const auto& [key, value] : rest.entries) {
+    const std::string kp = path + "." + key->text;
+    const JointConfig* j = cfg.joint(key->text);
+    if (j == nullptr) {
+      r.error(*key, kp, "not a joint of this set-up");
+      continue;
+    }
+    auto v = r.number(*value, kp);
+    if (!v) continue;
+    if (*v < j->min_rad || *v > j->max_rad) {
+      r.error(*value, kp,
+              "the rest angle lies outside the joint's limits [" + std::to_string(j->min_rad) +
+                  ", " + std::to_string(j->max_rad) + "]");
+      continue;
+    }
+    q[static_cast<std::size_t>(j - cfg.joints.data())] = *v;
+  }
+  std::string missing;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    if (std::isnan(q[i])) missing += (missing.empty() ? "" : ", ") + cfg.joints[i].name;
+  }
+  if (!missing.empty()) {
+    r.error(rest, path, "every joint needs a rest angle; missing: " + missing);
+    return;
+  }
+  cfg.safety.rest_pose_rad = std::move(q);
 }
 
 }  // namespace sketchbot::config::sections

@@ -50,8 +50,12 @@ void SetupReader::read() {
   }
   if (auto m = top.optional_map("tool")) read_tool(*m, cfg_.tool);
   if (auto m = top.optional_map("motion")) read_motion(*m, cfg_.motion);
-  if (auto m = top.optional_map("safety")) read_safety(*m, cfg_.safety);
+  const Node* rest = nullptr;
+  if (auto m = top.optional_map("safety")) read_safety(*m, cfg_.safety, rest);
   if (joints != nullptr) read_joints(reader_, *joints, joints_mark, cfg_, joints_);
+  if (rest != nullptr && diag().ok() && !cfg_.joints.empty()) {
+    resolve_rest_pose(reader_, *rest, cfg_);
+  }
   // The model's rules need the whole list; on a list already wrong they would only repeat it.
   if (diag().ok() && !cfg_.joints.empty()) check_joint_roles(reader_, cfg_);
 }

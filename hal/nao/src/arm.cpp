@@ -22,17 +22,23 @@ Result<> NaoArm::configure() {
     index_[i] = k;
   }
   if (!(opt_.ramp_s >= 0)) return fail("nao: the stiffness ramp time must be >= 0");
+  if (!(opt_.ramp_down_s >= 0)) return fail("nao: the stiffness ramp-down time must be >= 0");
   have_previous_ = false;
   fault_joint_ = very_hot_joint_ = -1;
   very_hot_ticks_ = 0;
   return ok();
 }
 
-long NaoArm::ramp_steps(std::int64_t cycle_ns) const noexcept {
+long NaoArm::steps(double seconds, std::int64_t cycle_ns) noexcept {
   // A whole number of ticks stays whole: 0.1 s / 10 ms is 10, not 11 where x87's extended
   // precision (the i686 build) leaves 10.000000000000000055.
-  const double n = std::ceil(opt_.ramp_s * 1e9 / static_cast<double>(cycle_ns) - 1e-6);
+  const double n = std::ceil(seconds * 1e9 / static_cast<double>(cycle_ns) - 1e-6);
   return std::max(1L, std::lround(n));
+}
+
+void NaoArm::cap_for_ramp_down(BodyCommand& c) const noexcept {
+  const auto cap = static_cast<float>(std::clamp(opt_.ramp_down_from, 0.0, 1.0));
+  for (float& s : c.stiffness) s = std::min(s, cap);
 }
 
 void NaoArm::capture_hold(const BodyState& body) noexcept {
@@ -94,7 +100,7 @@ bool NaoArm::compose(const JointCommand& cmd, double scale, const BodyState& bod
     const auto k = static_cast<std::size_t>(index_[i]);
     if (!finite) {
       out.position[k] = body.position[k];
-      out.stiffness[k] = 0;
+      out.stiffness[k] = static_cast<float>(std::clamp(opt_.ramp_down_from, 0.0, 1.0) * scale);
       continue;
     }
     out.position[k] =

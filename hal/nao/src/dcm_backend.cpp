@@ -130,6 +130,30 @@ void DcmBackend::send(const BodyCommand& c) noexcept {
   }
 }
 
+void DcmBackend::send_ramp_down() noexcept {
+  // Positions: where each joint stands now. Hardness: two timed values per joint, the DCM
+  // interpolating between them (time-separate layout: values[joint * 2 + time]).
+  BodyCommand hold{};
+  for (std::size_t k = 0; k < kJointCount; ++k) hold.position[k] = *position_ptr_[k];
+  const std::int32_t t = link_.time_ms(0);
+  const AliasCommand pc{position_alias_, UpdateType::clear_all, &t, 1, hold.position.data(),
+                        kJointCount};
+  if (!link_.set_alias(pc)) failed_sends_.fetch_add(1, std::memory_order_relaxed);
+  const auto cap = static_cast<float>(std::clamp(arm_.options().ramp_down_from, 0.0, 1.0));
+  for (std::size_t k = 0; k < kJointCount; ++k) {
+    ramp_values_[2 * k] = hardness_sent_ ? std::min(sent_hardness_[k], cap) : 0.0f;
+    ramp_values_[2 * k + 1] = 0.0f;
+  }
+  const auto ramp_ms = static_cast<std::int32_t>(
+      std::max<long>(1, std::lround(arm_.options().ramp_down_s * 1e3)));
+  const std::array<std::int32_t, 2> times = {t, link_.time_ms(ramp_ms)};
+  const AliasCommand hc{hardness_alias_, UpdateType::clear_all, times.data(), 2,
+                        ramp_values_.data(), kJointCount};
+  if (!link_.set_alias(hc)) failed_sends_.fetch_add(1, std::memory_order_relaxed);
+  sent_hardness_.fill(0.0f);
+  hardness_sends_.fetch_add(1, std::memory_order_relaxed);
+}
+
 void DcmBackend::pre_process() noexcept {
   pre_cycles_.fetch_add(1, std::memory_order_relaxed);
   commands_.take();
@@ -144,9 +168,7 @@ void DcmBackend::pre_process() noexcept {
   // The loop has sent nothing new: after missed_cycles_fault cycles it is taken for gone, and
   // the body is sent limp from here, in the DCM's own thread.
   if (++stale_cycles_ >= static_cast<std::uint64_t>(opt_.missed_cycles_fault)) {
-    BodyCommand limp{};
-    for (std::size_t k = 0; k < kJointCount; ++k) limp.position[k] = *position_ptr_[k];
-    send(limp);
+    send_ramp_down();
     watchdog_fired_.store(true, std::memory_order_release);
     watchdog_limp_.fetch_add(1, std::memory_order_relaxed);
   }
@@ -252,8 +274,8 @@ Status DcmBackend::write(const JointCommand& command) noexcept SKETCHBOT_NONBLOC
   return Status::ok;
 }
 
-Result<> DcmBackend::ramp(const BodyCommand& hold, double from, double to, const char* what) {
-  const long n = arm_.ramp_steps(link_.cycle_ns());
+Result<> DcmBackend::ramp(const BodyCommand& hold, double from, double to, const char* what,
+                          long n) {
   for (long k = 1; k <= n; ++k) {
     const double scale = from + (to - from) * static_cast<double>(k) / static_cast<double>(n);
     arm_.compose_hold(hold, scale, body_, out_);
@@ -297,7 +319,7 @@ Result<> DcmBackend::activate() {
   measured_.stamp_ns = static_cast<std::uint64_t>(last_ns_);
   BodyCommand hold;
   arm_.hold_here(body_, hold);
-  if (auto r = ramp(hold, 0.0, 1.0, "activate"); !r) return r;
+  if (auto r = ramp(hold, 0.0, 1.0, "activate", arm_.ramp_steps(link_.cycle_ns())); !r) return r;
   if (fault_ == Fault::temperature) {
     return fail("dcm: " + arm_.temperature_line() + " during the stiffness ramp");
   }
@@ -308,9 +330,11 @@ Result<> DcmBackend::deactivate() {
   if (!connected_ || !have_body_) return ok();
   Result<> result = ok();
   if (!watchdog_fired_.load()) {
-    const BodyCommand hold = last_;
+    // Set down, not dropped: at most ramp_down_from where it stands, then down to 0.
+    BodyCommand hold = last_;
+    arm_.cap_for_ramp_down(hold);
     missed_in_row_ = 0;
-    result = ramp(hold, 1.0, 0.0, "deactivate");
+    result = ramp(hold, 1.0, 0.0, "deactivate", arm_.ramp_down_steps(link_.cycle_ns()));
     for (int i = 0; i < 3 && result; ++i) {
       NaoArm::compose_limp(body_, out_);
       publish(out_);
@@ -341,11 +365,15 @@ BackendReport DcmBackend::report() const {
       r.fault = "dcm: " + arm_.temperature_line();
       break;
     case Fault::command:
-      r.fault = "dcm: a command held a NaN or an infinity; the arm was sent limp";
+      r.fault = "dcm: a command held a NaN or an infinity; the arm was held where it stood at the fault-hold stiffness, then ramped down";
       break;
     case Fault::watchdog:
-      r.fault = "dcm: preProcess sent the body limp: no new command for " +
-                std::to_string(opt_.missed_cycles_fault) + " DCM cycles";
+      r.fault = "dcm: preProcess set the body down: no new command for " +
+                std::to_string(opt_.missed_cycles_fault) +
+                " DCM cycles, so it held every joint where it stood and had the DCM ramp the "
+                "stiffness from at most " +
+                std::to_string(arm_.options().ramp_down_from).substr(0, 4) + " to 0 over " +
+                std::to_string(arm_.options().ramp_down_s).substr(0, 4) + " s";
       break;
   }
   r.lines.push_back("dcm: " + std::to_string(cycles_) + " cycles, " + std::to_string(missed_) +

@@ -170,8 +170,7 @@ Status LolaBackend::write(const JointCommand& command) noexcept SKETCHBOT_NONBLO
 }
 
 Result<> LolaBackend::exchange_ramp(const BodyCommand& hold, double from, double to,
-                                    const char* what) {
-  const long n = arm_.ramp_steps(kLolaCycleNs);
+                                    const char* what, long n) {
   for (long k = 1; k <= n; ++k) {
     const double scale = from + (to - from) * static_cast<double>(k) / static_cast<double>(n);
     if (reply_owed_) {
@@ -224,7 +223,9 @@ Result<> LolaBackend::activate() {
   measured_.stamp_ns = static_cast<std::uint64_t>(last_packet_ns_);
   BodyCommand hold;
   arm_.hold_here(body_, hold);
-  if (auto r = exchange_ramp(hold, 0.0, 1.0, "activate"); !r) return r;
+  if (auto r = exchange_ramp(hold, 0.0, 1.0, "activate", arm_.ramp_steps(kLolaCycleNs)); !r) {
+    return r;
+  }
   if (fault_ == Fault::temperature) {
     return fail("lola: " + arm_.temperature_line() + " during the stiffness ramp");
   }
@@ -249,8 +250,13 @@ Result<> LolaBackend::deactivate() {
                 "without a client");
   }
   missed_in_row_ = 0;
-  const BodyCommand hold = last_;
-  if (auto r = exchange_ramp(hold, 1.0, 0.0, "deactivate"); !r) return r;
+  // Set down, not dropped: at most ramp_down_from where it stands, then down to 0.
+  BodyCommand hold = last_;
+  arm_.cap_for_ramp_down(hold);
+  if (auto r = exchange_ramp(hold, 1.0, 0.0, "deactivate", arm_.ramp_down_steps(kLolaCycleNs));
+      !r) {
+    return r;
+  }
   // Limp: every joint at its measured position, stiffness 0, for a few packets.
   for (int i = 0; i < 3; ++i) {
     NaoArm::compose_limp(body_, out_);
@@ -286,7 +292,7 @@ BackendReport LolaBackend::report() const {
       r.fault = "lola: " + arm_.temperature_line();
       break;
     case Fault::command:
-      r.fault = "lola: a command held a NaN or an infinity; the arm was sent limp";
+      r.fault = "lola: a command held a NaN or an infinity; the arm was held where it stood at the fault-hold stiffness, then ramped down";
       break;
   }
   r.lines.push_back("lola: " + opt_.socket_path + ": " + std::to_string(socket_.packets()) +

@@ -86,6 +86,8 @@ NaoSettings read_nao_settings(config::SetupReader& setup) {
     arm.max_rad[i] = j.max_rad;
     arm.stiffness[i] = j.stiffness;
   }
+  arm.ramp_down_s = cfg.safety.stiffness_ramp_down_s;
+  arm.ramp_down_from = cfg.safety.fault_hold_stiffness;
   if (setup.diag().ok()) check_chain_names(setup);
   int missed = 5;
   if (MapReader* b = setup.backend()) {

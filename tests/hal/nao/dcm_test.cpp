@@ -336,17 +336,27 @@ TEST(DcmBackend, AMissedCycleGivesTheLastMeasurementNotTheCallersState) {
   DOUBLES_EQUAL(0.8, fresh.position_rad[3], 0.01);
 }
 
-TEST(DcmBackend, ALoopThatStopsWritingIsSentLimpByPreProcess) {
+TEST(DcmBackend, ALoopThatStopsWritingIsSetDownByPreProcessThroughTheDcm) {
   Rig<VirtualClock> rig;
   sim::DcmFake& fake = rig.fake;
   DcmBackend& b = rig.b;
   JointState& s = rig.s;
   for (int i = 0; i < 5; ++i) (void)tick(b, s, 1.0);
-  // The loop stops: nobody calls read() or write(); the DCM keeps cycling.
+  // The loop stops: nobody calls read() or write(); the DCM keeps cycling. After
+  // missed_cycles_fault cycles preProcess sends one timed hardness command, 0.4 (from 0.8)
+  // falling to 0 over ramp_down_s (0.1 s here), and the DCM carries it out with nobody else
+  // in the loop.
+  const std::string hardness = "RElbowRoll/Hardness/Actuator/Value";
   for (int i = 0; i < 5; ++i) fake.step();
-  DOUBLES_EQUAL(0.0, fake.memory("RElbowRoll/Hardness/Actuator/Value"), 0);
+  const float first = fake.memory(hardness);
+  CHECK(first > 0.3f);
+  CHECK(first <= 0.4f);
+  for (int i = 0; i < 5; ++i) fake.step();  // half of it
+  DOUBLES_EQUAL(0.2, fake.memory(hardness), 0.05);
+  for (int i = 0; i < 6; ++i) fake.step();
+  DOUBLES_EQUAL(0.0, fake.memory(hardness), 0);
   LONGS_EQUAL(static_cast<int>(Status::fault), static_cast<int>(b.read(s)));
-  CHECK(b.report().fault.find("preProcess sent the body limp") != std::string::npos);
+  CHECK(b.report().fault.find("preProcess set the body down") != std::string::npos);
   CHECK(b.deactivate().ok());
 }
 

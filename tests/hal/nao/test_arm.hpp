@@ -17,6 +17,7 @@ inline hal::nao::NaoArmOptions nao_test_arm(double ramp_s) {
     a.stiffness[i] = 0.8;
   }
   a.ramp_s = ramp_s;
+  a.ramp_down_s = ramp_s;
   return a;
 }
 

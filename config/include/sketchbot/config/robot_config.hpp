@@ -82,7 +82,17 @@ struct SafetyConfig {
   int feedback_timeout_cycles = 3;
   Mark feedback_timeout_mark{1, 1};  ///< where it was given (else the top of the file)
   double stop_lift_s = 0.5;          ///< controlled stop: pen up over this time
-  double stop_hold_s = 0.5;          ///< then hold this long, then stiffness off
+  double stop_hold_s = 0.5;          ///< then hold this long, then (rest pose) stiffness off
+  /// Where every stop that can still move the arm ends (config order, one angle per joint):
+  /// the controlled stop and the end of a drawing move there in joint space before the
+  /// stiffness goes. Empty: none (they end where they are).
+  std::vector<double> rest_pose_rad;
+  Mark rest_pose_mark{1, 1};
+  /// Position backends: the stiffness ramps from at most fault_hold_stiffness to 0 over this
+  /// long when the backend deactivates (after the rest pose, or at once after a fault the
+  /// controller cannot act through).
+  double stiffness_ramp_down_s = 2.0;
+  double fault_hold_stiffness = 0.4;
 };
 
 /// The drawing surface, in the table frame.

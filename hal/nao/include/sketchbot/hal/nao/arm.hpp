@@ -30,7 +30,12 @@ struct NaoArmOptions {
   /// Joints not driven, by NAO index: held at their activate-time position with this stiffness;
   /// 0 (the default) leaves them limp.
   std::array<double, kJointCount> other_stiffness{};
-  double ramp_s = 1.0;  ///< stiffness ramps on activate and on deactivate take this long
+  double ramp_s = 1.0;  ///< the stiffness ramp on activate takes this long
+  /// Deactivate (and the DCM watchdog): the stiffness drops to at most ramp_down_from at the
+  /// held position, then ramps to 0 over ramp_down_s: the arm is set down, not dropped
+  /// (safety.stiffness_ramp_down_s, safety.fault_hold_stiffness).
+  double ramp_down_s = 2.0;
+  double ramp_down_from = 0.4;
 };
 
 /// One body snapshot, in NAO order.
@@ -57,8 +62,17 @@ class NaoArm {
   /// NAO index of our joint i.
   [[nodiscard]] int index(std::size_t i) const noexcept { return index_[i]; }
 
-  /// How many ticks of `cycle_ns` a stiffness ramp takes (at least 1).
-  [[nodiscard]] long ramp_steps(std::int64_t cycle_ns) const noexcept;
+  /// How many ticks of `cycle_ns` a ramp of `seconds` takes (at least 1).
+  [[nodiscard]] static long steps(double seconds, std::int64_t cycle_ns) noexcept;
+  /// The activate ramp's and the deactivate ramp's ticks.
+  [[nodiscard]] long ramp_steps(std::int64_t cycle_ns) const noexcept {
+    return steps(opt_.ramp_s, cycle_ns);
+  }
+  [[nodiscard]] long ramp_down_steps(std::int64_t cycle_ns) const noexcept {
+    return steps(opt_.ramp_down_s, cycle_ns);
+  }
+  /// `c` with every stiffness at most ramp_down_from: where the deactivate ramp starts.
+  void cap_for_ramp_down(BodyCommand& c) const noexcept;
 
   /// Records where the body stands: the hold positions of the joints `other_stiffness` keeps.
   void capture_hold(const BodyState& body) noexcept;
@@ -72,8 +86,9 @@ class NaoArm {
   Status check_temperature(const BodyState& body) noexcept;
 
   /// The command for the body: our joints from `cmd` (position clamped, stiffness × scale),
-  /// the others held or limp. Returns false (and commands our joints limp at their measured
-  /// position) when the command holds a NaN or infinity.
+  /// the others held or limp. Returns false (and holds our joints at their measured position
+  /// at ramp_down_from, where the deactivate ramp takes over) when the command holds a NaN or
+  /// infinity.
   bool compose(const JointCommand& cmd, double scale, const BodyState& body,
                BodyCommand& out) const noexcept;
   /// The command that holds our joints at `hold` (NAO order, e.g. the last sent) with its

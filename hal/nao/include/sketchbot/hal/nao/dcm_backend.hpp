@@ -8,13 +8,16 @@
 //   DCM thread, preProcess: sends the newest command from the command mailbox as one
 //     setAlias(ClearAll, time-separate) on the position alias, stamped getTime(0), and one on
 //     the hardness alias only when the hardness changed. A loop that has sent nothing new for
-//     missed_cycles_fault cycles is treated as gone: preProcess itself sends every joint limp.
+//     missed_cycles_fault cycles is treated as gone: preProcess itself holds every joint where
+//     it stands and sends one timed hardness command, min(sent, ramp_down_from) now and 0
+//     ramp_down_s later, which the DCM interpolates on its own: the arm is set down even if
+//     the process is gone.
 //   loop thread: read() waits for the wake-up (1.5 cycles at most; later is a missed cycle,
 //     degraded; missed_cycles_fault in a row is a fault) and takes the newest sensors;
 //     write() publishes the command.
 // On a link that is stepped (the DCM fake on a virtual clock) read() runs the DCM cycle itself
-// and no thread is involved. activate() and deactivate() ramp the stiffness over ramp_s as the
-// LoLA backend does. read()/write() and both hooks are real-time safe.
+// and no thread is involved. activate() ramps the stiffness up over ramp_s, deactivate() down from
+// at most ramp_down_from over ramp_down_s, as the LoLA backend does. read()/write() and both hooks are real-time safe.
 #pragma once
 
 #include "sketchbot/core/rt_annotations.hpp"
@@ -87,7 +90,9 @@ class DcmBackend final : public Backend {
   Status next_cycle() noexcept;
   void publish(const BodyCommand& c) noexcept;
   void send(const BodyCommand& c) noexcept;  // DCM thread
-  Result<> ramp(const BodyCommand& hold, double from, double to, const char* what);
+  /// DCM thread: the watchdog's set-down, as timed commands the DCM carries out on its own.
+  void send_ramp_down() noexcept;
+  Result<> ramp(const BodyCommand& hold, double from, double to, const char* what, long steps);
 
   DcmOptions opt_;
   std::unique_ptr<DcmLink> owned_;
@@ -100,6 +105,7 @@ class DcmBackend final : public Backend {
   Mailbox<Sensors> sensors_;
   Mailbox<Command> commands_;
   std::array<float, kJointCount> sent_hardness_{};
+  std::array<float, 2 * kJointCount> ramp_values_{};  ///< the watchdog's [from, 0] per joint
   bool hardness_sent_ = false;
   std::uint64_t last_serial_ = 0, post_cycles_ = 0, stale_cycles_ = 0;
   std::atomic<std::uint64_t> pre_cycles_{0}, hardness_sends_{0}, watchdog_limp_{0},

@@ -15,8 +15,10 @@
 //   write()      answers the packet read this tick with Position and Stiffness for all 25
 //                joints (the full 786-byte map). A tick that went by without write() is still
 //                answered, at the start of the next read(), with the last command.
-//   deactivate() ramps the stiffness from the last command's to 0 over ramp_s, holding the last
-//                position, then sends every joint limp at its measured position
+//   deactivate() holds the last position at the last command's stiffness capped at
+//                ramp_down_from (0.4), ramps it to 0 over ramp_down_s, then sends every joint
+//                limp at its measured position (by then the controller has set the arm at its
+//                rest pose, or it could not move it: a fault it cannot act through)
 // read()/write() are real-time safe: no allocation, no locks, no printing.
 #pragma once
 
@@ -84,7 +86,8 @@ class LolaBackend final : public Backend {
   Status next_packet() noexcept;
   /// Sends a reply; `covering`: for a tick without write() (its latency is kept apart).
   bool reply(const BodyCommand& c, bool covering = false) noexcept;
-  Result<> exchange_ramp(const BodyCommand& hold, double from, double to, const char* what);
+  Result<> exchange_ramp(const BodyCommand& hold, double from, double to, const char* what,
+                         long steps);
 
   LolaOptions opt_;
   Clock& clock_;
