@@ -86,13 +86,26 @@ loop:
   overrun: {fault_after: 5, window_cycles: 100}
 
 safety:
+  # The arm's rest (DERIVED, see docs/nao.md "Safe states"): pen lifted, the arm lowered beside
+  # the body, behind the table's edge, where gravity holds it still once the stiffness is off.
+  # A drawing's end and every controlled stop go there before the stiffness ramps down.
+  # On the way: fold the elbow where the arm stands (the hand rises off the paper and comes in),
+  # swing the folded arm down behind the table's edge, then open it to rest. A straight move
+  # would pass 30-55 mm under the paper: sketchd's preflight checks the way from every point.
+  rest_via:
+    - {RElbowRoll: 1.54}
+    - {RShoulderPitch: 1.20, RShoulderRoll: -0.20, RElbowYaw: 0.0, RElbowRoll: 1.54, RWristYaw: 0.0}
+  rest_pose: {RShoulderPitch: 1.45, RShoulderRoll: -0.10, RElbowYaw: 0.0, RElbowRoll: 0.30, RWristYaw: 0.0}
+  stiffness_ramp_down_s: 2.0        # then the stiffness ramps to 0 over this (as B-Human sits down)
+  fault_hold_stiffness: 0.4         # from at most this: where the controller could not move the
+                                    # arm (a sensor fault), it is set down where it stands
   feedback_timeout_cycles: 2        # below missed_packets_fault: two DCM cycles without fresh
                                     # sensors stop the drawing before the backend's fault
 
 backend:
   type: nao
   interface: dcm
-  stiffness_ramp_s: 1.0             # PLACEHOLDER: ramps on activate and deactivate
+  stiffness_ramp_s: 1.0             # PLACEHOLDER: the ramp up on activate (down: safety)
   missed_packets_fault: 3           # 3 DCM cycles (30 ms) without sensors: fault (as B-Human)
   other_joints: {}                  # e.g. {HeadYaw: 0.3} to hold the head; default limp
   dcm:

@@ -70,7 +70,7 @@ void read_motion(MapReader& m, MotionConfig& c) {
   m.finish();
 }
 
-void read_safety(MapReader& m, SafetyConfig& c, const Node*& rest) {
+void read_safety(MapReader& m, SafetyConfig& c, const Node*& rest, const Node*& via) {
   using S = SafetyConfig;
   read_numbers<S>(m, c,
                   {
@@ -82,6 +82,7 @@ void read_safety(MapReader& m, SafetyConfig& c, const Node*& rest) {
                       {"fault_hold_stiffness", &S::fault_hold_stiffness, 0.0, 1.0},
                   });
   rest = m.optional("rest_pose");
+  via = m.optional("rest_via");
   if (rest != nullptr) c.rest_pose_mark = rest->mark;
   if (const Node* v = m.integer("feedback_timeout_cycles", c.feedback_timeout_cycles, 1, 100000)) {
     c.feedback_timeout_mark = v->mark;
@@ -89,30 +90,49 @@ void read_safety(MapReader& m, SafetyConfig& c, const Node*& rest) {
   m.finish();
 }
 
-void resolve_rest_pose(Reader& r, const Node& rest, RobotConfig& cfg) {
-  const std::string path = "safety.rest_pose";
-  if (rest.kind != NodeKind::mapping) {
-    r.error(rest, path, "expected a mapping of the set-up's joint names to angles (rad)");
-    return;
+namespace {
+
+// {joint: rad} of the set-up's joints, each within its limits, into q (config order; the
+// joints it does not name keep their NaN). False on any error.
+bool read_pose(Reader& r, const Node& n, const std::string& path, const RobotConfig& cfg,
+               std::vector<double>& q) {
+  if (n.kind != NodeKind::mapping) {
+    r.error(n, path, "expected a mapping of the set-up's joint names to angles (rad)");
+    return false;
   }
-  std::vector<double> q(cfg.joints.size(), std::nan(""));
-  for (const auto& [key, value] : rest.entries) {
+  q.assign(cfg.joints.size(), std::nan(""));
+  bool good = true;
+  for (const auto& [key, value] : n.entries) {
     const std::string kp = path + "." + key->text;
     const JointConfig* j = cfg.joint(key->text);
     if (j == nullptr) {
       r.error(*key, kp, "not a joint of this set-up");
+      good = false;
       continue;
     }
     auto v = r.number(*value, kp);
-    if (!v) continue;
+    if (!v) {
+      good = false;
+      continue;
+    }
     if (*v < j->min_rad || *v > j->max_rad) {
       r.error(*value, kp,
-              "the rest angle lies outside the joint's limits [" + std::to_string(j->min_rad) +
-                  ", " + std::to_string(j->max_rad) + "]");
+              "the angle lies outside the joint's limits [" + std::to_string(j->min_rad) + ", " +
+                  std::to_string(j->max_rad) + "]");
+      good = false;
       continue;
     }
     q[static_cast<std::size_t>(j - cfg.joints.data())] = *v;
   }
+  return good;
+}
+
+}  // namespace
+
+void resolve_rest_pose(Reader& r, const Node& rest, const Node* via, RobotConfig& cfg) {
+  const std::string path = "safety.rest_pose";
+  std::vector<double> q;
+  if (!read_pose(r, rest, path, cfg, q)) return;
   std::string missing;
   for (std::size_t i = 0; i < q.size(); ++i) {
     if (std::isnan(q[i])) missing += (missing.empty() ? "" : ", ") + cfg.joints[i].name;
@@ -120,6 +140,17 @@ void resolve_rest_pose(Reader& r, const Node& rest, RobotConfig& cfg) {
   if (!missing.empty()) {
     r.error(rest, path, "every joint needs a rest angle; missing: " + missing);
     return;
+  }
+  if (via != nullptr) {
+    if (via->kind != NodeKind::sequence || via->items.empty() || via->items.size() > 4) {
+      r.error(*via, "safety.rest_via", "expected a list of 1 to 4 waypoints ({joint: rad, ...})");
+      return;
+    }
+    for (std::size_t k = 0; k < via->items.size(); ++k) {
+      std::vector<double> w;
+      if (!read_pose(r, *via->items[k], Reader::item_path("safety.rest_via", k), cfg, w)) return;
+      cfg.safety.rest_via_rad.push_back(std::move(w));
+    }
   }
   cfg.safety.rest_pose_rad = std::move(q);
 }

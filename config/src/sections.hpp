@@ -32,8 +32,8 @@ std::string_view clock_name(ClockMode m);
 std::string_view policy_name(PermissionPolicy p);
 void read_motion(MapReader& m, MotionConfig& c);
 /// The safety block; its rest_pose node (needs the joints: resolve_rest_pose) into `rest`.
-void read_safety(MapReader& m, SafetyConfig& c, const Node*& rest);
+void read_safety(MapReader& m, SafetyConfig& c, const Node*& rest, const Node*& via);
 /// safety.rest_pose: {joint name: rad} for every joint of the set-up, within its limits.
-void resolve_rest_pose(Reader& r, const Node& rest, RobotConfig& cfg);
+void resolve_rest_pose(Reader& r, const Node& rest, const Node* via, RobotConfig& cfg);
 
 }  // namespace sketchbot::config::sections

@@ -50,11 +50,14 @@ void SetupReader::read() {
   }
   if (auto m = top.optional_map("tool")) read_tool(*m, cfg_.tool);
   if (auto m = top.optional_map("motion")) read_motion(*m, cfg_.motion);
-  const Node* rest = nullptr;
-  if (auto m = top.optional_map("safety")) read_safety(*m, cfg_.safety, rest);
+  const Node *rest = nullptr, *via = nullptr;
+  if (auto m = top.optional_map("safety")) read_safety(*m, cfg_.safety, rest, via);
   if (joints != nullptr) read_joints(reader_, *joints, joints_mark, cfg_, joints_);
+  if (via != nullptr && rest == nullptr) {
+    reader_.error(*via, "safety.rest_via", "waypoints need a safety.rest_pose to lead to");
+  }
   if (rest != nullptr && diag().ok() && !cfg_.joints.empty()) {
-    resolve_rest_pose(reader_, *rest, cfg_);
+    resolve_rest_pose(reader_, *rest, via, cfg_);
   }
   // The model's rules need the whole list; on a list already wrong they would only repeat it.
   if (diag().ok() && !cfg_.joints.empty()) check_joint_roles(reader_, cfg_);

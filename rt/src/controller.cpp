@@ -57,6 +57,16 @@ Result<ControllerModel> ControllerModel::from(const config::RobotConfig& cfg) {
       std::llround((cfg.safety.feedback_timeout_cycles + 1) * cfg.loop.period_s * 1e9));
   m.stop_lift_s = cfg.safety.stop_lift_s;
   m.stop_hold_s = cfg.safety.stop_hold_s;
+  m.has_rest = !cfg.safety.rest_pose_rad.empty();
+  for (std::size_t i = 0; i < cfg.safety.rest_pose_rad.size() && i < hal::kMaxJoints; ++i) {
+    m.rest_rad[i] = cfg.safety.rest_pose_rad[i];
+  }
+  m.rest_via_count = std::min<std::size_t>(cfg.safety.rest_via_rad.size(), m.rest_via.size());
+  for (std::size_t k = 0; k < m.rest_via_count; ++k) {
+    for (std::size_t i = 0; i < cfg.safety.rest_via_rad[k].size() && i < hal::kMaxJoints; ++i) {
+      m.rest_via[k][i] = cfg.safety.rest_via_rad[k][i];
+    }
+  }
   return m;
 }
 
@@ -101,6 +111,39 @@ double Controller::move_time(const Joints& q0, const Joints& q1) const {
   return T;
 }
 
+std::size_t Controller::rest_legs(const Joints& q, std::array<Joints, 5>& legs) const noexcept {
+  Joints cur = q;
+  for (std::size_t k = 0; k < m_.rest_via_count; ++k) {
+    for (std::size_t i = 0; i < n_; ++i) {
+      if (!std::isnan(m_.rest_via[k][i])) cur[i] = m_.rest_via[k][i];
+    }
+    legs[k] = cur;
+  }
+  legs[m_.rest_via_count] = m_.rest_rad;
+  return m_.rest_via_count + 1;
+}
+
+double Controller::rest_time(const Joints& q) const {
+  std::array<Joints, 5> legs{};
+  const std::size_t n = rest_legs(q, legs);
+  double T = 0;
+  Joints from = q;
+  for (std::size_t k = 0; k < n; ++k) {
+    T += move_time(from, legs[k]);
+    from = legs[k];
+  }
+  return T;
+}
+
+void Controller::begin_rest(double t) noexcept {
+  leg_count_ = rest_legs(ref_, legs_);
+  leg_ = 0;
+  leg_from_ = ref_;
+  leg_t0_ = t;
+  leg_T_ = move_time(ref_, legs_[0]);
+  phase_ = Phase::rest;
+}
+
 void Controller::joint_move(const Joints& q0, const Joints& q1, double T, double tau, Joints& q,
                             Joints& qd) const noexcept {
   const double x = std::clamp(tau / T, 0.0, 1.0);
@@ -138,7 +181,7 @@ Result<> Controller::start(const hal::JointState& s) {
   expand(d, q_end_);
   t_approach_end_ = move_time(q_home_, q_start_);
   t_draw_end_ = t_approach_end_ + path_.duration_s();
-  t_return_end_ = t_draw_end_ + move_time(q_end_, q_home_);
+  t_return_end_ = t_draw_end_ + (m_.has_rest ? rest_time(q_end_) : move_time(q_end_, q_home_));
   phase_ = Phase::approach;
   reason_ = StopReason::none;
   stopping_for_ = StopReason::none;
@@ -153,7 +196,7 @@ Result<> Controller::start(const hal::JointState& s) {
 
 bool Controller::begin_stop(StopReason r, int joint, double t) noexcept {
   if (phase_ == Phase::finished) return false;
-  if (phase_ == Phase::stop_lift || phase_ == Phase::stop_hold) {
+  if (phase_ == Phase::stop_lift || phase_ == Phase::stop_hold || phase_ == Phase::rest) {
     // Already stopping: another stop request or the overrun bucket changes nothing, nor does
     // the fault that started this stop, still present. A new fault (another check, or the same
     // check on another joint) escalates to limp at once: the stop's own motion is no longer
@@ -235,7 +278,8 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
     const double return_s = t_return_end_ - t_draw_end_;
     t_approach_end_ = t + move_time(q_home_, q_start_);
     t_draw_end_ = t_approach_end_ + draw_s;
-    t_return_end_ = t_draw_end_ + std::max(return_s, move_time(q_end_, q_home_));
+    t_return_end_ = t_draw_end_ + std::max(return_s, m_.has_rest ? rest_time(q_end_)
+                                                                 : move_time(q_end_, q_home_));
   }
 
   if (const Finding f = supervisor_.check_motion(s, ref_); f.failed()) {
@@ -286,6 +330,11 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
       break;
     }
     case Phase::ret:
+      if (m_.has_rest) {  // the drawing ends at the rest pose, by its waypoints
+        begin_rest(t);
+        q = ref_;
+        break;
+      }
       joint_move(q_end_, q_home_, t_return_end_ - t_draw_end_, t - t_draw_end_, q, qd);
       ref_table_ = table_of(q);
       if (t >= t_return_end_) {
@@ -314,9 +363,26 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
     case Phase::stop_hold: {
       q = ref_;
       const double hold = reason_ == StopReason::done ? 0.2 : m_.stop_hold_s;
-      if (t - stop_t0_ >= hold) return finish(reason_, fault_joint_, cmd);
+      if (t - stop_t0_ >= hold) {
+        if (!m_.has_rest || reason_ == StopReason::done) return finish(reason_, fault_joint_, cmd);
+        begin_rest(t);  // a stop ends at the rest pose too
+      }
       break;
     }
+    case Phase::rest:
+      joint_move(leg_from_, legs_[leg_], leg_T_, t - leg_t0_, q, qd);
+      ref_table_ = table_of(q);
+      if (t - leg_t0_ >= leg_T_) {
+        if (leg_ + 1 >= leg_count_) {
+          return finish(reason_ == StopReason::none ? StopReason::done : reason_, fault_joint_,
+                        cmd);
+        }
+        leg_from_ = legs_[leg_];
+        ++leg_;
+        leg_t0_ = t;
+        leg_T_ = move_time(leg_from_, legs_[leg_]);
+      }
+      break;
     case Phase::finished:
       break;
   }

@@ -187,6 +187,24 @@ int run_sketchd(const SketchdOptions& options) {
     std::fprintf(stderr, "sketchd: preflight failed: %s\n", pf.error().c_str());
     return 1;
   }
+  if (!cfg->safety.rest_pose_rad.empty()) {
+    const kinematics::JointLayout layout = cfg->layout();
+    auto driven = [&](const std::vector<double>& q) {
+      kinematics::DrivenJoints d;
+      for (int k = 0; k < 3; ++k)
+        d[k] = q[static_cast<std::size_t>(layout.driven[static_cast<std::size_t>(k)])];
+      return d;
+    };
+    std::vector<kinematics::DrivenJoints> via;
+    for (const auto& w : cfg->safety.rest_via_rad) via.push_back(driven(w));
+    if (auto r = motion::check_rest_moves(*plan, *path, *geometry, via,
+                                          driven(cfg->safety.rest_pose_rad),
+                                          cfg->table.y_min_m - motion::kTableEdgeMarginM);
+        !r) {
+      std::fprintf(stderr, "sketchd: preflight failed: %s\n", r.error().c_str());
+      return 1;
+    }
+  }
   char accel[64] = "";
   if (pf->peak_accel_ratio > 0)
     std::snprintf(accel, sizeof accel, ", acceleration %.0f %%", pf->peak_accel_ratio * 100);

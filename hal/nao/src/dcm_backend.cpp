@@ -144,11 +144,11 @@ void DcmBackend::send_ramp_down() noexcept {
     ramp_values_[2 * k] = hardness_sent_ ? std::min(sent_hardness_[k], cap) : 0.0f;
     ramp_values_[2 * k + 1] = 0.0f;
   }
-  const auto ramp_ms = static_cast<std::int32_t>(
-      std::max<long>(1, std::lround(arm_.options().ramp_down_s * 1e3)));
+  const auto ramp_ms =
+      static_cast<std::int32_t>(std::max<long>(1, std::lround(arm_.options().ramp_down_s * 1e3)));
   const std::array<std::int32_t, 2> times = {t, link_.time_ms(ramp_ms)};
-  const AliasCommand hc{hardness_alias_, UpdateType::clear_all, times.data(), 2,
-                        ramp_values_.data(), kJointCount};
+  const AliasCommand hc{
+      hardness_alias_, UpdateType::clear_all, times.data(), 2, ramp_values_.data(), kJointCount};
   if (!link_.set_alias(hc)) failed_sends_.fetch_add(1, std::memory_order_relaxed);
   sent_hardness_.fill(0.0f);
   hardness_sends_.fetch_add(1, std::memory_order_relaxed);
@@ -365,7 +365,9 @@ BackendReport DcmBackend::report() const {
       r.fault = "dcm: " + arm_.temperature_line();
       break;
     case Fault::command:
-      r.fault = "dcm: a command held a NaN or an infinity; the arm was held where it stood at the fault-hold stiffness, then ramped down";
+      r.fault =
+          "dcm: a command held a NaN or an infinity; the arm was held where it stood at the "
+          "fault-hold stiffness, then ramped down";
       break;
     case Fault::watchdog:
       r.fault = "dcm: preProcess set the body down: no new command for " +

@@ -292,7 +292,9 @@ BackendReport LolaBackend::report() const {
       r.fault = "lola: " + arm_.temperature_line();
       break;
     case Fault::command:
-      r.fault = "lola: a command held a NaN or an infinity; the arm was held where it stood at the fault-hold stiffness, then ramped down";
+      r.fault =
+          "lola: a command held a NaN or an infinity; the arm was held where it stood at the "
+          "fault-hold stiffness, then ramped down";
       break;
   }
   r.lines.push_back("lola: " + opt_.socket_path + ": " + std::to_string(socket_.packets()) +

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "sketchbot/kinematics/fk.hpp"
+
 namespace sketchbot::motion {
 
 using Eigen::Vector3d;
@@ -119,6 +121,66 @@ Result<PreflightReport> preflight(const Plan& plan, const TimedPath& path, const
     have_prev = true;
   }
   return r;
+}
+
+Result<> check_rest_moves(const Plan& plan, const TimedPath& path, const PathGeometry& g,
+                          const std::vector<kinematics::DrivenJoints>& via,
+                          const kinematics::DrivenJoints& rest, double table_edge_y_m) {
+  const Eigen::Matrix3d a_inv = g.table_to_robot.a.inverse();
+  const double floor_m = g.drawing_height_m + g.lift_m / 2;
+  // The lowest the tip goes over the table on the way from q0 to the rest pose, by the
+  // waypoints (each leg straight in joint space, as the controller moves).
+  auto lowest = [&](const kinematics::DrivenJoints& q0) {
+    double low = INFINITY;
+    kinematics::DrivenJoints from = q0;
+    for (std::size_t leg = 0; leg <= via.size(); ++leg) {
+      kinematics::DrivenJoints to = leg < via.size() ? from : rest;
+      if (leg < via.size()) {
+        for (int i = 0; i < 3; ++i) {
+          if (!std::isnan(via[leg][i])) to[i] = via[leg][i];
+        }
+      }
+      constexpr int kSteps = 64;
+      for (int k = 0; k <= kSteps; ++k) {
+        const double s = static_cast<double>(k) / kSteps;
+        const kinematics::DrivenJoints q = from + (to - from) * s;
+        const Eigen::Vector3d p = a_inv * (kinematics::fk(g.arm, q) - g.table_to_robot.t);
+        if (p.y() >= table_edge_y_m) low = std::min(low, p.z());
+      }
+      from = to;
+    }
+    return low;
+  };
+  auto refuse = [&](const std::string& where, double low) {
+    char b[512];
+    std::snprintf(b, sizeof b,
+                  "the move to the rest pose (safety.rest_pose) from %s would bring the pen "
+                  "tip to %.1f mm above the paper over the table (at least %.1f mm is needed): "
+                  "choose a rest pose the arm reaches from above the paper",
+                  where.c_str(), (low - g.drawing_height_m) * 1e3, g.lift_m / 2 * 1e3);
+    return fail(b);
+  };
+  kinematics::DrivenJoints seed = kinematics::DrivenJoints::Zero();
+  kinematics::DrivenJoints q;
+  if (table_ik(g, path.end_m(), seed, q) == kinematics::IkStatus::ok) {
+    seed = q;
+    if (const double low = lowest(q); low < floor_m) return refuse("the path's end", low);
+  }
+  for (std::size_t i = 0; i < plan.strokes.size(); ++i) {
+    const Stroke& st = plan.strokes[i];
+    for (std::size_t j = 0; j < st.points_m.size(); ++j) {
+      const Eigen::Vector3d p(st.points_m[j][0], st.points_m[j][1], g.drawing_height_m + g.lift_m);
+      if (table_ik(g, p, seed, q) != kinematics::IkStatus::ok) continue;  // preflight's to say
+      seed = q;
+      if (const double low = lowest(q); low < floor_m) {
+        return refuse(plan.source_file + ":" + std::to_string(st.mark.line) + ":" +
+                          std::to_string(st.mark.column) + " (stroke " + std::to_string(i + 1) +
+                          ", point " + std::to_string(j + 1) + ", lifted)",
+                      low);
+      }
+    }
+  }
+  return ok();
 }
 
 }  // namespace sketchbot::motion

@@ -14,7 +14,9 @@ namespace {
 
 constexpr double kTick = 0.012;
 
-std::size_t at(const char* name) { return static_cast<std::size_t>(joint_index(name)); }
+std::size_t at(const char* name) {
+  return static_cast<std::size_t>(joint_index(name));
+}
 
 struct Arm {
   explicit Arm(PlantOptions o = PlantOptions::nao()) : options(o), plant(options) {}
@@ -61,14 +63,15 @@ TEST(Plant, GravityOnTheShoulderMatchesAHandSum) {
   DOUBLES_EQUAL(0.0, p.gravity_torque_nm(at("RElbowRoll")), 1e-9);
   // Hanging straight down (pitch π/2), only the centres' small z offsets (now along x) pull.
   o.initial_rad[at("RShoulderPitch")] = std::numbers::pi / 2;
-  const double z_sum =
-      0.09304 * 0.00014 + 0.15777 * 0.0033 - 0.06483 * 0.00014 + 0.07761 * 0.00076 + 0.18533 * 0.00308;
+  const double z_sum = 0.09304 * 0.00014 + 0.15777 * 0.0033 - 0.06483 * 0.00014 +
+                       0.07761 * 0.00076 + 0.18533 * 0.00308;
   DOUBLES_EQUAL(9.81 * z_sum, Plant(o).gravity_torque_nm(at("RShoulderPitch")), 1e-9);
 }
 
 TEST(Plant, AStiffArmHoldsAndALimpArmFalls) {
   Arm a(straight_forward());
-  for (std::size_t k : Plant::arm_index()) a.target[k] = static_cast<float>(a.options.initial_rad[k]);
+  for (std::size_t k : Plant::arm_index())
+    a.target[k] = static_cast<float>(a.options.initial_rad[k]);
   a.hold(1.0, 1.0);
   const std::size_t pitch = at("RShoulderPitch");
   // Held at full stiffness: the servo's gain leaves a small sag (the gravity torque over kp).
@@ -76,7 +79,7 @@ TEST(Plant, AStiffArmHoldsAndALimpArmFalls) {
   CHECK(sag > 0.005);
   CHECK(sag < 0.06);
   const double z0 = a.plant.tool_point_m()[2];
-  a.hold(0.0, 1.0);  // limp: stiffness 0 is no torque at all
+  a.hold(0.0, 1.0);                        // limp: stiffness 0 is no torque at all
   CHECK(a.plant.position()[pitch] > 1.2);  // it swung down, towards hanging
   CHECK(a.plant.tool_point_m()[2] < z0 - 0.12);
 }
@@ -85,7 +88,8 @@ TEST(Plant, LowStiffnessSagsUnderTheArmsWeight) {
   // At 0.2 the shoulder has 0.27 N·m, less than the ~0.55 N·m its straight arm weighs: it
   // sinks until the weight's lever is short enough (about where cos(pitch) = 0.27/0.55).
   Arm a(straight_forward());
-  for (std::size_t k : Plant::arm_index()) a.target[k] = static_cast<float>(a.options.initial_rad[k]);
+  for (std::size_t k : Plant::arm_index())
+    a.target[k] = static_cast<float>(a.options.initial_rad[k]);
   const std::size_t pitch = at("RShoulderPitch");
   const double g0 = a.plant.gravity_torque_nm(pitch);
   a.hold(0.2, 2.0);
@@ -126,7 +130,8 @@ TEST(Plant, TheTableStopsAFallingPen) {
 
 TEST(Plant, HoldingTheArmOutHeatsTheShoulderAndRestingCoolsIt) {
   Arm a(straight_forward());
-  for (std::size_t k : Plant::arm_index()) a.target[k] = static_cast<float>(a.options.initial_rad[k]);
+  for (std::size_t k : Plant::arm_index())
+    a.target[k] = static_cast<float>(a.options.initial_rad[k]);
   const std::size_t pitch = at("RShoulderPitch");
   // Straight forward is the heaviest pose (~0.55 N·m): hot within minutes, very hot later.
   double last = a.plant.temperature_c(pitch);

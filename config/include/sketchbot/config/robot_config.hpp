@@ -88,6 +88,10 @@ struct SafetyConfig {
   /// stiffness goes. Empty: none (they end where they are).
   std::vector<double> rest_pose_rad;
   Mark rest_pose_mark{1, 1};
+  /// Waypoints on the way there (safety.rest_via, at most 4), each naming some joints: the
+  /// others stay where they are (NaN here). The NAO folds its elbow first so that the hand
+  /// leaves the table upwards, not through it.
+  std::vector<std::vector<double>> rest_via_rad;
   /// Position backends: the stiffness ramps from at most fault_hold_stiffness to 0 over this
   /// long when the backend deactivates (after the rest pose, or at once after a fault the
   /// controller cannot act through).

@@ -30,7 +30,9 @@ const std::array<Link, kArmJoints> kLinks = {{
     {0.18533, Vector3d(0.03434, 0.00088, 0.00308)},   // r_wrist with the hand (after RWristYaw)
 }};
 
-double sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
+double sign(double x) {
+  return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0);
+}
 
 }  // namespace
 
@@ -46,9 +48,9 @@ struct Plant::Kinematics {
     Vector3d o(0.0, -0.098, 0.100);
     Matrix3d r = Matrix3d::Identity();
     const std::array<Vector3d, kArmJoints> local_axis = {y, z, x, z, x};
-    const std::array<Vector3d, kArmJoints> offset = {
-        Vector3d::Zero(), Vector3d::Zero(), Vector3d(0.105, -0.015, 0.0), Vector3d::Zero(),
-        Vector3d(0.05595, 0.0, 0.0)};
+    const std::array<Vector3d, kArmJoints> offset = {Vector3d::Zero(), Vector3d::Zero(),
+                                                     Vector3d(0.105, -0.015, 0.0), Vector3d::Zero(),
+                                                     Vector3d(0.05595, 0.0, 0.0)};
     for (std::size_t k = 0; k < kArmJoints; ++k) {
       o += r * offset[k];
       origin[k] = o;
@@ -168,7 +170,7 @@ std::uint8_t Plant::temperature_status(std::size_t i) const noexcept {
   for (std::size_t k = 0; k < kArmJoints; ++k) {
     if (arm[k] != i || !o_.arm.enabled) continue;
     const double t = temp_c_[k];
-    const std::uint8_t thermal = t >= o_.arm.critical_c    ? 3
+    const std::uint8_t thermal = t >= o_.arm.critical_c   ? 3
                                  : t >= o_.arm.very_hot_c ? 2
                                  : t >= o_.arm.hot_c      ? 1
                                                           : 0;

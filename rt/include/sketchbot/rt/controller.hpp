@@ -2,14 +2,16 @@
 //
 // Phases: approach (a joint-space move from where the arm stands to the path's start, at a
 // fraction of each joint's speed limit) → draw (the timed path: table → robot → IK, central
-// differences for the reference rates) → return (joint space, back where it started) → done.
+// differences for the reference rates) → return (joint space, to safety.rest_pose, or back
+// where it started when there is none) → done.
 // Each cycle the supervisor checks, in this order: the backend's status (fault), feedback
 // (degraded for safety.feedback_timeout_cycles in a row, or the oldest measurement older than
 // that many periods plus one), NaN/inf in the measurement, joint
 // limits (± safety.limit_margin_rad), the tracking error (safety.tracking_error_rad), the
 // loop's overrun escalation, and a stop request (SIGINT/SIGTERM). A fault the loop can still
 // act on (limits, tracking, overrun, stop request, IK failure) starts the controlled stop:
-// pen up over safety.stop_lift_s (if it is down), hold safety.stop_hold_s, then finish; one it
+// pen up over safety.stop_lift_s (if it is down), hold safety.stop_hold_s, move to
+// safety.rest_pose in joint space (when the set-up has one), then finish; one it
 // cannot (backend, feedback, NaN) finishes at once, and so does a new fault raised during a
 // controlled stop (another check, or the same check on another joint). When step() returns false
 // the caller deactivates the backend (stiffness off): that is the safe state every stop ends in.
@@ -64,6 +66,13 @@ struct ControllerModel {
   SupervisorLimits supervisor;  ///< the safety block and the joints' limits
   double stop_lift_s = 0.5;
   double stop_hold_s = 0.5;
+  /// safety.rest_pose: where a drawing's end and every controlled stop take the arm before the
+  /// backend is deactivated (joint space, config order).
+  bool has_rest = false;
+  std::array<double, hal::kMaxJoints> rest_rad{};
+  /// safety.rest_via: waypoints before it; NaN keeps a joint where it is.
+  std::size_t rest_via_count = 0;
+  std::array<std::array<double, hal::kMaxJoints>, 4> rest_via{};
 
   /// From a set-up; fails when it has more joints than a backend can drive, or its joint list
   /// does not fit the arm model.
@@ -122,6 +131,11 @@ class Controller {
                   std::array<double, hal::kMaxJoints>& qd) const noexcept;
   double move_time(const std::array<double, hal::kMaxJoints>& q0,
                    const std::array<double, hal::kMaxJoints>& q1) const;
+  // The legs to the rest pose from q (waypoints resolved against it); returns their count.
+  std::size_t rest_legs(const std::array<double, hal::kMaxJoints>& q,
+                        std::array<std::array<double, hal::kMaxJoints>, 5>& legs) const noexcept;
+  double rest_time(const std::array<double, hal::kMaxJoints>& q) const;
+  void begin_rest(double t) noexcept;
   // Driven → all joints (held ones at their angles).
   void expand(const kinematics::DrivenJoints& d,
               std::array<double, hal::kMaxJoints>& q) const noexcept;
@@ -142,6 +156,11 @@ class Controller {
   std::array<double, hal::kMaxJoints> q_home_{};   ///< where it started
   std::array<double, hal::kMaxJoints> q_start_{};  ///< the path's first point
   std::array<double, hal::kMaxJoints> q_end_{};    ///< the path's last point
+  // The move to the rest pose: its legs (the waypoints, then the pose), the one under way.
+  std::array<std::array<double, hal::kMaxJoints>, 5> legs_{};
+  std::size_t leg_count_ = 0, leg_ = 0;
+  std::array<double, hal::kMaxJoints> leg_from_{};
+  double leg_t0_ = 0, leg_T_ = 0;
   double t_approach_end_ = 0, t_draw_end_ = 0, t_return_end_ = 0;
 
   Phase phase_ = Phase::approach;

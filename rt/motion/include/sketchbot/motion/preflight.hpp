@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "sketchbot/core/result.hpp"
 #include "sketchbot/motion/plan.hpp"
@@ -21,5 +22,16 @@ struct PreflightReport {
 /// The report, or the first failure: stroke, point, where, why (plan file:line:column).
 Result<PreflightReport> preflight(const Plan& plan, const TimedPath& path, const PathGeometry& g,
                                   double period_s);
+
+/// The moves to the rest pose (safety.rest_pose; joint space, straight between the angles, as
+/// the controller makes them): from the path's end, and from the lift height above every
+/// point of every stroke (where a controlled stop starts its move). The pen tip must stay at
+/// least half the lift above the paper wherever it is over the table, whose edge towards the
+/// robot is `table_edge_y_m` (table frame; beyond it, towards the robot, the arm may go
+/// lower). Fails naming the stroke and point, and how low the tip would go.
+/// `via` holds the waypoints (driven joints; NaN keeps a joint where it is).
+Result<> check_rest_moves(const Plan& plan, const TimedPath& path, const PathGeometry& g,
+                          const std::vector<kinematics::DrivenJoints>& via,
+                          const kinematics::DrivenJoints& rest, double table_edge_y_m);
 
 }  // namespace sketchbot::motion

@@ -17,7 +17,8 @@
 //     write() publishes the command.
 // On a link that is stepped (the DCM fake on a virtual clock) read() runs the DCM cycle itself
 // and no thread is involved. activate() ramps the stiffness up over ramp_s, deactivate() down from
-// at most ramp_down_from over ramp_down_s, as the LoLA backend does. read()/write() and both hooks are real-time safe.
+// at most ramp_down_from over ramp_down_s, as the LoLA backend does. read()/write() and both hooks
+// are real-time safe.
 #pragma once
 
 #include "sketchbot/core/rt_annotations.hpp"

@@ -35,20 +35,21 @@
 
 namespace sketchbot::hal::nao::sim {
 
-inline constexpr std::size_t kArmJoints = 5;  ///< RShoulderPitch, RShoulderRoll, RElbowYaw, RElbowRoll, RWristYaw
+inline constexpr std::size_t kArmJoints =
+    5;  ///< RShoulderPitch, RShoulderRoll, RElbowYaw, RElbowRoll, RWristYaw
 
 /// The right arm's rigid-body and motor model.
 struct ArmModel {
   bool enabled = true;  ///< false: the arm joints use the simple servo model too
   double gravity_m_s2 = 9.81;
-  double pen_mass_kg = 0.010;  ///< at the tool point
-  std::array<double, 3> tool_m{0.05775, 0.0, 0.0};  ///< tool point in the wrist frame
-  std::array<double, kArmJoints> stall_nm{};        ///< peak output torque at stiffness 1
-  std::array<double, kArmJoints> rotor_kgm2{};      ///< rotor inertia reflected through the gear
-  std::array<double, kArmJoints> coulomb_nm{};      ///< gear friction (and stiction)
-  std::array<double, kArmJoints> viscous_nms{};     ///< viscous friction
-  std::array<double, kArmJoints> kp_nm_rad{};       ///< the servo's position gain
-  std::array<double, kArmJoints> kd_nms_rad{};      ///< the servo's damping on the error's rate
+  double pen_mass_kg = 0.010;                        ///< at the tool point
+  std::array<double, 3> tool_m{0.05775, 0.0, 0.0};   ///< tool point in the wrist frame
+  std::array<double, kArmJoints> stall_nm{};         ///< peak output torque at stiffness 1
+  std::array<double, kArmJoints> rotor_kgm2{};       ///< rotor inertia reflected through the gear
+  std::array<double, kArmJoints> coulomb_nm{};       ///< gear friction (and stiction)
+  std::array<double, kArmJoints> viscous_nms{};      ///< viscous friction
+  std::array<double, kArmJoints> kp_nm_rad{};        ///< the servo's position gain
+  std::array<double, kArmJoints> kd_nms_rad{};       ///< the servo's damping on the error's rate
   std::array<double, kArmJoints> stall_current_a{};  ///< current at the stall torque
   // Heat.
   double ambient_c = 35.0;
