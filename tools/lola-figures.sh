@@ -17,7 +17,7 @@ sock="$OUT/robocup"
 sed "s|lola_socket: /tmp/robocup |lola_socket: $sock|" "$here/config/nao-v6.yaml" >"$OUT/nao-v6.yaml"
 chrt=()
 if [ "$(id -u)" -eq 0 ] && command -v chrt >/dev/null; then chrt=(chrt -f 60); fi
-"${chrt[@]}" "$BIN/sketch-lola-sim" --socket "$sock" --once --stats "$OUT/sim.json" \
+"${chrt[@]}" "$BIN/sketch-lola-sim" --socket "$sock" --config "$OUT/nao-v6.yaml" --once --stats "$OUT/sim.json" \
   --record "$OUT/received.csv" 2>"$OUT/sim.txt" &
 sim=$!
 for _ in $(seq 100); do grep -q ready "$OUT/sim.txt" 2>/dev/null && break; sleep 0.05; done

@@ -20,7 +20,8 @@ using namespace sketchbot;
 using namespace sketchbot::hal::nao;
 
 constexpr std::string_view kUsage =
-    "usage: sketch-lola-sim [--socket PATH] [--config FILE] [--initial JOINT=RAD]...\n"
+    "usage: sketch-lola-sim [--socket PATH] [--config FILE] [--no-table] [--pen-mass KG]\n"
+    "                       [--initial JOINT=RAD]...\n"
     "                       [--late-policy hold|limp] [--fault SPEC]... [--delay-cycles N]\n"
     "                       [--time-constant S] [--record CSV] [--stats JSON]\n"
     "                       [--packets N] [--duration S] [--once]\n"
@@ -31,7 +32,12 @@ constexpr std::string_view kUsage =
     "servos (lag, speed limits, stiffness). sketchd with backend nao/lola draws against it.\n"
     "\n"
     "  --socket PATH        the socket to serve (default /tmp/robocup)\n"
-    "  --config FILE        start the set-up's joints at sim.initial_rad or hold_rad\n"
+    "  --config FILE        start the set-up's joints at its safety.rest_pose (else hold_rad), "
+    "put\n"
+    "                       the set-up's table under the pen (its paper plane, from the\n"
+    "                       calibration; the pen tip cannot pass it)\n"
+    "  --no-table           no table, even with --config\n"
+    "  --pen-mass KG        the pen at the tool point (default 0.010)\n"
     "  --initial J=RAD      start joint J (a NAO name) at RAD\n"
     "  --late-policy P      a cycle without a reply: hold the last command (default) or limp\n"
     "  --fault SPEC         KIND[,key=value]...:\n"
@@ -155,7 +161,8 @@ int main(int argc, char** argv) {
   sim::LolaServerOptions o;
   std::string stats_path, config_path;
   std::vector<std::pair<int, double>> initial;
-  double duration_s = 0;
+  double duration_s = 0, pen_mass_kg = -1;
+  bool no_table = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](std::string& out) {
@@ -169,11 +176,17 @@ int main(int argc, char** argv) {
       return 0;
     } else if (a == "--once") {
       o.exit_when_client_leaves = true;
+    } else if (a == "--no-table") {
+      no_table = true;
     } else if (!value(v)) {
       return a.rfind("--", 0) == 0 ? usage_error(a + " needs a value")
                                    : usage_error("unexpected argument '" + a + "'");
     } else if (a == "--socket") {
       o.socket_path = v;
+    } else if (a == "--pen-mass") {
+      if (!parse_double(v, pen_mass_kg) || pen_mass_kg < 0 || pen_mass_kg > 0.2) {
+        return usage_error("--pen-mass: kilograms in [0, 0.2]");
+      }
     } else if (a == "--config") {
       config_path = v;
     } else if (a == "--initial") {
@@ -224,10 +237,18 @@ int main(int argc, char** argv) {
     if (!setup) return 1;
     config::RobotConfig* cfg = &setup->robot;
     const auto start = hal::backends::start_angles(*setup);
+    if (auto t = hal::backends::nao_sim_table(setup->robot); t && !no_table) o.plant.table = *t;
+    if (pen_mass_kg >= 0) o.plant.arm.pen_mass_kg = pen_mass_kg;
     for (std::size_t i = 0; i < cfg->joints.size(); ++i) {
       const int k = joint_index(cfg->joints[i].name);
       if (k < 0 || !start[i]) continue;
       o.plant.initial_rad[static_cast<std::size_t>(k)] = *start[i];
+    }
+    // A body with weight starts where it can rest limp: the set-up's rest pose, if it has one.
+    const auto& rest = cfg->safety.rest_pose_rad;
+    for (std::size_t i = 0; i < rest.size() && i < cfg->joints.size(); ++i) {
+      const int k = joint_index(cfg->joints[i].name);
+      if (k >= 0) o.plant.initial_rad[static_cast<std::size_t>(k)] = rest[i];
     }
   }
   for (const auto& [j, rad] : initial) o.plant.initial_rad[static_cast<std::size_t>(j)] = rad;

@@ -56,9 +56,8 @@ void SetupReader::read() {
   if (via != nullptr && rest == nullptr) {
     reader_.error(*via, "safety.rest_via", "waypoints need a safety.rest_pose to lead to");
   }
-  if (rest != nullptr && diag().ok() && !cfg_.joints.empty()) {
-    resolve_rest_pose(reader_, *rest, via, cfg_);
-  }
+  rest_ = rest;
+  via_ = via;
   // The model's rules need the whole list; on a list already wrong they would only repeat it.
   if (diag().ok() && !cfg_.joints.empty()) check_joint_roles(reader_, cfg_);
 }
@@ -66,6 +65,10 @@ void SetupReader::read() {
 std::optional<RobotConfig> SetupReader::finish() {
   if (!finished_) {
     finished_ = true;
+    // After the backend's own checks (a joint list out of chain order is said first).
+    if (rest_ != nullptr && diag().ok() && !cfg_.joints.empty()) {
+      sections::resolve_rest_pose(reader_, *rest_, via_, cfg_);
+    }
     if (top_) top_->finish();
     if (backend_) backend_->finish();
     for (MapReader& j : joints_) j.finish();

@@ -135,6 +135,24 @@ double Controller::rest_time(const Joints& q) const {
   return T;
 }
 
+double Controller::plan_approach() {
+  appr_count_ = 0;
+  if (m_.has_rest && m_.rest_via_count > 0) {
+    std::array<Joints, 5> legs{};
+    const std::size_t n = rest_legs(q_start_, legs);  // L0 .. L(n-2), rest
+    for (std::size_t k = n - 1; k-- > 0;) appr_[appr_count_++] = legs[k];
+  }
+  appr_[appr_count_++] = q_start_;
+  double total = 0;
+  Joints from = q_home_;
+  for (std::size_t k = 0; k < appr_count_; ++k) {
+    appr_T_[k] = move_time(from, appr_[k]);
+    total += appr_T_[k];
+    from = appr_[k];
+  }
+  return total;
+}
+
 void Controller::begin_rest(double t) noexcept {
   leg_count_ = rest_legs(ref_, legs_);
   leg_ = 0;
@@ -179,7 +197,8 @@ Result<> Controller::start(const hal::JointState& s) {
     return fail("the path's end has no IK solution: " + std::string(kinematics::message(st)));
   }
   expand(d, q_end_);
-  t_approach_end_ = move_time(q_home_, q_start_);
+  t_approach_end_ = plan_approach();
+  appr_t0_ = 0;
   t_draw_end_ = t_approach_end_ + path_.duration_s();
   t_return_end_ = t_draw_end_ + (m_.has_rest ? rest_time(q_end_) : move_time(q_end_, q_home_));
   phase_ = Phase::approach;
@@ -276,7 +295,8 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
     for (std::size_t i = 0; i < n_; ++i) q_home_[i] = ref_[i] = s.position_rad[i];
     const double draw_s = t_draw_end_ - t_approach_end_;
     const double return_s = t_return_end_ - t_draw_end_;
-    t_approach_end_ = t + move_time(q_home_, q_start_);
+    appr_t0_ = t;
+    t_approach_end_ = t + plan_approach();
     t_draw_end_ = t_approach_end_ + draw_s;
     t_return_end_ = t_draw_end_ + std::max(return_s, m_.has_rest ? rest_time(q_end_)
                                                                  : move_time(q_end_, q_home_));
@@ -293,11 +313,16 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
   int stroke = -1;
   bool pen_down = false;
   switch (phase_) {
-    case Phase::approach:
-      joint_move(q_home_, q_start_, t_approach_end_, t, q, qd);
+    case Phase::approach: {
+      // The leg under way, by time.
+      double t0 = appr_t0_;
+      std::size_t k = 0;
+      while (k + 1 < appr_count_ && t >= t0 + appr_T_[k]) t0 += appr_T_[k++];
+      joint_move(k == 0 ? q_home_ : appr_[k - 1], appr_[k], appr_T_[k], t - t0, q, qd);
       if (t >= t_approach_end_) phase_ = Phase::draw;
       ref_table_ = table_of(q);
       break;
+    }
     case Phase::draw: {
       const double tp = t - t_approach_end_;
       const double h = dt / 2;

@@ -1,6 +1,8 @@
 // The robot config loader: every shipped config loads; every kind of error names its place.
 #include <CppUTest/TestHarness.h>
 
+#include <cmath>
+
 #include <filesystem>
 #include <string>
 
@@ -278,8 +280,9 @@ TEST(ConfigErrors, TheFeedbackTimeoutMustComeBeforeTheBackendsOwnFault) {
   expect_error(text, mark_of(text, "5}"),
                "safety.feedback_timeout_cycles (5) must be below backend.silent_cycles (5)");
   const std::string nao = read_file(source("config/nao-v6.yaml"));
-  const std::string t2 = replaced(nao, "\nloop:", "\nsafety: {feedback_timeout_cycles: 7}\nloop:");
-  expect_error(t2, mark_of(t2, "7}"), "must be below backend.missed_packets_fault (5)");
+  const std::string t2 =
+      replaced(nao, "\nsafety:\n", "\nsafety:\n  feedback_timeout_cycles: 7 # here\n");
+  expect_error(t2, mark_of(t2, "7 # here"), "must be below backend.missed_packets_fault (5)");
 }
 
 TEST(ConfigErrors, ReplySlotsMustFitInTheLoopPeriod) {
@@ -723,4 +726,34 @@ TEST(ConfigErrors, MotionRulesAndJointAccelerationsAreReadAndBounded) {
   const std::string zero = replaced(base_text(), "max_speed_rad_s: 8.27",
                                     "max_speed_rad_s: 8.27\n    max_accel_rad_s2: 0");
   expect_error(zero, mark_of(zero, "0\n    pid"), "joints[0].max_accel_rad_s2: 0 is out of range");
+}
+
+TEST(NaoConfigs, TheRestPoseIsReadWithItsWaypoints) {
+  Diagnostics d("nao-v6.yaml");
+  const auto cfg = parse_robot_config(nao_v6_text(), d);
+  CHECK_TEXT(cfg.has_value(), d.format_all().c_str());
+  LONGS_EQUAL(5, cfg->safety.rest_pose_rad.size());
+  DOUBLES_EQUAL(1.45, cfg->safety.rest_pose_rad[0], 0);
+  LONGS_EQUAL(2, cfg->safety.rest_via_rad.size());
+  CHECK(std::isnan(cfg->safety.rest_via_rad[0][0]));  // the first waypoint moves only the elbow
+  DOUBLES_EQUAL(1.54, cfg->safety.rest_via_rad[0][3], 0);
+  DOUBLES_EQUAL(2.0, cfg->safety.stiffness_ramp_down_s, 0);
+  const auto& arm = std::get<hal::nao::NaoSettings>(cfg->settings).lola.arm;
+  DOUBLES_EQUAL(2.0, arm.ramp_down_s, 0);
+  DOUBLES_EQUAL(0.4, arm.ramp_down_from, 0);
+}
+
+TEST(NaoConfigs, ABadRestPoseIsRefusedWhereItIsWritten) {
+  const std::string rest = "rest_pose: {RShoulderPitch: 1.45, ";
+  const std::string outside = replaced(nao_v6_text(), rest, "rest_pose: {RShoulderPitch: 2.5, ");
+  expect_error(outside, mark_of(outside, "2.5, "),
+               "safety.rest_pose.RShoulderPitch: the angle lies outside the joint's limits");
+  const std::string unknown = replaced(nao_v6_text(), rest, "rest_pose: {LShoulderPitch: 1.45, ");
+  expect_error(unknown, mark_of(unknown, "LShoulderPitch: 1.45"),
+               "safety.rest_pose.LShoulderPitch: not a joint of this set-up");
+  const std::string missing = replaced(nao_v6_text(), rest, "rest_pose: {");
+  expect_error(missing, mark_of(missing, "{RShoulderRoll: -0.10"),
+               "every joint needs a rest angle; missing: RShoulderPitch");
+  const std::string via = replaced(nao_v6_text(), "- {RElbowRoll: 1.54}", "- {RElbowRoll: 3.0}");
+  expect_error(via, mark_of(via, "3.0}"), "safety.rest_via[0].RElbowRoll: the angle lies outside");
 }

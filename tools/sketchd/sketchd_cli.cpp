@@ -199,7 +199,7 @@ int run_sketchd(const SketchdOptions& options) {
     for (const auto& w : cfg->safety.rest_via_rad) via.push_back(driven(w));
     if (auto r = motion::check_rest_moves(*plan, *path, *geometry, via,
                                           driven(cfg->safety.rest_pose_rad),
-                                          cfg->table.y_min_m - motion::kTableEdgeMarginM);
+                                          cfg->table.y_min_m - config::kTableEdgeMarginM);
         !r) {
       std::fprintf(stderr, "sketchd: preflight failed: %s\n", r.error().c_str());
       return 1;

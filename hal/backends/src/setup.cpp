@@ -227,8 +227,32 @@ Result<std::unique_ptr<Backend>> make_backend(const Setup& s, Clock& clock) {
   nao::sim::DcmFakeOptions f;
   f.plant.time_constant_s = n.fake.lag_s;
   f.plant.delay_ticks = n.fake.delay_cycles;
+  if (auto t = nao_sim_table(s.robot)) f.plant.table = *t;
+  // A body with weight starts where it can rest limp: the set-up's rest pose, if it has one.
+  for (std::size_t i = 0; i < s.robot.safety.rest_pose_rad.size() && i < s.robot.joints.size();
+       ++i) {
+    const int k = nao::joint_index(s.robot.joints[i].name);
+    if (k >= 0) f.plant.initial_rad[static_cast<std::size_t>(k)] = s.robot.safety.rest_pose_rad[i];
+  }
   return Made(std::make_unique<nao::DcmBackend>(
       n.dcm, std::make_unique<nao::sim::DcmFake>(std::move(f), clock), clock));
+}
+
+std::optional<nao::sim::Table> nao_sim_table(const config::RobotConfig& cfg) {
+  if (!cfg.calibration.table_to_robot) return std::nullopt;
+  const auto& m = *cfg.calibration.table_to_robot;
+  auto robot = [&](double x, double y, double z) {
+    std::array<double, 3> p{};
+    for (std::size_t r = 0; r < 3; ++r) p[r] = m[r][0] * x + m[r][1] * y + m[r][2] * z + m[r][3];
+    return p;
+  };
+  const config::TableConfig& t = cfg.table;
+  const double cx = (t.x_min_m + t.x_max_m) / 2, cy = (t.y_min_m + t.y_max_m) / 2;
+  nao::sim::Table table;
+  table.present = true;
+  table.z_m = robot(cx, cy, t.drawing_height_m)[2];
+  table.edge_x_m = robot(cx, t.y_min_m - config::kTableEdgeMarginM, t.drawing_height_m)[0];
+  return table;
 }
 
 }  // namespace sketchbot::hal::backends

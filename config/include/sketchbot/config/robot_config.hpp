@@ -99,6 +99,10 @@ struct SafetyConfig {
   double fault_hold_stiffness = 0.4;
 };
 
+/// The table reaches this far beyond the drawing region towards the robot (table frame y): the
+/// rest-pose check and the simulators' table use it.
+inline constexpr double kTableEdgeMarginM = 0.01;
+
 /// The drawing surface, in the table frame.
 struct TableConfig {
   double x_min_m = 0, x_max_m = 0;  ///< reachable rectangle

@@ -61,6 +61,7 @@ class SetupReader {
   RobotConfig cfg_;
   std::optional<MapReader> top_, backend_;
   std::vector<MapReader> joints_;
+  const Node *rest_ = nullptr, *via_ = nullptr;  ///< safety.rest_pose / rest_via, read at finish()
   bool finished_ = false;
 };
 

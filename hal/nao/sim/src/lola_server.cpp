@@ -244,6 +244,15 @@ void LolaServer::run(const std::atomic<bool>& stop) {
     }
     replied_ = false;
     plant_.step(kLolaCycleNs * 1e-9);
+    for (std::size_t k : Plant::arm_index()) {
+      const double tc = plant_.temperature_c(k);
+      if (tc > stats_.max_temperature_c) {
+        stats_.max_temperature_c = tc;
+        stats_.hottest_joint = static_cast<int>(k);
+      }
+      stats_.max_temperature_status =
+          std::max<int>(stats_.max_temperature_status, plant_.temperature_status(k));
+    }
     for (const TemperatureFault& t : f.temperature) {
       if (counting && tick >= t.from_packet && t.joint >= 0) {
         plant_.status[static_cast<std::size_t>(t.joint)] = static_cast<std::uint8_t>(t.status);
@@ -286,6 +295,9 @@ void LolaServer::run(const std::atomic<bool>& stop) {
     stats_.final_stiffness[i] = plant_.applied_stiffness(i);
     stats_.final_position[i] = plant_.measured(i);
   }
+  stats_.final_tip_height_m =
+      o_.plant.table.present ? plant_.tool_point_m()[2] - o_.plant.table.z_m : std::nan("");
+  stats_.max_strike_m_s = plant_.max_strike_speed_m_s();
   if (writer_.joinable()) {
     writing_.store(false);
     writer_.join();
@@ -302,6 +314,15 @@ std::string LolaServer::stats_json() const {
   j.field("ignored", s.ignored).field("overruns", s.overruns).field("lost_replies", s.lost);
   j.field("record_dropped", s.record_dropped);
   j.field("garbage_message", s.garbage_message);
+  if (std::isfinite(s.final_tip_height_m)) {
+    j.field_fixed("final_tip_height_m", s.final_tip_height_m, 4);
+  }
+  j.field_fixed("max_strike_m_s", s.max_strike_m_s, 4);
+  j.field_fixed("max_temperature_c", s.max_temperature_c, 2);
+  j.field("hottest_joint", s.hottest_joint >= 0
+                               ? std::string(kJointNames[static_cast<std::size_t>(s.hottest_joint)])
+                               : std::string("none"));
+  j.field("max_temperature_status", s.max_temperature_status);
   // Every joint's final value, by name.
   auto per_joint = [&](std::string_view key, const std::array<float, kJointCount>& v, int digits) {
     j.key(key).begin_object();

@@ -136,6 +136,9 @@ class Controller {
                         std::array<std::array<double, hal::kMaxJoints>, 5>& legs) const noexcept;
   double rest_time(const std::array<double, hal::kMaxJoints>& q) const;
   void begin_rest(double t) noexcept;
+  // The approach's legs from q_home_: the rest pose's waypoints backwards (resolved against
+  // the path's start) when the set-up has them, then the start. Returns the total time.
+  double plan_approach();
   // Driven → all joints (held ones at their angles).
   void expand(const kinematics::DrivenJoints& d,
               std::array<double, hal::kMaxJoints>& q) const noexcept;
@@ -161,6 +164,10 @@ class Controller {
   std::size_t leg_count_ = 0, leg_ = 0;
   std::array<double, hal::kMaxJoints> leg_from_{};
   double leg_t0_ = 0, leg_T_ = 0;
+  std::array<std::array<double, hal::kMaxJoints>, 6> appr_{};
+  std::array<double, 6> appr_T_{};
+  std::size_t appr_count_ = 0;
+  double appr_t0_ = 0;
   double t_approach_end_ = 0, t_draw_end_ = 0, t_return_end_ = 0;
 
   Phase phase_ = Phase::approach;

@@ -25,10 +25,6 @@ std::vector<kinematics::CalibrationPair> calibration_pairs(const config::Calibra
 kinematics::CalibrationResult calibration(const config::CalibrationConfig& c);
 
 /// The robot-side geometry a path needs: the arm, the table→robot map, the joint limits.
-/// The table reaches this far beyond the drawing region towards the robot (table frame y): the
-/// rest-pose check and the simulators' table use it.
-inline constexpr double kTableEdgeMarginM = 0.01;
-
 struct PathGeometry {
   kinematics::ArmModel arm;
   kinematics::AffineMap table_to_robot;

@@ -22,6 +22,7 @@
 #include "sketchbot/hal/loopback/loopback_settings.hpp"
 #include "sketchbot/hal/mock/mock_settings.hpp"
 #include "sketchbot/hal/nao/nao_settings.hpp"
+#include "sketchbot/hal/nao/sim/plant.hpp"
 #include "sketchbot/hal/socketcan/socketcan_settings.hpp"
 
 namespace sketchbot::hal::backends {
@@ -69,5 +70,11 @@ const Cia402ArmOptions* cia402_options(const Setup& s) noexcept;
 /// their time on it, simulations step to it, logs are stamped with it. It must outlive the
 /// backend.
 Result<std::unique_ptr<Backend>> make_backend(const Setup& s, Clock& clock);
+
+/// The table the NAO simulators put under the pen, from the set-up: the paper's plane (at its
+/// centre, taken level) wherever the torso x is at least that of the table's edge towards the
+/// robot (kTableEdgeMarginM before the drawing region). None when the calibration is given as
+/// point pairs (no matrix to place it by).
+std::optional<nao::sim::Table> nao_sim_table(const config::RobotConfig& cfg);
 
 }  // namespace sketchbot::hal::backends

@@ -63,6 +63,10 @@ struct LolaServerStats {
   std::string garbage_message;       ///< the first broken stream, for people
   std::array<float, kJointCount> final_stiffness{};  ///< as applied at the end
   std::array<float, kJointCount> final_position{};
+  /// The body: the pen tip's height above the table at the end (NaN without a table), the
+  /// fastest it struck the table, the hottest arm motor and its status over the run.
+  double final_tip_height_m = 0, max_strike_m_s = 0, max_temperature_c = 0;
+  int hottest_joint = -1, max_temperature_status = 0;
 };
 
 class LolaServer {
