@@ -5,7 +5,7 @@
 find_package(Threads REQUIRED)
 sketchbot_library(
   NAME hal_nao
-  SOURCES src/msgpack.cpp src/lola_codec.cpp src/arm.cpp src/lola_transport.cpp
+  SOURCES src/msgpack.cpp src/lola_codec.cpp src/arm.cpp src/arm_gravity.cpp src/lola_transport.cpp
           src/lola_backend.cpp src/dcm_backend.cpp src/nao_settings.cpp
   DEPS sketchbot::hal sketchbot::config Threads::Threads)
 add_subdirectory(sim)

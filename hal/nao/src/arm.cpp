@@ -23,6 +23,14 @@ Result<> NaoArm::configure() {
   }
   if (!(opt_.ramp_s >= 0)) return fail("nao: the stiffness ramp time must be >= 0");
   if (!(opt_.ramp_down_s >= 0)) return fail("nao: the stiffness ramp-down time must be >= 0");
+  constexpr std::array<std::string_view, kArmChain> kChain = {
+      "RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw"};
+  for (std::size_t c = 0; c < kArmChain; ++c) chain_[c] = joint_index(kChain[c]);
+  if (opt_.gravity_feedforward) {
+    for (double g : opt_.servo_gain_nm_rad) {
+      if (!(g > 0)) return fail("nao: gravity feedforward needs every servo gain > 0");
+    }
+  }
   have_previous_ = false;
   fault_joint_ = very_hot_joint_ = -1;
   very_hot_ticks_ = 0;
@@ -96,6 +104,27 @@ bool NaoArm::compose(const JointCommand& cmd, double scale, const BodyState& bod
   for (std::size_t i = 0; i < joint_count(); ++i) {
     finite = finite && std::isfinite(cmd.position_rad[i]) && std::isfinite(cmd.stiffness[i]);
   }
+  // The targets: led by the latency, then biased against the arm's weight at the target pose.
+  std::array<double, kMaxJoints> target{};
+  for (std::size_t i = 0; i < joint_count(); ++i) {
+    const double v = std::isfinite(cmd.velocity_rad_s[i]) ? cmd.velocity_rad_s[i] : 0.0;
+    target[i] = cmd.position_rad[i] + v * opt_.command_latency_s;
+  }
+  if (opt_.gravity_feedforward && finite) {
+    std::array<double, kArmChain> q{};
+    for (std::size_t c = 0; c < kArmChain; ++c) {
+      q[c] = body.position[static_cast<std::size_t>(chain_[c])];
+      for (std::size_t i = 0; i < joint_count(); ++i) {
+        if (index_[i] == chain_[c]) q[c] = target[i];
+      }
+    }
+    const auto tau = right_arm_gravity_nm(q, opt_.pen_mass_kg, opt_.tool_m);
+    for (std::size_t i = 0; i < joint_count(); ++i) {
+      for (std::size_t c = 0; c < kArmChain; ++c) {
+        if (index_[i] == chain_[c]) target[i] -= tau[c] / opt_.servo_gain_nm_rad[c];
+      }
+    }
+  }
   for (std::size_t i = 0; i < joint_count(); ++i) {
     const auto k = static_cast<std::size_t>(index_[i]);
     if (!finite) {
@@ -103,8 +132,7 @@ bool NaoArm::compose(const JointCommand& cmd, double scale, const BodyState& bod
       out.stiffness[k] = static_cast<float>(std::clamp(opt_.ramp_down_from, 0.0, 1.0) * scale);
       continue;
     }
-    out.position[k] =
-        static_cast<float>(std::clamp(cmd.position_rad[i], opt_.min_rad[i], opt_.max_rad[i]));
+    out.position[k] = static_cast<float>(std::clamp(target[i], opt_.min_rad[i], opt_.max_rad[i]));
     out.stiffness[k] = static_cast<float>(std::clamp(cmd.stiffness[i], 0.0, 1.0) * scale);
   }
   return finite;

@@ -87,6 +87,9 @@ NaoSettings read_nao_settings(config::SetupReader& setup) {
     arm.stiffness[i] = j.stiffness;
   }
   arm.ramp_down_s = cfg.safety.stiffness_ramp_down_s;
+  // The pen tip in the wrist frame: HandOffsetX plus the tool's offset.
+  arm.tool_m = {0.05775 + cfg.tool.pen_offset_m[0], cfg.tool.pen_offset_m[1],
+                cfg.tool.pen_offset_m[2]};
   arm.ramp_down_from = cfg.safety.fault_hold_stiffness;
   if (setup.diag().ok()) check_chain_names(setup);
   int missed = 5;
@@ -101,6 +104,24 @@ NaoSettings read_nao_settings(config::SetupReader& setup) {
     b->integer("missed_packets_fault", missed, 1, 1000);
     b->number("connect_timeout_s", s.lola.connect_timeout_s, 0.0, 600.0);
     read_other_joints(setup, *b, arm);
+    b->number("command_latency_s", arm.command_latency_s, 0.0, 0.1);
+    if (auto g = b->optional_map("gravity_feedforward")) {
+      arm.gravity_feedforward = true;
+      if (const Node* v = g->required("servo_gain_nm_rad")) {
+        if (auto k = setup.reader().numbers<kArmChain>(*v, g->path("servo_gain_nm_rad"))) {
+          for (std::size_t c = 0; c < kArmChain; ++c) {
+            if (!((*k)[c] > 0)) {
+              setup.reader().error(*v, g->path("servo_gain_nm_rad"),
+                                   "each gain (RShoulderPitch … RWristYaw) must be > 0");
+              break;
+            }
+          }
+          arm.servo_gain_nm_rad = *k;
+        }
+      }
+      g->number("pen_mass_kg", arm.pen_mass_kg, 0.0, 0.2);
+      g->finish();
+    }
     if (auto d = b->optional_map("dcm")) {
       d->choice<DcmLinkKind>("link", s.link, kDcmLinks);
       if (auto f = d->optional_map("fake")) {

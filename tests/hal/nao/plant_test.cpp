@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "sketchbot/hal/nao/arm_gravity.hpp"
 #include "sketchbot/hal/nao/sim/plant.hpp"
 
 using namespace sketchbot::hal::nao;
@@ -165,4 +166,27 @@ TEST(Plant, AnInjectedStatusStillCutsTheStiffness) {
   a.hold(1.0, 0.1);
   CHECK_EQUAL(3, a.plant.temperature_status(elbow));
   DOUBLES_EQUAL(0.0, a.plant.applied_stiffness(elbow), 1e-9);
+}
+
+TEST(Plant, TheBackendsGravityModelAgreesWithTheSimulatedBody) {
+  // Two implementations: the plant's (Eigen frames) and arm_gravity.hpp's (the feedforward's).
+  std::uint32_t seed = 7;
+  auto next = [&seed](double lo, double hi) {
+    seed = seed * 1664525u + 1013904223u;
+    return lo + (hi - lo) * static_cast<double>(seed >> 8) / static_cast<double>(1u << 24);
+  };
+  for (int trial = 0; trial < 200; ++trial) {
+    PlantOptions o = PlantOptions::nao();
+    std::array<double, kArmChain> q{};
+    for (std::size_t c = 0; c < kArmChain; ++c) {
+      const std::size_t k = Plant::arm_index()[c];
+      q[c] = next(o.min_rad[k], o.max_rad[k]);
+      o.initial_rad[k] = q[c];
+    }
+    const Plant p(o);
+    const auto tau = right_arm_gravity_nm(q, o.arm.pen_mass_kg, o.arm.tool_m);
+    for (std::size_t c = 0; c < kArmChain; ++c) {
+      DOUBLES_EQUAL(p.gravity_torque_nm(Plant::arm_index()[c]), tau[c], 1e-12);
+    }
+  }
 }

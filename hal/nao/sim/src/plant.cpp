@@ -6,6 +6,8 @@
 
 #include <Eigen/Dense>
 
+#include "sketchbot/hal/nao/arm_gravity.hpp"
+
 namespace sketchbot::hal::nao::sim {
 namespace {
 
@@ -16,19 +18,19 @@ Matrix3d rot(const Vector3d& axis, double a) {
   return Eigen::AngleAxisd(a, axis).toRotationMatrix();
 }
 
-// The right arm's links (NAO H25 V5 URDF, ros-naoqi/nao_robot nao_arms.xacro): mass and centre
-// of mass in the frame after each joint. Link k moves with joints 0..k.
+// The right arm's links (arm_gravity.hpp: the NAO H25 V5 URDF's masses and centres of mass).
 struct Link {
   double mass_kg;
   Vector3d com_m;
 };
-const std::array<Link, kArmJoints> kLinks = {{
-    {0.09304, Vector3d(-0.00165, 0.02663, 0.00014)},  // RShoulder (after RShoulderPitch)
-    {0.15777, Vector3d(0.02455, -0.00563, 0.0033)},   // RBicep (after RShoulderRoll)
-    {0.06483, Vector3d(-0.02744, 0.0, -0.00014)},     // RElbow (after RElbowYaw)
-    {0.07761, Vector3d(0.02556, -0.00281, 0.00076)},  // RForeArm (after RElbowRoll)
-    {0.18533, Vector3d(0.03434, 0.00088, 0.00308)},   // r_wrist with the hand (after RWristYaw)
-}};
+const std::array<Link, kArmJoints> kLinks = [] {
+  std::array<Link, kArmJoints> l{};
+  for (std::size_t k = 0; k < kArmJoints; ++k) {
+    const auto& c = kRightArmLinks[k].com_m;
+    l[k] = {kRightArmLinks[k].mass_kg, Vector3d(c[0], c[1], c[2])};
+  }
+  return l;
+}();
 
 double sign(double x) {
   return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0);

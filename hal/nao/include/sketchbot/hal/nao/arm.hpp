@@ -18,6 +18,7 @@
 
 #include "sketchbot/core/result.hpp"
 #include "sketchbot/hal/backend.hpp"
+#include "sketchbot/hal/nao/arm_gravity.hpp"
 #include "sketchbot/hal/nao/joints.hpp"
 
 namespace sketchbot::hal::nao {
@@ -36,6 +37,16 @@ struct NaoArmOptions {
   /// (safety.stiffness_ramp_down_s, safety.fault_hold_stiffness).
   double ramp_down_s = 2.0;
   double ramp_down_from = 0.4;
+  /// Gravity feedforward (backend.gravity_feedforward): NAO's servos close a position loop of
+  /// finite gain, so a loaded joint stands off its target by τ_gravity / gain. Each driven arm
+  /// joint's target is moved by −τ_gravity(target pose) / servo_gain_nm_rad to cancel it.
+  bool gravity_feedforward = false;
+  std::array<double, kArmChain> servo_gain_nm_rad{};
+  double pen_mass_kg = 0.010;
+  std::array<double, 3> tool_m{0.05775, 0.0, 0.0};  ///< pen tip in the wrist frame
+  /// The command's known latency (backend.command_latency_s): targets are led by
+  /// velocity × latency so that they act when they are meant to.
+  double command_latency_s = 0.0;
 };
 
 /// One body snapshot, in NAO order.
@@ -112,6 +123,7 @@ class NaoArm {
 
   NaoArmOptions opt_;
   std::array<int, kMaxJoints> index_{};
+  std::array<int, kArmChain> chain_{};  ///< NAO index of each right-arm chain joint
   std::array<bool, kJointCount> driven_{};
   std::array<float, kJointCount> hold_{};
   std::array<float, kMaxJoints> previous_{};
