@@ -279,6 +279,9 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
                        LogRecord& rec) noexcept {
   const double t = in.t_s, dt = in.dt_s;
   rec.t_s = t;
+  rec.hot_joint = s.hottest_joint;
+  rec.hot_status = s.hottest_status;
+  rec.hot_c = std::isfinite(s.hottest_c) ? s.hottest_c : 0.0;
   rec.status = in.status == hal::Status::ok         ? motion::LinkStatus::ok
                : in.status == hal::Status::degraded ? motion::LinkStatus::degraded
                                                     : motion::LinkStatus::fault;

@@ -93,6 +93,31 @@ void LogWriter::drain() {
       tracking_.sum_sq_m2 += sq;
       tracking_.max_m = std::max(tracking_.max_m, std::sqrt(sq));
     }
+    if (r.hot_joint >= 0) {
+      if (r.hot_status > thermal_.max_status && r.hot_status >= 1) {
+        const auto j = static_cast<std::size_t>(r.hot_joint);
+        std::fprintf(stderr,
+                     "%ssketchd: warning: %s is at temperature status %d (%s, %.1f °C) at %.1f s: "
+                     "%s\n",
+                     progress_ ? "\n" : "", j < names_.size() ? names_[j].c_str() : "a joint",
+                     r.hot_status,
+                     r.hot_status == 1   ? "hot"
+                     : r.hot_status == 2 ? "very hot"
+                                         : "critical",
+                     r.hot_c, r.t_s,
+                     r.hot_status == 1
+                         ? "the robot starts to cut its stiffness; at status 2 the cut is over "
+                           "30 %: let the arm rest between drawings"
+                         : "its stiffness is cut: the drawing will sag; let the arm rest");
+        if (thermal_.first_hot_t_s < 0) thermal_.first_hot_t_s = r.t_s;
+      }
+      if (thermal_.joint < 0 || r.hot_status > thermal_.max_status ||
+          (r.hot_status == thermal_.max_status && r.hot_c > thermal_.max_c)) {
+        thermal_.joint = r.hot_joint;
+        thermal_.max_c = r.hot_c;
+      }
+      thermal_.max_status = std::max<int>(thermal_.max_status, r.hot_status);
+    }
     if (file_ != nullptr) {
       const std::size_t n = motion::format_log_row(r, names_.size(), row, sizeof row);
       if (n == 0 || std::fwrite(row, 1, n, file_) != n) failed_ = true;

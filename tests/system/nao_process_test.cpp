@@ -227,6 +227,37 @@ TEST(NaoProcess, SketchdDrawsAgainstTheDcmFake) {
   CHECK(json_number(st, "hardness_commands") >= 200);  // both ramps, step by step
 }
 
+TEST(NaoProcess, ATenMinuteDrawingHeatsTheShoulderAndSketchdWarnsBeforeStatusTwo) {
+  // The bundled house twelve times over: 605 s of path, the arm held out over the table. The
+  // simulated motors heat from their current alone (no injected fault): the shoulder reaches
+  // status 1 late in the drawing, sketchd warns as it happens and reports the hottest joint.
+  Run r = prepare("heat", "config/nao-v5.yaml", "    link: naoqi ", "    link: fake  ");
+  const std::string house = read_file(source("examples/plans/house.yaml"));
+  const auto at = house.find("strokes:\n");
+  std::string plan = house.substr(0, at + 9);
+  for (int i = 0; i < 12; ++i) plan += house.substr(at + 9);
+  std::ofstream(r.plan) << plan;
+  std::vector<std::string> cmd = {"--config", r.config,  "--plan",  r.plan,
+                                  "--clock",  "virtual", "--stats", r.stats};
+  std::vector<std::string> full = target_command(bin("sketchd"));
+  const std::string program = full.front();
+  full.erase(full.begin());
+  full.insert(full.end(), cmd.begin(), cmd.end());
+  const ProcessResult p = run_process(program, full);
+  LONGS_EQUAL_TEXT(0, p.exit_code, p.err.c_str());
+  CHECK_TEXT(
+      p.err.find("warning: RShoulderPitch is at temperature status 1 (hot") != std::string::npos,
+      p.err.c_str());
+  const std::string st = read_file(r.stats);
+  CHECK(st.find("\"hottest_joint\": \"RShoulderPitch\"") != std::string::npos);
+  LONGS_EQUAL(1, static_cast<long>(json_number(st, "max_status")));
+  const double first_hot = json_number(st, "first_hot_s");
+  CHECK(first_hot > 120);  // it heated over minutes, not at once
+  CHECK(json_number(st, "max_c") >= 50.0);
+  // And the gravity feedforward holds the pen on its line over the whole drawing.
+  CHECK(json_number(st, "tracking_rms_mm") < 0.5);
+}
+
 TEST(NaoProcess, TheNaoqiLinkIsRefusedOutsideNaoqi) {
   Run r = prepare("naoqi", "config/nao-v5.yaml", "loop:\n", "loop:\n");
   std::ofstream(r.plan) << kPlan;

@@ -303,6 +303,12 @@ int run_sketchd(const SketchdOptions& options) {
               tr.rms_m() * 1e3, tr.max_m * 1e3,
               static_cast<unsigned long long>(tr.pen_down_samples));
   for (const std::string& line : run.backend.lines) std::printf("%s\n", line.c_str());
+  const rt::ThermalStats& th = writer.thermal();
+  if (th.joint >= 0) {
+    std::printf("temperature: hottest %s at %.1f °C, status %d at most\n",
+                cfg->joints[static_cast<std::size_t>(th.joint)].name.c_str(), th.max_c,
+                th.max_status);
+  }
   if (result.log_dropped > 0) {
     std::fprintf(stderr,
                  "sketchd: warning: %llu log records dropped (ring full): the log has gaps "
@@ -323,6 +329,13 @@ int run_sketchd(const SketchdOptions& options) {
     j.newline().field("reason", rt::to_string(reason)).field("exit_code", exit_with);
     j.field_fixed("tracking_rms_mm", tr.rms_m() * 1e3, 4);
     j.field_fixed("tracking_max_mm", tr.max_m * 1e3, 4);
+    if (th.joint >= 0) {
+      j.newline().key("temperature").begin_object();
+      j.field("hottest_joint", cfg->joints[static_cast<std::size_t>(th.joint)].name);
+      j.field_fixed("max_c", th.max_c, 1).field("max_status", th.max_status);
+      if (th.first_hot_t_s >= 0) j.field_fixed("first_hot_s", th.first_hot_t_s, 2);
+      j.end_object();
+    }
     j.newline().field("log_dropped", result.log_dropped).field("log_rows", writer.written());
     j.field("log_writer", writer.placement());
     j.newline().field("deactivated", static_cast<bool>(run.deactivated));

@@ -63,6 +63,21 @@ void NaoArm::measure(const BodyState& body, double dt_s, JointState& out) noexce
     previous_[i] = q;
   }
   have_previous_ = true;
+  // The hottest driven joint: by status, then by temperature.
+  out.hottest_joint = -1;
+  out.hottest_status = 0;
+  out.hottest_c = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(index_[i]);
+    const std::uint8_t st = body.status[k];
+    const double c = body.temperature[k];
+    if (out.hottest_joint < 0 || st > out.hottest_status ||
+        (st == out.hottest_status && c > out.hottest_c)) {
+      out.hottest_joint = static_cast<std::int8_t>(i);
+      out.hottest_status = st;
+      out.hottest_c = c;
+    }
+  }
 }
 
 Status NaoArm::check_temperature(const BodyState& body) noexcept {

@@ -83,12 +83,13 @@ Result<> DcmBackend::configure() {
                     ? "dcm: a virtual clock needs a DCM that the loop steps (the DCM fake)"
                     : "dcm: this DCM link is stepped by the loop; it needs the virtual clock");
   }
-  std::vector<std::string> positions, hardness, sensed, status;
+  std::vector<std::string> positions, hardness, sensed, status, temperature;
   for (std::string_view j : kJointNames) {
     positions.push_back(dcm_key(j, "Position/Actuator/Value"));
     hardness.push_back(dcm_key(j, "Hardness/Actuator/Value"));
     sensed.push_back(dcm_key(j, "Position/Sensor/Value"));
     status.push_back(dcm_key(j, "Temperature/Sensor/Status"));
+    temperature.push_back(dcm_key(j, "Temperature/Sensor/Value"));
   }
   auto pa = link_.create_alias("sketchbot_position", positions);
   if (!pa) return fail("dcm: createAlias sketchbot_position: " + pa.error());
@@ -99,9 +100,14 @@ Result<> DcmBackend::configure() {
   auto pp = link_.sensor_pointers(sensed);
   auto hp = link_.sensor_pointers(hardness);
   auto sp = link_.sensor_pointers(status);
-  if (!pp || !hp || !sp) {
-    return fail("dcm: ALMemory: " + (!pp ? pp.error() : !hp ? hp.error() : sp.error()));
+  auto tp = link_.sensor_pointers(temperature);
+  if (!pp || !hp || !sp || !tp) {
+    return fail("dcm: ALMemory: " + (!pp   ? pp.error()
+                                     : !hp ? hp.error()
+                                     : !sp ? sp.error()
+                                           : tp.error()));
   }
+  temperature_ptr_ = std::move(*tp);
   position_ptr_ = std::move(*pp);
   hardness_ptr_ = std::move(*hp);
   status_ptr_ = std::move(*sp);
@@ -179,6 +185,7 @@ void DcmBackend::post_process() noexcept {
   for (std::size_t k = 0; k < kJointCount; ++k) {
     s.body.position[k] = *position_ptr_[k];
     s.body.stiffness[k] = *hardness_ptr_[k];
+    s.body.temperature[k] = *temperature_ptr_[k];
     const float st = *status_ptr_[k];
     s.body.status[k] = static_cast<std::uint8_t>(std::clamp(st, 0.0f, 3.0f));
   }

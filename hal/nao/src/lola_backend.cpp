@@ -107,6 +107,7 @@ Status LolaBackend::next_packet() noexcept {
   body_.position = sensors_.position;
   body_.stiffness = sensors_.stiffness;
   body_.status = sensors_.status;
+  body_.temperature = sensors_.temperature;
   previous_packet_ns_ = have_body_ ? last_packet_ns_ : t;
   last_packet_ns_ = t;
   have_body_ = true;

@@ -84,7 +84,7 @@ std::string log_header(std::span<const std::string> joint_names) {
   }
   for (const char* c : kRef) head += std::string(",") + c;
   for (const char* c : kMeas) head += std::string(",") + c;
-  head += ",cycle\n";
+  head += ",cycle,hot_joint,hot_status,hot_c\n";
   return head;
 }
 
@@ -108,7 +108,8 @@ std::size_t format_log_row(const LogRecord& r, std::size_t joints, char* buf,
   }
   if (at >= size) return 0;
   const int c =
-      std::snprintf(buf + at, size - at, ",%llu", static_cast<unsigned long long>(r.cycle));
+      std::snprintf(buf + at, size - at, ",%llu,%d,%d,%.1f",
+                    static_cast<unsigned long long>(r.cycle), r.hot_joint, r.hot_status, r.hot_c);
   if (c < 0 || static_cast<std::size_t>(c) >= size - at) return 0;
   at += static_cast<std::size_t>(c);
   if (at + 1 >= size) return 0;

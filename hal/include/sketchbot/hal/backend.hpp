@@ -59,6 +59,12 @@ struct JointState {
   std::uint64_t stamp_ns = 0;
   /// Bit i set: joint i's value is not fresh this cycle (no reply, nothing measured yet).
   std::uint32_t stale_joints = 0;
+  /// The hottest joint, where the backend measures temperature (NAO): its index (-1: not
+  /// known), temperature (°C) and the robot's temperature status of the hottest by status
+  /// (0 normal, 1 hot, 2 very hot, 3 critical).
+  std::int8_t hottest_joint = -1;
+  std::uint8_t hottest_status = 0;
+  double hottest_c = 0;
 };
 
 struct JointCommand {

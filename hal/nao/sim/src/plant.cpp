@@ -107,10 +107,10 @@ PlantOptions PlantOptions::nao() {
     a.kp_nm_rad[k] = a.stall_nm[k] / 0.1;
     a.kd_nms_rad[k] = 2 * 0.7 * std::sqrt(a.kp_nm_rad[k] * nominal_inertia[k]);
   }
-  // ESTIMATES: stall currents, winding resistance and the thermal model. Holding the arm out
-  // (about 0.45 N·m at the shoulder) draws ~0.45 A and settles ~23 K above ambient in a few
-  // thermal time constants: status 1 within a 10-minute drawing, as B-Human warns of currents
-  // above ~300 mA heating the arm.
+  // ESTIMATES: stall currents, the holding current (0.15 A at stiffness 1), winding resistance
+  // and the thermal model. Drawing (about 0.3 N·m at the shoulder, stiffness 0.8) draws ~0.4 A
+  // and settles ~20 K above ambient in a few thermal time constants: status 1 within a
+  // 10-minute drawing, as B-Human warns of currents above ~300 mA heating the arm.
   a.stall_current_a = {1.3, 1.3, 1.1, 1.1, 0.6};
   return o;
 }
@@ -296,7 +296,8 @@ void Plant::step_arm(double dt_s, const std::array<double, kArmJoints>& target,
       }
       tau = std::clamp(tau, -limit, limit);
       torque_sum[j] += tau;
-      const double i_a = std::abs(tau) / a.stall_nm[j] * a.stall_current_a[j];
+      const double i_a =
+          std::abs(tau) / a.stall_nm[j] * a.stall_current_a[j] + a.holding_current_a * s;
       current_sq[j] += i_a * i_a;
       // Gear friction: stiction holds the joint while the drive is within it.
       const double drive = tau + external - a.viscous_nms[j] * v[j];

@@ -28,6 +28,14 @@ struct TrackingStats {
   [[nodiscard]] double rms_m() const;
 };
 
+/// The hottest joint the log saw (backends that measure temperature, the NAO's).
+struct ThermalStats {
+  int joint = -1;  ///< config index; -1: no temperature measured
+  int max_status = 0;
+  double max_c = 0;
+  double first_hot_t_s = -1;  ///< when a joint first reached status 1 (-1: never)
+};
+
 class LogWriter {
  public:
   LogWriter(core::SpscRing<LogRecord>& ring, std::vector<std::string> joint_names)
@@ -42,6 +50,10 @@ class LogWriter {
   /// Drains what is left, closes and renames the file. False when writing failed.
   bool close();
   [[nodiscard]] const TrackingStats& tracking() const { return tracking_; }
+  /// After close(): the hottest joint. While drawing, the writer warns on stderr the first time
+  /// a joint reaches temperature status 1 (hot: the robot starts cutting its stiffness) and
+  /// again at 2, so the person at the robot can let the arm rest before it is cut by 30 %.
+  [[nodiscard]] const ThermalStats& thermal() const { return thermal_; }
   [[nodiscard]] std::uint64_t written() const { return written_; }
   /// Where the thread runs, e.g. "SCHED_OTHER on CPUs 0, 2-3" (for the start-up report).
   [[nodiscard]] const std::string& placement() const { return placement_; }
@@ -53,6 +65,7 @@ class LogWriter {
   static void* thread_main(void* self);
   core::SpscRing<LogRecord>& ring_;
   std::vector<std::string> names_;
+  ThermalStats thermal_;
   std::string path_;
   std::FILE* file_ = nullptr;
   pthread_t thread_{};

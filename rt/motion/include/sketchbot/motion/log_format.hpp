@@ -49,13 +49,18 @@ struct LogRecord {
   std::array<double, kMaxJoints> effort{};
   std::array<double, 3> p_ref_m{};   ///< reference pen position, table frame
   std::array<double, 3> p_meas_m{};  ///< FK of the measured joints, table frame
+  /// The hottest joint as the backend measures it (-1: not measured), its temperature status
+  /// and °C (JointState::hottest_*).
+  std::int8_t hot_joint = -1;
+  std::uint8_t hot_status = 0;
+  double hot_c = 0;
 };
 
 /// The header line (with its newline) for these joints.
 std::string log_header(std::span<const std::string> joint_names);
 
 /// Longest row format_log_row writes for kMaxJoints joints, newline and NUL included.
-inline constexpr std::size_t kMaxLogRowChars = 64 + 3 * kMaxJoints * 24 + 6 * 24 + 24;
+inline constexpr std::size_t kMaxLogRowChars = 64 + 3 * kMaxJoints * 24 + 6 * 24 + 24 + 48;
 
 /// One row with its newline into `buf` for the first `joints` joints. Returns the characters
 /// written (without the NUL), or 0 when it did not fit. No allocation.

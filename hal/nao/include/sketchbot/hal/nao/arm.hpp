@@ -54,6 +54,7 @@ struct BodyState {
   std::array<float, kJointCount> position{};
   std::array<float, kJointCount> stiffness{};
   std::array<std::uint8_t, kJointCount> status{};
+  std::array<float, kJointCount> temperature{};  ///< °C
 };
 
 /// One body command, in NAO order.

@@ -101,7 +101,7 @@ class DcmBackend final : public Backend {
   Clock& clock_;
   NaoArm arm_;
   int position_alias_ = -1, hardness_alias_ = -1;
-  std::vector<const float*> position_ptr_, hardness_ptr_, status_ptr_;
+  std::vector<const float*> position_ptr_, hardness_ptr_, status_ptr_, temperature_ptr_;
   // DCM thread state.
   Mailbox<Sensors> sensors_;
   Mailbox<Command> commands_;

@@ -51,6 +51,9 @@ struct ArmModel {
   std::array<double, kArmJoints> kp_nm_rad{};        ///< the servo's position gain
   std::array<double, kArmJoints> kd_nms_rad{};       ///< the servo's damping on the error's rate
   std::array<double, kArmJoints> stall_current_a{};  ///< current at the stall torque
+  /// What a servo draws holding position at stiffness 1 with no load (its loop working against
+  /// friction and backlash), scaled by the stiffness.
+  double holding_current_a = 0.15;
   // Heat.
   double ambient_c = 35.0;
   double winding_ohm = 4.0;
