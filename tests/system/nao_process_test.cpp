@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <string>
@@ -60,7 +61,9 @@ class Sim {
  public:
   Sim(const Run& r, const std::vector<std::string>& extra) {
     std::vector<std::string> args = target_command(bin("sketch-lola-sim"));
-    for (const char* a : {"--socket", r.socket.c_str(), "--once", "--stats", r.sim_stats.c_str()}) {
+    // --config: the set-up's table under the pen, and the arm starting at its rest pose.
+    for (const char* a : {"--socket", r.socket.c_str(), "--config", r.config.c_str(), "--once",
+                          "--stats", r.sim_stats.c_str()}) {
       args.emplace_back(a);
     }
     args.insert(args.end(), extra.begin(), extra.end());
@@ -136,6 +139,26 @@ ProcessResult sketchd(const Run& r) {
 
 const char* kSocketLine = "lola_socket: /tmp/robocup ";
 
+// The fastest the pen tip may touch the paper in any run, ending or faulting: the pen-down
+// landings of the timed path come in at a few mm/s, and a limp fall from the lift would hit at
+// more than 0.2 m/s (the Plant tests).
+constexpr double kMaxStrikeMS = 0.05;
+
+// Where the simulated pen tip ended (mm above the paper's plane; below it beside the table)
+// and how fast it touched the paper at most: the safe-state table of docs/nao.md.
+// `controlled`: sketchd could still move the arm, so the touch must be soft; otherwise (the
+// robot cut the torque, or nobody commands it) the figure is reported, not bounded.
+void check_where_it_ended(const std::string& row, const std::string& sim_json, double low_mm,
+                          double high_mm, bool controlled = true) {
+  const double end_mm = json_number(sim_json, "final_tip_height_m") * 1e3;
+  const double strike = json_number(sim_json, "max_strike_m_s");
+  UT_PRINT(("safe-state row '" + row + "': pen tip ends " + std::to_string(end_mm) +
+            " mm above the paper's plane, fastest touch " + std::to_string(strike * 1e3) + " mm/s")
+               .c_str());
+  CHECK_TEXT(end_mm >= low_mm && end_mm <= high_mm, (row + ": " + sim_json).c_str());
+  if (controlled) CHECK_TEXT(strike <= kMaxStrikeMS, (row + ": " + sim_json).c_str());
+}
+
 }  // namespace
 
 TEST_GROUP(NaoProcess){};
@@ -162,12 +185,15 @@ TEST(NaoProcess, SketchdDrawsAgainstSketchLolaSim) {
   const std::string st = read_file(r.stats);
   CHECK(st.find("\"deactivated\": true") != std::string::npos);
   CHECK(json_number(st, "tracking_max_mm") < 3.0);
+  // It ends at the rest pose: beside the body, below the table top, behind its edge.
+  check_where_it_ended("the drawing's end", s, -90, -40);
 }
 
 namespace {
 
-void fault_run(const std::string& tag, const std::vector<std::string>& sim_args, int exit_code,
-               const std::string& message, bool deactivated) {
+// Returns the simulator's stats.
+std::string fault_run(const std::string& tag, const std::vector<std::string>& sim_args,
+                      int exit_code, const std::string& message, bool deactivated) {
   Run r = prepare(tag, "config/nao-v6.yaml", kSocketLine, "lola_socket: PATH ");
   {
     std::string cfg = read_file(r.config);
@@ -181,33 +207,94 @@ void fault_run(const std::string& tag, const std::vector<std::string>& sim_args,
   const std::string said = p.out + p.err;
   CHECK_TEXT(said.find(message) != std::string::npos, said.c_str());
   sim.wait();
-  check_arm_limp(read_file(r.sim_stats));
+  const std::string sim_json = read_file(r.sim_stats);
+  check_arm_limp(sim_json);
   check_log_complete(r);
   const std::string st = read_file(r.stats);
   CHECK_TEXT(st.find(deactivated ? "\"deactivated\": true" : "\"deactivated\": false") !=
                  std::string::npos,
              st.c_str());
+  return sim_json;
 }
 
 }  // namespace
 
+TEST(NaoProcess, SigtermMidStrokeEndsAtTheRestPose) {
+  Run r = prepare("term", "config/nao-v6.yaml", kSocketLine, "lola_socket: PATH ");
+  {
+    std::string cfg = read_file(r.config);
+    cfg.replace(cfg.find("PATH"), 4, r.socket);
+    std::ofstream(r.config) << cfg;
+  }
+  Sim sim(r, {});
+  CHECK(sim.started());
+  std::vector<std::string> args = target_command(bin("sketchd"));
+  for (const std::string& a : {std::string("--config"), r.config, std::string("--plan"), r.plan,
+                               std::string("--log"), r.log, std::string("--stats"), r.stats}) {
+    args.push_back(a);
+  }
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+  CHECK(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) == 0);
+  posix_spawn_file_actions_destroy(&fa);
+  // Mid-stroke: the activate ramp (1 s) and the approach by the waypoints take ~5 s; the
+  // stroke follows. Stop when the log says the pen is down.
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  bool drawing = false;
+  while (!drawing && std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const std::string log = read_file(r.log + ".tmp");
+    drawing = log.find(",draw,0,1,") != std::string::npos;
+  }
+  CHECK(drawing);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGTERM);
+  int st = 0;
+  waitpid(pid, &st, 0);
+  CHECK(WIFEXITED(st));
+  LONGS_EQUAL(3, WEXITSTATUS(st));  // stopped by a signal
+  sim.wait();
+  const std::string s = read_file(r.sim_stats);
+  check_arm_limp(s);
+  check_where_it_ended("SIGTERM mid-stroke", s, -90, -40);
+}
+
 TEST(NaoProcess, CriticalTemperatureStopsAndRampsDown) {
-  fault_run("temp", {"--fault", "temperature,joint=RElbowRoll,status=3,from=250"}, 4,
-            "RElbowRoll reached status 3", true);
+  // The robot cuts the elbow's torque at status 3; sketchd cannot move the arm any more and
+  // sets it down where it stands: it comes to rest on the paper, softly.
+  const std::string s =
+      fault_run("temp", {"--fault", "temperature,joint=RElbowRoll,status=3,from=250"}, 4,
+                "RElbowRoll reached status 3", true);
+  check_where_it_ended("critical temperature (elbow)", s, -2, 15, false);
 }
 
 TEST(NaoProcess, ADisconnectIsAFeedbackTimeoutThenTheRampRunsOnReconnect) {
   // The supervisor's feedback timeout (3 ticks) comes before the backend's 5 missed packets.
-  fault_run("disconnect", {"--fault", "disconnect,at=250,down_s=0.3"}, 5,
-            "sketchd: stopped: feedback timeout", true);
+  const std::string s = fault_run("disconnect", {"--fault", "disconnect,at=250,down_s=0.3"}, 5,
+                                  "sketchd: stopped: feedback timeout", true);
+  // While no client is connected the simulator goes limp (its model of LoLA without a client):
+  // the arm falls before sketchd is back to set it down, onto the paper or, sliding off the
+  // table's edge, down beside the body.
+  check_where_it_ended("LoLA disconnect (feedback timeout)", s, -100, 15, false);
 }
 
 TEST(NaoProcess, LolaFallingSilentCannotBeRampedDownAndSaysSo) {
   // No packets from packet 250 on: nothing can be commanded any more. sketchd says the
   // deactivation failed, with its own exit code (11, over the fault's 4); with the limp policy
   // the (simulated) robot drops the stiffness itself.
-  fault_run("silent", {"--fault", "drop,from=250", "--late-policy", "limp"}, 11,
-            "sketchd: stopped: feedback timeout", false);
+  const std::string s = fault_run("silent", {"--fault", "drop,from=250", "--late-policy", "limp"},
+                                  11, "sketchd: stopped: feedback timeout", false);
+  // Nobody can command it: LoLA's limp policy drops the arm from the lift onto the paper.
+  UT_PRINT(("safe-state row 'LoLA silent, limp policy': pen tip ends " +
+            std::to_string(json_number(s, "final_tip_height_m") * 1e3) + " mm, fastest touch " +
+            std::to_string(json_number(s, "max_strike_m_s") * 1e3) + " mm/s")
+               .c_str());
 }
 
 TEST(NaoProcess, SketchdDrawsAgainstTheDcmFake) {
