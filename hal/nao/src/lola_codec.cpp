@@ -94,24 +94,25 @@ const char* key_name(ActuatorKey k) noexcept {
 std::size_t pack_sensors(const LolaSensors& s, std::uint8_t* out, std::size_t capacity) noexcept {
   msgpack::Writer w(out, capacity);
   w.map(13);
-  w.float_array("Stiffness", s.stiffness.data(), kJointCount);
-  w.float_array("Position", s.position.data(), kJointCount);
-  w.float_array("Temperature", s.temperature.data(), kJointCount);
-  w.float_array("Current", s.current.data(), kJointCount);
-  w.float_array("Battery", s.battery.data(), s.battery.size());
-  w.float_array("Accelerometer", s.accelerometer.data(), s.accelerometer.size());
-  w.float_array("Gyroscope", s.gyroscope.data(), s.gyroscope.size());
-  w.float_array("Angles", s.angles.data(), s.angles.size());
-  w.float_array("Sonar", s.sonar.data(), s.sonar.size());
-  w.float_array("FSR", s.fsr.data(), s.fsr.size());
-  w.float_array("Touch", s.touch.data(), s.touch.size());
-  w.str("Status");
-  w.array(kJointCount);
-  for (std::uint8_t v : s.status) w.uint(v);
+  // LoLA's own key order on the robot (NaoTH's LolaData.h, Nao Devils): alphabetical.
   w.str("RobotConfig");
   w.array(4);
   for (const auto& c : s.robot_config)
     w.str(std::string_view(c.data(), ::strnlen(c.data(), c.size())));
+  w.float_array("Accelerometer", s.accelerometer.data(), s.accelerometer.size());
+  w.float_array("Angles", s.angles.data(), s.angles.size());
+  w.float_array("Battery", s.battery.data(), s.battery.size());
+  w.float_array("Current", s.current.data(), kJointCount);
+  w.float_array("FSR", s.fsr.data(), s.fsr.size());
+  w.float_array("Gyroscope", s.gyroscope.data(), s.gyroscope.size());
+  w.float_array("Position", s.position.data(), kJointCount);
+  w.float_array("Sonar", s.sonar.data(), s.sonar.size());
+  w.float_array("Stiffness", s.stiffness.data(), kJointCount);
+  w.float_array("Temperature", s.temperature.data(), kJointCount);
+  w.float_array("Touch", s.touch.data(), s.touch.size());
+  w.str("Status");
+  w.array(kJointCount);
+  for (std::uint8_t v : s.status) w.uint(v);
   return w.ok() ? w.size() : 0;
 }
 

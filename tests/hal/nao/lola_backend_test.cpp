@@ -308,3 +308,25 @@ TEST(LolaBackend, AMissedTickGivesTheLastMeasurementNotTheCallersState) {
   CHECK(fresh.stamp_ns > 0);
   CHECK(r.b.deactivate().ok());
 }
+
+TEST(LolaBackend, AClientThatStoppedReadingMeetsSilenceNotAnEofAndFaults) {
+  // LoLA ignores a client whose socket filled up, leaving the socket open and silent. The
+  // backend must notice the silence (missed packets) rather than wait for an EOF.
+  Rig r("deaf");
+  CHECK(run_ticks(r.b, 10, 0.8, r.s) != Status::fault);
+  std::this_thread::sleep_for(std::chrono::seconds(4));  // ~330 packets: the socket fills
+  Status st = Status::ok;
+  int reads = 0;
+  while (st != Status::fault && reads < 400) {
+    st = r.b.read(r.s);
+    ++reads;
+  }
+  LONGS_EQUAL(static_cast<int>(Status::fault), static_cast<int>(st));
+  CHECK(r.b.report().fault.find("LoLA packets missed in a row") != std::string::npos);
+  CHECK(r.counter("disconnects") == 0);  // no EOF came
+  r.b.close();
+  r.srv.finish();
+  const sim::LolaServerStats& ss = r.srv.server.stats();
+  CHECK(ss.ignored >= 1);
+  LONGS_EQUAL(1, ss.clients);
+}

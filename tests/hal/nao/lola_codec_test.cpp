@@ -88,27 +88,50 @@ TEST_GROUP(LolaPacketLayout){};
 TEST(LolaPacketLayout, SensorPacketIs896BytesOfOldSpecMsgpack) {
   const auto b = pack(known_sensors());
   LONGS_EQUAL(kLolaSensorPacketSize, b.size());
-  // By hand: fixmap of 13, fixstr "Stiffness", array16 of 25, float32 values.
+  // By hand, in LoLA's own key order (RobotConfig, Accelerometer, Angles, Battery, Current,
+  // FSR, Gyroscope, Position, Sonar, Stiffness, Temperature, Touch, Status): fixmap of 13,
+  // then fixstr "RobotConfig" with four fixstr (20, 5, 20, 5 characters).
   LONGS_EQUAL(0x8d, b[0]);
-  LONGS_EQUAL(0xa9, b[1]);
-  CHECK(std::memcmp(&b[2], "Stiffness", 9) == 0);
-  LONGS_EQUAL(0xdc, b[11]);
-  LONGS_EQUAL(0x00, b[12]);
-  LONGS_EQUAL(0x19, b[13]);
-  LONGS_EQUAL(0xca, b[14]);
-  DOUBLES_EQUAL(0.01f, be_float(&b[15]), 0);
-  LONGS_EQUAL(0xca, b[19]);
-  DOUBLES_EQUAL(0.04f * 1.0f + 0.01f, be_float(&b[20]), 0);
-  // Status is the 12th key: 25 positive fixints; RobotConfig last, four fixstr.
+  LONGS_EQUAL(0xab, b[1]);
+  CHECK(std::memcmp(&b[2], "RobotConfig", 11) == 0);
+  LONGS_EQUAL(0x94, b[13]);
+  LONGS_EQUAL(0xb4, b[14]);  // fixstr of 20
+  const std::size_t accel = 13 + 1 + 21 + 6 + 21 + 6;
+  LONGS_EQUAL(0xad, b[accel]);  // "Accelerometer"
+  CHECK(std::memcmp(&b[accel + 1], "Accelerometer", 13) == 0);
+  // The keys follow in that order.
   const std::string text(b.begin(), b.end());
+  std::size_t last = 0;
+  for (const char* k : {"\xad"
+                        "Accelerometer",
+                        "\xa6"
+                        "Angles",
+                        "\xa7"
+                        "Battery",
+                        "\xa7"
+                        "Current",
+                        "\xa3"
+                        "FSR",
+                        "\xa9Gyroscope", "\xa8Position", "\xa5Sonar", "\xa9Stiffness",
+                        "\xabTemperature", "\xa5Touch", "\xa6Status"}) {
+    const std::size_t at = text.find(k);
+    CHECK_TEXT(at != std::string::npos && at > last, k);
+    last = at;
+  }
+  // Stiffness: array16 of 25, float32 values.
+  const std::size_t sk = text.find("\xa9Stiffness");
+  LONGS_EQUAL(0xdc, b[sk + 10]);
+  LONGS_EQUAL(0x00, b[sk + 11]);
+  LONGS_EQUAL(0x19, b[sk + 12]);
+  LONGS_EQUAL(0xca, b[sk + 13]);
+  DOUBLES_EQUAL(0.01f, be_float(&b[sk + 14]), 0);
+  LONGS_EQUAL(0xca, b[sk + 18]);
+  DOUBLES_EQUAL(0.04f * 1.0f + 0.01f, be_float(&b[sk + 19]), 0);
+  // Status last: 25 positive fixints, to the packet's end.
   const std::size_t st = text.find("\xa6Status");
-  CHECK(st != std::string::npos);
   LONGS_EQUAL(0xdc, b[st + 7]);
   for (std::size_t i = 0; i < kJointCount; ++i) LONGS_EQUAL(i % 4, b[st + 10 + i]);
-  const std::size_t rc = text.find("\xabRobotConfig");
-  LONGS_EQUAL(0x94, b[rc + 12]);
-  LONGS_EQUAL(0xb4, b[rc + 13]);  // fixstr of 20
-  LONGS_EQUAL(kLolaSensorPacketSize, rc + 12 + 1 + 21 + 6 + 21 + 6);
+  LONGS_EQUAL(kLolaSensorPacketSize, st + 10 + kJointCount);
 }
 
 TEST(LolaPacketLayout, ActuatorPacketIs786Bytes) {
@@ -155,23 +178,23 @@ void pack_floats(::msgpack::packer<::msgpack::sbuffer>& p, const char* key, cons
   ::msgpack::sbuffer buf;
   ::msgpack::packer<::msgpack::sbuffer> p(buf);
   p.pack_map(13);
-  pack_floats(p, "Stiffness", s.stiffness);
-  pack_floats(p, "Position", s.position);
-  pack_floats(p, "Temperature", s.temperature);
-  pack_floats(p, "Current", s.current);
-  pack_floats(p, "Battery", s.battery);
+  p.pack(std::string("RobotConfig"));
+  p.pack_array(4);
+  for (const auto& c : s.robot_config) p.pack(std::string(c.data()));
   pack_floats(p, "Accelerometer", s.accelerometer);
-  pack_floats(p, "Gyroscope", s.gyroscope);
   pack_floats(p, "Angles", s.angles);
-  pack_floats(p, "Sonar", s.sonar);
+  pack_floats(p, "Battery", s.battery);
+  pack_floats(p, "Current", s.current);
   pack_floats(p, "FSR", s.fsr);
+  pack_floats(p, "Gyroscope", s.gyroscope);
+  pack_floats(p, "Position", s.position);
+  pack_floats(p, "Sonar", s.sonar);
+  pack_floats(p, "Stiffness", s.stiffness);
+  pack_floats(p, "Temperature", s.temperature);
   pack_floats(p, "Touch", s.touch);
   p.pack(std::string("Status"));
   p.pack_array(25);
   for (std::uint8_t v : s.status) p.pack_uint8(v);
-  p.pack(std::string("RobotConfig"));
-  p.pack_array(4);
-  for (const auto& c : s.robot_config) p.pack(std::string(c.data()));
   return buf;
 }
 
@@ -332,7 +355,8 @@ TEST(LolaParserHostileInput, NaNAndReservedBytes) {
   CHECK(parse_sensors(b.data(), b.size(), out).error ==
         sketchbot::hal::nao::msgpack::Error::not_finite);
   auto c = pack(known_sensors());
-  c[14] = 0xc1;  // the first Stiffness value's type byte
+  const std::string text(c.begin(), c.end());
+  c[text.find("\xa9Stiffness") + 13] = 0xc1;  // the first Stiffness value's type byte
   CHECK(parse_sensors(c.data(), c.size(), out).error ==
         sketchbot::hal::nao::msgpack::Error::reserved_type);
   const std::uint8_t not_a_map[] = {0x93, 0x01, 0x02, 0x03};

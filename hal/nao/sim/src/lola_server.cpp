@@ -181,6 +181,7 @@ void LolaServer::read_client() {
 }
 
 void LolaServer::send_packet(std::int64_t /*packet*/, std::int64_t /*now_ns*/) {
+  if (ignored_) return;  // silent until the client reconnects
   for (std::size_t i = 0; i < kJointCount; ++i) {
     sensors_.position[i] = plant_.measured(i);
     sensors_.stiffness[i] = plant_.applied_stiffness(i);
@@ -197,10 +198,10 @@ void LolaServer::send_packet(std::int64_t /*packet*/, std::int64_t /*now_ns*/) {
   }
   if (k >= 0 || errno == EAGAIN || errno == EWOULDBLOCK) {
     // The client stopped reading and its socket is full (or took part of a packet): from here
-    // the stream is broken, and LoLA ignores such a client until it reconnects.
+    // the stream is broken, and LoLA ignores such a client until it reconnects, leaving the
+    // socket open and silent (rUNSWift's LoLAEffector): no EOF tells the client.
     ignored_ = true;
     ++stats_.ignored;
-    drop_client();
     return;
   }
   drop_client();

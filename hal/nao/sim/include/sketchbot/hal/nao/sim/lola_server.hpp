@@ -6,7 +6,8 @@
 // value of a key wins) and applies what arrived before the next packet to a Plant. A cycle
 // without a reply is late; what happens then is unknown for the real LoLA, so it is a policy:
 // hold (keep the last command) or limp (stiffness 0 at the measured position). A client that
-// stops reading fills its socket and is ignored until it reconnects, as LoLA does.
+// stops reading fills its socket and is ignored until it reconnects, as LoLA does: the socket
+// stays open and silent.
 // Faults (LolaFaults) are explicit and counted by packet number (0 = the first sent).
 #pragma once
 
