@@ -108,6 +108,7 @@ backend:
   stiffness_ramp_s: 1.0             # PLACEHOLDER: the ramp up on activate (down: safety)
   missed_packets_fault: 3           # 3 DCM cycles (30 ms) without sensors: fault (as B-Human)
   other_joints: {}                  # e.g. {HeadYaw: 0.3} to hold the head; default limp
+  joint_offsets_rad: {}             # per robot, e.g. {RShoulderPitch: 0.012}: encoder minus true angle
   command_latency_s: 0.010           # ESTIMATE: one cycle from command to motion; targets lead by it
   gravity_feedforward:              # targets biased by -gravity torque / servo gain (docs/nao.md)
     servo_gain_nm_rad: [13.29, 17.83, 15.47, 15.32, 4.075]  # ESTIMATE: stall torque at 0.1 rad

@@ -757,3 +757,16 @@ TEST(NaoConfigs, ABadRestPoseIsRefusedWhereItIsWritten) {
   const std::string via = replaced(nao_v6_text(), "- {RElbowRoll: 1.54}", "- {RElbowRoll: 3.0}");
   expect_error(via, mark_of(via, "3.0}"), "safety.rest_via[0].RElbowRoll: the angle lies outside");
 }
+
+TEST(NaoConfigs, JointOffsetsNameTheSetUpsJoints) {
+  const std::string t = replaced(nao_v6_text(), "joint_offsets_rad: {}",
+                                 "joint_offsets_rad: {RShoulderPitch: 0.01, HeadYaw: 0.02}");
+  expect_error(t, mark_of(t, "HeadYaw: 0.02"),
+               "backend.joint_offsets_rad.HeadYaw: not a joint of this set-up");
+  const std::string good =
+      replaced(nao_v6_text(), "joint_offsets_rad: {}", "joint_offsets_rad: {RElbowRoll: -0.01}");
+  Diagnostics d("t.yaml");
+  const auto cfg = parse_robot_config(good, d);
+  CHECK_TEXT(cfg.has_value(), d.format_all().c_str());
+  DOUBLES_EQUAL(-0.01, std::get<hal::nao::NaoSettings>(cfg->settings).lola.arm.offset_rad[3], 0);
+}

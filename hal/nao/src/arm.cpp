@@ -56,7 +56,8 @@ void NaoArm::capture_hold(const BodyState& body) noexcept {
 void NaoArm::measure(const BodyState& body, double dt_s, JointState& out) noexcept {
   const std::size_t n = joint_count();
   for (std::size_t i = 0; i < n; ++i) {
-    const float q = body.position[static_cast<std::size_t>(index_[i])];
+    const float q =
+        static_cast<float>(body.position[static_cast<std::size_t>(index_[i])] - opt_.offset_rad[i]);
     out.position_rad[i] = q;
     out.velocity_rad_s[i] = have_previous_ && dt_s > 0 ? (q - previous_[i]) / dt_s : 0.0;
     out.effort_nm[i] = 0;  // NAO reports currents, not torques
@@ -147,7 +148,8 @@ bool NaoArm::compose(const JointCommand& cmd, double scale, const BodyState& bod
       out.stiffness[k] = static_cast<float>(std::clamp(opt_.ramp_down_from, 0.0, 1.0) * scale);
       continue;
     }
-    out.position[k] = static_cast<float>(std::clamp(target[i], opt_.min_rad[i], opt_.max_rad[i]));
+    out.position[k] = static_cast<float>(std::clamp(target[i], opt_.min_rad[i], opt_.max_rad[i]) +
+                                         opt_.offset_rad[i]);
     out.stiffness[k] = static_cast<float>(std::clamp(cmd.stiffness[i], 0.0, 1.0) * scale);
   }
   return finite;
@@ -169,8 +171,10 @@ void NaoArm::hold_here(const BodyState& body, BodyCommand& out) const noexcept {
   out.stiffness = {};
   for (std::size_t i = 0; i < joint_count(); ++i) {
     const auto k = static_cast<std::size_t>(index_[i]);
-    out.position[k] = static_cast<float>(
-        std::clamp(static_cast<double>(body.position[k]), opt_.min_rad[i], opt_.max_rad[i]));
+    out.position[k] =
+        static_cast<float>(std::clamp(static_cast<double>(body.position[k]) - opt_.offset_rad[i],
+                                      opt_.min_rad[i], opt_.max_rad[i]) +
+                           opt_.offset_rad[i]);
     out.stiffness[k] = static_cast<float>(std::clamp(opt_.stiffness[i], 0.0, 1.0));
   }
 }

@@ -105,6 +105,25 @@ NaoSettings read_nao_settings(config::SetupReader& setup) {
     b->number("connect_timeout_s", s.lola.connect_timeout_s, 0.0, 600.0);
     read_other_joints(setup, *b, arm);
     b->number("command_latency_s", arm.command_latency_s, 0.0, 0.1);
+    if (const Node* v = b->optional("joint_offsets_rad")) {
+      const std::string path = b->path("joint_offsets_rad");
+      if (v->kind != config::NodeKind::mapping) {
+        setup.reader().error(*v, path,
+                             "expected a mapping of the set-up's joints to offsets (rad)");
+      } else {
+        for (const auto& [key, value] : v->entries) {
+          const std::string kp = path + "." + key->text;
+          const config::JointConfig* j = cfg.joint(key->text);
+          if (j == nullptr) {
+            setup.reader().error(*key, kp, "not a joint of this set-up");
+            continue;
+          }
+          if (auto o = setup.reader().number_in(*value, kp, -0.2, 0.2)) {
+            arm.offset_rad[static_cast<std::size_t>(j - cfg.joints.data())] = *o;
+          }
+        }
+      }
+    }
     if (auto g = b->optional_map("gravity_feedforward")) {
       arm.gravity_feedforward = true;
       if (const Node* v = g->required("servo_gain_nm_rad")) {

@@ -330,3 +330,43 @@ TEST(LolaBackend, AClientThatStoppedReadingMeetsSilenceNotAnEofAndFaults) {
   CHECK(ss.ignored >= 1);
   LONGS_EQUAL(1, ss.clients);
 }
+
+TEST_GROUP(NaoArm){};
+
+TEST(NaoArm, JointOffsetsComeOffTheMeasurementAndOntoTheCommand) {
+  NaoArmOptions o = test::nao_test_arm(0.1);
+  o.offset_rad[0] = 0.05;  // RShoulderPitch's encoder reads 0.05 rad high
+  NaoArm arm(o);
+  CHECK(arm.configure().ok());
+  BodyState body{};
+  const auto pitch = static_cast<std::size_t>(idx("RShoulderPitch"));
+  body.position[pitch] = 1.0f;
+  JointState s{};
+  arm.measure(body, 0.0, s);
+  DOUBLES_EQUAL(0.95, s.position_rad[0], 1e-6);
+  JointCommand c{};
+  c.position_rad[0] = 0.5;
+  c.stiffness[0] = 0.8;
+  BodyCommand out{};
+  CHECK(arm.compose(c, 1.0, body, out));
+  DOUBLES_EQUAL(0.55, out.position[pitch], 1e-6);
+}
+
+TEST(NaoArm, GravityFeedforwardRaisesALoadedTarget) {
+  NaoArmOptions o = test::nao_test_arm(0.1);
+  o.gravity_feedforward = true;
+  o.servo_gain_nm_rad = {13.29, 17.83, 15.47, 15.32, 4.075};
+  NaoArm arm(o);
+  CHECK(arm.configure().ok());
+  BodyState body{};
+  JointCommand c{};
+  for (std::size_t i = 0; i < 5; ++i) c.stiffness[i] = 0.8;
+  c.position_rad[3] = 0.0349;  // straight forward, horizontal: the shoulder carries ~0.55 N·m
+  BodyCommand out{};
+  CHECK(arm.compose(c, 1.0, body, out));
+  const std::array<double, kArmChain> q = {0, 0, 0, 0.0349, 0};
+  const double tau = right_arm_gravity_nm(q, o.pen_mass_kg, o.tool_m)[0];
+  CHECK(tau > 0.5);
+  // Aimed above the line by the sag the servo would leave: −τ/gain.
+  DOUBLES_EQUAL(-tau / 13.29, out.position[static_cast<std::size_t>(idx("RShoulderPitch"))], 1e-6);
+}

@@ -12,6 +12,11 @@
 #include <boost/bind.hpp>
 #include <boost/shared_ptr.hpp>
 
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <thread>
+
 namespace sketchbot::hal::nao::naoqi {
 
 struct NaoqiDcmLink::Impl {
@@ -19,13 +24,30 @@ struct NaoqiDcmLink::Impl {
   boost::shared_ptr<AL::DCMProxy> dcm;
   boost::shared_ptr<AL::ALMemoryProxy> memory;
   std::vector<std::string> alias_names;
-  std::vector<AL::ALValue> alias_commands;  // one laid-out setAlias per alias
+  // Every setAlias the backend sends, laid out at start-up: per alias, per update type, with
+  // one or two times ([alias][update][times - 1]). The hooks only overwrite numbers in place:
+  // assigning a string (the update type's name) would allocate inside the DCM's cycle.
+  std::vector<std::array<std::array<AL::ALValue, 2>, 4>> alias_commands;
+  std::vector<std::size_t> alias_sizes;
   std::function<void()> pre, post;
   ProcessSignalConnection pre_connection, post_connection;
   bool connected = false;
+  // disconnect() must not return while a hook runs: boost::signals2 does not promise that a
+  // callback already under way has finished when its connection is removed. Each hook counts
+  // itself in and out; once `closing` is set, a hook that starts does nothing.
+  std::atomic<bool> closing{false};
+  std::atomic<int> running{0};
 
-  void on_pre() { pre(); }
-  void on_post() { post(); }
+  void on_pre() {
+    running.fetch_add(1);
+    if (!closing.load()) pre();
+    running.fetch_sub(1);
+  }
+  void on_post() {
+    running.fetch_add(1);
+    if (!closing.load()) post();
+    running.fetch_sub(1);
+  }
 };
 
 NaoqiDcmLink::NaoqiDcmLink(boost::shared_ptr<AL::ALBroker> broker) : impl_(new Impl) {
@@ -54,23 +76,30 @@ Result<int> NaoqiDcmLink::create_alias(const std::string& name,
       }
     }
     if (!unknown.empty()) return fail("alias " + name + ": the DCM does not know " + unknown);
-    // The setAlias command, laid out once: [name, "ClearAll", "time-separate", 0, [t],
-    // [[v] per actuator]]. set_alias() only overwrites its numbers.
-    AL::ALValue cmd;
-    cmd.arraySetSize(6);
-    cmd[0] = name;
-    cmd[1] = std::string("ClearAll");
-    cmd[2] = std::string("time-separate");
-    cmd[3] = 0;
-    cmd[4].arraySetSize(1);
-    cmd[4][0] = 0;
-    cmd[5].arraySetSize(static_cast<int>(keys.size()));
-    for (std::size_t i = 0; i < keys.size(); ++i) {
-      cmd[5][static_cast<int>(i)].arraySetSize(1);
-      cmd[5][static_cast<int>(i)][0] = 0.0f;
+    // The setAlias commands, laid out once: [name, update, "time-separate", 0, [t...],
+    // [[v...] per actuator]], for each update type and for one or two times (the watchdog's
+    // ramp sends two). set_alias() only overwrites their numbers.
+    std::array<std::array<AL::ALValue, 2>, 4> cmds;
+    for (int u = 0; u < 4; ++u) {
+      for (int times = 1; times <= 2; ++times) {
+        AL::ALValue& cmd = cmds[static_cast<std::size_t>(u)][static_cast<std::size_t>(times - 1)];
+        cmd.arraySetSize(6);
+        cmd[0] = name;
+        cmd[1] = std::string(to_string(static_cast<UpdateType>(u)));
+        cmd[2] = std::string("time-separate");
+        cmd[3] = 0;
+        cmd[4].arraySetSize(times);
+        for (int t = 0; t < times; ++t) cmd[4][t] = 0;
+        cmd[5].arraySetSize(static_cast<int>(keys.size()));
+        for (std::size_t i = 0; i < keys.size(); ++i) {
+          cmd[5][static_cast<int>(i)].arraySetSize(times);
+          for (int t = 0; t < times; ++t) cmd[5][static_cast<int>(i)][t] = 0.0f;
+        }
+      }
     }
     impl_->alias_names.push_back(name);
-    impl_->alias_commands.push_back(cmd);
+    impl_->alias_commands.push_back(cmds);
+    impl_->alias_sizes.push_back(keys.size());
     return static_cast<int>(impl_->alias_names.size() - 1);
   } catch (const AL::ALError& e) {
     return fail("createAlias " + name + ": " + e.what());
@@ -96,6 +125,7 @@ Result<> NaoqiDcmLink::connect(std::function<void()> pre, std::function<void()> 
   if (impl_->connected) return fail("the DCM hooks are already connected");
   impl_->pre = std::move(pre);
   impl_->post = std::move(post);
+  impl_->closing.store(false);
   try {
     auto module = impl_->dcm->getGenericProxy()->getModule();
     impl_->pre_connection = module->atPreProcess(boost::bind(&Impl::on_pre, impl_.get()));
@@ -109,11 +139,15 @@ Result<> NaoqiDcmLink::connect(std::function<void()> pre, std::function<void()> 
 
 void NaoqiDcmLink::disconnect() noexcept {
   if (!impl_ || !impl_->connected) return;
+  // Hooks that start from here do nothing; remove them (the documented removal, as B-Human's
+  // close() does before it tears down); then wait for one still under way to leave.
+  impl_->closing.store(true);
   try {
     impl_->pre_connection.disconnect();
     impl_->post_connection.disconnect();
   } catch (...) {
   }
+  while (impl_->running.load() > 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   impl_->connected = false;
 }
 
@@ -127,16 +161,19 @@ std::int32_t NaoqiDcmLink::time_ms(std::int32_t offset_ms) noexcept {
 
 bool NaoqiDcmLink::set_alias(const AliasCommand& c) noexcept {
   if (c.alias < 0 || static_cast<std::size_t>(c.alias) >= impl_->alias_commands.size() ||
-      c.time_count != 1) {
-    return false;  // the laid-out command has one time: what the backend sends
+      c.time_count < 1 || c.time_count > 2 || static_cast<std::size_t>(c.update) >= 4) {
+    return false;  // laid out for one or two times: what the backend sends
   }
-  AL::ALValue& cmd = impl_->alias_commands[static_cast<std::size_t>(c.alias)];
-  if (static_cast<std::size_t>(cmd[5].getSize()) != c.actuator_count) return false;
+  const auto a = static_cast<std::size_t>(c.alias);
+  if (impl_->alias_sizes[a] != c.actuator_count) return false;
+  AL::ALValue& cmd = impl_->alias_commands[a][static_cast<std::size_t>(c.update)][c.time_count - 1];
   try {
-    cmd[1] = std::string(to_string(c.update));
-    cmd[4][0] = c.times_ms[0];
-    for (std::size_t a = 0; a < c.actuator_count; ++a) {
-      cmd[5][static_cast<int>(a)][0] = c.values[a];
+    const int times = static_cast<int>(c.time_count);
+    for (int t = 0; t < times; ++t) cmd[4][t] = c.times_ms[t];
+    for (std::size_t k = 0; k < c.actuator_count; ++k) {
+      for (int t = 0; t < times; ++t) {
+        cmd[5][static_cast<int>(k)][t] = c.values[k * c.time_count + static_cast<std::size_t>(t)];
+      }
     }
     impl_->dcm->setAlias(cmd);
   } catch (...) {

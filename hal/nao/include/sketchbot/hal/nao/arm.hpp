@@ -47,6 +47,10 @@ struct NaoArmOptions {
   /// The command's known latency (backend.command_latency_s): targets are led by
   /// velocity × latency so that they act when they are meant to.
   double command_latency_s = 0.0;
+  /// Per-robot joint calibration (backend.joint_offsets_rad, config order): the encoder reads
+  /// this much more than the joint's true angle. Subtracted from every measurement and added
+  /// to every command, as B-Human keeps its joint calibration.
+  std::array<double, kMaxJoints> offset_rad{};
 };
 
 /// One body snapshot, in NAO order.

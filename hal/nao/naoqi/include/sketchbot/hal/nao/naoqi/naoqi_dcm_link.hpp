@@ -4,9 +4,12 @@
 //   create_alias     DCMProxy::createAlias, checking the returned keys (an unknown one comes
 //                    back as "")
 //   sensor_pointers  ALMemoryProxy::getDataPtr on "Device/SubDeviceList/<key>"
-//   connect          atPreProcess / atPostProcess on the DCM's module; disconnect() removes them
-//   set_alias        DCMProxy::setAlias with an ALValue laid out once per alias at start-up
-//                    ("time-separate", importance 0), whose numbers are overwritten in place
+//   connect          atPreProcess / atPostProcess on the DCM's module; disconnect() sets a
+//                    closing flag the hooks check, removes the connections, then waits until
+//                    no hook is still running (boost::signals2's disconnect does not wait)
+//   set_alias        DCMProxy::setAlias with ALValues laid out at start-up, per alias, update
+//                    type and one or two times ("time-separate", importance 0), whose numbers
+//                    are overwritten in place: no allocation inside the hooks
 //   time_ms          DCMProxy::getTime(offset)
 // The DCM semantics it relies on are the ones the DCM fake (hal/nao/sim/) reproduces.
 #pragma once
