@@ -255,7 +255,14 @@ TEST(LolaBackend, ATickWithoutWriteIsStillAnswered) {
 }
 
 TEST(LolaBackend, NoAllocationPerTick) {
-  Rig r("alloc");
+  // With everything compose() can do per tick: the gravity feedforward, the latency lead and
+  // joint offsets; the server's thread (the body's dynamics and heat) counts too.
+  Rig r("alloc", {}, [](LolaOptions& o) {
+    o.arm.gravity_feedforward = true;
+    o.arm.servo_gain_nm_rad = {13.29, 17.83, 15.47, 15.32, 4.075};
+    o.arm.command_latency_s = 0.012;
+    o.arm.offset_rad[1] = 0.01;
+  });
   (void)run_ticks(r.b, 5, 0.8, r.s);
   std::size_t n = 0;
   {
