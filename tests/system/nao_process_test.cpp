@@ -126,18 +126,34 @@ void check_log_complete(const Run& r) {
   DOUBLES_EQUAL(cycles, rows, 0);
 }
 
-ProcessResult sketchd(const Run& r) {
+// sketchd's command line for a run: the program first.
+std::vector<std::string> sketchd_command(const Run& r) {
   std::vector<std::string> cmd = target_command(bin("sketchd"));
-  const std::string program = cmd.front();
-  cmd.erase(cmd.begin());
   for (const std::string& a : {std::string("--config"), r.config, std::string("--plan"), r.plan,
                                std::string("--log"), r.log, std::string("--stats"), r.stats}) {
     cmd.push_back(a);
   }
+  return cmd;
+}
+
+ProcessResult sketchd(const Run& r, const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> cmd = sketchd_command(r);
+  cmd.insert(cmd.end(), extra.begin(), extra.end());
+  const std::string program = cmd.front();
+  cmd.erase(cmd.begin());
   return run_process(program, cmd);
 }
 
 const char* kSocketLine = "lola_socket: /tmp/robocup ";
+
+// nao-v6.yaml on this run's own socket.
+Run prepare_lola(const std::string& tag) {
+  Run r = prepare(tag, "config/nao-v6.yaml", kSocketLine, "lola_socket: PATH ");
+  std::string cfg = read_file(r.config);
+  cfg.replace(cfg.find("PATH"), 4, r.socket);
+  std::ofstream(r.config) << cfg;
+  return r;
+}
 
 // The fastest the pen tip may touch the paper in any run, ending or faulting: the pen-down
 // landings of the timed path come in at a few mm/s, and a limp fall from the lift would hit at
@@ -164,12 +180,7 @@ void check_where_it_ended(const std::string& row, const std::string& sim_json, d
 TEST_GROUP(NaoProcess){};
 
 TEST(NaoProcess, SketchdDrawsAgainstSketchLolaSim) {
-  Run r = prepare("draw", "config/nao-v6.yaml", kSocketLine, "lola_socket: PATH ");
-  {
-    std::string cfg = read_file(r.config);
-    cfg.replace(cfg.find("PATH"), 4, r.socket);
-    std::ofstream(r.config) << cfg;
-  }
+  Run r = prepare_lola("draw");
   Sim sim(r, {});
   CHECK(sim.started());
   const ProcessResult p = sketchd(r);
@@ -194,12 +205,7 @@ namespace {
 // Returns the simulator's stats.
 std::string fault_run(const std::string& tag, const std::vector<std::string>& sim_args,
                       int exit_code, const std::string& message, bool deactivated) {
-  Run r = prepare(tag, "config/nao-v6.yaml", kSocketLine, "lola_socket: PATH ");
-  {
-    std::string cfg = read_file(r.config);
-    cfg.replace(cfg.find("PATH"), 4, r.socket);
-    std::ofstream(r.config) << cfg;
-  }
+  Run r = prepare_lola(tag);
   Sim sim(r, sim_args);
   CHECK(sim.started());
   const ProcessResult p = sketchd(r);
@@ -220,19 +226,10 @@ std::string fault_run(const std::string& tag, const std::vector<std::string>& si
 }  // namespace
 
 TEST(NaoProcess, SigtermMidStrokeEndsAtTheRestPose) {
-  Run r = prepare("term", "config/nao-v6.yaml", kSocketLine, "lola_socket: PATH ");
-  {
-    std::string cfg = read_file(r.config);
-    cfg.replace(cfg.find("PATH"), 4, r.socket);
-    std::ofstream(r.config) << cfg;
-  }
+  Run r = prepare_lola("term");
   Sim sim(r, {});
   CHECK(sim.started());
-  std::vector<std::string> args = target_command(bin("sketchd"));
-  for (const std::string& a : {std::string("--config"), r.config, std::string("--plan"), r.plan,
-                               std::string("--log"), r.log, std::string("--stats"), r.stats}) {
-    args.push_back(a);
-  }
+  std::vector<std::string> args = sketchd_command(r);
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -299,13 +296,7 @@ TEST(NaoProcess, LolaFallingSilentCannotBeRampedDownAndSaysSo) {
 
 TEST(NaoProcess, SketchdDrawsAgainstTheDcmFake) {
   Run r = prepare("dcm", "config/nao-v5.yaml", "    link: naoqi ", "    link: fake  ");
-  std::vector<std::string> cmd = {"--config", r.config, "--plan", r.plan,    "--clock",
-                                  "virtual",  "--log",  r.log,    "--stats", r.stats};
-  std::vector<std::string> full = target_command(bin("sketchd"));
-  const std::string program = full.front();
-  full.erase(full.begin());
-  full.insert(full.end(), cmd.begin(), cmd.end());
-  const ProcessResult p = run_process(program, full);
+  const ProcessResult p = sketchd(r, {"--clock", "virtual"});
   LONGS_EQUAL_TEXT(0, p.exit_code, p.err.c_str());
   CHECK(p.out.find("dcm: ") != std::string::npos);
   check_log_complete(r);
@@ -324,13 +315,7 @@ TEST(NaoProcess, ATenMinuteDrawingHeatsTheShoulderAndSketchdWarnsBeforeStatusTwo
   std::string plan = house.substr(0, at + 9);
   for (int i = 0; i < 12; ++i) plan += house.substr(at + 9);
   std::ofstream(r.plan) << plan;
-  std::vector<std::string> cmd = {"--config", r.config,  "--plan",  r.plan,
-                                  "--clock",  "virtual", "--stats", r.stats};
-  std::vector<std::string> full = target_command(bin("sketchd"));
-  const std::string program = full.front();
-  full.erase(full.begin());
-  full.insert(full.end(), cmd.begin(), cmd.end());
-  const ProcessResult p = run_process(program, full);
+  const ProcessResult p = sketchd(r, {"--clock", "virtual"});
   LONGS_EQUAL_TEXT(0, p.exit_code, p.err.c_str());
   CHECK_TEXT(
       p.err.find("warning: RShoulderPitch is at temperature status 1 (hot") != std::string::npos,
