@@ -24,20 +24,38 @@ if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
 endif()
 
 # sketchbot_test(NAME <name> SOURCES ... DEPS ...): test_<name>, run by CTest as <name>.
+# GROUPS: the CppUTest groups, each its own CTest entry (the first named NAME, the others
+# NAME_<n>), so that long groups run side by side; without it one entry runs them all.
 function(sketchbot_test)
-  cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;DEPS;NEEDS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;DEPS;NEEDS;GROUPS" ${ARGN})
   add_executable(test_${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(test_${ARG_NAME} PRIVATE sketchbot_defaults sketchbot_test_support
                                                  ${ARG_DEPS})
-  add_test(NAME ${ARG_NAME} COMMAND test_${ARG_NAME} -c)
+  set(names)
+  if(ARG_GROUPS)
+    set(n 0)
+    foreach(g IN LISTS ARG_GROUPS)
+      if(n EQUAL 0)
+        set(name ${ARG_NAME})
+      else()
+        set(name ${ARG_NAME}_${n})
+      endif()
+      add_test(NAME ${name} COMMAND test_${ARG_NAME} -c -sg ${g})
+      list(APPEND names ${name})
+      math(EXPR n "${n} + 1")
+    endforeach()
+  else()
+    add_test(NAME ${ARG_NAME} COMMAND test_${ARG_NAME} -c)
+    set(names ${ARG_NAME})
+  endif()
   if(_test_env)
-    set_tests_properties(${ARG_NAME} PROPERTIES ENVIRONMENT "${_test_env}")
+    set_tests_properties(${names} PROPERTIES ENVIRONMENT "${_test_env}")
   endif()
   if(ARG_NEEDS)
     add_dependencies(test_${ARG_NAME} ${ARG_NEEDS})
   endif()
   if(ARG_TIMEOUT)
-    set_tests_properties(${ARG_NAME} PROPERTIES TIMEOUT ${ARG_TIMEOUT})
+    set_tests_properties(${names} PROPERTIES TIMEOUT ${ARG_TIMEOUT})
   endif()
 endfunction()
 
@@ -102,8 +120,9 @@ sketchbot_test(NAME sketchd_process SOURCES system/sketchd_process_test.cpp NEED
 sketchbot_test(NAME fault_matrix SOURCES system/fault_matrix_test.cpp
                DEPS sketchbot::rt sketchbot::hal_backends NEEDS sketchd TIMEOUT 300)
 sketchbot_test(NAME nao_process SOURCES system/nao_process_test.cpp NEEDS sketchd sketch-lola-sim
-               TIMEOUT 300)
-set_tests_properties(sketchd_process fault_matrix nao_process PROPERTIES LABELS system)
+               TIMEOUT 300 GROUPS NaoProcess LolaDrawProcess LolaFaultProcess)
+set_tests_properties(sketchd_process fault_matrix nao_process nao_process_1 nao_process_2
+                     PROPERTIES LABELS system)
 if(SKETCHBOT_WITH_VISION)
   sketchbot_test(NAME sketch_draw SOURCES system/sketch_draw_test.cpp
                  DEPS sketchbot::vision sketchbot::opencv_imgcodecs

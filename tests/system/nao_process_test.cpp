@@ -177,9 +177,13 @@ void check_where_it_ended(const std::string& row, const std::string& sim_json, d
 
 }  // namespace
 
+// Three groups, each its own CTest entry so that they run side by side: the LoLA runs are
+// real-time and mostly wait.
+TEST_GROUP(LolaDrawProcess){};
+TEST_GROUP(LolaFaultProcess){};
 TEST_GROUP(NaoProcess){};
 
-TEST(NaoProcess, SketchdDrawsAgainstSketchLolaSim) {
+TEST(LolaDrawProcess, SketchdDrawsAgainstSketchLolaSim) {
   Run r = prepare_lola("draw");
   Sim sim(r, {});
   CHECK(sim.started());
@@ -225,7 +229,7 @@ std::string fault_run(const std::string& tag, const std::vector<std::string>& si
 
 }  // namespace
 
-TEST(NaoProcess, SigtermMidStrokeEndsAtTheRestPose) {
+TEST(LolaDrawProcess, SigtermMidStrokeEndsAtTheRestPose) {
   Run r = prepare_lola("term");
   Sim sim(r, {});
   CHECK(sim.started());
@@ -262,7 +266,7 @@ TEST(NaoProcess, SigtermMidStrokeEndsAtTheRestPose) {
   check_where_it_ended("SIGTERM mid-stroke", s, -90, -40);
 }
 
-TEST(NaoProcess, CriticalTemperatureStopsAndRampsDown) {
+TEST(LolaFaultProcess, CriticalTemperatureStopsAndRampsDown) {
   // The robot cuts the elbow's torque at status 3; sketchd cannot move the arm any more and
   // sets it down where it stands: it comes to rest on the paper, softly.
   const std::string s =
@@ -271,7 +275,7 @@ TEST(NaoProcess, CriticalTemperatureStopsAndRampsDown) {
   check_where_it_ended("critical temperature (elbow)", s, -2, 15, false);
 }
 
-TEST(NaoProcess, ADisconnectIsAFeedbackTimeoutThenTheRampRunsOnReconnect) {
+TEST(LolaFaultProcess, ADisconnectIsAFeedbackTimeoutThenTheRampRunsOnReconnect) {
   // The supervisor's feedback timeout (3 ticks) comes before the backend's 5 missed packets.
   const std::string s = fault_run("disconnect", {"--fault", "disconnect,at=250,down_s=0.3"}, 5,
                                   "sketchd: stopped: feedback timeout", true);
@@ -281,7 +285,7 @@ TEST(NaoProcess, ADisconnectIsAFeedbackTimeoutThenTheRampRunsOnReconnect) {
   check_where_it_ended("LoLA disconnect (feedback timeout)", s, -100, 15, false);
 }
 
-TEST(NaoProcess, LolaFallingSilentCannotBeRampedDownAndSaysSo) {
+TEST(LolaFaultProcess, LolaFallingSilentCannotBeRampedDownAndSaysSo) {
   // No packets from packet 250 on: nothing can be commanded any more. sketchd says the
   // deactivation failed, with its own exit code (11, over the fault's 4); with the limp policy
   // the (simulated) robot drops the stiffness itself.
