@@ -134,20 +134,10 @@ Plant::Plant(const PlantOptions& o) noexcept : o_(o), q_(o.initial_rad) {
   for (Cmd& c : ring_) c = pending_;
   temp_c_ = o_.arm.initial_c;
   (void)arm_index();
-  if (o_.arm.enabled) {
-    // The gravity torques at the start, for gravity_torque_nm() before the first step.
+  if (o_.arm.enabled) {  // the gravity torques at the start, before the first step
     std::array<double, kArmJoints> q{};
     for (std::size_t k = 0; k < kArmJoints; ++k) q[k] = q_[arm_index()[k]];
-    const Kinematics kin(q, o_.arm);
-    const Vector3d g(0, 0, -o_.arm.gravity_m_s2);
-    for (std::size_t j = 0; j < kArmJoints; ++j) {
-      Vector3d m = Vector3d::Zero();
-      for (std::size_t k = j; k < kArmJoints; ++k) {
-        m += (kin.com[k] - kin.origin[j]).cross(kLinks[k].mass_kg * g);
-      }
-      m += (kin.tool - kin.origin[j]).cross(o_.arm.pen_mass_kg * g);
-      gravity_[j] = kin.axis[j].dot(m);
-    }
+    gravity_ = right_arm_gravity_nm(q, o_.arm.pen_mass_kg, o_.arm.tool_m);
   }
 }
 
@@ -166,51 +156,41 @@ double Plant::heat_factor(std::size_t k) const noexcept {
   return 0.0;
 }
 
-std::uint8_t Plant::temperature_status(std::size_t i) const noexcept {
-  std::uint8_t s = status[i];
+int Plant::arm_slot(std::size_t i) const noexcept {
+  if (!o_.arm.enabled) return -1;
   const auto& arm = arm_index();
   for (std::size_t k = 0; k < kArmJoints; ++k) {
-    if (arm[k] != i || !o_.arm.enabled) continue;
-    const double t = temp_c_[k];
-    const std::uint8_t thermal = t >= o_.arm.critical_c   ? 3
-                                 : t >= o_.arm.very_hot_c ? 2
-                                 : t >= o_.arm.hot_c      ? 1
-                                                          : 0;
-    s = std::max(s, thermal);
+    if (arm[k] == i) return static_cast<int>(k);
   }
-  return s;
+  return -1;
+}
+
+std::uint8_t Plant::temperature_status(std::size_t i) const noexcept {
+  const int k = arm_slot(i);
+  if (k < 0) return status[i];
+  const double t = temp_c_[static_cast<std::size_t>(k)];
+  const std::uint8_t thermal = t >= o_.arm.critical_c   ? 3
+                               : t >= o_.arm.very_hot_c ? 2
+                               : t >= o_.arm.hot_c      ? 1
+                                                        : 0;
+  return std::max(status[i], thermal);
 }
 
 double Plant::temperature_c(std::size_t i) const noexcept {
-  const auto& arm = arm_index();
-  for (std::size_t k = 0; k < kArmJoints; ++k) {
-    if (arm[k] == i && o_.arm.enabled) return temp_c_[k];
-  }
-  return o_.arm.ambient_c + 15.0 * static_cast<double>(status[i]);
+  const int k = arm_slot(i);
+  return k >= 0 ? temp_c_[static_cast<std::size_t>(k)]
+                : o_.arm.ambient_c + 15.0 * static_cast<double>(status[i]);
 }
 
 double Plant::current_a(std::size_t i) const noexcept {
-  const auto& arm = arm_index();
-  for (std::size_t k = 0; k < kArmJoints; ++k) {
-    if (arm[k] == i && o_.arm.enabled) return current_[k];
-  }
-  return 0.05 * applied_stiffness(i) + 0.02 * std::abs(v_[i]);
-}
-
-double Plant::servo_torque_nm(std::size_t i) const noexcept {
-  const auto& arm = arm_index();
-  for (std::size_t k = 0; k < kArmJoints; ++k) {
-    if (arm[k] == i) return torque_[k];
-  }
-  return 0.0;
+  const int k = arm_slot(i);
+  return k >= 0 ? current_[static_cast<std::size_t>(k)]
+                : 0.05 * applied_stiffness(i) + 0.02 * std::abs(v_[i]);
 }
 
 double Plant::gravity_torque_nm(std::size_t i) const noexcept {
-  const auto& arm = arm_index();
-  for (std::size_t k = 0; k < kArmJoints; ++k) {
-    if (arm[k] == i) return gravity_[k];
-  }
-  return 0.0;
+  const int k = arm_slot(i);
+  return k >= 0 ? gravity_[static_cast<std::size_t>(k)] : 0.0;
 }
 
 std::array<double, 3> Plant::tool_point_m() const noexcept {
@@ -224,9 +204,8 @@ float Plant::applied_stiffness(std::size_t i) const noexcept {
   static constexpr std::array<float, 4> kFactor = {1.0f, 1.0f, 0.7f, 0.0f};
   const float s = std::clamp(active_.stiffness[i], 0.0f, 1.0f);
   float f = kFactor[std::min<std::size_t>(status[i], 3)];
-  const auto& arm = arm_index();
-  for (std::size_t k = 0; k < kArmJoints; ++k) {
-    if (arm[k] == i && o_.arm.enabled) f = std::min(f, static_cast<float>(heat_factor(k)));
+  if (const int k = arm_slot(i); k >= 0) {
+    f = std::min(f, static_cast<float>(heat_factor(static_cast<std::size_t>(k))));
   }
   return s * f;
 }
@@ -243,12 +222,12 @@ void Plant::step_arm(double dt_s, const std::array<double, kArmJoints>& target,
   const Vector3d g(0, 0, -a.gravity_m_s2);
   const int n = std::max(1, static_cast<int>(std::ceil(dt_s / 0.0005)));
   const double h = dt_s / n;
-  std::array<double, kArmJoints> q{}, v{}, torque_sum{}, current_sq{};
+  std::array<double, kArmJoints> q{}, v{}, current_sq{};
   for (std::size_t k = 0; k < kArmJoints; ++k) {
     q[k] = q_[arm[k]];
     v[k] = v_[arm[k]];
   }
-  double force_sum = 0, vz = 0;
+  double force_sum = 0;
   for (int step = 0; step < n; ++step) {
     const Kinematics kin(q, a);
     // The pen tip's velocity, and the table's push on it.
@@ -256,7 +235,6 @@ void Plant::step_arm(double dt_s, const std::array<double, kArmJoints>& target,
     for (std::size_t k = 0; k < kArmJoints; ++k) {
       tip_v += v[k] * kin.axis[k].cross(kin.tool - kin.origin[k]);
     }
-    vz = tip_v.z();
     Vector3d f = Vector3d::Zero();
     const Table& t = o_.table;
     if (t.present && kin.tool.x() >= t.edge_x_m && kin.tool.z() < t.z_m) {
@@ -295,7 +273,6 @@ void Plant::step_arm(double dt_s, const std::array<double, kArmJoints>& target,
         limit *= std::max(0.0, 1.0 - std::abs(v[j]) / o_.max_speed_rad_s[arm[j]]);
       }
       tau = std::clamp(tau, -limit, limit);
-      torque_sum[j] += tau;
       const double i_a =
           std::abs(tau) / a.stall_nm[j] * a.stall_current_a[j] + a.holding_current_a * s;
       current_sq[j] += i_a * i_a;
@@ -323,12 +300,10 @@ void Plant::step_arm(double dt_s, const std::array<double, kArmJoints>& target,
       }
     }
   }
-  tool_vz_ = vz;
   contact_n_ = force_sum / n;
   for (std::size_t k = 0; k < kArmJoints; ++k) {
     q_[arm[k]] = q[k];
     v_[arm[k]] = v[k];
-    torque_[k] = torque_sum[k] / n;
     current_[k] = std::sqrt(current_sq[k] / n) + 0.02;  // plus the board's idle draw
     // Copper loss heats the motor; it cools toward ambient.
     const double p = a.winding_ohm * current_sq[k] / n;
@@ -344,7 +319,7 @@ void Plant::step(double dt_s) noexcept {
   head_ = (head_ + 1) % ring_.size();
   const auto& arm = arm_index();
   for (std::size_t i = 0; i < kJointCount; ++i) {
-    if (o_.arm.enabled && std::find(arm.begin(), arm.end(), i) != arm.end()) continue;
+    if (arm_slot(i) >= 0) continue;  // the arm: step_arm()
     const double s = applied_stiffness(i);
     const double target =
         std::clamp(static_cast<double>(active_.position[i]), o_.min_rad[i], o_.max_rad[i]);

@@ -107,13 +107,10 @@ class Plant {
   [[nodiscard]] double temperature_c(std::size_t i) const noexcept;
   /// The motor current (A) of the last tick.
   [[nodiscard]] double current_a(std::size_t i) const noexcept;
-  /// The torque the servo applied over the last tick (arm joints; 0 elsewhere).
-  [[nodiscard]] double servo_torque_nm(std::size_t i) const noexcept;
   /// The gravity torque on an arm joint at the present pose (what the servo must hold).
   [[nodiscard]] double gravity_torque_nm(std::size_t i) const noexcept;
-  /// The pen tip in the torso frame, and its vertical velocity.
+  /// The pen tip in the torso frame.
   [[nodiscard]] std::array<double, 3> tool_point_m() const noexcept;
-  [[nodiscard]] double tool_velocity_z_m_s() const noexcept { return tool_vz_; }
   /// The table's push on the pen (N), and the fastest the tip has struck it (m/s downwards).
   [[nodiscard]] double contact_force_n() const noexcept { return contact_n_; }
   [[nodiscard]] double max_strike_speed_m_s() const noexcept { return max_strike_; }
@@ -129,16 +126,18 @@ class Plant {
   void step_arm(double dt_s, const std::array<double, kArmJoints>& target,
                 const std::array<double, kArmJoints>& target_rate) noexcept;
   [[nodiscard]] double heat_factor(std::size_t k) const noexcept;
+  /// Joint i's place in the arm's chain, or -1 (off the chain, or the arm model is off).
+  [[nodiscard]] int arm_slot(std::size_t i) const noexcept;
 
   PlantOptions o_;
   std::array<double, kJointCount> q_{}, v_{};
   std::array<Cmd, 8> ring_{};
   std::size_t head_ = 0;
   Cmd pending_{}, active_{};
-  std::array<double, kArmJoints> prev_target_{}, temp_c_{}, current_{}, torque_{}, gravity_{};
+  std::array<double, kArmJoints> prev_target_{}, temp_c_{}, current_{}, gravity_{};
   bool have_prev_target_ = false;
   bool in_contact_ = false;
-  double tool_vz_ = 0, contact_n_ = 0, max_strike_ = 0;
+  double contact_n_ = 0, max_strike_ = 0;
 };
 
 }  // namespace sketchbot::hal::nao::sim
