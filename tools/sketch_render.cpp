@@ -22,22 +22,30 @@ namespace {
 using namespace sketchbot;
 
 constexpr const char* kUsage =
-    R"(usage: sketch-render --plan PLAN.yaml --log LOG.csv -o DIR [options]
+    R"(usage: sketch-render --plan PLAN.yaml --log LOG.csv [--log LOG2.csv ...] -o DIR [options]
 
-Reads a drawing run back: the plan sketchd drew and the log it wrote. Writes into DIR:
+Reads a drawing run back: the plan sketchd drew and the log it wrote (several logs, in order:
+a stopped drawing and its sketchd --resume runs, rendered as one). Writes into DIR:
   overlay.svg, overlay.png   planned strokes (wide, light blue) under the executed pen path
   report.txt, report.json    end-effector error per axis in the table frame (mean, mean squared
                              error, variance, max: the paper's Table 3 figures), deviation from
                              the planned strokes, time per phase, pen lifts, pen-down and pen-up
                              length, the loop timing, and where it all came from
 options
-  --stats S.json   sketchd's --stats output: the stop reason and the loop timing
+  --stats S.json   sketchd's --stats output: the stop reason and the loop timing (of the
+                   last run)
   --config C       the robot config: the planned path time under its limits
   --title TEXT     the pictures' title
 )";
 
 struct Options {
   std::string plan, log, out_dir, stats, config, title;
+  std::vector<std::string> logs;  ///< every --log, in order (a drawing and its resumptions)
+  static std::string log_joined(const std::vector<std::string>& logs) {
+    std::string s;
+    for (const std::string& l : logs) s += (s.empty() ? "" : " + ") + l;
+    return s;
+  }
 };
 
 Result<Options> parse(const std::vector<std::string_view>& args, bool& help) {
@@ -62,6 +70,10 @@ Result<Options> parse(const std::vector<std::string_view>& args, bool& help) {
       return fail(std::string(a) + " needs a value");
     }
     *dst = std::string(args[++i]);
+    if (dst == &o.log) {
+      o.logs.push_back(o.log);
+      o.log = o.logs.size() == 1 ? o.logs.front() : o.log_joined(o.logs);
+    }
   }
   if (o.plan.empty() || o.log.empty() || o.out_dir.empty()) {
     return fail("--plan, --log and -o are required (see --help)");
@@ -321,12 +333,17 @@ int run(const Options& o) {
     std::fputs(pdiag.format_all().c_str(), stderr);
     return 1;
   }
-  config::Diagnostics ldiag(o.log);
-  auto run = vision::read_run_log(o.log, *plan, ldiag);
-  if (!run) {
-    std::fputs(ldiag.format_all().c_str(), stderr);
-    return 1;
+  std::vector<vision::RunReport> runs;
+  for (const std::string& log : o.logs) {
+    config::Diagnostics ldiag(log);
+    auto one = vision::read_run_log(log, *plan, ldiag);
+    if (!one) {
+      std::fputs(ldiag.format_all().c_str(), stderr);
+      return 1;
+    }
+    runs.push_back(std::move(*one));
   }
+  const std::optional<vision::RunReport> run = vision::merge_run_reports(runs);
   std::string stats;
   if (!o.stats.empty()) {
     stats = tools::read_file(o.stats);

@@ -71,11 +71,12 @@ Result<ControllerModel> ControllerModel::from(const config::RobotConfig& cfg) {
 }
 
 Controller::Controller(const ControllerModel& model, const PathGeometry& g, const TimedPath& path,
-                       hal::CommandInterface interface)
+                       hal::CommandInterface interface, int stroke_base)
     : m_(model),
       g_(g),
       path_(path),
       interface_(interface),
+      stroke_base_(stroke_base),
       n_(model.joints.size()),
       supervisor_(model.supervisor) {
   for (std::size_t i = 0; i < n_; ++i) {
@@ -210,6 +211,11 @@ Result<> Controller::start(const hal::JointState& s) {
   ref_rate_ = {};
   ref_table_ = table_of(q_home_);
   anchored_ = false;
+  tp_last_ = 0;
+  seg_last_ = -1;
+  path_done_ = false;
+  paused_s_ = 0;
+  pauses_ = 0;
   return ok();
 }
 
@@ -231,7 +237,9 @@ bool Controller::begin_stop(StopReason r, int joint, double t) noexcept {
   fault_joint_ = joint;
   stop_t0_ = t;
   stop_from_ = ref_table_;
-  stop_lifts_ = ref_pen_down_ && m_.stop_lift_s > 0;
+  // A pen being lowered after a pause is near the paper: it is lifted too.
+  const bool lowering = phase_ == Phase::pause && pause_stage_ == PauseStage::lowering;
+  stop_lifts_ = (ref_pen_down_ || lowering) && m_.stop_lift_s > 0;
   phase_ = stop_lifts_ ? Phase::stop_lift : Phase::stop_hold;
   return false;
 }
@@ -327,6 +335,18 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
       break;
     }
     case Phase::draw: {
+      if (in.pause_requested) {
+        // Pause where the pen is: the last reference, at the path time it was sampled at.
+        phase_ = Phase::pause;
+        pause_tp_ = tp_last_;
+        pause_from_ = ref_table_;
+        pause_lifts_ = ref_pen_down_ && m_.stop_lift_s > 0;
+        pause_stage_ = pause_lifts_ ? PauseStage::lifting : PauseStage::holding;
+        pause_t0_ = pause_began_ = t;
+        ++pauses_;
+        q = ref_;
+        break;
+      }
       const double tp = t - t_approach_end_;
       const double h = dt / 2;
       // Sampled in increasing time, so the path's cursor only moves forward.
@@ -343,6 +363,9 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
       }
       seed_ = d;
       expand(d, q);
+      tp_last_ = tp;
+      seg_last_ = ps.segment;
+      path_done_ = ps.done;
       Joints q_minus{}, q_plus{};
       expand(d_minus, q_minus);
       expand(d_plus, q_plus);
@@ -355,6 +378,50 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
       ref_table_ = ps.p_m;
       stroke = ps.stroke;
       pen_down = ps.pen_down;
+      break;
+    }
+    case Phase::pause: {
+      const double x =
+          m_.stop_lift_s > 0 ? std::clamp((t - pause_t0_) / m_.stop_lift_s, 0.0, 1.0) : 1.0;
+      double up = 0;  // the pen's height above where it paused, in lifts
+      switch (pause_stage_) {
+        case PauseStage::lifting:
+          up = x;
+          if (x >= 1.0) pause_stage_ = PauseStage::holding;
+          break;
+        case PauseStage::holding:
+          up = pause_lifts_ ? 1.0 : 0.0;
+          if (!in.pause_requested) {
+            pause_t0_ = t;
+            pause_stage_ = pause_lifts_ ? PauseStage::lowering : PauseStage::holding;
+            if (!pause_lifts_) up = -1;  // nothing to lower: go on now
+          }
+          break;
+        case PauseStage::lowering:
+          up = 1.0 - x;
+          if (x >= 1.0) up = -1;  // down where it paused: go on
+          break;
+      }
+      if (up < 0) {
+        // Go on: the path resumes at the time it paused at, from the next cycle.
+        const double shift = (t - pause_tp_) - t_approach_end_;
+        t_approach_end_ += shift;
+        t_draw_end_ += shift;
+        t_return_end_ += shift;
+        paused_s_ += t - pause_began_;
+        phase_ = Phase::draw;
+        up = 0;
+      }
+      const Vector3d p = pause_from_ + Vector3d(0, 0, g_.lift_m * up);
+      DrivenJoints d;
+      if (up == 0 || table_ik(g_, p, seed_, d) != IkStatus::ok) {
+        q = ref_;  // where it paused (or cannot lift here: hold)
+      } else {
+        seed_ = d;
+        expand(d, q);
+        ref_table_ = p;
+      }
+      if (up == 0) ref_table_ = pause_from_;
       break;
     }
     case Phase::ret:
@@ -442,7 +509,7 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
     rec.q_ref[i] = q[i];
     rec.effort[i] = u;
   }
-  rec.stroke = stroke;
+  rec.stroke = stroke >= 0 ? stroke + stroke_base_ : stroke;
   rec.pen_down = ref_pen_down_ ? 1 : 0;
   rec.phase = phase_;
   const Vector3d pm = table_of(rec.q);
@@ -451,6 +518,39 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
     rec.p_meas_m[static_cast<std::size_t>(k)] = pm[k];
   }
   return true;
+}
+
+Progress Controller::progress() const noexcept {
+  Progress p;
+  p.paused_s = paused_s_;
+  p.pauses = pauses_;
+  if (path_done_) {
+    p.completed = stroke_base_ + path_.stroke_count();
+    p.finished = true;
+    return p;
+  }
+  p.completed = stroke_base_;
+  if (seg_last_ < 0 || static_cast<std::size_t>(seg_last_) >= path_.segments().size()) return p;
+  const motion::Segment& seg = path_.segments()[static_cast<std::size_t>(seg_last_)];
+  switch (seg.kind) {
+    case motion::SegmentKind::draw: {
+      p.completed += seg.stroke;
+      p.in_stroke = true;
+      p.point = seg.point;
+      const Vector3d at = path_.sample(tp_last_).p_m;
+      p.x_m = at.x();
+      p.y_m = at.y();
+      break;
+    }
+    case motion::SegmentKind::lift:
+      p.completed += seg.stroke + 1;
+      break;
+    case motion::SegmentKind::travel:
+    case motion::SegmentKind::lower:
+      p.completed += seg.stroke;
+      break;
+  }
+  return p;
 }
 
 std::string Controller::describe() const {

@@ -109,8 +109,9 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     const bool stop_requested = stop.load(std::memory_order_relaxed) || limit;
     // A write that failed last cycle stops the controller now, whatever read() says.
     const hal::Status status = hal::worst(read_status, write_status);
-    const bool more = controller.step({t, dt, measured_at, status, stop_requested, overrun_fault},
-                                      state, cmd, rec);
+    const bool pause = o.pause != nullptr && o.pause->load(std::memory_order_relaxed);
+    const bool more = controller.step(
+        {t, dt, measured_at, status, stop_requested, overrun_fault, pause}, state, cmd, rec);
     write_status = backend.write(cmd);
     if (write_status == hal::Status::fault) ++r.write_faults;
     const std::int64_t done = hal::monotonic_ns();

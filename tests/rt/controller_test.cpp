@@ -344,3 +344,139 @@ TEST(Controller, PositionBackendsGetTheCorrectionOnTopOfTheReference) {
   DOUBLES_EQUAL(1.0, cmd.stiffness[0], 0);  // position servos hold at full stiffness
   CHECK(rig.backend->deactivate().ok());
 }
+
+namespace {
+
+// Drives the rig to its end with a pause wanted from `on` for `cycles` cycles (on < 0: never)
+// and a stop asked for at `stop_at` (< 0: never). `on` counts from the first pen-down cycle.
+struct Paused {
+  int first_down = -1, end = -1;
+};
+Paused drive_with_pause(Rig& rig, int on, int cycles, int stop_at = -1) {
+  hal::JointState s;
+  hal::JointCommand cmd;
+  LogRecord rec;
+  Paused p;
+  for (int k = 0; k < 20000; ++k) {
+    const hal::Status st = rig.backend->read(s);
+    CycleInput in{k * 0.01, 0.01, 0, st, stop_at >= 0 && k >= stop_at, false, false};
+    if (p.first_down >= 0 && on >= 0) {
+      const int since = k - p.first_down;
+      in.pause_requested = since >= on && since < on + cycles;
+    }
+    const bool more = rig.ctl->step(in, s, cmd, rec);
+    if (p.first_down < 0 && rec.pen_down != 0) p.first_down = k;
+    (void)rig.backend->write(cmd);
+    rig.records.push_back(rec);
+    rig.clock.sleep_until_ns(rig.clock.now_ns() + 10'000'000);
+    if (!more) {
+      p.end = k;
+      break;
+    }
+  }
+  (void)rig.backend->deactivate();
+  return p;
+}
+
+// The reference's pen-down points, in order.
+std::vector<Eigen::Vector3d> pen_down_refs(const std::vector<LogRecord>& rows) {
+  std::vector<Eigen::Vector3d> out;
+  for (const LogRecord& r : rows) {
+    if (r.pen_down != 0) out.emplace_back(r.p_ref_m[0], r.p_ref_m[1], r.p_ref_m[2]);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(Controller, APauseLiftsThePenHoldsAndGoesOnWhereItLeftOff) {
+  Rig plain;
+  drive_with_pause(plain, -1, 0);
+  Rig rig;
+  // 2 s into the square, a pause of 3 s (lift 0.5 s, hold, lower 0.5 s).
+  const Paused p = drive_with_pause(rig, 200, 300);
+  CHECK(p.end > 0);
+  CHECK(rig.ctl->reason() == StopReason::done);
+  CHECK(rig.saw(Phase::pause));
+  // During the pause the pen rises one lift above where it paused, and comes back down there.
+  double z_paper = 0, z_top = -1;
+  Eigen::Vector3d at_pause = Eigen::Vector3d::Zero();
+  bool before = true;
+  for (std::size_t k = 1; k < rig.records.size(); ++k) {
+    const LogRecord& r = rig.records[k];
+    if (r.phase != Phase::pause) continue;
+    if (before) {
+      const LogRecord& last = rig.records[k - 1];
+      CHECK(last.pen_down == 1);
+      at_pause = {last.p_ref_m[0], last.p_ref_m[1], last.p_ref_m[2]};
+      z_paper = last.p_ref_m[2];
+      before = false;
+    }
+    CHECK(r.pen_down == 0);
+    DOUBLES_EQUAL(at_pause.x(), r.p_ref_m[0], 1e-9);  // straight up and down
+    DOUBLES_EQUAL(at_pause.y(), r.p_ref_m[1], 1e-9);
+    z_top = std::max(z_top, r.p_ref_m[2]);
+  }
+  DOUBLES_EQUAL(z_paper + rig.cfg.table.pen_up_lift_m, z_top, 1e-9);
+  // The pen-down reference runs on as if never paused: the same points, no gap, none twice.
+  const auto a = pen_down_refs(plain.records), b = pen_down_refs(rig.records);
+  CHECK(std::abs(static_cast<long>(a.size()) - static_cast<long>(b.size())) <= 2);
+  double worst = 0;
+  for (std::size_t k = 1; k < b.size(); ++k) {
+    if ((b[k] - b[k - 1]).norm() < 2e-3) worst = std::max(worst, (b[k] - b[k - 1]).norm());
+  }
+  CHECK_TEXT(worst <= 0.25e-3, std::to_string(worst).c_str());  // ≤ one cycle at 20 mm/s
+  const Progress pr = rig.ctl->progress();
+  CHECK(pr.finished);
+  LONGS_EQUAL(rig.path->stroke_count(), pr.completed);
+  LONGS_EQUAL(1, pr.pauses);
+  DOUBLES_EQUAL(3.0 + 0.5, pr.paused_s, 0.05);  // wanted 3 s, then lowered over 0.5 s
+  // The whole run took the pause longer.
+  DOUBLES_EQUAL(static_cast<double>(plain.records.size()) + 350,
+                static_cast<double>(rig.records.size()), 3);
+}
+
+TEST(Controller, AStoppedDrawingRecordsTheStrokeAndThePointItLeft) {
+  Rig plain(test::squares(2));  // 4 strokes
+  drive_with_pause(plain, -1, 0);
+  CHECK(plain.ctl->progress().finished);
+  // Stop in the middle of the third stroke (the second square), as the plain run drew it.
+  std::vector<int> rows_of_2;
+  for (std::size_t k = 0; k < plain.records.size(); ++k) {
+    if (plain.records[k].pen_down != 0 && plain.records[k].stroke == 2)
+      rows_of_2.push_back(static_cast<int>(k));
+  }
+  CHECK(rows_of_2.size() > 100);
+  Rig stopped(test::squares(2));
+  const Paused q = drive_with_pause(stopped, -1, 0, rows_of_2[rows_of_2.size() / 2]);
+  CHECK(q.end > 0);
+  CHECK(stopped.ctl->reason() == StopReason::signal);
+  const Progress pr = stopped.ctl->progress();
+  CHECK(!pr.finished);
+  // The last pen-down row before the stop is where it says the pen left the paper.
+  const LogRecord* last = nullptr;
+  for (const LogRecord& r : stopped.records) {
+    if (r.pen_down != 0) last = &r;
+  }
+  CHECK(last != nullptr);
+  CHECK(pr.in_stroke);
+  LONGS_EQUAL(2, pr.completed);
+  LONGS_EQUAL(last->stroke, pr.completed);
+  DOUBLES_EQUAL(last->p_ref_m[0], pr.x_m, 1e-9);
+  DOUBLES_EQUAL(last->p_ref_m[1], pr.y_m, 1e-9);
+  CHECK(pr.point >= 0 && pr.point < 4);
+  // Stopped in the hop after it: that stroke is complete, no stroke is under way.
+  int in_hop = -1;
+  for (std::size_t k = static_cast<std::size_t>(rows_of_2.back()) + 5; k < plain.records.size();
+       ++k) {
+    if (plain.records[k].phase == Phase::draw && plain.records[k].pen_down == 0) {
+      in_hop = static_cast<int>(k) + 20;
+      break;
+    }
+  }
+  Rig hop(test::squares(2));
+  drive_with_pause(hop, -1, 0, in_hop);
+  const Progress ph = hop.ctl->progress();
+  CHECK(!ph.in_stroke);
+  LONGS_EQUAL(3, ph.completed);
+}

@@ -8,6 +8,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <thread>
+
+#include <poll.h>
+#include <termios.h>
 
 #include "common/cli_support.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
@@ -19,13 +23,14 @@
 #include "sketchbot/rt/log_writer.hpp"
 #include "sketchbot/rt/loop.hpp"
 #include "sketchbot/rt/session.hpp"
+#include "sketchd/resume.hpp"
 
 namespace sketchbot::tools {
 
 std::string_view sketchd_usage() {
   return "usage: sketchd --config FILE --check\n"
          "       sketchd --config FILE --plan PLAN [--check] [--log LOG.csv] [--stats S.json]\n"
-         "               [--clock real|virtual] [--cycles N]\n"
+         "               [--clock real|virtual] [--cycles N] [--dry-run] [--resume S.json]\n"
          "\n"
          "The sketchbot controller process: loads the robot set-up and a stroke plan, checks\n"
          "every point of the plan before anything moves (IK, joint limits, joint speeds), then\n"
@@ -39,10 +44,17 @@ std::string_view sketchd_usage() {
          "  --clock C       real (wall-clock periods) or virtual (lock-step with the simulated\n"
          "                  backend, as fast as it computes); default: the config's loop.clock\n"
          "  --cycles N      stop after N cycles (controlled stop)\n"
+         "  --dry-run       draw the whole plan one pen lift above the paper: reach, timing and\n"
+         "                  clearances on the robot before ink is spent\n"
+         "  --resume S.json continue a stopped drawing where the run that wrote these stats\n"
+         "                  left it (the same plan and set-up files, checked by their hashes)\n"
          "  --help          this text\n"
          "  --version       print the version\n"
          "\n"
          "Progress (stroke k/n, percent, ETA) is drawn on stderr when it is a terminal.\n"
+         "Pause: SIGUSR1, or p or space on that terminal, lifts the pen where it is and holds\n"
+         "the arm; the same again lowers it there and goes on. The stats record how far a\n"
+         "drawing got, for --resume.\n"
          "Exit codes: 0 drawn (or checked), 1 invalid config or plan, or a failed preflight or\n"
          "start-up, 2 usage error, 3 stopped by SIGINT/SIGTERM, 4 backend fault, 5 feedback\n"
          "timeout, 6 non-finite value, 7 joint limit, 8 tracking error, 9 loop overruns,\n"
@@ -81,6 +93,10 @@ Result<SketchdOptions> parse_sketchd_args(std::span<const std::string_view> args
       o.version = true;
     } else if (a == "--check") {
       o.check_only = true;
+    } else if (a == "--dry-run") {
+      o.dry_run = true;
+    } else if (a == "--resume") {
+      err = file("--resume", o.resume_path);
     } else if (a == "--config") {
       err = file("--config", o.config_path);
       have_config = !err;
@@ -128,14 +144,61 @@ std::atomic<bool> g_stop{false};
 extern "C" void on_stop_signal(int) {
   g_stop.store(true, std::memory_order_relaxed);
 }
+std::atomic<bool> g_pause{false};
+extern "C" void on_pause_signal(int) {
+  g_pause.store(!g_pause.load(std::memory_order_relaxed), std::memory_order_relaxed);
+}
 
 }  // namespace
+
+void toggle_pause() noexcept {
+  on_pause_signal(0);
+}
 
 void request_stop() noexcept {
   g_stop.store(true, std::memory_order_relaxed);
 }
 
 namespace {
+
+// p or space on the controlling terminal toggles the pause: a thread outside the loop reads
+// stdin unbuffered (no echo; Ctrl-C still signals) while it is a terminal, and restores it.
+class KeyPause {
+ public:
+  KeyPause() {
+    if (isatty(0) != 1 || isatty(2) != 1 || tcgetattr(0, &saved_) != 0) return;
+    termios raw = saved_;
+    raw.c_lflag &= ~static_cast<tcflag_t>(ICANON | ECHO);
+    raw.c_cc[VMIN] = 0;
+    raw.c_cc[VTIME] = 0;
+    if (tcsetattr(0, TCSANOW, &raw) != 0) return;
+    active_ = true;
+    thread_ = std::thread([this] {
+      while (!done_.load(std::memory_order_relaxed)) {
+        pollfd p{0, POLLIN, 0};
+        if (poll(&p, 1, 100) <= 0) continue;
+        char c = 0;
+        if (::read(0, &c, 1) == 1 && (c == 'p' || c == ' ')) on_pause_signal(0);
+      }
+    });
+  }
+  KeyPause(const KeyPause&) = delete;
+  KeyPause& operator=(const KeyPause&) = delete;
+  ~KeyPause() { stop(); }
+  void stop() {
+    if (!active_) return;
+    done_.store(true, std::memory_order_relaxed);
+    thread_.join();
+    tcsetattr(0, TCSANOW, &saved_);
+    active_ = false;
+  }
+
+ private:
+  termios saved_{};
+  bool active_ = false;
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
 
 // Exit code when deactivate() failed: whatever stopped the run, the arm may still be energised.
 constexpr int kExitNotDeactivated = 11;
@@ -172,10 +235,56 @@ int run_sketchd(const SketchdOptions& options) {
     std::fputs(pdiag.format_all().c_str(), stderr);
     return 1;
   }
+  const std::string plan_hash = file_hash(options.plan_path);
+  const std::string config_hash = file_hash(options.config_path);
+  const int plan_strokes = static_cast<int>(plan->strokes.size());
+  int stroke_base = 0;
+  int resumed_point_offset = 0;  // the trimmed first stroke's points in the original's numbers
+  if (!options.resume_path.empty()) {
+    auto at = read_resume(options.resume_path);
+    if (!at) {
+      std::fprintf(stderr, "sketchd: --resume: %s\n", at.error().c_str());
+      return 1;
+    }
+    if (at->plan_hash != plan_hash) {
+      std::fprintf(stderr,
+                   "sketchd: --resume: %s was written for another plan (hash %s; %s is %s)\n",
+                   options.resume_path.c_str(), at->plan_hash.c_str(), options.plan_path.c_str(),
+                   plan_hash.c_str());
+      return 1;
+    }
+    if (at->config_hash != config_hash) {
+      std::fprintf(stderr,
+                   "sketchd: --resume: %s was written with another set-up (hash %s; %s is %s)\n",
+                   options.resume_path.c_str(), at->config_hash.c_str(),
+                   options.config_path.c_str(), config_hash.c_str());
+      return 1;
+    }
+    auto rest = remaining_plan(*plan, *at);
+    if (!rest) {
+      std::fprintf(stderr, "sketchd: --resume: %s: %s\n", options.resume_path.c_str(),
+                   rest.error().c_str());
+      return 1;
+    }
+    stroke_base = rest->first_stroke;
+    if (stroke_base == at->completed) resumed_point_offset = rest->point_offset;
+    std::printf(
+        "sketchd: resuming at stroke %d of %d (%.1f mm of it drawn before; the seam is %.3f mm "
+        "off the stroke)\n",
+        stroke_base + 1, plan_strokes, rest->drawn_m * 1e3, rest->seam_offset_m * 1e3);
+    *plan = std::move(rest->plan);
+  }
   auto geometry = motion::path_geometry(*cfg);
   if (!geometry) {
     std::fprintf(stderr, "%s: %s\n", cfg->source_file.c_str(), geometry.error().c_str());
     return 1;
+  }
+  if (options.dry_run) {
+    // The whole plan one lift higher: strokes at the pen-up height, hops at twice it. Only the
+    // path moves; the set-up (and a simulator's table) stays where it is.
+    geometry->drawing_height_m += geometry->lift_m;
+    std::printf("sketchd: dry run: every stroke %.1f mm above the paper, never touching it\n",
+                geometry->lift_m * 1e3);
   }
   auto path = motion::TimedPath::build(*plan, cfg->motion, *geometry);
   if (!path) {
@@ -255,11 +364,17 @@ int run_sketchd(const SketchdOptions& options) {
   sa.sa_handler = on_stop_signal;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  g_pause.store(false, std::memory_order_relaxed);
+  struct sigaction pa {};
+  pa.sa_handler = on_pause_signal;
+  pa.sa_flags = SA_RESTART;
+  sigaction(SIGUSR1, &pa, nullptr);
+  KeyPause keys;  // p or space on the terminal toggles the pause
 
   core::SpscRing<motion::LogRecord> ring(8192);
   std::vector<std::string> names;
   for (const auto& j : cfg->joints) names.push_back(j.name);
-  rt::Controller controller(*model, *geometry, *path, (*backend)->command_interface());
+  rt::Controller controller(*model, *geometry, *path, (*backend)->command_interface(), stroke_base);
   rt::LogWriter writer(ring, names);
   rt::LoopTiming timing;
   rt::LoopOptions lo;
@@ -267,14 +382,15 @@ int run_sketchd(const SketchdOptions& options) {
   lo.overrun_fault_after = cfg->loop.overrun.fault_after;
   lo.overrun_window_cycles = cfg->loop.overrun.window_cycles;
   lo.max_cycles = options.cycles;  // then a controlled stop, as for a signal
+  lo.pause = &g_pause;
   rt::SessionSteps steps;
   steps.realtime_applied = [](const rt::RealtimeReport& r) {
     for (const std::string& w : r.warnings)
       std::fprintf(stderr, "sketchd: warning: %s\n", w.c_str());
   };
   steps.started = [&]() -> Result<> {
-    return writer.open(options.log_path, isatty(2) == 1, path->stroke_count(),
-                       controller.total_time_s(), cfg->loop.cpu);
+    return writer.open(options.log_path, isatty(2) == 1, plan_strokes, controller.total_time_s(),
+                       cfg->loop.cpu);
   };
   const rt::SessionResult run =
       rt::run_session({**backend, clock, cfg->loop, lo, controller, timing, &ring, g_stop}, steps);
@@ -287,7 +403,9 @@ int run_sketchd(const SketchdOptions& options) {
     }
     return 1;
   }
+  keys.stop();
   const bool log_ok = writer.close();
+  const rt::Progress progress = controller.progress();
   const rt::LoopResult& result = run.loop;
   rt::StopReason reason = controller.reason();
   if (result.hit_cycle_limit && reason == rt::StopReason::signal && !g_stop)
@@ -336,6 +454,20 @@ int run_sketchd(const SketchdOptions& options) {
       if (th.first_hot_t_s >= 0) j.field_fixed("first_hot_s", th.first_hot_t_s, 2);
       j.end_object();
     }
+    // How far it got: what --resume continues from.
+    j.newline().key("progress").begin_object();
+    j.field("plan_hash", plan_hash).field("config_hash", config_hash);
+    j.field("strokes", plan_strokes).field("completed_strokes", progress.completed);
+    j.field("last_completed_stroke", progress.completed - 1).field("finished", progress.finished);
+    if (progress.in_stroke && !progress.finished) {
+      j.key("in_stroke").begin_object().field("stroke", progress.completed);
+      j.field("point",
+              progress.point + (progress.completed == stroke_base ? resumed_point_offset : 0));
+      j.field_fixed("x_m", progress.x_m, 7).field_fixed("y_m", progress.y_m, 7).end_object();
+    }
+    j.field_fixed("paused_s", progress.paused_s, 2).field("pauses", progress.pauses);
+    j.field("dry_run", options.dry_run).field("resumed_from_stroke", stroke_base);
+    j.end_object();
     j.newline().field("log_dropped", result.log_dropped).field("log_rows", writer.written());
     j.field("log_writer", writer.placement());
     j.newline().field("deactivated", static_cast<bool>(run.deactivated));
@@ -352,6 +484,13 @@ int run_sketchd(const SketchdOptions& options) {
     }
   }
   if (code != 0) std::fprintf(stderr, "sketchd: stopped: %s\n", controller.describe().c_str());
+  if (!progress.finished) {
+    std::printf("sketchd: %d of %d strokes drawn whole", progress.completed, plan_strokes);
+    if (progress.in_stroke) std::printf("; stroke %d left on the way", progress.completed + 1);
+    std::printf("%s\n", options.stats_path.empty()
+                            ? " (give --stats to be able to --resume)"
+                            : ("; continue with --resume " + options.stats_path).c_str());
+  }
   if (!run.deactivated) std::fputs(kNotDeactivated, stderr);
   return exit_with;
 }

@@ -20,6 +20,8 @@ struct SketchdOptions {
   std::optional<bool> real_clock;  ///< --clock real|virtual overrides loop.clock
   std::uint64_t cycles = 0;        ///< --cycles N: stop after N cycles (0: run to the end)
   bool check_only = false;
+  bool dry_run = false;     ///< --dry-run: the whole plan one lift above the paper
+  std::string resume_path;  ///< --resume STATS: continue where that run stopped
   bool help = false;
   bool version = false;
 };
@@ -34,6 +36,9 @@ std::string_view sketchd_usage();
 /// Runs sketchd with parsed options, printing to stdout/stderr. Returns the process exit
 /// code (sketchd_usage() lists them).
 int run_sketchd(const SketchdOptions& options);
+
+/// Toggles the pause of a running run_sketchd(), as SIGUSR1 does. Async-signal-safe.
+void toggle_pause() noexcept;
 
 /// Asks a running run_sketchd() for a controlled stop, as SIGINT/SIGTERM do (the NAOqi
 /// module's stop(), which has no signal to send). Async-signal-safe.

@@ -276,6 +276,7 @@ std::optional<RunReport> parse_run_log(std::string_view text, const std::string&
   *last += r.period_s;
   r.controller_time_s = times.back() - times.front() + r.period_s;
   for (std::uint8_t s : stroke_seen) r.strokes_started += s;
+  r.stroke_seen = std::move(stroke_seen);
   for (const auto& l : r.executed) r.executed_down_m += length(l);
   for (const auto& l : r.executed_up) r.executed_up_m += length(l);
   const double n = static_cast<double>(r.error.samples);
@@ -290,6 +291,76 @@ std::optional<RunReport> parse_run_log(std::string_view text, const std::string&
     r.deviation_rms_m = std::sqrt(dev_sq / n);
   }
   return r;
+}
+
+RunReport merge_run_reports(const std::vector<RunReport>& runs) {
+  if (runs.empty()) return {};
+  RunReport m = runs.front();
+  if (runs.size() == 1) return m;
+  auto min_nan = [](double a, double b) {
+    return std::isnan(a) ? b : std::isnan(b) ? a : std::min(a, b);
+  };
+  // Pooled sums of the first, then each further run added.
+  auto n_of = [](const RunReport& r) { return static_cast<double>(r.error.samples); };
+  std::array<double, 3> sum{}, sum_sq{};
+  double sum_sq_xy = 0, dev_sq = 0;
+  auto add_sums = [&](const RunReport& r) {
+    const double n = n_of(r);
+    for (std::size_t k = 0; k < 3; ++k) {
+      sum[k] += r.error.mean[k] * n;
+      sum_sq[k] += r.error.mse[k] * n;
+    }
+    sum_sq_xy += r.error.rms_xy * r.error.rms_xy * n;
+    dev_sq += r.deviation_rms_m * r.deviation_rms_m * n;
+  };
+  add_sums(m);
+  for (std::size_t i = 1; i < runs.size(); ++i) {
+    const RunReport& r = runs[i];
+    add_sums(r);
+    m.log_file += " + " + r.log_file;
+    m.rows += r.rows;
+    m.controller_time_s += r.controller_time_s;
+    m.approach_s += r.approach_s;
+    m.draw_s += r.draw_s;
+    m.return_s += r.return_s;
+    m.stop_s += r.stop_s;
+    m.final_phase = r.final_phase;
+    m.has_cycles = m.has_cycles && r.has_cycles;
+    m.log_gaps += r.log_gaps;
+    m.log_missing_cycles += r.log_missing_cycles;
+    m.executed_down_m += r.executed_down_m;
+    m.executed_up_m += r.executed_up_m;
+    m.executed.insert(m.executed.end(), r.executed.begin(), r.executed.end());
+    m.executed_up.insert(m.executed_up.end(), r.executed_up.begin(), r.executed_up.end());
+    m.error.samples += r.error.samples;
+    for (std::size_t k = 0; k < 3; ++k)
+      m.error.max_abs[k] = std::max(m.error.max_abs[k], r.error.max_abs[k]);
+    m.error.max_xy = std::max(m.error.max_xy, r.error.max_xy);
+    m.deviation_max_m = std::max(m.deviation_max_m, r.deviation_max_m);
+    m.stroke_seen.resize(std::max(m.stroke_seen.size(), r.stroke_seen.size()), 0);
+    for (std::size_t k = 0; k < r.stroke_seen.size(); ++k) m.stroke_seen[k] |= r.stroke_seen[k];
+    MotionFigures& f = m.motion;
+    f.hops += r.motion.hops;
+    f.hops_s += r.motion.hops_s;
+    f.pen_down_s += r.motion.pen_down_s;
+    f.reference_off_plan_max_m =
+        std::max(f.reference_off_plan_max_m, r.motion.reference_off_plan_max_m);
+    f.lowest_up_m = min_nan(f.lowest_up_m, r.motion.lowest_up_m);
+    f.lowest_up_full_m = min_nan(f.lowest_up_full_m, r.motion.lowest_up_full_m);
+  }
+  m.strokes_started = 0;
+  for (std::uint8_t s : m.stroke_seen) m.strokes_started += s;
+  const double n = static_cast<double>(m.error.samples);
+  if (n > 0) {
+    for (std::size_t k = 0; k < 3; ++k) {
+      m.error.mean[k] = sum[k] / n;
+      m.error.mse[k] = sum_sq[k] / n;
+      m.error.variance[k] = std::max(0.0, m.error.mse[k] - m.error.mean[k] * m.error.mean[k]);
+    }
+    m.error.rms_xy = std::sqrt(sum_sq_xy / n);
+    m.deviation_rms_m = std::sqrt(dev_sq / n);
+  }
+  return m;
 }
 
 namespace {

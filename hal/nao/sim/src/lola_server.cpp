@@ -299,6 +299,7 @@ void LolaServer::run(const std::atomic<bool>& stop) {
   stats_.final_tip_height_m =
       o_.plant.table.present ? plant_.tool_point_m()[2] - o_.plant.table.z_m : std::nan("");
   stats_.max_strike_m_s = plant_.max_strike_speed_m_s();
+  stats_.table_contacts = plant_.table_contacts();
   if (writer_.joinable()) {
     writing_.store(false);
     writer_.join();
@@ -319,6 +320,7 @@ std::string LolaServer::stats_json() const {
     j.field_fixed("final_tip_height_m", s.final_tip_height_m, 4);
   }
   j.field_fixed("max_strike_m_s", s.max_strike_m_s, 4);
+  j.field("table_contacts", s.table_contacts);
   j.field_fixed("max_temperature_c", s.max_temperature_c, 2);
   j.field("hottest_joint", s.hottest_joint >= 0
                                ? std::string(kJointNames[static_cast<std::size_t>(s.hottest_joint)])

@@ -238,7 +238,10 @@ void Plant::step_arm(double dt_s, const std::array<double, kArmJoints>& target,
     Vector3d f = Vector3d::Zero();
     const Table& t = o_.table;
     if (t.present && kin.tool.x() >= t.edge_x_m && kin.tool.z() < t.z_m) {
-      if (!in_contact_) max_strike_ = std::max(max_strike_, -tip_v.z());
+      if (!in_contact_) {
+        max_strike_ = std::max(max_strike_, -tip_v.z());
+        ++contacts_;
+      }
       in_contact_ = true;
       const double normal =
           std::max(0.0, t.stiffness_n_m * (t.z_m - kin.tool.z()) - t.damping_ns_m * tip_v.z());

@@ -88,13 +88,32 @@ struct CycleInput {
   hal::Status status = hal::Status::ok;  ///< what the backend's read() said
   bool stop_requested = false;           ///< SIGINT/SIGTERM: the controlled stop
   bool overrun_fault = false;            ///< the loop's overrun escalation tripped
+  /// A pause is wanted (SIGUSR1 or a key toggles it): while drawing, the pen lifts where it is
+  /// and the arm holds; once it is no longer wanted the pen is lowered there and the path goes
+  /// on. Outside the drawing it waits for the drawing to start.
+  bool pause_requested = false;
+};
+
+/// How far a drawing got, in the plan's own stroke numbers: what `sketchd --resume` continues
+/// from. Strokes [0, completed) were drawn whole; when `in_stroke`, stroke `completed` was left
+/// with the pen at `x_m, y_m` on the piece starting at its point `point` (an arc: its corner).
+struct Progress {
+  int completed = 0;
+  bool in_stroke = false;
+  int point = 0;
+  double x_m = 0, y_m = 0;
+  bool finished = false;  ///< the whole path ran to its end
+  double paused_s = 0;    ///< time spent paused
+  int pauses = 0;
 };
 
 class Controller {
  public:
   /// All three must outlive the controller.
+  /// `stroke_base` is added to every stroke number the controller reports (the log, the
+  /// progress): a resumed run draws a plan whose first stroke is the original's stroke_base.
   Controller(const ControllerModel& model, const PathGeometry& g, const TimedPath& path,
-             hal::CommandInterface interface);
+             hal::CommandInterface interface, int stroke_base = 0);
 
   /// Start-up, after the backend's first read: plans the approach and the return from the
   /// measured state. Fails (with the reason) when the state is not usable.
@@ -114,6 +133,8 @@ class Controller {
   /// What happened, for the exit message (not real-time safe).
   [[nodiscard]] std::string describe() const;
   [[nodiscard]] double total_time_s() const noexcept { return t_return_end_; }
+  /// How far the drawing got (read after the loop; not real-time safe to call concurrently).
+  [[nodiscard]] Progress progress() const noexcept;
   [[nodiscard]] std::size_t joint_count() const noexcept { return n_; }
 
  private:
@@ -148,6 +169,7 @@ class Controller {
   const PathGeometry& g_;
   const TimedPath& path_;
   hal::CommandInterface interface_;
+  int stroke_base_ = 0;
   std::size_t n_ = 0;
   std::array<int, 3> driven_{};  ///< config index of each driven joint
   std::array<double, hal::kMaxJoints> hold_{};
@@ -182,6 +204,18 @@ class Controller {
   Eigen::Vector3d stop_from_ = Eigen::Vector3d::Zero();
   bool stop_lifts_ = false;
   bool anchored_ = false;  ///< the first step re-anchors the approach at what it measures
+  // The pause: lift where the pen is, hold, lower there, go on at the path time it left.
+  enum class PauseStage : std::uint8_t { lifting, holding, lowering };
+  PauseStage pause_stage_ = PauseStage::holding;
+  bool pause_lifts_ = false;
+  double pause_t0_ = 0, pause_tp_ = 0, pause_began_ = 0;
+  Eigen::Vector3d pause_from_ = Eigen::Vector3d::Zero();
+  // The last path sample drawn: where a stopped drawing got to.
+  double tp_last_ = 0;
+  int seg_last_ = -1;
+  bool path_done_ = false;
+  double paused_s_ = 0;
+  int pauses_ = 0;
 };
 
 }  // namespace sketchbot::rt

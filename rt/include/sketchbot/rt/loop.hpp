@@ -40,6 +40,8 @@ struct LoopOptions {
   /// Hardware pacing: when the tick before the first cycle came (the session's start-up read),
   /// so the first cycle's dt is measured too. 0: unknown, the first dt is the period.
   std::int64_t previous_tick_ns = 0;
+  /// Read each cycle (relaxed): a pause is wanted (CycleInput::pause_requested). Null: never.
+  const std::atomic<bool>* pause = nullptr;
 };
 
 struct LoopResult {

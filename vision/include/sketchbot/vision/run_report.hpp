@@ -44,12 +44,13 @@ struct RunReport {
   double period_s = 0;           ///< the log's cycle (median row spacing)
   double controller_time_s = 0;  ///< first to last row, plus one cycle
   double approach_s = 0, draw_s = 0, return_s = 0, stop_s = 0;
-  std::string final_phase;               ///< the last row's phase ("finished" after any stop)
-  bool has_cycles = false;               ///< the log has the cycle column (gaps can be seen)
-  std::uint64_t log_gaps = 0;            ///< places where cycle numbers jump
-  std::uint64_t log_missing_cycles = 0;  ///< rows missing in them (and before the first)
-  int strokes_started = 0;               ///< distinct strokes with a pen-down sample
-  double executed_down_m = 0;            ///< measured path length, pen down (resampled every 1 mm)
+  std::string final_phase;                ///< the last row's phase ("finished" after any stop)
+  bool has_cycles = false;                ///< the log has the cycle column (gaps can be seen)
+  std::uint64_t log_gaps = 0;             ///< places where cycle numbers jump
+  std::uint64_t log_missing_cycles = 0;   ///< rows missing in them (and before the first)
+  int strokes_started = 0;                ///< distinct strokes with a pen-down sample
+  std::vector<std::uint8_t> stroke_seen;  ///< per planned stroke: it has a pen-down sample
+  double executed_down_m = 0;             ///< measured path length, pen down (resampled every 1 mm)
   double executed_up_m = 0;  ///< measured path length in the table plane, pen up, draw phase
   AxisErrors error;          ///< pen-down samples of the draw phase
   /// Distance of each measured pen-down point from its planned stroke (in the table plane).
@@ -68,6 +69,11 @@ std::optional<RunReport> read_run_log(const std::string& path, const motion::Pla
 /// The same from the log's text (`path` is what the report calls it).
 std::optional<RunReport> parse_run_log(std::string_view text, const std::string& path,
                                        const motion::Plan& plan, config::Diagnostics& diag);
+
+/// One report of several logs of the same plan, in order: a drawing stopped and resumed
+/// (sketchd --resume). Times, rows and lengths add up, the executed paths are joined, the
+/// errors are pooled over all samples, the strokes started are their union.
+RunReport merge_run_reports(const std::vector<RunReport>& runs);
 
 /// The overlay in millimetres: the region, the planned strokes (wide, light), the executed
 /// pen-down path (thin, dark) and the executed pen-up path (dashed), one layer each.

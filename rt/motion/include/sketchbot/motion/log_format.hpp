@@ -25,10 +25,19 @@
 namespace sketchbot::motion {
 
 /// Where the controller is in a drawing.
-enum class Phase : std::uint8_t { approach, draw, ret, stop_lift, stop_hold, rest, finished };
+enum class Phase : std::uint8_t {
+  approach,
+  draw,
+  ret,
+  stop_lift,
+  stop_hold,
+  rest,
+  finished,
+  pause
+};
 const char* to_string(Phase p) noexcept;
 /// The phase a log names ("approach", "draw", "return", "stop-lift", "stop-hold", "rest",
-/// "finished").
+/// "finished", "pause").
 bool parse_phase(std::string_view s, Phase& p) noexcept;
 
 /// The backend's status in a logged cycle (the HAL's ok / degraded / fault).

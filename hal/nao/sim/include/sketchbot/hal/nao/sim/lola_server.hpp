@@ -67,6 +67,7 @@ struct LolaServerStats {
   /// The body: the pen tip's height above the table at the end (NaN without a table), the
   /// fastest it struck the table, the hottest arm motor and its status over the run.
   double final_tip_height_m = 0, max_strike_m_s = 0, max_temperature_c = 0;
+  std::uint64_t table_contacts = 0;  ///< touches of the pen tip on the table
   int hottest_joint = -1, max_temperature_status = 0;
 };
 

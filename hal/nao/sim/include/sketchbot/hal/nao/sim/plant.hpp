@@ -114,6 +114,8 @@ class Plant {
   /// The table's push on the pen (N), and the fastest the tip has struck it (m/s downwards).
   [[nodiscard]] double contact_force_n() const noexcept { return contact_n_; }
   [[nodiscard]] double max_strike_speed_m_s() const noexcept { return max_strike_; }
+  /// How often the pen tip came down onto the table (each touch once, however long it stays).
+  [[nodiscard]] std::uint64_t table_contacts() const noexcept { return contacts_; }
 
   /// The arm joints' NAO indices, in chain order.
   static const std::array<std::size_t, kArmJoints>& arm_index() noexcept;
@@ -138,6 +140,7 @@ class Plant {
   bool have_prev_target_ = false;
   bool in_contact_ = false;
   double contact_n_ = 0, max_strike_ = 0;
+  std::uint64_t contacts_ = 0;
 };
 
 }  // namespace sketchbot::hal::nao::sim

@@ -1,0 +1,143 @@
+#include "sketchd/resume.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+
+#include "sketchbot/config/yaml_document.hpp"
+#include "sketchbot/config/yaml_reader.hpp"
+
+namespace sketchbot::tools {
+
+std::string text_hash(std::string_view bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ull;
+  }
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+std::string file_hash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "";
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return text_hash(bytes);
+}
+
+Result<ResumePoint> read_resume(const std::string& stats_path) {
+  config::Diagnostics diag(stats_path);
+  auto doc = config::Document::load(stats_path, diag);
+  if (!doc) return fail(diag.format_all());
+  config::Reader reader(diag);
+  config::MapReader root(reader, doc->root());
+  ResumePoint r;
+  if (root.valid()) {
+    auto progress = root.optional_map("progress");
+    if (!progress && diag.ok()) {
+      return fail(stats_path +
+                  ": no \"progress\" block: not the stats of a sketchd run that drew (--stats)");
+    }
+    if (progress) {
+      config::MapReader& p = *progress;
+      p.string("plan_hash", r.plan_hash, config::Need::required);
+      p.string("config_hash", r.config_hash, config::Need::required);
+      p.integer("strokes", r.strokes, 0, 1 << 30, config::Need::required);
+      p.integer("completed_strokes", r.completed, 0, 1 << 30, config::Need::required);
+      p.boolean("finished", r.finished, config::Need::required);
+      if (auto in = p.optional_map("in_stroke")) {
+        r.in_stroke = true;
+        in->integer("stroke", r.completed, 0, 1 << 30, config::Need::required);
+        in->integer("point", r.point, 0, 1 << 30, config::Need::required);
+        in->number("x_m", r.x_m, -1e3, 1e3, config::Need::required);
+        in->number("y_m", r.y_m, -1e3, 1e3, config::Need::required);
+        in->finish();
+      }
+      // The rest of the block is for people (paused time, the last completed stroke).
+    }
+  }
+  if (!diag.ok()) return fail(diag.format_all());
+  if (r.completed > r.strokes) {
+    return fail(stats_path + ": progress: completed_strokes " + std::to_string(r.completed) +
+                " is more than the plan's " + std::to_string(r.strokes) + " strokes");
+  }
+  return r;
+}
+
+Result<Remaining> remaining_plan(const motion::Plan& plan, const ResumePoint& at) {
+  const int n = static_cast<int>(plan.strokes.size());
+  if (at.strokes != n) {
+    return fail("the stats are of a plan of " + std::to_string(at.strokes) +
+                " strokes; this one has " + std::to_string(n));
+  }
+  if (at.finished || at.completed >= n) return fail("the drawing was finished: nothing is left");
+  Remaining out;
+  out.plan = plan;
+  out.plan.strokes.assign(plan.strokes.begin() + at.completed, plan.strokes.end());
+  out.first_stroke = at.completed;
+  if (!at.in_stroke) return out;
+  motion::Stroke& st = out.plan.strokes.front();
+  const int last = static_cast<int>(st.points_m.size()) - 1;
+  if (at.point < 0 || at.point > last) {
+    return fail("the stats left stroke " + std::to_string(at.completed + 1) + " at its point " +
+                std::to_string(at.point) + ", which it does not have");
+  }
+  // The pen was on the piece starting at `point` (an arc: around its corner, so the pieces on
+  // either side of it): the nearest point of those.
+  double best = 1e300, best_u = 0;
+  int best_j = -1;
+  for (int j = std::max(0, at.point - 1); j <= std::min(at.point, last - 1); ++j) {
+    const auto& a = st.points_m[static_cast<std::size_t>(j)];
+    const auto& b = st.points_m[static_cast<std::size_t>(j + 1)];
+    const double dx = b[0] - a[0], dy = b[1] - a[1];
+    const double len2 = dx * dx + dy * dy;
+    double u = len2 > 0 ? ((at.x_m - a[0]) * dx + (at.y_m - a[1]) * dy) / len2 : 0.0;
+    u = std::clamp(u, 0.0, 1.0);
+    const double d = std::hypot(a[0] + u * dx - at.x_m, a[1] + u * dy - at.y_m);
+    if (d < best) {
+      best = d;
+      best_j = j;
+      best_u = u;
+    }
+  }
+  if (best_j < 0) return out;  // a one-point stroke: drawn again whole
+  out.seam_offset_m = best;
+  if (best > 0.005) {
+    return fail("the stats left stroke " + std::to_string(at.completed + 1) + " at (" +
+                std::to_string(at.x_m) + ", " + std::to_string(at.y_m) + ") m, " +
+                std::to_string(best * 1e3) + " mm from it: not this plan's point");
+  }
+  const auto& a = st.points_m[static_cast<std::size_t>(best_j)];
+  const auto& b = st.points_m[static_cast<std::size_t>(best_j + 1)];
+  const std::array<double, 2> seam{a[0] + best_u * (b[0] - a[0]), a[1] + best_u * (b[1] - a[1])};
+  for (int j = 0; j < best_j; ++j) {
+    const auto& p = st.points_m[static_cast<std::size_t>(j)];
+    const auto& q = st.points_m[static_cast<std::size_t>(j + 1)];
+    out.drawn_m += std::hypot(q[0] - p[0], q[1] - p[1]);
+  }
+  out.drawn_m += std::hypot(seam[0] - a[0], seam[1] - a[1]);
+  std::vector<std::array<double, 2>> rest;
+  rest.push_back(seam);
+  for (int j = best_j + 1; j <= last; ++j) {
+    const auto& p = st.points_m[static_cast<std::size_t>(j)];
+    if (std::hypot(p[0] - rest.back()[0], p[1] - rest.back()[1]) > 1e-7) rest.push_back(p);
+  }
+  if (rest.size() < 2) {
+    // The pen stopped at the stroke's end: it was drawn whole.
+    out.plan.strokes.erase(out.plan.strokes.begin());
+    ++out.first_stroke;
+    out.drawn_m = 0;
+    if (out.plan.strokes.empty()) return fail("the drawing was finished: nothing is left");
+    return out;
+  }
+  st.points_m = std::move(rest);
+  st.closed = false;
+  out.point_offset = best_j;
+  return out;
+}
+
+}  // namespace sketchbot::tools

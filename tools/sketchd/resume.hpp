@@ -1,0 +1,46 @@
+// Where a stopped drawing got to, and the rest of its plan: what `sketchd --resume STATS`
+// continues from. A run's stats record its progress (rt::Progress) and the hashes of the plan
+// and set-up files it ran; a resume refuses a stats file whose hashes differ. Start-up code.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "sketchbot/core/result.hpp"
+#include "sketchbot/motion/plan.hpp"
+
+namespace sketchbot::tools {
+
+/// FNV-1a, 64 bits, of a file's bytes, as 16 hex digits ("" when it cannot be read).
+std::string file_hash(const std::string& path);
+std::string text_hash(std::string_view bytes);
+
+/// A stats file's "progress" block and the files it was run with.
+struct ResumePoint {
+  std::string plan_hash, config_hash;
+  int strokes = 0;    ///< the plan's stroke count
+  int completed = 0;  ///< strokes [0, completed) were drawn whole
+  bool in_stroke = false;
+  int point = 0;  ///< the piece of stroke `completed` the pen left on starts at this point
+  double x_m = 0, y_m = 0;
+  bool finished = false;
+};
+
+/// Reads the progress of a stats file (sketchd --stats); every error names the file (and the
+/// line and column of a bad value).
+Result<ResumePoint> read_resume(const std::string& stats_path);
+
+/// What is left to draw: strokes from `completed` on; when the drawing stopped inside that
+/// stroke, it starts at the pen's point projected onto the piece it was on. `dropped_m` is the
+/// length of that stroke already drawn. Fails when the point does not fit the plan.
+struct Remaining {
+  motion::Plan plan;
+  int first_stroke = 0;      ///< the original's number of the remaining plan's first stroke
+  double seam_offset_m = 0;  ///< how far the pen's point was from the stroke (projection)
+  double drawn_m = 0;        ///< the part of the first stroke already drawn
+  /// The original's index of the trimmed first stroke's point i is i + point_offset.
+  int point_offset = 0;
+};
+Result<Remaining> remaining_plan(const motion::Plan& plan, const ResumePoint& at);
+
+}  // namespace sketchbot::tools
