@@ -68,7 +68,7 @@ sketchbot_test(
           kinematics/image_map_test.cpp kinematics/calibration_test.cpp
           kinematics/alloc_test.cpp support/alloc_counter.cpp
   DEPS sketchbot::kinematics sketchbot::motion sketchbot::hal_backends)
-sketchbot_test(NAME sketchd SOURCES tools/sketchd/sketchd_cli_test.cpp
+sketchbot_test(NAME sketchd SOURCES tools/sketchd/sketchd_cli_test.cpp tools/sketchd/resume_test.cpp
                DEPS sketchbot_sketchd_cli)
 sketchbot_test(NAME motion
                SOURCES motion/plan_test.cpp motion/timed_path_test.cpp motion/log_format_test.cpp
@@ -121,8 +121,10 @@ sketchbot_test(NAME fault_matrix SOURCES system/fault_matrix_test.cpp
                DEPS sketchbot::rt sketchbot::hal_backends NEEDS sketchd TIMEOUT 300)
 sketchbot_test(NAME nao_process SOURCES system/nao_process_test.cpp NEEDS sketchd sketch-lola-sim
                TIMEOUT 300 GROUPS NaoProcess LolaDrawProcess LolaFaultProcess)
+sketchbot_test(NAME robot_workflow SOURCES system/robot_workflow_test.cpp
+               NEEDS sketchd sketch-render TIMEOUT 300)
 set_tests_properties(sketchd_process fault_matrix nao_process nao_process_1 nao_process_2
-                     PROPERTIES LABELS system)
+                     robot_workflow PROPERTIES LABELS system)
 if(SKETCHBOT_WITH_VISION)
   sketchbot_test(NAME sketch_draw SOURCES system/sketch_draw_test.cpp
                  DEPS sketchbot::vision sketchbot::opencv_imgcodecs

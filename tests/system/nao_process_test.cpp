@@ -202,6 +202,23 @@ TEST(LolaDrawProcess, SketchdDrawsAgainstSketchLolaSim) {
   CHECK(json_number(st, "tracking_max_mm") < 3.0);
   // It ends at the rest pose: beside the body, below the table top, behind its edge.
   check_where_it_ended("the drawing's end", s, -90, -40);
+  CHECK(json_number(s, "table_contacts") >= 1);  // the stroke touched the paper
+}
+
+TEST(LolaDrawProcess, ADryRunNeverTouchesTheTable) {
+  // The same drawing with --dry-run, on the body with weight: the simulator's table never felt
+  // the pen, and the arm still ends at rest.
+  Run r = prepare_lola("dry");
+  Sim sim(r, {});
+  CHECK(sim.started());
+  const ProcessResult p = sketchd(r, {"--dry-run"});
+  LONGS_EQUAL_TEXT(0, p.exit_code, p.err.c_str());
+  CHECK(p.out.find("dry run: every stroke") != std::string::npos);
+  LONGS_EQUAL(0, sim.wait());
+  const std::string s = read_file(r.sim_stats);
+  DOUBLES_EQUAL_TEXT(0, json_number(s, "table_contacts"), 0, s.c_str());
+  check_arm_limp(s);
+  check_where_it_ended("the dry run's end", s, -90, -40);
 }
 
 namespace {

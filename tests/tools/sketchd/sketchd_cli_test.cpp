@@ -55,3 +55,13 @@ TEST(SketchdCli, ConfigWithoutValue) {
   r = parse({"--config="});
   STRCMP_EQUAL("--config needs a file name", r.error().c_str());
 }
+
+TEST(SketchdCli, DryRunAndResume) {
+  auto r = parse({"--config", "c.yaml", "--plan", "p.yaml", "--dry-run", "--resume", "s.json"});
+  CHECK_TRUE(r.ok());
+  CHECK_TRUE(r->dry_run);
+  STRCMP_EQUAL("s.json", r->resume_path.c_str());
+  auto bad = parse({"--config", "c.yaml", "--plan", "p.yaml", "--resume"});
+  CHECK_FALSE(bad.ok());
+  STRCMP_EQUAL("--resume needs a file name", bad.error().c_str());
+}

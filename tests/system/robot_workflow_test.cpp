@@ -1,0 +1,384 @@
+// The workflow at the robot, run as a user runs it, on the loopback arm: a drawing stopped by
+// SIGTERM mid-stroke and resumed from its stats (every stroke drawn once, the seam within 1 mm),
+// a pause and its continuation by SIGUSR1, and the dry run one lift above the paper.
+#include <CppUTest/TestHarness.h>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "support/process.hpp"
+
+extern char** environ;
+
+using namespace sketchbot::test;
+
+namespace {
+
+// Four 40 mm strokes (2 s each at 20 mm/s), so that a signal half a second into one lands
+// inside it.
+const char* kPlan =
+    "version: 1\nunits: m\nframe: table\nregion_m: {x: [0.0, 0.12], y: [0.0, 0.08]}\n"
+    "strokes:\n"
+    "  - points: [[0.020, 0.015], [0.060, 0.015]]\n"
+    "  - points: [[0.020, 0.030], [0.040, 0.030], [0.040, 0.050]]\n"
+    "  - points: [[0.060, 0.030], [0.080, 0.050], [0.100, 0.030]]\n"
+    "  - points: [[0.070, 0.060], [0.110, 0.060]]\n";
+
+using Polyline = std::vector<std::array<double, 2>>;
+const std::vector<Polyline> kStrokes = {{{0.020, 0.015}, {0.060, 0.015}},
+                                        {{0.020, 0.030}, {0.040, 0.030}, {0.040, 0.050}},
+                                        {{0.060, 0.030}, {0.080, 0.050}, {0.100, 0.030}},
+                                        {{0.070, 0.060}, {0.110, 0.060}}};
+
+// sketchd in the background.
+class Background {
+ public:
+  explicit Background(const std::vector<std::string>& sketchd_args) {
+    std::vector<std::string> args = target_command(bin("sketchd"));
+    args.insert(args.end(), sketchd_args.begin(), sketchd_args.end());
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+    if (posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&fa);
+  }
+  ~Background() { (void)wait(); }
+  void signal(int s) const {
+    if (pid_ > 0) kill(pid_, s);
+  }
+  int wait() {
+    if (pid_ > 0) {
+      int st = 0;
+      waitpid(pid_, &st, 0);
+      code_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      pid_ = -1;
+    }
+    return code_;
+  }
+  [[nodiscard]] bool started() const { return pid_ > 0 || code_ >= 0; }
+
+ private:
+  pid_t pid_ = -1;
+  int code_ = -1;
+};
+
+// Waits (up to 30 s) until the log being written shows the pen down on `stroke`.
+bool wait_for_pen_down(const std::string& log, int stroke) {
+  const std::string needle = ",draw," + std::to_string(stroke) + ",1,";
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < end) {
+    if (read_file(log + ".tmp").find(needle) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+struct Row {
+  std::string phase;
+  int stroke = -1;
+  bool pen_down = false;
+  std::array<double, 3> ref{}, meas{};
+};
+
+std::vector<Row> read_log(const std::string& path) {
+  std::istringstream in(read_file(path));
+  std::string line;
+  std::getline(in, line);
+  std::map<std::string, std::size_t> col;
+  {
+    std::stringstream h(line);
+    std::string name;
+    for (std::size_t i = 0; std::getline(h, name, ','); ++i) col[name] = i;
+  }
+  std::vector<Row> rows;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream l(line);
+    std::string v;
+    while (std::getline(l, v, ',')) f.push_back(v);
+    Row r;
+    r.phase = f[col["phase"]];
+    r.stroke = std::stoi(f[col["stroke"]]);
+    r.pen_down = f[col["pen_down"]] == "1";
+    const char* axes[] = {"x", "y", "z"};
+    for (std::size_t k = 0; k < 3; ++k) {
+      r.ref[k] = std::stod(f[col[std::string("ref_") + axes[k] + "_m"]]);
+      r.meas[k] = std::stod(f[col[std::string("meas_") + axes[k] + "_m"]]);
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+// Arc length along a polyline of the point nearest to p.
+double arc_length_of(const Polyline& s, double x, double y) {
+  double best = 1e300, at = 0, run = 0;
+  for (std::size_t j = 0; j + 1 < s.size(); ++j) {
+    const double dx = s[j + 1][0] - s[j][0], dy = s[j + 1][1] - s[j][1];
+    const double len = std::hypot(dx, dy);
+    const double u = std::clamp(((x - s[j][0]) * dx + (y - s[j][1]) * dy) / (len * len), 0.0, 1.0);
+    const double d = std::hypot(s[j][0] + u * dx - x, s[j][1] + u * dy - y);
+    if (d < best) {
+      best = d;
+      at = run + u * len;
+    }
+    run += len;
+  }
+  return at;
+}
+double length_of(const Polyline& s) {
+  double l = 0;
+  for (std::size_t j = 0; j + 1 < s.size(); ++j)
+    l += std::hypot(s[j + 1][0] - s[j][0], s[j + 1][1] - s[j][1]);
+  return l;
+}
+
+// The stretch of each stroke a log's pen-down reference covers: [from, to] in arc length
+// (from > to: not drawn), and the first and last measured pen-down points.
+struct Cover {
+  double from = 1e300, to = -1e300;
+  std::array<double, 2> first_meas{}, last_meas{};
+  int rows = 0;
+};
+std::vector<Cover> coverage(const std::vector<Row>& rows) {
+  std::vector<Cover> c(kStrokes.size());
+  for (const Row& r : rows) {
+    if (!r.pen_down || r.phase != "draw") continue;
+    CHECK(r.stroke >= 0 && r.stroke < static_cast<int>(kStrokes.size()));
+    Cover& k = c[static_cast<std::size_t>(r.stroke)];
+    const double s =
+        arc_length_of(kStrokes[static_cast<std::size_t>(r.stroke)], r.ref[0], r.ref[1]);
+    k.from = std::min(k.from, s);
+    k.to = std::max(k.to, s);
+    if (k.rows == 0) k.first_meas = {r.meas[0], r.meas[1]};
+    k.last_meas = {r.meas[0], r.meas[1]};
+    ++k.rows;
+  }
+  return c;
+}
+
+double json_number(const std::string& json, const std::string& key) {
+  const std::string needle = "\"" + key + "\": ";
+  const std::size_t at = json.find(needle);
+  if (at == std::string::npos) return -1e300;
+  return std::strtod(json.c_str() + at + needle.size(), nullptr);
+}
+
+struct Files {
+  std::string dir, config, plan;
+};
+Files prepare(const std::string& tag) {
+  Files f;
+  f.dir = temp_dir(tag);
+  f.config = f.dir + "/robot.yaml";
+  f.plan = f.dir + "/plan.yaml";
+  std::ofstream(f.config) << read_file(source("config/loopback.yaml"));
+  std::ofstream(f.plan) << kPlan;
+  return f;
+}
+
+std::vector<std::string> draw_args(const Files& f, const std::string& name) {
+  return {"--config", f.config,
+          "--plan",   f.plan,
+          "--log",    f.dir + "/" + name + ".csv",
+          "--stats",  f.dir + "/" + name + ".json"};
+}
+
+bool qemu_i386() {
+  const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR");
+  return emu != nullptr && std::string(emu).find("qemu-i386") != std::string::npos;
+}
+
+}  // namespace
+
+TEST_GROUP(RobotWorkflow){};
+
+TEST(RobotWorkflow, SigtermMidStrokeThenResumeDrawsEveryStrokeOnce) {
+  if (qemu_i386()) {
+    UT_PRINT("skipped under qemu-i386: signal delivery to the emulated process (docs/cross.md)");
+    return;
+  }
+  const Files f = prepare("resume");
+  // The first run, on the real clock: SIGTERM half a second into the second stroke.
+  {
+    std::vector<std::string> args = draw_args(f, "first");
+    args.insert(args.end(), {"--clock", "real"});
+    Background run(args);
+    CHECK(run.started());
+    CHECK(wait_for_pen_down(f.dir + "/first.csv", 1));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    run.signal(SIGTERM);
+    LONGS_EQUAL(3, run.wait());
+  }
+  const std::string first = read_file(f.dir + "/first.json");
+  CHECK_TEXT(first.find("\"finished\": false") != std::string::npos, first.c_str());
+  LONGS_EQUAL(1, static_cast<long>(json_number(first, "completed_strokes")));
+  CHECK_TEXT(first.find("\"in_stroke\": {\"stroke\": 1") != std::string::npos, first.c_str());
+
+  // The resumed run (on the virtual clock: it need not be the same).
+  std::vector<std::string> args = draw_args(f, "second");
+  args.insert(args.end(), {"--resume", f.dir + "/first.json"});
+  const ProcessResult r = run_process(bin("sketchd"), args);
+  LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
+  STRCMP_CONTAINS("sketchd: resuming at stroke 2 of 4", r.out.c_str());
+  const std::string second = read_file(f.dir + "/second.json");
+  CHECK(second.find("\"finished\": true") != std::string::npos);
+  LONGS_EQUAL(4, static_cast<long>(json_number(second, "completed_strokes")));
+
+  // The union of the two logs: strokes 0 in the first, 2 and 3 in the second, each whole; the
+  // first run drew stroke 1 up to the seam, the second from it.
+  const auto a = coverage(read_log(f.dir + "/first.csv"));
+  const auto b = coverage(read_log(f.dir + "/second.csv"));
+  const double end_tol = 0.3e-3;
+  for (std::size_t k = 0; k < kStrokes.size(); ++k) {
+    const double len = length_of(kStrokes[k]);
+    const Cover& only = k == 0 ? a[k] : b[k];
+    const Cover& none = k == 0 ? b[k] : a[k];
+    if (k == 1) continue;
+    CHECK_TEXT(only.from <= end_tol && only.to >= len - end_tol, std::to_string(k).c_str());
+    LONGS_EQUAL_TEXT(0, none.rows, ("stroke drawn twice: " + std::to_string(k)).c_str());
+  }
+  const double len1 = length_of(kStrokes[1]);
+  CHECK(a[1].from <= end_tol && b[1].to >= len1 - end_tol);
+  CHECK(a[1].to > 0.005 && a[1].to < len1 - 0.005);  // it was stopped inside the stroke
+  const double overlap = a[1].to - b[1].from;        // > 0: drawn twice there; < 0: a gap
+  const double seam_meas =
+      std::hypot(a[1].last_meas[0] - b[1].first_meas[0], a[1].last_meas[1] - b[1].first_meas[1]);
+  UT_PRINT(("resume seam: the reference overlaps by " + std::to_string(overlap * 1e3) +
+            " mm; the measured pen lands " + std::to_string(seam_meas * 1e3) +
+            " mm from where it left")
+               .c_str());
+  CHECK(std::abs(overlap) <= 1e-3);
+  CHECK(seam_meas <= 1e-3);
+
+  // sketch-render draws both logs as one drawing.
+  std::filesystem::create_directories(f.dir + "/render");
+  const ProcessResult render =
+      run_process(bin("sketch-render"),
+                  {"--plan", f.plan, "--log", f.dir + "/first.csv", "--log", f.dir + "/second.csv",
+                   "--stats", f.dir + "/second.json", "-o", f.dir + "/render"});
+  LONGS_EQUAL_TEXT(0, render.exit_code, render.err.c_str());
+  STRCMP_CONTAINS("4 of 4 strokes drawn", render.out.c_str());
+  CHECK(std::filesystem::file_size(f.dir + "/render/overlay.png") > 1000);
+
+  // A resume of another plan, of another set-up, or of a finished drawing is refused.
+  std::ofstream(f.plan, std::ios::app) << "# edited\n";
+  ProcessResult e = run_process(bin("sketchd"), args);
+  LONGS_EQUAL(1, e.exit_code);
+  STRCMP_CONTAINS("was written for another plan", e.err.c_str());
+  std::ofstream(f.plan) << kPlan;
+  std::ofstream(f.config, std::ios::app) << "# edited\n";
+  e = run_process(bin("sketchd"), args);
+  LONGS_EQUAL(1, e.exit_code);
+  STRCMP_CONTAINS("was written with another set-up", e.err.c_str());
+  std::ofstream(f.config) << read_file(source("config/loopback.yaml"));
+  args.back() = f.dir + "/second.json";
+  e = run_process(bin("sketchd"), args);
+  LONGS_EQUAL(1, e.exit_code);
+  STRCMP_CONTAINS("the drawing was finished: nothing is left", e.err.c_str());
+  std::filesystem::remove_all(f.dir);
+}
+
+TEST(RobotWorkflow, Sigusr1PausesLiftingThePenAndASecondOneGoesOn) {
+  if (qemu_i386()) {
+    UT_PRINT("skipped under qemu-i386: signal delivery to the emulated process (docs/cross.md)");
+    return;
+  }
+  const Files f = prepare("pause");
+  std::vector<std::string> args = draw_args(f, "run");
+  args.insert(args.end(), {"--clock", "real"});
+  Background run(args);
+  CHECK(run.started());
+  CHECK(wait_for_pen_down(f.dir + "/run.csv", 2));
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  run.signal(SIGUSR1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  run.signal(SIGUSR1);
+  LONGS_EQUAL(0, run.wait());
+  const std::string stats = read_file(f.dir + "/run.json");
+  LONGS_EQUAL(1, static_cast<long>(json_number(stats, "pauses")));
+  const double paused = json_number(stats, "paused_s");
+  CHECK_TEXT(paused > 1.4 && paused < 2.5, stats.c_str());  // 1.5 s wanted, then 0.5 s down
+  CHECK(stats.find("\"finished\": true") != std::string::npos);
+  // In the log: the pen up one lift during the pause, and every stroke drawn once, whole.
+  const auto rows = read_log(f.dir + "/run.csv");
+  double z_paper = 1e300, z_pause = -1e300;
+  int pause_rows = 0;
+  for (const Row& r : rows) {
+    if (r.pen_down) z_paper = std::min(z_paper, r.ref[2]);
+    if (r.phase == "pause") {
+      ++pause_rows;
+      z_pause = std::max(z_pause, r.ref[2]);
+      CHECK(!r.pen_down);
+    }
+  }
+  CHECK(pause_rows > 150);
+  DOUBLES_EQUAL(0.01, z_pause - z_paper, 1e-6);  // config/loopback.yaml's pen_up_lift_m
+  const auto c = coverage(rows);
+  for (std::size_t k = 0; k < kStrokes.size(); ++k) {
+    CHECK(c[k].from <= 0.3e-3 && c[k].to >= length_of(kStrokes[k]) - 0.3e-3);
+  }
+  // No gap in stroke 2's reference across the pause: consecutive pen-down points are at most
+  // one cycle's travel apart.
+  double worst = 0;
+  const Row* prev = nullptr;
+  for (const Row& r : rows) {
+    if (!r.pen_down || r.stroke != 2) continue;
+    if (prev != nullptr)
+      worst = std::max(worst, std::hypot(r.ref[0] - prev->ref[0], r.ref[1] - prev->ref[1]));
+    prev = &r;
+  }
+  CHECK_TEXT(worst <= 0.25e-3, std::to_string(worst).c_str());
+  std::filesystem::remove_all(f.dir);
+}
+
+TEST(RobotWorkflow, ADryRunDrawsThePlanOneLiftAboveThePaper) {
+  const Files f = prepare("dry");
+  std::vector<std::string> args = draw_args(f, "dry");
+  args.push_back("--dry-run");
+  const ProcessResult r = run_process(bin("sketchd"), args);
+  LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
+  STRCMP_CONTAINS("dry run: every stroke 10.0 mm above the paper", r.out.c_str());
+  const ProcessResult wet = run_process(bin("sketchd"), draw_args(f, "wet"));
+  LONGS_EQUAL(0, wet.exit_code);
+  // Over the table (the draw phase) the measured pen tip stays at least 9 mm above the paper
+  // (table z 0 in config/loopback.yaml), where the real drawing touches it.
+  double dry_low = 1e300, wet_low = 1e300;
+  int dry_down = 0, wet_down = 0;
+  for (const Row& row : read_log(f.dir + "/dry.csv")) {
+    if (row.phase == "draw") dry_low = std::min(dry_low, row.meas[2]);
+    dry_down += row.pen_down ? 1 : 0;
+  }
+  for (const Row& row : read_log(f.dir + "/wet.csv")) {
+    if (row.phase == "draw") wet_low = std::min(wet_low, row.meas[2]);
+    wet_down += row.pen_down ? 1 : 0;
+  }
+  UT_PRINT(("dry run: lowest pen tip over the table " + std::to_string(dry_low * 1e3) +
+            " mm (the drawing: " + std::to_string(wet_low * 1e3) + " mm)")
+               .c_str());
+  CHECK(dry_low >= 0.009);
+  CHECK(wet_low < 0.001);
+  CHECK(std::abs(dry_down - wet_down) <= 5);  // the same plan, at the same pace
+  CHECK(read_file(f.dir + "/dry.json").find("\"dry_run\": true") != std::string::npos);
+  std::filesystem::remove_all(f.dir);
+}

@@ -1,0 +1,149 @@
+// sketchd --resume: the stats' progress read back, and the rest of a plan cut at the point the
+// pen left it.
+#include <CppUTest/TestHarness.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "sketchd/resume.hpp"
+#include "support/process.hpp"
+
+using namespace sketchbot;
+using namespace sketchbot::tools;
+
+namespace {
+
+motion::Plan three_strokes() {
+  motion::Plan p;
+  p.source_file = "plan.yaml";
+  motion::Stroke a, b, c;
+  a.points_m = {{0.01, 0.01}, {0.05, 0.01}};
+  b.points_m = {{0.01, 0.02}, {0.03, 0.02}, {0.03, 0.04}, {0.01, 0.04}, {0.01, 0.02}};
+  b.closed = true;
+  c.points_m = {{0.06, 0.02}, {0.08, 0.03}};
+  p.strokes = {a, b, c};
+  return p;
+}
+
+std::string write(const std::string& name, const std::string& text) {
+  const std::string path = test::temp_dir("resume") + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+}  // namespace
+
+TEST_GROUP(Resume){};
+
+TEST(Resume, HashesAreFnv1aOfTheBytes) {
+  // FNV-1a 64's published test values: "" and "a".
+  STRCMP_EQUAL("cbf29ce484222325", text_hash("").c_str());
+  STRCMP_EQUAL("af63dc4c8601ec8c", text_hash("a").c_str());
+  const std::string f = write("h.txt", "a");
+  STRCMP_EQUAL("af63dc4c8601ec8c", file_hash(f).c_str());
+  STRCMP_EQUAL("", file_hash(f + ".missing").c_str());
+}
+
+TEST(Resume, MidStrokeTheRestStartsAtThePenOnItsPiece) {
+  ResumePoint at;
+  at.strokes = 3;
+  at.completed = 1;
+  at.in_stroke = true;
+  at.point = 2;  // on the piece from (0.03, 0.04) to (0.01, 0.04)
+  at.x_m = 0.02;
+  at.y_m = 0.0401;  // 0.1 mm off it (the reference rounding a corner is off the polyline)
+  auto r = remaining_plan(three_strokes(), at);
+  CHECK_TEXT(r.ok(), r.ok() ? "" : r.error().c_str());
+  LONGS_EQUAL(1, r->first_stroke);
+  LONGS_EQUAL(2, r->plan.strokes.size());
+  const auto& s = r->plan.strokes.front().points_m;
+  LONGS_EQUAL(3, s.size());  // the seam, then the stroke's points 3 and 4
+  DOUBLES_EQUAL(0.02, s[0][0], 1e-12);
+  DOUBLES_EQUAL(0.04, s[0][1], 1e-12);
+  DOUBLES_EQUAL(0.01, s[1][0], 1e-12);
+  DOUBLES_EQUAL(0.02, s[2][1], 1e-12);
+  DOUBLES_EQUAL(1e-4, r->seam_offset_m, 1e-9);
+  DOUBLES_EQUAL(0.02 + 0.02 + 0.01, r->drawn_m, 1e-12);
+  LONGS_EQUAL(2, r->point_offset);
+  CHECK(!r->plan.strokes.front().closed);
+}
+
+TEST(Resume, AroundACornerEitherNeighbouringPieceIsTried) {
+  // An arc's piece is numbered by its corner: point 1 is (0.03, 0.02); the pen was just past it.
+  ResumePoint at{"", "", 3, 1, true, 1, 0.0301, 0.0215, false};
+  auto r = remaining_plan(three_strokes(), at);
+  CHECK(r.ok());
+  const auto& s = r->plan.strokes.front().points_m;
+  DOUBLES_EQUAL(0.03, s[0][0], 1e-12);
+  DOUBLES_EQUAL(0.0215, s[0][1], 1e-12);
+  LONGS_EQUAL(4, s.size());
+}
+
+TEST(Resume, BetweenStrokesTheRestIsTheNextStrokesWhole) {
+  ResumePoint at{"", "", 3, 2, false, 0, 0, 0, false};
+  auto r = remaining_plan(three_strokes(), at);
+  CHECK(r.ok());
+  LONGS_EQUAL(2, r->first_stroke);
+  LONGS_EQUAL(1, r->plan.strokes.size());
+  LONGS_EQUAL(2, r->plan.strokes.front().points_m.size());
+}
+
+TEST(Resume, AtAStrokesEndThatStrokeIsDone) {
+  ResumePoint at{"", "", 3, 0, true, 0, 0.05, 0.01, false};
+  auto r = remaining_plan(three_strokes(), at);
+  CHECK(r.ok());
+  LONGS_EQUAL(1, r->first_stroke);
+  LONGS_EQUAL(2, r->plan.strokes.size());
+}
+
+TEST(Resume, WhatDoesNotFitThePlanIsRefused) {
+  auto msg = [](const ResumePoint& at) {
+    auto r = remaining_plan(three_strokes(), at);
+    return r.ok() ? std::string("accepted") : r.error();
+  };
+  STRCMP_CONTAINS("a plan of 5 strokes; this one has 3",
+                  msg({"", "", 5, 1, false, 0, 0, 0, false}).c_str());
+  STRCMP_CONTAINS("finished", msg({"", "", 3, 3, false, 0, 0, 0, false}).c_str());
+  STRCMP_CONTAINS("finished", msg({"", "", 3, 1, false, 0, 0, 0, true}).c_str());
+  STRCMP_CONTAINS("at its point 9, which it does not have",
+                  msg({"", "", 3, 1, true, 9, 0.02, 0.02, false}).c_str());
+  STRCMP_CONTAINS("mm from it: not this plan's point",
+                  msg({"", "", 3, 1, true, 0, 0.02, 0.03, false}).c_str());
+}
+
+TEST(Resume, TheStatsProgressIsReadWithItsPlaceOnError) {
+  const std::string good = write("good.json",
+                                 "{\"cycles\": 10,\n \"progress\": {\"plan_hash\": \"ab\", "
+                                 "\"config_hash\": \"cd\", \"strokes\": 3, \"completed_strokes\": "
+                                 "1, \"last_completed_stroke\": 0, \"finished\": false, "
+                                 "\"in_stroke\": {\"stroke\": 1, \"point\": 2, \"x_m\": 0.02, "
+                                 "\"y_m\": 0.04}, \"paused_s\": 0.00, \"pauses\": 0}}\n");
+  auto r = read_resume(good);
+  CHECK_TEXT(r.ok(), r.ok() ? "" : r.error().c_str());
+  STRCMP_EQUAL("ab", r->plan_hash.c_str());
+  LONGS_EQUAL(3, r->strokes);
+  LONGS_EQUAL(1, r->completed);
+  CHECK(r->in_stroke);
+  LONGS_EQUAL(2, r->point);
+  DOUBLES_EQUAL(0.04, r->y_m, 0);
+
+  auto error_of = [](const std::string& path) {
+    auto e = read_resume(path);
+    return e.ok() ? std::string("accepted") : e.error();
+  };
+  STRCMP_CONTAINS("no \"progress\" block", error_of(write("none.json", "{\"cycles\": 1}")).c_str());
+  const std::string bad =
+      write("bad.json",
+            "{\"progress\": {\"plan_hash\": \"ab\", \"config_hash\": \"cd\", \"strokes\": 3,\n"
+            "  \"completed_strokes\": -2, \"finished\": false}}\n");
+  const std::string e = error_of(bad);
+  STRCMP_CONTAINS("bad.json:2:", e.c_str());
+  STRCMP_CONTAINS("completed_strokes", e.c_str());
+  STRCMP_CONTAINS("more than the plan's 3 strokes",
+                  error_of(write("more.json",
+                                 "{\"progress\": {\"plan_hash\": \"a\", "
+                                 "\"config_hash\": \"c\", \"strokes\": 3, "
+                                 "\"completed_strokes\": 4, \"finished\": false}}"))
+                      .c_str());
+  STRCMP_CONTAINS("cannot", error_of(bad + ".missing").c_str());
+}
