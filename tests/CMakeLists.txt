@@ -69,6 +69,7 @@ sketchbot_test(
           kinematics/alloc_test.cpp support/alloc_counter.cpp
   DEPS sketchbot::kinematics sketchbot::motion sketchbot::hal_backends)
 sketchbot_test(NAME sketchd SOURCES tools/sketchd/sketchd_cli_test.cpp tools/sketchd/resume_test.cpp
+                              tools/sketchd/yaml_edit_test.cpp
                DEPS sketchbot_sketchd_cli)
 sketchbot_test(NAME motion
                SOURCES motion/plan_test.cpp motion/timed_path_test.cpp motion/log_format_test.cpp

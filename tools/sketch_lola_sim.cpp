@@ -2,6 +2,7 @@
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -21,6 +22,7 @@ using namespace sketchbot::hal::nao;
 
 constexpr std::string_view kUsage =
     "usage: sketch-lola-sim [--socket PATH] [--config FILE] [--no-table] [--pen-mass KG]\n"
+    "                       [--table-offset M]\n"
     "                       [--initial JOINT=RAD]...\n"
     "                       [--late-policy hold|limp] [--fault SPEC]... [--delay-cycles N]\n"
     "                       [--time-constant S] [--record CSV] [--stats JSON]\n"
@@ -37,6 +39,8 @@ constexpr std::string_view kUsage =
     "                       the set-up's table under the pen (its paper plane, from the\n"
     "                       calibration; the pen tip cannot pass it)\n"
     "  --no-table           no table, even with --config\n"
+    "  --table-offset M     the table this much higher (metres; negative: lower) than the\n"
+    "                       set-up's table.drawing_height_m says: what sketchd --touch-off finds\n"
     "  --pen-mass KG        the pen at the tool point (default 0.010)\n"
     "  --initial J=RAD      start joint J (a NAO name) at RAD\n"
     "  --late-policy P      a cycle without a reply: hold the last command (default) or limp\n"
@@ -161,7 +165,7 @@ int main(int argc, char** argv) {
   sim::LolaServerOptions o;
   std::string stats_path, config_path;
   std::vector<std::pair<int, double>> initial;
-  double duration_s = 0, pen_mass_kg = -1;
+  double duration_s = 0, pen_mass_kg = -1, table_offset_m = 0;
   bool no_table = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -183,6 +187,10 @@ int main(int argc, char** argv) {
                                    : usage_error("unexpected argument '" + a + "'");
     } else if (a == "--socket") {
       o.socket_path = v;
+    } else if (a == "--table-offset") {
+      if (!parse_double(v, table_offset_m) || std::abs(table_offset_m) > 0.05) {
+        return usage_error("--table-offset: metres in [-0.05, 0.05]");
+      }
     } else if (a == "--pen-mass") {
       if (!parse_double(v, pen_mass_kg) || pen_mass_kg < 0 || pen_mass_kg > 0.2) {
         return usage_error("--pen-mass: kilograms in [0, 0.2]");
@@ -237,7 +245,10 @@ int main(int argc, char** argv) {
     if (!setup) return 1;
     config::RobotConfig* cfg = &setup->robot;
     const auto start = hal::backends::start_angles(*setup);
-    if (auto t = hal::backends::nao_sim_table(setup->robot); t && !no_table) o.plant.table = *t;
+    if (auto t = hal::backends::nao_sim_table(setup->robot); t && !no_table) {
+      o.plant.table = *t;
+      o.plant.table.z_m += table_offset_m;
+    }
     if (pen_mass_kg >= 0) o.plant.arm.pen_mass_kg = pen_mass_kg;
     for (std::size_t i = 0; i < cfg->joints.size(); ++i) {
       const int k = joint_index(cfg->joints[i].name);

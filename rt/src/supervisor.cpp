@@ -29,6 +29,8 @@ const char* to_string(StopReason r) noexcept {
       return "IK failure";
     case StopReason::cycle_limit:
       return "cycle limit reached";
+    case StopReason::no_contact:
+      return "no contact";
   }
   return "?";
 }
@@ -55,6 +57,8 @@ int exit_code(StopReason r) noexcept {
       return 9;
     case StopReason::ik_failure:
       return 10;
+    case StopReason::no_contact:
+      return 12;
   }
   return 1;
 }

@@ -66,7 +66,7 @@ TEST(LogFormat, RoundTrip) {
   LONGS_EQUAL(2, l.joints.size());
   STRCMP_EQUAL("B", l.joints[1].c_str());
   for (Phase p : {Phase::approach, Phase::draw, Phase::ret, Phase::stop_lift, Phase::stop_hold,
-                  Phase::rest, Phase::finished, Phase::pause}) {
+                  Phase::rest, Phase::finished, Phase::pause, Phase::probe}) {
     LogRecord in = sample();
     in.phase = p;
     std::string row = row_of(in);

@@ -283,6 +283,31 @@ TEST(LolaDrawProcess, SigtermMidStrokeEndsAtTheRestPose) {
   check_where_it_ended("SIGTERM mid-stroke", s, -90, -40);
 }
 
+TEST(LolaFaultProcess, TouchOffOverLolaFindsAPaperLowerThanConfigured) {
+  // The table 4 mm lower than the set-up says, on the body with weight over LoLA: the pen comes
+  // down slowly until it meets the paper, and goes back to rest.
+  Run r = prepare_lola("touch");
+  Sim sim(r, {"--table-offset", "-0.004"});
+  CHECK(sim.started());
+  std::vector<std::string> cmd = target_command(bin("sketchd"));
+  const std::string program = cmd.front();
+  cmd.erase(cmd.begin());
+  for (const std::string& a : {std::string("--config"), r.config, std::string("--touch-off"),
+                               std::string("--stats"), r.stats})
+    cmd.push_back(a);
+  const ProcessResult p = run_process(program, cmd);
+  LONGS_EQUAL_TEXT(0, p.exit_code, (p.out + p.err).c_str());
+  CHECK(p.out.find("touch-off: table.drawing_height_m: -0.00") != std::string::npos);
+  const double z =
+      json_number(read_file(r.stats).substr(read_file(r.stats).find("\"contact\"")), "z_m");
+  UT_PRINT(("touch-off over LoLA: " + std::to_string(z * 1e3) + " mm (truth -4 mm)").c_str());
+  DOUBLES_EQUAL(-0.004, z, 0.0003);
+  LONGS_EQUAL(0, sim.wait());
+  const std::string s = read_file(r.sim_stats);
+  check_arm_limp(s);
+  check_where_it_ended("the touch-off's end", s, -90, -40);
+}
+
 TEST(LolaFaultProcess, CriticalTemperatureStopsAndRampsDown) {
   // The robot cuts the elbow's torque at status 3; sketchd cannot move the arm any more and
   // sets it down where it stands: it comes to rest on the paper, softly.
@@ -349,6 +374,53 @@ TEST(NaoProcess, ATenMinuteDrawingHeatsTheShoulderAndSketchdWarnsBeforeStatusTwo
   CHECK(json_number(st, "max_c") >= 50.0);
   // And the gravity feedforward holds the pen on its line over the whole drawing.
   CHECK(json_number(st, "tracking_rms_mm") < 0.5);
+}
+
+namespace {
+// The first "z_m" after the n-th "contact" of the stats' touch_off points.
+double touch_z(const std::string& stats, int n) {
+  std::size_t at = 0;
+  for (int k = 0; k <= n; ++k) at = stats.find("\"contact\": ", at + 1);
+  if (at == std::string::npos || stats.compare(at + 11, 4, "true") != 0) return -1e300;
+  return json_number(stats.substr(at), "z_m");
+}
+}  // namespace
+
+TEST(NaoProcess, TouchOffFindsThePaperOnTheDcmFakeAndWritesTheHeight) {
+  // The DCM fake's table 2.5 mm above where the set-up says: the touch-off finds it at two
+  // points, and --write puts the mean into the set-up file, every other line as it was.
+  Run r = prepare("touch", "config/nao-v5.yaml", "    link: naoqi ",
+                  "    fake: {table_offset_m: 0.0025}\n    link: fake  ");
+  const std::string before = read_file(r.config);
+  std::vector<std::string> cmd = target_command(bin("sketchd"));
+  const std::string program = cmd.front();
+  cmd.erase(cmd.begin());
+  for (const std::string& a :
+       {std::string("--config"), r.config, std::string("--touch-off"), std::string("--at"),
+        std::string("0.03,0.03"), std::string("--at"), std::string("0.09,0.05"),
+        std::string("--write"), std::string("--clock"), std::string("virtual"),
+        std::string("--stats"), r.stats}) {
+    cmd.push_back(a);
+  }
+  const ProcessResult p = run_process(program, cmd);
+  LONGS_EQUAL_TEXT(0, p.exit_code, (p.out + p.err).c_str());
+  const std::string st = read_file(r.stats);
+  for (int k = 0; k < 2; ++k) {
+    const double z = touch_z(st, k);
+    UT_PRINT(("touch-off on the DCM fake, point " + std::to_string(k + 1) + ": " +
+              std::to_string(z * 1e3) + " mm (truth 2.5 mm)")
+                 .c_str());
+    DOUBLES_EQUAL_TEXT(0.0025, z, 0.0003, st.c_str());
+  }
+  const std::string after = read_file(r.config);
+  const std::size_t line = before.find("  drawing_height_m: 0.0\n");
+  CHECK(line != std::string::npos);
+  const std::size_t line_end = after.find('\n', line);
+  const double written = std::strtod(after.c_str() + line + 20, nullptr);
+  DOUBLES_EQUAL(0.0025, written, 0.0003);
+  // Everything else as it was.
+  STRCMP_EQUAL(before.substr(0, line).c_str(), after.substr(0, line).c_str());
+  STRCMP_EQUAL(before.substr(before.find('\n', line)).c_str(), after.substr(line_end).c_str());
 }
 
 TEST(NaoProcess, TheNaoqiLinkIsRefusedOutsideNaoqi) {

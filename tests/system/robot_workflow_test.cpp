@@ -382,3 +382,41 @@ TEST(RobotWorkflow, ADryRunDrawsThePlanOneLiftAboveThePaper) {
   CHECK(read_file(f.dir + "/dry.json").find("\"dry_run\": true") != std::string::npos);
   std::filesystem::remove_all(f.dir);
 }
+
+TEST(RobotWorkflow, ATouchOffThatFindsNoPaperStopsSafelyAndSaysSo) {
+  // The loopback arm has no table under it: the pen goes down its whole travel (10 mm below the
+  // configured paper), comes back up, and the run ends at rest with its own exit code.
+  const Files f = prepare("touch");
+  const ProcessResult r = run_process(
+      bin("sketchd"), {"--config", f.config, "--touch-off", "--at", "0.05,0.04", "--log",
+                       f.dir + "/t.csv", "--stats", f.dir + "/t.json", "--write"});
+  LONGS_EQUAL_TEXT(12, r.exit_code, (r.out + r.err).c_str());
+  STRCMP_CONTAINS("touch-off: point 1 (x 0.0500, y 0.0400 m): no contact down to 10.0 mm below",
+                  r.out.c_str());
+  STRCMP_CONTAINS("simulator: 0 of 5 actuators still in motor mode", r.out.c_str());
+  STRCMP_CONTAINS("sketchd: stopped: no contact", r.err.c_str());
+  STRCMP_CONTAINS(("--write: " + f.config + " not changed").c_str(), r.err.c_str());
+  // The config is as it was; the log shows the descent, the way back up, then the stop.
+  STRCMP_EQUAL(read_file(source("config/loopback.yaml")).c_str(), read_file(f.config).c_str());
+  const auto rows = read_log(f.dir + "/t.csv");
+  double low = 1e300;
+  bool up_again = false;
+  for (const Row& row : rows) {
+    if (row.phase == "probe") low = std::min(low, row.ref[2]);
+    if (row.phase == "probe" && low < -0.009 && row.ref[2] > 0.0099) up_again = true;
+  }
+  DOUBLES_EQUAL(-0.010, low, 0.0005);
+  CHECK(up_again);
+  CHECK(rows.back().phase == "finished");
+  CHECK(read_file(f.dir + "/t.json").find("\"contact\": false") != std::string::npos);
+  // Bad points are refused before anything moves.
+  const ProcessResult far =
+      run_process(bin("sketchd"), {"--config", f.config, "--touch-off", "--at", "0.5,0.04"});
+  LONGS_EQUAL(1, far.exit_code);
+  CHECK(!far.err.empty());
+  const ProcessResult bad =
+      run_process(bin("sketchd"), {"--config", f.config, "--touch-off", "--at", "5cm"});
+  LONGS_EQUAL(2, bad.exit_code);
+  STRCMP_CONTAINS("--at needs X,Y in metres", bad.err.c_str());
+  std::filesystem::remove_all(f.dir);
+}

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +15,7 @@
 #include <termios.h>
 
 #include "common/cli_support.hpp"
+#include "common/yaml_edit.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/motion/geometry.hpp"
 #include "sketchbot/motion/plan.hpp"
@@ -29,6 +31,7 @@ namespace sketchbot::tools {
 
 std::string_view sketchd_usage() {
   return "usage: sketchd --config FILE --check\n"
+         "       sketchd --config FILE --touch-off [--at X,Y]... [--write] [--log L] [--stats S]\n"
          "       sketchd --config FILE --plan PLAN [--check] [--log LOG.csv] [--stats S.json]\n"
          "               [--clock real|virtual] [--cycles N] [--dry-run] [--resume S.json]\n"
          "\n"
@@ -48,6 +51,12 @@ std::string_view sketchd_usage() {
          "                  clearances on the robot before ink is spent\n"
          "  --resume S.json continue a stopped drawing where the run that wrote these stats\n"
          "                  left it (the same plan and set-up files, checked by their hashes)\n"
+         "  --touch-off     find the paper: lower the pen slowly at each --at point (default:\n"
+         "                  the drawing region's centre) until it meets the paper, and report\n"
+         "                  the height found against table.drawing_height_m\n"
+         "  --at X,Y        a touch-off point, table frame, metres (up to 8)\n"
+         "  --write         with --touch-off: set table.drawing_height_m in FILE to the mean\n"
+         "                  height found (the file's comments are kept)\n"
          "  --help          this text\n"
          "  --version       print the version\n"
          "\n"
@@ -58,7 +67,8 @@ std::string_view sketchd_usage() {
          "Exit codes: 0 drawn (or checked), 1 invalid config or plan, or a failed preflight or\n"
          "start-up, 2 usage error, 3 stopped by SIGINT/SIGTERM, 4 backend fault, 5 feedback\n"
          "timeout, 6 non-finite value, 7 joint limit, 8 tracking error, 9 loop overruns,\n"
-         "10 IK failure, 11 the backend could not confirm its deactivation (the actuators may\n"
+         "10 IK failure, 12 a touch-off found no paper within its travel,\n"
+         "11 the backend could not confirm its deactivation (the actuators may\n"
          "still be energised: this wins over every other code). Every stop ends with the pen\n"
          "lifted (when it can be), the arm held, then the actuators' stiffness off.\n";
 }
@@ -97,6 +107,29 @@ Result<SketchdOptions> parse_sketchd_args(std::span<const std::string_view> args
       o.dry_run = true;
     } else if (a == "--resume") {
       err = file("--resume", o.resume_path);
+    } else if (a == "--touch-off") {
+      o.touch_off = true;
+    } else if (a == "--write") {
+      o.write = true;
+    } else if (a == "--at") {
+      auto v = take_value();
+      const std::string s = v ? std::string(*v) : std::string();
+      char* end = nullptr;
+      const double x = std::strtod(s.c_str(), &end);
+      double y = 0;
+      bool good = !s.empty() && end != s.c_str() && *end == ',';
+      if (good) {
+        const char* y0 = end + 1;
+        y = std::strtod(y0, &end);
+        good = end != y0 && *end == '\0' && std::isfinite(x) && std::isfinite(y);
+      }
+      if (!good) {
+        err = "--at needs X,Y in metres (table frame), e.g. --at 0.06,0.04; got '" + s + "'";
+      } else if (o.touch_points_m.size() >= 8) {
+        err = "--at: at most 8 touch-off points";
+      } else {
+        o.touch_points_m.push_back({x, y});
+      }
     } else if (a == "--config") {
       err = file("--config", o.config_path);
       have_config = !err;
@@ -132,6 +165,14 @@ Result<SketchdOptions> parse_sketchd_args(std::span<const std::string_view> args
   }
   if (o.help || o.version) return o;
   if (!have_config) return fail("--config FILE is required");
+  if (o.touch_off) {
+    if (!o.plan_path.empty() || !o.resume_path.empty() || o.dry_run || o.check_only) {
+      return fail(
+          "--touch-off finds the paper: it takes no --plan, --resume, --dry-run or --check");
+    }
+    return o;
+  }
+  if (!o.touch_points_m.empty() || o.write) return fail("--at and --write go with --touch-off");
   if (!o.check_only && o.plan_path.empty()) {
     return fail("--plan PLAN is required to draw (or give --check)");
   }
@@ -200,6 +241,28 @@ class KeyPause {
   std::thread thread_;
 };
 
+// The touch-off's points as a plan of dots (the path between them), and the probe options.
+// No points given: the drawing region's centre.
+motion::Plan touch_off_plan(const config::RobotConfig& cfg,
+                            const std::vector<std::array<double, 2>>& points,
+                            rt::ProbeOptions& probe) {
+  std::vector<std::array<double, 2>> at = points;
+  if (at.empty()) {
+    at.push_back(
+        {(cfg.table.x_min_m + cfg.table.x_max_m) / 2, (cfg.table.y_min_m + cfg.table.y_max_m) / 2});
+  }
+  motion::Plan plan;
+  plan.source_file = "touch-off";
+  probe.count = at.size();
+  for (std::size_t i = 0; i < at.size(); ++i) {
+    probe.xy_m[i] = at[i];
+    motion::Stroke dot;
+    dot.points_m = {at[i]};
+    plan.strokes.push_back(dot);
+  }
+  return plan;
+}
+
 // Exit code when deactivate() failed: whatever stopped the run, the arm may still be energised.
 constexpr int kExitNotDeactivated = 11;
 constexpr const char* kNotDeactivated =
@@ -225,17 +288,25 @@ int run_sketchd(const SketchdOptions& options) {
   auto setup = load_setup_or_report(options.config_path);
   if (!setup) return 1;
   config::RobotConfig* cfg = &setup->robot;
-  if (options.plan_path.empty()) {
+  if (options.plan_path.empty() && !options.touch_off) {
     std::printf("%s\n", hal::backends::summary(*setup).c_str());
     return 0;
   }
-  config::Diagnostics pdiag(options.plan_path);
-  auto plan = motion::load_plan(options.plan_path, pdiag);
-  if (!plan) {
-    std::fputs(pdiag.format_all().c_str(), stderr);
-    return 1;
+  std::optional<motion::Plan> plan;
+  rt::ProbeOptions probe;
+  if (options.touch_off) {
+    // The touch-off's path: its points as dots, one lift above the configured paper between.
+    plan = touch_off_plan(*cfg, options.touch_points_m, probe);
+    probe.travel_m_s = cfg->motion.travel_speed_m_s;
+  } else {
+    config::Diagnostics pdiag(options.plan_path);
+    plan = motion::load_plan(options.plan_path, pdiag);
+    if (!plan) {
+      std::fputs(pdiag.format_all().c_str(), stderr);
+      return 1;
+    }
   }
-  const std::string plan_hash = file_hash(options.plan_path);
+  const std::string plan_hash = options.touch_off ? "" : file_hash(options.plan_path);
   const std::string config_hash = file_hash(options.config_path);
   const int plan_strokes = static_cast<int>(plan->strokes.size());
   int stroke_base = 0;
@@ -295,6 +366,23 @@ int run_sketchd(const SketchdOptions& options) {
   if (!pf) {
     std::fprintf(stderr, "sketchd: preflight failed: %s\n", pf.error().c_str());
     return 1;
+  }
+  if (options.touch_off) {
+    // The descent goes below the configured paper: every point must be reachable there too.
+    for (std::size_t i = 0; i < probe.count; ++i) {
+      const Eigen::Vector3d low(probe.xy_m[i][0], probe.xy_m[i][1],
+                                geometry->drawing_height_m - probe.below_m);
+      kinematics::DrivenJoints d, seed = kinematics::DrivenJoints::Zero();
+      if (const auto st = motion::table_ik(*geometry, low, seed, d);
+          st != kinematics::IkStatus::ok) {
+        std::fprintf(stderr,
+                     "sketchd: touch-off point %zu (x %.4f, y %.4f m) cannot be reached %.1f mm "
+                     "below the configured paper: %s\n",
+                     i + 1, low.x(), low.y(), probe.below_m * 1e3,
+                     std::string(kinematics::message(st)).c_str());
+        return 1;
+      }
+    }
   }
   if (!cfg->safety.rest_pose_rad.empty()) {
     const kinematics::JointLayout layout = cfg->layout();
@@ -375,6 +463,7 @@ int run_sketchd(const SketchdOptions& options) {
   std::vector<std::string> names;
   for (const auto& j : cfg->joints) names.push_back(j.name);
   rt::Controller controller(*model, *geometry, *path, (*backend)->command_interface(), stroke_base);
+  if (options.touch_off) controller.set_probe(probe);
   rt::LogWriter writer(ring, names);
   rt::LoopTiming timing;
   rt::LoopOptions lo;
@@ -406,6 +495,47 @@ int run_sketchd(const SketchdOptions& options) {
   keys.stop();
   const bool log_ok = writer.close();
   const rt::Progress progress = controller.progress();
+  // The touch-off's heights: each point's, their mean and spread.
+  struct {
+    bool all_found = false;
+    double mean_m = 0, min_m = 0, max_m = 0;
+  } touch;
+  if (options.touch_off) {
+    touch.all_found = controller.probes_done() == probe.count;
+    double sum = 0;
+    touch.min_m = 1e300;
+    touch.max_m = -1e300;
+    for (std::size_t i = 0; i < controller.probes_done(); ++i) {
+      const rt::ProbeResult& pr = controller.probe_result(i);
+      touch.all_found = touch.all_found && pr.found;
+      if (pr.found) {
+        std::printf(
+            "touch-off: point %zu (x %.4f, y %.4f m): the paper at z %+.2f mm (configured %+.2f "
+            "mm, %+.2f mm off; free-air lag %+.2f mm)\n",
+            i + 1, pr.x_m, pr.y_m, pr.z_m * 1e3, cfg->table.drawing_height_m * 1e3,
+            (pr.z_m - cfg->table.drawing_height_m) * 1e3, pr.baseline_m * 1e3);
+        sum += pr.z_m;
+        touch.min_m = std::min(touch.min_m, pr.z_m);
+        touch.max_m = std::max(touch.max_m, pr.z_m);
+      } else {
+        std::printf(
+            "touch-off: point %zu (x %.4f, y %.4f m): no contact down to %.1f mm below the "
+            "configured paper (z %+.2f mm): is the paper there, and the table where the "
+            "calibration says?\n",
+            i + 1, pr.x_m, pr.y_m, probe.below_m * 1e3, pr.z_m * 1e3);
+      }
+    }
+    if (touch.all_found && controller.probes_done() > 0) {
+      touch.mean_m = sum / static_cast<double>(controller.probes_done());
+      std::printf("touch-off: table.drawing_height_m: %.5f (mean of %zu, spread %.2f mm)\n",
+                  touch.mean_m, controller.probes_done(), (touch.max_m - touch.min_m) * 1e3);
+      if (touch.max_m - touch.min_m > 1e-3) {
+        std::printf(
+            "touch-off: warning: the points differ by more than 1 mm: the table is tilted "
+            "against the calibration; calibrate again (sketch-calibrate)\n");
+      }
+    }
+  }
   const rt::LoopResult& result = run.loop;
   rt::StopReason reason = controller.reason();
   if (result.hit_cycle_limit && reason == rt::StopReason::signal && !g_stop)
@@ -454,20 +584,36 @@ int run_sketchd(const SketchdOptions& options) {
       if (th.first_hot_t_s >= 0) j.field_fixed("first_hot_s", th.first_hot_t_s, 2);
       j.end_object();
     }
-    // How far it got: what --resume continues from.
-    j.newline().key("progress").begin_object();
-    j.field("plan_hash", plan_hash).field("config_hash", config_hash);
-    j.field("strokes", plan_strokes).field("completed_strokes", progress.completed);
-    j.field("last_completed_stroke", progress.completed - 1).field("finished", progress.finished);
-    if (progress.in_stroke && !progress.finished) {
-      j.key("in_stroke").begin_object().field("stroke", progress.completed);
-      j.field("point",
-              progress.point + (progress.completed == stroke_base ? resumed_point_offset : 0));
-      j.field_fixed("x_m", progress.x_m, 7).field_fixed("y_m", progress.y_m, 7).end_object();
+    if (options.touch_off) {
+      j.newline().key("touch_off").begin_object();
+      j.field_fixed("configured_height_m", cfg->table.drawing_height_m, 6);
+      j.key("points").begin_array();
+      for (std::size_t i = 0; i < controller.probes_done(); ++i) {
+        const rt::ProbeResult& pr = controller.probe_result(i);
+        j.begin_object().field_fixed("x_m", pr.x_m, 5).field_fixed("y_m", pr.y_m, 5);
+        j.field("contact", pr.found).field_fixed("z_m", pr.z_m, 6);
+        j.field_fixed("free_air_lag_m", pr.baseline_m, 6).end_object();
+      }
+      j.end_array();
+      if (touch.all_found) j.field_fixed("height_m", touch.mean_m, 6);
+      j.end_object();
     }
-    j.field_fixed("paused_s", progress.paused_s, 2).field("pauses", progress.pauses);
-    j.field("dry_run", options.dry_run).field("resumed_from_stroke", stroke_base);
-    j.end_object();
+    // How far it got: what --resume continues from.
+    if (!options.touch_off) {
+      j.newline().key("progress").begin_object();
+      j.field("plan_hash", plan_hash).field("config_hash", config_hash);
+      j.field("strokes", plan_strokes).field("completed_strokes", progress.completed);
+      j.field("last_completed_stroke", progress.completed - 1).field("finished", progress.finished);
+      if (progress.in_stroke && !progress.finished) {
+        j.key("in_stroke").begin_object().field("stroke", progress.completed);
+        j.field("point",
+                progress.point + (progress.completed == stroke_base ? resumed_point_offset : 0));
+        j.field_fixed("x_m", progress.x_m, 7).field_fixed("y_m", progress.y_m, 7).end_object();
+      }
+      j.field_fixed("paused_s", progress.paused_s, 2).field("pauses", progress.pauses);
+      j.field("dry_run", options.dry_run).field("resumed_from_stroke", stroke_base);
+      j.end_object();
+    }
     j.newline().field("log_dropped", result.log_dropped).field("log_rows", writer.written());
     j.field("log_writer", writer.placement());
     j.newline().field("deactivated", static_cast<bool>(run.deactivated));
@@ -484,7 +630,30 @@ int run_sketchd(const SketchdOptions& options) {
     }
   }
   if (code != 0) std::fprintf(stderr, "sketchd: stopped: %s\n", controller.describe().c_str());
-  if (!progress.finished) {
+  if (options.touch_off && options.write) {
+    if (!touch.all_found || exit_with != 0) {
+      std::fprintf(stderr, "sketchd: --write: %s not changed: the touch-off did not finish\n",
+                   options.config_path.c_str());
+      return exit_with != 0 ? exit_with : 1;
+    }
+    char value[32];
+    std::snprintf(value, sizeof value, "%.5f", touch.mean_m);
+    auto edited =
+        set_yaml_scalar(read_file(options.config_path), "table", "drawing_height_m", value);
+    config::Diagnostics check(options.config_path);
+    if (!edited || !hal::backends::parse_setup(*edited, check)) {
+      std::fprintf(stderr, "sketchd: --write: %s not changed: %s\n", options.config_path.c_str(),
+                   edited ? check.format_all().c_str() : edited.error().c_str());
+      return 1;
+    }
+    if (const Result<> w = write_file_atomically(options.config_path, *edited); !w) {
+      std::fprintf(stderr, "sketchd: --write: %s\n", w.error().c_str());
+      return 1;
+    }
+    std::printf("sketchd: %s: table.drawing_height_m set to %s\n", options.config_path.c_str(),
+                value);
+  }
+  if (!progress.finished && !options.touch_off) {
     std::printf("sketchd: %d of %d strokes drawn whole", progress.completed, plan_strokes);
     if (progress.in_stroke) std::printf("; stroke %d left on the way", progress.completed + 1);
     std::printf("%s\n", options.stats_path.empty()

@@ -2,11 +2,13 @@
 // around rt::run_session (start-up code; may allocate). A library, so its tests link it.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "sketchbot/core/result.hpp"
 
@@ -22,6 +24,9 @@ struct SketchdOptions {
   bool check_only = false;
   bool dry_run = false;     ///< --dry-run: the whole plan one lift above the paper
   std::string resume_path;  ///< --resume STATS: continue where that run stopped
+  bool touch_off = false;   ///< --touch-off: find the paper instead of drawing
+  std::vector<std::array<double, 2>> touch_points_m;  ///< --at X,Y (table frame, metres)
+  bool write = false;  ///< --write: the found height into the config file
   bool help = false;
   bool version = false;
 };

@@ -227,7 +227,10 @@ Result<std::unique_ptr<Backend>> make_backend(const Setup& s, Clock& clock) {
   nao::sim::DcmFakeOptions f;
   f.plant.time_constant_s = n.fake.lag_s;
   f.plant.delay_ticks = n.fake.delay_cycles;
-  if (auto t = nao_sim_table(s.robot)) f.plant.table = *t;
+  if (auto t = nao_sim_table(s.robot)) {
+    f.plant.table = *t;
+    f.plant.table.z_m += n.fake.table_offset_m;
+  }
   // A body with weight starts where it can rest limp: the set-up's rest pose, if it has one.
   for (std::size_t i = 0; i < s.robot.safety.rest_pose_rad.size() && i < s.robot.joints.size();
        ++i) {

@@ -146,6 +146,7 @@ NaoSettings read_nao_settings(config::SetupReader& setup) {
       if (auto f = d->optional_map("fake")) {
         f->number_above("lag_s", s.fake.lag_s, 0.0, 1.0);
         f->integer("delay_cycles", s.fake.delay_cycles, 0, 7);
+        f->number("table_offset_m", s.fake.table_offset_m, -0.05, 0.05);
         f->finish();
       }
       d->finish();

@@ -107,6 +107,30 @@ struct Progress {
   int pauses = 0;
 };
 
+/// The touch-off (sketchd --touch-off): instead of drawing, the pen is lowered slowly at each
+/// point from one lift above the configured paper until it meets something, and the height is
+/// measured there. Contact: the measured pen tip's lag behind the falling reference (its mean
+/// over the last 0.1 s) grows by more than `threshold_m` over its mean 0.8–1.4 s before (in
+/// free air: a slowly changing offset such as a gravity sag), three cycles in a row. The
+/// height: where the line the measured tip followed in free air meets the line it follows
+/// since (pressing into a compliant surface, it still sinks slowly). The first 1.4 s of each
+/// descent (2.8 mm at the default speed) must be in free air.
+inline constexpr std::size_t kMaxProbePoints = 8;
+struct ProbeOptions {
+  std::size_t count = 0;  ///< probe points (0: draw the plan instead)
+  std::array<std::array<double, 2>, kMaxProbePoints> xy_m{};
+  double speed_m_s = 0.002;     ///< the descent
+  double below_m = 0.010;       ///< how far below the configured paper it may go
+  double threshold_m = 0.0004;  ///< the lag beyond free air's that is contact
+  double travel_m_s = 0.02;     ///< between the points, one lift above the paper
+};
+struct ProbeResult {
+  double x_m = 0, y_m = 0;
+  bool found = false;
+  double z_m = 0;         ///< the measured pen tip at contact (table frame)
+  double baseline_m = 0;  ///< measured − reference in free air, on the way down
+};
+
 class Controller {
  public:
   /// All three must outlive the controller.
@@ -135,6 +159,14 @@ class Controller {
   [[nodiscard]] double total_time_s() const noexcept { return t_return_end_; }
   /// How far the drawing got (read after the loop; not real-time safe to call concurrently).
   [[nodiscard]] Progress progress() const noexcept;
+  /// Touch-off instead of drawing: set before start(). The path must start above the first
+  /// point (sketchd builds it from the points as dots).
+  void set_probe(const ProbeOptions& o) noexcept { probe_ = o; }
+  /// The touch-off's points so far, in order (after the loop).
+  [[nodiscard]] std::size_t probes_done() const noexcept { return probe_done_; }
+  [[nodiscard]] const ProbeResult& probe_result(std::size_t i) const noexcept {
+    return probe_results_[i];
+  }
   [[nodiscard]] std::size_t joint_count() const noexcept { return n_; }
 
  private:
@@ -210,6 +242,28 @@ class Controller {
   bool pause_lifts_ = false;
   double pause_t0_ = 0, pause_tp_ = 0, pause_began_ = 0;
   Eigen::Vector3d pause_from_ = Eigen::Vector3d::Zero();
+  // The touch-off: the point under way and its stage.
+  enum class ProbeStage : std::uint8_t { descend, retract, travel };
+  void probe_cycle(double t, const std::array<double, hal::kMaxJoints>& measured,
+                   std::array<double, hal::kMaxJoints>& q,
+                   std::array<double, hal::kMaxJoints>& qd) noexcept;
+  void begin_probe_move(ProbeStage stage, const Eigen::Vector3d& to, double speed,
+                        double t) noexcept;
+  ProbeOptions probe_;
+  std::array<ProbeResult, kMaxProbePoints> probe_results_{};
+  std::size_t probe_i_ = 0, probe_done_ = 0;
+  ProbeStage probe_stage_ = ProbeStage::descend;
+  double probe_t0_ = 0, probe_T_ = 0;
+  int probe_hits_ = 0;
+  // The descent's recent cycles: time into it, lag (measured − reference z), measured z.
+  static constexpr std::size_t kProbeHistory = 256;
+  std::array<double, kProbeHistory> ph_t_{}, ph_lag_{}, ph_z_{};
+  std::size_t ph_n_ = 0;
+  // Mean lag, and the line z = a + b·t through the measured z, over the cycles in [t0, t1].
+  double probe_mean_lag(double t0, double t1) const noexcept;
+  bool probe_line(double t0, double t1, double& a, double& b) const noexcept;
+  bool probe_missed_ = false;
+  Eigen::Vector3d probe_from_ = Eigen::Vector3d::Zero(), probe_to_ = Eigen::Vector3d::Zero();
   // The last path sample drawn: where a stopped drawing got to.
   double tp_last_ = 0;
   int seg_last_ = -1;

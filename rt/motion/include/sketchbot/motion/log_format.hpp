@@ -33,11 +33,12 @@ enum class Phase : std::uint8_t {
   stop_hold,
   rest,
   finished,
-  pause
+  pause,
+  probe
 };
 const char* to_string(Phase p) noexcept;
 /// The phase a log names ("approach", "draw", "return", "stop-lift", "stop-hold", "rest",
-/// "finished", "pause").
+/// "finished", "pause", "probe").
 bool parse_phase(std::string_view s, Phase& p) noexcept;
 
 /// The backend's status in a logged cycle (the HAL's ok / degraded / fault).

@@ -1,0 +1,24 @@
+// Editing a set-up file in place the way a person would: one value (or one block) replaced,
+// every other line, comment and blank kept as it was. For `--write` of sketchd --touch-off and
+// sketch-calibrate teach. The edited text is parsed again by the caller before it is written.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "sketchbot/core/result.hpp"
+
+namespace sketchbot::tools {
+
+/// `text` with the value of `section.key` (a top-level mapping, a plain scalar key in it)
+/// replaced by `value`, the line's comment kept. Fails naming what is missing.
+Result<std::string> set_yaml_scalar(std::string_view text, std::string_view section,
+                                    std::string_view key, std::string_view value);
+
+/// `text` with the top-level block `section:` (its line and every indented, blank or comment
+/// line after it up to the next top-level key) replaced by `block` (which starts with
+/// "section:" and ends with a newline); appended at the end when there is none.
+std::string replace_yaml_block(std::string_view text, std::string_view section,
+                               std::string_view block);
+
+}  // namespace sketchbot::tools
