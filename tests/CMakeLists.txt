@@ -81,8 +81,10 @@ sketchbot_test(
           rt/loop_alloc_test.cpp rt/session_test.cpp support/alloc_counter.cpp
   DEPS sketchbot::rt sketchbot::hal_backends)
 sketchbot_test(NAME tools SOURCES tools/sketch_kin_test.cpp tools/sketch_calibrate_test.cpp
+                                  tools/sketch_calibrate_teach_test.cpp
                                   tools/sketch_sim_test.cpp tools/sketch_jitter_test.cpp
-               DEPS sketchbot::hal_backends Eigen3::Eigen NEEDS sketch-kin sketch-calibrate sketch-sim sketch-jitter)
+               DEPS sketchbot::hal_backends sketchbot::motion Eigen3::Eigen
+               NEEDS sketch-kin sketch-calibrate sketch-sim sketch-jitter)
 if(SKETCHBOT_WITH_VISION)
   sketchbot_test(
     NAME vision

@@ -16,8 +16,8 @@ target_compile_definitions(sketchbot_sketchd_cli PRIVATE SKETCHBOT_VERSION="${PR
 sketchbot_executable(NAME sketchd SOURCES sketchd.cpp DEPS sketchbot_sketchd_cli)
 sketchbot_executable(NAME sketch-kin SOURCES sketch_kin.cpp
                      DEPS sketchbot::motion sketchbot_toolsupport)
-sketchbot_executable(NAME sketch-calibrate SOURCES sketch_calibrate.cpp
-                     DEPS sketchbot::kinematics sketchbot_toolsupport)
+sketchbot_executable(NAME sketch-calibrate SOURCES sketch_calibrate.cpp sketch_calibrate_teach.cpp
+                     DEPS sketchbot::kinematics sketchbot::motion sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-sim SOURCES sketch_sim.cpp DEPS sketchbot::hal_backends
                      sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-lola-sim SOURCES sketch_lola_sim.cpp

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/cli_support.hpp"
+#include "sketch_calibrate_teach.hpp"
 #include "sketchbot/kinematics/calibration.hpp"
 
 namespace {
@@ -19,6 +20,7 @@ using namespace sketchbot::kinematics;
 constexpr std::string_view kUsage =
     "usage: sketch-calibrate PAIRS.csv [--method four-point|lsq|rigid] [--holdout K]\n"
     "                        [-o CALIBRATION.yaml]\n"
+    "       sketch-calibrate teach --config FILE ...   (teach the points by hand: teach --help)\n"
     "\n"
     "Fits the table->robot map p_robot = A*p_table + t (paper eq. 9-14) from point pairs and\n"
     "reports per-axis residuals on pairs the fit did not see, as in the paper's Table 3.\n"
@@ -51,6 +53,9 @@ std::string fmt(const char* f, double v) {
 
 int main(int argc, char** argv) {
   std::vector<std::string_view> args(argv + 1, argv + argc);
+  if (!args.empty() && args.front() == "teach") {
+    return tools::run_teach(std::span<const std::string_view>(args).subspan(1));
+  }
   std::string input, output, method_name = "lsq";
   long holdout = -1;
   for (std::size_t i = 0; i < args.size(); ++i) {

@@ -1,6 +1,10 @@
 #include "sketchbot/hal/loopback/loopback_settings.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "sketchbot/core/hand_guide.hpp"
 
 #include "sketchbot/hal/mit/mit_settings.hpp"
 
@@ -54,6 +58,35 @@ LoopbackOptions read_loopback_settings(config::SetupReader& setup) {
       mit::check_ifname(setup.reader(), *v, b->path("bus"), o.bus);
     }
     b->number_above("sim_substep_s", o.sim_substep_s, 0.0, 0.01);
+    // A hand-guide script moves the simulated joints as if a person pushed the arm.
+    if (auto h = b->optional_map("hand_guide")) {
+      std::string file;
+      double noise = 0;
+      const config::Node* f = h->string("file", file, config::Need::required);
+      h->number("noise_rad", noise, 0.0, 0.1);
+      h->finish();
+      if (f != nullptr) {
+        // Relative to the set-up file's folder.
+        const std::filesystem::path base =
+            std::filesystem::path(setup.config().source_file).parent_path();
+        if (std::filesystem::path(file).is_relative() && !base.empty())
+          file = (base / file).string();
+        auto g = core::load_hand_guide(file);
+        if (!g) {
+          setup.reader().error(*f, h->path("file"), g.error());
+        } else {
+          for (std::size_t i = 0; i < o.sim_joints.size(); ++i) {
+            mit::sim::SimJoint& s = o.sim_joints[i];
+            const core::GuideTrack* tr = g->track(s.name);
+            if (tr == nullptr) continue;
+            const mit::MitJointSpec& m = can.mit.joints[i];
+            s.guide = *tr;
+            for (double& q : s.guide.q_rad) q = m.direction * m.gear_ratio * q + m.offset_rad;
+            s.guide_noise_rad = std::abs(m.gear_ratio) * noise;
+          }
+        }
+      }
+    }
   }
   o.mit = std::move(can.mit);
   o.record_candump = std::move(can.record_candump);

@@ -67,15 +67,22 @@ bool ActuatorSimulator::active(FaultKind k, int joint, std::uint64_t frames,
 
 void ActuatorSimulator::advance_to(std::int64_t t_ns) noexcept {
   if (!started_) {
-    t_ns_ = t_ns;
+    t_ns_ = start_ns_ = t_ns;
     started_ = true;
     return;
   }
   if (t_ns <= t_ns_) return;
   const double dt = static_cast<double>(t_ns - t_ns_) * 1e-9;
+  const double t = static_cast<double>(t_ns - start_ns_) * 1e-9;
   for (Joint& j : joints_) {
     static const MitLaw kLimp{};
     j.model.step(j.enabled ? j.law : kLimp, dt, substep_s_);
+    if (!j.cfg.guide.empty()) {  // the hand is stronger than the motor
+      std::normal_distribution<double> noise(0.0, j.cfg.guide_noise_rad);
+      const double q = j.cfg.guide.at(t);
+      const double v = (q - j.cfg.guide.at(t - dt)) / dt;
+      j.model.put(q + (j.cfg.guide_noise_rad > 0 ? noise(noise_rng_) : 0.0), v);
+    }
   }
   t_ns_ = t_ns;
 }

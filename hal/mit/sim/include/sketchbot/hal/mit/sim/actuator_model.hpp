@@ -41,6 +41,11 @@ class ActuatorModel {
   void step(const MitLaw& law, double dt, double substep_s) noexcept;
 
   [[nodiscard]] double position_rad() const noexcept { return position_; }
+  /// A hand moves the actuator: it is where it is put, at that speed.
+  void put(double position_rad, double velocity_rad_s) noexcept {
+    position_ = position_rad;
+    velocity_ = velocity_rad_s;
+  }
   [[nodiscard]] double velocity_rad_s() const noexcept { return velocity_; }
   /// The motor torque the law applies now (clamped).
   [[nodiscard]] double motor_torque_nm(const MitLaw& law) const noexcept;

@@ -18,6 +18,9 @@
 #include <string>
 #include <vector>
 
+#include <random>
+
+#include "sketchbot/core/hand_guide.hpp"
 #include "sketchbot/core/window.hpp"
 #include "sketchbot/hal/can/inprocess_bus.hpp"
 #include "sketchbot/hal/clock.hpp"
@@ -34,6 +37,10 @@ struct SimJoint {
   mit::MitVariant variant = mit::MitVariant::cubemars;
   ActuatorParams params;
   double initial_position_rad = 0;  ///< actuator coordinates
+  /// A hand-guide script's track for this joint, in actuator coordinates (empty: none): the
+  /// joint goes where it says (core/hand_guide.hpp), plus white noise of guide_noise_rad.
+  core::GuideTrack guide;
+  double guide_noise_rad = 0;
 };
 
 enum class FaultKind : std::uint8_t {
@@ -124,7 +131,8 @@ class ActuatorSimulator final : public can::FrameListener {
   double substep_s_;
   const Clock& clock_;
   can::Transport* out_ = nullptr;
-  std::int64_t t_ns_ = 0;
+  std::int64_t t_ns_ = 0, start_ns_ = 0;
+  std::mt19937 noise_rng_{12345};
   bool started_ = false;
   bool bus_off_sent_ = false;
   bool restart_sent_ = false;

@@ -1,0 +1,518 @@
+// sketch-calibrate teach: the table→robot calibration taught by hand. The arm is held soft
+// through its backend (its own lifecycle: configure, activate, the cycle, deactivate, close);
+// a person puts the pen tip on each marked table point in turn; the forward kinematics of the
+// measured joints is recorded when they press Enter (or, with --auto, once the tip has been
+// still); at the end the pairs are fitted with the existing methods and checked point by point.
+#include "sketch_calibrate_teach.hpp"
+
+#include <poll.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/cli_support.hpp"
+#include "common/yaml_edit.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
+#include "sketchbot/kinematics/calibration.hpp"
+#include "sketchbot/kinematics/fk.hpp"
+#include "sketchbot/motion/geometry.hpp"
+
+namespace sketchbot::tools {
+
+namespace {
+
+constexpr std::string_view kTeachUsage =
+    "usage: sketch-calibrate teach --config FILE [--points P.csv | --at X,Y ...] [--auto]\n"
+    "                              [--method lsq|rigid] [--stiffness S] [--still-s S]\n"
+    "                              [--timeout S] [--pairs OUT.csv] [--write] [--clock "
+    "real|virtual]\n"
+    "\n"
+    "Teach-in calibration: connects to the arm through the set-up's backend and holds it soft;\n"
+    "for each table point in turn, put the pen tip on it and press Enter (or hold it still with\n"
+    "--auto). The pen tip's position from the measured joints is recorded; the pairs are fitted\n"
+    "(default lsq) and every point's residual (predicted by a fit of the others) is printed,\n"
+    "with the points that disagree. The calibration block is printed, or with --write put into\n"
+    "FILE (its other lines and comments kept).\n"
+    "\n"
+    "  --points P.csv  table points x,y (metres, table frame), one per line; default: the\n"
+    "                  drawing region's four corners 10 mm in, and its centre\n"
+    "  --at X,Y        a table point (repeatable; instead of --points)\n"
+    "  --auto          record a point once the tip has been still for --still-s (default 1.0 s,\n"
+    "                  0.3 mm RMS) at least 5 mm from the last one recorded (or the start)\n"
+    "  --stiffness S   position backends (NAO): the servos' stiffness while teaching (default\n"
+    "                  0.3; the gravity feedforward, when configured, holds the arm's weight);\n"
+    "                  effort backends (CAN): limp (kp 0) with the joints' impedance kd as "
+    "damping\n"
+    "  --timeout S     give up on a point after S seconds (default 300)\n"
+    "  --pairs OUT.csv also write the pairs (sketch-calibrate PAIRS.csv reads them)\n"
+    "  --write         put the calibration block into FILE\n"
+    "  --clock C       real (default) or virtual (lock-step with a simulated backend)\n"
+    "\n"
+    "Exit codes: 0 calibrated, 1 a bad set-up or points, a backend failure or a failed fit\n"
+    "(nothing written), 2 usage error, 3 stopped by SIGINT/SIGTERM.\n";
+
+std::atomic<bool> g_stop{false};
+std::atomic<int> g_enters{0};
+extern "C" void on_teach_signal(int) {
+  g_stop.store(true);
+}
+
+int usage(const std::string& msg) {
+  std::fprintf(stderr, "sketch-calibrate teach: %s (see --help)\n", msg.c_str());
+  return 2;
+}
+
+bool parse_xy(const std::string& s, std::array<double, 2>& out) {
+  char* end = nullptr;
+  out[0] = std::strtod(s.c_str(), &end);
+  if (end == s.c_str() || *end != ',') return false;
+  const char* y = end + 1;
+  out[1] = std::strtod(y, &end);
+  return end != y && (*end == '\0' || *end == '\r') && std::isfinite(out[0]) &&
+         std::isfinite(out[1]);
+}
+
+// Why a set of table points cannot fix a calibration, or "".
+std::string points_problem(const std::vector<std::array<double, 2>>& p, std::size_t need) {
+  if (p.size() < need) {
+    return "needs at least " + std::to_string(need) + " points; got " + std::to_string(p.size());
+  }
+  // Collinear: every point within 1 mm of the line through the two farthest apart.
+  std::size_t a = 0, b = 1;
+  double far = -1;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const double d = std::hypot(p[j][0] - p[i][0], p[j][1] - p[i][1]);
+      if (d > far) {
+        far = d;
+        a = i;
+        b = j;
+      }
+    }
+  }
+  if (far < 0.01) return "the points lie within 10 mm of each other: spread them over the table";
+  double off = 0;
+  const double ux = (p[b][0] - p[a][0]) / far, uy = (p[b][1] - p[a][1]) / far;
+  for (const auto& q : p) {
+    off = std::max(off, std::abs((q[0] - p[a][0]) * uy - (q[1] - p[a][1]) * ux));
+  }
+  if (off < 0.005) {
+    return "the points are collinear (all within " + std::to_string(off * 1e3).substr(0, 4) +
+           " mm of one line): a line cannot fix the table's rotation about it";
+  }
+  return "";
+}
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+}  // namespace
+
+int run_teach(std::span<const std::string_view> args) {
+  std::string config_path, points_path, pairs_path, method_name = "lsq";
+  std::vector<std::array<double, 2>> points;
+  bool automatic = false, write = false, real = true;
+  double stiffness = 0.3, still_s = 1.0, timeout_s = 300;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string_view a = args[i];
+    auto value = [&]() -> std::optional<std::string> {
+      if (i + 1 >= args.size()) return std::nullopt;
+      return std::string(args[++i]);
+    };
+    auto number = [&](double& out, double lo, double hi) {
+      auto v = value();
+      if (!v) return false;
+      char* end = nullptr;
+      out = std::strtod(v->c_str(), &end);
+      return end != v->c_str() && *end == '\0' && out >= lo && out <= hi;
+    };
+    if (a == "--help" || a == "-h") {
+      std::fputs(kTeachUsage.data(), stdout);
+      return 0;
+    } else if (a == "--config") {
+      auto v = value();
+      if (!v) return usage("--config needs a file");
+      config_path = *v;
+    } else if (a == "--points") {
+      auto v = value();
+      if (!v) return usage("--points needs a file");
+      points_path = *v;
+    } else if (a == "--pairs") {
+      auto v = value();
+      if (!v) return usage("--pairs needs a file");
+      pairs_path = *v;
+    } else if (a == "--at") {
+      auto v = value();
+      std::array<double, 2> p{};
+      if (!v || !parse_xy(*v, p)) return usage("--at needs X,Y in metres, e.g. --at 0.02,0.01");
+      points.push_back(p);
+    } else if (a == "--method") {
+      auto v = value();
+      if (!v || (*v != "lsq" && *v != "rigid")) return usage("--method is lsq or rigid");
+      method_name = *v;
+    } else if (a == "--stiffness") {
+      if (!number(stiffness, 0.0, 1.0)) return usage("--stiffness takes a number in [0, 1]");
+    } else if (a == "--still-s") {
+      if (!number(still_s, 0.2, 30.0)) return usage("--still-s takes seconds in [0.2, 30]");
+    } else if (a == "--timeout") {
+      if (!number(timeout_s, 1.0, 3600.0)) return usage("--timeout takes seconds in [1, 3600]");
+    } else if (a == "--auto") {
+      automatic = true;
+    } else if (a == "--write") {
+      write = true;
+    } else if (a == "--clock") {
+      auto v = value();
+      if (!v || (*v != "real" && *v != "virtual")) return usage("--clock is real or virtual");
+      real = *v == "real";
+    } else {
+      return usage("unknown argument '" + std::string(a) + "'");
+    }
+  }
+  if (config_path.empty()) return usage("--config FILE is required");
+  if (!points_path.empty() && !points.empty()) return usage("give --points or --at, not both");
+
+  auto setup = load_setup_or_report(config_path);
+  if (!setup) return 1;
+  const config::RobotConfig& cfg = setup->robot;
+  if (!points_path.empty()) {
+    std::istringstream in(read_file(points_path));
+    std::string line;
+    for (int n = 1; std::getline(in, line); ++n) {
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      if (n == 1 && looks_like_header(line)) continue;
+      std::array<double, 2> p{};
+      if (!parse_xy(line, p)) {
+        std::fprintf(stderr, "%s:%d: expected x,y in metres, got '%s'\n", points_path.c_str(), n,
+                     line.c_str());
+        return 1;
+      }
+      points.push_back(p);
+    }
+  }
+  if (points.empty()) {
+    const config::TableConfig& t = cfg.table;
+    const double in = 0.01;
+    points = {{t.x_min_m + in, t.y_min_m + in},
+              {t.x_max_m - in, t.y_min_m + in},
+              {t.x_max_m - in, t.y_max_m - in},
+              {t.x_min_m + in, t.y_max_m - in},
+              {(t.x_min_m + t.x_max_m) / 2, (t.y_min_m + t.y_max_m) / 2}};
+  }
+  const kinematics::CalibrationMethod method = method_name == "rigid"
+                                                   ? kinematics::CalibrationMethod::rigid
+                                                   : kinematics::CalibrationMethod::lsq;
+  // Checked before anything moves: enough points, and not on one line. One more than the fit
+  // needs, so that each point can be checked against a fit of the others.
+  if (const std::string why = points_problem(points, method_name == "rigid" ? 4 : 5);
+      !why.empty()) {
+    std::fprintf(stderr, "sketch-calibrate teach: refused: %s\n", why.c_str());
+    return 1;
+  }
+  auto arm = motion::arm_model(cfg);
+  if (!arm) {
+    std::fprintf(stderr, "%s: %s\n", config_path.c_str(), arm.error().c_str());
+    return 1;
+  }
+  const kinematics::JointLayout layout = cfg.layout();
+
+  hal::MonotonicClock monotonic;
+  hal::VirtualClock virtual_clock;
+  hal::Clock& clock = real ? static_cast<hal::Clock&>(monotonic) : virtual_clock;
+  auto made = hal::backends::make_backend(*setup, clock);
+  if (!made) {
+    std::fprintf(stderr, "sketch-calibrate teach: %s\n", made.error().c_str());
+    return 1;
+  }
+  hal::Backend& backend = **made;
+  if (!real && backend.pacing() != hal::Pacing::lockstep) {
+    std::fprintf(stderr,
+                 "sketch-calibrate teach: --clock virtual needs a lock-step simulated "
+                 "backend\n");
+    return 2;
+  }
+  struct sigaction sa {};
+  sa.sa_handler = on_teach_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  const bool effort = backend.command_interface() == hal::CommandInterface::effort;
+  std::printf("sketch-calibrate teach: %s; %zu points; %s\n", std::string(backend.name()).c_str(),
+              points.size(),
+              effort ? "the joints limp (kp 0), damped by their impedance kd: guide the arm by hand"
+                     : ("the servos held soft at stiffness " + fmt("%.2f", stiffness) +
+                        ", following where the arm is put")
+                           .c_str());
+  if (const Result<> c = backend.configure(); !c) {
+    std::fprintf(stderr, "sketch-calibrate teach: configure: %s\n", c.error().c_str());
+    backend.close();
+    return 1;
+  }
+  if (const Result<> a = backend.activate(); !a) {
+    std::fprintf(stderr, "sketch-calibrate teach: activate: %s\n", a.error().c_str());
+    (void)backend.deactivate();
+    backend.close();
+    return 1;
+  }
+
+  // Enter on the terminal (or a line on stdin) records a point: a reader thread counts them.
+  std::atomic<bool> reading{!automatic};
+  std::thread enter_reader;
+  if (!automatic) {
+    enter_reader = std::thread([&reading] {
+      while (reading.load()) {
+        pollfd p{0, POLLIN, 0};
+        if (poll(&p, 1, 100) <= 0) continue;
+        char c = 0;
+        const ssize_t n = ::read(0, &c, 1);
+        if (n <= 0) break;  // stdin closed
+        if (c == '\n') g_enters.fetch_add(1);
+      }
+    });
+  }
+
+  const double period = cfg.loop.period_s;
+  const auto period_ns = static_cast<std::int64_t>(period * 1e9 + 0.5);
+  std::int64_t next = clock.now_ns();
+  struct Sample {
+    double t;
+    Eigen::Vector3d p;
+  };
+  std::deque<Sample> recent;  // the tip over the last still_s (allocates: a tool, not the loop)
+  std::vector<kinematics::CalibrationPair> pairs;
+  Eigen::Vector3d last_recorded(1e9, 1e9, 1e9);
+  std::string failure;
+  int enters_seen = g_enters.load();
+  double t = 0, point_t0 = 0;
+  hal::JointState s;
+  hal::JointCommand cmd;
+  auto prompt = [&](std::size_t k) {
+    std::printf("point %zu/%zu: put the pen tip on table (%.1f, %.1f) mm%s\n", k + 1, points.size(),
+                points[k][0] * 1e3, points[k][1] * 1e3,
+                automatic ? " and hold it still" : " and press Enter");
+    std::fflush(stdout);
+  };
+  prompt(0);
+  while (pairs.size() < points.size()) {
+    const hal::Status st = backend.read(s);
+    if (st == hal::Status::fault) {
+      failure = "the backend faulted: " + backend.report().fault;
+      break;
+    }
+    if (g_stop.load()) {
+      failure = "stopped by a signal";
+      break;
+    }
+    // Hold soft where the arm is: the command follows the measurement.
+    cmd = hal::JointCommand{};
+    for (std::size_t i = 0; i < cfg.joints.size(); ++i) {
+      cmd.position_rad[i] = s.position_rad[i];
+      if (effort) {
+        cmd.kd[i] = cfg.joints[i].impedance_kd;
+      } else {
+        cmd.stiffness[i] = stiffness;
+      }
+    }
+    (void)backend.write(cmd);
+    kinematics::DrivenJoints d;
+    bool finite = true;
+    for (int k = 0; k < 3; ++k) {
+      d[k] = s.position_rad[static_cast<std::size_t>(layout.driven[static_cast<std::size_t>(k)])];
+      finite = finite && std::isfinite(d[k]);
+    }
+    if (finite) {
+      // Where the arm starts counts as taken: the first point is where it is moved to.
+      if (recent.empty() && pairs.empty() && last_recorded.x() > 1e8) {
+        last_recorded = kinematics::fk(*arm, d);
+      }
+      recent.push_back({t, kinematics::fk(*arm, d)});
+      while (!recent.empty() && recent.front().t < t - still_s) recent.pop_front();
+    }
+    bool take = false;
+    if (automatic) {
+      // Still: the tip within 0.3 mm of its mean for still_s, away from the last point taken.
+      if (!recent.empty() && t - recent.front().t >= still_s - 1.5 * period) {
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        for (const Sample& r : recent) mean += r.p;
+        mean /= static_cast<double>(recent.size());
+        double sq = 0;
+        for (const Sample& r : recent) sq += (r.p - mean).squaredNorm();
+        const double spread = std::sqrt(sq / static_cast<double>(recent.size()));
+        take = spread < 0.0003 && (mean - last_recorded).norm() > 0.005;
+      }
+    } else {
+      const int e = g_enters.load();
+      take = e != enters_seen && !recent.empty();
+      enters_seen = e;
+    }
+    if (take) {
+      // The mean over the last 0.25 s (or what there is).
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      int n = 0;
+      for (const Sample& r : recent) {
+        if (r.t >= t - 0.25) {
+          mean += r.p;
+          ++n;
+        }
+      }
+      mean /= n;
+      const std::size_t k = pairs.size();
+      pairs.push_back(
+          {Eigen::Vector3d(points[k][0], points[k][1], cfg.table.drawing_height_m), mean});
+      last_recorded = mean;
+      std::printf("point %zu/%zu: recorded the pen tip at robot (%.2f, %.2f, %.2f) mm\n", k + 1,
+                  points.size(), mean.x() * 1e3, mean.y() * 1e3, mean.z() * 1e3);
+      point_t0 = t;
+      if (pairs.size() < points.size()) prompt(pairs.size());
+    }
+    if (t - point_t0 > timeout_s) {
+      failure = "no point recorded within " + fmt("%.0f", timeout_s) + " s (point " +
+                std::to_string(pairs.size() + 1) + ")";
+      break;
+    }
+    t += period;
+    next += period_ns;
+    if (backend.pacing() != hal::Pacing::hardware) clock.sleep_until_ns(next);
+  }
+  reading.store(false);
+  if (enter_reader.joinable()) enter_reader.join();
+  const Result<> off = backend.deactivate();
+  backend.close();
+  if (!off) {
+    std::fprintf(stderr,
+                 "sketch-calibrate teach: the backend did not confirm its deactivation (%s): the "
+                 "actuators may still be energised\n",
+                 off.error().c_str());
+  }
+  if (!failure.empty()) {
+    std::fprintf(stderr, "sketch-calibrate teach: %s; nothing written\n", failure.c_str());
+    return g_stop.load() ? 3 : 1;
+  }
+
+  // The fit, and each point against a fit of the others.
+  const kinematics::CalibrationResult r = kinematics::fit(method, pairs);
+  if (r.status != kinematics::CalibrationStatus::ok) {
+    std::fprintf(stderr, "sketch-calibrate teach: %s fit failed: %s; nothing written\n",
+                 method_name.c_str(), r.message.c_str());
+    return 1;
+  }
+  // Each point against a rigid fit of the others (rigid whatever the fit: a table does not
+  // stretch, and an affine fit of the others bends to a bad point as readily as to a good one).
+  // The worst is flagged while it stands out (over 1 mm and 2.5 times the median), and the
+  // check runs again without it, as long as four points remain.
+  std::vector<double> direct(pairs.size(), 0.0), loo(pairs.size(), 0.0);
+  std::vector<bool> odd(pairs.size(), false);
+  auto rigid_without = [&](std::size_t skip) {
+    std::vector<kinematics::CalibrationPair> use;
+    for (std::size_t j = 0; j < pairs.size(); ++j) {
+      if (j != skip && !odd[j]) use.push_back(pairs[j]);
+    }
+    return kinematics::fit(kinematics::CalibrationMethod::rigid, use);
+  };
+  auto residual = [&](const kinematics::CalibrationResult& f, std::size_t k) {
+    return f.status == kinematics::CalibrationStatus::ok
+               ? (f.map.apply(pairs[k].table_m) - pairs[k].robot_m).norm()
+               : std::nan("");
+  };
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    direct[k] = (r.map.apply(pairs[k].table_m) - pairs[k].robot_m).norm();
+  std::size_t left = pairs.size();
+  double worst_loo = 0;
+  while (true) {
+    std::vector<double> kept;
+    std::size_t worst = 0;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      if (odd[k]) continue;
+      loo[k] = residual(rigid_without(k), k);  // NaN: the others cannot be fitted alone
+      if (std::isnan(loo[k])) continue;
+      kept.push_back(loo[k]);
+      if (odd[worst] || std::isnan(loo[worst]) || loo[k] > loo[worst]) worst = k;
+    }
+    if (kept.empty()) break;
+    std::sort(kept.begin(), kept.end());
+    worst_loo = kept.back();
+    const double median = kept[kept.size() / 2];
+    if (left <= 4 || loo[worst] <= std::max(1e-3, 2.5 * median)) break;
+    odd[worst] = true;
+    --left;
+  }
+  // A flagged point: how far it is from a rigid fit of the points kept.
+  const kinematics::CalibrationResult kept_fit = rigid_without(pairs.size());
+  int disagree = 0;
+  std::printf("residuals (mm): fitted | predicted by a rigid fit of the others\n");
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (odd[k]) loo[k] = residual(kept_fit, k);
+    disagree += odd[k] ? 1 : 0;
+    const std::string pred = std::isnan(loo[k]) ? "     -" : fmt("%6.3f", loo[k] * 1e3);
+    std::printf("  point %zu (%.1f, %.1f): %6.3f | %s%s\n", k + 1, points[k][0] * 1e3,
+                points[k][1] * 1e3, direct[k] * 1e3, pred.c_str(),
+                odd[k] ? "   <- disagrees with the others: teach it again" : "");
+  }
+  std::vector<double> sorted;
+  for (double v : loo) {
+    if (!std::isnan(v)) sorted.push_back(v);
+  }
+  std::sort(sorted.begin(), sorted.end());
+  if (sorted.empty()) sorted.push_back(worst_loo);
+  std::ostringstream yaml;
+  yaml << "# sketch-calibrate teach: " << method_name << " fit of " << pairs.size()
+       << " taught points; largest residual predicted by the others "
+       << fmt("%.2f", sorted.back() * 1e3) << " mm\n";
+  yaml << "calibration:\n  table_to_robot:\n";
+  for (int i = 0; i < 3; ++i) {
+    yaml << "    - [" << fmt("%.9f", r.map.a(i, 0)) << ", " << fmt("%.9f", r.map.a(i, 1)) << ", "
+         << fmt("%.9f", r.map.a(i, 2)) << ", " << fmt("%.9f", r.map.t[i]) << "]\n";
+  }
+  if (!pairs_path.empty()) {
+    std::string csv = "table_x,table_y,table_z,robot_x,robot_y,robot_z\n";
+    for (const auto& p : pairs) {
+      appendf(csv, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", p.table_m.x(), p.table_m.y(), p.table_m.z(),
+              p.robot_m.x(), p.robot_m.y(), p.robot_m.z());
+    }
+    if (const Result<> w = write_file_atomically(pairs_path, csv); !w) {
+      std::fprintf(stderr, "sketch-calibrate teach: %s\n", w.error().c_str());
+      return 1;
+    }
+  }
+  if (disagree > 0) {
+    std::fprintf(stderr,
+                 "sketch-calibrate teach: %d point(s) disagree with the others: not written; "
+                 "teach again\n",
+                 disagree);
+    std::fputs(yaml.str().c_str(), stdout);
+    return 1;
+  }
+  if (!write) {
+    std::fputs(yaml.str().c_str(), stdout);
+    return 0;
+  }
+  // The block without its comment line goes into the file; the comment above it stays.
+  const std::string block = yaml.str().substr(yaml.str().find("calibration:"));
+  const std::string edited = replace_yaml_block(read_file(config_path), "calibration", block);
+  config::Diagnostics check(config_path);
+  if (!hal::backends::parse_setup(edited, check)) {
+    std::fprintf(stderr, "sketch-calibrate teach: %s not changed: %s", config_path.c_str(),
+                 check.format_all().c_str());
+    return 1;
+  }
+  if (const Result<> w = write_file_atomically(config_path, edited); !w) {
+    std::fprintf(stderr, "sketch-calibrate teach: %s\n", w.error().c_str());
+    return 1;
+  }
+  std::printf("sketch-calibrate teach: %s: calibration written\n", config_path.c_str());
+  return 0;
+}
+
+}  // namespace sketchbot::tools
