@@ -84,7 +84,7 @@ sketchbot_test(NAME tools SOURCES tools/sketch_kin_test.cpp tools/sketch_calibra
                                   tools/sketch_calibrate_teach_test.cpp
                                   tools/sketch_sim_test.cpp tools/sketch_jitter_test.cpp
                DEPS sketchbot::hal_backends sketchbot::motion Eigen3::Eigen
-               NEEDS sketch-kin sketch-calibrate sketch-sim sketch-jitter)
+               NEEDS sketch-kin sketch-calibrate sketch-sim sketch-jitter sketch-lola-sim)
 if(SKETCHBOT_WITH_VISION)
   sketchbot_test(
     NAME vision

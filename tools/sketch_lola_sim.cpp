@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/cli_support.hpp"
+#include "sketchbot/core/hand_guide.hpp"
 #include "sketchbot/hal/nao/joints.hpp"
 #include "sketchbot/hal/nao/sim/lola_server.hpp"
 
@@ -22,7 +23,7 @@ using namespace sketchbot::hal::nao;
 
 constexpr std::string_view kUsage =
     "usage: sketch-lola-sim [--socket PATH] [--config FILE] [--no-table] [--pen-mass KG]\n"
-    "                       [--table-offset M]\n"
+    "                       [--table-offset M] [--hand-guide SCRIPT.csv [--hand-noise RAD]]\n"
     "                       [--initial JOINT=RAD]...\n"
     "                       [--late-policy hold|limp] [--fault SPEC]... [--delay-cycles N]\n"
     "                       [--time-constant S] [--record CSV] [--stats JSON]\n"
@@ -39,6 +40,10 @@ constexpr std::string_view kUsage =
     "                       the set-up's table under the pen (its paper plane, from the\n"
     "                       calibration; the pen tip cannot pass it)\n"
     "  --no-table           no table, even with --config\n"
+    "  --hand-guide F       a hand moves the joints along the script F (t_s,<joint>,... in\n"
+    "                       radians; docs/robot-setup.md), whatever the servos do: teach-in\n"
+    "                       calibration (sketch-calibrate teach) without a person\n"
+    "  --hand-noise RAD     white noise on the guided joints (default 0)\n"
     "  --table-offset M     the table this much higher (metres; negative: lower) than the\n"
     "                       set-up's table.drawing_height_m says: what sketchd --touch-off finds\n"
     "  --pen-mass KG        the pen at the tool point (default 0.010)\n"
@@ -165,7 +170,8 @@ int main(int argc, char** argv) {
   sim::LolaServerOptions o;
   std::string stats_path, config_path;
   std::vector<std::pair<int, double>> initial;
-  double duration_s = 0, pen_mass_kg = -1, table_offset_m = 0;
+  double duration_s = 0, pen_mass_kg = -1, table_offset_m = 0, hand_noise = 0;
+  std::string hand_guide;
   bool no_table = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -187,6 +193,12 @@ int main(int argc, char** argv) {
                                    : usage_error("unexpected argument '" + a + "'");
     } else if (a == "--socket") {
       o.socket_path = v;
+    } else if (a == "--hand-guide") {
+      hand_guide = v;
+    } else if (a == "--hand-noise") {
+      if (!parse_double(v, hand_noise) || hand_noise < 0 || hand_noise > 0.1) {
+        return usage_error("--hand-noise: radians in [0, 0.1]");
+      }
     } else if (a == "--table-offset") {
       if (!parse_double(v, table_offset_m) || std::abs(table_offset_m) > 0.05) {
         return usage_error("--table-offset: metres in [-0.05, 0.05]");
@@ -264,6 +276,23 @@ int main(int argc, char** argv) {
   }
   for (const auto& [j, rad] : initial) o.plant.initial_rad[static_cast<std::size_t>(j)] = rad;
 
+  if (!hand_guide.empty()) {
+    auto g = core::load_hand_guide(hand_guide);
+    if (!g) {
+      std::fprintf(stderr, "sketch-lola-sim: %s\n", g.error().c_str());
+      return 1;
+    }
+    for (std::size_t c = 0; c < g->joints.size(); ++c) {
+      const int k = joint_index(g->joints[c]);
+      if (k < 0) {
+        std::fprintf(stderr, "sketch-lola-sim: %s: '%s' is not a NAO joint\n", hand_guide.c_str(),
+                     g->joints[c].c_str());
+        return 1;
+      }
+      o.plant.guide[static_cast<std::size_t>(k)] = g->tracks[c];
+    }
+    o.plant.guide_noise_rad = hand_noise;
+  }
   sim::LolaServer server(o);
   if (auto r = server.open(); !r) {
     std::fprintf(stderr, "%s\n", r.error().c_str());

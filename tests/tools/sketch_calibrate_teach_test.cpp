@@ -4,13 +4,20 @@
 // was made from (not the set-up's) to within that noise.
 #include <CppUTest/TestHarness.h>
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <Eigen/Geometry>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "sketchbot/hal/backends/setup.hpp"
@@ -18,6 +25,8 @@
 #include "sketchbot/kinematics/ik.hpp"
 #include "sketchbot/motion/geometry.hpp"
 #include "support/process.hpp"
+
+extern char** environ;
 
 using namespace sketchbot;
 using namespace sketchbot::test;
@@ -59,13 +68,14 @@ std::vector<std::array<double, 2>> default_points(const config::TableConfig& t) 
 // A script: hold the start 1 s, then per point a 2 s move and a 2.5 s hold, the pen placed
 // with `placement_m` of noise; `displaced` (if >= 0) is put 5 mm off its point.
 std::string script(const hal::backends::Setup& s, const Truth& truth, double placement_m,
-                   int displaced = -1) {
+                   int displaced = -1, double hold_start_s = 1.0) {
   const config::RobotConfig& cfg = s.robot;
   const kinematics::ArmModel arm = *motion::arm_model(cfg);
   const kinematics::JointLayout layout = cfg.layout();
   const auto start = hal::backends::start_angles(s);
   std::vector<double> q0;
   for (std::size_t i = 0; i < cfg.joints.size(); ++i) q0.push_back(start[i].value_or(0.0));
+  if (!cfg.safety.rest_pose_rad.empty()) q0 = cfg.safety.rest_pose_rad;  // where a NAO starts
   std::string out = "t_s";
   for (const auto& j : cfg.joints) out += "," + j.name;
   out += "\n";
@@ -77,7 +87,7 @@ std::string script(const hal::backends::Setup& s, const Truth& truth, double pla
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, placement_m);
   row(0.0, q0);
-  double t = 1.0;
+  double t = hold_start_s;
   row(t, q0);
   kinematics::DrivenJoints seed;
   for (int k = 0; k < 3; ++k)
@@ -198,4 +208,82 @@ TEST(SketchCalibrateTeach, CollinearOrTooFewPointsAreRefusedBeforeAnythingMoves)
   STRCMP_CONTAINS("refused: needs at least 5 points; got 3", few.err.c_str());
   const ProcessResult bad = rig.teach({"--at", "2cm"});
   LONGS_EQUAL(2, bad.exit_code);
+}
+
+TEST(SketchCalibrateTeach, OverLolaTheBodyWithWeightIsTaughtAtLowStiffness) {
+  // The NAO V6 set-up against sketch-lola-sim, its joints moved by the hand-guide script: the
+  // backend's whole lifecycle (connect, the stiffness ramp, the soft hold at 0.3, the ramp
+  // down), on the real clock.
+  const std::string dir = temp_dir("teach-lola");
+  const std::string socket = "/tmp/sketchbot-teach-" + std::to_string(::getpid());
+  std::string cfg = read_file(source("config/nao-v6.yaml"));
+  const std::string line = "lola_socket: /tmp/robocup ";
+  cfg.replace(cfg.find(line), line.size(), "lola_socket: " + socket + " ");
+  const std::string config = dir + "/robot.yaml";
+  std::ofstream(config) << cfg;
+  config::Diagnostics d(config);
+  const auto setup = hal::backends::load_setup(config, d);
+  CHECK_TEXT(setup.has_value(), d.format_all().c_str());
+  const Truth truth = truth_of(setup->robot);
+  std::ofstream(dir + "/guide.csv") << script(*setup, truth, 0.0002, -1, 4.0);
+  std::vector<std::string> args = target_command(bin("sketch-lola-sim"));
+  for (const std::string& a :
+       {std::string("--socket"), socket, std::string("--config"), config, std::string("--once"),
+        std::string("--hand-guide"), dir + "/guide.csv", std::string("--hand-noise"),
+        std::string("0.0002")})
+    args.push_back(a);
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const std::string err = dir + "/sim.err";
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  CHECK(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) == 0);
+  posix_spawn_file_actions_destroy(&fa);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (read_file(err).find("ready") == std::string::npos &&
+         std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const ProcessResult r =
+      run_process(bin("sketch-calibrate"), {"teach", "--config", config, "--auto"});
+  int st = 0;
+  waitpid(pid, &st, 0);
+  LONGS_EQUAL_TEXT(0, r.exit_code, (r.out + r.err).c_str());
+  STRCMP_CONTAINS("the servos held soft at stiffness 0.30", r.out.c_str());
+  // The printed block, against the truth at the region's corners.
+  const std::size_t at = r.out.find("table_to_robot:");
+  CHECK(at != std::string::npos);
+  std::istringstream rows(r.out.substr(at));
+  std::string skip;
+  std::getline(rows, skip);
+  std::array<std::array<double, 4>, 3> m{};
+  for (auto& row : m) {
+    std::string l;
+    std::getline(rows, l);
+    std::replace(l.begin(), l.end(), '[', ' ');
+    std::replace(l.begin(), l.end(), ']', ' ');
+    std::replace(l.begin(), l.end(), ',', ' ');
+    std::istringstream full(l);
+    std::string dash;
+    full >> dash;  // the list's "-"
+    for (double& x : row) full >> x;
+  }
+  double worst = 0;
+  for (double x : {0.0, 0.12}) {
+    for (double y : {0.0, 0.08}) {
+      Eigen::Vector3d p;
+      for (int k = 0; k < 3; ++k)
+        p[k] = m[static_cast<std::size_t>(k)][0] * x + m[static_cast<std::size_t>(k)][1] * y +
+               m[static_cast<std::size_t>(k)][3];
+      worst = std::max(worst, (p - truth.robot(x, y, 0.0)).norm());
+    }
+  }
+  UT_PRINT(("teach-in over LoLA: the taught map is at most " + std::to_string(worst * 1e3) +
+            " mm from the truth at the region's corners")
+               .c_str());
+  CHECK(worst < 0.0008);
+  std::filesystem::remove_all(dir);
 }

@@ -126,6 +126,7 @@ const std::array<std::size_t, kArmJoints>& Plant::arm_index() noexcept {
 }
 
 Plant::Plant(const PlantOptions& o) noexcept : o_(o), q_(o.initial_rad) {
+  for (const core::GuideTrack& g : o_.guide) guided_ = guided_ || !g.empty();
   o_.delay_ticks = std::clamp(o_.delay_ticks, 0, static_cast<int>(ring_.size()) - 1);
   for (std::size_t i = 0; i < kJointCount; ++i) {
     pending_.position[i] = static_cast<float>(q_[i]);
@@ -316,6 +317,22 @@ void Plant::step_arm(double dt_s, const std::array<double, kArmJoints>& target,
 }
 
 void Plant::step(double dt_s) noexcept {
+  step_physics(dt_s);
+  if (!guided_) return;
+  // The hand: guided joints are where the script puts them.
+  t_s_ += dt_s;
+  std::normal_distribution<double> noise(0.0, o_.guide_noise_rad > 0 ? o_.guide_noise_rad : 1.0);
+  for (std::size_t i = 0; i < kJointCount; ++i) {
+    const core::GuideTrack& g = o_.guide[i];
+    if (g.empty()) continue;
+    const double q = g.at(t_s_);
+    v_[i] = dt_s > 0 ? (q - g.at(t_s_ - dt_s)) / dt_s : 0.0;
+    q_[i] =
+        std::clamp(q + (o_.guide_noise_rad > 0 ? noise(rng_) : 0.0), o_.min_rad[i], o_.max_rad[i]);
+  }
+}
+
+void Plant::step_physics(double dt_s) noexcept {
   // The delay line: this tick's newest command goes in, the one delay_ticks old acts.
   ring_[head_] = pending_;
   active_ = ring_[(head_ + ring_.size() - static_cast<std::size_t>(o_.delay_ticks)) % ring_.size()];

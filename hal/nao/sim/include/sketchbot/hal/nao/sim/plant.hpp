@@ -30,6 +30,9 @@
 
 #include <array>
 #include <cstdint>
+#include <random>
+
+#include "sketchbot/core/hand_guide.hpp"
 
 #include "sketchbot/hal/nao/joints.hpp"
 
@@ -80,6 +83,10 @@ struct PlantOptions {
   std::array<double, kJointCount> initial_rad{};
   ArmModel arm;
   Table table;
+  /// A hand-guide script (core/hand_guide.hpp) per joint (empty: none): a guided joint is where
+  /// the script says, plus white noise of guide_noise_rad, whatever its servo does.
+  std::array<core::GuideTrack, kJointCount> guide{};
+  double guide_noise_rad = 0;
   /// The official limits and speeds (the arm's from the V5 URDF, the others' rounded), the V5
   /// URDF's masses, and a seated NAO's right arm bent in front of the body as the start.
   static PlantOptions nao();
@@ -94,6 +101,8 @@ class Plant {
                const std::array<float, kJointCount>& stiffness) noexcept;
   /// Advances one tick of dt_s.
   void step(double dt_s) noexcept;
+  /// Whether a hand-guide script moves any joint.
+  [[nodiscard]] bool guided() const noexcept { return guided_; }
 
   std::array<std::uint8_t, kJointCount> status{};  ///< injected temperature status (a fault)
   [[nodiscard]] const std::array<double, kJointCount>& position() const noexcept { return q_; }
@@ -141,6 +150,10 @@ class Plant {
   bool in_contact_ = false;
   double contact_n_ = 0, max_strike_ = 0;
   std::uint64_t contacts_ = 0;
+  void step_physics(double dt_s) noexcept;
+  bool guided_ = false;
+  double t_s_ = 0;
+  std::mt19937 rng_{2024};
 };
 
 }  // namespace sketchbot::hal::nao::sim
