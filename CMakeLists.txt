@@ -12,6 +12,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/toolchain/cmake)
 # Host-only parts. Robot-side cross builds switch these off and need neither OpenCV nor the
 # test and benchmark frameworks.
 option(SKETCHBOT_WITH_VISION "Build vision/ and the tools that need OpenCV" ON)
+option(SKETCHBOT_WITH_VIEW "sketchd --view: the live page (cpp-httplib; host builds)" ON)
 option(SKETCHBOT_BUILD_TESTS "Build the CppUTest suites and register them with CTest" ON)
 option(SKETCHBOT_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 # The robot's C library is older than the build machine's: link the programs statically
@@ -34,6 +35,9 @@ if(SKETCHBOT_STATIC_EXECUTABLES)
   set(CMAKE_FIND_LIBRARY_SUFFIXES .a)
 endif()
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
+if(SKETCHBOT_WITH_VIEW)
+  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+endif()
 if(SKETCHBOT_WITH_VISION)
   find_package(SketchbotOpenCV REQUIRED)
   find_package(PNG REQUIRED)

@@ -68,9 +68,16 @@ sketchbot_test(
           kinematics/image_map_test.cpp kinematics/calibration_test.cpp
           kinematics/alloc_test.cpp support/alloc_counter.cpp
   DEPS sketchbot::kinematics sketchbot::motion sketchbot::hal_backends)
+set(_view_tests "")
+if(SKETCHBOT_WITH_VIEW)
+  set(_view_tests tools/sketchd/live_view_test.cpp)
+endif()
 sketchbot_test(NAME sketchd SOURCES tools/sketchd/sketchd_cli_test.cpp tools/sketchd/resume_test.cpp
-                              tools/sketchd/yaml_edit_test.cpp
+                              tools/sketchd/yaml_edit_test.cpp ${_view_tests}
                DEPS sketchbot_sketchd_cli)
+if(SKETCHBOT_WITH_VIEW)
+  target_link_libraries(test_sketchd PRIVATE PkgConfig::HTTPLIB)
+endif()
 sketchbot_test(NAME motion
                SOURCES motion/plan_test.cpp motion/timed_path_test.cpp motion/log_format_test.cpp
                        support/alloc_counter.cpp
@@ -133,6 +140,12 @@ if(SKETCHBOT_WITH_VISION)
                  DEPS sketchbot::vision sketchbot::opencv_imgcodecs
                  NEEDS sketch-plan sketchd sketch-render)
   set_tests_properties(sketch_draw PROPERTIES LABELS system)
+endif()
+if(SKETCHBOT_WITH_VISION AND SKETCHBOT_WITH_VIEW)
+  # The live page in a real browser (Debian's chromium, headless).
+  sketchbot_test(NAME live_view SOURCES system/live_view_test.cpp
+                 DEPS sketchbot::opencv_imgcodecs NEEDS sketchd TIMEOUT 120)
+  set_tests_properties(live_view PROPERTIES LABELS system)
 endif()
 # Soak: 10 minutes on the real clock; not in the default run (label soak, docs/reliability.md).
 sketchbot_test(NAME soak SOURCES system/soak_test.cpp support/alloc_counter.cpp

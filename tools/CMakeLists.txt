@@ -12,6 +12,11 @@ target_include_directories(sketchbot_sketchd_cli PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(sketchbot_sketchd_cli PUBLIC sketchbot::rt sketchbot::hal_backends
                       sketchbot_toolsupport PRIVATE sketchbot_defaults)
 target_compile_definitions(sketchbot_sketchd_cli PRIVATE SKETCHBOT_VERSION="${PROJECT_VERSION}")
+if(SKETCHBOT_WITH_VIEW)
+  target_sources(sketchbot_sketchd_cli PRIVATE sketchd/live_view.cpp)
+  target_link_libraries(sketchbot_sketchd_cli PRIVATE PkgConfig::HTTPLIB)
+  target_compile_definitions(sketchbot_sketchd_cli PUBLIC SKETCHBOT_HAVE_VIEW)
+endif()
 
 sketchbot_executable(NAME sketchd SOURCES sketchd.cpp DEPS sketchbot_sketchd_cli)
 sketchbot_executable(NAME sketch-kin SOURCES sketch_kin.cpp

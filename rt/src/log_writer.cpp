@@ -82,6 +82,7 @@ void LogWriter::drain() {
   char row[motion::kMaxLogRowChars];
   while (ring_.pop(r)) {
     ++written_;
+    if (observer_) observer_(r);
     if (r.pen_down != 0) {
       double sq = 0;
       for (std::size_t k = 0; k < 3; ++k) {

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -25,6 +26,7 @@
 #include "sketchbot/rt/log_writer.hpp"
 #include "sketchbot/rt/loop.hpp"
 #include "sketchbot/rt/session.hpp"
+#include "sketchd/live_view.hpp"
 #include "sketchd/resume.hpp"
 
 namespace sketchbot::tools {
@@ -51,6 +53,8 @@ std::string_view sketchd_usage() {
          "                  clearances on the robot before ink is spent\n"
          "  --resume S.json continue a stopped drawing where the run that wrote these stats\n"
          "                  left it (the same plan and set-up files, checked by their hashes)\n"
+         "  --view PORT     serve a live page of the drawing on http://127.0.0.1:PORT/ (0: a\n"
+         "                  free port, printed): the plan, the pen's path, progress, the state\n"
          "  --touch-off     find the paper: lower the pen slowly at each --at point (default:\n"
          "                  the drawing region's centre) until it meets the paper, and report\n"
          "                  the height found against table.drawing_height_m\n"
@@ -107,6 +111,16 @@ Result<SketchdOptions> parse_sketchd_args(std::span<const std::string_view> args
       o.dry_run = true;
     } else if (a == "--resume") {
       err = file("--resume", o.resume_path);
+    } else if (a == "--view") {
+      auto v = take_value();
+      const std::string s = v ? std::string(*v) : std::string();
+      char* end = nullptr;
+      const long port = std::strtol(s.c_str(), &end, 10);
+      if (s.empty() || *end != '\0' || port < 0 || port > 65535) {
+        err = "--view needs a port number (0 to 65535; 0: any free port)";
+      } else {
+        o.view_port = static_cast<int>(port);
+      }
     } else if (a == "--touch-off") {
       o.touch_off = true;
     } else if (a == "--write") {
@@ -309,6 +323,7 @@ int run_sketchd(const SketchdOptions& options) {
   const std::string plan_hash = options.touch_off ? "" : file_hash(options.plan_path);
   const std::string config_hash = file_hash(options.config_path);
   const int plan_strokes = static_cast<int>(plan->strokes.size());
+  const motion::Plan full_plan = *plan;  // what a live view shows, also when resuming
   int stroke_base = 0;
   int resumed_point_offset = 0;  // the trimmed first stroke's points in the original's numbers
   if (!options.resume_path.empty()) {
@@ -465,6 +480,29 @@ int run_sketchd(const SketchdOptions& options) {
   rt::Controller controller(*model, *geometry, *path, (*backend)->command_interface(), stroke_base);
   if (options.touch_off) controller.set_probe(probe);
   rt::LogWriter writer(ring, names);
+  // The live page: fed by the log writer's thread, never by the loop.
+#ifdef SKETCHBOT_HAVE_VIEW
+  std::unique_ptr<LiveView> view;
+#endif
+  if (options.view_port >= 0) {
+#ifdef SKETCHBOT_HAVE_VIEW
+    auto v = LiveView::start(options.view_port, full_plan, 0.0);
+    if (!v) {
+      std::fprintf(stderr, "sketchd: %s\n", v.error().c_str());
+      return 1;
+    }
+    view = std::move(*v);
+    LiveView* page = view.get();
+    writer.set_observer([page](const motion::LogRecord& r) { page->observe(r); });
+    std::printf("sketchd: live view on http://127.0.0.1:%d/\n", view->port());
+    std::fflush(stdout);
+#else
+    std::fprintf(stderr,
+                 "sketchd: --view: this sketchd was built without the live view "
+                 "(SKETCHBOT_WITH_VIEW, libcpp-httplib-dev)\n");
+    return 2;
+#endif
+  }
   rt::LoopTiming timing;
   rt::LoopOptions lo;
   lo.period_ns = static_cast<std::int64_t>(cfg->loop.period_s * 1e9 + 0.5);
@@ -478,6 +516,9 @@ int run_sketchd(const SketchdOptions& options) {
       std::fprintf(stderr, "sketchd: warning: %s\n", w.c_str());
   };
   steps.started = [&]() -> Result<> {
+#ifdef SKETCHBOT_HAVE_VIEW
+    if (view) view->set_total(controller.total_time_s());
+#endif
     return writer.open(options.log_path, isatty(2) == 1, plan_strokes, controller.total_time_s(),
                        cfg->loop.cpu);
   };
@@ -630,6 +671,13 @@ int run_sketchd(const SketchdOptions& options) {
     }
   }
   if (code != 0) std::fprintf(stderr, "sketchd: stopped: %s\n", controller.describe().c_str());
+#ifdef SKETCHBOT_HAVE_VIEW
+  if (view) {
+    view->finish(code == 0 ? "done" : "stopped: " + controller.describe());
+    // The pages polling get the end before the server goes.
+    std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  }
+#endif
   if (options.touch_off && options.write) {
     if (!touch.all_found || exit_with != 0) {
       std::fprintf(stderr, "sketchd: --write: %s not changed: the touch-off did not finish\n",

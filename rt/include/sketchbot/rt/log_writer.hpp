@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,9 @@ class LogWriter {
                 int loop_cpu = -1);
   /// Drains what is left, closes and renames the file. False when writing failed.
   bool close();
+  /// Called on the writer's thread with every record it takes from the ring, in order (set
+  /// before open()): what the loop already publishes, for a reader outside it (sketchd --view).
+  void set_observer(std::function<void(const LogRecord&)> f) { observer_ = std::move(f); }
   [[nodiscard]] const TrackingStats& tracking() const { return tracking_; }
   /// After close(): the hottest joint. While drawing, the writer warns on stderr the first time
   /// a joint reaches temperature status 1 (hot: the robot starts cutting its stiffness) and
@@ -78,6 +82,7 @@ class LogWriter {
   double total_s_ = 0;
   double last_progress_t_ = -1;
   TrackingStats tracking_;
+  std::function<void(const LogRecord&)> observer_;
   std::uint64_t written_ = 0;
   bool open_ = false;
 };
