@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <thread>
 
 #include "rt/controller_fixtures.hpp"
@@ -29,10 +30,13 @@ namespace {
 struct Counted {
   LoopResult result;
   StopReason reason = StopReason::none;
+  Progress progress;
 };
 Counted run_counted_with(const config::RobotConfig& cfg, hal::Backend& backend, hal::Clock& clock,
                          const Plan& plan, LoopOptions o, std::size_t ring_slots,
-                         bool drain_in_thread) {
+                         bool drain_in_thread,
+                         const std::function<void(const LogRecord&)>& on_record = {},
+                         const ProbeOptions* probe = nullptr) {
   const PathGeometry g = *path_geometry(cfg);
   const TimedPath path = *TimedPath::build(plan, cfg.motion, g);
   const ControllerModel model = test::controller_model(cfg);
@@ -40,6 +44,7 @@ Counted run_counted_with(const config::RobotConfig& cfg, hal::Backend& backend, 
   hal::JointState s;
   CHECK(backend.read(s) != hal::Status::fault);
   Controller ctl(model, g, path, backend.command_interface());
+  if (probe != nullptr) ctl.set_probe(*probe);
   CHECK(ctl.start(s).ok());
   core::SpscRing<LogRecord> ring(ring_slots);
   LoopTiming timing;
@@ -54,6 +59,7 @@ Counted run_counted_with(const config::RobotConfig& cfg, hal::Backend& backend, 
         running = true;
         while (!done.load()) {
           while (ring.pop(rec)) {
+            if (on_record) on_record(rec);
           }
           std::this_thread::yield();
         }
@@ -70,6 +76,7 @@ Counted run_counted_with(const config::RobotConfig& cfg, hal::Backend& backend, 
     if (consumer.joinable()) consumer.join();
   }
   c.reason = ctl.reason();
+  c.progress = ctl.progress();
   (void)backend.deactivate();
   return c;
 }
@@ -97,6 +104,41 @@ TEST(LoopAllocations, AMidStrokeControlledStopAllocatesNothing) {
   const Counted c = run_counted_with(cfg, *backend, clock, test::squares(24), o, 1 << 15, false);
   CHECK(c.result.hit_cycle_limit);
   CHECK(c.result.cycles > 2500 && c.result.cycles < 2700);
+}
+
+TEST(LoopAllocations, APauseAndItsContinuationAllocateNothing) {
+  // The log's reader asks for the pause 3 s into the drawing and lets it go at 6 s.
+  hal::backends::Setup setup = test::loopback_setup();
+  hal::VirtualClock clock;
+  auto backend = *hal::backends::make_backend(setup, clock);
+  std::atomic<bool> pause{false};
+  LoopOptions o;
+  o.pause = &pause;
+  const Counted c = run_counted_with(setup.robot, *backend, clock, test::squares(2), o, 64, true,
+                                     [&](const LogRecord& r) { pause = r.t_s >= 3 && r.t_s < 6; });
+  CHECK(c.reason == StopReason::done);
+  LONGS_EQUAL(1, c.progress.pauses);
+  CHECK(c.progress.paused_s > 2.5);
+}
+
+TEST(LoopAllocations, ATouchOffAllocatesNothing) {
+  // Two points on the loopback arm, which has no table: down the whole travel at the first,
+  // back up, and the stop for no contact.
+  hal::backends::Setup setup = test::loopback_setup();
+  hal::VirtualClock clock;
+  auto backend = *hal::backends::make_backend(setup, clock);
+  Plan dots;
+  motion::Stroke a, b;
+  a.points_m = {{0.03, 0.03}};
+  b.points_m = {{0.08, 0.05}};
+  dots.strokes = {a, b};
+  ProbeOptions probe;
+  probe.count = 2;
+  probe.xy_m[0] = {0.03, 0.03};
+  probe.xy_m[1] = {0.08, 0.05};
+  const Counted c =
+      run_counted_with(setup.robot, *backend, clock, dots, {}, 1 << 15, false, {}, &probe);
+  CHECK(c.reason == StopReason::no_contact);
 }
 
 TEST(LoopAllocations, InjectedFaultsAllocateNothingOnTheirWayToTheSafeState) {
