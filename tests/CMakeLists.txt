@@ -131,8 +131,12 @@ sketchbot_test(NAME fault_matrix SOURCES system/fault_matrix_test.cpp
                DEPS sketchbot::rt sketchbot::hal_backends NEEDS sketchd TIMEOUT 300)
 sketchbot_test(NAME nao_process SOURCES system/nao_process_test.cpp NEEDS sketchd sketch-lola-sim
                TIMEOUT 300 GROUPS NaoProcess LolaDrawProcess LolaFaultProcess)
-sketchbot_test(NAME robot_workflow SOURCES system/robot_workflow_test.cpp
-               NEEDS sketchd sketch-render TIMEOUT 300)
+sketchbot_test(NAME robot_workflow SOURCES system/robot_workflow_test.cpp NEEDS sketchd
+               TIMEOUT 300)
+if(SKETCHBOT_WITH_VISION)  # sketch-render draws the stopped and the resumed run as one
+  add_dependencies(test_robot_workflow sketch-render)
+  target_compile_definitions(test_robot_workflow PRIVATE SKETCHBOT_TEST_WITH_RENDER)
+endif()
 set_tests_properties(sketchd_process fault_matrix nao_process nao_process_1 nao_process_2
                      robot_workflow PROPERTIES LABELS system)
 if(SKETCHBOT_WITH_VISION)

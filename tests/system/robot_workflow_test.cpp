@@ -271,6 +271,7 @@ TEST(RobotWorkflow, SigtermMidStrokeThenResumeDrawsEveryStrokeOnce) {
   CHECK(std::abs(overlap) <= 1e-3);
   CHECK(seam_meas <= 1e-3);
 
+#ifdef SKETCHBOT_TEST_WITH_RENDER
   // sketch-render draws both logs as one drawing.
   std::filesystem::create_directories(f.dir + "/render");
   const ProcessResult render =
@@ -280,6 +281,7 @@ TEST(RobotWorkflow, SigtermMidStrokeThenResumeDrawsEveryStrokeOnce) {
   LONGS_EQUAL_TEXT(0, render.exit_code, render.err.c_str());
   STRCMP_CONTAINS("4 of 4 strokes drawn", render.out.c_str());
   CHECK(std::filesystem::file_size(f.dir + "/render/overlay.png") > 1000);
+#endif
 
   // A resume of another plan, of another set-up, or of a finished drawing is refused.
   std::ofstream(f.plan, std::ios::app) << "# edited\n";
@@ -318,6 +320,7 @@ TEST(RobotWorkflow, Sigusr1PausesLiftingThePenAndASecondOneGoesOn) {
   const std::string stats = read_file(f.dir + "/run.json");
   LONGS_EQUAL(1, static_cast<long>(json_number(stats, "pauses")));
   const double paused = json_number(stats, "paused_s");
+  UT_PRINT(("pause: " + std::to_string(paused) + " s paused").c_str());
   CHECK_TEXT(paused > 1.4 && paused < 2.5, stats.c_str());  // 1.5 s wanted, then 0.5 s down
   CHECK(stats.find("\"finished\": true") != std::string::npos);
   // In the log: the pen up one lift during the pause, and every stroke drawn once, whole.
