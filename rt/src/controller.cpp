@@ -432,15 +432,8 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
         phase_ = Phase::draw;
         up = 0;
       }
-      const Vector3d p = pause_from_ + Vector3d(0, 0, g_.lift_m * up);
-      DrivenJoints d;
-      if (up == 0 || table_ik(g_, p, seed_, d) != IkStatus::ok) {
-        q = ref_;  // where it paused (or cannot lift here: hold)
-      } else {
-        seed_ = d;
-        expand(d, q);
-        ref_table_ = p;
-      }
+      // Where it paused (or cannot lift here): hold.
+      if (up == 0 || !reach(pause_from_ + Vector3d(0, 0, g_.lift_m * up), q)) q = ref_;
       if (up == 0) ref_table_ = pause_from_;
       break;
     }
@@ -460,15 +453,7 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
       break;
     case Phase::stop_lift: {
       const double x = std::clamp((t - stop_t0_) / m_.stop_lift_s, 0.0, 1.0);
-      const Vector3d p = stop_from_ + Vector3d(0, 0, g_.lift_m * x);
-      DrivenJoints d;
-      if (table_ik(g_, p, seed_, d) == IkStatus::ok) {
-        seed_ = d;
-        expand(d, q);
-        ref_table_ = p;
-      } else {
-        q = ref_;  // cannot lift here: hold
-      }
+      if (!reach(stop_from_ + Vector3d(0, 0, g_.lift_m * x), q)) q = ref_;  // cannot lift: hold
       if (x >= 1.0) {
         phase_ = Phase::stop_hold;
         stop_t0_ = t;
@@ -651,15 +636,19 @@ void Controller::probe_cycle(double t, const Joints& measured, Joints& q, Joints
       break;
     }
   }
-  DrivenJoints d;
-  if (table_ik(g_, p, seed_, d) != IkStatus::ok) {
+  if (!reach(p, q)) {
     begin_stop(StopReason::ik_failure, -1, t);
     q = ref_;
-    return;
   }
+}
+
+bool Controller::reach(const Vector3d& p, Joints& q) noexcept {
+  DrivenJoints d;
+  if (table_ik(g_, p, seed_, d) != IkStatus::ok) return false;
   seed_ = d;
   expand(d, q);
   ref_table_ = p;
+  return true;
 }
 
 Progress Controller::progress() const noexcept {

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -49,6 +50,45 @@ ProcessResult run_process(const std::string& program, const std::vector<std::str
   r.err = read_file(err_path);
   std::filesystem::remove_all(dir);
   return r;
+}
+
+Background::Background(const std::string& program, const std::vector<std::string>& args,
+                       const std::string& out_path, const std::string& err_path) {
+  std::vector<std::string> words = program.rfind(std::string(SKETCHBOT_BIN_DIR) + "/", 0) == 0
+                                       ? target_command(program)
+                                       : std::vector<std::string>{program};
+  for (const auto& a : args) words.push_back(a);
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  const std::string out = out_path.empty() ? "/dev/null" : out_path;
+  const std::string err = err_path.empty() ? "/dev/null" : err_path;
+  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) == 0) pid_ = pid;
+  posix_spawn_file_actions_destroy(&fa);
+}
+
+Background::~Background() {
+  (void)wait();
+}
+
+void Background::signal(int sig) const {
+  if (pid_ > 0) kill(pid_, sig);
+}
+
+int Background::wait() {
+  if (pid_ > 0) {
+    int st = 0;
+    while (waitpid(pid_, &st, 0) < 0) {
+    }
+    code_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    pid_ = -1;
+  }
+  return code_;
 }
 
 std::vector<std::string> target_command(const std::string& program) {

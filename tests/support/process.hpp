@@ -16,6 +16,25 @@ struct ProcessResult {
 ProcessResult run_process(const std::string& program, const std::vector<std::string>& args,
                           const std::string& stdin_text = "");
 
+/// A program in the background (one of ours through the target's emulator in a cross build),
+/// its stdout and stderr to files ("": /dev/null). The destructor waits for it.
+class Background {
+ public:
+  Background(const std::string& program, const std::vector<std::string>& args,
+             const std::string& out_path = "", const std::string& err_path = "");
+  ~Background();
+  Background(const Background&) = delete;
+  Background& operator=(const Background&) = delete;
+  [[nodiscard]] bool started() const { return pid_ > 0 || code_ >= 0; }
+  void signal(int sig) const;
+  /// Its exit code, or 128 + the signal that ended it.
+  int wait();
+
+ private:
+  int pid_ = -1;
+  int code_ = -1;
+};
+
 /// Path of one of our built programs (in the build's bin/).
 std::string bin(const std::string& name);
 /// Path under the source tree.

@@ -3,13 +3,9 @@
 // appearing, and the page's DOM the progress text.
 #include <CppUTest/TestHarness.h>
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -18,21 +14,12 @@
 #include <thread>
 #include <vector>
 
+#include "support/four_strokes.hpp"
 #include "support/process.hpp"
-
-extern char** environ;
 
 using namespace sketchbot::test;
 
 namespace {
-
-const char* kPlan =
-    "version: 1\nunits: m\nframe: table\nregion_m: {x: [0.0, 0.12], y: [0.0, 0.08]}\n"
-    "strokes:\n"
-    "  - points: [[0.020, 0.015], [0.060, 0.015]]\n"
-    "  - points: [[0.020, 0.030], [0.040, 0.030], [0.040, 0.050]]\n"
-    "  - points: [[0.060, 0.030], [0.080, 0.050], [0.100, 0.030]]\n"
-    "  - points: [[0.070, 0.060], [0.110, 0.060]]\n";
 
 const char* kChromium = "/usr/bin/chromium";
 
@@ -69,23 +56,13 @@ TEST(LiveViewBrowser, TheStrokesAppearOnThePageWhileSketchdDraws) {
   CHECK_TEXT(access(kChromium, X_OK) == 0,
              "chromium is not installed: ./toolchain/install-deps.sh test installs it");
   const std::string dir = temp_dir("view");
-  std::ofstream(dir + "/plan.yaml") << kPlan;
-  std::vector<std::string> args = target_command(bin("sketchd"));
-  for (const std::string& a : {std::string("--config"), source("config/loopback.yaml"),
-                               std::string("--plan"), dir + "/plan.yaml", std::string("--clock"),
-                               std::string("real"), std::string("--view"), std::string("0")})
-    args.push_back(a);
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
+  std::ofstream(dir + "/plan.yaml") << kFourStrokesPlan;
   const std::string out = dir + "/sketchd.out";
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
-  pid_t pid = -1;
-  CHECK(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) == 0);
-  posix_spawn_file_actions_destroy(&fa);
+  Background run(bin("sketchd"),
+                 {"--config", source("config/loopback.yaml"), "--plan", dir + "/plan.yaml",
+                  "--clock", "real", "--view", "0"},
+                 out);
+  CHECK(run.started());
   // The port it printed.
   std::string url;
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
@@ -103,10 +80,7 @@ TEST(LiveViewBrowser, TheStrokesAppearOnThePageWhileSketchdDraws) {
   const ProcessResult dom = chromium(dir + "/profile", url, "");
   std::this_thread::sleep_for(std::chrono::milliseconds(5000));
   const ProcessResult b = chromium(dir + "/profile", url, dir + "/later.png");
-  int st = 0;
-  waitpid(pid, &st, 0);
-  CHECK(WIFEXITED(st));
-  LONGS_EQUAL(0, WEXITSTATUS(st));
+  LONGS_EQUAL(0, run.wait());
   LONGS_EQUAL_TEXT(0, a.exit_code, a.err.c_str());
   LONGS_EQUAL_TEXT(0, b.exit_code, b.err.c_str());
   // The page as the browser built it: the progress line, the plan's four strokes.

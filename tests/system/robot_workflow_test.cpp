@@ -3,9 +3,6 @@
 // a pause and its continuation by SIGUSR1, and the dry run one lift above the paper.
 #include <CppUTest/TestHarness.h>
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -22,65 +19,16 @@
 #include <thread>
 #include <vector>
 
+#include "support/four_strokes.hpp"
 #include "support/process.hpp"
-
-extern char** environ;
 
 using namespace sketchbot::test;
 
 namespace {
 
-// Four 40 mm strokes (2 s each at 20 mm/s), so that a signal half a second into one lands
-// inside it.
-const char* kPlan =
-    "version: 1\nunits: m\nframe: table\nregion_m: {x: [0.0, 0.12], y: [0.0, 0.08]}\n"
-    "strokes:\n"
-    "  - points: [[0.020, 0.015], [0.060, 0.015]]\n"
-    "  - points: [[0.020, 0.030], [0.040, 0.030], [0.040, 0.050]]\n"
-    "  - points: [[0.060, 0.030], [0.080, 0.050], [0.100, 0.030]]\n"
-    "  - points: [[0.070, 0.060], [0.110, 0.060]]\n";
-
 using Polyline = std::vector<std::array<double, 2>>;
-const std::vector<Polyline> kStrokes = {{{0.020, 0.015}, {0.060, 0.015}},
-                                        {{0.020, 0.030}, {0.040, 0.030}, {0.040, 0.050}},
-                                        {{0.060, 0.030}, {0.080, 0.050}, {0.100, 0.030}},
-                                        {{0.070, 0.060}, {0.110, 0.060}}};
-
-// sketchd in the background.
-class Background {
- public:
-  explicit Background(const std::vector<std::string>& sketchd_args) {
-    std::vector<std::string> args = target_command(bin("sketchd"));
-    args.insert(args.end(), sketchd_args.begin(), sketchd_args.end());
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
-    if (posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  ~Background() { (void)wait(); }
-  void signal(int s) const {
-    if (pid_ > 0) kill(pid_, s);
-  }
-  int wait() {
-    if (pid_ > 0) {
-      int st = 0;
-      waitpid(pid_, &st, 0);
-      code_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-      pid_ = -1;
-    }
-    return code_;
-  }
-  [[nodiscard]] bool started() const { return pid_ > 0 || code_ >= 0; }
-
- private:
-  pid_t pid_ = -1;
-  int code_ = -1;
-};
+const std::vector<Polyline> kStrokes = four_strokes();
+const char* kPlan = kFourStrokesPlan;
 
 // Waits (up to 30 s) until the log being written shows the pen down on `stroke`.
 bool wait_for_pen_down(const std::string& log, int stroke) {
@@ -223,7 +171,7 @@ TEST(RobotWorkflow, SigtermMidStrokeThenResumeDrawsEveryStrokeOnce) {
   {
     std::vector<std::string> args = draw_args(f, "first");
     args.insert(args.end(), {"--clock", "real"});
-    Background run(args);
+    Background run(bin("sketchd"), args);
     CHECK(run.started());
     CHECK(wait_for_pen_down(f.dir + "/first.csv", 1));
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
@@ -309,7 +257,7 @@ TEST(RobotWorkflow, Sigusr1PausesLiftingThePenAndASecondOneGoesOn) {
   const Files f = prepare("pause");
   std::vector<std::string> args = draw_args(f, "run");
   args.insert(args.end(), {"--clock", "real"});
-  Background run(args);
+  Background run(bin("sketchd"), args);
   CHECK(run.started());
   CHECK(wait_for_pen_down(f.dir + "/run.csv", 2));
   std::this_thread::sleep_for(std::chrono::milliseconds(400));

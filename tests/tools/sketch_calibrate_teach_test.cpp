@@ -4,9 +4,6 @@
 // was made from (not the set-up's) to within that noise.
 #include <CppUTest/TestHarness.h>
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <Eigen/Geometry>
@@ -25,8 +22,6 @@
 #include "sketchbot/kinematics/ik.hpp"
 #include "sketchbot/motion/geometry.hpp"
 #include "support/process.hpp"
-
-extern char** environ;
 
 using namespace sketchbot;
 using namespace sketchbot::test;
@@ -226,22 +221,12 @@ TEST(SketchCalibrateTeach, OverLolaTheBodyWithWeightIsTaughtAtLowStiffness) {
   CHECK_TEXT(setup.has_value(), d.format_all().c_str());
   const Truth truth = truth_of(setup->robot);
   std::ofstream(dir + "/guide.csv") << script(*setup, truth, 0.0002, -1, 4.0);
-  std::vector<std::string> args = target_command(bin("sketch-lola-sim"));
-  for (const std::string& a :
-       {std::string("--socket"), socket, std::string("--config"), config, std::string("--once"),
-        std::string("--hand-guide"), dir + "/guide.csv", std::string("--hand-noise"),
-        std::string("0.0002")})
-    args.push_back(a);
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
   const std::string err = dir + "/sim.err";
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  CHECK(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) == 0);
-  posix_spawn_file_actions_destroy(&fa);
+  Background sim(bin("sketch-lola-sim"),
+                 {"--socket", socket, "--config", config, "--once", "--hand-guide",
+                  dir + "/guide.csv", "--hand-noise", "0.0002"},
+                 "", err);
+  CHECK(sim.started());
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (read_file(err).find("ready") == std::string::npos &&
          std::chrono::steady_clock::now() < end) {
@@ -249,8 +234,7 @@ TEST(SketchCalibrateTeach, OverLolaTheBodyWithWeightIsTaughtAtLowStiffness) {
   }
   const ProcessResult r =
       run_process(bin("sketch-calibrate"), {"teach", "--config", config, "--auto"});
-  int st = 0;
-  waitpid(pid, &st, 0);
+  LONGS_EQUAL(0, sim.wait());
   LONGS_EQUAL_TEXT(0, r.exit_code, (r.out + r.err).c_str());
   STRCMP_CONTAINS("the servos held soft at stiffness 0.30", r.out.c_str());
   // The printed block, against the truth at the region's corners.

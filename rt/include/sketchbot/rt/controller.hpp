@@ -192,6 +192,9 @@ class Controller {
   // The approach's legs from q_home_: the rest pose's waypoints backwards (resolved against
   // the path's start) when the set-up has them, then the start. Returns the total time.
   double plan_approach();
+  // The joints that put the pen at table point p (IK from the last solution): the reference
+  // follows (seed, q, ref_table_). False, changing nothing, when p has no solution.
+  bool reach(const Eigen::Vector3d& p, std::array<double, hal::kMaxJoints>& q) noexcept;
   // Driven → all joints (held ones at their angles).
   void expand(const kinematics::DrivenJoints& d,
               std::array<double, hal::kMaxJoints>& q) const noexcept;
