@@ -15,6 +15,19 @@ extern char** environ;
 
 namespace sketchbot::test {
 
+namespace {
+// Our own programs run through the target's emulator in a cross build; others (timeout, sh)
+// are the build machine's.
+std::vector<std::string> command_words(const std::string& program,
+                                       const std::vector<std::string>& args) {
+  std::vector<std::string> words = program.rfind(std::string(SKETCHBOT_BIN_DIR) + "/", 0) == 0
+                                       ? target_command(program)
+                                       : std::vector<std::string>{program};
+  for (const auto& a : args) words.push_back(a);
+  return words;
+}
+}  // namespace
+
 ProcessResult run_process(const std::string& program, const std::vector<std::string>& args,
                           const std::string& stdin_text) {
   ProcessResult r;
@@ -26,12 +39,7 @@ ProcessResult run_process(const std::string& program, const std::vector<std::str
   posix_spawn_file_actions_addopen(&fa, 0, in_path.c_str(), O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&fa, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_addopen(&fa, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  // Our own programs run through the target's emulator in a cross build; others (timeout, sh)
-  // are the build machine's.
-  std::vector<std::string> words = program.rfind(std::string(SKETCHBOT_BIN_DIR) + "/", 0) == 0
-                                       ? target_command(program)
-                                       : std::vector<std::string>{program};
-  for (const auto& a : args) words.push_back(a);
+  std::vector<std::string> words = command_words(program, args);
   std::vector<char*> argv;
   for (auto& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
@@ -54,10 +62,7 @@ ProcessResult run_process(const std::string& program, const std::vector<std::str
 
 Background::Background(const std::string& program, const std::vector<std::string>& args,
                        const std::string& out_path, const std::string& err_path) {
-  std::vector<std::string> words = program.rfind(std::string(SKETCHBOT_BIN_DIR) + "/", 0) == 0
-                                       ? target_command(program)
-                                       : std::vector<std::string>{program};
-  for (const auto& a : args) words.push_back(a);
+  std::vector<std::string> words = command_words(program, args);
   std::vector<char*> argv;
   for (auto& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
