@@ -385,6 +385,7 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
       expand(d, q);
       tp_last_ = tp;
       seg_last_ = ps.segment;
+      stroke_last_ = ps.stroke;
       path_done_ = ps.done;
       Joints q_minus{}, q_plus{};
       expand(d_minus, q_minus);
@@ -435,6 +436,7 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
       // Where it paused (or cannot lift here): hold.
       if (up == 0 || !reach(pause_from_ + Vector3d(0, 0, g_.lift_m * up), q)) q = ref_;
       if (up == 0) ref_table_ = pause_from_;
+      stroke = stroke_last_;  // the log and the progress line keep the stroke it paused in
       break;
     }
     case Phase::ret:

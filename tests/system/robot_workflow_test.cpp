@@ -3,6 +3,9 @@
 // a pause and its continuation by SIGUSR1, and the dry run one lift above the paper.
 #include <CppUTest/TestHarness.h>
 
+#include <poll.h>
+#include <pty.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -369,5 +372,58 @@ TEST(RobotWorkflow, ATouchOffThatFindsNoPaperStopsSafelyAndSaysSo) {
       run_process(bin("sketchd"), {"--config", f.config, "--touch-off", "--at", "5cm"});
   LONGS_EQUAL(2, bad.exit_code);
   STRCMP_CONTAINS("--at needs X,Y in metres", bad.err.c_str());
+  std::filesystem::remove_all(f.dir);
+}
+
+TEST(RobotWorkflow, APressOfPOnTheTerminalPausesAndASecondGoesOn) {
+  // sketchd on a pseudo-terminal, as a person runs it: the progress line is drawn there, and a
+  // key read from it toggles the pause.
+  if (qemu_i386()) {
+    UT_PRINT("skipped under qemu-i386: signal delivery to the emulated process (docs/cross.md)");
+    return;
+  }
+  const Files f = prepare("keys");
+  std::vector<std::string> words = target_command(bin("sketchd"));
+  for (const std::string& a : draw_args(f, "run")) words.push_back(a);
+  words.insert(words.end(), {"--clock", "real"});
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  int master = -1;
+  const pid_t pid = forkpty(&master, nullptr, nullptr, nullptr);
+  if (pid == 0) {
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  CHECK(pid > 0);
+  // Read the terminal until `want` shows, or the time is up.
+  std::string screen;
+  auto read_until = [&](const std::string& want, int seconds) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
+    while (screen.find(want) == std::string::npos && std::chrono::steady_clock::now() < end) {
+      pollfd p{master, POLLIN, 0};
+      if (poll(&p, 1, 50) <= 0) continue;
+      char buf[512];
+      const ssize_t n = ::read(master, buf, sizeof buf);
+      if (n <= 0) break;
+      screen.append(buf, static_cast<std::size_t>(n));
+    }
+    return screen.find(want) != std::string::npos;
+  };
+  CHECK_TEXT(read_until("draw      stroke 2/4", 30), screen.c_str());
+  CHECK(::write(master, "p", 1) == 1);
+  CHECK_TEXT(read_until("pause     stroke 2/4", 10), screen.c_str());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  CHECK(::write(master, "p", 1) == 1);
+  read_until("sketchd: done after", 40);
+  int st = 0;
+  waitpid(pid, &st, 0);
+  ::close(master);
+  CHECK(WIFEXITED(st));
+  LONGS_EQUAL_TEXT(0, WEXITSTATUS(st), screen.c_str());
+  const std::string stats = read_file(f.dir + "/run.json");
+  LONGS_EQUAL(1, static_cast<long>(json_number(stats, "pauses")));
+  CHECK(json_number(stats, "paused_s") > 0.9);
+  CHECK(stats.find("\"finished\": true") != std::string::npos);
   std::filesystem::remove_all(f.dir);
 }

@@ -269,7 +269,7 @@ class Controller {
   Eigen::Vector3d probe_from_ = Eigen::Vector3d::Zero(), probe_to_ = Eigen::Vector3d::Zero();
   // The last path sample drawn: where a stopped drawing got to.
   double tp_last_ = 0;
-  int seg_last_ = -1;
+  int seg_last_ = -1, stroke_last_ = -1;
   bool path_done_ = false;
   double paused_s_ = 0;
   int pauses_ = 0;
