@@ -139,12 +139,12 @@ if(SKETCHBOT_WITH_VISION)  # sketch-render draws the stopped and the resumed run
 endif()
 set_tests_properties(sketchd_process fault_matrix nao_process nao_process_1 nao_process_2
                      robot_workflow PROPERTIES LABELS system)
-# Real-time runs (sketch-lola-sim's 12 ms ticks, sketchd on the real clock) side by side under a
-# sanitizer's slow-down miss their deadlines on 2 cores (a TSan CI run: a LoLA feedback timeout
-# in a SIGTERM test): one at a time there. Plain builds run them side by side.
+# Real-time runs (sketch-lola-sim's 12 ms ticks, sketchd on the real clock) beside other tests
+# under a sanitizer's slow-down miss their deadlines on 2 cores (two TSan CI runs: a LoLA
+# feedback timeout in the SIGTERM test while CPU-bound tests ran beside it): alone there. Plain
+# builds run them side by side.
 if(NOT SKETCHBOT_SANITIZE STREQUAL "")
-  set_tests_properties(nao_process_1 nao_process_2 robot_workflow tools
-                       PROPERTIES RESOURCE_LOCK realtime_cpu)
+  set_tests_properties(nao_process_1 nao_process_2 robot_workflow tools PROPERTIES RUN_SERIAL TRUE)
 endif()
 if(SKETCHBOT_WITH_VISION)
   sketchbot_test(NAME sketch_draw SOURCES system/sketch_draw_test.cpp
@@ -158,7 +158,7 @@ if(SKETCHBOT_WITH_VISION AND SKETCHBOT_WITH_VIEW)
                  DEPS sketchbot::opencv_imgcodecs NEEDS sketchd TIMEOUT 120)
   set_tests_properties(live_view PROPERTIES LABELS system)
   if(NOT SKETCHBOT_SANITIZE STREQUAL "")
-    set_tests_properties(live_view PROPERTIES RESOURCE_LOCK realtime_cpu)
+    set_tests_properties(live_view PROPERTIES RUN_SERIAL TRUE)
   endif()
 endif()
 # Soak: 10 minutes on the real clock; not in the default run (label soak, docs/reliability.md).
