@@ -78,10 +78,14 @@ void ActuatorSimulator::advance_to(std::int64_t t_ns) noexcept {
     static const MitLaw kLimp{};
     j.model.step(j.enabled ? j.law : kLimp, dt, substep_s_);
     if (!j.cfg.guide.empty()) {  // the hand is stronger than the motor
-      std::normal_distribution<double> noise(0.0, j.cfg.guide_noise_rad);
       const double q = j.cfg.guide.at(t);
       const double v = (q - j.cfg.guide.at(t - dt)) / dt;
-      j.model.put(q + (j.cfg.guide_noise_rad > 0 ? noise(noise_rng_) : 0.0), v);
+      double e = 0;
+      if (j.cfg.guide_noise_rad > 0) {  // a normal distribution needs a spread above 0
+        std::normal_distribution<double> noise(0.0, j.cfg.guide_noise_rad);
+        e = noise(noise_rng_);
+      }
+      j.model.put(q + e, v);
     }
   }
   t_ns_ = t_ns;
