@@ -28,6 +28,7 @@
 #include "sketchbot/vision/plan_output.hpp"
 #include "sketchbot/vision/prepare.hpp"
 #include "sketchbot/vision/svg_input.hpp"
+#include "sketchbot/vision/tone_check.hpp"
 
 namespace {
 
@@ -43,6 +44,8 @@ table. Prints statistics. docs/sketch-plan.md.
 output
   -o, --output PLAN.yaml   the stroke plan (docs/plan-format.md)
   --svg FILE               an SVG preview in millimetres (pen-down and pen-up layers)
+  --preview FILE.png       the drawing as the pen will draw it (its width, at the real
+                           size) beside the picture
   --stats FILE.json        the statistics as JSON
   --quiet                  print nothing on success
 robot set-up and region
@@ -67,11 +70,23 @@ SVG input (an .svg file, or one that starts like SVG)
   --actual-size            draw at the SVG's own size, its origin at the region's top-left
                            corner (default: fit its page onto the region, as a picture)
 strokes
-  --mode auto|ink|centerline|border
+  --mode auto|ink|centerline|border|tone|portrait
                            ink: the centreline of the dark lines, each once (line art,
                            text); centerline: each Canny edge once (photos); border: the
-                           paper's border following; auto (default) picks ink or
-                           centerline by the rule in the docs and says why
+                           paper's border following; tone: the picture's tone as hatching;
+                           portrait: its salient lines, then the tone, faces first (found
+                           with opencv-data's cascades; without a face, tone); auto
+                           (default) picks ink for line art, portrait for a photo with a
+                           face, else centerline, and says why
+tone and portraits
+  --time-budget S          the estimated drawing time must fit S seconds (default 600;
+                           0 = no limit): tone and portrait modes thin their tone (and
+                           then their shortest lines) until it does, other modes warn
+  --pen-width-mm W         the pen's line width (default 0.5): the hatching's pitch, the
+                           preview and the tone self-check
+  --tone-layers N          hatch layers at most, 1-6 (default 5)
+  --view-blur-mm MM        the self-check blurs the picture and the drawing by this
+                           Gaussian before comparing them (default 1.0)
   --ink-threshold otsu|N   ink below N on the flattened picture (default otsu)
   --paper auto|PX          the disc that finds the paper's shading, in px, removed before
                            the threshold (default auto, 5 % of the longer side; 0 = none)
@@ -86,11 +101,15 @@ strokes
   --no-seams               enter loops only at their first point
   --two-opt-budget N       2-opt move evaluations at most (default 4000000)
   --compare                also prepare the paper's method (border, order as found) and
-                           report how the two compare
+                           report how the two compare; for a picture also the edge mode and
+                           the reference hatching (4 levels on a 1 mm grid), with their
+                           tone self-checks
 )";
 
 struct Options {
-  std::string image, output, svg, stats, config;
+  std::string image, output, svg, stats, config, preview;
+  double time_budget_s = 600;
+  vision::ViewOptions view;
   std::optional<std::array<double, 2>> region_mm, origin_mm, home_mm;
   int size_px = 300;
   bool quiet = false, compare = false;
@@ -160,14 +179,36 @@ Result<Options> parse_args(const std::vector<std::string_view>& args, bool& help
       o.flatten_mm = x;
     } else if (a == "--no-seams") {
       o.prep.seams = false;
-    } else if (a == "-o" || a == "--output" || a == "--svg" || a == "--stats" || a == "--config") {
+    } else if (a == "-o" || a == "--output" || a == "--svg" || a == "--stats" || a == "--config" ||
+               a == "--preview") {
       auto v = need(i, a);
       if (!v) return Error{v.error()};
       if (v->empty()) return bad(a, *v, "a file name");
-      (a == "--svg"      ? o.svg
-       : a == "--stats"  ? o.stats
-       : a == "--config" ? o.config
-                         : o.output) = std::string(*v);
+      (a == "--svg"       ? o.svg
+       : a == "--stats"   ? o.stats
+       : a == "--config"  ? o.config
+       : a == "--preview" ? o.preview
+                          : o.output) = std::string(*v);
+    } else if (a == "--time-budget" || a == "--pen-width-mm" || a == "--view-blur-mm" ||
+               a == "--tone-layers") {
+      auto v = need(i, a);
+      if (!v) return Error{v.error()};
+      double x = 0;
+      if (!parse_double(*v, x)) return bad(a, *v, "a number");
+      if (a == "--time-budget") {
+        if (x < 0 || x > 1e6) return bad(a, *v, "a number of seconds in [0, 1000000]");
+        o.time_budget_s = x;
+      } else if (a == "--pen-width-mm") {
+        if (!(x >= 0.1) || x > 5) return bad(a, *v, "a width in [0.1, 5] mm");
+        o.prep.tone.pen_width_m = o.view.pen_width_m = x * 1e-3;
+      } else if (a == "--view-blur-mm") {
+        if (!(x >= 0) || x > 20) return bad(a, *v, "a blur in [0, 20] mm");
+        o.view.blur_m = x * 1e-3;
+      } else {
+        if (x != std::floor(x) || x < 1 || x > vision::kMaxLayers)
+          return bad(a, *v, "an integer in [1, 6]");
+        o.prep.tone.layers = static_cast<int>(x);
+      }
     } else if (a == "--region" || a == "--origin" || a == "--home") {
       auto v = need(i, a);
       if (!v) return Error{v.error()};
@@ -198,8 +239,12 @@ Result<Options> parse_args(const std::vector<std::string_view>& args, bool& help
         o.prep.mode = vision::TraceMode::centerline;
       else if (*v == "border")
         o.prep.mode = vision::TraceMode::border;
+      else if (*v == "tone")
+        o.prep.mode = vision::TraceMode::tone;
+      else if (*v == "portrait")
+        o.prep.mode = vision::TraceMode::portrait;
       else
-        return bad(a, *v, "auto, ink, centerline or border");
+        return bad(a, *v, "auto, ink, centerline, border, tone or portrait");
     } else if (a == "--ink-threshold" || a == "--paper") {
       auto v = need(i, a);
       if (!v) return Error{v.error()};
@@ -279,7 +324,7 @@ Result<Options> parse_args(const std::vector<std::string_view>& args, bool& help
   if (!o.config.empty() && o.origin_mm) {
     return fail("--origin and --config: with a config the region is placed in its table rectangle");
   }
-  const std::vector<std::string> outs = {o.output, o.svg, o.stats};
+  const std::vector<std::string> outs = {o.output, o.svg, o.stats, o.preview};
   for (std::size_t i = 0; i < outs.size(); ++i)
     for (std::size_t j = i + 1; j < outs.size(); ++j)
       if (!outs[i].empty() && outs[i] == outs[j]) {
@@ -319,7 +364,9 @@ struct Run {
   std::optional<motion::TimedPath> path;  ///< as sketchd will run it (estimate and preflight)
   vision::TimeEstimate time;
   double coverage = 0;
-  double retraced_m = 0;  ///< pen-down length drawn a second time
+  double retraced_m = 0;                  ///< pen-down length drawn a second time
+  std::optional<vision::ToneCheck> tone;  ///< a picture's: the tone self-check
+  double check_ms = 0;
   int points = 0, closed = 0;
 };
 
@@ -469,12 +516,135 @@ int map_to_table(const Options& o, Target& tg) {
   return 0;
 }
 
-// The plan, and with --compare the same picture by the paper's method and the edge mode.
+// How a tone or portrait plan was fitted into the time budget.
+struct BudgetFit {
+  double budget_s = 0;               ///< 0: none
+  double full_s = 0;                 ///< the plan with the whole tone
+  bool fitted = false;               ///< something was dropped to fit
+  double scale = 1, face_scale = 1;  ///< the tone's darkness kept, outside and inside faces
+  double salient_min_mm = 0;         ///< salient lines shorter than this dropped (0: none)
+  int tries = 0;
+  double ms = 0;
+  std::string dropped;  ///< what was dropped, in words
+};
+
+// The plan, and with --compare the same picture by the paper's method, the edge mode and (for
+// tone and portraits) the reference hatching.
 struct Runs {
   Run main;
-  std::optional<Run> paper, edges;
+  std::optional<Run> paper, edges, grid;
   std::optional<vision::SvgDrawing> drawing;  ///< SVG input
+  BudgetFit fit;
 };
+
+bool toned(vision::TraceMode m) {
+  return m == vision::TraceMode::tone || m == vision::TraceMode::portrait;
+}
+
+// The tone self-check of a run on a picture.
+void score(Run& r, const cv::Mat& gray, const vision::ViewOptions& view,
+           const std::vector<cv::Rect>& faces) {
+  const auto t0 = Clock::now();
+  r.tone = vision::tone_check(gray, r.prep.strokes, r.prep.map, faces, view);
+  r.check_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// The faces' tone is thinned as much as the rest: darkening them relative to the rest lowered
+// both the whole picture's and the faces' correlation (docs/sketch-plan.md). Faces get their
+// larger share as detail: more and shorter salient lines.
+double face_share(double s) {
+  return s;
+}
+
+// Thins the tone (its darkness scale, by bisection) until the estimated time fits the budget;
+// with no tone left, drops the shortest salient lines. The fitted run replaces runs.main.
+template <class Pipeline>
+int fit_budget(const Options& o, const Target& tg, const Pipeline& pipeline,
+               const PrepareFn& from_image, Runs& runs) {
+  const auto t0 = Clock::now();
+  BudgetFit& f = runs.fit;
+  f.fitted = true;
+  vision::PrepareOptions q = tg.po;
+  q.mode = runs.main.prep.mode;
+  q.faces_given = runs.main.prep.faces;
+  auto attempt = [&](double s, double min_len) -> Result<Run> {
+    q.tone.scale = s;
+    q.tone.face_scale = face_share(s);
+    q.lines.min_length_m = min_len;
+    ++f.tries;
+    return pipeline(from_image, q);
+  };
+  // The time is nearly linear in the scale: secant steps towards 98.5 % of the budget, kept
+  // inside the bracket [lo fits, hi does not]; done within 3 % under the budget.
+  std::optional<Run> best;
+  const double budget = o.time_budget_s, goal = 0.985 * budget;
+  double lo = 0, hi = 1, t_hi = runs.main.time.total_s;
+  double s0 = 1, t0s = t_hi, s = std::clamp(goal / t_hi, 0.02, 0.98);
+  for (int i = 0; i < 8; ++i) {
+    auto r = attempt(s, tg.po.lines.min_length_m);
+    if (!r) {  // nothing left to draw at this scale
+      lo = s;
+      s = 0.5 * (lo + hi);
+      continue;
+    }
+    const double t = r->time.total_s;
+    if (t <= budget) {
+      lo = s;
+      best = std::move(*r);
+      f.scale = s;
+      if (t >= 0.97 * budget) break;
+    } else {
+      hi = s;
+      t_hi = t;
+    }
+    double next =
+        std::abs(t - t0s) > 1e-6 ? s + (goal - t) * (s - s0) / (t - t0s) : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    s0 = s;
+    t0s = t;
+    s = next;
+    if (hi - lo < 0.005) break;
+  }
+  (void)t_hi;
+  f.face_scale = face_share(f.scale);
+  if (!best && q.mode == vision::TraceMode::portrait) {
+    // No tone fits: the salient lines alone, the shortest dropped until they fit.
+    double a = tg.po.lines.min_length_m, b = 0.1;
+    for (int i = 0; i < 8; ++i) {
+      const double m = i == 0 ? a : 0.5 * (a + b);
+      auto r = attempt(0, m);
+      if (r && r->time.total_s <= o.time_budget_s) {
+        best = std::move(*r);
+        f.scale = f.face_scale = 0;
+        f.salient_min_mm = m * 1e3;
+        b = m;
+        if (i == 0) break;
+      } else {
+        a = m;
+      }
+    }
+  }
+  f.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  if (!best) {
+    std::fprintf(stderr,
+                 "sketch-plan: %s: no plan fits --time-budget %g s (the whole tone takes %.0f s); "
+                 "give a longer budget\n",
+                 o.image.c_str(), o.time_budget_s, f.full_s);
+    return 1;
+  }
+  char buf[256];
+  if (f.salient_min_mm > 0)
+    std::snprintf(buf, sizeof buf, "all of the tone, and the salient lines shorter than %.1f mm",
+                  f.salient_min_mm);
+  else
+    std::snprintf(buf, sizeof buf, "%.0f %% of the tone's darkness", 100 * (1 - f.scale));
+  f.dropped = buf;
+  best->prep.mode_reason = runs.main.prep.mode_reason;
+  best->prep.faces_note = runs.main.prep.faces_note;
+  best->prep.ms = runs.main.prep.ms;  // the preparation's own times; the fit's are f.ms
+  runs.main = std::move(*best);
+  return 0;
+}
 
 // SVG: the page onto the region (as a picture's box), or at its actual size with its user
 // origin at the region's top-left corner; flattened to the tolerance on the paper.
@@ -554,6 +724,13 @@ int prepare_runs(const Options& o, Input& in, const Target& tg, Runs& runs) {
     return 1;
   }
   runs.main = std::move(*main_run);
+  runs.fit.budget_s = o.time_budget_s;
+  runs.fit.full_s = runs.main.time.total_s;
+  if (toned(runs.main.prep.mode) && o.time_budget_s > 0 &&
+      runs.main.time.total_s > o.time_budget_s) {
+    if (int rc = fit_budget(o, tg, pipeline, from_image, runs)) return rc;
+  }
+  if (!in.svg) score(runs.main, in.img.gray, o.view, runs.main.prep.face_boxes());
   if (!o.compare) return 0;
   vision::PrepareOptions bo = tg.po;
   bo.mode = vision::TraceMode::border;
@@ -576,6 +753,32 @@ int prepare_runs(const Options& o, Input& in, const Target& tg, Runs& runs) {
     }
     runs.edges = std::move(*c);
   }
+  if (toned(runs.main.prep.mode)) {
+    vision::PrepareOptions eo = tg.po;
+    eo.mode = vision::TraceMode::centerline;
+    auto c = pipeline(from_image, eo);
+    if (!c) {
+      std::fprintf(stderr, "sketch-plan: %s: the edge mode: %s\n", o.image.c_str(),
+                   c.error().c_str());
+      return 1;
+    }
+    runs.edges = std::move(*c);
+    // The reference: 4 levels on a fixed 1 mm grid.
+    const kinematics::ImageToTable& map = runs.main.prep.map;
+    const double m_per_px = std::sqrt(map.scale_x() * map.scale_y());
+    const PrepareFn grid = [&](const vision::PrepareOptions& x) {
+      return vision::prepare_lines(vision::grid_hatching(in.img.gray, m_per_px, 0.001, 4), map, x);
+    };
+    auto r = pipeline(grid, tg.po);
+    if (!r) {
+      std::fprintf(stderr, "sketch-plan: %s: the reference hatching: %s\n", o.image.c_str(),
+                   r.error().c_str());
+      return 1;
+    }
+    runs.grid = std::move(*r);
+  }
+  for (std::optional<Run>* x : {&runs.paper, &runs.edges, &runs.grid})
+    if (*x) score(**x, in.img.gray, o.view, runs.main.prep.face_boxes());
   return 0;
 }
 
@@ -698,8 +901,74 @@ std::string PlanReport::to_json() const {
   j.newline().key("prep_ms").begin_object().field_fixed("load", in.load_ms, 4);
   j.field_fixed("edges", p.ms.edges_ms, 4).field_fixed("trace", p.ms.trace_ms, 4);
   j.field_fixed("map", p.ms.map_ms, 4).field_fixed("cleanup", p.ms.cleanup_ms, 4);
-  j.field_fixed("order", p.ms.order_ms, 4);
+  j.field_fixed("order", p.ms.order_ms, 4).field_fixed("faces", p.ms.faces_ms, 4);
   j.field_fixed("total", in.load_ms + p.ms.total_ms(), 4).end_object();
+  j.newline().key("faces");
+  if (p.faces_searched || !p.faces_note.empty()) {
+    j.begin_object().field("searched", p.faces_searched).field("note", p.faces_note);
+    j.field_fixed("ms", p.ms.faces_ms, 3).key("found").begin_array();
+    for (const auto& f : p.faces) {
+      j.begin_object().field("kind", f.kind).key("box_px").begin_array();
+      j.value(f.box.x).value(f.box.y).value(f.box.width).value(f.box.height).end_array();
+      j.end_object();
+    }
+    j.end_array().end_object();
+  } else {
+    j.null();
+  }
+  j.newline().key("hatching");
+  if (p.mode == vision::TraceMode::tone || p.mode == vision::TraceMode::portrait) {
+    j.begin_object().field_fixed("pen_width_mm", po.tone.pen_width_m * 1e3, 3);
+    j.field_fixed("layer_cover", po.tone.layer_cover, 3);
+    j.field_fixed("pitch_mm", p.tone.pitch_m * 1e3, 3).field("layers", po.tone.layers);
+    j.field("layers_drawn", p.tone.layers_drawn).key("thresholds").begin_array();
+    for (double v : p.tone.thresholds) j.fixed(v, 4);
+    j.end_array().field("lines", p.tone.lines).field("links", p.tone.links);
+    j.field_fixed("hatch_mm", p.hatch_length_m * 1e3, 2);
+    j.field("salient_lines", p.salient_lines);
+    j.field_fixed("salient_mm", p.salient_length_m * 1e3, 2).end_object();
+  } else {
+    j.null();
+  }
+  const BudgetFit& f = runs.fit;
+  j.newline().key("budget").begin_object().field_fixed("budget_s", f.budget_s, 1);
+  j.field("fits", f.budget_s <= 0 || e.total_s <= f.budget_s);
+  j.field_fixed("whole_s", f.full_s, 3).field("fitted", f.fitted);
+  j.field_fixed("tone_scale", f.scale, 4).field_fixed("face_tone_scale", f.face_scale, 4);
+  j.field_fixed("salient_min_mm", f.salient_min_mm, 3).field("tries", f.tries);
+  j.field_fixed("ms", f.ms, 2).field("dropped", f.dropped.empty() ? "nothing" : f.dropped);
+  j.end_object();
+  auto tone_json = [&](const Run& x) {
+    if (!x.tone) {
+      j.null();
+      return;
+    }
+    auto score = [&](const vision::ToneScore& t) {
+      j.begin_object().field_fixed("ssim", t.ssim, 4).field_fixed("corr", t.corr, 4);
+      j.field_fixed("picture_dark", t.picture_dark, 4);
+      j.field_fixed("drawing_dark", t.drawing_dark, 4).end_object();
+    };
+    j.begin_object().field_fixed("ssim", x.tone->whole.ssim, 4);
+    j.field_fixed("corr", x.tone->whole.corr, 4);
+    j.field_fixed("picture_dark", x.tone->whole.picture_dark, 4);
+    j.field_fixed("drawing_dark", x.tone->whole.drawing_dark, 4);
+    j.field_fixed("view_blur_mm", o.view.blur_m * 1e3, 3);
+    j.field_fixed("pen_width_mm", o.view.pen_width_m * 1e3, 3);
+    j.field_fixed("ms", x.check_ms, 2).key("faces").begin_array();
+    for (const auto& b : x.tone->boxes) score(b);
+    j.end_array().end_object();
+  };
+  j.newline().key("tone");
+  tone_json(r);
+  if (runs.grid) {
+    const vision::TimeEstimate& c = runs.grid->time;
+    j.newline().key("grid_hatching").begin_object().field("levels", 4);
+    j.field_fixed("pitch_mm", 1.0, 1).field("strokes", c.strokes);
+    j.field_fixed("pen_down_mm", c.pen_down_m * 1e3, 3).field_fixed("estimate_s", c.total_s, 3);
+    j.field_fixed("time_ratio", e.total_s / c.total_s, 4).key("tone");
+    tone_json(*runs.grid);
+    j.end_object();
+  }
   if (runs.paper) {
     const vision::TimeEstimate& b = runs.paper->time;
     j.newline().key("paper_method").begin_object().field("strokes", b.strokes);
@@ -713,7 +982,9 @@ std::string PlanReport::to_json() const {
     j.newline().key("edge_mode").begin_object().field("strokes", c.strokes);
     j.field_fixed("pen_down_mm", c.pen_down_m * 1e3, 3).field_fixed("estimate_s", c.total_s, 3);
     j.field_fixed("time_ratio", e.total_s / c.total_s, 4);
-    j.field_fixed("pen_down_ratio", e.pen_down_m / c.pen_down_m, 4).end_object();
+    j.field_fixed("pen_down_ratio", e.pen_down_m / c.pen_down_m, 4).key("tone");
+    tone_json(*runs.edges);
+    j.end_object();
   }
   j.end_object();
   return j.str() + "\n";
@@ -802,6 +1073,45 @@ std::string PlanReport::to_text() const {
                    c.strokes, c.pen_down_m * 1e3, c.total_s, e.total_s / c.total_s,
                    e.pen_down_m / c.pen_down_m);
   }
+  if (p.faces_searched || !p.faces_note.empty()) {
+    tools::appendf(t, "  faces       %zu found (%s)", p.faces.size(), p.faces_note.c_str());
+    for (const auto& f : p.faces)
+      tools::appendf(t, "; %s %dx%d px at (%d, %d)", f.kind.c_str(), f.box.width, f.box.height,
+                     f.box.x, f.box.y);
+    t += "\n";
+  }
+  if (p.mode == vision::TraceMode::tone || p.mode == vision::TraceMode::portrait) {
+    tools::appendf(t,
+                   "  tone        %d of %d layers at %.2f mm pitch (pen %.2f mm), %d hatch lines "
+                   "linked %d times, %.0f mm; salient lines %d, %.0f mm\n",
+                   p.tone.layers_drawn, po.tone.layers, p.tone.pitch_m * 1e3,
+                   po.tone.pen_width_m * 1e3, p.tone.lines, p.tone.links, p.hatch_length_m * 1e3,
+                   p.salient_lines, p.salient_length_m * 1e3);
+  }
+  if (runs.fit.budget_s > 0) {
+    const BudgetFit& f = runs.fit;
+    if (f.fitted)
+      tools::appendf(t,
+                     "  budget      %.0f s: the whole tone takes %.0f s; dropped %s to fit "
+                     "(%d tries, %.0f ms)\n",
+                     f.budget_s, f.full_s, f.dropped.c_str(), f.tries, f.ms);
+    else
+      tools::appendf(t, "  budget      %.0f s: %s\n", f.budget_s,
+                     e.total_s <= f.budget_s ? "fits, nothing dropped"
+                                             : "over it (only tone and portrait modes fit it)");
+  }
+  auto tone_line = [&](const char* what, const Run& x) {
+    if (!x.tone) return;
+    tools::appendf(t, "  %-11s blurred %.1f mm: SSIM %.3f, corr %.3f; dark %.2f (picture %.2f)",
+                   what, o.view.blur_m * 1e3, x.tone->whole.ssim, x.tone->whole.corr,
+                   x.tone->whole.drawing_dark, x.tone->whole.picture_dark);
+    for (const auto& b : x.tone->boxes)
+      tools::appendf(t, "; face SSIM %.3f, corr %.3f", b.ssim, b.corr);
+    tools::appendf(t, "; %.0f s\n", x.time.total_s);
+  };
+  tone_line("tone check", r);
+  if (runs.edges) tone_line("edge mode", *runs.edges);
+  if (runs.grid) tone_line("grid hatch", *runs.grid);
   t += "  wrote       " + o.output;
   if (!o.svg.empty()) t += ", " + o.svg;
   if (!o.stats.empty()) t += ", " + o.stats;
@@ -810,7 +1120,8 @@ std::string PlanReport::to_text() const {
 }
 
 // Everything is computed; now the files, all or none.
-int write_outputs(const Options& o, const Target& tg, const Runs& runs, const PlanReport& rep) {
+int write_outputs(const Options& o, const Input& in, const Target& tg, const Runs& runs,
+                  const PlanReport& rep) {
   const motion::Plan& plan = runs.main.plan;
   std::vector<std::pair<std::string, std::string>> files;
   files.emplace_back(o.output, "# prepared by sketch-plan from " + plan.source.image + " (" +
@@ -822,6 +1133,20 @@ int write_outputs(const Options& o, const Target& tg, const Runs& runs, const Pl
                                                "sketch-plan: " + plan.source.image));
   }
   if (!o.stats.empty()) files.emplace_back(o.stats, rep.to_json());
+  if (!o.preview.empty()) {
+    if (runs.drawing) {
+      std::fprintf(stderr, "sketch-plan: --preview draws a picture beside its plan, not SVG\n");
+      return 2;
+    }
+    std::string png = vision::preview_png(in.img.gray, runs.main.prep.strokes, runs.main.prep.map,
+                                          o.view.pen_width_m);
+    if (png.empty()) {
+      std::fprintf(stderr, "sketch-plan: %s: the preview could not be encoded\n",
+                   o.preview.c_str());
+      return 1;
+    }
+    files.emplace_back(o.preview, std::move(png));
+  }
   if (const Result<> w = tools::write_files_atomically(files); !w) {
     std::fprintf(stderr, "sketch-plan: %s\n", w.error().c_str());
     return 1;
@@ -838,7 +1163,7 @@ int run(const Options& o) {
   if (int rc = prepare_runs(o, in, tg, runs)) return rc;
   if (int rc = check_preflight(o, tg, runs)) return rc;
   const PlanReport report{o, in, tg, runs};
-  if (int rc = write_outputs(o, tg, runs, report)) return rc;
+  if (int rc = write_outputs(o, in, tg, runs, report)) return rc;
   if (!o.quiet) std::fputs(report.to_text().c_str(), stdout);
   return 0;
 }

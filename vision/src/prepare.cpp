@@ -21,6 +21,10 @@ const char* to_string(TraceMode m) {
       return "border";
     case TraceMode::svg:
       return "svg";
+    case TraceMode::tone:
+      return "tone";
+    case TraceMode::portrait:
+      return "portrait";
   }
   return "?";
 }
@@ -28,6 +32,10 @@ const char* to_string(TraceMode m) {
 Result<> check(const PrepareOptions& o) {
   if (Result<> e = check(o.edges); !e) return e;
   if (Result<> e = check(o.ink); !e) return e;
+  if (Result<> e = check(o.tone); !e) return e;
+  if (Result<> e = check(o.lines); !e) return e;
+  if (!(o.faces.min_size > 0) || o.faces.min_size > 1)
+    return fail("the smallest face must be in (0, 1] of the picture");
   if (o.smooth_passes < 0 || o.smooth_passes > 20)
     return fail("smoothing passes must be in [0, 20]");
   if (!(o.simplify_m >= 0) || o.simplify_m > 0.01)
@@ -130,7 +138,60 @@ Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o) {
       out.mode =
           looks_like_line_art(*out.ink, &out.mode_reason) ? TraceMode::ink : TraceMode::centerline;
   }
+  if ((out.mode == TraceMode::centerline && o.mode == TraceMode::automatic) ||
+      out.mode == TraceMode::portrait) {
+    // A photo: a portrait when it shows a face.
+    const auto tf = Clock::now();
+    auto found = o.faces_given ? Result<FaceSearch>(FaceSearch{*o.faces_given, "(given)"})
+                               : detect_faces(gray, o.faces);
+    out.ms.faces_ms = ms_since(tf);
+    if (!found) {
+      if (out.mode == TraceMode::portrait) return Error{found.error()};
+      out.faces_note = "no face search: " + found.error();
+      out.mode_reason += "; " + out.faces_note;
+    } else {
+      out.faces_searched = true;
+      out.faces = std::move(found->faces);
+      out.faces_note = "cascades from " + found->cascades;
+      if (o.mode == TraceMode::automatic) {
+        if (!out.faces.empty()) out.mode = TraceMode::portrait;
+        out.mode_reason += out.faces.empty() ? "; no face found"
+                                             : "; " + std::to_string(out.faces.size()) +
+                                                   (out.faces.size() == 1 ? " face" : " faces") +
+                                                   " found: a portrait";
+      } else if (out.faces.empty()) {
+        out.mode_reason = "no face found: drawn as tone";
+      }
+    }
+  }
   Polylines lines, skeleton;
+  const bool toned = out.mode == TraceMode::tone || out.mode == TraceMode::portrait;
+  if (toned) {
+    const double m_per_px = std::sqrt(out.map.scale_x() * out.map.scale_y());
+    const cv::Mat flow = tangent_flow(gray, o.tone.flow_sigma_m / m_per_px);
+    const std::vector<cv::Rect> boxes = out.face_boxes();
+    out.ms.edges_ms = ms_since(t0);
+    t0 = Clock::now();
+    if (out.mode == TraceMode::portrait && o.salient) {
+      cv::Mat mask;
+      lines = salient_lines(gray, m_per_px, o.lines, boxes, flow, &mask);
+      out.salient_lines = static_cast<int>(lines.size());
+      out.salient_length_m = total_length(lines) * m_per_px;
+      out.edges.mask = mask;
+      out.edges.pixels = cv::countNonZero(mask);
+    }
+    Polylines hatch = hatch_tone(gray, m_per_px, o.tone, boxes, &out.tone, flow);
+    out.hatch_length_m = out.tone.length_px * m_per_px;
+    lines.insert(lines.end(), std::make_move_iterator(hatch.begin()),
+                 std::make_move_iterator(hatch.end()));
+    if (lines.empty())
+      return fail("nothing to draw: the picture is lighter than the lightest tone");
+    out.traced = static_cast<int>(lines.size());
+    out.ms.trace_ms = ms_since(t0);
+    out.edge_length_m = mapped_length(lines, out.map);
+    if (Result<> r = route(out, std::move(lines), o); !r) return Error{r.error()};
+    return out;
+  }
   if (out.mode == TraceMode::ink) {
     if (cv::countNonZero(out.ink->mask) == 0)
       return fail("no ink found (threshold " + std::to_string(out.ink->threshold) + ")");

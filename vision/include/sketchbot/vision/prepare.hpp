@@ -13,25 +13,37 @@
 
 #include "sketchbot/kinematics/image_map.hpp"
 #include "sketchbot/vision/edges.hpp"
+#include "sketchbot/vision/faces.hpp"
 #include "sketchbot/vision/ink.hpp"
 #include "sketchbot/vision/order.hpp"
+#include "sketchbot/vision/tone.hpp"
 #include "sketchbot/vision/trace.hpp"
 
 namespace sketchbot::vision {
 
 /// What is traced:
-///   automatic   ink for line art and text, centerline for anything else (looks_like_line_art)
+///   automatic   ink for line art and text; for anything else portrait when a face is found,
+///               else centerline (looks_like_line_art, detect_faces)
 ///   ink         the dark strokes (find_ink), thinned to their centreline: each ink line once
 ///   centerline  the Canny edges, each once
 ///   border      the paper's method: Suzuki–Abe border following around the Canny edges
+///   tone        the picture's tone as hatching (hatch_tone)
+///   portrait    the salient lines (salient_lines), then the tone, faces given more of both;
+///               without a face, tone
 ///   svg         not traced: lines given (an SVG drawing, prepare_lines)
-enum class TraceMode { automatic, ink, centerline, border, svg };
+enum class TraceMode { automatic, ink, centerline, border, svg, tone, portrait };
 const char* to_string(TraceMode m);
 
 struct PrepareOptions {
   EdgeOptions edges;
   TraceMode mode = TraceMode::automatic;
   InkOptions ink;
+  ToneOptions tone;
+  LineOptions lines;
+  FaceOptions faces;
+  bool salient = true;  ///< portrait: draw the salient lines (else only the tone)
+  /// Faces already found (a budget's second try): used instead of searching again.
+  std::optional<std::vector<Face>> faces_given;
   int smooth_passes = 2;  ///< centerline only: (1, 2, 1) passes over the pixel chains
   kinematics::TableRegion region{0.0, 0.15, 0.0, 0.10};  ///< the paper's 15 × 10 cm
   kinematics::FitMode fit = kinematics::FitMode::fit;
@@ -55,8 +67,9 @@ Result<> check(const PrepareOptions& o);
 
 struct StageTimes {
   double edges_ms = 0, trace_ms = 0, map_ms = 0, cleanup_ms = 0, order_ms = 0;
+  double faces_ms = 0;  ///< face detection (automatic on photos, portrait)
   [[nodiscard]] double total_ms() const {
-    return edges_ms + trace_ms + map_ms + cleanup_ms + order_ms;
+    return edges_ms + trace_ms + map_ms + cleanup_ms + order_ms + faces_ms;
   }
 };
 
@@ -80,6 +93,19 @@ struct Prepared {
   int dropped = 0;  ///< too short
   OrderStats order;
   StageTimes ms;
+  /// Tone and portrait modes.
+  std::vector<Face> faces;  ///< found (automatic on photos, portrait)
+  bool faces_searched = false;
+  std::string faces_note;  ///< where the cascades came from, or why none were searched
+  ToneStats tone;
+  int salient_lines = 0;  ///< portrait: salient lines traced
+  double salient_length_m = 0;
+  double hatch_length_m = 0;
+  [[nodiscard]] std::vector<cv::Rect> face_boxes() const {
+    std::vector<cv::Rect> b;
+    for (const Face& f : faces) b.push_back(f.box);
+    return b;
+  }
 };
 
 /// The whole pipeline on an 8-bit grayscale image. Fails with a one-line reason for an empty

@@ -1,0 +1,92 @@
+#include "sketchbot/vision/faces.hpp"
+
+#include <cstdlib>
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/objdetect.hpp>
+
+namespace sketchbot::vision {
+
+namespace {
+constexpr const char* kFrontal = "lbpcascade_frontalface_improved.xml";
+constexpr const char* kProfile = "lbpcascade_profileface.xml";
+}  // namespace
+
+Result<std::string> find_cascades() {
+  std::vector<std::string> dirs;
+  if (const char* env = std::getenv("SKETCHBOT_CASCADES"); env && *env) dirs.emplace_back(env);
+  dirs.emplace_back("/usr/share/opencv4/lbpcascades");
+  dirs.emplace_back("/usr/share/opencv/lbpcascades");
+  std::string looked;
+  for (const std::string& d : dirs) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(std::filesystem::path(d) / kFrontal, ec)) return d;
+    looked += (looked.empty() ? "" : ", ") + d;
+  }
+  return fail(std::string("the face cascades (") + kFrontal + ") are not in " + looked +
+              ": install Debian's opencv-data, or set SKETCHBOT_CASCADES to their folder");
+}
+
+namespace {
+
+Result<cv::CascadeClassifier> load(const std::string& dir, const char* name) {
+  const std::string path = (std::filesystem::path(dir) / name).string();
+  try {
+    cv::CascadeClassifier c;
+    if (!c.load(path) || c.empty()) return fail(path + ": not a cascade OpenCV can read");
+    return c;
+  } catch (const cv::Exception& e) {
+    return fail(path + ": " + e.what());
+  }
+}
+
+double overlap(const cv::Rect& a, const cv::Rect& b) {
+  const double i = (a & b).area();
+  return i / std::min(a.area(), b.area());
+}
+
+}  // namespace
+
+Result<FaceSearch> detect_faces(const cv::Mat& gray, const FaceOptions& o) {
+  if (gray.empty() || gray.type() != CV_8UC1) return fail("faces: not an 8-bit grey picture");
+  auto dir = find_cascades();
+  if (!dir) return Error{dir.error()};
+  FaceSearch out;
+  out.cascades = *dir;
+  cv::Mat eq;
+  cv::equalizeHist(gray, eq);
+  const int side = std::max(12, static_cast<int>(o.min_size * std::min(gray.cols, gray.rows)));
+  try {
+    auto add = [&](const cv::Rect& r, const char* kind) {
+      for (Face& f : out.faces)
+        if (overlap(f.box, r) > 0.4) {
+          if (r.area() > f.box.area() && f.kind == kind) f.box = r;
+          return;
+        }
+      out.faces.push_back({r, kind});
+    };
+    auto frontal = load(*dir, kFrontal);
+    if (!frontal) return Error{frontal.error()};
+    std::vector<cv::Rect> found;
+    frontal->detectMultiScale(eq, found, 1.1, 4, 0, {side, side});
+    for (const cv::Rect& r : found) add(r, "frontal");
+    if (o.profile) {
+      auto profile = load(*dir, kProfile);
+      if (!profile) return Error{profile.error()};
+      found.clear();
+      profile->detectMultiScale(eq, found, 1.1, 5, 0, {side, side});
+      for (const cv::Rect& r : found) add(r, "profile");
+      cv::Mat flipped;
+      cv::flip(eq, flipped, 1);
+      found.clear();
+      profile->detectMultiScale(flipped, found, 1.1, 5, 0, {side, side});
+      for (const cv::Rect& r : found)
+        add({gray.cols - r.x - r.width, r.y, r.width, r.height}, "profile");
+    }
+  } catch (const cv::Exception& e) {
+    return fail(std::string("faces: ") + e.what());
+  }
+  return out;
+}
+
+}  // namespace sketchbot::vision
