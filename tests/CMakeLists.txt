@@ -97,7 +97,7 @@ if(SKETCHBOT_WITH_VISION)
     NAME vision
     SOURCES vision/image_io_test.cpp vision/trace_test.cpp vision/cleanup_test.cpp
             vision/order_test.cpp vision/prepare_test.cpp vision/ink_test.cpp
-            vision/svg_input_test.cpp vision/postman_test.cpp
+            vision/svg_input_test.cpp vision/postman_test.cpp vision/tone_test.cpp
     DEPS sketchbot::vision sketchbot::opencv_imgcodecs)
   sketchbot_test(NAME sketch_plan SOURCES tools/sketch_plan_test.cpp
                  DEPS sketchbot::vision_plan sketchbot::motion sketchbot::opencv_imgcodecs

@@ -84,7 +84,9 @@ tone and portraits
                            then their shortest lines) until it does, other modes warn
   --pen-width-mm W         the pen's line width (default 0.5): the hatching's pitch, the
                            preview and the tone self-check
-  --tone-layers N          hatch layers at most, 1-6 (default 5)
+  --tone-layers N          hatch layers at most, 1-6 (default 6)
+  --hatch-pitch-mm P       every hatch layer's pitch (default 1.6: a 0.5 mm pen covers
+                           31 % of the paper per layer)
   --view-blur-mm MM        the self-check blurs the picture and the drawing by this
                            Gaussian before comparing them (default 1.0)
   --ink-threshold otsu|N   ink below N on the flattened picture (default otsu)
@@ -109,6 +111,7 @@ tone and portraits
 struct Options {
   std::string image, output, svg, stats, config, preview;
   double time_budget_s = 600;
+  double hatch_pitch_mm = 1.6;
   vision::ViewOptions view;
   std::optional<std::array<double, 2>> region_mm, origin_mm, home_mm;
   int size_px = 300;
@@ -190,7 +193,7 @@ Result<Options> parse_args(const std::vector<std::string_view>& args, bool& help
        : a == "--preview" ? o.preview
                           : o.output) = std::string(*v);
     } else if (a == "--time-budget" || a == "--pen-width-mm" || a == "--view-blur-mm" ||
-               a == "--tone-layers") {
+               a == "--tone-layers" || a == "--hatch-pitch-mm") {
       auto v = need(i, a);
       if (!v) return Error{v.error()};
       double x = 0;
@@ -201,6 +204,9 @@ Result<Options> parse_args(const std::vector<std::string_view>& args, bool& help
       } else if (a == "--pen-width-mm") {
         if (!(x >= 0.1) || x > 5) return bad(a, *v, "a width in [0.1, 5] mm");
         o.prep.tone.pen_width_m = o.view.pen_width_m = x * 1e-3;
+      } else if (a == "--hatch-pitch-mm") {
+        if (!(x >= 0.2) || x > 20) return bad(a, *v, "a pitch in [0.2, 20] mm");
+        o.hatch_pitch_mm = x;
       } else if (a == "--view-blur-mm") {
         if (!(x >= 0) || x > 20) return bad(a, *v, "a blur in [0, 20] mm");
         o.view.blur_m = x * 1e-3;
@@ -330,6 +336,7 @@ Result<Options> parse_args(const std::vector<std::string_view>& args, bool& help
       if (!outs[i].empty() && outs[i] == outs[j]) {
         return fail("two outputs go to the same file " + outs[i]);
       }
+  o.prep.tone.layer_cover = o.prep.tone.pen_width_m * 1e3 / o.hatch_pitch_mm;
   if (Result<> e = vision::check(o.prep); !e) {
     return fail(e.error());
   }

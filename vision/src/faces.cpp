@@ -68,7 +68,7 @@ Result<FaceSearch> detect_faces(const cv::Mat& gray, const FaceOptions& o) {
     auto frontal = load(*dir, kFrontal);
     if (!frontal) return Error{frontal.error()};
     std::vector<cv::Rect> found;
-    frontal->detectMultiScale(eq, found, 1.1, 4, 0, {side, side});
+    frontal->detectMultiScale(eq, found, 1.15, 4, 0, {side, side});
     for (const cv::Rect& r : found) add(r, "frontal");
     if (o.profile) {
       auto profile = load(*dir, kProfile);

@@ -411,6 +411,14 @@ Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
   const double pitch_m = o.pen_width_m / o.layer_cover;
   st.pitch_m = pitch_m;
   const double sep = pitch_m / m_per_px;
+  // Evenly spaced streamlines end up closer than their seeding distance on average (a line
+  // stops half a pitch from another, and converging flow squeezes them): seeded this much
+  // wider, a flat tone's lines lie one pitch apart on average (tests/vision/tone_test.cpp).
+  constexpr double kSeedWidening = 1.17;
+  // Each layer's region is opened and closed with a disc of this share of the pitch: specks
+  // and holes too small to hold a line go, the picture's small shapes stay.
+  constexpr double kOpenShare = 0.3;
+  const double seed_sep = kSeedWidening * sep;
   const cv::Mat angle = flow.empty() ? tangent_flow(gray, o.flow_sigma_m / m_per_px) : flow;
   const Field field(angle);
   const cv::Mat dark = target_darkness(gray, m_per_px, o, faces);
@@ -419,7 +427,7 @@ Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
   std::vector<double> level(static_cast<std::size_t>(o.layers) + 1, 0.0);
   for (int k = 1; k <= o.layers; ++k)
     level[static_cast<std::size_t>(k)] = 1 - std::pow(1 - o.layer_cover, k);
-  const int open_px = std::max(1, static_cast<int>(std::lround(0.5 * sep)));
+  const int open_px = std::max(1, static_cast<int>(std::lround(kOpenShare * sep)));
   const cv::Mat kernel =
       cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * open_px + 1, 2 * open_px + 1});
   for (int k = 1; k <= o.layers; ++k) {
@@ -432,14 +440,14 @@ Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, kernel);
     if (cv::countNonZero(mask) == 0) continue;
     const double turn = kLayerAngles[k - 1] * M_PI / 180.0;
-    std::vector<std::vector<cv::Point2d>> lines = Streamlines(field, turn, mask, sep).run();
+    std::vector<std::vector<cv::Point2d>> lines = Streamlines(field, turn, mask, seed_sep).run();
     if (lines.empty()) continue;
     ++st.layers_drawn;
     st.lines += static_cast<int>(lines.size());
     if (o.link) {
       cv::Mat grown;
       cv::dilate(mask, grown, cv::Mat());
-      st.links += link_zigzag(lines, grown, sep, out);
+      st.links += link_zigzag(lines, grown, seed_sep, out);
     } else {
       for (auto& l : lines) out.push_back({std::move(l), false});
     }
@@ -498,12 +506,18 @@ Polylines salient_lines(const cv::Mat& gray, double m_per_px, const LineOptions&
     cv::Mat mx(dog.size(), CV_32FC1), my(dog.size(), CV_32FC1);
     const double sig = std::max(0.5, reach / 2.0);
     double wsum = 0;
+    cv::Mat cs(dog.size(), CV_32FC1), sn(dog.size(), CV_32FC1);
+    for (int y = 0; y < dog.rows; ++y)
+      for (int x = 0; x < dog.cols; ++x) {
+        const double a = flow.at<float>(y, x);
+        cs.at<float>(y, x) = static_cast<float>(std::cos(a));
+        sn.at<float>(y, x) = static_cast<float>(std::sin(a));
+      }
     for (int j = -reach; j <= reach; ++j) {
       for (int y = 0; y < dog.rows; ++y)
         for (int x = 0; x < dog.cols; ++x) {
-          const double a = flow.at<float>(y, x);
-          mx.at<float>(y, x) = static_cast<float>(static_cast<double>(x) + j * std::cos(a));
-          my.at<float>(y, x) = static_cast<float>(static_cast<double>(y) + j * std::sin(a));
+          mx.at<float>(y, x) = static_cast<float>(x) + static_cast<float>(j) * cs.at<float>(y, x);
+          my.at<float>(y, x) = static_cast<float>(y) + static_cast<float>(j) * sn.at<float>(y, x);
         }
       cv::Mat shifted;
       cv::remap(dog, shifted, mx, my, cv::INTER_LINEAR, cv::BORDER_REFLECT);

@@ -22,17 +22,33 @@ cv::Mat render_cover(const Polylines& strokes, const kinematics::ImageToTable& m
   const double kx = static_cast<double>(size.width) / image.width;
   const double ky = static_cast<double>(size.height) / image.height;
   constexpr int kShift = 4;
-  const int thick = std::max(1, static_cast<int>(std::lround(pen_width_m * 1e3 * px_per_mm)));
-  std::vector<cv::Point> pts;
+  constexpr double kOne = 1 << kShift;
+  // Each piece a rectangle as wide as the pen, each joint a disc: OpenCV's thick polylines
+  // come out about one pixel wider than asked (and only in odd widths), and its anti-aliased
+  // polygons 1.4 px wider (measured on long lines), so the polygons are drawn that much
+  // narrower.
+  const double w = std::max(0.5, pen_width_m * 1e3 * px_per_mm - 1.4);
+  auto at = [&](const cv::Point2d& q) {
+    return cv::Point2d((q.x - map.x0) / map.sx * kx, (q.y - map.y0) / map.sy * ky);
+  };
+  auto fixed = [&](const cv::Point2d& p) {
+    return cv::Point(static_cast<int>(std::lround(p.x * kOne)),
+                     static_cast<int>(std::lround(p.y * kOne)));
+  };
   for (const Polyline& l : strokes) {
-    pts.clear();
-    for (const cv::Point2d& q : l.points) {
-      const double u = (q.x - map.x0) / map.sx, v = (q.y - map.y0) / map.sy;
-      pts.emplace_back(static_cast<int>(std::lround(u * kx * (1 << kShift))),
-                       static_cast<int>(std::lround(v * ky * (1 << kShift))));
+    for (std::size_t i = 0; i < l.points.size(); ++i) {
+      const cv::Point2d b = at(l.points[i]);
+      if (i > 0 && i + 1 < l.points.size())
+        cv::circle(ink, fixed(b), static_cast<int>(std::lround(0.5 * w * kOne)), cv::Scalar(255),
+                   cv::FILLED, cv::LINE_AA, kShift);
+      if (i == 0) continue;
+      const cv::Point2d a = at(l.points[i - 1]), d = b - a;
+      const double len = cv::norm(d);
+      if (len <= 1e-9) continue;
+      const cv::Point2d n(-d.y / len * 0.5 * w, d.x / len * 0.5 * w);
+      const cv::Point quad[4] = {fixed(a + n), fixed(b + n), fixed(b - n), fixed(a - n)};
+      cv::fillConvexPoly(ink, quad, 4, cv::Scalar(255), cv::LINE_AA, kShift);
     }
-    if (pts.size() == 1) pts.push_back(pts.front());
-    cv::polylines(ink, pts, false, cv::Scalar(255), thick, cv::LINE_AA, kShift);
   }
   cv::Mat cover;
   ink.convertTo(cover, CV_32F, 1.0 / 255.0);

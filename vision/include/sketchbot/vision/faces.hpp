@@ -20,7 +20,9 @@ namespace sketchbot::vision {
 
 struct FaceOptions {
   double min_size = 0.08;  ///< smallest face side, as a fraction of the picture's shorter side
-  bool profile = true;     ///< also the profile cascade (both ways)
+  /// Also the profile cascade (both ways). Off by default: it found no face on the bundled
+  /// photos (not even the camera man's profile) and triples the search time.
+  bool profile = false;
 };
 
 struct Face {

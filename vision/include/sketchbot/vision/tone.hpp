@@ -31,10 +31,10 @@ namespace sketchbot::vision {
 
 struct ToneOptions {
   double pen_width_m = 0.0005;  ///< the pen's line on the paper
-  double layer_cover = 0.25;    ///< w / p of every layer (0.25: a 0.5 mm pen at 2 mm pitch)
-  int layers = 5;               ///< at most; the darkest place is 1 − (1 − cover)^layers
+  double layer_cover = 0.3125;  ///< w / p of every layer (a 0.5 mm pen at 1.6 mm pitch)
+  int layers = 6;               ///< at most; the darkest place is 1 − (1 − cover)^layers
   double flow_sigma_m = 0.003;  ///< smoothing of the structure tensor on the paper
-  double tone_blur_m = 0.0006;  ///< the picture's tone is read through this Gaussian
+  double tone_blur_m = 0.0004;  ///< the picture's tone is read through this Gaussian
   bool link = true;             ///< zig-zag: link neighbouring hatch ends
   /// The budget's knobs: the darkness is multiplied by `scale`, inside the face boxes by
   /// `face_scale` (≥ scale: faces keep more of their tone).

@@ -1,0 +1,196 @@
+// Tone by hatching and portraits: the pen model on flat tones, directions along the picture's
+// flow, zig-zag links inside their region, the reference grid, the self-check's measures, and
+// the face cascades on the bundled photos.
+#include <CppUTest/TestHarness.h>
+
+#include <cmath>
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+
+#include "sketchbot/vision/faces.hpp"
+#include "sketchbot/vision/image_io.hpp"
+#include "sketchbot/vision/tone.hpp"
+#include "sketchbot/vision/tone_check.hpp"
+#include "support/process.hpp"
+
+using namespace sketchbot::vision;
+
+namespace {
+
+constexpr double kMPerPx = 0.08 / 300;  // a 300 px picture drawn 80 mm wide
+
+cv::Mat flat(double darkness, int side = 300) {
+  return cv::Mat(side, side, CV_8UC1,
+                 cv::Scalar(static_cast<double>(std::lround(255 * (1 - darkness)))));
+}
+
+// The pen's mean cover of `lines` (image pixels) inside the central half of the picture.
+double drawn_darkness(const Polylines& lines, cv::Size size) {
+  const sketchbot::kinematics::ImageToTable map{kMPerPx, kMPerPx, 0, 0};
+  Polylines m = lines;
+  for (Polyline& l : m)
+    for (cv::Point2d& p : l.points) p *= kMPerPx;
+  const cv::Mat cover = render_cover(m, map, size, 0.0005, 8);
+  const cv::Rect mid(cover.cols / 4, cover.rows / 4, cover.cols / 2, cover.rows / 2);
+  return cv::mean(cover(mid))[0];
+}
+
+// The darkness a place under k layers has, for the layers the target darkness d calls for.
+double model_darkness(double d, const ToneOptions& o) {
+  int k = 0;
+  for (int i = 1; i <= o.layers; ++i) {
+    const double lo = 1 - std::pow(1 - o.layer_cover, i - 1),
+                 hi = 1 - std::pow(1 - o.layer_cover, i);
+    if (d > 0.5 * (lo + hi)) k = i;
+  }
+  return 1 - std::pow(1 - o.layer_cover, k);
+}
+
+cv::Point2d unit(const cv::Point2d& d) {
+  return d / cv::norm(d);
+}
+
+}  // namespace
+
+TEST_GROUP(Tone){};
+
+TEST(Tone, AFlatToneIsDrawnAsDarkAsThePenModelSays) {
+  const ToneOptions o;
+  for (double d : {0.2, 0.4, 0.55, 0.7}) {
+    ToneStats st;
+    const Polylines lines = hatch_tone(flat(d), kMPerPx, o, {}, &st);
+    const double drawn = drawn_darkness(lines, {300, 300});
+    const double model = model_darkness(d, o);
+    // The streamlines are spaced between a whole and half a pitch, and links add a little.
+    DOUBLES_EQUAL(model, drawn, 0.07);
+    CHECK(std::abs(drawn - d) < 0.13);  // the nearest level, not a grid's over-inking
+  }
+}
+
+TEST(Tone, PaperLighterThanHalfTheFirstLayerStaysWhite) {
+  const ToneOptions o;
+  const double d = 0.5 * o.layer_cover * 0.9;  // under the first threshold
+  CHECK(hatch_tone(flat(d), kMPerPx, o, {}).empty());
+  CHECK(hatch_tone(flat(0.0), kMPerPx, o, {}).empty());
+}
+
+TEST(Tone, TheFirstLayerRunsAlongThePicturesEdgesAndTheSecondAcross) {
+  // Stripes at 30°: brightness varies across them, so the edges (and the flow) run at 30°.
+  cv::Mat img(300, 300, CV_8UC1);
+  const double a = 30 * M_PI / 180;
+  const cv::Point2d along(std::cos(a), std::sin(a)), across(-std::sin(a), std::cos(a));
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      const double s = (x * across.x + y * across.y) / 40.0;
+      img.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(150 + 40 * std::sin(2 * M_PI * s));
+    }
+  for (int layers : {1, 2}) {
+    ToneOptions o;
+    o.layers = layers;
+    o.link = false;
+    const Polylines lines = hatch_tone(img, kMPerPx, o, {});
+    CHECK(!lines.empty());
+    double along_sum = 0, len_sum = 0;
+    for (const Polyline& l : lines)
+      for (std::size_t i = 1; i < l.points.size(); ++i) {
+        const cv::Point2d d = l.points[i] - l.points[i - 1];
+        const double len = cv::norm(d);
+        if (len <= 0) continue;
+        along_sum += std::abs(unit(d).dot(along)) * len;
+        len_sum += len;
+      }
+    const double mean_cos = along_sum / len_sum;
+    if (layers == 1)
+      CHECK_TRUE(mean_cos > 0.95);  // along the stripes
+    else
+      CHECK_TRUE(mean_cos < 0.85);  // the second layer crosses them
+  }
+}
+
+TEST(Tone, ZigZagLinksStayInsideTheirRegionAndCutTheStrokes) {
+  cv::Mat img(300, 300, CV_8UC1, cv::Scalar(255));
+  cv::circle(img, {150, 150}, 100, cv::Scalar(170), cv::FILLED);  // darkness 0.33: one layer
+  ToneOptions o;
+  ToneStats linked, unlinked;
+  const Polylines a = hatch_tone(img, kMPerPx, o, {}, &linked);
+  o.link = false;
+  const Polylines b = hatch_tone(img, kMPerPx, o, {}, &unlinked);
+  CHECK(linked.links > 0);
+  LONGS_EQUAL(static_cast<long>(b.size()), static_cast<long>(a.size() + linked.links));
+  CHECK(a.size() * 2 < b.size());
+  for (const Polyline& l : a)
+    for (const cv::Point2d& p : l.points) CHECK(cv::norm(p - cv::Point2d(150.5, 150.5)) < 102);
+}
+
+TEST(Tone, TheReferenceGridOverInksLightTones) {
+  // 4 levels at 1 mm pitch with a 0.5 mm pen: one layer already covers half the paper.
+  const Polylines lines = grid_hatching(flat(0.3), kMPerPx, 0.001, 4);
+  CHECK(!lines.empty());
+  DOUBLES_EQUAL(0.5, drawn_darkness(lines, {300, 300}), 0.06);
+  for (const Polyline& l : lines) {
+    LONGS_EQUAL(2, static_cast<long>(l.points.size()));
+    DOUBLES_EQUAL(l.points[0].y, l.points[1].y, 1e-9);  // 0°: the only layer at 0.3
+  }
+}
+
+TEST(Tone, TheMeasuresAreOneForTheSameTonesAndMinusOneForTheInverse) {
+  cv::Mat a(100, 120, CV_32FC1);
+  cv::randu(a, 0.0, 1.0);
+  cv::GaussianBlur(a, a, {0, 0}, 2);
+  const cv::Rect all(0, 0, a.cols, a.rows);
+  const ToneScore same = compare_tones(a, a, all);
+  DOUBLES_EQUAL(1.0, same.ssim, 1e-6);
+  DOUBLES_EQUAL(1.0, same.corr, 1e-6);
+  const cv::Mat inv = 1.0 - a;
+  const ToneScore opposite = compare_tones(a, inv, all);
+  DOUBLES_EQUAL(-1.0, opposite.corr, 1e-6);
+  CHECK(opposite.ssim < 0);
+}
+
+TEST(Tone, SalientLinesFindADarkCurveOnceAlongItsMiddle) {
+  cv::Mat img(300, 300, CV_8UC1, cv::Scalar(230));
+  cv::ellipse(img, {150, 150}, {90, 60}, 0, 0, 360, cv::Scalar(60), 3, cv::LINE_AA);
+  const cv::Mat flow = tangent_flow(img, 0.003 / kMPerPx);
+  const Polylines lines = salient_lines(img, kMPerPx, {}, {}, flow);
+  CHECK(!lines.empty());
+  double len = 0;
+  for (const Polyline& l : lines) {
+    len += l.length();
+    for (const cv::Point2d& p : l.points) {
+      const double u = (p.x - 150.5) / 90, v = (p.y - 150.5) / 60;
+      CHECK(std::abs(std::hypot(u, v) - 1) < 0.05);  // on the curve, not beside it
+    }
+  }
+  // Ramanujan's perimeter: the curve once, not its two sides.
+  const double perimeter = M_PI * (3 * (90 + 60) - std::sqrt((3 * 90 + 60) * (90 + 3 * 60)));
+  CHECK(len > 0.9 * perimeter && len < 1.1 * perimeter);
+}
+
+TEST_GROUP(Faces){};
+
+TEST(Faces, TheBundledPortraitsShowOneFaceAndTheHouseNone) {
+  for (const char* name : {"astronaut.jpg", "hopper.jpg", "house.png"}) {
+    auto img = load_grayscale(sketchbot::test::source(std::string("examples/images/") + name), 300);
+    CHECK_TRUE(static_cast<bool>(img));
+    auto found = detect_faces(img->gray);
+    CHECK_TRUE_TEXT(static_cast<bool>(found), found ? "" : found.error().c_str());
+    const std::size_t want = std::string(name) == "house.png" ? 0 : 1;
+    LONGS_EQUAL(static_cast<long>(want), static_cast<long>(found->faces.size()));
+  }
+  // Eileen Collins's face: the box holds the middle of the face (eyes to mouth, by hand at
+  // 300 px: about (131, 75)).
+  auto img = load_grayscale(sketchbot::test::source("examples/images/astronaut.jpg"), 300);
+  auto found = detect_faces(img->gray);
+  CHECK(found->faces.front().box.contains({131, 75}));
+}
+
+TEST(Faces, MissingCascadesSayWhereTheyWereLookedForAndWhatToInstall) {
+  // Only a folder without the cascade files: the search goes on to the system folders, so
+  // this checks the message only when those are absent too.
+  auto dir = find_cascades();
+  if (dir) {
+    CHECK(!dir->empty());
+    return;
+  }
+  STRCMP_CONTAINS("opencv-data", dir.error().c_str());
+}
