@@ -137,10 +137,12 @@ TEST(SketchPlan, MeetsTheTimeTargetsAgainstThePapersMethod) {
     CHECK_TRUE(json_number(json, "pen_down_ratio") <= 0.55);
     CHECK_TRUE(json_number(json, "coverage") >= 0.99);
   }
-  // Photos: measured 0.54 (chelsea) and 0.58 (astronaut), not the 0.5 aimed at
-  // (docs/sketch-plan.md says why); hold them there.
+  // Photos by their edges: measured 0.54 (chelsea) and 0.58 (astronaut), not the 0.5 aimed at
+  // (docs/sketch-plan.md says why); hold them there. (Automatic mode draws the astronaut as a
+  // portrait now: her face is found.)
   for (const Case c : {Case{"chelsea.jpg", 0.56}, Case{"astronaut.jpg", 0.60}}) {
-    const auto r = plan(source(std::string("examples/images/") + c.name), {"--compare"});
+    const auto r = plan(source(std::string("examples/images/") + c.name),
+                        {"--compare", "--mode", "centerline"});
     LONGS_EQUAL(0, r.exit_code);
     const std::string json = read_file(dir + "/p.json");
     if (!(json_number(json, "time_ratio") <= c.time)) FAIL(c.name);
@@ -196,7 +198,9 @@ TEST(SketchPlan, BadInputGetsOneLineAndNoFiles) {
       {{house, "-o", out + "/p.yaml", "--region", "wide"}, "WxH", 2},
       {{house, "-o", out + "/p.yaml", "--frobnicate"}, "unknown option", 2},
       {{house}, "-o PLAN.yaml", 2},
-      {{house, "-o", out + "/p.yaml", "--mode", "contours"}, "auto, ink, centerline or border", 2},
+      {{house, "-o", out + "/p.yaml", "--mode", "contours"},
+       "auto, ink, centerline, border, tone or portrait",
+       2},
       {{house, "-o", out + "/p.yaml", "--ink-threshold", "256"}, "otsu or an integer", 2},
       {{house, "-o", out + "/p.yaml", "--paper", "wide"}, "auto or an integer", 2},
       {{blank, "-o", out + "/p.yaml", "--mode", "ink"}, "no ink found", 1},
@@ -310,4 +314,92 @@ TEST(SketchPlan, BadSvgGetsItsLineAndNoFiles) {
     LONGS_EQUAL(1, count(r.err, "\n"));
     LONGS_EQUAL(0, files_in(out));
   }
+}
+
+namespace {
+
+// The number after "key": that follows the first `anchor` in a JSON text; NaN when absent.
+double json_after(const std::string& json, const std::string& anchor, const std::string& key) {
+  const auto at = json.find(anchor);
+  if (at == std::string::npos) return std::nan("");
+  return json_number(json.substr(at), key);
+}
+
+}  // namespace
+
+// docs/sketch-plan.md, "Tone and portraits": the targets on the bundled photos with the
+// loopback set-up's motion limits and a 0.5 mm pen, within the default 600 s budget.
+TEST(SketchPlan, PortraitsMeetTheToneTargetsWithinTheTimeBudget) {
+  for (const char* name : {"astronaut.jpg", "hopper.jpg"}) {
+    const auto r = plan(source(std::string("examples/images/") + name),
+                        {"--config", source("config/loopback.yaml"), "--compare", "--preview",
+                         dir + "/preview.png"});
+    LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
+    const std::string json = read_file(dir + "/p.json");
+    STRCMP_CONTAINS("\"mode_chosen\": \"portrait\"", json.c_str());
+    const double ssim = json_after(json, "\"tone\": {", "ssim");
+    const double corr = json_after(json, "\"tone\": {", "corr");
+    const double face_ssim = json_after(json, "\"tone\": {", "faces\": [{\"ssim");
+    const double total = json_after(json, "\"estimate_s\"", "total");
+    CHECK_TEXT(ssim >= 0.5, name);
+    CHECK_TEXT(corr >= 0.85, name);
+    CHECK_TEXT(total <= 600, name);
+    CHECK_TEXT(face_ssim >= ssim, name);
+    // The reference hatching (4 levels, 1 mm grid) takes well over twice as long.
+    CHECK_TEXT(json_after(json, "\"grid_hatching\"", "time_ratio") <= 0.6, name);
+    // Nothing dropped from the edge mode's figures: it is still there for comparison.
+    CHECK(json_after(json, "\"edge_mode\"", "ssim") < ssim);
+    const cv::Mat png = cv::imread(dir + "/preview.png", cv::IMREAD_GRAYSCALE);
+    CHECK_FALSE(png.empty());
+    // The picture and the drawing side by side at 6 px/mm: 80 mm high on the loopback table.
+    LONGS_EQUAL(480 + 32, png.rows);
+  }
+}
+
+TEST(SketchPlan, APhotoWithoutAFaceIsDrawnAsToneInPortraitModeAndByItsEdgesInAuto) {
+  const std::string camera = source("examples/images/camera.jpg");
+  const std::string cfg = source("config/loopback.yaml");
+  auto r = plan(camera, {"--config", cfg});
+  LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
+  STRCMP_CONTAINS("no face found", r.out.c_str());
+  STRCMP_CONTAINS("\"mode_chosen\": \"centerline\"", read_file(dir + "/p.json").c_str());
+  r = plan(camera, {"--config", cfg, "--mode", "portrait"});
+  LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
+  const std::string json = read_file(dir + "/p.json");
+  STRCMP_CONTAINS("no face found: drawn as tone", json.c_str());
+  // The man's dark coat is dark in the drawing: the tones run the right way.
+  CHECK(json_after(json, "\"tone\": {", "corr") >= 0.85);
+  CHECK(json_after(json, "\"tone\": {", "ssim") >= 0.5);
+}
+
+TEST(SketchPlan, AShorterBudgetThinsTheToneToFitAndSaysWhatWasDropped) {
+  const auto r = plan(source("examples/images/hopper.jpg"),
+                      {"--config", source("config/loopback.yaml"), "--time-budget", "180"});
+  LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
+  const std::string json = read_file(dir + "/p.json");
+  CHECK(json_after(json, "\"estimate_s\"", "total") <= 180);
+  CHECK(json_after(json, "\"estimate_s\"", "total") >= 0.9 * 180);  // filled, not starved
+  STRCMP_CONTAINS("\"fitted\": true", json.c_str());
+  STRCMP_CONTAINS("of the tone's darkness", json.c_str());
+  CHECK(json_after(json, "\"budget\"", "whole_s") > 600);
+  // A third of the tone is left, and its tones still run the right way (measured 0.71).
+  CHECK(json_after(json, "\"tone\": {", "corr") >= 0.65);
+}
+
+TEST(SketchPlan, BadToneOptionsAreRefusedAndWriteNothing) {
+  const std::string house = source("examples/images/house.png");
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--pen-width-mm", "0"},
+                                              {"--tone-layers", "7"},
+                                              {"--time-budget", "-1"},
+                                              {"--hatch-pitch-mm", "x"},
+                                              {"--mode", "sketchy"}}) {
+    const auto r = plan(house, bad);
+    LONGS_EQUAL_TEXT(2, r.exit_code, bad[0].c_str());
+    STRCMP_CONTAINS(bad[0].c_str(), r.err.c_str());
+    LONGS_EQUAL(0, static_cast<long>(files_in(dir)));
+  }
+  const auto r = plan(source("examples/drawings/flower.svg"), {"--preview", dir + "/x.png"});
+  LONGS_EQUAL(2, r.exit_code);
+  STRCMP_CONTAINS("--preview", r.err.c_str());
+  LONGS_EQUAL(0, static_cast<long>(files_in(dir)));
 }

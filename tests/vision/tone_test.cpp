@@ -109,17 +109,20 @@ TEST(Tone, TheFirstLayerRunsAlongThePicturesEdgesAndTheSecondAcross) {
 
 TEST(Tone, ZigZagLinksStayInsideTheirRegionAndCutTheStrokes) {
   cv::Mat img(300, 300, CV_8UC1, cv::Scalar(255));
-  cv::circle(img, {150, 150}, 100, cv::Scalar(170), cv::FILLED);  // darkness 0.33: one layer
+  cv::rectangle(img, {50, 50}, {249, 249}, cv::Scalar(170), cv::FILLED);  // 0.33: one layer
+  // A flow given, level everywhere: the region's edges would otherwise bend the lines along
+  // them (concentric squares, which is what the picture's flow asks for).
+  const cv::Mat level(img.size(), CV_32FC1, cv::Scalar(0));
   ToneOptions o;
   ToneStats linked, unlinked;
-  const Polylines a = hatch_tone(img, kMPerPx, o, {}, &linked);
+  const Polylines a = hatch_tone(img, kMPerPx, o, {}, &linked, level);
   o.link = false;
-  const Polylines b = hatch_tone(img, kMPerPx, o, {}, &unlinked);
+  const Polylines b = hatch_tone(img, kMPerPx, o, {}, &unlinked, level);
   CHECK(linked.links > 0);
   LONGS_EQUAL(static_cast<long>(b.size()), static_cast<long>(a.size() + linked.links));
   CHECK(a.size() * 2 < b.size());
   for (const Polyline& l : a)
-    for (const cv::Point2d& p : l.points) CHECK(cv::norm(p - cv::Point2d(150.5, 150.5)) < 102);
+    for (const cv::Point2d& p : l.points) CHECK(p.x > 49 && p.x < 251 && p.y > 49 && p.y < 251);
 }
 
 TEST(Tone, TheReferenceGridOverInksLightTones) {
