@@ -146,8 +146,12 @@ TEST(Ink, AutomaticPicksInkForLineArtAndEdgesForAreas) {
       FAIL((std::string(c.name) + ": " + why).c_str());
     if (c.name != std::string("faint")) {
       const Prepared p = prep(c.img, TraceMode::automatic);
-      if (p.mode != c.want) FAIL(c.name);
-      STRCMP_EQUAL(why.c_str(), p.mode_reason.c_str());
+      // Not line art, and a face in it: automatic mode draws a portrait.
+      const TraceMode want =
+          std::string(c.name) == "astronaut.jpg" ? TraceMode::portrait : c.want;
+      if (p.mode != want) FAIL(c.name);
+      // A photo's reason goes on with the face search ("; no face found").
+      CHECK_TRUE(p.mode_reason.starts_with(why));
     }
   }
   // No ink at all: the rule says so, and the edges find nothing either.

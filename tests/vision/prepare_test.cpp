@@ -221,7 +221,11 @@ TEST(Prepare, BundledExamplesMeetTheCoverageAndLengthTargets) {
   for (const char* name : {"house.png", "chelsea.jpg", "astronaut.jpg", "horse.png", "text.png"}) {
     auto img = load_grayscale(sketchbot::test::source(std::string("examples/images/") + name), 300);
     STRCMP_EQUAL("", img.error().c_str());
-    const Prepared p = prep(img->gray);
+    // The photos by their edges (automatic mode draws the astronaut as a portrait).
+    const bool photo = std::string(name).ends_with(".jpg");
+    PrepareOptions o;
+    if (photo) o.mode = TraceMode::centerline;
+    const Prepared p = prep(img->gray, o);
     const double cov = edge_coverage(p);
     if (cov < 0.99) FAIL((std::string(name) + ": coverage " + std::to_string(cov)).c_str());
     if (pen_down(p) > 1.1 * p.edge_length_m) FAIL(name);
