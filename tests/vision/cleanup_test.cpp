@@ -304,3 +304,28 @@ TEST(Bridge, AnEndNearALineIsJoinedToItAndFartherOnesAreNot) {
   DOUBLES_EQUAL(40, ring[0].length(), 1e-9);
   CHECK_TRUE(ring[0].points.front() == cv::Point2d(5, 10));
 }
+
+TEST(Bridge, ManyEndsOnOneSegmentAndLinesThatBothReachAndAreReachedAddOnlyTheirGaps) {
+  // A bar drawn right to left, reached by three stems from both sides in no particular order;
+  // one stem is itself reached by a fourth line. Bridging adds only the gaps: it once sorted
+  // the cuts on a segment by x (wrong for a bar drawn right to left), and moved a reaching end
+  // before splitting that same line at indices found before the move, so the pieces ran back
+  // and forth (1.17x the length on a hatched portrait, 1.43x on an SVG with tick marks).
+  Polylines t{line({{20, 0}, {0, 0}}), line({{5, 0.3}, {5, 6}}), line({{15, -0.2}, {15, -6}}),
+              line({{10, 0.4}, {10, 6}}), line({{5.3, 3}, {9, 3}, {9, 8}})};
+  auto total = [](const Polylines& ls) {
+    double s = 0;
+    for (const Polyline& l : ls) s += l.length();
+    return s;
+  };
+  const double before = total(t);
+  const int n = bridge_gaps(t, 0.5);
+  LONGS_EQUAL(4, n);
+  DOUBLES_EQUAL(before + 0.3 + 0.2 + 0.4 + 0.3, total(t), 1e-9);
+  // Every piece is straight where it was straight: no piece turns back on itself.
+  for (const Polyline& l : t)
+    for (std::size_t i = 2; i < l.points.size(); ++i) {
+      const cv::Point2d a = l.points[i - 1] - l.points[i - 2], b = l.points[i] - l.points[i - 1];
+      CHECK_TRUE(a.dot(b) >= 0);
+    }
+}

@@ -110,7 +110,8 @@ int bridge_gaps(Polylines& lines, double radius) {
   // For each free end of an open line: the nearest point of another line within the radius,
   // not within the radius of that line's own ends (end meeting end is merge's business).
   struct Cut {
-    std::size_t line, i;  // split lines[line] in segment i at `at`
+    std::size_t line, i;  // split lines[line] in segment i at `at`, t along it
+    double t;
     cv::Point2d at;
     std::size_t from;  // the line whose end reaches it
     bool front;
@@ -143,29 +144,32 @@ int bridge_gaps(Polylines& lines, double radius) {
                               cv::norm(q - o.points.back()) <= radius))
               continue;
             best = d;
-            pick = Cut{sg.line, sg.i, q, k, side == 0};
+            pick = Cut{sg.line, sg.i, t, q, k, side == 0};
           }
         }
       if (pick) cuts.push_back(*pick);
     }
   }
   if (cuts.empty()) return 0;
-  // The reaching ends move onto their cut points; then each cut line is split at its cuts.
-  for (const Cut& c : cuts) {
-    auto& p = lines[c.from].points;
-    if (c.front)
-      p.insert(p.begin(), c.at);
-    else
-      p.push_back(c.at);
-  }
-  std::sort(cuts.begin(), cuts.end(), [](const Cut& a, const Cut& b) {
-    return a.line != b.line ? a.line < b.line : a.i != b.i ? a.i < b.i : a.at.x < b.at.x;
+  // Each cut line is split at its cuts, in their order along it (segment, then the parameter
+  // along the segment: several ends can reach one segment, from either side), on the indices
+  // the cuts were found with; then each reaching end is extended onto its cut point, on the
+  // piece of its line that now holds that end.
+  std::vector<std::size_t> order(cuts.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    const Cut& a = cuts[x];
+    const Cut& b = cuts[y];
+    return a.line != b.line ? a.line < b.line : a.i != b.i ? a.i < b.i : a.t < b.t;
   });
   Polylines out;
+  std::vector<std::size_t> first_piece(lines.size()), last_piece(lines.size());
   std::size_t c = 0;
   for (std::size_t k = 0; k < lines.size(); ++k) {
-    if (c >= cuts.size() || cuts[c].line != k) {
+    first_piece[k] = out.size();
+    if (c >= order.size() || cuts[order[c]].line != k) {
       out.push_back(std::move(lines[k]));
+      last_piece[k] = out.size() - 1;
       continue;
     }
     // Split (a loop opens at its first cut and ends there).
@@ -173,9 +177,10 @@ int bridge_gaps(Polylines& lines, double radius) {
     std::vector<std::vector<cv::Point2d>> pieces(1);
     for (std::size_t i = 0; i < l.points.size(); ++i) {
       pieces.back().push_back(l.points[i]);
-      while (c < cuts.size() && cuts[c].line == k && cuts[c].i == i) {
-        pieces.back().push_back(cuts[c].at);
-        pieces.emplace_back(1, cuts[c].at);
+      while (c < order.size() && cuts[order[c]].line == k && cuts[order[c]].i == i) {
+        const cv::Point2d at = cuts[order[c]].at;
+        pieces.back().push_back(at);
+        pieces.emplace_back(1, at);
         ++c;
       }
     }
@@ -192,6 +197,14 @@ int bridge_gaps(Polylines& lines, double radius) {
       np.closed = false;
       out.push_back(std::move(np));
     }
+    last_piece[k] = out.size() - 1;
+  }
+  for (const Cut& cut : cuts) {
+    auto& p = out[cut.front ? first_piece[cut.from] : last_piece[cut.from]].points;
+    if (cut.front)
+      p.insert(p.begin(), cut.at);
+    else
+      p.push_back(cut.at);
   }
   lines.swap(out);
   return static_cast<int>(cuts.size());
