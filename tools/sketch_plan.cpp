@@ -85,8 +85,8 @@ tone and portraits
   --pen-width-mm W         the pen's line width (default 0.5): the hatching's pitch, the
                            preview and the tone self-check
   --tone-layers N          hatch layers at most, 1-6 (default 6)
-  --hatch-pitch-mm P       every hatch layer's pitch (default 1.6: a 0.5 mm pen covers
-                           31 % of the paper per layer)
+  --hatch-pitch-mm P       every hatch layer's pitch (default 1.2: a 0.5 mm pen covers
+                           42 % of the paper per layer)
   --view-blur-mm MM        the self-check blurs the picture and the drawing by this
                            Gaussian before comparing them (default 1.0)
   --ink-threshold otsu|N   ink below N on the flattened picture (default otsu)
@@ -111,7 +111,7 @@ tone and portraits
 struct Options {
   std::string image, output, svg, stats, config, preview;
   double time_budget_s = 600;
-  double hatch_pitch_mm = 1.6;
+  double hatch_pitch_mm = 1.2;
   vision::ViewOptions view;
   std::optional<std::array<double, 2>> region_mm, origin_mm, home_mm;
   int size_px = 300;

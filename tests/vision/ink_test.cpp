@@ -147,8 +147,7 @@ TEST(Ink, AutomaticPicksInkForLineArtAndEdgesForAreas) {
     if (c.name != std::string("faint")) {
       const Prepared p = prep(c.img, TraceMode::automatic);
       // Not line art, and a face in it: automatic mode draws a portrait.
-      const TraceMode want =
-          std::string(c.name) == "astronaut.jpg" ? TraceMode::portrait : c.want;
+      const TraceMode want = std::string(c.name) == "astronaut.jpg" ? TraceMode::portrait : c.want;
       if (p.mode != want) FAIL(c.name);
       // A photo's reason goes on with the face search ("; no face found").
       CHECK_TRUE(p.mode_reason.starts_with(why));

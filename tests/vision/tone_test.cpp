@@ -37,13 +37,15 @@ double drawn_darkness(const Polylines& lines, cv::Size size) {
 
 // The darkness a place under k layers has, for the layers the target darkness d calls for.
 double model_darkness(double d, const ToneOptions& o) {
-  int k = 0;
+  // The pen model by hand: C_k = 1 − ∏(1 − cᵢ); layer k from the midpoint of C_{k−1}, C_k.
+  double c_prev = 0, white = 1, drawn = 0;
   for (int i = 1; i <= o.layers; ++i) {
-    const double lo = 1 - std::pow(1 - o.layer_cover, i - 1),
-                 hi = 1 - std::pow(1 - o.layer_cover, i);
-    if (d > 0.5 * (lo + hi)) k = i;
+    white *= 1 - o.layer_cover;
+    const double c = 1 - white;
+    if (d > 0.5 * (c_prev + c)) drawn = c;
+    c_prev = c;
   }
-  return 1 - std::pow(1 - o.layer_cover, k);
+  return drawn;
 }
 
 cv::Point2d unit(const cv::Point2d& d) {
@@ -63,7 +65,8 @@ TEST(Tone, AFlatToneIsDrawnAsDarkAsThePenModelSays) {
     const double model = model_darkness(d, o);
     // The streamlines are spaced between a whole and half a pitch, and links add a little.
     DOUBLES_EQUAL(model, drawn, 0.07);
-    CHECK(std::abs(drawn - d) < 0.13);  // the nearest level, not a grid's over-inking
+    // The nearest level (the widest step is the first), not a grid's over-inking.
+    CHECK(std::abs(drawn - d) <= 0.5 * o.layer_cover + 0.03);
   }
 }
 

@@ -389,6 +389,16 @@ int link_zigzag(std::vector<std::vector<cv::Point2d>>& lines, const cv::Mat& mas
 
 }  // namespace
 
+std::vector<double> tone_levels(const ToneOptions& o) {
+  std::vector<double> level(static_cast<std::size_t>(o.layers) + 1, 0.0);
+  double white = 1;
+  for (int k = 1; k <= o.layers; ++k) {
+    white *= 1 - layer_cover(o, k);
+    level[static_cast<std::size_t>(k)] = 1 - white;
+  }
+  return level;
+}
+
 cv::Mat target_darkness(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
                         const std::vector<cv::Rect>& faces) {
   cv::Mat d;
@@ -405,12 +415,14 @@ cv::Mat target_darkness(const cv::Mat& gray, double m_per_px, const ToneOptions&
   return d;
 }
 
+double layer_cover(const ToneOptions& o, int /*k*/) {
+  return o.layer_cover;
+}
+
 Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
                      const std::vector<cv::Rect>& faces, ToneStats* stats, const cv::Mat& flow) {
   ToneStats st;
-  const double pitch_m = o.pen_width_m / o.layer_cover;
-  st.pitch_m = pitch_m;
-  const double sep = pitch_m / m_per_px;
+  st.pitch_m = o.pen_width_m / o.layer_cover;
   // Evenly spaced streamlines end up closer than their seeding distance on average (a line
   // stops half a pitch from another, and converging flow squeezes them): seeded this much
   // wider, a flat tone's lines lie one pitch apart on average (tests/vision/tone_test.cpp).
@@ -418,22 +430,22 @@ Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
   // Each layer's region is opened and closed with a disc of this share of the pitch: specks
   // and holes too small to hold a line go, the picture's small shapes stay.
   constexpr double kOpenShare = 0.3;
-  const double seed_sep = kSeedWidening * sep;
   const cv::Mat angle = flow.empty() ? tangent_flow(gray, o.flow_sigma_m / m_per_px) : flow;
   const Field field(angle);
   const cv::Mat dark = target_darkness(gray, m_per_px, o, faces);
   Polylines out;
   // A place under k layers is C_k dark; layer k is drawn from the midpoint of C_{k−1}, C_k.
-  std::vector<double> level(static_cast<std::size_t>(o.layers) + 1, 0.0);
-  for (int k = 1; k <= o.layers; ++k)
-    level[static_cast<std::size_t>(k)] = 1 - std::pow(1 - o.layer_cover, k);
-  const int open_px = std::max(1, static_cast<int>(std::lround(kOpenShare * sep)));
-  const cv::Mat kernel =
-      cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * open_px + 1, 2 * open_px + 1});
+  const std::vector<double> level = tone_levels(o);
   for (int k = 1; k <= o.layers; ++k) {
     const double thr =
         0.5 * (level[static_cast<std::size_t>(k) - 1] + level[static_cast<std::size_t>(k)]);
     st.thresholds.push_back(thr);
+    const double sep = o.pen_width_m / layer_cover(o, k) / m_per_px;
+    st.pitches_m.push_back(sep * m_per_px);
+    const double seed_sep = kSeedWidening * sep;
+    const int open_px = std::max(1, static_cast<int>(std::lround(kOpenShare * sep)));
+    const cv::Mat kernel =
+        cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * open_px + 1, 2 * open_px + 1});
     cv::Mat mask = dark > thr;
     // Specks narrower than half a pitch hold no hatch line; holes that small are closed.
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN, kernel);

@@ -2,11 +2,10 @@
 // portraits".
 //
 // The pen model: a line of width w drawn at pitch p covers w / p of the paper; hatch layers
-// laid over each other cover 1 − ∏(1 − cᵢ). Every layer here has the same pitch p, so a place
-// under k layers is C_k = 1 − (1 − w/p)^k dark, and layer k is drawn where the picture's
-// darkness (1 − grey / 255, times the budget's scale) is nearer C_k than C_{k−1}: the blurred
-// drawing matches the picture's tone instead of over-inking it, and paper lighter than half of
-// C_1 stays white.
+// laid over each other cover 1 − ∏(1 − cᵢ). A place under k layers is C_k = 1 − ∏ᵢ≤ₖ(1 − cᵢ)
+// dark, and layer k is drawn where the picture's darkness (1 − grey / 255, times the budget's
+// scale) is nearer C_k than C_{k−1}: the blurred drawing matches the picture's tone instead of
+// over-inking it, and paper lighter than half of C_1 stays white.
 //
 // The directions follow the picture: the edge tangent flow, here the minor eigenvector of the
 // structure tensor smoothed over a few millimetres (the direction along the edges, as Kang, Lee
@@ -30,12 +29,12 @@
 namespace sketchbot::vision {
 
 struct ToneOptions {
-  double pen_width_m = 0.0005;  ///< the pen's line on the paper
-  double layer_cover = 0.3125;  ///< w / p of every layer (a 0.5 mm pen at 1.6 mm pitch)
-  int layers = 6;               ///< at most; the darkest place is 1 − (1 − cover)^layers
-  double flow_sigma_m = 0.003;  ///< smoothing of the structure tensor on the paper
-  double tone_blur_m = 0.0004;  ///< the picture's tone is read through this Gaussian
-  bool link = true;             ///< zig-zag: link neighbouring hatch ends
+  double pen_width_m = 0.0005;     ///< the pen's line on the paper
+  double layer_cover = 0.5 / 1.2;  ///< w / p of every layer (a 0.5 mm pen at 1.2 mm pitch)
+  int layers = 6;                  ///< at most; the darkest place is 1 − (1 − cover)^layers
+  double flow_sigma_m = 0.005;     ///< smoothing of the structure tensor on the paper
+  double tone_blur_m = 0.0004;     ///< the picture's tone is read through this Gaussian
+  bool link = true;                ///< zig-zag: link neighbouring hatch ends
   /// The budget's knobs: the darkness is multiplied by `scale`, inside the face boxes by
   /// `face_scale` (≥ scale: faces keep more of their tone).
   double scale = 1.0;
@@ -48,9 +47,16 @@ Result<> check(const ToneOptions& o);
 /// The angle of layer k to the flow, in degrees.
 inline constexpr double kLayerAngles[] = {0, 90, 45, 135, 22.5, 112.5};
 inline constexpr int kMaxLayers = 6;
+/// Layer k's cover (k from 1), w / its pitch: every layer's is ToneOptions::layer_cover. (Sparser
+/// first layers, for smaller steps in the light tones, raised the correlation by 0.01–0.03 and
+/// lowered SSIM by 0.05–0.1: their wider pitch shows through the blur. docs/sketch-plan.md.)
+double layer_cover(const ToneOptions& o, int k);
+/// C_0 = 0 … C_layers: the darkness of a place under k layers, 1 − ∏(1 − cᵢ).
+std::vector<double> tone_levels(const ToneOptions& o);
 
 struct ToneStats {
-  double pitch_m = 0;              ///< every layer's pitch
+  double pitch_m = 0;              ///< the densest layers' pitch (pen width / layer_cover)
+  std::vector<double> pitches_m;   ///< each layer's
   int layers_drawn = 0;            ///< layers with at least one line
   int lines = 0;                   ///< streamlines accepted, every layer
   int links = 0;                   ///< joined into zig-zags
