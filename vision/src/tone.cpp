@@ -49,7 +49,7 @@ cv::Mat tangent_flow(const cv::Mat& gray, double sigma_px) {
   }
   // A weak bias towards a 45° tangent (its normal at 135°) where the picture is flat.
   const double trace = cv::mean(jxx)[0] + cv::mean(jyy)[0];
-  const double lambda = std::max(0.03 * trace, 1e-9);
+  const double lambda = std::max(0.15 * trace, 1e-9);
   const double nx = -std::sqrt(0.5), ny = std::sqrt(0.5);
   cv::Mat angle(gray.size(), CV_32FC1);
   for (int y = 0; y < gray.rows; ++y) {
