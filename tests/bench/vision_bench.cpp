@@ -2,7 +2,8 @@
 // size): decoding, edges (blur + Canny) or ink (flatten, threshold, rule), tracing, clean-up
 // (simplify, drop), routing (gap bridging and the postman merge), ordering, and the whole
 // pipeline after decoding (automatic mode, as sketch-plan runs it). The reference in the same run
-// is the paper's own pipeline (blur, Canny, findContours). Figures: docs/sketch-plan.md.
+// is the paper's own pipeline (blur, Canny, findContours). Then tone and portraits, with the
+// reference hatching on a fixed grid. Figures: docs/sketch-plan.md.
 #include <benchmark/benchmark.h>
 
 #include <fstream>
@@ -13,9 +14,12 @@
 #include <vector>
 
 #include "sketchbot/vision/cleanup.hpp"
+#include "sketchbot/vision/faces.hpp"
 #include "sketchbot/vision/image_io.hpp"
 #include "sketchbot/vision/ink.hpp"
 #include "sketchbot/vision/prepare.hpp"
+#include "sketchbot/vision/tone.hpp"
+#include "sketchbot/vision/tone_check.hpp"
 
 namespace {
 
@@ -166,6 +170,112 @@ void BM_PaperPipeline(benchmark::State& st) {
   }
   label(st);
 }
+
+// ---- Tone and portraits (issue 22), on the photos with faces and the camera man, drawn on the
+// loopback table's 120 x 80 mm, single-threaded as sketch-plan runs (cv::setNumThreads(0)).
+
+const std::vector<std::string> kPhotos = {"astronaut.jpg", "hopper.jpg", "camera.jpg"};
+
+const cv::Mat& photo(std::int64_t i) {
+  static std::vector<cv::Mat> cache = [] {
+    std::vector<cv::Mat> v;
+    for (const std::string& n : kPhotos) {
+      auto img = load_grayscale(std::string(SKETCHBOT_SOURCE_DIR) + "/examples/images/" + n, 300);
+      if (!img.ok()) std::abort();
+      v.push_back(img->gray);
+    }
+    return v;
+  }();
+  return cache[static_cast<std::size_t>(i)];
+}
+
+struct OneThread {
+  int was = cv::getNumThreads();
+  OneThread() { cv::setNumThreads(0); }
+  ~OneThread() { cv::setNumThreads(was); }
+  OneThread(const OneThread&) = delete;
+  OneThread& operator=(const OneThread&) = delete;
+};
+
+PrepareOptions portrait_options() {
+  PrepareOptions o;
+  o.mode = TraceMode::portrait;
+  o.region = {0, 0.12, 0, 0.08};
+  return o;
+}
+
+double m_per_px(const cv::Mat& g) {
+  return std::min(0.12 / g.cols, 0.08 / g.rows);
+}
+
+void photo_label(benchmark::State& st) {
+  st.SetLabel(kPhotos[static_cast<std::size_t>(st.range(0))]);
+}
+
+void BM_Faces(benchmark::State& st) {
+  const OneThread one;
+  const cv::Mat& g = photo(st.range(0));
+  for (auto _ : st) benchmark::DoNotOptimize(detect_faces(g));
+  photo_label(st);
+}
+
+void BM_Flow(benchmark::State& st) {
+  const OneThread one;
+  const cv::Mat& g = photo(st.range(0));
+  for (auto _ : st) benchmark::DoNotOptimize(tangent_flow(g, 0.005 / m_per_px(g)));
+  photo_label(st);
+}
+
+void BM_Hatch(benchmark::State& st) {
+  const OneThread one;
+  const cv::Mat& g = photo(st.range(0));
+  const cv::Mat flow = tangent_flow(g, 0.005 / m_per_px(g));
+  for (auto _ : st) benchmark::DoNotOptimize(hatch_tone(g, m_per_px(g), {}, {}, nullptr, flow));
+  photo_label(st);
+}
+
+// The whole preparation of a portrait (faces, flow, salient lines, hatching, routing, order):
+// the issue's "≤ 100 ms for a 300 px image". One try of the budget; sketch-plan adds a try
+// per secant step when the whole tone is over the budget.
+void BM_PreparePortrait(benchmark::State& st) {
+  const OneThread one;
+  const cv::Mat& g = photo(st.range(0));
+  const PrepareOptions o = portrait_options();
+  for (auto _ : st) benchmark::DoNotOptimize(prepare(g, o));
+  photo_label(st);
+}
+
+// The reference in the same run: the 4-level hatching on a 1 mm grid, routed and ordered the
+// same way.
+void BM_PrepareGridHatching(benchmark::State& st) {
+  const OneThread one;
+  const cv::Mat& g = photo(st.range(0));
+  const PrepareOptions o = portrait_options();
+  const auto map = sketchbot::kinematics::ImageToTable::make(
+      {0, static_cast<double>(g.cols), 0, static_cast<double>(g.rows)}, o.region,
+      sketchbot::kinematics::FitMode::fit, sketchbot::kinematics::VToTableY::decreasing);
+  for (auto _ : st)
+    benchmark::DoNotOptimize(prepare_lines(grid_hatching(g, m_per_px(g), 0.001, 4), *map, o));
+  photo_label(st);
+}
+
+void BM_ToneCheck(benchmark::State& st) {
+  const OneThread one;
+  const cv::Mat& g = photo(st.range(0));
+  const auto p = prepare(g, portrait_options());
+  if (!p) std::abort();
+  for (auto _ : st)
+    benchmark::DoNotOptimize(tone_check(g, p->strokes, p->map, p->face_boxes(), {}));
+  photo_label(st);
+}
+
+#define PHOTOS DenseRange(0, static_cast<int>(kPhotos.size()) - 1)->Unit(benchmark::kMillisecond)
+BENCHMARK(BM_Faces)->PHOTOS;
+BENCHMARK(BM_Flow)->PHOTOS;
+BENCHMARK(BM_Hatch)->PHOTOS;
+BENCHMARK(BM_PreparePortrait)->PHOTOS;
+BENCHMARK(BM_PrepareGridHatching)->PHOTOS;
+BENCHMARK(BM_ToneCheck)->PHOTOS;
 
 #define IMAGES DenseRange(0, static_cast<int>(kImages.size()) - 1)->Unit(benchmark::kMicrosecond)
 BENCHMARK(BM_Load)->IMAGES;
