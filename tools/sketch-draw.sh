@@ -12,6 +12,7 @@ Prepares IMAGE for the set-up of C (default config/loopback.yaml: the simulated 
 draws it with sketchd (virtual clock by default: seconds of wall time; --clock real runs the
 loop at wall-clock 100 Hz, with a progress line on a terminal), and writes into DIR:
   plan.yaml plan.svg plan-stats.json   the stroke plan, its preview, its statistics
+  preview.png                          (a picture) the drawing as the pen draws it, beside it
   log.csv sketchd-stats.json           the execution log, the loop timing and stop reason
   overlay.svg overlay.png              planned against executed strokes
   report.txt report.json               the error per axis (the paper's Table 3), times, lengths
@@ -47,11 +48,12 @@ done
 mkdir -p "$out"
 
 echo "== sketch-plan"
-# A picture is compared with the paper's method; SVG line art has nothing to compare with.
-compare=(--compare)
-[[ "${image,,}" == *.svg ]] && compare=()
+# A picture is compared with the paper's method and previewed beside the drawing; SVG line art
+# has neither.
+picture=(--compare --preview "$out/preview.png")
+[[ "${image,,}" == *.svg ]] && picture=()
 "$bin/sketch-plan" "$image" -o "$out/plan.yaml" --svg "$out/plan.svg" --stats "$out/plan-stats.json" \
-  --config "$config" "${compare[@]}" "${plan_args[@]}"
+  --config "$config" "${picture[@]}" "${plan_args[@]}"
 echo "== sketchd ($clock clock)"
 status=0
 "$bin/sketchd" --config "$config" --plan "$out/plan.yaml" --clock "$clock" \
@@ -63,5 +65,7 @@ fi
 echo "== sketch-render"
 "$bin/sketch-render" --plan "$out/plan.yaml" --log "$out/log.csv" --stats "$out/sketchd-stats.json" \
   --config "$config" -o "$out" --title "sketchbot: $(basename "$image")"
-echo "== wrote $out: plan.yaml plan.svg plan-stats.json log.csv sketchd-stats.json overlay.svg overlay.png report.txt report.json"
+files="plan.yaml plan.svg plan-stats.json"
+[[ "${image,,}" == *.svg ]] || files+=" preview.png"
+echo "== wrote $out: $files log.csv sketchd-stats.json overlay.svg overlay.png report.txt report.json"
 exit "$status"

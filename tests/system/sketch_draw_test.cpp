@@ -67,11 +67,13 @@ TEST(SketchDraw, APictureIsPreparedDrawnAndReportedWithinBounds) {
   const auto r = run_process(
       "/usr/bin/env", {"SKETCHBOT_BIN=" + bin_dir, source("tools/sketch-draw.sh"), png, "-o", out});
   if (r.exit_code != 0) FAIL((r.out + r.err).c_str());
-  for (const char* f : {"plan.yaml", "plan.svg", "plan-stats.json", "log.csv", "sketchd-stats.json",
-                        "overlay.svg", "overlay.png", "report.txt", "report.json"})
+  for (const char* f :
+       {"plan.yaml", "plan.svg", "plan-stats.json", "preview.png", "log.csv", "sketchd-stats.json",
+        "overlay.svg", "overlay.png", "report.txt", "report.json"})
     CHECK_TRUE(fs::file_size(fs::path(out) / f) > 0);
   const cv::Mat overlay = cv::imread(out + "/overlay.png");
   CHECK_FALSE(overlay.empty());
+  CHECK_FALSE(cv::imread(out + "/preview.png").empty());
 
   const std::string rep = read_file(out + "/report.json");
   const std::string plan_stats = read_file(out + "/plan-stats.json");

@@ -37,15 +37,15 @@ double drawn_darkness(const Polylines& lines, cv::Size size) {
 
 // The darkness a place under k layers has, for the layers the target darkness d calls for.
 double model_darkness(double d, const ToneOptions& o) {
-  // The pen model by hand: C_k = 1 − ∏(1 − cᵢ); layer k from the midpoint of C_{k−1}, C_k.
-  double c_prev = 0, white = 1, drawn = 0;
+  // The pen model by hand: every layer adds up to its cover c, 1 − ∏(1 − cᵢ), the partial one
+  // spaced to make up the rest of d; a layer is drawn where it would cover at least 0.2.
+  double white = 1;
   for (int i = 1; i <= o.layers; ++i) {
-    white *= 1 - o.layer_cover;
-    const double c = 1 - white;
-    if (d > 0.5 * (c_prev + c)) drawn = c;
-    c_prev = c;
+    const double need = 1 - (1 - d) / white;  // the cover this layer would need
+    if (need < std::min(0.2, o.layer_cover)) break;
+    white *= 1 - std::min(need, o.layer_cover);
   }
-  return drawn;
+  return 1 - white;
 }
 
 cv::Point2d unit(const cv::Point2d& d) {
@@ -58,21 +58,21 @@ TEST_GROUP(Tone){};
 
 TEST(Tone, AFlatToneIsDrawnAsDarkAsThePenModelSays) {
   const ToneOptions o;
-  for (double d : {0.2, 0.4, 0.55, 0.7}) {
+  for (double d : {0.25, 0.4, 0.55, 0.7, 0.9}) {
     ToneStats st;
     const Polylines lines = hatch_tone(flat(d), kMPerPx, o, {}, &st);
     const double drawn = drawn_darkness(lines, {300, 300});
     const double model = model_darkness(d, o);
     // The streamlines are spaced between a whole and half a pitch, and links add a little.
-    DOUBLES_EQUAL(model, drawn, 0.07);
-    // The nearest level (the widest step is the first), not a grid's over-inking.
-    CHECK(std::abs(drawn - d) <= 0.5 * o.layer_cover + 0.03);
+    DOUBLES_EQUAL(model, drawn, 0.05);
+    // The tone itself, not a grid's over-inking (6 layers reach 0.96).
+    DOUBLES_EQUAL(d, drawn, 0.05);
   }
 }
 
-TEST(Tone, PaperLighterThanHalfTheFirstLayerStaysWhite) {
+TEST(Tone, PaperLighterThanTheLightestLayerStaysWhite) {
   const ToneOptions o;
-  const double d = 0.5 * o.layer_cover * 0.9;  // under the first threshold
+  const double d = 0.18;  // a first layer this light would be lines 2.8 mm apart
   CHECK(hatch_tone(flat(d), kMPerPx, o, {}).empty());
   CHECK(hatch_tone(flat(0.0), kMPerPx, o, {}).empty());
 }
@@ -85,7 +85,7 @@ TEST(Tone, TheFirstLayerRunsAlongThePicturesEdgesAndTheSecondAcross) {
   for (int y = 0; y < img.rows; ++y)
     for (int x = 0; x < img.cols; ++x) {
       const double s = (x * across.x + y * across.y) / 40.0;
-      img.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(150 + 40 * std::sin(2 * M_PI * s));
+      img.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(100 + 40 * std::sin(2 * M_PI * s));
     }
   for (int layers : {1, 2}) {
     ToneOptions o;
@@ -112,7 +112,7 @@ TEST(Tone, TheFirstLayerRunsAlongThePicturesEdgesAndTheSecondAcross) {
 
 TEST(Tone, ZigZagLinksStayInsideTheirRegionAndCutTheStrokes) {
   cv::Mat img(300, 300, CV_8UC1, cv::Scalar(255));
-  cv::rectangle(img, {50, 50}, {249, 249}, cv::Scalar(170), cv::FILLED);  // 0.33: one layer
+  cv::rectangle(img, {50, 50}, {249, 249}, cv::Scalar(150), cv::FILLED);  // 0.41: one layer
   // A flow given, level everywhere: the region's edges would otherwise bend the lines along
   // them (concentric squares, which is what the picture's flow asks for).
   const cv::Mat level(img.size(), CV_32FC1, cv::Scalar(0));

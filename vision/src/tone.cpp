@@ -183,19 +183,21 @@ bool inside(const cv::Mat& mask, const cv::Point2d& p) {
 // Evenly spaced streamlines of one layer's field inside its mask (Jobard and Lefer).
 class Streamlines {
  public:
-  Streamlines(const Field& field, double turn, const cv::Mat& mask, double sep)
+  // `sep`: the separation at each pixel (CV_32FC1, pixels), at least min_sep.
+  Streamlines(const Field& field, double turn, const cv::Mat& mask, const cv::Mat& sep,
+              double min_sep)
       : field_(field),
         turn_(turn),
         mask_(mask),
-        sep_(sep),
-        test_(0.5 * sep),
-        step_(std::min(0.5, 0.25 * sep)),
-        grid_(mask.size(), std::max(1.0, 0.5 * sep)) {}
+        sepmap_(sep),
+        min_sep_(min_sep),
+        step_(std::min(0.5, 0.25 * min_sep)),
+        grid_(mask.size(), std::max(1.0, 0.5 * min_sep)) {}
 
   std::vector<std::vector<cv::Point2d>> run() {
     // The lattice is the fallback: every seed it offers that is still free starts a line, and
     // each accepted line seeds its neighbours one pitch away before the lattice goes on.
-    const double lattice = 0.5 * sep_;
+    const double lattice = 0.5 * min_sep_;
     for (double y = 0.5 * lattice; y < mask_.rows; y += lattice)
       for (double x = 0.5 * lattice; x < mask_.cols; x += lattice) {
         if (try_seed({x, y})) drain();
@@ -204,8 +206,14 @@ class Streamlines {
   }
 
  private:
+  [[nodiscard]] double sep_at(const cv::Point2d& p) const {
+    const int x = std::clamp(static_cast<int>(p.x), 0, sepmap_.cols - 1);
+    const int y = std::clamp(static_cast<int>(p.y), 0, sepmap_.rows - 1);
+    return sepmap_.at<float>(y, x);
+  }
+
   bool free_seed(const cv::Point2d& p) const {
-    return inside(mask_, p) && !grid_.near(p, 0.95 * sep_, -1, 0, 0);
+    return inside(mask_, p) && !grid_.near(p, 0.95 * sep_at(p), -1, 0, 0);
   }
 
   bool try_seed(const cv::Point2d& p) {
@@ -219,7 +227,7 @@ class Streamlines {
     line.insert(line.end(), fwd.begin(), fwd.end());
     double len = 0;
     for (std::size_t i = 1; i < line.size(); ++i) len += cv::norm(line[i] - line[i - 1]);
-    if (len < 0.6 * sep_) {
+    if (len < 0.6 * sep_at(p)) {
       grid_.remove_line(id, touched);
       return false;
     }
@@ -242,9 +250,10 @@ class Streamlines {
         while (next <= arc + len) {
           const cv::Point2d at = line[i - 1] + d * ((next - arc) / len);
           const cv::Point2d n(-d.y / len, d.x / len);
-          try_seed(at + n * sep_);
-          try_seed(at - n * sep_);
-          next += 0.5 * sep_;
+          const double sep = sep_at(at);
+          try_seed(at + n * sep);
+          try_seed(at - n * sep);
+          next += 0.5 * min_sep_;
         }
         arc += len;
       }
@@ -258,7 +267,7 @@ class Streamlines {
     std::vector<cv::Point2d> out;
     cv::Point2d p = seed;
     cv::Point2d prev = field_.dir(seed.x, seed.y, turn_) * static_cast<double>(sign);
-    const int self_gap = static_cast<int>(std::ceil(3 * sep_ / step_));
+    const int self_gap = static_cast<int>(std::ceil(3 * sep_at(seed) / step_));
     const int max_steps = static_cast<int>(4 * (mask_.cols + mask_.rows) / step_);
     double turned = 0;
     for (int s = 1; s <= max_steps; ++s) {
@@ -270,7 +279,7 @@ class Streamlines {
       const cv::Point2d q = p + d2 * step_;
       if (!inside(mask_, q)) break;
       const int seq = sign * s;
-      if (grid_.near(q, test_, id, seq, self_gap)) break;
+      if (grid_.near(q, 0.5 * sep_at(q), id, seq, self_gap)) break;
       turned += std::acos(std::clamp(d2.dot(prev), -1.0, 1.0));
       if (turned > 1.5 * M_PI) break;
       out.push_back(q);
@@ -285,7 +294,8 @@ class Streamlines {
   const Field& field_;
   double turn_;
   const cv::Mat& mask_;
-  double sep_, test_, step_;
+  const cv::Mat& sepmap_;
+  double min_sep_, step_;
   PointGrid grid_;
   std::vector<std::vector<cv::Point2d>> lines_;
   std::vector<std::size_t> queue_;
@@ -430,32 +440,46 @@ Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
   // Each layer's region is opened and closed with a disc of this share of the pitch: specks
   // and holes too small to hold a line go, the picture's small shapes stay.
   constexpr double kOpenShare = 0.3;
+  // A layer's lines are at most w / kLeastCover apart (2.5 mm for a 0.5 mm pen; wider, they
+  // show through the blur and cost more SSIM than their finer steps gain); where the layer
+  // would be lighter it is not drawn, so the lightest tone drawn is 0.2.
+  constexpr double kLeastCover = 0.2;
   const cv::Mat angle = flow.empty() ? tangent_flow(gray, o.flow_sigma_m / m_per_px) : flow;
   const Field field(angle);
   const cv::Mat dark = target_darkness(gray, m_per_px, o, faces);
   Polylines out;
-  // A place under k layers is C_k dark; layer k is drawn from the midpoint of C_{k−1}, C_k.
+  // A place under k whole layers is C_k dark.
   const std::vector<double> level = tone_levels(o);
   for (int k = 1; k <= o.layers; ++k) {
-    const double thr =
-        0.5 * (level[static_cast<std::size_t>(k) - 1] + level[static_cast<std::size_t>(k)]);
-    st.thresholds.push_back(thr);
-    const double sep = o.pen_width_m / layer_cover(o, k) / m_per_px;
+    // This layer's cover where it is partial: what the layers before it leave of the
+    // darkness, 1 − (1 − D) / (1 − C_{k−1}), up to the layer's whole cover; its lines are
+    // spaced w / cover apart, so that the tone runs on between the levels instead of in steps.
+    const double full = layer_cover(o, k);
+    const double least = std::min(kLeastCover, full);
+    const double prev = level[static_cast<std::size_t>(k) - 1];
+    cv::Mat cover = 1.0 - (1.0 - dark) / (1.0 - prev);
+    cv::min(cover, full, cover);
+    cv::Mat mask = cover >= least;
+    cv::max(cover, least, cover);
+    st.thresholds.push_back(1 - (1 - prev) * (1 - least));
+    const double sep = o.pen_width_m / full / m_per_px;
     st.pitches_m.push_back(sep * m_per_px);
-    const double seed_sep = kSeedWidening * sep;
+    cv::Mat seps;
+    cv::divide(kSeedWidening * o.pen_width_m / m_per_px, cover, seps);
     const int open_px = std::max(1, static_cast<int>(std::lround(kOpenShare * sep)));
     const cv::Mat kernel =
         cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * open_px + 1, 2 * open_px + 1});
-    cv::Mat mask = dark > thr;
     // Specks narrower than half a pitch hold no hatch line; holes that small are closed.
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN, kernel);
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, kernel);
     if (cv::countNonZero(mask) == 0) continue;
     const double turn = kLayerAngles[k - 1] * M_PI / 180.0;
-    std::vector<std::vector<cv::Point2d>> lines = Streamlines(field, turn, mask, seed_sep).run();
+    std::vector<std::vector<cv::Point2d>> lines =
+        Streamlines(field, turn, mask, seps, kSeedWidening * sep).run();
     if (lines.empty()) continue;
     ++st.layers_drawn;
     st.lines += static_cast<int>(lines.size());
+    const double seed_sep = kSeedWidening * sep;
     if (o.link) {
       cv::Mat grown;
       cv::dilate(mask, grown, cv::Mat());
