@@ -90,6 +90,9 @@ tone and portraits
   --view-blur-mm MM        the self-check blurs the picture and the drawing by this
                            Gaussian before comparing them (default 1.0)
   --ink-threshold otsu|N   ink below N on the flattened picture (default otsu)
+  --fill auto|on|off       ink mode: fill the ink wider than two pens with lines a pen
+                           apart, and outline it (default auto: for bold line art, which
+                           auto then draws in ink mode instead of by its edges)
   --paper auto|PX          the disc that finds the paper's shading, in px, removed before
                            the threshold (default auto, 5 % of the longer side; 0 = none)
   --smooth N               smoothing passes over the traced pixel chains (default 2)
@@ -266,6 +269,17 @@ Result<Options> parse_args(const std::vector<std::string_view>& args, bool& help
                    thr ? "otsu or an integer in [0, 255]" : "auto or an integer in [0, 255]");
       else
         (thr ? o.prep.ink.threshold : o.prep.ink.background_px) = static_cast<int>(n);
+    } else if (a == "--fill") {
+      auto v = need(i, a);
+      if (!v) return Error{v.error()};
+      if (*v == "auto")
+        o.prep.fill_ink = -1;
+      else if (*v == "on")
+        o.prep.fill_ink = 1;
+      else if (*v == "off")
+        o.prep.fill_ink = 0;
+      else
+        return bad(a, *v, "auto, on or off");
     } else if (a == "--order") {
       auto v = need(i, a);
       if (!v) return Error{v.error()};
@@ -868,7 +882,8 @@ std::string PlanReport::to_json() const {
     j.begin_object().field("threshold", k.threshold).field("paper_px", k.background_px);
     j.field_fixed("fraction", k.ink_fraction, 5).field_fixed("contrast", k.contrast, 2);
     j.field("wide_px", k.wide_px).field_fixed("wide_share", k.wide_share, 5);
-    j.field_fixed("width_px", p.ink_width_px, 2).end_object();
+    j.field_fixed("width_px", p.ink_width_px, 2).field("filled", p.filled);
+    j.field_fixed("fill_mm", p.fill_length_m * 1e3, 2).end_object();
   } else {
     j.null();
   }
@@ -1028,9 +1043,10 @@ std::string PlanReport::to_text() const {
     tools::appendf(t,
                    "  ink         threshold %d (%s) after the paper's shading (%d px disc); "
                    "%.1f %% of the picture, lines %.1f px wide; %d skeleton px, %.2f %% within "
-                   "1 px of a stroke\n",
+                   "1 px of a stroke%s\n",
                    p.ink->threshold, po.ink.threshold < 0 ? "Otsu" : "given", p.ink->background_px,
-                   100 * p.ink->ink_fraction, p.ink_width_px, p.edges.pixels, 100 * r.coverage);
+                   100 * p.ink->ink_fraction, p.ink_width_px, p.edges.pixels, 100 * r.coverage,
+                   p.filled ? "; wide ink filled" : "");
   else
     tools::appendf(
         t, "  edges       Canny %.0f/%.0f (%s), %d edge px, %.2f %% within 1 px of a stroke\n",

@@ -65,7 +65,8 @@ TEST(SketchDraw, APictureIsPreparedDrawnAndReportedWithinBounds) {
   // The script runs this build's programs (sanitizer builds test their own).
   const std::string bin_dir = fs::path(bin("sketchd")).parent_path().string();
   const auto r = run_process(
-      "/usr/bin/env", {"SKETCHBOT_BIN=" + bin_dir, source("tools/sketch-draw.sh"), png, "-o", out});
+      "/usr/bin/env", {"SKETCHBOT_BIN=" + bin_dir, source("tools/sketch-draw.sh"), png, "-o", out,
+                       "--", "--mode", "centerline"});  // outlines (automatic mode fills them)
   if (r.exit_code != 0) FAIL((r.out + r.err).c_str());
   for (const char* f :
        {"plan.yaml", "plan.svg", "plan-stats.json", "preview.png", "log.csv", "sketchd-stats.json",

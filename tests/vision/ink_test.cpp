@@ -146,8 +146,12 @@ TEST(Ink, AutomaticPicksInkForLineArtAndEdgesForAreas) {
       FAIL((std::string(c.name) + ": " + why).c_str());
     if (c.name != std::string("faint")) {
       const Prepared p = prep(c.img, TraceMode::automatic);
-      // Not line art, and a face in it: automatic mode draws a portrait.
-      const TraceMode want = std::string(c.name) == "astronaut.jpg" ? TraceMode::portrait : c.want;
+      // Not line art, and a face in it: automatic mode draws a portrait. Black areas on white
+      // paper are bold line art: ink mode, filled.
+      const std::string name = c.name;
+      const TraceMode want = name == "astronaut.jpg"                ? TraceMode::portrait
+                             : name == "filled" || name == "marker" ? TraceMode::ink
+                                                                    : c.want;
       if (p.mode != want) FAIL(c.name);
       // A photo's reason goes on with the face search ("; no face found").
       CHECK_TRUE(p.mode_reason.starts_with(why));

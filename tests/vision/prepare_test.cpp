@@ -117,7 +117,9 @@ TEST_GROUP(Prepare){};
 
 TEST(Prepare, ShapesAreCoveredAndDrawnOnceAlongTheirPerimeter) {
   const Picture pic = shapes();
-  const Prepared p = prep(pic.img);
+  PrepareOptions e;
+  e.mode = TraceMode::centerline;  // by their edges (automatic mode fills the black ones)
+  const Prepared p = prep(pic.img, e);
   const double scale = p.map.scale_x();  // metres per pixel
   const double truth = pic.edge_length_px * scale;
   CHECK_TRUE(edge_coverage(p) >= 0.99);
@@ -136,7 +138,10 @@ TEST(Prepare, ShapesAreCoveredAndDrawnOnceAlongTheirPerimeter) {
 
 TEST(Prepare, LinesAndTextAreCoveredWithinTenPercentOfTheEdgeLength) {
   for (const cv::Mat& img : {lines(), text()}) {
-    const Prepared p = prep(img);
+    // By their edges: both are drawn in 9 px strokes, which automatic mode now fills.
+    PrepareOptions e;
+    e.mode = TraceMode::centerline;
+    const Prepared p = prep(img, e);
     CHECK_TRUE(edge_coverage(p) >= 0.99);
     CHECK_TRUE(pen_down(p) <= 1.1 * p.edge_length_m);
     // The skeleton length itself is the edge pixels' chain length: never more than √2 per pixel.
@@ -151,6 +156,7 @@ TEST(Prepare, LinesAndTextAreCoveredWithinTenPercentOfTheEdgeLength) {
 TEST(Prepare, OrderCutsTravelAgainstTheTracedOrderAndPlainGreedy) {
   const cv::Mat img = text();
   PrepareOptions o;
+  o.mode = TraceMode::centerline;  // its edges (automatic mode fills the bold letters)
   const Prepared full = prep(img, o);
   o.order = OrderMethod::greedy;
   o.seams = false;

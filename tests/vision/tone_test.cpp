@@ -9,6 +9,7 @@
 
 #include "sketchbot/vision/faces.hpp"
 #include "sketchbot/vision/image_io.hpp"
+#include "sketchbot/vision/prepare.hpp"
 #include "sketchbot/vision/tone.hpp"
 #include "sketchbot/vision/tone_check.hpp"
 #include "support/process.hpp"
@@ -199,4 +200,49 @@ TEST(Faces, MissingCascadesSayWhereTheyWereLookedForAndWhatToInstall) {
     return;
   }
   STRCMP_CONTAINS("opencv-data", dir.error().c_str());
+}
+
+TEST_GROUP(BoldInk){};
+
+TEST(BoldInk, IconsInWideStrokesAreDrawnFilledNotAsHollowOutlines) {
+  // Icons in 6 px strokes and a filled square, black on white, 300 px over 120 mm: the
+  // strokes are 2.4 mm wide, a 0.5 mm pen's line along their middle would leave them hollow.
+  cv::Mat img(200, 300, CV_8UC1, cv::Scalar(255));
+  cv::circle(img, {60, 70}, 35, cv::Scalar(0), 6, cv::LINE_AA);
+  cv::line(img, {130, 30}, {130, 120}, cv::Scalar(0), 6, cv::LINE_AA);
+  cv::line(img, {130, 120}, {180, 120}, cv::Scalar(0), 6, cv::LINE_AA);
+  cv::rectangle(img, {210, 40}, {270, 100}, cv::Scalar(0), cv::FILLED);
+  PrepareOptions o;
+  o.region = {0, 0.12, 0, 0.08};
+  auto p = prepare(img, o);
+  CHECK_TRUE(static_cast<bool>(p));
+  CHECK_TRUE(p->mode == TraceMode::ink);
+  CHECK_TRUE(p->filled);
+  STRCMP_CONTAINS("bold line art", p->mode_reason.c_str());
+  // The pen's cover on the ink: the ink is drawn solid, the paper stays white.
+  const cv::Mat cover = render_cover(p->strokes, p->map, img.size(), 0.0005, 8);
+  cv::Mat ink = img < 128, small;
+  cv::resize(cover, small, img.size(), 0, 0, cv::INTER_AREA);
+  const double on_ink = cv::mean(small, ink)[0];
+  cv::Mat paper_far;
+  cv::erode(img > 128, paper_far, cv::Mat(), {-1, -1}, 4);
+  const double on_paper = cv::mean(small, paper_far)[0];
+  CHECK_TEXT(on_ink > 0.85, std::to_string(on_ink).c_str());
+  CHECK_TEXT(on_paper < 0.02, std::to_string(on_paper).c_str());
+  // Without the fill (--fill off) the same ink is drawn by its centreline alone: hollow.
+  o.fill_ink = 0;
+  auto q = prepare(img, o);
+  cv::resize(render_cover(q->strokes, q->map, img.size(), 0.0005, 8), small, img.size(), 0, 0,
+             cv::INTER_AREA);
+  CHECK(cv::mean(small, ink)[0] < 0.5);
+}
+
+TEST(BoldInk, LineArtAndSilhouettesKeepTheirModes) {
+  for (const char* name : {"house.png", "text.png", "horse.png"}) {
+    auto img = load_grayscale(sketchbot::test::source(std::string("examples/images/") + name), 300);
+    auto p = prepare(img->gray, {});
+    CHECK_FALSE(p->filled);
+    CHECK_TRUE(p->mode ==
+               (std::string(name) == "horse.png" ? TraceMode::centerline : TraceMode::ink));
+  }
 }

@@ -89,6 +89,11 @@ Ink find_ink(const cv::Mat& gray, const InkOptions& o) {
   }
   const double m0 = n0 > 0 ? s0 / n0 : 0, m1 = n1 > 0 ? s1 / n1 : 255;
   ink.contrast = n0 > 0 && n1 > 0 ? m1 - m0 : 0;
+  // Two tones: the share of pixels in the darkest or the lightest quarter of the grey range.
+  {
+    const int extreme = cv::countNonZero(gray < 64) + cv::countNonZero(gray > 191);
+    ink.two_tone_share = static_cast<double>(extreme) / static_cast<double>(gray.total());
+  }
 
   cv::threshold(flat, ink.mask, ink.threshold, 255, cv::THRESH_BINARY_INV);
   // Hysteresis, as Canny's: a connected piece of ink is kept only where some pixel of it is
@@ -170,6 +175,21 @@ bool looks_like_line_art(const Ink& ink, std::string* why) {
                   100 * ink.ink_fraction, ink.contrast, 100 * ink.wide_share, ink.wide_px);
   }
   if (why) *why = buf;
+  return yes;
+}
+
+bool looks_like_bold_line_art(const Ink& ink, std::string* why) {
+  using R = ModeRule;
+  const bool yes = ink.ink_fraction >= R::kMinInk && ink.ink_fraction <= R::kMaxInk &&
+                   ink.wide_share > R::kMaxWideShare && ink.contrast >= kMinBoldContrast &&
+                   ink.two_tone_share >= kMinTwoToneShare;
+  if (why && yes) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "bold line art: contrast %.0f >= %.0f, %.0f %% of it in two tones", ink.contrast,
+                  kMinBoldContrast, 100 * ink.two_tone_share);
+    *why = buf;
+  }
   return yes;
 }
 

@@ -134,9 +134,19 @@ Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o) {
   out.mode = o.mode;
   if (o.mode == TraceMode::automatic || o.mode == TraceMode::ink) {
     out.ink = find_ink(gray, o.ink);
-    if (o.mode == TraceMode::automatic)
+    if (o.mode == TraceMode::automatic) {
       out.mode =
           looks_like_line_art(*out.ink, &out.mode_reason) ? TraceMode::ink : TraceMode::centerline;
+      if (out.mode == TraceMode::centerline && looks_like_bold_line_art(*out.ink, nullptr)) {
+        std::string bold;
+        looks_like_bold_line_art(*out.ink, &bold);
+        out.mode = TraceMode::ink;
+        out.filled = o.fill_ink != 0;
+        out.mode_reason +=
+            "; " + bold + (out.filled ? "; its wide ink is filled" : " (not filled)");
+      }
+    }
+    if (o.mode == TraceMode::ink) out.filled = o.fill_ink == 1;
   }
   if ((out.mode == TraceMode::centerline && o.mode == TraceMode::automatic) ||
       out.mode == TraceMode::portrait) {
@@ -210,6 +220,27 @@ Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o) {
              std::clamp(q.y, 0.0, static_cast<double>(gray.rows))};
     out.edges.mask = out.trace.skeleton;
     out.edges.pixels = out.trace.skeleton_pixels;
+    if (out.filled) {
+      // Ink wider than two pens: filled with lines ¾ of a pen apart (they overlap), along the
+      // picture's edges, and outlined half a pen inside its edge; the centreline through it stays
+      // (it lies in the fill).
+      const double m_per_px = std::sqrt(out.map.scale_x() * out.map.scale_y());
+      const double pen_px = o.tone.pen_width_m / m_per_px;
+      const int r = std::max(1, static_cast<int>(std::lround(pen_px)));
+      cv::Mat wide;
+      cv::morphologyEx(out.ink->mask, wide, cv::MORPH_OPEN,
+                       cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}));
+      const int h = std::max(0, static_cast<int>(std::lround(0.5 * pen_px)));
+      if (h > 0)
+        cv::erode(wide, wide, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * h + 1, 2 * h + 1}));
+      Polylines fill = fill_area(wide, std::max(1.0, 0.75 * pen_px),
+                                 tangent_flow(gray, o.tone.flow_sigma_m / m_per_px));
+      Polylines outline = trace_border(wide);
+      fill.insert(fill.end(), outline.begin(), outline.end());
+      out.fill_length_m = total_length(fill) * m_per_px;
+      lines.insert(lines.end(), std::make_move_iterator(fill.begin()),
+                   std::make_move_iterator(fill.end()));
+    }
   } else {
     out.edges = detect_edges(gray, o.edges);
     out.ms.edges_ms = ms_since(t0);

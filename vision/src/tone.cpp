@@ -493,6 +493,18 @@ Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
   return out;
 }
 
+Polylines fill_area(const cv::Mat& mask, double sep_px, const cv::Mat& flow) {
+  Polylines out;
+  if (cv::countNonZero(mask) == 0) return out;
+  const Field field(flow);
+  const cv::Mat seps(mask.size(), CV_32FC1, cv::Scalar(sep_px));
+  std::vector<std::vector<cv::Point2d>> lines = Streamlines(field, 0, mask, seps, sep_px).run();
+  cv::Mat grown;
+  cv::dilate(mask, grown, cv::Mat());
+  link_zigzag(lines, grown, sep_px, out);
+  return out;
+}
+
 Polylines grid_hatching(const cv::Mat& gray, double m_per_px, double pitch_m, int levels) {
   cv::Mat dark;
   gray.convertTo(dark, CV_32F, -1.0 / 255.0, 1.0);

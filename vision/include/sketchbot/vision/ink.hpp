@@ -33,6 +33,7 @@ struct Ink {
   int wide_px = 0;  ///< the opening disc that tells lines from areas (longer side / 60, ≥ 5)
   double wide_share = 0;  ///< share of the ink that survives an opening with that disc
   double width_px = 0;  ///< median line width: 2 × (distance to the paper) − ½ on the centreline
+  double two_tone_share = 0;  ///< pixels in the darkest or lightest quarter of the grey range
 };
 
 /// Finds the ink of an 8-bit grayscale image.
@@ -56,5 +57,15 @@ struct ModeRule {
   static constexpr double kMaxWideShare = 0.30;
 };
 bool looks_like_line_art(const Ink& ink, std::string* why);
+
+/// Bold line art (icons, logos, lettering in wide strokes): not line art only because its
+/// strokes are wide, on a picture of two tones. Its ink covers kMinInk..kMaxInk, its contrast
+/// is at least kMinBoldContrast, and at least kMinTwoToneShare of its pixels are in the darkest
+/// or lightest quarter of the grey range (drawn icons: 0.99; the bundled photos: 0.2–0.6, the
+/// astronaut's contrast is 186). Drawn in ink mode with its wide ink filled (fill_area), as a
+/// plotter draws a solid shape, instead of by the outlines of its edges.
+inline constexpr double kMinBoldContrast = 180;
+inline constexpr double kMinTwoToneShare = 0.9;
+bool looks_like_bold_line_art(const Ink& ink, std::string* why);
 
 }  // namespace sketchbot::vision

@@ -42,6 +42,9 @@ struct PrepareOptions {
   LineOptions lines;
   FaceOptions faces;
   bool salient = true;  ///< portrait: draw the salient lines (else only the tone)
+  /// Ink mode: fill the ink wider than two pens (tone.pen_width_m) with lines a pen apart, and
+  /// outline it. -1: for bold line art only (looks_like_bold_line_art), 0 never, 1 always.
+  int fill_ink = -1;
   /// Faces already found (a budget's second try): used instead of searching again.
   std::optional<std::vector<Face>> faces_given;
   int smooth_passes = 2;  ///< centerline only: (1, 2, 1) passes over the pixel chains
@@ -98,7 +101,9 @@ struct Prepared {
   bool faces_searched = false;
   std::string faces_note;  ///< where the cascades came from, or why none were searched
   ToneStats tone;
-  int salient_lines = 0;  ///< portrait: salient lines traced
+  int salient_lines = 0;     ///< portrait: salient lines traced
+  bool filled = false;       ///< ink mode: wide ink filled
+  double fill_length_m = 0;  ///< the fill and its outline
   double salient_length_m = 0;
   double hatch_length_m = 0;
   [[nodiscard]] std::vector<cv::Rect> face_boxes() const {

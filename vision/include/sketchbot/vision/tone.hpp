@@ -78,6 +78,10 @@ Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
                      const std::vector<cv::Rect>& faces, ToneStats* stats = nullptr,
                      const cv::Mat& flow = {});
 
+/// A solid fill of `mask` (image pixels): evenly spaced streamlines of `flow` (the direction
+/// along the picture's edges) `sep_px` apart, ends linked into zig-zags inside the mask.
+Polylines fill_area(const cv::Mat& mask, double sep_px, const cv::Mat& flow);
+
 /// The reference the targets are measured against: the simple hatching a newcomer writes, a
 /// fixed grid of `levels` layers at 0°, 90°, 45°, 135°, all at one pitch, layer k where the
 /// darkness exceeds k / (levels + 1); straight lines, each run one stroke.
