@@ -91,7 +91,9 @@ sketchbot_test(NAME tools SOURCES tools/sketch_kin_test.cpp tools/sketch_calibra
                                   tools/sketch_calibrate_teach_test.cpp
                                   tools/sketch_sim_test.cpp tools/sketch_jitter_test.cpp
                DEPS sketchbot::hal_backends sketchbot::motion Eigen3::Eigen
-               NEEDS sketch-kin sketch-calibrate sketch-sim sketch-jitter sketch-lola-sim)
+               NEEDS sketch-kin sketch-calibrate sketch-sim sketch-jitter sketch-lola-sim
+               # `tools` is the teach-in (28 s on the real clock), tools_1… the rest.
+               GROUPS SketchCalibrateTeach SketchKin SketchCalibrate SketchSim SketchJitter)
 if(SKETCHBOT_WITH_VISION)
   sketchbot_test(
     NAME vision
@@ -138,7 +140,12 @@ if(SKETCHBOT_WITH_VISION)  # sketch-render draws the stopped and the resumed run
   target_compile_definitions(test_robot_workflow PRIVATE SKETCHBOT_TEST_WITH_RENDER)
 endif()
 set_tests_properties(sketchd_process fault_matrix nao_process nao_process_1 nao_process_2
-                     robot_workflow PROPERTIES LABELS system)
+                     PROPERTIES LABELS system)
+# The host workflows at the robot (teach-in: `tools`; pause, resume, touch-off, dry run): on
+# the real clock, about 70 s; the cross builds' test presets leave them out (label workflow),
+# the native and sanitizer builds run them.
+set_tests_properties(robot_workflow PROPERTIES LABELS "system;workflow")
+set_tests_properties(tools PROPERTIES LABELS workflow)
 # Real-time runs (sketch-lola-sim's 12 ms ticks, sketchd on the real clock) beside other tests
 # under a sanitizer's slow-down miss their deadlines on 2 cores (two TSan CI runs: a LoLA
 # feedback timeout in the SIGTERM test while CPU-bound tests ran beside it): alone there. Plain
