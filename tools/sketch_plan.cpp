@@ -75,9 +75,10 @@ strokes
                            text); centerline: each Canny edge once (photos); border: the
                            paper's border following; tone: the picture's tone as hatching;
                            portrait: its salient lines, then the tone, faces first (found
-                           with opencv-data's cascades; without a face, tone); auto
-                           (default) picks ink for line art, portrait for a photo with a
-                           face, else centerline, and says why
+                           with opencv-data's cascades, or $SKETCHBOT_CASCADES; without a
+                           face, tone); auto (default) picks ink for line art (bold line
+                           art filled, see --fill), portrait for a photo with a face, else
+                           centerline, and says why
 tone and portraits
   --time-budget S          the estimated drawing time must fit S seconds (default 600;
                            0 = no limit): tone and portrait modes thin their tone (and
