@@ -764,7 +764,7 @@ int prepare_runs(const Options& o, Input& in, const Target& tg, Runs& runs) {
     return 1;
   }
   runs.paper = std::move(*b);
-  if (runs.main.prep.mode == vision::TraceMode::ink) {
+  if (runs.main.prep.mode == vision::TraceMode::ink || toned(runs.main.prep.mode)) {
     vision::PrepareOptions eo = tg.po;
     eo.mode = vision::TraceMode::centerline;
     auto c = pipeline(from_image, eo);
@@ -776,15 +776,6 @@ int prepare_runs(const Options& o, Input& in, const Target& tg, Runs& runs) {
     runs.edges = std::move(*c);
   }
   if (toned(runs.main.prep.mode)) {
-    vision::PrepareOptions eo = tg.po;
-    eo.mode = vision::TraceMode::centerline;
-    auto c = pipeline(from_image, eo);
-    if (!c) {
-      std::fprintf(stderr, "sketch-plan: %s: the edge mode: %s\n", o.image.c_str(),
-                   c.error().c_str());
-      return 1;
-    }
-    runs.edges = std::move(*c);
     // The reference: 4 levels on a fixed 1 mm grid.
     const kinematics::ImageToTable& map = runs.main.prep.map;
     const double m_per_px = std::sqrt(map.scale_x() * map.scale_y());
