@@ -148,9 +148,10 @@ set_tests_properties(robot_workflow PROPERTIES LABELS "system;workflow")
 set_tests_properties(tools PROPERTIES LABELS workflow)
 # Real-time runs (sketch-lola-sim's 12 ms ticks, sketchd on the real clock) beside other tests
 # under a sanitizer's slow-down miss their deadlines on 2 cores (two TSan CI runs: a LoLA
-# feedback timeout in the SIGTERM test while CPU-bound tests ran beside it): alone there. Plain
-# builds run them side by side.
-if(NOT SKETCHBOT_SANITIZE STREQUAL "")
+# feedback timeout in the SIGTERM test while CPU-bound tests ran beside it): alone there. The
+# same under an emulator (a CI run's aarch64 tests under qemu: no pen-down within 30 s in the
+# SIGTERM test, beside the other tests). Plain native builds run them side by side.
+if(NOT SKETCHBOT_SANITIZE STREQUAL "" OR CMAKE_CROSSCOMPILING_EMULATOR)
   set_tests_properties(nao_process_1 nao_process_2 robot_workflow tools PROPERTIES RUN_SERIAL TRUE)
 endif()
 if(SKETCHBOT_WITH_VISION)
