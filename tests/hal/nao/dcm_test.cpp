@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 #include <thread>
+#include <type_traits>
 
 #include "hal/nao/test_arm.hpp"
 #include "sketchbot/hal/clock.hpp"
@@ -217,6 +218,15 @@ DcmOptions dcm_options() {
   return o;
 }
 
+// On the real clock the test's thread shares two cores with the DCM fake's thread and the other
+// tests (under qemu in the cross runs): a scheduling gap of 3 cycles is not what these tests are
+// about, so they allow 25 (250 ms) before the loop is taken for gone.
+DcmOptions real_clock_options() {
+  DcmOptions o = dcm_options();
+  o.missed_cycles_fault = 25;
+  return o;
+}
+
 Status tick(Backend& b, JointState& s, double elbow) {
   const Status r = b.read(s);
   if (r == Status::fault) return r;
@@ -234,8 +244,10 @@ const int kElbowIndex = joint_index("RElbowRoll");
 // A DCM fake on clock C and the backend on it, configured and activated.
 template <class C>
 struct Rig {
-  explicit Rig(sim::DcmFakeOptions o = {}, bool record = false)
-      : fake(std::move(o), clock), b(dcm_options(), fake, clock) {
+  explicit Rig(sim::DcmFakeOptions o = {}, bool record = false,
+               DcmOptions options = std::is_same_v<C, MonotonicClock> ? real_clock_options()
+                                                                       : dcm_options())
+      : fake(std::move(o), clock), b(std::move(options), fake, clock) {
     fake.record_sends(record);
     CHECK(b.configure().ok());
     CHECK(b.activate().ok());
@@ -367,7 +379,7 @@ TEST(DcmBackend, ThreadedOnTheRealClock) {
   JointState& s = rig.s;
   Status worst_status = Status::ok;
   for (int i = 0; i < 50; ++i) worst_status = worst(worst_status, tick(b, s, 1.1));
-  CHECK(worst_status != Status::fault);
+  CHECK_TEXT(worst_status != Status::fault, b.report().fault.c_str());
   DOUBLES_EQUAL(1.1, s.position_rad[3], 0.01);
   CHECK(b.deactivate().ok());
   DOUBLES_EQUAL(0.0, fake.memory("RElbowRoll/Hardness/Actuator/Value"), 0);
