@@ -47,9 +47,43 @@ Centered center(std::span<const CalibrationPair> pairs) {
   return c;
 }
 
+// The centred table points' directions and spreads: the left singular vectors and values of
+// their 3xN matrix C. C = L*Q with L lower-triangular 3x3 and Q's rows orthonormal (modified
+// Gram-Schmidt, two passes), so C's are L's, and only a fixed-size 3x3 SVD is needed. (Eigen's
+// SVD of a 3xN matrix gives the same through a QR of its own, and took 30 to 100 s to compile.)
+struct Directions {
+  Eigen::Matrix3d u;
+  Eigen::Vector3d s;  // descending
+};
+
+Directions directions(const Eigen::Matrix3Xd& c) {
+  Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3Xd q = c;
+  for (int i = 0; i < 3; ++i) {
+    const double before = q.row(i).norm();
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int j = 0; j < i; ++j) {
+        const double r = q.row(j).dot(q.row(i));
+        l(i, j) += r;
+        q.row(i) -= r * q.row(j);
+      }
+    }
+    const double rest = q.row(i).norm();
+    l(i, i) = rest;
+    // What is left of a row that lay in the others' span is rounding: it is not a direction.
+    if (rest > 1e-12 * before) {
+      q.row(i) /= rest;
+    } else {
+      q.row(i).setZero();
+    }
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(l, Eigen::ComputeFullU);
+  return {svd.matrixU(), svd.singularValues()};
+}
+
 // Rank of the centred table points: 3 spatial, 2 coplanar, 1 collinear, 0 coincident.
-int spatial_rank(const Eigen::JacobiSVD<Eigen::Matrix3Xd>& svd) {
-  const auto& s = svd.singularValues();
+int spatial_rank(const Directions& d) {
+  const Eigen::Vector3d& s = d.s;
   if (!(s[0] > 0)) return 0;
   int rank = 1;
   for (int i = 1; i < 3; ++i) rank += s[i] > kRankTolerance * s[0] ? 1 : 0;
@@ -99,8 +133,7 @@ CalibrationResult fit_four_point(std::span<const CalibrationPair> pairs) {
   // T is singular exactly when the four table points are coplanar. Judge that on the centred
   // points, relative to their spread, not on det(T), whose size depends on the units.
   const Centered c = center(pairs);
-  Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(c.table);
-  if (spatial_rank(svd) < 3) {
+  if (spatial_rank(directions(c.table)) < 3) {
     return failure(CalibrationStatus::singular,
                    "the four table points are coplanar (as points on a flat table are): the "
                    "paper's 4x4 matrix is singular; use lsq or rigid with n >= 4 pairs");
@@ -119,17 +152,17 @@ CalibrationResult fit_lsq(std::span<const CalibrationPair> pairs) {
   }
   if (!finite(pairs)) return failure(CalibrationStatus::non_finite_input, "non-finite point");
   const Centered c = center(pairs);
-  Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(c.table, Eigen::ComputeFullU | Eigen::ComputeThinV);
-  const int rank = spatial_rank(svd);
+  const Directions d = directions(c.table);
+  const int rank = spatial_rank(d);
   if (rank < 2) {
     return failure(CalibrationStatus::singular,
                    "the table points are collinear or coincident: no plane to fit");
   }
-  const Eigen::Matrix3d u = svd.matrixU();
+  const Eigen::Matrix3d& u = d.u;
   // Least squares in the observed directions: A·u_k = (Rc·Tc^T·u_k) / σ_k² for observed k.
   Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
   for (int k = 0; k < rank; ++k) {
-    const double s = svd.singularValues()[k];
+    const double s = d.s[k];
     a += (c.robot * (c.table.transpose() * u.col(k))) / (s * s) * u.col(k).transpose();
   }
   if (rank == 2) {
@@ -156,8 +189,7 @@ CalibrationResult fit_rigid(std::span<const CalibrationPair> pairs) {
   }
   if (!finite(pairs)) return failure(CalibrationStatus::non_finite_input, "non-finite point");
   const Centered c = center(pairs);
-  Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(c.table);
-  if (spatial_rank(svd) < 2) {
+  if (spatial_rank(directions(c.table)) < 2) {
     return failure(CalibrationStatus::singular,
                    "the table points are collinear or coincident: rotation undetermined");
   }

@@ -116,6 +116,38 @@ TEST(Calibration, CollinearPointsAreSingularForEveryMethod) {
   CHECK(fit_four_point(pairs).status == CalibrationStatus::singular);
 }
 
+// Table points on a tilted plane and on a tilted line: no coordinate is constant, so the rank
+// must come from the points' directions, not from a zero row.
+TEST(Calibration, TiltedPlanesAndLinesAreFoundInAnyOrientation) {
+  const Eigen::Matrix3d tilt =
+      (Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())).toRotationMatrix();
+  AffineMap truth = known_rigid();
+  truth.a(0, 1) += 0.1;
+  std::vector<CalibrationPair> plane;
+  for (const auto& p : flat_pairs(AffineMap{}, 12, 0.0, 7)) {
+    const Eigen::Vector3d t = tilt * p.table_m + Eigen::Vector3d(0.2, -0.1, 0.05);
+    plane.push_back({t, truth.apply(t)});
+  }
+  std::vector<CalibrationPair> four(plane.begin(), plane.begin() + 4);
+  CHECK(fit_four_point(four).status == CalibrationStatus::singular);
+  const auto r = fit_lsq(plane);
+  CHECK(r.status == CalibrationStatus::ok);
+  // Exact in the plane; off it, the completed normal is the best the data allows.
+  for (const auto& p : plane) CHECK((r.map.apply(p.table_m) - p.robot_m).norm() < 1e-12);
+  CHECK(fit_rigid(plane).status == CalibrationStatus::ok);
+  std::vector<CalibrationPair> line;
+  for (int i = 0; i < 6; ++i) {
+    const Eigen::Vector3d t =
+        Eigen::Vector3d(0.1, 0.02, 0.03) + i * Eigen::Vector3d(0.013, -0.007, 0.011);
+    line.push_back({t, truth.apply(t)});
+  }
+  CHECK(fit_lsq(line).status == CalibrationStatus::singular);
+  CHECK(fit_rigid(line).status == CalibrationStatus::singular);
+  // One point a micrometre off the plane is a spatial set again.
+  four[3].table_m += 1e-6 * tilt.col(2);
+  CHECK(fit_four_point(four).status == CalibrationStatus::ok);
+}
+
 TEST(Calibration, NonFiniteAndTooFew) {
   auto pairs = flat_pairs(known_rigid(), 6, 0.0, 6);
   pairs[2].robot_m.x() = NAN;

@@ -246,7 +246,7 @@ template <class C>
 struct Rig {
   explicit Rig(sim::DcmFakeOptions o = {}, bool record = false,
                DcmOptions options = std::is_same_v<C, MonotonicClock> ? real_clock_options()
-                                                                       : dcm_options())
+                                                                      : dcm_options())
       : fake(std::move(o), clock), b(std::move(options), fake, clock) {
     fake.record_sends(record);
     CHECK(b.configure().ok());
