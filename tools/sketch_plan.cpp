@@ -540,11 +540,11 @@ int map_to_table(const Options& o, Target& tg) {
 
 // How a tone or portrait plan was fitted into the time budget.
 struct BudgetFit {
-  double budget_s = 0;               ///< 0: none
-  double full_s = 0;                 ///< the plan with the whole tone
-  bool fitted = false;               ///< something was dropped to fit
-  double scale = 1, face_scale = 1;  ///< the tone's darkness kept, outside and inside faces
-  double salient_min_mm = 0;         ///< salient lines shorter than this dropped (0: none)
+  double budget_s = 0;        ///< 0: none
+  double full_s = 0;          ///< the plan with the whole tone
+  bool fitted = false;        ///< something was dropped to fit
+  double scale = 1;           ///< the tone's darkness kept
+  double salient_min_mm = 0;  ///< salient lines shorter than this dropped (0: none)
   int tries = 0;
   double ms = 0;
   std::string dropped;  ///< what was dropped, in words
@@ -571,15 +571,9 @@ void score(Run& r, const cv::Mat& gray, const vision::ViewOptions& view,
   r.check_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// The faces' tone is thinned as much as the rest: darkening them relative to the rest lowered
-// both the whole picture's and the faces' correlation (docs/sketch-plan.md). Faces get their
-// larger share as detail: more and shorter salient lines.
-double face_share(double s) {
-  return s;
-}
-
-// Thins the tone (its darkness scale, by bisection) until the estimated time fits the budget;
-// with no tone left, drops the shortest salient lines. The fitted run replaces runs.main.
+// Thins the tone (its darkness scale, the faces' as the rest's) until the estimated time fits
+// the budget; with no tone left, drops the shortest salient lines. The fitted run replaces
+// runs.main.
 template <class Pipeline>
 int fit_budget(const Options& o, const Target& tg, const Pipeline& pipeline,
                const PrepareFn& from_image, Runs& runs) {
@@ -591,7 +585,6 @@ int fit_budget(const Options& o, const Target& tg, const Pipeline& pipeline,
   q.faces_given = runs.main.prep.faces;
   auto attempt = [&](double s, double min_len) -> Result<Run> {
     q.tone.scale = s;
-    q.tone.face_scale = face_share(s);
     q.lines.min_length_m = min_len;
     ++f.tries;
     return pipeline(from_image, q);
@@ -600,8 +593,8 @@ int fit_budget(const Options& o, const Target& tg, const Pipeline& pipeline,
   // inside the bracket [lo fits, hi does not]; done within 3 % under the budget.
   std::optional<Run> best;
   const double budget = o.time_budget_s, goal = 0.985 * budget;
-  double lo = 0, hi = 1, t_hi = runs.main.time.total_s;
-  double s0 = 1, t0s = t_hi, s = std::clamp(goal / t_hi, 0.02, 0.98);
+  double lo = 0, hi = 1;
+  double s0 = 1, t0s = runs.main.time.total_s, s = std::clamp(goal / t0s, 0.02, 0.98);
   for (int i = 0; i < 8; ++i) {
     auto r = attempt(s, tg.po.lines.min_length_m);
     if (!r) {  // nothing left to draw at this scale
@@ -617,7 +610,6 @@ int fit_budget(const Options& o, const Target& tg, const Pipeline& pipeline,
       if (t >= 0.97 * budget) break;
     } else {
       hi = s;
-      t_hi = t;
     }
     double next =
         std::abs(t - t0s) > 1e-6 ? s + (goal - t) * (s - s0) / (t - t0s) : 0.5 * (lo + hi);
@@ -627,8 +619,6 @@ int fit_budget(const Options& o, const Target& tg, const Pipeline& pipeline,
     s = next;
     if (hi - lo < 0.005) break;
   }
-  (void)t_hi;
-  f.face_scale = face_share(f.scale);
   if (!best && q.mode == vision::TraceMode::portrait) {
     // No tone fits: the salient lines alone, the shortest dropped until they fit.
     double a = tg.po.lines.min_length_m, b = 0.1;
@@ -637,7 +627,7 @@ int fit_budget(const Options& o, const Target& tg, const Pipeline& pipeline,
       auto r = attempt(0, m);
       if (r && r->time.total_s <= o.time_budget_s) {
         best = std::move(*r);
-        f.scale = f.face_scale = 0;
+        f.scale = 0;
         f.salient_min_mm = m * 1e3;
         b = m;
         if (i == 0) break;
@@ -948,7 +938,7 @@ std::string PlanReport::to_json() const {
   j.newline().key("budget").begin_object().field_fixed("budget_s", f.budget_s, 1);
   j.field("fits", f.budget_s <= 0 || e.total_s <= f.budget_s);
   j.field_fixed("whole_s", f.full_s, 3).field("fitted", f.fitted);
-  j.field_fixed("tone_scale", f.scale, 4).field_fixed("face_tone_scale", f.face_scale, 4);
+  j.field_fixed("tone_scale", f.scale, 4);
   j.field_fixed("salient_min_mm", f.salient_min_mm, 3).field("tries", f.tries);
   j.field_fixed("ms", f.ms, 2).field("dropped", f.dropped.empty() ? "nothing" : f.dropped);
   j.end_object();

@@ -230,7 +230,7 @@ void BM_Hatch(benchmark::State& st) {
   const OneThread one;
   const cv::Mat& g = photo(st.range(0));
   const cv::Mat flow = tangent_flow(g, 0.005 / m_per_px(g));
-  for (auto _ : st) benchmark::DoNotOptimize(hatch_tone(g, m_per_px(g), {}, {}, nullptr, flow));
+  for (auto _ : st) benchmark::DoNotOptimize(hatch_tone(g, m_per_px(g), {}, nullptr, flow));
   photo_label(st);
 }
 

@@ -61,7 +61,7 @@ TEST(Tone, AFlatToneIsDrawnAsDarkAsThePenModelSays) {
   const ToneOptions o;
   for (double d : {0.25, 0.4, 0.55, 0.7, 0.9}) {
     ToneStats st;
-    const Polylines lines = hatch_tone(flat(d), kMPerPx, o, {}, &st);
+    const Polylines lines = hatch_tone(flat(d), kMPerPx, o, &st);
     const double drawn = drawn_darkness(lines, {300, 300});
     const double model = model_darkness(d, o);
     // The streamlines are spaced between a whole and half a pitch, and links add a little.
@@ -74,8 +74,8 @@ TEST(Tone, AFlatToneIsDrawnAsDarkAsThePenModelSays) {
 TEST(Tone, PaperLighterThanTheLightestLayerStaysWhite) {
   const ToneOptions o;
   const double d = 0.18;  // a first layer this light would be lines 2.8 mm apart
-  CHECK(hatch_tone(flat(d), kMPerPx, o, {}).empty());
-  CHECK(hatch_tone(flat(0.0), kMPerPx, o, {}).empty());
+  CHECK(hatch_tone(flat(d), kMPerPx, o).empty());
+  CHECK(hatch_tone(flat(0.0), kMPerPx, o).empty());
 }
 
 TEST(Tone, TheFirstLayerRunsAlongThePicturesEdgesAndTheSecondAcross) {
@@ -92,7 +92,7 @@ TEST(Tone, TheFirstLayerRunsAlongThePicturesEdgesAndTheSecondAcross) {
     ToneOptions o;
     o.layers = layers;
     o.link = false;
-    const Polylines lines = hatch_tone(img, kMPerPx, o, {});
+    const Polylines lines = hatch_tone(img, kMPerPx, o);
     CHECK(!lines.empty());
     double along_sum = 0, len_sum = 0;
     for (const Polyline& l : lines)
@@ -119,9 +119,9 @@ TEST(Tone, ZigZagLinksStayInsideTheirRegionAndCutTheStrokes) {
   const cv::Mat level(img.size(), CV_32FC1, cv::Scalar(0));
   ToneOptions o;
   ToneStats linked, unlinked;
-  const Polylines a = hatch_tone(img, kMPerPx, o, {}, &linked, level);
+  const Polylines a = hatch_tone(img, kMPerPx, o, &linked, level);
   o.link = false;
-  const Polylines b = hatch_tone(img, kMPerPx, o, {}, &unlinked, level);
+  const Polylines b = hatch_tone(img, kMPerPx, o, &unlinked, level);
   CHECK(linked.links > 0);
   LONGS_EQUAL(static_cast<long>(b.size()), static_cast<long>(a.size() + linked.links));
   CHECK(a.size() * 2 < b.size());

@@ -18,8 +18,7 @@ Result<> check(const ToneOptions& o) {
     return fail("the flow's smoothing must be in [0, 50] mm");
   if (!(o.tone_blur_m >= 0) || o.tone_blur_m > 0.01)
     return fail("the tone's blur must be in [0, 10] mm");
-  if (!(o.scale >= 0) || o.scale > 2 || !(o.face_scale >= 0) || o.face_scale > 2)
-    return fail("the tone's scale must be in [0, 2]");
+  if (!(o.scale >= 0) || o.scale > 2) return fail("the tone's scale must be in [0, 2]");
   return ok();
 }
 
@@ -403,34 +402,24 @@ std::vector<double> tone_levels(const ToneOptions& o) {
   std::vector<double> level(static_cast<std::size_t>(o.layers) + 1, 0.0);
   double white = 1;
   for (int k = 1; k <= o.layers; ++k) {
-    white *= 1 - layer_cover(o, k);
+    white *= 1 - o.layer_cover;
     level[static_cast<std::size_t>(k)] = 1 - white;
   }
   return level;
 }
 
-cv::Mat target_darkness(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
-                        const std::vector<cv::Rect>& faces) {
+cv::Mat target_darkness(const cv::Mat& gray, double m_per_px, const ToneOptions& o) {
   cv::Mat d;
   gray.convertTo(d, CV_32F, -1.0 / 255.0, 1.0);
   const double blur = o.tone_blur_m / m_per_px;
   if (blur > 0.3) cv::GaussianBlur(d, d, {0, 0}, blur, blur, cv::BORDER_REFLECT);
-  cv::Mat scale(gray.size(), CV_32FC1, cv::Scalar(o.scale));
-  if (!faces.empty() && o.face_scale != o.scale) {
-    cv::Mat w = face_weight(gray.size(), faces);
-    scale += w * (o.face_scale - o.scale);
-  }
-  d = d.mul(scale);
+  d *= o.scale;
   cv::min(cv::max(d, 0.0), 1.0, d);
   return d;
 }
 
-double layer_cover(const ToneOptions& o, int /*k*/) {
-  return o.layer_cover;
-}
-
-Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
-                     const std::vector<cv::Rect>& faces, ToneStats* stats, const cv::Mat& flow) {
+Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o, ToneStats* stats,
+                     const cv::Mat& flow) {
   ToneStats st;
   st.pitch_m = o.pen_width_m / o.layer_cover;
   // Evenly spaced streamlines end up closer than their seeding distance on average (a line
@@ -446,7 +435,7 @@ Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
   constexpr double kLeastCover = 0.2;
   const cv::Mat angle = flow.empty() ? tangent_flow(gray, o.flow_sigma_m / m_per_px) : flow;
   const Field field(angle);
-  const cv::Mat dark = target_darkness(gray, m_per_px, o, faces);
+  const cv::Mat dark = target_darkness(gray, m_per_px, o);
   Polylines out;
   // A place under k whole layers is C_k dark.
   const std::vector<double> level = tone_levels(o);
@@ -454,7 +443,7 @@ Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
     // This layer's cover where it is partial: what the layers before it leave of the
     // darkness, 1 − (1 − D) / (1 − C_{k−1}), up to the layer's whole cover; its lines are
     // spaced w / cover apart, so that the tone runs on between the levels instead of in steps.
-    const double full = layer_cover(o, k);
+    const double full = o.layer_cover;
     const double least = std::min(kLeastCover, full);
     const double prev = level[static_cast<std::size_t>(k) - 1];
     cv::Mat cover = 1.0 - (1.0 - dark) / (1.0 - prev);

@@ -29,16 +29,19 @@
 namespace sketchbot::vision {
 
 struct ToneOptions {
-  double pen_width_m = 0.0005;     ///< the pen's line on the paper
-  double layer_cover = 0.5 / 1.2;  ///< w / p of every layer (a 0.5 mm pen at 1.2 mm pitch)
-  int layers = 6;                  ///< at most; the darkest place is 1 − (1 − cover)^layers
-  double flow_sigma_m = 0.005;     ///< smoothing of the structure tensor on the paper
-  double tone_blur_m = 0.0004;     ///< the picture's tone is read through this Gaussian
-  bool link = true;                ///< zig-zag: link neighbouring hatch ends
-  /// The budget's knobs: the darkness is multiplied by `scale`, inside the face boxes by
-  /// `face_scale` (≥ scale: faces keep more of their tone).
+  double pen_width_m = 0.0005;  ///< the pen's line on the paper
+  /// w / p of every layer (a 0.5 mm pen at 1.2 mm pitch). (Sparser first layers, for smaller
+  /// steps in the light tones, raised the correlation by 0.01–0.03 and lowered SSIM by
+  /// 0.05–0.1: their wider pitch shows through the blur. docs/sketch-plan.md.)
+  double layer_cover = 0.5 / 1.2;
+  int layers = 6;               ///< at most; the darkest place is 1 − (1 − cover)^layers
+  double flow_sigma_m = 0.005;  ///< smoothing of the structure tensor on the paper
+  double tone_blur_m = 0.0004;  ///< the picture's tone is read through this Gaussian
+  bool link = true;             ///< zig-zag: link neighbouring hatch ends
+  /// The budget's knob: the darkness is multiplied by `scale`, faces' as the rest's (darkening
+  /// the faces relative to the rest lowered both the whole picture's correlation and the
+  /// faces', docs/sketch-plan.md).
   double scale = 1.0;
-  double face_scale = 1.0;
 };
 
 /// Checks the options; returns a one-line reason or "".
@@ -47,10 +50,6 @@ Result<> check(const ToneOptions& o);
 /// The angle of layer k to the flow, in degrees.
 inline constexpr double kLayerAngles[] = {0, 90, 45, 135, 22.5, 112.5};
 inline constexpr int kMaxLayers = 6;
-/// Layer k's cover (k from 1), w / its pitch: every layer's is ToneOptions::layer_cover. (Sparser
-/// first layers, for smaller steps in the light tones, raised the correlation by 0.01–0.03 and
-/// lowered SSIM by 0.05–0.1: their wider pitch shows through the blur. docs/sketch-plan.md.)
-double layer_cover(const ToneOptions& o, int k);
 /// C_0 = 0 … C_layers: the darkness of a place under k layers, 1 − ∏(1 − cᵢ).
 std::vector<double> tone_levels(const ToneOptions& o);
 
@@ -68,15 +67,13 @@ struct ToneStats {
 cv::Mat tangent_flow(const cv::Mat& gray, double sigma_px);
 
 /// The target darkness (0 paper, 1 black) the hatching draws: the picture's, blurred, times the
-/// scale (face_scale inside `faces`, with a soft edge). CV_32FC1.
-cv::Mat target_darkness(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
-                        const std::vector<cv::Rect>& faces);
+/// scale. CV_32FC1.
+cv::Mat target_darkness(const cv::Mat& gray, double m_per_px, const ToneOptions& o);
 
 /// The hatching of an 8-bit grey picture, in image pixels. `flow` from tangent_flow (empty:
 /// computed here).
 Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
-                     const std::vector<cv::Rect>& faces, ToneStats* stats = nullptr,
-                     const cv::Mat& flow = {});
+                     ToneStats* stats = nullptr, const cv::Mat& flow = {});
 
 /// A solid fill of `mask` (image pixels): evenly spaced streamlines of `flow` (the direction
 /// along the picture's edges) `sep_px` apart, ends linked into zig-zags inside the mask.
