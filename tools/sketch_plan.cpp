@@ -352,6 +352,15 @@ Result<Options> parse_args(const std::vector<std::string_view>& args, bool& help
         return fail("two outputs go to the same file " + outs[i]);
       }
   o.prep.tone.layer_cover = o.prep.tone.pen_width_m * 1e3 / o.hatch_pitch_mm;
+  if (!(o.prep.tone.layer_cover <= 0.9) || !(o.prep.tone.layer_cover > 0.02)) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "--hatch-pitch-mm %g with --pen-width-mm %g: the pitch must be %.3g to %.3g mm "
+                  "(a layer covers 2 to 90 %% of the paper)",
+                  o.hatch_pitch_mm, o.prep.tone.pen_width_m * 1e3,
+                  o.prep.tone.pen_width_m * 1e3 / 0.9, o.prep.tone.pen_width_m * 1e3 / 0.02);
+    return fail(buf);
+  }
   if (Result<> e = vision::check(o.prep); !e) {
     return fail(e.error());
   }

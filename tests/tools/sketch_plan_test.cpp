@@ -392,6 +392,7 @@ TEST(SketchPlan, BadToneOptionsAreRefusedAndWriteNothing) {
                                               {"--tone-layers", "7"},
                                               {"--time-budget", "-1"},
                                               {"--hatch-pitch-mm", "x"},
+                                              {"--hatch-pitch-mm", "0.3"},  // under the pen
                                               {"--mode", "sketchy"}}) {
     const auto r = plan(house, bad);
     LONGS_EQUAL_TEXT(2, r.exit_code, bad[0].c_str());

@@ -6,8 +6,9 @@
 // finds faces looking one way; the mirrored picture gives the other). They are looked for in
 // $SKETCHBOT_CASCADES, then /usr/share/opencv4/lbpcascades (Debian 12's opencv-data), then
 // /usr/share/opencv/lbpcascades. Overlapping finds are merged. The LBP cascades, not the Haar
-// ones beside them: on our 300 px pictures they load in 1 ms instead of 9–14 ms and search in
-// about 25 ms instead of 130 ms for both (docs/sketch-plan.md), and find the same faces.
+// ones beside them: on the bundled photos the frontal LBP cascade loads in 1 ms instead of 9 ms
+// and searches a picture and its mirror image in 12–22 ms instead of 47–70 ms (Haar alt2), and
+// both find the same faces (docs/sketch-plan.md).
 #pragma once
 
 #include <opencv2/core.hpp>
