@@ -150,9 +150,12 @@ set_tests_properties(tools PROPERTIES LABELS workflow)
 # under a sanitizer's slow-down miss their deadlines on 2 cores (two TSan CI runs: a LoLA
 # feedback timeout in the SIGTERM test while CPU-bound tests ran beside it): alone there. The
 # same under an emulator (a CI run's aarch64 tests under qemu: no pen-down within 30 s in the
-# SIGTERM test, beside the other tests). Plain native builds run them side by side.
+# SIGTERM test, beside the other tests). Plain native builds run them side by side. hal_nao's
+# LoLA and DCM backends on the real clock too (two CI runs' aarch64 tests under qemu beside the
+# others: 3 LoLA packets missed in a row in a stiffness ramp; the DCM's loop taken for gone).
 if(NOT SKETCHBOT_SANITIZE STREQUAL "" OR CMAKE_CROSSCOMPILING_EMULATOR)
-  set_tests_properties(nao_process_1 nao_process_2 robot_workflow tools PROPERTIES RUN_SERIAL TRUE)
+  set_tests_properties(hal_nao nao_process_1 nao_process_2 robot_workflow tools
+                       PROPERTIES RUN_SERIAL TRUE)
 endif()
 if(SKETCHBOT_WITH_VISION)
   sketchbot_test(NAME sketch_draw SOURCES system/sketch_draw_test.cpp
