@@ -90,6 +90,9 @@ tone and portraits
                            42 % of the paper per layer)
   --view-blur-mm MM        the self-check blurs the picture and the drawing by this
                            Gaussian before comparing them (default 1.0)
+  --face-highlights SHARE  portrait: the lightest SHARE of each face is left as paper, not
+                           hatched, so that its features read (default 0.5; 0 = hatched
+                           as the rest)
   --ink-threshold otsu|N   ink below N on the flattened picture (default otsu)
   --fill auto|on|off       ink mode: fill the ink wider than two pens with lines a pen
                            apart, and outline it (default auto: for bold line art, which
@@ -197,7 +200,7 @@ Result<Options> parse_args(const std::vector<std::string_view>& args, bool& help
        : a == "--preview" ? o.preview
                           : o.output) = std::string(*v);
     } else if (a == "--time-budget" || a == "--pen-width-mm" || a == "--view-blur-mm" ||
-               a == "--tone-layers" || a == "--hatch-pitch-mm") {
+               a == "--tone-layers" || a == "--hatch-pitch-mm" || a == "--face-highlights") {
       auto v = need(i, a);
       if (!v) return Error{v.error()};
       double x = 0;
@@ -214,6 +217,9 @@ Result<Options> parse_args(const std::vector<std::string_view>& args, bool& help
       } else if (a == "--view-blur-mm") {
         if (!(x >= 0) || x > 20) return bad(a, *v, "a blur in [0, 20] mm");
         o.view.blur_m = x * 1e-3;
+      } else if (a == "--face-highlights") {
+        if (!(x >= 0) || x > 1) return bad(a, *v, "a share in [0, 1]");
+        o.prep.tone.face_highlights = x;
       } else {
         if (x != std::floor(x) || x < 1 || x > vision::kMaxLayers)
           return bad(a, *v, "an integer in [1, 6]");
@@ -934,6 +940,7 @@ std::string PlanReport::to_json() const {
     j.begin_object().field_fixed("pen_width_mm", po.tone.pen_width_m * 1e3, 3);
     j.field_fixed("layer_cover", po.tone.layer_cover, 3);
     j.field_fixed("pitch_mm", p.tone.pitch_m * 1e3, 3).field("layers", po.tone.layers);
+    j.field_fixed("face_highlights", p.faces.empty() ? 0.0 : po.tone.face_highlights, 2);
     j.field("layers_drawn", p.tone.layers_drawn).key("thresholds").begin_array();
     for (double v : p.tone.thresholds) j.fixed(v, 4);
     j.end_array().field("lines", p.tone.lines).field("links", p.tone.links);

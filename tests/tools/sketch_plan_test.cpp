@@ -345,6 +345,9 @@ TEST(SketchPlan, PortraitsMeetTheToneTargetsWithinTheTimeBudget) {
     CHECK_TEXT(corr >= 0.85, name);
     CHECK_TEXT(total <= 600, name);
     CHECK_TEXT(face_ssim >= ssim, name);
+    // The faces' light half is left as paper (--face-highlights 0.5): their tones follow the
+    // picture's (measured 0.92 and 0.91; hatched as the rest, 0.82 and 0.77).
+    CHECK_TEXT(json_after(json, "faces\": [{\"ssim", "corr") >= 0.88, name);
     // The reference hatching (4 levels, 1 mm grid) takes well over twice as long.
     CHECK_TEXT(json_after(json, "\"grid_hatching\"", "time_ratio") <= 0.6, name);
     // Nothing dropped from the edge mode's figures: it is still there for comparison.

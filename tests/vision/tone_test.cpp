@@ -71,6 +71,39 @@ TEST(Tone, AFlatToneIsDrawnAsDarkAsThePenModelSays) {
   }
 }
 
+// A face's light half is paper, its dark half and everything outside it keep their tone.
+TEST(Tone, AFacesLighterHalfIsLeftAsPaper) {
+  cv::Mat img(300, 300, CV_8UC1);
+  for (int y = 0; y < img.rows; ++y)  // darkness 0.1 at the top to 0.7 at the bottom
+    img.row(y).setTo(cv::Scalar(std::round(255 * (1 - (0.1 + 0.6 * y / 299.0)))));
+  ToneOptions o;
+  o.tone_blur_m = 0;
+  const cv::Rect face(100, 100, 100, 100);
+  const cv::Mat plain = target_darkness(img, kMPerPx, o);
+  const cv::Mat with = target_darkness(img, kMPerPx, o, {face});
+  // Inside the box (away from its soft edge): the upper, lighter half is paper.
+  const cv::Rect upper(120, 110, 60, 35), lower(120, 155, 60, 35);
+  DOUBLES_EQUAL(0.0, cv::mean(with(upper))[0], 0.01);
+  DOUBLES_EQUAL(cv::mean(plain(lower))[0], cv::mean(with(lower))[0], 1e-6);
+  // Far outside the face, nothing changed.
+  const cv::Rect away(0, 250, 300, 50);
+  DOUBLES_EQUAL(cv::mean(plain(away))[0], cv::mean(with(away))[0], 1e-6);
+  // A darker face (any skin, any light): still its own lighter half.
+  cv::Mat dark_img = img - 60;
+  const cv::Mat dark = target_darkness(dark_img, kMPerPx, o, {face});
+  DOUBLES_EQUAL(0.0, cv::mean(dark(upper))[0], 0.01);
+  CHECK(cv::mean(dark(lower))[0] > 0.6);
+  // And the hatching draws nothing on it.
+  const Polylines lines = hatch_tone(img, kMPerPx, o, nullptr, {}, {face});
+  int in_upper = 0;
+  for (const Polyline& l : lines)
+    for (const cv::Point2d& p : l.points) in_upper += upper.contains(cv::Point(p)) ? 1 : 0;
+  LONGS_EQUAL(0, in_upper);
+  o.face_highlights = 0;
+  DOUBLES_EQUAL(cv::mean(plain(upper))[0],
+                cv::mean(target_darkness(img, kMPerPx, o, {face})(upper))[0], 1e-6);
+}
+
 TEST(Tone, PaperLighterThanTheLightestLayerStaysWhite) {
   const ToneOptions o;
   const double d = 0.18;  // a first layer this light would be lines 2.8 mm apart

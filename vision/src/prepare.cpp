@@ -190,7 +190,7 @@ Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o) {
       out.edges.mask = mask;
       out.edges.pixels = cv::countNonZero(mask);
     }
-    Polylines hatch = hatch_tone(gray, m_per_px, o.tone, &out.tone, flow);
+    Polylines hatch = hatch_tone(gray, m_per_px, o.tone, &out.tone, flow, boxes);
     out.hatch_length_m = out.tone.length_px * m_per_px;
     lines.insert(lines.end(), std::make_move_iterator(hatch.begin()),
                  std::make_move_iterator(hatch.end()));

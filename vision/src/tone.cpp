@@ -19,6 +19,8 @@ Result<> check(const ToneOptions& o) {
   if (!(o.tone_blur_m >= 0) || o.tone_blur_m > 0.01)
     return fail("the tone's blur must be in [0, 10] mm");
   if (!(o.scale >= 0) || o.scale > 2) return fail("the tone's scale must be in [0, 2]");
+  if (!(o.face_highlights >= 0) || o.face_highlights > 1)
+    return fail("the faces' highlights must be a share in [0, 1]");
   return ok();
 }
 
@@ -408,18 +410,36 @@ std::vector<double> tone_levels(const ToneOptions& o) {
   return level;
 }
 
-cv::Mat target_darkness(const cv::Mat& gray, double m_per_px, const ToneOptions& o) {
+cv::Mat target_darkness(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
+                        const std::vector<cv::Rect>& faces) {
   cv::Mat d;
   gray.convertTo(d, CV_32F, -1.0 / 255.0, 1.0);
   const double blur = o.tone_blur_m / m_per_px;
   if (blur > 0.3) cv::GaussianBlur(d, d, {0, 0}, blur, blur, cv::BORDER_REFLECT);
+  if (o.face_highlights > 0) {
+    for (const cv::Rect& f : faces) {  // the face's own quantile: its highlights' darkness
+      const cv::Rect box = f & cv::Rect(0, 0, d.cols, d.rows);
+      if (box.area() == 0) continue;
+      std::vector<float> v;
+      v.reserve(static_cast<std::size_t>(box.area()));
+      for (int y = box.y; y < box.y + box.height; ++y)
+        for (int x = box.x; x < box.x + box.width; ++x) v.push_back(d.at<float>(y, x));
+      const auto at = v.begin() + static_cast<std::ptrdiff_t>(o.face_highlights *
+                                                              static_cast<double>(v.size() - 1));
+      std::nth_element(v.begin(), at, v.end());
+      const cv::Mat w = face_weight(gray.size(), {f});
+      cv::Mat light;
+      cv::threshold(d, light, *at, 1.0, cv::THRESH_BINARY_INV);  // 1 under the floor
+      d = d.mul(1.0 - w.mul(light));
+    }
+  }
   d *= o.scale;
   cv::min(cv::max(d, 0.0), 1.0, d);
   return d;
 }
 
 Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o, ToneStats* stats,
-                     const cv::Mat& flow) {
+                     const cv::Mat& flow, const std::vector<cv::Rect>& faces) {
   ToneStats st;
   st.pitch_m = o.pen_width_m / o.layer_cover;
   // Evenly spaced streamlines end up closer than their seeding distance on average (a line
@@ -435,7 +455,7 @@ Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
   constexpr double kLeastCover = 0.2;
   const cv::Mat angle = flow.empty() ? tangent_flow(gray, o.flow_sigma_m / m_per_px) : flow;
   const Field field(angle);
-  const cv::Mat dark = target_darkness(gray, m_per_px, o);
+  const cv::Mat dark = target_darkness(gray, m_per_px, o, faces);
   Polylines out;
   // A place under k whole layers is C_k dark.
   const std::vector<double> level = tone_levels(o);

@@ -42,6 +42,10 @@ struct ToneOptions {
   /// the faces relative to the rest lowered both the whole picture's correlation and the
   /// faces', docs/sketch-plan.md).
   double scale = 1.0;
+  /// The share of each face box, its lightest pixels, whose tone is left as paper: a face's
+  /// light side unhatched, so that its features' lines read and its shadows carry the form (0:
+  /// hatched as the rest). Relative to the face's own tones, so it holds for any skin and light.
+  double face_highlights = 0.5;
 };
 
 /// Checks the options; returns a one-line reason or "".
@@ -67,13 +71,16 @@ struct ToneStats {
 cv::Mat tangent_flow(const cv::Mat& gray, double sigma_px);
 
 /// The target darkness (0 paper, 1 black) the hatching draws: the picture's, blurred, times the
-/// scale. CV_32FC1.
-cv::Mat target_darkness(const cv::Mat& gray, double m_per_px, const ToneOptions& o);
+/// scale; inside each of `faces` (with a soft edge) its lightest face_highlights share is paper.
+/// CV_32FC1.
+cv::Mat target_darkness(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
+                        const std::vector<cv::Rect>& faces = {});
 
 /// The hatching of an 8-bit grey picture, in image pixels. `flow` from tangent_flow (empty:
 /// computed here).
 Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
-                     ToneStats* stats = nullptr, const cv::Mat& flow = {});
+                     ToneStats* stats = nullptr, const cv::Mat& flow = {},
+                     const std::vector<cv::Rect>& faces = {});
 
 /// A solid fill of `mask` (image pixels): evenly spaced streamlines of `flow` (the direction
 /// along the picture's edges) `sep_px` apart, ends linked into zig-zags inside the mask.
