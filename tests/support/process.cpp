@@ -85,6 +85,17 @@ void Background::signal(int sig) const {
   if (pid_ > 0) kill(pid_, sig);
 }
 
+bool Background::exited() {
+  if (pid_ > 0) {
+    int st = 0;
+    if (waitpid(pid_, &st, WNOHANG) == pid_) {
+      code_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      pid_ = -1;
+    }
+  }
+  return pid_ <= 0;
+}
+
 int Background::wait() {
   if (pid_ > 0) {
     int st = 0;

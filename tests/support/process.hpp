@@ -27,6 +27,8 @@ class Background {
   Background& operator=(const Background&) = delete;
   [[nodiscard]] bool started() const { return pid_ > 0 || code_ >= 0; }
   void signal(int sig) const;
+  /// Whether it has ended (without waiting).
+  bool exited();
   /// Its exit code, or 128 + the signal that ended it.
   int wait();
 

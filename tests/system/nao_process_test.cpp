@@ -75,10 +75,14 @@ class Sim {
     posix_spawn_file_actions_addopen(&fa, 2, r.sim_err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ok_ = posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ) == 0;
     posix_spawn_file_actions_destroy(&fa);
-    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    while (ok_ && read_file(r.sim_err).find("ready") == std::string::npos &&
+    // Under an emulator on a busy machine its start can take seconds: allow 30.
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (ok_ && !(ready_ = read_file(r.sim_err).find("ready") != std::string::npos) &&
            std::chrono::steady_clock::now() < end) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (ok_ && !ready_) {
+      UT_PRINT(("sketch-lola-sim not ready after 30 s: " + read_file(r.sim_err)).c_str());
     }
   }
   ~Sim() { wait(); }
@@ -91,11 +95,13 @@ class Sim {
     }
     return status_;
   }
-  [[nodiscard]] bool started() const { return ok_; }
+  /// Spawned, and it said it listens on its socket.
+  [[nodiscard]] bool started() const { return ok_ && ready_; }
 
  private:
   pid_t pid_ = -1;
   bool ok_ = false;
+  bool ready_ = false;
   int status_ = -1;
 };
 
@@ -250,33 +256,30 @@ TEST(LolaDrawProcess, SigtermMidStrokeEndsAtTheRestPose) {
   Run r = prepare_lola("term");
   Sim sim(r, {});
   CHECK(sim.started());
-  std::vector<std::string> args = sketchd_command(r);
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
-  CHECK(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) == 0);
-  posix_spawn_file_actions_destroy(&fa);
+  std::vector<std::string> cmd = sketchd_command(r);
+  const std::string program = cmd.front();
+  cmd.erase(cmd.begin());
+  Background sketchd(program, cmd, r.dir + "/sketchd.out", r.dir + "/sketchd.err");
+  CHECK(sketchd.started());
   // Mid-stroke: the activate ramp (1 s) and the approach by the waypoints take ~5 s; the
   // stroke follows. Stop when the log says the pen is down.
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   bool drawing = false;
-  while (!drawing && std::chrono::steady_clock::now() < end) {
+  while (!drawing && !sketchd.exited() && std::chrono::steady_clock::now() < end) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     const std::string log = read_file(r.log + ".tmp");
     drawing = log.find(",draw,0,1,") != std::string::npos;
   }
-  CHECK(drawing);
+  // Why not, when it was not: sketchd's and the simulator's own words.
+  CHECK_TEXT(drawing, ((sketchd.exited() ? "sketchd exited (" + std::to_string(sketchd.wait()) +
+                                               ") before the pen was down: "
+                                         : std::string("no pen-down within 30 s: ")) +
+                       read_file(r.dir + "/sketchd.out") + read_file(r.dir + "/sketchd.err") +
+                       "\nsketch-lola-sim: " + read_file(r.sim_err))
+                          .c_str());
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  kill(pid, SIGTERM);
-  int st = 0;
-  waitpid(pid, &st, 0);
-  CHECK(WIFEXITED(st));
-  LONGS_EQUAL(3, WEXITSTATUS(st));  // stopped by a signal
+  sketchd.signal(SIGTERM);
+  LONGS_EQUAL_TEXT(3, sketchd.wait(), read_file(r.dir + "/sketchd.err").c_str());  // a signal
   sim.wait();
   const std::string s = read_file(r.sim_stats);
   check_arm_limp(s);
