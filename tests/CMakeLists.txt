@@ -26,8 +26,10 @@ endif()
 # sketchbot_test(NAME <name> SOURCES ... DEPS ...): test_<name>, run by CTest as <name>.
 # GROUPS: the CppUTest groups, each its own CTest entry (the first named NAME, the others
 # NAME_<n>), so that long groups run side by side; without it one entry runs them all.
+# APART: groups that run as their own entry NAME_<group in lower case>, the entry NAME runs
+# the rest.
 function(sketchbot_test)
-  cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;DEPS;NEEDS;GROUPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;DEPS;NEEDS;GROUPS;APART" ${ARGN})
   add_executable(test_${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(test_${ARG_NAME} PRIVATE sketchbot_defaults sketchbot_test_support
                                                  ${ARG_DEPS})
@@ -45,8 +47,15 @@ function(sketchbot_test)
       math(EXPR n "${n} + 1")
     endforeach()
   else()
-    add_test(NAME ${ARG_NAME} COMMAND test_${ARG_NAME} -c)
+    set(rest)
     set(names ${ARG_NAME})
+    foreach(g IN LISTS ARG_APART)
+      string(TOLOWER ${g} lower)
+      add_test(NAME ${ARG_NAME}_${lower} COMMAND test_${ARG_NAME} -c -sg ${g})
+      list(APPEND names ${ARG_NAME}_${lower})
+      list(APPEND rest -xsg ${g})
+    endforeach()
+    add_test(NAME ${ARG_NAME} COMMAND test_${ARG_NAME} -c ${rest})
   endif()
   if(_test_env)
     set_tests_properties(${names} PROPERTIES ENVIRONMENT "${_test_env}")
@@ -125,7 +134,11 @@ sketchbot_test(
   SOURCES hal/nao/lola_codec_test.cpp hal/nao/lola_backend_test.cpp hal/nao/dcm_test.cpp
           hal/nao/plant_test.cpp
           support/alloc_counter.cpp
-  DEPS sketchbot::hal_nao_sim Threads::Threads TIMEOUT 300)
+  DEPS sketchbot::hal_nao_sim Threads::Threads TIMEOUT 300
+  # The simulated body's tests (hal_nao_plant) need no clock, and its thermal test simulates
+  # 20 minutes: 0.7 s natively, 25 s under qemu-aarch64, 82 s under qemu-i386. Apart, they run
+  # beside other tests where hal_nao's real-clock tests run alone.
+  APART Plant)
 # System tests: the programs run as processes, end to end, on the simulated arms (CTest label
 # system; tests/system/).
 sketchbot_test(NAME sketchd_process SOURCES system/sketchd_process_test.cpp NEEDS sketchd)
@@ -156,6 +169,14 @@ set_tests_properties(tools PROPERTIES LABELS workflow)
 if(NOT SKETCHBOT_SANITIZE STREQUAL "" OR CMAKE_CROSSCOMPILING_EMULATOR)
   set_tests_properties(hal_nao nao_process_1 nao_process_2 robot_workflow tools
                        PROPERTIES RUN_SERIAL TRUE)
+endif()
+# sketchd on LoLA's 12 ms clock against sketch-lola-sim, both under qemu-i386 (a NAO V5 build
+# on a kernel without 32-bit support): there the loop's compute reached 9.8 ms of the 12 and a
+# run alone stopped on a feedback timeout (65 ms old, at most 48). The V5 has no LoLA (the
+# DCM); LoLA's process runs are held natively, under qemu-aarch64 and in the sanitizer builds,
+# hal_nao's LoLA tests run here too. CTest lists them as not run (Disabled).
+if(CMAKE_CROSSCOMPILING_EMULATOR MATCHES "qemu-i386")
+  set_tests_properties(nao_process_1 nao_process_2 PROPERTIES DISABLED TRUE)
 endif()
 if(SKETCHBOT_WITH_VISION)
   sketchbot_test(NAME sketch_draw SOURCES system/sketch_draw_test.cpp
