@@ -304,7 +304,8 @@ TEST(LolaFaultProcess, TouchOffOverLolaFindsAPaperLowerThanConfigured) {
   const double z =
       json_number(read_file(r.stats).substr(read_file(r.stats).find("\"contact\"")), "z_m");
   UT_PRINT(("touch-off over LoLA: " + std::to_string(z * 1e3) + " mm (truth -4 mm)").c_str());
-  DOUBLES_EQUAL(-0.004, z, 0.0003);
+  // Its words on a miss: LoLA's missed and stale packets, the loop's timing.
+  DOUBLES_EQUAL_TEXT(-0.004, z, 0.0003, p.out.c_str());
   LONGS_EQUAL(0, sim.wait());
   const std::string s = read_file(r.sim_stats);
   check_arm_limp(s);
