@@ -163,15 +163,15 @@ set_tests_properties(tools PROPERTIES LABELS workflow)
 # under a sanitizer's slow-down miss their deadlines on 2 cores (two TSan CI runs: a LoLA
 # feedback timeout in the SIGTERM test while CPU-bound tests ran beside it): alone there. The
 # same under an emulator (a CI run's aarch64 tests under qemu: no pen-down within 30 s in the
-# SIGTERM test, beside the other tests). hal_nao's
-# LoLA and DCM backends on the real clock too (two CI runs' aarch64 tests under qemu beside the
-# others: 3 LoLA packets missed in a row in a stiffness ramp; the DCM's loop taken for gone).
+# SIGTERM test, beside the other tests). hal_nao's LoLA and DCM backends on the real clock too
+# (two CI runs' aarch64 tests under qemu beside the others: 3 LoLA packets missed in a row in a
+# stiffness ramp; the DCM's loop taken for gone).
 if(NOT SKETCHBOT_SANITIZE STREQUAL "" OR CMAKE_CROSSCOMPILING_EMULATOR)
   set_tests_properties(hal_nao robot_workflow tools PROPERTIES RUN_SERIAL TRUE)
 endif()
 # The LoLA process runs alone in every build: natively, side by side and beside the teach-in
 # and the workflows, a CI run's touch-off over LoLA took the paper for 1.1 mm higher than it
-# was (-2.9 mm, truth -4) on 2026-12-22; about 40 s more for the test command.
+# was (-2.9 mm, truth -4) on 2026-12-22; 29 s more for the test command (181 s).
 set_tests_properties(nao_process_1 nao_process_2 PROPERTIES RUN_SERIAL TRUE)
 # sketchd on LoLA's 12 ms clock against sketch-lola-sim, both under qemu-i386 (a NAO V5 build
 # on a kernel without 32-bit support): there the loop's compute reached 9.8 ms of the 12 and a

@@ -4,9 +4,6 @@
 // the simulator saw it (not as the test would set it), and the log complete up to the fault.
 #include <CppUTest/TestHarness.h>
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -19,8 +16,6 @@
 #include <vector>
 
 #include "support/process.hpp"
-
-extern char** environ;
 
 using namespace sketchbot::test;
 
@@ -59,50 +54,31 @@ Run prepare(const std::string& tag, const std::string& config_file, const std::s
 // sketch-lola-sim in the background until it leaves by itself (--once).
 class Sim {
  public:
-  Sim(const Run& r, const std::vector<std::string>& extra) {
-    std::vector<std::string> args = target_command(bin("sketch-lola-sim"));
-    // --config: the set-up's table under the pen, and the arm starting at its rest pose.
-    for (const char* a : {"--socket", r.socket.c_str(), "--config", r.config.c_str(), "--once",
-                          "--stats", r.sim_stats.c_str()}) {
-      args.emplace_back(a);
-    }
-    args.insert(args.end(), extra.begin(), extra.end());
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 2, r.sim_err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ok_ = posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ) == 0;
-    posix_spawn_file_actions_destroy(&fa);
-    // Under an emulator on a busy machine its start can take seconds: allow 30.
+  Sim(const Run& r, const std::vector<std::string>& extra)
+      // --config: the set-up's table under the pen, and the arm starting at its rest pose.
+      : proc_(bin("sketch-lola-sim"), args(r, extra), r.dir + "/sim.out", r.sim_err) {
+    // Up to 30 s until it says it listens on its socket, or has gone.
     const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    while (ok_ && !(ready_ = read_file(r.sim_err).find("ready") != std::string::npos) &&
+    while (proc_.started() && !proc_.exited() &&
+           !(ready_ = read_file(r.sim_err).find("ready") != std::string::npos) &&
            std::chrono::steady_clock::now() < end) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    if (ok_ && !ready_) {
-      UT_PRINT(("sketch-lola-sim not ready after 30 s: " + read_file(r.sim_err)).c_str());
-    }
+    if (!ready_) UT_PRINT(("sketch-lola-sim is not ready: " + read_file(r.sim_err)).c_str());
   }
-  ~Sim() { wait(); }
-  int wait() {
-    if (pid_ > 0) {
-      int st = 0;
-      waitpid(pid_, &st, 0);
-      status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-      pid_ = -1;
-    }
-    return status_;
-  }
+  int wait() { return proc_.wait(); }
   /// Spawned, and it said it listens on its socket.
-  [[nodiscard]] bool started() const { return ok_ && ready_; }
+  [[nodiscard]] bool started() const { return ready_; }
 
  private:
-  pid_t pid_ = -1;
-  bool ok_ = false;
+  static std::vector<std::string> args(const Run& r, const std::vector<std::string>& extra) {
+    std::vector<std::string> a = {"--socket", r.socket,  "--config", r.config,
+                                  "--once",   "--stats", r.sim_stats};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  }
+  Background proc_;
   bool ready_ = false;
-  int status_ = -1;
 };
 
 // The number after the first `"key": ` (no std::regex: GCC 12 warns inside it under ASan).
