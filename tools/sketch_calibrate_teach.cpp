@@ -59,7 +59,8 @@ constexpr std::string_view kTeachUsage =
     "  --clock C       real (default) or virtual (lock-step with a simulated backend)\n"
     "\n"
     "Exit codes: 0 calibrated, 1 a bad set-up or points, a backend failure or a failed fit\n"
-    "(nothing written), 2 usage error, 3 stopped by SIGINT/SIGTERM.\n";
+    "(nothing written), 2 usage error, 3 stopped by SIGINT, SIGTERM, SIGHUP or SIGQUIT\n"
+    "(Ctrl-Z, SIGTTIN, SIGTTOU and SIGPIPE are ignored).\n";
 
 std::atomic<bool> g_stop{false};
 std::atomic<int> g_enters{0};
@@ -243,10 +244,7 @@ int run_teach(std::span<const std::string_view> args) {
                  "backend\n");
     return 2;
   }
-  struct sigaction sa {};
-  sa.sa_handler = on_teach_signal;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  install_arm_signals(on_teach_signal);  // Ctrl-Z is ignored: the arm is held soft meanwhile
 
   const bool effort = backend.command_interface() == hal::CommandInterface::effort;
   std::printf("sketch-calibrate teach: %s; %zu points; %s\n", std::string(backend.name()).c_str(),

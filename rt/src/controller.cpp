@@ -57,6 +57,9 @@ Result<ControllerModel> ControllerModel::from(const config::RobotConfig& cfg) {
       std::llround((cfg.safety.feedback_timeout_cycles + 1) * cfg.loop.period_s * 1e9));
   m.stop_lift_s = cfg.safety.stop_lift_s;
   m.stop_hold_s = cfg.safety.stop_hold_s;
+  m.draw_accel_m_s2 = cfg.motion.draw_accel_m_s2;
+  m.travel_speed_m_s = cfg.motion.travel_speed_m_s;
+  m.travel_accel_m_s2 = cfg.motion.travel_accel_m_s2;
   m.has_rest = !cfg.safety.rest_pose_rad.empty();
   for (std::size_t i = 0; i < cfg.safety.rest_pose_rad.size() && i < hal::kMaxJoints; ++i) {
     m.rest_rad[i] = cfg.safety.rest_pose_rad[i];
@@ -163,6 +166,58 @@ void Controller::begin_rest(double t) noexcept {
   phase_ = Phase::rest;
 }
 
+double Controller::lift_time(double dz) const noexcept {
+  if (dz <= 0) return 0;
+  // A cosine profile over T peaks at (π/2)·dz/T in speed and (π²/2)·dz/T² in acceleration.
+  double T = g_.lift_m > 0 ? m_.stop_lift_s * dz / g_.lift_m : 0.0;
+  if (m_.travel_speed_m_s > 0) T = std::max(T, std::numbers::pi / 2 * dz / m_.travel_speed_m_s);
+  if (m_.travel_accel_m_s2 > 0)
+    T = std::max(T, std::numbers::pi * std::sqrt(dz / (2 * m_.travel_accel_m_s2)));
+  return std::max(T, 0.05);
+}
+
+double Controller::ramp_time(bool pen_down, double v_m_s, const Joints& qd) const noexcept {
+  // The rate r falls from 1 to 0 as a cosine over T: the deceleration it adds to the path's
+  // own is v·|ṙ| ≤ v·π/(2T), kept to half the acceleration limit; the same for each driven
+  // joint against its own limit. v and qd are the path's at full rate.
+  const double a = pen_down ? m_.draw_accel_m_s2 : m_.travel_accel_m_s2;
+  double T = a > 0 ? std::numbers::pi * v_m_s / a : 0.0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const double qa = g_.max_accel_rad_s2[k];
+    const double w = std::abs(qd[static_cast<std::size_t>(driven_[k])]);
+    if (qa > 0) T = std::max(T, std::numbers::pi * w / qa);
+  }
+  return T;
+}
+
+double Controller::ramp_rate(double t) noexcept {
+  if (ramp_ == Ramp::none || ramp_T_ <= 0) {
+    ramp_ = Ramp::none;
+    return 1.0;
+  }
+  const double x = std::clamp((t - ramp_t0_) / ramp_T_, 0.0, 1.0);
+  const double c = 0.5 - 0.5 * std::cos(std::numbers::pi * x);  // 0 → 1
+  if (ramp_ == Ramp::speeding) {
+    if (x >= 1.0) ramp_ = Ramp::none;
+    return c;
+  }
+  return 1.0 - c;
+}
+
+void Controller::enter_pause(double t) noexcept {
+  // Where the pen is now: the last reference, at the path time it was sampled at.
+  phase_ = Phase::pause;
+  ramp_ = Ramp::none;
+  pause_tp_ = tp_last_;
+  pause_from_ = ref_table_;
+  pause_dz_ = std::max(0.0, clear_z() - pause_from_.z());
+  pause_T_ = lift_time(pause_dz_);
+  pause_lifts_ = pause_dz_ > 1e-9;
+  pause_stage_ = pause_lifts_ ? PauseStage::lifting : PauseStage::holding;
+  pause_t0_ = pause_began_ = t;
+  ++pauses_;
+}
+
 void Controller::joint_move(const Joints& q0, const Joints& q1, double T, double tau, Joints& q,
                             Joints& qd) const noexcept {
   const double x = std::clamp(tau / T, 0.0, 1.0);
@@ -216,6 +271,9 @@ Result<> Controller::start(const hal::JointState& s) {
   path_done_ = false;
   paused_s_ = 0;
   pauses_ = 0;
+  ramp_ = Ramp::none;
+  ramp_need_s_ = 0;
+  stalled_ns_ = 0;
   probe_i_ = probe_done_ = 0;
   probe_missed_ = false;
   probe_.count = std::min(probe_.count, kMaxProbePoints);
@@ -240,10 +298,15 @@ bool Controller::begin_stop(StopReason r, int joint, double t) noexcept {
   fault_joint_ = joint;
   stop_t0_ = t;
   stop_from_ = ref_table_;
-  // A pen being lowered after a pause is near the paper: it is lifted too.
-  const bool lowering = (phase_ == Phase::pause && pause_stage_ == PauseStage::lowering) ||
-                        (phase_ == Phase::probe && probe_stage_ == ProbeStage::descend);
-  stop_lifts_ = (ref_pen_down_ || lowering) && m_.stop_lift_s > 0;
+  // Over the paper (drawing, paused, touching off) the pen goes up to one lift above it from
+  // wherever it is: on the paper, in a hop (a short one stays low), in a pause's lift or
+  // landing, in a touch-off's descent or retract. The joint-space moves (approach, return,
+  // rest) keep the set-up's own way off the table.
+  const bool over_paper = phase_ == Phase::draw || phase_ == Phase::pause || phase_ == Phase::probe;
+  stop_dz_ = over_paper ? std::max(0.0, clear_z() - stop_from_.z()) : 0.0;
+  stop_T_ = lift_time(stop_dz_);
+  stop_lifts_ = stop_dz_ > 1e-9;
+  ramp_ = Ramp::none;
   phase_ = stop_lifts_ ? Phase::stop_lift : Phase::stop_hold;
   return false;
 }
@@ -320,6 +383,8 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
   if (const Finding f = supervisor_.check_motion(s, ref_); f.failed()) {
     if (begin_stop(f.reason, f.joint, t)) return finish(reason_, fault_joint_, cmd);
   }
+  if (in.stalled_ns > 0 && stalled_ns_ == 0 && phase_ != Phase::finished)
+    stalled_ns_ = in.stalled_ns;
   if (in.overrun_fault) begin_stop(StopReason::overrun, -1, t);
   if (in.stop_requested) begin_stop(StopReason::signal, -1, t);
 
@@ -355,18 +420,36 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
       }
       break;
     case Phase::draw: {
-      if (in.pause_requested) {
-        // Pause where the pen is: the last reference, at the path time it was sampled at.
-        phase_ = Phase::pause;
-        pause_tp_ = tp_last_;
-        pause_from_ = ref_table_;
-        pause_lifts_ = ref_pen_down_ && m_.stop_lift_s > 0;
-        pause_stage_ = pause_lifts_ ? PauseStage::lifting : PauseStage::holding;
-        pause_t0_ = pause_began_ = t;
-        ++pauses_;
+      // The pause's ramp: a pause wanted starts the slowing (none needed at rest); one no
+      // longer wanted while slowing turns it into speeding up from the rate it had reached.
+      if (in.pause_requested && ramp_ != Ramp::slowing) {
+        const double r0 = ramp_rate(t);
+        ramp_T_ = ramp_need_s_;
+        if (ramp_T_ < 2 * dt) {
+          enter_pause(t);
+          q = ref_;
+          break;
+        }
+        ramp_ = Ramp::slowing;
+        ramp_t0_ = t - ramp_T_ * std::acos(std::clamp(2 * r0 - 1, -1.0, 1.0)) / std::numbers::pi;
+      } else if (!in.pause_requested && ramp_ == Ramp::slowing) {
+        const double r0 = ramp_rate(t);
+        ramp_ = Ramp::speeding;
+        ramp_t0_ = t - ramp_T_ * std::acos(std::clamp(1 - 2 * r0, -1.0, 1.0)) / std::numbers::pi;
+      }
+      const bool slowing = ramp_ == Ramp::slowing;
+      const double rate = ramp_rate(t);
+      if (slowing && rate <= 0) {  // at rest on the path: the pause proper
+        enter_pause(t);
         q = ref_;
         break;
       }
+      // The path time lost to the ramp this cycle: the path's clock runs at the rate.
+      const double lost = (1.0 - rate) * dt;
+      t_approach_end_ += lost;
+      t_draw_end_ += lost;
+      t_return_end_ += lost;
+      paused_s_ += lost;
       const double tp = t - t_approach_end_;
       const double h = dt / 2;
       // Sampled in increasing time, so the path's cursor only moves forward.
@@ -392,8 +475,11 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
       expand(d_plus, q_plus);
       const double span = (tp + h) - std::max(0.0, tp - h);
       for (std::size_t i = 0; i < n_; ++i) qd[i] = (q_plus[i] - q_minus[i]) / span;
+      ramp_need_s_ = ramp_time(ps.pen_down, ps.v_m_s.norm(), qd);
+      for (std::size_t i = 0; i < n_; ++i) qd[i] *= rate;
       if (ps.done) {
         phase_ = Phase::ret;
+        ramp_ = Ramp::none;
         for (std::size_t i = 0; i < n_; ++i) qd[i] = 0;
       }
       ref_table_ = ps.p_m;
@@ -402,12 +488,12 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
       break;
     }
     case Phase::pause: {
-      const double x =
-          m_.stop_lift_s > 0 ? std::clamp((t - pause_t0_) / m_.stop_lift_s, 0.0, 1.0) : 1.0;
-      double up = 0;  // the pen's height above where it paused, in lifts
+      const double x = pause_T_ > 0 ? std::clamp((t - pause_t0_) / pause_T_, 0.0, 1.0) : 1.0;
+      const double c = 0.5 - 0.5 * std::cos(std::numbers::pi * x);  // at rest at both ends
+      double up = 0;  // the pen's height above where it paused, as a share of pause_dz_
       switch (pause_stage_) {
         case PauseStage::lifting:
-          up = x;
+          up = c;
           if (x >= 1.0) pause_stage_ = PauseStage::holding;
           break;
         case PauseStage::holding:
@@ -419,7 +505,7 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
           }
           break;
         case PauseStage::lowering:
-          up = 1.0 - x;
+          up = 1.0 - c;
           if (x >= 1.0) up = -1;  // down where it paused: go on
           break;
       }
@@ -431,10 +517,14 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
         t_return_end_ += shift;
         paused_s_ += t - pause_began_;
         phase_ = Phase::draw;
+        // Speeding up along the path again, by the ramp that slowed it (none if it paused at
+        // rest).
+        ramp_ = ramp_T_ >= 2 * dt ? Ramp::speeding : Ramp::none;
+        ramp_t0_ = t;
         up = 0;
       }
       // Where it paused (or cannot lift here): hold.
-      if (up == 0 || !reach(pause_from_ + Vector3d(0, 0, g_.lift_m * up), q)) q = ref_;
+      if (up == 0 || !reach(pause_from_ + Vector3d(0, 0, pause_dz_ * up), q)) q = ref_;
       if (up == 0) ref_table_ = pause_from_;
       stroke = stroke_last_;  // the log and the progress line keep the stroke it paused in
       break;
@@ -454,8 +544,9 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
       }
       break;
     case Phase::stop_lift: {
-      const double x = std::clamp((t - stop_t0_) / m_.stop_lift_s, 0.0, 1.0);
-      if (!reach(stop_from_ + Vector3d(0, 0, g_.lift_m * x), q)) q = ref_;  // cannot lift: hold
+      const double x = std::clamp((t - stop_t0_) / stop_T_, 0.0, 1.0);
+      const double c = 0.5 - 0.5 * std::cos(std::numbers::pi * x);
+      if (!reach(stop_from_ + Vector3d(0, 0, stop_dz_ * c), q)) q = ref_;  // cannot lift: hold
       if (x >= 1.0) {
         phase_ = Phase::stop_hold;
         stop_t0_ = t;
@@ -696,6 +787,14 @@ std::string Controller::describe() const {
     std::snprintf(b, sizeof b, ": the measurement was %.1f ms old (at most %.1f ms)",
                   static_cast<double>(supervisor_.stale_age_ns()) * 1e-6,
                   static_cast<double>(m_.supervisor.max_feedback_age_ns) * 1e-6);
+    s += b;
+  }
+  if (reason_ == StopReason::overrun && stalled_ns_ > 0) {
+    char b[128];
+    std::snprintf(b, sizeof b,
+                  ": the loop froze for %.0f ms (the process stopped or starved: SIGSTOP, a "
+                  "debugger, load)",
+                  static_cast<double>(stalled_ns_) * 1e-6);
     s += b;
   }
   if (stopping_for_ != StopReason::none) {

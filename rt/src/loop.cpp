@@ -1,5 +1,6 @@
 #include "sketchbot/rt/loop.hpp"
 
+#include <algorithm>
 #include <thread>
 
 namespace sketchbot::rt {
@@ -65,6 +66,10 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
   };
   std::int64_t next = clock.now_ns() + o.period_ns;
   std::int64_t prev_tick = o.previous_tick_ns;
+  // A freeze (SIGSTOP and SIGCONT, a debugger, a starved process): a cycle that starts
+  // stall_fault_ns or more after its slot. The arm held its last command all that time, so it
+  // is a fault on resumption, not one more overrun.
+  std::int64_t prev_wake = 0;
   double t = 0;
   hal::Status write_status = hal::Status::ok;
   std::uint64_t k = 0;
@@ -80,6 +85,12 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     } else {
       wake = hal::monotonic_ns();
     }
+    std::int64_t stalled_ns = 0;
+    if (pacing == hal::Pacing::sleep && prev_wake > 0 && o.stall_fault_ns > 0) {
+      const std::int64_t late = wake - prev_wake - o.period_ns;
+      if (late >= o.stall_fault_ns) stalled_ns = late;
+    }
+    prev_wake = wake;
     const hal::Status read_status = backend.read(state);
     // The state's age: on the loop's timer, against this cycle's deadline (a loop that woke
     // late is the overrun policy's business, not stale feedback: a 30 ms scheduling stall on a
@@ -95,6 +106,11 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
         const std::int64_t interval = now - prev_tick;
         timing.tick_interval.add(interval);
         dt = static_cast<double>(interval) * 1e-9;
+        if (o.stall_fault_ns > 0 && interval - o.period_ns >= o.stall_fault_ns) {
+          stalled_ns = interval - o.period_ns;
+          // The controller's time goes on by one period: the path does not jump ahead.
+          dt = period_s;
+        }
         if (2 * interval > 3 * o.period_ns) {
           overrun((interval + o.period_ns / 2) / o.period_ns - 1);
         } else {
@@ -102,6 +118,10 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
         }
       }
       prev_tick = now;
+    }
+    if (stalled_ns > 0) {
+      r.stalled_ns = std::max(r.stalled_ns, stalled_ns);
+      bucket = std::max(bucket, static_cast<double>(o.overrun_fault_after));
     }
     const bool overrun_fault = bucket >= o.overrun_fault_after;
     const bool limit = o.max_cycles != 0 && k >= o.max_cycles;
@@ -111,7 +131,8 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     const hal::Status status = hal::worst(read_status, write_status);
     const bool pause = o.pause != nullptr && o.pause->load(std::memory_order_relaxed);
     const bool more = controller.step(
-        {t, dt, measured_at, status, stop_requested, overrun_fault, pause}, state, cmd, rec);
+        {t, dt, measured_at, status, stop_requested, overrun_fault, pause, stalled_ns}, state, cmd,
+        rec);
     write_status = backend.write(cmd);
     if (write_status == hal::Status::fault) ++r.write_faults;
     const std::int64_t done = hal::monotonic_ns();

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <memory>
+#include <numbers>
 
 #include "rt/controller_fixtures.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
@@ -418,22 +419,210 @@ TEST(Controller, APauseLiftsThePenHoldsAndGoesOnWhereItLeftOff) {
     z_top = std::max(z_top, r.p_ref_m[2]);
   }
   DOUBLES_EQUAL(z_paper + rig.cfg.table.pen_up_lift_m, z_top, 1e-9);
-  // The pen-down reference runs on as if never paused: the same points, no gap, none twice.
+  // The pen-down reference runs on as if never paused: the same line (as long, every point on
+  // the plain run's), no gap, no step longer than one cycle at the draw speed. The ramps into
+  // and out of the pause sample it more densely.
   const auto a = pen_down_refs(plain.records), b = pen_down_refs(rig.records);
-  CHECK(std::abs(static_cast<long>(a.size()) - static_cast<long>(b.size())) <= 2);
-  double worst = 0;
+  auto length = [](const std::vector<Eigen::Vector3d>& v) {
+    double l = 0;
+    for (std::size_t k = 1; k < v.size(); ++k) {
+      if ((v[k] - v[k - 1]).norm() < 2e-3) l += (v[k] - v[k - 1]).norm();
+    }
+    return l;
+  };
+  DOUBLES_EQUAL(length(a), length(b), 0.3e-3);
+  double worst = 0, off = 0;
   for (std::size_t k = 1; k < b.size(); ++k) {
     if ((b[k] - b[k - 1]).norm() < 2e-3) worst = std::max(worst, (b[k] - b[k - 1]).norm());
+    double near = 1e9;
+    for (std::size_t j = 1; j < a.size(); ++j) {
+      const Eigen::Vector3d d = a[j] - a[j - 1];
+      const double u =
+          std::clamp((b[k] - a[j - 1]).dot(d) / std::max(d.squaredNorm(), 1e-30), 0.0, 1.0);
+      near = std::min(near, (a[j - 1] + u * d - b[k]).norm());
+    }
+    off = std::max(off, near);
   }
   CHECK_TEXT(worst <= 0.25e-3, std::to_string(worst).c_str());  // ≤ one cycle at 20 mm/s
+  CHECK_TEXT(off <= 5e-6, std::to_string(off).c_str());
   const Progress pr = rig.ctl->progress();
   CHECK(pr.finished);
   LONGS_EQUAL(rig.path->stroke_count(), pr.completed);
   LONGS_EQUAL(1, pr.pauses);
-  DOUBLES_EQUAL(3.0 + 0.5, pr.paused_s, 0.05);  // wanted 3 s, then lowered over 0.5 s
-  // The whole run took the pause longer.
+  // Wanted for 3 s, then lowered over 0.5 s: the drawing ends 3.5 s later, the ramps' lost
+  // path time included (each loses half its length).
+  DOUBLES_EQUAL(3.0 + 0.5, pr.paused_s, 0.05);
   DOUBLES_EQUAL(static_cast<double>(plain.records.size()) + 350,
                 static_cast<double>(rig.records.size()), 3);
+}
+
+namespace {
+
+// The reference's velocity and acceleration per cycle (central differences of p_ref).
+struct Motion {
+  double max_accel_xy = 0;  // m/s², over the rows [from, to): along the paper
+  double max_accel_z = 0;   // and up
+  double landing_v = 1e9;   // the pen's speed on the last row of the pause's lowering
+  double max_lift_v = 0;    // the fastest z speed in the pause
+};
+Motion reference_motion(const std::vector<LogRecord>& rows, std::size_t from, std::size_t to) {
+  Motion m;
+  auto p = [&](std::size_t k) {
+    return Eigen::Vector3d(rows[k].p_ref_m[0], rows[k].p_ref_m[1], rows[k].p_ref_m[2]);
+  };
+  for (std::size_t k = std::max<std::size_t>(from, 1); k + 1 < std::min(to, rows.size()); ++k) {
+    const Eigen::Vector3d a = (p(k + 1) - 2 * p(k) + p(k - 1)) / (0.01 * 0.01);
+    m.max_accel_xy = std::max(m.max_accel_xy, std::hypot(a.x(), a.y()));
+    m.max_accel_z = std::max(m.max_accel_z, std::abs(a.z()));
+    if (rows[k].phase == Phase::pause) {
+      m.max_lift_v = std::max(m.max_lift_v, std::abs(p(k + 1).z() - p(k).z()) / 0.01);
+      if (rows[k + 1].phase == Phase::draw) m.landing_v = (p(k) - p(k - 1)).norm() / 0.01;
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST(Controller, APauseSlowsToRestAlongThePathAndLandsTheUnderDrawAcceleration) {
+  // Today's motion limits: draw 0.02 m/s at 0.2 m/s², travel 0.05 m/s at 0.4 m/s². The pause
+  // comes mid-edge (straight: the path's own acceleration is 0 there), so every change of the
+  // reference's velocity from a second before it to a second after it is the pause's doing.
+  Rig rig;
+  const Paused p = drive_with_pause(rig, 100, 300);  // 1 s, 20 mm into the square's first edge
+  CHECK(p.end > 0);
+  std::size_t first = 0, last = 0;
+  for (std::size_t k = 0; k < rig.records.size(); ++k) {
+    if (rig.records[k].phase != Phase::pause) continue;
+    if (first == 0) first = k;
+    last = k;
+  }
+  CHECK(first > 100 && last > first);
+  const Motion m = reference_motion(rig.records, first - 100, last + 100);
+  // Before: the pen stopped from 20 mm/s in one cycle (2 m/s²) and landed at 20 mm/s. The
+  // ramp's own deceleration is at most half the draw acceleration; the lift's cosine profile
+  // (10 mm over 0.5 s) peaks at (π²/2)·0.01/0.25 = 0.197 m/s².
+  const double a_draw = rig.cfg.motion.draw_accel_m_s2;
+  CHECK_TEXT(m.max_accel_xy <= a_draw / 2 * 1.02, std::to_string(m.max_accel_xy).c_str());
+  const double lift = rig.cfg.table.pen_up_lift_m, T = rig.cfg.safety.stop_lift_s;
+  const double lift_peak = std::numbers::pi * std::numbers::pi / 2 * lift / (T * T);
+  CHECK_TEXT(m.max_accel_z <= lift_peak * 1.02, std::to_string(m.max_accel_z).c_str());
+  CHECK(lift_peak <= rig.cfg.motion.travel_accel_m_s2);
+  // It lands at rest: the last cycles of a 50-cycle cosine move at most
+  // (1 − cos(2π/50))/2 · 10 mm per cycle, 3.9 mm/s (before: 20 mm/s, the lift's speed).
+  CHECK_TEXT(m.landing_v <= 4e-3, std::to_string(m.landing_v).c_str());
+  CHECK(m.max_lift_v <= rig.cfg.motion.travel_speed_m_s);
+  // The pen was at rest on the path when it began to lift: the rows just before the pause
+  // move by less than 0.01 mm.
+  const LogRecord& a = rig.records[first - 2];
+  const LogRecord& b = rig.records[first - 1];
+  CHECK(std::hypot(a.p_ref_m[0] - b.p_ref_m[0], a.p_ref_m[1] - b.p_ref_m[1]) < 1e-5);
+}
+
+namespace {
+
+// A plan of 2 mm dashes 2 mm apart: every hop is a short one (it rises 3 mm, under the lift).
+Plan dashes() {
+  Plan p;
+  p.source_file = "dashes.yaml";
+  for (int i = 0; i < 12; ++i) {
+    Stroke s;
+    const double x = 0.03 + 0.004 * i;
+    s.points_m = {{x, 0.03}, {x + 0.002, 0.03}};
+    p.strokes.push_back(s);
+  }
+  return p;
+}
+
+// The rows of a run of `plan` stopped at cycle `stop_at` (after a pause from `pause_on` for
+// `pause_cycles`, counted from the first pen-down row, when pause_on ≥ 0).
+struct StopRun {
+  std::vector<LogRecord> rows;
+  double paper = 0, lift = 0;
+};
+
+// Checks the stop lifted straight up over where it began to at least one lift above the paper
+// before the arm went anywhere else, and says how high the pen was when it began.
+double check_stop_lifts(const std::vector<LogRecord>& rows, double paper, double lift) {
+  std::size_t k0 = 0;
+  while (k0 < rows.size() && rows[k0].phase != Phase::stop_lift &&
+         rows[k0].phase != Phase::stop_hold)
+    ++k0;
+  CHECK_TEXT(k0 < rows.size() && k0 > 0, "no controlled stop");
+  const LogRecord& before = rows[k0 - 1];
+  double top = -1;
+  for (std::size_t k = k0; k < rows.size(); ++k) {
+    const LogRecord& r = rows[k];
+    if (r.phase == Phase::stop_lift) {
+      DOUBLES_EQUAL(before.p_ref_m[0], r.p_ref_m[0], 1e-9);  // straight up
+      DOUBLES_EQUAL(before.p_ref_m[1], r.p_ref_m[1], 1e-9);
+    }
+    if (r.phase == Phase::stop_hold) top = std::max(top, r.p_ref_m[2]);
+    if (r.phase == Phase::rest || r.phase == Phase::finished) break;
+  }
+  CHECK_TEXT(top >= paper + lift - 1e-9,
+             ("held " + std::to_string((top - paper) * 1e3) + " mm above the paper").c_str());
+  return before.p_ref_m[2] - paper;
+}
+
+}  // namespace
+
+TEST(Controller, AStopInAShortHopLiftsThePenToTheFullLiftBeforeTheRestPose) {
+  // With a rest pose, the stop's move there sets off from the lifted pen, not from the hop.
+  // Stops at every cycle of a hop's rise and fall (10 ms apart) and in the strokes.
+  Rig plain(dashes());
+  drive_with_pause(plain, -1, 0);
+  std::vector<int> hop_rows;
+  for (std::size_t k = 0; k < plain.records.size(); ++k) {
+    const LogRecord& r = plain.records[k];
+    if (r.phase == Phase::draw && r.pen_down == 0 && r.stroke >= 3 && r.stroke < 5)
+      hop_rows.push_back(static_cast<int>(k));
+  }
+  CHECK(hop_rows.size() > 10);
+  int lowest_hop = 0;
+  double lowest = 1e9;
+  for (const int k : hop_rows) {
+    Rig rig(dashes());
+    // The rest pose: where the arm started.
+    rig.cfg.safety.rest_pose_rad.assign(plain.records[0].q.begin(),
+                                        plain.records[0].q.begin() + rig.cfg.joints.size());
+    rig.build(dashes());
+    drive_with_pause(rig, -1, 0, k + 1);
+    const double z0 =
+        check_stop_lifts(rig.records, rig.cfg.table.drawing_height_m, rig.cfg.table.pen_up_lift_m);
+    CHECK(rig.saw(Phase::rest));
+    if (z0 < lowest) {
+      lowest = z0;
+      lowest_hop = k;
+    }
+  }
+  (void)lowest_hop;
+  CHECK(lowest < 0.5e-3);  // some stops came right at take-off or landing
+}
+
+TEST(Controller, AStopLiftsThePenFromAPausesLiftAndLandingAndWithNoStopLiftTime) {
+  // In the pause's lift (0.5 s from its start), its landing (its last 0.5 s), and with
+  // safety.stop_lift_s 0.
+  Rig paused;
+  drive_with_pause(paused, 200, 300, -1);
+  int first = -1, last = -1;
+  for (std::size_t k = 0; k < paused.records.size(); ++k) {
+    if (paused.records[k].phase != Phase::pause) continue;
+    if (first < 0) first = static_cast<int>(k);
+    last = static_cast<int>(k);
+  }
+  CHECK(first > 0 && last > first + 100);
+  for (const int at : {first + 5, first + 25, last - 40, last - 10}) {
+    Rig stopped;
+    drive_with_pause(stopped, 200, 300, at);
+    check_stop_lifts(stopped.records, stopped.cfg.table.drawing_height_m,
+                     stopped.cfg.table.pen_up_lift_m);
+  }
+  Rig zero;
+  zero.cfg.safety.stop_lift_s = 0;
+  zero.build(test::squares(1));
+  drive_with_pause(zero, -1, 0, 400);
+  check_stop_lifts(zero.records, zero.cfg.table.drawing_height_m, zero.cfg.table.pen_up_lift_m);
 }
 
 TEST(Controller, AStoppedDrawingRecordsTheStrokeAndThePointItLeft) {

@@ -12,12 +12,15 @@
 #include <CppUTest/TestHarness.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "rt/controller_fixtures.hpp"
@@ -83,9 +86,11 @@ std::string cia402_with_fault(const std::string& dir, const std::string& fault) 
   return path;
 }
 
+Outcome read_outcome(const std::string& dir, Outcome& o);
+
 Outcome run_sketchd(const std::string& dir, const std::string& cfg, std::vector<std::string> extra,
                     const std::string& plan = source("examples/plans/house.yaml"),
-                    const std::string& signal_after_s = "") {
+                    const std::string& signal_after_s = "", const std::string& sig = "TERM") {
   std::vector<std::string> args = {"--config",       cfg,       "--plan",       plan, "--log",
                                    dir + "/log.csv", "--stats", dir + "/s.json"};
   for (auto& e : extra) args.push_back(e);
@@ -93,11 +98,15 @@ Outcome run_sketchd(const std::string& dir, const std::string& cfg, std::vector<
   if (signal_after_s.empty()) {
     o.p = run_process(bin("sketchd"), args);
   } else {
-    std::vector<std::string> t = {"--preserve-status", "-s", "TERM", signal_after_s};
+    std::vector<std::string> t = {"--preserve-status", "-s", sig, signal_after_s};
     for (const std::string& w : target_command(bin("sketchd"))) t.push_back(w);
     for (auto& a : args) t.push_back(a);
     o.p = run_process("/usr/bin/timeout", t);
   }
+  return read_outcome(dir, o);
+}
+
+Outcome read_outcome(const std::string& dir, Outcome& o) {
   if (std::filesystem::exists(dir + "/s.json")) o.stats = read_file(dir + "/s.json");
   o.has_log = std::filesystem::exists(dir + "/log.csv");
   if (!o.has_log) return o;
@@ -276,6 +285,68 @@ TEST(FaultMatrix, SigtermMidStroke) {
   LONGS_EQUAL_TEXT(3, o.p.exit_code, o.p.err.c_str());
   // The signal came at about 3 s (300 cycles): lift, hold, finish.
   check_bounded(o, 280, 40, 102);
+  check_motors_off(o);
+  check_log_complete(o);
+}
+
+TEST(FaultMatrix, SighupAndSigquitMidStrokeAreTheSameControlledStop) {
+  // A dropped ssh link (SIGHUP) or Ctrl-\ (SIGQUIT): before, SIGHUP killed sketchd (exit 129,
+  // no deactivation, no stats, on a NAO the limp fall).
+  if (const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR");
+      emu != nullptr && std::string(emu).find("qemu-i386") != std::string::npos) {
+    UT_PRINT("skipped under qemu-i386: signal delivery to the emulated process (docs/cross.md)");
+    return;
+  }
+  for (const char* sig : {"HUP", "QUIT"}) {
+    const Outcome o = run_sketchd(dir, source("config/loopback.yaml"), {"--clock", "real"},
+                                  source("examples/plans/house.yaml"), "3", sig);
+    LONGS_EQUAL_TEXT(3, o.p.exit_code, (std::string(sig) + ": " + o.p.err).c_str());
+    STRCMP_CONTAINS("stopped by a signal", o.p.out.c_str());
+    check_bounded(o, 280, 40, 102);
+    check_motors_off(o);
+    check_log_complete(o);
+    DOUBLES_EQUAL(3, stat(o.stats, "exit_code"), 0);
+  }
+}
+
+TEST(FaultMatrix, AFreezeIsCaughtOnResumptionNotCountedAsOneOverrun) {
+  // SIGSTOP for 0.6 s mid-stroke (a debugger, a stopped job), then SIGCONT: the arm held its
+  // last command all that time. Before, the loop counted one overrun and drew on; now the
+  // first cycle after it starts the controlled stop (exit 9, the freeze named).
+  if (const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR"); emu != nullptr) {
+    UT_PRINT("skipped under an emulator: SIGSTOP reaches the emulator, not the program");
+    return;
+  }
+  Outcome o;
+  {
+    Background run(
+        bin("sketchd"),
+        {"--config", source("config/loopback.yaml"), "--plan", source("examples/plans/house.yaml"),
+         "--log", dir + "/log.csv", "--stats", dir + "/s.json", "--clock", "real"},
+        dir + "/out.txt", dir + "/err.txt");
+    CHECK(run.started());
+    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+    run.signal(SIGSTOP);
+    std::this_thread::sleep_for(std::chrono::milliseconds(600));
+    run.signal(SIGCONT);
+    o.p.exit_code = run.wait();
+  }
+  o.p.out = read_file(dir + "/out.txt");
+  o.p.err = read_file(dir + "/err.txt");
+  read_outcome(dir, o);
+  LONGS_EQUAL_TEXT(9, o.p.exit_code, (o.p.out + o.p.err).c_str());
+  STRCMP_CONTAINS("the loop froze for", o.p.out.c_str());
+  // The stop's lift, hold and finish after the freeze: within 102 cycles of the first row of
+  // the stop.
+  std::uint64_t first_stop = 0;
+  for (const Row& r : o.rows) {
+    if (r.phase == motion::Phase::stop_lift || r.phase == motion::Phase::stop_hold) {
+      first_stop = r.cycle;
+      break;
+    }
+  }
+  CHECK(first_stop > 100);
+  CHECK(o.rows.back().cycle - first_stop <= 102);
   check_motors_off(o);
   check_log_complete(o);
 }

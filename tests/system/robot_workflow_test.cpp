@@ -186,9 +186,27 @@ TEST(RobotWorkflow, SigtermMidStrokeThenResumeDrawsEveryStrokeOnce) {
   LONGS_EQUAL(1, static_cast<long>(json_number(first, "completed_strokes")));
   CHECK_TEXT(first.find("\"in_stroke\": {\"stroke\": 1") != std::string::npos, first.c_str());
 
-  // The resumed run (on the virtual clock: it need not be the same).
+  // A resume stopped before its first pen-down sample (30 cycles: in the approach) keeps the
+  // seam it was given, so that resuming again neither redraws stroke 1 up to it nor skips it.
+  {
+    std::vector<std::string> args = draw_args(f, "mid");
+    args.insert(args.end(), {"--resume", f.dir + "/first.json", "--cycles", "30"});
+    const ProcessResult r = run_process(bin("sketchd"), args);
+    LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
+    for (const Row& row : read_log(f.dir + "/mid.csv")) CHECK(!row.pen_down);
+    const std::string mid = read_file(f.dir + "/mid.json");
+    auto block = [](const std::string& json) {
+      const auto at = json.find("\"in_stroke\": {");
+      return at == std::string::npos ? std::string("none")
+                                     : json.substr(at, json.find('}', at) - at);
+    };
+    STRCMP_EQUAL(block(first).c_str(), block(mid).c_str());
+    LONGS_EQUAL(1, static_cast<long>(json_number(mid, "completed_strokes")));
+  }
+
+  // The resumed run, of the resumed run (on the virtual clock: it need not be the same).
   std::vector<std::string> args = draw_args(f, "second");
-  args.insert(args.end(), {"--resume", f.dir + "/first.json"});
+  args.insert(args.end(), {"--resume", f.dir + "/mid.json"});
   const ProcessResult r = run_process(bin("sketchd"), args);
   LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
   STRCMP_CONTAINS("sketchd: resuming at stroke 2 of 4", r.out.c_str());

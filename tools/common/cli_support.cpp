@@ -3,6 +3,7 @@
 #include "sketchbot/core/json_writer.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -18,6 +19,22 @@
 #include <iterator>
 
 namespace sketchbot::tools {
+
+void install_arm_signals(void (*stop)(int), void (*pause)(int)) {
+  struct sigaction sa {};
+  sigemptyset(&sa.sa_mask);
+  sa.sa_handler = stop;
+  for (const int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) sigaction(s, &sa, nullptr);
+  struct sigaction pa {};
+  sigemptyset(&pa.sa_mask);
+  pa.sa_flags = SA_RESTART;
+  pa.sa_handler = pause != nullptr ? pause : SIG_IGN;
+  sigaction(SIGTSTP, &pa, nullptr);
+  struct sigaction ign {};
+  sigemptyset(&ign.sa_mask);
+  ign.sa_handler = SIG_IGN;
+  for (const int s : {SIGTTIN, SIGTTOU, SIGPIPE}) sigaction(s, &ign, nullptr);
+}
 
 Result<std::vector<double>> parse_number_row(std::string_view line, bool allow_non_finite) {
   std::vector<double> row;

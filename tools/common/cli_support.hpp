@@ -12,6 +12,16 @@
 
 namespace sketchbot::tools {
 
+/// The signals of a program that drives an arm (sketchd, the teach-in), installed before the
+/// backend is activated: SIGINT, SIGTERM, SIGHUP (a dropped ssh link) and SIGQUIT call `stop`,
+/// which must start the controlled stop; SIGTSTP (Ctrl-Z) calls `pause` when given, else it is
+/// ignored, so that job control never freezes the arm holding its last command; SIGTTIN and
+/// SIGTTOU (a background process at its terminal) and SIGPIPE are ignored. The handlers must
+/// be async-signal-safe.
+void install_arm_signals(void (*stop)(int), void (*pause)(int) = nullptr);
+/// The signals install_arm_signals() makes a controlled stop, for the help texts.
+inline constexpr const char* kStopSignals = "SIGINT, SIGTERM, SIGHUP or SIGQUIT";
+
 /// Loads a robot set-up (config/'s sections and the backend's settings); on any error prints
 /// every diagnostic (`file:line:column: ...`) to stderr and returns nothing.
 std::optional<hal::backends::Setup> load_setup_or_report(const std::string& path);

@@ -57,10 +57,16 @@ Result<ResumePoint> read_resume(const std::string& stats_path) {
         in->number("y_m", r.y_m, -1e3, 1e3, config::Need::required);
         in->finish();
       }
+      p.boolean("dry_run", r.dry_run, config::Need::optional);
       // The rest of the block is for people (paused time, the last completed stroke).
     }
   }
   if (!diag.ok()) return fail(diag.format_all());
+  if (r.dry_run) {
+    return fail(stats_path +
+                ": the stats of a dry run (--dry-run): it drew one lift above the paper and "
+                "inked nothing, so there is nothing to continue; draw the plan without --resume");
+  }
   if (r.completed > r.strokes) {
     return fail(stats_path + ": progress: completed_strokes " + std::to_string(r.completed) +
                 " is more than the plan's " + std::to_string(r.strokes) + " strokes");
@@ -120,13 +126,17 @@ Result<Remaining> remaining_plan(const motion::Plan& plan, const ResumePoint& at
     out.drawn_m += std::hypot(q[0] - p[0], q[1] - p[1]);
   }
   out.drawn_m += std::hypot(seam[0] - a[0], seam[1] - a[1]);
+  // Every point after the seam, repeated ones too: the trimmed stroke's point i is the
+  // original's i + point_offset (the timed path numbers pieces by their plan points).
   std::vector<std::array<double, 2>> rest;
   rest.push_back(seam);
+  bool left = false;  // any length left after the seam
   for (int j = best_j + 1; j <= last; ++j) {
     const auto& p = st.points_m[static_cast<std::size_t>(j)];
-    if (std::hypot(p[0] - rest.back()[0], p[1] - rest.back()[1]) > 1e-7) rest.push_back(p);
+    left = left || std::hypot(p[0] - seam[0], p[1] - seam[1]) > 1e-7;
+    rest.push_back(p);
   }
-  if (rest.size() < 2) {
+  if (!left) {
     // The pen stopped at the stroke's end: it was drawn whole.
     out.plan.strokes.erase(out.plan.strokes.begin());
     ++out.first_stroke;
@@ -138,6 +148,36 @@ Result<Remaining> remaining_plan(const motion::Plan& plan, const ResumePoint& at
   st.closed = false;
   out.point_offset = best_j;
   return out;
+}
+
+}  // namespace sketchbot::tools
+
+namespace sketchbot::tools {
+
+ResumePoint recorded_progress(const rt::Progress& run, int stroke_base, int point_offset,
+                              const ResumePoint* resumed) {
+  ResumePoint r;
+  r.completed = run.completed;
+  r.finished = run.finished;
+  r.in_stroke = run.in_stroke && !run.finished;
+  if (r.in_stroke) {
+    // The first stroke of a resumed plan starts at the seam: its points are shifted.
+    const bool first = resumed != nullptr && run.completed == stroke_base && resumed->in_stroke &&
+                       resumed->completed == stroke_base;
+    r.point = run.point + (first ? point_offset : 0);
+    r.x_m = run.x_m;
+    r.y_m = run.y_m;
+    return r;
+  }
+  // Nothing of the seam's stroke drawn in this run: the seam it was given still holds.
+  if (!run.finished && resumed != nullptr && resumed->in_stroke &&
+      resumed->completed == stroke_base && run.completed == stroke_base) {
+    r.in_stroke = true;
+    r.point = resumed->point;
+    r.x_m = resumed->x_m;
+    r.y_m = resumed->y_m;
+  }
+  return r;
 }
 
 }  // namespace sketchbot::tools

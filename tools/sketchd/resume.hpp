@@ -8,6 +8,7 @@
 
 #include "sketchbot/core/result.hpp"
 #include "sketchbot/motion/plan.hpp"
+#include "sketchbot/rt/controller.hpp"
 
 namespace sketchbot::tools {
 
@@ -24,10 +25,11 @@ struct ResumePoint {
   int point = 0;  ///< the piece of stroke `completed` the pen left on starts at this point
   double x_m = 0, y_m = 0;
   bool finished = false;
+  bool dry_run = false;  ///< the run drew one lift above the paper: nothing was inked
 };
 
 /// Reads the progress of a stats file (sketchd --stats); every error names the file (and the
-/// line and column of a bad value).
+/// line and column of a bad value). The stats of a dry run are refused: it inked nothing.
 Result<ResumePoint> read_resume(const std::string& stats_path);
 
 /// What is left to draw: strokes from `completed` on; when the drawing stopped inside that
@@ -42,5 +44,13 @@ struct Remaining {
   int point_offset = 0;
 };
 Result<Remaining> remaining_plan(const motion::Plan& plan, const ResumePoint& at);
+
+/// What a run's stats record of its progress, in the original plan's numbers. `run` is the
+/// controller's, of the plan it drew (`stroke_base` its first stroke); `resumed` the point that
+/// plan was cut at (a resumed run), with `point_offset` from remaining_plan(). A resumed run
+/// that stopped before its first pen-down sample keeps the seam it was given, so that the
+/// next resume neither redraws the part before it nor skips the rest.
+ResumePoint recorded_progress(const rt::Progress& run, int stroke_base, int point_offset,
+                              const ResumePoint* resumed);
 
 }  // namespace sketchbot::tools

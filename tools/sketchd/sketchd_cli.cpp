@@ -65,12 +65,15 @@ std::string_view sketchd_usage() {
          "  --version       print the version\n"
          "\n"
          "Progress (stroke k/n, percent, ETA) is drawn on stderr when it is a terminal.\n"
-         "Pause: SIGUSR1, or p or space on that terminal, lifts the pen where it is and holds\n"
-         "the arm; the same again lowers it there and goes on. The stats record how far a\n"
+         "Pause: SIGUSR1, or p or space on that terminal, slows the pen to rest, lifts it\n"
+         "there and holds the arm; the same again lowers it there and goes on. Ctrl-Z (SIGTSTP)\n"
+         "pauses too, and never stops the process. SIGINT, SIGTERM, SIGHUP and SIGQUIT are a\n"
+         "controlled stop; SIGPIPE, SIGTTIN and SIGTTOU are ignored. The stats record how far a\n"
          "drawing got, for --resume.\n"
          "Exit codes: 0 drawn (or checked), 1 invalid config or plan, or a failed preflight or\n"
-         "start-up, 2 usage error, 3 stopped by SIGINT/SIGTERM, 4 backend fault, 5 feedback\n"
-         "timeout, 6 non-finite value, 7 joint limit, 8 tracking error, 9 loop overruns,\n"
+         "start-up, 2 usage error, 3 stopped by a signal, 4 backend fault, 5 feedback\n"
+         "timeout, 6 non-finite value, 7 joint limit, 8 tracking error, 9 loop overruns or a\n"
+         "freeze of 0.25 s or more (SIGSTOP, a debugger),\n"
          "10 IK failure, 12 a touch-off found no paper within its travel,\n"
          "11 the backend could not confirm its deactivation (the actuators may\n"
          "still be energised: this wins over every other code). Every stop ends with the pen\n"
@@ -201,7 +204,14 @@ extern "C" void on_stop_signal(int) {
 }
 std::atomic<bool> g_pause{false};
 extern "C" void on_pause_signal(int) {
-  g_pause.store(!g_pause.load(std::memory_order_relaxed), std::memory_order_relaxed);
+  // One atomic read-modify-write: a key and a signal at once cannot both be lost.
+  bool was = g_pause.load(std::memory_order_relaxed);
+  while (!g_pause.compare_exchange_weak(was, !was, std::memory_order_relaxed)) {
+  }
+}
+// Ctrl-Z (SIGTSTP): a pause, not a job-control stop that would freeze the arm mid-stroke.
+extern "C" void on_tstp_signal(int) {
+  g_pause.store(true, std::memory_order_relaxed);
 }
 
 }  // namespace
@@ -326,6 +336,7 @@ int run_sketchd(const SketchdOptions& options) {
   const motion::Plan full_plan = *plan;  // what a live view shows, also when resuming
   int stroke_base = 0;
   int resumed_point_offset = 0;  // the trimmed first stroke's points in the original's numbers
+  std::optional<ResumePoint> resumed;  // where the plan was cut, when resuming
   if (!options.resume_path.empty()) {
     auto at = read_resume(options.resume_path);
     if (!at) {
@@ -354,6 +365,7 @@ int run_sketchd(const SketchdOptions& options) {
     }
     stroke_base = rest->first_stroke;
     if (stroke_base == at->completed) resumed_point_offset = rest->point_offset;
+    resumed = *at;
     std::printf(
         "sketchd: resuming at stroke %d of %d (%.1f mm of it drawn before; the seam is %.3f mm "
         "off the stroke)\n",
@@ -463,12 +475,10 @@ int run_sketchd(const SketchdOptions& options) {
     return 2;
   }
   // A signal from here on is a controlled stop: the handlers are in place before activate().
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
   g_pause.store(false, std::memory_order_relaxed);
+  install_arm_signals(on_stop_signal, on_tstp_signal);
   struct sigaction pa {};
+  sigemptyset(&pa.sa_mask);
   pa.sa_handler = on_pause_signal;
   pa.sa_flags = SA_RESTART;
   sigaction(SIGUSR1, &pa, nullptr);
@@ -643,13 +653,14 @@ int run_sketchd(const SketchdOptions& options) {
     if (!options.touch_off) {
       j.newline().key("progress").begin_object();
       j.field("plan_hash", plan_hash).field("config_hash", config_hash);
-      j.field("strokes", plan_strokes).field("completed_strokes", progress.completed);
-      j.field("last_completed_stroke", progress.completed - 1).field("finished", progress.finished);
-      if (progress.in_stroke && !progress.finished) {
-        j.key("in_stroke").begin_object().field("stroke", progress.completed);
-        j.field("point",
-                progress.point + (progress.completed == stroke_base ? resumed_point_offset : 0));
-        j.field_fixed("x_m", progress.x_m, 7).field_fixed("y_m", progress.y_m, 7).end_object();
+      const ResumePoint at = recorded_progress(progress, stroke_base, resumed_point_offset,
+                                               resumed ? &*resumed : nullptr);
+      j.field("strokes", plan_strokes).field("completed_strokes", at.completed);
+      j.field("last_completed_stroke", at.completed - 1).field("finished", at.finished);
+      if (at.in_stroke) {
+        j.key("in_stroke").begin_object().field("stroke", at.completed);
+        j.field("point", at.point);
+        j.field_fixed("x_m", at.x_m, 7).field_fixed("y_m", at.y_m, 7).end_object();
       }
       j.field_fixed("paused_s", progress.paused_s, 2).field("pauses", progress.pauses);
       j.field("dry_run", options.dry_run).field("resumed_from_stroke", stroke_base);

@@ -147,3 +147,79 @@ TEST(Resume, TheStatsProgressIsReadWithItsPlaceOnError) {
                       .c_str());
   STRCMP_CONTAINS("cannot", error_of(bad + ".missing").c_str());
 }
+
+TEST(Resume, TheStatsOfADryRunAreRefused) {
+  // A dry run draws one lift above the paper: resuming from it would skip strokes never inked.
+  const std::string dry = write("dry.json",
+                                "{\"progress\": {\"plan_hash\": \"ab\", \"config_hash\": \"cd\", "
+                                "\"strokes\": 3, \"completed_strokes\": 2, \"finished\": false, "
+                                "\"paused_s\": 0.00, \"pauses\": 0, \"dry_run\": true, "
+                                "\"resumed_from_stroke\": 0}}\n");
+  auto r = read_resume(dry);
+  CHECK(!r.ok());
+  STRCMP_CONTAINS("dry.json: the stats of a dry run (--dry-run)", r.error().c_str());
+  STRCMP_CONTAINS("inked nothing", r.error().c_str());
+  const std::string inked = write("inked.json",
+                                  "{\"progress\": {\"plan_hash\": \"ab\", \"config_hash\": "
+                                  "\"cd\", \"strokes\": 3, \"completed_strokes\": 2, "
+                                  "\"finished\": false, \"dry_run\": false}}\n");
+  CHECK(read_resume(inked).ok());
+}
+
+TEST(Resume, RepeatedPointsDoNotShiftTheTrimmedStrokesPointNumbers) {
+  // The second stroke with its points 2 and 4 given twice: the trimmed stroke's point i is the
+  // original's i + point_offset, as the timed path numbers its pieces by plan points.
+  motion::Plan plan = three_strokes();
+  plan.strokes[1].points_m = {{0.01, 0.02}, {0.03, 0.02}, {0.03, 0.04}, {0.03, 0.04},
+                              {0.01, 0.04}, {0.01, 0.04}, {0.01, 0.02}};
+  ResumePoint at{"", "", 3, 1, true, 1, 0.03, 0.03, false};  // halfway up the right side
+  auto r = remaining_plan(plan, at);
+  CHECK_TEXT(r.ok(), r.ok() ? "" : r.error().c_str());
+  LONGS_EQUAL(1, r->point_offset);
+  const auto& s = r->plan.strokes.front().points_m;
+  LONGS_EQUAL(plan.strokes[1].points_m.size() - 1, s.size());
+  for (std::size_t i = 1; i < s.size(); ++i) {
+    const auto& o = plan.strokes[1].points_m[i + static_cast<std::size_t>(r->point_offset)];
+    DOUBLES_EQUAL(o[0], s[i][0], 0);
+    DOUBLES_EQUAL(o[1], s[i][1], 0);
+  }
+  // A pen at the end of a stroke whose last points repeat: that stroke is done.
+  ResumePoint end{"", "", 3, 1, true, 5, 0.01, 0.02, false};
+  auto e = remaining_plan(plan, end);
+  CHECK(e.ok());
+  LONGS_EQUAL(2, e->first_stroke);
+}
+
+TEST(Resume, ARunStoppedBeforeItsFirstPenDownKeepsTheSeamItWasGiven) {
+  const ResumePoint given{"", "", 3, 1, true, 2, 0.02, 0.0401, false};
+  // Stopped in the approach (or the lowering onto the seam): nothing of stroke 1 drawn.
+  rt::Progress before;
+  before.completed = 1;
+  ResumePoint r = recorded_progress(before, 1, 2, &given);
+  CHECK(r.in_stroke);
+  LONGS_EQUAL(1, r.completed);
+  LONGS_EQUAL(2, r.point);
+  DOUBLES_EQUAL(0.02, r.x_m, 0);
+  DOUBLES_EQUAL(0.0401, r.y_m, 0);
+  // Stopped inside it: the trimmed stroke's point numbers shifted back to the original's.
+  rt::Progress inside = before;
+  inside.in_stroke = true;
+  inside.point = 1;
+  inside.x_m = 0.01;
+  inside.y_m = 0.03;
+  r = recorded_progress(inside, 1, 2, &given);
+  LONGS_EQUAL(3, r.point);
+  DOUBLES_EQUAL(0.03, r.y_m, 0);
+  // Past it: the later strokes' numbers are the plan's own.
+  rt::Progress later;
+  later.completed = 2;
+  later.in_stroke = true;
+  later.point = 0;
+  r = recorded_progress(later, 1, 2, &given);
+  LONGS_EQUAL(2, r.completed);
+  LONGS_EQUAL(0, r.point);
+  // A fresh run stopped before its first pen-down has no seam.
+  r = recorded_progress(rt::Progress{}, 0, 0, nullptr);
+  CHECK(!r.in_stroke);
+  LONGS_EQUAL(0, r.completed);
+}

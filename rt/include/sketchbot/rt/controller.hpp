@@ -8,9 +8,13 @@
 // (degraded for safety.feedback_timeout_cycles in a row, or the oldest measurement older than
 // that many periods plus one), NaN/inf in the measurement, joint
 // limits (± safety.limit_margin_rad), the tracking error (safety.tracking_error_rad), the
-// loop's overrun escalation, and a stop request (SIGINT/SIGTERM). A fault the loop can still
+// loop's overrun escalation, and a stop request (a signal). A fault the loop can still
 // act on (limits, tracking, overrun, stop request, IK failure) starts the controlled stop:
-// pen up over safety.stop_lift_s (if it is down), hold safety.stop_hold_s, move to
+// while the pen is over the paper (draw, pause, touch-off) it rises straight up, wherever it
+// is (on the paper, in a hop, a pause's lift, a touch-off's retract), to at least
+// table.pen_up_lift_m above the paper (lift_time(): stop_lift_s for a whole lift, never faster
+// than the travel limits allow, so stop_lift_s 0 lifts too), then it holds
+// safety.stop_hold_s, then moves to
 // safety.rest_pose in joint space (when the set-up has one), then finish; one it
 // cannot (backend, feedback, NaN) finishes at once, and so does a new fault raised during a
 // controlled stop (another check, or the same check on another joint). When step() returns false
@@ -66,6 +70,10 @@ struct ControllerModel {
   SupervisorLimits supervisor;  ///< the safety block and the joints' limits
   double stop_lift_s = 0.5;
   double stop_hold_s = 0.5;
+  /// motion: the pen's limits, which the stop's and the pause's lifts and the pause's ramps
+  /// keep to.
+  double draw_accel_m_s2 = 0.2;
+  double travel_speed_m_s = 0.05, travel_accel_m_s2 = 0.4;
   /// safety.rest_pose: where a drawing's end and every controlled stop take the arm before the
   /// backend is deactivated (joint space, config order).
   bool has_rest = false;
@@ -88,10 +96,16 @@ struct CycleInput {
   hal::Status status = hal::Status::ok;  ///< what the backend's read() said
   bool stop_requested = false;           ///< SIGINT/SIGTERM: the controlled stop
   bool overrun_fault = false;            ///< the loop's overrun escalation tripped
-  /// A pause is wanted (SIGUSR1 or a key toggles it): while drawing, the pen lifts where it is
-  /// and the arm holds; once it is no longer wanted the pen is lowered there and the path goes
-  /// on. Outside the drawing it waits for the drawing to start.
+  /// A pause is wanted (SIGUSR1 or a key toggles it): while drawing, the pen slows to rest
+  /// along the path (a cosine ramp of the path's time rate whose own deceleration is at most
+  /// half the draw or travel acceleration and half each joint's), rises straight up to at
+  /// least one lift above the paper and the arm holds; once it is no longer wanted the pen is
+  /// lowered there (landing at rest), and the path speeds up again by the same ramp. Outside
+  /// the drawing it waits for the drawing to start.
   bool pause_requested = false;
+  /// The loop froze this long before this cycle (LoopOptions::stall_fault_ns; 0: it did not):
+  /// told apart in describe(), it comes with overrun_fault.
+  std::int64_t stalled_ns = 0;
 };
 
 /// How far a drawing got, in the plan's own stroke numbers: what `sketchd --resume` continues
@@ -103,7 +117,7 @@ struct Progress {
   int point = 0;
   double x_m = 0, y_m = 0;
   bool finished = false;  ///< the whole path ran to its end
-  double paused_s = 0;    ///< time spent paused
+  double paused_s = 0;    ///< how much later the drawing ends for its pauses (ramps included)
   int pauses = 0;
 };
 
@@ -189,6 +203,18 @@ class Controller {
                         std::array<std::array<double, hal::kMaxJoints>, 5>& legs) const noexcept;
   double rest_time(const std::array<double, hal::kMaxJoints>& q) const;
   void begin_rest(double t) noexcept;
+  // How long a straight-up move of the pen by dz takes (a cosine profile): stop_lift_s for a
+  // whole lift, and no less than the travel speed and acceleration allow.
+  double lift_time(double dz) const noexcept;
+  // The height a stop or a pause lifts the pen to: one lift above the paper.
+  double clear_z() const noexcept { return g_.drawing_height_m + g_.lift_m; }
+  // The pause's ramp: the path's time rate this cycle (1 when there is none).
+  double ramp_rate(double t) noexcept;
+  // How long the ramp from the path's speed v and joint rates qd (at full rate) to rest, or
+  // back, takes.
+  double ramp_time(bool pen_down, double v_m_s,
+                   const std::array<double, hal::kMaxJoints>& qd) const noexcept;
+  void enter_pause(double t) noexcept;
   // The approach's legs from q_home_: the rest pose's waypoints backwards (resolved against
   // the path's start) when the set-up has them, then the start. Returns the total time.
   double plan_approach();
@@ -238,12 +264,19 @@ class Controller {
   double stop_t0_ = 0;
   Eigen::Vector3d stop_from_ = Eigen::Vector3d::Zero();
   bool stop_lifts_ = false;
-  bool anchored_ = false;  ///< the first step re-anchors the approach at what it measures
-  // The pause: lift where the pen is, hold, lower there, go on at the path time it left.
+  double stop_dz_ = 0, stop_T_ = 0;  ///< the stop's lift: how far up, over how long
+  bool anchored_ = false;            ///< the first step re-anchors the approach at what it measures
+  // The pause: slow to rest along the path, lift where the pen is, hold, lower there, speed up
+  // along the path from the path time it left.
   enum class PauseStage : std::uint8_t { lifting, holding, lowering };
   PauseStage pause_stage_ = PauseStage::holding;
   bool pause_lifts_ = false;
   double pause_t0_ = 0, pause_tp_ = 0, pause_began_ = 0;
+  double pause_dz_ = 0, pause_T_ = 0;  ///< its lift: how far up, over how long
+  enum class Ramp : std::uint8_t { none, slowing, speeding };
+  Ramp ramp_ = Ramp::none;
+  double ramp_t0_ = 0, ramp_T_ = 0;
+  double ramp_need_s_ = 0;  ///< ramp_time() of the path where the last cycle sampled it
   Eigen::Vector3d pause_from_ = Eigen::Vector3d::Zero();
   // The touch-off: the point under way and its stage.
   enum class ProbeStage : std::uint8_t { descend, retract, travel };
@@ -273,6 +306,7 @@ class Controller {
   bool path_done_ = false;
   double paused_s_ = 0;
   int pauses_ = 0;
+  std::int64_t stalled_ns_ = 0;  ///< the freeze that started the stop, if one did
 };
 
 }  // namespace sketchbot::rt

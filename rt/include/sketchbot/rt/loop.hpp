@@ -40,6 +40,11 @@ struct LoopOptions {
   /// Hardware pacing: when the tick before the first cycle came (the session's start-up read),
   /// so the first cycle's dt is measured too. 0: unknown, the first dt is the period.
   std::int64_t previous_tick_ns = 0;
+  /// Real clock: a cycle that starts this much later than its slot (a freeze: SIGSTOP and
+  /// SIGCONT, a debugger, a starved process) fills the overrun bucket at once, so the
+  /// controlled stop starts on resumption. 0: off. Above the longest scheduling stall a loaded
+  /// machine shows (docs/sketchd.md).
+  std::int64_t stall_fault_ns = 250'000'000;
   /// Read each cycle (relaxed): a pause is wanted (CycleInput::pause_requested). Null: never.
   const std::atomic<bool>* pause = nullptr;
 };
@@ -51,6 +56,7 @@ struct LoopResult {
   /// waits for the writer and drops only when it has been stalled for 5 s.
   std::uint64_t log_dropped = 0;
   std::uint64_t write_faults = 0;  ///< cycles whose write() said fault
+  std::int64_t stalled_ns = 0;     ///< the longest freeze that tripped stall_fault_ns, or 0
   /// The controller time the run covered: the last step's t plus its dt (cycles × period,
   /// except with hardware pacing, where each cycle is the measured tick).
   double controller_time_s = 0;
