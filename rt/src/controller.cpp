@@ -673,7 +673,7 @@ void Controller::probe_cycle(double t, const Joints& measured, Joints& q, Joints
       ph_t_[slot] = tau;
       ph_lag_[slot] = z_meas - ref_table_.z();
       ph_z_[slot] = z_meas;
-      constexpr double kFreeFrom = 1.4, kFreeTo = 0.8, kNow = 0.1, kPress = 0.3;  // s back
+      constexpr double kFreeFrom = kProbeFreeAirS, kFreeTo = 0.8, kNow = 0.1, kPress = 0.3;
       ProbeResult& r = probe_results_[i];
       const double base = probe_mean_lag(tau - kFreeFrom, tau - kFreeTo);
       if (tau >= kFreeFrom) {

@@ -19,7 +19,7 @@ Result<> LogWriter::open(const std::string& path, bool progress, int strokes, do
   path_ = path;
   progress_ = progress;
   strokes_ = strokes;
-  total_s_ = total_s;
+  total_s_.store(total_s, std::memory_order_relaxed);
   if (!path.empty()) {
     file_ = std::fopen((path + ".tmp").c_str(), "w");
     if (file_ == nullptr) return fail(path + ": cannot create the log");
@@ -125,11 +125,27 @@ void LogWriter::drain() {
     }
     if (progress_ && r.t_s - last_progress_t_ >= 0.25) {
       last_progress_t_ = r.t_s;
-      const double pct = total_s_ > 0 ? 100.0 * r.t_s / total_s_ : 0;
+      const double total = total_s_.load(std::memory_order_relaxed);
+      const double pct = total > 0 ? 100.0 * r.t_s / total : 0;
       std::fprintf(stderr, "\rsketchd: %-9s stroke %d/%d  %5.1f %%  ETA %6.1f s ",
                    motion::to_string(r.phase), r.stroke + 1, strokes_, pct > 100 ? 100.0 : pct,
-                   total_s_ > r.t_s ? total_s_ - r.t_s : 0.0);
+                   total > r.t_s ? total - r.t_s : 0.0);
     }
+  }
+}
+
+void LogWriter::discard() {
+  if (!open_) return;
+  stop_.store(true, std::memory_order_release);
+  if (thread_started_) {
+    pthread_join(thread_, nullptr);
+    thread_started_ = false;
+  }
+  open_ = false;
+  if (file_ != nullptr) {
+    std::fclose(file_);
+    file_ = nullptr;
+    std::remove((path_ + ".tmp").c_str());
   }
 }
 

@@ -75,6 +75,7 @@ SessionResult run_session(const SessionParts& p, const SessionSteps& steps) {
   }
   // The approach is planned from the first state, so it must be complete: a degraded read (a
   // missed tick, a silent joint) is read again, up to kFirstReadTries ticks.
+  const std::int64_t active_at_ns = hal::monotonic_ns();
   constexpr int kFirstReadTries = 10;
   hal::JointState state;
   hal::Status first = hal::Status::degraded;
@@ -99,6 +100,7 @@ SessionResult run_session(const SessionParts& p, const SessionSteps& steps) {
   LoopOptions lo = p.loop;
   // A hardware-paced backend's first read returned at a tick: the loop measures from there.
   if (p.backend.pacing() == hal::Pacing::hardware) lo.previous_tick_ns = first_tick_ns;
+  out.startup_gap_ns = hal::monotonic_ns() - active_at_ns;
   out.loop = run_loop(lo, p.backend, p.clock, p.controller, p.timing, p.log, p.stop);
   out.ran = out.loop.refused == nullptr;
   if (out.loop.refused != nullptr) out.startup = fail(out.loop.refused);

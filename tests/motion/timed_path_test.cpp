@@ -288,6 +288,23 @@ TEST(TimedPath, ZeroLengthAndEmptyPlansAreRefused) {
   const auto path = TimedPath::build(empty, cfg.motion, g);
   CHECK(!path);
   STRCMP_EQUAL("the plan has no strokes", path.error().c_str());
+  // Strokes whose points all coincide (a point given three times), all at the same place:
+  // with a lift, dots the pen lands on and leaves; with no lift, nothing has length at all.
+  Plan dots;
+  for (int i = 0; i < 3; ++i) {
+    Stroke s;
+    s.points_m = {{0.05, 0.03}, {0.05, 0.03}, {0.05, 0.03}};
+    dots.strokes.push_back(s);
+  }
+  const auto drawn = TimedPath::build(dots, cfg.motion, g);
+  CHECK_TEXT(drawn.ok(), drawn.ok() ? "" : drawn.error().c_str());
+  CHECK(drawn->duration_s() > 0);
+  DOUBLES_EQUAL(0, drawn->pen_down_length_m(), 0);
+  PathGeometry flat = g;
+  flat.lift_m = 0;
+  const auto zero = TimedPath::build(dots, cfg.motion, flat);
+  CHECK(!zero);
+  STRCMP_EQUAL("every stroke of the plan has zero length", zero.error().c_str());
 }
 
 TEST(TimedPath, ACrawlBelowTheLoadersBoundsIsRefusedNotOverflowed) {

@@ -503,6 +503,10 @@ TEST(Controller, APauseSlowsToRestAlongThePathAndLandsTheUnderDrawAcceleration) 
   // ramp's own deceleration is at most half the draw acceleration; the lift's cosine profile
   // (10 mm over 0.5 s) peaks at (π²/2)·0.01/0.25 = 0.197 m/s².
   const double a_draw = rig.cfg.motion.draw_accel_m_s2;
+  UT_PRINT(("pause: reference acceleration along the paper " + std::to_string(m.max_accel_xy) +
+            " m/s², up " + std::to_string(m.max_accel_z) + " m/s², landing " +
+            std::to_string(m.landing_v * 1e3) + " mm/s")
+               .c_str());
   CHECK_TEXT(m.max_accel_xy <= a_draw / 2 * 1.02, std::to_string(m.max_accel_xy).c_str());
   const double lift = rig.cfg.table.pen_up_lift_m, T = rig.cfg.safety.stop_lift_s;
   const double lift_peak = std::numbers::pi * std::numbers::pi / 2 * lift / (T * T);

@@ -310,7 +310,7 @@ TEST(FaultMatrix, SighupAndSigquitMidStrokeAreTheSameControlledStop) {
 }
 
 TEST(FaultMatrix, AFreezeIsCaughtOnResumptionNotCountedAsOneOverrun) {
-  // SIGSTOP for 0.6 s mid-stroke (a debugger, a stopped job), then SIGCONT: the arm held its
+  // SIGSTOP for 1 s mid-stroke (a debugger, a stopped job), then SIGCONT: the arm held its
   // last command all that time. Before, the loop counted one overrun and drew on; now the
   // first cycle after it starts the controlled stop (exit 9, the freeze named).
   if (const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR"); emu != nullptr) {
@@ -327,7 +327,7 @@ TEST(FaultMatrix, AFreezeIsCaughtOnResumptionNotCountedAsOneOverrun) {
     CHECK(run.started());
     std::this_thread::sleep_for(std::chrono::milliseconds(2500));
     run.signal(SIGSTOP);
-    std::this_thread::sleep_for(std::chrono::milliseconds(600));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
     run.signal(SIGCONT);
     o.p.exit_code = run.wait();
   }

@@ -287,3 +287,22 @@ TEST(SketchdProcess, AFailedActivationExitsOneAndSaysWhy) {
   CHECK(!std::filesystem::exists(dir + "/s.json"));
   std::filesystem::remove_all(dir);
 }
+
+TEST(SketchdProcess, ATouchOffWithTooLittleFreeAirIsRefusedBeforeAnythingMoves) {
+  // The descent starts one lift above the configured paper; its contact test needs its first
+  // 1.4 s (2.8 mm at 2 mm/s) and 0.5 mm more in free air. A 2 mm lift would read the paper as
+  // free air.
+  std::string text = read_file(source("config/loopback.yaml"));
+  const auto pos = text.find("pen_up_lift_m: 0.01");
+  CHECK(pos != std::string::npos);
+  text.replace(pos, 19, "pen_up_lift_m: 0.002");
+  const std::string dir = temp_dir("lift");
+  std::ofstream(dir + "/robot.yaml") << text;
+  const auto r = run_process(
+      bin("sketchd"), {"--config", dir + "/robot.yaml", "--touch-off", "--log", dir + "/log.csv"});
+  LONGS_EQUAL(1, r.exit_code);
+  STRCMP_CONTAINS("table.pen_up_lift_m 2.0 mm is too low for the touch-off", r.err.c_str());
+  STRCMP_CONTAINS("needs 3.3 mm of free air", r.err.c_str());
+  CHECK(!std::filesystem::exists(dir + "/log.csv"));
+  std::filesystem::remove_all(dir);
+}

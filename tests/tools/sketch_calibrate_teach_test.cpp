@@ -271,3 +271,17 @@ TEST(SketchCalibrateTeach, OverLolaTheBodyWithWeightIsTaughtAtLowStiffness) {
   CHECK(worst < 0.0008);
   std::filesystem::remove_all(dir);
 }
+
+TEST(SketchCalibrateTeach, AScriptWithANonFiniteValueOrAnUnknownJointIsRefusedNamingIt) {
+  // Before, "nan" was read as an angle and a misspelt joint left that joint unmoved.
+  Rig rig;
+  rig.write("t_s,RShoulderPitch,RElbowRoll\n0.0,0.1,0.5\n1.0,nan,0.5\n");
+  config::Diagnostics d(rig.config);
+  CHECK(!hal::backends::load_setup(rig.config, d));
+  STRCMP_CONTAINS("guide.csv:3: 'nan' is not a finite number", d.format_all().c_str());
+  rig.write("t_s,RShoulderPitch,RElbowRol\n0.0,0.1,0.5\n1.0,0.2,0.5\n");
+  config::Diagnostics e(rig.config);
+  CHECK(!hal::backends::load_setup(rig.config, e));
+  STRCMP_CONTAINS("guide.csv:1: 'RElbowRol' is not a joint of this set-up", e.format_all().c_str());
+  STRCMP_CONTAINS("robot.yaml:", e.format_all().c_str());
+}

@@ -144,6 +144,10 @@ Result<std::unique_ptr<LiveView>> LiveView::start(int port, const motion::Plan& 
   // with the first. A plain bind first finds a port in use.
   if (port != 0) {
     const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    // SO_REUSEADDR: a port a previous run left in TIME_WAIT is free; one another process
+    // listens on is not.
+    const int yes = 1;
+    if (fd >= 0) (void)::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
     sockaddr_in addr{};
     addr.sin_family = AF_INET;
     addr.sin_port = htons(static_cast<std::uint16_t>(port));
@@ -191,6 +195,12 @@ void LiveView::observe(const motion::LogRecord& r) {
     const auto& q = s_.path.back();
     if (q[2] == p[2] && std::hypot(p[0] - q[0], p[1] - q[1]) < 0.0003) return;
   }
+  // Bounded: a day's drawing at 0.3 mm a point is about 60 m; past the bound the page keeps
+  // what it has and says so.
+  if (s_.path.size() >= kMaxPathPoints) {
+    s_.truncated = true;
+    return;
+  }
   s_.path.push_back(p);
 }
 
@@ -210,16 +220,36 @@ std::string LiveView::plan_json() const {
 }
 
 std::string LiveView::state_json(std::size_t since) const {
-  std::lock_guard<std::mutex> lock(m_);
+  // A copy under the lock, the text outside it: the log writer's thread (observe()) never
+  // waits for a page's JSON.
+  ViewState s;
+  std::vector<std::array<double, 3>> path;
+  std::size_t n = 0;
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    n = s_.path.size();
+    const std::size_t from = std::min(since, n);
+    path.assign(s_.path.begin() + static_cast<std::ptrdiff_t>(from), s_.path.end());
+    s.t_s = s_.t_s;
+    s.total_s = s_.total_s;
+    s.phase = s_.phase;
+    s.stroke = s_.stroke;
+    s.strokes = s_.strokes;
+    s.link = s_.link;
+    s.state = s_.state;
+    s.ended = s_.ended;
+    s.truncated = s_.truncated;
+  }
   JsonWriter j;
   j.begin_object();
-  j.field_fixed("t_s", s_.t_s, 2).field_fixed("total_s", s_.total_s, 2);
-  j.field("phase", s_.phase).field("stroke", s_.stroke).field("strokes", s_.strokes);
-  j.field("link", s_.link).field("state", s_.state).field("ended", s_.ended);
-  j.field("n", s_.path.size()).key("path").begin_array();
-  for (std::size_t i = std::min(since, s_.path.size()); i < s_.path.size(); ++i) {
-    j.begin_array().fixed(s_.path[i][0], 5).fixed(s_.path[i][1], 5);
-    j.value(static_cast<int>(s_.path[i][2])).end_array();
+  j.field_fixed("t_s", s.t_s, 2).field_fixed("total_s", s.total_s, 2);
+  j.field("phase", s.phase).field("stroke", s.stroke).field("strokes", s.strokes);
+  j.field("link", s.link).field("state", s.state).field("ended", s.ended);
+  j.field("truncated", s.truncated);
+  j.field("n", n).key("path").begin_array();
+  for (const auto& p : path) {
+    j.begin_array().fixed(p[0], 5).fixed(p[1], 5);
+    j.value(static_cast<int>(p[2])).end_array();
   }
   j.end_array().end_object();
   return j.str();

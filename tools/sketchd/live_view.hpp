@@ -35,7 +35,10 @@ struct ViewState {
   /// The measured pen tip in the draw phase (table frame, m), every 0.3 mm or at a pen change;
   /// the third value is 1 with the pen down.
   std::vector<std::array<double, 3>> path;
+  bool truncated = false;  ///< the path reached kMaxPathPoints: later points are not kept
 };
+/// The live page's path is bounded (8 bytes × 3 a point: 4.8 MB).
+inline constexpr std::size_t kMaxPathPoints = 200'000;
 
 class LiveView {
  public:

@@ -73,7 +73,7 @@ std::string_view sketchd_usage() {
          "Exit codes: 0 drawn (or checked), 1 invalid config or plan, or a failed preflight or\n"
          "start-up, 2 usage error, 3 stopped by a signal, 4 backend fault, 5 feedback\n"
          "timeout, 6 non-finite value, 7 joint limit, 8 tracking error, 9 loop overruns or a\n"
-         "freeze of 0.25 s or more (SIGSTOP, a debugger),\n"
+         "freeze of 0.5 s or more (SIGSTOP, a debugger),\n"
          "10 IK failure, 12 a touch-off found no paper within its travel,\n"
          "11 the backend could not confirm its deactivation (the actuators may\n"
          "still be energised: this wins over every other code). Every stop ends with the pen\n"
@@ -395,6 +395,28 @@ int run_sketchd(const SketchdOptions& options) {
     return 1;
   }
   if (options.touch_off) {
+    // The contact test needs its history and its free air: the descent starts one lift above
+    // the configured paper, and its first kProbeFreeAirS must be off the paper, with 0.5 mm to
+    // spare for a paper higher than configured.
+    const double cycles = rt::Controller::kProbeFreeAirS / cfg->loop.period_s;
+    if (cycles + 1 > static_cast<double>(rt::Controller::kProbeHistory)) {
+      std::fprintf(stderr,
+                   "%s: loop.period_s %.4f s is too short for the touch-off: its contact test "
+                   "looks back %.1f s, %.0f cycles, and holds %zu\n",
+                   cfg->source_file.c_str(), cfg->loop.period_s, rt::Controller::kProbeFreeAirS,
+                   cycles, rt::Controller::kProbeHistory);
+      return 1;
+    }
+    const double free_air_m = probe.speed_m_s * rt::Controller::kProbeFreeAirS + 0.0005;
+    if (cfg->table.pen_up_lift_m < free_air_m) {
+      std::fprintf(stderr,
+                   "%s: table.pen_up_lift_m %.1f mm is too low for the touch-off: it descends "
+                   "from one lift above the paper and needs %.1f mm of free air (%.1f s at %.1f "
+                   "mm/s, and 0.5 mm)\n",
+                   cfg->source_file.c_str(), cfg->table.pen_up_lift_m * 1e3, free_air_m * 1e3,
+                   rt::Controller::kProbeFreeAirS, probe.speed_m_s * 1e3);
+      return 1;
+    }
     // The descent goes below the configured paper: every point must be reachable there too.
     for (std::size_t i = 0; i < probe.count; ++i) {
       const Eigen::Vector3d low(probe.xy_m[i][0], probe.xy_m[i][1],
@@ -521,6 +543,14 @@ int run_sketchd(const SketchdOptions& options) {
   lo.max_cycles = options.cycles;  // then a controlled stop, as for a signal
   lo.pause = &g_pause;
   rt::SessionSteps steps;
+  // What the backend went on without (a drive lacking an object it can do without): said
+  // before the arm moves.
+  // The log and its thread before activate(): nothing slow between it and the first cycle.
+  steps.prepare = [&]() -> Result<> {
+    for (const std::string& w : (*backend)->report().warnings)
+      std::fprintf(stderr, "sketchd: warning: %s\n", w.c_str());
+    return writer.open(options.log_path, isatty(2) == 1, plan_strokes, 0.0, cfg->loop.cpu);
+  };
   steps.realtime_applied = [](const rt::RealtimeReport& r) {
     for (const std::string& w : r.warnings)
       std::fprintf(stderr, "sketchd: warning: %s\n", w.c_str());
@@ -529,12 +559,13 @@ int run_sketchd(const SketchdOptions& options) {
 #ifdef SKETCHBOT_HAVE_VIEW
     if (view) view->set_total(controller.total_time_s());
 #endif
-    return writer.open(options.log_path, isatty(2) == 1, plan_strokes, controller.total_time_s(),
-                       cfg->loop.cpu);
+    writer.set_total(controller.total_time_s());
+    return ok();
   };
   const rt::SessionResult run =
       rt::run_session({**backend, clock, cfg->loop, lo, controller, timing, &ring, g_stop}, steps);
   if (!run.ran) {
+    writer.discard();
     std::fprintf(stderr, "sketchd: %s\n", run.startup.error().c_str());
     print_fault(run.backend);
     if (!run.deactivated) {
@@ -597,6 +628,10 @@ int run_sketchd(const SketchdOptions& options) {
       static_cast<unsigned long long>(result.cycles), result.controller_time_s);
   if (reason == rt::StopReason::backend_fault) print_fault(run.backend);
   std::fputs(timing.summary().c_str(), stdout);
+  std::printf(
+      "start-up: %.2f ms from activate() to the loop (the first read and the plan's "
+      "start)\n",
+      static_cast<double>(run.startup_gap_ns) * 1e-6);
   const rt::TrackingStats& tr = writer.tracking();
   std::printf("tracking (pen down, table frame): RMS %.3f mm, max %.3f mm over %llu samples\n",
               tr.rms_m() * 1e3, tr.max_m * 1e3,
@@ -626,6 +661,7 @@ int run_sketchd(const SketchdOptions& options) {
     j.begin_object();
     timing.write_json(j);
     j.newline().field("reason", rt::to_string(reason)).field("exit_code", exit_with);
+    j.field_fixed("startup_gap_ms", static_cast<double>(run.startup_gap_ns) * 1e-6, 3);
     j.field_fixed("tracking_rms_mm", tr.rms_m() * 1e3, 4);
     j.field_fixed("tracking_max_mm", tr.max_m * 1e3, 4);
     if (th.joint >= 0) {

@@ -393,6 +393,7 @@ Result<> Cia402Backend::configure() {
   booted_ = {};
   have_state_ = {};
   names_.assign(n_, "");
+  warnings_.clear();
   fault_ = Cia402Fault::none;
   fault_joint_ = -1;
   // Every drive from a known start: reset communication, then its boot-up.
@@ -435,12 +436,6 @@ Result<> Cia402Backend::configure_drive(std::size_t i) {
   } else if (sdo_.last_abort() == 0) {
     return Error{modes.error()};
   }
-  struct Write {
-    ObjectAddress o;
-    std::uint32_t value;
-    std::size_t bytes;
-    const char* what;
-  };
   const double cpr = j.counts_per_rad * j.gear_ratio;
   auto shaft_counts = [&](double q) {
     return static_cast<std::int64_t>(
@@ -448,30 +443,86 @@ Result<> Cia402Backend::configure_drive(std::size_t i) {
   };
   std::int64_t lo = shaft_counts(j.min_rad), hi = shaft_counts(j.max_rad);
   if (lo > hi) std::swap(lo, hi);
-  const int period_ms = static_cast<int>(std::lround(opt_.period_s * 1e3));
+  // 0x60C2: the period as value × 10^index, value 1..255, the largest index that holds it
+  // exactly (10 ms = 10 × 10^-3, 2.5 ms = 25 × 10^-4).
+  int exponent = -3;
+  double mantissa = opt_.period_s * 1e3;
+  while (exponent > -6 && std::abs(mantissa - std::round(mantissa)) > 1e-6 * mantissa) {
+    --exponent;
+    mantissa *= 10;
+  }
+  while (std::round(mantissa) > 255 && exponent < 0) {
+    ++exponent;
+    mantissa /= 10;
+  }
+  const auto period_value = static_cast<std::uint32_t>(std::lround(mantissa));
+  if (period_value < 1 || period_value > 255 ||
+      std::abs(period_value * std::pow(10.0, exponent) - opt_.period_s) > 1e-9) {
+    return fail("the loop period " + std::to_string(opt_.period_s) +
+                " s cannot be written to 0x60C2 (interpolation period) as 1..255 × 10^n s");
+  }
+  // 0x6065 and 0x607F are unsigned 32-bit counts: a value beyond that is a set-up error, not
+  // a wrapped number.
+  const double window = std::round(j.following_error_rad * cpr);
+  const double vmax = std::round(j.max_speed_rad_s * j.gear_ratio * j.velocity_units_per_rad_s);
+  for (const auto& [v, what] : {std::pair{window, "0x6065 (following error window)"},
+                                std::pair{vmax, "0x607F (max profile velocity)"}}) {
+    if (!(v >= 1) || v > 4294967295.0) {
+      return fail(std::string(what) + " would be " + std::to_string(v) +
+                  " drive units, outside 1..2^32-1: check the joint's following_error_rad, "
+                  "max_speed_rad_s, gear_ratio and units");
+    }
+  }
+  // What the drive may lack: a warning names the object and the drive is driven without it.
+  // What the safety needs (the host's heartbeat 0x1016, the following error 0x6065/0x6066) and
+  // what the mode needs are required.
+  enum Need : std::uint8_t { required, optional };
+  struct Write {
+    ObjectAddress o;
+    std::uint32_t value;
+    std::size_t bytes;
+    const char* what;
+    Need need = required;
+    const char* without = "";  ///< what it means to go without
+  };
   const Write writes[] = {
       {{0x6060, 0}, mode, 1, "modes of operation"},
-      {{0x60C2, 1}, static_cast<std::uint32_t>(period_ms), 1, "interpolation period, value"},
-      {{0x60C2, 2}, 0xFD, 1, "interpolation period, index (10^-3 s)"},
-      {{0x6065, 0},
-       static_cast<std::uint32_t>(std::llround(j.following_error_rad * cpr)),
-       4,
-       "following error window"},
+      {{0x60C2, 1},
+       period_value,
+       1,
+       "interpolation period, value",
+       optional,
+       "the drive follows the SYNC period"},
+      {{0x60C2, 2},
+       static_cast<std::uint8_t>(static_cast<std::int8_t>(exponent)),
+       1,
+       "interpolation period, index",
+       optional,
+       "the drive follows the SYNC period"},
+      {{0x6065, 0}, static_cast<std::uint32_t>(window), 4, "following error window"},
       {{0x6066, 0},
        static_cast<std::uint32_t>(opt_.following_error_timeout_ms),
        2,
        "following error time out"},
-      {{0x607D, 1}, u32_of(lo), 4, "software position limit, min"},
-      {{0x607D, 2}, u32_of(hi), 4, "software position limit, max"},
-      {{0x607F, 0},
-       static_cast<std::uint32_t>(
-           std::llround(j.max_speed_rad_s * j.gear_ratio * j.velocity_units_per_rad_s)),
+      {{0x607D, 1},
+       u32_of(lo),
        4,
-       "max profile velocity"},
+       "software position limit, min",
+       optional,
+       "only the host's joint limits hold"},
+      {{0x607D, 2},
+       u32_of(hi),
+       4,
+       "software position limit, max",
+       optional,
+       "only the host's joint limits hold"},
+      {{0x607F, 0}, static_cast<std::uint32_t>(vmax), 4, "max profile velocity"},
       {{0x6007, 0},
        static_cast<std::uint16_t>(opt_.abort_connection_option),
        2,
-       "abort connection option code"},
+       "abort connection option code",
+       optional,
+       "on losing the host's heartbeat the drive does its own default"},
       {{0x605A, 0},
        static_cast<std::uint16_t>(opt_.quick_stop_option),
        2,
@@ -483,9 +534,29 @@ Result<> Cia402Backend::configure_drive(std::size_t i) {
       {{0x1016, 1}, 0, 4, "consumer heartbeat time (off until activate)"},
   };
   for (const Write& w : writes) {
-    if (Result<> r = sdo_.write_checked(n, w.o, w.value, w.bytes, w.what); !r) return r;
+    Result<> r = sdo_.write_checked(n, w.o, w.value, w.bytes, w.what);
+    if (r) continue;
+    const std::uint32_t abort = sdo_.last_abort();
+    const bool absent = abort == abort_code::no_object || abort == abort_code::no_sub;
+    char obj[16];
+    std::snprintf(obj, sizeof obj, "0x%04X:%02X", w.o.index, w.o.sub);
+    if (absent && w.need == optional) {
+      warnings_.push_back(who(i) + ": lacks object " + obj + " (" + w.what +
+                          "): driven without it; " + w.without);
+      continue;
+    }
+    if (absent) {
+      return fail(who(i) + ": lacks object " + obj + " (" + w.what +
+                  "), which the safety or the mode needs: not driven");
+    }
+    return r;
   }
   auto rated = sdo_.read(n, {0x6076, 0}, 4, "motor rated torque");
+  if (rated && *rated == 0 && opt_.mode == Cia402Mode::cst) {
+    return fail(who(i) +
+                ": object 0x6076 (motor rated torque) is 0: torque mode (cst) commands in per "
+                "mille of it, so every torque would be 0; set the drive's rated torque");
+  }
   if (rated) {
     rated_nm_[i] = static_cast<double>(*rated) / 1000.0;
   } else if (opt_.mode == Cia402Mode::cst || sdo_.last_abort() == 0) {
@@ -551,6 +622,14 @@ Result<> Cia402Backend::walk(DriveGoal goal, std::uint32_t joints, std::uint32_t
   const std::int64_t deadline = clock_.now_ns() + opt_.state_timeout_ns;
   const auto period_ns = static_cast<std::int64_t>(std::llround(opt_.period_s * 1e9));
   reached_mask = 0;
+  const bool enabling = goal == DriveGoal::operation_enabled;
+  // A drive in Fault on the way up: reset only where the set-up says so, once, and given up
+  // on when it faults again or is still in Fault kResetWindowNs after the reset.
+  constexpr std::int64_t kResetWindowNs = 100'000'000;
+  std::array<bool, kMaxJoints> was_fault{};
+  std::array<int, kMaxJoints> episodes{};
+  std::array<std::int64_t, kMaxJoints> reset_at{};
+  resets_ = {};
   while (true) {
     cycle(true);
     bool all = true;
@@ -561,6 +640,36 @@ Result<> Cia402Backend::walk(DriveGoal goal, std::uint32_t joints, std::uint32_t
         continue;
       }
       const DriveState s = decode_statusword(health_[i].statusword);
+      if (enabling && s == DriveState::fault) {
+        const std::int64_t now = clock_.now_ns();
+        if (!was_fault[i]) ++episodes[i];
+        was_fault[i] = true;
+        const char* why = nullptr;
+        if (opt_.fault_reset == FaultReset::never) {
+          why =
+              "not reset (backend.fault_reset: never); clear the cause and reset it at the "
+              "drive, or set backend.fault_reset: on_activate";
+        } else if (episodes[i] >= 2) {
+          why =
+              "it faulted again after its fault reset: not reset again; clear the cause at "
+              "the drive";
+        } else if (resets_[i] >= 1 && now - reset_at[i] > kResetWindowNs) {
+          why =
+              "still in Fault 100 ms after its fault reset: not reset again; clear the cause "
+              "at the drive";
+        }
+        if (why != nullptr) {
+          const std::uint16_t code = error_code(i);
+          const std::string code_text = code != 0 ? "error code 0x603F: " + emcy_text(code)
+                                                  : std::string("no error code in 0x603F");
+          return fail(name_ + ": " + who(i) + " is in Fault (" + code_text + "): " + why);
+        }
+        if (resets_[i] == 0) {
+          resets_[i] = 1;
+          reset_at[i] = now;
+        }
+      }
+      if (s != DriveState::fault) was_fault[i] = false;
       if (reached(s, goal)) {
         reached_mask |= 1u << i;
       } else {
@@ -586,6 +695,11 @@ Result<> Cia402Backend::walk(DriveGoal goal, std::uint32_t joints, std::uint32_t
   return fail(name_ + ": not in " +
               (goal == DriveGoal::operation_enabled ? "Operation enabled" : "Switch on disabled") +
               " within " + std::to_string(opt_.state_timeout_ns / 1'000'000) + " ms: " + missing);
+}
+
+std::uint16_t Cia402Backend::error_code(std::size_t i) {
+  auto v = sdo_.read(opt_.joints[i].node, {0x603F, 0}, 2, "error code");
+  return v ? static_cast<std::uint16_t>(*v) : 0;
 }
 
 Result<> Cia402Backend::activate() {
@@ -660,6 +774,7 @@ Result<> Cia402Backend::deactivate() {
 BackendReport Cia402Backend::report() const {
   BackendReport r;
   if (fault_ != Cia402Fault::none) r.fault = describe_fault();
+  r.warnings = warnings_;
   char line[200];
   std::snprintf(line, sizeof line, "bus: load mean %.1f %%, max %.1f %% of %.0f kbit/s",
                 load_.mean_percent(), load_.max_percent(), opt_.bitrate_bit_s / 1e3);

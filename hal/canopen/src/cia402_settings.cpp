@@ -13,6 +13,8 @@ using config::Reader;
 
 constexpr config::Choice<Cia402Mode> kModes[] = {{"csp", Cia402Mode::csp},
                                                  {"cst", Cia402Mode::cst}};
+constexpr config::Choice<FaultReset> kFaultReset[] = {{"never", FaultReset::never},
+                                                      {"on_activate", FaultReset::on_activate}};
 constexpr config::Choice<std::int16_t> kHostLoss[] = {
     {"fault", 1}, {"disable_voltage", 2}, {"quick_stop", 3}};
 constexpr double kMaxAngle_rad = 4 * std::numbers::pi;
@@ -66,6 +68,7 @@ Cia402ArmSettings read_cia402_settings(config::SetupReader& setup, std::string_v
   config::Mark hb_mark{1, 1};
   if (MapReader* b = setup.backend()) {
     b->choice<Cia402Mode>("mode", o.mode, kModes);
+    b->choice<FaultReset>("fault_reset", o.fault_reset, kFaultReset);
     b->integer("host_node_id", o.host_node, 1, kMaxNode);
     b->integer("host_heartbeat_ms", o.host_heartbeat_ms, 1, 10000);
     if (const Node* v = b->integer("heartbeat_timeout_ms", o.heartbeat_timeout_ms, 1, 65535)) {

@@ -115,6 +115,14 @@ Result<std::vector<std::uint8_t>> SdoClient::upload(std::uint8_t node, ObjectAdd
   if (!r.ok || r.msg.kind != SdoKind::upload_initiate_response) {
     return failed(at, r);
   }
+  if (r.msg.object.index != o.index || r.msg.object.sub != o.sub) {
+    // A reply for another object (a drive's bug, or a stale answer) is not this value.
+    (void)tx_.send(sdo_abort(node, o, abort_code::bad_command, false));
+    char b[64];
+    std::snprintf(b, sizeof b, ": the drive answered for 0x%04X:%02X", r.msg.object.index,
+                  r.msg.object.sub);
+    return fail(at + b);
+  }
   if (r.msg.expedited) {
     return std::vector<std::uint8_t>(r.msg.data, r.msg.data + r.msg.length);
   }

@@ -75,6 +75,17 @@ LoopbackOptions read_loopback_settings(config::SetupReader& setup) {
         if (!g) {
           setup.reader().error(*f, h->path("file"), g.error());
         } else {
+          // Every joint the script names must be one of the arm's: a misspelt name would
+          // leave that joint unmoved without a word.
+          for (const std::string& name : g->joints) {
+            const bool known =
+                std::any_of(o.sim_joints.begin(), o.sim_joints.end(),
+                            [&](const mit::sim::SimJoint& s) { return s.name == name; });
+            if (!known) {
+              setup.reader().error(*f, h->path("file"),
+                                   file + ":1: '" + name + "' is not a joint of this set-up");
+            }
+          }
           for (std::size_t i = 0; i < o.sim_joints.size(); ++i) {
             mit::sim::SimJoint& s = o.sim_joints[i];
             const core::GuideTrack* tr = g->track(s.name);

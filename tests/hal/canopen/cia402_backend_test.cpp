@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <tuple>
 
 #include "sketchbot/hal/backends/cia402_arm.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
@@ -121,15 +122,112 @@ TEST(Cia402Backend, TheJointsFollowAndTheCycleAllocatesNothing) {
   CHECK(a.arm.deactivate().ok());
 }
 
-TEST(Cia402Backend, ADriveInFaultAndALateBootUpAreMetNotRefused) {
+TEST(Cia402Backend, ADriveInFaultIsResetOnlyWhenTheSetUpSaysSoAndALateBootIsMet) {
   Cia402ArmOptions o = shipped();
-  o.faults = {{canopen::sim::FaultKind::boot_in_fault, 1, {0, 0}, 0, 0},
+  o.drives.fault_reset = canopen::FaultReset::on_activate;
+  o.faults = {{canopen::sim::FaultKind::boot_in_fault, 1, {0, 0}, 0x2310, 0},
               {canopen::sim::FaultKind::late_boot, 2, {0, 0}, 0, 700'000'000}};
   Arm a(std::move(o));
   a.up();  // fault reset for the one, a 0.7 s wait for the other
   CHECK(a.arm.simulator().state(1) == DriveState::operation_enabled);
   CHECK(a.clock.now_ns() >= 700'000'000);
   CHECK(a.arm.deactivate().ok());
+}
+
+TEST(Cia402Backend, ByDefaultADriveInFaultIsRefusedNamingItsErrorCode) {
+  // Before, activate() reset every fault it met by itself.
+  Cia402ArmOptions o = shipped();
+  CHECK(o.drives.fault_reset == canopen::FaultReset::never);
+  o.faults = {{canopen::sim::FaultKind::boot_in_fault, 1, {0, 0}, 0x2310, 0}};
+  Arm a(std::move(o));
+  CHECK(a.arm.configure().ok());
+  const Result<> r = a.arm.activate();
+  CHECK_FALSE(r.ok());
+  STRCMP_CONTAINS(
+      "shoulder (node 2) is in Fault (error code 0x603F: continuous over-current (0x2310)): not "
+      "reset (backend.fault_reset: never)",
+      r.error().c_str());
+  CHECK(a.arm.simulator().state(1) == DriveState::fault);  // activate() left it as it was
+  CHECK(a.arm.simulator().state(0) != DriveState::operation_enabled);
+  (void)a.arm.deactivate();
+}
+
+TEST(Cia402Backend, ADriveWhoseFaultComesBackIsNotResetInALoop) {
+  Cia402ArmOptions o = shipped();
+  o.drives.fault_reset = canopen::FaultReset::on_activate;
+  o.faults = {{canopen::sim::FaultKind::fault_persists, 2, {0, 0}, 0x4310, 0}};
+  Arm a(std::move(o));
+  CHECK(a.arm.configure().ok());
+  const std::uint64_t emcy_before = a.arm.simulator().record(2).emcy_sent;
+  const Result<> r = a.arm.activate();
+  CHECK_FALSE(r.ok());
+  STRCMP_CONTAINS(
+      "elbow (node 3) is in Fault (error code 0x603F: excess temperature of the drive "
+      "(0x4310)): still in Fault 100 ms after its fault reset: not reset again",
+      r.error().c_str());
+  // Reset edges come at most every other cycle for 100 ms: a handful, then it gives up.
+  CHECK(a.arm.simulator().record(2).emcy_sent - emcy_before <= 6);
+  CHECK(a.clock.now_ns() < 500'000'000);
+  (void)a.arm.deactivate();
+}
+
+TEST(Cia402Backend, TorqueModeRefusesARatedTorqueOfZero) {
+  // CST commands in per mille of 0x6076: with 0 every torque would silently be 0.
+  Cia402ArmOptions o = shipped();
+  o.drives.mode = canopen::Cia402Mode::cst;
+  o.sim_drives[1].rated_torque_nm = 0;
+  Arm a(std::move(o));
+  const Result<> r = a.arm.configure();
+  CHECK_FALSE(r.ok());
+  STRCMP_CONTAINS("shoulder (node 2): object 0x6076 (motor rated torque) is 0", r.error().c_str());
+}
+
+TEST(Cia402Backend, ADriveLackingAnObjectItCanDoWithoutIsDrivenWithAWarning) {
+  // No interpolation period (it follows SYNC), no software limits, no abort-connection code:
+  // before, the start-up ended on the first with an SDO abort.
+  Cia402ArmOptions o = shipped();
+  o.sim_drives[0].absent_objects = {0x60C2, 0x607D, 0x6007};
+  Arm a(std::move(o));
+  a.up();
+  const BackendReport rep = a.arm.report();
+  std::string all;
+  for (const std::string& w : rep.warnings) all += w + "\n";
+  STRCMP_CONTAINS("base_yaw (node 1): lacks object 0x60C2:01 (interpolation period, value)",
+                  all.c_str());
+  STRCMP_CONTAINS("lacks object 0x607D:01 (software position limit, min)", all.c_str());
+  STRCMP_CONTAINS("lacks object 0x6007:00 (abort connection option code)", all.c_str());
+  LONGS_EQUAL(5, rep.warnings.size());
+  for (int k = 0; k < 50; ++k) CHECK(a.cycle() == Status::ok);
+  CHECK(a.arm.deactivate().ok());
+  // What the safety needs is refused, named.
+  for (const auto& [index, says] :
+       {std::pair<std::uint16_t, const char*>{0x1016, "lacks object 0x1016:01"},
+        std::pair<std::uint16_t, const char*>{0x6065, "lacks object 0x6065:00"}}) {
+    Cia402ArmOptions t = shipped();
+    t.sim_drives[2].absent_objects = {index};
+    Arm b(std::move(t));
+    const Result<> r = b.arm.configure();
+    CHECK_FALSE(r.ok());
+    STRCMP_CONTAINS(says, r.error().c_str());
+    STRCMP_CONTAINS("which the safety or the mode needs: not driven", r.error().c_str());
+  }
+}
+
+TEST(Cia402Backend, TheInterpolationPeriodIsWrittenWithItsExponent) {
+  // 10 ms is 10 × 10^-3; 2.5 ms is 25 × 10^-4 (before: rounded to 2 or 3 whole ms).
+  for (const auto& [period, value, index] :
+       {std::tuple{0.01, 10u, -3}, std::tuple{0.0025, 25u, -4}, std::tuple{0.004, 4u, -3}}) {
+    Cia402ArmOptions o = shipped();
+    o.drives.period_s = period;
+    Arm a(std::move(o));
+    const Result<> r = a.arm.configure();
+    CHECK_TEXT(r.ok(), r.error().c_str());
+    std::uint32_t v = 0, e = 0;
+    CHECK(a.arm.simulator().object(0, {0x60C2, 1}, v));
+    CHECK(a.arm.simulator().object(0, {0x60C2, 2}, e));
+    LONGS_EQUAL(value, v);
+    LONGS_EQUAL(index, static_cast<std::int8_t>(e));
+  }
 }
 
 TEST(Cia402Backend, ADriveThatNeverBootsIsNamed) {

@@ -245,3 +245,35 @@ TEST(DriveSim, ItQuickStopsOnItsOwnWhenTheHostsHeartbeatStops) {
   b.step_ms(100);
   CHECK(b.sim->state(0) == DriveState::switch_on_disabled);  // then the power goes off
 }
+
+namespace {
+
+// A server that answers every upload for the object after the one asked (a drive's bug, or a
+// stale reply): the client must not take that value for the one it asked for.
+struct OffByOneServer final : can::FrameListener {
+  can::Transport* out = nullptr;
+  void on_frame(const can::RxFrame& rx) noexcept override {
+    const SdoMessage m = decode_sdo_request(rx.frame);
+    if (m.kind != SdoKind::upload_initiate) return;
+    const std::uint8_t data[2] = {0x34, 0x12};
+    (void)out->send(sdo_upload_expedited(
+        1, {m.object.index, static_cast<std::uint8_t>(m.object.sub + 1)}, data));
+  }
+};
+
+}  // namespace
+
+TEST(DriveSim, AnUploadAnsweredForAnotherObjectIsRefused) {
+  VirtualClock clock;
+  can::InProcessBus bus{clock};
+  OffByOneServer server;
+  const can::Filter f = can::exact_standard_id(sdo_request_id(1));
+  auto& ep = bus.attach(std::span<const can::Filter>(&f, 1), false, &server);
+  server.out = &ep;
+  auto& host = bus.attach({}, true);
+  SdoClient sdo(host, clock, 10'000'000, [](const can::RxFrame&) {});
+  auto r = sdo.read(1, {0x6041, 0}, 2, "statusword");
+  CHECK_FALSE(r.ok());
+  STRCMP_CONTAINS("node 1: SDO read 0x6041:00 (statusword): the drive answered for 0x6041:01",
+                  r.error().c_str());
+}

@@ -3,7 +3,10 @@
 // heat up holding the arm out and cool when it rests.
 #include <CppUTest/TestHarness.h>
 
+#include <algorithm>
 #include <cmath>
+
+#include <Eigen/Geometry>
 
 #include "sketchbot/hal/nao/arm_gravity.hpp"
 #include "sketchbot/hal/nao/sim/plant.hpp"
@@ -169,24 +172,67 @@ TEST(Plant, AnInjectedStatusStillCutsTheStiffness) {
 }
 
 TEST(Plant, TheBackendsGravityModelAgreesWithTheSimulatedBody) {
-  // Two implementations: the plant's (Eigen frames) and arm_gravity.hpp's (the feedforward's).
+  // Three ways to the same torques: arm_gravity.hpp's moment sums (the feedforward's), the
+  // plant's own Newton-Euler recursion (Eigen frames, read after one step from rest), and here
+  // the principle of virtual work, τ_j = −∂V/∂q_j of the potential energy V = g·Σ m·z, by
+  // central differences over a forward chain written again from the published geometry.
   std::uint32_t seed = 7;
   auto next = [&seed](double lo, double hi) {
     seed = seed * 1664525u + 1013904223u;
     return lo + (hi - lo) * static_cast<double>(seed >> 8) / static_cast<double>(1u << 24);
   };
+  using Eigen::AngleAxisd;
+  using Eigen::Matrix3d;
+  using Eigen::Vector3d;
+  auto energy = [](const std::array<double, kArmChain>& q, double pen_kg,
+                   const std::array<double, 3>& tool) {
+    // Shoulder at (0, −98, 100) mm; joint axes y, z, x, z, x; the elbow 105 mm out and 15 mm
+    // in, the wrist 55.95 mm beyond it.
+    const std::array<Vector3d, kArmChain> axes = {Vector3d::UnitY(), Vector3d::UnitZ(),
+                                                  Vector3d::UnitX(), Vector3d::UnitZ(),
+                                                  Vector3d::UnitX()};
+    const std::array<Vector3d, kArmChain> offsets = {Vector3d::Zero(), Vector3d::Zero(),
+                                                     Vector3d(0.105, -0.015, 0), Vector3d::Zero(),
+                                                     Vector3d(0.05595, 0, 0)};
+    Vector3d o(0, -0.098, 0.100);
+    Matrix3d r = Matrix3d::Identity();
+    double v = 0;
+    for (std::size_t k = 0; k < kArmChain; ++k) {
+      o += r * offsets[k];
+      r = r * AngleAxisd(q[k], axes[k]).toRotationMatrix();
+      const auto& c = kRightArmLinks[k].com_m;
+      v += kRightArmLinks[k].mass_kg * 9.81 * (o + r * Vector3d(c[0], c[1], c[2])).z();
+    }
+    return v + pen_kg * 9.81 * (o + r * Vector3d(tool[0], tool[1], tool[2])).z();
+  };
+  double worst = 0;
   for (int trial = 0; trial < 200; ++trial) {
     PlantOptions o = PlantOptions::nao();
     std::array<double, kArmChain> q{};
     for (std::size_t c = 0; c < kArmChain; ++c) {
       const std::size_t k = Plant::arm_index()[c];
-      q[c] = next(o.min_rad[k], o.max_rad[k]);
+      q[c] = next(o.min_rad[k] + 0.01, o.max_rad[k] - 0.01);
       o.initial_rad[k] = q[c];
     }
-    const Plant p(o);
     const auto tau = right_arm_gravity_nm(q, o.arm.pen_mass_kg, o.arm.tool_m);
+    Plant p(o);
+    std::array<float, kJointCount> target{}, stiff{};
+    for (std::size_t c = 0; c < kArmChain; ++c)
+      target[Plant::arm_index()[c]] = static_cast<float>(q[c]);
+    p.command(target, stiff);
+    p.step(kTick);  // its first substep's gravity is at the starting pose
     for (std::size_t c = 0; c < kArmChain; ++c) {
-      DOUBLES_EQUAL(p.gravity_torque_nm(Plant::arm_index()[c]), tau[c], 1e-12);
+      constexpr double h = 1e-6;
+      auto qp = q, qm = q;
+      qp[c] += h;
+      qm[c] -= h;
+      const double virtual_work = -(energy(qp, o.arm.pen_mass_kg, o.arm.tool_m) -
+                                    energy(qm, o.arm.pen_mass_kg, o.arm.tool_m)) /
+                                  (2 * h);
+      DOUBLES_EQUAL(virtual_work, tau[c], 1e-7);
+      DOUBLES_EQUAL(virtual_work, p.gravity_torque_nm(Plant::arm_index()[c]), 1e-7);
+      worst = std::max(worst, std::abs(virtual_work));
     }
   }
+  CHECK(worst > 0.1);  // the poses load the joints: a torque of 0 everywhere would not pass
 }

@@ -46,7 +46,8 @@ TEST(LiveView, ThePathIsKeptEveryThreeTenthsOfAMillimetreAndAtEachPenChange) {
   view.observe(row(0.03, 0.0105, true, 0));  // 0.4 mm from the last kept: kept
   STRCMP_EQUAL(
       "{\"t_s\": 0.03, \"total_s\": 10.00, \"phase\": \"draw\", \"stroke\": 0, \"strokes\": 2, "
-      "\"link\": \"ok\", \"state\": \"drawing\", \"ended\": false, \"n\": 3, \"path\": "
+      "\"link\": \"ok\", \"state\": \"drawing\", \"ended\": false, \"truncated\": false, "
+      "\"n\": 3, \"path\": "
       "[[0.01000, 0.01000, 0], [0.01010, 0.01000, 1], [0.01050, 0.01000, 1]]}",
       view.state_json(0).c_str());
   // Only what is new since the client's last count.
@@ -59,6 +60,18 @@ TEST(LiveView, ThePathIsKeptEveryThreeTenthsOfAMillimetreAndAtEachPenChange) {
   view.finish("stopped: tracking error (elbow)");
   STRCMP_CONTAINS("\"state\": \"stopped: tracking error (elbow)\", \"ended\": true",
                   view.state_json(0).c_str());
+}
+
+TEST(LiveView, ThePathIsBoundedAndSaysSo) {
+  auto v = LiveView::start(0, two_strokes(), 10.0);
+  CHECK_TEXT(v.ok(), v.ok() ? "" : v.error().c_str());
+  LiveView& view = **v;
+  for (std::size_t k = 0; k < kMaxPathPoints + 100; ++k)
+    view.observe(
+        row(static_cast<double>(k) * 0.01, 0.01 + static_cast<double>(k) * 0.001, true, 0));
+  const std::string s = view.state_json(kMaxPathPoints - 1);
+  STRCMP_CONTAINS("\"truncated\": true", s.c_str());
+  STRCMP_CONTAINS(("\"n\": " + std::to_string(kMaxPathPoints) + ",").c_str(), s.c_str());
 }
 
 TEST(LiveView, EveryClientGetsTheSameStateWhileTheWriterFeedsIt) {

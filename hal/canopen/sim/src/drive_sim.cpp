@@ -1,5 +1,6 @@
 #include "sketchbot/hal/canopen/sim/drive_sim.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -45,6 +46,8 @@ const char* to_string(FaultKind k) noexcept {
       return "late-boot";
     case FaultKind::boot_in_fault:
       return "boot-in-fault";
+    case FaultKind::fault_persists:
+      return "fault-persists";
   }
   return "?";
 }
@@ -63,9 +66,12 @@ DriveSimulator::DriveSimulator(std::vector<DriveSpec> drives, double substep_s, 
 
 void DriveSimulator::build_dictionary(Drive& d) {
   const std::uint8_t n = d.spec.node;
+  Entry absent_entry;  // what an absent object's add() returns: written to, then dropped
   auto add = [&](std::uint16_t index, std::uint8_t sub, std::uint8_t size, Access a,
                  std::uint32_t v, bool mappable = false) -> Entry* {
     if (d.entries == kEntries) std::abort();  // the table is sized for this dictionary
+    const auto& absent = d.spec.absent_objects;
+    if (std::find(absent.begin(), absent.end(), index) != absent.end()) return &absent_entry;
     Entry& e = d.od[d.entries++];
     e = Entry{index, sub, size, a, mappable, v, v};
     return &e;
@@ -194,6 +200,13 @@ bool DriveSimulator::active(FaultKind k, std::size_t drive) const noexcept {
     if (f.active.contains(static_cast<std::int64_t>(drives_[drive].record.frames))) return true;
   }
   return false;
+}
+
+std::uint16_t DriveSimulator::code_of(FaultKind k, std::size_t drive) const noexcept {
+  for (const Fault& f : faults_) {
+    if (f.kind == k && f.drive == static_cast<int>(drive)) return f.code;
+  }
+  return 0;
 }
 
 void DriveSimulator::send(const Frame& f) noexcept {
@@ -331,6 +344,11 @@ void DriveSimulator::controlword(Drive& d, std::uint16_t cw, std::int64_t now) n
   const bool reset_edge = (cw & 0x80) != 0 && (prev & 0x80) == 0;
   using S = DriveState;
   if (d.state == S::fault) {
+    const auto index = static_cast<std::size_t>(&d - drives_.data());
+    if (reset_edge && active(FaultKind::fault_persists, index)) {
+      raise(d, code_of(FaultKind::fault_persists, index));  // the cause is still there
+      return;
+    }
     if (reset_edge) {
       if (Entry* r = find(d, 0x1001, 0)) r->value = 0;
       if (Entry* c = find(d, 0x603F, 0)) c->value = 0;
@@ -764,8 +782,15 @@ void DriveSimulator::timers(std::int64_t now) noexcept {
       d.booted = true;
       d.nmt = NmtState::pre_operational;
       if (d.state == DriveState::not_ready_to_switch_on) {
-        d.state = active(FaultKind::boot_in_fault, i) ? DriveState::fault
-                                                      : DriveState::switch_on_disabled;
+        const bool persists = active(FaultKind::fault_persists, i);
+        const bool in_fault = persists || active(FaultKind::boot_in_fault, i);
+        d.state = in_fault ? DriveState::fault : DriveState::switch_on_disabled;
+        const std::uint16_t code =
+            code_of(persists ? FaultKind::fault_persists : FaultKind::boot_in_fault, i);
+        if (in_fault && code != 0) {
+          if (Entry* c = find(d, 0x603F, 0)) c->value = code;
+          if (Entry* r = find(d, 0x1001, 0)) r->value = 0x01;
+        }
       }
       if (!silent) send(heartbeat_frame(d.spec.node, NmtState::boot_up));
       d.next_heartbeat_ns = now;

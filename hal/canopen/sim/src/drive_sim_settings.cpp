@@ -12,9 +12,13 @@ using config::Node;
 using config::Reader;
 
 constexpr config::Choice<FaultKind> kKinds[] = {
-    {"emcy", FaultKind::emcy},           {"blocked", FaultKind::blocked},
-    {"silent", FaultKind::silent},       {"no_sdo_reply", FaultKind::no_sdo_reply},
-    {"late_boot", FaultKind::late_boot}, {"boot_in_fault", FaultKind::boot_in_fault},
+    {"emcy", FaultKind::emcy},
+    {"blocked", FaultKind::blocked},
+    {"silent", FaultKind::silent},
+    {"no_sdo_reply", FaultKind::no_sdo_reply},
+    {"late_boot", FaultKind::late_boot},
+    {"boot_in_fault", FaultKind::boot_in_fault},
+    {"fault_persists", FaultKind::fault_persists},
 };
 
 }  // namespace

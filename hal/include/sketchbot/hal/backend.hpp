@@ -83,6 +83,9 @@ struct JointCommand {
 struct BackendReport {
   std::string fault;               ///< "" when there is none
   std::vector<std::string> lines;  ///< e.g. "bus: load mean 12.0 %, max 13.1 % of 1000 kbit/s"
+  /// What configure() found and went on without (a drive lacking an object it can do
+  /// without), for the operator: printed as "warning: ..." before the drawing.
+  std::vector<std::string> warnings;
   std::vector<std::pair<std::string, double>> counters;
 };
 

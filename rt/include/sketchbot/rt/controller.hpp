@@ -147,6 +147,11 @@ struct ProbeResult {
 
 class Controller {
  public:
+  /// The touch-off's contact test looks back kProbeFreeAirS over the descent's cycles, which
+  /// a history of kProbeHistory holds down to a period of kProbeFreeAirS / kProbeHistory
+  /// (0.7 ms); sketchd --touch-off checks the set-up's period against it.
+  static constexpr double kProbeFreeAirS = 1.4;
+  static constexpr std::size_t kProbeHistory = 2048;
   /// All three must outlive the controller.
   /// `stroke_base` is added to every stroke number the controller reports (the log, the
   /// progress): a resumed run draws a plan whose first stroke is the original's stroke_base.
@@ -292,7 +297,6 @@ class Controller {
   double probe_t0_ = 0, probe_T_ = 0;
   int probe_hits_ = 0;
   // The descent's recent cycles: time into it, lag (measured − reference z), measured z.
-  static constexpr std::size_t kProbeHistory = 256;
   std::array<double, kProbeHistory> ph_t_{}, ph_lag_{}, ph_z_{};
   std::size_t ph_n_ = 0;
   // Mean lag, and the line z = a + b·t through the measured z, over the cycles in [t0, t1].

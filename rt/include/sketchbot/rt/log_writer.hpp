@@ -50,6 +50,12 @@ class LogWriter {
                 int loop_cpu = -1);
   /// Drains what is left, closes and renames the file. False when writing failed.
   bool close();
+  /// Stops the thread and removes the unfinished file (a run that never started): nothing
+  /// half-written is left.
+  void discard();
+  /// The path time the progress line's percent and ETA count against (opened before it is
+  /// known: the log is opened before the backend is activated).
+  void set_total(double total_s) noexcept { total_s_.store(total_s, std::memory_order_relaxed); }
   /// Called on the writer's thread with every record it takes from the ring, in order (set
   /// before open()): what the loop already publishes, for a reader outside it (sketchd --view).
   void set_observer(std::function<void(const LogRecord&)> f) { observer_ = std::move(f); }
@@ -79,7 +85,7 @@ class LogWriter {
   bool progress_ = false;
   bool failed_ = false;
   int strokes_ = 0;
-  double total_s_ = 0;
+  std::atomic<double> total_s_{0};
   double last_progress_t_ = -1;
   TrackingStats tracking_;
   std::function<void(const LogRecord&)> observer_;

@@ -44,7 +44,7 @@ struct LoopOptions {
   /// SIGCONT, a debugger, a starved process) fills the overrun bucket at once, so the
   /// controlled stop starts on resumption. 0: off. Above the longest scheduling stall a loaded
   /// machine shows (docs/sketchd.md).
-  std::int64_t stall_fault_ns = 250'000'000;
+  std::int64_t stall_fault_ns = 500'000'000;
   /// Read each cycle (relaxed): a pause is wanted (CycleInput::pause_requested). Null: never.
   const std::atomic<bool>* pause = nullptr;
 };

@@ -47,6 +47,10 @@ struct SessionResult {
   bool was_active = false;  ///< activate() succeeded (so deactivate() ran)
   /// The backend's report() after deactivation, before close().
   hal::BackendReport backend;
+  /// Wall time from activate()'s return to the loop's start: the first read, the controller's
+  /// start and the `started` step, while the backend is energised and nothing commands it (the
+  /// log, its thread and the memory lock come before activate()). -1: the loop never started.
+  std::int64_t startup_gap_ns = -1;
 };
 
 struct SessionParts {

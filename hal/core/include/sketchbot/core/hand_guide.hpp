@@ -10,6 +10,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -79,6 +80,10 @@ inline Result<HandGuide> load_hand_guide(const std::string& path) {
       while (end != nullptr && (*end == ' ' || *end == '\r')) ++end;
       if (cell.empty() || end == cell.c_str() || *end != '\0') {
         return fail(path + ":" + std::to_string(n) + ": '" + cell + "' is not a number");
+      }
+      if (!std::isfinite(x)) {
+        return fail(path + ":" + std::to_string(n) + ": '" + cell +
+                    "' is not a finite number (a hand moves the arm to angles, at times)");
       }
       v.push_back(x);
     }

@@ -71,9 +71,16 @@ struct Cia402JointSpec {
   double max_speed_rad_s = 6;         ///< 0x607F
 };
 
+/// What activate() does with a drive it finds in Fault (backend.fault_reset).
+enum class FaultReset : std::uint8_t {
+  never,        ///< refuse, naming the drive's error code: a person clears the cause
+  on_activate,  ///< one fault reset per drive; a drive in Fault again after it is refused
+};
+
 struct Cia402Options {
   std::vector<Cia402JointSpec> joints;
   Cia402Mode mode = Cia402Mode::csp;
+  FaultReset fault_reset = FaultReset::never;
   std::uint8_t host_node = 0x7F;             ///< the host's heartbeat goes out on 0x700 + this
   int host_heartbeat_ms = 20;                ///< how often the host sends it
   int heartbeat_timeout_ms = 50;             ///< the drives' consumer time for it (0x1016)
@@ -193,6 +200,11 @@ class Cia402Backend final : public Backend {
   std::array<bool, kMaxJoints> got1_{}, got2_{}, have_state_{}, booted_{};
   std::array<std::int64_t, kMaxJoints> stamp_ns_{}, heartbeat_ns_{};
   std::array<double, kMaxJoints> rated_nm_{};
+  std::vector<std::string> warnings_;  ///< configure()'s: objects a drive lacks and can do without
+  // activate()'s fault resets: how many each drive had in this walk.
+  std::array<int, kMaxJoints> resets_{};
+  // The drive's error code (0x603F, read by SDO), for a message; 0 if it cannot be read.
+  std::uint16_t error_code(std::size_t i);
   std::array<Cia402JointHealth, kMaxJoints> health_{};
   std::vector<std::string> names_;
   std::int64_t next_heartbeat_ns_ = 0;

@@ -53,15 +53,18 @@ struct DriveSpec {
   std::uint32_t device_type = 0x00020192;  ///< 0x1000: CiA 402, servo drive
   /// 0x6502, bit (mode - 1): profile position, CSP, CSV, CST by default.
   std::uint32_t supported_modes = (1u << 0) | (1u << 7) | (1u << 8) | (1u << 9);
+  /// Objects (by index, every sub-index) this drive lacks: a simpler drive than the usual.
+  std::vector<std::uint16_t> absent_objects;
 };
 
 enum class FaultKind : std::uint8_t {
-  emcy,           ///< the drive raises EMCY `code` (e.g. 0x4310 drive over-temperature): fault
-  blocked,        ///< the load jams: the shaft stops moving, so a following error builds up
-  silent,         ///< the drive's link is cut: it hears and says nothing; its timers still run
-  no_sdo_reply,   ///< SDO requests go unanswered
-  late_boot,      ///< the boot-up message comes delay_ns after power-on or a reset
-  boot_in_fault,  ///< the drive powers up in Fault and needs a fault reset
+  emcy,            ///< the drive raises EMCY `code` (e.g. 0x4310 drive over-temperature): fault
+  blocked,         ///< the load jams: the shaft stops moving, so a following error builds up
+  silent,          ///< the drive's link is cut: it hears and says nothing; its timers still run
+  no_sdo_reply,    ///< SDO requests go unanswered
+  late_boot,       ///< the boot-up message comes delay_ns after power-on or a reset
+  boot_in_fault,   ///< the drive powers up in Fault (0x603F = code) and needs a fault reset
+  fault_persists,  ///< as boot_in_fault, but the cause stays: a fault reset raises it again
 };
 const char* to_string(FaultKind k) noexcept;
 
@@ -69,7 +72,7 @@ struct Fault {
   FaultKind kind = FaultKind::silent;
   int drive = 0;        ///< index
   Window active{0, 0};  ///< frames the drive has received while it is on (from the first on)
-  std::uint16_t code = 0x4310;  ///< emcy
+  std::uint16_t code = 0x4310;  ///< emcy, and the error code of boot_in_fault/fault_persists
   std::int64_t delay_ns = 0;    ///< late_boot
 };
 
@@ -189,6 +192,8 @@ class DriveSimulator final : public can::FrameListener {
   const Entry* find(const Drive& d, std::uint16_t index, std::uint8_t sub) const noexcept;
   std::uint32_t value(Drive& d, std::uint16_t index, std::uint8_t sub = 0) noexcept;
   [[nodiscard]] bool active(FaultKind k, std::size_t drive) const noexcept;
+  // The code of the first fault of kind k on the drive (0: none).
+  [[nodiscard]] std::uint16_t code_of(FaultKind k, std::size_t drive) const noexcept;
   void advance_to(std::int64_t t_ns) noexcept;
   void timers(std::int64_t now) noexcept;
   void handle(std::size_t i, const can::Frame& f, std::int64_t now) noexcept;
