@@ -11,6 +11,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -379,18 +380,49 @@ TEST(NaoProcess, TouchOffFindsThePaperOnTheDcmFakeAndWritesTheHeight) {
        {std::string("--config"), r.config, std::string("--touch-off"), std::string("--at"),
         std::string("0.03,0.03"), std::string("--at"), std::string("0.09,0.05"),
         std::string("--write"), std::string("--clock"), std::string("virtual"),
-        std::string("--stats"), r.stats}) {
+        std::string("--stats"), r.stats, std::string("--log"), r.stats + ".csv"}) {
     cmd.push_back(a);
   }
   const ProcessResult p = run_process(program, cmd);
   LONGS_EQUAL_TEXT(0, p.exit_code, (p.out + p.err).c_str());
   const std::string st = read_file(r.stats);
+  double lowest_found = 1e300;
   for (int k = 0; k < 2; ++k) {
     const double z = touch_z(st, k);
     UT_PRINT(("touch-off on the DCM fake, point " + std::to_string(k + 1) + ": " +
               std::to_string(z * 1e3) + " mm (truth 2.5 mm)")
                  .c_str());
     DOUBLES_EQUAL_TEXT(0.0025, z, 0.0003, st.c_str());
+    lowest_found = std::min(lowest_found, z);
+  }
+  // How far it pressed: the reference's and the measured tip's lowest points in the descents,
+  // below the paper it found. The contact test needs 0.4 mm of lag for 3 cycles of its 0.1 s
+  // mean: the reference goes on down meanwhile, the pen stays on the paper.
+  {
+    std::istringstream in(read_file(r.stats + ".csv"));
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::string> head;
+    for (std::stringstream h(line); std::getline(h, line, ',');) head.push_back(line);
+    const auto col = [&](const char* name) {
+      return static_cast<std::size_t>(std::find(head.begin(), head.end(), name) - head.begin());
+    };
+    const std::size_t phase = col("phase"), ref_z = col("ref_z_m"), meas_z = col("meas_z_m");
+    double ref_low = 1e300, meas_low = 1e300;
+    while (std::getline(in, line)) {
+      std::vector<std::string> f;
+      for (std::stringstream c(line); std::getline(c, line, ',');) f.push_back(line);
+      if (f.size() <= std::max(ref_z, meas_z) || f[phase] != "probe") continue;
+      ref_low = std::min(ref_low, std::stod(f[ref_z]));
+      meas_low = std::min(meas_low, std::stod(f[meas_z]));
+    }
+    const double ref_depth = lowest_found - ref_low, meas_depth = lowest_found - meas_low;
+    UT_PRINT(("touch-off press: the reference " + std::to_string(ref_depth * 1e3) +
+              " mm, the pen " + std::to_string(meas_depth * 1e3) + " mm below the paper found")
+                 .c_str());
+    // On the virtual clock (the same every run): 0.96 mm and 0.53 mm.
+    CHECK(ref_depth < 1.0e-3);
+    CHECK(meas_depth < 0.6e-3);
   }
   const std::string after = read_file(r.config);
   const std::size_t line = before.find("  drawing_height_m: 0.0\n");
