@@ -218,10 +218,14 @@ TEST(Loop, OnTheVirtualClockAFullRingWaitsForTheWriterAndLosesNothing) {
   std::thread writer([&] {
     LogRecord rec;
     for (int n = 0;;) {
+      // `done` read before the pop: once it is set every record is in the ring, so an empty
+      // ring then means the end. (Read after a failed pop, it lost the records pushed between
+      // the two on a loaded machine: 1400 of 1402.)
+      const bool finished = done.load();
       if (ring.pop(rec)) {
         cycles.push_back(rec.cycle);
         if (++n % 8 == 0) std::this_thread::sleep_for(std::chrono::microseconds(200));
-      } else if (done.load()) {
+      } else if (finished) {
         break;
       }
     }
