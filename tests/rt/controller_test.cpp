@@ -673,3 +673,49 @@ TEST(Controller, AStoppedDrawingRecordsTheStrokeAndThePointItLeft) {
   CHECK(!ph.in_stroke);
   LONGS_EQUAL(3, ph.completed);
 }
+
+TEST(Controller, AStopInATouchOffsDescentOrRetractLiftsThePenToTheFullLift) {
+  // The loopback arm has no table: the descent goes its whole travel (10 mm below the paper),
+  // then retracts. Before, only a stop in the descent lifted, and only by one lift from where
+  // it was: from 8 mm below the paper to 2 mm above it.
+  Plan dots;
+  Stroke a, b;
+  a.points_m = {{0.03, 0.03}};
+  b.points_m = {{0.08, 0.05}};
+  dots.strokes = {a, b};
+  ProbeOptions probe;
+  probe.count = 2;
+  probe.xy_m[0] = {0.03, 0.03};
+  probe.xy_m[1] = {0.08, 0.05};
+  auto with_probe = [&](Rig& rig) {
+    rig.ctl->set_probe(probe);
+    hal::JointState s;
+    (void)rig.backend->read(s);
+    CHECK(rig.ctl->start(s).ok());
+  };
+  Rig plain(dots);
+  with_probe(plain);
+  drive_with_pause(plain, -1, 0);
+  CHECK(plain.ctl->reason() == StopReason::no_contact);
+  // The probe rows: going down, then the retract (the reference rising).
+  int down = -1, up = -1;
+  for (std::size_t k = 1; k < plain.records.size(); ++k) {
+    const LogRecord& r = plain.records[k];
+    if (r.phase != Phase::probe) continue;
+    const double dz = r.p_ref_m[2] - plain.records[k - 1].p_ref_m[2];
+    if (dz < 0 && r.p_ref_m[2] < plain.cfg.table.drawing_height_m - 0.008 && down < 0)
+      down = static_cast<int>(k);
+    if (dz > 0 && down >= 0 && up < 0 && r.p_ref_m[2] < plain.cfg.table.drawing_height_m)
+      up = static_cast<int>(k) + 20;
+  }
+  CHECK(down > 0 && up > down);
+  for (const int at : {down, up}) {
+    Rig rig(dots);
+    with_probe(rig);
+    drive_with_pause(rig, -1, 0, at);
+    CHECK(rig.ctl->reason() == StopReason::signal);
+    const double z0 =
+        check_stop_lifts(rig.records, rig.cfg.table.drawing_height_m, rig.cfg.table.pen_up_lift_m);
+    CHECK(z0 < 0);  // it began below the paper
+  }
+}
