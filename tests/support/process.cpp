@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -131,6 +132,44 @@ std::string read_file(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+std::string realtime_setup(const std::string& path, const std::string& dir) {
+  static bool said = false;
+  const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR");
+  if (geteuid() != 0 || (emu != nullptr && *emu != '\0')) {
+    if (!said) {
+      std::fprintf(stderr, "note: %s: real-clock runs at normal priority (%s)\n", path.c_str(),
+                   geteuid() != 0 ? "not root" : "under an emulator");
+      said = true;
+    }
+    return path;
+  }
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  constexpr bool kLock = false;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+  constexpr bool kLock = false;
+#else
+  constexpr bool kLock = true;
+#endif
+#else
+  constexpr bool kLock = true;
+#endif
+  std::string text = read_file(path);
+  auto set = [&](const std::string& key, const std::string& value) {
+    const std::string at = "\n  " + key + ":";
+    const auto k = text.find(at);
+    if (k == std::string::npos) return;
+    const auto v = k + at.size();
+    const auto end = text.find_first_of("#\n", v);
+    text.replace(v, end - v, " " + value + "  ");
+  };
+  set("priority", "50");
+  if (kLock) set("lock_memory", "true");
+  const std::string out = dir + "/realtime-" + std::filesystem::path(path).filename().string();
+  std::ofstream(out) << text;
+  return out;
 }
 
 std::string temp_dir(const std::string& tag) {

@@ -49,4 +49,11 @@ std::vector<std::string> target_command(const std::string& program);
 /// A fresh empty directory for one test.
 std::string temp_dir(const std::string& tag);
 
+/// For a run of sketchd on the real clock, the set-up file `path` as a robot's would run it:
+/// where this process is root (as CI is) and not under an emulator, a copy in `dir` whose
+/// loop.priority is 50 (SCHED_FIFO) and, outside the sanitizers (whose shadow memory cannot be
+/// locked), whose loop.lock_memory is true, so other work on the machine does not starve the
+/// loop. Elsewhere `path` itself, and the test says once that it runs at normal priority.
+std::string realtime_setup(const std::string& path, const std::string& dir);
+
 }  // namespace sketchbot::test

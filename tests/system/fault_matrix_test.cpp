@@ -11,6 +11,7 @@
 // failure mid-path cannot pass sketchd's preflight, so it runs through the loop here.
 #include <CppUTest/TestHarness.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -91,7 +92,13 @@ Outcome read_outcome(const std::string& dir, Outcome& o);
 Outcome run_sketchd(const std::string& dir, const std::string& cfg, std::vector<std::string> extra,
                     const std::string& plan = source("examples/plans/house.yaml"),
                     const std::string& signal_after_s = "", const std::string& sig = "TERM") {
-  std::vector<std::string> args = {"--config",       cfg,       "--plan",       plan, "--log",
+  // On the real clock the loop runs as on a robot where it may (realtime_setup): a loaded
+  // machine starved it for over 50 ms in a CI run, and the simulated CiA 402 drives, missing
+  // the host's heartbeat, stopped themselves (exit 4 for SIGTERM's 3): right for the drives,
+  // wrong for the test.
+  const bool real = std::find(extra.begin(), extra.end(), "real") != extra.end();
+  const std::string setup = real ? realtime_setup(cfg, dir) : cfg;
+  std::vector<std::string> args = {"--config",       setup,     "--plan",       plan, "--log",
                                    dir + "/log.csv", "--stats", dir + "/s.json"};
   for (auto& e : extra) args.push_back(e);
   Outcome o;
@@ -319,11 +326,11 @@ TEST(FaultMatrix, AFreezeIsCaughtOnResumptionNotCountedAsOneOverrun) {
   }
   Outcome o;
   {
-    Background run(
-        bin("sketchd"),
-        {"--config", source("config/loopback.yaml"), "--plan", source("examples/plans/house.yaml"),
-         "--log", dir + "/log.csv", "--stats", dir + "/s.json", "--clock", "real"},
-        dir + "/out.txt", dir + "/err.txt");
+    Background run(bin("sketchd"),
+                   {"--config", realtime_setup(source("config/loopback.yaml"), dir), "--plan",
+                    source("examples/plans/house.yaml"), "--log", dir + "/log.csv", "--stats",
+                    dir + "/s.json", "--clock", "real"},
+                   dir + "/out.txt", dir + "/err.txt");
     CHECK(run.started());
     std::this_thread::sleep_for(std::chrono::milliseconds(2500));
     run.signal(SIGSTOP);

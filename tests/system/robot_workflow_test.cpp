@@ -137,13 +137,16 @@ double json_number(const std::string& json, const std::string& key) {
 
 struct Files {
   std::string dir, config, plan;
+  std::string config_text;  ///< what the set-up file holds
 };
 Files prepare(const std::string& tag) {
   Files f;
   f.dir = temp_dir(tag);
   f.config = f.dir + "/robot.yaml";
   f.plan = f.dir + "/plan.yaml";
-  std::ofstream(f.config) << read_file(source("config/loopback.yaml"));
+  // Its real-clock runs as a robot's (realtime_setup: SCHED_FIFO where the test is root).
+  f.config_text = read_file(realtime_setup(source("config/loopback.yaml"), f.dir));
+  std::ofstream(f.config) << f.config_text;
   std::ofstream(f.plan) << kPlan;
   return f;
 }
@@ -262,7 +265,7 @@ TEST(RobotWorkflow, SigtermMidStrokeThenResumeDrawsEveryStrokeOnce) {
   e = run_process(bin("sketchd"), args);
   LONGS_EQUAL(1, e.exit_code);
   STRCMP_CONTAINS("was written with another set-up", e.err.c_str());
-  std::ofstream(f.config) << read_file(source("config/loopback.yaml"));
+  std::ofstream(f.config) << f.config_text;
   args.back() = f.dir + "/second.json";
   e = run_process(bin("sketchd"), args);
   LONGS_EQUAL(1, e.exit_code);
@@ -369,7 +372,7 @@ TEST(RobotWorkflow, ATouchOffThatFindsNoPaperStopsSafelyAndSaysSo) {
   STRCMP_CONTAINS("sketchd: stopped: no contact", r.err.c_str());
   STRCMP_CONTAINS(("--write: " + f.config + " not changed").c_str(), r.err.c_str());
   // The config is as it was; the log shows the descent, the way back up, then the stop.
-  STRCMP_EQUAL(read_file(source("config/loopback.yaml")).c_str(), read_file(f.config).c_str());
+  STRCMP_EQUAL(f.config_text.c_str(), read_file(f.config).c_str());
   const auto rows = read_log(f.dir + "/t.csv");
   double low = 1e300;
   bool up_again = false;

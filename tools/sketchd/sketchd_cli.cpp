@@ -542,6 +542,10 @@ int run_sketchd(const SketchdOptions& options) {
   lo.overrun_window_cycles = cfg->loop.overrun.window_cycles;
   lo.max_cycles = options.cycles;  // then a controlled stop, as for a signal
   lo.pause = &g_pause;
+  // The virtual clock has no deadlines: its loop runs at normal priority (it waits for the log
+  // writer by yielding, which a SCHED_FIFO thread would not do).
+  config::LoopConfig loop_config = cfg->loop;
+  if (!real) loop_config.priority = 0;
   rt::SessionSteps steps;
   // What the backend went on without (a drive lacking an object it can do without): said
   // before the arm moves.
@@ -562,8 +566,8 @@ int run_sketchd(const SketchdOptions& options) {
     writer.set_total(controller.total_time_s());
     return ok();
   };
-  const rt::SessionResult run =
-      rt::run_session({**backend, clock, cfg->loop, lo, controller, timing, &ring, g_stop}, steps);
+  const rt::SessionResult run = rt::run_session(
+      {**backend, clock, loop_config, lo, controller, timing, &ring, g_stop}, steps);
   if (!run.ran) {
     writer.discard();
     std::fprintf(stderr, "sketchd: %s\n", run.startup.error().c_str());
