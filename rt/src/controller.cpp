@@ -204,6 +204,38 @@ double Controller::ramp_rate(double t) noexcept {
   return 1.0 - c;
 }
 
+bool Controller::pause_ramp(bool wanted, double t, double dt, double& rate) noexcept {
+  // A pause wanted starts the slowing (none needed at rest); one no longer wanted while
+  // slowing turns it into speeding up from the rate it had reached.
+  if (wanted && ramp_ != Ramp::slowing) {
+    const double r0 = ramp_rate(t);
+    ramp_T_ = ramp_need_s_;
+    if (ramp_T_ < 2 * dt) {
+      enter_pause(t);
+      return true;
+    }
+    ramp_ = Ramp::slowing;
+    ramp_t0_ = t - ramp_T_ * std::acos(std::clamp(2 * r0 - 1, -1.0, 1.0)) / std::numbers::pi;
+  } else if (!wanted && ramp_ == Ramp::slowing) {
+    const double r0 = ramp_rate(t);
+    ramp_ = Ramp::speeding;
+    ramp_t0_ = t - ramp_T_ * std::acos(std::clamp(1 - 2 * r0, -1.0, 1.0)) / std::numbers::pi;
+  }
+  const bool slowing = ramp_ == Ramp::slowing;
+  rate = ramp_rate(t);
+  if (slowing && rate <= 0) {
+    enter_pause(t);
+    return true;
+  }
+  // The path time lost to the ramp this cycle: the path's clock runs at the rate.
+  const double lost = (1.0 - rate) * dt;
+  t_approach_end_ += lost;
+  t_draw_end_ += lost;
+  t_return_end_ += lost;
+  paused_s_ += lost;
+  return false;
+}
+
 void Controller::enter_pause(double t) noexcept {
   // Where the pen is now: the last reference, at the path time it was sampled at.
   phase_ = Phase::pause;
@@ -420,36 +452,11 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
       }
       break;
     case Phase::draw: {
-      // The pause's ramp: a pause wanted starts the slowing (none needed at rest); one no
-      // longer wanted while slowing turns it into speeding up from the rate it had reached.
-      if (in.pause_requested && ramp_ != Ramp::slowing) {
-        const double r0 = ramp_rate(t);
-        ramp_T_ = ramp_need_s_;
-        if (ramp_T_ < 2 * dt) {
-          enter_pause(t);
-          q = ref_;
-          break;
-        }
-        ramp_ = Ramp::slowing;
-        ramp_t0_ = t - ramp_T_ * std::acos(std::clamp(2 * r0 - 1, -1.0, 1.0)) / std::numbers::pi;
-      } else if (!in.pause_requested && ramp_ == Ramp::slowing) {
-        const double r0 = ramp_rate(t);
-        ramp_ = Ramp::speeding;
-        ramp_t0_ = t - ramp_T_ * std::acos(std::clamp(1 - 2 * r0, -1.0, 1.0)) / std::numbers::pi;
-      }
-      const bool slowing = ramp_ == Ramp::slowing;
-      const double rate = ramp_rate(t);
-      if (slowing && rate <= 0) {  // at rest on the path: the pause proper
-        enter_pause(t);
+      double rate = 1.0;
+      if (pause_ramp(in.pause_requested, t, dt, rate)) {  // at rest on the path: the pause
         q = ref_;
         break;
       }
-      // The path time lost to the ramp this cycle: the path's clock runs at the rate.
-      const double lost = (1.0 - rate) * dt;
-      t_approach_end_ += lost;
-      t_draw_end_ += lost;
-      t_return_end_ += lost;
-      paused_s_ += lost;
       const double tp = t - t_approach_end_;
       const double h = dt / 2;
       // Sampled in increasing time, so the path's cursor only moves forward.

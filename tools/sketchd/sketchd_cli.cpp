@@ -293,6 +293,33 @@ constexpr const char* kNotDeactivated =
     "sketchd: the backend did not confirm its deactivation: the actuators may still be "
     "energised (exit 11)\n";
 
+// The touch-off's contact test needs its history and its free air: the descent starts one
+// lift above the configured paper, and its first kProbeFreeAirS must be off the paper, with
+// 0.5 mm to spare for a paper higher than configured.
+Result<> check_touch_off(const config::RobotConfig& cfg, const rt::ProbeOptions& probe) {
+  char b[256];
+  const double cycles = rt::Controller::kProbeFreeAirS / cfg.loop.period_s;
+  if (cycles + 1 > static_cast<double>(rt::Controller::kProbeHistory)) {
+    std::snprintf(b, sizeof b,
+                  "loop.period_s %.4f s is too short for the touch-off: its contact test looks "
+                  "back %.1f s, %.0f cycles, and holds %zu",
+                  cfg.loop.period_s, rt::Controller::kProbeFreeAirS, cycles,
+                  rt::Controller::kProbeHistory);
+    return fail(b);
+  }
+  const double free_air_m = probe.speed_m_s * rt::Controller::kProbeFreeAirS + 0.0005;
+  if (cfg.table.pen_up_lift_m < free_air_m) {
+    std::snprintf(b, sizeof b,
+                  "table.pen_up_lift_m %.1f mm is too low for the touch-off: it descends from "
+                  "one lift above the paper and needs %.1f mm of free air (%.1f s at %.1f mm/s, "
+                  "and 0.5 mm)",
+                  cfg.table.pen_up_lift_m * 1e3, free_air_m * 1e3, rt::Controller::kProbeFreeAirS,
+                  probe.speed_m_s * 1e3);
+    return fail(b);
+  }
+  return ok();
+}
+
 // The fault the backend says stopped it, if any.
 void print_fault(const hal::BackendReport& r) {
   if (!r.fault.empty()) std::printf("sketchd: backend: %s\n", r.fault.c_str());
@@ -395,26 +422,8 @@ int run_sketchd(const SketchdOptions& options) {
     return 1;
   }
   if (options.touch_off) {
-    // The contact test needs its history and its free air: the descent starts one lift above
-    // the configured paper, and its first kProbeFreeAirS must be off the paper, with 0.5 mm to
-    // spare for a paper higher than configured.
-    const double cycles = rt::Controller::kProbeFreeAirS / cfg->loop.period_s;
-    if (cycles + 1 > static_cast<double>(rt::Controller::kProbeHistory)) {
-      std::fprintf(stderr,
-                   "%s: loop.period_s %.4f s is too short for the touch-off: its contact test "
-                   "looks back %.1f s, %.0f cycles, and holds %zu\n",
-                   cfg->source_file.c_str(), cfg->loop.period_s, rt::Controller::kProbeFreeAirS,
-                   cycles, rt::Controller::kProbeHistory);
-      return 1;
-    }
-    const double free_air_m = probe.speed_m_s * rt::Controller::kProbeFreeAirS + 0.0005;
-    if (cfg->table.pen_up_lift_m < free_air_m) {
-      std::fprintf(stderr,
-                   "%s: table.pen_up_lift_m %.1f mm is too low for the touch-off: it descends "
-                   "from one lift above the paper and needs %.1f mm of free air (%.1f s at %.1f "
-                   "mm/s, and 0.5 mm)\n",
-                   cfg->source_file.c_str(), cfg->table.pen_up_lift_m * 1e3, free_air_m * 1e3,
-                   rt::Controller::kProbeFreeAirS, probe.speed_m_s * 1e3);
+    if (Result<> r = check_touch_off(*cfg, probe); !r) {
+      std::fprintf(stderr, "%s: %s\n", cfg->source_file.c_str(), r.error().c_str());
       return 1;
     }
     // The descent goes below the configured paper: every point must be reachable there too.

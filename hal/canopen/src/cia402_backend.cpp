@@ -8,6 +8,24 @@
 namespace sketchbot::hal::canopen {
 namespace {
 
+// 0x60C2: the period as value × 10^exponent, value 1..255, with the exponent that holds it
+// exactly (10 ms = 10 × 10^-3, 2.5 ms = 25 × 10^-4). False when none does.
+bool interpolation_period(double period_s, std::uint32_t& value, int& exponent) {
+  exponent = -3;
+  double mantissa = period_s * 1e3;
+  while (exponent > -6 && std::abs(mantissa - std::round(mantissa)) > 1e-6 * mantissa) {
+    --exponent;
+    mantissa *= 10;
+  }
+  while (std::round(mantissa) > 255 && exponent < 0) {
+    ++exponent;
+    mantissa /= 10;
+  }
+  value = static_cast<std::uint32_t>(std::lround(mantissa));
+  return value >= 1 && value <= 255 &&
+         std::abs(value * std::pow(10.0, exponent) - period_s) <= 1e-9;
+}
+
 std::int32_t clamp_i32(double x, bool& clamped) noexcept {
   clamped = false;
   if (!(x == x)) return 0;
@@ -443,21 +461,9 @@ Result<> Cia402Backend::configure_drive(std::size_t i) {
   };
   std::int64_t lo = shaft_counts(j.min_rad), hi = shaft_counts(j.max_rad);
   if (lo > hi) std::swap(lo, hi);
-  // 0x60C2: the period as value × 10^index, value 1..255, the largest index that holds it
-  // exactly (10 ms = 10 × 10^-3, 2.5 ms = 25 × 10^-4).
   int exponent = -3;
-  double mantissa = opt_.period_s * 1e3;
-  while (exponent > -6 && std::abs(mantissa - std::round(mantissa)) > 1e-6 * mantissa) {
-    --exponent;
-    mantissa *= 10;
-  }
-  while (std::round(mantissa) > 255 && exponent < 0) {
-    ++exponent;
-    mantissa /= 10;
-  }
-  const auto period_value = static_cast<std::uint32_t>(std::lround(mantissa));
-  if (period_value < 1 || period_value > 255 ||
-      std::abs(period_value * std::pow(10.0, exponent) - opt_.period_s) > 1e-9) {
+  std::uint32_t period_value = 0;
+  if (!interpolation_period(opt_.period_s, period_value, exponent)) {
     return fail("the loop period " + std::to_string(opt_.period_s) +
                 " s cannot be written to 0x60C2 (interpolation period) as 1..255 × 10^n s");
   }

@@ -220,6 +220,10 @@ class Controller {
   double ramp_time(bool pen_down, double v_m_s,
                    const std::array<double, hal::kMaxJoints>& qd) const noexcept;
   void enter_pause(double t) noexcept;
+  // The draw phase's share of the pause: starts, reverses or runs the ramp, sets this cycle's
+  // path-time rate and shifts the path's times by what it loses. True when the pen has come
+  // to rest and the pause proper has begun (enter_pause()).
+  bool pause_ramp(bool wanted, double t, double dt, double& rate) noexcept;
   // The approach's legs from q_home_: the rest pose's waypoints backwards (resolved against
   // the path's start) when the set-up has them, then the start. Returns the total time.
   double plan_approach();
