@@ -15,4 +15,19 @@ inline rt::ControllerModel controller_model(const config::RobotConfig& cfg) {
   return *m;
 }
 
+/// A touch-off at two points: the plan of their dots (the path between them) and the probe.
+struct TwoPointTouchOff {
+  motion::Plan dots;
+  rt::ProbeOptions probe;
+  TwoPointTouchOff() {
+    motion::Stroke a, b;
+    a.points_m = {{0.03, 0.03}};
+    b.points_m = {{0.08, 0.05}};
+    dots.strokes = {a, b};
+    probe.count = 2;
+    probe.xy_m[0] = {0.03, 0.03};
+    probe.xy_m[1] = {0.08, 0.05};
+  }
+};
+
 }  // namespace sketchbot::test

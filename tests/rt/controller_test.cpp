@@ -678,15 +678,9 @@ TEST(Controller, AStopInATouchOffsDescentOrRetractLiftsThePenToTheFullLift) {
   // The loopback arm has no table: the descent goes its whole travel (10 mm below the paper),
   // then retracts. Before, only a stop in the descent lifted, and only by one lift from where
   // it was: from 8 mm below the paper to 2 mm above it.
-  Plan dots;
-  Stroke a, b;
-  a.points_m = {{0.03, 0.03}};
-  b.points_m = {{0.08, 0.05}};
-  dots.strokes = {a, b};
-  ProbeOptions probe;
-  probe.count = 2;
-  probe.xy_m[0] = {0.03, 0.03};
-  probe.xy_m[1] = {0.08, 0.05};
+  const test::TwoPointTouchOff t;
+  const Plan& dots = t.dots;
+  const ProbeOptions& probe = t.probe;
   auto with_probe = [&](Rig& rig) {
     rig.ctl->set_probe(probe);
     hal::JointState s;

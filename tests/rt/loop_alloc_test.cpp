@@ -127,17 +127,9 @@ TEST(LoopAllocations, ATouchOffAllocatesNothing) {
   hal::backends::Setup setup = test::loopback_setup();
   hal::VirtualClock clock;
   auto backend = *hal::backends::make_backend(setup, clock);
-  Plan dots;
-  motion::Stroke a, b;
-  a.points_m = {{0.03, 0.03}};
-  b.points_m = {{0.08, 0.05}};
-  dots.strokes = {a, b};
-  ProbeOptions probe;
-  probe.count = 2;
-  probe.xy_m[0] = {0.03, 0.03};
-  probe.xy_m[1] = {0.08, 0.05};
+  const test::TwoPointTouchOff t;
   const Counted c =
-      run_counted_with(setup.robot, *backend, clock, dots, {}, 1 << 15, false, {}, &probe);
+      run_counted_with(setup.robot, *backend, clock, t.dots, {}, 1 << 15, false, {}, &t.probe);
   CHECK(c.reason == StopReason::no_contact);
 }
 

@@ -3,7 +3,9 @@
 #include <CppUTest/TestHarness.h>
 
 #include <atomic>
+#include <chrono>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "rt/controller_fixtures.hpp"
@@ -113,6 +115,31 @@ TEST(Session, RunsEveryStepInOrderAndEndsDeactivatedAndClosed) {
                rig.sequence().c_str());
   CHECK(r.loop.cycles > 100);
   DOUBLES_EQUAL(static_cast<double>(r.loop.cycles), r.backend.counters[1].second, 0);  // writes
+}
+
+TEST(Session, TheGapFromActivateToTheLoopIsMeasuredAndShort) {
+  // Between activate() and the first cycle the backend is energised and nothing commands it:
+  // only the first read, the controller's start and the `started` step lie there (sketchd opens
+  // its log in `prepare`, before activate()).
+  Rig rig;
+  const SessionResult r = rig.run(hal::mock::mock_options(rig.cfg));
+  CHECK(r.ran);
+  CHECK(r.startup_gap_ns >= 0);
+  CHECK_TEXT(r.startup_gap_ns < 20'000'000, std::to_string(r.startup_gap_ns).c_str());
+  // A slow `started` step shows in it.
+  Rig slow;
+  SessionSteps steps;
+  steps.started = [] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    return ok();
+  };
+  const SessionResult s = slow.run(hal::mock::mock_options(slow.cfg), steps);
+  CHECK(s.startup_gap_ns >= 30'000'000);
+  // No loop, no gap.
+  Rig failing;
+  hal::mock::MockOptions o = hal::mock::mock_options(failing.cfg);
+  o.fail_activate = true;
+  CHECK(failing.run(o).startup_gap_ns < 0);
 }
 
 TEST(Session, AFailedDeactivateIsReportedNotSwallowed) {

@@ -358,6 +358,56 @@ TEST(FaultMatrix, AFreezeIsCaughtOnResumptionNotCountedAsOneOverrun) {
   check_log_complete(o);
 }
 
+TEST(FaultMatrix, JobControlSignalsNeitherStopNorFreezeTheArm) {
+  // Ctrl-Z (SIGTSTP) is a pause, not a job-control stop that would leave the arm holding its
+  // last command; SIGTTIN, SIGTTOU and SIGPIPE are ignored. Before, SIGTSTP stopped the process
+  // and SIGPIPE killed it (exit 141).
+  if (const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR"); emu != nullptr) {
+    UT_PRINT("skipped under an emulator: job-control signals reach the emulator");
+    return;
+  }
+  Outcome o;
+  {
+    Background run(bin("sketchd"),
+                   {"--config", realtime_setup(source("config/loopback.yaml"), dir), "--plan",
+                    source("examples/plans/house.yaml"), "--log", dir + "/log.csv", "--stats",
+                    dir + "/s.json", "--clock", "real"},
+                   dir + "/out.txt", dir + "/err.txt");
+    CHECK(run.started());
+    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+    for (const int sig : {SIGPIPE, SIGTTIN, SIGTTOU, SIGTSTP}) run.signal(sig);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    CHECK(!run.exited());
+    run.signal(SIGTERM);
+    o.p.exit_code = run.wait();
+  }
+  o.p.out = read_file(dir + "/out.txt");
+  o.p.err = read_file(dir + "/err.txt");
+  read_outcome(dir, o);
+  LONGS_EQUAL_TEXT(3, o.p.exit_code, (o.p.out + o.p.err).c_str());
+  bool paused = false;
+  for (const Row& r : o.rows) paused = paused || r.phase == motion::Phase::pause;
+  CHECK_TEXT(paused, "SIGTSTP did not pause the drawing");
+  DOUBLES_EQUAL(1, stat(o.stats, "pauses"), 0);
+  check_motors_off(o);
+  check_log_complete(o);
+}
+
+TEST(FaultMatrix, AStartUpRefusedAfterActivateLeavesNoLog) {
+  // A CiA 402 drive in Fault (fault_reset: never) ends the start-up in activate(): the log,
+  // opened before activate(), is removed, nothing half-written is left, and every drive is off.
+  const Outcome o =
+      run_sketchd(dir, cia402_with_fault(dir, "{kind: boot_in_fault, joint: elbow, code: 0x2310}"),
+                  {"--clock", "virtual"});
+  LONGS_EQUAL_TEXT(1, o.p.exit_code, o.p.err.c_str());
+  STRCMP_CONTAINS(
+      "elbow (node 3) is in Fault (error code 0x603F: continuous over-current (0x2310))",
+      o.p.err.c_str());
+  CHECK(!o.has_log);
+  CHECK(!std::filesystem::exists(dir + "/log.csv.tmp"));
+  CHECK(o.stats.empty());
+}
+
 TEST(FaultMatrix, OverrunBurst) {
   const Outcome o = run_sketchd(
       dir,

@@ -140,8 +140,8 @@ Result<std::unique_ptr<LiveView>> LiveView::start(int port, const motion::Plan& 
     res.set_header("Cache-Control", "no-store");
     res.set_content(self->state_json(since), "application/json");
   });
-  // cpp-httplib binds with SO_REUSEPORT: a second sketchd on the same port would share it
-  // with the first. A plain bind first finds a port in use.
+  // A plain bind first finds a port in use, with the reason (cpp-httplib's own failure says
+  // none; with its default SO_REUSEPORT a second sketchd would even have shared the port).
   if (port != 0) {
     const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
     // SO_REUSEADDR: a port a previous run left in TIME_WAIT is free; one another process
@@ -161,6 +161,12 @@ Result<std::unique_ptr<LiveView>> LiveView::start(int port, const motion::Plan& 
                   std::strerror(e));
     }
   }
+  // SO_REUSEADDR alone (cpp-httplib's default is SO_REUSEPORT alone): a port in TIME_WAIT
+  // after a previous run binds, one that another process listens on does not.
+  v->server_->set_socket_options([](socket_t sock) {
+    const int on = 1;
+    (void)::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &on, sizeof on);
+  });
   const int bound = port == 0 ? v->server_->bind_to_any_port("127.0.0.1")
                               : (v->server_->bind_to_port("127.0.0.1", port) ? port : -1);
   if (bound <= 0) {

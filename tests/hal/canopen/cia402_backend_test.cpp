@@ -213,6 +213,23 @@ TEST(Cia402Backend, ADriveLackingAnObjectItCanDoWithoutIsDrivenWithAWarning) {
   }
 }
 
+TEST(Cia402Backend, AWindowOrSpeedBeyondTheDrivesUnsignedRangeIsRefusedNotWrapped) {
+  // Before, 1e6 rad of following error became 0x6065 = 1.04e10 counts, cut to 32 bits.
+  Cia402ArmOptions o = shipped();
+  o.drives.joints[1].following_error_rad = 1e6;
+  Arm a(std::move(o));
+  Result<> r = a.arm.configure();
+  CHECK_FALSE(r.ok());
+  STRCMP_CONTAINS("0x6065 (following error window) would be", r.error().c_str());
+  STRCMP_CONTAINS("outside 1..2^32-1", r.error().c_str());
+  Cia402ArmOptions t = shipped();
+  t.drives.joints[2].max_speed_rad_s = 0;
+  Arm b(std::move(t));
+  r = b.arm.configure();
+  CHECK_FALSE(r.ok());
+  STRCMP_CONTAINS("0x607F (max profile velocity) would be 0", r.error().c_str());
+}
+
 TEST(Cia402Backend, TheInterpolationPeriodIsWrittenWithItsExponent) {
   // 10 ms is 10 × 10^-3; 2.5 ms is 25 × 10^-4 (before: rounded to 2 or 3 whole ms).
   for (const auto& [period, value, index] :

@@ -2,7 +2,11 @@
 // feeds it (run under TSan too); the JSON the page reads.
 #include <CppUTest/TestHarness.h>
 
+#include <arpa/inet.h>
 #include <httplib.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <string>
@@ -106,4 +110,32 @@ TEST(LiveView, EveryClientGetsTheSameStateWhileTheWriterFeedsIt) {
   auto again = LiveView::start(view.port(), two_strokes(), 1.0);
   CHECK(!again.ok());
   STRCMP_CONTAINS("cannot listen on 127.0.0.1:", again.error().c_str());
+}
+
+TEST(LiveView, APortThatAnEarlierRunLeftInTimeWaitIsFree) {
+  // A run's page served a client and closed first: its port is in TIME_WAIT for a minute.
+  // Before, the next run's `--view PORT` was refused ("Address already in use").
+  const int listener = ::socket(AF_INET, SOCK_STREAM, 0);
+  const int yes = 1;
+  (void)::setsockopt(listener, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  CHECK(::bind(listener, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) == 0);
+  CHECK(::listen(listener, 1) == 0);
+  socklen_t len = sizeof addr;
+  CHECK(::getsockname(listener, reinterpret_cast<sockaddr*>(&addr), &len) == 0);
+  const int client = ::socket(AF_INET, SOCK_STREAM, 0);
+  CHECK(::connect(client, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) == 0);
+  const int served = ::accept(listener, nullptr, nullptr);
+  CHECK(served >= 0);
+  ::close(served);  // the server's side closes first: its port goes to TIME_WAIT
+  char b = 0;
+  (void)::read(client, &b, 1);
+  ::close(client);
+  ::close(listener);
+  const int port = ntohs(addr.sin_port);
+  auto v = LiveView::start(port, two_strokes(), 10.0);
+  CHECK_TEXT(v.ok(), v.ok() ? "" : v.error().c_str());
+  if (v.ok()) LONGS_EQUAL(port, (*v)->port());
 }
