@@ -16,6 +16,14 @@ using kinematics::IkStatus;
 using motion::table_ik;
 using Joints = std::array<double, hal::kMaxJoints>;
 
+namespace {
+// The cosine profile every move of the controller follows: 0 → 1 as x goes 0 → 1, at rest at
+// both ends.
+double cosine_step(double x) noexcept {
+  return 0.5 - 0.5 * std::cos(std::numbers::pi * x);
+}
+}  // namespace
+
 Result<ControllerModel> ControllerModel::from(const config::RobotConfig& cfg) {
   if (cfg.joints.size() > hal::kMaxJoints) {
     return fail("the controller drives at most " + std::to_string(hal::kMaxJoints) +
@@ -196,7 +204,7 @@ double Controller::ramp_rate(double t) noexcept {
     return 1.0;
   }
   const double x = std::clamp((t - ramp_t0_) / ramp_T_, 0.0, 1.0);
-  const double c = 0.5 - 0.5 * std::cos(std::numbers::pi * x);  // 0 → 1
+  const double c = cosine_step(x);
   if (ramp_ == Ramp::speeding) {
     if (x >= 1.0) ramp_ = Ramp::none;
     return c;
@@ -253,7 +261,7 @@ void Controller::enter_pause(double t) noexcept {
 void Controller::joint_move(const Joints& q0, const Joints& q1, double T, double tau, Joints& q,
                             Joints& qd) const noexcept {
   const double x = std::clamp(tau / T, 0.0, 1.0);
-  const double s = 0.5 - 0.5 * std::cos(std::numbers::pi * x);
+  const double s = cosine_step(x);
   const double ds = x >= 1.0 ? 0.0 : 0.5 * std::numbers::pi * std::sin(std::numbers::pi * x) / T;
   for (std::size_t i = 0; i < n_; ++i) {
     q[i] = q0[i] + (q1[i] - q0[i]) * s;
@@ -496,7 +504,7 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
     }
     case Phase::pause: {
       const double x = pause_T_ > 0 ? std::clamp((t - pause_t0_) / pause_T_, 0.0, 1.0) : 1.0;
-      const double c = 0.5 - 0.5 * std::cos(std::numbers::pi * x);  // at rest at both ends
+      const double c = cosine_step(x);
       double up = 0;  // the pen's height above where it paused, as a share of pause_dz_
       switch (pause_stage_) {
         case PauseStage::lifting:
@@ -552,7 +560,7 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
       break;
     case Phase::stop_lift: {
       const double x = std::clamp((t - stop_t0_) / stop_T_, 0.0, 1.0);
-      const double c = 0.5 - 0.5 * std::cos(std::numbers::pi * x);
+      const double c = cosine_step(x);
       if (!reach(stop_from_ + Vector3d(0, 0, stop_dz_ * c), q)) q = ref_;  // cannot lift: hold
       if (x >= 1.0) {
         phase_ = Phase::stop_hold;
@@ -714,7 +722,7 @@ void Controller::probe_cycle(double t, const Joints& measured, Joints& q, Joints
     case ProbeStage::retract:
     case ProbeStage::travel: {
       const double x = std::clamp((t - probe_t0_) / probe_T_, 0.0, 1.0);
-      p = probe_from_ + (probe_to_ - probe_from_) * (0.5 - 0.5 * std::cos(std::numbers::pi * x));
+      p = probe_from_ + (probe_to_ - probe_from_) * cosine_step(x);
       if (x < 1.0) break;
       if (probe_stage_ == ProbeStage::travel) {  // above the next point: down
         probe_stage_ = ProbeStage::descend;

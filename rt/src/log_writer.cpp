@@ -134,13 +134,17 @@ void LogWriter::drain() {
   }
 }
 
-void LogWriter::discard() {
-  if (!open_) return;
+void LogWriter::stop_thread() {
   stop_.store(true, std::memory_order_release);
   if (thread_started_) {
     pthread_join(thread_, nullptr);
     thread_started_ = false;
   }
+}
+
+void LogWriter::discard() {
+  if (!open_) return;
+  stop_thread();
   open_ = false;
   if (file_ != nullptr) {
     std::fclose(file_);
@@ -151,11 +155,7 @@ void LogWriter::discard() {
 
 bool LogWriter::close() {
   if (!open_) return !failed_;
-  stop_.store(true, std::memory_order_release);
-  if (thread_started_) {
-    pthread_join(thread_, nullptr);
-    thread_started_ = false;
-  }
+  stop_thread();
   drain();
   if (progress_) std::fputc('\n', stderr);
   open_ = false;

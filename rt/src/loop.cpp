@@ -119,10 +119,7 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
       }
       prev_tick = now;
     }
-    if (stalled_ns > 0) {
-      r.stalled_ns = std::max(r.stalled_ns, stalled_ns);
-      bucket = std::max(bucket, static_cast<double>(o.overrun_fault_after));
-    }
+    if (stalled_ns > 0) bucket = std::max(bucket, static_cast<double>(o.overrun_fault_after));
     const bool overrun_fault = bucket >= o.overrun_fault_after;
     const bool limit = o.max_cycles != 0 && k >= o.max_cycles;
     if (limit) r.hit_cycle_limit = true;

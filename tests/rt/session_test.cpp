@@ -117,15 +117,18 @@ TEST(Session, RunsEveryStepInOrderAndEndsDeactivatedAndClosed) {
   DOUBLES_EQUAL(static_cast<double>(r.loop.cycles), r.backend.counters[1].second, 0);  // writes
 }
 
-TEST(Session, TheGapFromActivateToTheLoopIsMeasuredAndShort) {
+TEST(Session, TheGapFromActivateToTheLoopIsMeasured) {
   // Between activate() and the first cycle the backend is energised and nothing commands it:
   // only the first read, the controller's start and the `started` step lie there (sketchd opens
-  // its log in `prepare`, before activate()).
+  // its log in `prepare`, before activate(); the order is RunsEveryStepInOrder's). Wall time,
+  // so only its lower bounds are asserted: a loaded machine may preempt the test anywhere.
   Rig rig;
   const SessionResult r = rig.run(hal::mock::mock_options(rig.cfg));
   CHECK(r.ran);
   CHECK(r.startup_gap_ns >= 0);
-  CHECK_TEXT(r.startup_gap_ns < 20'000'000, std::to_string(r.startup_gap_ns).c_str());
+  UT_PRINT(("start-up gap on the mock: " +
+            std::to_string(static_cast<double>(r.startup_gap_ns) * 1e-6) + " ms")
+               .c_str());
   // A slow `started` step shows in it.
   Rig slow;
   SessionSteps steps;

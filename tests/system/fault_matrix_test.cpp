@@ -19,6 +19,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -130,6 +131,26 @@ Outcome read_outcome(const std::string& dir, Outcome& o) {
     o.rows.push_back({r.cycle, r.phase, r.status});
   }
   return o;
+}
+
+// sketchd drawing the house on the loopback arm on the real clock, 2.5 s in (mid-stroke) handed
+// to `act` to signal it, then waited for, and its outcome.
+Outcome run_signalled(const std::string& dir, const std::function<void(Background&)>& act) {
+  Outcome o;
+  {
+    Background run(bin("sketchd"),
+                   {"--config", realtime_setup(source("config/loopback.yaml"), dir), "--plan",
+                    source("examples/plans/house.yaml"), "--log", dir + "/log.csv", "--stats",
+                    dir + "/s.json", "--clock", "real"},
+                   dir + "/out.txt", dir + "/err.txt");
+    CHECK(run.started());
+    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+    act(run);
+    o.p.exit_code = run.wait();
+  }
+  o.p.out = read_file(dir + "/out.txt");
+  o.p.err = read_file(dir + "/err.txt");
+  return read_outcome(dir, o);
 }
 
 // 4. Every cycle logged, as many as the stats count, ending finished.
@@ -324,23 +345,11 @@ TEST(FaultMatrix, AFreezeIsCaughtOnResumptionNotCountedAsOneOverrun) {
     UT_PRINT("skipped under an emulator: SIGSTOP reaches the emulator, not the program");
     return;
   }
-  Outcome o;
-  {
-    Background run(bin("sketchd"),
-                   {"--config", realtime_setup(source("config/loopback.yaml"), dir), "--plan",
-                    source("examples/plans/house.yaml"), "--log", dir + "/log.csv", "--stats",
-                    dir + "/s.json", "--clock", "real"},
-                   dir + "/out.txt", dir + "/err.txt");
-    CHECK(run.started());
-    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  const Outcome o = run_signalled(dir, [](Background& run) {
     run.signal(SIGSTOP);
     std::this_thread::sleep_for(std::chrono::milliseconds(1000));
     run.signal(SIGCONT);
-    o.p.exit_code = run.wait();
-  }
-  o.p.out = read_file(dir + "/out.txt");
-  o.p.err = read_file(dir + "/err.txt");
-  read_outcome(dir, o);
+  });
   LONGS_EQUAL_TEXT(9, o.p.exit_code, (o.p.out + o.p.err).c_str());
   STRCMP_CONTAINS("the loop froze for", o.p.out.c_str());
   // The stop's lift, hold and finish after the freeze: within 102 cycles of the first row of
@@ -366,24 +375,12 @@ TEST(FaultMatrix, JobControlSignalsNeitherStopNorFreezeTheArm) {
     UT_PRINT("skipped under an emulator: job-control signals reach the emulator");
     return;
   }
-  Outcome o;
-  {
-    Background run(bin("sketchd"),
-                   {"--config", realtime_setup(source("config/loopback.yaml"), dir), "--plan",
-                    source("examples/plans/house.yaml"), "--log", dir + "/log.csv", "--stats",
-                    dir + "/s.json", "--clock", "real"},
-                   dir + "/out.txt", dir + "/err.txt");
-    CHECK(run.started());
-    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  const Outcome o = run_signalled(dir, [](Background& run) {
     for (const int sig : {SIGPIPE, SIGTTIN, SIGTTOU, SIGTSTP}) run.signal(sig);
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
     CHECK(!run.exited());
     run.signal(SIGTERM);
-    o.p.exit_code = run.wait();
-  }
-  o.p.out = read_file(dir + "/out.txt");
-  o.p.err = read_file(dir + "/err.txt");
-  read_outcome(dir, o);
+  });
   LONGS_EQUAL_TEXT(3, o.p.exit_code, (o.p.out + o.p.err).c_str());
   bool paused = false;
   for (const Row& r : o.rows) paused = paused || r.phase == motion::Phase::pause;

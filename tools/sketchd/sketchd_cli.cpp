@@ -556,9 +556,9 @@ int run_sketchd(const SketchdOptions& options) {
   config::LoopConfig loop_config = cfg->loop;
   if (!real) loop_config.priority = 0;
   rt::SessionSteps steps;
-  // What the backend went on without (a drive lacking an object it can do without): said
-  // before the arm moves.
-  // The log and its thread before activate(): nothing slow between it and the first cycle.
+  // Before activate(): what the backend went on without (a drive lacking an object it can do
+  // without), said before the arm moves; then the log and its thread, so that nothing slow
+  // lies between activate() and the first cycle.
   steps.prepare = [&]() -> Result<> {
     for (const std::string& w : (*backend)->report().warnings)
       std::fprintf(stderr, "sketchd: warning: %s\n", w.c_str());
@@ -590,6 +590,9 @@ int run_sketchd(const SketchdOptions& options) {
   keys.stop();
   const bool log_ok = writer.close();
   const rt::Progress progress = controller.progress();
+  // In the original plan's numbers, a resumed run's seam kept (what --resume reads next).
+  const ResumePoint recorded =
+      recorded_progress(progress, stroke_base, resumed_point_offset, resumed ? &*resumed : nullptr);
   // The touch-off's heights: each point's, their mean and spread.
   struct {
     bool all_found = false;
@@ -702,8 +705,7 @@ int run_sketchd(const SketchdOptions& options) {
     if (!options.touch_off) {
       j.newline().key("progress").begin_object();
       j.field("plan_hash", plan_hash).field("config_hash", config_hash);
-      const ResumePoint at = recorded_progress(progress, stroke_base, resumed_point_offset,
-                                               resumed ? &*resumed : nullptr);
+      const ResumePoint& at = recorded;
       j.field("strokes", plan_strokes).field("completed_strokes", at.completed);
       j.field("last_completed_stroke", at.completed - 1).field("finished", at.finished);
       if (at.in_stroke) {
@@ -761,9 +763,9 @@ int run_sketchd(const SketchdOptions& options) {
     std::printf("sketchd: %s: table.drawing_height_m set to %s\n", options.config_path.c_str(),
                 value);
   }
-  if (!progress.finished && !options.touch_off) {
-    std::printf("sketchd: %d of %d strokes drawn whole", progress.completed, plan_strokes);
-    if (progress.in_stroke) std::printf("; stroke %d left on the way", progress.completed + 1);
+  if (!recorded.finished && !options.touch_off) {
+    std::printf("sketchd: %d of %d strokes drawn whole", recorded.completed, plan_strokes);
+    if (recorded.in_stroke) std::printf("; stroke %d left on the way", recorded.completed + 1);
     std::printf("%s\n", options.stats_path.empty()
                             ? " (give --stats to be able to --resume)"
                             : ("; continue with --resume " + options.stats_path).c_str());

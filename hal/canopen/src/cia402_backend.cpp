@@ -2,6 +2,7 @@
 
 #include "sketchbot/hal/freshness.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -634,8 +635,7 @@ Result<> Cia402Backend::walk(DriveGoal goal, std::uint32_t joints, std::uint32_t
   constexpr std::int64_t kResetWindowNs = 100'000'000;
   std::array<bool, kMaxJoints> was_fault{};
   std::array<int, kMaxJoints> episodes{};
-  std::array<std::int64_t, kMaxJoints> reset_at{};
-  resets_ = {};
+  std::array<std::int64_t, kMaxJoints> reset_at{};  // when its one reset went out; 0: none
   while (true) {
     cycle(true);
     bool all = true;
@@ -659,7 +659,7 @@ Result<> Cia402Backend::walk(DriveGoal goal, std::uint32_t joints, std::uint32_t
           why =
               "it faulted again after its fault reset: not reset again; clear the cause at "
               "the drive";
-        } else if (resets_[i] >= 1 && now - reset_at[i] > kResetWindowNs) {
+        } else if (reset_at[i] > 0 && now - reset_at[i] > kResetWindowNs) {
           why =
               "still in Fault 100 ms after its fault reset: not reset again; clear the cause "
               "at the drive";
@@ -670,10 +670,7 @@ Result<> Cia402Backend::walk(DriveGoal goal, std::uint32_t joints, std::uint32_t
                                                   : std::string("no error code in 0x603F");
           return fail(name_ + ": " + who(i) + " is in Fault (" + code_text + "): " + why);
         }
-        if (resets_[i] == 0) {
-          resets_[i] = 1;
-          reset_at[i] = now;
-        }
+        if (reset_at[i] == 0) reset_at[i] = std::max<std::int64_t>(now, 1);
       }
       if (s != DriveState::fault) was_fault[i] = false;
       if (reached(s, goal)) {

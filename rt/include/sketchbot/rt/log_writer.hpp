@@ -72,6 +72,7 @@ class LogWriter {
 
  private:
   void drain();
+  void stop_thread();  // asks the thread to stop and joins it
   static void* thread_main(void* self);
   core::SpscRing<LogRecord>& ring_;
   std::vector<std::string> names_;

@@ -56,7 +56,6 @@ struct LoopResult {
   /// waits for the writer and drops only when it has been stalled for 5 s.
   std::uint64_t log_dropped = 0;
   std::uint64_t write_faults = 0;  ///< cycles whose write() said fault
-  std::int64_t stalled_ns = 0;     ///< the longest freeze that tripped stall_fault_ns, or 0
   /// The controller time the run covered: the last step's t plus its dt (cycles × period,
   /// except with hardware pacing, where each cycle is the measured tick).
   double controller_time_s = 0;

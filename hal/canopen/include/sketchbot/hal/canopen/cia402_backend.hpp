@@ -201,8 +201,6 @@ class Cia402Backend final : public Backend {
   std::array<std::int64_t, kMaxJoints> stamp_ns_{}, heartbeat_ns_{};
   std::array<double, kMaxJoints> rated_nm_{};
   std::vector<std::string> warnings_;  ///< configure()'s: objects a drive lacks and can do without
-  // activate()'s fault resets: how many each drive had in this walk.
-  std::array<int, kMaxJoints> resets_{};
   // The drive's error code (0x603F, read by SDO), for a message; 0 if it cannot be read.
   std::uint16_t error_code(std::size_t i);
   std::array<Cia402JointHealth, kMaxJoints> health_{};
