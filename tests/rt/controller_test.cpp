@@ -430,7 +430,9 @@ TEST(Controller, APauseLiftsThePenHoldsAndGoesOnWhereItLeftOff) {
     }
     return l;
   };
-  DOUBLES_EQUAL(length(a), length(b), 0.3e-3);
+  // Measured (virtual clock, the same every run): 0.6 µm longer, points at most 2.5 µm off the
+  // unpaused samples' polyline (the sag of its 0.2 mm chords on the corners' blend arcs).
+  DOUBLES_EQUAL(length(a), length(b), 10e-6);
   double worst = 0, off = 0;
   for (std::size_t k = 1; k < b.size(); ++k) {
     if ((b[k] - b[k - 1]).norm() < 2e-3) worst = std::max(worst, (b[k] - b[k - 1]).norm());
@@ -443,6 +445,9 @@ TEST(Controller, APauseLiftsThePenHoldsAndGoesOnWhereItLeftOff) {
     }
     off = std::max(off, near);
   }
+  UT_PRINT(("pause: pen-down line " + std::to_string((length(b) - length(a)) * 1e6) +
+            " µm longer than unpaused, points at most " + std::to_string(off * 1e6) + " µm off it")
+               .c_str());
   CHECK_TEXT(worst <= 0.25e-3, std::to_string(worst).c_str());  // ≤ one cycle at 20 mm/s
   CHECK_TEXT(off <= 5e-6, std::to_string(off).c_str());
   const Progress pr = rig.ctl->progress();
