@@ -28,6 +28,20 @@ option(SKETCHBOT_BUILD_FUZZERS "Build the libFuzzer targets (tests/fuzz; the fuz
 
 include(SketchbotDefaults)
 
+# Debian's ccache where it is installed (toolchain/install-deps.sh build): a build of sources
+# it has compiled before (another build directory, another clone, the next CI run) takes them
+# from its cache. Without it, or with SKETCHBOT_CCACHE=OFF, the compiler runs directly. The
+# cache's settings are ccache's own (CCACHE_DIR, CCACHE_BASEDIR: .ci/run sets the clone as
+# the base, so that another clone's objects match).
+option(SKETCHBOT_CCACHE "Compile through ccache where it is installed" ON)
+if(SKETCHBOT_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(SKETCHBOT_CCACHE_PROGRAM ccache)
+  if(SKETCHBOT_CCACHE_PROGRAM)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${SKETCHBOT_CCACHE_PROGRAM})
+    message(STATUS "Compiling through ${SKETCHBOT_CCACHE_PROGRAM}")
+  endif()
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 if(SKETCHBOT_STATIC_EXECUTABLES)

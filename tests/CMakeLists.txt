@@ -154,6 +154,9 @@ if(SKETCHBOT_WITH_VISION)  # sketch-render draws the stopped and the resumed run
 endif()
 set_tests_properties(sketchd_process fault_matrix nao_process nao_process_1 nao_process_2
                      PROPERTIES LABELS system)
+# hal_nao's LoLA and DCM backends against their simulated servers on the real clock (label
+# realtime, with hil_vcan: tests/load/run-under-load.sh runs them under load).
+set_tests_properties(hal_nao PROPERTIES LABELS realtime)
 # The host workflows at the robot (teach-in: `tools`; pause, resume, touch-off, dry run): on
 # the real clock, about 70 s; the cross builds' test presets leave them out (label workflow),
 # the native and sanitizer builds run them.
@@ -246,4 +249,5 @@ add_test(NAME hil_vcan COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hil/run-hil.sh
                                $<TARGET_FILE_DIR:test_hil> $<TARGET_FILE:sketchbot_uml_shim>)
 # Alone: it measures timing (heartbeats, reply waits) inside user-mode Linux, which the other
 # tests' load would disturb.
-set_tests_properties(hil_vcan PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+set_tests_properties(hil_vcan PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE
+                                          LABELS realtime)

@@ -4,7 +4,7 @@ add_library(sketchbot_toolsupport STATIC common/cli_support.cpp common/latency_p
                                         common/yaml_edit.cpp)
 target_include_directories(sketchbot_toolsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sketchbot_toolsupport PUBLIC sketchbot::hal_backends sketchbot::config sketchbot::core
-                      PRIVATE sketchbot_defaults)
+                      PRIVATE sketchbot::rt sketchbot_defaults)
 
 # sketchd's command line, run and reports: a library, so its tests link what sketchd runs.
 add_library(sketchbot_sketchd_cli STATIC sketchd/sketchd_cli.cpp sketchd/resume.cpp)

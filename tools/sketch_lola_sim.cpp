@@ -28,6 +28,7 @@ constexpr std::string_view kUsage =
     "                       [--late-policy hold|limp] [--fault SPEC]... [--delay-cycles N]\n"
     "                       [--time-constant S] [--record CSV] [--stats JSON]\n"
     "                       [--packets N] [--duration S] [--once]\n"
+    "                       [--priority P] [--lock-memory]\n"
     "\n"
     "Serves a LoLA socket for a simulated NAO V6: an exact 896-byte msgpack sensor map every\n"
     "12 ms on an absolute timer, and the client's replies read as a msgpack stream (split and\n"
@@ -65,6 +66,10 @@ constexpr std::string_view kUsage =
     "  --packets N          stop after N packets\n"
     "  --duration S         stop after S seconds\n"
     "  --once               stop when the first client has left (1 s grace to come back)\n"
+    "  --priority P         keep the simulated time at SCHED_FIFO priority P (1..99; 0, the\n"
+    "                       default: normal scheduling), as a robot's own side runs (root or\n"
+    "                       CAP_SYS_NICE; else a warning)\n"
+    "  --lock-memory        lock the simulator's memory (mlockall)\n"
     "\n"
     "Prints 'sketch-lola-sim: ready on PATH' once it listens, and a summary when it stops.\n"
     "Exit codes: 0 stopped, 1 socket or file error, 2 usage error.\n";
@@ -172,7 +177,8 @@ int main(int argc, char** argv) {
   std::vector<std::pair<int, double>> initial;
   double duration_s = 0, pen_mass_kg = -1, table_offset_m = 0, hand_noise = 0;
   std::string hand_guide;
-  bool no_table = false;
+  bool no_table = false, lock_memory = false;
+  std::int64_t priority = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](std::string& out) {
@@ -188,6 +194,8 @@ int main(int argc, char** argv) {
       o.exit_when_client_leaves = true;
     } else if (a == "--no-table") {
       no_table = true;
+    } else if (a == "--lock-memory") {
+      lock_memory = true;
     } else if (!value(v)) {
       return a.rfind("--", 0) == 0 ? usage_error(a + " needs a value")
                                    : usage_error("unexpected argument '" + a + "'");
@@ -227,6 +235,10 @@ int main(int argc, char** argv) {
       }
     } else if (a == "--fault") {
       if (auto r = parse_fault(v, o.faults); !r) return usage_error(r.error());
+    } else if (a == "--priority") {
+      if (!parse_int(v, priority) || priority < 0 || priority > 99) {
+        return usage_error("--priority: 0 (normal scheduling) to 99");
+      }
     } else if (a == "--delay-cycles") {
       std::int64_t n = 0;
       if (!parse_int(v, n) || n < 0 || n > 7) return usage_error("--delay-cycles: 0 to 7");
@@ -293,6 +305,8 @@ int main(int argc, char** argv) {
     }
     o.plant.guide_noise_rad = hand_noise;
   }
+  // Before any other thread: the timer thread below inherits it, harmlessly (it sleeps).
+  tools::apply_simulator_realtime("sketch-lola-sim", static_cast<int>(priority), lock_memory);
   sim::LolaServer server(o);
   if (auto r = server.open(); !r) {
     std::fprintf(stderr, "%s\n", r.error().c_str());

@@ -25,7 +25,7 @@ using namespace sketchbot::hal::backends;
 
 constexpr std::string_view kUsage =
     "usage: sketch-sim --iface IFACE --config FILE [--protocol mit|cia402] [--fault SPEC]...\n"
-    "                  [--record LOG] [--duration S]\n"
+    "                  [--record LOG] [--duration S] [--priority P] [--lock-memory]\n"
     "\n"
     "Plays the set-up's joints as simulated actuators on a CAN interface, each moving as its\n"
     "sim block says (motor + link model, docs/can.md), in the protocol of the set-up's\n"
@@ -51,6 +51,10 @@ constexpr std::string_view kUsage =
     "                  (default 0: at once); late: delay_ms = how late the replies are\n"
     "  --record LOG    write every frame seen and sent as a candump log\n"
     "  --duration S    stop after S seconds (default: run until SIGINT/SIGTERM)\n"
+    "  --priority P    keep the simulated time at SCHED_FIFO priority P (1..99; 0, the default:\n"
+    "                  normal scheduling), as a robot's own side runs (root or CAP_SYS_NICE;\n"
+    "                  else a warning)\n"
+    "  --lock-memory   lock the simulator's memory (mlockall)\n"
     "  --help          this text\n"
     "\n"
     "Prints 'sketch-sim: ready on IFACE (N actuators)' (cia402: N drives) once it listens, and\n"
@@ -369,12 +373,23 @@ int main(int argc, char** argv) {
   std::string iface, config_path, record, protocol;
   std::vector<std::string> fault_specs;
   double duration_s = 0;
+  long priority = 0;
+  bool lock_memory = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
     if (a == "--help" || a == "-h") {
       std::fwrite(kUsage.data(), 1, kUsage.size(), stdout);
       return 0;
+    } else if (a == "--lock-memory") {
+      lock_memory = true;
+    } else if (a == "--priority") {
+      const char* v = value();
+      char* end = nullptr;
+      priority = v != nullptr ? std::strtol(v, &end, 10) : -1;
+      if (v == nullptr || *end != '\0' || priority < 0 || priority > 99) {
+        return usage_error("--priority needs 0 (normal scheduling) to 99");
+      }
     } else if (a == "--iface" || a == "--config" || a == "--fault" || a == "--record" ||
                a == "--duration" || a == "--protocol") {
       const char* v = value();
@@ -410,6 +425,7 @@ int main(int argc, char** argv) {
                  config_path.c_str(), cia402 ? "cia402" : "mit", protocol.c_str());
     return 1;
   }
+  tools::apply_simulator_realtime("sketch-sim", static_cast<int>(priority), lock_memory);
   const Options o{iface, record, duration_s};
   return cia402 ? run_cia402(*setup, config_path, fault_specs, o)
                 : run_mit(*setup, config_path, fault_specs, o);

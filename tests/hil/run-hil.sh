@@ -35,8 +35,20 @@ echo "run-hil: booting user-mode Linux ($UML), results in $OUT"
 # Unknown kernel parameters of the form key=value reach init as environment variables.
 PRELOAD=""
 [ -n "$SHIM" ] && PRELOAD="$SHIM"
+# User-mode Linux keeps its one CPU's time in host processes: where this is root (as CI is),
+# they run at SCHED_FIFO priority 40, as the host of a real-time guest would, so that other work
+# on the machine (two CPU hogs in tests/load/run-under-load.sh) does not stall its CAN peers,
+# and the suite's timing is the guest's own. Elsewhere at normal priority, said so.
+CHRT=""
+if [ "$(id -u)" -eq 0 ] && command -v chrt >/dev/null 2>&1; then
+  CHRT="chrt -f ${SKETCHBOT_HIL_PRIORITY:-40}"
+  echo "run-hil: user-mode Linux at SCHED_FIFO ${SKETCHBOT_HIL_PRIORITY:-40} on the host"
+else
+  echo "run-hil: user-mode Linux at normal priority on the host (not root)"
+fi
 start=$(date +%s)
-LD_PRELOAD="$PRELOAD" timeout 240 "$UML" mem=768M root=/dev/root rootfstype=hostfs rootflags=/ rw \
+# shellcheck disable=SC2086
+LD_PRELOAD="$PRELOAD" timeout 240 $CHRT "$UML" mem=768M root=/dev/root rootfstype=hostfs rootflags=/ rw \
   init="$HERE/uml-init.sh" con=null con0=fd:0,fd:1 \
   SKETCHBOT_HIL_BIN="$BIN_DIR" SKETCHBOT_HIL_OUT="$OUT" SKETCHBOT_HIL_DIR="$HERE" \
   SKETCHBOT_HIL_GROUP="${SKETCHBOT_HIL_GROUP:-}" \

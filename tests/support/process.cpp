@@ -1,6 +1,8 @@
 #include "support/process.hpp"
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <sched.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -134,28 +136,75 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
-std::string realtime_setup(const std::string& path, const std::string& dir) {
-  static bool said = false;
-  const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR");
-  if (geteuid() != 0 || (emu != nullptr && *emu != '\0')) {
-    if (!said) {
-      std::fprintf(stderr, "note: %s: real-clock runs at normal priority (%s)\n", path.c_str(),
-                   geteuid() != 0 ? "not root" : "under an emulator");
-      said = true;
-    }
-    return path;
-  }
+namespace {
+
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-  constexpr bool kLock = false;
+constexpr bool kSanitized = true;
 #elif defined(__has_feature)
 #if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-  constexpr bool kLock = false;
+constexpr bool kSanitized = true;
 #else
-  constexpr bool kLock = true;
+constexpr bool kSanitized = false;
 #endif
 #else
-  constexpr bool kLock = true;
+constexpr bool kSanitized = false;
 #endif
+constexpr bool kLock = !kSanitized;
+
+bool emulated() {
+  const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR");
+  return emu != nullptr && *emu != '\0';
+}
+
+// Memory is locked outside the sanitizers (their shadow memory cannot be) and outside an
+// emulator (qemu-user's own mappings, its translation buffer among them, are not the
+// program's).
+bool lock_here() {
+  return kLock && !emulated();
+}
+
+}  // namespace
+
+bool realtime_here() {
+  static bool said = false;
+  if (geteuid() != 0) {
+    if (!said) {
+      std::fprintf(stderr, "note: real-clock runs at normal priority (not root)\n");
+      said = true;
+    }
+    return false;
+  }
+  return true;
+}
+
+FifoScope::FifoScope(int priority) {
+  if (!realtime_here()) return;
+  sched_param old{};
+  int policy = 0;
+  if (pthread_getschedparam(pthread_self(), &policy, &old) != 0) return;
+  sched_param p{};
+  p.sched_priority = priority;
+  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) != 0) return;
+  old_policy_ = policy;
+  old_priority_ = old.sched_priority;
+}
+
+FifoScope::~FifoScope() {
+  if (old_policy_ < 0) return;
+  sched_param p{};
+  p.sched_priority = old_priority_;
+  pthread_setschedparam(pthread_self(), old_policy_, &p);
+}
+
+std::vector<std::string> realtime_sim_args() {
+  if (!realtime_here()) return {};
+  std::vector<std::string> a = {"--priority", "60"};
+  if (lock_here()) a.emplace_back("--lock-memory");
+  return a;
+}
+
+std::string realtime_setup(const std::string& path, const std::string& dir) {
+  if (!realtime_here()) return path;
   std::string text = read_file(path);
   auto set = [&](const std::string& key, const std::string& value) {
     const std::string at = "\n  " + key + ":";
@@ -166,7 +215,7 @@ std::string realtime_setup(const std::string& path, const std::string& dir) {
     text.replace(v, end - v, " " + value + "  ");
   };
   set("priority", "50");
-  if (kLock) set("lock_memory", "true");
+  set("lock_memory", lock_here() ? "true" : "false");
   const std::string out = dir + "/realtime-" + std::filesystem::path(path).filename().string();
   std::ofstream(out) << text;
   return out;

@@ -50,10 +50,34 @@ std::vector<std::string> target_command(const std::string& program);
 std::string temp_dir(const std::string& tag);
 
 /// For a run of sketchd on the real clock, the set-up file `path` as a robot's would run it:
-/// where this process is root (as CI is) and not under an emulator, a copy in `dir` whose
-/// loop.priority is 50 (SCHED_FIFO) and, outside the sanitizers (whose shadow memory cannot be
-/// locked), whose loop.lock_memory is true, so other work on the machine does not starve the
-/// loop. Elsewhere `path` itself, and the test says once that it runs at normal priority.
+/// where this process is root (as CI is), a copy in `dir` whose loop.priority is 50
+/// (SCHED_FIFO) and whose loop.lock_memory is true outside the sanitizers (whose shadow memory
+/// cannot be locked) and an emulator (qemu-user's own mappings), so other work on the machine
+/// does not starve the loop. Elsewhere `path` itself, and the test says once that it runs at
+/// normal priority.
 std::string realtime_setup(const std::string& path, const std::string& dir);
+/// For a simulator on the real clock (sketch-lola-sim, sketch-sim), the options that run it as
+/// the robot's own side runs, under the same conditions: `--priority 60` (above sketchd's 50,
+/// as LoLA and the drives are above their client) and `--lock-memory` where memory is locked;
+/// elsewhere none.
+std::vector<std::string> realtime_sim_args();
+/// Whether realtime_setup() and realtime_sim_args() raise the priority here: where this
+/// process is root (else it says once that the real-clock runs are at normal priority).
+bool realtime_here();
+
+/// For a real-clock test in this process (a backend against its simulated server's thread):
+/// the calling thread at SCHED_FIFO `priority` while the object lives, where realtime_here();
+/// threads it starts meanwhile inherit the priority. The previous scheduling comes back after.
+class FifoScope {
+ public:
+  explicit FifoScope(int priority);
+  ~FifoScope();
+  FifoScope(const FifoScope&) = delete;
+  FifoScope& operator=(const FifoScope&) = delete;
+
+ private:
+  int old_policy_ = -1;
+  int old_priority_ = 0;
+};
 
 }  // namespace sketchbot::test

@@ -58,9 +58,11 @@ TEST(LiveViewBrowser, TheStrokesAppearOnThePageWhileSketchdDraws) {
   const std::string dir = temp_dir("view");
   std::ofstream(dir + "/plan.yaml") << kFourStrokesPlan;
   const std::string out = dir + "/sketchd.out";
+  // The loop as a robot's (SCHED_FIFO 50 where the test is root); the page's server thread
+  // runs at normal priority beside it.
   Background run(bin("sketchd"),
-                 {"--config", source("config/loopback.yaml"), "--plan", dir + "/plan.yaml",
-                  "--clock", "real", "--view", "0"},
+                 {"--config", realtime_setup(source("config/loopback.yaml"), dir), "--plan",
+                  dir + "/plan.yaml", "--clock", "real", "--view", "0"},
                  out);
   CHECK(run.started());
   // The port it printed.

@@ -48,6 +48,10 @@ Run prepare(const std::string& tag, const std::string& config_file, const std::s
   CHECK_TEXT(at != std::string::npos, edit_from.c_str());
   cfg.replace(at, edit_from.size(), edit_to);
   std::ofstream(r.config) << cfg;
+  // The NAO set-ups run the loop at SCHED_FIFO 50 with memory locked, as on the robot; the
+  // copy keeps that where the test is root and does not lock where memory cannot be locked (a
+  // sanitizer, an emulator).
+  r.config = realtime_setup(r.config, r.dir);
   std::ofstream(r.plan) << kPlan;
   return r;
 }
@@ -75,6 +79,10 @@ class Sim {
   static std::vector<std::string> args(const Run& r, const std::vector<std::string>& extra) {
     std::vector<std::string> a = {"--socket", r.socket,  "--config", r.config,
                                   "--once",   "--stats", r.sim_stats};
+    // LoLA's 12 ms packets as a robot's (SCHED_FIFO 60 where the test is root): a simulator
+    // starved by other work sends them late, which sketchd rightly counts against the robot.
+    const std::vector<std::string> rt = realtime_sim_args();
+    a.insert(a.end(), rt.begin(), rt.end());
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   }

@@ -179,9 +179,11 @@ TEST(SketchdProcess, SigtermDuringARealClockRunIsAControlledStop) {
   }
   std::vector<std::string> args = {"--preserve-status", "-s", "TERM", "1.5"};
   for (const std::string& w : target_command(bin("sketchd"))) args.push_back(w);
+  // The loop as a robot's (SCHED_FIFO 50 where the test is root).
+  const std::string dir = temp_dir("sigterm");
   for (const std::string& a :
-       std::vector<std::string>{"--config", source("config/loopback.yaml"), "--plan",
-                                source("examples/plans/house.yaml"), "--clock", "real"})
+       std::vector<std::string>{"--config", realtime_setup(source("config/loopback.yaml"), dir),
+                                "--plan", source("examples/plans/house.yaml"), "--clock", "real"})
     args.push_back(a);
   const auto r = run_process("/usr/bin/timeout", args);
   LONGS_EQUAL(3, r.exit_code);

@@ -214,18 +214,21 @@ TEST(SketchCalibrateTeach, OverLolaTheBodyWithWeightIsTaughtAtLowStiffness) {
   std::string cfg = read_file(source("config/nao-v6.yaml"));
   const std::string line = "lola_socket: /tmp/robocup ";
   cfg.replace(cfg.find(line), line.size(), "lola_socket: " + socket + " ");
-  const std::string config = dir + "/robot.yaml";
-  std::ofstream(config) << cfg;
+  std::ofstream(dir + "/robot.yaml") << cfg;
+  // The teach-in's loop (SCHED_FIFO 50, as the set-up says) and LoLA's side (60) as on the
+  // robot where the test is root; memory locked where it can be.
+  const std::string config = realtime_setup(dir + "/robot.yaml", dir);
   config::Diagnostics d(config);
   const auto setup = hal::backends::load_setup(config, d);
   CHECK_TEXT(setup.has_value(), d.format_all().c_str());
   const Truth truth = truth_of(setup->robot);
   std::ofstream(dir + "/guide.csv") << script(*setup, truth, 0.0002, -1, 4.0);
   const std::string err = dir + "/sim.err";
-  Background sim(bin("sketch-lola-sim"),
-                 {"--socket", socket, "--config", config, "--once", "--hand-guide",
-                  dir + "/guide.csv", "--hand-noise", "0.0002"},
-                 "", err);
+  std::vector<std::string> sim_args = {
+      "--socket",         socket,         "--config", config, "--once", "--hand-guide",
+      dir + "/guide.csv", "--hand-noise", "0.0002"};
+  for (const std::string& a : realtime_sim_args()) sim_args.push_back(a);
+  Background sim(bin("sketch-lola-sim"), sim_args, "", err);
   CHECK(sim.started());
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (read_file(err).find("ready") == std::string::npos &&

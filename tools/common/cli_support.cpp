@@ -1,6 +1,7 @@
 #include "cli_support.hpp"
 
 #include "sketchbot/core/json_writer.hpp"
+#include "sketchbot/rt/thread_settings.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -34,6 +35,23 @@ void install_arm_signals(void (*stop)(int), void (*pause)(int)) {
   sigemptyset(&ign.sa_mask);
   ign.sa_handler = SIG_IGN;
   for (const int s : {SIGTTIN, SIGTTOU, SIGPIPE}) sigaction(s, &ign, nullptr);
+}
+
+void apply_simulator_realtime(const char* program, int priority, bool lock_memory) {
+  if (priority <= 0 && !lock_memory) return;
+  config::LoopConfig loop;
+  loop.priority = priority;
+  loop.lock_memory = lock_memory;
+  loop.on_permission_denied = config::PermissionPolicy::warn;
+  const auto r = rt::apply_realtime(loop);
+  if (!r.ok()) {  // only under policy refuse, which is not this one
+    std::fprintf(stderr, "%s: %s\n", program, r.error().c_str());
+    return;
+  }
+  for (const std::string& a : r->applied) std::fprintf(stderr, "%s: %s\n", program, a.c_str());
+  for (const std::string& w : r->warnings) {
+    std::fprintf(stderr, "%s: warning: %s\n", program, w.c_str());
+  }
 }
 
 Result<std::vector<double>> parse_number_row(std::string_view line, bool allow_non_finite) {

@@ -22,6 +22,13 @@ void install_arm_signals(void (*stop)(int), void (*pause)(int) = nullptr);
 /// The signals install_arm_signals() makes a controlled stop, for the help texts.
 inline constexpr const char* kStopSignals = "SIGINT, SIGTERM, SIGHUP or SIGQUIT";
 
+/// A simulator's `--priority P` and `--lock-memory`: the calling thread (the one that keeps the
+/// simulated robot's time) at SCHED_FIFO priority P (0: normal scheduling) with memory locked,
+/// as the robot's own side runs, so that other work on the machine does not make it late.
+/// Prints what took effect and what did not, prefixed with `program`; a refusal is a warning.
+/// Call it before the simulator starts its other threads.
+void apply_simulator_realtime(const char* program, int priority, bool lock_memory);
+
 /// Loads a robot set-up (config/'s sections and the backend's settings); on any error prints
 /// every diagnostic (`file:line:column: ...`) to stderr and returns nothing.
 std::optional<hal::backends::Setup> load_setup_or_report(const std::string& path);

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <thread>
 #include <type_traits>
@@ -15,6 +16,7 @@
 #include "sketchbot/hal/nao/mailbox.hpp"
 #include "sketchbot/hal/nao/sim/dcm_fake.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/process.hpp"
 
 using namespace sketchbot;
 using namespace sketchbot::hal;
@@ -218,13 +220,12 @@ DcmOptions dcm_options() {
   return o;
 }
 
-// On the real clock the test's thread shares two cores with the DCM fake's thread and the other
-// tests (under qemu in the cross runs): a scheduling gap of 3 cycles is not what these tests are
-// about, so they allow 25 (250 ms) before the loop is taken for gone.
+// On the real clock the backend's cycle (this thread) and the DCM fake's thread run as on the
+// robot where the test is root: SCHED_FIFO 50 and 60 (test::FifoScope), so other work on the
+// machine does not delay them, and the production bound stands: 3 missed cycles in a row are
+// a fault. Measured with tests/load/run-under-load.sh (two CPU hogs): docs/reliability.md.
 DcmOptions real_clock_options() {
-  DcmOptions o = dcm_options();
-  o.missed_cycles_fault = 25;
-  return o;
+  return dcm_options();
 }
 
 Status tick(Backend& b, JointState& s, double elbow) {
@@ -249,9 +250,16 @@ struct Rig {
                                                                       : dcm_options())
       : fake(std::move(o), clock), b(std::move(options), fake, clock) {
     fake.record_sends(record);
+    std::optional<test::FifoScope> fake_priority;
+    if (std::is_same_v<C, MonotonicClock>) fake_priority.emplace(60);
     CHECK(b.configure().ok());
     CHECK(b.activate().ok());
   }
+  // On the real clock the backend's cycle here runs at 50, the fake's thread at 60: it starts
+  // when the backend connects its hooks, and inherits the scheduling of the thread that does.
+  std::optional<test::FifoScope> loop_priority =
+      std::is_same_v<C, MonotonicClock> ? std::optional<test::FifoScope>(std::in_place, 50)
+                                        : std::nullopt;
   C clock;
   sim::DcmFake fake;
   DcmBackend b;

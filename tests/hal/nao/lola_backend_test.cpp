@@ -16,6 +16,7 @@
 #include "sketchbot/hal/nao/lola_backend.hpp"
 #include "sketchbot/hal/nao/sim/lola_server.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/process.hpp"
 
 using namespace sketchbot;
 using namespace sketchbot::hal;
@@ -32,6 +33,9 @@ struct Server {
   explicit Server(sim::LolaServerOptions o) : server(std::move(o)) {
     const auto r = server.open();
     CHECK_TEXT(r.ok(), r ? "" : r.error().c_str());
+    // LoLA's side as on the robot where the test is root: SCHED_FIFO 60, above the backend's
+    // cycle (the rig's thread, 50); the thread inherits it from here.
+    test::FifoScope lola_priority(60);
     thread = std::thread([this] { server.run(stop); });
   }
   ~Server() { finish(); }
@@ -114,6 +118,8 @@ struct Rig {
     }
     return -1;
   }
+  // The backend's cycle (this thread) as on the robot: SCHED_FIFO 50 where the test is root.
+  test::FifoScope loop_priority{50};
   std::string path;
   Server srv;
   MonotonicClock clock;
