@@ -162,20 +162,14 @@ set_tests_properties(hal_nao PROPERTIES LABELS realtime)
 # the native and sanitizer builds run them.
 set_tests_properties(robot_workflow PROPERTIES LABELS "system;workflow")
 set_tests_properties(tools PROPERTIES LABELS workflow)
-# Real-time runs (sketch-lola-sim's 12 ms ticks, sketchd on the real clock) beside other tests
-# under a sanitizer's slow-down miss their deadlines on 2 cores (two TSan CI runs: a LoLA
-# feedback timeout in the SIGTERM test while CPU-bound tests ran beside it): alone there. The
-# same under an emulator (a CI run's aarch64 tests under qemu: no pen-down within 30 s in the
-# SIGTERM test, beside the other tests). hal_nao's LoLA and DCM backends on the real clock too
-# (two CI runs' aarch64 tests under qemu beside the others: 3 LoLA packets missed in a row in a
-# stiffness ramp; the DCM's loop taken for gone).
-if(NOT SKETCHBOT_SANITIZE STREQUAL "" OR CMAKE_CROSSCOMPILING_EMULATOR)
-  set_tests_properties(hal_nao robot_workflow tools PROPERTIES RUN_SERIAL TRUE)
-endif()
-# The LoLA process runs alone in every build: natively, side by side and beside the teach-in
-# and the workflows, a CI run's touch-off over LoLA took the paper for 1.1 mm higher than it
-# was (-2.9 mm, truth -4) on 2026-12-22; 29 s more for the test command (181 s).
-set_tests_properties(nao_process_1 nao_process_2 PROPERTIES RUN_SERIAL TRUE)
+# The real-time tests (sketch-lola-sim's 12 ms ticks, sketchd on the real clock, hal_nao's LoLA
+# and DCM rigs, the teach-in, the workflows) run beside the others in every build: where the
+# test is root their loops and simulators run at SCHED_FIFO (tests/support realtime_setup,
+# realtime_sim_args, FifoScope), so the CPU-bound tests beside them, a sanitizer's slow-down or
+# two CPU hogs (tests/load/run-under-load.sh) do not make them miss deadlines. At normal
+# priority they had to run alone under the sanitizers and emulators (a TSan run's LoLA feedback
+# timeout, an aarch64 run's missed LoLA packets in a stiffness ramp), and natively the touch-off
+# over LoLA beside the workflows found the paper 1.1 mm high (its simulator's packets late).
 # sketchd on LoLA's 12 ms clock against sketch-lola-sim, both under qemu-i386 (a NAO V5 build
 # on a kernel without 32-bit support): there the loop's compute reached 9.8 ms of the 12 and a
 # run alone stopped on a feedback timeout (65 ms old, at most 48). The V5 has no LoLA (the
@@ -195,9 +189,6 @@ if(SKETCHBOT_WITH_VISION AND SKETCHBOT_WITH_VIEW)
   sketchbot_test(NAME live_view SOURCES system/live_view_test.cpp
                  DEPS sketchbot::opencv_imgcodecs NEEDS sketchd TIMEOUT 120)
   set_tests_properties(live_view PROPERTIES LABELS system)
-  if(NOT SKETCHBOT_SANITIZE STREQUAL "")
-    set_tests_properties(live_view PROPERTIES RUN_SERIAL TRUE)
-  endif()
 endif()
 # Soak: 10 minutes on the real clock; not in the default run (label soak, docs/reliability.md).
 sketchbot_test(NAME soak SOURCES system/soak_test.cpp support/alloc_counter.cpp
@@ -247,7 +238,7 @@ add_library(sketchbot_uml_shim SHARED hil/uml_xstate_shim.cpp)
 target_link_libraries(sketchbot_uml_shim PRIVATE sketchbot_defaults ${CMAKE_DL_LIBS})
 add_test(NAME hil_vcan COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hil/run-hil.sh
                                $<TARGET_FILE_DIR:test_hil> $<TARGET_FILE:sketchbot_uml_shim>)
-# Alone: it measures timing (heartbeats, reply waits) inside user-mode Linux, which the other
-# tests' load would disturb.
-set_tests_properties(hil_vcan PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE
-                                          LABELS realtime)
+# Beside the other tests: user-mode Linux runs at SCHED_FIFO 40 on the host where the test is
+# root (run-hil.sh), so their load does not stall the CAN peers inside it. At normal priority,
+# under two CPU hogs, it failed every run (degraded replies in the tracking test).
+set_tests_properties(hil_vcan PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS realtime)

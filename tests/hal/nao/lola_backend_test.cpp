@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -36,15 +37,31 @@ struct Server {
     // LoLA's side as on the robot where the test is root: SCHED_FIFO 60, above the backend's
     // cycle (the rig's thread, 50); the thread inherits it from here.
     test::FifoScope lola_priority(60);
-    thread = std::thread([this] { server.run(stop); });
+    thread = std::thread([this] {
+      server.run(stop);
+      ended.store(true);
+    });
   }
   ~Server() { finish(); }
+  /// Ends the server once it has run 5 more ticks (60 ms of LoLA's time, at most 2 s of the
+  /// clock's): a reply sent before finish() is applied at the server's next tick and reaches
+  /// the servo after its delay, so the final stiffness is the last one commanded. Stopping at
+  /// once raced that: under two CPU hogs a ramp-down's last reply (0) was not applied (0.08).
   void finish() {
+    if (thread.joinable()) {
+      const std::int64_t until = server.ticks_run() + 5;
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+      while (!ended.load() && server.ticks_run() < until &&
+             std::chrono::steady_clock::now() < give_up) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+    }
     stop.store(true);
     if (thread.joinable()) thread.join();
   }
   sim::LolaServer server;
   std::atomic<bool> stop{false};
+  std::atomic<bool> ended{false};  ///< run() returned (max_packets, a client that left)
   std::thread thread;
 };
 

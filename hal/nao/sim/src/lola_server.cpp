@@ -285,6 +285,7 @@ void LolaServer::run(const std::atomic<bool>& stop) {
     } else {
       left_at = -1;
     }
+    ticks_run_.fetch_add(1, std::memory_order_release);
     next += kLolaCycleNs;
     const std::int64_t after = mono_ns();
     while (next < after) {  // a tick that passed while we were late is skipped, not sent late

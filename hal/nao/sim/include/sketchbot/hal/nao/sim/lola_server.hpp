@@ -83,10 +83,16 @@ class LolaServer {
   /// Serves until `stop` is set, max_packets, or the client left (exit_when_client_leaves).
   void run(const std::atomic<bool>& stop);
   [[nodiscard]] const LolaServerStats& stats() const noexcept { return stats_; }
+  /// Ticks run so far (read from any thread while run() runs): a test that ends the server
+  /// waits for ticks after its last reply, so that the reply is applied, not raced.
+  [[nodiscard]] std::int64_t ticks_run() const noexcept {
+    return ticks_run_.load(std::memory_order_acquire);
+  }
   /// The stats as a JSON object (for --stats).
   [[nodiscard]] std::string stats_json() const;
 
  private:
+  std::atomic<std::int64_t> ticks_run_{0};
   void accept_client(std::int64_t now_ns);
   void drop_client();
   void read_client();
