@@ -145,9 +145,9 @@ TEST(HilBackend, TracksAgainstSketchSimAndCandumpSeesTheSameFrames) {
   }
   CHECK_TEXT(status != Status::fault, mit.describe_fault().c_str());
   for (std::size_t i = 0; i < 3; ++i) DOUBLES_EQUAL(0.4, state.position_rad[i], 0.01);
-  // Degraded reads (a reply missing its 2 ms wait inside user-mode Linux), printed: 0-1 of 300
-  // in the runs of docs/reliability.md, beside two CPU hogs with user-mode Linux at SCHED_FIFO
-  // 40 on the host; at normal priority there the hogs made it fail every run.
+  // Degraded reads (a reply missing its wait inside user-mode Linux), printed: 0 of 300 with
+  // nothing else running, 0-3 of 300 beside two CPU hogs (user-mode Linux at SCHED_FIFO 40 on
+  // the host; docs/reliability.md). At normal priority the hogs made it 5 or more every run.
   std::printf("\n  %d of 300 reads degraded", degraded);
   CHECK(degraded < 5);
   CHECK(be->deactivate().ok());

@@ -35,14 +35,21 @@ echo "run-hil: booting user-mode Linux ($UML), results in $OUT"
 # Unknown kernel parameters of the form key=value reach init as environment variables.
 PRELOAD=""
 [ -n "$SHIM" ] && PRELOAD="$SHIM"
-# User-mode Linux keeps its one CPU's time in host processes: where this is root (as CI is),
-# they run at SCHED_FIFO priority 40, as the host of a real-time guest would, so that other work
-# on the machine (two CPU hogs in tests/load/run-under-load.sh) does not stall its CAN peers,
-# and the suite's timing is the guest's own. Elsewhere at normal priority, said so.
+# User-mode Linux keeps its one CPU's time in host processes. Where this is root (as CI is) they
+# run at SCHED_FIFO 40 on the host, as the host of a real-time guest would, so that other work
+# on the machine (two CPU hogs in tests/load/run-under-load.sh) does not stall the CAN peers
+# inside it; and the CPUs are kept out of deep idle states meanwhile (/dev/cpu_dma_latency = 0,
+# as sketchd's real-time loop does): at FIFO 40 on an idle machine, without it, a CiA 402
+# drive's TPDOs missed their wait in 95-120 of 300 cycles, over the test's bound of 100.
+# Elsewhere at normal priority, said so.
 CHRT=""
 if [ "$(id -u)" -eq 0 ] && command -v chrt >/dev/null 2>&1; then
   CHRT="chrt -f ${SKETCHBOT_HIL_PRIORITY:-40}"
   echo "run-hil: user-mode Linux at SCHED_FIFO ${SKETCHBOT_HIL_PRIORITY:-40} on the host"
+  if [ -w /dev/cpu_dma_latency ]; then
+    exec 3>/dev/cpu_dma_latency
+    printf '\000\000\000\000' >&3
+  fi
 else
   echo "run-hil: user-mode Linux at normal priority on the host (not root)"
 fi
