@@ -149,7 +149,6 @@ constexpr bool kSanitized = false;
 #else
 constexpr bool kSanitized = false;
 #endif
-constexpr bool kLock = !kSanitized;
 
 bool emulated() {
   const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR");
@@ -160,7 +159,7 @@ bool emulated() {
 // emulator (qemu-user's own mappings, its translation buffer among them, are not the
 // program's).
 bool lock_here() {
-  return kLock && !emulated();
+  return !kSanitized && !emulated();
 }
 
 }  // namespace

@@ -34,6 +34,19 @@ TEST(SketchSim, UsageErrorsExitTwo) {
   CHECK(contains(r.err, "unknown argument '--bogus'"));
 }
 
+TEST(SketchSim, APriorityOutsideZeroTo99IsAUsageError) {
+  // The simulators' real-time options (docs/reliability.md, "Tests under load"): sketch-sim's
+  // and sketch-lola-sim's --priority take 0 (normal scheduling) to 99.
+  for (const char* bad : {"100", "-1", "high"}) {
+    auto r = run_process(bin("sketch-sim"), {"--iface", "vcan0", "--priority", bad});
+    LONGS_EQUAL(2, r.exit_code);
+    CHECK(contains(r.err, "--priority needs 0 (normal scheduling) to 99"));
+    r = run_process(bin("sketch-lola-sim"), {"--priority", bad});
+    LONGS_EQUAL(2, r.exit_code);
+    CHECK(contains(r.err, "--priority: 0 (normal scheduling) to 99"));
+  }
+}
+
 TEST(SketchSim, BadFaultSpecsAreNamed) {
   const std::string cfg = source("config/vcan-hil.yaml");
   auto r = run_process(bin("sketch-sim"), {"--iface", "vcan0", "--config", cfg, "--fault", "melt"});

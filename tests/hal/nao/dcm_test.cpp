@@ -221,12 +221,10 @@ DcmOptions dcm_options() {
 }
 
 // On the real clock the backend's cycle (this thread) and the DCM fake's thread run as on the
-// robot where the test is root: SCHED_FIFO 50 and 60 (test::FifoScope), so other work on the
-// machine does not delay them, and the production bound stands: 3 missed cycles in a row are
-// a fault. Measured with tests/load/run-under-load.sh (two CPU hogs): docs/reliability.md.
-DcmOptions real_clock_options() {
-  return dcm_options();
-}
+// robot where the test is root: SCHED_FIFO 50 and 60 (the rig's test::FifoScope), so other work
+// on the machine does not delay them, and the production bound stands on both clocks: 3 missed
+// cycles in a row are a fault. Measured with tests/load/run-under-load.sh (two CPU hogs):
+// docs/reliability.md.
 
 Status tick(Backend& b, JointState& s, double elbow) {
   const Status r = b.read(s);
@@ -245,9 +243,7 @@ const int kElbowIndex = joint_index("RElbowRoll");
 // A DCM fake on clock C and the backend on it, configured and activated.
 template <class C>
 struct Rig {
-  explicit Rig(sim::DcmFakeOptions o = {}, bool record = false,
-               DcmOptions options = std::is_same_v<C, MonotonicClock> ? real_clock_options()
-                                                                      : dcm_options())
+  explicit Rig(sim::DcmFakeOptions o = {}, bool record = false, DcmOptions options = dcm_options())
       : fake(std::move(o), clock), b(std::move(options), fake, clock) {
     fake.record_sends(record);
     std::optional<test::FifoScope> fake_priority;
