@@ -35,17 +35,27 @@ echo "run-hil: booting user-mode Linux ($UML), results in $OUT"
 # Unknown kernel parameters of the form key=value reach init as environment variables.
 PRELOAD=""
 [ -n "$SHIM" ] && PRELOAD="$SHIM"
-# User-mode Linux keeps its one CPU's time in host processes. Where this is root (as CI is) they
-# run at SCHED_FIFO 40 on the host, as the host of a real-time guest would, so that other work
-# on the machine (two CPU hogs in tests/load/run-under-load.sh) does not stall the CAN peers
-# inside it; and the CPUs are kept out of deep idle states meanwhile (/dev/cpu_dma_latency = 0,
-# as sketchd's real-time loop does): at FIFO 40 on an idle machine, without it, a CiA 402
-# drive's TPDOs missed their wait in 95-120 of 300 cycles, over the test's bound of 100.
+# User-mode Linux keeps its one CPU's time in host processes that hand the CPU to each other in
+# turn (its kernel and the guest's processes). Where this is root (as CI is) they run at
+# SCHED_FIFO 40 on the host, as the host of a real-time guest would, pinned to one host CPU, and
+# the CPUs are kept out of deep idle states meanwhile (/dev/cpu_dma_latency = 0, as sketchd's
+# real-time loop does), so that other work on the machine (two CPU hogs in
+# tests/load/run-under-load.sh) does not stall the CAN peers inside it. Measured on 2 cores
+# (a virtual machine), 300 cycles of HilCia402's drive test, TPDOs after their 6 ms wait:
+#   FIFO 40, idle, no latency hold:          95-120 of 300
+#   FIFO 40 + latency hold, two hogs:        99-119 of 300 (each hand-off woke a CPU running a
+#                                            hog, through an interrupt to the other CPU)
+#   FIFO 40 + latency hold + pinned, 2 hogs: 0 of 300, the suite as fast as on an idle machine
 # Elsewhere at normal priority, said so.
 CHRT=""
 if [ "$(id -u)" -eq 0 ] && command -v chrt >/dev/null 2>&1; then
-  CHRT="chrt -f ${SKETCHBOT_HIL_PRIORITY:-40}"
-  echo "run-hil: user-mode Linux at SCHED_FIFO ${SKETCHBOT_HIL_PRIORITY:-40} on the host"
+  PIN=""
+  last_cpu=$(($(nproc) - 1))
+  if command -v taskset >/dev/null 2>&1 && [ "$last_cpu" -gt 0 ]; then
+    PIN="taskset -c $last_cpu"
+  fi
+  CHRT="$PIN chrt -f ${SKETCHBOT_HIL_PRIORITY:-40}"
+  echo "run-hil: user-mode Linux at SCHED_FIFO ${SKETCHBOT_HIL_PRIORITY:-40} on the host${PIN:+, on CPU $last_cpu}"
   if [ -w /dev/cpu_dma_latency ]; then
     exec 3>/dev/cpu_dma_latency
     printf '\000\000\000\000' >&3

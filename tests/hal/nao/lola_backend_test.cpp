@@ -65,6 +65,19 @@ struct Server {
   std::thread thread;
 };
 
+// What both sides saw, for a failing check: the server's counts and the backend's lines.
+std::string both_sides(const sim::LolaServer& srv, const LolaBackend& b) {
+  const sim::LolaServerStats& st = srv.stats();
+  std::string s = "server: " + std::to_string(srv.ticks_run()) + " ticks, " +
+                  std::to_string(st.packets) + " packets, " + std::to_string(st.replies) +
+                  " replies, " + std::to_string(st.late) + " late, " +
+                  std::to_string(st.overruns) + " overruns, " + std::to_string(st.maps) +
+                  " maps, " + std::to_string(st.ignored) + " ignored, " +
+                  std::to_string(st.clients) + " clients";
+  for (const std::string& line : b.report().lines) s += "\n" + line;
+  return s;
+}
+
 LolaOptions options(const std::string& path) {
   LolaOptions o;
   o.socket_path = path;
@@ -254,9 +267,9 @@ TEST(LolaBackend, TemperatureStatusTwoIsCountedThreeIsAFaultNamingTheJoint) {
   CHECK(r.counter("very_hot_ticks") >= 1);
   CHECK(r.b.deactivate().ok());
   r.srv.finish();
-  DOUBLES_EQUAL(
+  DOUBLES_EQUAL_TEXT(
       0.0, r.srv.server.stats().final_stiffness[static_cast<std::size_t>(idx("RShoulderPitch"))],
-      0);
+      0, both_sides(r.srv.server, r.b).c_str());
 }
 
 TEST(LolaBackend, ATickWithoutWriteIsStillAnswered) {
