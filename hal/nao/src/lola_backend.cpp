@@ -258,17 +258,35 @@ Result<> LolaBackend::deactivate() {
       !r) {
     return r;
   }
-  // Limp: every joint at its measured position, stiffness 0, for a few packets.
-  for (int i = 0; i < 3; ++i) {
-    NaoArm::compose_limp(body_, out_);
-    if (reply_owed_) reply(out_);
-    if (i < 2) (void)next_packet();
+  // Limp: every joint at its measured position, stiffness 0, answering each packet until at
+  // least kLimpReplies were sent and LoLA's packet reports every joint's stiffness at 0 (what
+  // it applies, after the servos' delay): sent is not done. A stall (missed packets: under
+  // load, a CPU the scheduler gave to other work for 50 ms) is waited out, up to a second.
+  constexpr int kLimpReplies = 3;
+  constexpr float kLimp = 1e-3f;
+  int sent = 0;
+  limp_packets_ = 0;
+  const std::int64_t limp_until = clock_.now_ns() + 1'000'000'000;
+  for (;;) {
+    if (reply_owed_) {
+      NaoArm::compose_limp(body_, out_);
+      if (reply(out_)) ++sent;
+    }
+    std::size_t stiff = 0;  // the stiffest joint of the newest packet
+    for (std::size_t i = 1; i < kJointCount; ++i) {
+      if (body_.stiffness[i] > body_.stiffness[stiff]) stiff = i;
+    }
+    if (sent >= kLimpReplies && body_.stiffness[stiff] <= kLimp) return ok();
+    if (clock_.now_ns() >= limp_until) {
+      return fail("lola: deactivate: after " + std::to_string(sent) +
+                  " limp commands in 1 s, LoLA still reports " + std::string(kJointNames[stiff]) +
+                  " at stiffness " + std::to_string(body_.stiffness[stiff]) + " (" +
+                  std::to_string(missed_in_row_) + " packets missed in a row)");
+    }
+    missed_in_row_ = 0;
+    (void)next_packet();
+    ++limp_packets_;
   }
-  if (reply_owed_) {
-    NaoArm::compose_limp(body_, out_);
-    reply(out_);
-  }
-  return ok();
 }
 
 void LolaBackend::close() noexcept {
@@ -330,6 +348,7 @@ BackendReport LolaBackend::report() const {
                 {"failed_replies", d(failed_replies_)},
                 {"send_blocked", d(socket_.send_blocked())},
                 {"covered_ticks", d(covered_ticks_)},
+                {"limp_packets", d(limp_packets_)},
                 {"very_hot_ticks", d(arm_.very_hot_ticks())},
                 {"reply_latency_p50_us", d(latency_.quantile_ns(0.5)) / 1e3},
                 {"reply_latency_p99_us", d(latency_.quantile_ns(0.99)) / 1e3},

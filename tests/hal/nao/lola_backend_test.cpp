@@ -70,10 +70,9 @@ std::string both_sides(const sim::LolaServer& srv, const LolaBackend& b) {
   const sim::LolaServerStats& st = srv.stats();
   std::string s = "server: " + std::to_string(srv.ticks_run()) + " ticks, " +
                   std::to_string(st.packets) + " packets, " + std::to_string(st.replies) +
-                  " replies, " + std::to_string(st.late) + " late, " +
-                  std::to_string(st.overruns) + " overruns, " + std::to_string(st.maps) +
-                  " maps, " + std::to_string(st.ignored) + " ignored, " +
-                  std::to_string(st.clients) + " clients";
+                  " replies, " + std::to_string(st.late) + " late, " + std::to_string(st.overruns) +
+                  " overruns, " + std::to_string(st.maps) + " maps, " + std::to_string(st.ignored) +
+                  " ignored, " + std::to_string(st.clients) + " clients";
   for (const std::string& line : b.report().lines) s += "\n" + line;
   return s;
 }
@@ -268,8 +267,48 @@ TEST(LolaBackend, TemperatureStatusTwoIsCountedThreeIsAFaultNamingTheJoint) {
   CHECK(r.b.deactivate().ok());
   r.srv.finish();
   DOUBLES_EQUAL_TEXT(
-      0.0, r.srv.server.stats().final_stiffness[static_cast<std::size_t>(idx("RShoulderPitch"))],
-      0, both_sides(r.srv.server, r.b).c_str());
+      0.0, r.srv.server.stats().final_stiffness[static_cast<std::size_t>(idx("RShoulderPitch"))], 0,
+      both_sides(r.srv.server, r.b).c_str());
+}
+
+// A stall at the end of the ramp-down (LoLA silent for 10 packets, 120 ms: as a CPU given to
+// other work for a while would make it): the limp commands wait for packets to answer, and
+// deactivate() ends only when LoLA reports the body limp. Before, the limp phase ran out during
+// the silence and the body kept the ramp's stiffness (0.04-0.08 under two CPU hogs).
+TEST(LolaBackend, DeactivateWaitsOutAStallUntilLolaReportsTheBodyLimp) {
+  Rig r(
+      "stall",
+      [](sim::LolaServerOptions& so) {
+        so.faults.drop.from = 36;  // ~11 to activate, 20 ticks, 10 of ramp: its last steps
+        so.faults.drop.count = 10;
+      },
+      [](LolaOptions& o) { o.missed_packets_fault = 15; });
+  CHECK(run_ticks(r.b, 20, 0.8, r.s) != Status::fault);
+  const auto d = r.b.deactivate();
+  CHECK_TEXT(d.ok(), d ? "" : d.error().c_str());
+  r.srv.finish();
+  const sim::LolaServerStats& st = r.srv.server.stats();
+  LONGS_EQUAL(10, st.dropped);
+  for (std::size_t k = 0; k < kJointCount; ++k) {
+    DOUBLES_EQUAL_TEXT(0.0, st.final_stiffness[k], 0, both_sides(r.srv.server, r.b).c_str());
+  }
+  CHECK(r.counter("limp_packets") >= 3);
+}
+
+// LoLA that stops applying our replies (every reply from packet 30 on counts as not arrived:
+// it holds the last command it took): the body never reports limp, and deactivate() says so,
+// naming the stiffest joint, after a second.
+TEST(LolaBackend, ABodyThatStaysStiffFailsDeactivateNamingTheJoint) {
+  Rig r("stiff", [](sim::LolaServerOptions& so) {
+    so.faults.lose.from = 30;
+    so.faults.lose.count = 0;
+  });
+  CHECK(run_ticks(r.b, 20, 0.8, r.s) != Status::fault);
+  const auto d = r.b.deactivate();
+  CHECK_FALSE(d.ok());
+  CHECK_TEXT(d.error().find("still reports R") != std::string::npos, d.error().c_str());
+  CHECK_TEXT(d.error().find("at stiffness 0.8") != std::string::npos, d.error().c_str());
+  r.srv.finish();
 }
 
 TEST(LolaBackend, ATickWithoutWriteIsStillAnswered) {

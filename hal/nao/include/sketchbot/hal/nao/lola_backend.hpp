@@ -18,7 +18,9 @@
 //   deactivate() holds the last position at the last command's stiffness capped at
 //                ramp_down_from (0.4), ramps it to 0 over ramp_down_s, then sends every joint
 //                limp at its measured position (by then the controller has set the arm at its
-//                rest pose, or it could not move it: a fault it cannot act through)
+//                rest pose, or it could not move it: a fault it cannot act through) until
+//                LoLA's packets report every joint at stiffness 0, waiting out missed packets
+//                for up to a second; a body that stays stiff fails it, naming the joint
 // read()/write() are real-time safe: no allocation, no locks, no printing.
 #pragma once
 
@@ -107,6 +109,7 @@ class LolaBackend final : public Backend {
   std::uint64_t first_parse_error_packet_ = 0;
   std::uint64_t missed_ = 0, max_missed_in_row_ = 0, bad_packets_ = 0, reconnects_ = 0,
                 disconnects_ = 0, covered_ticks_ = 0, replies_ = 0, failed_replies_ = 0;
+  std::uint64_t limp_packets_ = 0;  ///< deactivate: packets until LoLA reported the body limp
   LatencyHistogram latency_;
   std::int64_t max_covering_ns_ = 0;
 };
