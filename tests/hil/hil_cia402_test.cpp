@@ -113,7 +113,10 @@ TEST(HilCia402, TheBackendDrivesSketchSimsDrivesAndCanUtilsReadsTheLog) {
   auto& arm = std::get<Cia402ArmOptions>(s.backend);
   arm.record_candump = dir + "/host.log";
   // With candump and the recorder writing too, sketch-sim is not always scheduled within the
-  // TPDOs' wait: late TPDOs are counted (missed) here, not a fault.
+  // TPDOs' wait: late TPDOs are counted (missed) here, not a fault. Measured with user-mode
+  // Linux at FIFO 40 pinned to one CPU (run-hil.sh): 0 of 300 per drive in 6 runs, idle and
+  // under two CPU hogs with the other real-clock suites beside; 99-119 before the pin. The
+  // bound is 5 % of the cycles.
   arm.drives.silent_cycles = 20;
   Child candump("candump", {"-L", "vcan0"}, dir + "/candump.log");
   Child sim(sim_program(), {"--iface", "vcan0", "--config", cfg, "--protocol", "cia402"});
@@ -144,7 +147,7 @@ TEST(HilCia402, TheBackendDrivesSketchSimsDrivesAndCanUtilsReadsTheLog) {
     std::printf("\n  %s: %llu of 300 cycles' TPDOs came after the wait",
                 arm.drives.joints[i].name.c_str(),
                 static_cast<unsigned long long>(drives.joint_health(i).missed));
-    CHECK(drives.joint_health(i).missed < 100);
+    CHECK(drives.joint_health(i).missed < 15);
   }
   for (std::size_t i = 0; i < 3; ++i) DOUBLES_EQUAL(start[i] + 0.2, state.position_rad[i], 0.02);
   CHECK(be.deactivate().ok());
