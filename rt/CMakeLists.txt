@@ -8,5 +8,5 @@ sketchbot_library(
   NAME rt
   SOURCES src/pid.cpp src/timing.cpp src/thread_settings.cpp src/supervisor.cpp src/controller.cpp
           src/loop.cpp
-          src/log_writer.cpp src/session.cpp
+          src/log_writer.cpp src/session.cpp src/run_stats.cpp
   DEPS sketchbot::motion sketchbot::hal Threads::Threads)

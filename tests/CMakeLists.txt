@@ -94,7 +94,7 @@ sketchbot_test(NAME motion
 sketchbot_test(
   NAME rt
   SOURCES rt/pid_test.cpp rt/controller_test.cpp rt/timing_test.cpp rt/loop_test.cpp
-          rt/loop_alloc_test.cpp rt/session_test.cpp support/alloc_counter.cpp
+          rt/loop_alloc_test.cpp rt/session_test.cpp rt/run_stats_test.cpp support/alloc_counter.cpp
   DEPS sketchbot::rt sketchbot::hal_backends)
 sketchbot_test(NAME tools SOURCES tools/sketch_kin_test.cpp tools/sketch_calibrate_test.cpp
                                   tools/sketch_calibrate_teach_test.cpp
@@ -144,9 +144,11 @@ sketchbot_test(
 sketchbot_test(NAME sketchd_process SOURCES system/sketchd_process_test.cpp NEEDS sketchd)
 sketchbot_test(NAME fault_matrix SOURCES system/fault_matrix_test.cpp
                DEPS sketchbot::rt sketchbot::hal_backends NEEDS sketchd TIMEOUT 300)
-sketchbot_test(NAME nao_process SOURCES system/nao_process_test.cpp NEEDS sketchd sketch-lola-sim
+sketchbot_test(NAME nao_process SOURCES system/nao_process_test.cpp DEPS sketchbot::rt
+               NEEDS sketchd sketch-lola-sim
                TIMEOUT 300 GROUPS NaoProcess LolaDrawProcess LolaFaultProcess)
-sketchbot_test(NAME robot_workflow SOURCES system/robot_workflow_test.cpp NEEDS sketchd
+sketchbot_test(NAME robot_workflow SOURCES system/robot_workflow_test.cpp DEPS sketchbot::rt
+               NEEDS sketchd
                TIMEOUT 300)
 if(SKETCHBOT_WITH_VISION)  # sketch-render draws the stopped and the resumed run as one
   add_dependencies(test_robot_workflow sketch-render)
@@ -180,7 +182,7 @@ if(CMAKE_CROSSCOMPILING_EMULATOR MATCHES "qemu-i386")
 endif()
 if(SKETCHBOT_WITH_VISION)
   sketchbot_test(NAME sketch_draw SOURCES system/sketch_draw_test.cpp
-                 DEPS sketchbot::vision sketchbot::opencv_imgcodecs
+                 DEPS sketchbot::vision sketchbot::opencv_imgcodecs sketchbot::rt
                  NEEDS sketch-plan sketchd sketch-render)
   set_tests_properties(sketch_draw PROPERTIES LABELS system)
 endif()

@@ -33,7 +33,8 @@ if(SKETCHBOT_WITH_VISION)
   sketchbot_executable(NAME sketch-plan SOURCES sketch_plan.cpp
                        DEPS sketchbot::vision_plan sketchbot::config sketchbot_toolsupport)
   sketchbot_executable(NAME sketch-render SOURCES sketch_render.cpp
-                       DEPS sketchbot::vision_plan sketchbot::config sketchbot_toolsupport)
+                       DEPS sketchbot::vision_plan sketchbot::config sketchbot::rt
+                       sketchbot_toolsupport)
 endif()
 
 # The NAOqi module (NAO V4/V5): sketchd inside NAOqi on the real DCM. Only with the NAOqi SDK

@@ -15,6 +15,7 @@
 #include "sketchbot/motion/geometry.hpp"
 #include "sketchbot/motion/plan.hpp"
 #include "sketchbot/motion/timed_path.hpp"
+#include "sketchbot/rt/run_stats.hpp"
 #include "sketchbot/vision/run_report.hpp"
 
 namespace {
@@ -81,26 +82,6 @@ Result<Options> parse(const std::vector<std::string_view>& args, bool& help) {
   return o;
 }
 
-// The raw value after "key": in a JSON text we wrote ourselves (sketchd's stats), from `from`.
-std::string json_raw(const std::string& j, const std::string& key, std::size_t from = 0) {
-  const std::string k = "\"" + key + "\": ";
-  const auto at = j.find(k, from);
-  if (at == std::string::npos) return {};
-  std::size_t b = at + k.size(), e = b;
-  if (e < j.size() && j[e] == '"') {
-    e = j.find('"', e + 1);
-    return e == std::string::npos ? std::string() : j.substr(b + 1, e - b - 1);
-  }
-  while (e < j.size() && j[e] != ',' && j[e] != '}' && j[e] != '\n') ++e;
-  return j.substr(b, e - b);
-}
-double json_num(const std::string& j, const std::string& key, std::size_t from = 0) {
-  const std::string v = json_raw(j, key, from);
-  double x = std::nan("");
-  if (!v.empty()) std::from_chars(v.data(), v.data() + v.size(), x);
-  return x;
-}
-
 double plan_length(const motion::Plan& p, double* up) {
   double down = 0;
   *up = 0;
@@ -122,7 +103,8 @@ struct DrawingReport {
   const Options& o;
   const motion::Plan& plan;
   const vision::RunReport& r;
-  std::string stats;  ///< sketchd's --stats text, or ""
+  const std::optional<rt::RunStats>& st;  ///< sketchd's --stats, read
+  std::string stats;                      ///< its text as sketchd wrote it, or ""
   std::string config_name;
   std::optional<double> planned_s;
   int strokes = 0;
@@ -138,12 +120,12 @@ struct DrawingReport {
 };
 
 DrawingReport drawing_report(const Options& o, const motion::Plan& plan, const vision::RunReport& r,
-                             const std::string& stats, const std::string& config_name,
-                             std::optional<double> planned_s) {
-  DrawingReport d{o, plan, r, stats, config_name, planned_s};
+                             const std::optional<rt::RunStats>& st, const std::string& stats,
+                             const std::string& config_name, std::optional<double> planned_s) {
+  DrawingReport d{o, plan, r, st, stats, config_name, planned_s};
   d.plan_down = plan_length(plan, &d.plan_up);
   d.strokes = static_cast<int>(plan.strokes.size());
-  d.reason = stats.empty() ? std::string() : json_raw(stats, "reason");
+  d.reason = st ? st->reason : std::string();
   // Complete: sketchd says so (its stop reason, when its stats are given); without them, every
   // stroke has pen-down samples and the log left the draw phase.
   d.complete = !d.reason.empty() ? d.reason == "done"
@@ -153,21 +135,18 @@ DrawingReport drawing_report(const Options& o, const motion::Plan& plan, const v
   // sketchd's stats count (records dropped at the end show only there).
   d.missing = r.log_missing_cycles;
   d.gaps = r.log_gaps;
-  const double stats_cycles = stats.empty() ? std::nan("") : json_num(stats, "cycles");
-  if (r.has_cycles && std::isfinite(stats_cycles) &&
-      stats_cycles > static_cast<double>(r.rows + d.missing)) {
-    d.missing = static_cast<std::uint64_t>(stats_cycles) - r.rows;
+  if (r.has_cycles && st && st->timing.cycles > r.rows + d.missing) {
+    d.missing = st->timing.cycles - r.rows;
     ++d.gaps;
   }
-  const double dropped = stats.empty() ? std::nan("") : json_num(stats, "log_dropped");
   d.log_complete = r.has_cycles && d.missing == 0;
   d.log_state = !r.has_cycles    ? "no cycle column: gaps cannot be seen"
                 : d.log_complete ? "every cycle"
                                  : "GAPS: " + std::to_string(d.gaps) + " gap(s), " +
                                        std::to_string(d.missing) + " cycle(s) missing";
-  if (std::isfinite(dropped) && dropped > 0)
-    d.log_state += "; sketchd dropped " + std::to_string(static_cast<long long>(dropped)) +
-                   " record(s) (ring full)";
+  if (st && st->log_dropped > 0)
+    d.log_state +=
+        "; sketchd dropped " + std::to_string(st->log_dropped) + " record(s) (ring full)";
   return d;
 }
 
@@ -230,19 +209,18 @@ std::string DrawingReport::to_text() const {
                  m.pen_down_s, m.pen_down_s > 0 ? plan_down * 1e3 / m.pen_down_s : 0.0, m.hops,
                  m.hops_s, m.hops > 0 ? m.hops_s / m.hops : 0.0, m.reference_off_plan_max_m * 1e3,
                  mm(m.lowest_up_m).c_str(), mm(m.lowest_up_full_m).c_str());
-  if (!stats.empty()) {
-    const std::size_t c = stats.find("\"compute\"");
-    const std::size_t w = stats.find("\"wake_latency\"");
+  if (st) {
+    const rt::TimingFigures& tf = st->timing;
     tools::appendf(
         t,
-        "  loop        %s clock, %s cycles, %s overruns; compute p50 %.0f us, p99 %.0f us, max "
-        "%.1f us",
-        json_raw(stats, "clock").c_str(), json_raw(stats, "cycles").c_str(),
-        json_raw(stats, "overruns").c_str(), json_num(stats, "p50_us", c),
-        json_num(stats, "p99_us", c), json_num(stats, "max_us", c));
-    if (json_raw(stats, "clock") == "real")
-      tools::appendf(t, "; wake-up latency p50 %.0f us, p99 %.0f us", json_num(stats, "p50_us", w),
-                     json_num(stats, "p99_us", w));
+        "  loop        %s clock, %llu cycles, %llu overruns; compute p50 %.0f us, p99 %.0f us, "
+        "max %.1f us",
+        tf.clock.c_str(), static_cast<unsigned long long>(tf.cycles),
+        static_cast<unsigned long long>(tf.overruns), tf.compute.p50_us, tf.compute.p99_us,
+        tf.compute.max_us);
+    if (tf.clock == "real")
+      tools::appendf(t, "; wake-up latency p50 %.0f us, p99 %.0f us", tf.wake_latency.p50_us,
+                     tf.wake_latency.p99_us);
     t += "\n";
   }
   t += "  pictures    overlay.svg, overlay.png\n";
@@ -345,16 +323,20 @@ int run(const Options& o) {
   }
   const std::optional<vision::RunReport> run = vision::merge_run_reports(runs);
   std::string stats;
+  std::optional<rt::RunStats> st;
   if (!o.stats.empty()) {
     stats = tools::read_file(o.stats);
-    if (stats.empty() || stats.front() != '{' || json_raw(stats, "cycles").empty()) {
-      std::fprintf(stderr, "sketch-render: %s: not sketchd's --stats output\n", o.stats.c_str());
+    Result<rt::RunStats> read = rt::RunStats::parse(stats, o.stats);
+    if (!read) {
+      std::fprintf(stderr, "sketch-render: not sketchd's --stats output: %s\n",
+                   read.error().c_str());
       return 1;
     }
+    st = std::move(*read);
     while (!stats.empty() && (stats.back() == '\n' || stats.back() == ' ')) stats.pop_back();
   }
   std::optional<double> planned_s;
-  std::string config_name = o.config.empty() ? json_raw(stats, "config") : o.config;
+  std::string config_name = o.config.empty() ? (st ? st->config : std::string()) : o.config;
   if (!o.config.empty()) {
     auto setup = tools::load_setup_or_report(o.config);
     if (!setup) return 1;
@@ -374,7 +356,7 @@ int run(const Options& o) {
     return 1;
   }
 
-  const DrawingReport rep = drawing_report(o, *plan, *run, stats, config_name, planned_s);
+  const DrawingReport rep = drawing_report(o, *plan, *run, st, stats, config_name, planned_s);
   const std::string title =
       o.title.empty() ? "sketchbot: " + std::filesystem::path(o.plan).filename().string() : o.title;
   const std::string png = vision::overlay_png(*plan, *run);

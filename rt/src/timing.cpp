@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "sketchbot/rt/run_stats.hpp"
+
 namespace sketchbot::rt {
 
 double Histogram::percentile_us(double p) const noexcept {
@@ -27,18 +29,6 @@ std::string line(const char* name, const Histogram& h) {
                 h.percentile_us(0.5), h.percentile_us(0.99), h.percentile_us(0.999),
                 static_cast<double>(h.max_ns()) / 1000.0);
   return buf;
-}
-void write_histogram(JsonWriter& w, std::string_view name, const Histogram& h) {
-  w.key(name).begin_object();
-  w.field("count", h.count());
-  w.field_fixed("min_us", static_cast<double>(h.min_ns()) / 1000.0, 3);
-  w.field_fixed("avg_us", h.avg_ns() / 1000.0, 3);
-  w.field_fixed("p50_us", h.percentile_us(0.5), 0);
-  w.field_fixed("p99_us", h.percentile_us(0.99), 0);
-  w.field_fixed("p999_us", h.percentile_us(0.999), 0);
-  w.field_fixed("max_us", static_cast<double>(h.max_ns()) / 1000.0, 3);
-  w.field("overflow", h.overflow());
-  w.end_object();
 }
 }  // namespace
 
@@ -69,15 +59,7 @@ std::string LoopTiming::summary() const {
 }
 
 void LoopTiming::write_json(JsonWriter& w) const {
-  w.field("cycles", cycles);
-  w.field_fixed("period_ms", static_cast<double>(period_ns) / 1e6, 3);
-  w.field("clock", clock_name());
-  w.field("overruns", overruns);
-  w.field("missed_slots", missed_slots);
-  w.newline();
-  write_histogram(w, "wake_latency", wake_latency);
-  if (pacing == hal::Pacing::hardware) write_histogram(w.newline(), "tick_interval", tick_interval);
-  write_histogram(w.newline(), "compute", compute);
+  TimingFigures::of(*this).write_json(w);
 }
 
 std::string LoopTiming::json() const {

@@ -31,6 +31,7 @@
 #include "sketchbot/motion/log_format.hpp"
 #include "sketchbot/rt/loop.hpp"
 #include "support/process.hpp"
+#include "support/stats.hpp"
 
 using namespace sketchbot;
 using namespace sketchbot::test;
@@ -45,18 +46,11 @@ struct Row {
 
 struct Outcome {
   ProcessResult p;
-  std::string stats;
+  std::string stats;  ///< sketchd's --stats as written ("" when it wrote none)...
+  rt::RunStats run;   ///< ...and as read (every stats file must parse)
   std::vector<Row> rows;
   bool has_log = false;
 };
-
-// The number after "key": in the stats JSON; NaN when absent.
-double stat(const std::string& json, const std::string& key) {
-  const std::string k = "\"" + key + "\": ";
-  const auto at = json.find(k);
-  if (at == std::string::npos) return std::nan("");
-  return std::strtod(json.c_str() + at + k.size(), nullptr);
-}
 
 // loopback.yaml with its backend block replaced.
 std::string config_with_backend(const std::string& dir, const std::string& backend_yaml) {
@@ -115,7 +109,10 @@ Outcome run_sketchd(const std::string& dir, const std::string& cfg, std::vector<
 }
 
 Outcome read_outcome(const std::string& dir, Outcome& o) {
-  if (std::filesystem::exists(dir + "/s.json")) o.stats = read_file(dir + "/s.json");
+  if (std::filesystem::exists(dir + "/s.json")) {
+    o.stats = read_file(dir + "/s.json");
+    o.run = test::sketchd_stats(dir + "/s.json");
+  }
   o.has_log = std::filesystem::exists(dir + "/log.csv");
   if (!o.has_log) return o;
   std::istringstream in(read_file(dir + "/log.csv"));
@@ -160,8 +157,9 @@ void check_log_complete(const Outcome& o) {
   for (std::size_t i = 0; i < o.rows.size(); ++i) {
     if (o.rows[i].cycle != i) FAIL(("log gap at row " + std::to_string(i)).c_str());
   }
-  DOUBLES_EQUAL(static_cast<double>(o.rows.size()), stat(o.stats, "cycles"), 0);
-  DOUBLES_EQUAL(0, stat(o.stats, "log_dropped"), 0);
+  CHECK_TEXT(!o.stats.empty(), "no stats");
+  LONGS_EQUAL(o.rows.size(), o.run.timing.cycles);
+  LONGS_EQUAL(0, o.run.log_dropped);
   CHECK(o.rows.back().phase == motion::Phase::finished);
 }
 
@@ -194,7 +192,7 @@ void check_bounded(const Outcome& o, std::uint64_t onset, std::uint64_t detect,
 void check_motors_off(const Outcome& o, const std::string& still_on = "") {
   for (const char* j :
        {"RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw"}) {
-    const double on = stat(o.stats, std::string("sim.") + j + ".motor_on");
+    const double on = test::counter(o.run, std::string("sim.") + j + ".motor_on");
     CHECK_TEXT(!std::isnan(on), o.stats.c_str());
     DOUBLES_EQUAL_TEXT(j == still_on ? 1.0 : 0.0, on, 0, j);
   }
@@ -203,7 +201,7 @@ void check_motors_off(const Outcome& o, const std::string& still_on = "") {
 // 3. for CiA 402 drives: each simulated drive itself says it is out of Operation enabled.
 void check_drives_off(const Outcome& o) {
   for (const char* j : {"base_yaw", "shoulder", "elbow"}) {
-    const double on = stat(o.stats, std::string("sim.") + j + ".enabled");
+    const double on = test::counter(o.run, std::string("sim.") + j + ".enabled");
     CHECK_TEXT(!std::isnan(on), o.stats.c_str());
     DOUBLES_EQUAL_TEXT(0.0, on, 0, j);
   }
@@ -236,11 +234,12 @@ void expect(const std::string& dir, const LoopbackFault& f) {
   const Outcome o = run_sketchd(dir, loopback_with_fault(dir, f.fault), {"--clock", "virtual"});
   LONGS_EQUAL_TEXT(f.exit_code, o.p.exit_code, o.p.err.c_str());
   STRCMP_CONTAINS(f.says, (o.p.out + o.p.err).c_str());
-  DOUBLES_EQUAL(f.exit_code, stat(o.stats, "exit_code"), 0);
+  CHECK_TEXT(!o.stats.empty(), "no stats");
+  LONGS_EQUAL(f.exit_code, o.run.exit_code);
   check_bounded(o, f.onset, f.detect, f.settle);
   if (std::string(f.still_on) == "*") {
     for (const char* j : {"RShoulderPitch", "RElbowRoll"})
-      DOUBLES_EQUAL(1.0, stat(o.stats, std::string("sim.") + j + ".motor_on"), 0);
+      DOUBLES_EQUAL(1.0, test::counter(o.run, std::string("sim.") + j + ".motor_on"), 0);
   } else {
     check_motors_off(o, f.still_on);
   }
@@ -333,7 +332,7 @@ TEST(FaultMatrix, SighupAndSigquitMidStrokeAreTheSameControlledStop) {
     check_bounded(o, 280, 40, 102);
     check_motors_off(o);
     check_log_complete(o);
-    DOUBLES_EQUAL(3, stat(o.stats, "exit_code"), 0);
+    LONGS_EQUAL(3, o.run.exit_code);
   }
 }
 
@@ -385,7 +384,8 @@ TEST(FaultMatrix, JobControlSignalsNeitherStopNorFreezeTheArm) {
   bool paused = false;
   for (const Row& r : o.rows) paused = paused || r.phase == motion::Phase::pause;
   CHECK_TEXT(paused, "SIGTSTP did not pause the drawing");
-  DOUBLES_EQUAL(1, stat(o.stats, "pauses"), 0);
+  CHECK_TEXT(o.run.progress.has_value(), o.stats.c_str());
+  LONGS_EQUAL(1, o.run.progress ? o.run.progress->pauses : -1);
   check_motors_off(o);
   check_log_complete(o);
 }
@@ -415,7 +415,7 @@ TEST(FaultMatrix, OverrunBurst) {
   // Each slow cycle misses slots; the bucket (fault_after 5 in 100) trips within a few.
   LONGS_EQUAL_TEXT(9, o.p.exit_code, o.p.err.c_str());
   check_bounded(o, 200, 8, 102);
-  DOUBLES_EQUAL(0, stat(o.stats, "mock.energised"), 0);
+  DOUBLES_EQUAL(0, test::counter(o.run, "mock.energised"), 0);
   check_log_complete(o);
 }
 
@@ -427,7 +427,7 @@ TEST(FaultMatrix, FailingWrite) {
   STRCMP_CONTAINS("write fault injected", o.p.out.c_str());
   // Write 300 failed; cycle 301 acted on it.
   check_bounded(o, 300, 1, 1);
-  DOUBLES_EQUAL(0, stat(o.stats, "mock.energised"), 0);
+  DOUBLES_EQUAL(0, test::counter(o.run, "mock.energised"), 0);
   check_log_complete(o);
 }
 

@@ -17,7 +17,9 @@
 #include <vector>
 
 #include "support/process.hpp"
+#include "support/stats.hpp"
 
+using namespace sketchbot;
 using namespace sketchbot::test;
 
 namespace {
@@ -109,8 +111,7 @@ void check_arm_limp(const std::string& sim_json) {
 
 // The log holds one row per cycle the loop ran.
 void check_log_complete(const Run& r) {
-  const std::string stats = read_file(r.stats);
-  const double cycles = json_number(stats, "cycles");
+  const auto cycles = static_cast<double>(test::sketchd_stats(r.stats).timing.cycles);
   CHECK(cycles > 0);
   const std::string log = read_file(r.log);
   const auto rows = static_cast<double>(std::count(log.begin(), log.end(), '\n')) - 1;  // header
@@ -188,9 +189,9 @@ TEST(LolaDrawProcess, SketchdDrawsAgainstSketchLolaSim) {
   DOUBLES_EQUAL(0, json_number(s, "garbage"), 0);
   CHECK(json_number(s, "replies") > 300);
   check_log_complete(r);
-  const std::string st = read_file(r.stats);
-  CHECK(st.find("\"deactivated\": true") != std::string::npos);
-  CHECK(json_number(st, "tracking_max_mm") < 3.0);
+  const rt::RunStats st = test::sketchd_stats(r.stats);
+  CHECK(st.deactivated);
+  CHECK(st.tracking_max_mm < 3.0);
   // It ends at the rest pose: beside the body, below the table top, behind its edge.
   check_where_it_ended("the drawing's end", s, -90, -40);
   CHECK(json_number(s, "table_contacts") >= 1);  // the stroke touched the paper
@@ -228,10 +229,7 @@ std::string fault_run(const std::string& tag, const std::vector<std::string>& si
   const std::string sim_json = read_file(r.sim_stats);
   check_arm_limp(sim_json);
   check_log_complete(r);
-  const std::string st = read_file(r.stats);
-  CHECK_TEXT(st.find(deactivated ? "\"deactivated\": true" : "\"deactivated\": false") !=
-                 std::string::npos,
-             st.c_str());
+  CHECK_TEXT(test::sketchd_stats(r.stats).deactivated == deactivated, read_file(r.stats).c_str());
   return sim_json;
 }
 
@@ -286,8 +284,9 @@ TEST(LolaFaultProcess, TouchOffOverLolaFindsAPaperLowerThanConfigured) {
   const ProcessResult p = run_process(program, cmd);
   LONGS_EQUAL_TEXT(0, p.exit_code, (p.out + p.err).c_str());
   CHECK(p.out.find("touch-off: table.drawing_height_m: -0.00") != std::string::npos);
-  const double z =
-      json_number(read_file(r.stats).substr(read_file(r.stats).find("\"contact\"")), "z_m");
+  const rt::RunStats touch = test::sketchd_stats(r.stats);
+  CHECK_TEXT(touch.touch_off && !touch.touch_off->points.empty(), read_file(r.stats).c_str());
+  const double z = touch.touch_off ? touch.touch_off->points.at(0).z_m : -1e300;
   UT_PRINT(("touch-off over LoLA: " + std::to_string(z * 1e3) + " mm (truth -4 mm)").c_str());
   // Its words on a miss: LoLA's missed and stale packets, the loop's timing.
   DOUBLES_EQUAL_TEXT(-0.004, z, 0.0003, p.out.c_str());
@@ -335,9 +334,9 @@ TEST(NaoProcess, SketchdDrawsAgainstTheDcmFake) {
   LONGS_EQUAL_TEXT(0, p.exit_code, p.err.c_str());
   CHECK(p.out.find("dcm: ") != std::string::npos);
   check_log_complete(r);
-  const std::string st = read_file(r.stats);
-  CHECK(st.find("\"deactivated\": true") != std::string::npos);
-  CHECK(json_number(st, "hardness_commands") >= 200);  // both ramps, step by step
+  const rt::RunStats st = test::sketchd_stats(r.stats);
+  CHECK(st.deactivated);
+  CHECK(test::counter(st, "hardness_commands") >= 200);  // both ramps, step by step
 }
 
 TEST(NaoProcess, ATenMinuteDrawingHeatsTheShoulderAndSketchdWarnsBeforeStatusTwo) {
@@ -355,23 +354,26 @@ TEST(NaoProcess, ATenMinuteDrawingHeatsTheShoulderAndSketchdWarnsBeforeStatusTwo
   CHECK_TEXT(
       p.err.find("warning: RShoulderPitch is at temperature status 1 (hot") != std::string::npos,
       p.err.c_str());
-  const std::string st = read_file(r.stats);
-  CHECK(st.find("\"hottest_joint\": \"RShoulderPitch\"") != std::string::npos);
-  LONGS_EQUAL(1, static_cast<long>(json_number(st, "max_status")));
-  const double first_hot = json_number(st, "first_hot_s");
+  const rt::RunStats st = test::sketchd_stats(r.stats);
+  CHECK(st.temperature.has_value());
+  const rt::TemperatureFigures t = st.temperature.value_or(rt::TemperatureFigures{});
+  STRCMP_EQUAL("RShoulderPitch", t.hottest_joint.c_str());
+  LONGS_EQUAL(1, t.max_status);
+  const double first_hot = t.first_hot_s.value_or(-1);
   CHECK(first_hot > 120);  // it heated over minutes, not at once
-  CHECK(json_number(st, "max_c") >= 50.0);
+  CHECK(t.max_c >= 50.0);
   // And the gravity feedforward holds the pen on its line over the whole drawing.
-  CHECK(json_number(st, "tracking_rms_mm") < 0.5);
+  CHECK(st.tracking_rms_mm < 0.5);
 }
 
 namespace {
-// The first "z_m" after the n-th "contact" of the stats' touch_off points.
-double touch_z(const std::string& stats, int n) {
-  std::size_t at = 0;
-  for (int k = 0; k <= n; ++k) at = stats.find("\"contact\": ", at + 1);
-  if (at == std::string::npos || stats.compare(at + 11, 4, "true") != 0) return -1e300;
-  return json_number(stats.substr(at), "z_m");
+// The height the touch-off's n-th point found the paper at (-1e300: no contact, no point).
+double touch_z(const rt::RunStats& stats, int n) {
+  if (!stats.touch_off || static_cast<std::size_t>(n) >= stats.touch_off->points.size()) {
+    return -1e300;
+  }
+  const rt::TouchOffPoint& p = stats.touch_off->points[static_cast<std::size_t>(n)];
+  return p.contact ? p.z_m : -1e300;
 }
 }  // namespace
 
@@ -393,14 +395,14 @@ TEST(NaoProcess, TouchOffFindsThePaperOnTheDcmFakeAndWritesTheHeight) {
   }
   const ProcessResult p = run_process(program, cmd);
   LONGS_EQUAL_TEXT(0, p.exit_code, (p.out + p.err).c_str());
-  const std::string st = read_file(r.stats);
+  const rt::RunStats st = test::sketchd_stats(r.stats);
   double lowest_found = 1e300;
   for (int k = 0; k < 2; ++k) {
     const double z = touch_z(st, k);
     UT_PRINT(("touch-off on the DCM fake, point " + std::to_string(k + 1) + ": " +
               std::to_string(z * 1e3) + " mm (truth 2.5 mm)")
                  .c_str());
-    DOUBLES_EQUAL_TEXT(0.0025, z, 0.0003, st.c_str());
+    DOUBLES_EQUAL_TEXT(0.0025, z, 0.0003, read_file(r.stats).c_str());
     lowest_found = std::min(lowest_found, z);
   }
   // How far it pressed: the reference's and the measured tip's lowest points in the descents,

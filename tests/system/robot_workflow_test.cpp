@@ -24,7 +24,9 @@
 
 #include "support/four_strokes.hpp"
 #include "support/process.hpp"
+#include "support/stats.hpp"
 
+using namespace sketchbot;
 using namespace sketchbot::test;
 
 namespace {
@@ -128,11 +130,11 @@ std::vector<Cover> coverage(const std::vector<Row>& rows) {
   return c;
 }
 
-double json_number(const std::string& json, const std::string& key) {
-  const std::string needle = "\"" + key + "\": ";
-  const std::size_t at = json.find(needle);
-  if (at == std::string::npos) return -1e300;
-  return std::strtod(json.c_str() + at + needle.size(), nullptr);
+// A run's progress as its stats record it (sketchd's --stats, read as --resume reads them).
+rt::ProgressFigures progress_of(const std::string& stats_path) {
+  const rt::RunStats s = test::sketchd_stats(stats_path);
+  CHECK_TEXT(s.progress.has_value(), read_file(stats_path).c_str());
+  return s.progress.value_or(rt::ProgressFigures{});
 }
 
 struct Files {
@@ -184,10 +186,11 @@ TEST(RobotWorkflow, SigtermMidStrokeThenResumeDrawsEveryStrokeOnce) {
     run.signal(SIGTERM);
     LONGS_EQUAL(3, run.wait());
   }
-  const std::string first = read_file(f.dir + "/first.json");
-  CHECK_TEXT(first.find("\"finished\": false") != std::string::npos, first.c_str());
-  LONGS_EQUAL(1, static_cast<long>(json_number(first, "completed_strokes")));
-  CHECK_TEXT(first.find("\"in_stroke\": {\"stroke\": 1") != std::string::npos, first.c_str());
+  const rt::ProgressFigures first = progress_of(f.dir + "/first.json");
+  CHECK_FALSE(first.finished);
+  LONGS_EQUAL(1, first.completed_strokes);
+  CHECK(first.in_stroke.has_value());
+  LONGS_EQUAL(1, first.in_stroke ? first.in_stroke->stroke : -1);
 
   // A resume stopped before its first pen-down sample (30 cycles: in the approach) keeps the
   // seam it was given, so that resuming again neither redraws stroke 1 up to it nor skips it.
@@ -197,14 +200,15 @@ TEST(RobotWorkflow, SigtermMidStrokeThenResumeDrawsEveryStrokeOnce) {
     const ProcessResult r = run_process(bin("sketchd"), args);
     LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
     for (const Row& row : read_log(f.dir + "/mid.csv")) CHECK(!row.pen_down);
-    const std::string mid = read_file(f.dir + "/mid.json");
-    auto block = [](const std::string& json) {
-      const auto at = json.find("\"in_stroke\": {");
-      return at == std::string::npos ? std::string("none")
-                                     : json.substr(at, json.find('}', at) - at);
-    };
-    STRCMP_EQUAL(block(first).c_str(), block(mid).c_str());
-    LONGS_EQUAL(1, static_cast<long>(json_number(mid, "completed_strokes")));
+    const rt::ProgressFigures mid = progress_of(f.dir + "/mid.json");
+    CHECK(mid.in_stroke.has_value());
+    if (first.in_stroke && mid.in_stroke) {  // the same seam, as written (7 decimals)
+      LONGS_EQUAL(first.in_stroke->stroke, mid.in_stroke->stroke);
+      LONGS_EQUAL(first.in_stroke->point, mid.in_stroke->point);
+      DOUBLES_EQUAL(first.in_stroke->x_m, mid.in_stroke->x_m, 0);
+      DOUBLES_EQUAL(first.in_stroke->y_m, mid.in_stroke->y_m, 0);
+    }
+    LONGS_EQUAL(1, mid.completed_strokes);
   }
 
   // The resumed run, of the resumed run (on the virtual clock: it need not be the same).
@@ -213,9 +217,9 @@ TEST(RobotWorkflow, SigtermMidStrokeThenResumeDrawsEveryStrokeOnce) {
   const ProcessResult r = run_process(bin("sketchd"), args);
   LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
   STRCMP_CONTAINS("sketchd: resuming at stroke 2 of 4", r.out.c_str());
-  const std::string second = read_file(f.dir + "/second.json");
-  CHECK(second.find("\"finished\": true") != std::string::npos);
-  LONGS_EQUAL(4, static_cast<long>(json_number(second, "completed_strokes")));
+  const rt::ProgressFigures second = progress_of(f.dir + "/second.json");
+  CHECK(second.finished);
+  LONGS_EQUAL(4, second.completed_strokes);
 
   // The union of the two logs: strokes 0 in the first, 2 and 3 in the second, each whole; the
   // first run drew stroke 1 up to the seam, the second from it.
@@ -289,12 +293,13 @@ TEST(RobotWorkflow, Sigusr1PausesLiftingThePenAndASecondOneGoesOn) {
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   run.signal(SIGUSR1);
   LONGS_EQUAL(0, run.wait());
-  const std::string stats = read_file(f.dir + "/run.json");
-  LONGS_EQUAL(1, static_cast<long>(json_number(stats, "pauses")));
-  const double paused = json_number(stats, "paused_s");
+  const rt::ProgressFigures stats = progress_of(f.dir + "/run.json");
+  LONGS_EQUAL(1, stats.pauses);
+  const double paused = stats.paused_s;
   UT_PRINT(("pause: " + std::to_string(paused) + " s paused").c_str());
-  CHECK_TEXT(paused > 1.4 && paused < 2.5, stats.c_str());  // 1.5 s wanted, then 0.5 s down
-  CHECK(stats.find("\"finished\": true") != std::string::npos);
+  CHECK_TEXT(paused > 1.4 && paused < 2.5,
+             read_file(f.dir + "/run.json").c_str());  // 1.5 s wanted, then 0.5 s down
+  CHECK(stats.finished);
   // In the log: the pen up one lift during the pause, and every stroke drawn once, whole.
   const auto rows = read_log(f.dir + "/run.csv");
   double z_paper = 1e300, z_pause = -1e300;
@@ -442,9 +447,9 @@ TEST(RobotWorkflow, APressOfPOnTheTerminalPausesAndASecondGoesOn) {
   ::close(master);
   CHECK(WIFEXITED(st));
   LONGS_EQUAL_TEXT(0, WEXITSTATUS(st), screen.c_str());
-  const std::string stats = read_file(f.dir + "/run.json");
-  LONGS_EQUAL(1, static_cast<long>(json_number(stats, "pauses")));
-  CHECK(json_number(stats, "paused_s") > 0.9);
-  CHECK(stats.find("\"finished\": true") != std::string::npos);
+  const rt::ProgressFigures stats = progress_of(f.dir + "/run.json");
+  LONGS_EQUAL(1, stats.pauses);
+  CHECK(stats.paused_s > 0.9);
+  CHECK(stats.finished);
   std::filesystem::remove_all(f.dir);
 }

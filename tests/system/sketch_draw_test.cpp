@@ -12,7 +12,9 @@
 #include <sstream>
 
 #include "support/process.hpp"
+#include "support/stats.hpp"
 
+using namespace sketchbot;
 using namespace sketchbot::test;
 namespace fs = std::filesystem;
 
@@ -131,10 +133,10 @@ TEST(SketchDraw, TheBundledHouseDrawsOnTheCia402Arm) {
   CHECK_TRUE(rep.find("\"complete\": true") != std::string::npos);
   STRCMP_CONTAINS("cia402-loopback.yaml", rep.c_str());
   CHECK_TRUE(num(rep, "rms_xy") < 0.4);
-  const std::string stats = read_file(out + "/sketchd-stats.json");
+  const rt::RunStats stats = test::sketchd_stats(out + "/sketchd-stats.json");
   for (const char* j : {"base_yaw", "shoulder", "elbow"}) {
-    DOUBLES_EQUAL(0, num(stats, std::string(j) + ".missed"), 0);
-    DOUBLES_EQUAL(0, num(stats, std::string("sim.") + j + ".enabled"), 0);
+    DOUBLES_EQUAL(0, test::counter(stats, std::string(j) + ".missed"), 0);
+    DOUBLES_EQUAL(0, test::counter(stats, std::string("sim.") + j + ".enabled"), 0);
   }
 }
 
@@ -199,7 +201,7 @@ TEST(SketchDraw, RenderFlagsALogWithGaps) {
   auto s = run_process(bin("sketchd"), {"--config", source("config/loopback.yaml"), "--plan", plan,
                                         "--log", log, "--stats", stats});
   LONGS_EQUAL(0, s.exit_code);
-  STRCMP_CONTAINS("\"log_dropped\": 0", read_file(stats).c_str());
+  LONGS_EQUAL(0, test::sketchd_stats(stats).log_dropped);
   const std::string whole = dir + "/whole", holed = dir + "/holed";
   fs::create_directory(whole);
   fs::create_directory(holed);

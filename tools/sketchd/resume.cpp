@@ -6,8 +6,7 @@
 #include <fstream>
 #include <iterator>
 
-#include "sketchbot/config/yaml_document.hpp"
-#include "sketchbot/config/yaml_reader.hpp"
+#include "sketchbot/rt/run_stats.hpp"
 
 namespace sketchbot::tools {
 
@@ -30,38 +29,28 @@ std::string file_hash(const std::string& path) {
 }
 
 Result<ResumePoint> read_resume(const std::string& stats_path) {
-  config::Diagnostics diag(stats_path);
-  auto doc = config::Document::load(stats_path, diag);
-  if (!doc) return fail(diag.format_all());
-  config::Reader reader(diag);
-  config::MapReader root(reader, doc->root());
-  ResumePoint r;
-  if (root.valid()) {
-    auto progress = root.optional_map("progress");
-    if (!progress && diag.ok()) {
-      return fail(stats_path +
-                  ": no \"progress\" block: not the stats of a sketchd run that drew (--stats)");
-    }
-    if (progress) {
-      config::MapReader& p = *progress;
-      p.string("plan_hash", r.plan_hash, config::Need::required);
-      p.string("config_hash", r.config_hash, config::Need::required);
-      p.integer("strokes", r.strokes, 0, 1 << 30, config::Need::required);
-      p.integer("completed_strokes", r.completed, 0, 1 << 30, config::Need::required);
-      p.boolean("finished", r.finished, config::Need::required);
-      if (auto in = p.optional_map("in_stroke")) {
-        r.in_stroke = true;
-        in->integer("stroke", r.completed, 0, 1 << 30, config::Need::required);
-        in->integer("point", r.point, 0, 1 << 30, config::Need::required);
-        in->number("x_m", r.x_m, -1e3, 1e3, config::Need::required);
-        in->number("y_m", r.y_m, -1e3, 1e3, config::Need::required);
-        in->finish();
-      }
-      p.boolean("dry_run", r.dry_run, config::Need::optional);
-      // The rest of the block is for people (paused time, the last completed stroke).
-    }
+  Result<rt::RunStats> stats = rt::RunStats::load(stats_path);
+  if (!stats) return Error{stats.error()};
+  if (!stats->progress) {
+    return fail(
+        stats_path +
+        ": no \"progress\" block: not the stats of a sketchd run that drew (a touch-off's)");
   }
-  if (!diag.ok()) return fail(diag.format_all());
+  const rt::ProgressFigures& p = *stats->progress;
+  ResumePoint r;
+  r.plan_hash = p.plan_hash;
+  r.config_hash = p.config_hash;
+  r.strokes = p.strokes;
+  r.completed = p.completed_strokes;
+  r.finished = p.finished;
+  r.dry_run = p.dry_run;
+  if (p.in_stroke) {
+    r.in_stroke = true;
+    r.completed = p.in_stroke->stroke;
+    r.point = p.in_stroke->point;
+    r.x_m = p.in_stroke->x_m;
+    r.y_m = p.in_stroke->y_m;
+  }
   if (r.dry_run) {
     return fail(stats_path +
                 ": the stats of a dry run (--dry-run): it drew one lift above the paper and "

@@ -25,6 +25,7 @@
 #include "sketchbot/rt/controller.hpp"
 #include "sketchbot/rt/log_writer.hpp"
 #include "sketchbot/rt/loop.hpp"
+#include "sketchbot/rt/run_stats.hpp"
 #include "sketchbot/rt/session.hpp"
 #include "sketchd/live_view.hpp"
 #include "sketchd/resume.hpp"
@@ -673,61 +674,55 @@ int run_sketchd(const SketchdOptions& options) {
   const int exit_with = !run.deactivated ? kExitNotDeactivated : code != 0 ? code : log_ok ? 0 : 1;
   if (!options.stats_path.empty()) {
     // The timing, then what the run was and how it ended.
-    JsonWriter j;
-    j.begin_object();
-    timing.write_json(j);
-    j.newline().field("reason", rt::to_string(reason)).field("exit_code", exit_with);
-    j.field_fixed("startup_gap_ms", static_cast<double>(run.startup_gap_ns) * 1e-6, 3);
-    j.field_fixed("tracking_rms_mm", tr.rms_m() * 1e3, 4);
-    j.field_fixed("tracking_max_mm", tr.max_m * 1e3, 4);
+    rt::RunStats st;
+    st.timing = rt::TimingFigures::of(timing);
+    st.reason = rt::to_string(reason);
+    st.exit_code = exit_with;
+    st.startup_gap_ms = static_cast<double>(run.startup_gap_ns) * 1e-6;
+    st.tracking_rms_mm = tr.rms_m() * 1e3;
+    st.tracking_max_mm = tr.max_m * 1e3;
     if (th.joint >= 0) {
-      j.newline().key("temperature").begin_object();
-      j.field("hottest_joint", cfg->joints[static_cast<std::size_t>(th.joint)].name);
-      j.field_fixed("max_c", th.max_c, 1).field("max_status", th.max_status);
-      if (th.first_hot_t_s >= 0) j.field_fixed("first_hot_s", th.first_hot_t_s, 2);
-      j.end_object();
+      rt::TemperatureFigures& t = st.temperature.emplace();
+      t.hottest_joint = cfg->joints[static_cast<std::size_t>(th.joint)].name;
+      t.max_c = th.max_c;
+      t.max_status = th.max_status;
+      if (th.first_hot_t_s >= 0) t.first_hot_s = th.first_hot_t_s;
     }
     if (options.touch_off) {
-      j.newline().key("touch_off").begin_object();
-      j.field_fixed("configured_height_m", cfg->table.drawing_height_m, 6);
-      j.key("points").begin_array();
+      rt::TouchOffFigures& t = st.touch_off.emplace();
+      t.configured_height_m = cfg->table.drawing_height_m;
       for (std::size_t i = 0; i < controller.probes_done(); ++i) {
         const rt::ProbeResult& pr = controller.probe_result(i);
-        j.begin_object().field_fixed("x_m", pr.x_m, 5).field_fixed("y_m", pr.y_m, 5);
-        j.field("contact", pr.found).field_fixed("z_m", pr.z_m, 6);
-        j.field_fixed("free_air_lag_m", pr.baseline_m, 6).end_object();
+        t.points.push_back({pr.x_m, pr.y_m, pr.found, pr.z_m, pr.baseline_m});
       }
-      j.end_array();
-      if (touch.all_found) j.field_fixed("height_m", touch.mean_m, 6);
-      j.end_object();
-    }
-    // How far it got: what --resume continues from.
-    if (!options.touch_off) {
-      j.newline().key("progress").begin_object();
-      j.field("plan_hash", plan_hash).field("config_hash", config_hash);
+      if (touch.all_found) t.height_m = touch.mean_m;
+    } else {
+      // How far it got: what --resume continues from.
+      rt::ProgressFigures& p = st.progress.emplace();
       const ResumePoint& at = recorded;
-      j.field("strokes", plan_strokes).field("completed_strokes", at.completed);
-      j.field("last_completed_stroke", at.completed - 1).field("finished", at.finished);
-      if (at.in_stroke) {
-        j.key("in_stroke").begin_object().field("stroke", at.completed);
-        j.field("point", at.point);
-        j.field_fixed("x_m", at.x_m, 7).field_fixed("y_m", at.y_m, 7).end_object();
-      }
-      j.field_fixed("paused_s", progress.paused_s, 2).field("pauses", progress.pauses);
-      j.field("dry_run", options.dry_run).field("resumed_from_stroke", stroke_base);
-      j.end_object();
+      p.plan_hash = plan_hash;
+      p.config_hash = config_hash;
+      p.strokes = plan_strokes;
+      p.completed_strokes = at.completed;
+      p.finished = at.finished;
+      if (at.in_stroke)
+        p.in_stroke = rt::ProgressFigures::InStroke{at.completed, at.point, at.x_m, at.y_m};
+      p.paused_s = progress.paused_s;
+      p.pauses = progress.pauses;
+      p.dry_run = options.dry_run;
+      p.resumed_from_stroke = stroke_base;
     }
-    j.newline().field("log_dropped", result.log_dropped).field("log_rows", writer.written());
-    j.field("log_writer", writer.placement());
-    j.newline().field("deactivated", static_cast<bool>(run.deactivated));
-    j.key("backend").begin_object().field("name", (*backend)->name());
-    j.field("pacing", hal::to_string((*backend)->pacing()));
-    if (!run.backend.fault.empty()) j.field("fault", run.backend.fault);
-    for (const auto& [key, value] : run.backend.counters) j.field(key, value);
-    j.end_object();
-    j.newline().field("config", options.config_path).field("plan", options.plan_path);
-    j.end_object();
-    if (const Result<> w = write_file_atomically(options.stats_path, j.str() + "\n"); !w) {
+    st.log_dropped = result.log_dropped;
+    st.log_rows = writer.written();
+    st.log_writer = writer.placement();
+    st.deactivated = static_cast<bool>(run.deactivated);
+    st.backend.name = std::string((*backend)->name());
+    st.backend.pacing = hal::to_string((*backend)->pacing());
+    st.backend.fault = run.backend.fault;
+    st.backend.counters = run.backend.counters;
+    st.config = options.config_path;
+    st.plan = options.plan_path;
+    if (const Result<> w = write_file_atomically(options.stats_path, st.to_json()); !w) {
       std::fprintf(stderr, "sketchd: %s\n", w.error().c_str());
       return 1;
     }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "sketchbot/rt/run_stats.hpp"
 #include "sketchd/resume.hpp"
 #include "support/process.hpp"
 
@@ -23,6 +24,29 @@ motion::Plan three_strokes() {
   c.points_m = {{0.06, 0.02}, {0.08, 0.03}};
   p.strokes = {a, b, c};
   return p;
+}
+
+// The stats of a run of a 3-stroke plan that left stroke 2 at its point 2, as sketchd writes
+// them; `edit` changes one piece of the text (bad input).
+rt::RunStats stopped_run() {
+  rt::RunStats s;
+  s.reason = "stopped by a signal";
+  s.exit_code = 3;
+  rt::ProgressFigures& p = s.progress.emplace();
+  p.plan_hash = "ab";
+  p.config_hash = "cd";
+  p.strokes = 3;
+  p.completed_strokes = 1;
+  p.in_stroke = rt::ProgressFigures::InStroke{1, 2, 0.02, 0.04};
+  s.backend.name = "loopback";
+  s.backend.pacing = "lockstep";
+  return s;
+}
+std::string edited(const rt::RunStats& s, const std::string& from, const std::string& to) {
+  std::string t = s.to_json();
+  const auto at = t.find(from);
+  CHECK_TEXT(at != std::string::npos, from.c_str());
+  return t.replace(at, from.size(), to);
 }
 
 std::string write(const std::string& name, const std::string& text) {
@@ -112,12 +136,7 @@ TEST(Resume, WhatDoesNotFitThePlanIsRefused) {
 }
 
 TEST(Resume, TheStatsProgressIsReadWithItsPlaceOnError) {
-  const std::string good = write("good.json",
-                                 "{\"cycles\": 10,\n \"progress\": {\"plan_hash\": \"ab\", "
-                                 "\"config_hash\": \"cd\", \"strokes\": 3, \"completed_strokes\": "
-                                 "1, \"last_completed_stroke\": 0, \"finished\": false, "
-                                 "\"in_stroke\": {\"stroke\": 1, \"point\": 2, \"x_m\": 0.02, "
-                                 "\"y_m\": 0.04}, \"paused_s\": 0.00, \"pauses\": 0}}\n");
+  const std::string good = write("good.json", stopped_run().to_json());
   auto r = read_resume(good);
   CHECK_TEXT(r.ok(), r.ok() ? "" : r.error().c_str());
   STRCMP_EQUAL("ab", r->plan_hash.c_str());
@@ -131,39 +150,32 @@ TEST(Resume, TheStatsProgressIsReadWithItsPlaceOnError) {
     auto e = read_resume(path);
     return e.ok() ? std::string("accepted") : e.error();
   };
-  STRCMP_CONTAINS("no \"progress\" block", error_of(write("none.json", "{\"cycles\": 1}")).c_str());
-  const std::string bad =
-      write("bad.json",
-            "{\"progress\": {\"plan_hash\": \"ab\", \"config_hash\": \"cd\", \"strokes\": 3,\n"
-            "  \"completed_strokes\": -2, \"finished\": false}}\n");
+  rt::RunStats touch = stopped_run();  // a touch-off's stats: no progress
+  touch.progress.reset();
+  touch.touch_off.emplace();
+  STRCMP_CONTAINS("no \"progress\" block", error_of(write("none.json", touch.to_json())).c_str());
+  const std::string bad = write(
+      "bad.json", edited(stopped_run(), "\"completed_strokes\": 1", "\"completed_strokes\": -2"));
   const std::string e = error_of(bad);
-  STRCMP_CONTAINS("bad.json:2:", e.c_str());
+  STRCMP_CONTAINS("bad.json:5:", e.c_str());  // the progress block's line
   STRCMP_CONTAINS("completed_strokes", e.c_str());
+  rt::RunStats more = stopped_run();
+  more.progress->completed_strokes = 4;
+  more.progress->in_stroke.reset();
   STRCMP_CONTAINS("more than the plan's 3 strokes",
-                  error_of(write("more.json",
-                                 "{\"progress\": {\"plan_hash\": \"a\", "
-                                 "\"config_hash\": \"c\", \"strokes\": 3, "
-                                 "\"completed_strokes\": 4, \"finished\": false}}"))
-                      .c_str());
+                  error_of(write("more.json", more.to_json())).c_str());
   STRCMP_CONTAINS("cannot", error_of(bad + ".missing").c_str());
 }
 
 TEST(Resume, TheStatsOfADryRunAreRefused) {
   // A dry run draws one lift above the paper: resuming from it would skip strokes never inked.
-  const std::string dry = write("dry.json",
-                                "{\"progress\": {\"plan_hash\": \"ab\", \"config_hash\": \"cd\", "
-                                "\"strokes\": 3, \"completed_strokes\": 2, \"finished\": false, "
-                                "\"paused_s\": 0.00, \"pauses\": 0, \"dry_run\": true, "
-                                "\"resumed_from_stroke\": 0}}\n");
-  auto r = read_resume(dry);
+  rt::RunStats dry_run = stopped_run();
+  dry_run.progress->dry_run = true;
+  auto r = read_resume(write("dry.json", dry_run.to_json()));
   CHECK(!r.ok());
   STRCMP_CONTAINS("dry.json: the stats of a dry run (--dry-run)", r.error().c_str());
   STRCMP_CONTAINS("inked nothing", r.error().c_str());
-  const std::string inked = write("inked.json",
-                                  "{\"progress\": {\"plan_hash\": \"ab\", \"config_hash\": "
-                                  "\"cd\", \"strokes\": 3, \"completed_strokes\": 2, "
-                                  "\"finished\": false, \"dry_run\": false}}\n");
-  CHECK(read_resume(inked).ok());
+  CHECK(read_resume(write("inked.json", stopped_run().to_json())).ok());
 }
 
 TEST(Resume, RepeatedPointsDoNotShiftTheTrimmedStrokesPointNumbers) {
