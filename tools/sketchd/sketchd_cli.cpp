@@ -328,6 +328,55 @@ void print_fault(const hal::BackendReport& r) {
 
 }  // namespace
 
+namespace {
+
+// The touch-off's heights: each point's said, their mean and spread.
+struct TouchOffSummary {
+  bool all_found = false;
+  double mean_m = 0, min_m = 0, max_m = 0;
+};
+TouchOffSummary summarize_touch_off(const rt::Controller& controller, const rt::ProbeOptions& probe,
+                                    const config::RobotConfig& cfg) {
+  TouchOffSummary touch;
+  touch.all_found = controller.probes_done() == probe.count;
+  double sum = 0;
+  touch.min_m = 1e300;
+  touch.max_m = -1e300;
+  for (std::size_t i = 0; i < controller.probes_done(); ++i) {
+    const rt::ProbeResult& pr = controller.probe_result(i);
+    touch.all_found = touch.all_found && pr.found;
+    if (pr.found) {
+      std::printf(
+          "touch-off: point %zu (x %.4f, y %.4f m): the paper at z %+.2f mm (configured %+.2f "
+          "mm, %+.2f mm off; free-air lag %+.2f mm)\n",
+          i + 1, pr.x_m, pr.y_m, pr.z_m * 1e3, cfg.table.drawing_height_m * 1e3,
+          (pr.z_m - cfg.table.drawing_height_m) * 1e3, pr.baseline_m * 1e3);
+      sum += pr.z_m;
+      touch.min_m = std::min(touch.min_m, pr.z_m);
+      touch.max_m = std::max(touch.max_m, pr.z_m);
+    } else {
+      std::printf(
+          "touch-off: point %zu (x %.4f, y %.4f m): no contact down to %.1f mm below the "
+          "configured paper (z %+.2f mm): is the paper there, and the table where the "
+          "calibration says?\n",
+          i + 1, pr.x_m, pr.y_m, probe.below_m * 1e3, pr.z_m * 1e3);
+    }
+  }
+  if (touch.all_found && controller.probes_done() > 0) {
+    touch.mean_m = sum / static_cast<double>(controller.probes_done());
+    std::printf("touch-off: table.drawing_height_m: %.5f (mean of %zu, spread %.2f mm)\n",
+                touch.mean_m, controller.probes_done(), (touch.max_m - touch.min_m) * 1e3);
+    if (touch.max_m - touch.min_m > 1e-3) {
+      std::printf(
+          "touch-off: warning: the points differ by more than 1 mm: the table is tilted "
+          "against the calibration; calibrate again (sketch-calibrate)\n");
+    }
+  }
+  return touch;
+}
+
+}  // namespace
+
 int run_sketchd(const SketchdOptions& options) {
   if (options.help) {
     std::fputs(sketchd_usage().data(), stdout);
@@ -595,46 +644,8 @@ int run_sketchd(const SketchdOptions& options) {
   const ResumePoint recorded =
       recorded_progress(progress, stroke_base, resumed_point_offset, resumed ? &*resumed : nullptr);
   // The touch-off's heights: each point's, their mean and spread.
-  struct {
-    bool all_found = false;
-    double mean_m = 0, min_m = 0, max_m = 0;
-  } touch;
-  if (options.touch_off) {
-    touch.all_found = controller.probes_done() == probe.count;
-    double sum = 0;
-    touch.min_m = 1e300;
-    touch.max_m = -1e300;
-    for (std::size_t i = 0; i < controller.probes_done(); ++i) {
-      const rt::ProbeResult& pr = controller.probe_result(i);
-      touch.all_found = touch.all_found && pr.found;
-      if (pr.found) {
-        std::printf(
-            "touch-off: point %zu (x %.4f, y %.4f m): the paper at z %+.2f mm (configured %+.2f "
-            "mm, %+.2f mm off; free-air lag %+.2f mm)\n",
-            i + 1, pr.x_m, pr.y_m, pr.z_m * 1e3, cfg->table.drawing_height_m * 1e3,
-            (pr.z_m - cfg->table.drawing_height_m) * 1e3, pr.baseline_m * 1e3);
-        sum += pr.z_m;
-        touch.min_m = std::min(touch.min_m, pr.z_m);
-        touch.max_m = std::max(touch.max_m, pr.z_m);
-      } else {
-        std::printf(
-            "touch-off: point %zu (x %.4f, y %.4f m): no contact down to %.1f mm below the "
-            "configured paper (z %+.2f mm): is the paper there, and the table where the "
-            "calibration says?\n",
-            i + 1, pr.x_m, pr.y_m, probe.below_m * 1e3, pr.z_m * 1e3);
-      }
-    }
-    if (touch.all_found && controller.probes_done() > 0) {
-      touch.mean_m = sum / static_cast<double>(controller.probes_done());
-      std::printf("touch-off: table.drawing_height_m: %.5f (mean of %zu, spread %.2f mm)\n",
-                  touch.mean_m, controller.probes_done(), (touch.max_m - touch.min_m) * 1e3);
-      if (touch.max_m - touch.min_m > 1e-3) {
-        std::printf(
-            "touch-off: warning: the points differ by more than 1 mm: the table is tilted "
-            "against the calibration; calibrate again (sketch-calibrate)\n");
-      }
-    }
-  }
+  const TouchOffSummary touch =
+      options.touch_off ? summarize_touch_off(controller, probe, *cfg) : TouchOffSummary{};
   const rt::LoopResult& result = run.loop;
   rt::StopReason reason = controller.reason();
   if (result.hit_cycle_limit && reason == rt::StopReason::signal && !g_stop)
