@@ -1,6 +1,5 @@
 // sketch-render: a drawing run's plan and log → the overlay of planned and executed strokes (SVG
 // and PNG) and the report (text and JSON). docs/drawing.md.
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
