@@ -240,3 +240,30 @@ TEST(Prepare, BundledExamplesMeetTheCoverageAndLengthTargets) {
       for (const auto& q : s.points) CHECK_TRUE(q.x >= 0 && q.x <= 0.15 && q.y >= 0 && q.y <= 0.1);
   }
 }
+
+TEST(Prepare, EveryModeHasOneRowAndItsWordReadsBack) {
+  // Each TraceMode appears once in the table, automatic first; a word a user may give reads
+  // back to its mode, and the words are listed in the table's order.
+  const TraceMode all[] = {TraceMode::automatic, TraceMode::ink, TraceMode::centerline,
+                           TraceMode::border,    TraceMode::svg, TraceMode::tone,
+                           TraceMode::portrait};
+  LONGS_EQUAL(std::size(all), modes().size());
+  CHECK_TRUE(modes().front().mode == TraceMode::automatic);
+  for (TraceMode m : all) {
+    int rows = 0;
+    for (const ModeRow& r : modes()) rows += r.mode == m;
+    LONGS_EQUAL_TEXT(1, rows, to_string(m));
+    const ModeRow& r = mode_row(m);
+    CHECK_TRUE(r.mode == m);
+    CHECK_TRUE(std::string(r.draws).size() > 10);
+    if (r.chosen_by_word) {
+      CHECK_TRUE(mode_from_word(r.word) == m);
+    } else {
+      CHECK_FALSE(mode_from_word(r.word).has_value());
+    }
+    // Only automatic (which picks another row) and svg (given lines) trace nothing themselves.
+    CHECK_EQUAL(m == TraceMode::automatic || m == TraceMode::svg, r.lines == nullptr);
+  }
+  CHECK_FALSE(mode_from_word("contours").has_value());
+  STRCMP_EQUAL("auto, ink, centerline, border, tone or portrait", mode_words(", ", " or ").c_str());
+}

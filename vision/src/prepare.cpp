@@ -10,23 +10,7 @@
 namespace sketchbot::vision {
 
 const char* to_string(TraceMode m) {
-  switch (m) {
-    case TraceMode::automatic:
-      return "auto";
-    case TraceMode::ink:
-      return "ink";
-    case TraceMode::centerline:
-      return "centerline";
-    case TraceMode::border:
-      return "border";
-    case TraceMode::svg:
-      return "svg";
-    case TraceMode::tone:
-      return "tone";
-    case TraceMode::portrait:
-      return "portrait";
-  }
-  return "?";
+  return mode_row(m).word;
 }
 
 Result<> check(const PrepareOptions& o) {
@@ -117,20 +101,12 @@ Result<> route(Prepared& out, Polylines lines, const PrepareOptions& o) {
 
 }  // namespace
 
-Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o) {
-  if (gray.empty() || gray.type() != CV_8UC1) {
-    return fail("an empty image, or not 8-bit grayscale");
-  }
-  if (Result<> e = check(o); !e) return Error{e.error()};
-  Prepared out;
-  const kinematics::ImageBox box{0, static_cast<double>(gray.cols), 0,
-                                 static_cast<double>(gray.rows)};
-  auto map = kinematics::ImageToTable::make(box, o.region, o.fit, o.v_to_y);
-  if (!map) return fail("image to table map: " + map.error());
-  out.map = *map;
-  out.home_m = o.home_m.value_or(cv::Point2d(o.region.x_min_m, o.region.y_min_m));
+namespace {
 
-  auto t0 = Clock::now();
+// Automatic mode's choice, and the faces of a photo: ink for line art (bold line art filled),
+// portrait for a photo with a face, else centerline. Sets out.mode, its reason, the ink and the
+// faces; fails only when portrait mode cannot search for faces.
+Result<> choose_mode(const cv::Mat& gray, const PrepareOptions& o, Prepared& out) {
   out.mode = o.mode;
   if (o.mode == TraceMode::automatic || o.mode == TraceMode::ink) {
     out.ink = find_ink(gray, o.ink);
@@ -148,120 +124,211 @@ Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o) {
     }
     if (o.mode == TraceMode::ink) out.filled = o.fill_ink == 1;
   }
-  if ((out.mode == TraceMode::centerline && o.mode == TraceMode::automatic) ||
-      out.mode == TraceMode::portrait) {
-    // A photo: a portrait when it shows a face.
-    const auto tf = Clock::now();
-    auto found = o.faces_given ? Result<FaceSearch>(FaceSearch{*o.faces_given, "(given)"})
-                               : detect_faces(gray, o.faces);
-    out.ms.faces_ms = ms_since(tf);
-    if (!found) {
-      if (out.mode == TraceMode::portrait) return Error{found.error()};
-      out.faces_note = "no face search: " + found.error();
-      out.mode_reason += "; " + out.faces_note;
-    } else {
-      out.faces_searched = true;
-      out.faces = std::move(found->faces);
-      out.faces_note = "cascades from " + found->cascades;
-      if (o.mode == TraceMode::automatic) {
-        if (!out.faces.empty()) out.mode = TraceMode::portrait;
-        out.mode_reason += out.faces.empty() ? "; no face found"
-                                             : "; " + std::to_string(out.faces.size()) +
-                                                   (out.faces.size() == 1 ? " face" : " faces") +
-                                                   " found: a portrait";
-      } else if (out.faces.empty()) {
-        out.mode_reason = "no face found: drawn as tone";
-      }
-    }
+  if (!(out.mode == TraceMode::centerline && o.mode == TraceMode::automatic) &&
+      out.mode != TraceMode::portrait)
+    return ok();
+  // A photo: a portrait when it shows a face.
+  const auto tf = Clock::now();
+  auto found = o.faces_given ? Result<FaceSearch>(FaceSearch{*o.faces_given, "(given)"})
+                             : detect_faces(gray, o.faces);
+  out.ms.faces_ms = ms_since(tf);
+  if (!found) {
+    if (out.mode == TraceMode::portrait) return Error{found.error()};
+    out.faces_note = "no face search: " + found.error();
+    out.mode_reason += "; " + out.faces_note;
+    return ok();
   }
-  Polylines lines, skeleton;
-  const bool toned = out.mode == TraceMode::tone || out.mode == TraceMode::portrait;
-  if (toned) {
-    const double m_per_px = std::sqrt(out.map.scale_x() * out.map.scale_y());
-    const cv::Mat flow = tangent_flow(gray, o.tone.flow_sigma_m / m_per_px);
-    const std::vector<cv::Rect> boxes = out.face_boxes();
-    out.ms.edges_ms = ms_since(t0);
-    t0 = Clock::now();
-    if (out.mode == TraceMode::portrait && o.salient) {
-      cv::Mat mask;
-      lines = salient_lines(gray, m_per_px, o.lines, boxes, flow, &mask);
-      out.salient_lines = static_cast<int>(lines.size());
-      out.salient_length_m = total_length(lines) * m_per_px;
-      out.edges.mask = mask;
-      out.edges.pixels = cv::countNonZero(mask);
-    }
-    Polylines hatch = hatch_tone(gray, m_per_px, o.tone, &out.tone, flow, boxes);
-    out.hatch_length_m = out.tone.length_px * m_per_px;
-    lines.insert(lines.end(), std::make_move_iterator(hatch.begin()),
-                 std::make_move_iterator(hatch.end()));
-    if (lines.empty())
-      return fail("nothing to draw: the picture is lighter than the lightest tone");
-    out.traced = static_cast<int>(lines.size());
-    out.ms.trace_ms = ms_since(t0);
-    out.edge_length_m = mapped_length(lines, out.map);
-    if (Result<> r = route(out, std::move(lines), o); !r) return Error{r.error()};
-    return out;
+  out.faces_searched = true;
+  out.faces = std::move(found->faces);
+  out.faces_note = "cascades from " + found->cascades;
+  if (o.mode == TraceMode::automatic) {
+    if (!out.faces.empty()) out.mode = TraceMode::portrait;
+    out.mode_reason += out.faces.empty() ? "; no face found"
+                                         : "; " + std::to_string(out.faces.size()) +
+                                               (out.faces.size() == 1 ? " face" : " faces") +
+                                               " found: a portrait";
+  } else if (out.faces.empty()) {
+    out.mode_reason = "no face found: drawn as tone";
   }
-  if (out.mode == TraceMode::ink) {
-    if (cv::countNonZero(out.ink->mask) == 0)
-      return fail("no ink found (threshold " + std::to_string(out.ink->threshold) + ")");
-    out.ms.edges_ms = ms_since(t0);
-    t0 = Clock::now();
-    cv::Mat thinned = out.ink->mask.clone();
-    thin_edges(thinned, true);
-    out.ink_width_px = ink_width_px(out.ink->mask, thinned);
-    // Spurs up to the line's width: thinning leaves them at a thick line's corners and ends.
-    const int spur = std::clamp(static_cast<int>(std::lround(out.ink_width_px)), 2, 10);
-    lines = trace_centerline(thinned, &out.trace, spur, true);
-    straighten_ends(lines, out.ink_width_px);
-    for (Polyline& l : lines)  // a straightened end stays in the image
-      for (cv::Point2d& q : l.points)
-        q = {std::clamp(q.x, 0.0, static_cast<double>(gray.cols)),
-             std::clamp(q.y, 0.0, static_cast<double>(gray.rows))};
-    out.edges.mask = out.trace.skeleton;
-    out.edges.pixels = out.trace.skeleton_pixels;
-    if (out.filled) {
-      // Ink wider than two pens: filled with lines ¾ of a pen apart (they overlap), along the
-      // picture's edges, and outlined half a pen inside its edge; the centreline through it stays
-      // (it lies in the fill).
-      const double m_per_px = std::sqrt(out.map.scale_x() * out.map.scale_y());
-      const double pen_px = o.tone.pen_width_m / m_per_px;
-      const int r = std::max(1, static_cast<int>(std::lround(pen_px)));
-      cv::Mat wide;
-      cv::morphologyEx(out.ink->mask, wide, cv::MORPH_OPEN,
-                       cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}));
-      const int h = std::max(0, static_cast<int>(std::lround(0.5 * pen_px)));
-      if (h > 0)
-        cv::erode(wide, wide, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * h + 1, 2 * h + 1}));
-      Polylines fill = fill_area(wide, std::max(1.0, 0.75 * pen_px),
-                                 tangent_flow(gray, o.tone.flow_sigma_m / m_per_px));
-      Polylines outline = trace_border(wide);
-      fill.insert(fill.end(), outline.begin(), outline.end());
-      out.fill_length_m = total_length(fill) * m_per_px;
-      lines.insert(lines.end(), std::make_move_iterator(fill.begin()),
-                   std::make_move_iterator(fill.end()));
-    }
-  } else {
-    out.edges = detect_edges(gray, o.edges);
-    out.ms.edges_ms = ms_since(t0);
-    if (out.edges.pixels == 0) {
-      return fail("no edges found (Canny thresholds " +
-                  std::to_string(static_cast<int>(out.edges.low)) + "/" +
-                  std::to_string(static_cast<int>(out.edges.high)) + ")");
-    }
-    t0 = Clock::now();
-    lines = out.mode == TraceMode::border ? trace_border(out.edges.mask)
-                                          : trace_centerline(out.edges.mask, &out.trace);
+  return ok();
+}
+
+// Tone and portrait: the salient lines (portrait), then the hatching, faces given more of both.
+Result<Polylines> toned_lines(const cv::Mat& gray, const PrepareOptions& o, Prepared& out,
+                              Clock::time_point t0) {
+  Polylines lines;
+  const double m_per_px = std::sqrt(out.map.scale_x() * out.map.scale_y());
+  const cv::Mat flow = tangent_flow(gray, o.tone.flow_sigma_m / m_per_px);
+  const std::vector<cv::Rect> boxes = out.face_boxes();
+  out.ms.edges_ms = ms_since(t0);
+  t0 = Clock::now();
+  if (out.mode == TraceMode::portrait && o.salient) {
+    cv::Mat mask;
+    lines = salient_lines(gray, m_per_px, o.lines, boxes, flow, &mask);
+    out.salient_lines = static_cast<int>(lines.size());
+    out.salient_length_m = total_length(lines) * m_per_px;
+    out.edges.mask = mask;
+    out.edges.pixels = cv::countNonZero(mask);
   }
+  Polylines hatch = hatch_tone(gray, m_per_px, o.tone, &out.tone, flow, boxes);
+  out.hatch_length_m = out.tone.length_px * m_per_px;
+  lines.insert(lines.end(), std::make_move_iterator(hatch.begin()),
+               std::make_move_iterator(hatch.end()));
+  if (lines.empty()) return fail("nothing to draw: the picture is lighter than the lightest tone");
+  out.traced = static_cast<int>(lines.size());
+  out.ms.trace_ms = ms_since(t0);
+  out.edge_length_m = mapped_length(lines, out.map);
+  return lines;
+}
+
+// Traced lines (ink or edges): counted, smoothed (not the paper's border following), and
+// measured against their unsmoothed skeleton.
+Polylines finish_traced(Polylines lines, const cv::Mat& mask, const PrepareOptions& o,
+                        Prepared& out, Clock::time_point t0) {
+  Polylines skeleton;
   out.traced = static_cast<int>(lines.size());
   if (out.mode != TraceMode::border) {
     skeleton = lines;
     smooth(lines, o.smooth_passes);
   }
   out.ms.trace_ms = ms_since(t0);
-  if (out.mode == TraceMode::border) skeleton = trace_centerline(out.edges.mask);  // untimed
+  if (out.mode == TraceMode::border) skeleton = trace_centerline(mask);  // untimed
   out.edge_length_m = mapped_length(skeleton, out.map);
-  if (Result<> r = route(out, std::move(lines), o); !r) return Error{r.error()};
+  return lines;
+}
+
+// Ink wider than two pens: filled with lines ¾ of a pen apart (they overlap), along the
+// picture's edges, and outlined half a pen inside its edge; the centreline through it stays
+// (it lies in the fill).
+Polylines fill_wide_ink(const cv::Mat& gray, const PrepareOptions& o, Prepared& out) {
+  const double m_per_px = std::sqrt(out.map.scale_x() * out.map.scale_y());
+  const double pen_px = o.tone.pen_width_m / m_per_px;
+  const int r = std::max(1, static_cast<int>(std::lround(pen_px)));
+  cv::Mat wide;
+  cv::morphologyEx(out.ink->mask, wide, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}));
+  const int h = std::max(0, static_cast<int>(std::lround(0.5 * pen_px)));
+  if (h > 0)
+    cv::erode(wide, wide, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * h + 1, 2 * h + 1}));
+  Polylines fill = fill_area(wide, std::max(1.0, 0.75 * pen_px),
+                             tangent_flow(gray, o.tone.flow_sigma_m / m_per_px));
+  Polylines outline = trace_border(wide);
+  fill.insert(fill.end(), outline.begin(), outline.end());
+  out.fill_length_m = total_length(fill) * m_per_px;
+  return fill;
+}
+
+// Ink: the dark strokes thinned to their centreline, each ink line once (and wide ink filled).
+Result<Polylines> ink_lines(const cv::Mat& gray, const PrepareOptions& o, Prepared& out,
+                            Clock::time_point t0) {
+  if (cv::countNonZero(out.ink->mask) == 0)
+    return fail("no ink found (threshold " + std::to_string(out.ink->threshold) + ")");
+  out.ms.edges_ms = ms_since(t0);
+  t0 = Clock::now();
+  cv::Mat thinned = out.ink->mask.clone();
+  thin_edges(thinned, true);
+  out.ink_width_px = ink_width_px(out.ink->mask, thinned);
+  // Spurs up to the line's width: thinning leaves them at a thick line's corners and ends.
+  const int spur = std::clamp(static_cast<int>(std::lround(out.ink_width_px)), 2, 10);
+  Polylines lines = trace_centerline(thinned, &out.trace, spur, true);
+  straighten_ends(lines, out.ink_width_px);
+  for (Polyline& l : lines)  // a straightened end stays in the image
+    for (cv::Point2d& q : l.points)
+      q = {std::clamp(q.x, 0.0, static_cast<double>(gray.cols)),
+           std::clamp(q.y, 0.0, static_cast<double>(gray.rows))};
+  out.edges.mask = out.trace.skeleton;
+  out.edges.pixels = out.trace.skeleton_pixels;
+  if (out.filled) {
+    Polylines fill = fill_wide_ink(gray, o, out);
+    lines.insert(lines.end(), std::make_move_iterator(fill.begin()),
+                 std::make_move_iterator(fill.end()));
+  }
+  return finish_traced(std::move(lines), out.edges.mask, o, out, t0);
+}
+
+// Centerline and border: the Canny edges, each once or followed around (the paper's method).
+Result<Polylines> edge_lines(const cv::Mat& gray, const PrepareOptions& o, Prepared& out,
+                             Clock::time_point t0) {
+  out.edges = detect_edges(gray, o.edges);
+  out.ms.edges_ms = ms_since(t0);
+  if (out.edges.pixels == 0) {
+    return fail("no edges found (Canny thresholds " +
+                std::to_string(static_cast<int>(out.edges.low)) + "/" +
+                std::to_string(static_cast<int>(out.edges.high)) + ")");
+  }
+  t0 = Clock::now();
+  Polylines lines = out.mode == TraceMode::border ? trace_border(out.edges.mask)
+                                                  : trace_centerline(out.edges.mask, &out.trace);
+  return finish_traced(std::move(lines), out.edges.mask, o, out, t0);
+}
+
+// The table of modes. A new mode is a TraceMode, a row here and its lines function.
+constexpr ModeRow kModes[] = {
+    {TraceMode::automatic, "auto",
+     "picks ink for line art (bold line art filled, see --fill), portrait for a photo with a "
+     "face, else centerline, and says why",
+     true, nullptr},
+    {TraceMode::ink, "ink", "the centreline of the dark lines, each once (line art, text)", true,
+     &ink_lines},
+    {TraceMode::centerline, "centerline", "each Canny edge once (photos)", true, &edge_lines},
+    {TraceMode::border, "border", "the paper's border following", true, &edge_lines},
+    {TraceMode::tone, "tone", "the picture's tone as hatching", true, &toned_lines},
+    {TraceMode::portrait, "portrait",
+     "its salient lines, then the tone, faces first (found with opencv-data's cascades, or "
+     "$SKETCHBOT_CASCADES; without a face, tone)",
+     true, &toned_lines},
+    {TraceMode::svg, "svg", "not traced: the lines of an SVG drawing, as given", false, nullptr},
+};
+
+}  // namespace
+
+std::span<const ModeRow> modes() {
+  return kModes;
+}
+
+const ModeRow& mode_row(TraceMode m) {
+  for (const ModeRow& r : kModes)
+    if (r.mode == m) return r;
+  return kModes[0];  // unreachable: every TraceMode has a row (prepare_test walks them)
+}
+
+std::optional<TraceMode> mode_from_word(std::string_view word) {
+  for (const ModeRow& r : kModes)
+    if (r.chosen_by_word && word == r.word) return r.mode;
+  return std::nullopt;
+}
+
+std::string mode_words(std::string_view sep, std::string_view last) {
+  std::vector<std::string_view> w;
+  for (const ModeRow& r : kModes)
+    if (r.chosen_by_word) w.emplace_back(r.word);
+  std::string s;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    if (i > 0) s += i + 1 == w.size() ? last : sep;
+    s += w[i];
+  }
+  return s;
+}
+
+Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o) {
+  if (gray.empty() || gray.type() != CV_8UC1) {
+    return fail("an empty image, or not 8-bit grayscale");
+  }
+  if (Result<> e = check(o); !e) return Error{e.error()};
+  Prepared out;
+  const kinematics::ImageBox box{0, static_cast<double>(gray.cols), 0,
+                                 static_cast<double>(gray.rows)};
+  auto map = kinematics::ImageToTable::make(box, o.region, o.fit, o.v_to_y);
+  if (!map) return fail("image to table map: " + map.error());
+  out.map = *map;
+  out.home_m = o.home_m.value_or(cv::Point2d(o.region.x_min_m, o.region.y_min_m));
+  const auto t0 = Clock::now();
+  if (Result<> c = choose_mode(gray, o, out); !c) return Error{c.error()};
+  const ModeRow& row = mode_row(out.mode);
+  if (row.lines == nullptr) return fail(std::string("mode ") + row.word + " traces no picture");
+  auto lines = row.lines(gray, o, out, t0);
+  if (!lines) return Error{lines.error()};
+  if (Result<> r = route(out, std::move(*lines), o); !r) return Error{r.error()};
   return out;
 }
 

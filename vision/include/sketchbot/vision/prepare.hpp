@@ -8,8 +8,11 @@
 // the paper.
 #pragma once
 
+#include <chrono>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 
 #include "sketchbot/kinematics/image_map.hpp"
 #include "sketchbot/vision/edges.hpp"
@@ -21,16 +24,8 @@
 
 namespace sketchbot::vision {
 
-/// What is traced:
-///   automatic   ink for line art and text; for anything else portrait when a face is found,
-///               else centerline (looks_like_line_art, detect_faces)
-///   ink         the dark strokes (find_ink), thinned to their centreline: each ink line once
-///   centerline  the Canny edges, each once
-///   border      the paper's method: Suzuki–Abe border following around the Canny edges
-///   tone        the picture's tone as hatching (hatch_tone)
-///   portrait    the salient lines (salient_lines), then the tone, faces given more of both;
-///               without a face, tone
-///   svg         not traced: lines given (an SVG drawing, prepare_lines)
+/// What is traced. Each mode is a row of the table below (modes()), which also feeds
+/// sketch-plan's --mode, its --help and docs/sketch-plan.md.
 enum class TraceMode { automatic, ink, centerline, border, svg, tone, portrait };
 const char* to_string(TraceMode m);
 
@@ -121,6 +116,30 @@ Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o);
 /// units), then map, simplify, bridge, merge and route, drop, order. No edges, no coverage.
 Result<Prepared> prepare_lines(Polylines lines, const kinematics::ImageToTable& map,
                                const PrepareOptions& o);
+
+/// One drawing mode: its word, what it draws (for --help and the docs), and how it makes its
+/// lines. `lines` gets the picture, the options and the preparation so far (the map, the ink
+/// and the faces found); it sets what it measured (edges, trace counts, the reference length,
+/// the stage times from `t0`) and returns the lines, in image pixels, to map and route. Modes a
+/// user cannot ask for by word (svg: given lines) have `chosen_by_word` false; automatic has no
+/// `lines` of its own (it picks another row).
+struct ModeRow {
+  TraceMode mode;
+  const char* word;
+  const char* draws;
+  bool chosen_by_word;
+  Result<Polylines> (*lines)(const cv::Mat& gray, const PrepareOptions& o, Prepared& out,
+                             std::chrono::steady_clock::time_point t0);
+};
+
+/// Every mode, automatic first.
+std::span<const ModeRow> modes();
+/// The row of a mode.
+const ModeRow& mode_row(TraceMode m);
+/// The mode a user named, if any mode a user can name has that word.
+std::optional<TraceMode> mode_from_word(std::string_view word);
+/// The words a user can give, joined: "auto, ink, ..., tone or portrait" (sep ", ", last " or ").
+std::string mode_words(std::string_view sep, std::string_view last);
 
 /// Fraction of the Canny edge pixels within `radius_px` (chessboard distance, on the pixel
 /// lattice) of a pixel some stroke passes through, the strokes mapped back into the image.
