@@ -110,8 +110,10 @@ if(SKETCHBOT_WITH_VISION)
             vision/order_test.cpp vision/prepare_test.cpp vision/ink_test.cpp
             vision/svg_input_test.cpp vision/postman_test.cpp vision/tone_test.cpp
     DEPS sketchbot::vision sketchbot::opencv_imgcodecs)
-  sketchbot_test(NAME sketch_plan SOURCES tools/sketch_plan_test.cpp
+  sketchbot_test(NAME sketch_plan SOURCES tools/sketch_plan_test.cpp vision/plan_job_test.cpp
+                                         tools/common/flags_test.cpp
                  DEPS sketchbot::vision_plan sketchbot::motion sketchbot::opencv_imgcodecs
+                      sketchbot_toolsupport
                  NEEDS sketch-plan sketchd)
 endif()
 sketchbot_test(

@@ -1,6 +1,6 @@
 # The programs users run, and the command-line and reporting code they share. Libraries do
 # not include anything from here (docs/architecture.md).
-add_library(sketchbot_toolsupport STATIC common/cli_support.cpp common/latency_plot.cpp
+add_library(sketchbot_toolsupport STATIC common/cli_support.cpp common/flags.cpp common/latency_plot.cpp
                                         common/yaml_edit.cpp)
 target_include_directories(sketchbot_toolsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sketchbot_toolsupport PUBLIC sketchbot::hal_backends sketchbot::config sketchbot::core

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "sketchbot/core/appendf.hpp"
 #include "sketchbot/core/result.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 
@@ -44,8 +45,8 @@ bool looks_like_header(std::string_view line);
 /// as \u00XX).
 std::string json_quote(std::string_view value);
 
-/// printf into the end of `out`.
-void appendf(std::string& out, const char* fmt, ...) __attribute__((format(printf, 2, 3)));
+/// printf into the end of `out` (core/appendf.hpp).
+using sketchbot::appendf;
 
 /// A whole file's bytes; empty when it cannot be read.
 std::string read_file(const std::string& path);

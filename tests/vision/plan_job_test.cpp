@@ -1,0 +1,79 @@
+// The plan job (vision/plan_job.hpp) as a function: a request becomes a result with its plan,
+// its reports and its files; bad requests are refused before any work.
+#include "sketchbot/vision/plan_job.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+#include "support/process.hpp"
+
+using namespace sketchbot;
+using namespace sketchbot::vision;
+
+namespace {
+PlanRequest request(const char* example) {
+  PlanRequest r;
+  r.image = test::source(std::string("examples/") + example);
+  CHECK_TRUE(settle_request(r));
+  return r;
+}
+}  // namespace
+
+TEST_GROUP(PlanJob){};
+
+TEST(PlanJob, LineArtBecomesAPlanWithItsReportsAndFiles) {
+  const PlanRequest r = request("images/house.png");
+  auto res = run_plan_job(r);
+  STRCMP_EQUAL("", res.error().c_str());
+  CHECK_TRUE(res->main.prep.mode == TraceMode::ink);
+  CHECK_FALSE(res->main.plan.strokes.empty());
+  CHECK_TRUE(res->main.time.total_s > 0);
+  CHECK_FALSE(res->paper.has_value());  // no --compare
+  STRCMP_CONTAINS("# prepared by sketch-plan from house.png (ink, order two-opt)\n",
+                  plan_file_text(*res).c_str());
+  const std::string json = plan_report_json(r, *res);
+  STRCMP_CONTAINS("\"mode_chosen\": \"ink\"", json.c_str());
+  STRCMP_CONTAINS("\"config\": null", json.c_str());
+  STRCMP_CONTAINS("  pen lifts   ", plan_report_text(r, *res).c_str());
+  auto files = plan_output_files(r, *res, {"p.yaml", "", "p.json", ""});
+  CHECK_TRUE(files);
+  LONGS_EQUAL(2, files->size());
+  STRCMP_EQUAL("p.json", (*files)[1].first.c_str());
+  STRCMP_EQUAL(json.c_str(), (*files)[1].second.c_str());
+}
+
+TEST(PlanJob, ComparesWithThePapersMethodAndFitsATimeBudget) {
+  PlanRequest r = request("images/astronaut.jpg");
+  r.compare = true;
+  r.time_budget_s = 120;
+  auto res = run_plan_job(r);
+  STRCMP_EQUAL("", res.error().c_str());
+  CHECK_TRUE(res->main.prep.mode == TraceMode::portrait);
+  CHECK_TRUE(res->fit.fitted);
+  CHECK_TRUE(res->main.time.total_s <= 120);
+  CHECK_TRUE(res->fit.full_s > 120);
+  CHECK_TRUE(res->paper && res->edges && res->grid);
+  CHECK_TRUE(res->main.tone.has_value());
+  STRCMP_CONTAINS("\"paper_method\"", plan_report_json(r, *res).c_str());
+}
+
+TEST(PlanJob, BadRequestsAreRefusedWithOneLine) {
+  PlanRequest r;
+  r.hatch_pitch_mm = 0.3;  // under a 0.5 mm pen
+  STRCMP_CONTAINS("--hatch-pitch-mm 0.3 with --pen-width-mm 0.5",
+                  settle_request(r).error().c_str());
+  r = PlanRequest{};
+  r.compare = true;
+  STRCMP_CONTAINS("--compare", check_request(r, true, false).error().c_str());
+  STRCMP_CONTAINS("--preview", check_request(PlanRequest{}, true, true).error().c_str());
+  r = PlanRequest{};
+  r.layers = {"a"};
+  STRCMP_CONTAINS("--layers", check_request(r, false, false).error().c_str());
+  CHECK_TRUE(check_request(r, true, false));
+  STRCMP_EQUAL("two outputs go to the same file x",
+               check(PlanOutputs{"x", "", "x", ""}).error().c_str());
+  r = request("images/house.png");
+  r.image += ".missing.png";
+  STRCMP_CONTAINS("cannot open", run_plan_job(r).error().c_str());
+  CHECK_TRUE(is_svg_file(test::source("examples/drawings/flower.svg")));
+  CHECK_FALSE(is_svg_file(test::source("examples/images/house.png")));
+}

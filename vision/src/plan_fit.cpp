@@ -1,0 +1,116 @@
+// The time budget's fit: tone and portrait plans thinned until sketchd's estimate fits.
+// plan_job.hpp.
+#include <chrono>
+#include <cmath>
+
+#include "sketchbot/vision/plan_job.hpp"
+
+namespace sketchbot::vision::plan_job {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The time is nearly linear in the tone's scale: secant steps towards 98.5 % of the budget,
+// kept inside the bracket [lo fits, hi does not]; done within 3 % under the budget.
+template <class Attempt>
+std::optional<PlanRun> thin_tone(double budget, double whole_s, double min_length_m,
+                                 const Attempt& attempt, BudgetFit& f) {
+  std::optional<PlanRun> best;
+  const double goal = 0.985 * budget;
+  double lo = 0, hi = 1;
+  double s0 = 1, t0s = whole_s, s = std::clamp(goal / t0s, 0.02, 0.98);
+  for (int i = 0; i < 8; ++i) {
+    auto r = attempt(s, min_length_m);
+    if (!r) {  // nothing left to draw at this scale
+      lo = s;
+      s = 0.5 * (lo + hi);
+      continue;
+    }
+    const double t = r->time.total_s;
+    if (t <= budget) {
+      lo = s;
+      best = std::move(*r);
+      f.scale = s;
+      if (t >= 0.97 * budget) break;
+    } else {
+      hi = s;
+    }
+    double next =
+        std::abs(t - t0s) > 1e-6 ? s + (goal - t) * (s - s0) / (t - t0s) : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    s0 = s;
+    t0s = t;
+    s = next;
+    if (hi - lo < 0.005) break;
+  }
+  return best;
+}
+
+// No tone fits: the salient lines alone, the shortest dropped (bisecting on the length) until
+// they fit.
+template <class Attempt>
+std::optional<PlanRun> drop_short_lines(double budget, double min_length_m, const Attempt& attempt,
+                                        BudgetFit& f) {
+  std::optional<PlanRun> best;
+  double a = min_length_m, b = 0.1;
+  for (int i = 0; i < 8; ++i) {
+    const double m = i == 0 ? a : 0.5 * (a + b);
+    auto r = attempt(0, m);
+    if (r && r->time.total_s <= budget) {
+      best = std::move(*r);
+      f.scale = 0;
+      f.salient_min_mm = m * 1e3;
+      b = m;
+      if (i == 0) break;
+    } else {
+      a = m;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+Result<> fit_budget(const PlanRequest& r, const PrepareFn& from_image,
+                    const std::string& image_name, PlanResult& res) {
+  const auto t0 = Clock::now();
+  BudgetFit& f = res.fit;
+  f.fitted = true;
+  PrepareOptions q = res.tg.po;
+  q.mode = res.main.prep.mode;
+  q.faces_given = res.main.prep.faces;
+  auto attempt = [&](double s, double min_len) -> Result<PlanRun> {
+    q.tone.scale = s;
+    q.lines.min_length_m = min_len;
+    ++f.tries;
+    return pipeline(from_image, q, res, image_name);
+  };
+  const double min_length_m = res.tg.po.lines.min_length_m;
+  std::optional<PlanRun> best =
+      thin_tone(r.time_budget_s, res.main.time.total_s, min_length_m, attempt, f);
+  if (!best && q.mode == TraceMode::portrait)
+    best = drop_short_lines(r.time_budget_s, min_length_m, attempt, f);
+  f.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  char buf[256];
+  if (!best) {
+    std::snprintf(buf, sizeof buf,
+                  "%s: no plan fits --time-budget %g s (the whole tone takes %.0f s); give a "
+                  "longer budget",
+                  r.image.c_str(), r.time_budget_s, f.full_s);
+    return fail(buf);
+  }
+  if (f.salient_min_mm > 0)
+    std::snprintf(buf, sizeof buf, "all of the tone, and the salient lines shorter than %.1f mm",
+                  f.salient_min_mm);
+  else
+    std::snprintf(buf, sizeof buf, "%.0f %% of the tone's darkness", 100 * (1 - f.scale));
+  f.dropped = buf;
+  best->prep.mode_reason = res.main.prep.mode_reason;
+  best->prep.faces_note = res.main.prep.faces_note;
+  best->prep.ms = res.main.prep.ms;  // the preparation's own times; the fit's are f.ms
+  res.main = std::move(*best);
+  return ok();
+}
+
+}  // namespace sketchbot::vision::plan_job
