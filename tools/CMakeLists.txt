@@ -1,13 +1,14 @@
 # The programs users run, and the command-line and reporting code they share. Libraries do
 # not include anything from here (docs/architecture.md).
-add_library(sketchbot_toolsupport STATIC common/cli_support.cpp common/flags.cpp common/latency_plot.cpp
+add_library(sketchbot_toolsupport STATIC common/bring_up.cpp common/cli_support.cpp common/flags.cpp common/latency_plot.cpp
                                         common/yaml_edit.cpp)
 target_include_directories(sketchbot_toolsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sketchbot_toolsupport PUBLIC sketchbot::hal_backends sketchbot::config sketchbot::core
                       PRIVATE sketchbot::rt sketchbot_defaults)
 
 # sketchd's command line, run and reports: a library, so its tests link what sketchd runs.
-add_library(sketchbot_sketchd_cli STATIC sketchd/sketchd_cli.cpp sketchd/resume.cpp)
+add_library(sketchbot_sketchd_cli STATIC sketchd/sketchd_cli.cpp sketchd/resume.cpp
+                                        sketchd/run_plan.cpp sketchd/run_report.cpp)
 target_include_directories(sketchbot_sketchd_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sketchbot_sketchd_cli PUBLIC sketchbot::rt sketchbot::hal_backends
                       sketchbot_toolsupport PRIVATE sketchbot_defaults)

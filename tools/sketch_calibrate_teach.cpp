@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/bring_up.hpp"
 #include "common/cli_support.hpp"
 #include "common/yaml_edit.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
@@ -229,22 +230,11 @@ int run_teach(std::span<const std::string_view> args) {
   }
   const kinematics::JointLayout layout = cfg.layout();
 
-  hal::MonotonicClock monotonic;
-  hal::VirtualClock virtual_clock;
-  hal::Clock& clock = real ? static_cast<hal::Clock&>(monotonic) : virtual_clock;
-  auto made = hal::backends::make_backend(*setup, clock);
-  if (!made) {
-    std::fprintf(stderr, "sketch-calibrate teach: %s\n", made.error().c_str());
-    return 1;
-  }
-  hal::Backend& backend = **made;
-  if (!real && backend.pacing() != hal::Pacing::lockstep) {
-    std::fprintf(stderr,
-                 "sketch-calibrate teach: --clock virtual needs a lock-step simulated "
-                 "backend\n");
-    return 2;
-  }
-  install_arm_signals(on_teach_signal);  // Ctrl-Z is ignored: the arm is held soft meanwhile
+  BringUp up(real);
+  if (int rc = up.make_backend(*setup, "sketch-calibrate teach")) return rc;
+  hal::Backend& backend = up.backend();
+  hal::Clock& clock = up.clock();
+  BringUp::install_signals(on_teach_signal);  // Ctrl-Z is ignored: the arm is held soft meanwhile
 
   const bool effort = backend.command_interface() == hal::CommandInterface::effort;
   std::printf("sketch-calibrate teach: %s; %zu points; %s\n", std::string(backend.name()).c_str(),

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/bring_up.hpp"
 #include "common/cli_support.hpp"
 #include "common/latency_plot.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
@@ -185,15 +186,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sketch-jitter: %s\n", path.error().c_str());
     return 1;
   }
-  hal::MonotonicClock clock;
-  std::unique_ptr<hal::Backend> backend;
+  tools::BringUp up(true);
+  hal::Clock& clock = up.clock();
   if (backend_on) {
-    auto made = hal::backends::make_backend(*setup, clock);
-    if (!made) {
-      std::fprintf(stderr, "sketch-jitter: %s\n", made.error().c_str());
-      return 1;
-    }
-    backend = std::move(*made);
+    if (int rc = up.make_backend(*setup, "sketch-jitter")) return rc;
   } else {
     // The mock backend starts where the path does.
     // The set-up's own mock settings where it is a mock, else an ideal mock of its joints.
@@ -208,8 +204,11 @@ int main(int argc, char** argv) {
     }
     for (std::size_t d = 0; d < 3; ++d)
       mo.initial_position_rad[static_cast<std::size_t>(model->driven[d])] = q[static_cast<int>(d)];
-    backend = std::make_unique<hal::mock::MockBackend>(std::move(mo), clock);
+    if (int rc = up.adopt(std::make_unique<hal::mock::MockBackend>(std::move(mo), clock),
+                          "sketch-jitter"))
+      return rc;
   }
+  hal::Backend* backend = &up.backend();
   rt::Controller ctl(*model, *g, *path, backend->command_interface());
   rt::LoopTiming timing;
   rt::LoopOptions o;
@@ -217,10 +216,7 @@ int main(int argc, char** argv) {
   o.max_cycles = cycles;
   o.overrun_fault_after = cfg->loop.overrun.fault_after;
   o.overrun_window_cycles = cfg->loop.overrun.window_cycles;
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  tools::BringUp::install_signals(on_signal);
   rt::SessionSteps steps;
   steps.realtime_applied = [&](const rt::RealtimeReport& r) {
     for (const auto& w2 : r.warnings)

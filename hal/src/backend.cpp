@@ -14,6 +14,16 @@ std::string_view to_string(Status s) noexcept {
   return "?";
 }
 
+const char* clock_misfit(Pacing p, bool virtual_clock) noexcept {
+  if (p == Pacing::lockstep && !virtual_clock)
+    return "a lock-step backend (the loopback backend on the in-process bus) needs the virtual "
+           "clock";
+  if (p == Pacing::sleep && virtual_clock)
+    return "a backend paced by the loop's timer needs the real clock (the virtual clock is for "
+           "the loopback backend on the in-process bus, or the mock)";
+  return nullptr;
+}
+
 std::string_view to_string(Pacing p) noexcept {
   switch (p) {
     case Pacing::sleep:

@@ -21,12 +21,8 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
                     const std::atomic<bool>& stop) noexcept SKETCHBOT_NONBLOCKING {
   LoopResult r;
   const hal::Pacing pacing = backend.pacing();
-  if (pacing == hal::Pacing::lockstep && !clock.is_virtual()) {
-    r.refused = "a lock-step backend needs a virtual clock";
-    return r;
-  }
-  if (pacing == hal::Pacing::sleep && clock.is_virtual()) {
-    r.refused = "a backend paced by the loop's timer needs the real clock";
+  if (const char* misfit = hal::clock_misfit(pacing, clock.is_virtual())) {
+    r.refused = misfit;
     return r;
   }
   timing.period_ns = o.period_ns;

@@ -202,7 +202,8 @@ TEST(Loop, APacingThatDoesNotFitTheClockIsRefused) {
   MockRig lockstep;
   lockstep.start(hal::mock::mock_options(lockstep.cfg), virt);
   r = run_loop({}, *lockstep.backend, real, *lockstep.ctl, lockstep.timing, nullptr, lockstep.stop);
-  STRCMP_EQUAL("a lock-step backend needs a virtual clock", r.refused);
+  STRCMP_EQUAL(sketchbot::hal::clock_misfit(sketchbot::hal::Pacing::lockstep, false), r.refused);
+  STRCMP_CONTAINS("needs the virtual clock", r.refused);
   LONGS_EQUAL(0, lockstep.timing.cycles);
   CHECK(rig.backend->deactivate().ok() && lockstep.backend->deactivate().ok());
 }

@@ -15,6 +15,7 @@
 #include <poll.h>
 #include <termios.h>
 
+#include "common/bring_up.hpp"
 #include "common/cli_support.hpp"
 #include "common/yaml_edit.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
@@ -29,6 +30,8 @@
 #include "sketchbot/rt/session.hpp"
 #include "sketchd/live_view.hpp"
 #include "sketchd/resume.hpp"
+#include "sketchd/run_plan.hpp"
+#include "sketchd/run_report.hpp"
 
 namespace sketchbot::tools {
 
@@ -266,60 +269,9 @@ class KeyPause {
   std::thread thread_;
 };
 
-// The touch-off's points as a plan of dots (the path between them), and the probe options.
-// No points given: the drawing region's centre.
-motion::Plan touch_off_plan(const config::RobotConfig& cfg,
-                            const std::vector<std::array<double, 2>>& points,
-                            rt::ProbeOptions& probe) {
-  std::vector<std::array<double, 2>> at = points;
-  if (at.empty()) {
-    at.push_back(
-        {(cfg.table.x_min_m + cfg.table.x_max_m) / 2, (cfg.table.y_min_m + cfg.table.y_max_m) / 2});
-  }
-  motion::Plan plan;
-  plan.source_file = "touch-off";
-  probe.count = at.size();
-  for (std::size_t i = 0; i < at.size(); ++i) {
-    probe.xy_m[i] = at[i];
-    motion::Stroke dot;
-    dot.points_m = {at[i]};
-    plan.strokes.push_back(dot);
-  }
-  return plan;
-}
-
-// Exit code when deactivate() failed: whatever stopped the run, the arm may still be energised.
-constexpr int kExitNotDeactivated = 11;
 constexpr const char* kNotDeactivated =
     "sketchd: the backend did not confirm its deactivation: the actuators may still be "
     "energised (exit 11)\n";
-
-// The touch-off's contact test needs its history and its free air: the descent starts one
-// lift above the configured paper, and its first kProbeFreeAirS must be off the paper, with
-// 0.5 mm to spare for a paper higher than configured.
-Result<> check_touch_off(const config::RobotConfig& cfg, const rt::ProbeOptions& probe) {
-  char b[256];
-  const double cycles = rt::Controller::kProbeFreeAirS / cfg.loop.period_s;
-  if (cycles + 1 > static_cast<double>(rt::Controller::kProbeHistory)) {
-    std::snprintf(b, sizeof b,
-                  "loop.period_s %.4f s is too short for the touch-off: its contact test looks "
-                  "back %.1f s, %.0f cycles, and holds %zu",
-                  cfg.loop.period_s, rt::Controller::kProbeFreeAirS, cycles,
-                  rt::Controller::kProbeHistory);
-    return fail(b);
-  }
-  const double free_air_m = probe.speed_m_s * rt::Controller::kProbeFreeAirS + 0.0005;
-  if (cfg.table.pen_up_lift_m < free_air_m) {
-    std::snprintf(b, sizeof b,
-                  "table.pen_up_lift_m %.1f mm is too low for the touch-off: it descends from "
-                  "one lift above the paper and needs %.1f mm of free air (%.1f s at %.1f mm/s, "
-                  "and 0.5 mm)",
-                  cfg.table.pen_up_lift_m * 1e3, free_air_m * 1e3, rt::Controller::kProbeFreeAirS,
-                  probe.speed_m_s * 1e3);
-    return fail(b);
-  }
-  return ok();
-}
 
 // The fault the backend says stopped it, if any.
 void print_fault(const hal::BackendReport& r) {
@@ -330,49 +282,153 @@ void print_fault(const hal::BackendReport& r) {
 
 namespace {
 
-// The touch-off's heights: each point's said, their mean and spread.
-struct TouchOffSummary {
-  bool all_found = false;
-  double mean_m = 0, min_m = 0, max_m = 0;
-};
-TouchOffSummary summarize_touch_off(const rt::Controller& controller, const rt::ProbeOptions& probe,
-                                    const config::RobotConfig& cfg) {
-  TouchOffSummary touch;
-  touch.all_found = controller.probes_done() == probe.count;
-  double sum = 0;
-  touch.min_m = 1e300;
-  touch.max_m = -1e300;
-  for (std::size_t i = 0; i < controller.probes_done(); ++i) {
-    const rt::ProbeResult& pr = controller.probe_result(i);
-    touch.all_found = touch.all_found && pr.found;
-    if (pr.found) {
-      std::printf(
-          "touch-off: point %zu (x %.4f, y %.4f m): the paper at z %+.2f mm (configured %+.2f "
-          "mm, %+.2f mm off; free-air lag %+.2f mm)\n",
-          i + 1, pr.x_m, pr.y_m, pr.z_m * 1e3, cfg.table.drawing_height_m * 1e3,
-          (pr.z_m - cfg.table.drawing_height_m) * 1e3, pr.baseline_m * 1e3);
-      sum += pr.z_m;
-      touch.min_m = std::min(touch.min_m, pr.z_m);
-      touch.max_m = std::max(touch.max_m, pr.z_m);
-    } else {
-      std::printf(
-          "touch-off: point %zu (x %.4f, y %.4f m): no contact down to %.1f mm below the "
-          "configured paper (z %+.2f mm): is the paper there, and the table where the "
-          "calibration says?\n",
-          i + 1, pr.x_m, pr.y_m, probe.below_m * 1e3, pr.z_m * 1e3);
+// The live page (--view): fed by the log writer's thread, never by the loop. 0, or the exit code.
+#ifdef SKETCHBOT_HAVE_VIEW
+int start_view(int port, const motion::Plan& plan, rt::LogWriter& writer,
+               std::unique_ptr<LiveView>& view) {
+  auto v = LiveView::start(port, plan, 0.0);
+  if (!v) {
+    std::fprintf(stderr, "sketchd: %s\n", v.error().c_str());
+    return 1;
+  }
+  view = std::move(*v);
+  LiveView* page = view.get();
+  writer.set_observer([page](const motion::LogRecord& r) { page->observe(r); });
+  std::printf("sketchd: live view on http://127.0.0.1:%d/\n", view->port());
+  std::fflush(stdout);
+  return 0;
+}
+#endif
+
+rt::LoopOptions loop_options(const config::RobotConfig& cfg, const SketchdOptions& o) {
+  rt::LoopOptions lo;
+  lo.period_ns = static_cast<std::int64_t>(cfg.loop.period_s * 1e9 + 0.5);
+  lo.overrun_fault_after = cfg.loop.overrun.fault_after;
+  lo.overrun_window_cycles = cfg.loop.overrun.window_cycles;
+  lo.max_cycles = o.cycles;  // then a controlled stop, as for a signal
+  lo.pause = &g_pause;
+  return lo;
+}
+
+// Output folders are created; the files themselves appear only when complete.
+int create_output_folders(const SketchdOptions& o) {
+  for (const std::string* out : {&o.log_path, &o.stats_path}) {
+    const std::filesystem::path parent = std::filesystem::path(*out).parent_path();
+    std::error_code ec;
+    if (!out->empty() && !parent.empty()) std::filesystem::create_directories(parent, ec);
+    if (ec) {
+      std::fprintf(stderr, "sketchd: %s: cannot create the folder: %s\n", out->c_str(),
+                   ec.message().c_str());
+      return 1;
     }
   }
-  if (touch.all_found && controller.probes_done() > 0) {
-    touch.mean_m = sum / static_cast<double>(controller.probes_done());
-    std::printf("touch-off: table.drawing_height_m: %.5f (mean of %zu, spread %.2f mm)\n",
-                touch.mean_m, controller.probes_done(), (touch.max_m - touch.min_m) * 1e3);
-    if (touch.max_m - touch.min_m > 1e-3) {
-      std::printf(
-          "touch-off: warning: the points differ by more than 1 mm: the table is tilted "
-          "against the calibration; calibrate again (sketch-calibrate)\n");
-    }
+  return 0;
+}
+
+// The run that did not start: nothing moved, or the arm may still be energised.
+int report_no_run(const rt::SessionResult& run, rt::LogWriter& writer) {
+  writer.discard();
+  std::fprintf(stderr, "sketchd: %s\n", run.startup.error().c_str());
+  print_fault(run.backend);
+  if (!run.deactivated) {
+    std::fprintf(stderr, "sketchd: %s\n%s", run.deactivated.error().c_str(), kNotDeactivated);
+    return kExitNotDeactivated;
   }
-  return touch;
+  return 1;
+}
+
+// Bring-up, the session around the hard loop, and the report.
+int draw(const SketchdOptions& options, const hal::backends::Setup& setup, RunPlan& rp,
+         const rt::ControllerModel& model) {
+  const config::RobotConfig* cfg = &setup.robot;
+  // The backend on the chosen clock: virtual (lock-step) or the real monotonic one.
+  BringUp up(options.real_clock.value_or(cfg->loop.clock != config::ClockMode::virtual_clock));
+  if (int rc = up.make_backend(setup, "sketchd")) return rc;
+  hal::Backend& backend = up.backend();
+  // A signal from here on is a controlled stop: the handlers are in place before activate().
+  g_pause.store(false, std::memory_order_relaxed);
+  BringUp::install_signals(on_stop_signal, on_tstp_signal, on_pause_signal);
+  KeyPause keys;  // p or space on the terminal toggles the pause
+
+  core::SpscRing<motion::LogRecord> ring(8192);
+  std::vector<std::string> names;
+  for (const auto& j : cfg->joints) names.push_back(j.name);
+  rt::Controller controller(model, *rp.geometry, *rp.path, backend.command_interface(),
+                            rp.stroke_base);
+  if (options.touch_off) controller.set_probe(rp.probe);
+  rt::LogWriter writer(ring, names);
+#ifdef SKETCHBOT_HAVE_VIEW
+  std::unique_ptr<LiveView> view;
+  if (options.view_port >= 0)
+    if (int rc = start_view(options.view_port, rp.full, writer, view)) return rc;
+#else
+  if (options.view_port >= 0) {
+    std::fprintf(stderr,
+                 "sketchd: --view: this sketchd was built without the live view "
+                 "(SKETCHBOT_WITH_VIEW, libcpp-httplib-dev)\n");
+    return 2;
+  }
+#endif
+  rt::LoopTiming timing;
+  const rt::LoopOptions lo = loop_options(*cfg, options);
+  // The virtual clock has no deadlines: its loop runs at normal priority (it waits for the log
+  // writer by yielding, which a SCHED_FIFO thread would not do).
+  config::LoopConfig loop_config = cfg->loop;
+  if (!up.real()) loop_config.priority = 0;
+  rt::SessionSteps steps;
+  // Before activate(): what the backend went on without (a drive lacking an object it can do
+  // without), said before the arm moves; then the log and its thread, so that nothing slow
+  // lies between activate() and the first cycle.
+  steps.prepare = [&]() -> Result<> {
+    for (const std::string& w : backend.report().warnings)
+      std::fprintf(stderr, "sketchd: warning: %s\n", w.c_str());
+    return writer.open(options.log_path, isatty(2) == 1, rp.strokes, 0.0, cfg->loop.cpu);
+  };
+  steps.realtime_applied = [](const rt::RealtimeReport& r) {
+    for (const std::string& w : r.warnings)
+      std::fprintf(stderr, "sketchd: warning: %s\n", w.c_str());
+  };
+  steps.started = [&]() -> Result<> {
+#ifdef SKETCHBOT_HAVE_VIEW
+    if (view) view->set_total(controller.total_time_s());
+#endif
+    writer.set_total(controller.total_time_s());
+    return ok();
+  };
+  const rt::SessionResult run = rt::run_session(
+      {backend, up.clock(), loop_config, lo, controller, timing, &ring, g_stop}, steps);
+  if (!run.ran) return report_no_run(run, writer);
+  keys.stop();
+  const bool log_ok = writer.close();
+  const rt::Progress progress = controller.progress();
+  rt::StopReason reason = controller.reason();
+  if (run.loop.hit_cycle_limit && reason == rt::StopReason::signal && !g_stop)
+    reason = rt::StopReason::cycle_limit;
+  const RunEnd end{
+      options, *cfg, rp, run, controller, timing, writer, backend, reason, log_ok,
+      // In the original plan's numbers, a resumed run's seam kept (what --resume reads next).
+      recorded_progress(progress, rp.stroke_base, rp.resumed_point_offset,
+                        rp.resumed ? &*rp.resumed : nullptr),
+      progress,
+      options.touch_off ? summarize_touch_off(controller, rp.probe, *cfg) : TouchOffSummary{}};
+  print_run_end(end);
+  if (int rc = write_run_stats(end)) return rc;
+  const int exit_with = end.exit_code();
+  if (rt::exit_code(reason) != 0)
+    std::fprintf(stderr, "sketchd: stopped: %s\n", controller.describe().c_str());
+#ifdef SKETCHBOT_HAVE_VIEW
+  if (view) {
+    const int code = rt::exit_code(reason);
+    view->finish(code == 0 ? "done" : "stopped: " + controller.describe());
+    // The pages polling get the end before the server goes.
+    std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  }
+#endif
+  if (options.touch_off && options.write)
+    if (int rc = write_touch_off_height(end)) return rc;
+  print_left(end);
+  if (!run.deactivated) std::fputs(kNotDeactivated, stderr);
+  return exit_with;
 }
 
 }  // namespace
@@ -388,396 +444,22 @@ int run_sketchd(const SketchdOptions& options) {
   }
   auto setup = load_setup_or_report(options.config_path);
   if (!setup) return 1;
-  config::RobotConfig* cfg = &setup->robot;
+  const config::RobotConfig& cfg = setup->robot;
   if (options.plan_path.empty() && !options.touch_off) {
     std::printf("%s\n", hal::backends::summary(*setup).c_str());
     return 0;
   }
-  std::optional<motion::Plan> plan;
-  rt::ProbeOptions probe;
-  if (options.touch_off) {
-    // The touch-off's path: its points as dots, one lift above the configured paper between.
-    plan = touch_off_plan(*cfg, options.touch_points_m, probe);
-    probe.travel_m_s = cfg->motion.travel_speed_m_s;
-  } else {
-    config::Diagnostics pdiag(options.plan_path);
-    plan = motion::load_plan(options.plan_path, pdiag);
-    if (!plan) {
-      std::fputs(pdiag.format_all().c_str(), stderr);
-      return 1;
-    }
-  }
-  const std::string plan_hash = options.touch_off ? "" : file_hash(options.plan_path);
-  const std::string config_hash = file_hash(options.config_path);
-  const int plan_strokes = static_cast<int>(plan->strokes.size());
-  const motion::Plan full_plan = *plan;  // what a live view shows, also when resuming
-  int stroke_base = 0;
-  int resumed_point_offset = 0;  // the trimmed first stroke's points in the original's numbers
-  std::optional<ResumePoint> resumed;  // where the plan was cut, when resuming
-  if (!options.resume_path.empty()) {
-    auto at = read_resume(options.resume_path);
-    if (!at) {
-      std::fprintf(stderr, "sketchd: --resume: %s\n", at.error().c_str());
-      return 1;
-    }
-    if (at->plan_hash != plan_hash) {
-      std::fprintf(stderr,
-                   "sketchd: --resume: %s was written for another plan (hash %s; %s is %s)\n",
-                   options.resume_path.c_str(), at->plan_hash.c_str(), options.plan_path.c_str(),
-                   plan_hash.c_str());
-      return 1;
-    }
-    if (at->config_hash != config_hash) {
-      std::fprintf(stderr,
-                   "sketchd: --resume: %s was written with another set-up (hash %s; %s is %s)\n",
-                   options.resume_path.c_str(), at->config_hash.c_str(),
-                   options.config_path.c_str(), config_hash.c_str());
-      return 1;
-    }
-    auto rest = remaining_plan(*plan, *at);
-    if (!rest) {
-      std::fprintf(stderr, "sketchd: --resume: %s: %s\n", options.resume_path.c_str(),
-                   rest.error().c_str());
-      return 1;
-    }
-    stroke_base = rest->first_stroke;
-    if (stroke_base == at->completed) resumed_point_offset = rest->point_offset;
-    resumed = *at;
-    std::printf(
-        "sketchd: resuming at stroke %d of %d (%.1f mm of it drawn before; the seam is %.3f mm "
-        "off the stroke)\n",
-        stroke_base + 1, plan_strokes, rest->drawn_m * 1e3, rest->seam_offset_m * 1e3);
-    *plan = std::move(rest->plan);
-  }
-  auto geometry = motion::path_geometry(*cfg);
-  if (!geometry) {
-    std::fprintf(stderr, "%s: %s\n", cfg->source_file.c_str(), geometry.error().c_str());
-    return 1;
-  }
-  if (options.dry_run) {
-    // The whole plan one lift higher: strokes at the pen-up height, hops at twice it. Only the
-    // path moves; the set-up (and a simulator's table) stays where it is.
-    geometry->drawing_height_m += geometry->lift_m;
-    std::printf("sketchd: dry run: every stroke %.1f mm above the paper, never touching it\n",
-                geometry->lift_m * 1e3);
-  }
-  auto path = motion::TimedPath::build(*plan, cfg->motion, *geometry);
-  if (!path) {
-    std::fprintf(stderr, "%s: %s\n", plan->source_file.c_str(), path.error().c_str());
-    return 1;
-  }
-  const auto pf = motion::preflight(*plan, *path, *geometry, cfg->loop.period_s);
-  if (!pf) {
-    std::fprintf(stderr, "sketchd: preflight failed: %s\n", pf.error().c_str());
-    return 1;
-  }
-  if (options.touch_off) {
-    if (Result<> r = check_touch_off(*cfg, probe); !r) {
-      std::fprintf(stderr, "%s: %s\n", cfg->source_file.c_str(), r.error().c_str());
-      return 1;
-    }
-    // The descent goes below the configured paper: every point must be reachable there too.
-    for (std::size_t i = 0; i < probe.count; ++i) {
-      const Eigen::Vector3d low(probe.xy_m[i][0], probe.xy_m[i][1],
-                                geometry->drawing_height_m - probe.below_m);
-      kinematics::DrivenJoints d, seed = kinematics::DrivenJoints::Zero();
-      if (const auto st = motion::table_ik(*geometry, low, seed, d);
-          st != kinematics::IkStatus::ok) {
-        std::fprintf(stderr,
-                     "sketchd: touch-off point %zu (x %.4f, y %.4f m) cannot be reached %.1f mm "
-                     "below the configured paper: %s\n",
-                     i + 1, low.x(), low.y(), probe.below_m * 1e3,
-                     std::string(kinematics::message(st)).c_str());
-        return 1;
-      }
-    }
-  }
-  if (!cfg->safety.rest_pose_rad.empty()) {
-    const kinematics::JointLayout layout = cfg->layout();
-    auto driven = [&](const std::vector<double>& q) {
-      kinematics::DrivenJoints d;
-      for (int k = 0; k < 3; ++k)
-        d[k] = q[static_cast<std::size_t>(layout.driven[static_cast<std::size_t>(k)])];
-      return d;
-    };
-    std::vector<kinematics::DrivenJoints> via;
-    for (const auto& w : cfg->safety.rest_via_rad) via.push_back(driven(w));
-    if (auto r = motion::check_rest_moves(*plan, *path, *geometry, via,
-                                          driven(cfg->safety.rest_pose_rad),
-                                          cfg->table.y_min_m - config::kTableEdgeMarginM);
-        !r) {
-      std::fprintf(stderr, "sketchd: preflight failed: %s\n", r.error().c_str());
-      return 1;
-    }
-  }
-  char accel[64] = "";
-  if (pf->peak_accel_ratio > 0)
-    std::snprintf(accel, sizeof accel, ", acceleration %.0f %%", pf->peak_accel_ratio * 100);
-  std::printf(
-      "%s: %zu strokes, %zu points; path %.2f s, pen down %.1f mm, pen up %.1f mm; preflight ok "
-      "(%zu samples, peak joint speed %.0f %% of its limit%s)\n",
-      plan->source_file.c_str(), plan->strokes.size(), plan->point_count(), path->duration_s(),
-      path->pen_down_length_m() * 1e3, path->pen_up_length_m() * 1e3, pf->samples,
-      pf->peak_speed_ratio * 100, accel);
+  RunPlan rp;
+  if (int rc = prepare_run_plan(options, cfg, rp)) return rc;
+  if (int rc = check_run_plan(options, cfg, rp)) return rc;
   if (options.check_only) return 0;
-  // Output folders are created; the files themselves appear only when complete.
-  for (const std::string* out : {&options.log_path, &options.stats_path}) {
-    const std::filesystem::path parent = std::filesystem::path(*out).parent_path();
-    std::error_code ec;
-    if (!out->empty() && !parent.empty()) std::filesystem::create_directories(parent, ec);
-    if (ec) {
-      std::fprintf(stderr, "sketchd: %s: cannot create the folder: %s\n", out->c_str(),
-                   ec.message().c_str());
-      return 1;
-    }
-  }
-  auto model = rt::ControllerModel::from(*cfg);
+  if (int rc = create_output_folders(options)) return rc;
+  auto model = rt::ControllerModel::from(cfg);
   if (!model) {
-    std::fprintf(stderr, "%s: %s\n", cfg->source_file.c_str(), model.error().c_str());
+    std::fprintf(stderr, "%s: %s\n", cfg.source_file.c_str(), model.error().c_str());
     return 1;
   }
-
-  // The backend on the chosen clock: virtual (lock-step) or the real monotonic one.
-  const bool real =
-      options.real_clock.value_or(cfg->loop.clock != config::ClockMode::virtual_clock);
-  hal::MonotonicClock monotonic;
-  hal::VirtualClock virtual_clock;
-  hal::Clock& clock = real ? static_cast<hal::Clock&>(monotonic) : virtual_clock;
-  auto backend = hal::backends::make_backend(*setup, clock);
-  if (!backend) {
-    std::fprintf(stderr, "sketchd: %s\n", backend.error().c_str());
-    return 1;
-  }
-  if (!real && (*backend)->pacing() != hal::Pacing::lockstep &&
-      (*backend)->pacing() != hal::Pacing::hardware) {
-    std::fprintf(stderr,
-                 "sketchd: --clock virtual needs the loopback backend on the in-process bus (or "
-                 "the mock backend)\n");
-    return 2;
-  }
-  // A signal from here on is a controlled stop: the handlers are in place before activate().
-  g_pause.store(false, std::memory_order_relaxed);
-  install_arm_signals(on_stop_signal, on_tstp_signal);
-  struct sigaction pa {};
-  sigemptyset(&pa.sa_mask);
-  pa.sa_handler = on_pause_signal;
-  pa.sa_flags = SA_RESTART;
-  sigaction(SIGUSR1, &pa, nullptr);
-  KeyPause keys;  // p or space on the terminal toggles the pause
-
-  core::SpscRing<motion::LogRecord> ring(8192);
-  std::vector<std::string> names;
-  for (const auto& j : cfg->joints) names.push_back(j.name);
-  rt::Controller controller(*model, *geometry, *path, (*backend)->command_interface(), stroke_base);
-  if (options.touch_off) controller.set_probe(probe);
-  rt::LogWriter writer(ring, names);
-  // The live page: fed by the log writer's thread, never by the loop.
-#ifdef SKETCHBOT_HAVE_VIEW
-  std::unique_ptr<LiveView> view;
-#endif
-  if (options.view_port >= 0) {
-#ifdef SKETCHBOT_HAVE_VIEW
-    auto v = LiveView::start(options.view_port, full_plan, 0.0);
-    if (!v) {
-      std::fprintf(stderr, "sketchd: %s\n", v.error().c_str());
-      return 1;
-    }
-    view = std::move(*v);
-    LiveView* page = view.get();
-    writer.set_observer([page](const motion::LogRecord& r) { page->observe(r); });
-    std::printf("sketchd: live view on http://127.0.0.1:%d/\n", view->port());
-    std::fflush(stdout);
-#else
-    std::fprintf(stderr,
-                 "sketchd: --view: this sketchd was built without the live view "
-                 "(SKETCHBOT_WITH_VIEW, libcpp-httplib-dev)\n");
-    return 2;
-#endif
-  }
-  rt::LoopTiming timing;
-  rt::LoopOptions lo;
-  lo.period_ns = static_cast<std::int64_t>(cfg->loop.period_s * 1e9 + 0.5);
-  lo.overrun_fault_after = cfg->loop.overrun.fault_after;
-  lo.overrun_window_cycles = cfg->loop.overrun.window_cycles;
-  lo.max_cycles = options.cycles;  // then a controlled stop, as for a signal
-  lo.pause = &g_pause;
-  // The virtual clock has no deadlines: its loop runs at normal priority (it waits for the log
-  // writer by yielding, which a SCHED_FIFO thread would not do).
-  config::LoopConfig loop_config = cfg->loop;
-  if (!real) loop_config.priority = 0;
-  rt::SessionSteps steps;
-  // Before activate(): what the backend went on without (a drive lacking an object it can do
-  // without), said before the arm moves; then the log and its thread, so that nothing slow
-  // lies between activate() and the first cycle.
-  steps.prepare = [&]() -> Result<> {
-    for (const std::string& w : (*backend)->report().warnings)
-      std::fprintf(stderr, "sketchd: warning: %s\n", w.c_str());
-    return writer.open(options.log_path, isatty(2) == 1, plan_strokes, 0.0, cfg->loop.cpu);
-  };
-  steps.realtime_applied = [](const rt::RealtimeReport& r) {
-    for (const std::string& w : r.warnings)
-      std::fprintf(stderr, "sketchd: warning: %s\n", w.c_str());
-  };
-  steps.started = [&]() -> Result<> {
-#ifdef SKETCHBOT_HAVE_VIEW
-    if (view) view->set_total(controller.total_time_s());
-#endif
-    writer.set_total(controller.total_time_s());
-    return ok();
-  };
-  const rt::SessionResult run = rt::run_session(
-      {**backend, clock, loop_config, lo, controller, timing, &ring, g_stop}, steps);
-  if (!run.ran) {
-    writer.discard();
-    std::fprintf(stderr, "sketchd: %s\n", run.startup.error().c_str());
-    print_fault(run.backend);
-    if (!run.deactivated) {
-      std::fprintf(stderr, "sketchd: %s\n%s", run.deactivated.error().c_str(), kNotDeactivated);
-      return kExitNotDeactivated;
-    }
-    return 1;
-  }
-  keys.stop();
-  const bool log_ok = writer.close();
-  const rt::Progress progress = controller.progress();
-  // In the original plan's numbers, a resumed run's seam kept (what --resume reads next).
-  const ResumePoint recorded =
-      recorded_progress(progress, stroke_base, resumed_point_offset, resumed ? &*resumed : nullptr);
-  // The touch-off's heights: each point's, their mean and spread.
-  const TouchOffSummary touch =
-      options.touch_off ? summarize_touch_off(controller, probe, *cfg) : TouchOffSummary{};
-  const rt::LoopResult& result = run.loop;
-  rt::StopReason reason = controller.reason();
-  if (result.hit_cycle_limit && reason == rt::StopReason::signal && !g_stop)
-    reason = rt::StopReason::cycle_limit;
-  std::printf(
-      "sketchd: %s after %llu cycles (%.2f s of controller time)\n",
-      reason == rt::StopReason::cycle_limit ? rt::to_string(reason) : controller.describe().c_str(),
-      static_cast<unsigned long long>(result.cycles), result.controller_time_s);
-  if (reason == rt::StopReason::backend_fault) print_fault(run.backend);
-  std::fputs(timing.summary().c_str(), stdout);
-  std::printf(
-      "start-up: %.2f ms from activate() to the loop (the first read and the plan's "
-      "start)\n",
-      static_cast<double>(run.startup_gap_ns) * 1e-6);
-  const rt::TrackingStats& tr = writer.tracking();
-  std::printf("tracking (pen down, table frame): RMS %.3f mm, max %.3f mm over %llu samples\n",
-              tr.rms_m() * 1e3, tr.max_m * 1e3,
-              static_cast<unsigned long long>(tr.pen_down_samples));
-  for (const std::string& line : run.backend.lines) std::printf("%s\n", line.c_str());
-  const rt::ThermalStats& th = writer.thermal();
-  if (th.joint >= 0) {
-    std::printf("temperature: hottest %s at %.1f °C, status %d at most\n",
-                cfg->joints[static_cast<std::size_t>(th.joint)].name.c_str(), th.max_c,
-                th.max_status);
-  }
-  if (result.log_dropped > 0) {
-    std::fprintf(stderr,
-                 "sketchd: warning: %llu log records dropped (ring full): the log has gaps "
-                 "(its cycle column shows where)\n",
-                 static_cast<unsigned long long>(result.log_dropped));
-  }
-  if (!run.deactivated) std::fprintf(stderr, "sketchd: %s\n", run.deactivated.error().c_str());
-  if (!log_ok)
-    std::fprintf(stderr, "sketchd: %s: writing the log failed\n", options.log_path.c_str());
-  // The process's exit code: a failed deactivation wins, then the stop's reason, then the log.
-  const int code = rt::exit_code(reason);
-  const int exit_with = !run.deactivated ? kExitNotDeactivated : code != 0 ? code : log_ok ? 0 : 1;
-  if (!options.stats_path.empty()) {
-    // The timing, then what the run was and how it ended.
-    rt::RunStats st;
-    st.timing = rt::TimingFigures::of(timing);
-    st.reason = rt::to_string(reason);
-    st.exit_code = exit_with;
-    st.startup_gap_ms = static_cast<double>(run.startup_gap_ns) * 1e-6;
-    st.tracking_rms_mm = tr.rms_m() * 1e3;
-    st.tracking_max_mm = tr.max_m * 1e3;
-    if (th.joint >= 0) {
-      rt::TemperatureFigures& t = st.temperature.emplace();
-      t.hottest_joint = cfg->joints[static_cast<std::size_t>(th.joint)].name;
-      t.max_c = th.max_c;
-      t.max_status = th.max_status;
-      if (th.first_hot_t_s >= 0) t.first_hot_s = th.first_hot_t_s;
-    }
-    if (options.touch_off) {
-      rt::TouchOffFigures& t = st.touch_off.emplace();
-      t.configured_height_m = cfg->table.drawing_height_m;
-      for (std::size_t i = 0; i < controller.probes_done(); ++i) {
-        const rt::ProbeResult& pr = controller.probe_result(i);
-        t.points.push_back({pr.x_m, pr.y_m, pr.found, pr.z_m, pr.baseline_m});
-      }
-      if (touch.all_found) t.height_m = touch.mean_m;
-    } else {
-      // How far it got: what --resume continues from.
-      rt::ProgressFigures& p = st.progress.emplace();
-      const ResumePoint& at = recorded;
-      p.plan_hash = plan_hash;
-      p.config_hash = config_hash;
-      p.strokes = plan_strokes;
-      p.completed_strokes = at.completed;
-      p.finished = at.finished;
-      if (at.in_stroke)
-        p.in_stroke = rt::ProgressFigures::InStroke{at.completed, at.point, at.x_m, at.y_m};
-      p.paused_s = progress.paused_s;
-      p.pauses = progress.pauses;
-      p.dry_run = options.dry_run;
-      p.resumed_from_stroke = stroke_base;
-    }
-    st.log_dropped = result.log_dropped;
-    st.log_rows = writer.written();
-    st.log_writer = writer.placement();
-    st.deactivated = static_cast<bool>(run.deactivated);
-    st.backend.name = std::string((*backend)->name());
-    st.backend.pacing = hal::to_string((*backend)->pacing());
-    st.backend.fault = run.backend.fault;
-    st.backend.counters = run.backend.counters;
-    st.config = options.config_path;
-    st.plan = options.plan_path;
-    if (const Result<> w = write_file_atomically(options.stats_path, st.to_json()); !w) {
-      std::fprintf(stderr, "sketchd: %s\n", w.error().c_str());
-      return 1;
-    }
-  }
-  if (code != 0) std::fprintf(stderr, "sketchd: stopped: %s\n", controller.describe().c_str());
-#ifdef SKETCHBOT_HAVE_VIEW
-  if (view) {
-    view->finish(code == 0 ? "done" : "stopped: " + controller.describe());
-    // The pages polling get the end before the server goes.
-    std::this_thread::sleep_for(std::chrono::milliseconds(600));
-  }
-#endif
-  if (options.touch_off && options.write) {
-    if (!touch.all_found || exit_with != 0) {
-      std::fprintf(stderr, "sketchd: --write: %s not changed: the touch-off did not finish\n",
-                   options.config_path.c_str());
-      return exit_with != 0 ? exit_with : 1;
-    }
-    char value[32];
-    std::snprintf(value, sizeof value, "%.5f", touch.mean_m);
-    auto edited =
-        set_yaml_scalar(read_file(options.config_path), "table", "drawing_height_m", value);
-    config::Diagnostics check(options.config_path);
-    if (!edited || !hal::backends::parse_setup(*edited, check)) {
-      std::fprintf(stderr, "sketchd: --write: %s not changed: %s\n", options.config_path.c_str(),
-                   edited ? check.format_all().c_str() : edited.error().c_str());
-      return 1;
-    }
-    if (const Result<> w = write_file_atomically(options.config_path, *edited); !w) {
-      std::fprintf(stderr, "sketchd: --write: %s\n", w.error().c_str());
-      return 1;
-    }
-    std::printf("sketchd: %s: table.drawing_height_m set to %s\n", options.config_path.c_str(),
-                value);
-  }
-  if (!recorded.finished && !options.touch_off) {
-    std::printf("sketchd: %d of %d strokes drawn whole", recorded.completed, plan_strokes);
-    if (recorded.in_stroke) std::printf("; stroke %d left on the way", recorded.completed + 1);
-    std::printf("%s\n", options.stats_path.empty()
-                            ? " (give --stats to be able to --resume)"
-                            : ("; continue with --resume " + options.stats_path).c_str());
-  }
-  if (!run.deactivated) std::fputs(kNotDeactivated, stderr);
-  return exit_with;
+  return draw(options, *setup, rp, *model);
 }
 
 }  // namespace sketchbot::tools

@@ -49,6 +49,11 @@ enum class CommandInterface : std::uint8_t {
 
 enum class Pacing : std::uint8_t { sleep, lockstep, hardware };
 std::string_view to_string(Pacing p) noexcept;
+/// The one rule of clocks and pacing: a lock-step backend (the simulated actuators on the
+/// in-process bus) needs the virtual clock, a backend paced by the loop's timer needs the real
+/// one; a backend paced by its hardware takes either. Why a clock does not fit, or null when it
+/// does. The loop refuses to start on a misfit; the programs say it before bringing the arm up.
+const char* clock_misfit(Pacing p, bool virtual_clock) noexcept;
 
 struct JointState {
   std::array<double, kMaxJoints> position_rad{};
