@@ -193,9 +193,25 @@ class Controller {
   // escalates it to finish at once.
   bool begin_stop(StopReason r, int joint, double t) noexcept;
   bool finish(StopReason r, int joint, hal::JointCommand& cmd) noexcept;
-  // step() without the finishing row's log fields.
+  // step() without the finishing row's log fields: supervisor → phase → PID → command and
+  // log row.
   bool cycle(const CycleInput& in, const hal::JointState& s, hal::JointCommand& cmd,
              LogRecord& rec) noexcept;
+  // A cycle's reference: the joints, their rates, the stroke under way and the pen.
+  struct Reference {
+    std::array<double, hal::kMaxJoints> q{}, qd{};
+    int stroke = -1;
+    bool pen_down = false;
+  };
+  // The phases' references (each may move on to the next phase).
+  void anchor(double t, const hal::JointState& s) noexcept;
+  void approach_ref(double t, Reference& r) noexcept;
+  void draw_ref(const CycleInput& in, Reference& r) noexcept;
+  void pause_ref(const CycleInput& in, Reference& r) noexcept;
+  // ret, stop_lift, stop_hold and rest; true when the run finishes this cycle.
+  bool ending_ref(double t, Reference& r) noexcept;
+  bool command(const Reference& r, const hal::JointState& s, double dt, hal::JointCommand& cmd,
+               LogRecord& rec, int& bad) noexcept;
   // Joint-space move q0 → q1 over T: cosine profile.
   void joint_move(const std::array<double, hal::kMaxJoints>& q0,
                   const std::array<double, hal::kMaxJoints>& q1, double T, double tau,
