@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <deque>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -123,11 +124,17 @@ std::string fmt(const char* f, double v) {
 
 }  // namespace
 
-int run_teach(std::span<const std::string_view> args) {
+namespace {
+
+struct TeachOptions {
   std::string config_path, points_path, pairs_path, method_name = "lsq";
   std::vector<std::array<double, 2>> points;
-  bool automatic = false, write = false, real = true;
+  bool automatic = false, write = false, real = true, help = false;
   double stiffness = 0.3, still_s = 1.0, timeout_s = 300;
+};
+
+// The command line; -1 to go on, else the exit code.
+int parse_teach(std::span<const std::string_view> args, TeachOptions& o) {
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string_view a = args[i];
     auto value = [&]() -> std::optional<std::string> {
@@ -141,106 +148,219 @@ int run_teach(std::span<const std::string_view> args) {
       out = std::strtod(v->c_str(), &end);
       return end != v->c_str() && *end == '\0' && out >= lo && out <= hi;
     };
+    auto file = [&](std::string& out) {
+      auto v = value();
+      if (v) out = *v;
+      return v.has_value();
+    };
     if (a == "--help" || a == "-h") {
       std::fputs(kTeachUsage.data(), stdout);
       return 0;
     } else if (a == "--config") {
-      auto v = value();
-      if (!v) return usage("--config needs a file");
-      config_path = *v;
+      if (!file(o.config_path)) return usage("--config needs a file");
     } else if (a == "--points") {
-      auto v = value();
-      if (!v) return usage("--points needs a file");
-      points_path = *v;
+      if (!file(o.points_path)) return usage("--points needs a file");
     } else if (a == "--pairs") {
-      auto v = value();
-      if (!v) return usage("--pairs needs a file");
-      pairs_path = *v;
+      if (!file(o.pairs_path)) return usage("--pairs needs a file");
     } else if (a == "--at") {
       auto v = value();
       std::array<double, 2> p{};
       if (!v || !parse_xy(*v, p)) return usage("--at needs X,Y in metres, e.g. --at 0.02,0.01");
-      points.push_back(p);
+      o.points.push_back(p);
     } else if (a == "--method") {
       auto v = value();
       if (!v || (*v != "lsq" && *v != "rigid")) return usage("--method is lsq or rigid");
-      method_name = *v;
+      o.method_name = *v;
     } else if (a == "--stiffness") {
-      if (!number(stiffness, 0.0, 1.0)) return usage("--stiffness takes a number in [0, 1]");
+      if (!number(o.stiffness, 0.0, 1.0)) return usage("--stiffness takes a number in [0, 1]");
     } else if (a == "--still-s") {
-      if (!number(still_s, 0.2, 30.0)) return usage("--still-s takes seconds in [0.2, 30]");
+      if (!number(o.still_s, 0.2, 30.0)) return usage("--still-s takes seconds in [0.2, 30]");
     } else if (a == "--timeout") {
-      if (!number(timeout_s, 1.0, 3600.0)) return usage("--timeout takes seconds in [1, 3600]");
+      if (!number(o.timeout_s, 1.0, 3600.0)) return usage("--timeout takes seconds in [1, 3600]");
     } else if (a == "--auto") {
-      automatic = true;
+      o.automatic = true;
     } else if (a == "--write") {
-      write = true;
+      o.write = true;
     } else if (a == "--clock") {
       auto v = value();
       if (!v || (*v != "real" && *v != "virtual")) return usage("--clock is real or virtual");
-      real = *v == "real";
+      o.real = *v == "real";
     } else {
       return usage("unknown argument '" + std::string(a) + "'");
     }
   }
-  if (config_path.empty()) return usage("--config FILE is required");
-  if (!points_path.empty() && !points.empty()) return usage("give --points or --at, not both");
+  if (o.config_path.empty()) return usage("--config FILE is required");
+  if (!o.points_path.empty() && !o.points.empty()) return usage("give --points or --at, not both");
+  return -1;
+}
 
-  auto setup = load_setup_or_report(config_path);
-  if (!setup) return 1;
-  const config::RobotConfig& cfg = setup->robot;
-  if (!points_path.empty()) {
-    std::istringstream in(read_file(points_path));
+// The table points: --points' file, --at's, or the region's corners 10 mm in and its centre.
+int load_points(TeachOptions& o, const config::RobotConfig& cfg) {
+  if (!o.points_path.empty()) {
+    std::istringstream in(read_file(o.points_path));
     std::string line;
     for (int n = 1; std::getline(in, line); ++n) {
       if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
       if (n == 1 && looks_like_header(line)) continue;
       std::array<double, 2> p{};
       if (!parse_xy(line, p)) {
-        std::fprintf(stderr, "%s:%d: expected x,y in metres, got '%s'\n", points_path.c_str(), n,
+        std::fprintf(stderr, "%s:%d: expected x,y in metres, got '%s'\n", o.points_path.c_str(), n,
                      line.c_str());
         return 1;
       }
-      points.push_back(p);
+      o.points.push_back(p);
     }
   }
-  if (points.empty()) {
+  if (o.points.empty()) {
     const config::TableConfig& t = cfg.table;
     const double in = 0.01;
-    points = {{t.x_min_m + in, t.y_min_m + in},
-              {t.x_max_m - in, t.y_min_m + in},
-              {t.x_max_m - in, t.y_max_m - in},
-              {t.x_min_m + in, t.y_max_m - in},
-              {(t.x_min_m + t.x_max_m) / 2, (t.y_min_m + t.y_max_m) / 2}};
+    o.points = {{t.x_min_m + in, t.y_min_m + in},
+                {t.x_max_m - in, t.y_min_m + in},
+                {t.x_max_m - in, t.y_max_m - in},
+                {t.x_min_m + in, t.y_max_m - in},
+                {(t.x_min_m + t.x_max_m) / 2, (t.y_min_m + t.y_max_m) / 2}};
   }
-  const kinematics::CalibrationMethod method = method_name == "rigid"
-                                                   ? kinematics::CalibrationMethod::rigid
-                                                   : kinematics::CalibrationMethod::lsq;
   // Checked before anything moves: enough points, and not on one line. One more than the fit
   // needs, so that each point can be checked against a fit of the others.
-  if (const std::string why = points_problem(points, method_name == "rigid" ? 4 : 5);
+  if (const std::string why = points_problem(o.points, o.method_name == "rigid" ? 4 : 5);
       !why.empty()) {
     std::fprintf(stderr, "sketch-calibrate teach: refused: %s\n", why.c_str());
     return 1;
   }
-  auto arm = motion::arm_model(cfg);
-  if (!arm) {
-    std::fprintf(stderr, "%s: %s\n", config_path.c_str(), arm.error().c_str());
-    return 1;
+  return 0;
+}
+
+// The pen tip over the last still_s, and when a point is taken: Enter, or (--auto) the tip
+// still within 0.3 mm of its mean for still_s, away from the last point taken.
+class PointTaker {
+ public:
+  PointTaker(const TeachOptions& o, double period) : o_(o), period_(period) {}
+  // This cycle's tip (if the joints were finite); true when a point is taken now, in `mean`.
+  bool step(double t, const std::optional<Eigen::Vector3d>& tip, bool first, int enters,
+            Eigen::Vector3d& mean) {
+    if (tip) {
+      // Where the arm starts counts as taken: the first point is where it is moved to.
+      if (recent_.empty() && first && last_.x() > 1e8) last_ = *tip;
+      recent_.push_back({t, *tip});
+      while (!recent_.empty() && recent_.front().t < t - o_.still_s) recent_.pop_front();
+    }
+    bool take = false;
+    if (o_.automatic) {
+      if (!recent_.empty() && t - recent_.front().t >= o_.still_s - 1.5 * period_) {
+        Eigen::Vector3d m = Eigen::Vector3d::Zero();
+        for (const Sample& r : recent_) m += r.p;
+        m /= static_cast<double>(recent_.size());
+        double sq = 0;
+        for (const Sample& r : recent_) sq += (r.p - m).squaredNorm();
+        const double spread = std::sqrt(sq / static_cast<double>(recent_.size()));
+        take = spread < 0.0003 && (m - last_).norm() > 0.005;
+      }
+    } else {
+      take = enters != enters_seen_ && !recent_.empty();
+      enters_seen_ = enters;
+    }
+    if (!take) return false;
+    // The mean over the last 0.25 s (or what there is).
+    mean = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (const Sample& r : recent_) {
+      if (r.t >= t - 0.25) {
+        mean += r.p;
+        ++n;
+      }
+    }
+    mean /= n;
+    last_ = mean;
+    return true;
   }
-  const kinematics::JointLayout layout = cfg.layout();
+  void seen(int enters) { enters_seen_ = enters; }
 
-  BringUp up(real);
-  if (int rc = up.make_backend(*setup, "sketch-calibrate teach")) return rc;
+ private:
+  struct Sample {
+    double t;
+    Eigen::Vector3d p;
+  };
+  const TeachOptions& o_;
+  double period_;
+  std::deque<Sample> recent_;  // allocates: a tool, not the loop
+  Eigen::Vector3d last_{1e9, 1e9, 1e9};
+  int enters_seen_ = 0;
+};
+
+// Holds the arm soft and records the pairs; "" when every point was taken, else why not.
+std::string record_pairs(const TeachOptions& o, const config::RobotConfig& cfg,
+                         const kinematics::ArmModel& arm, BringUp& up,
+                         std::vector<kinematics::CalibrationPair>& pairs) {
   hal::Backend& backend = up.backend();
-  hal::Clock& clock = up.clock();
-  BringUp::install_signals(on_teach_signal);  // Ctrl-Z is ignored: the arm is held soft meanwhile
+  const bool effort = backend.command_interface() == hal::CommandInterface::effort;
+  const kinematics::JointLayout layout = cfg.layout();
+  const double period = cfg.loop.period_s;
+  const auto period_ns = static_cast<std::int64_t>(period * 1e9 + 0.5);
+  std::int64_t next = up.clock().now_ns();
+  PointTaker taker(o, period);
+  taker.seen(g_enters.load());
+  double t = 0, point_t0 = 0;
+  hal::JointState s;
+  hal::JointCommand cmd;
+  auto prompt = [&](std::size_t k) {
+    std::printf("point %zu/%zu: put the pen tip on table (%.1f, %.1f) mm%s\n", k + 1,
+                o.points.size(), o.points[k][0] * 1e3, o.points[k][1] * 1e3,
+                o.automatic ? " and hold it still" : " and press Enter");
+    std::fflush(stdout);
+  };
+  prompt(0);
+  while (pairs.size() < o.points.size()) {
+    if (backend.read(s) == hal::Status::fault)
+      return "the backend faulted: " + backend.report().fault;
+    if (g_stop.load()) return "stopped by a signal";
+    // Hold soft where the arm is: the command follows the measurement.
+    cmd = hal::JointCommand{};
+    for (std::size_t i = 0; i < cfg.joints.size(); ++i) {
+      cmd.position_rad[i] = s.position_rad[i];
+      if (effort) {
+        cmd.kd[i] = cfg.joints[i].impedance_kd;
+      } else {
+        cmd.stiffness[i] = o.stiffness;
+      }
+    }
+    (void)backend.write(cmd);
+    kinematics::DrivenJoints d;
+    bool finite = true;
+    for (int k = 0; k < 3; ++k) {
+      d[k] = s.position_rad[static_cast<std::size_t>(layout.driven[static_cast<std::size_t>(k)])];
+      finite = finite && std::isfinite(d[k]);
+    }
+    Eigen::Vector3d mean;
+    const auto tip = finite ? std::optional<Eigen::Vector3d>(kinematics::fk(arm, d)) : std::nullopt;
+    if (taker.step(t, tip, pairs.empty(), g_enters.load(), mean)) {
+      const std::size_t k = pairs.size();
+      pairs.push_back(
+          {Eigen::Vector3d(o.points[k][0], o.points[k][1], cfg.table.drawing_height_m), mean});
+      std::printf("point %zu/%zu: recorded the pen tip at robot (%.2f, %.2f, %.2f) mm\n", k + 1,
+                  o.points.size(), mean.x() * 1e3, mean.y() * 1e3, mean.z() * 1e3);
+      point_t0 = t;
+      if (pairs.size() < o.points.size()) prompt(pairs.size());
+    }
+    if (t - point_t0 > o.timeout_s)
+      return "no point recorded within " + fmt("%.0f", o.timeout_s) + " s (point " +
+             std::to_string(pairs.size() + 1) + ")";
+    t += period;
+    next += period_ns;
+    if (backend.pacing() != hal::Pacing::hardware) up.clock().sleep_until_ns(next);
+  }
+  return "";
+}
 
+// The session around the recording: configure, activate, Enter's reader, deactivate, close.
+int teach_session(const TeachOptions& o, const config::RobotConfig& cfg,
+                  const kinematics::ArmModel& arm, BringUp& up,
+                  std::vector<kinematics::CalibrationPair>& pairs) {
+  hal::Backend& backend = up.backend();
   const bool effort = backend.command_interface() == hal::CommandInterface::effort;
   std::printf("sketch-calibrate teach: %s; %zu points; %s\n", std::string(backend.name()).c_str(),
-              points.size(),
+              o.points.size(),
               effort ? "the joints limp (kp 0), damped by their impedance kd: guide the arm by hand"
-                     : ("the servos held soft at stiffness " + fmt("%.2f", stiffness) +
+                     : ("the servos held soft at stiffness " + fmt("%.2f", o.stiffness) +
                         ", following where the arm is put")
                            .c_str());
   if (const Result<> c = backend.configure(); !c) {
@@ -254,11 +374,10 @@ int run_teach(std::span<const std::string_view> args) {
     backend.close();
     return 1;
   }
-
   // Enter on the terminal (or a line on stdin) records a point: a reader thread counts them.
-  std::atomic<bool> reading{!automatic};
+  std::atomic<bool> reading{!o.automatic};
   std::thread enter_reader;
-  if (!automatic) {
+  if (!o.automatic) {
     enter_reader = std::thread([&reading] {
       while (reading.load()) {
         pollfd p{0, POLLIN, 0};
@@ -270,110 +389,7 @@ int run_teach(std::span<const std::string_view> args) {
       }
     });
   }
-
-  const double period = cfg.loop.period_s;
-  const auto period_ns = static_cast<std::int64_t>(period * 1e9 + 0.5);
-  std::int64_t next = clock.now_ns();
-  struct Sample {
-    double t;
-    Eigen::Vector3d p;
-  };
-  std::deque<Sample> recent;  // the tip over the last still_s (allocates: a tool, not the loop)
-  std::vector<kinematics::CalibrationPair> pairs;
-  Eigen::Vector3d last_recorded(1e9, 1e9, 1e9);
-  std::string failure;
-  int enters_seen = g_enters.load();
-  double t = 0, point_t0 = 0;
-  hal::JointState s;
-  hal::JointCommand cmd;
-  auto prompt = [&](std::size_t k) {
-    std::printf("point %zu/%zu: put the pen tip on table (%.1f, %.1f) mm%s\n", k + 1, points.size(),
-                points[k][0] * 1e3, points[k][1] * 1e3,
-                automatic ? " and hold it still" : " and press Enter");
-    std::fflush(stdout);
-  };
-  prompt(0);
-  while (pairs.size() < points.size()) {
-    const hal::Status st = backend.read(s);
-    if (st == hal::Status::fault) {
-      failure = "the backend faulted: " + backend.report().fault;
-      break;
-    }
-    if (g_stop.load()) {
-      failure = "stopped by a signal";
-      break;
-    }
-    // Hold soft where the arm is: the command follows the measurement.
-    cmd = hal::JointCommand{};
-    for (std::size_t i = 0; i < cfg.joints.size(); ++i) {
-      cmd.position_rad[i] = s.position_rad[i];
-      if (effort) {
-        cmd.kd[i] = cfg.joints[i].impedance_kd;
-      } else {
-        cmd.stiffness[i] = stiffness;
-      }
-    }
-    (void)backend.write(cmd);
-    kinematics::DrivenJoints d;
-    bool finite = true;
-    for (int k = 0; k < 3; ++k) {
-      d[k] = s.position_rad[static_cast<std::size_t>(layout.driven[static_cast<std::size_t>(k)])];
-      finite = finite && std::isfinite(d[k]);
-    }
-    if (finite) {
-      // Where the arm starts counts as taken: the first point is where it is moved to.
-      if (recent.empty() && pairs.empty() && last_recorded.x() > 1e8) {
-        last_recorded = kinematics::fk(*arm, d);
-      }
-      recent.push_back({t, kinematics::fk(*arm, d)});
-      while (!recent.empty() && recent.front().t < t - still_s) recent.pop_front();
-    }
-    bool take = false;
-    if (automatic) {
-      // Still: the tip within 0.3 mm of its mean for still_s, away from the last point taken.
-      if (!recent.empty() && t - recent.front().t >= still_s - 1.5 * period) {
-        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-        for (const Sample& r : recent) mean += r.p;
-        mean /= static_cast<double>(recent.size());
-        double sq = 0;
-        for (const Sample& r : recent) sq += (r.p - mean).squaredNorm();
-        const double spread = std::sqrt(sq / static_cast<double>(recent.size()));
-        take = spread < 0.0003 && (mean - last_recorded).norm() > 0.005;
-      }
-    } else {
-      const int e = g_enters.load();
-      take = e != enters_seen && !recent.empty();
-      enters_seen = e;
-    }
-    if (take) {
-      // The mean over the last 0.25 s (or what there is).
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      int n = 0;
-      for (const Sample& r : recent) {
-        if (r.t >= t - 0.25) {
-          mean += r.p;
-          ++n;
-        }
-      }
-      mean /= n;
-      const std::size_t k = pairs.size();
-      pairs.push_back(
-          {Eigen::Vector3d(points[k][0], points[k][1], cfg.table.drawing_height_m), mean});
-      last_recorded = mean;
-      std::printf("point %zu/%zu: recorded the pen tip at robot (%.2f, %.2f, %.2f) mm\n", k + 1,
-                  points.size(), mean.x() * 1e3, mean.y() * 1e3, mean.z() * 1e3);
-      point_t0 = t;
-      if (pairs.size() < points.size()) prompt(pairs.size());
-    }
-    if (t - point_t0 > timeout_s) {
-      failure = "no point recorded within " + fmt("%.0f", timeout_s) + " s (point " +
-                std::to_string(pairs.size() + 1) + ")";
-      break;
-    }
-    t += period;
-    next += period_ns;
-    if (backend.pacing() != hal::Pacing::hardware) clock.sleep_until_ns(next);
-  }
+  const std::string failure = record_pairs(o, cfg, arm, up, pairs);
   reading.store(false);
   if (enter_reader.joinable()) enter_reader.join();
   const Result<> off = backend.deactivate();
@@ -388,18 +404,16 @@ int run_teach(std::span<const std::string_view> args) {
     std::fprintf(stderr, "sketch-calibrate teach: %s; nothing written\n", failure.c_str());
     return g_stop.load() ? 3 : 1;
   }
+  return 0;
+}
 
-  // The fit, and each point against a fit of the others.
-  const kinematics::CalibrationResult r = kinematics::fit(method, pairs);
-  if (r.status != kinematics::CalibrationStatus::ok) {
-    std::fprintf(stderr, "sketch-calibrate teach: %s fit failed: %s; nothing written\n",
-                 method_name.c_str(), r.message.c_str());
-    return 1;
-  }
-  // Each point against a rigid fit of the others (rigid whatever the fit: a table does not
-  // stretch, and an affine fit of the others bends to a bad point as readily as to a good one).
-  // The worst is flagged while it stands out (over 1 mm and 2.5 times the median), and the
-  // check runs again without it, as long as four points remain.
+// Each point against a rigid fit of the others (rigid whatever the fit: a table does not
+// stretch, and an affine fit of the others bends to a bad point as readily as to a good one).
+// The worst is flagged while it stands out (over 1 mm and 2.5 times the median), and the check
+// runs again without it, as long as four points remain. Prints the residuals; returns how many
+// points disagree, and the largest residual predicted by the others in `largest`.
+int check_points(const TeachOptions& o, const std::vector<kinematics::CalibrationPair>& pairs,
+                 const kinematics::CalibrationResult& r, double& largest) {
   std::vector<double> direct(pairs.size(), 0.0), loo(pairs.size(), 0.0);
   std::vector<bool> odd(pairs.size(), false);
   auto rigid_without = [&](std::size_t skip) {
@@ -444,32 +458,39 @@ int run_teach(std::span<const std::string_view> args) {
     if (odd[k]) loo[k] = residual(kept_fit, k);
     disagree += odd[k] ? 1 : 0;
     const std::string pred = std::isnan(loo[k]) ? "     -" : fmt("%6.3f", loo[k] * 1e3);
-    std::printf("  point %zu (%.1f, %.1f): %6.3f | %s%s\n", k + 1, points[k][0] * 1e3,
-                points[k][1] * 1e3, direct[k] * 1e3, pred.c_str(),
+    std::printf("  point %zu (%.1f, %.1f): %6.3f | %s%s\n", k + 1, o.points[k][0] * 1e3,
+                o.points[k][1] * 1e3, direct[k] * 1e3, pred.c_str(),
                 odd[k] ? "   <- disagrees with the others: teach it again" : "");
   }
-  std::vector<double> sorted;
+  bool any = false;
   for (double v : loo) {
-    if (!std::isnan(v)) sorted.push_back(v);
+    if (std::isnan(v)) continue;
+    largest = any ? std::max(largest, v) : v;
+    any = true;
   }
-  std::sort(sorted.begin(), sorted.end());
-  if (sorted.empty()) sorted.push_back(worst_loo);
+  if (!any) largest = worst_loo;
+  return disagree;
+}
+
+// The calibration block (printed, or with --write put into the set-up) and --pairs' file.
+int write_calibration(const TeachOptions& o, const std::vector<kinematics::CalibrationPair>& pairs,
+                      const kinematics::CalibrationResult& r, double largest, int disagree) {
   std::ostringstream yaml;
-  yaml << "# sketch-calibrate teach: " << method_name << " fit of " << pairs.size()
-       << " taught points; largest residual predicted by the others "
-       << fmt("%.2f", sorted.back() * 1e3) << " mm\n";
+  yaml << "# sketch-calibrate teach: " << o.method_name << " fit of " << pairs.size()
+       << " taught points; largest residual predicted by the others " << fmt("%.2f", largest * 1e3)
+       << " mm\n";
   yaml << "calibration:\n  table_to_robot:\n";
   for (int i = 0; i < 3; ++i) {
     yaml << "    - [" << fmt("%.9f", r.map.a(i, 0)) << ", " << fmt("%.9f", r.map.a(i, 1)) << ", "
          << fmt("%.9f", r.map.a(i, 2)) << ", " << fmt("%.9f", r.map.t[i]) << "]\n";
   }
-  if (!pairs_path.empty()) {
+  if (!o.pairs_path.empty()) {
     std::string csv = "table_x,table_y,table_z,robot_x,robot_y,robot_z\n";
     for (const auto& p : pairs) {
       appendf(csv, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", p.table_m.x(), p.table_m.y(), p.table_m.z(),
               p.robot_m.x(), p.robot_m.y(), p.robot_m.z());
     }
-    if (const Result<> w = write_file_atomically(pairs_path, csv); !w) {
+    if (const Result<> w = write_file_atomically(o.pairs_path, csv); !w) {
       std::fprintf(stderr, "sketch-calibrate teach: %s\n", w.error().c_str());
       return 1;
     }
@@ -482,25 +503,59 @@ int run_teach(std::span<const std::string_view> args) {
     std::fputs(yaml.str().c_str(), stdout);
     return 1;
   }
-  if (!write) {
+  if (!o.write) {
     std::fputs(yaml.str().c_str(), stdout);
     return 0;
   }
   // The block without its comment line goes into the file; the comment above it stays.
   const std::string block = yaml.str().substr(yaml.str().find("calibration:"));
-  const std::string edited = replace_yaml_block(read_file(config_path), "calibration", block);
-  config::Diagnostics check(config_path);
+  const std::string edited = replace_yaml_block(read_file(o.config_path), "calibration", block);
+  config::Diagnostics check(o.config_path);
   if (!hal::backends::parse_setup(edited, check)) {
-    std::fprintf(stderr, "sketch-calibrate teach: %s not changed: %s", config_path.c_str(),
+    std::fprintf(stderr, "sketch-calibrate teach: %s not changed: %s", o.config_path.c_str(),
                  check.format_all().c_str());
     return 1;
   }
-  if (const Result<> w = write_file_atomically(config_path, edited); !w) {
+  if (const Result<> w = write_file_atomically(o.config_path, edited); !w) {
     std::fprintf(stderr, "sketch-calibrate teach: %s\n", w.error().c_str());
     return 1;
   }
-  std::printf("sketch-calibrate teach: %s: calibration written\n", config_path.c_str());
+  std::printf("sketch-calibrate teach: %s: calibration written\n", o.config_path.c_str());
   return 0;
+}
+
+}  // namespace
+
+int run_teach(std::span<const std::string_view> args) {
+  TeachOptions o;
+  if (int rc = parse_teach(args, o); rc >= 0) return rc;
+  auto setup = load_setup_or_report(o.config_path);
+  if (!setup) return 1;
+  const config::RobotConfig& cfg = setup->robot;
+  if (int rc = load_points(o, cfg)) return rc;
+  auto arm = motion::arm_model(cfg);
+  if (!arm) {
+    std::fprintf(stderr, "%s: %s\n", o.config_path.c_str(), arm.error().c_str());
+    return 1;
+  }
+  BringUp up(o.real);
+  if (int rc = up.make_backend(*setup, "sketch-calibrate teach")) return rc;
+  BringUp::install_signals(on_teach_signal);  // Ctrl-Z is ignored: the arm is held soft meanwhile
+  std::vector<kinematics::CalibrationPair> pairs;
+  if (int rc = teach_session(o, cfg, *arm, up, pairs)) return rc;
+  // The fit, and each point against a fit of the others.
+  const kinematics::CalibrationMethod method = o.method_name == "rigid"
+                                                   ? kinematics::CalibrationMethod::rigid
+                                                   : kinematics::CalibrationMethod::lsq;
+  const kinematics::CalibrationResult r = kinematics::fit(method, pairs);
+  if (r.status != kinematics::CalibrationStatus::ok) {
+    std::fprintf(stderr, "sketch-calibrate teach: %s fit failed: %s; nothing written\n",
+                 o.method_name.c_str(), r.message.c_str());
+    return 1;
+  }
+  double largest = 0;
+  const int disagree = check_points(o, pairs, r, largest);
+  return write_calibration(o, pairs, r, largest, disagree);
 }
 
 }  // namespace sketchbot::tools
