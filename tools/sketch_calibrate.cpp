@@ -49,15 +49,14 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  std::vector<std::string_view> args(argv + 1, argv + argc);
-  if (!args.empty() && args.front() == "teach") {
-    return tools::run_teach(std::span<const std::string_view>(args).subspan(1));
-  }
+struct CalibrateArgs {
   std::string input, output, method_name = "lsq";
   long holdout = -1;
+  kinematics::CalibrationMethod method = kinematics::CalibrationMethod::lsq;
+};
+
+// The command line; -1 to go on, else the exit code.
+int parse_calibrate_args(const std::vector<std::string_view>& args, CalibrateArgs& c) {
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string_view a = args[i];
     auto value = [&]() -> std::optional<std::string> {
@@ -70,41 +69,45 @@ int main(int argc, char** argv) {
     } else if (a == "--method") {
       auto v = value();
       if (!v) return usage_error("--method needs a value");
-      method_name = *v;
+      c.method_name = *v;
     } else if (a == "--holdout") {
       auto v = value();
       if (!v) return usage_error("--holdout needs a count");
       char* end = nullptr;
-      holdout = std::strtol(v->c_str(), &end, 10);
-      if (*end != '\0' || holdout < 1) return usage_error("--holdout takes a count >= 1");
+      c.holdout = std::strtol(v->c_str(), &end, 10);
+      if (*end != '\0' || c.holdout < 1) return usage_error("--holdout takes a count >= 1");
     } else if (a == "-o" || a == "--output") {
       auto v = value();
       if (!v) return usage_error("-o needs a file name");
-      output = *v;
-    } else if (!a.starts_with("-") && input.empty()) {
-      input = std::string(a);
+      c.output = *v;
+    } else if (!a.starts_with("-") && c.input.empty()) {
+      c.input = std::string(a);
     } else {
       return usage_error("unknown argument '" + std::string(a) + "'");
     }
   }
-  if (input.empty()) return usage_error("give the CSV file of point pairs");
-  kinematics::CalibrationMethod method;
-  if (method_name == "four-point") {
-    method = kinematics::CalibrationMethod::four_point;
-  } else if (method_name == "lsq") {
-    method = kinematics::CalibrationMethod::lsq;
-  } else if (method_name == "rigid") {
-    method = kinematics::CalibrationMethod::rigid;
+  if (c.input.empty()) return usage_error("give the CSV file of point pairs");
+  if (c.input.empty()) return usage_error("give the CSV file of point pairs");
+  if (c.method_name == "four-point") {
+    c.method = kinematics::CalibrationMethod::four_point;
+  } else if (c.method_name == "lsq") {
+    c.method = kinematics::CalibrationMethod::lsq;
+  } else if (c.method_name == "rigid") {
+    c.method = kinematics::CalibrationMethod::rigid;
   } else {
-    return usage_error("--method is four-point, lsq or rigid, not '" + method_name + "'");
+    return usage_error("--method is four-point, lsq or rigid, not '" + c.method_name + "'");
   }
 
-  std::ifstream in(input);
+  return -1;
+}
+
+// The point pairs of the CSV file; every bad line is said with its number.
+int read_pairs(const CalibrateArgs& c, std::vector<CalibrationPair>& pairs) {
+  std::ifstream in(c.input);
   if (!in) {
-    std::fprintf(stderr, "%s: cannot open\n", input.c_str());
+    std::fprintf(stderr, "%s: cannot open\n", c.input.c_str());
     return 1;
   }
-  std::vector<CalibrationPair> pairs;
   bool bad = false;
   std::string line;
   for (long n = 1; std::getline(in, line); ++n) {
@@ -113,12 +116,12 @@ int main(int argc, char** argv) {
     if (n == 1 && tools::looks_like_header(line)) continue;
     const auto row = tools::parse_number_row(line);
     if (row && row->size() != 6) {
-      std::fprintf(stderr, "%s:%ld: expected 6 values, got %zu\n", input.c_str(), n, row->size());
+      std::fprintf(stderr, "%s:%ld: expected 6 values, got %zu\n", c.input.c_str(), n, row->size());
       bad = true;
       continue;
     }
     if (!row) {
-      std::fprintf(stderr, "%s:%ld: %s\n", input.c_str(), n, row.error().c_str());
+      std::fprintf(stderr, "%s:%ld: %s\n", c.input.c_str(), n, row.error().c_str());
       bad = true;
       continue;
     }
@@ -127,44 +130,55 @@ int main(int argc, char** argv) {
   }
   if (bad) return 1;
 
+  return 0;
+}
+
+// The fit, and its residuals on the held-out pairs or by leave-one-out.
+int fit_and_validate(CalibrateArgs& c, const std::vector<CalibrationPair>& pairs,
+                     std::vector<CalibrationPair>& fit_set, CalibrationResult& r,
+                     ResidualStats& stats, std::string& how) {
   // Which pairs fit, which validate.
-  std::vector<CalibrationPair> fit_set = pairs, test_set;
-  const bool four = method == kinematics::CalibrationMethod::four_point;
-  if (four && holdout < 0) holdout = static_cast<long>(pairs.size()) - 4;
-  if (holdout > 0) {
-    if (holdout >= static_cast<long>(pairs.size())) {
-      std::fprintf(stderr, "%s: %zu pairs cannot hold out %ld\n", input.c_str(), pairs.size(),
-                   holdout);
+  std::vector<CalibrationPair> test_set;
+  fit_set = pairs;
+  const bool four = c.method == kinematics::CalibrationMethod::four_point;
+  if (four && c.holdout < 0) c.holdout = static_cast<long>(pairs.size()) - 4;
+  if (c.holdout > 0) {
+    if (c.holdout >= static_cast<long>(pairs.size())) {
+      std::fprintf(stderr, "%s: %zu pairs cannot hold out %ld\n", c.input.c_str(), pairs.size(),
+                   c.holdout);
       return 1;
     }
-    fit_set.assign(pairs.begin(), pairs.end() - holdout);
-    test_set.assign(pairs.end() - holdout, pairs.end());
+    fit_set.assign(pairs.begin(), pairs.end() - c.holdout);
+    test_set.assign(pairs.end() - c.holdout, pairs.end());
   }
-  const CalibrationResult r = fit(method, fit_set);
+  r = fit(c.method, fit_set);
   if (r.status != CalibrationStatus::ok) {
-    std::fprintf(stderr, "%s: %s fit failed (%.*s): %s\n", input.c_str(), method_name.c_str(),
+    std::fprintf(stderr, "%s: %s fit failed (%.*s): %s\n", c.input.c_str(), c.method_name.c_str(),
                  static_cast<int>(to_string(r.status).size()), to_string(r.status).data(),
                  r.message.c_str());
     return 1;
   }
-  ResidualStats stats;
-  std::string how;
-  if (holdout > 0) {
+  if (c.holdout > 0) {
     stats = residuals(r.map, test_set);
     how = "held-out " + std::to_string(test_set.size()) + " pairs";
   } else {
-    const CrossValidation cv = leave_one_out(method, pairs);
+    const CrossValidation cv = leave_one_out(c.method, pairs);
     if (cv.status != CalibrationStatus::ok) {
-      std::fprintf(stderr, "%s: leave-one-out failed: %s\n", input.c_str(), cv.message.c_str());
+      std::fprintf(stderr, "%s: leave-one-out failed: %s\n", c.input.c_str(), cv.message.c_str());
       return 1;
     }
     stats = cv.stats;
     how = "leave-one-out over " + std::to_string(pairs.size()) + " pairs";
   }
 
-  // Report (the paper's Table 3 gives cm²).
-  std::printf("sketch-calibrate: %s fit of %zu pairs from %s\n", method_name.c_str(),
-              fit_set.size(), input.c_str());
+  return 0;
+}
+
+// The report (the paper's Table 3 gives cm²) and the calibration block, printed or written.
+int report(const CalibrateArgs& c, const std::vector<CalibrationPair>& fit_set,
+           const CalibrationResult& r, const ResidualStats& stats, const std::string& how) {
+  std::printf("sketch-calibrate: %s fit of %zu pairs from %s\n", c.method_name.c_str(),
+              fit_set.size(), c.input.c_str());
   std::printf("residuals (predicted - measured), %s, in cm^2:\n", how.c_str());
   std::printf("  axis        MSE    variance\n");
   const char* axis[] = {"x", "y", "z"};
@@ -174,23 +188,42 @@ int main(int argc, char** argv) {
   std::printf("  max error %.3f mm\n", stats.max_error_m * 1e3);
 
   std::ostringstream yaml;
-  yaml << "# sketch-calibrate: " << method_name << " fit of " << fit_set.size() << " pairs from "
-       << input << "; " << how << ": MSE x " << fmt("%.3e", stats.mse[0]) << ", y "
+  yaml << "# sketch-calibrate: " << c.method_name << " fit of " << fit_set.size() << " pairs from "
+       << c.input << "; " << how << ": MSE x " << fmt("%.3e", stats.mse[0]) << ", y "
        << fmt("%.3e", stats.mse[1]) << ", z " << fmt("%.3e", stats.mse[2]) << " m^2\n";
   yaml << "calibration:\n  table_to_robot:\n";
   for (int i = 0; i < 3; ++i) {
     yaml << "    - [" << fmt("%.9f", r.map.a(i, 0)) << ", " << fmt("%.9f", r.map.a(i, 1)) << ", "
          << fmt("%.9f", r.map.a(i, 2)) << ", " << fmt("%.9f", r.map.t[i]) << "]\n";
   }
-  if (output.empty()) {
+  if (c.output.empty()) {
     std::fputs(yaml.str().c_str(), stdout);
   } else {
-    const Result<> w = tools::write_file_atomically(output, yaml.str());
+    const Result<> w = tools::write_file_atomically(c.output, yaml.str());
     if (!w) {
       std::fprintf(stderr, "sketch-calibrate: %s\n", w.error().c_str());
       return 1;
     }
-    std::printf("wrote %s\n", output.c_str());
+    std::printf("wrote %s\n", c.output.c_str());
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string_view> args(argv + 1, argv + argc);
+  if (!args.empty() && args.front() == "teach") {
+    return tools::run_teach(std::span<const std::string_view>(args).subspan(1));
+  }
+  CalibrateArgs c;
+  if (int rc = parse_calibrate_args(args, c); rc >= 0) return rc;
+  std::vector<CalibrationPair> pairs;
+  if (int rc = read_pairs(c, pairs)) return rc;
+  std::vector<CalibrationPair> fit_set;
+  CalibrationResult r;
+  ResidualStats stats;
+  std::string how;
+  if (int rc = fit_and_validate(c, pairs, fit_set, r, stats, how)) return rc;
+  return report(c, fit_set, r, stats, how);
 }

@@ -92,24 +92,26 @@ std::string latency_plot(const rt::LoopTiming& timing, std::uint64_t cycles,
   return tools::latency_plot_svg(plot);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct JitterArgs {
   std::string config_path, stats_path, plot_path;
   std::vector<tools::LatencySeries> overlays;
   unsigned long long cycles = 6000;
   bool backend_on = true;
   bool mlock = false;
   long priority = -1, cpu = -2;
+};
+
+// The command line; -1 to go on, else the exit code.
+int parse_jitter_args(int argc, char** argv, JitterArgs& j) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
       std::fwrite(kUsage.data(), 1, kUsage.size(), stdout);
       return 0;
     } else if (a == "--no-backend") {
-      backend_on = false;
+      j.backend_on = false;
     } else if (a == "--mlock") {
-      mlock = true;
+      j.mlock = true;
     } else if (a == "--priority" || a == "--cpu") {
       if (i + 1 >= argc) return usage_error(a + " needs a value");
       char* end = nullptr;
@@ -118,14 +120,14 @@ int main(int argc, char** argv) {
           (a == "--cpu" && (v < -1 || v > 1023))) {
         return usage_error(a + " is out of range");
       }
-      (a == "--priority" ? priority : cpu) = v;
+      (a == "--priority" ? j.priority : j.cpu) = v;
     } else if (a == "--config" || a == "--stats" || a == "--cycles" || a == "--plot" ||
                a == "--overlay") {
       if (i + 1 >= argc) return usage_error(a + " needs a value");
       const std::string v = argv[++i];
-      if (a == "--config") config_path = v;
-      if (a == "--stats") stats_path = v;
-      if (a == "--plot") plot_path = v;
+      if (a == "--config") j.config_path = v;
+      if (a == "--stats") j.stats_path = v;
+      if (a == "--plot") j.plot_path = v;
       if (a == "--overlay") {
         const auto eq = v.find('=');
         if (eq == std::string::npos || eq == 0 || eq + 1 == v.size()) {
@@ -136,98 +138,85 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "sketch-jitter: %s\n", h.error().c_str());
           return 1;
         }
-        overlays.push_back(std::move(*h));
+        j.overlays.push_back(std::move(*h));
       }
       if (a == "--cycles") {
         char* end = nullptr;
-        cycles = std::strtoull(v.c_str(), &end, 10);
-        if (v.empty() || *end != '\0' || cycles == 0)
+        j.cycles = std::strtoull(v.c_str(), &end, 10);
+        if (v.empty() || *end != '\0' || j.cycles == 0)
           return usage_error("--cycles needs a whole number > 0");
       }
     } else {
       return usage_error("unknown argument '" + a + "'");
     }
   }
-  if (config_path.empty()) return usage_error("--config is required");
-  auto setup = tools::load_setup_or_report(config_path);
-  if (!setup) return 1;
-  config::RobotConfig* cfg = &setup->robot;
-  cfg->loop.clock = config::ClockMode::real;
-  if (priority >= 0) cfg->loop.priority = static_cast<int>(priority);
-  if (cpu >= -1) cfg->loop.cpu = static_cast<int>(cpu);
-  if (mlock) cfg->loop.lock_memory = true;
-  auto g = motion::path_geometry(*cfg);
-  if (!g) {
-    std::fprintf(stderr, "sketch-jitter: %s\n", g.error().c_str());
-    return 1;
-  }
-  auto model = rt::ControllerModel::from(*cfg);
-  if (!model) {
-    std::fprintf(stderr, "sketch-jitter: %s\n", model.error().c_str());
-    return 1;
-  }
-  // Rectangles around the middle of the region, enough of them to outlast the run.
+  if (j.config_path.empty()) return usage_error("--config is required");
+  return -1;
+}
+
+// Rectangles around the middle of the region, enough of them to outlast the run.
+motion::Plan rectangles(const config::RobotConfig& cfg, unsigned long long cycles) {
   motion::Plan plan;
   plan.source_file = "(sketch-jitter rectangles)";
-  const double cx = (cfg->table.x_min_m + cfg->table.x_max_m) / 2;
-  const double cy = (cfg->table.y_min_m + cfg->table.y_max_m) / 2;
-  const double w = (cfg->table.x_max_m - cfg->table.x_min_m) / 4;
-  const double h = (cfg->table.y_max_m - cfg->table.y_min_m) / 4;
-  const double lap_s = 4 * (w + h) / cfg->motion.draw_speed_m_s + 2;
-  const auto laps = static_cast<int>(static_cast<double>(cycles) * cfg->loop.period_s / lap_s) + 2;
+  const double cx = (cfg.table.x_min_m + cfg.table.x_max_m) / 2;
+  const double cy = (cfg.table.y_min_m + cfg.table.y_max_m) / 2;
+  const double w = (cfg.table.x_max_m - cfg.table.x_min_m) / 4;
+  const double h = (cfg.table.y_max_m - cfg.table.y_min_m) / 4;
+  const double lap_s = 4 * (w + h) / cfg.motion.draw_speed_m_s + 2;
+  const auto laps = static_cast<int>(static_cast<double>(cycles) * cfg.loop.period_s / lap_s) + 2;
   for (int k = 0; k < laps; ++k) {
     motion::Stroke s;
     s.points_m = {
         {cx - w, cy - h}, {cx + w, cy - h}, {cx + w, cy + h}, {cx - w, cy + h}, {cx - w, cy - h}};
     plan.strokes.push_back(s);
   }
-  auto path = motion::TimedPath::build(plan, cfg->motion, *g);
-  if (!path) {
-    std::fprintf(stderr, "sketch-jitter: %s\n", path.error().c_str());
+  return plan;
+}
+
+// The set-up's backend, or (--no-backend) a mock starting where the path does: the set-up's
+// own mock settings where it is a mock, else an ideal mock of its joints.
+int bring_up_backend(const JitterArgs& j, const hal::backends::Setup& setup,
+                     const motion::PathGeometry& g, const motion::TimedPath& path,
+                     const rt::ControllerModel& model, tools::BringUp& up) {
+  if (j.backend_on) return up.make_backend(setup, "sketch-jitter");
+  const auto* own = std::get_if<hal::mock::MockOptions>(&setup.backend);
+  hal::mock::MockOptions mo = own != nullptr ? *own : hal::mock::mock_options(setup.robot);
+  mo.hardware_pacing = false;
+  kinematics::DrivenJoints q;
+  if (motion::table_ik(g, path.start_m(), kinematics::DrivenJoints::Zero(), q) !=
+      kinematics::IkStatus::ok) {
+    std::fprintf(stderr, "sketch-jitter: the rectangles are out of reach\n");
     return 1;
   }
-  tools::BringUp up(true);
-  hal::Clock& clock = up.clock();
-  if (backend_on) {
-    if (int rc = up.make_backend(*setup, "sketch-jitter")) return rc;
-  } else {
-    // The mock backend starts where the path does.
-    // The set-up's own mock settings where it is a mock, else an ideal mock of its joints.
-    const auto* own = std::get_if<hal::mock::MockOptions>(&setup->backend);
-    hal::mock::MockOptions mo = own != nullptr ? *own : hal::mock::mock_options(*cfg);
-    mo.hardware_pacing = false;
-    kinematics::DrivenJoints q;
-    if (motion::table_ik(*g, path->start_m(), kinematics::DrivenJoints::Zero(), q) !=
-        kinematics::IkStatus::ok) {
-      std::fprintf(stderr, "sketch-jitter: the rectangles are out of reach\n");
-      return 1;
-    }
-    for (std::size_t d = 0; d < 3; ++d)
-      mo.initial_position_rad[static_cast<std::size_t>(model->driven[d])] = q[static_cast<int>(d)];
-    if (int rc = up.adopt(std::make_unique<hal::mock::MockBackend>(std::move(mo), clock),
-                          "sketch-jitter"))
-      return rc;
-  }
+  for (std::size_t d = 0; d < 3; ++d)
+    mo.initial_position_rad[static_cast<std::size_t>(model.driven[d])] = q[static_cast<int>(d)];
+  return up.adopt(std::make_unique<hal::mock::MockBackend>(std::move(mo), up.clock()),
+                  "sketch-jitter");
+}
+
+// The loop on the real clock for j.cycles; its timing printed, --stats and --plot written.
+int measure(JitterArgs& j, const config::RobotConfig& cfg, const rt::ControllerModel& model,
+            const motion::PathGeometry& g, const motion::TimedPath& path, tools::BringUp& up) {
   hal::Backend* backend = &up.backend();
-  rt::Controller ctl(*model, *g, *path, backend->command_interface());
+  rt::Controller ctl(model, g, path, backend->command_interface());
   rt::LoopTiming timing;
   rt::LoopOptions o;
-  o.period_ns = static_cast<std::int64_t>(cfg->loop.period_s * 1e9 + 0.5);
-  o.max_cycles = cycles;
-  o.overrun_fault_after = cfg->loop.overrun.fault_after;
-  o.overrun_window_cycles = cfg->loop.overrun.window_cycles;
+  o.period_ns = static_cast<std::int64_t>(cfg.loop.period_s * 1e9 + 0.5);
+  o.max_cycles = j.cycles;
+  o.overrun_fault_after = cfg.loop.overrun.fault_after;
+  o.overrun_window_cycles = cfg.loop.overrun.window_cycles;
   tools::BringUp::install_signals(on_signal);
   rt::SessionSteps steps;
   steps.realtime_applied = [&](const rt::RealtimeReport& r) {
     for (const auto& w2 : r.warnings)
       std::fprintf(stderr, "sketch-jitter: warning: %s\n", w2.c_str());
-    std::printf("sketch-jitter: %llu cycles of %.3f ms, backend %s, %s\n", cycles,
-                cfg->loop.period_s * 1e3, std::string(backend->name()).c_str(),
+    std::printf("sketch-jitter: %llu cycles of %.3f ms, backend %s, %s\n", j.cycles,
+                cfg.loop.period_s * 1e3, std::string(backend->name()).c_str(),
                 r.applied.empty() ? "no real-time settings applied" : "");
     for (const auto& a : r.applied) std::printf("  %s\n", a.c_str());
   };
   const rt::SessionResult run =
-      rt::run_session({*backend, clock, cfg->loop, o, ctl, timing, nullptr, g_stop}, steps);
+      rt::run_session({*backend, up.clock(), cfg.loop, o, ctl, timing, nullptr, g_stop}, steps);
   if (!run.ran) {
     std::fprintf(stderr, "sketch-jitter: %s\n", run.startup.error().c_str());
     if (!run.deactivated)
@@ -243,19 +232,52 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sketch-jitter: %s\n", run.deactivated.error().c_str());
     return 1;
   }
-  if (!stats_path.empty()) {
-    if (const Result<> wr = tools::write_file_atomically(stats_path, timing.json()); !wr) {
+  if (!j.stats_path.empty()) {
+    if (const Result<> wr = tools::write_file_atomically(j.stats_path, timing.json()); !wr) {
       std::fprintf(stderr, "sketch-jitter: %s\n", wr.error().c_str());
       return 1;
     }
   }
-  if (!plot_path.empty()) {
-    const std::string svg = latency_plot(timing, res.cycles, backend->name(), std::move(overlays));
-    if (const Result<> wr = tools::write_file_atomically(plot_path, svg); !wr) {
+  if (!j.plot_path.empty()) {
+    const std::string svg =
+        latency_plot(timing, res.cycles, backend->name(), std::move(j.overlays));
+    if (const Result<> wr = tools::write_file_atomically(j.plot_path, svg); !wr) {
       std::fprintf(stderr, "sketch-jitter: %s\n", wr.error().c_str());
       return 1;
     }
   }
   if (g_stop) return 3;
   return rt::exit_code(ctl.reason()) == 0 || (res.hit_cycle_limit) ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  JitterArgs j;
+  if (int rc = parse_jitter_args(argc, argv, j); rc >= 0) return rc;
+  auto setup = tools::load_setup_or_report(j.config_path);
+  if (!setup) return 1;
+  config::RobotConfig* cfg = &setup->robot;
+  cfg->loop.clock = config::ClockMode::real;
+  if (j.priority >= 0) cfg->loop.priority = static_cast<int>(j.priority);
+  if (j.cpu >= -1) cfg->loop.cpu = static_cast<int>(j.cpu);
+  if (j.mlock) cfg->loop.lock_memory = true;
+  auto g = motion::path_geometry(*cfg);
+  if (!g) {
+    std::fprintf(stderr, "sketch-jitter: %s\n", g.error().c_str());
+    return 1;
+  }
+  auto model = rt::ControllerModel::from(*cfg);
+  if (!model) {
+    std::fprintf(stderr, "sketch-jitter: %s\n", model.error().c_str());
+    return 1;
+  }
+  auto path = motion::TimedPath::build(rectangles(*cfg, j.cycles), cfg->motion, *g);
+  if (!path) {
+    std::fprintf(stderr, "sketch-jitter: %s\n", path.error().c_str());
+    return 1;
+  }
+  tools::BringUp up(true);
+  if (int rc = bring_up_backend(j, *setup, *g, *path, *model, up)) return rc;
+  return measure(j, *cfg, *model, *g, *path, up);
 }

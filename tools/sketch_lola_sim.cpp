@@ -169,9 +169,7 @@ Result<> parse_fault(const std::string& spec, sim::LolaFaults& f) {
   return ok();
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct SimArgs {
   sim::LolaServerOptions o;
   std::string stats_path, config_path;
   std::vector<std::pair<int, double>> initial;
@@ -179,117 +177,131 @@ int main(int argc, char** argv) {
   std::string hand_guide;
   bool no_table = false, lock_memory = false;
   std::int64_t priority = 0;
+};
+
+// The command line; -1 to go on, else the exit code.
+int parse_sim_args(int argc, char** argv, SimArgs& a) {
   for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
+    const std::string f = argv[i];
     auto value = [&](std::string& out) {
       if (i + 1 >= argc) return false;
       out = argv[++i];
       return true;
     };
     std::string v;
-    if (a == "--help" || a == "-h") {
+    if (f == "--help" || f == "-h") {
       std::fputs(kUsage.data(), stdout);
       return 0;
-    } else if (a == "--once") {
-      o.exit_when_client_leaves = true;
-    } else if (a == "--no-table") {
-      no_table = true;
-    } else if (a == "--lock-memory") {
-      lock_memory = true;
+    } else if (f == "--once") {
+      a.o.exit_when_client_leaves = true;
+    } else if (f == "--no-table") {
+      a.no_table = true;
+    } else if (f == "--lock-memory") {
+      a.lock_memory = true;
     } else if (!value(v)) {
-      return a.rfind("--", 0) == 0 ? usage_error(a + " needs a value")
-                                   : usage_error("unexpected argument '" + a + "'");
-    } else if (a == "--socket") {
-      o.socket_path = v;
-    } else if (a == "--hand-guide") {
-      hand_guide = v;
-    } else if (a == "--hand-noise") {
-      if (!parse_double(v, hand_noise) || hand_noise < 0 || hand_noise > 0.1) {
+      return f.rfind("--", 0) == 0 ? usage_error(f + " needs a value")
+                                   : usage_error("unexpected argument '" + f + "'");
+    } else if (f == "--socket") {
+      a.o.socket_path = v;
+    } else if (f == "--hand-guide") {
+      a.hand_guide = v;
+    } else if (f == "--hand-noise") {
+      if (!parse_double(v, a.hand_noise) || a.hand_noise < 0 || a.hand_noise > 0.1) {
         return usage_error("--hand-noise: radians in [0, 0.1]");
       }
-    } else if (a == "--table-offset") {
-      if (!parse_double(v, table_offset_m) || std::abs(table_offset_m) > 0.05) {
+    } else if (f == "--table-offset") {
+      if (!parse_double(v, a.table_offset_m) || std::abs(a.table_offset_m) > 0.05) {
         return usage_error("--table-offset: metres in [-0.05, 0.05]");
       }
-    } else if (a == "--pen-mass") {
-      if (!parse_double(v, pen_mass_kg) || pen_mass_kg < 0 || pen_mass_kg > 0.2) {
+    } else if (f == "--pen-mass") {
+      if (!parse_double(v, a.pen_mass_kg) || a.pen_mass_kg < 0 || a.pen_mass_kg > 0.2) {
         return usage_error("--pen-mass: kilograms in [0, 0.2]");
       }
-    } else if (a == "--config") {
-      config_path = v;
-    } else if (a == "--initial") {
+    } else if (f == "--config") {
+      a.config_path = v;
+    } else if (f == "--initial") {
       const std::size_t eq = v.find('=');
       double rad = 0;
       const int j = eq == std::string::npos ? -1 : joint_index(v.substr(0, eq));
       if (j < 0 || !parse_double(v.substr(eq + 1), rad)) {
         return usage_error("--initial " + v + ": expected NAOJOINT=RAD");
       }
-      initial.emplace_back(j, rad);
-    } else if (a == "--late-policy") {
+      a.initial.emplace_back(j, rad);
+    } else if (f == "--late-policy") {
       if (v == "hold") {
-        o.late_policy = sim::LatePolicy::hold;
+        a.o.late_policy = sim::LatePolicy::hold;
       } else if (v == "limp") {
-        o.late_policy = sim::LatePolicy::limp;
+        a.o.late_policy = sim::LatePolicy::limp;
       } else {
         return usage_error("--late-policy: expected hold or limp, got '" + v + "'");
       }
-    } else if (a == "--fault") {
-      if (auto r = parse_fault(v, o.faults); !r) return usage_error(r.error());
-    } else if (a == "--priority") {
-      if (!parse_int(v, priority) || priority < 0 || priority > 99) {
+    } else if (f == "--fault") {
+      if (auto r = parse_fault(v, a.o.faults); !r) return usage_error(r.error());
+    } else if (f == "--priority") {
+      if (!parse_int(v, a.priority) || a.priority < 0 || a.priority > 99) {
         return usage_error("--priority: 0 (normal scheduling) to 99");
       }
-    } else if (a == "--delay-cycles") {
+    } else if (f == "--delay-cycles") {
       std::int64_t n = 0;
       if (!parse_int(v, n) || n < 0 || n > 7) return usage_error("--delay-cycles: 0 to 7");
-      o.plant.delay_ticks = static_cast<int>(n);
-    } else if (a == "--time-constant") {
-      if (!parse_double(v, o.plant.time_constant_s) || o.plant.time_constant_s <= 0 ||
-          o.plant.time_constant_s > 10) {
+      a.o.plant.delay_ticks = static_cast<int>(n);
+    } else if (f == "--time-constant") {
+      if (!parse_double(v, a.o.plant.time_constant_s) || a.o.plant.time_constant_s <= 0 ||
+          a.o.plant.time_constant_s > 10) {
         return usage_error("--time-constant: a number of seconds in (0, 10]");
       }
-    } else if (a == "--record") {
-      o.record_path = v;
-    } else if (a == "--stats") {
-      stats_path = v;
-    } else if (a == "--packets") {
-      if (!parse_int(v, o.max_packets) || o.max_packets < 1) {
+    } else if (f == "--record") {
+      a.o.record_path = v;
+    } else if (f == "--stats") {
+      a.stats_path = v;
+    } else if (f == "--packets") {
+      if (!parse_int(v, a.o.max_packets) || a.o.max_packets < 1) {
         return usage_error("--packets: a count >= 1");
       }
-    } else if (a == "--duration") {
-      if (!parse_double(v, duration_s) || duration_s <= 0) {
+    } else if (f == "--duration") {
+      if (!parse_double(v, a.duration_s) || a.duration_s <= 0) {
         return usage_error("--duration: a number of seconds > 0");
       }
     } else {
-      return usage_error("unknown option '" + a + "'");
+      return usage_error("unknown option '" + f + "'");
     }
   }
-  if (!config_path.empty()) {
-    auto setup = tools::load_setup_or_report(config_path);
+  return -1;
+}
+
+// The body from the set-up (--config): the table under the pen, the pen's mass, where the
+// joints start; then --initial's angles.
+int apply_setup(SimArgs& a) {
+  if (!a.config_path.empty()) {
+    auto setup = tools::load_setup_or_report(a.config_path);
     if (!setup) return 1;
     config::RobotConfig* cfg = &setup->robot;
     const auto start = hal::backends::start_angles(*setup);
-    if (auto t = hal::backends::nao_sim_table(setup->robot); t && !no_table) {
-      o.plant.table = *t;
-      o.plant.table.z_m += table_offset_m;
+    if (auto t = hal::backends::nao_sim_table(setup->robot); t && !a.no_table) {
+      a.o.plant.table = *t;
+      a.o.plant.table.z_m += a.table_offset_m;
     }
-    if (pen_mass_kg >= 0) o.plant.arm.pen_mass_kg = pen_mass_kg;
+    if (a.pen_mass_kg >= 0) a.o.plant.arm.pen_mass_kg = a.pen_mass_kg;
     for (std::size_t i = 0; i < cfg->joints.size(); ++i) {
       const int k = joint_index(cfg->joints[i].name);
       if (k < 0 || !start[i]) continue;
-      o.plant.initial_rad[static_cast<std::size_t>(k)] = *start[i];
+      a.o.plant.initial_rad[static_cast<std::size_t>(k)] = *start[i];
     }
     // A body with weight starts where it can rest limp: the set-up's rest pose, if it has one.
     const auto& rest = cfg->safety.rest_pose_rad;
     for (std::size_t i = 0; i < rest.size() && i < cfg->joints.size(); ++i) {
       const int k = joint_index(cfg->joints[i].name);
-      if (k >= 0) o.plant.initial_rad[static_cast<std::size_t>(k)] = rest[i];
+      if (k >= 0) a.o.plant.initial_rad[static_cast<std::size_t>(k)] = rest[i];
     }
   }
-  for (const auto& [j, rad] : initial) o.plant.initial_rad[static_cast<std::size_t>(j)] = rad;
+  for (const auto& [j, rad] : a.initial) a.o.plant.initial_rad[static_cast<std::size_t>(j)] = rad;
+  return 0;
+}
 
-  if (!hand_guide.empty()) {
-    auto g = core::load_hand_guide(hand_guide);
+// --hand-guide: a person's hand moving the joints, as a script.
+int apply_hand_guide(SimArgs& a) {
+  if (!a.hand_guide.empty()) {
+    auto g = core::load_hand_guide(a.hand_guide);
     if (!g) {
       std::fprintf(stderr, "sketch-lola-sim: %s\n", g.error().c_str());
       return 1;
@@ -297,17 +309,22 @@ int main(int argc, char** argv) {
     for (std::size_t c = 0; c < g->joints.size(); ++c) {
       const int k = joint_index(g->joints[c]);
       if (k < 0) {
-        std::fprintf(stderr, "sketch-lola-sim: %s: '%s' is not a NAO joint\n", hand_guide.c_str(),
+        std::fprintf(stderr, "sketch-lola-sim: %s: '%s' is not a NAO joint\n", a.hand_guide.c_str(),
                      g->joints[c].c_str());
         return 1;
       }
-      o.plant.guide[static_cast<std::size_t>(k)] = g->tracks[c];
+      a.o.plant.guide[static_cast<std::size_t>(k)] = g->tracks[c];
     }
-    o.plant.guide_noise_rad = hand_noise;
+    a.o.plant.guide_noise_rad = a.hand_noise;
   }
+  return 0;
+}
+
+// LoLA's server until the client leaves (--once), the duration or a signal; then its stats.
+int serve(SimArgs& a) {
   // Before any other thread: the timer thread below inherits it, harmlessly (it sleeps).
-  tools::apply_simulator_realtime("sketch-lola-sim", static_cast<int>(priority), lock_memory);
-  sim::LolaServer server(o);
+  tools::apply_simulator_realtime("sketch-lola-sim", static_cast<int>(a.priority), a.lock_memory);
+  sim::LolaServer server(a.o);
   if (auto r = server.open(); !r) {
     std::fprintf(stderr, "%s\n", r.error().c_str());
     return 1;
@@ -316,10 +333,10 @@ int main(int argc, char** argv) {
   sa.sa_handler = on_signal;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-  std::fprintf(stderr, "sketch-lola-sim: ready on %s\n", o.socket_path.c_str());
+  std::fprintf(stderr, "sketch-lola-sim: ready on %s\n", a.o.socket_path.c_str());
   std::thread timer;
-  if (duration_s > 0) {
-    timer = std::thread([duration_s] {
+  if (a.duration_s > 0) {
+    timer = std::thread([duration_s = a.duration_s] {
       const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s);
       while (!g_stop.load() && std::chrono::steady_clock::now() < end) {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -339,11 +356,21 @@ int main(int argc, char** argv) {
                static_cast<unsigned long long>(s.maps), static_cast<unsigned long long>(s.clients),
                static_cast<unsigned long long>(s.garbage), s.garbage_message.empty() ? "" : ": ",
                s.garbage_message.c_str());
-  if (!stats_path.empty()) {
-    if (auto r = tools::write_file_atomically(stats_path, server.stats_json() + "\n"); !r) {
+  if (!a.stats_path.empty()) {
+    if (auto r = tools::write_file_atomically(a.stats_path, server.stats_json() + "\n"); !r) {
       std::fprintf(stderr, "sketch-lola-sim: %s\n", r.error().c_str());
       return 1;
     }
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  SimArgs a;
+  if (int rc = parse_sim_args(argc, argv, a); rc >= 0) return rc;
+  if (int rc = apply_setup(a)) return rc;
+  if (int rc = apply_hand_guide(a)) return rc;
+  return serve(a);
 }
