@@ -53,6 +53,65 @@ void fill_figures(LatencySeries& s) {
   }
 }
 
+namespace {
+
+// The plot's log-log axes: x in µs from 1 over x_decades, y in samples from half a sample (so
+// that bins of one sample stand above the axis) over y_decades.
+struct Axes {
+  double x_decades, y_decades;
+  static constexpr double kYLo = -0.30102999566398120;  // log10(0.5)
+  [[nodiscard]] double x(double us) const {
+    return kLeft + kWidth * std::log10(std::max(us, 1.0)) / x_decades;
+  }
+  [[nodiscard]] double y(double count) const {
+    return kTop + kHeight -
+           kHeight * (std::log10(std::max(count, 0.5)) - kYLo) / (y_decades - kYLo);
+  }
+  double base = y(0.5);
+};
+
+// One series: a step outline of its bins, its marks and its line of the legend.
+void draw_series(std::string& o, const LatencySeries& s, std::size_t k, const Axes& ax) {
+  const char* color = kColors[k % std::size(kColors)];
+  std::string pts;
+  for (std::size_t i = 0; i < s.counts.size(); ++i) {
+    if (s.counts[i] == 0) continue;
+    const double y = ax.y(static_cast<double>(s.counts[i]));
+    pts += fmt("%.1f", ax.x(static_cast<double>(i))) + "," + fmt("%.1f", ax.base) + " ";
+    pts += fmt("%.1f", ax.x(static_cast<double>(i))) + "," + fmt("%.1f", y) + " ";
+    pts += fmt("%.1f", ax.x(static_cast<double>(i + 1))) + "," + fmt("%.1f", y) + " ";
+    pts += fmt("%.1f", ax.x(static_cast<double>(i + 1))) + "," + fmt("%.1f", ax.base) + " ";
+  }
+  o += "<polyline class=\"series\" fill=\"" + std::string(color) +
+       "\" fill-opacity=\"0.25\" stroke=\"" + color + "\" stroke-width=\"1\" points=\"" + pts +
+       "\"/>\n";
+  // Each series' labels in their own band, each mark a step higher, so none overlaps.
+  double label_y = kTop + kHeight - 8 - 56.0 * static_cast<double>(k);
+  struct Mark {
+    const char* name;
+    double us;
+  };
+  for (const Mark m : {Mark{"min", s.min_us}, Mark{"p50", s.p50_us}, Mark{"p99", s.p99_us},
+                       Mark{"max", s.max_us}}) {
+    const double x = ax.x(m.us);
+    o += "<line x1=\"" + fmt("%.1f", x) + "\" y1=\"" + fmt("%.1f", kTop) + "\" x2=\"" +
+         fmt("%.1f", x) + "\" y2=\"" + fmt("%.1f", kTop + kHeight) + "\" stroke=\"" + color +
+         "\" stroke-width=\"0.8\" stroke-dasharray=\"1 3\"/>\n";
+    o += "<text x=\"" + fmt("%.1f", x + 2) + "\" y=\"" + fmt("%.1f", label_y) + "\" fill=\"" +
+         color + "\" font-size=\"10\">" + m.name + "</text>\n";
+    label_y -= 12;
+  }
+  // The legend, with the figures.
+  const double ly = 492 + 16.0 * static_cast<double>(k);
+  o += "<rect x=\"80\" y=\"" + fmt("%.1f", ly - 9) + "\" width=\"14\" height=\"10\" fill=\"" +
+       color + "\" fill-opacity=\"0.5\"/>\n";
+  o += "<text x=\"100\" y=\"" + fmt("%.1f", ly) + "\">" + escape(s.label) + ": min " +
+       fmt("%.0f", s.min_us) + ", p50 " + fmt("%.0f", s.p50_us) + ", p99 " + fmt("%.0f", s.p99_us) +
+       ", max " + fmt("%.0f", s.max_us) + " µs</text>\n";
+}
+
+}  // namespace
+
 std::string latency_plot_svg(const LatencyPlot& p) {
   // x: log10 µs from 1 to a decade past the largest of the period and every max.
   double x_hi_us = std::max(p.period_us, 10.0);
@@ -63,14 +122,9 @@ std::string latency_plot_svg(const LatencyPlot& p) {
   }
   const double x_decades = std::ceil(std::log10(x_hi_us * 1.5));
   const double y_decades = std::max(1.0, std::ceil(std::log10(static_cast<double>(y_hi) * 1.5)));
-  auto x_of = [&](double us) { return kLeft + kWidth * std::log10(std::max(us, 1.0)) / x_decades; };
-  // y from half a sample, so that bins of one sample stand above the axis.
-  const double y_lo = std::log10(0.5);
-  auto y_of = [&](double count) {
-    return kTop + kHeight -
-           kHeight * (std::log10(std::max(count, 0.5)) - y_lo) / (y_decades - y_lo);
-  };
-  const double y_base = y_of(0.5);
+  const Axes ax{x_decades, y_decades};
+  auto x_of = [&](double us) { return ax.x(us); };
+  auto y_of = [&](double count) { return ax.y(count); };
   std::string o;
   o += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"900\" height=\"540\" viewBox=\"0 0 900 "
        "540\" font-family=\"sans-serif\" font-size=\"12\">\n";
@@ -124,46 +178,7 @@ std::string latency_plot_svg(const LatencyPlot& p) {
     vline(p.overrun_threshold_us, "#b00", "2 2",
           "overrun " + fmt("%.0f", p.overrun_threshold_us) + " µs", kTop + 28);
   }
-  // Each series: a step outline of its bins, then its figures.
-  for (std::size_t k = 0; k < p.series.size(); ++k) {
-    const LatencySeries& s = p.series[k];
-    const char* color = kColors[k % std::size(kColors)];
-    std::string pts;
-    for (std::size_t i = 0; i < s.counts.size(); ++i) {
-      if (s.counts[i] == 0) continue;
-      const double y = y_of(static_cast<double>(s.counts[i]));
-      pts += fmt("%.1f", x_of(static_cast<double>(i))) + "," + fmt("%.1f", y_base) + " ";
-      pts += fmt("%.1f", x_of(static_cast<double>(i))) + "," + fmt("%.1f", y) + " ";
-      pts += fmt("%.1f", x_of(static_cast<double>(i + 1))) + "," + fmt("%.1f", y) + " ";
-      pts += fmt("%.1f", x_of(static_cast<double>(i + 1))) + "," + fmt("%.1f", y_base) + " ";
-    }
-    o += "<polyline class=\"series\" fill=\"" + std::string(color) +
-         "\" fill-opacity=\"0.25\" stroke=\"" + color + "\" stroke-width=\"1\" points=\"" + pts +
-         "\"/>\n";
-    // Each series' labels in their own band, each mark a step higher, so none overlaps.
-    double label_y = kTop + kHeight - 8 - 56.0 * static_cast<double>(k);
-    struct Mark {
-      const char* name;
-      double us;
-    };
-    for (const Mark m : {Mark{"min", s.min_us}, Mark{"p50", s.p50_us}, Mark{"p99", s.p99_us},
-                         Mark{"max", s.max_us}}) {
-      const double x = x_of(m.us);
-      o += "<line x1=\"" + fmt("%.1f", x) + "\" y1=\"" + fmt("%.1f", kTop) + "\" x2=\"" +
-           fmt("%.1f", x) + "\" y2=\"" + fmt("%.1f", kTop + kHeight) + "\" stroke=\"" + color +
-           "\" stroke-width=\"0.8\" stroke-dasharray=\"1 3\"/>\n";
-      o += "<text x=\"" + fmt("%.1f", x + 2) + "\" y=\"" + fmt("%.1f", label_y) + "\" fill=\"" +
-           color + "\" font-size=\"10\">" + m.name + "</text>\n";
-      label_y -= 12;
-    }
-    // The legend, with the figures.
-    const double ly = 492 + 16.0 * static_cast<double>(k);
-    o += "<rect x=\"80\" y=\"" + fmt("%.1f", ly - 9) + "\" width=\"14\" height=\"10\" fill=\"" +
-         color + "\" fill-opacity=\"0.5\"/>\n";
-    o += "<text x=\"100\" y=\"" + fmt("%.1f", ly) + "\">" + escape(s.label) + ": min " +
-         fmt("%.0f", s.min_us) + ", p50 " + fmt("%.0f", s.p50_us) + ", p99 " +
-         fmt("%.0f", s.p99_us) + ", max " + fmt("%.0f", s.max_us) + " µs</text>\n";
-  }
+  for (std::size_t k = 0; k < p.series.size(); ++k) draw_series(o, p.series[k], k, ax);
   o += "</svg>\n";
   return o;
 }

@@ -84,6 +84,60 @@ std::string_view sketchd_usage() {
          "lifted (when it can be), the arm held, then the actuators' stiffness off.\n";
 }
 
+namespace {
+
+std::optional<std::string> parse_view(std::optional<std::string_view> v, SketchdOptions& o) {
+  const std::string s = v ? std::string(*v) : std::string();
+  char* end = nullptr;
+  const long port = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || *end != '\0' || port < 0 || port > 65535)
+    return "--view needs a port number (0 to 65535; 0: any free port)";
+  o.view_port = static_cast<int>(port);
+  return std::nullopt;
+}
+
+std::optional<std::string> parse_at(std::optional<std::string_view> v, SketchdOptions& o) {
+  const std::string s = v ? std::string(*v) : std::string();
+  char* end = nullptr;
+  const double x = std::strtod(s.c_str(), &end);
+  double y = 0;
+  bool good = !s.empty() && end != s.c_str() && *end == ',';
+  if (good) {
+    const char* y0 = end + 1;
+    y = std::strtod(y0, &end);
+    good = end != y0 && *end == '\0' && std::isfinite(x) && std::isfinite(y);
+  }
+  if (!good) return "--at needs X,Y in metres (table frame), e.g. --at 0.06,0.04; got '" + s + "'";
+  if (o.touch_points_m.size() >= 8) return "--at: at most 8 touch-off points";
+  o.touch_points_m.push_back({x, y});
+  return std::nullopt;
+}
+
+std::optional<std::string> parse_cycles(std::optional<std::string_view> v, SketchdOptions& o) {
+  char* end = nullptr;
+  const std::string s = v ? std::string(*v) : std::string();
+  const unsigned long long n = std::strtoull(s.c_str(), &end, 10);
+  if (s.empty() || *end != '\0' || n == 0) return "--cycles needs a whole number > 0";
+  o.cycles = n;
+  return std::nullopt;
+}
+
+// What the options cannot be together.
+Result<> check_combination(const SketchdOptions& o) {
+  if (o.touch_off) {
+    if (!o.plan_path.empty() || !o.resume_path.empty() || o.dry_run || o.check_only)
+      return fail(
+          "--touch-off finds the paper: it takes no --plan, --resume, --dry-run or --check");
+    return ok();
+  }
+  if (!o.touch_points_m.empty() || o.write) return fail("--at and --write go with --touch-off");
+  if (!o.check_only && o.plan_path.empty())
+    return fail("--plan PLAN is required to draw (or give --check)");
+  return ok();
+}
+
+}  // namespace
+
 Result<SketchdOptions> parse_sketchd_args(std::span<const std::string_view> args) {
   SketchdOptions o;
   bool have_config = false;
@@ -119,38 +173,13 @@ Result<SketchdOptions> parse_sketchd_args(std::span<const std::string_view> args
     } else if (a == "--resume") {
       err = file("--resume", o.resume_path);
     } else if (a == "--view") {
-      auto v = take_value();
-      const std::string s = v ? std::string(*v) : std::string();
-      char* end = nullptr;
-      const long port = std::strtol(s.c_str(), &end, 10);
-      if (s.empty() || *end != '\0' || port < 0 || port > 65535) {
-        err = "--view needs a port number (0 to 65535; 0: any free port)";
-      } else {
-        o.view_port = static_cast<int>(port);
-      }
+      err = parse_view(take_value(), o);
     } else if (a == "--touch-off") {
       o.touch_off = true;
     } else if (a == "--write") {
       o.write = true;
     } else if (a == "--at") {
-      auto v = take_value();
-      const std::string s = v ? std::string(*v) : std::string();
-      char* end = nullptr;
-      const double x = std::strtod(s.c_str(), &end);
-      double y = 0;
-      bool good = !s.empty() && end != s.c_str() && *end == ',';
-      if (good) {
-        const char* y0 = end + 1;
-        y = std::strtod(y0, &end);
-        good = end != y0 && *end == '\0' && std::isfinite(x) && std::isfinite(y);
-      }
-      if (!good) {
-        err = "--at needs X,Y in metres (table frame), e.g. --at 0.06,0.04; got '" + s + "'";
-      } else if (o.touch_points_m.size() >= 8) {
-        err = "--at: at most 8 touch-off points";
-      } else {
-        o.touch_points_m.push_back({x, y});
-      }
+      err = parse_at(take_value(), o);
     } else if (a == "--config") {
       err = file("--config", o.config_path);
       have_config = !err;
@@ -170,15 +199,7 @@ Result<SketchdOptions> parse_sketchd_args(std::span<const std::string_view> args
         err = "--clock needs 'real' or 'virtual'";
       }
     } else if (a == "--cycles") {
-      auto v = take_value();
-      char* end = nullptr;
-      const std::string s = v ? std::string(*v) : std::string();
-      const unsigned long long n = std::strtoull(s.c_str(), &end, 10);
-      if (s.empty() || *end != '\0' || n == 0) {
-        err = "--cycles needs a whole number > 0";
-      } else {
-        o.cycles = n;
-      }
+      err = parse_cycles(take_value(), o);
     } else {
       return fail("unknown argument '" + std::string(args[i]) + "' (see --help)");
     }
@@ -186,17 +207,7 @@ Result<SketchdOptions> parse_sketchd_args(std::span<const std::string_view> args
   }
   if (o.help || o.version) return o;
   if (!have_config) return fail("--config FILE is required");
-  if (o.touch_off) {
-    if (!o.plan_path.empty() || !o.resume_path.empty() || o.dry_run || o.check_only) {
-      return fail(
-          "--touch-off finds the paper: it takes no --plan, --resume, --dry-run or --check");
-    }
-    return o;
-  }
-  if (!o.touch_points_m.empty() || o.write) return fail("--at and --write go with --touch-off");
-  if (!o.check_only && o.plan_path.empty()) {
-    return fail("--plan PLAN is required to draw (or give --check)");
-  }
+  if (Result<> c = check_combination(o); !c) return Error{c.error()};
   return o;
 }
 
