@@ -56,15 +56,13 @@ const char* to_string(CandumpError e) noexcept {
   return "?";
 }
 
-CandumpParse parse_candump_line(std::string_view line, CandumpEntry& out) noexcept {
-  while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.remove_suffix(1);
-  out = CandumpEntry{};
-  std::size_t i = 0;
+namespace {
+
+// Each part of a line from column i on, i left after it; ok, or the error and its column.
+
+// (SEC.FRAC): seconds and 1 to 9 digits of a fraction, in nanoseconds.
+CandumpParse parse_timestamp(std::string_view line, std::size_t& i, CandumpEntry& out) noexcept {
   const std::size_t n = line.size();
-  while (i < n && is_space(line[i])) ++i;
-  if (i >= n || line[i] != '(') return fail(CandumpError::no_timestamp, i);
-  ++i;
-  // SEC
   std::int64_t sec = 0;
   std::size_t digits = 0;
   // The largest whole second whose nanoseconds (plus a fraction) fit in an int64.
@@ -90,7 +88,12 @@ CandumpParse parse_candump_line(std::string_view line, CandumpEntry& out) noexce
   ++i;
   for (std::size_t k = frac_digits; k < 9; ++k) frac_ns *= 10;
   out.time_ns = sec * 1'000'000'000 + frac_ns;
-  // IFACE
+  return {};
+}
+
+// The interface name: 1 to 15 printable ASCII characters after a space.
+CandumpParse parse_interface(std::string_view line, std::size_t& i, CandumpEntry& out) noexcept {
+  const std::size_t n = line.size();
   const std::size_t before_space = i;
   while (i < n && is_space(line[i])) ++i;
   if (i == before_space || i >= n) return fail(CandumpError::no_interface, i);
@@ -105,7 +108,12 @@ CandumpParse parse_candump_line(std::string_view line, CandumpEntry& out) noexce
   out.iface[i - iface_start] = '\0';
   while (i < n && is_space(line[i])) ++i;
   if (i >= n) return fail(CandumpError::no_frame, i);
-  // ID
+  return {};
+}
+
+// The identifier: 3 hex digits (standard), or 8 (extended, or an error frame), then '#'.
+CandumpParse parse_id(std::string_view line, std::size_t& i, CandumpEntry& out) noexcept {
+  const std::size_t n = line.size();
   const std::size_t id_start = i;
   std::uint32_t id = 0;
   while (i < n && hex_value(line[i]) >= 0) {
@@ -130,6 +138,12 @@ CandumpParse parse_candump_line(std::string_view line, CandumpEntry& out) noexce
   } else {
     return fail(CandumpError::bad_id, id_start);
   }
+  return {};
+}
+
+// After '#': a remote frame (R and an optional length) or up to 8 data bytes and a raw DLC.
+CandumpParse parse_payload(std::string_view line, std::size_t& i, CandumpEntry& out) noexcept {
+  const std::size_t n = line.size();
   ++i;  // '#'
   if (i < n && line[i] == '#') return fail(CandumpError::can_fd, i);
   if (i < n && (line[i] == 'R' || line[i] == 'r')) {
@@ -164,6 +178,21 @@ CandumpParse parse_candump_line(std::string_view line, CandumpEntry& out) noexce
       i += 2;
     }
   }
+  return {};
+}
+
+}  // namespace
+
+CandumpParse parse_candump_line(std::string_view line, CandumpEntry& out) noexcept {
+  while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.remove_suffix(1);
+  out = CandumpEntry{};
+  std::size_t i = 0;
+  const std::size_t n = line.size();
+  while (i < n && is_space(line[i])) ++i;
+  if (i >= n || line[i] != '(') return fail(CandumpError::no_timestamp, i);
+  ++i;
+  for (auto part : {parse_timestamp, parse_interface, parse_id, parse_payload})
+    if (const CandumpParse r = part(line, i, out); !r.ok()) return r;
   // Optional direction suffix, then only trailing space.
   while (i < n && is_space(line[i])) ++i;
   if (i < n && (line[i] == 'T' || line[i] == 'R')) {

@@ -21,50 +21,52 @@ constexpr double kMaxAngle_rad = 4 * std::numbers::pi;
 
 }  // namespace
 
-Cia402ArmSettings read_cia402_settings(config::SetupReader& setup, std::string_view type) {
-  Cia402ArmSettings s;
-  Cia402Options& o = s.drives;
-  const config::RobotConfig& cfg = setup.config();
-  config::Diagnostics& diag = setup.diag();
-  o.period_s = cfg.loop.period_s;
-  const auto joints = setup.joints();
-  for (std::size_t i = 0; i < joints.size(); ++i) {
-    MapReader& m = joints[i];
-    const config::JointConfig& j = cfg.joints[i];
-    const std::string path = Reader::item_path("joints", i);
-    Cia402JointSpec spec;
-    spec.name = j.name;
-    spec.min_rad = j.min_rad;
-    spec.max_rad = j.max_rad;
-    spec.max_speed_rad_s = j.max_speed_rad_s;
-    if (!m.integer("node_id", spec.node, 1, kMaxNode) && !m.has("node_id")) {
-      diag.error(j.mark, path + ": backend " + std::string(type) +
-                             " with protocol cia402 needs a node_id (1..127) for every joint");
-    }
-    config::read_direction(m, "direction", spec.direction);
-    m.number_above("gear_ratio", spec.gear_ratio, 0.0, 1e4);
-    m.number("offset_rad", spec.offset_rad, -kMaxAngle_rad, kMaxAngle_rad);
-    m.number_above("counts_per_rad", spec.counts_per_rad, 0.0, 1e9);
-    spec.velocity_units_per_rad_s = spec.counts_per_rad;
-    m.number_above("velocity_units_per_rad_s", spec.velocity_units_per_rad_s, 0.0, 1e9);
-    m.number_above("following_error_rad", spec.following_error_rad, 0.0, 10.0);
-    for (std::size_t k = 0; k < o.joints.size(); ++k) {
-      if (o.joints[k].node == spec.node && m.has("node_id")) {
-        diag.error(j.mark, path + ".node_id: " + std::to_string(spec.node) +
-                               " is already the node id of " + o.joints[k].name);
-      }
-    }
-    // The joint's whole range must fit the drive's 32-bit position.
-    const double reach = spec.counts_per_rad *
-                         (spec.gear_ratio * std::fmax(std::abs(j.min_rad), std::abs(j.max_rad)) +
-                          std::abs(spec.offset_rad));
-    if (reach >= 2147483647.0) {
-      diag.error(j.mark, path +
-                             ".counts_per_rad: the joint's limits exceed the drive's 32-bit "
-                             "position range");
-    }
-    o.joints.push_back(std::move(spec));
+namespace {
+
+// One joint's drive: its node id, transmission and units; a node id given twice, and a range
+// past the drive's 32-bit position, are reported at the joint.
+Cia402JointSpec read_drive_joint(MapReader& m, const config::JointConfig& j, std::size_t i,
+                                 std::string_view type, const Cia402Options& o,
+                                 config::Diagnostics& diag) {
+  const std::string path = Reader::item_path("joints", i);
+  Cia402JointSpec spec;
+  spec.name = j.name;
+  spec.min_rad = j.min_rad;
+  spec.max_rad = j.max_rad;
+  spec.max_speed_rad_s = j.max_speed_rad_s;
+  if (!m.integer("node_id", spec.node, 1, kMaxNode) && !m.has("node_id")) {
+    diag.error(j.mark, path + ": backend " + std::string(type) +
+                           " with protocol cia402 needs a node_id (1..127) for every joint");
   }
+  config::read_direction(m, "direction", spec.direction);
+  m.number_above("gear_ratio", spec.gear_ratio, 0.0, 1e4);
+  m.number("offset_rad", spec.offset_rad, -kMaxAngle_rad, kMaxAngle_rad);
+  m.number_above("counts_per_rad", spec.counts_per_rad, 0.0, 1e9);
+  spec.velocity_units_per_rad_s = spec.counts_per_rad;
+  m.number_above("velocity_units_per_rad_s", spec.velocity_units_per_rad_s, 0.0, 1e9);
+  m.number_above("following_error_rad", spec.following_error_rad, 0.0, 10.0);
+  for (std::size_t k = 0; k < o.joints.size(); ++k) {
+    if (o.joints[k].node == spec.node && m.has("node_id")) {
+      diag.error(j.mark, path + ".node_id: " + std::to_string(spec.node) +
+                             " is already the node id of " + o.joints[k].name);
+    }
+  }
+  // The joint's whole range must fit the drive's 32-bit position.
+  const double reach =
+      spec.counts_per_rad * (spec.gear_ratio * std::fmax(std::abs(j.min_rad), std::abs(j.max_rad)) +
+                             std::abs(spec.offset_rad));
+  if (reach >= 2147483647.0) {
+    diag.error(j.mark, path +
+                           ".counts_per_rad: the joint's limits exceed the drive's 32-bit "
+                           "position range");
+  }
+  return spec;
+}
+
+// The bus block: mode, fault reset, the host's node and heartbeat, the timeouts. Returns the
+// mark the timing checks report at.
+config::Mark read_bus(config::SetupReader& setup, Cia402ArmSettings& s) {
+  Cia402Options& o = s.drives;
   config::Mark hb_mark{1, 1};
   if (MapReader* b = setup.backend()) {
     b->choice<Cia402Mode>("mode", o.mode, kModes);
@@ -96,6 +98,12 @@ Cia402ArmSettings read_cia402_settings(config::SetupReader& setup, std::string_v
     b->number("bitrate_bit_s", o.bitrate_bit_s, 1e4, 1e6);
     b->string("record_candump", s.record_candump);
   }
+  return hb_mark;
+}
+
+// The node ids and the heartbeats and timeouts against each other and the loop period.
+void check_timing(const config::RobotConfig& cfg, const Cia402Options& o, config::Mark hb_mark,
+                  config::Diagnostics& diag) {
   for (const Cia402JointSpec& j : o.joints) {
     if (j.node == o.host_node) {
       diag.error(hb_mark, "backend.host_node_id: " + std::to_string(o.host_node) + " is also " +
@@ -130,6 +138,21 @@ Cia402ArmSettings read_cia402_settings(config::SetupReader& setup, std::string_v
   if (diag.ok()) {
     config::check_feedback_timeout_below(diag, cfg, o.silent_cycles, "backend.silent_cycles");
   }
+}
+
+}  // namespace
+
+Cia402ArmSettings read_cia402_settings(config::SetupReader& setup, std::string_view type) {
+  Cia402ArmSettings s;
+  Cia402Options& o = s.drives;
+  const config::RobotConfig& cfg = setup.config();
+  config::Diagnostics& diag = setup.diag();
+  o.period_s = cfg.loop.period_s;
+  const auto joints = setup.joints();
+  for (std::size_t i = 0; i < joints.size(); ++i)
+    o.joints.push_back(read_drive_joint(joints[i], cfg.joints[i], i, type, o, diag));
+  const config::Mark hb_mark = read_bus(setup, s);
+  check_timing(cfg, o, hb_mark, diag);
   return s;
 }
 
