@@ -6,7 +6,7 @@ add_subdirectory(motion)
 find_package(Threads REQUIRED)
 sketchbot_library(
   NAME rt
-  SOURCES src/pid.cpp src/timing.cpp src/thread_settings.cpp src/supervisor.cpp src/controller.cpp
+  SOURCES src/pid.cpp src/timing.cpp src/thread_settings.cpp src/supervisor.cpp src/controller.cpp src/controller_cycle.cpp src/controller_probe.cpp
           src/loop.cpp
           src/log_writer.cpp src/session.cpp src/run_stats.cpp
   DEPS sketchbot::motion sketchbot::hal Threads::Threads)
