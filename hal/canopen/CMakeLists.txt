@@ -2,6 +2,6 @@
 # state machine, and the backend driving CiA 402 drives over any CAN transport.
 sketchbot_library(NAME hal_canopen
                   SOURCES src/canopen_codec.cpp src/cia402.cpp src/sdo_client.cpp
-                          src/cia402_backend.cpp src/cia402_settings.cpp
+                          src/cia402_backend.cpp src/cia402_activate.cpp src/cia402_configure.cpp src/cia402_settings.cpp
                   DEPS sketchbot::hal_can sketchbot::config)
 add_subdirectory(sim)
