@@ -1,11 +1,38 @@
 #include "sketchbot/vision/tone.hpp"
 
+#include "tone_detail.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 
 namespace sketchbot::vision {
+
+using detail::face_weight;
+using detail::Field;
+using detail::link_zigzag;
+
+namespace detail {
+
+// A box's soft mask (1 inside, falling off over a tenth of its size), for face weights.
+cv::Mat face_weight(cv::Size size, const std::vector<cv::Rect>& faces) {
+  cv::Mat w(size, CV_32FC1, cv::Scalar(0));
+  if (faces.empty()) return w;
+  double soft = 0;
+  for (const cv::Rect& f : faces) {
+    // The head, not only the cascade's box (brows to chin): grown by a fifth, more upwards.
+    const int gx = f.width / 10, gy = f.height / 10;
+    cv::Rect r(f.x - gx, f.y - 2 * gy, f.width + 2 * gx, f.height + 3 * gy);
+    r &= cv::Rect(0, 0, size.width, size.height);
+    w(r).setTo(1.0f);
+    soft = std::max(soft, 0.1 * std::min(f.width, f.height));
+  }
+  if (soft > 0.5) cv::GaussianBlur(w, w, {0, 0}, soft);
+  return w;
+}
+
+}  // namespace detail
 
 Result<> check(const ToneOptions& o) {
   if (!(o.pen_width_m >= 0.0001) || o.pen_width_m > 0.005)
@@ -21,18 +48,6 @@ Result<> check(const ToneOptions& o) {
   if (!(o.scale >= 0) || o.scale > 2) return fail("the tone's scale must be in [0, 2]");
   if (!(o.face_highlights >= 0) || o.face_highlights > 1)
     return fail("the faces' highlights must be a share in [0, 1]");
-  return ok();
-}
-
-Result<> check(const LineOptions& o) {
-  if (!(o.sigma_m > 0) || o.sigma_m > 0.01) return fail("the line sigma must be in (0, 10] mm");
-  if (!(o.k > 1) || o.k > 10) return fail("the DoG's k must be in (1, 10]");
-  if (!(o.threshold > 0) || o.threshold > 1 || !(o.face_threshold > 0) || o.face_threshold > 1)
-    return fail("the line thresholds must be in (0, 1]");
-  if (!(o.flow_length_m >= 0) || o.flow_length_m > 0.01)
-    return fail("the flow smoothing length must be in [0, 10] mm");
-  if (!(o.min_length_m >= 0) || o.min_length_m > 0.1)
-    return fail("the salient lines' minimum length must be in [0, 100] mm");
   return ok();
 }
 
@@ -67,338 +82,6 @@ cv::Mat tangent_flow(const cv::Mat& gray, double sigma_px) {
   }
   return angle;
 }
-
-namespace {
-
-// A box's soft mask (1 inside, falling off over a tenth of its size), for face weights.
-cv::Mat face_weight(cv::Size size, const std::vector<cv::Rect>& faces) {
-  cv::Mat w(size, CV_32FC1, cv::Scalar(0));
-  if (faces.empty()) return w;
-  double soft = 0;
-  for (const cv::Rect& f : faces) {
-    // The head, not only the cascade's box (brows to chin): grown by a fifth, more upwards.
-    const int gx = f.width / 10, gy = f.height / 10;
-    cv::Rect r(f.x - gx, f.y - 2 * gy, f.width + 2 * gx, f.height + 3 * gy);
-    r &= cv::Rect(0, 0, size.width, size.height);
-    w(r).setTo(1.0f);
-    soft = std::max(soft, 0.1 * std::min(f.width, f.height));
-  }
-  if (soft > 0.5) cv::GaussianBlur(w, w, {0, 0}, soft);
-  return w;
-}
-
-// The flow, as the doubled angle's unit vector (so that it interpolates across ±90°).
-struct Field {
-  cv::Mat c2, s2;  // cos 2θ, sin 2θ
-  explicit Field(const cv::Mat& angle) {
-    c2.create(angle.size(), CV_32FC1);
-    s2.create(angle.size(), CV_32FC1);
-    for (int y = 0; y < angle.rows; ++y)
-      for (int x = 0; x < angle.cols; ++x) {
-        const float a = angle.at<float>(y, x);
-        c2.at<float>(y, x) = std::cos(2 * a);
-        s2.at<float>(y, x) = std::sin(2 * a);
-      }
-  }
-  [[nodiscard]] static double bilinear(const cv::Mat& m, double x, double y) {
-    // Pixel centres at integer + 0.5.
-    const double u = std::clamp(x - 0.5, 0.0, m.cols - 1.0);
-    const double v = std::clamp(y - 0.5, 0.0, m.rows - 1.0);
-    const int x0 = std::min(static_cast<int>(u), m.cols - 2 < 0 ? 0 : m.cols - 2);
-    const int y0 = std::min(static_cast<int>(v), m.rows - 2 < 0 ? 0 : m.rows - 2);
-    const int x1 = std::min(x0 + 1, m.cols - 1), y1 = std::min(y0 + 1, m.rows - 1);
-    const double fx = u - x0, fy = v - y0;
-    return (1 - fy) * ((1 - fx) * m.at<float>(y0, x0) + fx * m.at<float>(y0, x1)) +
-           fy * ((1 - fx) * m.at<float>(y1, x0) + fx * m.at<float>(y1, x1));
-  }
-  // The unit direction at (x, y), turned by `turn` (radians), its sign free.
-  [[nodiscard]] cv::Point2d dir(double x, double y, double turn) const {
-    const double c = bilinear(c2, x, y), s = bilinear(s2, x, y);
-    const double a = 0.5 * std::atan2(s, c) + turn;
-    return {std::cos(a), std::sin(a)};
-  }
-};
-
-struct GridPoint {
-  float x, y;
-  int line, seq;
-};
-
-// Points of the accepted lines (and of the line being traced), bucketed by cell.
-class PointGrid {
- public:
-  PointGrid(cv::Size size, double cell)
-      : cell_(cell),
-        nx_(std::max(1, static_cast<int>(std::ceil(size.width / cell)))),
-        ny_(std::max(1, static_cast<int>(std::ceil(size.height / cell)))),
-        cells_(static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_)) {}
-
-  void add(const cv::Point2d& p, int line, int seq) {
-    cells_[index(p)].push_back({static_cast<float>(p.x), static_cast<float>(p.y), line, seq});
-  }
-  void remove_line(int line, const std::vector<std::size_t>& touched) {
-    for (std::size_t c : touched) {
-      auto& v = cells_[c];
-      v.erase(
-          std::remove_if(v.begin(), v.end(), [&](const GridPoint& g) { return g.line == line; }),
-          v.end());
-    }
-  }
-  [[nodiscard]] std::size_t index(const cv::Point2d& p) const {
-    const int cx = std::clamp(static_cast<int>(p.x / cell_), 0, nx_ - 1);
-    const int cy = std::clamp(static_cast<int>(p.y / cell_), 0, ny_ - 1);
-    return static_cast<std::size_t>(cy) * static_cast<std::size_t>(nx_) +
-           static_cast<std::size_t>(cx);
-  }
-  // Is any point within r of p, not counting line `self`'s points whose seq is within
-  // `self_gap` of `self_seq`, nor the lines in `skip`?
-  [[nodiscard]] bool near(const cv::Point2d& p, double r, int self, int self_seq, int self_gap,
-                          int skip_a = -1, int skip_b = -1) const {
-    const int reach = static_cast<int>(std::ceil(r / cell_));
-    const int cx = static_cast<int>(p.x / cell_), cy = static_cast<int>(p.y / cell_);
-    const double r2 = r * r;
-    for (int y = std::max(0, cy - reach); y <= std::min(ny_ - 1, cy + reach); ++y)
-      for (int x = std::max(0, cx - reach); x <= std::min(nx_ - 1, cx + reach); ++x)
-        for (const GridPoint& g :
-             cells_[static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_) +
-                    static_cast<std::size_t>(x)]) {
-          if (g.line == skip_a || g.line == skip_b) continue;
-          if (g.line == self && std::abs(g.seq - self_seq) < self_gap) continue;
-          const double dx = g.x - p.x, dy = g.y - p.y;
-          if (dx * dx + dy * dy < r2) return true;
-        }
-    return false;
-  }
-
- private:
-  double cell_;
-  int nx_, ny_;
-  std::vector<std::vector<GridPoint>> cells_;
-};
-
-bool inside(const cv::Mat& mask, const cv::Point2d& p) {
-  const int x = static_cast<int>(std::floor(p.x)), y = static_cast<int>(std::floor(p.y));
-  return x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask.at<std::uint8_t>(y, x) != 0;
-}
-
-// Evenly spaced streamlines of one layer's field inside its mask (Jobard and Lefer).
-class Streamlines {
- public:
-  // `sep`: the separation at each pixel (CV_32FC1, pixels), at least min_sep.
-  Streamlines(const Field& field, double turn, const cv::Mat& mask, const cv::Mat& sep,
-              double min_sep)
-      : field_(field),
-        turn_(turn),
-        mask_(mask),
-        sepmap_(sep),
-        min_sep_(min_sep),
-        step_(std::min(0.5, 0.25 * min_sep)),
-        grid_(mask.size(), std::max(1.0, 0.5 * min_sep)) {}
-
-  std::vector<std::vector<cv::Point2d>> run() {
-    // The lattice is the fallback: every seed it offers that is still free starts a line, and
-    // each accepted line seeds its neighbours one pitch away before the lattice goes on.
-    const double lattice = 0.5 * min_sep_;
-    for (double y = 0.5 * lattice; y < mask_.rows; y += lattice)
-      for (double x = 0.5 * lattice; x < mask_.cols; x += lattice) {
-        if (try_seed({x, y})) drain();
-      }
-    return std::move(lines_);
-  }
-
- private:
-  [[nodiscard]] double sep_at(const cv::Point2d& p) const {
-    const int x = std::clamp(static_cast<int>(p.x), 0, sepmap_.cols - 1);
-    const int y = std::clamp(static_cast<int>(p.y), 0, sepmap_.rows - 1);
-    return sepmap_.at<float>(y, x);
-  }
-
-  bool free_seed(const cv::Point2d& p) const {
-    return inside(mask_, p) && !grid_.near(p, 0.95 * sep_at(p), -1, 0, 0);
-  }
-
-  bool try_seed(const cv::Point2d& p) {
-    if (!free_seed(p)) return false;
-    const int id = static_cast<int>(lines_.size());
-    std::vector<std::size_t> touched;
-    std::vector<cv::Point2d> fwd = trace(p, +1, id, touched);
-    std::vector<cv::Point2d> bwd = trace(p, -1, id, touched);
-    std::vector<cv::Point2d> line(bwd.rbegin(), bwd.rend());
-    line.push_back(p);
-    line.insert(line.end(), fwd.begin(), fwd.end());
-    double len = 0;
-    for (std::size_t i = 1; i < line.size(); ++i) len += cv::norm(line[i] - line[i - 1]);
-    if (len < 0.6 * sep_at(p)) {
-      grid_.remove_line(id, touched);
-      return false;
-    }
-    grid_.add(p, id, 0);
-    lines_.push_back(std::move(line));
-    queue_.push_back(lines_.size() - 1);
-    return true;
-  }
-
-  void drain() {
-    while (!queue_.empty()) {
-      const std::size_t k = queue_.back();
-      queue_.pop_back();
-      const std::vector<cv::Point2d> line = lines_[k];  // lines_ grows meanwhile
-      double next = 0, arc = 0;
-      for (std::size_t i = 1; i < line.size(); ++i) {
-        const cv::Point2d d = line[i] - line[i - 1];
-        const double len = cv::norm(d);
-        if (len <= 0) continue;
-        while (next <= arc + len) {
-          const cv::Point2d at = line[i - 1] + d * ((next - arc) / len);
-          const cv::Point2d n(-d.y / len, d.x / len);
-          const double sep = sep_at(at);
-          try_seed(at + n * sep);
-          try_seed(at - n * sep);
-          next += 0.5 * min_sep_;
-        }
-        arc += len;
-      }
-    }
-  }
-
-  // From the seed along the field, one way (sign), until the mask ends, another line comes
-  // within half a pitch, the line comes back near itself, or it has turned too far.
-  std::vector<cv::Point2d> trace(const cv::Point2d& seed, int sign, int id,
-                                 std::vector<std::size_t>& touched) {
-    std::vector<cv::Point2d> out;
-    cv::Point2d p = seed;
-    cv::Point2d prev = field_.dir(seed.x, seed.y, turn_) * static_cast<double>(sign);
-    const int self_gap = static_cast<int>(std::ceil(3 * sep_at(seed) / step_));
-    const int max_steps = static_cast<int>(4 * (mask_.cols + mask_.rows) / step_);
-    double turned = 0;
-    for (int s = 1; s <= max_steps; ++s) {
-      cv::Point2d d1 = field_.dir(p.x, p.y, turn_);
-      if (d1.dot(prev) < 0) d1 = -d1;
-      const cv::Point2d mid = p + d1 * (0.5 * step_);
-      cv::Point2d d2 = field_.dir(mid.x, mid.y, turn_);
-      if (d2.dot(d1) < 0) d2 = -d2;
-      const cv::Point2d q = p + d2 * step_;
-      if (!inside(mask_, q)) break;
-      const int seq = sign * s;
-      if (grid_.near(q, 0.5 * sep_at(q), id, seq, self_gap)) break;
-      turned += std::acos(std::clamp(d2.dot(prev), -1.0, 1.0));
-      if (turned > 1.5 * M_PI) break;
-      out.push_back(q);
-      touched.push_back(grid_.index(q));
-      grid_.add(q, id, seq);
-      prev = d2;
-      p = q;
-    }
-    return out;
-  }
-
-  const Field& field_;
-  double turn_;
-  const cv::Mat& mask_;
-  const cv::Mat& sepmap_;
-  double min_sep_, step_;
-  PointGrid grid_;
-  std::vector<std::vector<cv::Point2d>> lines_;
-  std::vector<std::size_t> queue_;
-};
-
-// Links neighbouring line ends into zig-zags: the shortest links first, each end once, no
-// cycle, the link inside `mask` and clear of every other line.
-int link_zigzag(std::vector<std::vector<cv::Point2d>>& lines, const cv::Mat& mask, double sep,
-                Polylines& out) {
-  const std::size_t n = lines.size();
-  PointGrid grid(mask.size(), std::max(1.0, 0.5 * sep));
-  for (std::size_t k = 0; k < n; ++k)
-    for (const cv::Point2d& p : lines[k]) grid.add(p, static_cast<int>(k), 0);
-  struct Cand {
-    double d;
-    std::size_t a, b;  // end ids: 2 × line + (0 start, 1 end)
-  };
-  auto end_point = [&](std::size_t e) {
-    const auto& l = lines[e / 2];
-    return e % 2 ? l.back() : l.front();
-  };
-  // Ends bucketed by cell of the link radius.
-  const double reach = 1.6 * sep;
-  std::vector<Cand> cands;
-  {
-    std::vector<std::pair<std::size_t, std::size_t>> keyed;  // (cell, end)
-    const int nx = std::max(1, static_cast<int>(std::ceil(mask.cols / reach)));
-    auto cell_of = [&](const cv::Point2d& p) {
-      return static_cast<std::size_t>(std::max(0, static_cast<int>(p.y / reach))) *
-                 static_cast<std::size_t>(nx) +
-             static_cast<std::size_t>(std::max(0, static_cast<int>(p.x / reach)));
-    };
-    for (std::size_t e = 0; e < 2 * n; ++e) keyed.emplace_back(cell_of(end_point(e)), e);
-    std::sort(keyed.begin(), keyed.end());
-    for (std::size_t e = 0; e < 2 * n; ++e) {
-      const cv::Point2d p = end_point(e);
-      const int cx = static_cast<int>(p.x / reach), cy = static_cast<int>(p.y / reach);
-      for (int y = cy - 1; y <= cy + 1; ++y)
-        for (int x = cx - 1; x <= cx + 1; ++x) {
-          if (x < 0 || y < 0 || x >= nx) continue;
-          const std::size_t c = static_cast<std::size_t>(y) * static_cast<std::size_t>(nx) +
-                                static_cast<std::size_t>(x);
-          auto it = std::lower_bound(keyed.begin(), keyed.end(), std::make_pair(c, std::size_t{0}));
-          for (; it != keyed.end() && it->first == c; ++it) {
-            const std::size_t f = it->second;
-            if (f <= e || f / 2 == e / 2) continue;
-            const double d = cv::norm(end_point(f) - p);
-            if (d <= reach) cands.push_back({d, e, f});
-          }
-        }
-    }
-  }
-  std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) { return a.d < b.d; });
-  std::vector<std::size_t> parent(n);
-  std::iota(parent.begin(), parent.end(), std::size_t{0});
-  auto root = [&](std::size_t k) {
-    while (parent[k] != k) k = parent[k] = parent[parent[k]];
-    return k;
-  };
-  constexpr std::size_t kNone = static_cast<std::size_t>(-1);
-  std::vector<std::size_t> partner(2 * n, kNone);
-  int links = 0;
-  for (const Cand& c : cands) {
-    if (partner[c.a] != kNone || partner[c.b] != kNone) continue;
-    const std::size_t la = c.a / 2, lb = c.b / 2;
-    if (root(la) == root(lb)) continue;
-    const cv::Point2d a = end_point(c.a), b = end_point(c.b);
-    const int samples = std::max(2, static_cast<int>(std::ceil(c.d)));
-    bool clear = true;
-    for (int i = 0; i <= samples && clear; ++i) {
-      const cv::Point2d q = a + (b - a) * (static_cast<double>(i) / samples);
-      clear = inside(mask, q) &&
-              !grid.near(q, 0.3 * sep, -1, 0, 0, static_cast<int>(la), static_cast<int>(lb));
-    }
-    if (!clear) continue;
-    partner[c.a] = c.b;
-    partner[c.b] = c.a;
-    parent[root(la)] = root(lb);
-    ++links;
-  }
-  // Walk the chains from a free end.
-  std::vector<std::uint8_t> used(n, 0);
-  for (std::size_t start = 0; start < 2 * n; ++start) {
-    if (used[start / 2] || partner[start] != kNone) continue;
-    Polyline pl;
-    std::size_t e = start;
-    while (e != kNone && !used[e / 2]) {
-      const auto& l = lines[e / 2];
-      used[e / 2] = 1;
-      if (e % 2 == 0)
-        pl.points.insert(pl.points.end(), l.begin(), l.end());
-      else
-        pl.points.insert(pl.points.end(), l.rbegin(), l.rend());
-      const std::size_t other = e ^ 1;  // the line's far end
-      e = partner[other];
-    }
-    if (pl.points.size() >= 2) out.push_back(std::move(pl));
-  }
-  return links;
-}
-
-}  // namespace
 
 std::vector<double> tone_levels(const ToneOptions& o) {
   std::vector<double> level(static_cast<std::size_t>(o.layers) + 1, 0.0);
@@ -484,7 +167,7 @@ Polylines hatch_tone(const cv::Mat& gray, double m_per_px, const ToneOptions& o,
     if (cv::countNonZero(mask) == 0) continue;
     const double turn = kLayerAngles[k - 1] * M_PI / 180.0;
     std::vector<std::vector<cv::Point2d>> lines =
-        Streamlines(field, turn, mask, seps, kSeedWidening * sep).run();
+        detail::streamlines(field, turn, mask, seps, kSeedWidening * sep);
     if (lines.empty()) continue;
     ++st.layers_drawn;
     st.lines += static_cast<int>(lines.size());
@@ -507,7 +190,7 @@ Polylines fill_area(const cv::Mat& mask, double sep_px, const cv::Mat& flow) {
   if (cv::countNonZero(mask) == 0) return out;
   const Field field(flow);
   const cv::Mat seps(mask.size(), CV_32FC1, cv::Scalar(sep_px));
-  std::vector<std::vector<cv::Point2d>> lines = Streamlines(field, 0, mask, seps, sep_px).run();
+  std::vector<std::vector<cv::Point2d>> lines = detail::streamlines(field, 0, mask, seps, sep_px);
   cv::Mat grown;
   cv::dilate(mask, grown, cv::Mat());
   link_zigzag(lines, grown, sep_px, out);
@@ -544,69 +227,6 @@ Polylines grid_hatching(const cv::Mat& gray, double m_per_px, double pitch_m, in
     }
   }
   return out;
-}
-
-Polylines salient_lines(const cv::Mat& gray, double m_per_px, const LineOptions& o,
-                        const std::vector<cv::Rect>& faces, const cv::Mat& flow,
-                        cv::Mat* mask_out) {
-  cv::Mat g;
-  gray.convertTo(g, CV_32F, 1.0 / 255.0);
-  const double s1 = o.sigma_m / m_per_px;
-  cv::Mat g1, g2;
-  cv::GaussianBlur(g, g1, {0, 0}, s1, s1, cv::BORDER_REFLECT);
-  cv::GaussianBlur(g, g2, {0, 0}, o.k * s1, o.k * s1, cv::BORDER_REFLECT);
-  cv::Mat dog = g1 - g2;  // negative where darker than the surround
-  // Smoothed along the flow (FDoG): a Gaussian over ± flow_length along the tangent.
-  const int reach = static_cast<int>(std::ceil(o.flow_length_m / m_per_px));
-  if (reach >= 1 && !flow.empty()) {
-    cv::Mat acc(dog.size(), CV_32FC1, cv::Scalar(0));
-    cv::Mat mx(dog.size(), CV_32FC1), my(dog.size(), CV_32FC1);
-    const double sig = std::max(0.5, reach / 2.0);
-    double wsum = 0;
-    cv::Mat cs(dog.size(), CV_32FC1), sn(dog.size(), CV_32FC1);
-    for (int y = 0; y < dog.rows; ++y)
-      for (int x = 0; x < dog.cols; ++x) {
-        const double a = flow.at<float>(y, x);
-        cs.at<float>(y, x) = static_cast<float>(std::cos(a));
-        sn.at<float>(y, x) = static_cast<float>(std::sin(a));
-      }
-    for (int j = -reach; j <= reach; ++j) {
-      for (int y = 0; y < dog.rows; ++y)
-        for (int x = 0; x < dog.cols; ++x) {
-          mx.at<float>(y, x) = static_cast<float>(x) + static_cast<float>(j) * cs.at<float>(y, x);
-          my.at<float>(y, x) = static_cast<float>(y) + static_cast<float>(j) * sn.at<float>(y, x);
-        }
-      cv::Mat shifted;
-      cv::remap(dog, shifted, mx, my, cv::INTER_LINEAR, cv::BORDER_REFLECT);
-      const double wj = std::exp(-0.5 * j * j / (sig * sig));
-      acc += shifted * wj;
-      wsum += wj;
-    }
-    dog = acc / wsum;
-  }
-  cv::Mat thr(gray.size(), CV_32FC1, cv::Scalar(-o.threshold));
-  cv::Mat fw = face_weight(gray.size(), faces);
-  if (!faces.empty()) thr -= fw * (o.face_threshold - o.threshold);
-  cv::Mat mask = dog < thr;
-  if (mask_out) *mask_out = mask.clone();
-  Polylines lines = trace_centerline(mask, nullptr, 2);
-  smooth(lines, 2);
-  // Outside the faces a line must be long, and on paper light enough for it to show: in the
-  // dark, the hatching carries the shape and a line only darkens it further.
-  const double min_px = o.min_length_m / m_per_px;
-  std::erase_if(lines, [&](const Polyline& l) {
-    double face = 0, dark = 0;
-    for (const cv::Point2d& q : l.points) {
-      const int x = std::clamp(static_cast<int>(q.x), 0, gray.cols - 1);
-      const int y = std::clamp(static_cast<int>(q.y), 0, gray.rows - 1);
-      face += fw.at<float>(y, x);
-      dark += 1.0 - g2.at<float>(y, x);
-    }
-    const double n = static_cast<double>(l.points.size());
-    if (face / n > 0.5) return l.length() < 0.5 * min_px;
-    return l.length() < 2 * min_px || dark / n > o.max_darkness;
-  });
-  return lines;
 }
 
 }  // namespace sketchbot::vision
