@@ -7,7 +7,7 @@ target_link_libraries(sketchbot_toolsupport PUBLIC sketchbot::hal_backends sketc
                       PRIVATE sketchbot::rt sketchbot_defaults)
 
 # sketchd's command line, run and reports: a library, so its tests link what sketchd runs.
-add_library(sketchbot_sketchd_cli STATIC sketchd/sketchd_cli.cpp sketchd/resume.cpp
+add_library(sketchbot_sketchd_cli STATIC sketchd/sketchd_cli.cpp sketchd/sketchd_run.cpp sketchd/resume.cpp
                                         sketchd/run_plan.cpp sketchd/run_report.cpp)
 target_include_directories(sketchbot_sketchd_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sketchbot_sketchd_cli PUBLIC sketchbot::rt sketchbot::hal_backends
