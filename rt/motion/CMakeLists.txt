@@ -3,5 +3,5 @@
 # and the log format. No HAL: it depends on config and kinematics only.
 sketchbot_library(
   NAME motion
-  SOURCES src/plan.cpp src/geometry.cpp src/timed_path.cpp src/preflight.cpp src/log_format.cpp
+  SOURCES src/plan.cpp src/geometry.cpp src/timed_path.cpp src/timed_path_speed.cpp src/preflight.cpp src/log_format.cpp
   DEPS sketchbot::config sketchbot::kinematics)
