@@ -22,7 +22,7 @@ endif()
 sketchbot_executable(NAME sketchd SOURCES sketchd.cpp DEPS sketchbot_sketchd_cli)
 sketchbot_executable(NAME sketch-kin SOURCES sketch_kin.cpp
                      DEPS sketchbot::motion sketchbot_toolsupport)
-sketchbot_executable(NAME sketch-calibrate SOURCES sketch_calibrate.cpp sketch_calibrate_teach.cpp
+sketchbot_executable(NAME sketch-calibrate SOURCES sketch_calibrate.cpp sketch_calibrate_teach.cpp sketch_calibrate_teach_fit.cpp
                      DEPS sketchbot::kinematics sketchbot::motion sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-sim SOURCES sketch_sim.cpp DEPS sketchbot::hal_backends
                      sketchbot_toolsupport)

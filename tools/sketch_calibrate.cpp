@@ -16,6 +16,7 @@ namespace {
 
 using namespace sketchbot;
 using namespace sketchbot::kinematics;
+using sketchbot::tools::fmt;
 
 constexpr std::string_view kUsage =
     "usage: sketch-calibrate PAIRS.csv [--method four-point|lsq|rigid] [--holdout K]\n"
@@ -41,12 +42,6 @@ constexpr std::string_view kUsage =
 int usage_error(const std::string& msg) {
   std::fprintf(stderr, "sketch-calibrate: %s (see --help)\n", msg.c_str());
   return 2;
-}
-
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
 }
 
 struct CalibrateArgs {

@@ -136,6 +136,12 @@ std::string json_quote(std::string_view value) {
   return JsonWriter().value(value).str();
 }
 
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return {};

@@ -45,6 +45,9 @@ bool looks_like_header(std::string_view line);
 /// as \u00XX).
 std::string json_quote(std::string_view value);
 
+/// One number formatted by printf's `f` ("%.2f"): for reports that build strings.
+std::string fmt(const char* f, double v);
+
 /// printf into the end of `out` (core/appendf.hpp).
 using sketchbot::appendf;
 

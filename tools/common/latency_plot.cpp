@@ -1,5 +1,7 @@
 #include "latency_plot.hpp"
 
+#include "cli_support.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,12 +14,6 @@ namespace {
 // Plot area, in SVG user units.
 constexpr double kLeft = 80, kTop = 50, kWidth = 760, kHeight = 380;
 constexpr const char* kColors[] = {"#1f6fb4", "#d9541e", "#2a9d3a", "#8e44ad"};
-
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 
 std::string escape(const std::string& s) {
   std::string out;
