@@ -24,7 +24,7 @@ sketchbot_executable(NAME sketch-kin SOURCES sketch_kin.cpp
                      DEPS sketchbot::motion sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-calibrate SOURCES sketch_calibrate.cpp sketch_calibrate_teach.cpp sketch_calibrate_teach_fit.cpp
                      DEPS sketchbot::kinematics sketchbot::motion sketchbot_toolsupport)
-sketchbot_executable(NAME sketch-sim SOURCES sketch_sim.cpp DEPS sketchbot::hal_backends
+sketchbot_executable(NAME sketch-sim SOURCES sketch_sim.cpp sketch_sim_faults.cpp DEPS sketchbot::hal_backends
                      sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-lola-sim SOURCES sketch_lola_sim.cpp
                      DEPS sketchbot::hal_nao_sim sketchbot_toolsupport)

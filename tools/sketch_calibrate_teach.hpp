@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "sketchbot/config/robot_config.hpp"
 #include "sketchbot/kinematics/calibration.hpp"
 
 namespace sketchbot::tools {
@@ -23,6 +24,11 @@ struct TeachOptions {
   bool automatic = false, write = false, real = true, help = false;
   double stiffness = 0.3, still_s = 1.0, timeout_s = 300;
 };
+
+bool parse_xy(const std::string& s, std::array<double, 2>& out);
+
+// The table points: --points' file, --at's, or the region's corners 10 mm in and its centre.
+int load_points(TeachOptions& o, const config::RobotConfig& cfg);
 
 // Each point against a rigid fit of the others (rigid whatever the fit: a table does not
 // stretch, and an affine fit of the others bends to a bad point as readily as to a good one).

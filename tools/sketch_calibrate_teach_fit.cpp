@@ -1,8 +1,9 @@
-// The teach-in's check of its points against each other and the calibration it writes
-// (sketch_calibrate_teach.hpp).
+// The teach-in's points: read or chosen and checked before anything moves, checked against
+// each other once taught; and the calibration it writes (sketch_calibrate_teach.hpp).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 #include "common/cli_support.hpp"
@@ -11,6 +12,87 @@
 #include "sketchbot/hal/backends/setup.hpp"
 
 namespace sketchbot::tools::teach {
+
+namespace {
+
+// Why a set of table points cannot fix a calibration, or "".
+std::string points_problem(const std::vector<std::array<double, 2>>& p, std::size_t need) {
+  if (p.size() < need) {
+    return "needs at least " + std::to_string(need) + " points; got " + std::to_string(p.size());
+  }
+  // Collinear: every point within 1 mm of the line through the two farthest apart.
+  std::size_t a = 0, b = 1;
+  double far = -1;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const double d = std::hypot(p[j][0] - p[i][0], p[j][1] - p[i][1]);
+      if (d > far) {
+        far = d;
+        a = i;
+        b = j;
+      }
+    }
+  }
+  if (far < 0.01) return "the points lie within 10 mm of each other: spread them over the table";
+  double off = 0;
+  const double ux = (p[b][0] - p[a][0]) / far, uy = (p[b][1] - p[a][1]) / far;
+  for (const auto& q : p) {
+    off = std::max(off, std::abs((q[0] - p[a][0]) * uy - (q[1] - p[a][1]) * ux));
+  }
+  if (off < 0.005) {
+    return "the points are collinear (all within " + std::to_string(off * 1e3).substr(0, 4) +
+           " mm of one line): a line cannot fix the table's rotation about it";
+  }
+  return "";
+}
+
+}  // namespace
+
+bool parse_xy(const std::string& s, std::array<double, 2>& out) {
+  char* end = nullptr;
+  out[0] = std::strtod(s.c_str(), &end);
+  if (end == s.c_str() || *end != ',') return false;
+  const char* y = end + 1;
+  out[1] = std::strtod(y, &end);
+  return end != y && (*end == '\0' || *end == '\r') && std::isfinite(out[0]) &&
+         std::isfinite(out[1]);
+}
+
+// The table points: --points' file, --at's, or the region's corners 10 mm in and its centre.
+int load_points(TeachOptions& o, const config::RobotConfig& cfg) {
+  if (!o.points_path.empty()) {
+    std::istringstream in(read_file(o.points_path));
+    std::string line;
+    for (int n = 1; std::getline(in, line); ++n) {
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      if (n == 1 && looks_like_header(line)) continue;
+      std::array<double, 2> p{};
+      if (!parse_xy(line, p)) {
+        std::fprintf(stderr, "%s:%d: expected x,y in metres, got '%s'\n", o.points_path.c_str(), n,
+                     line.c_str());
+        return 1;
+      }
+      o.points.push_back(p);
+    }
+  }
+  if (o.points.empty()) {
+    const config::TableConfig& t = cfg.table;
+    const double in = 0.01;
+    o.points = {{t.x_min_m + in, t.y_min_m + in},
+                {t.x_max_m - in, t.y_min_m + in},
+                {t.x_max_m - in, t.y_max_m - in},
+                {t.x_min_m + in, t.y_max_m - in},
+                {(t.x_min_m + t.x_max_m) / 2, (t.y_min_m + t.y_max_m) / 2}};
+  }
+  // Checked before anything moves: enough points, and not on one line. One more than the fit
+  // needs, so that each point can be checked against a fit of the others.
+  if (const std::string why = points_problem(o.points, o.method_name == "rigid" ? 4 : 5);
+      !why.empty()) {
+    std::fprintf(stderr, "sketch-calibrate teach: refused: %s\n", why.c_str());
+    return 1;
+  }
+  return 0;
+}
 
 // Each point against a rigid fit of the others (rigid whatever the fit: a table does not
 // stretch, and an affine fit of the others bends to a bad point as readily as to a good one).
