@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <functional>
 
 #include "svg_reader.hpp"
 
@@ -127,27 +128,11 @@ void Reader::path(xmlNode* n, const Affine& ctm) {
         break;
       }
       case 'C':
-      case 'S': {
-        cv::Point2d c1 = (prev == 'C' || prev == 'S') ? 2 * cur - last_ctrl : cur;
-        if (up == 'C') c1 = pt();
-        const cv::Point2d c2 = pt(), p = pt();
-        cubic(l.points, ctm.apply(cur), ctm.apply(c1), ctm.apply(c2), ctm.apply(p));
-        last_ctrl = c2;
-        cur = p;
-        break;
-      }
+      case 'S':
       case 'Q':
-      case 'T': {
-        cv::Point2d q = (prev == 'Q' || prev == 'T') ? 2 * cur - last_ctrl : cur;
-        if (up == 'Q') q = pt();
-        const cv::Point2d p = pt();
-        // The quadratic as a cubic: control points 2/3 of the way to q.
-        cubic(l.points, ctm.apply(cur), ctm.apply(cur + (2.0 / 3) * (q - cur)),
-              ctm.apply(p + (2.0 / 3) * (q - p)), ctm.apply(p));
-        last_ctrl = q;
-        cur = p;
+      case 'T':
+        curve_to(l.points, ctm, up, prev, pt, cur, last_ctrl);
         break;
-      }
       case 'A': {
         double rx = 0, ry = 0, rot = 0;
         bool large = false, sweep = false;
@@ -171,6 +156,28 @@ void Reader::path(xmlNode* n, const Affine& ctm) {
   }
   flush(false);
   if (drew) ++out.shapes;
+}
+
+void Reader::curve_to(std::vector<cv::Point2d>& pts, const Affine& ctm, char up, char prev,
+                      const std::function<cv::Point2d()>& pt, cv::Point2d& cur,
+                      cv::Point2d& last_ctrl) {
+  if (up == 'C' || up == 'S') {
+    cv::Point2d c1 = (prev == 'C' || prev == 'S') ? 2 * cur - last_ctrl : cur;
+    if (up == 'C') c1 = pt();
+    const cv::Point2d c2 = pt(), p = pt();
+    cubic(pts, ctm.apply(cur), ctm.apply(c1), ctm.apply(c2), ctm.apply(p));
+    last_ctrl = c2;
+    cur = p;
+    return;
+  }
+  cv::Point2d q = (prev == 'Q' || prev == 'T') ? 2 * cur - last_ctrl : cur;
+  if (up == 'Q') q = pt();
+  const cv::Point2d p = pt();
+  // The quadratic as a cubic: control points 2/3 of the way to q.
+  cubic(pts, ctm.apply(cur), ctm.apply(cur + (2.0 / 3) * (q - cur)),
+        ctm.apply(p + (2.0 / 3) * (q - p)), ctm.apply(p));
+  last_ctrl = q;
+  cur = p;
 }
 
 void Reader::arc_to(std::vector<cv::Point2d>& pts, const Affine& ctm, cv::Point2d p1, double rx,

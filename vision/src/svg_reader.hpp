@@ -5,6 +5,7 @@
 #include <libxml/tree.h>
 
 #include <cmath>
+#include <functional>
 #include <optional>
 #include <set>
 #include <string>
@@ -159,6 +160,9 @@ struct Reader {
   void path(xmlNode* n, const Affine& ctm);
 
   // SVG's endpoint arc (implementation notes F.6.5 and F.6.6: radii scaled up when too small).
+  // C, S, Q and T: the curve from cur (S and T reflect the last control point), flattened.
+  void curve_to(std::vector<cv::Point2d>& pts, const Affine& ctm, char up, char prev,
+                const std::function<cv::Point2d()>& pt, cv::Point2d& cur, cv::Point2d& last_ctrl);
   void arc_to(std::vector<cv::Point2d>& pts, const Affine& ctm, cv::Point2d p1, double rx,
               double ry, double phi, bool large, bool sweep, cv::Point2d p2);
 
