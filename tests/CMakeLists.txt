@@ -188,6 +188,14 @@ if(SKETCHBOT_WITH_VISION)
                  NEEDS sketch-plan sketchd sketch-render)
   set_tests_properties(sketch_draw PROPERTIES LABELS system)
 endif()
+if(SKETCHBOT_WITH_VISION)
+  # sketch-plan and sketch-render read set-ups through hal_setup: no backend in their binaries.
+  add_test(NAME offline_tools_link_no_backend
+           COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
+                   "-DOFFLINE=$<TARGET_FILE:sketch-plan>;$<TARGET_FILE:sketch-render>"
+                   -DCONTROL=$<TARGET_FILE:sketchd>
+                   -P ${PROJECT_SOURCE_DIR}/toolchain/check-no-backend.cmake)
+endif()
 if(SKETCHBOT_WITH_VISION AND SKETCHBOT_WITH_VIEW)
   # The live page in a real browser (Debian's chromium, headless).
   sketchbot_test(NAME live_view SOURCES system/live_view_test.cpp

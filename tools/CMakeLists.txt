@@ -1,17 +1,21 @@
 # The programs users run, and the command-line and reporting code they share. Libraries do
 # not include anything from here (docs/architecture.md).
-add_library(sketchbot_toolsupport STATIC common/bring_up.cpp common/cli_support.cpp common/flags.cpp common/latency_plot.cpp
-                                        common/yaml_edit.cpp)
+add_library(sketchbot_toolsupport STATIC common/cli_support.cpp common/flags.cpp
+                                        common/latency_plot.cpp common/yaml_edit.cpp)
 target_include_directories(sketchbot_toolsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sketchbot_toolsupport PUBLIC sketchbot::hal_backends sketchbot::config sketchbot::core
+target_link_libraries(sketchbot_toolsupport PUBLIC sketchbot::hal_setup sketchbot::config sketchbot::core
                       PRIVATE sketchbot::rt sketchbot_defaults)
+# Bring-up (clock, backend, signals): the programs that move the arm; it links every backend.
+add_library(sketchbot_bringup STATIC common/bring_up.cpp)
+target_link_libraries(sketchbot_bringup PUBLIC sketchbot_toolsupport sketchbot::hal_backends
+                      PRIVATE sketchbot_defaults)
 
 # sketchd's command line, run and reports: a library, so its tests link what sketchd runs.
 add_library(sketchbot_sketchd_cli STATIC sketchd/sketchd_cli.cpp sketchd/sketchd_run.cpp sketchd/resume.cpp
                                         sketchd/run_plan.cpp sketchd/run_report.cpp)
 target_include_directories(sketchbot_sketchd_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sketchbot_sketchd_cli PUBLIC sketchbot::rt sketchbot::hal_backends
-                      sketchbot_toolsupport PRIVATE sketchbot_defaults)
+                      sketchbot_bringup PRIVATE sketchbot_defaults)
 target_compile_definitions(sketchbot_sketchd_cli PRIVATE SKETCHBOT_VERSION="${PROJECT_VERSION}")
 if(SKETCHBOT_WITH_VIEW)
   target_sources(sketchbot_sketchd_cli PRIVATE sketchd/live_view.cpp)
@@ -23,13 +27,13 @@ sketchbot_executable(NAME sketchd SOURCES sketchd.cpp DEPS sketchbot_sketchd_cli
 sketchbot_executable(NAME sketch-kin SOURCES sketch_kin.cpp
                      DEPS sketchbot::motion sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-calibrate SOURCES sketch_calibrate.cpp sketch_calibrate_teach.cpp sketch_calibrate_teach_fit.cpp
-                     DEPS sketchbot::kinematics sketchbot::motion sketchbot_toolsupport)
+                     DEPS sketchbot::kinematics sketchbot::motion sketchbot_bringup)
 sketchbot_executable(NAME sketch-sim SOURCES sketch_sim.cpp sketch_sim_faults.cpp DEPS sketchbot::hal_backends
                      sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-lola-sim SOURCES sketch_lola_sim.cpp
                      DEPS sketchbot::hal_nao_sim sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-jitter SOURCES sketch_jitter.cpp
-                     DEPS sketchbot::rt sketchbot::hal_backends sketchbot_toolsupport)
+                     DEPS sketchbot::rt sketchbot::hal_backends sketchbot_bringup)
 if(SKETCHBOT_WITH_VISION)
   sketchbot_executable(NAME sketch-plan SOURCES sketch_plan.cpp
                        DEPS sketchbot::vision_plan sketchbot::config sketchbot_toolsupport)

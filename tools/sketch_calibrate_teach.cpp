@@ -24,6 +24,7 @@
 #include "common/bring_up.hpp"
 #include "common/cli_support.hpp"
 #include "common/yaml_edit.hpp"
+#include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/kinematics/calibration.hpp"
 #include "sketchbot/kinematics/fk.hpp"

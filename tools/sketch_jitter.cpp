@@ -11,6 +11,7 @@
 #include "common/bring_up.hpp"
 #include "common/cli_support.hpp"
 #include "common/latency_plot.hpp"
+#include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/mock/mock_backend.hpp"
 #include "sketchbot/motion/geometry.hpp"

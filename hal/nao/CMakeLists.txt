@@ -3,11 +3,13 @@
 # simulators they are tested against (sketch-lola-sim's server, the DCM fake); naoqi/ the thin
 # binding to the real DCM, built only with the NAOqi SDK (SKETCHBOT_WITH_NAOQI).
 find_package(Threads REQUIRED)
+sketchbot_library(NAME hal_nao_settings SOURCES src/nao_settings.cpp
+                  DEPS sketchbot::hal sketchbot::config HEADERS_OF hal_nao)
 sketchbot_library(
   NAME hal_nao
   SOURCES src/msgpack.cpp src/lola_codec.cpp src/arm.cpp src/arm_gravity.cpp src/lola_transport.cpp
-          src/lola_backend.cpp src/dcm_backend.cpp src/nao_settings.cpp
-  DEPS sketchbot::hal sketchbot::config Threads::Threads)
+          src/lola_backend.cpp src/dcm_backend.cpp
+  DEPS sketchbot::hal sketchbot::config sketchbot::hal_nao_settings Threads::Threads)
 add_subdirectory(sim)
 if(SKETCHBOT_WITH_NAOQI)
   add_subdirectory(naoqi)

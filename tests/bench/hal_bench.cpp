@@ -8,6 +8,7 @@
 #include <cmath>
 #include <string>
 
+#include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/can/bus_load.hpp"
 #include "sketchbot/hal/can/inprocess_bus.hpp"

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <string>
 
+#include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/motion/timed_path.hpp"
 #include "sketchbot/rt/controller.hpp"

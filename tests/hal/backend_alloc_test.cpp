@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/process.hpp"

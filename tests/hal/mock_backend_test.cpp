@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/mock/mock_backend.hpp"
 #include "support/process.hpp"

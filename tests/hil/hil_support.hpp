@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/can/candump.hpp"
 #include "support/process.hpp"

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "rt/controller_fixtures.hpp"
+#include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
 #include "sketchbot/rt/controller.hpp"

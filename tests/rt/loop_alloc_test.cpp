@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "rt/controller_fixtures.hpp"
+#include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/mock/mock_backend.hpp"
 #include "sketchbot/rt/controller.hpp"

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "rt/controller_fixtures.hpp"
+#include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/loopback/loopback_backend.hpp"
 #include "sketchbot/motion/log_format.hpp"

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "rt/controller_fixtures.hpp"
+#include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/motion/plan.hpp"
 #include "sketchbot/rt/log_writer.hpp"

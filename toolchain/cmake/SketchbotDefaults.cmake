@@ -33,14 +33,20 @@ if(_san)
   target_compile_definitions(sketchbot_defaults INTERFACE SKETCHBOT_SANITIZER=1)
 endif()
 
-# sketchbot_library(NAME <short> SOURCES ... DEPS ...): builds sketchbot_<short>, aliased
-# sketchbot::<short>, with public headers under <dir>/include/sketchbot/<short>/.
+# sketchbot_library(NAME <short> SOURCES ... DEPS ... [HEADERS_OF ...]): builds
+# sketchbot_<short>, aliased sketchbot::<short>, with public headers under
+# <dir>/include/sketchbot/<short>/. HEADERS_OF: libraries whose headers it uses without linking
+# them (a settings reader uses its backend's option types, not its I/O).
 function(sketchbot_library)
-  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;PRIVATE_DEPS;HEADERS_OF" ${ARGN})
   set(target sketchbot_${ARG_NAME})
   if(ARG_SOURCES)
     add_library(${target} STATIC ${ARG_SOURCES})
     target_include_directories(${target} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    foreach(h IN LISTS ARG_HEADERS_OF)
+      target_include_directories(
+        ${target} PUBLIC $<TARGET_PROPERTY:sketchbot_${h},INTERFACE_INCLUDE_DIRECTORIES>)
+    endforeach()
     target_link_libraries(${target} PUBLIC ${ARG_DEPS} PRIVATE sketchbot_defaults ${ARG_PRIVATE_DEPS})
   else()
     add_library(${target} INTERFACE)

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "sketchbot/hal/backend.hpp"
+#include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/clock.hpp"
 

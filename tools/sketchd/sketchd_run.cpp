@@ -20,6 +20,7 @@
 #include "common/bring_up.hpp"
 #include "common/cli_support.hpp"
 #include "common/yaml_edit.hpp"
+#include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/motion/geometry.hpp"
 #include "sketchbot/motion/plan.hpp"

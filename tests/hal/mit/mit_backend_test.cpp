@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/can/bus_load.hpp"
 #include "sketchbot/hal/loopback/loopback_backend.hpp"

@@ -1,10 +1,12 @@
 // A whole robot set-up: config/'s sections and the backend's own settings, read in one pass
-// (docs/config-format.md), and the factory that builds its backend. The one place of the HAL
-// that knows every backend. Start-up code.
+// (docs/config-format.md). The settings side of the one place of the HAL that knows every
+// backend (library hal_setup: the settings readers, none of the backends' I/O, so the offline
+// tools link it alone); the factory that builds the backend is factory.hpp (hal_backends).
+// Start-up code.
 //
 // Adding a backend: its settings struct and reader next to it (hal/<name>/<name>_settings.hpp,
 // through config::SetupReader), one alternative in BackendSettings, one row in the type table
-// of setup.cpp, one case in make_backend().
+// of setup.cpp, one case in make_backend() (factory.cpp).
 #pragma once
 
 #include <memory>
@@ -64,12 +66,6 @@ const std::vector<mit::sim::SimJoint>* sim_joints(const Setup& s) noexcept;
 std::vector<std::optional<double>> start_angles(const Setup& s);
 /// The CiA 402 arm of a set-up (protocol cia402), or null.
 const Cia402ArmOptions* cia402_options(const Setup& s) noexcept;
-
-/// The backend of a set-up, unconfigured (the caller runs the lifecycle), or why not (a backend
-/// this build does not have). `clock` is the loop's (virtual for lock-step runs): backends keep
-/// their time on it, simulations step to it, logs are stamped with it. It must outlive the
-/// backend.
-Result<std::unique_ptr<Backend>> make_backend(const Setup& s, Clock& clock);
 
 /// The table the NAO simulators put under the pen, from the set-up: the paper's plane (at its
 /// centre, taken level) wherever the torso x is at least that of the table's edge towards the
