@@ -126,7 +126,8 @@ sketchbot_test(NAME hal_canopen
                        hal/canopen/cia402_backend_test.cpp support/alloc_counter.cpp
                DEPS sketchbot::hal_backends)
 sketchbot_test(NAME hal_backends SOURCES hal/mit/mit_backend_test.cpp hal/mock_backend_test.cpp
-               hal/backend_alloc_test.cpp support/alloc_counter.cpp DEPS sketchbot::hal_backends)
+               hal/backend_alloc_test.cpp hal/backends/registry_test.cpp support/alloc_counter.cpp
+               DEPS sketchbot::hal_backends)
 # The NAO side: LoLA's codec against msgpack-c where its headers are installed (header-only;
 # libmsgpack-cxx-dev), the LoLA backend against LoLA's simulated server, the DCM fake and the
 # DCM backend.

@@ -1,7 +1,9 @@
 #include "sketchbot/hal/backends/setup.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <utility>
 
 #include "sketchbot/config/setup_reader.hpp"
 #include "sketchbot/hal/canopen/cia402_settings.hpp"
@@ -59,38 +61,132 @@ CanProtocol can_protocol(config::SetupReader& setup) {
   return p;
 }
 
-// backend.type: the word, and the reader of that backend's settings.
-struct BackendType {
-  std::string_view name;
-  BackendSettings (*read)(config::SetupReader&);
-};
-constexpr BackendType kTypes[] = {
-    {"loopback",
-     [](config::SetupReader& s) -> BackendSettings {
-       if (can_protocol(s) == CanProtocol::cia402) return read_cia402(s, true);
-       return loopback::read_loopback_settings(s);
-     }},
-    {"socketcan",
-     [](config::SetupReader& s) -> BackendSettings {
-       if (can_protocol(s) == CanProtocol::cia402) return read_cia402(s, false);
-       return read_socketcan(s);
-     }},
-    {"nao", [](config::SetupReader& s) -> BackendSettings { return nao::read_nao_settings(s); }},
-    {"mock", [](config::SetupReader& s) -> BackendSettings { return mock::read_mock_settings(s); }},
-};
-// One row per backend type; the last alternative (the CiA 402 arm) is a protocol of two of them.
-static_assert(std::size(kTypes) + 1 == std::variant_size_v<BackendSettings>);
-
-// Whether the backend runs a simulation in this process (which a virtual clock can step).
-bool simulated_here(const BackendSettings& b) {
-  if (const auto* l = std::get_if<loopback::LoopbackOptions>(&b)) return l->bus == "inprocess";
-  if (const auto* c = std::get_if<Cia402ArmOptions>(&b))
-    return c->simulate && c->bus == "inprocess";
-  if (const auto* n = std::get_if<nao::NaoSettings>(&b)) {
-    return n->interface == nao::Interface::dcm && n->link == nao::DcmLinkKind::fake;
+// The MIT arm's start angles: each simulated actuator's initial angle, back through the
+// joint's transmission (actuator = direction·gear·joint + offset).
+void mit_start(const mit::MitBackendOptions& mit, const std::vector<mit::sim::SimJoint>& sims,
+               std::vector<std::optional<double>>& out) {
+  for (const mit::sim::SimJoint& sj : sims) {
+    for (std::size_t i = 0; i < mit.joints.size() && i < out.size(); ++i) {
+      const mit::MitJointSpec& m = mit.joints[i];
+      if (m.name != sj.name) continue;
+      out[i] = (sj.initial_position_rad - m.offset_rad) / (m.direction * m.gear_ratio);
+    }
   }
-  return std::holds_alternative<mock::MockOptions>(b);
 }
+
+// One row per alternative of BackendSettings: RowOf<T>. A backend without its row does not
+// compile (kRows is built from the variant's alternatives).
+template <class T>
+struct RowOf;
+
+template <>
+struct RowOf<loopback::LoopbackOptions> {
+  using T = loopback::LoopbackOptions;
+  static constexpr std::string_view word = "loopback";
+  static constexpr std::string_view description =
+      "the MIT arm against simulated actuators, in process (lock-step) or on a CAN interface";
+  static constexpr std::string_view example = "config/loopback.yaml";
+  static BackendSettings read(config::SetupReader& s) {
+    if (can_protocol(s) == CanProtocol::cia402) return read_cia402(s, true);
+    return loopback::read_loopback_settings(s);
+  }
+  static bool simulated_here(const T& l) { return l.bus == "inprocess"; }
+  static std::string detail(const T& l) { return l.bus; }
+  static void start(const T& l, std::vector<std::optional<double>>& out) {
+    mit_start(l.mit, l.sim_joints, out);
+  }
+};
+
+template <>
+struct RowOf<SocketCanSetup> {
+  using T = SocketCanSetup;
+  static constexpr std::string_view word = "socketcan";
+  static constexpr std::string_view description =
+      "the MIT arm on a SocketCAN interface (its sim blocks for sketch-sim to play)";
+  static constexpr std::string_view example = "config/can-arm.yaml";
+  static BackendSettings read(config::SetupReader& s) {
+    if (can_protocol(s) == CanProtocol::cia402) return read_cia402(s, false);
+    return read_socketcan(s);
+  }
+  static bool simulated_here(const T&) { return false; }
+  static std::string detail(const T& c) { return c.socketcan.interface; }
+  static void start(const T& c, std::vector<std::optional<double>>& out) {
+    mit_start(c.socketcan.can.mit, c.sim_joints, out);
+  }
+};
+
+template <>
+struct RowOf<nao::NaoSettings> {
+  using T = nao::NaoSettings;
+  static constexpr std::string_view word = "nao";
+  static constexpr std::string_view description =
+      "a NAO's right arm over LoLA (V6) or the DCM (V4/V5; NAOqi or the DCM fake)";
+  static constexpr std::string_view example = "config/nao-v6.yaml";
+  static BackendSettings read(config::SetupReader& s) { return nao::read_nao_settings(s); }
+  static bool simulated_here(const T& n) {
+    return n.interface == nao::Interface::dcm && n.link == nao::DcmLinkKind::fake;
+  }
+  static std::string detail(const T& n) { return std::string(nao::to_string(n.interface)); }
+  static void start(const T&, std::vector<std::optional<double>>&) {}
+};
+
+template <>
+struct RowOf<mock::MockOptions> {
+  using T = mock::MockOptions;
+  static constexpr std::string_view word = "mock";
+  static constexpr std::string_view description =
+      "ideal actuators with scheduled delays, dropped replies and faults";
+  static constexpr std::string_view example = "";
+  static BackendSettings read(config::SetupReader& s) { return mock::read_mock_settings(s); }
+  static bool simulated_here(const T&) { return true; }
+  static std::string detail(const T& m) { return m.hardware_pacing ? "hardware-paced" : "ideal"; }
+  static void start(const T&, std::vector<std::optional<double>>&) {}
+};
+
+template <>
+struct RowOf<Cia402ArmOptions> {
+  using T = Cia402ArmOptions;
+  static constexpr std::string_view word = "cia402";  // a protocol of loopback and socketcan
+  static constexpr std::string_view description =
+      "CiA 402 drives (CSP or CST) on the loopback bus (simulated drives) or a SocketCAN "
+      "interface: backend.protocol cia402";
+  static constexpr std::string_view example = "config/cia402-loopback.yaml";
+  static constexpr BackendSettings (*read)(config::SetupReader&) = nullptr;  // by protocol
+  static bool simulated_here(const T& c) { return c.simulate && c.bus == "inprocess"; }
+  static std::string detail(const T& a) {
+    return std::string("cia402 ") + (a.drives.mode == canopen::Cia402Mode::csp ? "csp" : "cst") +
+           ", " + a.bus;
+  }
+  static void start(const T& c, std::vector<std::optional<double>>& out) {
+    for (std::size_t i = 0; i < c.sim_drives.size() && i < c.drives.joints.size() && i < out.size();
+         ++i) {
+      const canopen::Cia402JointSpec& j = c.drives.joints[i];
+      out[i] = (c.sim_drives[i].initial_rad - j.offset_rad) / (j.direction * j.gear_ratio);
+    }
+  }
+};
+
+template <class T>
+BackendRow row_of() {
+  using R = RowOf<T>;
+  return BackendRow{R::word,
+                    R::description,
+                    R::example,
+                    R::read,
+                    [](const BackendSettings& b) { return R::simulated_here(std::get<T>(b)); },
+                    [](const BackendSettings& b) { return R::detail(std::get<T>(b)); },
+                    [](const BackendSettings& b, std::vector<std::optional<double>>& out) {
+                      R::start(std::get<T>(b), out);
+                    }};
+}
+
+template <std::size_t... I>
+std::array<BackendRow, sizeof...(I)> rows_of(std::index_sequence<I...>) {
+  return {row_of<std::variant_alternative_t<I, BackendSettings>>()...};
+}
+
+const std::array<BackendRow, std::variant_size_v<BackendSettings>> kRows =
+    rows_of(std::make_index_sequence<std::variant_size_v<BackendSettings>>{});
 
 std::optional<Setup> read(std::unique_ptr<config::SetupReader> reader) {
   if (!reader) return std::nullopt;
@@ -100,15 +196,17 @@ std::optional<Setup> read(std::unique_ptr<config::SetupReader> reader) {
   if (config::MapReader* b = setup.backend()) {
     if (const config::Node* v = b->required("type")) {
       std::vector<config::Choice<std::size_t>> names;
-      for (std::size_t i = 0; i < std::size(kTypes); ++i) names.push_back({kTypes[i].name, i});
+      for (std::size_t i = 0; i < kRows.size(); ++i)
+        if (kRows[i].read != nullptr) names.push_back({kRows[i].word, i});
       if (auto t = setup.reader().choice<std::size_t>(*v, b->path("type"), names)) type = *t;
     }
   }
-  out.backend = kTypes[type].read(setup);
+  out.backend = kRows[type].read(setup);
   auto robot = setup.finish();
   if (!robot) return std::nullopt;
   out.robot = std::move(*robot);
-  if (out.robot.loop.clock == config::ClockMode::virtual_clock && !simulated_here(out.backend)) {
+  if (out.robot.loop.clock == config::ClockMode::virtual_clock &&
+      !backend_row(out.backend).simulated_here(out.backend)) {
     setup.diag().error(out.robot.loop.clock_mark,
                        "loop.clock: 'virtual' needs a simulation in this process: the loopback "
                        "backend (either protocol) on the in-process bus, the mock backend, or "
@@ -128,26 +226,22 @@ std::optional<Setup> parse_setup(std::string_view yaml_text, config::Diagnostics
   return read(config::SetupReader::parse(yaml_text, diag));
 }
 
+std::span<const BackendRow> backend_rows() noexcept {
+  return kRows;
+}
+
+const BackendRow& backend_row(const BackendSettings& b) noexcept {
+  return kRows[b.index()];
+}
+
 std::string_view backend_type(const BackendSettings& b) noexcept {
   if (const auto* c = std::get_if<Cia402ArmOptions>(&b)) return c->type;
-  return kTypes[b.index()].name;
+  return backend_row(b).word;
 }
 
 std::string summary(const Setup& s) {
-  std::string backend(backend_type(s.backend));
-  if (const auto* l = std::get_if<loopback::LoopbackOptions>(&s.backend)) {
-    backend += " (" + l->bus + ")";
-  } else if (const auto* c = std::get_if<SocketCanSetup>(&s.backend)) {
-    backend += " (" + c->socketcan.interface + ")";
-  } else if (const auto* n = std::get_if<nao::NaoSettings>(&s.backend)) {
-    backend += " (" + std::string(nao::to_string(n->interface)) + ")";
-  } else if (const auto* m = std::get_if<mock::MockOptions>(&s.backend)) {
-    backend += m->hardware_pacing ? " (hardware-paced)" : " (ideal)";
-  } else if (const auto* a = std::get_if<Cia402ArmOptions>(&s.backend)) {
-    backend += std::string(" (cia402 ") +
-               (a->drives.mode == canopen::Cia402Mode::csp ? "csp" : "cst") + ", " + a->bus + ")";
-  }
-  return config::summary(s.robot, backend);
+  return config::summary(s.robot, std::string(backend_type(s.backend)) + " (" +
+                                      backend_row(s.backend).detail(s.backend) + ")");
 }
 
 const mit::MitBackendOptions* mit_options(const Setup& s) noexcept {
@@ -169,25 +263,7 @@ const std::vector<mit::sim::SimJoint>* sim_joints(const Setup& s) noexcept {
 std::vector<std::optional<double>> start_angles(const Setup& s) {
   std::vector<std::optional<double>> out;
   for (const config::JointConfig& j : s.robot.joints) out.push_back(j.hold_rad);
-  if (const Cia402ArmOptions* c = cia402_options(s)) {
-    for (std::size_t i = 0;
-         i < c->sim_drives.size() && i < c->drives.joints.size() && i < out.size(); ++i) {
-      const canopen::Cia402JointSpec& j = c->drives.joints[i];
-      out[i] = (c->sim_drives[i].initial_rad - j.offset_rad) / (j.direction * j.gear_ratio);
-    }
-    return out;
-  }
-  const mit::MitBackendOptions* mit = mit_options(s);
-  const std::vector<mit::sim::SimJoint>* sims = sim_joints(s);
-  if (mit == nullptr || sims == nullptr) return out;
-  for (const mit::sim::SimJoint& sj : *sims) {
-    for (std::size_t i = 0; i < mit->joints.size() && i < out.size(); ++i) {
-      const mit::MitJointSpec& m = mit->joints[i];
-      if (m.name != sj.name) continue;
-      // Back through the transmission: actuator = direction·gear·joint + offset.
-      out[i] = (sj.initial_position_rad - m.offset_rad) / (m.direction * m.gear_ratio);
-    }
-  }
+  backend_row(s.backend).start_angles(s.backend, out);
   return out;
 }
 

@@ -5,18 +5,20 @@
 // Start-up code.
 //
 // Adding a backend: its settings struct and reader next to it (hal/<name>/<name>_settings.hpp,
-// through config::SetupReader), one alternative in BackendSettings, one row in the type table
-// of setup.cpp, one case in make_backend() (factory.cpp).
+// through config::SetupReader), one alternative in BackendSettings, its row (RowOf<T> in
+// setup.cpp) and its factory row (MakeOf<T> in factory.cpp); docs/extending.md.
 #pragma once
 
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <variant>
 #include <vector>
 
 #include "sketchbot/config/robot_config.hpp"
+#include "sketchbot/config/setup_reader.hpp"
 #include "sketchbot/core/result.hpp"
 #include "sketchbot/hal/backend.hpp"
 #include "sketchbot/hal/backends/cia402_arm.hpp"
@@ -51,6 +53,23 @@ struct Setup {
 std::optional<Setup> load_setup(const std::string& path, config::Diagnostics& diag);
 /// The same for YAML text; `diag.file()` names it.
 std::optional<Setup> parse_setup(std::string_view yaml_text, config::Diagnostics& diag);
+
+/// One backend in the registry: one row per alternative of BackendSettings (setup.cpp's
+/// RowOf<T>; its factory is a row of factory.cpp). docs/extending.md.
+struct BackendRow {
+  std::string_view word;         ///< backend.type ("cia402": backend.protocol of two of them)
+  std::string_view description;  ///< one line, for --help texts and the docs
+  std::string_view example;      ///< a bundled set-up that uses it ("": none; the tests write one)
+  BackendSettings (*read)(config::SetupReader&);   ///< null: reached through backend.protocol
+  bool (*simulated_here)(const BackendSettings&);  ///< a simulation a virtual clock can step
+  std::string (*detail)(const BackendSettings&);   ///< the summary's words in parentheses
+  /// Where its joints start, where it says (a simulated joint's initial angle), over `out`.
+  void (*start_angles)(const BackendSettings&, std::vector<std::optional<double>>& out);
+};
+/// Every row, in the order of BackendSettings' alternatives.
+std::span<const BackendRow> backend_rows() noexcept;
+/// The row of a set-up's backend.
+const BackendRow& backend_row(const BackendSettings& b) noexcept;
 
 /// backend.type as the config spells it ("loopback", "socketcan", "nao", "mock").
 std::string_view backend_type(const BackendSettings& b) noexcept;
