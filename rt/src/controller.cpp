@@ -86,20 +86,6 @@ Controller::Controller(const ControllerModel& model, const PathGeometry& g, cons
   t_ = g.table_to_robot.t;
 }
 
-void Controller::expand(const DrivenJoints& d, Joints& q) const noexcept {
-  for (std::size_t i = 0; i < n_; ++i) q[i] = hold_[i];
-  for (std::size_t k = 0; k < 3; ++k)
-    q[static_cast<std::size_t>(driven_[k])] = d[static_cast<int>(k)];
-}
-
-Vector3d Controller::table_of(const Joints& q) const noexcept {
-  DrivenJoints d;
-  for (std::size_t k = 0; k < 3; ++k)
-    d[static_cast<int>(k)] = q[static_cast<std::size_t>(driven_[k])];
-  const Vector3d robot = kinematics::fk(g_.arm, d);
-  return a_inv_ * (robot - t_);
-}
-
 double Controller::move_time(const Joints& q0, const Joints& q1) const {
   // Cosine profile: peak speed = (π/2)·Δq/T.
   double T = 0.5;
@@ -169,17 +155,6 @@ double Controller::lift_time(double dz) const noexcept {
   if (m_.travel_accel_m_s2 > 0)
     T = std::max(T, std::numbers::pi * std::sqrt(dz / (2 * m_.travel_accel_m_s2)));
   return std::max(T, 0.05);
-}
-
-void Controller::joint_move(const Joints& q0, const Joints& q1, double T, double tau, Joints& q,
-                            Joints& qd) const noexcept {
-  const double x = std::clamp(tau / T, 0.0, 1.0);
-  const double s = cosine_step(x);
-  const double ds = x >= 1.0 ? 0.0 : 0.5 * std::numbers::pi * std::sin(std::numbers::pi * x) / T;
-  for (std::size_t i = 0; i < n_; ++i) {
-    q[i] = q0[i] + (q1[i] - q0[i]) * s;
-    qd[i] = (q1[i] - q0[i]) * ds;
-  }
 }
 
 Result<> Controller::start(const hal::JointState& s) {
@@ -262,15 +237,6 @@ bool Controller::begin_stop(StopReason r, int joint, double t) noexcept {
   ramp_ = Ramp::none;
   phase_ = stop_lifts_ ? Phase::stop_lift : Phase::stop_hold;
   return false;
-}
-
-bool Controller::reach(const Vector3d& p, Joints& q) noexcept {
-  DrivenJoints d;
-  if (table_ik(g_, p, seed_, d) != IkStatus::ok) return false;
-  seed_ = d;
-  expand(d, q);
-  ref_table_ = p;
-  return true;
 }
 
 Progress Controller::progress() const noexcept {

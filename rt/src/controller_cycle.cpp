@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "controller_detail.hpp"
+#include "sketchbot/kinematics/fk.hpp"
 
 namespace sketchbot::rt {
 
@@ -121,7 +122,7 @@ bool Controller::step(const CycleInput& in, const hal::JointState& s, hal::Joint
 }
 
 // The first cycle starts the approach where the arm is now.
-void Controller::anchor(double t, const hal::JointState& s) noexcept {
+inline void Controller::anchor(double t, const hal::JointState& s) noexcept {
   anchored_ = true;
   for (std::size_t i = 0; i < n_; ++i) q_home_[i] = ref_[i] = s.position_rad[i];
   const double draw_s = t_draw_end_ - t_approach_end_;
@@ -134,7 +135,7 @@ void Controller::anchor(double t, const hal::JointState& s) noexcept {
 }
 
 // approach: the legs from where the arm started, by time; then the drawing (or the touch-off).
-void Controller::approach_ref(double t, Reference& r) noexcept {
+inline void Controller::approach_ref(double t, Reference& r) noexcept {
   double t0 = appr_t0_;
   std::size_t k = 0;
   while (k + 1 < appr_count_ && t >= t0 + appr_T_[k]) t0 += appr_T_[k++];
@@ -154,7 +155,7 @@ void Controller::approach_ref(double t, Reference& r) noexcept {
 
 // draw: the timed path through the IK, its joint rates by a central difference; the pause's
 // ramp slows it to rest (then the pause proper holds it there).
-void Controller::draw_ref(const CycleInput& in, Reference& r) noexcept {
+inline void Controller::draw_ref(const CycleInput& in, Reference& r) noexcept {
   const double t = in.t_s, dt = in.dt_s;
   double rate = 1.0;
   if (pause_ramp(in.pause_requested, t, dt, rate)) {  // at rest on the path: the pause
@@ -200,7 +201,7 @@ void Controller::draw_ref(const CycleInput& in, Reference& r) noexcept {
 
 // pause: lift where the pen came to rest, hold until the pause is let go, lower there, and go
 // on along the path from the time it paused at.
-void Controller::pause_ref(const CycleInput& in, Reference& r) noexcept {
+inline void Controller::pause_ref(const CycleInput& in, Reference& r) noexcept {
   const double t = in.t_s, dt = in.dt_s;
   const double x = pause_T_ > 0 ? std::clamp((t - pause_t0_) / pause_T_, 0.0, 1.0) : 1.0;
   const double c = cosine_step(x);
@@ -244,7 +245,7 @@ void Controller::pause_ref(const CycleInput& in, Reference& r) noexcept {
 }
 
 // ret, stop_lift, stop_hold, rest: the ways the run ends. True when it finishes this cycle.
-bool Controller::ending_ref(double t, Reference& r) noexcept {
+inline bool Controller::ending_ref(double t, Reference& r) noexcept {
   switch (phase_) {
     case Phase::ret:
       if (m_.has_rest) {  // the drawing ends at the rest pose, by its waypoints
@@ -298,8 +299,8 @@ bool Controller::ending_ref(double t, Reference& r) noexcept {
 
 // Per-joint PID on the reference, and the command the interface takes; false (the joint in
 // `bad`) when a command is not finite.
-bool Controller::command(const Reference& r, const hal::JointState& s, double dt,
-                         hal::JointCommand& cmd, LogRecord& rec, int& bad) noexcept {
+inline bool Controller::command(const Reference& r, const hal::JointState& s, double dt,
+                                hal::JointCommand& cmd, LogRecord& rec, int& bad) noexcept {
   cmd = hal::JointCommand{};
   for (std::size_t i = 0; i < n_; ++i) {
     const ControlledJoint& j = m_.joints[i];
@@ -390,6 +391,40 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
     rec.p_ref_m[static_cast<std::size_t>(k)] = ref_table_[k];
     rec.p_meas_m[static_cast<std::size_t>(k)] = pm[k];
   }
+  return true;
+}
+
+void Controller::expand(const DrivenJoints& d, Joints& q) const noexcept {
+  for (std::size_t i = 0; i < n_; ++i) q[i] = hold_[i];
+  for (std::size_t k = 0; k < 3; ++k)
+    q[static_cast<std::size_t>(driven_[k])] = d[static_cast<int>(k)];
+}
+
+Vector3d Controller::table_of(const Joints& q) const noexcept {
+  DrivenJoints d;
+  for (std::size_t k = 0; k < 3; ++k)
+    d[static_cast<int>(k)] = q[static_cast<std::size_t>(driven_[k])];
+  const Vector3d robot = kinematics::fk(g_.arm, d);
+  return a_inv_ * (robot - t_);
+}
+
+void Controller::joint_move(const Joints& q0, const Joints& q1, double T, double tau, Joints& q,
+                            Joints& qd) const noexcept {
+  const double x = std::clamp(tau / T, 0.0, 1.0);
+  const double s = cosine_step(x);
+  const double ds = x >= 1.0 ? 0.0 : 0.5 * std::numbers::pi * std::sin(std::numbers::pi * x) / T;
+  for (std::size_t i = 0; i < n_; ++i) {
+    q[i] = q0[i] + (q1[i] - q0[i]) * s;
+    qd[i] = (q1[i] - q0[i]) * ds;
+  }
+}
+
+bool Controller::reach(const Vector3d& p, Joints& q) noexcept {
+  DrivenJoints d;
+  if (table_ik(g_, p, seed_, d) != IkStatus::ok) return false;
+  seed_ = d;
+  expand(d, q);
+  ref_table_ = p;
   return true;
 }
 
