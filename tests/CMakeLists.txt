@@ -118,15 +118,15 @@ if(SKETCHBOT_WITH_VISION)
 endif()
 sketchbot_test(
   NAME hal_can
-  SOURCES hal/mit/mit_codec_test.cpp hal/candump_test.cpp hal/bus_load_test.cpp
-          hal/inprocess_bus_test.cpp hal/mit/actuator_sim_test.cpp
+  SOURCES hal/mit/mit_codec_test.cpp hal/can/candump_test.cpp hal/can/bus_load_test.cpp
+          hal/can/inprocess_bus_test.cpp hal/mit/actuator_sim_test.cpp
   DEPS sketchbot::hal_can sketchbot::hal_mit_sim)
 sketchbot_test(NAME hal_canopen
                SOURCES hal/canopen/canopen_codec_test.cpp hal/canopen/drive_sim_test.cpp
                        hal/canopen/cia402_backend_test.cpp support/alloc_counter.cpp
                DEPS sketchbot::hal_backends)
-sketchbot_test(NAME hal_backends SOURCES hal/mit/mit_backend_test.cpp hal/mock_backend_test.cpp
-               hal/backend_alloc_test.cpp hal/backends/registry_test.cpp support/alloc_counter.cpp
+sketchbot_test(NAME hal_backends SOURCES hal/mit/mit_backend_test.cpp hal/mock/mock_backend_test.cpp
+               hal/backends/backend_alloc_test.cpp hal/backends/registry_test.cpp support/alloc_counter.cpp
                DEPS sketchbot::hal_backends)
 # The NAO side: LoLA's codec against msgpack-c where its headers are installed (header-only;
 # libmsgpack-cxx-dev), the LoLA backend against LoLA's simulated server, the DCM fake and the

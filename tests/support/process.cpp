@@ -1,5 +1,7 @@
 #include "support/process.hpp"
 
+#include <CppUTest/TestHarness.h>
+
 #include <fcntl.h>
 #include <pthread.h>
 #include <sched.h>
@@ -218,6 +220,15 @@ std::string realtime_setup(const std::string& path, const std::string& dir) {
   const std::string out = dir + "/realtime-" + std::filesystem::path(path).filename().string();
   std::ofstream(out) << text;
   return out;
+}
+
+bool skip_under_emulator(const std::string& which, const char* why) {
+  const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR");
+  if (emu == nullptr || *emu == '\0') return false;
+  if (!which.empty() && std::string(emu).find(which) == std::string::npos) return false;
+  UT_PRINT(("skipped under " + (which.empty() ? std::string("an emulator") : which) + ": " + why)
+               .c_str());
+  return true;
 }
 
 std::string temp_dir(const std::string& tag) {

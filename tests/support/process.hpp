@@ -46,6 +46,11 @@ std::string read_file(const std::string& path);
 /// The command that runs one of our programs: the program itself, or in a cross build the
 /// target's emulator and then the program (SKETCHBOT_TEST_EMULATOR).
 std::vector<std::string> target_command(const std::string& program);
+/// True (having said why, in the test's output) when this test cannot run under the emulator
+/// the programs run under (SKETCHBOT_TEST_EMULATOR): one whose command contains `which`
+/// ("qemu-i386"), or any emulator when `which` is empty. The one place tests skip for it.
+bool skip_under_emulator(const std::string& which, const char* why);
+
 /// A fresh empty directory for one test.
 std::string temp_dir(const std::string& tag);
 

@@ -303,11 +303,8 @@ TEST(FaultMatrix, JointLimitBreach) {
 TEST(FaultMatrix, SigtermMidStroke) {
   // As in sketchd_process_test.cpp: signal delivery to a static i686 process under qemu-i386
   // is an emulator artefact (docs/cross.md); skipped there, said so.
-  if (const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR");
-      emu != nullptr && std::string(emu).find("qemu-i386") != std::string::npos) {
-    UT_PRINT("skipped under qemu-i386: signal delivery to the emulated process (docs/cross.md)");
+  if (skip_under_emulator("qemu-i386", "signal delivery to the emulated process (docs/cross.md)"))
     return;
-  }
   const Outcome o = run_sketchd(dir, source("config/loopback.yaml"), {"--clock", "real"},
                                 source("examples/plans/house.yaml"), "3");
   LONGS_EQUAL_TEXT(3, o.p.exit_code, o.p.err.c_str());
@@ -320,11 +317,8 @@ TEST(FaultMatrix, SigtermMidStroke) {
 TEST(FaultMatrix, SighupAndSigquitMidStrokeAreTheSameControlledStop) {
   // A dropped ssh link (SIGHUP) or Ctrl-\ (SIGQUIT): before, SIGHUP killed sketchd (exit 129,
   // no deactivation, no stats, on a NAO the limp fall).
-  if (const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR");
-      emu != nullptr && std::string(emu).find("qemu-i386") != std::string::npos) {
-    UT_PRINT("skipped under qemu-i386: signal delivery to the emulated process (docs/cross.md)");
+  if (skip_under_emulator("qemu-i386", "signal delivery to the emulated process (docs/cross.md)"))
     return;
-  }
   for (const char* sig : {"HUP", "QUIT"}) {
     const Outcome o = run_sketchd(dir, source("config/loopback.yaml"), {"--clock", "real"},
                                   source("examples/plans/house.yaml"), "3", sig);
@@ -341,10 +335,7 @@ TEST(FaultMatrix, AFreezeIsCaughtOnResumptionNotCountedAsOneOverrun) {
   // SIGSTOP for 1 s mid-stroke (a debugger, a stopped job), then SIGCONT: the arm held its
   // last command all that time. Before, the loop counted one overrun and drew on; now the
   // first cycle after it starts the controlled stop (exit 9, the freeze named).
-  if (const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR"); emu != nullptr) {
-    UT_PRINT("skipped under an emulator: SIGSTOP reaches the emulator, not the program");
-    return;
-  }
+  if (skip_under_emulator("", "SIGSTOP reaches the emulator, not the program")) return;
   const Outcome o = run_signalled(dir, [](Background& run) {
     run.signal(SIGSTOP);
     std::this_thread::sleep_for(std::chrono::milliseconds(1000));
@@ -371,10 +362,7 @@ TEST(FaultMatrix, JobControlSignalsNeitherStopNorFreezeTheArm) {
   // Ctrl-Z (SIGTSTP) is a pause, not a job-control stop that would leave the arm holding its
   // last command; SIGTTIN, SIGTTOU and SIGPIPE are ignored. Before, SIGTSTP stopped the process
   // and SIGPIPE killed it (exit 141).
-  if (const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR"); emu != nullptr) {
-    UT_PRINT("skipped under an emulator: job-control signals reach the emulator");
-    return;
-  }
+  if (skip_under_emulator("", "job-control signals reach the emulator")) return;
   const Outcome o = run_signalled(dir, [](Background& run) {
     for (const int sig : {SIGPIPE, SIGTTIN, SIGTTOU, SIGTSTP}) run.signal(sig);
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
@@ -535,11 +523,8 @@ TEST(FaultMatrix, Cia402SilentDrive) {
 }
 
 TEST(FaultMatrix, Cia402SigtermMidStroke) {
-  if (const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR");
-      emu != nullptr && std::string(emu).find("qemu-i386") != std::string::npos) {
-    UT_PRINT("skipped under qemu-i386: signal delivery to the emulated process (docs/cross.md)");
+  if (skip_under_emulator("qemu-i386", "signal delivery to the emulated process (docs/cross.md)"))
     return;
-  }
   const Outcome o = run_sketchd(dir, source("config/cia402-loopback.yaml"), {"--clock", "real"},
                                 source("examples/plans/house.yaml"), "3");
   LONGS_EQUAL_TEXT(3, o.p.exit_code, o.p.err.c_str());

@@ -160,20 +160,13 @@ std::vector<std::string> draw_args(const Files& f, const std::string& name) {
           "--stats",  f.dir + "/" + name + ".json"};
 }
 
-bool qemu_i386() {
-  const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR");
-  return emu != nullptr && std::string(emu).find("qemu-i386") != std::string::npos;
-}
-
 }  // namespace
 
 TEST_GROUP(RobotWorkflow){};
 
 TEST(RobotWorkflow, SigtermMidStrokeThenResumeDrawsEveryStrokeOnce) {
-  if (qemu_i386()) {
-    UT_PRINT("skipped under qemu-i386: signal delivery to the emulated process (docs/cross.md)");
+  if (skip_under_emulator("qemu-i386", "signal delivery to the emulated process (docs/cross.md)"))
     return;
-  }
   const Files f = prepare("resume");
   // The first run, on the real clock: SIGTERM half a second into the second stroke.
   {
@@ -278,10 +271,8 @@ TEST(RobotWorkflow, SigtermMidStrokeThenResumeDrawsEveryStrokeOnce) {
 }
 
 TEST(RobotWorkflow, Sigusr1PausesLiftingThePenAndASecondOneGoesOn) {
-  if (qemu_i386()) {
-    UT_PRINT("skipped under qemu-i386: signal delivery to the emulated process (docs/cross.md)");
+  if (skip_under_emulator("qemu-i386", "signal delivery to the emulated process (docs/cross.md)"))
     return;
-  }
   const Files f = prepare("pause");
   std::vector<std::string> args = draw_args(f, "run");
   args.insert(args.end(), {"--clock", "real"});
@@ -404,10 +395,8 @@ TEST(RobotWorkflow, ATouchOffThatFindsNoPaperStopsSafelyAndSaysSo) {
 TEST(RobotWorkflow, APressOfPOnTheTerminalPausesAndASecondGoesOn) {
   // sketchd on a pseudo-terminal, as a person runs it: the progress line is drawn there, and a
   // key read from it toggles the pause.
-  if (qemu_i386()) {
-    UT_PRINT("skipped under qemu-i386: signal delivery to the emulated process (docs/cross.md)");
+  if (skip_under_emulator("qemu-i386", "signal delivery to the emulated process (docs/cross.md)"))
     return;
-  }
   const Files f = prepare("keys");
   std::vector<std::string> words = target_command(bin("sketchd"));
   for (const std::string& a : draw_args(f, "run")) words.push_back(a);

@@ -172,11 +172,8 @@ TEST(SketchdProcess, SigtermDuringARealClockRunIsAControlledStop) {
   // Under qemu-i386 the static i686 sketchd aborts after the signal (joining the log thread
   // reports EDEADLK): an emulator artefact not seen natively or under qemu-aarch64, and not yet
   // checked on a 32-bit kernel (docs/cross.md). Skipped there, said so.
-  if (const char* emu = std::getenv("SKETCHBOT_TEST_EMULATOR");
-      emu != nullptr && std::string(emu).find("qemu-i386") != std::string::npos) {
-    UT_PRINT("skipped under qemu-i386: signal delivery to the emulated process (docs/cross.md)");
+  if (skip_under_emulator("qemu-i386", "signal delivery to the emulated process (docs/cross.md)"))
     return;
-  }
   std::vector<std::string> args = {"--preserve-status", "-s", "TERM", "1.5"};
   for (const std::string& w : target_command(bin("sketchd"))) args.push_back(w);
   // The loop as a robot's (SCHED_FIFO 50 where the test is root).

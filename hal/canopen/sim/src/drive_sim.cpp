@@ -7,13 +7,6 @@
 #include <cstdlib>
 
 namespace sketchbot::hal::canopen::sim {
-using can::Frame;
-using detail::as_i16;
-using detail::as_i32;
-using detail::as_i8;
-using detail::raw;
-using detail::saturate_i32;
-
 const char* to_string(FaultKind k) noexcept {
   switch (k) {
     case FaultKind::emcy:

@@ -31,3 +31,14 @@ inline std::int64_t saturate_i32(double x) noexcept {
 }
 
 }  // namespace sketchbot::hal::canopen::sim::detail
+
+namespace sketchbot::hal::canopen::sim {
+
+using can::Frame;
+using detail::as_i16;
+using detail::as_i32;
+using detail::as_i8;
+using detail::raw;
+using detail::saturate_i32;
+
+}  // namespace sketchbot::hal::canopen::sim

@@ -8,13 +8,6 @@
 
 namespace sketchbot::hal::canopen::sim {
 
-using can::Frame;
-using detail::as_i16;
-using detail::as_i32;
-using detail::as_i8;
-using detail::raw;
-using detail::saturate_i32;
-
 void DriveSimulator::enter(Drive& d, DriveState s, std::int64_t now, const char* why) noexcept {
   if (d.state == s) return;
   if (s == DriveState::operation_enabled) {

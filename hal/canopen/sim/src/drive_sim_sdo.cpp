@@ -7,13 +7,6 @@
 
 namespace sketchbot::hal::canopen::sim {
 
-using can::Frame;
-using detail::as_i16;
-using detail::as_i32;
-using detail::as_i8;
-using detail::raw;
-using detail::saturate_i32;
-
 void DriveSimulator::build_dictionary(Drive& d) {
   const std::uint8_t n = d.spec.node;
   Entry absent_entry;  // what an absent object's add() returns: written to, then dropped
