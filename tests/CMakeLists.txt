@@ -1,8 +1,8 @@
 # CppUTest suites, one executable per area, each registered with CTest.
 find_package(Threads REQUIRED)
-add_library(sketchbot_test_support STATIC support/test_main.cpp support/process.cpp)
+add_library(sketchbot_test_support STATIC support/test_main.cpp support/process.cpp support/json.cpp)
 target_include_directories(sketchbot_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sketchbot_test_support PUBLIC PkgConfig::CPPUTEST PRIVATE sketchbot_defaults)
+target_link_libraries(sketchbot_test_support PUBLIC PkgConfig::CPPUTEST PRIVATE sketchbot::config sketchbot_defaults)
 target_compile_definitions(
   sketchbot_test_support
   # No CppUTest `new` macros: they break system headers included after TestHarness.h.

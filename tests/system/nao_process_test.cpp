@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "support/json.hpp"
 #include "support/process.hpp"
 #include "support/stats.hpp"
 
@@ -91,14 +92,6 @@ class Sim {
   Background proc_;
   bool ready_ = false;
 };
-
-// The number after the first `"key": ` (no std::regex: GCC 12 warns inside it under ASan).
-double json_number(const std::string& json, const std::string& key) {
-  const std::string needle = "\"" + key + "\": ";
-  const std::size_t at = json.find(needle);
-  if (at == std::string::npos) return -1e300;
-  return std::strtod(json.c_str() + at + needle.size(), nullptr);
-}
 
 // Every arm joint's stiffness, as the simulator applied it at the end, is 0.
 void check_arm_limp(const std::string& sim_json) {

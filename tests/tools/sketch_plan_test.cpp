@@ -10,20 +10,13 @@
 
 #include "sketchbot/motion/plan.hpp"
 #include "sketchbot/vision/plan_output.hpp"
+#include "support/json.hpp"
 #include "support/process.hpp"
 
 using namespace sketchbot::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-// The number after "key": in a JSON text (the first occurrence); NaN when absent.
-double json_number(const std::string& json, const std::string& key) {
-  const std::string k = "\"" + key + "\": ";
-  const auto at = json.find(k);
-  if (at == std::string::npos) return std::nan("");
-  return std::strtod(json.c_str() + at + k.size(), nullptr);
-}
 
 int count(const std::string& s, const std::string& what) {
   int n = 0;
@@ -80,14 +73,13 @@ TEST(SketchPlan, WritesAPlanAnSvgAndStatsThatAgree) {
   CHECK_TRUE(json_number(json, "coverage") >= 0.99);
   CHECK_TRUE(json_number(json, "total") > 0);
   // Preparation time per stage, every stage present and the total their sum.
-  const std::string prep = json.substr(json.find("\"prep_ms\""));
   double stages = 0;
   for (const char* stage : {"load", "edges", "trace", "map", "cleanup", "order"}) {
-    const double ms = json_number(prep, stage);
+    const double ms = json_number(json, std::string("prep_ms.") + stage);
     CHECK_TRUE(ms >= 0);
     stages += ms;
   }
-  DOUBLES_EQUAL(stages, json_number(prep, "total"), 1e-3);
+  DOUBLES_EQUAL(stages, json_number(json, "prep_ms.total"), 1e-3);
   CHECK_TRUE(json_number(json, "isolated_pixels") >= 0);
   // The paper's region by default.
   for (const auto& s : p->strokes)
@@ -316,17 +308,6 @@ TEST(SketchPlan, BadSvgGetsItsLineAndNoFiles) {
   }
 }
 
-namespace {
-
-// The number after "key": that follows the first `anchor` in a JSON text; NaN when absent.
-double json_after(const std::string& json, const std::string& anchor, const std::string& key) {
-  const auto at = json.find(anchor);
-  if (at == std::string::npos) return std::nan("");
-  return json_number(json.substr(at), key);
-}
-
-}  // namespace
-
 // docs/sketch-plan.md, "Tone and portraits": the targets on the bundled photos with the
 // loopback set-up's motion limits and a 0.5 mm pen, within the default 600 s budget.
 TEST(SketchPlan, PortraitsMeetTheToneTargetsWithinTheTimeBudget) {
@@ -337,21 +318,21 @@ TEST(SketchPlan, PortraitsMeetTheToneTargetsWithinTheTimeBudget) {
     LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
     const std::string json = read_file(dir + "/p.json");
     STRCMP_CONTAINS("\"mode_chosen\": \"portrait\"", json.c_str());
-    const double ssim = json_after(json, "\"tone\": {", "ssim");
-    const double corr = json_after(json, "\"tone\": {", "corr");
-    const double face_ssim = json_after(json, "\"tone\": {", "faces\": [{\"ssim");
-    const double total = json_after(json, "\"estimate_s\"", "total");
+    const double ssim = json_number(json, "tone.ssim");
+    const double corr = json_number(json, "tone.corr");
+    const double face_ssim = json_number(json, "tone.faces.0.ssim");
+    const double total = json_number(json, "estimate_s.total");
     CHECK_TEXT(ssim >= 0.5, name);
     CHECK_TEXT(corr >= 0.85, name);
     CHECK_TEXT(total <= 600, name);
     CHECK_TEXT(face_ssim >= ssim, name);
     // The faces' light half is left as paper (--face-highlights 0.5): their tones follow the
     // picture's (measured 0.92 and 0.91; hatched as the rest, 0.82 and 0.77).
-    CHECK_TEXT(json_after(json, "faces\": [{\"ssim", "corr") >= 0.88, name);
+    CHECK_TEXT(json_number(json, "tone.faces.0.corr") >= 0.88, name);
     // The reference hatching (4 levels, 1 mm grid) takes well over twice as long.
-    CHECK_TEXT(json_after(json, "\"grid_hatching\"", "time_ratio") <= 0.6, name);
+    CHECK_TEXT(json_number(json, "grid_hatching.time_ratio") <= 0.6, name);
     // Nothing dropped from the edge mode's figures: it is still there for comparison.
-    CHECK(json_after(json, "\"edge_mode\"", "ssim") < ssim);
+    CHECK(json_number(json, "edge_mode.tone.ssim") < ssim);
     const cv::Mat png = cv::imread(dir + "/preview.png", cv::IMREAD_GRAYSCALE);
     CHECK_FALSE(png.empty());
     // The picture and the drawing side by side at 6 px/mm: 80 mm high on the loopback table.
@@ -371,8 +352,8 @@ TEST(SketchPlan, APhotoWithoutAFaceIsDrawnAsToneInPortraitModeAndByItsEdgesInAut
   const std::string json = read_file(dir + "/p.json");
   STRCMP_CONTAINS("no face found: drawn as tone", json.c_str());
   // The man's dark coat is dark in the drawing: the tones run the right way.
-  CHECK(json_after(json, "\"tone\": {", "corr") >= 0.85);
-  CHECK(json_after(json, "\"tone\": {", "ssim") >= 0.5);
+  CHECK(json_number(json, "tone.corr") >= 0.85);
+  CHECK(json_number(json, "tone.ssim") >= 0.5);
 }
 
 TEST(SketchPlan, AShorterBudgetThinsTheToneToFitAndSaysWhatWasDropped) {
@@ -380,13 +361,13 @@ TEST(SketchPlan, AShorterBudgetThinsTheToneToFitAndSaysWhatWasDropped) {
                       {"--config", source("config/loopback.yaml"), "--time-budget", "180"});
   LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
   const std::string json = read_file(dir + "/p.json");
-  CHECK(json_after(json, "\"estimate_s\"", "total") <= 180);
-  CHECK(json_after(json, "\"estimate_s\"", "total") >= 0.9 * 180);  // filled, not starved
+  CHECK(json_number(json, "estimate_s.total") <= 180);
+  CHECK(json_number(json, "estimate_s.total") >= 0.9 * 180);  // filled, not starved
   STRCMP_CONTAINS("\"fitted\": true", json.c_str());
   STRCMP_CONTAINS("of the tone's darkness", json.c_str());
-  CHECK(json_after(json, "\"budget\"", "whole_s") > 600);
+  CHECK(json_number(json, "budget.whole_s") > 600);
   // A third of the tone is left, and its tones still run the right way (measured 0.71).
-  CHECK(json_after(json, "\"tone\": {", "corr") >= 0.65);
+  CHECK(json_number(json, "tone.corr") >= 0.65);
 }
 
 TEST(SketchPlan, BadToneOptionsAreRefusedAndWriteNothing) {
