@@ -123,9 +123,11 @@ sketchbot_test(
   DEPS sketchbot::hal_can sketchbot::hal_mit_sim)
 sketchbot_test(NAME hal_canopen
                SOURCES hal/canopen/canopen_codec_test.cpp hal/canopen/drive_sim_test.cpp
-                       hal/canopen/cia402_backend_test.cpp support/alloc_counter.cpp
+                       hal/canopen/cia402_backend_test.cpp hal/canopen/cia402_settings_test.cpp
+                       support/alloc_counter.cpp
                DEPS sketchbot::hal_backends)
-sketchbot_test(NAME hal_backends SOURCES hal/mit/mit_backend_test.cpp hal/mock/mock_backend_test.cpp
+sketchbot_test(NAME hal_backends SOURCES hal/mit/mit_backend_test.cpp hal/mit/mit_settings_test.cpp
+               hal/mock/mock_backend_test.cpp
                hal/backends/backend_alloc_test.cpp hal/backends/registry_test.cpp support/alloc_counter.cpp
                DEPS sketchbot::hal_backends)
 # The NAO side: LoLA's codec against msgpack-c where its headers are installed (header-only;
@@ -135,9 +137,9 @@ find_path(SKETCHBOT_MSGPACK_C_INCLUDE msgpack.hpp)
 sketchbot_test(
   NAME hal_nao
   SOURCES hal/nao/lola_codec_test.cpp hal/nao/lola_backend_test.cpp hal/nao/dcm_test.cpp
-          hal/nao/plant_test.cpp
+          hal/nao/plant_test.cpp hal/nao/nao_settings_test.cpp
           support/alloc_counter.cpp
-  DEPS sketchbot::hal_nao_sim Threads::Threads TIMEOUT 300
+  DEPS sketchbot::hal_nao_sim sketchbot::hal_setup Threads::Threads TIMEOUT 300
   # The simulated body's tests (hal_nao_plant) need no clock, and its thermal test simulates
   # 20 minutes: 0.7 s natively, 25 s under qemu-aarch64, 82 s under qemu-i386. Apart, they run
   # beside other tests where hal_nao's real-clock tests run alone.
