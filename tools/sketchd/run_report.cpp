@@ -49,6 +49,10 @@ TouchOffSummary summarize_touch_off(const rt::Controller& controller, const rt::
   return touch;
 }
 
+void print_fault(const hal::BackendReport& r) {
+  if (!r.fault.empty()) std::printf("sketchd: backend: %s\n", r.fault.c_str());
+}
+
 int RunEnd::exit_code() const {
   const int code = rt::exit_code(reason);
   return !run.deactivated ? kExitNotDeactivated : code != 0 ? code : log_ok ? 0 : 1;
@@ -60,8 +64,7 @@ void print_run_end(const RunEnd& e) {
               e.reason == rt::StopReason::cycle_limit ? rt::to_string(e.reason)
                                                       : e.controller.describe().c_str(),
               static_cast<unsigned long long>(result.cycles), result.controller_time_s);
-  if (e.reason == rt::StopReason::backend_fault && !e.run.backend.fault.empty())
-    std::printf("sketchd: backend: %s\n", e.run.backend.fault.c_str());
+  if (e.reason == rt::StopReason::backend_fault) print_fault(e.run.backend);
   std::fputs(e.timing.summary().c_str(), stdout);
   std::printf(
       "start-up: %.2f ms from activate() to the loop (the first read and the plan's "

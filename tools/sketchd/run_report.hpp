@@ -45,6 +45,9 @@ struct RunEnd {
   [[nodiscard]] int exit_code() const;
 };
 
+/// The fault the backend says stopped it, if it names one.
+void print_fault(const hal::BackendReport& r);
+
 /// The lines after the loop: why it stopped, the timing, start-up, tracking, the backend's
 /// lines, temperature, and the warnings.
 void print_run_end(const RunEnd& e);

@@ -111,11 +111,6 @@ constexpr const char* kNotDeactivated =
     "sketchd: the backend did not confirm its deactivation: the actuators may still be "
     "energised (exit 11)\n";
 
-// The fault the backend says stopped it, if any.
-void print_fault(const hal::BackendReport& r) {
-  if (!r.fault.empty()) std::printf("sketchd: backend: %s\n", r.fault.c_str());
-}
-
 }  // namespace
 
 namespace {

@@ -1,21 +1,16 @@
 // The CiA 402 drives' settings (hal/canopen/cia402_settings) as a set-up reads them.
 #include <CppUTest/TestHarness.h>
 
-#include <cmath>
 #include <string>
 
 #include "sketchbot/hal/backends/setup.hpp"
-#include "sketchbot/kinematics/nao_geometry.hpp"
 #include "support/process.hpp"
 #include "support/setup_text.hpp"
 
 using namespace sketchbot::config;
 using namespace sketchbot::test;
 
-namespace {
 namespace hal = sketchbot::hal;
-namespace kin = sketchbot::kinematics;
-}  // namespace
 
 TEST_GROUP(Cia402Settings){};
 

@@ -6,17 +6,13 @@
 #include <string>
 
 #include "sketchbot/hal/backends/setup.hpp"
-#include "sketchbot/kinematics/nao_geometry.hpp"
 #include "support/process.hpp"
 #include "support/setup_text.hpp"
 
 using namespace sketchbot::config;
 using namespace sketchbot::test;
 
-namespace {
 namespace hal = sketchbot::hal;
-namespace kin = sketchbot::kinematics;
-}  // namespace
 
 TEST_GROUP(NaoSettings){};
 
