@@ -120,31 +120,31 @@ double Controller::rest_time(const Joints& q) const {
   return T;
 }
 
-double Controller::plan_approach() {
-  appr_count_ = 0;
+double Controller::plan_approach(Approach& a) {
+  a.count = 0;
   if (m_.has_rest && m_.rest_via_count > 0) {
     std::array<Joints, 5> legs{};
     const std::size_t n = rest_legs(q_start_, legs);  // L0 .. L(n-2), rest
-    for (std::size_t k = n - 1; k-- > 0;) appr_[appr_count_++] = legs[k];
+    for (std::size_t k = n - 1; k-- > 0;) a.legs[a.count++] = legs[k];
   }
-  appr_[appr_count_++] = q_start_;
+  a.legs[a.count++] = q_start_;
   double total = 0;
   Joints from = q_home_;
-  for (std::size_t k = 0; k < appr_count_; ++k) {
-    appr_T_[k] = move_time(from, appr_[k]);
-    total += appr_T_[k];
-    from = appr_[k];
+  for (std::size_t k = 0; k < a.count; ++k) {
+    a.T[k] = move_time(from, a.legs[k]);
+    total += a.T[k];
+    from = a.legs[k];
   }
   return total;
 }
 
 void Controller::begin_rest(double t) noexcept {
-  leg_count_ = rest_legs(ref_, legs_);
-  leg_ = 0;
-  leg_from_ = ref_;
-  leg_t0_ = t;
-  leg_T_ = move_time(ref_, legs_[0]);
-  phase_ = Phase::rest;
+  Rest r;
+  r.count = rest_legs(ref_, r.legs);
+  r.from = ref_;
+  r.t0 = t;
+  r.T = move_time(ref_, r.legs[0]);
+  next(r);
 }
 
 double Controller::lift_time(double dz) const noexcept {
@@ -181,11 +181,12 @@ Result<> Controller::start(const hal::JointState& s) {
     return fail("the path's end has no IK solution: " + std::string(kinematics::message(st)));
   }
   expand(d, q_end_);
-  t_approach_end_ = plan_approach();
-  appr_t0_ = 0;
+  Approach approach;
+  t_approach_end_ = plan_approach(approach);
   t_draw_end_ = t_approach_end_ + path_.duration_s();
   t_return_end_ = t_draw_end_ + (m_.has_rest ? rest_time(q_end_) : move_time(q_end_, q_home_));
-  phase_ = Phase::approach;
+  phase_ = approach;
+  has_next_ = false;
   reason_ = StopReason::none;
   stopping_for_ = StopReason::none;
   fault_joint_ = -1;
@@ -199,18 +200,16 @@ Result<> Controller::start(const hal::JointState& s) {
   path_done_ = false;
   paused_s_ = 0;
   pauses_ = 0;
-  ramp_ = Ramp::none;
-  ramp_need_s_ = 0;
   stalled_ns_ = 0;
-  probe_i_ = probe_done_ = 0;
-  probe_missed_ = false;
+  probe_done_ = 0;
   probe_.count = std::min(probe_.count, kMaxProbePoints);
   return ok();
 }
 
 bool Controller::begin_stop(StopReason r, int joint, double t) noexcept {
-  if (phase_ == Phase::finished) return false;
-  if (phase_ == Phase::stop_lift || phase_ == Phase::stop_hold || phase_ == Phase::rest) {
+  const Phase now = pending();
+  if (now == Phase::finished) return false;
+  if (now == Phase::stop_lift || now == Phase::stop_hold || now == Phase::rest) {
     // Already stopping: another stop request or the overrun bucket changes nothing, nor does
     // the fault that started this stop, still present. A new fault (another check, or the same
     // check on another joint) escalates to limp at once: the stop's own motion is no longer
@@ -224,18 +223,21 @@ bool Controller::begin_stop(StopReason r, int joint, double t) noexcept {
   }
   reason_ = r;
   fault_joint_ = joint;
-  stop_t0_ = t;
-  stop_from_ = ref_table_;
   // Over the paper (drawing, paused, touching off) the pen goes up to one lift above it from
   // wherever it is: on the paper, in a hop (a short one stays low), in a pause's lift or
   // landing, in a touch-off's descent or retract. The joint-space moves (approach, return,
   // rest) keep the set-up's own way off the table.
-  const bool over_paper = phase_ == Phase::draw || phase_ == Phase::pause || phase_ == Phase::probe;
-  stop_dz_ = over_paper ? std::max(0.0, clear_z() - stop_from_.z()) : 0.0;
-  stop_T_ = lift_time(stop_dz_);
-  stop_lifts_ = stop_dz_ > 1e-9;
-  ramp_ = Ramp::none;
-  phase_ = stop_lifts_ ? Phase::stop_lift : Phase::stop_hold;
+  const bool over_paper = now == Phase::draw || now == Phase::pause || now == Phase::probe;
+  StopLift lift;
+  lift.t0 = t;
+  lift.from = ref_table_;
+  lift.dz = over_paper ? std::max(0.0, clear_z() - lift.from.z()) : 0.0;
+  lift.T = lift_time(lift.dz);
+  if (lift.dz > 1e-9) {
+    next(lift);
+  } else {
+    next(StopHold{t});
+  }
   return false;
 }
 

@@ -4,6 +4,8 @@
 // fraction of each joint's speed limit) → draw (the timed path: table → robot → IK, central
 // differences for the reference rates) → return (joint space, to safety.rest_pose, or back
 // where it started when there is none) → done.
+// Each phase is a type with its own state, held in a std::variant (no allocation); its
+// reference() gives the cycle's reference and names the phase that follows it.
 // Each cycle the supervisor checks, in this order: the backend's status (fault), feedback
 // (degraded for safety.feedback_timeout_cycles in a row, or the oldest measurement older than
 // that many periods plus one), NaN/inf in the measurement, joint
@@ -29,7 +31,8 @@
 #include <array>
 #include <cstdint>
 #include <string>
-
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "sketchbot/config/robot_config.hpp"
@@ -169,7 +172,7 @@ class Controller {
   bool step(const CycleInput& in, const hal::JointState& s, hal::JointCommand& cmd,
             LogRecord& rec) noexcept SKETCHBOT_NONBLOCKING;
 
-  [[nodiscard]] Phase phase() const noexcept { return phase_; }
+  [[nodiscard]] Phase phase() const noexcept { return kind(phase_); }
   [[nodiscard]] StopReason reason() const noexcept { return reason_; }
   /// The joint a limit or tracking fault concerns (config order), or -1.
   [[nodiscard]] int fault_joint() const noexcept { return fault_joint_; }
@@ -189,6 +192,114 @@ class Controller {
   [[nodiscard]] std::size_t joint_count() const noexcept { return n_; }
 
  private:
+  using Joints = std::array<double, hal::kMaxJoints>;
+  // A cycle's reference: the joints, their rates, the stroke under way and the pen.
+  struct Reference {
+    Joints q{}, qd{};
+    int stroke = -1;
+    bool pen_down = false;
+  };
+
+  // The phases, held in phase_ (controller_phases.hpp has their cycles). Each is a type with
+  // its own state; reference() gives the cycle's reference, and when the phase is done it
+  // names the next one (next()), which takes over after the cycle's reference.
+  struct Approach {  // joint space, from where the arm stands, by legs, to the path's start
+    static constexpr Phase kPhase = Phase::approach;
+    std::array<Joints, 6> legs{};  ///< the rest pose's waypoints backwards, then the start
+    std::array<double, 6> T{};
+    std::size_t count = 0;
+    double t0 = 0;
+    void reference(Controller& c, const CycleInput& in, const Joints& measured,
+                   Reference& r) noexcept;
+  };
+  struct Draw {  // the timed path through the IK; the pause's ramp slows it to rest
+    static constexpr Phase kPhase = Phase::draw;
+    enum class Ramp : std::uint8_t { none, slowing, speeding };
+    Ramp ramp = Ramp::none;
+    double t0 = 0, T = 0;
+    double need_s = 0;  ///< ramp_time() of the path where the last cycle sampled it
+    void reference(Controller& c, const CycleInput& in, const Joints& measured,
+                   Reference& r) noexcept;
+    // The path's time rate this cycle (1 when there is no ramp).
+    double rate(double t) noexcept;
+    // Starts, reverses or runs the ramp, sets this cycle's path-time rate and shifts the
+    // path's times by what it loses. True when the pen has come to rest and the pause proper
+    // has begun.
+    bool ramp_step(Controller& c, bool wanted, double t, double dt, double& rate) noexcept;
+  };
+  struct Pause {  // lift where the pen came to rest, hold, lower there, go on from that time
+    static constexpr Phase kPhase = Phase::pause;
+    enum class Stage : std::uint8_t { lifting, holding, lowering };
+    Draw draw;  ///< the drawing as it paused (its ramp speeds it up again)
+    Stage stage = Stage::holding;
+    bool lifts = false;
+    double t0 = 0, tp = 0, began = 0;
+    double dz = 0, T = 0;  ///< its lift: how far up, over how long
+    Eigen::Vector3d from = Eigen::Vector3d::Zero();
+    void reference(Controller& c, const CycleInput& in, const Joints& measured,
+                   Reference& r) noexcept;
+  };
+  struct Probe {  // the touch-off: descend until contact, retract, travel to the next point
+    static constexpr Phase kPhase = Phase::probe;
+    enum class Stage : std::uint8_t { descend, retract, travel };
+    std::size_t i = 0;  ///< the point under way
+    Stage stage = Stage::descend;
+    double t0 = 0, T = 0;
+    int hits = 0;
+    bool missed = false;
+    Eigen::Vector3d from = Eigen::Vector3d::Zero(), to = Eigen::Vector3d::Zero();
+    void reference(Controller& c, const CycleInput& in, const Joints& measured,
+                   Reference& r) noexcept;
+    void move(Controller& c, Stage s, const Eigen::Vector3d& to, double speed, double t) noexcept;
+  };
+  struct Return {  // joint space back where it started (no rest pose), or to the rest pose
+    static constexpr Phase kPhase = Phase::ret;
+    void reference(Controller& c, const CycleInput& in, const Joints& measured,
+                   Reference& r) noexcept;
+  };
+  struct StopLift {  // the controlled stop: the pen straight up to one lift above the paper
+    static constexpr Phase kPhase = Phase::stop_lift;
+    double t0 = 0, dz = 0, T = 0;
+    Eigen::Vector3d from = Eigen::Vector3d::Zero();
+    void reference(Controller& c, const CycleInput& in, const Joints& measured,
+                   Reference& r) noexcept;
+  };
+  struct StopHold {  // hold: safety.stop_hold_s after a stop, 0.2 s after a drawing
+    static constexpr Phase kPhase = Phase::stop_hold;
+    double t0 = 0;
+    void reference(Controller& c, const CycleInput& in, const Joints& measured,
+                   Reference& r) noexcept;
+  };
+  struct Rest {  // joint space to safety.rest_pose, by its waypoints
+    static constexpr Phase kPhase = Phase::rest;
+    std::array<Joints, 5> legs{};
+    std::size_t count = 0, leg = 0;
+    Joints from{};
+    double t0 = 0, T = 0;
+    void reference(Controller& c, const CycleInput& in, const Joints& measured,
+                   Reference& r) noexcept;
+  };
+  struct Finished {  // the caller deactivates the backend
+    static constexpr Phase kPhase = Phase::finished;
+    void reference(Controller&, const CycleInput&, const Joints&, Reference&) noexcept {}
+  };
+  using PhaseState =
+      std::variant<Approach, Draw, Pause, Probe, Return, StopLift, StopHold, Rest, Finished>;
+  static Phase kind(const PhaseState& p) noexcept {
+    return std::visit([](const auto& x) { return std::decay_t<decltype(x)>::kPhase; }, p);
+  }
+  // The phase after this cycle's reference (set by the phase, or by a stop).
+  void next(const PhaseState& p) noexcept {
+    next_ = p;
+    has_next_ = true;
+  }
+  // The phase as it will be: the next one if one is named.
+  Phase pending() const noexcept { return kind(has_next_ ? next_ : phase_); }
+  void take_next() noexcept {
+    if (has_next_) phase_ = next_;
+    has_next_ = false;
+  }
+
   // Starts the controlled stop; true when a stop is already under way and this new fault
   // escalates it to finish at once.
   bool begin_stop(StopReason r, int joint, double t) noexcept;
@@ -197,59 +308,39 @@ class Controller {
   // log row.
   bool cycle(const CycleInput& in, const hal::JointState& s, hal::JointCommand& cmd,
              LogRecord& rec) noexcept;
-  // A cycle's reference: the joints, their rates, the stroke under way and the pen.
-  struct Reference {
-    std::array<double, hal::kMaxJoints> q{}, qd{};
-    int stroke = -1;
-    bool pen_down = false;
-  };
-  // The phases' references (each may move on to the next phase).
+  // The first cycle starts the approach where the arm is now.
   void anchor(double t, const hal::JointState& s) noexcept;
-  void approach_ref(double t, Reference& r) noexcept;
-  void draw_ref(const CycleInput& in, Reference& r) noexcept;
-  void pause_ref(const CycleInput& in, Reference& r) noexcept;
-  // ret, stop_lift, stop_hold and rest; true when the run finishes this cycle.
-  bool ending_ref(double t, Reference& r) noexcept;
   bool command(const Reference& r, const hal::JointState& s, double dt, hal::JointCommand& cmd,
                LogRecord& rec, int& bad) noexcept;
   // Joint-space move q0 → q1 over T: cosine profile.
-  void joint_move(const std::array<double, hal::kMaxJoints>& q0,
-                  const std::array<double, hal::kMaxJoints>& q1, double T, double tau,
-                  std::array<double, hal::kMaxJoints>& q,
-                  std::array<double, hal::kMaxJoints>& qd) const noexcept;
-  double move_time(const std::array<double, hal::kMaxJoints>& q0,
-                   const std::array<double, hal::kMaxJoints>& q1) const;
+  void joint_move(const Joints& q0, const Joints& q1, double T, double tau, Joints& q,
+                  Joints& qd) const noexcept;
+  double move_time(const Joints& q0, const Joints& q1) const;
   // The legs to the rest pose from q (waypoints resolved against it); returns their count.
-  std::size_t rest_legs(const std::array<double, hal::kMaxJoints>& q,
-                        std::array<std::array<double, hal::kMaxJoints>, 5>& legs) const noexcept;
-  double rest_time(const std::array<double, hal::kMaxJoints>& q) const;
+  std::size_t rest_legs(const Joints& q, std::array<Joints, 5>& legs) const noexcept;
+  double rest_time(const Joints& q) const;
   void begin_rest(double t) noexcept;
   // How long a straight-up move of the pen by dz takes (a cosine profile): stop_lift_s for a
   // whole lift, and no less than the travel speed and acceleration allow.
   double lift_time(double dz) const noexcept;
   // The height a stop or a pause lifts the pen to: one lift above the paper.
   double clear_z() const noexcept { return g_.drawing_height_m + g_.lift_m; }
-  // The pause's ramp: the path's time rate this cycle (1 when there is none).
-  double ramp_rate(double t) noexcept;
   // How long the ramp from the path's speed v and joint rates qd (at full rate) to rest, or
   // back, takes.
-  double ramp_time(bool pen_down, double v_m_s,
-                   const std::array<double, hal::kMaxJoints>& qd) const noexcept;
-  void enter_pause(double t) noexcept;
-  // The draw phase's share of the pause: starts, reverses or runs the ramp, sets this cycle's
-  // path-time rate and shifts the path's times by what it loses. True when the pen has come
-  // to rest and the pause proper has begun (enter_pause()).
-  bool pause_ramp(bool wanted, double t, double dt, double& rate) noexcept;
+  double ramp_time(bool pen_down, double v_m_s, const Joints& qd) const noexcept;
   // The approach's legs from q_home_: the rest pose's waypoints backwards (resolved against
   // the path's start) when the set-up has them, then the start. Returns the total time.
-  double plan_approach();
+  double plan_approach(Approach& a);
   // The joints that put the pen at table point p (IK from the last solution): the reference
   // follows (seed, q, ref_table_). False, changing nothing, when p has no solution.
-  bool reach(const Eigen::Vector3d& p, std::array<double, hal::kMaxJoints>& q) noexcept;
+  bool reach(const Eigen::Vector3d& p, Joints& q) noexcept;
   // Driven → all joints (held ones at their angles).
-  void expand(const kinematics::DrivenJoints& d,
-              std::array<double, hal::kMaxJoints>& q) const noexcept;
-  Eigen::Vector3d table_of(const std::array<double, hal::kMaxJoints>& q) const noexcept;
+  void expand(const kinematics::DrivenJoints& d, Joints& q) const noexcept;
+  Eigen::Vector3d table_of(const Joints& q) const noexcept;
+  // The touch-off's contact test over the descent's recent cycles: the mean lag, and the line
+  // z = a + b·t through the measured z, over the cycles in [t0, t1].
+  double probe_mean_lag(double t0, double t1) const noexcept;
+  bool probe_line(double t0, double t1, double& a, double& b) const noexcept;
 
   const ControllerModel& m_;
   const PathGeometry& g_;
@@ -258,72 +349,36 @@ class Controller {
   int stroke_base_ = 0;
   std::size_t n_ = 0;
   std::array<int, 3> driven_{};  ///< config index of each driven joint
-  std::array<double, hal::kMaxJoints> hold_{};
+  Joints hold_{};
   std::array<Pid, hal::kMaxJoints> pid_{};
   Supervisor supervisor_;
   Eigen::Matrix3d a_inv_ = Eigen::Matrix3d::Identity();  ///< robot → table
   Eigen::Vector3d t_ = Eigen::Vector3d::Zero();
 
-  std::array<double, hal::kMaxJoints> q_home_{};   ///< where it started
-  std::array<double, hal::kMaxJoints> q_start_{};  ///< the path's first point
-  std::array<double, hal::kMaxJoints> q_end_{};    ///< the path's last point
-  // The move to the rest pose: its legs (the waypoints, then the pose), the one under way.
-  std::array<std::array<double, hal::kMaxJoints>, 5> legs_{};
-  std::size_t leg_count_ = 0, leg_ = 0;
-  std::array<double, hal::kMaxJoints> leg_from_{};
-  double leg_t0_ = 0, leg_T_ = 0;
-  std::array<std::array<double, hal::kMaxJoints>, 6> appr_{};
-  std::array<double, 6> appr_T_{};
-  std::size_t appr_count_ = 0;
-  double appr_t0_ = 0;
+  Joints q_home_{};   ///< where it started
+  Joints q_start_{};  ///< the path's first point
+  Joints q_end_{};    ///< the path's last point
+  // When the approach, the drawing and the return end (controller time; a pause shifts them).
   double t_approach_end_ = 0, t_draw_end_ = 0, t_return_end_ = 0;
 
-  Phase phase_ = Phase::approach;
+  PhaseState phase_{Approach{}};
+  PhaseState next_{Finished{}};
+  bool has_next_ = false;
   StopReason reason_ = StopReason::none;
   StopReason stopping_for_ = StopReason::none;  ///< the stop a new fault escalated, if any
   int fault_joint_ = -1;
   kinematics::DrivenJoints seed_ = kinematics::DrivenJoints::Zero();
-  std::array<double, hal::kMaxJoints> ref_{}, ref_rate_{};
+  Joints ref_{}, ref_rate_{};
   Eigen::Vector3d ref_table_ = Eigen::Vector3d::Zero();
   bool ref_pen_down_ = false;
-  double stop_t0_ = 0;
-  Eigen::Vector3d stop_from_ = Eigen::Vector3d::Zero();
-  bool stop_lifts_ = false;
-  double stop_dz_ = 0, stop_T_ = 0;  ///< the stop's lift: how far up, over how long
-  bool anchored_ = false;            ///< the first step re-anchors the approach at what it measures
-  // The pause: slow to rest along the path, lift where the pen is, hold, lower there, speed up
-  // along the path from the path time it left.
-  enum class PauseStage : std::uint8_t { lifting, holding, lowering };
-  PauseStage pause_stage_ = PauseStage::holding;
-  bool pause_lifts_ = false;
-  double pause_t0_ = 0, pause_tp_ = 0, pause_began_ = 0;
-  double pause_dz_ = 0, pause_T_ = 0;  ///< its lift: how far up, over how long
-  enum class Ramp : std::uint8_t { none, slowing, speeding };
-  Ramp ramp_ = Ramp::none;
-  double ramp_t0_ = 0, ramp_T_ = 0;
-  double ramp_need_s_ = 0;  ///< ramp_time() of the path where the last cycle sampled it
-  Eigen::Vector3d pause_from_ = Eigen::Vector3d::Zero();
-  // The touch-off: the point under way and its stage.
-  enum class ProbeStage : std::uint8_t { descend, retract, travel };
-  void probe_cycle(double t, const std::array<double, hal::kMaxJoints>& measured,
-                   std::array<double, hal::kMaxJoints>& q,
-                   std::array<double, hal::kMaxJoints>& qd) noexcept;
-  void begin_probe_move(ProbeStage stage, const Eigen::Vector3d& to, double speed,
-                        double t) noexcept;
+  bool anchored_ = false;  ///< the first step re-anchors the approach at what it measures
+  // The touch-off: its points, their results, and the descent's recent cycles (time into it,
+  // lag = measured − reference z, measured z).
   ProbeOptions probe_;
   std::array<ProbeResult, kMaxProbePoints> probe_results_{};
-  std::size_t probe_i_ = 0, probe_done_ = 0;
-  ProbeStage probe_stage_ = ProbeStage::descend;
-  double probe_t0_ = 0, probe_T_ = 0;
-  int probe_hits_ = 0;
-  // The descent's recent cycles: time into it, lag (measured − reference z), measured z.
+  std::size_t probe_done_ = 0;
   std::array<double, kProbeHistory> ph_t_{}, ph_lag_{}, ph_z_{};
   std::size_t ph_n_ = 0;
-  // Mean lag, and the line z = a + b·t through the measured z, over the cycles in [t0, t1].
-  double probe_mean_lag(double t0, double t1) const noexcept;
-  bool probe_line(double t0, double t1, double& a, double& b) const noexcept;
-  bool probe_missed_ = false;
-  Eigen::Vector3d probe_from_ = Eigen::Vector3d::Zero(), probe_to_ = Eigen::Vector3d::Zero();
   // The last path sample drawn: where a stopped drawing got to.
   double tp_last_ = 0;
   int seg_last_ = -1, stroke_last_ = -1;

@@ -1,0 +1,248 @@
+// The controller's phases (controller.hpp), one cycle each: the reference, and the next phase
+// when this one is done. Included by controller_cycle.cpp only, so that the cycle's dispatch
+// inlines them; the touch-off's cycle is in controller_probe.cpp. Everything here runs once
+// per cycle: no allocation, no locks, no printing.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "controller_detail.hpp"
+
+namespace sketchbot::rt {
+
+// approach: the legs from where the arm started, by time; then the drawing (or the touch-off).
+inline void Controller::Approach::reference(Controller& c, const CycleInput& in, const Joints&,
+                                            Reference& r) noexcept {
+  const double t = in.t_s;
+  double at = t0;
+  std::size_t k = 0;
+  while (k + 1 < count && t >= at + T[k]) at += T[k++];
+  c.joint_move(k == 0 ? c.q_home_ : legs[k - 1], legs[k], T[k], t - at, r.q, r.qd);
+  c.ref_table_ = c.table_of(r.q);
+  if (t < c.t_approach_end_) return;
+  if (c.probe_.count == 0) {
+    c.next(Draw{});
+    return;
+  }
+  Probe p;
+  p.t0 = t;
+  p.from = c.ref_table_;
+  c.ph_n_ = 0;
+  c.next(p);
+}
+
+inline double Controller::Draw::rate(double t) noexcept {
+  if (ramp == Ramp::none || T <= 0) {
+    ramp = Ramp::none;
+    return 1.0;
+  }
+  const double x = std::clamp((t - t0) / T, 0.0, 1.0);
+  const double s = cosine_step(x);
+  if (ramp == Ramp::speeding) {
+    if (x >= 1.0) ramp = Ramp::none;
+    return s;
+  }
+  return 1.0 - s;
+}
+
+inline bool Controller::Draw::ramp_step(Controller& c, bool wanted, double t, double dt,
+                                        double& r) noexcept {
+  // Where the pen is now (the last reference, at the path time it was sampled at) is where
+  // the pause lifts it.
+  const auto enter_pause = [&] {
+    Pause p;
+    p.draw = *this;
+    p.draw.ramp = Ramp::none;
+    p.tp = c.tp_last_;
+    p.from = c.ref_table_;
+    p.dz = std::max(0.0, c.clear_z() - p.from.z());
+    p.T = c.lift_time(p.dz);
+    p.lifts = p.dz > 1e-9;
+    p.stage = p.lifts ? Pause::Stage::lifting : Pause::Stage::holding;
+    p.t0 = p.began = t;
+    ++c.pauses_;
+    c.next(p);
+  };
+  // A pause wanted starts the slowing (none needed at rest); one no longer wanted while
+  // slowing turns it into speeding up from the rate it had reached.
+  if (wanted && ramp != Ramp::slowing) {
+    const double r0 = rate(t);
+    T = need_s;
+    if (T < 2 * dt) {
+      enter_pause();
+      return true;
+    }
+    ramp = Ramp::slowing;
+    t0 = t - T * std::acos(std::clamp(2 * r0 - 1, -1.0, 1.0)) / std::numbers::pi;
+  } else if (!wanted && ramp == Ramp::slowing) {
+    const double r0 = rate(t);
+    ramp = Ramp::speeding;
+    t0 = t - T * std::acos(std::clamp(1 - 2 * r0, -1.0, 1.0)) / std::numbers::pi;
+  }
+  const bool slowing = ramp == Ramp::slowing;
+  r = rate(t);
+  if (slowing && r <= 0) {
+    enter_pause();
+    return true;
+  }
+  // The path time lost to the ramp this cycle: the path's clock runs at the rate.
+  const double lost = (1.0 - r) * dt;
+  c.t_approach_end_ += lost;
+  c.t_draw_end_ += lost;
+  c.t_return_end_ += lost;
+  c.paused_s_ += lost;
+  return false;
+}
+
+// draw: the timed path through the IK, its joint rates by a central difference; the pause's
+// ramp slows it to rest (then the pause proper holds it there).
+inline void Controller::Draw::reference(Controller& c, const CycleInput& in, const Joints&,
+                                        Reference& r) noexcept {
+  const double t = in.t_s, dt = in.dt_s;
+  double path_rate = 1.0;
+  if (ramp_step(c, in.pause_requested, t, dt, path_rate)) {  // at rest on the path: the pause
+    r.q = c.ref_;
+    return;
+  }
+  const double tp = t - c.t_approach_end_;
+  const double h = dt / 2;
+  // Sampled in increasing time, so the path's cursor only moves forward.
+  const Vector3d p_minus = c.path_.sample(std::max(0.0, tp - h)).p_m;
+  const PathSample ps = c.path_.sample(tp);
+  const Vector3d p_plus = c.path_.sample(tp + h).p_m;
+  DrivenJoints d, d_minus, d_plus;
+  if (table_ik(c.g_, ps.p_m, c.seed_, d) != IkStatus::ok ||
+      table_ik(c.g_, p_minus, d, d_minus) != IkStatus::ok ||
+      table_ik(c.g_, p_plus, d, d_plus) != IkStatus::ok) {
+    c.begin_stop(StopReason::ik_failure, -1, t);
+    r.q = c.ref_;
+    return;
+  }
+  c.seed_ = d;
+  c.expand(d, r.q);
+  c.tp_last_ = tp;
+  c.seg_last_ = ps.segment;
+  c.stroke_last_ = ps.stroke;
+  c.path_done_ = ps.done;
+  Joints q_minus{}, q_plus{};
+  c.expand(d_minus, q_minus);
+  c.expand(d_plus, q_plus);
+  const double span = (tp + h) - std::max(0.0, tp - h);
+  for (std::size_t i = 0; i < c.n_; ++i) r.qd[i] = (q_plus[i] - q_minus[i]) / span;
+  need_s = c.ramp_time(ps.pen_down, ps.v_m_s.norm(), r.qd);
+  for (std::size_t i = 0; i < c.n_; ++i) r.qd[i] *= path_rate;
+  if (ps.done) {
+    c.next(Return{});
+    for (std::size_t i = 0; i < c.n_; ++i) r.qd[i] = 0;
+  }
+  c.ref_table_ = ps.p_m;
+  r.stroke = ps.stroke;
+  r.pen_down = ps.pen_down;
+}
+
+// pause: lift where the pen came to rest, hold until the pause is let go, lower there, and go
+// on along the path from the time it paused at.
+inline void Controller::Pause::reference(Controller& c, const CycleInput& in, const Joints&,
+                                         Reference& r) noexcept {
+  const double t = in.t_s, dt = in.dt_s;
+  const double x = T > 0 ? std::clamp((t - t0) / T, 0.0, 1.0) : 1.0;
+  const double s = cosine_step(x);
+  double up = 0;  // the pen's height above where it paused, as a share of dz
+  switch (stage) {
+    case Stage::lifting:
+      up = s;
+      if (x >= 1.0) stage = Stage::holding;
+      break;
+    case Stage::holding:
+      up = lifts ? 1.0 : 0.0;
+      if (!in.pause_requested) {
+        t0 = t;
+        stage = lifts ? Stage::lowering : Stage::holding;
+        if (!lifts) up = -1;  // nothing to lower: go on now
+      }
+      break;
+    case Stage::lowering:
+      up = 1.0 - s;
+      if (x >= 1.0) up = -1;  // down where it paused: go on
+      break;
+  }
+  if (up < 0) {
+    // Go on: the path resumes at the time it paused at, from the next cycle.
+    const double shift = (t - tp) - c.t_approach_end_;
+    c.t_approach_end_ += shift;
+    c.t_draw_end_ += shift;
+    c.t_return_end_ += shift;
+    c.paused_s_ += t - began;
+    // Speeding up along the path again, by the ramp that slowed it (none if it paused at
+    // rest).
+    Draw d = draw;
+    d.ramp = d.T >= 2 * dt ? Draw::Ramp::speeding : Draw::Ramp::none;
+    d.t0 = t;
+    c.next(d);
+    up = 0;
+  }
+  // Where it paused (or cannot lift here): hold.
+  if (up == 0 || !c.reach(from + Vector3d(0, 0, dz * up), r.q)) r.q = c.ref_;
+  if (up == 0) c.ref_table_ = from;
+  r.stroke = c.stroke_last_;  // the log and the progress line keep the stroke it paused in
+}
+
+// ret: the drawing (or the touch-off) ends at the rest pose, by its waypoints; without one,
+// back where the arm started, then a short hold.
+inline void Controller::Return::reference(Controller& c, const CycleInput& in, const Joints&,
+                                          Reference& r) noexcept {
+  const double t = in.t_s;
+  if (c.m_.has_rest) {
+    c.begin_rest(t);
+    r.q = c.ref_;
+    return;
+  }
+  c.joint_move(c.q_end_, c.q_home_, c.t_return_end_ - c.t_draw_end_, t - c.t_draw_end_, r.q, r.qd);
+  c.ref_table_ = c.table_of(r.q);
+  if (t >= c.t_return_end_) {
+    c.reason_ = StopReason::done;
+    c.next(StopHold{t});
+  }
+}
+
+inline void Controller::StopLift::reference(Controller& c, const CycleInput& in, const Joints&,
+                                            Reference& r) noexcept {
+  const double t = in.t_s;
+  const double x = std::clamp((t - t0) / T, 0.0, 1.0);
+  const double s = cosine_step(x);
+  if (!c.reach(from + Vector3d(0, 0, dz * s), r.q)) r.q = c.ref_;  // cannot lift
+  if (x >= 1.0) c.next(StopHold{t});
+}
+
+inline void Controller::StopHold::reference(Controller& c, const CycleInput& in, const Joints&,
+                                            Reference& r) noexcept {
+  const double t = in.t_s;
+  r.q = c.ref_;
+  const double hold = c.reason_ == StopReason::done ? 0.2 : c.m_.stop_hold_s;
+  if (t - t0 < hold) return;
+  if (!c.m_.has_rest || c.reason_ == StopReason::done) {
+    c.next(Finished{});
+    return;
+  }
+  c.begin_rest(t);  // a stop ends at the rest pose too
+}
+
+inline void Controller::Rest::reference(Controller& c, const CycleInput& in, const Joints&,
+                                        Reference& r) noexcept {
+  const double t = in.t_s;
+  c.joint_move(from, legs[leg], T, t - t0, r.q, r.qd);
+  c.ref_table_ = c.table_of(r.q);
+  if (t - t0 < T) return;
+  if (leg + 1 >= count) {
+    if (c.reason_ == StopReason::none) c.reason_ = StopReason::done;
+    c.next(Finished{});
+    return;
+  }
+  from = legs[leg];
+  ++leg;
+  t0 = t;
+  T = c.move_time(from, legs[leg]);
+}
+
+}  // namespace sketchbot::rt
