@@ -119,7 +119,7 @@ endif()
 sketchbot_test(
   NAME hal_can
   SOURCES hal/mit/mit_codec_test.cpp hal/can/candump_test.cpp hal/can/bus_load_test.cpp
-          hal/can/inprocess_bus_test.cpp hal/mit/actuator_sim_test.cpp
+          hal/can/inprocess_bus_test.cpp hal/can/rig_test.cpp hal/mit/actuator_sim_test.cpp
   DEPS sketchbot::hal_can sketchbot::hal_mit_sim)
 sketchbot_test(NAME hal_canopen
                SOURCES hal/canopen/canopen_codec_test.cpp hal/canopen/drive_sim_test.cpp

@@ -3,7 +3,9 @@
 namespace sketchbot::hal::loopback {
 
 LoopbackBackend::LoopbackBackend(LoopbackOptions options, const Clock& clock)
-    : opt_(std::move(options)), clock_(clock) {}
+    : opt_(std::move(options)),
+      clock_(clock),
+      rig_({"loopback", opt_.bus, opt_.record_candump, 2'000'000}, clock) {}
 
 LoopbackBackend::~LoopbackBackend() {
   close();
@@ -18,44 +20,15 @@ Result<> LoopbackBackend::configure() {
   for (const mit::MitJointSpec& j : opt_.mit.joints) {
     reply_filters.push_back(can::exact_standard_id(j.reply_id));
   }
-  const bool inprocess = opt_.bus == "inprocess";
-  const Clock& sim_clock = inprocess ? clock_ : static_cast<const Clock&>(monotonic_);
+  const Clock& sim_clock = rig_.peer_clock();
   sim_ =
       std::make_unique<mit::sim::ActuatorSimulator>(opt_.sim_joints, opt_.sim_substep_s, sim_clock);
   for (const mit::sim::Fault& f : opt_.faults) sim_->inject(f);
-  can::Transport* host = nullptr;
-  if (inprocess) {
-    bus_ = std::make_unique<can::InProcessBus>(clock_, "inprocess");
-    const auto cmd_filters = sim_->command_filters();
-    can::InProcessEndpoint& sim_ep = bus_->attach(cmd_filters, false, sim_.get());
-    sim_->connect(sim_ep);
-    host = &bus_->attach(reply_filters, true);
-  } else {
-    if (Result<> r = sim_socket_.open(opt_.bus, sim_->command_filters(), 0); !r.ok()) return r;
-    if (Result<> r = host_socket_.open(opt_.bus, reply_filters); !r.ok()) return r;
-    sim_->connect(sim_socket_);
-    host = &host_socket_;
-  }
-  if (!opt_.record_candump.empty()) {
-    recorder_ = std::make_unique<can::CandumpRecorder>();
-    if (Result<> r = recorder_->open(opt_.record_candump, host->name()); !r.ok()) return r;
-    recording_ = std::make_unique<can::RecordingTransport>(*host, *recorder_, clock_);
-    host = recording_.get();
-  }
+  if (Result<> r = rig_.open(reply_filters, sim_.get()); !r.ok()) return r;
   // Reply deadlines on the simulator's clock: virtual in process, monotonic on a real bus.
-  mit_ = std::make_unique<mit::MitCanBackend>("loopback", opt_.mit, *host, sim_clock, pacing());
-  if (Result<> r = mit_->configure(); !r.ok()) return r;
-  if (!inprocess) {
-    stop_ = false;
-    sim_thread_ = std::thread([this] {
-      can::RxFrame rx;
-      while (!stop_.load(std::memory_order_acquire)) {
-        if (sim_socket_.receive(rx, 2'000'000) == can::RxStatus::frame) sim_->on_frame(rx);
-        sim_->poll();
-      }
-    });
-  }
-  return ok();
+  mit_ =
+      std::make_unique<mit::MitCanBackend>("loopback", opt_.mit, rig_.host(), sim_clock, pacing());
+  return mit_->configure();
 }
 
 BackendReport LoopbackBackend::report() const {
@@ -84,15 +57,8 @@ Result<> LoopbackBackend::deactivate() {
 }
 
 void LoopbackBackend::close() noexcept {
-  stop_.store(true, std::memory_order_release);
-  if (sim_thread_.joinable()) sim_thread_.join();
-  if (recorder_) recorder_->close();
   mit_.reset();
-  recording_.reset();
-  recorder_.reset();
-  host_socket_.close();
-  sim_socket_.close();
-  bus_.reset();
+  rig_.close();  // before the simulator: its thread serves it
   sim_.reset();
 }
 

@@ -6,21 +6,18 @@
 //                        (lock-step under a virtual clock)
 //   loopback, <iface>:  the simulated drives on their own SocketCAN socket, served by a thread
 //                        of their own, and the backend on another: real kernel CAN, one process
-// The traffic can be recorded to a candump log (record_candump).
+// The traffic can be recorded to a candump log (record_candump). The bus, the drives' thread
+// and the recording are a can::Rig (hal/can/rig.hpp) with the simulated drives as its peer.
 #pragma once
 
 #include "sketchbot/core/rt_annotations.hpp"
 
-#include <atomic>
 #include <memory>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "sketchbot/hal/backend.hpp"
-#include "sketchbot/hal/can/inprocess_bus.hpp"
-#include "sketchbot/hal/can/recorder.hpp"
-#include "sketchbot/hal/can/socketcan_transport.hpp"
+#include "sketchbot/hal/can/rig.hpp"
 #include "sketchbot/hal/canopen/cia402_backend.hpp"
 #include "sketchbot/hal/canopen/sim/drive_sim.hpp"
 #include "sketchbot/hal/clock.hpp"
@@ -82,15 +79,10 @@ class Cia402Arm final : public Backend {
  private:
   Cia402ArmOptions opt_;
   Clock& clock_;
-  MonotonicClock monotonic_;
-  std::unique_ptr<can::InProcessBus> bus_;
-  can::SocketCanTransport host_socket_, sim_socket_;
+  MonotonicClock monotonic_;  ///< the drives' deadlines on an interface
+  can::Rig rig_;
   std::unique_ptr<canopen::sim::DriveSimulator> sim_;
-  std::unique_ptr<can::CandumpRecorder> recorder_;
-  std::unique_ptr<can::RecordingTransport> recording_;
   std::unique_ptr<canopen::Cia402Backend> drives_;
-  std::thread sim_thread_;
-  std::atomic<bool> stop_{false};
 };
 
 }  // namespace sketchbot::hal::backends

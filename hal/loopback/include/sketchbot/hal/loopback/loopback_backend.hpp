@@ -6,6 +6,7 @@
 // frames are the same MIT frames a real bus would carry.
 // bus "<iface>" (e.g. vcan0): the same simulator on its own SocketCAN socket, served by a
 // thread of its own, and the backend on another socket: real kernel CAN, one process.
+// Both are a can::Rig (hal/can/rig.hpp) with the simulator as its peer.
 // The simulator is reachable for fault injection (simulator(), before activate() or between
 // cycles on the in-process bus). Pacing: lockstep on the in-process bus under a virtual clock,
 // else sleep (the loop's own timer).
@@ -13,17 +14,12 @@
 
 #include "sketchbot/core/rt_annotations.hpp"
 
-#include <atomic>
 #include <memory>
-#include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "sketchbot/hal/backend.hpp"
-#include "sketchbot/hal/can/inprocess_bus.hpp"
-#include "sketchbot/hal/can/recorder.hpp"
-#include "sketchbot/hal/can/socketcan_transport.hpp"
+#include "sketchbot/hal/can/rig.hpp"
 #include "sketchbot/hal/clock.hpp"
 #include "sketchbot/hal/mit/mit_backend.hpp"
 #include "sketchbot/hal/mit/sim/actuator_sim.hpp"
@@ -76,15 +72,9 @@ class LoopbackBackend final : public Backend {
  private:
   LoopbackOptions opt_;
   const Clock& clock_;
-  MonotonicClock monotonic_;
-  std::unique_ptr<can::InProcessBus> bus_;
-  can::SocketCanTransport host_socket_, sim_socket_;
+  can::Rig rig_;  ///< the bus, the simulator's thread on an interface, the recording
   std::unique_ptr<mit::sim::ActuatorSimulator> sim_;
-  std::unique_ptr<can::CandumpRecorder> recorder_;
-  std::unique_ptr<can::RecordingTransport> recording_;
   std::unique_ptr<mit::MitCanBackend> mit_;
-  std::thread sim_thread_;
-  std::atomic<bool> stop_{false};
 };
 
 }  // namespace sketchbot::hal::loopback

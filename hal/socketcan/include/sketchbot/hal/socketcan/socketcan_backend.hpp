@@ -1,5 +1,6 @@
 // The `socketcan` backend as the config builds it: a SocketCAN socket on the configured
-// interface, optionally recorded to a candump log, carrying an mit::MitCanBackend.
+// interface, optionally recorded to a candump log (a can::Rig without a peer), carrying an
+// mit::MitCanBackend.
 #pragma once
 
 #include "sketchbot/core/rt_annotations.hpp"
@@ -7,8 +8,7 @@
 #include <memory>
 #include <string>
 
-#include "sketchbot/hal/can/recorder.hpp"
-#include "sketchbot/hal/can/socketcan_transport.hpp"
+#include "sketchbot/hal/can/rig.hpp"
 #include "sketchbot/hal/clock.hpp"
 #include "sketchbot/hal/mit/mit_backend.hpp"
 
@@ -46,16 +46,11 @@ class SocketCanBackend final : public Backend {
 
   /// After configure().
   [[nodiscard]] mit::MitCanBackend& mit() noexcept { return *mit_; }
-  [[nodiscard]] const can::SocketCanTransport& socket() const noexcept { return socket_; }
 
  private:
-  std::string iface_;
   mit::MitBackendOptions options_;
-  std::string record_;
   const Clock& clock_;
-  can::SocketCanTransport socket_;
-  std::unique_ptr<can::CandumpRecorder> recorder_;
-  std::unique_ptr<can::RecordingTransport> recording_;
+  can::Rig rig_;
   std::unique_ptr<mit::MitCanBackend> mit_;
 };
 

@@ -29,7 +29,7 @@
 #include <vector>
 
 #include "sketchbot/core/window.hpp"
-#include "sketchbot/hal/can/inprocess_bus.hpp"
+#include "sketchbot/hal/can/peer.hpp"
 #include "sketchbot/hal/canopen/canopen_codec.hpp"
 #include "sketchbot/hal/canopen/cia402.hpp"
 #include "sketchbot/hal/clock.hpp"
@@ -96,23 +96,24 @@ struct DriveRecord {
   const char* left_because = "";  ///< "controlword", "heartbeat loss", "following error", ...
 };
 
-class DriveSimulator final : public can::FrameListener {
+class DriveSimulator final : public can::SimulatedPeer {
  public:
   DriveSimulator(std::vector<DriveSpec> drives, double substep_s, const Clock& clock);
 
   /// Where the drives' frames go. Start-up.
-  void connect(can::Transport& out) noexcept { out_ = &out; }
+  void connect(can::Transport& out) noexcept override { out_ = &out; }
   /// Filters passing NMT, SYNC, the host's heartbeats and every drive's SDO and RPDO ids.
   [[nodiscard]] std::vector<can::Filter> filters() const;
+  [[nodiscard]] std::vector<can::Filter> listen_filters() const override { return filters(); }
   /// Powers the drives on: each sends its boot-up (unless late_boot delays it) and enters
   /// pre-operational. Call once the bus is connected.
-  void power_on() noexcept;
+  void power_on() noexcept override;
 
   void inject(const Fault& f);
 
   void on_frame(const can::RxFrame& f) noexcept override;
   /// Advances the motors to the clock's now, runs the timers (heartbeats, boot, stops).
-  void poll() noexcept;
+  void poll() noexcept override;
 
   [[nodiscard]] std::size_t drive_count() const noexcept { return drives_.size(); }
   [[nodiscard]] const DriveSpec& spec(std::size_t i) const noexcept { return drives_[i].spec; }

@@ -22,7 +22,7 @@
 
 #include "sketchbot/core/hand_guide.hpp"
 #include "sketchbot/core/window.hpp"
-#include "sketchbot/hal/can/inprocess_bus.hpp"
+#include "sketchbot/hal/can/peer.hpp"
 #include "sketchbot/hal/clock.hpp"
 #include "sketchbot/hal/mit/mit_codec.hpp"
 #include "sketchbot/hal/mit/sim/actuator_model.hpp"
@@ -75,21 +75,24 @@ struct SimCounters {
   std::uint64_t send_failures = 0;
 };
 
-class ActuatorSimulator final : public can::FrameListener {
+class ActuatorSimulator final : public can::SimulatedPeer {
  public:
   ActuatorSimulator(std::vector<SimJoint> joints, double substep_s, const Clock& clock);
 
   /// Where replies go (an in-process endpoint, or a SocketCAN transport). Start-up.
-  void connect(can::Transport& out) noexcept { out_ = &out; }
+  void connect(can::Transport& out) noexcept override { out_ = &out; }
   /// Filters that pass exactly the joints' command ids.
   [[nodiscard]] std::vector<can::Filter> command_filters() const;
+  [[nodiscard]] std::vector<can::Filter> listen_filters() const override {
+    return command_filters();
+  }
 
   void inject(const Fault& f);
   void clear_faults() noexcept { faults_.clear(); }
 
   void on_frame(const can::RxFrame& f) noexcept override;
   /// Advances the physics to the clock's now and sends late replies that are due.
-  void poll() noexcept;
+  void poll() noexcept override;
 
   [[nodiscard]] std::size_t joint_count() const noexcept { return joints_.size(); }
   [[nodiscard]] const SimJoint& joint(std::size_t i) const noexcept { return joints_[i].cfg; }
