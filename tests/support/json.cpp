@@ -39,30 +39,51 @@ const Node* find_anywhere(const Node& n, std::string_view key) {
   return nullptr;
 }
 
-}  // namespace
-
-double json_number(const std::string& json, const std::string& key) {
-  config::Diagnostics diag("(json)");
-  const auto doc = config::Document::parse(json, diag);
-  if (!doc || doc->root() == nullptr) return std::nan("");
-  const Node* n = nullptr;
-  if (key.find('.') == std::string::npos) {
-    n = find_anywhere(*doc->root(), key);
-  } else {
-    n = doc->root();
-    std::string_view rest = key;
-    while (n != nullptr && !rest.empty()) {
-      const std::size_t dot = rest.find('.');
-      n = child(*n, rest.substr(0, dot));
-      rest = dot == std::string_view::npos ? std::string_view{} : rest.substr(dot + 1);
-    }
+// The node at `key` in the document: a dotted path from the root, or a bare key anywhere.
+const Node* node_at(const config::Document& doc, const std::string& key) {
+  if (doc.root() == nullptr) return nullptr;
+  if (key.find('.') == std::string::npos) return find_anywhere(*doc.root(), key);
+  const Node* n = doc.root();
+  std::string_view rest = key;
+  while (n != nullptr && !rest.empty()) {
+    const std::size_t dot = rest.find('.');
+    n = child(*n, rest.substr(0, dot));
+    rest = dot == std::string_view::npos ? std::string_view{} : rest.substr(dot + 1);
   }
+  return n;
+}
+
+double number_of(const Node* n) {
   if (n == nullptr || n->kind != NodeKind::scalar || n->style != config::ScalarStyle::plain)
     return std::nan("");
   double v = 0;
   const char* end = n->text.data() + n->text.size();
   const auto [p, ec] = std::from_chars(n->text.data(), end, v);
   return ec == std::errc() && p == end ? v : std::nan("");
+}
+
+}  // namespace
+
+double json_number(const std::string& json, const std::string& key) {
+  config::Diagnostics diag("(json)");
+  const auto doc = config::Document::parse(json, diag);
+  return doc ? number_of(node_at(*doc, key)) : std::nan("");
+}
+
+std::string json_text(const std::string& json, const std::string& key) {
+  config::Diagnostics diag("(json)");
+  const auto doc = config::Document::parse(json, diag);
+  const Node* n = doc ? node_at(*doc, key) : nullptr;
+  if (n == nullptr || n->kind != NodeKind::scalar) return "(absent)";
+  return std::string(n->text);
+}
+
+double json_item(const std::string& json, const std::string& key, std::size_t i) {
+  config::Diagnostics diag("(json)");
+  const auto doc = config::Document::parse(json, diag);
+  const Node* n = doc ? node_at(*doc, key) : nullptr;
+  if (n == nullptr || n->kind != NodeKind::sequence || i >= n->items.size()) return std::nan("");
+  return number_of(n->items[i]);
 }
 
 }  // namespace sketchbot::test

@@ -350,7 +350,8 @@ TEST(RobotWorkflow, ADryRunDrawsThePlanOneLiftAboveThePaper) {
   CHECK(dry_low >= 0.009);
   CHECK(wet_low < 0.001);
   CHECK(std::abs(dry_down - wet_down) <= 5);  // the same plan, at the same pace
-  CHECK(read_file(f.dir + "/dry.json").find("\"dry_run\": true") != std::string::npos);
+  const rt::RunStats dry = test::sketchd_stats(f.dir + "/dry.json");
+  CHECK(dry.progress && dry.progress->dry_run);
   std::filesystem::remove_all(f.dir);
 }
 
@@ -379,7 +380,9 @@ TEST(RobotWorkflow, ATouchOffThatFindsNoPaperStopsSafelyAndSaysSo) {
   DOUBLES_EQUAL(-0.010, low, 0.0005);
   CHECK(up_again);
   CHECK(rows.back().phase == "finished");
-  CHECK(read_file(f.dir + "/t.json").find("\"contact\": false") != std::string::npos);
+  const rt::RunStats touch = test::sketchd_stats(f.dir + "/t.json");
+  CHECK(touch.touch_off && touch.touch_off->points.size() == 1 &&
+        !touch.touch_off->points[0].contact);
   // Bad points are refused before anything moves.
   const ProcessResult far =
       run_process(bin("sketchd"), {"--config", f.config, "--touch-off", "--at", "0.5,0.04"});

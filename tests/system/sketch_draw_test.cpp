@@ -11,40 +11,13 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "support/json.hpp"
 #include "support/process.hpp"
 #include "support/stats.hpp"
 
 using namespace sketchbot;
 using namespace sketchbot::test;
 namespace fs = std::filesystem;
-
-namespace {
-
-// The number after "key": (the first occurrence at or after `from`); NaN when absent.
-double num(const std::string& json, const std::string& key, std::size_t from = 0) {
-  const std::string k = "\"" + key + "\": ";
-  const auto at = json.find(k, from);
-  if (at == std::string::npos) return std::nan("");
-  const char* p = json.c_str() + at + k.size();
-  if (*p == '[') ++p;
-  return std::strtod(p, nullptr);
-}
-// The i-th number of the array after "key":.
-double nth(const std::string& json, const std::string& key, int i) {
-  const std::string k = "\"" + key + "\": [";
-  auto at = json.find(k);
-  if (at == std::string::npos) return std::nan("");
-  const char* p = json.c_str() + at + k.size();
-  char* end = nullptr;
-  double v = std::strtod(p, &end);
-  for (int n = 0; n < i; ++n) {
-    p = end + 1;
-    v = std::strtod(p, &end);
-  }
-  return v;
-}
-
-}  // namespace
 
 TEST_GROUP(SketchDraw) {
   std::string dir;
@@ -80,44 +53,44 @@ TEST(SketchDraw, APictureIsPreparedDrawnAndReportedWithinBounds) {
 
   const std::string rep = read_file(out + "/report.json");
   const std::string plan_stats = read_file(out + "/plan-stats.json");
-  CHECK_TRUE(rep.find("\"complete\": true") != std::string::npos);
-  STRCMP_CONTAINS("\"reason\": \"done\"", rep.c_str());
-  STRCMP_CONTAINS("loopback.yaml", rep.c_str());
+  STRCMP_EQUAL("true", json_text(rep, "complete").c_str());
+  STRCMP_EQUAL("done", json_text(rep, "reason").c_str());
+  STRCMP_CONTAINS("loopback.yaml", json_text(rep, "config").c_str());
   // Two outlines, one lift between them.
-  DOUBLES_EQUAL(2, num(rep, "strokes"), 0);
-  DOUBLES_EQUAL(1, num(rep, "pen_lifts"), 0);
+  DOUBLES_EQUAL(2, json_number(rep, "strokes"), 0);
+  DOUBLES_EQUAL(1, json_number(rep, "pen_lifts"), 0);
   // Per-axis error in the table frame: well under a millimetre squared in the plane, and the
   // variance never above the MSE.
   for (int k = 0; k < 3; ++k) {
-    const double mse = nth(rep, "mse", k), var = nth(rep, "variance", k);
+    const double mse = json_item(rep, "error_mm2.mse", k),
+                 var = json_item(rep, "error_mm2.variance", k);
     CHECK_TRUE(mse >= 0 && mse < 0.5);
     CHECK_TRUE(var <= mse + 1e-9);
   }
-  CHECK_TRUE(num(rep, "rms_xy") < 0.6);
-  CHECK_TRUE(num(rep, "max_xy") < 2.0);
-  CHECK_TRUE(num(rep, "rms", rep.find("\"deviation_mm\"")) < 0.6);
+  CHECK_TRUE(json_number(rep, "error_mm.rms_xy") < 0.6);
+  CHECK_TRUE(json_number(rep, "error_mm.max_xy") < 2.0);
+  CHECK_TRUE(json_number(rep, "deviation_mm.rms") < 0.6);
   // Times: the draw phase matches the planned path to a cycle or two; the estimate of
   // sketch-plan is that same path.
-  const double draw = num(rep, "draw", rep.find("\"time_s\""));
-  const double planned = num(rep, "planned_path");
+  const double draw = json_number(rep, "time_s.draw");
+  const double planned = json_number(rep, "time_s.planned_path");
   DOUBLES_EQUAL(planned, draw, 0.03);
-  DOUBLES_EQUAL(num(plan_stats, "total", plan_stats.find("\"estimate_s\"")), planned, 0.01);
+  DOUBLES_EQUAL(json_number(plan_stats, "estimate_s.total"), planned, 0.01);
   // Lengths: executed pen-down within 5 % of the plan's (the simulated encoders quantise the
   // measured path to about 0.2 mm, which adds length even resampled every millimetre).
-  const double pd = num(rep, "planned_down"), ed = num(rep, "executed_down");
+  const double pd = json_number(rep, "length_mm.planned_down"),
+               ed = json_number(rep, "length_mm.executed_down");
   DOUBLES_EQUAL(pd, ed, 0.05 * pd);
-  DOUBLES_EQUAL(num(plan_stats, "pen_down_mm"), pd, 0.01);
+  DOUBLES_EQUAL(json_number(plan_stats, "pen_down_mm"), pd, 0.01);
   // The loop timing came along.
-  CHECK_TRUE(num(rep, "cycles") > 100);
+  CHECK_TRUE(json_number(rep, "loop.cycles") > 100);
   // The motion rules, as executed (docs/sketchd.md "Timed path"): the reference keeps to the
   // corner tolerance (0.05 mm, plus the log's 1 µm rounding), the one hop between the outlines
   // (far apart) keeps the 10 mm lift outside its take-off and landing zones.
-  const std::size_t m = rep.find("\"motion\"");
-  CHECK_TRUE(m != std::string::npos);
-  DOUBLES_EQUAL(1, num(rep, "hops", m), 0);
-  CHECK_TRUE(num(rep, "reference_off_plan_max_mm", m) <= 0.0515);
-  CHECK_TRUE(num(rep, "lowest_full_hop_mm", m) >= 10.0 - 1e-3);
-  CHECK_TRUE(num(rep, "lowest_full_hop_mm", m) <= 13.0);
+  DOUBLES_EQUAL(1, json_number(rep, "motion.hops"), 0);
+  CHECK_TRUE(json_number(rep, "motion.reference_off_plan_max_mm") <= 0.0515);
+  CHECK_TRUE(json_number(rep, "motion.lowest_full_hop_mm") >= 10.0 - 1e-3);
+  CHECK_TRUE(json_number(rep, "motion.lowest_full_hop_mm") <= 13.0);
 }
 
 TEST(SketchDraw, TheBundledHouseDrawsOnTheCia402Arm) {
@@ -130,9 +103,9 @@ TEST(SketchDraw, TheBundledHouseDrawsOnTheCia402Arm) {
                                    source("config/cia402-loopback.yaml")});
   if (r.exit_code != 0) FAIL((r.out + r.err).c_str());
   const std::string rep = read_file(out + "/report.json");
-  CHECK_TRUE(rep.find("\"complete\": true") != std::string::npos);
-  STRCMP_CONTAINS("cia402-loopback.yaml", rep.c_str());
-  CHECK_TRUE(num(rep, "rms_xy") < 0.4);
+  STRCMP_EQUAL("true", json_text(rep, "complete").c_str());
+  STRCMP_CONTAINS("cia402-loopback.yaml", json_text(rep, "config").c_str());
+  CHECK_TRUE(json_number(rep, "error_mm.rms_xy") < 0.4);
   const rt::RunStats stats = test::sketchd_stats(out + "/sketchd-stats.json");
   for (const char* j : {"base_yaw", "shoulder", "elbow"}) {
     DOUBLES_EQUAL(0, test::counter(stats, std::string(j) + ".missed"), 0);

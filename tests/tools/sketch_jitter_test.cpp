@@ -2,9 +2,11 @@
 // histogram reader on good and bad files.
 #include <CppUTest/TestHarness.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
+#include "support/json.hpp"
 #include "support/process.hpp"
 
 using namespace sketchbot::test;
@@ -21,12 +23,11 @@ std::size_t occurrences(const std::string& text, const std::string& part) {
   return n;
 }
 
-// The number after `"key": ` in the object that follows `"block": {`.
+// A figure of sketch-jitter's --stats: `block.key` of the JSON document.
 double figure(const std::string& json, const std::string& block, const std::string& key) {
-  const auto b = json.find("\"" + block + "\": {");
-  const auto k = json.find("\"" + key + "\": ", b);
-  if (b == std::string::npos || k == std::string::npos) FAIL(("no " + block + "." + key).c_str());
-  return std::stod(json.substr(k + key.size() + 4));
+  const double v = sketchbot::test::json_number(json, block + "." + key);
+  if (std::isnan(v)) FAIL(("no " + block + "." + key).c_str());
+  return v;
 }
 
 }  // namespace
