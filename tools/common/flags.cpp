@@ -95,22 +95,34 @@ const Flags::Flag* Flags::find(std::string_view name) const {
 Result<> Flags::parse(const std::vector<std::string_view>& args, bool& help,
                       const std::function<Result<>(std::string_view)>& positional) const {
   for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string_view a = args[i];
+    std::string_view a = args[i];
     if (a == "-h" || a == "--help") {
       help = true;
       return ok();
     }
+    // --flag=value gives the value in the same word.
+    std::optional<std::string_view> inline_value;
+    if (const std::size_t eq = a.find('='); a.starts_with("--") && eq != std::string_view::npos) {
+      inline_value = a.substr(eq + 1);
+      a = a.substr(0, eq);
+    }
     const Flag* f = find(a);
     if (f == nullptr) {
       if (!a.empty() && a[0] == '-' && a != "-")
-        return fail("unknown option " + std::string(a) + " (see --help)");
+        return fail("unknown option " + std::string(args[i]) + " (see --help)");
       if (Result<> p = positional(a); !p) return p;
       continue;
     }
     std::string_view v;
+    if (f->switch_ && inline_value) return fail(std::string(a) + " takes no value");
     if (!f->switch_) {
-      if (i + 1 >= args.size()) return fail(std::string(a) + " needs a value");
-      v = args[++i];
+      if (inline_value) {
+        v = *inline_value;
+      } else if (i + 1 >= args.size()) {
+        return fail(std::string(a) + " needs a value");
+      } else {
+        v = args[++i];
+      }
     }
     if (Result<> s = f->set(v); !s) {
       if (!s.error().empty() && s.error()[0] == '-') return s;

@@ -35,9 +35,9 @@ class Flags {
   /// A switch that runs `set`.
   Flags& on(std::string names, std::string help, std::function<void()> set);
 
-  /// Parses `args`: -h/--help sets `help` and stops; a word that is not a flag goes to
-  /// `positional` ("-" is a word). Fails with one line on an unknown flag, a missing or bad
-  /// value, or what `positional` refuses.
+  /// Parses `args` (`--flag value` or `--flag=value`): -h/--help sets `help` and stops; a word
+  /// that is not a flag goes to `positional` ("-" is a word). Fails with one line on an unknown
+  /// flag, a missing or bad value, or what `positional` refuses.
   Result<> parse(const std::vector<std::string_view>& args, bool& help,
                  const std::function<Result<>(std::string_view)>& positional) const;
 

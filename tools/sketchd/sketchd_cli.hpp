@@ -36,8 +36,8 @@ struct SketchdOptions {
 /// or a one-line reason.
 Result<SketchdOptions> parse_sketchd_args(std::span<const std::string_view> args);
 
-/// The --help text.
-std::string_view sketchd_usage();
+/// The --help text (from the flags' declaration).
+std::string sketchd_usage();
 
 /// Runs sketchd with parsed options, printing to stdout/stderr. Returns the process exit
 /// code (sketchd_usage() lists them).

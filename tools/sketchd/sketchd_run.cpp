@@ -268,7 +268,7 @@ int draw(const SketchdOptions& options, const hal::backends::Setup& setup, RunPl
 
 int run_sketchd(const SketchdOptions& options) {
   if (options.help) {
-    std::fputs(sketchd_usage().data(), stdout);
+    std::fputs(sketchd_usage().c_str(), stdout);
     return 0;
   }
   if (options.version) {
