@@ -391,7 +391,7 @@ TEST(RobotWorkflow, ATouchOffThatFindsNoPaperStopsSafelyAndSaysSo) {
   const ProcessResult bad =
       run_process(bin("sketchd"), {"--config", f.config, "--touch-off", "--at", "5cm"});
   LONGS_EQUAL(2, bad.exit_code);
-  STRCMP_CONTAINS("--at needs X,Y in metres", bad.err.c_str());
+  STRCMP_CONTAINS("--at: '5cm' is not X,Y in metres", bad.err.c_str());
   std::filesystem::remove_all(f.dir);
 }
 

@@ -58,7 +58,7 @@ TEST(SketchdProcess, UsageErrorsExitWithTwo) {
   STRCMP_EQUAL("sketchd: --config FILE is required\n", r.err.c_str());
   r = run_process(bin("sketchd"), {"--config", source("config/loopback.yaml"), "--frobnicate"});
   LONGS_EQUAL(2, r.exit_code);
-  STRCMP_EQUAL("sketchd: unknown argument '--frobnicate' (see --help)\n", r.err.c_str());
+  STRCMP_EQUAL("sketchd: unknown option --frobnicate (see --help)\n", r.err.c_str());
 }
 
 TEST(SketchdProcess, HelpExitsZero) {
