@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/cli_support.hpp"
+#include "common/flags.hpp"
 #include "sketch_calibrate_teach.hpp"
 #include "sketchbot/kinematics/calibration.hpp"
 
@@ -18,7 +19,7 @@ using namespace sketchbot;
 using namespace sketchbot::kinematics;
 using sketchbot::tools::fmt;
 
-constexpr std::string_view kUsage =
+constexpr const char* kHead =
     "usage: sketch-calibrate PAIRS.csv [--method four-point|lsq|rigid] [--holdout K]\n"
     "                        [-o CALIBRATION.yaml]\n"
     "       sketch-calibrate teach --config FILE ...   (teach the points by hand: teach --help)\n"
@@ -26,73 +27,72 @@ constexpr std::string_view kUsage =
     "Fits the table->robot map p_robot = A*p_table + t (paper eq. 9-14) from point pairs and\n"
     "reports per-axis residuals on pairs the fit did not see, as in the paper's Table 3.\n"
     "\n"
-    "  PAIRS.csv     rows table_x,table_y,table_z,robot_x,robot_y,robot_z (metres); a header\n"
-    "                line is skipped\n"
-    "  --method M    four-point (the paper's exact solve of 4 pairs; singular for points on a\n"
-    "                flat table), lsq (least squares, n >= 4; handles a flat table; default),\n"
-    "                rigid (rotation + translation only, n >= 3)\n"
-    "  --holdout K   fit on all but the last K pairs and report residuals on those K;\n"
-    "                default: leave-one-out (every pair predicted by a fit of the others);\n"
-    "                four-point: fits the first 4 and holds out the rest\n"
-    "  -o FILE       write the calibration block as YAML (atomically); default: stdout\n"
-    "  --help        this text\n"
+    "  PAIRS.csv                rows table_x,table_y,table_z,robot_x,robot_y,robot_z (metres);\n"
+    "                           a header line is skipped\n";
+
+constexpr const char* kTail =
     "\n"
     "Exit codes: 0 ok, 1 bad input or a failed fit (nothing is written), 2 usage error.\n";
 
 int usage_error(const std::string& msg) {
-  std::fprintf(stderr, "sketch-calibrate: %s (see --help)\n", msg.c_str());
+  std::fprintf(stderr, "sketch-calibrate: %s\n", msg.c_str());
   return 2;
 }
 
 struct CalibrateArgs {
-  std::string input, output, method_name = "lsq";
-  long holdout = -1;
+  std::string input, output;
+  long long holdout = -1;
   kinematics::CalibrationMethod method = kinematics::CalibrationMethod::lsq;
 };
 
-// The command line; -1 to go on, else the exit code.
-int parse_calibrate_args(const std::vector<std::string_view>& args, CalibrateArgs& c) {
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string_view a = args[i];
-    auto value = [&]() -> std::optional<std::string> {
-      if (i + 1 >= args.size()) return std::nullopt;
-      return std::string(args[++i]);
-    };
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage.data(), stdout);
-      return 0;
-    } else if (a == "--method") {
-      auto v = value();
-      if (!v) return usage_error("--method needs a value");
-      c.method_name = *v;
-    } else if (a == "--holdout") {
-      auto v = value();
-      if (!v) return usage_error("--holdout needs a count");
-      char* end = nullptr;
-      c.holdout = std::strtol(v->c_str(), &end, 10);
-      if (*end != '\0' || c.holdout < 1) return usage_error("--holdout takes a count >= 1");
-    } else if (a == "-o" || a == "--output") {
-      auto v = value();
-      if (!v) return usage_error("-o needs a file name");
-      c.output = *v;
-    } else if (!a.starts_with("-") && c.input.empty()) {
-      c.input = std::string(a);
-    } else {
-      return usage_error("unknown argument '" + std::string(a) + "'");
-    }
+const char* method_word(kinematics::CalibrationMethod m) {
+  switch (m) {
+    case kinematics::CalibrationMethod::four_point:
+      return "four-point";
+    case kinematics::CalibrationMethod::rigid:
+      return "rigid";
+    default:
+      return "lsq";
   }
-  if (c.input.empty()) return usage_error("give the CSV file of point pairs");
-  if (c.input.empty()) return usage_error("give the CSV file of point pairs");
-  if (c.method_name == "four-point") {
-    c.method = kinematics::CalibrationMethod::four_point;
-  } else if (c.method_name == "lsq") {
-    c.method = kinematics::CalibrationMethod::lsq;
-  } else if (c.method_name == "rigid") {
-    c.method = kinematics::CalibrationMethod::rigid;
-  } else {
-    return usage_error("--method is four-point, lsq or rigid, not '" + c.method_name + "'");
-  }
+}
 
+// The command line, declared once; -1 to go on, else the exit code.
+int parse_calibrate_args(const std::vector<std::string_view>& args, CalibrateArgs& c) {
+  using kinematics::CalibrationMethod;
+  bool help = false;
+  tools::Flags flags(kHead, kTail);
+  flags
+      .add("--method", "M",
+           "four-point (the paper's exact solve of 4 pairs; singular for points on a flat "
+           "table), lsq (least squares, n >= 4; handles a flat table; default), rigid (rotation "
+           "+ translation only, n >= 3)",
+           tools::choice(c.method,
+                         {{"four-point", CalibrationMethod::four_point},
+                          {"lsq", CalibrationMethod::lsq},
+                          {"rigid", CalibrationMethod::rigid}},
+                         "four-point, lsq or rigid"))
+      .add("--holdout", "K",
+           "fit on all but the last K pairs and report residuals on those K; default: "
+           "leave-one-out (every pair predicted by a fit of the others); four-point: fits the "
+           "first 4 and holds out the rest",
+           tools::integer(c.holdout, 1, 1'000'000))
+      .add("-o, --output", "FILE",
+           "write the calibration block as YAML (atomically); default: stdout",
+           tools::text(c.output))
+      .on("-h, --help", "this text", help);
+  const Result<> parsed = flags.parse(args, help, [&c](std::string_view a) -> Result<> {
+    if (!c.input.empty())
+      return fail("one CSV file of pairs only (got '" + c.input + "' and '" + std::string(a) +
+                  "')");
+    c.input = std::string(a);
+    return ok();
+  });
+  if (help) {
+    std::fputs(flags.help().c_str(), stdout);
+    return 0;
+  }
+  if (!parsed) return usage_error(parsed.error());
+  if (c.input.empty()) return usage_error("give the CSV file of point pairs (see --help)");
   return -1;
 }
 
@@ -136,10 +136,10 @@ int fit_and_validate(CalibrateArgs& c, const std::vector<CalibrationPair>& pairs
   std::vector<CalibrationPair> test_set;
   fit_set = pairs;
   const bool four = c.method == kinematics::CalibrationMethod::four_point;
-  if (four && c.holdout < 0) c.holdout = static_cast<long>(pairs.size()) - 4;
+  if (four && c.holdout < 0) c.holdout = static_cast<long long>(pairs.size()) - 4;
   if (c.holdout > 0) {
-    if (c.holdout >= static_cast<long>(pairs.size())) {
-      std::fprintf(stderr, "%s: %zu pairs cannot hold out %ld\n", c.input.c_str(), pairs.size(),
+    if (c.holdout >= static_cast<long long>(pairs.size())) {
+      std::fprintf(stderr, "%s: %zu pairs cannot hold out %lld\n", c.input.c_str(), pairs.size(),
                    c.holdout);
       return 1;
     }
@@ -148,7 +148,7 @@ int fit_and_validate(CalibrateArgs& c, const std::vector<CalibrationPair>& pairs
   }
   r = fit(c.method, fit_set);
   if (r.status != CalibrationStatus::ok) {
-    std::fprintf(stderr, "%s: %s fit failed (%.*s): %s\n", c.input.c_str(), c.method_name.c_str(),
+    std::fprintf(stderr, "%s: %s fit failed (%.*s): %s\n", c.input.c_str(), method_word(c.method),
                  static_cast<int>(to_string(r.status).size()), to_string(r.status).data(),
                  r.message.c_str());
     return 1;
@@ -172,7 +172,7 @@ int fit_and_validate(CalibrateArgs& c, const std::vector<CalibrationPair>& pairs
 // The report (the paper's Table 3 gives cm²) and the calibration block, printed or written.
 int report(const CalibrateArgs& c, const std::vector<CalibrationPair>& fit_set,
            const CalibrationResult& r, const ResidualStats& stats, const std::string& how) {
-  std::printf("sketch-calibrate: %s fit of %zu pairs from %s\n", c.method_name.c_str(),
+  std::printf("sketch-calibrate: %s fit of %zu pairs from %s\n", method_word(c.method),
               fit_set.size(), c.input.c_str());
   std::printf("residuals (predicted - measured), %s, in cm^2:\n", how.c_str());
   std::printf("  axis        MSE    variance\n");
@@ -183,9 +183,9 @@ int report(const CalibrateArgs& c, const std::vector<CalibrationPair>& fit_set,
   std::printf("  max error %.3f mm\n", stats.max_error_m * 1e3);
 
   std::ostringstream yaml;
-  yaml << "# sketch-calibrate: " << c.method_name << " fit of " << fit_set.size() << " pairs from "
-       << c.input << "; " << how << ": MSE x " << fmt("%.3e", stats.mse[0]) << ", y "
-       << fmt("%.3e", stats.mse[1]) << ", z " << fmt("%.3e", stats.mse[2]) << " m^2\n";
+  yaml << "# sketch-calibrate: " << method_word(c.method) << " fit of " << fit_set.size()
+       << " pairs from " << c.input << "; " << how << ": MSE x " << fmt("%.3e", stats.mse[0])
+       << ", y " << fmt("%.3e", stats.mse[1]) << ", z " << fmt("%.3e", stats.mse[2]) << " m^2\n";
   yaml << "calibration:\n  table_to_robot:\n";
   for (int i = 0; i < 3; ++i) {
     yaml << "    - [" << fmt("%.9f", r.map.a(i, 0)) << ", " << fmt("%.9f", r.map.a(i, 1)) << ", "

@@ -23,6 +23,7 @@
 
 #include "common/bring_up.hpp"
 #include "common/cli_support.hpp"
+#include "common/flags.hpp"
 #include "common/yaml_edit.hpp"
 #include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
@@ -38,7 +39,7 @@ using teach::TeachOptions;
 
 namespace {
 
-constexpr std::string_view kTeachUsage =
+constexpr const char* kTeachHead =
     "usage: sketch-calibrate teach --config FILE [--points P.csv | --at X,Y ...] [--auto]\n"
     "                              [--method lsq|rigid] [--stiffness S] [--still-s S]\n"
     "                              [--timeout S] [--pairs OUT.csv] [--write] [--clock "
@@ -50,20 +51,9 @@ constexpr std::string_view kTeachUsage =
     "(default lsq) and every point's residual (predicted by a fit of the others) is printed,\n"
     "with the points that disagree. The calibration block is printed, or with --write put into\n"
     "FILE (its other lines and comments kept).\n"
-    "\n"
-    "  --points P.csv  table points x,y (metres, table frame), one per line; default: the\n"
-    "                  drawing region's four corners 10 mm in, and its centre\n"
-    "  --at X,Y        a table point (repeatable; instead of --points)\n"
-    "  --auto          record a point once the tip has been still for --still-s (default 1.0 s,\n"
-    "                  0.3 mm RMS) at least 5 mm from the last one recorded (or the start)\n"
-    "  --stiffness S   position backends (NAO): the servos' stiffness while teaching (default\n"
-    "                  0.3; the gravity feedforward, when configured, holds the arm's weight);\n"
-    "                  effort backends (CAN): limp (kp 0) with the joints' impedance kd as "
-    "damping\n"
-    "  --timeout S     give up on a point after S seconds (default 300)\n"
-    "  --pairs OUT.csv also write the pairs (sketch-calibrate PAIRS.csv reads them)\n"
-    "  --write         put the calibration block into FILE\n"
-    "  --clock C       real (default) or virtual (lock-step with a simulated backend)\n"
+    "\n";
+
+constexpr const char* kTeachTail =
     "\n"
     "Exit codes: 0 calibrated, 1 a bad set-up or points, a backend failure or a failed fit\n"
     "(nothing written), 2 usage error, 3 stopped by SIGINT, SIGTERM, SIGHUP or SIGQUIT\n"
@@ -76,7 +66,7 @@ extern "C" void on_teach_signal(int) {
 }
 
 int usage(const std::string& msg) {
-  std::fprintf(stderr, "sketch-calibrate teach: %s (see --help)\n", msg.c_str());
+  std::fprintf(stderr, "sketch-calibrate teach: %s\n", msg.c_str());
   return 2;
 }
 
@@ -84,64 +74,55 @@ int usage(const std::string& msg) {
 
 namespace {
 
-// The command line; -1 to go on, else the exit code.
+// The command line, declared once; -1 to go on, else the exit code.
 int parse_teach(std::span<const std::string_view> args, TeachOptions& o) {
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string_view a = args[i];
-    auto value = [&]() -> std::optional<std::string> {
-      if (i + 1 >= args.size()) return std::nullopt;
-      return std::string(args[++i]);
-    };
-    auto number = [&](double& out, double lo, double hi) {
-      auto v = value();
-      if (!v) return false;
-      char* end = nullptr;
-      out = std::strtod(v->c_str(), &end);
-      return end != v->c_str() && *end == '\0' && out >= lo && out <= hi;
-    };
-    auto file = [&](std::string& out) {
-      auto v = value();
-      if (v) out = *v;
-      return v.has_value();
-    };
-    if (a == "--help" || a == "-h") {
-      std::fputs(kTeachUsage.data(), stdout);
-      return 0;
-    } else if (a == "--config") {
-      if (!file(o.config_path)) return usage("--config needs a file");
-    } else if (a == "--points") {
-      if (!file(o.points_path)) return usage("--points needs a file");
-    } else if (a == "--pairs") {
-      if (!file(o.pairs_path)) return usage("--pairs needs a file");
-    } else if (a == "--at") {
-      auto v = value();
-      std::array<double, 2> p{};
-      if (!v || !parse_xy(*v, p)) return usage("--at needs X,Y in metres, e.g. --at 0.02,0.01");
-      o.points.push_back(p);
-    } else if (a == "--method") {
-      auto v = value();
-      if (!v || (*v != "lsq" && *v != "rigid")) return usage("--method is lsq or rigid");
-      o.method_name = *v;
-    } else if (a == "--stiffness") {
-      if (!number(o.stiffness, 0.0, 1.0)) return usage("--stiffness takes a number in [0, 1]");
-    } else if (a == "--still-s") {
-      if (!number(o.still_s, 0.2, 30.0)) return usage("--still-s takes seconds in [0.2, 30]");
-    } else if (a == "--timeout") {
-      if (!number(o.timeout_s, 1.0, 3600.0)) return usage("--timeout takes seconds in [1, 3600]");
-    } else if (a == "--auto") {
-      o.automatic = true;
-    } else if (a == "--write") {
-      o.write = true;
-    } else if (a == "--clock") {
-      auto v = value();
-      if (!v || (*v != "real" && *v != "virtual")) return usage("--clock is real or virtual");
-      o.real = *v == "real";
-    } else {
-      return usage("unknown argument '" + std::string(a) + "'");
-    }
+  bool help = false;
+  Flags flags(kTeachHead, kTeachTail);
+  flags.add("--config", "FILE", "the robot set-up (its backend holds the arm)", text(o.config_path))
+      .add("--points", "P.csv",
+           "table points x,y (metres, table frame), one per line; default: the drawing "
+           "region's four corners 10 mm in, and its centre",
+           text(o.points_path))
+      .add("--at", "X,Y", "a table point (repeatable; instead of --points)",
+           [&o](std::string_view v) -> Result<> {
+             std::array<double, 2> p{};
+             if (!parse_xy(std::string(v), p)) return fail("X,Y in metres, e.g. --at 0.02,0.01");
+             o.points.push_back(p);
+             return ok();
+           })
+      .on("--auto",
+          "record a point once the tip has been still for --still-s (default 1.0 s, 0.3 mm "
+          "RMS) at least 5 mm from the last one recorded (or the start)",
+          o.automatic)
+      .add("--method", "M", "the fit: lsq (default) or rigid",
+           choice(o.method_name, {{"lsq", std::string("lsq")}, {"rigid", std::string("rigid")}},
+                  "lsq or rigid"))
+      .add("--stiffness", "S",
+           "position backends (NAO): the servos' stiffness while teaching (default 0.3; the "
+           "gravity feedforward, when configured, holds the arm's weight); effort backends "
+           "(CAN): limp (kp 0) with the joints' impedance kd as damping",
+           number(o.stiffness, 0.0, 1.0, "a number in [0, 1]"))
+      .add("--still-s", "S", "how long the tip is still before --auto records it (seconds)",
+           number(o.still_s, 0.2, 30.0, "seconds in [0.2, 30]"))
+      .add("--timeout", "S", "give up on a point after S seconds (default 300)",
+           number(o.timeout_s, 1.0, 3600.0, "seconds in [1, 3600]"))
+      .add("--pairs", "OUT.csv", "also write the pairs (sketch-calibrate PAIRS.csv reads them)",
+           text(o.pairs_path))
+      .on("--write", "put the calibration block into FILE", o.write)
+      .add("--clock", "C", "real (default) or virtual (lock-step with a simulated backend)",
+           choice(o.real, {{"real", true}, {"virtual", false}}, "real or virtual"))
+      .on("-h, --help", "this text", help);
+  const Result<> parsed = flags.parse({args.begin(), args.end()}, help, [](std::string_view a) {
+    return fail("unknown argument '" + std::string(a) + "' (see --help)");
+  });
+  if (help) {
+    std::fputs(flags.help().c_str(), stdout);
+    return 0;
   }
-  if (o.config_path.empty()) return usage("--config FILE is required");
-  if (!o.points_path.empty() && !o.points.empty()) return usage("give --points or --at, not both");
+  if (!parsed) return usage(parsed.error());
+  if (o.config_path.empty()) return usage("--config FILE is required (see --help)");
+  if (!o.points_path.empty() && !o.points.empty())
+    return usage("give --points or --at, not both (see --help)");
   return -1;
 }
 

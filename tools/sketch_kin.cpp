@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/cli_support.hpp"
+#include "common/flags.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/kinematics/fk.hpp"
 #include "sketchbot/kinematics/ik.hpp"
@@ -17,7 +18,7 @@ namespace {
 using namespace sketchbot;
 using namespace sketchbot::kinematics;
 
-constexpr std::string_view kUsage =
+constexpr const char* kHead =
     "usage: sketch-kin fk|ik [--config FILE]\n"
     "\n"
     "Kinematics of the NAO right arm, one CSV row per line on stdin, one result per line on\n"
@@ -29,41 +30,44 @@ constexpr std::string_view kUsage =
     "  ik   rows x,y,z -> RShoulderPitch,RShoulderRoll,RElbowRoll, or the status name\n"
     "       (out_of_reach, outside_limits, singular, non_finite_input for nan/inf); each\n"
     "       solution seeds the next row\n"
-    "\n"
-    "  --config FILE  robot set-up (geometry, limits, pen offset, held joints); default: the\n"
-    "                 official NAO H25 geometry with the pen on the forearm axis\n"
-    "  --help         this text\n"
+    "\n";
+
+constexpr const char* kTail =
     "\n"
     "A header line is skipped. A malformed row is reported as 'line N: reason' on stderr and\n"
     "prints nothing; the exit code is then 1 after all rows are processed (2: usage error).\n";
 
 int usage_error(const std::string& msg) {
-  std::fprintf(stderr, "sketch-kin: %s (see --help)\n", msg.c_str());
+  std::fprintf(stderr, "sketch-kin: %s\n", msg.c_str());
   return 2;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string_view> args(argv + 1, argv + argc);
   std::string mode, config_path;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--help" || args[i] == "-h") {
-      std::fputs(kUsage.data(), stdout);
-      return 0;
-    }
-    if (args[i] == "--config") {
-      if (i + 1 >= args.size()) return usage_error("--config needs a file name");
-      config_path = std::string(args[++i]);
-    } else if (args[i].starts_with("--config=")) {
-      config_path = std::string(args[i].substr(9));
-    } else if (mode.empty() && (args[i] == "fk" || args[i] == "ik")) {
-      mode = std::string(args[i]);
-    } else {
-      return usage_error("unknown argument '" + std::string(args[i]) + "'");
-    }
+  bool help = false;
+  tools::Flags flags(kHead, kTail);
+  flags
+      .add("--config", "FILE",
+           "robot set-up (geometry, limits, pen offset, held joints); default: the official NAO "
+           "H25 geometry with the pen on the forearm axis",
+           tools::text(config_path))
+      .on("-h, --help", "this text", help);
+  const Result<> parsed =
+      flags.parse({argv + 1, argv + argc}, help, [&mode](std::string_view a) -> Result<> {
+        if (mode.empty() && (a == "fk" || a == "ik")) {
+          mode = std::string(a);
+          return ok();
+        }
+        return fail("unknown argument '" + std::string(a) + "' (see --help)");
+      });
+  if (help) {
+    std::fputs(flags.help().c_str(), stdout);
+    return 0;
   }
-  if (mode.empty()) return usage_error("say fk or ik");
+  if (!parsed) return usage_error(parsed.error());
+  if (mode.empty()) return usage_error("say fk or ik (see --help)");
 
   ArmModel model = ArmModel::nao_default();
   if (!config_path.empty()) {

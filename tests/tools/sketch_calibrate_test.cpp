@@ -111,7 +111,7 @@ TEST(SketchCalibrate, UsageErrors) {
   LONGS_EQUAL(2, r.exit_code);
   r = run_process(bin("sketch-calibrate"), {"x.csv", "--method", "magic"});
   LONGS_EQUAL(2, r.exit_code);
-  STRCMP_CONTAINS("--method is four-point, lsq or rigid", r.err.c_str());
+  STRCMP_CONTAINS("--method: 'magic' is not four-point, lsq or rigid", r.err.c_str());
   r = run_process(bin("sketch-calibrate"), {"/nonexistent.csv"});
   LONGS_EQUAL(1, r.exit_code);
 }
