@@ -10,6 +10,7 @@
 
 #include "common/bring_up.hpp"
 #include "common/cli_support.hpp"
+#include "common/flags.hpp"
 #include "common/latency_plot.hpp"
 #include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
@@ -24,7 +25,7 @@ namespace {
 
 using namespace sketchbot;
 
-constexpr std::string_view kUsage =
+constexpr const char* kHead =
     "usage: sketch-jitter --config FILE [--cycles N] [--no-backend] [--stats S.json]\n"
     "                     [--priority P] [--cpu C] [--mlock] [--plot OUT.svg]\n"
     "                     [--overlay LABEL=HISTOGRAM]...\n"
@@ -35,19 +36,9 @@ constexpr std::string_view kUsage =
     "minus deadline) and compute (wake-up to commands written), min / avg / p50 / p99 / p99.9 /\n"
     "max in microseconds, overruns. Compare with cyclictest at the same priority "
     "(docs/jitter.md).\n"
-    "\n"
-    "  --config FILE   robot set-up; its backend is used (a virtual loop.clock is overridden)\n"
-    "  --cycles N      cycles to run (default 6000: one minute at 100 Hz)\n"
-    "  --no-backend    the mock backend (ideal actuators, always at the reference): timing\n"
-    "                  of the loop and the controller alone\n"
-    "  --stats FILE    the statistics as JSON\n"
-    "  --plot FILE     the latency histograms as an SVG picture: log counts against log us,\n"
-    "                  min / p50 / p99 / max marked, the period and the overrun threshold\n"
-    "  --overlay L=F   also plot the histogram of `cyclictest -h N` saved in F, labelled L\n"
-    "  --priority P    override loop.priority (SCHED_FIFO 1..99; 0 = normal scheduling)\n"
-    "  --cpu C         override loop.cpu (-1 = not pinned)\n"
-    "  --mlock         override loop.lock_memory to true\n"
-    "  --help          this text\n"
+    "\n";
+
+constexpr const char* kTail =
     "\n"
     "Exit codes: 0 ok, 1 bad config or start-up (real-time settings refused under 'refuse'),\n"
     "2 usage error, 3 interrupted.\n";
@@ -58,7 +49,7 @@ extern "C" void on_signal(int) {
 }
 
 int usage_error(const std::string& m) {
-  std::fprintf(stderr, "sketch-jitter: %s (see --help)\n", m.c_str());
+  std::fprintf(stderr, "sketch-jitter: %s\n", m.c_str());
   return 2;
 }
 
@@ -95,68 +86,71 @@ std::string latency_plot(const rt::LoopTiming& timing, std::uint64_t cycles,
 
 struct JitterArgs {
   std::string config_path, stats_path, plot_path;
+  std::vector<std::string> overlay_specs;  ///< LABEL=FILE, read after the command line
   std::vector<tools::LatencySeries> overlays;
-  unsigned long long cycles = 6000;
+  long long cycles = 6000;
   bool backend_on = true;
   bool mlock = false;
-  long priority = -1, cpu = -2;
+  int priority = -1, cpu = -2;
 };
 
-// The command line; -1 to go on, else the exit code.
+// The command line, declared once; -1 to go on, else the exit code.
 int parse_jitter_args(int argc, char** argv, JitterArgs& j) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fwrite(kUsage.data(), 1, kUsage.size(), stdout);
-      return 0;
-    } else if (a == "--no-backend") {
-      j.backend_on = false;
-    } else if (a == "--mlock") {
-      j.mlock = true;
-    } else if (a == "--priority" || a == "--cpu") {
-      if (i + 1 >= argc) return usage_error(a + " needs a value");
-      char* end = nullptr;
-      const long v = std::strtol(argv[++i], &end, 10);
-      if (*end != '\0' || (a == "--priority" && (v < 0 || v > 99)) ||
-          (a == "--cpu" && (v < -1 || v > 1023))) {
-        return usage_error(a + " is out of range");
-      }
-      (a == "--priority" ? j.priority : j.cpu) = v;
-    } else if (a == "--config" || a == "--stats" || a == "--cycles" || a == "--plot" ||
-               a == "--overlay") {
-      if (i + 1 >= argc) return usage_error(a + " needs a value");
-      const std::string v = argv[++i];
-      if (a == "--config") j.config_path = v;
-      if (a == "--stats") j.stats_path = v;
-      if (a == "--plot") j.plot_path = v;
-      if (a == "--overlay") {
-        const auto eq = v.find('=');
-        if (eq == std::string::npos || eq == 0 || eq + 1 == v.size()) {
-          return usage_error("--overlay needs LABEL=FILE");
-        }
-        auto h = tools::read_cyclictest_histogram(v.substr(eq + 1), v.substr(0, eq));
-        if (!h) {
-          std::fprintf(stderr, "sketch-jitter: %s\n", h.error().c_str());
-          return 1;
-        }
-        j.overlays.push_back(std::move(*h));
-      }
-      if (a == "--cycles") {
-        char* end = nullptr;
-        j.cycles = std::strtoull(v.c_str(), &end, 10);
-        if (v.empty() || *end != '\0' || j.cycles == 0)
-          return usage_error("--cycles needs a whole number > 0");
-      }
-    } else {
-      return usage_error("unknown argument '" + a + "'");
-    }
+  bool help = false;
+  tools::Flags flags(kHead, kTail);
+  flags
+      .add("--config", "FILE",
+           "robot set-up; its backend is used (a virtual loop.clock is overridden)",
+           tools::text(j.config_path))
+      .add("--cycles", "N", "cycles to run (default 6000: one minute at 100 Hz)",
+           tools::integer(j.cycles, 1, 1'000'000'000))
+      .on("--no-backend",
+          "the mock backend (ideal actuators, always at the reference): timing of the loop and "
+          "the controller alone",
+          j.backend_on, false)
+      .add("--stats", "FILE", "the statistics as JSON", tools::text(j.stats_path))
+      .add("--plot", "FILE",
+           "the latency histograms as an SVG picture: log counts against log us, min / p50 / "
+           "p99 / max marked, the period and the overrun threshold",
+           tools::text(j.plot_path))
+      .add("--overlay", "L=F",
+           "also plot the histogram of `cyclictest -h N` saved in F, labelled L",
+           [&j](std::string_view v) -> Result<> {
+             const auto eq = v.find('=');
+             if (eq == std::string_view::npos || eq == 0 || eq + 1 == v.size())
+               return fail("LABEL=FILE");
+             j.overlay_specs.emplace_back(v);
+             return ok();
+           })
+      .add("--priority", "P", "override loop.priority (SCHED_FIFO 1..99; 0 = normal scheduling)",
+           tools::integer(j.priority, 0, 99))
+      .add("--cpu", "C", "override loop.cpu (-1 = not pinned)", tools::integer(j.cpu, -1, 1023))
+      .on("--mlock", "override loop.lock_memory to true", j.mlock)
+      .on("-h, --help", "this text", help);
+  const Result<> parsed =
+      flags.parse({argv + 1, argv + argc}, help, [](std::string_view a) -> Result<> {
+        return fail("unknown argument '" + std::string(a) + "' (see --help)");
+      });
+  if (help) {
+    std::fputs(flags.help().c_str(), stdout);
+    return 0;
   }
-  if (j.config_path.empty()) return usage_error("--config is required");
+  if (!parsed) return usage_error(parsed.error());
+  if (j.config_path.empty()) return usage_error("--config is required (see --help)");
+  for (const std::string& v : j.overlay_specs) {
+    const auto eq = v.find('=');
+    auto h = tools::read_cyclictest_histogram(v.substr(eq + 1), v.substr(0, eq));
+    if (!h) {
+      std::fprintf(stderr, "sketch-jitter: %s\n", h.error().c_str());
+      return 1;
+    }
+    j.overlays.push_back(std::move(*h));
+  }
   return -1;
 }
 
 // Rectangles around the middle of the region, enough of them to outlast the run.
-motion::Plan rectangles(const config::RobotConfig& cfg, unsigned long long cycles) {
+motion::Plan rectangles(const config::RobotConfig& cfg, long long cycles) {
   motion::Plan plan;
   plan.source_file = "(sketch-jitter rectangles)";
   const double cx = (cfg.table.x_min_m + cfg.table.x_max_m) / 2;
@@ -203,7 +197,7 @@ int measure(JitterArgs& j, const config::RobotConfig& cfg, const rt::ControllerM
   rt::LoopTiming timing;
   rt::LoopOptions o;
   o.period_ns = static_cast<std::int64_t>(cfg.loop.period_s * 1e9 + 0.5);
-  o.max_cycles = j.cycles;
+  o.max_cycles = static_cast<std::uint64_t>(j.cycles);
   o.overrun_fault_after = cfg.loop.overrun.fault_after;
   o.overrun_window_cycles = cfg.loop.overrun.window_cycles;
   tools::BringUp::install_signals(on_signal);
@@ -211,7 +205,7 @@ int measure(JitterArgs& j, const config::RobotConfig& cfg, const rt::ControllerM
   steps.realtime_applied = [&](const rt::RealtimeReport& r) {
     for (const auto& w2 : r.warnings)
       std::fprintf(stderr, "sketch-jitter: warning: %s\n", w2.c_str());
-    std::printf("sketch-jitter: %llu cycles of %.3f ms, backend %s, %s\n", j.cycles,
+    std::printf("sketch-jitter: %lld cycles of %.3f ms, backend %s, %s\n", j.cycles,
                 cfg.loop.period_s * 1e3, std::string(backend->name()).c_str(),
                 r.applied.empty() ? "no real-time settings applied" : "");
     for (const auto& a : r.applied) std::printf("  %s\n", a.c_str());

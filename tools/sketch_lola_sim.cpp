@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/cli_support.hpp"
+#include "common/flags.hpp"
 #include "sketchbot/core/hand_guide.hpp"
 #include "sketchbot/hal/nao/joints.hpp"
 #include "sketchbot/hal/nao/sim/lola_server.hpp"
@@ -21,7 +22,7 @@ namespace {
 using namespace sketchbot;
 using namespace sketchbot::hal::nao;
 
-constexpr std::string_view kUsage =
+constexpr const char* kHead =
     "usage: sketch-lola-sim [--socket PATH] [--config FILE] [--no-table] [--pen-mass KG]\n"
     "                       [--table-offset M] [--hand-guide SCRIPT.csv [--hand-noise RAD]]\n"
     "                       [--initial JOINT=RAD]...\n"
@@ -34,42 +35,18 @@ constexpr std::string_view kUsage =
     "12 ms on an absolute timer, and the client's replies read as a msgpack stream (split and\n"
     "concatenated maps are legal; the last value of a key wins) driving 25 simulated joint\n"
     "servos (lag, speed limits, stiffness). sketchd with backend nao/lola draws against it.\n"
+    "\n";
+
+constexpr const char* kTail =
     "\n"
-    "  --socket PATH        the socket to serve (default /tmp/robocup)\n"
-    "  --config FILE        start the set-up's joints at its safety.rest_pose (else hold_rad), "
-    "put\n"
-    "                       the set-up's table under the pen (its paper plane, from the\n"
-    "                       calibration; the pen tip cannot pass it)\n"
-    "  --no-table           no table, even with --config\n"
-    "  --hand-guide F       a hand moves the joints along the script F (t_s,<joint>,... in\n"
-    "                       radians; docs/robot-setup.md), whatever the servos do: teach-in\n"
-    "                       calibration (sketch-calibrate teach) without a person\n"
-    "  --hand-noise RAD     white noise on the guided joints (default 0)\n"
-    "  --table-offset M     the table this much higher (metres; negative: lower) than the\n"
-    "                       set-up's table.drawing_height_m says: what sketchd --touch-off finds\n"
-    "  --pen-mass KG        the pen at the tool point (default 0.010)\n"
-    "  --initial J=RAD      start joint J (a NAO name) at RAD\n"
-    "  --late-policy P      a cycle without a reply: hold the last command (default) or limp\n"
-    "  --fault SPEC         KIND[,key=value]...:\n"
-    "                         drop,from=N[,count=M]        packets not sent (count 0 = all)\n"
-    "                         late,from=N,ms=X[,count=M]   packets sent X ms late\n"
-    "                         lose,from=N[,count=M]        the replies to these packets count\n"
-    "                                                      as missing (late policy applies)\n"
-    "                         disconnect,at=N[,down_s=S]   close the client, accept no one for S "
-    "s\n"
-    "                         temperature,joint=J,status=S[,from=N]   status 0..3 on joint J\n"
-    "                       N counts packets from the first client's accept (0 = the first)\n"
-    "  --delay-cycles N     command → motion delay (default 1)\n"
-    "  --time-constant S    servo time constant at full stiffness (default 0.025)\n"
-    "  --record CSV         write what was received each cycle (positions, stiffness)\n"
-    "  --stats JSON         write counters and the final stiffness of every joint at the end\n"
-    "  --packets N          stop after N packets\n"
-    "  --duration S         stop after S seconds\n"
-    "  --once               stop when the first client has left (1 s grace to come back)\n"
-    "  --priority P         keep the simulated time at SCHED_FIFO priority P (1..99; 0, the\n"
-    "                       default: normal scheduling), as a robot's own side runs (root or\n"
-    "                       CAP_SYS_NICE; else a warning)\n"
-    "  --lock-memory        lock the simulator's memory (mlockall)\n"
+    "--fault SPEC is KIND[,key=value]...:\n"
+    "  drop,from=N[,count=M]        packets not sent (count 0 = all)\n"
+    "  late,from=N,ms=X[,count=M]   packets sent X ms late\n"
+    "  lose,from=N[,count=M]        the replies to these packets count as missing (late policy\n"
+    "                               applies)\n"
+    "  disconnect,at=N[,down_s=S]   close the client, accept no one for S s\n"
+    "  temperature,joint=J,status=S[,from=N]   status 0..3 on joint J\n"
+    "N counts packets from the first client's accept (0 = the first).\n"
     "\n"
     "Prints 'sketch-lola-sim: ready on PATH' once it listens, and a summary when it stops.\n"
     "Exit codes: 0 stopped, 1 socket or file error, 2 usage error.\n";
@@ -80,7 +57,7 @@ void on_signal(int) {
 }
 
 int usage_error(const std::string& msg) {
-  std::fprintf(stderr, "sketch-lola-sim: %s (see --help)\n", msg.c_str());
+  std::fprintf(stderr, "sketch-lola-sim: %s\n", msg.c_str());
   return 2;
 }
 
@@ -179,93 +156,93 @@ struct SimArgs {
   std::int64_t priority = 0;
 };
 
-// The command line; -1 to go on, else the exit code.
+// An integer of the simulator's options in [lo, hi].
+tools::FlagSetter int64_in(std::int64_t& target, std::int64_t lo, std::int64_t hi,
+                           std::string what) {
+  return [&target, lo, hi, what = std::move(what)](std::string_view v) -> Result<> {
+    long long n = 0;
+    if (!tools::parse_integer(v, n) || n < lo || n > hi) return fail(what);
+    target = n;
+    return ok();
+  };
+}
+
+// The command line, declared once; -1 to go on, else the exit code.
 int parse_sim_args(int argc, char** argv, SimArgs& a) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    auto value = [&](std::string& out) {
-      if (i + 1 >= argc) return false;
-      out = argv[++i];
-      return true;
-    };
-    std::string v;
-    if (f == "--help" || f == "-h") {
-      std::fputs(kUsage.data(), stdout);
-      return 0;
-    } else if (f == "--once") {
-      a.o.exit_when_client_leaves = true;
-    } else if (f == "--no-table") {
-      a.no_table = true;
-    } else if (f == "--lock-memory") {
-      a.lock_memory = true;
-    } else if (!value(v)) {
-      return f.rfind("--", 0) == 0 ? usage_error(f + " needs a value")
-                                   : usage_error("unexpected argument '" + f + "'");
-    } else if (f == "--socket") {
-      a.o.socket_path = v;
-    } else if (f == "--hand-guide") {
-      a.hand_guide = v;
-    } else if (f == "--hand-noise") {
-      if (!parse_double(v, a.hand_noise) || a.hand_noise < 0 || a.hand_noise > 0.1) {
-        return usage_error("--hand-noise: radians in [0, 0.1]");
-      }
-    } else if (f == "--table-offset") {
-      if (!parse_double(v, a.table_offset_m) || std::abs(a.table_offset_m) > 0.05) {
-        return usage_error("--table-offset: metres in [-0.05, 0.05]");
-      }
-    } else if (f == "--pen-mass") {
-      if (!parse_double(v, a.pen_mass_kg) || a.pen_mass_kg < 0 || a.pen_mass_kg > 0.2) {
-        return usage_error("--pen-mass: kilograms in [0, 0.2]");
-      }
-    } else if (f == "--config") {
-      a.config_path = v;
-    } else if (f == "--initial") {
-      const std::size_t eq = v.find('=');
-      double rad = 0;
-      const int j = eq == std::string::npos ? -1 : joint_index(v.substr(0, eq));
-      if (j < 0 || !parse_double(v.substr(eq + 1), rad)) {
-        return usage_error("--initial " + v + ": expected NAOJOINT=RAD");
-      }
-      a.initial.emplace_back(j, rad);
-    } else if (f == "--late-policy") {
-      if (v == "hold") {
-        a.o.late_policy = sim::LatePolicy::hold;
-      } else if (v == "limp") {
-        a.o.late_policy = sim::LatePolicy::limp;
-      } else {
-        return usage_error("--late-policy: expected hold or limp, got '" + v + "'");
-      }
-    } else if (f == "--fault") {
-      if (auto r = parse_fault(v, a.o.faults); !r) return usage_error(r.error());
-    } else if (f == "--priority") {
-      if (!parse_int(v, a.priority) || a.priority < 0 || a.priority > 99) {
-        return usage_error("--priority: 0 (normal scheduling) to 99");
-      }
-    } else if (f == "--delay-cycles") {
-      std::int64_t n = 0;
-      if (!parse_int(v, n) || n < 0 || n > 7) return usage_error("--delay-cycles: 0 to 7");
-      a.o.plant.delay_ticks = static_cast<int>(n);
-    } else if (f == "--time-constant") {
-      if (!parse_double(v, a.o.plant.time_constant_s) || a.o.plant.time_constant_s <= 0 ||
-          a.o.plant.time_constant_s > 10) {
-        return usage_error("--time-constant: a number of seconds in (0, 10]");
-      }
-    } else if (f == "--record") {
-      a.o.record_path = v;
-    } else if (f == "--stats") {
-      a.stats_path = v;
-    } else if (f == "--packets") {
-      if (!parse_int(v, a.o.max_packets) || a.o.max_packets < 1) {
-        return usage_error("--packets: a count >= 1");
-      }
-    } else if (f == "--duration") {
-      if (!parse_double(v, a.duration_s) || a.duration_s <= 0) {
-        return usage_error("--duration: a number of seconds > 0");
-      }
-    } else {
-      return usage_error("unknown option '" + f + "'");
-    }
+  bool help = false;
+  tools::Flags flags(kHead, kTail);
+  flags
+      .add("--socket", "PATH", "the socket to serve (default /tmp/robocup)",
+           tools::text(a.o.socket_path, "a socket path"))
+      .add("--config", "FILE",
+           "start the set-up's joints at its safety.rest_pose (else hold_rad), put the set-up's "
+           "table under the pen (its paper plane, from the calibration; the pen tip cannot pass "
+           "it)",
+           tools::text(a.config_path))
+      .on("--no-table", "no table, even with --config", a.no_table)
+      .add("--hand-guide", "F",
+           "a hand moves the joints along the script F (t_s,<joint>,... in radians; "
+           "docs/robot-setup.md), whatever the servos do: teach-in calibration (sketch-calibrate "
+           "teach) without a person",
+           tools::text(a.hand_guide))
+      .add("--hand-noise", "RAD", "white noise on the guided joints (default 0)",
+           tools::number(a.hand_noise, 0, 0.1, "radians in [0, 0.1]"))
+      .add("--table-offset", "M",
+           "the table this much higher (metres; negative: lower) than the set-up's "
+           "table.drawing_height_m says: what sketchd --touch-off finds",
+           tools::number(a.table_offset_m, -0.05, 0.05, "metres in [-0.05, 0.05]"))
+      .add("--pen-mass", "KG", "the pen at the tool point (default 0.010)",
+           tools::number(a.pen_mass_kg, 0, 0.2, "kilograms in [0, 0.2]"))
+      .add("--initial", "J=RAD", "start joint J (a NAO name) at RAD",
+           [&a](std::string_view v) -> Result<> {
+             const std::size_t eq = v.find('=');
+             double rad = 0;
+             const int j =
+                 eq == std::string_view::npos ? -1 : joint_index(std::string(v.substr(0, eq)));
+             if (j < 0 || !tools::parse_number(v.substr(eq + 1), rad)) return fail("NAOJOINT=RAD");
+             a.initial.emplace_back(j, rad);
+             return ok();
+           })
+      .add("--late-policy", "P", "a cycle without a reply: hold the last command (default) or limp",
+           tools::choice(a.o.late_policy,
+                         {{"hold", sim::LatePolicy::hold}, {"limp", sim::LatePolicy::limp}},
+                         "hold or limp"))
+      .add("--fault", "SPEC", "a fault to inject (repeatable; the kinds are below)",
+           [&a](std::string_view v) -> Result<> {
+             if (auto r = parse_fault(std::string(v), a.o.faults); !r) {
+               return fail(r.error());  // starts with --fault: said as it is
+             }
+             return ok();
+           })
+      .add("--delay-cycles", "N", "command → motion delay (default 1)",
+           tools::integer(a.o.plant.delay_ticks, 0, 7))
+      .add("--time-constant", "S", "servo time constant at full stiffness (default 0.025)",
+           tools::number(a.o.plant.time_constant_s, 1e-9, 10, "a number of seconds in (0, 10]"))
+      .add("--record", "CSV", "write what was received each cycle (positions, stiffness)",
+           tools::text(a.o.record_path))
+      .add("--stats", "JSON", "write counters and the final stiffness of every joint at the end",
+           tools::text(a.stats_path))
+      .add("--packets", "N", "stop after N packets",
+           int64_in(a.o.max_packets, 1, INT64_MAX, "a count >= 1"))
+      .add("--duration", "S", "stop after S seconds",
+           tools::number(a.duration_s, 1e-9, 1e9, "a number of seconds > 0"))
+      .on("--once", "stop when the first client has left (1 s grace to come back)",
+          a.o.exit_when_client_leaves)
+      .add("--priority", "P",
+           "keep the simulated time at SCHED_FIFO priority P (1..99; 0, the default: normal "
+           "scheduling), as a robot's own side runs (root or CAP_SYS_NICE; else a warning)",
+           int64_in(a.priority, 0, 99, "an integer in [0, 99]"))
+      .on("--lock-memory", "lock the simulator's memory (mlockall)", a.lock_memory)
+      .on("-h, --help", "this text", help);
+  const Result<> parsed =
+      flags.parse({argv + 1, argv + argc}, help, [](std::string_view w) -> Result<> {
+        return fail("unexpected argument '" + std::string(w) + "' (see --help)");
+      });
+  if (help) {
+    std::fputs(flags.help().c_str(), stdout);
+    return 0;
   }
+  if (!parsed) return usage_error(parsed.error());
   return -1;
 }
 

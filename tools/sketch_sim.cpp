@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/cli_support.hpp"
+#include "common/flags.hpp"
 #include "sketch_sim_faults.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/can/recorder.hpp"
@@ -26,7 +27,7 @@ using namespace sketchbot::hal::backends;
 using sketchbot::tools::parse_drive_fault;
 using sketchbot::tools::parse_fault;
 
-constexpr std::string_view kUsage =
+constexpr const char* kHead =
     "usage: sketch-sim --iface IFACE --config FILE [--protocol mit|cia402] [--fault SPEC]...\n"
     "                  [--record LOG] [--duration S] [--priority P] [--lock-memory]\n"
     "\n"
@@ -41,24 +42,9 @@ constexpr std::string_view kUsage =
     "Whoever speaks that protocol on the interface drives them: the socketcan backend,\n"
     "python-can, cansend.\n"
     "\n"
-    "  --iface IFACE   CAN interface (e.g. vcan0)\n"
-    "  --config FILE   robot set-up; every joint needs its ids and a sim block\n"
-    "  --protocol P    mit or cia402 (default: the set-up's)\n"
-    "  --fault SPEC    inject a fault; SPEC is KIND[,joint=NAME][,after=N][,delay_ms=MS]\n"
-    "                  [,code=HEX]\n"
-    "                  mit KIND: silent, stuck, garbage, nan, late, wrong-id (need joint=) or\n"
-    "                  bus-off (whole bus; delay_ms = restart after, 0 = never);\n"
-    "                  cia402 KIND (need joint=): emcy (code=, default 4310), blocked, silent,\n"
-    "                  no-sdo-reply, late-boot (delay_ms), boot-in-fault;\n"
-    "                  after=N: from the joint's (bus-off: the sim's) N-th received frame on\n"
-    "                  (default 0: at once); late: delay_ms = how late the replies are\n"
-    "  --record LOG    write every frame seen and sent as a candump log\n"
-    "  --duration S    stop after S seconds (default: run until SIGINT/SIGTERM)\n"
-    "  --priority P    keep the simulated time at SCHED_FIFO priority P (1..99; 0, the default:\n"
-    "                  normal scheduling), as a robot's own side runs (root or CAP_SYS_NICE;\n"
-    "                  else a warning)\n"
-    "  --lock-memory   lock the simulator's memory (mlockall)\n"
-    "  --help          this text\n"
+    "\n";
+
+constexpr const char* kTail =
     "\n"
     "Prints 'sketch-sim: ready on IFACE (N actuators)' (cia402: N drives) once it listens, and\n"
     "a summary when it stops; for each drive, when it left Operation enabled and how long after\n"
@@ -72,7 +58,7 @@ void on_signal(int) {
 }
 
 int usage_error(const std::string& msg) {
-  std::fprintf(stderr, "sketch-sim: %s (see --help)\n", msg.c_str());
+  std::fprintf(stderr, "sketch-sim: %s\n", msg.c_str());
   return 2;
 }
 
@@ -262,48 +248,48 @@ int main(int argc, char** argv) {
   std::string iface, config_path, record, protocol;
   std::vector<std::string> fault_specs;
   double duration_s = 0;
-  long priority = 0;
-  bool lock_memory = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-    if (a == "--help" || a == "-h") {
-      std::fwrite(kUsage.data(), 1, kUsage.size(), stdout);
-      return 0;
-    } else if (a == "--lock-memory") {
-      lock_memory = true;
-    } else if (a == "--priority") {
-      const char* v = value();
-      char* end = nullptr;
-      priority = v != nullptr ? std::strtol(v, &end, 10) : -1;
-      if (v == nullptr || *end != '\0' || priority < 0 || priority > 99) {
-        return usage_error("--priority needs 0 (normal scheduling) to 99");
-      }
-    } else if (a == "--iface" || a == "--config" || a == "--fault" || a == "--record" ||
-               a == "--duration" || a == "--protocol") {
-      const char* v = value();
-      if (v == nullptr) return usage_error(a + " needs a value");
-      if (a == "--iface") iface = v;
-      if (a == "--config") config_path = v;
-      if (a == "--fault") fault_specs.emplace_back(v);
-      if (a == "--record") record = v;
-      if (a == "--protocol") {
-        protocol = v;
-        if (protocol != "mit" && protocol != "cia402") {
-          return usage_error("--protocol is mit or cia402, not '" + protocol + "'");
-        }
-      }
-      if (a == "--duration") {
-        char* end = nullptr;
-        duration_s = std::strtod(v, &end);
-        if (*end != '\0' || !(duration_s > 0)) return usage_error("--duration needs seconds > 0");
-      }
-    } else {
-      return usage_error("unknown argument '" + a + "'");
-    }
+  int priority = 0;
+  bool lock_memory = false, help = false;
+  tools::Flags flags(kHead, kTail);
+  flags.add("--iface", "IFACE", "CAN interface (e.g. vcan0)", tools::text(iface, "an interface"))
+      .add("--config", "FILE", "robot set-up; every joint needs its ids and a sim block",
+           tools::text(config_path))
+      .add("--protocol", "P", "mit or cia402 (default: the set-up's)",
+           tools::choice(protocol, {{"mit", std::string("mit")}, {"cia402", std::string("cia402")}},
+                         "mit or cia402"))
+      .add("--fault", "SPEC",
+           "inject a fault; SPEC is KIND[,joint=NAME][,after=N][,delay_ms=MS][,code=HEX]. mit "
+           "KIND: silent, stuck, garbage, nan, late, wrong-id (need joint=) or bus-off (whole "
+           "bus; delay_ms = restart after, 0 = never); cia402 KIND (need joint=): emcy (code=, "
+           "default 4310), blocked, silent, no-sdo-reply, late-boot (delay_ms), boot-in-fault; "
+           "after=N: from the joint's (bus-off: the sim's) N-th received frame on (default 0: at "
+           "once); late: delay_ms = how late the replies are",
+           [&fault_specs](std::string_view v) -> Result<> {
+             if (v.empty()) return fail("a fault SPEC");
+             fault_specs.emplace_back(v);
+             return ok();
+           })
+      .add("--record", "LOG", "write every frame seen and sent as a candump log",
+           tools::text(record))
+      .add("--duration", "S", "stop after S seconds (default: run until SIGINT/SIGTERM)",
+           tools::number(duration_s, 1e-9, 1e9, "seconds > 0"))
+      .add("--priority", "P",
+           "keep the simulated time at SCHED_FIFO priority P (1..99; 0, the default: normal "
+           "scheduling), as a robot's own side runs (root or CAP_SYS_NICE; else a warning)",
+           tools::integer(priority, 0, 99))
+      .on("--lock-memory", "lock the simulator's memory (mlockall)", lock_memory)
+      .on("-h, --help", "this text", help);
+  const Result<> parsed =
+      flags.parse({argv + 1, argv + argc}, help, [](std::string_view a) -> Result<> {
+        return fail("unknown argument '" + std::string(a) + "' (see --help)");
+      });
+  if (help) {
+    std::fputs(flags.help().c_str(), stdout);
+    return 0;
   }
-  if (iface.empty()) return usage_error("--iface is required");
-  if (config_path.empty()) return usage_error("--config is required");
+  if (!parsed) return usage_error(parsed.error());
+  if (iface.empty()) return usage_error("--iface is required (see --help)");
+  if (config_path.empty()) return usage_error("--config is required (see --help)");
 
   auto setup = tools::load_setup_or_report(config_path);
   if (!setup) return 1;
@@ -314,7 +300,7 @@ int main(int argc, char** argv) {
                  config_path.c_str(), cia402 ? "cia402" : "mit", protocol.c_str());
     return 1;
   }
-  tools::apply_simulator_realtime("sketch-sim", static_cast<int>(priority), lock_memory);
+  tools::apply_simulator_realtime("sketch-sim", priority, lock_memory);
   const Options o{iface, record, duration_s};
   return cia402 ? run_cia402(*setup, config_path, fault_specs, o)
                 : run_mit(*setup, config_path, fault_specs, o);

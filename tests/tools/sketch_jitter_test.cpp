@@ -88,5 +88,5 @@ TEST(SketchJitter, ABadOverlayIsNamedByFileAndLineAndNothingRuns) {
   r = run_process(bin("sketch-jitter"),
                   {"--config", source("config/loopback.yaml"), "--overlay", "no-label"});
   LONGS_EQUAL(2, r.exit_code);
-  CHECK(contains(r.err, "--overlay needs LABEL=FILE"));
+  CHECK_TEXT(contains(r.err, "is not LABEL=FILE"), r.err.c_str());
 }

@@ -31,7 +31,7 @@ TEST(SketchSim, UsageErrorsExitTwo) {
   CHECK(contains(r.err, "--config needs a value"));
   r = run_process(bin("sketch-sim"), {"--iface", "vcan0", "--bogus"});
   LONGS_EQUAL(2, r.exit_code);
-  CHECK(contains(r.err, "unknown argument '--bogus'"));
+  CHECK(contains(r.err, "unknown option --bogus (see --help)"));
 }
 
 TEST(SketchSim, APriorityOutsideZeroTo99IsAUsageError) {
@@ -40,10 +40,11 @@ TEST(SketchSim, APriorityOutsideZeroTo99IsAUsageError) {
   for (const char* bad : {"100", "-1", "high"}) {
     auto r = run_process(bin("sketch-sim"), {"--iface", "vcan0", "--priority", bad});
     LONGS_EQUAL(2, r.exit_code);
-    CHECK(contains(r.err, "--priority needs 0 (normal scheduling) to 99"));
+    const std::string want = std::string("--priority: '") + bad + "' is not an integer in [0, 99]";
+    CHECK_TEXT(contains(r.err, want), r.err.c_str());
     r = run_process(bin("sketch-lola-sim"), {"--priority", bad});
     LONGS_EQUAL(2, r.exit_code);
-    CHECK(contains(r.err, "--priority: 0 (normal scheduling) to 99"));
+    CHECK_TEXT(contains(r.err, want), r.err.c_str());
   }
 }
 
@@ -69,7 +70,7 @@ TEST(SketchSim, TheProtocolMustBeTheSetUpsAndCia402FaultsAreNamed) {
   const std::string cfg = source("config/cia402-arm.yaml");
   auto r = run_process(bin("sketch-sim"), {"--iface", "vcan0", "--config", cfg, "--protocol", "x"});
   LONGS_EQUAL(2, r.exit_code);
-  CHECK(contains(r.err, "--protocol is mit or cia402, not 'x'"));
+  CHECK(contains(r.err, "--protocol: 'x' is not mit or cia402"));
   r = run_process(bin("sketch-sim"), {"--iface", "vcan0", "--config", cfg, "--protocol", "mit"});
   LONGS_EQUAL(1, r.exit_code);
   CHECK(contains(r.err, "backend.protocol is cia402; --protocol mit would play drives nobody"));
