@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/cli_support.hpp"
+#include "common/flags.hpp"
 #include "sketchbot/core/json_writer.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/motion/geometry.hpp"
@@ -21,7 +22,7 @@ namespace {
 
 using namespace sketchbot;
 
-constexpr const char* kUsage =
+constexpr const char* kHead =
     R"(usage: sketch-render --plan PLAN.yaml --log LOG.csv [--log LOG2.csv ...] -o DIR [options]
 
 Reads a drawing run back: the plan sketchd drew and the log it wrote (several logs, in order:
@@ -31,11 +32,7 @@ a stopped drawing and its sketchd --resume runs, rendered as one). Writes into D
                              error, variance, max: the paper's Table 3 figures), deviation from
                              the planned strokes, time per phase, pen lifts, pen-down and pen-up
                              length, the loop timing, and where it all came from
-options
-  --stats S.json   sketchd's --stats output: the stop reason and the loop timing (of the
-                   last run)
-  --config C       the robot config: the planned path time under its limits
-  --title TEXT     the pictures' title
+
 )";
 
 struct Options {
@@ -48,33 +45,37 @@ struct Options {
   }
 };
 
+// The command line, declared once (the parser and --help).
+tools::Flags render_flags(Options& o, bool& help) {
+  tools::Flags f(kHead);
+  f.add("--plan", "PLAN.yaml", "the plan sketchd drew", tools::text(o.plan))
+      .add("--log", "LOG.csv",
+           "the log it wrote (repeatable: a stopped drawing and its --resume runs, in order)",
+           [&o](std::string_view v) -> Result<> {
+             if (v.empty()) return fail("a file name");
+             o.logs.emplace_back(v);
+             o.log = o.logs.size() == 1 ? o.logs.front() : Options::log_joined(o.logs);
+             return ok();
+           })
+      .add("-o", "DIR", "where the overlay and the report go", tools::text(o.out_dir))
+      .add("--stats", "S.json",
+           "sketchd's --stats output: the stop reason and the loop timing (of the last run)",
+           tools::text(o.stats))
+      .add("--config", "C", "the robot config: the planned path time under its limits",
+           tools::text(o.config))
+      .add("--title", "TEXT", "the pictures' title", tools::text(o.title, "a title"))
+      .on("-h, --help", "this text", help);
+  return f;
+}
+
 Result<Options> parse(const std::vector<std::string_view>& args, bool& help) {
   Options o;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string_view a = args[i];
-    if (a == "-h" || a == "--help") {
-      help = true;
-      return o;
-    }
-    std::string* dst = a == "--plan"     ? &o.plan
-                       : a == "--log"    ? &o.log
-                       : a == "-o"       ? &o.out_dir
-                       : a == "--stats"  ? &o.stats
-                       : a == "--config" ? &o.config
-                       : a == "--title"  ? &o.title
-                                         : nullptr;
-    if (!dst) {
-      return fail("unknown argument " + std::string(a) + " (see --help)");
-    }
-    if (i + 1 >= args.size() || args[i + 1].empty()) {
-      return fail(std::string(a) + " needs a value");
-    }
-    *dst = std::string(args[++i]);
-    if (dst == &o.log) {
-      o.logs.push_back(o.log);
-      o.log = o.logs.size() == 1 ? o.logs.front() : o.log_joined(o.logs);
-    }
-  }
+  const tools::Flags flags = render_flags(o, help);
+  const Result<> r = flags.parse(args, help, [](std::string_view a) -> Result<> {
+    return fail("unknown argument " + std::string(a) + " (see --help)");
+  });
+  if (!r) return Error{r.error()};
+  if (help) return o;
   if (o.plan.empty() || o.log.empty() || o.out_dir.empty()) {
     return fail("--plan, --log and -o are required (see --help)");
   }
@@ -385,7 +386,9 @@ int main(int argc, char** argv) {
   bool help = false;
   auto o = parse(args, help);
   if (help) {
-    std::fputs(kUsage, stdout);
+    Options unused;
+    bool h = false;
+    std::fputs(render_flags(unused, h).help().c_str(), stdout);
     return 0;
   }
   if (!o) {
