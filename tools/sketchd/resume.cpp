@@ -36,29 +36,18 @@ Result<ResumePoint> read_resume(const std::string& stats_path) {
         stats_path +
         ": no \"progress\" block: not the stats of a sketchd run that drew (a touch-off's)");
   }
-  const rt::ProgressFigures& p = *stats->progress;
-  ResumePoint r;
-  r.plan_hash = p.plan_hash;
-  r.config_hash = p.config_hash;
-  r.strokes = p.strokes;
-  r.completed = p.completed_strokes;
-  r.finished = p.finished;
-  r.dry_run = p.dry_run;
-  if (p.in_stroke) {
-    r.in_stroke = true;
-    r.completed = p.in_stroke->stroke;
-    r.point = p.in_stroke->point;
-    r.x_m = p.in_stroke->x_m;
-    r.y_m = p.in_stroke->y_m;
-  }
+  ResumePoint r = *stats->progress;
+  // The stroke the pen left is the one after those drawn whole.
+  if (r.in_stroke) r.completed_strokes = r.in_stroke->stroke;
   if (r.dry_run) {
     return fail(stats_path +
                 ": the stats of a dry run (--dry-run): it drew one lift above the paper and "
                 "inked nothing, so there is nothing to continue; draw the plan without --resume");
   }
-  if (r.completed > r.strokes) {
-    return fail(stats_path + ": progress: completed_strokes " + std::to_string(r.completed) +
-                " is more than the plan's " + std::to_string(r.strokes) + " strokes");
+  if (r.completed_strokes > r.strokes) {
+    return fail(stats_path + ": progress: completed_strokes " +
+                std::to_string(r.completed_strokes) + " is more than the plan's " +
+                std::to_string(r.strokes) + " strokes");
   }
   return r;
 }
@@ -69,30 +58,32 @@ Result<Remaining> remaining_plan(const motion::Plan& plan, const ResumePoint& at
     return fail("the stats are of a plan of " + std::to_string(at.strokes) +
                 " strokes; this one has " + std::to_string(n));
   }
-  if (at.finished || at.completed >= n) return fail("the drawing was finished: nothing is left");
+  if (at.finished || at.completed_strokes >= n)
+    return fail("the drawing was finished: nothing is left");
   Remaining out;
   out.plan = plan;
-  out.plan.strokes.assign(plan.strokes.begin() + at.completed, plan.strokes.end());
-  out.first_stroke = at.completed;
+  out.plan.strokes.assign(plan.strokes.begin() + at.completed_strokes, plan.strokes.end());
+  out.first_stroke = at.completed_strokes;
   if (!at.in_stroke) return out;
+  const ResumePoint::InStroke& in = *at.in_stroke;
   motion::Stroke& st = out.plan.strokes.front();
   const int last = static_cast<int>(st.points_m.size()) - 1;
-  if (at.point < 0 || at.point > last) {
-    return fail("the stats left stroke " + std::to_string(at.completed + 1) + " at its point " +
-                std::to_string(at.point) + ", which it does not have");
+  if (in.point < 0 || in.point > last) {
+    return fail("the stats left stroke " + std::to_string(at.completed_strokes + 1) +
+                " at its point " + std::to_string(in.point) + ", which it does not have");
   }
   // The pen was on the piece starting at `point` (an arc: around its corner, so the pieces on
   // either side of it): the nearest point of those.
   double best = 1e300, best_u = 0;
   int best_j = -1;
-  for (int j = std::max(0, at.point - 1); j <= std::min(at.point, last - 1); ++j) {
+  for (int j = std::max(0, in.point - 1); j <= std::min(in.point, last - 1); ++j) {
     const auto& a = st.points_m[static_cast<std::size_t>(j)];
     const auto& b = st.points_m[static_cast<std::size_t>(j + 1)];
     const double dx = b[0] - a[0], dy = b[1] - a[1];
     const double len2 = dx * dx + dy * dy;
-    double u = len2 > 0 ? ((at.x_m - a[0]) * dx + (at.y_m - a[1]) * dy) / len2 : 0.0;
+    double u = len2 > 0 ? ((in.x_m - a[0]) * dx + (in.y_m - a[1]) * dy) / len2 : 0.0;
     u = std::clamp(u, 0.0, 1.0);
-    const double d = std::hypot(a[0] + u * dx - at.x_m, a[1] + u * dy - at.y_m);
+    const double d = std::hypot(a[0] + u * dx - in.x_m, a[1] + u * dy - in.y_m);
     if (d < best) {
       best = d;
       best_j = j;
@@ -102,8 +93,8 @@ Result<Remaining> remaining_plan(const motion::Plan& plan, const ResumePoint& at
   if (best_j < 0) return out;  // a one-point stroke: drawn again whole
   out.seam_offset_m = best;
   if (best > 0.005) {
-    return fail("the stats left stroke " + std::to_string(at.completed + 1) + " at (" +
-                std::to_string(at.x_m) + ", " + std::to_string(at.y_m) + ") m, " +
+    return fail("the stats left stroke " + std::to_string(at.completed_strokes + 1) + " at (" +
+                std::to_string(in.x_m) + ", " + std::to_string(in.y_m) + ") m, " +
                 std::to_string(best * 1e3) + " mm from it: not this plan's point");
   }
   const auto& a = st.points_m[static_cast<std::size_t>(best_j)];
@@ -146,25 +137,23 @@ namespace sketchbot::tools {
 ResumePoint recorded_progress(const rt::Progress& run, int stroke_base, int point_offset,
                               const ResumePoint* resumed) {
   ResumePoint r;
-  r.completed = run.completed;
+  r.completed_strokes = run.completed;
   r.finished = run.finished;
-  r.in_stroke = run.in_stroke && !run.finished;
-  if (r.in_stroke) {
+  // The seam a resumed run was given: its plan's first stroke starts there.
+  const ResumePoint::InStroke* seam =
+      resumed != nullptr && resumed->in_stroke && resumed->completed_strokes == stroke_base
+          ? &*resumed->in_stroke
+          : nullptr;
+  if (run.in_stroke && !run.finished) {
     // The first stroke of a resumed plan starts at the seam: its points are shifted.
-    const bool first = resumed != nullptr && run.completed == stroke_base && resumed->in_stroke &&
-                       resumed->completed == stroke_base;
-    r.point = run.point + (first ? point_offset : 0);
-    r.x_m = run.x_m;
-    r.y_m = run.y_m;
+    const bool first = seam != nullptr && run.completed == stroke_base;
+    r.in_stroke = ResumePoint::InStroke{run.completed, run.point + (first ? point_offset : 0),
+                                        run.x_m, run.y_m};
     return r;
   }
   // Nothing of the seam's stroke drawn in this run: the seam it was given still holds.
-  if (!run.finished && resumed != nullptr && resumed->in_stroke &&
-      resumed->completed == stroke_base && run.completed == stroke_base) {
-    r.in_stroke = true;
-    r.point = resumed->point;
-    r.x_m = resumed->x_m;
-    r.y_m = resumed->y_m;
+  if (!run.finished && seam != nullptr && run.completed == stroke_base) {
+    r.in_stroke = ResumePoint::InStroke{run.completed, seam->point, seam->x_m, seam->y_m};
   }
   return r;
 }

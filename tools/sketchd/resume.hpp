@@ -9,6 +9,7 @@
 #include "sketchbot/core/result.hpp"
 #include "sketchbot/motion/plan.hpp"
 #include "sketchbot/rt/controller.hpp"
+#include "sketchbot/rt/run_stats.hpp"
 
 namespace sketchbot::tools {
 
@@ -16,17 +17,10 @@ namespace sketchbot::tools {
 std::string file_hash(const std::string& path);
 std::string text_hash(std::string_view bytes);
 
-/// A stats file's "progress" block and the files it was run with.
-struct ResumePoint {
-  std::string plan_hash, config_hash;
-  int strokes = 0;    ///< the plan's stroke count
-  int completed = 0;  ///< strokes [0, completed) were drawn whole
-  bool in_stroke = false;
-  int point = 0;  ///< the piece of stroke `completed` the pen left on starts at this point
-  double x_m = 0, y_m = 0;
-  bool finished = false;
-  bool dry_run = false;  ///< the run drew one lift above the paper: nothing was inked
-};
+/// Where a drawing got to is the stats' own progress block (rt::ProgressFigures): strokes
+/// [0, completed_strokes) drawn whole and, when in_stroke, stroke completed_strokes left on the
+/// piece starting at its point in_stroke->point, with the pen at (x_m, y_m).
+using ResumePoint = rt::ProgressFigures;
 
 /// Reads the progress of a stats file (sketchd --stats); every error names the file (and the
 /// line and column of a bad value). The stats of a dry run are refused: it inked nothing.
@@ -45,7 +39,8 @@ struct Remaining {
 };
 Result<Remaining> remaining_plan(const motion::Plan& plan, const ResumePoint& at);
 
-/// What a run's stats record of its progress, in the original plan's numbers. `run` is the
+/// What a run's stats record of how far it got (completed_strokes, finished, in_stroke), in
+/// the original plan's numbers; the report fills in the rest of the block. `run` is the
 /// controller's, of the plan it drew (`stroke_base` its first stroke); `resumed` the point that
 /// plan was cut at (a resumed run), with `point_offset` from remaining_plan(). A resumed run
 /// that stopped before its first pen-down sample keeps the seam it was given, so that the

@@ -82,7 +82,7 @@ int resume(const SketchdOptions& o, RunPlan& rp) {
     return 1;
   }
   rp.stroke_base = rest->first_stroke;
-  if (rp.stroke_base == at->completed) rp.resumed_point_offset = rest->point_offset;
+  if (rp.stroke_base == at->completed_strokes) rp.resumed_point_offset = rest->point_offset;
   rp.resumed = *at;
   std::printf(
       "sketchd: resuming at stroke %d of %d (%.1f mm of it drawn before; the seam is %.3f mm "

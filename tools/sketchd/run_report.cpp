@@ -96,15 +96,10 @@ namespace {
 
 // How far it got: what --resume continues from.
 rt::ProgressFigures progress_figures(const RunEnd& e) {
-  rt::ProgressFigures p;
-  const ResumePoint& at = e.recorded;
+  rt::ProgressFigures p = e.recorded;  // how far, with the stroke the pen left
   p.plan_hash = e.rp.plan_hash;
   p.config_hash = e.rp.config_hash;
   p.strokes = e.rp.strokes;
-  p.completed_strokes = at.completed;
-  p.finished = at.finished;
-  if (at.in_stroke)
-    p.in_stroke = rt::ProgressFigures::InStroke{at.completed, at.point, at.x_m, at.y_m};
   p.paused_s = e.progress.paused_s;
   p.pauses = e.progress.pauses;
   p.dry_run = e.o.dry_run;
@@ -188,8 +183,9 @@ int write_touch_off_height(const RunEnd& e) {
 
 void print_left(const RunEnd& e) {
   if (e.recorded.finished || e.o.touch_off) return;
-  std::printf("sketchd: %d of %d strokes drawn whole", e.recorded.completed, e.rp.strokes);
-  if (e.recorded.in_stroke) std::printf("; stroke %d left on the way", e.recorded.completed + 1);
+  std::printf("sketchd: %d of %d strokes drawn whole", e.recorded.completed_strokes, e.rp.strokes);
+  if (e.recorded.in_stroke)
+    std::printf("; stroke %d left on the way", e.recorded.completed_strokes + 1);
   std::printf("%s\n", e.o.stats_path.empty()
                           ? " (give --stats to be able to --resume)"
                           : ("; continue with --resume " + e.o.stats_path).c_str());

@@ -57,6 +57,20 @@ std::string write(const std::string& name, const std::string& text) {
 
 }  // namespace
 
+// Where a drawing got to: `completed` strokes whole, or (with a point) left in the next.
+ResumePoint at_point(int strokes, int completed, bool finished = false) {
+  ResumePoint at;
+  at.strokes = strokes;
+  at.completed_strokes = completed;
+  at.finished = finished;
+  return at;
+}
+ResumePoint in_stroke(int strokes, int completed, int point, double x_m, double y_m) {
+  ResumePoint at = at_point(strokes, completed);
+  at.in_stroke = ResumePoint::InStroke{completed, point, x_m, y_m};
+  return at;
+}
+
 TEST_GROUP(Resume){};
 
 TEST(Resume, HashesAreFnv1aOfTheBytes) {
@@ -69,13 +83,9 @@ TEST(Resume, HashesAreFnv1aOfTheBytes) {
 }
 
 TEST(Resume, MidStrokeTheRestStartsAtThePenOnItsPiece) {
-  ResumePoint at;
-  at.strokes = 3;
-  at.completed = 1;
-  at.in_stroke = true;
-  at.point = 2;  // on the piece from (0.03, 0.04) to (0.01, 0.04)
-  at.x_m = 0.02;
-  at.y_m = 0.0401;  // 0.1 mm off it (the reference rounding a corner is off the polyline)
+  // On the piece from (0.03, 0.04) to (0.01, 0.04) at its point 2, 0.1 mm off it (the
+  // reference rounding a corner is off the polyline).
+  const ResumePoint at = in_stroke(3, 1, 2, 0.02, 0.0401);
   auto r = remaining_plan(three_strokes(), at);
   CHECK_TEXT(r.ok(), r.ok() ? "" : r.error().c_str());
   LONGS_EQUAL(1, r->first_stroke);
@@ -94,7 +104,7 @@ TEST(Resume, MidStrokeTheRestStartsAtThePenOnItsPiece) {
 
 TEST(Resume, AroundACornerEitherNeighbouringPieceIsTried) {
   // An arc's piece is numbered by its corner: point 1 is (0.03, 0.02); the pen was just past it.
-  ResumePoint at{"", "", 3, 1, true, 1, 0.0301, 0.0215, false};
+  const ResumePoint at = in_stroke(3, 1, 1, 0.0301, 0.0215);
   auto r = remaining_plan(three_strokes(), at);
   CHECK(r.ok());
   const auto& s = r->plan.strokes.front().points_m;
@@ -104,7 +114,7 @@ TEST(Resume, AroundACornerEitherNeighbouringPieceIsTried) {
 }
 
 TEST(Resume, BetweenStrokesTheRestIsTheNextStrokesWhole) {
-  ResumePoint at{"", "", 3, 2, false, 0, 0, 0, false};
+  const ResumePoint at = at_point(3, 2);
   auto r = remaining_plan(three_strokes(), at);
   CHECK(r.ok());
   LONGS_EQUAL(2, r->first_stroke);
@@ -113,7 +123,7 @@ TEST(Resume, BetweenStrokesTheRestIsTheNextStrokesWhole) {
 }
 
 TEST(Resume, AtAStrokesEndThatStrokeIsDone) {
-  ResumePoint at{"", "", 3, 0, true, 0, 0.05, 0.01, false};
+  const ResumePoint at = in_stroke(3, 0, 0, 0.05, 0.01);
   auto r = remaining_plan(three_strokes(), at);
   CHECK(r.ok());
   LONGS_EQUAL(1, r->first_stroke);
@@ -125,14 +135,12 @@ TEST(Resume, WhatDoesNotFitThePlanIsRefused) {
     auto r = remaining_plan(three_strokes(), at);
     return r.ok() ? std::string("accepted") : r.error();
   };
-  STRCMP_CONTAINS("a plan of 5 strokes; this one has 3",
-                  msg({"", "", 5, 1, false, 0, 0, 0, false}).c_str());
-  STRCMP_CONTAINS("finished", msg({"", "", 3, 3, false, 0, 0, 0, false}).c_str());
-  STRCMP_CONTAINS("finished", msg({"", "", 3, 1, false, 0, 0, 0, true}).c_str());
+  STRCMP_CONTAINS("a plan of 5 strokes; this one has 3", msg(at_point(5, 1)).c_str());
+  STRCMP_CONTAINS("finished", msg(at_point(3, 3)).c_str());
+  STRCMP_CONTAINS("finished", msg(at_point(3, 1, true)).c_str());
   STRCMP_CONTAINS("at its point 9, which it does not have",
-                  msg({"", "", 3, 1, true, 9, 0.02, 0.02, false}).c_str());
-  STRCMP_CONTAINS("mm from it: not this plan's point",
-                  msg({"", "", 3, 1, true, 0, 0.02, 0.03, false}).c_str());
+                  msg(in_stroke(3, 1, 9, 0.02, 0.02)).c_str());
+  STRCMP_CONTAINS("mm from it: not this plan's point", msg(in_stroke(3, 1, 0, 0.02, 0.03)).c_str());
 }
 
 TEST(Resume, TheStatsProgressIsReadWithItsPlaceOnError) {
@@ -141,10 +149,10 @@ TEST(Resume, TheStatsProgressIsReadWithItsPlaceOnError) {
   CHECK_TEXT(r.ok(), r.ok() ? "" : r.error().c_str());
   STRCMP_EQUAL("ab", r->plan_hash.c_str());
   LONGS_EQUAL(3, r->strokes);
-  LONGS_EQUAL(1, r->completed);
-  CHECK(r->in_stroke);
-  LONGS_EQUAL(2, r->point);
-  DOUBLES_EQUAL(0.04, r->y_m, 0);
+  LONGS_EQUAL(1, r->completed_strokes);
+  CHECK(r->in_stroke.has_value());
+  LONGS_EQUAL(2, r->in_stroke->point);
+  DOUBLES_EQUAL(0.04, r->in_stroke->y_m, 0);
 
   auto error_of = [](const std::string& path) {
     auto e = read_resume(path);
@@ -184,7 +192,7 @@ TEST(Resume, RepeatedPointsDoNotShiftTheTrimmedStrokesPointNumbers) {
   motion::Plan plan = three_strokes();
   plan.strokes[1].points_m = {{0.01, 0.02}, {0.03, 0.02}, {0.03, 0.04}, {0.03, 0.04},
                               {0.01, 0.04}, {0.01, 0.04}, {0.01, 0.02}};
-  ResumePoint at{"", "", 3, 1, true, 1, 0.03, 0.03, false};  // halfway up the right side
+  const ResumePoint at = in_stroke(3, 1, 1, 0.03, 0.03);  // halfway up the right side
   auto r = remaining_plan(plan, at);
   CHECK_TEXT(r.ok(), r.ok() ? "" : r.error().c_str());
   LONGS_EQUAL(1, r->point_offset);
@@ -196,23 +204,24 @@ TEST(Resume, RepeatedPointsDoNotShiftTheTrimmedStrokesPointNumbers) {
     DOUBLES_EQUAL(o[1], s[i][1], 0);
   }
   // A pen at the end of a stroke whose last points repeat: that stroke is done.
-  ResumePoint end{"", "", 3, 1, true, 5, 0.01, 0.02, false};
+  const ResumePoint end = in_stroke(3, 1, 5, 0.01, 0.02);
   auto e = remaining_plan(plan, end);
   CHECK(e.ok());
   LONGS_EQUAL(2, e->first_stroke);
 }
 
 TEST(Resume, ARunStoppedBeforeItsFirstPenDownKeepsTheSeamItWasGiven) {
-  const ResumePoint given{"", "", 3, 1, true, 2, 0.02, 0.0401, false};
+  const ResumePoint given = in_stroke(3, 1, 2, 0.02, 0.0401);
   // Stopped in the approach (or the lowering onto the seam): nothing of stroke 1 drawn.
   rt::Progress before;
   before.completed = 1;
   ResumePoint r = recorded_progress(before, 1, 2, &given);
-  CHECK(r.in_stroke);
-  LONGS_EQUAL(1, r.completed);
-  LONGS_EQUAL(2, r.point);
-  DOUBLES_EQUAL(0.02, r.x_m, 0);
-  DOUBLES_EQUAL(0.0401, r.y_m, 0);
+  CHECK(r.in_stroke.has_value());
+  LONGS_EQUAL(1, r.completed_strokes);
+  LONGS_EQUAL(1, r.in_stroke->stroke);
+  LONGS_EQUAL(2, r.in_stroke->point);
+  DOUBLES_EQUAL(0.02, r.in_stroke->x_m, 0);
+  DOUBLES_EQUAL(0.0401, r.in_stroke->y_m, 0);
   // Stopped inside it: the trimmed stroke's point numbers shifted back to the original's.
   rt::Progress inside = before;
   inside.in_stroke = true;
@@ -220,18 +229,18 @@ TEST(Resume, ARunStoppedBeforeItsFirstPenDownKeepsTheSeamItWasGiven) {
   inside.x_m = 0.01;
   inside.y_m = 0.03;
   r = recorded_progress(inside, 1, 2, &given);
-  LONGS_EQUAL(3, r.point);
-  DOUBLES_EQUAL(0.03, r.y_m, 0);
+  LONGS_EQUAL(3, r.in_stroke->point);
+  DOUBLES_EQUAL(0.03, r.in_stroke->y_m, 0);
   // Past it: the later strokes' numbers are the plan's own.
   rt::Progress later;
   later.completed = 2;
   later.in_stroke = true;
   later.point = 0;
   r = recorded_progress(later, 1, 2, &given);
-  LONGS_EQUAL(2, r.completed);
-  LONGS_EQUAL(0, r.point);
+  LONGS_EQUAL(2, r.completed_strokes);
+  LONGS_EQUAL(0, r.in_stroke->point);
   // A fresh run stopped before its first pen-down has no seam.
   r = recorded_progress(rt::Progress{}, 0, 0, nullptr);
-  CHECK(!r.in_stroke);
-  LONGS_EQUAL(0, r.completed);
+  CHECK_FALSE(r.in_stroke.has_value());
+  LONGS_EQUAL(0, r.completed_strokes);
 }
