@@ -80,18 +80,10 @@ int parse_calibrate_args(const std::vector<std::string_view>& args, CalibrateArg
            "write the calibration block as YAML (atomically); default: stdout",
            tools::text(c.output))
       .on("-h, --help", "this text", help);
-  const Result<> parsed = flags.parse(args, help, [&c](std::string_view a) -> Result<> {
-    if (!c.input.empty())
-      return fail("one CSV file of pairs only (got '" + c.input + "' and '" + std::string(a) +
-                  "')");
-    c.input = std::string(a);
-    return ok();
-  });
-  if (help) {
-    std::fputs(flags.help().c_str(), stdout);
-    return 0;
-  }
-  if (!parsed) return usage_error(parsed.error());
+  if (const int rc = tools::read_command_line(
+          flags, args, help, tools::one(c.input, "CSV file of pairs"), "sketch-calibrate");
+      rc >= 0)
+    return rc;
   if (c.input.empty()) return usage_error("give the CSV file of point pairs (see --help)");
   return -1;
 }

@@ -112,14 +112,10 @@ int parse_teach(std::span<const std::string_view> args, TeachOptions& o) {
       .add("--clock", "C", "real (default) or virtual (lock-step with a simulated backend)",
            choice(o.real, {{"real", true}, {"virtual", false}}, "real or virtual"))
       .on("-h, --help", "this text", help);
-  const Result<> parsed = flags.parse({args.begin(), args.end()}, help, [](std::string_view a) {
-    return fail("unknown argument '" + std::string(a) + "' (see --help)");
-  });
-  if (help) {
-    std::fputs(flags.help().c_str(), stdout);
-    return 0;
-  }
-  if (!parsed) return usage(parsed.error());
+  if (const int rc = read_command_line(flags, {args.begin(), args.end()}, help, no_words,
+                                       "sketch-calibrate teach");
+      rc >= 0)
+    return rc;
   if (o.config_path.empty()) return usage("--config FILE is required (see --help)");
   if (!o.points_path.empty() && !o.points.empty())
     return usage("give --points or --at, not both (see --help)");

@@ -127,15 +127,10 @@ int parse_jitter_args(int argc, char** argv, JitterArgs& j) {
       .add("--cpu", "C", "override loop.cpu (-1 = not pinned)", tools::integer(j.cpu, -1, 1023))
       .on("--mlock", "override loop.lock_memory to true", j.mlock)
       .on("-h, --help", "this text", help);
-  const Result<> parsed =
-      flags.parse({argv + 1, argv + argc}, help, [](std::string_view a) -> Result<> {
-        return fail("unknown argument '" + std::string(a) + "' (see --help)");
-      });
-  if (help) {
-    std::fputs(flags.help().c_str(), stdout);
-    return 0;
-  }
-  if (!parsed) return usage_error(parsed.error());
+  if (const int rc = tools::read_command_line(flags, {argv + 1, argv + argc}, help, tools::no_words,
+                                              "sketch-jitter");
+      rc >= 0)
+    return rc;
   if (j.config_path.empty()) return usage_error("--config is required (see --help)");
   for (const std::string& v : j.overlay_specs) {
     const auto eq = v.find('=');

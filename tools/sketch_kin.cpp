@@ -54,19 +54,15 @@ int main(int argc, char** argv) {
            "H25 geometry with the pen on the forearm axis",
            tools::text(config_path))
       .on("-h, --help", "this text", help);
-  const Result<> parsed =
-      flags.parse({argv + 1, argv + argc}, help, [&mode](std::string_view a) -> Result<> {
-        if (mode.empty() && (a == "fk" || a == "ik")) {
-          mode = std::string(a);
-          return ok();
-        }
-        return fail("unknown argument '" + std::string(a) + "' (see --help)");
-      });
-  if (help) {
-    std::fputs(flags.help().c_str(), stdout);
-    return 0;
-  }
-  if (!parsed) return usage_error(parsed.error());
+  const auto mode_word = [&mode](std::string_view a) -> Result<> {
+    if (!mode.empty() || (a != "fk" && a != "ik")) return tools::no_words(a);
+    mode = std::string(a);
+    return ok();
+  };
+  if (const int rc =
+          tools::read_command_line(flags, {argv + 1, argv + argc}, help, mode_word, "sketch-kin");
+      rc >= 0)
+    return rc;
   if (mode.empty()) return usage_error("say fk or ik (see --help)");
 
   ArmModel model = ArmModel::nao_default();

@@ -56,11 +56,6 @@ void on_signal(int) {
   g_stop.store(true);
 }
 
-int usage_error(const std::string& msg) {
-  std::fprintf(stderr, "sketch-lola-sim: %s\n", msg.c_str());
-  return 2;
-}
-
 bool parse_int(const std::string& s, std::int64_t& out) {
   char* end = nullptr;
   errno = 0;
@@ -234,16 +229,8 @@ int parse_sim_args(int argc, char** argv, SimArgs& a) {
            int64_in(a.priority, 0, 99, "an integer in [0, 99]"))
       .on("--lock-memory", "lock the simulator's memory (mlockall)", a.lock_memory)
       .on("-h, --help", "this text", help);
-  const Result<> parsed =
-      flags.parse({argv + 1, argv + argc}, help, [](std::string_view w) -> Result<> {
-        return fail("unexpected argument '" + std::string(w) + "' (see --help)");
-      });
-  if (help) {
-    std::fputs(flags.help().c_str(), stdout);
-    return 0;
-  }
-  if (!parsed) return usage_error(parsed.error());
-  return -1;
+  return tools::read_command_line(flags, {argv + 1, argv + argc}, help, tools::no_words,
+                                  "sketch-lola-sim");
 }
 
 // The body from the set-up (--config): the table under the pen, the pen's mass, where the

@@ -279,15 +279,10 @@ int main(int argc, char** argv) {
            tools::integer(priority, 0, 99))
       .on("--lock-memory", "lock the simulator's memory (mlockall)", lock_memory)
       .on("-h, --help", "this text", help);
-  const Result<> parsed =
-      flags.parse({argv + 1, argv + argc}, help, [](std::string_view a) -> Result<> {
-        return fail("unknown argument '" + std::string(a) + "' (see --help)");
-      });
-  if (help) {
-    std::fputs(flags.help().c_str(), stdout);
-    return 0;
-  }
-  if (!parsed) return usage_error(parsed.error());
+  if (const int rc = tools::read_command_line(flags, {argv + 1, argv + argc}, help, tools::no_words,
+                                              "sketch-sim");
+      rc >= 0)
+    return rc;
   if (iface.empty()) return usage_error("--iface is required (see --help)");
   if (config_path.empty()) return usage_error("--config is required (see --help)");
 

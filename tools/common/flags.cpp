@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace sketchbot::tools {
@@ -150,6 +151,25 @@ std::string Flags::help() const {
     }
   }
   return out + tail_;
+}
+
+Result<> no_words(std::string_view word) {
+  return fail("unknown argument '" + std::string(word) + "' (see --help)");
+}
+
+int read_command_line(const Flags& flags, const std::vector<std::string_view>& args, bool& help,
+                      const std::function<Result<>(std::string_view)>& positional,
+                      const char* program) {
+  const Result<> parsed = flags.parse(args, help, positional);
+  if (help) {
+    std::fputs(flags.help().c_str(), stdout);
+    return 0;
+  }
+  if (!parsed) {
+    std::fprintf(stderr, "%s: %s\n", program, parsed.error().c_str());
+    return 2;
+  }
+  return -1;
 }
 
 bool parse_number(std::string_view s, double& out) {

@@ -59,6 +59,15 @@ class Flags {
   std::vector<Flag> flags_;
 };
 
+/// The positional words of a program that takes none: "unknown argument 'WORD' (see --help)".
+Result<> no_words(std::string_view word);
+
+/// A program's command line: parses `args` with `flags`; --help prints the help (returns 0), an
+/// error prints "PROGRAM: error" on stderr (returns 2, the usage error); -1 to go on.
+int read_command_line(const Flags& flags, const std::vector<std::string_view>& args, bool& help,
+                      const std::function<Result<>(std::string_view)>& positional,
+                      const char* program);
+
 // ---- Setters for the common kinds of value.
 
 /// A non-empty word (a file name).
