@@ -135,8 +135,9 @@ int fit_and_validate(CalibrateArgs& c, const std::vector<CalibrationPair>& pairs
                    c.holdout);
       return 1;
     }
-    fit_set.assign(pairs.begin(), pairs.end() - c.holdout);
-    test_set.assign(pairs.end() - c.holdout, pairs.end());
+    const auto held = static_cast<std::ptrdiff_t>(c.holdout);
+    fit_set.assign(pairs.begin(), pairs.end() - held);
+    test_set.assign(pairs.end() - held, pairs.end());
   }
   r = fit(c.method, fit_set);
   if (r.status != CalibrationStatus::ok) {
