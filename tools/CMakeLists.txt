@@ -35,7 +35,7 @@ sketchbot_executable(NAME sketch-lola-sim SOURCES sketch_lola_sim.cpp
 sketchbot_executable(NAME sketch-jitter SOURCES sketch_jitter.cpp
                      DEPS sketchbot::rt sketchbot::hal_backends sketchbot_bringup)
 if(SKETCHBOT_WITH_VISION)
-  sketchbot_executable(NAME sketch-plan SOURCES sketch_plan.cpp
+  sketchbot_executable(NAME sketch-plan SOURCES sketch_plan.cpp sketch_plan_flags.cpp
                        DEPS sketchbot::vision_plan sketchbot::config sketchbot_toolsupport)
   sketchbot_executable(NAME sketch-render SOURCES sketch_render.cpp
                        DEPS sketchbot::vision_plan sketchbot::config sketchbot::rt

@@ -340,20 +340,35 @@ TEST(SketchPlan, PortraitsMeetTheToneTargetsWithinTheTimeBudget) {
   }
 }
 
-TEST(SketchPlan, APhotoWithoutAFaceIsDrawnAsToneInPortraitModeAndByItsEdgesInAuto) {
-  const std::string camera = source("examples/images/camera.jpg");
+TEST(SketchPlan, APhotoWithoutAFaceIsDrawnAsToneAndTheCameraManIsAPortrait) {
+  // The cat: no person, so tone (its greys spread: a photo, not a silhouette), in automatic
+  // mode and in portrait mode alike.
+  const std::string cat = source("examples/images/chelsea.jpg");
   const std::string cfg = source("config/loopback.yaml");
-  auto r = plan(camera, {"--config", cfg});
+  auto r = plan(cat, {"--config", cfg});
   LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
-  STRCMP_CONTAINS("no face found", r.out.c_str());
-  STRCMP_CONTAINS("\"mode_chosen\": \"centerline\"", read_file(dir + "/p.json").c_str());
-  r = plan(camera, {"--config", cfg, "--mode", "portrait"});
+  STRCMP_CONTAINS("no face found; a photo", r.out.c_str());
+  std::string json = read_file(dir + "/p.json");
+  STRCMP_CONTAINS("\"mode_chosen\": \"tone\"", json.c_str());
+  // Its tones run the right way (measured 0.72; its edges, the old choice, 0.36).
+  CHECK(json_number(json, "tone.corr") >= 0.65);
+  r = plan(cat, {"--config", cfg, "--mode", "portrait"});
   LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
-  const std::string json = read_file(dir + "/p.json");
-  STRCMP_CONTAINS("no face found: drawn as tone", json.c_str());
+  STRCMP_CONTAINS("no face found: drawn as tone", read_file(dir + "/p.json").c_str());
+  // The camera man, his face turned towards his camera and 17 px between the eyes: found,
+  // so a portrait (the cascades did not find him).
+  r = plan(source("examples/images/camera.jpg"), {"--config", cfg});
+  LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
+  json = read_file(dir + "/p.json");
+  STRCMP_CONTAINS("\"mode_chosen\": \"portrait\"", json.c_str());
+  STRCMP_CONTAINS("1 face found: a portrait", json.c_str());
   // The man's dark coat is dark in the drawing: the tones run the right way.
   CHECK(json_number(json, "tone.corr") >= 0.85);
   CHECK(json_number(json, "tone.ssim") >= 0.5);
+  // The silhouette (two tones, no face) keeps its edges.
+  r = plan(source("examples/images/horse.png"), {"--config", cfg});
+  LONGS_EQUAL_TEXT(0, r.exit_code, r.err.c_str());
+  STRCMP_CONTAINS("\"mode_chosen\": \"centerline\"", read_file(dir + "/p.json").c_str());
 }
 
 TEST(SketchPlan, AShorterBudgetThinsTheToneToFitAndSaysWhatWasDropped) {

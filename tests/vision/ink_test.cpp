@@ -146,10 +146,11 @@ TEST(Ink, AutomaticPicksInkForLineArtAndEdgesForAreas) {
       FAIL((std::string(c.name) + ": " + why).c_str());
     if (c.name != std::string("faint")) {
       const Prepared p = prep(c.img, TraceMode::automatic);
-      // Not line art, and a face in it: automatic mode draws a portrait. Black areas on white
-      // paper are bold line art: ink mode, filled.
+      // Not line art, and a face in it: automatic mode draws a portrait; a photo without one
+      // (the cat) its tone. Black areas on white paper are bold line art: ink mode, filled.
       const std::string name = c.name;
       const TraceMode want = name == "astronaut.jpg"                ? TraceMode::portrait
+                             : name == "chelsea.jpg"                ? TraceMode::tone
                              : name == "filled" || name == "marker" ? TraceMode::ink
                                                                     : c.want;
       if (p.mode != want) FAIL(c.name);

@@ -224,6 +224,85 @@ TEST(Faces, TheBundledPortraitsShowOneFaceAndTheHouseNone) {
   CHECK(found->faces.front().box.contains({131, 75}));
 }
 
+TEST(Faces, LandmarksMarkTheEyesBrowsNoseMouthAndJawInTheirPlaces) {
+  // Grace Hopper, seen from the front: her right eye (points 36-41) on the picture's left, the
+  // brows above the eyes, the nose tip between the eyes and the mouth, the jaw below them all.
+  auto img = load_grayscale(sketchbot::test::source("examples/images/hopper.jpg"));
+  auto found = detect_faces(img->gray);
+  CHECK_TRUE_TEXT(static_cast<bool>(found), found ? "" : found.error().c_str());
+  LONGS_EQUAL(1, found->faces.size());
+  const Face& f = found->faces.front();
+  STRCMP_EQUAL("landmarks", f.kind.c_str());
+  LONGS_EQUAL(68, f.landmarks.size());
+  auto mean = [&](int a, int b) {
+    cv::Point2f m(0, 0);
+    for (int k = a; k <= b; ++k) m += f.landmarks[static_cast<std::size_t>(k)] / float(b - a + 1);
+    return m;
+  };
+  const cv::Point2f right_eye = mean(36, 41), left_eye = mean(42, 47), brows = mean(17, 26);
+  const cv::Point2f nose_tip = f.landmarks[30], mouth = mean(48, 59), chin = f.landmarks[8];
+  CHECK(right_eye.x < left_eye.x);
+  CHECK(brows.y < right_eye.y && brows.y < left_eye.y);
+  CHECK(nose_tip.y > right_eye.y && nose_tip.y < mouth.y);
+  CHECK(chin.y > mouth.y);
+  // Her eyes are 55 px apart in the 341 x 400 photo (by hand: 56), inside the box.
+  DOUBLES_EQUAL(55, f.eye_distance_px(), 5);
+  CHECK(f.box.contains(right_eye) && f.box.contains(left_eye) && f.box.contains(mouth));
+}
+
+TEST(Faces, SmallFacesInAGroupAreEachFoundWithTheirLandmarks) {
+  // A group of five: the bundled sitters' faces, shrunk until their eyes are 16 to 30 px
+  // apart, side by side on a grey ground with noise (no real group photo is bundled). The
+  // cascades, at their defaults, find fewer of them.
+  auto hopper = load_grayscale(sketchbot::test::source("examples/images/hopper.jpg"));
+  auto astronaut = load_grayscale(sketchbot::test::source("examples/images/astronaut.jpg"));
+  const cv::Mat hop = hopper->gray(cv::Rect(70, 40, 220, 240));  // her head and collar
+  const cv::Mat eil = astronaut->gray(cv::Rect(110, 20, 130, 150));
+  cv::Mat group(260, 900, CV_8UC1);
+  cv::randn(group, 128, 20);
+  const double eye_hop = 56, eye_eil = 33;  // the sources' eye distances
+  const std::pair<const cv::Mat*, double> faces[] = {{&hop, 16 / eye_hop},
+                                                     {&eil, 20 / eye_eil},
+                                                     {&hop, 24 / eye_hop},
+                                                     {&eil, 30 / eye_eil},
+                                                     {&hop, 30 / eye_hop}};
+  int x = 20;
+  for (const auto& [src, s] : faces) {
+    cv::Mat small;
+    cv::resize(*src, small, cv::Size(), s, s, cv::INTER_AREA);
+    small.copyTo(group(cv::Rect(x, 40, small.cols, small.rows)));
+    x += small.cols + 40;
+  }
+  auto found = detect_faces(group);
+  CHECK_TRUE_TEXT(static_cast<bool>(found), found ? "" : found.error().c_str());
+  LONGS_EQUAL(5, found->faces.size());
+  for (const Face& f : found->faces) {
+    CHECK(f.eye_distance_px() > 12 && f.eye_distance_px() < 36);
+    LONGS_EQUAL(68, f.landmarks.size());
+  }
+  FaceOptions cascades;
+  cascades.finder = FaceFinder::cascades;
+  auto old = detect_faces(group, cascades);
+  CHECK(old.ok());
+  UT_PRINT(("group of 5: landmarks found " + std::to_string(found->faces.size()) +
+            ", the cascades " + std::to_string(old->faces.size()))
+               .c_str());
+  CHECK(old->faces.size() < found->faces.size());
+}
+
+TEST(Faces, AMissingLandmarkModelNamesItsPackage) {
+  FaceOptions o;
+  o.landmark_model = "/nonexistent/shape_predictor_68_face_landmarks.dat";
+  const cv::Mat gray(120, 160, CV_8UC1, cv::Scalar(128));
+  auto found = detect_faces(gray, o);
+  CHECK_FALSE(found.ok());
+  STRCMP_CONTAINS("/nonexistent/shape_predictor_68_face_landmarks.dat", found.error().c_str());
+  STRCMP_CONTAINS("libdlib-data", found.error().c_str());
+  // Where it is looked for, when none is named: $SKETCHBOT_DLIB_MODELS, then /usr/share/dlib.
+  auto model = find_landmark_model();
+  if (!model) STRCMP_CONTAINS("libdlib-data", model.error().c_str());
+}
+
 TEST(Faces, MissingCascadesSayWhereTheyWereLookedForAndWhatToInstall) {
   // Only a folder without the cascade files: the search goes on to the system folders, so
   // this checks the message only when those are absent too.

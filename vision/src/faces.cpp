@@ -1,5 +1,6 @@
 #include "sketchbot/vision/faces.hpp"
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
@@ -47,12 +48,32 @@ double overlap(const cv::Rect& a, const cv::Rect& b) {
 
 }  // namespace
 
+double Face::eye_distance_px() const {
+  if (landmarks.size() != 68) return 0;
+  cv::Point2f right(0, 0), left(0, 0);
+  for (int k = 36; k <= 41; ++k) right += landmarks[static_cast<std::size_t>(k)] / 6.0f;
+  for (int k = 42; k <= 47; ++k) left += landmarks[static_cast<std::size_t>(k)] / 6.0f;
+  return std::hypot(left.x - right.x, left.y - right.y);
+}
+
+Face Face::mapped(double s, cv::Point2d offset) const {
+  Face f = *this;
+  const auto at = [&](double v, double o) { return static_cast<int>(std::lround(v * s - o)); };
+  const int x0 = at(box.x, offset.x), y0 = at(box.y, offset.y);
+  f.box =
+      cv::Rect(x0, y0, at(box.x + box.width, offset.x) - x0, at(box.y + box.height, offset.y) - y0);
+  for (cv::Point2f& p : f.landmarks)
+    p = cv::Point2f(static_cast<float>(p.x * s - offset.x), static_cast<float>(p.y * s - offset.y));
+  return f;
+}
+
 Result<FaceSearch> detect_faces(const cv::Mat& gray, const FaceOptions& o) {
   if (gray.empty() || gray.type() != CV_8UC1) return fail("faces: not an 8-bit grey picture");
+  if (o.finder == FaceFinder::landmarks) return find_faces_with_landmarks(gray, o);
   auto dir = find_cascades();
   if (!dir) return Error{dir.error()};
   FaceSearch out;
-  out.cascades = *dir;
+  out.source = "cascades from " + *dir;
   cv::Mat eq;
   cv::equalizeHist(gray, eq);
   const int side = std::max(12, static_cast<int>(o.min_size * std::min(gray.cols, gray.rows)));
@@ -63,7 +84,10 @@ Result<FaceSearch> detect_faces(const cv::Mat& gray, const FaceOptions& o) {
           if (r.area() > f.box.area() && f.kind == kind) f.box = r;
           return;
         }
-      out.faces.push_back({r, kind});
+      Face f;
+      f.box = r;
+      f.kind = kind;
+      out.faces.push_back(std::move(f));
     };
     auto frontal = load(*dir, kFrontal);
     if (!frontal) return Error{frontal.error()};

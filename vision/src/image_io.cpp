@@ -207,6 +207,7 @@ Result<LoadedImage> decode(const std::string& path, std::span<const unsigned cha
     default:
       return fail(path + ": unsupported channel count " + std::to_string(img8.channels()));
   }
+  out.source = gray;
   if (max_side_px > 0) {
     const int longer = std::max(gray.cols, gray.rows);
     const double s = static_cast<double>(max_side_px) / longer;

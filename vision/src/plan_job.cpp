@@ -313,6 +313,7 @@ Result<PlanResult> run_plan_job(const PlanRequest& r) {
   auto tg = map_to_table(r);
   if (!tg) return Error{tg.error()};
   res.tg = std::move(*tg);
+  res.tg.po.face_source = res.in.img.source;  // faces are found at the source's resolution
   if (Result<> p = prepare_runs(r, res); !p) return Error{p.error()};
   if (res.tg.robot) {
     // The plan must be drawable: the same check sketchd makes before anything moves.

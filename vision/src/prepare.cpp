@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
 
 #include "sketchbot/vision/cleanup.hpp"
@@ -103,6 +104,16 @@ Result<> route(Prepared& out, Polylines lines, const PrepareOptions& o) {
 
 namespace {
 
+// The faces of the picture: found in the source when there is one, in the picture's pixels.
+Result<FaceSearch> search_faces(const cv::Mat& gray, const PrepareOptions& o) {
+  if (o.face_source.empty() || o.face_source.cols == gray.cols) return detect_faces(gray, o.faces);
+  auto found = detect_faces(o.face_source, o.faces);
+  if (!found) return found;
+  const double s = static_cast<double>(gray.cols) / o.face_source.cols;
+  for (Face& f : found->faces) f = f.mapped(s);
+  return found;
+}
+
 // Automatic mode's choice, and the faces of a photo: ink for line art (bold line art filled),
 // portrait for a photo with a face, else centerline. Sets out.mode, its reason, the ink and the
 // faces; fails only when portrait mode cannot search for faces.
@@ -130,7 +141,7 @@ Result<> choose_mode(const cv::Mat& gray, const PrepareOptions& o, Prepared& out
   // A photo: a portrait when it shows a face.
   const auto tf = Clock::now();
   auto found = o.faces_given ? Result<FaceSearch>(FaceSearch{*o.faces_given, "(given)"})
-                             : detect_faces(gray, o.faces);
+                             : search_faces(gray, o);
   out.ms.faces_ms = ms_since(tf);
   if (!found) {
     if (out.mode == TraceMode::portrait) return Error{found.error()};
@@ -140,13 +151,24 @@ Result<> choose_mode(const cv::Mat& gray, const PrepareOptions& o, Prepared& out
   }
   out.faces_searched = true;
   out.faces = std::move(found->faces);
-  out.faces_note = "cascades from " + found->cascades;
+  out.faces_note = found->source;
   if (o.mode == TraceMode::automatic) {
-    if (!out.faces.empty()) out.mode = TraceMode::portrait;
-    out.mode_reason += out.faces.empty() ? "; no face found"
-                                         : "; " + std::to_string(out.faces.size()) +
-                                               (out.faces.size() == 1 ? " face" : " faces") +
-                                               " found: a portrait";
+    if (!out.faces.empty()) {
+      out.mode = TraceMode::portrait;
+      out.mode_reason += "; " + std::to_string(out.faces.size()) +
+                         (out.faces.size() == 1 ? " face" : " faces") + " found: a portrait";
+    } else if (out.ink && out.ink->two_tone_share < kMinTwoToneShare) {
+      // A photo (its greys spread, not two tones as a silhouette's): its tone, not its edges.
+      out.mode = TraceMode::tone;
+      char b[160];
+      std::snprintf(b, sizeof b,
+                    "; no face found; a photo (%.0f %% of it in the darkest or lightest quarter, "
+                    "under %.0f %%): drawn as tone",
+                    100 * out.ink->two_tone_share, 100 * kMinTwoToneShare);
+      out.mode_reason += b;
+    } else {
+      out.mode_reason += "; no face found";
+    }
   } else if (out.faces.empty()) {
     out.mode_reason = "no face found: drawn as tone";
   }

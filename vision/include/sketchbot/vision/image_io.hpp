@@ -13,7 +13,8 @@
 namespace sketchbot::vision {
 
 struct LoadedImage {
-  cv::Mat gray;  ///< 8-bit single channel
+  cv::Mat gray;    ///< 8-bit single channel, scaled as asked
+  cv::Mat source;  ///< the same before scaling: the source's own pixels, in grey
   int source_width = 0;
   int source_height = 0;
   int source_channels = 0;

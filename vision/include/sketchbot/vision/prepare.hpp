@@ -42,6 +42,10 @@ struct PrepareOptions {
   int fill_ink = -1;
   /// Faces already found (a budget's second try): used instead of searching again.
   std::optional<std::vector<Face>> faces_given;
+  /// The picture faces are searched in: the source at its own resolution (small faces and
+  /// groups stay findable), of which the prepared picture is a scaled copy; empty: the
+  /// prepared picture itself.
+  cv::Mat face_source;
   int smooth_passes = 2;  ///< centerline only: (1, 2, 1) passes over the pixel chains
   kinematics::TableRegion region{0.0, 0.15, 0.0, 0.10};  ///< the paper's 15 × 10 cm
   kinematics::FitMode fit = kinematics::FitMode::fit;
