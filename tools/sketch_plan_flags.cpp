@@ -153,6 +153,15 @@ void declare_tone(Flags& f, Cli& c) {
                {{"landmarks", vision::FaceFinder::landmarks},
                 {"cascades", vision::FaceFinder::cascades}},
                "landmarks or cascades"));
+  f.add("--frame", "F",
+        "a portrait's framing: auto (one sitter or a small group, cropped to head and shoulders "
+        "so that a face fills 35 % of the drawing's height; the default), faces (cropped to the "
+        "faces whatever their number) or whole (the whole picture)",
+        choice(c.req.frame.mode,
+               {{"auto", vision::Framing::automatic},
+                {"faces", vision::Framing::faces},
+                {"whole", vision::Framing::whole}},
+               "auto, faces or whole"));
   f.add("--min-eye-px", "PX",
         "landmarks: the smallest face looked for, by its eyes' distance in the picture's own "
         "pixels (default 15)",

@@ -79,6 +79,28 @@ TEST(Plan, BadPlansNameFileLineAndColumn) {
                    .c_str());
 }
 
+TEST(Plan, AFramedPlansCropIsReadBackAndMustLieInTheImage) {
+  const std::string framed =
+      with(kGood, "height_px: 200}", "height_px: 200, crop_px: [20, 10, 150, 100]}");
+  config::Diagnostics d("p.yaml");
+  auto p = parse_plan(framed, d);
+  if (!p) FAIL(d.format_all().c_str());
+  CHECK(p->source.crop_px.has_value());
+  LONGS_EQUAL(150, (*p->source.crop_px)[2]);
+  config::Diagnostics d2("q.yaml");
+  auto q = parse_plan(plan_to_yaml(*p), d2);
+  CHECK(q && q->source.crop_px == p->source.crop_px);
+  // Absent: the whole image; and a plan without it is written without it.
+  config::Diagnostics d3("r.yaml");
+  auto whole = parse_plan(kGood, d3);
+  CHECK_FALSE(whole->source.crop_px.has_value());
+  CHECK(plan_to_yaml(*whole).find("crop_px") == std::string::npos);
+  STRCMP_EQUAL("p.yaml:4:66: source.crop_px: the crop reaches outside the 300x200 px image",
+               first_error(with(framed, "[20, 10, 150, 100]", "[200, 10, 150, 100]")).c_str());
+  STRCMP_EQUAL("p.yaml:4:75: source.crop_px[2]: 0 is out of range [1, 1048576]",
+               first_error(with(framed, "[20, 10, 150, 100]", "[20, 10, 0, 100]")).c_str());
+}
+
 TEST(Plan, MissingAndUnreadableFiles) {
   config::Diagnostics d("/nonexistent/plan.yaml");
   CHECK(!load_plan("/nonexistent/plan.yaml", d));

@@ -11,7 +11,7 @@ namespace sketchbot::vision {
 motion::Plan to_plan(const Prepared& p, const kinematics::TableRegion& region,
                      const std::string& image_name, int width_px, int height_px) {
   motion::Plan plan;
-  plan.source = {image_name, width_px, height_px};
+  plan.source = {image_name, width_px, height_px, std::nullopt};
   plan.region_m =
       std::array<double, 4>{region.x_min_m, region.x_max_m, region.y_min_m, region.y_max_m};
   plan.strokes.reserve(p.strokes.size());

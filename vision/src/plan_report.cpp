@@ -141,6 +141,16 @@ void json_tone_work(JsonWriter& j, const PlanResult& res) {
   } else {
     j.null();
   }
+  j.newline().key("framing");
+  if (res.frame) {
+    const Frame& f = *res.frame;
+    j.begin_object().field("mode", to_string(f.mode)).field("cropped", f.cropped);
+    j.key("crop_px").begin_array().value(f.crop.x).value(f.crop.y).value(f.crop.width);
+    j.value(f.crop.height).end_array().field_fixed("face_share", f.face_share, 3);
+    j.field("reason", f.reason).end_object();
+  } else {
+    j.null();
+  }
   j.newline().key("hatching");
   if (toned(p.mode)) {
     j.begin_object().field_fixed("pen_width_mm", po.tone.pen_width_m * 1e3, 3);
@@ -321,6 +331,7 @@ void text_tone_work(std::string& t, const PlanResult& res) {
               f.box.y);
     t += "\n";
   }
+  if (res.frame) appendf(t, "  framing     %s\n", res.frame->reason.c_str());
   if (toned(p.mode)) {
     appendf(t,
             "  tone        %d of %d layers at %.2f mm pitch (pen %.2f mm), %d hatch lines linked "

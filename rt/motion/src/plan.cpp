@@ -59,6 +59,28 @@ std::optional<Plan> read(const config::Document& doc, Diagnostics& diag) {
         plan.source.height_px = static_cast<int>(*h);
       }
     }
+    if (const Node* v = src->optional("crop_px")) {
+      const std::string at = src->path("crop_px");
+      if (r.fixed_list(*v, at, 4)) {
+        std::array<int, 4> c{};
+        bool good = true;
+        for (std::size_t k = 0; k < 4; ++k) {
+          auto n = r.integer_in(*v->items[k], at + "[" + std::to_string(k) + "]", k < 2 ? 0 : 1,
+                                1 << 20);
+          good = good && n.has_value();
+          if (n) c[k] = static_cast<int>(*n);
+        }
+        const PlanSource& ps = plan.source;
+        if (good && ps.width_px > 0 && ps.height_px > 0 &&
+            (c[0] + c[2] > ps.width_px || c[1] + c[3] > ps.height_px)) {
+          r.error(*v, at,
+                  "the crop reaches outside the " + std::to_string(ps.width_px) + "x" +
+                      std::to_string(ps.height_px) + " px image");
+          good = false;
+        }
+        if (good) plan.source.crop_px = c;
+      }
+    }
     src->finish();
   }
   if (auto reg = top.optional_map("region_m")) {
@@ -139,6 +161,11 @@ std::string plan_to_yaml(const Plan& plan) {
     std::snprintf(buf, sizeof buf, "\"\n  width_px: %d\n  height_px: %d\n", plan.source.width_px,
                   plan.source.height_px);
     out += buf;
+    if (const auto& c = plan.source.crop_px) {
+      std::snprintf(buf, sizeof buf, "  crop_px: [%d, %d, %d, %d]\n", (*c)[0], (*c)[1], (*c)[2],
+                    (*c)[3]);
+      out += buf;
+    }
   }
   if (plan.region_m) {
     const auto& g = *plan.region_m;

@@ -20,6 +20,7 @@
 #include "sketchbot/motion/geometry.hpp"
 #include "sketchbot/motion/plan.hpp"
 #include "sketchbot/motion/timed_path.hpp"
+#include "sketchbot/vision/framing.hpp"
 #include "sketchbot/vision/image_io.hpp"
 #include "sketchbot/vision/plan_output.hpp"
 #include "sketchbot/vision/prepare.hpp"
@@ -50,6 +51,7 @@ struct PlanRequest {
   std::vector<std::string> layers;  ///< SVG: only these layers (empty: every visible one)
   bool actual_size = false;         ///< SVG: at its own size, not fitted
   double hatch_pitch_mm = 1.2;      ///< every hatch layer's pitch (settle_request: its cover)
+  FrameOptions frame;               ///< a portrait framed to its faces (framing.hpp)
   PrepareOptions prep;
   std::optional<PlanRobot> robot;
 };
@@ -120,6 +122,7 @@ struct PlanResult {
   std::optional<PlanRun> paper, edges, grid;  ///< --compare
   std::optional<SvgDrawing> drawing;          ///< SVG input
   BudgetFit fit;
+  std::optional<Frame> frame;  ///< a portrait's framing (in the source's pixels)
 };
 
 /// The whole job. Fails with one line: a picture that does not load, a region that does not

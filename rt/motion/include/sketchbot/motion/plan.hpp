@@ -25,6 +25,9 @@ struct PlanSource {
   std::string image;  ///< the image it was prepared from ("" if none)
   int width_px = 0;
   int height_px = 0;
+  /// The part of the image that was drawn ([x, y, width, height] in its pixels), when it was
+  /// framed (a portrait's head and shoulders); absent: all of it.
+  std::optional<std::array<int, 4>> crop_px;
 };
 
 struct Plan {

@@ -1,0 +1,112 @@
+// Framing a portrait (vision/framing.hpp): the crop's geometry on faces placed by hand, and the
+// bundled photos through sketch-plan's job.
+#include <CppUTest/TestHarness.h>
+
+#include <string>
+#include <vector>
+
+#include "sketchbot/vision/framing.hpp"
+#include "sketchbot/vision/plan_job.hpp"
+#include "support/json.hpp"
+#include "support/process.hpp"
+
+using namespace sketchbot;
+using namespace sketchbot::vision;
+
+namespace {
+
+Face face_at(int x, int y, int side) {
+  Face f;
+  f.box = cv::Rect(x, y, side, side);
+  f.kind = "landmarks";
+  return f;
+}
+
+bool holds(const cv::Rect& crop, const std::vector<Face>& faces) {
+  for (const Face& f : faces)
+    if ((f.box & crop) != f.box) return false;
+  return true;
+}
+
+}  // namespace
+
+TEST_GROUP(Framing){};
+
+TEST(Framing, OneSitterInAWidePhotoIsHeadAndShouldersInTheDrawingsShape) {
+  const std::vector<Face> faces = {face_at(600, 200, 100)};
+  const Frame f = frame_faces({1600, 1000}, faces, 1.5, {});
+  CHECK(f.cropped);
+  CHECK(holds(f.crop, faces));
+  DOUBLES_EQUAL(0.35, f.face_share, 0.01);                         // the face 35 % of the height
+  DOUBLES_EQUAL(1.5, double(f.crop.width) / f.crop.height, 0.02);  // the region's shape
+  // Hair above (75 px), neck and shoulders below (110 px and more), centred across.
+  LONGS_EQUAL(125, f.crop.y);
+  DOUBLES_EQUAL(650, f.crop.x + f.crop.width / 2.0, 1);
+  STRCMP_CONTAINS("head and shoulders of 1 face", f.reason.c_str());
+}
+
+TEST(Framing, APhotoThatIsHeadAndShouldersAlreadyIsKeptWhole) {
+  // hopper.jpg: 341 x 400, her face's box 139 px from y 87.
+  const Frame f = frame_faces({341, 400}, {face_at(103, 87, 139)}, 1.5, {});
+  CHECK_FALSE(f.cropped);
+  STRCMP_CONTAINS("fill it already", f.reason.c_str());
+  LONGS_EQUAL(341, f.crop.width);
+}
+
+TEST(Framing, AGroupKeepsEveryFaceAndACrowdIsKeptWholeUnlessAsked) {
+  std::vector<Face> group = {face_at(300, 300, 60), face_at(420, 320, 55), face_at(560, 290, 64)};
+  const Frame g = frame_faces({1400, 1000}, group, 1.5, {});
+  CHECK(g.cropped);
+  CHECK(holds(g.crop, group));
+  CHECK(g.face_share <= 0.36 && g.face_share > 0.2);
+  std::vector<Face> crowd;
+  for (int k = 0; k < 7; ++k) crowd.push_back(face_at(100 + 150 * k, 400, 50));
+  const Frame c = frame_faces({1400, 1000}, crowd, 1.5, {});
+  CHECK_FALSE(c.cropped);
+  STRCMP_CONTAINS("7 faces, a crowd", c.reason.c_str());
+  FrameOptions faces;
+  faces.mode = Framing::faces;
+  const Frame cf = frame_faces({1400, 1000}, crowd, 1.5, faces);
+  CHECK(cf.cropped);
+  CHECK(holds(cf.crop, crowd));
+  FrameOptions whole;
+  whole.mode = Framing::whole;
+  CHECK_FALSE(frame_faces({1400, 1000}, group, 1.5, whole).cropped);
+  CHECK_FALSE(frame_faces({1400, 1000}, {}, 1.5, {}).cropped);
+}
+
+TEST(Framing, ACropNeverCutsAFaceAtThePicturesEdge) {
+  // A face in the top left corner, and one at the bottom right: the crop moves inside the
+  // picture and still holds them whole.
+  for (const Face& face : {face_at(0, 0, 80), face_at(1510, 910, 90)}) {
+    const Frame f = frame_faces({1600, 1000}, {face}, 1.5, {});
+    CHECK(f.cropped);
+    CHECK(holds(f.crop, {face}));
+    CHECK((f.crop & cv::Rect(0, 0, 1600, 1000)) == f.crop);
+  }
+}
+
+TEST(Framing, TheAstronautIsFramedAndThePlanSaysWhere) {
+  PlanRequest r;
+  r.image = sketchbot::test::source("examples/images/astronaut.jpg");
+  r.time_budget_s = 0;
+  r.prep.mode = TraceMode::portrait;
+  auto res = run_plan_job(r);
+  CHECK_TEXT(res.ok(), res ? "" : res.error().c_str());
+  CHECK(res->frame && res->frame->cropped);
+  const auto& crop = res->main.plan.source.crop_px;
+  CHECK(crop.has_value());
+  // Eileen Collins's face (by hand: eyes to chin about x 140-215, y 60-140 of 400 x 400) is in
+  // the crop, which is well under the whole picture.
+  const cv::Rect c((*crop)[0], (*crop)[1], (*crop)[2], (*crop)[3]);
+  CHECK(c.contains({150, 70}) && c.contains({205, 135}));
+  CHECK(c.area() < 0.5 * 400 * 400);
+  DOUBLES_EQUAL(0.35, res->frame->face_share, 0.02);
+  STRCMP_CONTAINS("framed to head and shoulders", res->main.prep.mode_reason.c_str());
+  const std::string json = plan_report_json(r, *res);
+  CHECK(test::json_number(json, "framing.face_share") > 0.3);
+  r.frame.mode = Framing::whole;
+  auto whole = run_plan_job(r);
+  CHECK(whole.ok());
+  CHECK_FALSE(whole->main.plan.source.crop_px.has_value());
+}

@@ -1,0 +1,50 @@
+// Framing a portrait for the paper: the crop of a photo that shows its sitters head and
+// shoulders, so that their faces fill a stated share of the drawing's height instead of
+// 13–21 mm of a 80 mm table. docs/drawing-modes.md, "Framing".
+//
+// The crop holds every face found whole, with its hair above (0.75 of the tallest face's box)
+// and its neck and shoulders below (1.1 of it), so that a single face's box is 35 % of its
+// height; it has the drawing region's shape where the picture is wide enough (else the
+// picture's width and that height), is centred on the faces across, starts a little above the
+// highest head, and stays inside the picture. A crop that cannot hold every face, or that would
+// keep 90 % of the picture anyway (a photo that is head and shoulders already), is not made.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "sketchbot/vision/faces.hpp"
+
+namespace sketchbot::vision {
+
+enum class Framing {
+  automatic,  ///< frame a portrait of one sitter or a small group (at most kMaxFramedFaces)
+  faces,      ///< frame the faces whatever their number
+  whole,      ///< the whole picture, as it is
+};
+const char* to_string(Framing f);
+
+inline constexpr std::size_t kMaxFramedFaces = 6;
+
+struct FrameOptions {
+  Framing mode = Framing::automatic;
+  /// The share of the drawing's height a single face's box fills (a group: its tallest face,
+  /// at most this).
+  double face_share = 0.35;
+};
+
+struct Frame {
+  Framing mode = Framing::automatic;  ///< as asked
+  bool cropped = false;
+  cv::Rect crop;          ///< in the picture's pixels (the whole picture when not cropped)
+  std::string reason;     ///< why, or why not
+  double face_share = 0;  ///< the tallest face's box over the crop's height
+};
+
+/// The frame of a picture of `size` whose faces (in its pixels) are `faces`, for a drawing
+/// region `aspect` = width / height.
+Frame frame_faces(cv::Size size, const std::vector<Face>& faces, double aspect,
+                  const FrameOptions& o);
+
+}  // namespace sketchbot::vision
