@@ -7,5 +7,5 @@ sketchbot_test(
   NAME vision
   SOURCES image_io_test.cpp trace_test.cpp cleanup_test.cpp order_test.cpp prepare_test.cpp
           ink_test.cpp svg_input_test.cpp postman_test.cpp tone_test.cpp plan_job_test.cpp
-          framing_test.cpp
+          framing_test.cpp features_test.cpp
   DEPS sketchbot::vision sketchbot::vision_plan sketchbot::opencv_imgcodecs)

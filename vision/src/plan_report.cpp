@@ -141,6 +141,15 @@ void json_tone_work(JsonWriter& j, const PlanResult& res) {
   } else {
     j.null();
   }
+  j.newline().key("features");
+  if (p.features.faces > 0) {
+    const double m_per_px = std::sqrt(p.map.scale_x() * p.map.scale_y());
+    j.begin_object().field("faces", p.features.faces).field("lines", p.features.lines);
+    j.field_fixed("length_mm", p.features.length_px * m_per_px * 1e3, 1);
+    j.field("strokes_first", p.first_strokes).end_object();
+  } else {
+    j.null();
+  }
   j.newline().key("framing");
   if (res.frame) {
     const Frame& f = *res.frame;
@@ -332,6 +341,12 @@ void text_tone_work(std::string& t, const PlanResult& res) {
     t += "\n";
   }
   if (res.frame) appendf(t, "  framing     %s\n", res.frame->reason.c_str());
+  if (p.features.faces > 0) {
+    const double m_per_px = std::sqrt(p.map.scale_x() * p.map.scale_y());
+    appendf(t, "  features    %d lines of %d %s, %.1f mm, drawn first (%d strokes)\n",
+            p.features.lines, p.features.faces, p.features.faces == 1 ? "face" : "faces",
+            p.features.length_px * m_per_px * 1e3, p.first_strokes);
+  }
   if (toned(p.mode)) {
     appendf(t,
             "  tone        %d of %d layers at %.2f mm pitch (pen %.2f mm), %d hatch lines linked "

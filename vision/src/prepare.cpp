@@ -66,7 +66,18 @@ double mapped_length(const Polylines& lines, const kinematics::ImageToTable& map
 
 namespace {
 
-// From the traced lines (image units) on: map, clean up, route, order.
+// Cleaned up (image units mapped already): simplified, gaps bridged, near ends merged, short
+// strokes dropped; the counts added to out's.
+void clean_up(Prepared& out, Polylines& lines, const PrepareOptions& o) {
+  if (o.simplify_m > 0) simplify(lines, o.simplify_m);
+  out.bridged += bridge_gaps(lines, o.join_radius_m);
+  out.merged += merge_near_ends(lines, o.join_radius_m, o.retrace_m);
+  out.dropped += drop_short(lines, o.min_length_m);
+}
+
+// From the traced lines (image units) on: map, clean up, route, order. The first
+// out.first_strokes lines (a portrait's features) are cleaned and ordered as a group of their
+// own, drawn before the rest.
 Result<> route(Prepared& out, Polylines lines, const PrepareOptions& o) {
   auto t0 = Clock::now();
   for (Polyline& l : lines) {
@@ -78,12 +89,15 @@ Result<> route(Prepared& out, Polylines lines, const PrepareOptions& o) {
   out.ms.map_ms = ms_since(t0);
 
   t0 = Clock::now();
-  if (o.simplify_m > 0) simplify(lines, o.simplify_m);
-  out.bridged = bridge_gaps(lines, o.join_radius_m);
-  out.merged = merge_near_ends(lines, o.join_radius_m, o.retrace_m);
-  out.dropped = drop_short(lines, o.min_length_m);
+  const auto first = static_cast<std::ptrdiff_t>(
+      std::clamp<std::size_t>(static_cast<std::size_t>(out.first_strokes), 0, lines.size()));
+  Polylines head(std::make_move_iterator(lines.begin()),
+                 std::make_move_iterator(lines.begin() + first));
+  lines.erase(lines.begin(), lines.begin() + first);
+  clean_up(out, head, o);
+  clean_up(out, lines, o);
   out.ms.cleanup_ms = ms_since(t0);
-  if (lines.empty()) {
+  if (head.empty() && lines.empty()) {
     return fail("nothing left to draw: every stroke is shorter than the minimum length");
   }
 
@@ -94,7 +108,26 @@ Result<> route(Prepared& out, Polylines lines, const PrepareOptions& o) {
   oo.seams = o.seams;
   oo.two_opt_budget = o.two_opt_budget;
   oo.join_radius = o.join_radius_m;
-  out.order = order_strokes(lines, oo);
+  if (!head.empty()) {
+    const OrderStats a = order_strokes(head, oo);
+    oo.home = head.back().points.back();
+    const OrderStats b = lines.empty() ? OrderStats{} : order_strokes(lines, oo);
+    out.order = b;
+    out.order.travel_given += a.travel_given;
+    out.order.travel_greedy += a.travel_greedy;
+    out.order.travel_final += a.travel_final;
+    out.order.evaluations += a.evaluations;
+    out.order.passes = std::max(a.passes, b.passes);
+    out.order.budget_spent = a.budget_spent || b.budget_spent;
+    out.order.joins += a.joins;
+    out.first_strokes = static_cast<int>(head.size());
+    head.insert(head.end(), std::make_move_iterator(lines.begin()),
+                std::make_move_iterator(lines.end()));
+    lines = std::move(head);
+  } else {
+    out.first_strokes = 0;
+    out.order = order_strokes(lines, oo);
+  }
   out.ms.order_ms = ms_since(t0);
   out.strokes = std::move(lines);
   return ok();
@@ -184,18 +217,32 @@ Result<Polylines> toned_lines(const cv::Mat& gray, const PrepareOptions& o, Prep
   const std::vector<cv::Rect> boxes = out.face_boxes();
   out.ms.edges_ms = ms_since(t0);
   t0 = Clock::now();
+  // A portrait's features first: the salient lines and the hatching keep off them.
+  const double pen_px = o.tone.pen_width_m / m_per_px;
+  Polylines features;
+  if (out.mode == TraceMode::portrait && o.features)
+    features = feature_lines(out.faces, pen_px, &out.features);
+  // The hatching keeps a pen's width of paper on each side of a feature line; a salient line
+  // goes only where it would touch one (a second eye outline), so that the glasses' frames
+  // and the hairline beside the features stay.
+  const auto off_features = [&](Polylines l, double margin_pens) {
+    return keep_off(l, features, margin_pens * pen_px, gray.size(), 2 * pen_px);
+  };
   if (out.mode == TraceMode::portrait && o.salient) {
     cv::Mat mask;
-    lines = salient_lines(gray, m_per_px, o.lines, boxes, flow, &mask);
+    lines = off_features(salient_lines(gray, m_per_px, o.lines, boxes, flow, &mask), 1);
     out.salient_lines = static_cast<int>(lines.size());
     out.salient_length_m = total_length(lines) * m_per_px;
     out.edges.mask = mask;
     out.edges.pixels = cv::countNonZero(mask);
   }
-  Polylines hatch = hatch_tone(gray, m_per_px, o.tone, &out.tone, flow, boxes);
-  out.hatch_length_m = out.tone.length_px * m_per_px;
+  Polylines hatch = off_features(hatch_tone(gray, m_per_px, o.tone, &out.tone, flow, boxes), 2);
+  out.hatch_length_m = (features.empty() ? out.tone.length_px : total_length(hatch)) * m_per_px;
   lines.insert(lines.end(), std::make_move_iterator(hatch.begin()),
                std::make_move_iterator(hatch.end()));
+  out.first_strokes = static_cast<int>(features.size());
+  lines.insert(lines.begin(), std::make_move_iterator(features.begin()),
+               std::make_move_iterator(features.end()));
   if (lines.empty()) return fail("nothing to draw: the picture is lighter than the lightest tone");
   out.traced = static_cast<int>(lines.size());
   out.ms.trace_ms = ms_since(t0);

@@ -17,6 +17,7 @@
 #include "sketchbot/kinematics/image_map.hpp"
 #include "sketchbot/vision/edges.hpp"
 #include "sketchbot/vision/faces.hpp"
+#include "sketchbot/vision/features.hpp"
 #include "sketchbot/vision/ink.hpp"
 #include "sketchbot/vision/order.hpp"
 #include "sketchbot/vision/tone.hpp"
@@ -37,6 +38,9 @@ struct PrepareOptions {
   LineOptions lines;
   FaceOptions faces;
   bool salient = true;  ///< portrait: draw the salient lines (else only the tone)
+  /// Portrait: draw the faces' features from their landmarks first, and keep the salient lines
+  /// and the hatching two pen widths off them (features.hpp).
+  bool features = true;
   /// Ink mode: fill the ink wider than two pens (tone.pen_width_m) with lines a pen apart, and
   /// outline it. -1: for bold line art only (looks_like_bold_line_art), 0 never, 1 always.
   int fill_ink = -1;
@@ -100,6 +104,8 @@ struct Prepared {
   bool faces_searched = false;
   std::string faces_note;  ///< where the cascades came from, or why none were searched
   ToneStats tone;
+  FeatureStats features;     ///< portrait: the faces' features, from their landmarks
+  int first_strokes = 0;     ///< traced lines routed and ordered first (the features)
   int salient_lines = 0;     ///< portrait: salient lines traced
   bool filled = false;       ///< ink mode: wide ink filled
   double fill_length_m = 0;  ///< the fill and its outline

@@ -1,0 +1,80 @@
+// A face's features as lines (vision/features.hpp), and the rest kept off them.
+#include <CppUTest/TestHarness.h>
+
+#include <cmath>
+
+#include "sketchbot/vision/features.hpp"
+#include "sketchbot/vision/image_io.hpp"
+#include "support/process.hpp"
+
+using namespace sketchbot::vision;
+
+namespace {
+
+Face hoppers_face() {
+  auto img = load_grayscale(sketchbot::test::source("examples/images/hopper.jpg"));
+  auto found = detect_faces(img->gray);
+  if (!found || found->faces.size() != 1) FAIL("hopper.jpg: one face expected");
+  return found->faces.front();
+}
+
+Polyline line(cv::Point2d a, cv::Point2d b) {
+  Polyline l;
+  l.points = {a, b};
+  return l;
+}
+
+}  // namespace
+
+TEST_GROUP(Features){};
+
+TEST(Features, EveryPartOfTheFaceIsASmoothLineOnTheFace) {
+  const Face f = hoppers_face();
+  FeatureStats st;
+  const Polylines lines = feature_lines({f}, 2.0, &st);  // a 2 px pen: eyes 55 px apart
+  // Jaw, two brows, two eyes, nose bridge, nostrils, lips, their parting, two irises.
+  LONGS_EQUAL(1, st.faces);
+  CHECK(st.lines >= 9 && st.lines <= 11);
+  LONGS_EQUAL(st.lines, lines.size());
+  cv::Rect around = f.box;
+  around -= cv::Point(f.box.width / 4, f.box.height / 4);
+  around += cv::Size(f.box.width / 2, f.box.height / 2);
+  int loops = 0;
+  for (const Polyline& l : lines) {
+    loops += l.closed ? 1 : 0;
+    for (std::size_t i = 0; i < l.points.size(); ++i) {
+      CHECK(around.contains(cv::Point(int(l.points[i].x), int(l.points[i].y))));
+      // Sampled every half pixel or so: no corner of the landmarks' polygon shows.
+      if (i > 0)
+        CHECK(std::hypot(l.points[i].x - l.points[i - 1].x, l.points[i].y - l.points[i - 1].y) <
+              1.0);
+    }
+  }
+  CHECK(loops >= 3);  // the eyes and the lips
+  // With a pen too wide for the small parts, only the jaw, the brows and the eye openings.
+  CHECK_EQUAL(5u, feature_lines({f}, 12.0).size());
+  // A face without landmarks (the cascades') has no features.
+  Face boxed;
+  boxed.box = f.box;
+  CHECK(feature_lines({boxed}, 2.0).empty());
+}
+
+TEST(Features, OtherLinesAreCutWhereTheyComeNearAFeature) {
+  const Polylines keep = {line({50, 0}, {50, 100})};  // a vertical feature line
+  // A line across it is cut in two, with a gap of at least the margin on each side; one far
+  // from it is left as it is, and a loop far from it stays a loop.
+  Polyline loop;
+  loop.closed = true;
+  loop.points = {{10, 10}, {20, 10}, {20, 20}, {10, 10}};
+  const Polylines lines = {line({0, 40}, {100, 40}), line({0, 80}, {30, 80}), loop};
+  const Polylines out = keep_off(lines, keep, 4, {100, 100}, 2);
+  LONGS_EQUAL(4, out.size());
+  const Polyline& left = out[0];
+  const Polyline& right = out[1];
+  CHECK(left.points.back().x <= 50 - 4 + 0.5);
+  CHECK(right.points.front().x >= 50 + 4 - 0.5);
+  DOUBLES_EQUAL(30, out[2].length(), 1e-9);
+  CHECK(out[3].closed);
+  // Nothing to keep off: the lines as given.
+  LONGS_EQUAL(3, keep_off(lines, {}, 4, {100, 100}, 2).size());
+}
