@@ -162,6 +162,10 @@ void declare_tone(Flags& f, Cli& c) {
                 {"faces", vision::Framing::faces},
                 {"whole", vision::Framing::whole}},
                "auto, faces or whole"));
+  f.on("--no-features",
+       "portrait: no feature lines from the landmarks (the salient lines and the tone only, as "
+       "before)",
+       c.req.prep.features, false);
   f.add("--min-eye-px", "PX",
         "landmarks: the smallest face looked for, by its eyes' distance in the picture's own "
         "pixels (default 15)",

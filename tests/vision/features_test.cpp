@@ -5,6 +5,7 @@
 
 #include "sketchbot/vision/features.hpp"
 #include "sketchbot/vision/image_io.hpp"
+#include "sketchbot/vision/plan_job.hpp"
 #include "support/process.hpp"
 
 using namespace sketchbot::vision;
@@ -77,4 +78,35 @@ TEST(Features, OtherLinesAreCutWhereTheyComeNearAFeature) {
   CHECK(out[3].closed);
   // Nothing to keep off: the lines as given.
   LONGS_EQUAL(3, keep_off(lines, {}, 4, {100, 100}, 2).size());
+}
+
+TEST(Features, TheDrawingReadsAsTheFaceAndNotOnceTheFaceIsTakenOut) {
+  // Eileen Collins, framed and drawn with her features: our finder finds her face again in
+  // the drawing as the pen draws it. The same drawing without the strokes over her face reads
+  // as no one.
+  PlanRequest r;
+  r.image = sketchbot::test::source("examples/images/astronaut.jpg");
+  r.prep.mode = TraceMode::portrait;
+  r.time_budget_s = 0;
+  auto res = run_plan_job(r);
+  CHECK_TEXT(res.ok(), res ? "" : res.error().c_str());
+  const Prepared& p = res->main.prep;
+  CHECK(res->main.faces_read.has_value());
+  LONGS_EQUAL(1, res->main.faces_read->read);
+  CHECK(res->main.faces_read->faces.front().landmark_error < 0.25);
+  // Every stroke with a point inside the face's box, gone.
+  const cv::Rect face = p.faces.front().box;
+  Polylines rest;
+  for (const Polyline& l : p.strokes) {
+    bool inside = false;
+    for (const cv::Point2d& q : l.points) {
+      const double u = (q.x - p.map.x0) / p.map.sx, v = (q.y - p.map.y0) / p.map.sy;
+      inside = inside || face.contains(cv::Point(int(u), int(v)));
+    }
+    if (!inside) rest.push_back(l);
+  }
+  CHECK(rest.size() < p.strokes.size());
+  auto without = check_faces_read(rest, p.map, res->in.img.gray.size(), p.faces, 0.0005);
+  CHECK(without.ok());
+  LONGS_EQUAL(0, without->read);
 }

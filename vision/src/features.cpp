@@ -1,8 +1,11 @@
 #include "sketchbot/vision/features.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+
+#include "sketchbot/vision/tone_check.hpp"
 
 namespace sketchbot::vision {
 
@@ -175,6 +178,53 @@ Polylines keep_off(const Polylines& lines, const Polylines& keep, double margin_
     if (!cut) cur.closed = l.closed;  // a loop left whole stays a loop
     flush();
   }
+  return out;
+}
+
+Result<FaceReadCheck> check_faces_read(const Polylines& strokes,
+                                       const kinematics::ImageToTable& map, cv::Size image,
+                                       const std::vector<Face>& faces, double pen_width_m) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FaceReadCheck out;
+  if (faces.empty()) return out;
+  constexpr double kPxPerMm = 6, kBlurMm = 0.5;
+  const cv::Mat cover = render_cover(strokes, map, image, pen_width_m, kPxPerMm);
+  cv::Mat drawing;
+  cv::Mat(1.0 - cover).convertTo(drawing, CV_8UC1, 255.0);
+  cv::GaussianBlur(drawing, drawing, cv::Size(), kBlurMm * kPxPerMm);
+  // The drawing's pixels per picture pixel (the cover spans the picture's box).
+  const double sx = static_cast<double>(drawing.cols) / image.width;
+  const double sy = static_cast<double>(drawing.rows) / image.height;
+  const double s = 0.5 * (sx + sy);
+  FaceOptions fo;
+  double smallest = 1e9;
+  for (const Face& f : faces)
+    if (f.eye_distance_px() > 0) smallest = std::min(smallest, f.eye_distance_px() * s);
+  fo.min_eye_distance_px = smallest < 1e9 ? std::max(8.0, 0.6 * smallest) : 15;
+  auto found = detect_faces(drawing, fo);
+  if (!found) return Error{found.error()};
+  for (const Face& f : faces) {
+    FaceRead r;
+    r.box = f.box;
+    const Face want = f.mapped(s);
+    for (const Face& g : found->faces) {
+      const double overlap =
+          static_cast<double>((want.box & g.box).area()) / std::min(want.box.area(), g.box.area());
+      if (overlap < 0.5) continue;
+      r.read = true;
+      if (want.landmarks.size() == 68 && g.landmarks.size() == 68 && want.eye_distance_px() > 0) {
+        double sum = 0;
+        for (std::size_t k = 0; k < 68; ++k)
+          sum += std::hypot(want.landmarks[k].x - g.landmarks[k].x,
+                            want.landmarks[k].y - g.landmarks[k].y);
+        r.landmark_error = sum / 68 / want.eye_distance_px();
+      }
+      break;
+    }
+    out.read += r.read ? 1 : 0;
+    out.faces.push_back(r);
+  }
+  out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
 

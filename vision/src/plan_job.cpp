@@ -273,6 +273,11 @@ Result<> prepare_runs(const PlanRequest& r, PlanResult& res) {
     if (Result<> f = plan_job::fit_budget(r, from_image, image_name, res); !f) return f;
   const std::vector<cv::Rect> faces = res.main.prep.face_boxes();
   if (!res.in.svg) score(res.main, res.in.img.gray, r.view, faces);
+  if (!res.main.prep.faces.empty()) {
+    auto read = check_faces_read(res.main.prep.strokes, res.main.prep.map, res.in.img.gray.size(),
+                                 res.main.prep.faces, r.view.pen_width_m);
+    if (read) res.main.faces_read = std::move(*read);
+  }
   if (!r.compare) return ok();
   if (Result<> c = compare_runs(from_image, image_name, r.image, res); !c) return c;
   for (std::optional<PlanRun>* x : {&res.paper, &res.edges, &res.grid})

@@ -150,6 +150,19 @@ void json_tone_work(JsonWriter& j, const PlanResult& res) {
   } else {
     j.null();
   }
+  j.newline().key("faces_read");
+  if (const auto& fr = res.main.faces_read) {
+    j.begin_object().field("read", fr->read).field("of", static_cast<int>(fr->faces.size()));
+    j.field_fixed("ms", fr->ms, 1).key("faces").begin_array();
+    for (const FaceRead& f : fr->faces) {
+      j.begin_object().key("box_px").begin_array().value(f.box.x).value(f.box.y);
+      j.value(f.box.width).value(f.box.height).end_array().field("read", f.read);
+      j.field_fixed("landmark_error", f.landmark_error, 3).end_object();
+    }
+    j.end_array().end_object();
+  } else {
+    j.null();
+  }
   j.newline().key("framing");
   if (res.frame) {
     const Frame& f = *res.frame;
@@ -341,6 +354,13 @@ void text_tone_work(std::string& t, const PlanResult& res) {
     t += "\n";
   }
   if (res.frame) appendf(t, "  framing     %s\n", res.frame->reason.c_str());
+  if (const auto& fr = res.main.faces_read) {
+    appendf(t, "  faces read  %d of %zu %s in the drawing (our finder on it, 0.5 mm blur)",
+            fr->read, fr->faces.size(), fr->faces.size() == 1 ? "face" : "faces");
+    for (const FaceRead& f : fr->faces)
+      if (f.read) appendf(t, "; landmarks off by %.2f of the eye distance", f.landmark_error);
+    t += "\n";
+  }
   if (p.features.faces > 0) {
     const double m_per_px = std::sqrt(p.map.scale_x() * p.map.scale_y());
     appendf(t, "  features    %d lines of %d %s, %.1f mm, drawn first (%d strokes)\n",

@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "sketchbot/kinematics/image_map.hpp"
 #include "sketchbot/vision/faces.hpp"
 #include "sketchbot/vision/trace.hpp"
 
@@ -35,5 +36,25 @@ Polylines feature_lines(const std::vector<Face>& faces, double pen_px,
 /// the features.
 Polylines keep_off(const Polylines& lines, const Polylines& keep, double margin_px, cv::Size size,
                    double min_px);
+
+/// Whether a drawing reads as its faces: the project's own finder run on the drawing as the pen
+/// draws it (rendered at 6 px/mm with the pen's width, blurred by 0.5 mm), each face of the
+/// picture looked for there.
+struct FaceRead {
+  cv::Rect box;               ///< the picture's face (its pixels)
+  bool read = false;          ///< a face found in the drawing over it (their boxes overlap by half)
+  double landmark_error = 0;  ///< when read: the landmarks' mean distance, over the eye distance
+};
+struct FaceReadCheck {
+  std::vector<FaceRead> faces;
+  int read = 0;
+  double ms = 0;
+};
+
+/// The check of a drawing's `strokes` (table metres, through `map`, from a picture of `image`
+/// pixels) against the picture's `faces`; fails only when the finder cannot run.
+Result<FaceReadCheck> check_faces_read(const Polylines& strokes,
+                                       const kinematics::ImageToTable& map, cv::Size image,
+                                       const std::vector<Face>& faces, double pen_width_m);
 
 }  // namespace sketchbot::vision

@@ -78,6 +78,8 @@ struct PlanRun {
   double coverage = 0;
   double retraced_m = 0;          ///< pen-down length drawn a second time
   std::optional<ToneCheck> tone;  ///< a picture's: the tone self-check
+  /// A portrait's: whether the drawing reads as its faces (features.hpp).
+  std::optional<FaceReadCheck> faces_read;
   double check_ms = 0;
   int points = 0, closed = 0;
   /// The pen's way from home to the first stroke.
