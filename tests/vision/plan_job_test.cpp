@@ -77,3 +77,38 @@ TEST(PlanJob, BadRequestsAreRefusedWithOneLine) {
   CHECK_TRUE(is_svg_file(test::source("examples/drawings/flower.svg")));
   CHECK_FALSE(is_svg_file(test::source("examples/images/house.png")));
 }
+
+TEST(PlanJob, TheBudgetFitsLineModesTooByDroppingTheShortestStrokes) {
+  // The cat's edges take 154 s on the default region's limits; within 120 s the shortest go.
+  PlanRequest r = request("images/chelsea.jpg");
+  r.prep.mode = TraceMode::centerline;
+  r.time_budget_s = 0;
+  auto whole = run_plan_job(r);
+  CHECK_TEXT(whole.ok(), whole ? "" : whole.error().c_str());
+  const double whole_s = whole->main.time.total_s;
+  r.time_budget_s = 0.8 * whole_s;
+  auto fitted = run_plan_job(r);
+  CHECK_TEXT(fitted.ok(), fitted ? "" : fitted.error().c_str());
+  CHECK(fitted->fit.fitted);
+  CHECK(fitted->main.time.total_s <= r.time_budget_s);
+  CHECK(fitted->main.time.total_s >= 0.85 * r.time_budget_s);  // filled, not starved
+  CHECK(fitted->fit.lines_min_mm > 0);
+  // Every stroke left is at least that long (on the paper, within the clean-up's rounding).
+  STRCMP_CONTAINS("the strokes shorter than", fitted->fit.dropped.c_str());
+  // A budget even the longest stroke alone is over says so.
+  r.time_budget_s = 1;
+  auto none = run_plan_job(r);
+  CHECK_FALSE(none.ok());
+  STRCMP_CONTAINS("no plan fits --time-budget 1 s", none.error().c_str());
+}
+
+TEST(PlanJob, TheBoothsTwoMinutesKeepTheFeaturesAndTheFaceStillReads) {
+  // --time-budget 120: the features are drawn first and kept whole; the tone is thinned.
+  PlanRequest r = request("images/astronaut.jpg");
+  r.time_budget_s = 120;
+  auto res = run_plan_job(r);
+  CHECK_TEXT(res.ok(), res ? "" : res.error().c_str());
+  CHECK(res->main.time.total_s <= 120);
+  CHECK(res->main.prep.features.lines >= 9);
+  CHECK(res->main.faces_read && res->main.faces_read->read == 1);
+}

@@ -72,6 +72,50 @@ std::optional<PlanRun> drop_short_lines(double budget, double min_length_m, cons
 
 }  // namespace
 
+Result<> fit_lines_budget(const PlanRequest& r, const PrepareFn& how, const std::string& image_name,
+                          PlanResult& res) {
+  const auto t0 = Clock::now();
+  BudgetFit& f = res.fit;
+  f.fitted = true;
+  PrepareOptions q = res.tg.po;
+  q.mode = res.main.prep.mode;
+  q.faces_given = res.main.prep.faces;
+  // The shortest strokes dropped, bisecting on the length kept: the shape's long lines stay.
+  std::optional<PlanRun> best;
+  double a = q.min_length_m, b = 0.2;
+  for (int i = 0; i < 12 && b - a > 1e-4; ++i) {
+    const double m = 0.5 * (a + b);
+    q.min_length_m = m;
+    ++f.tries;
+    auto run = pipeline(how, q, res, image_name);
+    if (!run) {  // nothing left this long: keep shorter ones
+      b = m;
+    } else if (run->time.total_s <= r.time_budget_s) {
+      best = std::move(*run);
+      f.lines_min_mm = m * 1e3;
+      b = m;
+      if (best->time.total_s >= 0.97 * r.time_budget_s) break;
+    } else {
+      a = m;
+    }
+  }
+  f.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  char buf[256];
+  if (!best) {
+    std::snprintf(buf, sizeof buf,
+                  "%s: no plan fits --time-budget %g s (the whole drawing takes %.0f s, even its "
+                  "longest strokes alone are over it); give a longer budget",
+                  r.image.c_str(), r.time_budget_s, f.full_s);
+    return fail(buf);
+  }
+  std::snprintf(buf, sizeof buf, "the strokes shorter than %.1f mm", f.lines_min_mm);
+  f.dropped = buf;
+  best->prep.mode_reason = res.main.prep.mode_reason;
+  best->prep.ms = res.main.prep.ms;
+  res.main = std::move(*best);
+  return ok();
+}
+
 Result<> fit_budget(const PlanRequest& r, const PrepareFn& from_image,
                     const std::string& image_name, PlanResult& res) {
   const auto t0 = Clock::now();

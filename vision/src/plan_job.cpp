@@ -269,8 +269,13 @@ Result<> prepare_runs(const PlanRequest& r, PlanResult& res) {
     if (Result<> f = frame_portrait(r, from_image, image_name, res); !f) return f;
   res.fit.budget_s = r.time_budget_s;
   res.fit.full_s = res.main.time.total_s;
-  if (toned(res.main.prep.mode) && r.time_budget_s > 0 && res.main.time.total_s > r.time_budget_s)
-    if (Result<> f = plan_job::fit_budget(r, from_image, image_name, res); !f) return f;
+  if (r.time_budget_s > 0 && res.main.time.total_s > r.time_budget_s) {
+    const Result<> f =
+        toned(res.main.prep.mode)
+            ? plan_job::fit_budget(r, from_image, image_name, res)
+            : plan_job::fit_lines_budget(r, res.in.svg ? from_svg : from_image, image_name, res);
+    if (!f) return f;
+  }
   const std::vector<cv::Rect> faces = res.main.prep.face_boxes();
   if (!res.in.svg) score(res.main, res.in.img.gray, r.view, faces);
   if (!res.main.prep.faces.empty()) {

@@ -194,7 +194,8 @@ void json_tone_work(JsonWriter& j, const PlanResult& res) {
   j.field("fits", f.budget_s <= 0 || total_s <= f.budget_s);
   j.field_fixed("whole_s", f.full_s, 3).field("fitted", f.fitted);
   j.field_fixed("tone_scale", f.scale, 4);
-  j.field_fixed("salient_min_mm", f.salient_min_mm, 3).field("tries", f.tries);
+  j.field_fixed("salient_min_mm", f.salient_min_mm, 3);
+  j.field_fixed("lines_min_mm", f.lines_min_mm, 3).field("tries", f.tries);
   j.field_fixed("ms", f.ms, 2).field("dropped", f.dropped.empty() ? "nothing" : f.dropped);
   j.end_object();
 }
@@ -379,13 +380,13 @@ void text_tone_work(std::string& t, const PlanResult& res) {
   if (f.budget_s <= 0) return;
   if (f.fitted)
     appendf(t,
-            "  budget      %.0f s: the whole tone takes %.0f s; dropped %s to fit (%d tries, %.0f "
+            "  budget      %.0f s: the whole %s takes %.0f s; dropped %s to fit (%d tries, %.0f "
             "ms)\n",
-            f.budget_s, f.full_s, f.dropped.c_str(), f.tries, f.ms);
+            f.budget_s, toned(p.mode) ? "tone" : "drawing", f.full_s, f.dropped.c_str(), f.tries,
+            f.ms);
   else
     appendf(t, "  budget      %.0f s: %s\n", f.budget_s,
-            e.total_s <= f.budget_s ? "fits, nothing dropped"
-                                    : "over it (only tone and portrait modes fit it)");
+            e.total_s <= f.budget_s ? "fits, nothing dropped" : "over it");
 }
 
 // A run's tone self-check, one line.

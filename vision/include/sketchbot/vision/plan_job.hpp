@@ -93,6 +93,7 @@ struct BudgetFit {
   bool fitted = false;        ///< something was dropped to fit
   double scale = 1;           ///< the tone's darkness kept
   double salient_min_mm = 0;  ///< salient lines shorter than this dropped (0: none)
+  double lines_min_mm = 0;    ///< line modes: strokes shorter than this dropped (0: none)
   int tries = 0;
   double ms = 0;
   std::string dropped;  ///< what was dropped, in words
@@ -165,6 +166,10 @@ Result<PlanRun> pipeline(const PrepareFn& how, const PrepareOptions& po, const P
 /// Thins the tone (its darkness scale, the faces' as the rest's) until the estimated time fits
 /// the budget; with no tone left, drops the shortest salient lines. The fitted run replaces
 /// res.main.
+/// Line modes (ink, centerline, the paper's, SVG): drops the shortest strokes until the
+/// estimated time fits the budget. The fitted run replaces res.main.
+Result<> fit_lines_budget(const PlanRequest& r, const PrepareFn& how, const std::string& image_name,
+                          PlanResult& res);
 Result<> fit_budget(const PlanRequest& r, const PrepareFn& from_image,
                     const std::string& image_name, PlanResult& res);
 
