@@ -70,6 +70,34 @@ std::optional<PlanRun> drop_short_lines(double budget, double min_length_m, cons
   return best;
 }
 
+// The options of the fit's tries: the main run's mode and faces.
+PrepareOptions fit_options(const PlanResult& res) {
+  PrepareOptions q = res.tg.po;
+  q.mode = res.main.prep.mode;
+  q.faces_given = res.main.prep.faces;
+  return q;
+}
+
+// The fit's end: its time, and the fitted run in place of the main one (its reasons and the
+// preparation's own times kept); with none, the error saying how long `whole` takes.
+Result<> adopt(const PlanRequest& r, std::optional<PlanRun>& best, const char* whole,
+               const char* why, Clock::time_point t0, PlanResult& res) {
+  BudgetFit& f = res.fit;
+  f.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  if (!best) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "%s: no plan fits --time-budget %g s (%s takes %.0f s%s); give a longer budget",
+                  r.image.c_str(), r.time_budget_s, whole, f.full_s, why);
+    return fail(buf);
+  }
+  best->prep.mode_reason = res.main.prep.mode_reason;
+  best->prep.faces_note = res.main.prep.faces_note;
+  best->prep.ms = res.main.prep.ms;  // the preparation's own times; the fit's are f.ms
+  res.main = std::move(*best);
+  return ok();
+}
+
 }  // namespace
 
 Result<> fit_lines_budget(const PlanRequest& r, const PrepareFn& how, const std::string& image_name,
@@ -77,9 +105,7 @@ Result<> fit_lines_budget(const PlanRequest& r, const PrepareFn& how, const std:
   const auto t0 = Clock::now();
   BudgetFit& f = res.fit;
   f.fitted = true;
-  PrepareOptions q = res.tg.po;
-  q.mode = res.main.prep.mode;
-  q.faces_given = res.main.prep.faces;
+  PrepareOptions q = fit_options(res);
   // The shortest strokes dropped, bisecting on the length kept: the shape's long lines stay.
   std::optional<PlanRun> best;
   double a = q.min_length_m, b = 0.2;
@@ -99,21 +125,11 @@ Result<> fit_lines_budget(const PlanRequest& r, const PrepareFn& how, const std:
       a = m;
     }
   }
-  f.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  char buf[256];
-  if (!best) {
-    std::snprintf(buf, sizeof buf,
-                  "%s: no plan fits --time-budget %g s (the whole drawing takes %.0f s, even its "
-                  "longest strokes alone are over it); give a longer budget",
-                  r.image.c_str(), r.time_budget_s, f.full_s);
-    return fail(buf);
-  }
+  char buf[96];
   std::snprintf(buf, sizeof buf, "the strokes shorter than %.1f mm", f.lines_min_mm);
-  f.dropped = buf;
-  best->prep.mode_reason = res.main.prep.mode_reason;
-  best->prep.ms = res.main.prep.ms;
-  res.main = std::move(*best);
-  return ok();
+  if (best) f.dropped = buf;
+  return adopt(r, best, "the whole drawing", ", even its longest strokes alone are over it", t0,
+               res);
 }
 
 Result<> fit_budget(const PlanRequest& r, const PrepareFn& from_image,
@@ -121,9 +137,7 @@ Result<> fit_budget(const PlanRequest& r, const PrepareFn& from_image,
   const auto t0 = Clock::now();
   BudgetFit& f = res.fit;
   f.fitted = true;
-  PrepareOptions q = res.tg.po;
-  q.mode = res.main.prep.mode;
-  q.faces_given = res.main.prep.faces;
+  PrepareOptions q = fit_options(res);
   auto attempt = [&](double s, double min_len) -> Result<PlanRun> {
     q.tone.scale = s;
     q.lines.min_length_m = min_len;
@@ -135,26 +149,14 @@ Result<> fit_budget(const PlanRequest& r, const PrepareFn& from_image,
       thin_tone(r.time_budget_s, res.main.time.total_s, min_length_m, attempt, f);
   if (!best && q.mode == TraceMode::portrait)
     best = drop_short_lines(r.time_budget_s, min_length_m, attempt, f);
-  f.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   char buf[256];
-  if (!best) {
-    std::snprintf(buf, sizeof buf,
-                  "%s: no plan fits --time-budget %g s (the whole tone takes %.0f s); give a "
-                  "longer budget",
-                  r.image.c_str(), r.time_budget_s, f.full_s);
-    return fail(buf);
-  }
   if (f.salient_min_mm > 0)
     std::snprintf(buf, sizeof buf, "all of the tone, and the salient lines shorter than %.1f mm",
                   f.salient_min_mm);
   else
     std::snprintf(buf, sizeof buf, "%.0f %% of the tone's darkness", 100 * (1 - f.scale));
-  f.dropped = buf;
-  best->prep.mode_reason = res.main.prep.mode_reason;
-  best->prep.faces_note = res.main.prep.faces_note;
-  best->prep.ms = res.main.prep.ms;  // the preparation's own times; the fit's are f.ms
-  res.main = std::move(*best);
-  return ok();
+  if (best) f.dropped = buf;
+  return adopt(r, best, "the whole tone", "", t0, res);
 }
 
 }  // namespace sketchbot::vision::plan_job

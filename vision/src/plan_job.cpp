@@ -202,50 +202,6 @@ Result<> compare_runs(const plan_job::PrepareFn& from_image, const std::string& 
   return ok();
 }
 
-// The picture's longer side at `side` pixels (0: as it is), as load_grayscale scales it.
-cv::Mat scaled(const cv::Mat& gray, int side) {
-  if (side <= 0) return gray.clone();
-  const double s = static_cast<double>(side) / std::max(gray.cols, gray.rows);
-  cv::Mat out;
-  cv::resize(gray, out,
-             cv::Size(std::max(1, static_cast<int>(std::lround(gray.cols * s))),
-                      std::max(1, static_cast<int>(std::lround(gray.rows * s)))),
-             0, 0, s < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
-  return out;
-}
-
-// A portrait framed to its sitters (PlanRequest::frame): the faces the main run found, in the
-// source's pixels, give the crop (framing.hpp); the picture becomes the crop, scaled as asked,
-// and the main run is made again on it with those faces.
-Result<> frame_portrait(const PlanRequest& r, const plan_job::PrepareFn& from_image,
-                        const std::string& image_name, PlanResult& res) {
-  const Prepared first = res.main.prep;
-  if (first.mode != TraceMode::portrait) return ok();
-  const cv::Mat src = res.in.img.source.empty() ? res.in.img.gray : res.in.img.source;
-  const double s = static_cast<double>(res.in.img.gray.cols) / src.cols;
-  std::vector<Face> faces;
-  for (const Face& f : first.faces) faces.push_back(f.mapped(1 / s));
-  const kinematics::TableRegion& rg = res.tg.po.region;
-  const double aspect = (rg.x_max_m - rg.x_min_m) / (rg.y_max_m - rg.y_min_m);
-  res.frame = frame_faces(src.size(), faces, aspect, r.frame);
-  if (!res.frame->cropped) return ok();
-  const cv::Rect c = res.frame->crop;
-  res.in.img.source = src(c).clone();
-  res.in.img.gray = scaled(res.in.img.source, r.size_px);
-  const double s2 = static_cast<double>(res.in.img.gray.cols) / c.width;
-  PrepareOptions po = res.tg.po;
-  po.mode = TraceMode::portrait;
-  po.faces_given.emplace();
-  for (const Face& f : faces) po.faces_given->push_back(f.mapped(s2, cv::Point2d(c.x, c.y) * s2));
-  auto again = plan_job::pipeline(from_image, po, res, image_name);
-  if (!again) return fail(r.image + ": framed to its faces: " + again.error());
-  again->prep.mode_reason = first.mode_reason + "; framed to " + res.frame->reason;
-  again->prep.faces_note = first.faces_note;
-  again->prep.ms.faces_ms = first.ms.faces_ms;
-  res.main = std::move(*again);
-  return ok();
-}
-
 // The main run (fitted into the budget), its tone self-check, and with --compare the others.
 Result<> prepare_runs(const PlanRequest& r, PlanResult& res) {
   const std::string image_name = std::filesystem::path(r.image).filename().string();
@@ -266,7 +222,7 @@ Result<> prepare_runs(const PlanRequest& r, PlanResult& res) {
   if (!main_run) return fail(r.image + ": " + main_run.error());
   res.main = std::move(*main_run);
   if (!res.in.svg)
-    if (Result<> f = frame_portrait(r, from_image, image_name, res); !f) return f;
+    if (Result<> f = plan_job::frame_portrait(r, from_image, image_name, res); !f) return f;
   res.fit.budget_s = r.time_budget_s;
   res.fit.full_s = res.main.time.total_s;
   if (r.time_budget_s > 0 && res.main.time.total_s > r.time_budget_s) {

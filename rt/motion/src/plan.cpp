@@ -22,6 +22,46 @@ namespace {
 
 constexpr double kMaxCoordinate_m = 10.0;
 
+// The plan's `source` block: the image it came from, its size and the crop that was drawn.
+void read_source(Reader& r, MapReader& src, PlanSource& out) {
+  if (const Node* v = src.optional("image")) {
+    if (auto s = r.string(*v, src.path("image"))) out.image = *s;
+  }
+  if (const Node* v = src.optional("width_px")) {
+    if (auto w = r.integer_in(*v, src.path("width_px"), 0, 1 << 20)) {
+      out.width_px = static_cast<int>(*w);
+    }
+  }
+  if (const Node* v = src.optional("height_px")) {
+    if (auto h = r.integer_in(*v, src.path("height_px"), 0, 1 << 20)) {
+      out.height_px = static_cast<int>(*h);
+    }
+  }
+  if (const Node* v = src.optional("crop_px")) {
+    const std::string at = src.path("crop_px");
+    if (r.fixed_list(*v, at, 4)) {
+      std::array<int, 4> c{};
+      bool good = true;
+      for (std::size_t k = 0; k < 4; ++k) {
+        auto n =
+            r.integer_in(*v->items[k], at + "[" + std::to_string(k) + "]", k < 2 ? 0 : 1, 1 << 20);
+        good = good && n.has_value();
+        if (n) c[k] = static_cast<int>(*n);
+      }
+      const PlanSource& ps = out;
+      if (good && ps.width_px > 0 && ps.height_px > 0 &&
+          (c[0] + c[2] > ps.width_px || c[1] + c[3] > ps.height_px)) {
+        r.error(*v, at,
+                "the crop reaches outside the " + std::to_string(ps.width_px) + "x" +
+                    std::to_string(ps.height_px) + " px image");
+        good = false;
+      }
+      if (good) out.crop_px = c;
+    }
+  }
+  src.finish();
+}
+
 std::optional<Plan> read(const config::Document& doc, Diagnostics& diag) {
   Reader r(diag);
   Plan plan;
@@ -45,44 +85,7 @@ std::optional<Plan> read(const config::Document& doc, Diagnostics& diag) {
       r.error(*v, "frame", "expected 'table' (plans are in the table frame), got '" + *f + "'");
     }
   }
-  if (auto src = top.optional_map("source")) {
-    if (const Node* v = src->optional("image")) {
-      if (auto s = r.string(*v, src->path("image"))) plan.source.image = *s;
-    }
-    if (const Node* v = src->optional("width_px")) {
-      if (auto w = r.integer_in(*v, src->path("width_px"), 0, 1 << 20)) {
-        plan.source.width_px = static_cast<int>(*w);
-      }
-    }
-    if (const Node* v = src->optional("height_px")) {
-      if (auto h = r.integer_in(*v, src->path("height_px"), 0, 1 << 20)) {
-        plan.source.height_px = static_cast<int>(*h);
-      }
-    }
-    if (const Node* v = src->optional("crop_px")) {
-      const std::string at = src->path("crop_px");
-      if (r.fixed_list(*v, at, 4)) {
-        std::array<int, 4> c{};
-        bool good = true;
-        for (std::size_t k = 0; k < 4; ++k) {
-          auto n = r.integer_in(*v->items[k], at + "[" + std::to_string(k) + "]", k < 2 ? 0 : 1,
-                                1 << 20);
-          good = good && n.has_value();
-          if (n) c[k] = static_cast<int>(*n);
-        }
-        const PlanSource& ps = plan.source;
-        if (good && ps.width_px > 0 && ps.height_px > 0 &&
-            (c[0] + c[2] > ps.width_px || c[1] + c[3] > ps.height_px)) {
-          r.error(*v, at,
-                  "the crop reaches outside the " + std::to_string(ps.width_px) + "x" +
-                      std::to_string(ps.height_px) + " px image");
-          good = false;
-        }
-        if (good) plan.source.crop_px = c;
-      }
-    }
-    src->finish();
-  }
+  if (auto src = top.optional_map("source")) read_source(r, *src, plan.source);
   if (auto reg = top.optional_map("region_m")) {
     const Node* x = reg->required("x");
     const Node* y = reg->required("y");

@@ -166,6 +166,12 @@ Result<PlanRun> pipeline(const PrepareFn& how, const PrepareOptions& po, const P
 /// Thins the tone (its darkness scale, the faces' as the rest's) until the estimated time fits
 /// the budget; with no tone left, drops the shortest salient lines. The fitted run replaces
 /// res.main.
+/// A portrait framed to its sitters (PlanRequest::frame): the faces the main run found, in the
+/// source's pixels, give the crop (framing.hpp); the picture becomes the crop, scaled as asked,
+/// and the main run is made again on it with those faces. Nothing for other modes, or when no
+/// crop is made (res.frame says why).
+Result<> frame_portrait(const PlanRequest& r, const PrepareFn& from_image,
+                        const std::string& image_name, PlanResult& res);
 /// Line modes (ink, centerline, the paper's, SVG): drops the shortest strokes until the
 /// estimated time fits the budget. The fitted run replaces res.main.
 Result<> fit_lines_budget(const PlanRequest& r, const PrepareFn& how, const std::string& image_name,
