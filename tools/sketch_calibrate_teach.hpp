@@ -21,7 +21,7 @@ namespace teach {
 struct TeachOptions {
   std::string config_path, points_path, pairs_path, method_name = "lsq";
   std::vector<std::array<double, 2>> points;
-  bool automatic = false, write = false, real = true, help = false;
+  bool automatic = false, write = false, real = true;
   double stiffness = 0.3, still_s = 1.0, timeout_s = 300;
 };
 

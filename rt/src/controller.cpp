@@ -192,7 +192,6 @@ Result<> Controller::start(const hal::JointState& s) {
   fault_joint_ = -1;
   supervisor_.reset();
   ref_ = q_home_;
-  ref_rate_ = {};
   ref_table_ = table_of(q_home_);
   anchored_ = false;
   tp_last_ = 0;

@@ -142,7 +142,6 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
   take_next();
   if (std::holds_alternative<Finished>(phase_)) return finish(reason_, fault_joint_, cmd);
   ref_ = r.q;
-  ref_rate_ = r.qd;
   ref_pen_down_ = r.pen_down && std::holds_alternative<Draw>(phase_);
 
   // The PID and the command, then the log row.

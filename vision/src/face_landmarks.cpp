@@ -110,7 +110,6 @@ Result<FaceSearch> find_faces_with_landmarks(const cv::Mat& gray, const FaceOpti
   }
   FaceSearch out;
   out.source = "dlib HOG detector and 68 landmarks (" + find.model + ")";
-  out.search_scale = s;
   for (const dlib::rect_detection& d : dets) {
     const dlib::full_object_detection shape = find.shapes(img, d.rect);
     Face f;

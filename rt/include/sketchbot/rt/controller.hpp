@@ -368,7 +368,7 @@ class Controller {
   StopReason stopping_for_ = StopReason::none;  ///< the stop a new fault escalated, if any
   int fault_joint_ = -1;
   kinematics::DrivenJoints seed_ = kinematics::DrivenJoints::Zero();
-  Joints ref_{}, ref_rate_{};
+  Joints ref_{};
   Eigen::Vector3d ref_table_ = Eigen::Vector3d::Zero();
   bool ref_pen_down_ = false;
   bool anchored_ = false;  ///< the first step re-anchors the approach at what it measures

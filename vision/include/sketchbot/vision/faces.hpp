@@ -66,8 +66,7 @@ struct Face {
 
 struct FaceSearch {
   std::vector<Face> faces;
-  std::string source;       ///< the finder and the file it read (model or cascade folder)
-  double search_scale = 1;  ///< landmarks: how much the picture was enlarged for the search
+  std::string source;  ///< the finder and the file it read (model or cascade folder)
 };
 
 /// The landmark model's path, or an error saying where it looked and which package has it.
