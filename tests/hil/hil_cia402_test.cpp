@@ -42,7 +42,8 @@ std::string hil_config(const std::string& dir, int heartbeat_timeout_ms) {
           "  priority: 0\n  cpu: -1\n  lock_memory: false\n");
   replace("  overrun: {fault_after: 5, window_cycles: 100}",
           "  overrun: {fault_after: 50, window_cycles: 100}");
-  replace("  reply_timeout_s: 0.002", "  reply_timeout_s: 0.006");
+  // The set-up's SDO writes (configure, before anything moves) wait for the same stalls.
+  replace("  reply_timeout_s: 0.002", "  reply_timeout_s: 0.006\n  sdo_timeout_s: 0.5");
   replace("  silent_cycles: 5", "  silent_cycles: 10");
   replace("  heartbeat_timeout_ms: 50",
           "  heartbeat_timeout_ms: " + std::to_string(heartbeat_timeout_ms));
@@ -236,6 +237,7 @@ TEST(HilCia402, TheLoopbackBackendRunsItsDrivesOnVcanToo) {
   arm.bus = "vcan0";
   s.robot.loop.clock = config::ClockMode::real;
   arm.drives.reply_timeout_ns = 6'000'000;  // inside user-mode Linux, as hil_config()
+  arm.drives.sdo_timeout_ns = 500'000'000;
   arm.drives.silent_cycles = 20;
   arm.drives.heartbeat_timeout_ms = kLongTimeout_ms;
   MonotonicClock clock;

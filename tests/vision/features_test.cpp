@@ -109,4 +109,23 @@ TEST(Features, TheDrawingReadsAsTheFaceAndNotOnceTheFaceIsTakenOut) {
   auto without = check_faces_read(rest, p.map, res->in.img.gray.size(), p.faces, 0.0005);
   CHECK(without.ok());
   LONGS_EQUAL(0, without->read);
+  // The independent witness (Haar cascades) agrees both ways: it finds her face on the photo
+  // and in the drawing, and not in the drawing without it.
+  CHECK(res->main.faces_witness.has_value());
+  LONGS_EQUAL(1, static_cast<long>(res->main.faces_witness->photo.size()));
+  LONGS_EQUAL(1, res->main.faces_witness->read_count());
+  const cv::Size size = res->in.img.gray.size();
+  auto w = witness_faces_read(seen_drawing(rest, p.map, size, 0.0005), res->in.img.gray, size);
+  CHECK_TEXT(w.ok(), w ? "" : w.error().c_str());
+  LONGS_EQUAL(1, static_cast<long>(w->photo.size()));
+  LONGS_EQUAL(0, w->read_count());
+}
+
+TEST(Features, TheWitnessFindsNoFaceOnBlankPaperAndSaysWhereItsCascadesAre) {
+  const cv::Mat paper(240, 360, CV_8UC1, cv::Scalar(255));
+  auto w = witness_faces_read(paper, paper, paper.size());
+  CHECK_TEXT(w.ok(), w ? "" : w.error().c_str());
+  CHECK(w->photo.empty());
+  LONGS_EQUAL(0, w->in_drawing);
+  STRCMP_CONTAINS("haarcascade_frontalface_alt2.xml", w->detector.c_str());
 }

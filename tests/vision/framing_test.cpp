@@ -2,6 +2,8 @@
 // bundled photos through sketch-plan's job.
 #include <CppUTest/TestHarness.h>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
@@ -84,6 +86,65 @@ TEST(Framing, ACropNeverCutsAFaceAtThePicturesEdge) {
     CHECK(holds(f.crop, {face}));
     CHECK((f.crop & cv::Rect(0, 0, 1600, 1000)) == f.crop);
   }
+}
+
+TEST(Framing, ATinyFaceIsFramedNoSmallerThanThePenCanDraw) {
+  // A face 40 px tall (its eyes some 15 px apart) in a 1600 x 1000 photo. At 35 % of the
+  // height the crop would be 114 px tall: on an 80 mm drawing a pixel would be 0.7 mm, wider
+  // than a 0.5 mm pen, and the face a blur. With the floor the crop is 160 px tall (a pixel
+  // 0.5 mm), the face smaller than asked but whole and in the middle.
+  const std::vector<Face> faces = {face_at(800, 500, 40)};
+  const Frame blur = frame_faces({1600, 1000}, faces, 1.5, {});
+  CHECK(blur.cropped);
+  CHECK(blur.crop.height < 120);
+  FrameOptions o;
+  o.min_height_px = 160;
+  const Frame f = frame_faces({1600, 1000}, faces, 1.5, o);
+  CHECK(f.cropped);
+  CHECK(f.held_at_floor);
+  LONGS_EQUAL(160, f.crop.height);
+  CHECK(holds(f.crop, faces));
+  DOUBLES_EQUAL(0.25, f.face_share, 0.01);
+  STRCMP_CONTAINS("a pixel is at most a pen wide", f.reason.c_str());
+  // A floor the picture cannot give (a small photo): the whole picture, not a magnified part.
+  o.min_height_px = 960;
+  const Frame small = frame_faces({800, 500}, {face_at(400, 250, 40)}, 1.5, o);
+  CHECK_FALSE(small.cropped);
+  // A face that fills its share already is not touched by the floor.
+  o.min_height_px = 160;
+  const Frame big = frame_faces({1600, 1000}, {face_at(600, 200, 100)}, 1.5, o);
+  CHECK_FALSE(big.held_at_floor);
+}
+
+TEST(Framing, ASmallFaceInAPhotoIsFoundAndNotCroppedToABlur) {
+  // Eileen Collins scaled to 40 % (her eyes some 15 px apart) on a plain 1200 x 800 ground,
+  // as a sitter far from the camera: she is found, and the crop is at least the drawing's
+  // height over the pen's width in pixels.
+  const cv::Mat astronaut = cv::imread(test::source("examples/images/astronaut.jpg"));
+  CHECK(!astronaut.empty());
+  cv::Mat small;
+  cv::resize(astronaut, small, {}, 0.4, 0.4, cv::INTER_AREA);
+  cv::Mat photo(800, 1200, CV_8UC3, cv::Scalar(150, 150, 150));
+  small.copyTo(photo(cv::Rect(500, 300, small.cols, small.rows)));
+  const std::string path = test::temp_dir("framing-tiny") + "/far.png";
+  CHECK(cv::imwrite(path, photo));
+  PlanRequest r;
+  r.image = path;
+  r.time_budget_s = 0;
+  r.prep.mode = TraceMode::portrait;
+  auto res = run_plan_job(r);
+  CHECK_TEXT(res.ok(), res ? "" : res.error().c_str());
+  CHECK(res->frame.has_value());
+  CHECK_TEXT(res->frame->cropped, res->frame->reason.c_str());
+  const auto& rg = res->tg.po.region;
+  const double floor_px = (rg.y_max_m - rg.y_min_m) / r.prep.tone.pen_width_m;
+  const auto& crop = res->main.plan.source.crop_px;
+  CHECK(crop.has_value());
+  CHECK((*crop)[3] >= floor_px - 1);
+  // Her face (in the photo about x 556-586, y 324-356) is in the crop.
+  const cv::Rect c((*crop)[0], (*crop)[1], (*crop)[2], (*crop)[3]);
+  CHECK(c.contains({560, 328}) && c.contains({584, 354}));
+  CHECK(res->frame->held_at_floor);
 }
 
 TEST(Framing, TheAstronautIsFramedAndThePlanSaysWhere) {

@@ -181,17 +181,23 @@ Polylines keep_off(const Polylines& lines, const Polylines& keep, double margin_
   return out;
 }
 
+cv::Mat seen_drawing(const Polylines& strokes, const kinematics::ImageToTable& map, cv::Size image,
+                     double pen_width_m) {
+  constexpr double kPxPerMm = 6, kBlurMm = 0.5;
+  const cv::Mat cover = render_cover(strokes, map, image, pen_width_m, kPxPerMm);
+  cv::Mat drawing;
+  cv::Mat(1.0 - cover).convertTo(drawing, CV_8UC1, 255.0);
+  cv::GaussianBlur(drawing, drawing, cv::Size(), kBlurMm * kPxPerMm);
+  return drawing;
+}
+
 Result<FaceReadCheck> check_faces_read(const Polylines& strokes,
                                        const kinematics::ImageToTable& map, cv::Size image,
                                        const std::vector<Face>& faces, double pen_width_m) {
   const auto t0 = std::chrono::steady_clock::now();
   FaceReadCheck out;
   if (faces.empty()) return out;
-  constexpr double kPxPerMm = 6, kBlurMm = 0.5;
-  const cv::Mat cover = render_cover(strokes, map, image, pen_width_m, kPxPerMm);
-  cv::Mat drawing;
-  cv::Mat(1.0 - cover).convertTo(drawing, CV_8UC1, 255.0);
-  cv::GaussianBlur(drawing, drawing, cv::Size(), kBlurMm * kPxPerMm);
+  const cv::Mat drawing = seen_drawing(strokes, map, image, pen_width_m);
   // The drawing's pixels per picture pixel (the cover spans the picture's box).
   const double sx = static_cast<double>(drawing.cols) / image.width;
   const double sy = static_cast<double>(drawing.rows) / image.height;

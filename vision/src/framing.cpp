@@ -53,13 +53,19 @@ Frame frame_faces(cv::Size size, const std::vector<Face>& faces, double aspect,
   }
   const double top = u.y - kAbove * h, bottom = u.y + u.height + kBelow * h;
   double height = std::max(bottom - top, h / o.face_share);
+  if (height < o.min_height_px) {
+    // A small face: more of the picture around it rather than a magnified blur, centred on
+    // the faces so the crop does not only grow downwards.
+    f.held_at_floor = true;
+    height = o.min_height_px;
+  }
   double width = std::max(height * aspect, u.width + 2 * kSide * h);
   // Within the picture. A picture narrower than the drawing's shape keeps its width and the
   // height asked for (the drawing is then narrower than the region), so the shoulders stay.
   width = std::min(width, static_cast<double>(size.width));
   height = std::min(height, static_cast<double>(size.height));
   double x0 = u.x + 0.5 * u.width - 0.5 * width;
-  double y0 = top;
+  double y0 = f.held_at_floor ? 0.5 * (top + bottom) - 0.5 * height : top;
   x0 = std::clamp(x0, 0.0, size.width - width);
   y0 = std::clamp(y0, 0.0, size.height - height);
   const cv::Rect crop(static_cast<int>(std::lround(x0)), static_cast<int>(std::lround(y0)),
@@ -83,11 +89,13 @@ Frame frame_faces(cv::Size size, const std::vector<Face>& faces, double aspect,
   }
   f.cropped = true;
   f.crop = c;
-  char b[160];
+  char b[220];
   std::snprintf(b, sizeof b,
-                "head and shoulders of %zu %s: %dx%d px at (%d, %d), the %s %.0f %% of the height",
+                "head and shoulders of %zu %s: %dx%d px at (%d, %d), the %s %.0f %% of the "
+                "height%s",
                 faces.size(), faces.size() == 1 ? "face" : "faces", c.width, c.height, c.x, c.y,
-                faces.size() == 1 ? "face" : "tallest face", 100 * f.face_share);
+                faces.size() == 1 ? "face" : "tallest face", 100 * f.face_share,
+                f.held_at_floor ? " (no smaller, so that a pixel is at most a pen wide)" : "");
   f.reason = b;
   return f;
 }

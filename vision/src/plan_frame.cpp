@@ -31,7 +31,11 @@ Result<> frame_portrait(const PlanRequest& r, const PrepareFn& from_image,
   for (const Face& f : first.faces) faces.push_back(f.mapped(1 / s));
   const kinematics::TableRegion& rg = res.tg.po.region;
   const double aspect = (rg.x_max_m - rg.x_min_m) / (rg.y_max_m - rg.y_min_m);
-  res.frame = frame_faces(src.size(), faces, aspect, r.frame);
+  FrameOptions fo = r.frame;
+  // A pixel of the photo no wider than the pen on the paper (framing.hpp).
+  const double pen_m = res.tg.po.tone.pen_width_m;
+  if (pen_m > 0) fo.min_height_px = (rg.y_max_m - rg.y_min_m) / pen_m;
+  res.frame = frame_faces(src.size(), faces, aspect, fo);
   if (!res.frame->cropped) return ok();
   const cv::Rect c = res.frame->crop;
   res.in.img.source = src(c).clone();

@@ -239,6 +239,14 @@ Result<> prepare_runs(const PlanRequest& r, PlanResult& res) {
                                  res.main.prep.faces, r.view.pen_width_m);
     if (read) res.main.faces_read = std::move(*read);
   }
+  if (!res.in.svg &&
+      (res.main.prep.mode == TraceMode::portrait || res.main.prep.mode == TraceMode::tone)) {
+    const cv::Mat seen = seen_drawing(res.main.prep.strokes, res.main.prep.map,
+                                      res.in.img.gray.size(), r.view.pen_width_m);
+    const cv::Mat& photo = res.in.img.source.empty() ? res.in.img.gray : res.in.img.source;
+    auto w = witness_faces_read(seen, photo, res.in.img.gray.size());
+    if (w) res.main.faces_witness = std::move(*w);
+  }
   if (!r.compare) return ok();
   if (Result<> c = compare_runs(from_image, image_name, r.image, res); !c) return c;
   for (std::optional<PlanRun>* x : {&res.paper, &res.edges, &res.grid})

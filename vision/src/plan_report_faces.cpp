@@ -43,6 +43,22 @@ void json_faces(JsonWriter& j, const PlanResult& res) {
   } else {
     j.null();
   }
+  j.newline().key("faces_witness");
+  if (const auto& w = res.main.faces_witness) {
+    j.begin_object()
+        .field("detector", w->detector)
+        .field("in_photo", static_cast<int>(w->photo.size()));
+    j.field("read", w->read_count()).field("in_drawing", w->in_drawing);
+    j.field_fixed("ms", w->ms, 1).key("faces").begin_array();
+    for (std::size_t k = 0; k < w->photo.size(); ++k) {
+      const cv::Rect& b = w->photo[k];
+      j.begin_object().key("box_px").begin_array().value(b.x).value(b.y).value(b.width);
+      j.value(b.height).end_array().field("read", static_cast<bool>(w->read[k])).end_object();
+    }
+    j.end_array().end_object();
+  } else {
+    j.null();
+  }
   j.newline().key("framing");
   if (res.frame) {
     const Frame& f = *res.frame;
@@ -71,6 +87,12 @@ void text_faces(std::string& t, const PlanResult& res) {
     for (const FaceRead& f : fr->faces)
       if (f.read) appendf(t, "; landmarks off by %.2f of the eye distance", f.landmark_error);
     t += "\n";
+  }
+  if (const auto& w = res.main.faces_witness) {
+    appendf(t,
+            "  witness     %d of %zu %s of the photo found in the drawing too (Haar cascades, "
+            "not our finder)\n",
+            w->read_count(), w->photo.size(), w->photo.size() == 1 ? "face" : "faces");
   }
   if (p.features.faces > 0) {
     const double m_per_px = std::sqrt(p.map.scale_x() * p.map.scale_y());

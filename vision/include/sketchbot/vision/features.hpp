@@ -51,6 +51,37 @@ struct FaceReadCheck {
   double ms = 0;
 };
 
+/// The drawing as the check sees it: `strokes` rendered with the pen's width at 6 px/mm over
+/// the picture's box (`image` pixels, through `map`), white paper and black ink, blurred by
+/// 0.5 mm.
+cv::Mat seen_drawing(const Polylines& strokes, const kinematics::ImageToTable& map, cv::Size image,
+                     double pen_width_m);
+
+/// A second opinion on whether the drawing reads as the photo's people, from a detector that is
+/// not the project's: OpenCV's Haar cascades (frontal face alt2 and profile, both ways), which
+/// share neither features nor training with dlib's HOG finder or the LBP fallback. It is run on
+/// the photo and on the drawing in one frame (the photo scaled to the drawing's pixels); a face
+/// of the photo counts as read where a face is found in the drawing over it (boxes overlapping
+/// by half). It also runs where our finder found no face, so that missed faces show.
+struct FaceWitness {
+  std::string detector;         ///< the cascades' files
+  std::vector<cv::Rect> photo;  ///< the faces it finds on the photo (working picture's pixels)
+  std::vector<bool> read;       ///< per face of `photo`: found again in the drawing
+  int in_drawing = 0;           ///< faces it finds in the drawing
+  int read_count() const;
+  double ms = 0;
+};
+
+/// The Haar cascades' folder: SKETCHBOT_HAAR_CASCADES, else Debian's opencv-data folders;
+/// fails with the package's name when they are missing.
+Result<std::string> find_haar_cascades();
+
+/// The witness over `drawing` (seen_drawing's picture of the working picture, `picture` pixels)
+/// and the photo's `gray` pixels (the source's, or the working picture itself); its boxes are in
+/// the working picture's pixels, as the faces' are.
+Result<FaceWitness> witness_faces_read(const cv::Mat& drawing, const cv::Mat& gray,
+                                       cv::Size picture);
+
 /// The check of a drawing's `strokes` (table metres, through `map`, from a picture of `image`
 /// pixels) against the picture's `faces`; fails only when the finder cannot run.
 Result<FaceReadCheck> check_faces_read(const Polylines& strokes,

@@ -80,6 +80,7 @@ struct PlanRun {
   std::optional<ToneCheck> tone;  ///< a picture's: the tone self-check
   /// A portrait's: whether the drawing reads as its faces (features.hpp).
   std::optional<FaceReadCheck> faces_read;
+  std::optional<FaceWitness> faces_witness;  ///< a photo's: the independent detector's view
   double check_ms = 0;
   int points = 0, closed = 0;
   /// The pen's way from home to the first stroke.
