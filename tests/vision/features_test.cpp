@@ -2,6 +2,8 @@
 #include <CppUTest/TestHarness.h>
 
 #include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "sketchbot/vision/features.hpp"
 #include "sketchbot/vision/image_io.hpp"
@@ -17,6 +19,30 @@ Face hoppers_face() {
   auto found = detect_faces(img->gray);
   if (!found || found->faces.size() != 1) FAIL("hopper.jpg: one face expected");
   return found->faces.front();
+}
+
+Face only_face(const cv::Mat& gray, const char* what) {
+  auto found = detect_faces(gray);
+  if (!found || found->faces.size() != 1) FAIL((std::string(what) + ": one face expected").c_str());
+  return found->faces.front();
+}
+
+cv::Point2d eye_centre(const Face& f, int first) {
+  cv::Point2d c(0, 0);
+  for (int k = first; k < first + 6; ++k) c += cv::Point2d(f.landmarks[std::size_t(k)]) / 6.0;
+  return c;
+}
+
+// The mean distance of a rim's points from an ellipse centred at c (half axes a, b), over d.
+double off_ellipse(const Polyline& rim, cv::Point2d c, double a, double b, double d) {
+  double sum = 0;
+  for (const cv::Point2d& p : rim.points) {
+    const cv::Point2d v = p - c;
+    const double r = std::hypot(v.x, v.y), t = std::atan2(v.y, v.x);
+    const double re = a * b / std::hypot(b * std::cos(t), a * std::sin(t));
+    sum += std::abs(r - re);
+  }
+  return sum / static_cast<double>(rim.points.size()) / d;
 }
 
 Polyline line(cv::Point2d a, cv::Point2d b) {
@@ -58,6 +84,44 @@ TEST(Features, EveryPartOfTheFaceIsASmoothLineOnTheFace) {
   Face boxed;
   boxed.box = f.box;
   CHECK(feature_lines({boxed}, 2.0).empty());
+}
+
+TEST(Features, GlassesAreTracedWhereTheyAreAndNotWhereTheyAreNot) {
+  // Grace Hopper wears glasses: two rims, each round its eye, and the bridge.
+  auto hopper = load_grayscale(sketchbot::test::source("examples/images/hopper.jpg"));
+  const Face h = only_face(hopper->gray, "hopper.jpg");
+  const Polylines g = glasses_lines(hopper->gray, h);
+  LONGS_EQUAL(3, g.size());
+  const double d = h.eye_distance_px();
+  for (int k = 0; k < 2; ++k) {
+    CHECK(g[std::size_t(k)].closed);
+    const cv::Point2d c = eye_centre(h, k == 0 ? 36 : 42);
+    for (const cv::Point2d& p : g[std::size_t(k)].points) {
+      const double r = std::hypot(p.x - c.x, p.y - c.y);
+      CHECK(r > 0.2 * d && r < 0.75 * d);
+    }
+  }
+  // Eileen Collins and the camera man wear none.
+  for (const char* name : {"examples/images/astronaut.jpg", "examples/images/camera.jpg"}) {
+    auto img = load_grayscale(sketchbot::test::source(name));
+    CHECK_TEXT(glasses_lines(img->gray, only_face(img->gray, name)).empty(), name);
+  }
+  // Rims drawn on her photo (dark ellipses round her eyes, 0.42 x 0.32 eye distances): found,
+  // and traced along the drawn rings within 0.05 eye distances.
+  auto img = load_grayscale(sketchbot::test::source("examples/images/astronaut.jpg"));
+  const Face a = only_face(img->gray, "astronaut.jpg");
+  const double da = a.eye_distance_px();
+  cv::Mat drawn = img->gray.clone();
+  for (int first : {36, 42})
+    cv::ellipse(drawn, cv::Point(eye_centre(a, first)), cv::Size(int(0.42 * da), int(0.32 * da)), 0,
+                0, 360, cv::Scalar(30), 2, cv::LINE_AA);
+  const Polylines rims = glasses_lines(drawn, a);
+  CHECK_EQUAL(3u, rims.size());
+  for (int k = 0; k < 2; ++k) {
+    const double off = off_ellipse(rims[std::size_t(k)], eye_centre(a, k == 0 ? 36 : 42),
+                                   int(0.42 * da), int(0.32 * da), da);
+    CHECK_TEXT(off < 0.05, std::to_string(off).c_str());
+  }
 }
 
 TEST(Features, OtherLinesAreCutWhereTheyComeNearAFeature) {

@@ -147,6 +147,34 @@ TEST(Framing, ASmallFaceInAPhotoIsFoundAndNotCroppedToABlur) {
   CHECK(res->frame->held_at_floor);
 }
 
+TEST(Framing, TwoSittersSideBySideAreFramedTogetherAndBothRead) {
+  // Grace Hopper and Eileen Collins side by side, as a group of two: both faces are found,
+  // the crop holds both, both read in the drawing (our check and the witness), and Hopper
+  // keeps her glasses.
+  const cv::Mat hopper = cv::imread(test::source("examples/images/hopper.jpg"));
+  const cv::Mat astronaut = cv::imread(test::source("examples/images/astronaut.jpg"));
+  CHECK(!hopper.empty() && !astronaut.empty());
+  cv::Mat photo(400, hopper.cols + astronaut.cols, CV_8UC3, cv::Scalar(150, 150, 150));
+  hopper.copyTo(photo(cv::Rect(0, 0, hopper.cols, hopper.rows)));
+  astronaut.copyTo(photo(cv::Rect(hopper.cols, 0, astronaut.cols, astronaut.rows)));
+  const std::string path = test::temp_dir("framing-two") + "/two.png";
+  CHECK(cv::imwrite(path, photo));
+  PlanRequest r;
+  r.image = path;
+  r.time_budget_s = 0;
+  auto res = run_plan_job(r);  // auto mode: a photo with people is a portrait
+  CHECK_TEXT(res.ok(), res ? "" : res.error().c_str());
+  CHECK(res->main.prep.mode == TraceMode::portrait);
+  LONGS_EQUAL(2, static_cast<long>(res->main.prep.faces.size()));
+  CHECK(res->frame.has_value());
+  CHECK(res->main.faces_read.has_value());
+  LONGS_EQUAL(2, res->main.faces_read->read);
+  // Grace Hopper's glasses, traced on the crop's own pixels.
+  LONGS_EQUAL(1, res->main.prep.features.glasses);
+  CHECK(res->main.faces_witness.has_value());
+  CHECK(res->main.faces_witness->read_count() >= 2);
+}
+
 TEST(Framing, TheAstronautIsFramedAndThePlanSaysWhere) {
   PlanRequest r;
   r.image = sketchbot::test::source("examples/images/astronaut.jpg");

@@ -22,38 +22,6 @@ double dist(P a, P b) {
   return std::hypot(a.x - b.x, a.y - b.y);
 }
 
-// A centripetal Catmull-Rom spline through `pts` (a loop when `closed`), sampled about every
-// `step` pixels.
-Polyline spline(const std::vector<P>& pts, bool closed, double step) {
-  Polyline out;
-  out.closed = closed;
-  const std::size_t n = pts.size();
-  if (n < 2) return out;
-  auto point = [&](long i) -> P {
-    if (closed) return pts[static_cast<std::size_t>((i % long(n) + long(n)) % long(n))];
-    return pts[static_cast<std::size_t>(std::clamp(i, 0L, long(n) - 1))];
-  };
-  const long segs = closed ? long(n) : long(n) - 1;
-  for (long i = 0; i < segs; ++i) {
-    const P p0 = point(i - 1), p1 = point(i), p2 = point(i + 1), p3 = point(i + 2);
-    // Knot intervals by the square root of the chord (centripetal): no loops or cusps.
-    auto knot = [](P a, P b) { return std::max(1e-6, std::sqrt(dist(a, b))); };
-    const double t0 = 0, t1 = t0 + knot(p0, p1), t2 = t1 + knot(p1, p2), t3 = t2 + knot(p2, p3);
-    const int m = std::max(1, static_cast<int>(std::ceil(dist(p1, p2) / step)));
-    for (int j = 0; j < m; ++j) {
-      const double t = t1 + (t2 - t1) * j / m;
-      const P a1 = p0 * ((t1 - t) / (t1 - t0)) + p1 * ((t - t0) / (t1 - t0));
-      const P a2 = p1 * ((t2 - t) / (t2 - t1)) + p2 * ((t - t1) / (t2 - t1));
-      const P a3 = p2 * ((t3 - t) / (t3 - t2)) + p3 * ((t - t2) / (t3 - t2));
-      const P b1 = a1 * ((t2 - t) / (t2 - t0)) + a2 * ((t - t0) / (t2 - t0));
-      const P b2 = a2 * ((t3 - t) / (t3 - t1)) + a3 * ((t - t1) / (t3 - t1));
-      out.points.push_back(b1 * ((t2 - t) / (t2 - t1)) + b2 * ((t - t1) / (t2 - t1)));
-    }
-  }
-  out.points.push_back(closed ? out.points.front() : pts.back());
-  return out;
-}
-
 std::vector<P> part(const Face& f, int first, int last) {
   std::vector<P> v;
   for (int k = first; k <= last; ++k) v.push_back(at(f, k));
@@ -85,6 +53,36 @@ Polyline circle(P c, double r, double step) {
 
 }  // namespace
 
+Polyline smooth_curve(const std::vector<cv::Point2d>& pts, bool closed, double step) {
+  Polyline out;
+  out.closed = closed;
+  const std::size_t n = pts.size();
+  if (n < 2) return out;
+  auto point = [&](long i) -> P {
+    if (closed) return pts[static_cast<std::size_t>((i % long(n) + long(n)) % long(n))];
+    return pts[static_cast<std::size_t>(std::clamp(i, 0L, long(n) - 1))];
+  };
+  const long segs = closed ? long(n) : long(n) - 1;
+  for (long i = 0; i < segs; ++i) {
+    const P p0 = point(i - 1), p1 = point(i), p2 = point(i + 1), p3 = point(i + 2);
+    // Knot intervals by the square root of the chord (centripetal): no loops or cusps.
+    auto knot = [](P a, P b) { return std::max(1e-6, std::sqrt(dist(a, b))); };
+    const double t0 = 0, t1 = t0 + knot(p0, p1), t2 = t1 + knot(p1, p2), t3 = t2 + knot(p2, p3);
+    const int m = std::max(1, static_cast<int>(std::ceil(dist(p1, p2) / step)));
+    for (int j = 0; j < m; ++j) {
+      const double t = t1 + (t2 - t1) * j / m;
+      const P a1 = p0 * ((t1 - t) / (t1 - t0)) + p1 * ((t - t0) / (t1 - t0));
+      const P a2 = p1 * ((t2 - t) / (t2 - t1)) + p2 * ((t - t1) / (t2 - t1));
+      const P a3 = p2 * ((t3 - t) / (t3 - t2)) + p3 * ((t - t2) / (t3 - t2));
+      const P b1 = a1 * ((t2 - t) / (t2 - t0)) + a2 * ((t - t0) / (t2 - t0));
+      const P b2 = a2 * ((t3 - t) / (t3 - t1)) + a3 * ((t - t1) / (t3 - t1));
+      out.points.push_back(b1 * ((t2 - t) / (t2 - t1)) + b2 * ((t - t1) / (t2 - t1)));
+    }
+  }
+  out.points.push_back(closed ? out.points.front() : pts.back());
+  return out;
+}
+
 Polylines feature_lines(const std::vector<Face>& faces, double pen_px, FeatureStats* stats) {
   Polylines out;
   FeatureStats st;
@@ -94,7 +92,7 @@ Polylines feature_lines(const std::vector<Face>& faces, double pen_px, FeatureSt
     ++st.faces;
     const bool small = f.eye_distance_px() < 6 * pen_px;
     auto add = [&](int first, int last, bool closed) {
-      out.push_back(spline(part(f, first, last), closed, kStep));
+      out.push_back(smooth_curve(part(f, first, last), closed, kStep));
     };
     // The jaw, on a face seen from the front: turned further (the nose tip more than 0.3 eye
     // distances off the eyes' middle, about 20 degrees), the model's jaw runs across the cheek.

@@ -41,6 +41,9 @@ Result<> frame_portrait(const PlanRequest& r, const PrepareFn& from_image,
   res.in.img.source = src(c).clone();
   res.in.img.gray = scaled(res.in.img.source, r.size_px);
   const double s2 = static_cast<double>(res.in.img.gray.cols) / c.width;
+  // The crop is the picture from here on, for the budget's fit too: its own pixels are where
+  // the finer work on the faces (their glasses) is done.
+  res.tg.po.face_source = res.in.img.source;
   PrepareOptions po = res.tg.po;
   po.mode = TraceMode::portrait;
   po.faces_given.emplace();

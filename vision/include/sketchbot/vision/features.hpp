@@ -21,8 +21,9 @@
 namespace sketchbot::vision {
 
 struct FeatureStats {
-  int faces = 0;  ///< faces with landmarks drawn
-  int lines = 0;  ///< feature lines
+  int faces = 0;    ///< faces with landmarks drawn
+  int glasses = 0;  ///< faces whose glasses were found and drawn (glasses_lines)
+  int lines = 0;    ///< feature lines
   double length_px = 0;
 };
 
@@ -30,6 +31,18 @@ struct FeatureStats {
 /// width there.
 Polylines feature_lines(const std::vector<Face>& faces, double pen_px,
                         FeatureStats* stats = nullptr);
+
+/// A centripetal Catmull-Rom spline through `pts` (a loop when `closed`), sampled about every
+/// `step` pixels: smooth, without loops or cusps between its points.
+Polyline smooth_curve(const std::vector<cv::Point2d>& pts, bool closed, double step);
+
+/// A face's glasses, from the picture (`gray`, its pixels): each rim a dark ridge that rings its
+/// eye, looked for along 36 rays from the eye's centre between 0.25 and 0.68 eye distances, as
+/// the darkest point deeper than both sides (1.5 px or 0.06 eye distances off) by 15 % of the
+/// face's contrast; a rim where three rays in four find one and neighbouring radii keep within
+/// 0.05 eye distances (in the median), smoothed by a median of five. Glasses are both rims, and
+/// the bridge between them; a face whose eyes are under 12 px apart, or with one rim, has none.
+Polylines glasses_lines(const cv::Mat& gray, const Face& f);
 
 /// `lines` cut wherever they come within `margin_px` of `keep` (in a picture of `size`);
 /// pieces shorter than `min_px` are dropped. What keeps the hatching and the salient lines off
