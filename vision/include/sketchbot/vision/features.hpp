@@ -1,14 +1,15 @@
 // A face's features as deliberate lines, from its 68 landmarks (faces.hpp): what a portrait
-// artist draws first and keeps the shading off. docs/drawing-modes.md, "Features".
+// artist draws first and keeps the shading off. docs/portraits.md, "Features".
 //
 // Per face: the eye openings (closed loops through points 36-41, 42-47) and their irises (a
 // circle in each opening, when the opening is at least three pens high), the brows, the nose
 // bridge and the nostrils' line, the lips' outline and their parting (when the mouth is open by
 // more than a pen), and the jaw (on faces turned less than about 20 degrees: further, the
-// model's jaw runs across the cheek). Every part is a smooth curve through its points (a
-// centripetal Catmull-Rom spline, sampled every half pixel of the picture) so that eight points of
-// an eye are not drawn as an octagon. Parts smaller than the pen can draw are left out: a face
-// whose eyes are fewer than six pen widths apart keeps only its jaw, brows and eye openings.
+// model's jaw runs across the cheek); glasses where the picture shows them (glasses_lines). Every
+// part is a smooth curve through its points (a centripetal Catmull-Rom spline, sampled every half
+// pixel of the picture) so that eight points of an eye are not drawn as an octagon. Parts smaller
+// than the pen can draw are left out: a face whose eyes are fewer than six pen widths apart keeps
+// only its jaw, brows and eye openings.
 #pragma once
 
 #include <opencv2/core.hpp>
