@@ -21,4 +21,7 @@ add_test(NAME hil_vcan COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-hil.sh
 # Beside the other tests: user-mode Linux runs at SCHED_FIFO 40 on the host where the test is
 # root (run-hil.sh), so their load does not stall the CAN peers inside it. At normal priority,
 # under two CPU hogs, it failed every run (degraded replies in the tracking test).
-set_tests_properties(hil_vcan PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS realtime)
+# It takes turns with the other FIFO suites (tests/system/CMakeLists.txt, fifo_clock): theirs
+# run above FIFO 40 and delayed the drives' answers inside it.
+set_tests_properties(hil_vcan PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS realtime
+                                         RESOURCE_LOCK fifo_clock)

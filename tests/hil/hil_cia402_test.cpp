@@ -26,11 +26,12 @@ namespace {
 
 // config/cia402-arm.yaml for inside user-mode Linux: no real-time settings (one CPU, protocol
 // tests, not timing). Each cycle there costs sketch-sim four received and six sent frames, and
-// under user-mode Linux every one of those system calls is slow: the TPDOs' wait is 6 ms of the
-// 10 ms cycle, and six late cycles in a row (not three) are a feedback timeout. The host
-// process there can stall for 140 ms (measured in candump logs): where the host lives on, the
-// drives wait `heartbeat_timeout_ms` for its heartbeat (the tests say which), not the
-// shipped 50 ms.
+// under user-mode Linux every one of those system calls is slow: the TPDOs' wait is 8 ms of the
+// 10 ms cycle (at 6 ms, on a slower host, the third drive's TPDO came after it in 16 of 300
+// cycles with nothing else running, 93 beside other tests), and six late cycles in a row (not
+// three) are a feedback timeout. The host process there can stall for 140 ms (measured in candump
+// logs): where the host lives on, the drives wait `heartbeat_timeout_ms` for its heartbeat (the
+// tests say which), not the shipped 50 ms.
 std::string hil_config(const std::string& dir, int heartbeat_timeout_ms) {
   std::string text = test::read_file(test::source("config/cia402-arm.yaml"));
   auto replace = [&](const std::string& from, const std::string& to) {
@@ -43,7 +44,7 @@ std::string hil_config(const std::string& dir, int heartbeat_timeout_ms) {
   replace("  overrun: {fault_after: 5, window_cycles: 100}",
           "  overrun: {fault_after: 50, window_cycles: 100}");
   // The set-up's SDO writes (configure, before anything moves) wait for the same stalls.
-  replace("  reply_timeout_s: 0.002", "  reply_timeout_s: 0.006\n  sdo_timeout_s: 0.5");
+  replace("  reply_timeout_s: 0.002", "  reply_timeout_s: 0.008\n  sdo_timeout_s: 0.5");
   replace("  silent_cycles: 5", "  silent_cycles: 10");
   replace("  heartbeat_timeout_ms: 50",
           "  heartbeat_timeout_ms: " + std::to_string(heartbeat_timeout_ms));
@@ -236,7 +237,7 @@ TEST(HilCia402, TheLoopbackBackendRunsItsDrivesOnVcanToo) {
   auto& arm = std::get<Cia402ArmOptions>(s.backend);
   arm.bus = "vcan0";
   s.robot.loop.clock = config::ClockMode::real;
-  arm.drives.reply_timeout_ns = 6'000'000;  // inside user-mode Linux, as hil_config()
+  arm.drives.reply_timeout_ns = 8'000'000;  // inside user-mode Linux, as hil_config()
   arm.drives.sdo_timeout_ns = 500'000'000;
   arm.drives.silent_cycles = 20;
   arm.drives.heartbeat_timeout_ms = kLongTimeout_ms;

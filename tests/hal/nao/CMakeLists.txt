@@ -14,7 +14,7 @@ sketchbot_test(
   APART Plant)
 # The LoLA and DCM backends against their simulated servers on the real clock (label realtime,
 # with hil_vcan: tests/load/run-under-load.sh runs them under load).
-set_tests_properties(hal_nao PROPERTIES LABELS realtime)
+set_tests_properties(hal_nao PROPERTIES LABELS realtime RESOURCE_LOCK fifo_clock)
 if(SKETCHBOT_MSGPACK_C_INCLUDE)
   target_include_directories(test_hal_nao SYSTEM PRIVATE ${SKETCHBOT_MSGPACK_C_INCLUDE})
   target_compile_definitions(test_hal_nao PRIVATE SKETCHBOT_HAVE_MSGPACK_C=1)
