@@ -32,15 +32,14 @@ set_tests_properties(robot_workflow PROPERTIES LABELS "system;workflow")
 # run alone stopped on a feedback timeout (65 ms old, at most 48). The V5 has no LoLA (the
 # DCM); LoLA's process runs are held natively, under qemu-aarch64 and in the sanitizer builds,
 # hal_nao's LoLA tests run here too. CTest lists them as not run (Disabled).
-# The suites whose deadlines are kept by SCHED_FIFO take turns (RESOURCE_LOCK fifo_clock):
-# these, hal_nao's LoLA and DCM rigs, and hil_vcan (user-mode Linux at FIFO 40). Each has two
-# or more FIFO threads with 10-12 ms deadlines, and two suites at once put more of them on the
-# two cores than they can serve: the higher one delays the lower however idle the rest of the
-# machine is. Seen in plain `ctest -j2` runs: nao_process_2 stopped on 30 overruns in 1062
-# cycles (ticks' p99 28 ms) beside nao_process_1, and hil_vcan's CiA 402 drives answered late
-# in over 5 % of the cycles beside the LoLA runs. The other tests still run beside them.
-set_tests_properties(nao_process_1 nao_process_2 robot_workflow fault_matrix
-                     PROPERTIES RESOURCE_LOCK fifo_clock)
+# The rigs whose ticks come from a simulator at SCHED_FIFO take turns (RESOURCE_LOCK
+# fifo_clock): LoLA's process runs here, hal_nao's LoLA and DCM rigs, and hil_vcan (user-mode
+# Linux at FIFO 40). Each has two or more FIFO threads with 10-12 ms deadlines, and two at once
+# put more of them on the two cores than they can serve: the higher one delays the lower
+# however idle the rest of the machine is (a plain `ctest -j2` saw nao_process_2 stop on 30
+# overruns in 1062 cycles, its ticks' p99 28 ms, beside nao_process_1). The other tests, the
+# loopback workflows and the fault matrix among them, still run beside them.
+set_tests_properties(nao_process_1 nao_process_2 PROPERTIES RESOURCE_LOCK fifo_clock)
 if(CMAKE_CROSSCOMPILING_EMULATOR MATCHES "qemu-i386")
   set_tests_properties(nao_process_1 nao_process_2 PROPERTIES DISABLED TRUE)
 endif()
