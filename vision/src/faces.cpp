@@ -13,24 +13,28 @@ constexpr const char* kFrontal = "lbpcascade_frontalface_improved.xml";
 constexpr const char* kProfile = "lbpcascade_profileface.xml";
 }  // namespace
 
-Result<std::string> find_cascades() {
-  std::vector<std::string> dirs;
-  if (const char* env = std::getenv("SKETCHBOT_CASCADES"); env && *env) dirs.emplace_back(env);
-  dirs.emplace_back("/usr/share/opencv4/lbpcascades");
-  dirs.emplace_back("/usr/share/opencv/lbpcascades");
+Result<std::string> find_cascade_folder(const char* env, const std::vector<std::string>& dirs,
+                                        const char* file, const std::string& what) {
+  std::vector<std::string> all;
+  if (const char* e = std::getenv(env); e && *e) all.emplace_back(e);
+  all.insert(all.end(), dirs.begin(), dirs.end());
   std::string looked;
-  for (const std::string& d : dirs) {
+  for (const std::string& d : all) {
     std::error_code ec;
-    if (std::filesystem::is_regular_file(std::filesystem::path(d) / kFrontal, ec)) return d;
+    if (std::filesystem::is_regular_file(std::filesystem::path(d) / file, ec)) return d;
     looked += (looked.empty() ? "" : ", ") + d;
   }
-  return fail(std::string("the face cascades (") + kFrontal + ") are not in " + looked +
-              ": install Debian's opencv-data, or set SKETCHBOT_CASCADES to their folder");
+  return fail(what + " (" + file + ") are not in " + looked +
+              ": install Debian's opencv-data, or set " + env + " to their folder");
 }
 
-namespace {
+Result<std::string> find_cascades() {
+  return find_cascade_folder("SKETCHBOT_CASCADES",
+                             {"/usr/share/opencv4/lbpcascades", "/usr/share/opencv/lbpcascades"},
+                             kFrontal, "the face cascades");
+}
 
-Result<cv::CascadeClassifier> load(const std::string& dir, const char* name) {
+Result<cv::CascadeClassifier> load_cascade(const std::string& dir, const char* name) {
   const std::string path = (std::filesystem::path(dir) / name).string();
   try {
     cv::CascadeClassifier c;
@@ -40,6 +44,8 @@ Result<cv::CascadeClassifier> load(const std::string& dir, const char* name) {
     return fail(path + ": " + e.what());
   }
 }
+
+namespace {
 
 double overlap(const cv::Rect& a, const cv::Rect& b) {
   const double i = (a & b).area();
@@ -89,13 +95,13 @@ Result<FaceSearch> detect_faces(const cv::Mat& gray, const FaceOptions& o) {
       f.kind = kind;
       out.faces.push_back(std::move(f));
     };
-    auto frontal = load(*dir, kFrontal);
+    auto frontal = load_cascade(*dir, kFrontal);
     if (!frontal) return Error{frontal.error()};
     std::vector<cv::Rect> found;
     frontal->detectMultiScale(eq, found, 1.15, 4, 0, {side, side});
     for (const cv::Rect& r : found) add(r, "frontal");
     if (o.profile) {
-      auto profile = load(*dir, kProfile);
+      auto profile = load_cascade(*dir, kProfile);
       if (!profile) return Error{profile.error()};
       found.clear();
       profile->detectMultiScale(eq, found, 1.1, 5, 0, {side, side});

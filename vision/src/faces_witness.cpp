@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
-#include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
 
@@ -16,17 +14,6 @@ namespace {
 
 constexpr const char* kFrontal = "haarcascade_frontalface_alt2.xml";
 constexpr const char* kProfile = "haarcascade_profileface.xml";
-
-Result<cv::CascadeClassifier> load_haar(const std::string& dir, const char* name) {
-  const std::string path = (std::filesystem::path(dir) / name).string();
-  try {
-    cv::CascadeClassifier c;
-    if (!c.load(path) || c.empty()) return fail(path + ": not a cascade OpenCV can read");
-    return c;
-  } catch (const cv::Exception& e) {
-    return fail(path + ": " + e.what());
-  }
-}
 
 // Two boxes of one face: they overlap by half of the smaller, and neither is over 2.5 times as
 // wide as the other (a box round the whole head and shoulders is not the face inside it).
@@ -69,18 +56,9 @@ int FaceWitness::read_count() const {
 }
 
 Result<std::string> find_haar_cascades() {
-  std::vector<std::string> dirs;
-  if (const char* env = std::getenv("SKETCHBOT_HAAR_CASCADES"); env && *env) dirs.emplace_back(env);
-  dirs.emplace_back("/usr/share/opencv4/haarcascades");
-  dirs.emplace_back("/usr/share/opencv/haarcascades");
-  std::string looked;
-  for (const std::string& d : dirs) {
-    std::error_code ec;
-    if (std::filesystem::is_regular_file(std::filesystem::path(d) / kFrontal, ec)) return d;
-    looked += (looked.empty() ? "" : ", ") + d;
-  }
-  return fail(std::string("the Haar face cascades (") + kFrontal + ") are not in " + looked +
-              ": install Debian's opencv-data, or set SKETCHBOT_HAAR_CASCADES to their folder");
+  return find_cascade_folder("SKETCHBOT_HAAR_CASCADES",
+                             {"/usr/share/opencv4/haarcascades", "/usr/share/opencv/haarcascades"},
+                             kFrontal, "the Haar face cascades");
 }
 
 Result<FaceWitness> witness_faces_read(const cv::Mat& drawing, const cv::Mat& gray,
@@ -88,9 +66,9 @@ Result<FaceWitness> witness_faces_read(const cv::Mat& drawing, const cv::Mat& gr
   const auto t0 = std::chrono::steady_clock::now();
   auto dir = find_haar_cascades();
   if (!dir) return Error{dir.error()};
-  auto frontal = load_haar(*dir, kFrontal);
+  auto frontal = load_cascade(*dir, kFrontal);
   if (!frontal) return Error{frontal.error()};
-  auto profile = load_haar(*dir, kProfile);
+  auto profile = load_cascade(*dir, kProfile);
   if (!profile) return Error{profile.error()};
   FaceWitness w;
   w.detector = *dir + "/{" + kFrontal + ", " + kProfile + "}";

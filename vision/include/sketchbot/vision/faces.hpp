@@ -16,6 +16,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <opencv2/objdetect.hpp>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,14 @@ Result<std::string> find_landmark_model();
 
 /// The folder with the cascades, or an error saying where it looked and which package has them.
 Result<std::string> find_cascades();
+
+/// The first folder holding `file`: $`env` if it is set, then `dirs`; else an error naming
+/// `what`, where it looked and the package to install (opencv-data). Both cascade finders'.
+Result<std::string> find_cascade_folder(const char* env, const std::vector<std::string>& dirs,
+                                        const char* file, const std::string& what);
+
+/// The cascade `name` in `dir`, loaded; an error names the file.
+Result<cv::CascadeClassifier> load_cascade(const std::string& dir, const char* name);
 
 /// Faces in an 8-bit grey picture with the finder `o` names; fails when its model or cascades
 /// are missing or unreadable.
