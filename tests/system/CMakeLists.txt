@@ -37,9 +37,12 @@ set_tests_properties(robot_workflow PROPERTIES LABELS "system;workflow")
 # Linux at FIFO 40). Each has two or more FIFO threads with 10-12 ms deadlines, and two at once
 # put more of them on the two cores than they can serve: the higher one delays the lower
 # however idle the rest of the machine is (a plain `ctest -j2` saw nao_process_2 stop on 30
-# overruns in 1062 cycles, its ticks' p99 28 ms, beside nao_process_1). The other tests, the
-# loopback workflows and the fault matrix among them, still run beside them.
-set_tests_properties(nao_process_1 nao_process_2 PROPERTIES RESOURCE_LOCK fifo_clock)
+# overruns in 1062 cycles, its ticks' p99 28 ms, beside nao_process_1). The loopback
+# workflows and the fault matrix take turns too (their loops at FIFO 50): beside them a TSan
+# run's touch-off over LoLA stopped on a feedback timeout (3 packets missed in a row). The
+# other tests still run beside them.
+set_tests_properties(nao_process_1 nao_process_2 robot_workflow fault_matrix
+                     PROPERTIES RESOURCE_LOCK fifo_clock)
 if(CMAKE_CROSSCOMPILING_EMULATOR MATCHES "qemu-i386")
   set_tests_properties(nao_process_1 nao_process_2 PROPERTIES DISABLED TRUE)
 endif()
