@@ -154,9 +154,10 @@ void declare_tone(Flags& f, Cli& c) {
                 {"cascades", vision::FaceFinder::cascades}},
                "landmarks or cascades"));
   f.add("--frame", "F",
-        "a portrait's framing: auto (one sitter or a small group, cropped to head and shoulders "
-        "so that a face fills 35 % of the drawing's height; the default), faces (cropped to the "
-        "faces whatever their number) or whole (the whole picture)",
+        "a portrait's framing: auto (its sitters, one or a group, cropped to head and shoulders "
+        "so that a face fills 35 % of the drawing's height, unless the crop keeps 90 % of the "
+        "picture; the default), faces (cropped wherever the crop is smaller than the picture) "
+        "or whole (the whole picture)",
         choice(c.req.frame.mode,
                {{"auto", vision::Framing::automatic},
                 {"faces", vision::Framing::faces},

@@ -80,6 +80,11 @@ TEST(Features, EveryPartOfTheFaceIsASmoothLineOnTheFace) {
   CHECK(loops >= 3);  // the eyes and the lips
   // With a pen too wide for the small parts, only the jaw, the brows and the eye openings.
   CHECK_EQUAL(5u, feature_lines({f}, 12.0).size());
+  // Less of the face for a short budget: jaw, brows, eyes and the lips' parting; then no brows.
+  CHECK_EQUAL(6u, feature_lines({f}, 2.0, nullptr, FeatureDetail::reduced).size());
+  const Polylines least = feature_lines({f}, 2.0, nullptr, FeatureDetail::least);
+  CHECK_EQUAL(4u, least.size());
+  CHECK(least[0].length() > least[1].length());  // the jaw first, longest
   // A face without landmarks (the cascades') has no features.
   Face boxed;
   boxed.box = f.box;

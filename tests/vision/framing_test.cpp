@@ -55,22 +55,33 @@ TEST(Framing, APhotoThatIsHeadAndShouldersAlreadyIsKeptWhole) {
   LONGS_EQUAL(341, f.crop.width);
 }
 
-TEST(Framing, AGroupKeepsEveryFaceAndACrowdIsKeptWholeUnlessAsked) {
+TEST(Framing, AGroupOfAnyNumberIsFramedAndACrowdOverThePictureKeptWhole) {
   std::vector<Face> group = {face_at(300, 300, 60), face_at(420, 320, 55), face_at(560, 290, 64)};
   const Frame g = frame_faces({1400, 1000}, group, 1.5, {});
   CHECK(g.cropped);
   CHECK(holds(g.crop, group));
   CHECK(g.face_share <= 0.36 && g.face_share > 0.2);
+  // Seven in a row across the middle (a team photo): framed, every face whole.
+  std::vector<Face> row;
+  for (int k = 0; k < 7; ++k) row.push_back(face_at(100 + 150 * k, 400, 50));
+  const Frame r = frame_faces({1400, 1000}, row, 1.5, {});
+  CHECK(r.cropped);
+  CHECK(holds(r.crop, row));
+  STRCMP_CONTAINS("head and shoulders of 7 faces", r.reason.c_str());
+  // A crowd over the whole picture: a crop holding them keeps nearly all of it, so auto draws
+  // it whole, and faces crops the little it can.
   std::vector<Face> crowd;
-  for (int k = 0; k < 7; ++k) crowd.push_back(face_at(100 + 150 * k, 400, 50));
+  for (int k = 0; k < 5; ++k)
+    for (int j = 0; j < 4; ++j) crowd.push_back(face_at(20 + 330 * k, 30 + 260 * j, 60));
   const Frame c = frame_faces({1400, 1000}, crowd, 1.5, {});
   CHECK_FALSE(c.cropped);
-  STRCMP_CONTAINS("7 faces, a crowd", c.reason.c_str());
+  STRCMP_CONTAINS("fill it already", c.reason.c_str());
   FrameOptions faces;
   faces.mode = Framing::faces;
   const Frame cf = frame_faces({1400, 1000}, crowd, 1.5, faces);
   CHECK(cf.cropped);
   CHECK(holds(cf.crop, crowd));
+  CHECK(cf.crop.area() < 1400 * 1000);
   FrameOptions whole;
   whole.mode = Framing::whole;
   CHECK_FALSE(frame_faces({1400, 1000}, group, 1.5, whole).cropped);

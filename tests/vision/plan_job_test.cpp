@@ -112,3 +112,33 @@ TEST(PlanJob, TheBoothsTwoMinutesKeepTheFeaturesAndTheFaceStillReads) {
   CHECK(res->main.prep.features.lines >= 9);
   CHECK(res->main.faces_read && res->main.faces_read->read == 1);
 }
+
+TEST(PlanJob, ABudgetTooShortForEveryFeatureDrawsLessOfEachFaceAndKeepsThemAll) {
+  // A large group in the booth: the features alone are over the budget. Here one face and
+  // shorter budgets: the fit draws less of each face (six lines, then four) before it gives
+  // up, and every face stays.
+  PlanRequest r = request("images/astronaut.jpg");
+  std::optional<PlanResult> reduced;
+  for (double b : {30.0, 24.0, 20.0, 16.0, 13.0, 11.0, 9.0, 7.0}) {
+    r.time_budget_s = b;
+    auto res = run_plan_job(r);
+    if (!res) continue;
+    CHECK(res->main.time.total_s <= b);
+    if (res->fit.features == FeatureDetail::full) {
+      CHECK(res->main.prep.features.lines >= 9);
+      continue;
+    }
+    reduced = std::move(*res);
+    break;
+  }
+  CHECK_TEXT(reduced.has_value(), "no budget made the fit reduce the features");
+  LONGS_EQUAL(1, reduced->main.prep.features.faces);
+  CHECK(reduced->main.prep.features.lines <= 6);
+  CHECK(reduced->main.prep.features.lines >= 4);
+  STRCMP_CONTAINS("of the faces all but their jaws", reduced->fit.dropped.c_str());
+  STRCMP_CONTAINS("\"features\": \"", plan_report_json(r, *reduced).c_str());
+  r.time_budget_s = 1;
+  auto none = run_plan_job(r);
+  CHECK_FALSE(none.ok());
+  STRCMP_CONTAINS("the least of the faces' features alone is over it", none.error().c_str());
+}

@@ -83,7 +83,20 @@ Polyline smooth_curve(const std::vector<cv::Point2d>& pts, bool closed, double s
   return out;
 }
 
-Polylines feature_lines(const std::vector<Face>& faces, double pen_px, FeatureStats* stats) {
+const char* to_string(FeatureDetail d) {
+  switch (d) {
+    case FeatureDetail::full:
+      return "full";
+    case FeatureDetail::reduced:
+      return "reduced";
+    case FeatureDetail::least:
+      return "least";
+  }
+  return "?";
+}
+
+Polylines feature_lines(const std::vector<Face>& faces, double pen_px, FeatureStats* stats,
+                        FeatureDetail detail) {
   Polylines out;
   FeatureStats st;
   constexpr double kStep = 0.5;
@@ -99,21 +112,29 @@ Polylines feature_lines(const std::vector<Face>& faces, double pen_px, FeatureSt
     const P eyes_mid = (mean(part(f, 36, 41)) + mean(part(f, 42, 47))) * 0.5;
     const double turn = std::abs(at(f, 30).x - eyes_mid.x) / std::max(1.0, f.eye_distance_px());
     if (turn <= 0.3) add(0, 16, false);
-    add(17, 21, false);  // the brows
-    add(22, 26, false);
+    if (detail != FeatureDetail::least) {
+      add(17, 21, false);  // the brows
+      add(22, 26, false);
+    }
     add(36, 41, true);  // the eye openings
     add(42, 47, true);
     if (small) continue;
+    // The lips' parting: the inner upper lip (60-64) when the mouth is closed, the inner loop
+    // when it is open by more than a pen.
+    const auto parting = [&] {
+      if (dist(at(f, 62), at(f, 66)) > pen_px)
+        add(60, 67, true);
+      else
+        add(60, 64, false);
+    };
+    if (detail != FeatureDetail::full) {
+      parting();
+      continue;
+    }
     add(27, 30, false);  // the nose bridge
     add(31, 35, false);  // the nostrils' line
     add(48, 59, true);   // the lips
-    // The lips' parting: the inner upper lip (60-64) when the mouth is closed, the inner loop
-    // when it is open by more than a pen.
-    const double open = dist(at(f, 62), at(f, 66));
-    if (open > pen_px)
-      add(60, 67, true);
-    else
-      add(60, 64, false);
+    parting();
     for (int eye : {36, 42}) {
       const double h = opening(f, eye);
       if (h < 3 * pen_px) continue;

@@ -11,7 +11,8 @@ namespace {
 // Around the faces' boxes (brows to chin), as shares of the tallest box: the hair above, the
 // neck and shoulders below, the ears and a margin to each side.
 constexpr double kAbove = 0.75, kBelow = 1.1, kSide = 0.7;
-// A crop keeping this much of the picture's area is not worth making.
+// A crop keeping this much of the picture's area is not worth making (auto); faces crops
+// whenever the crop is smaller than the picture.
 constexpr double kMaxKeptArea = 0.9;
 
 }  // namespace
@@ -39,10 +40,6 @@ Frame frame_faces(cv::Size size, const std::vector<Face>& faces, double aspect,
   }
   if (faces.empty()) {
     f.reason = "the whole picture: no face to frame";
-    return f;
-  }
-  if (o.mode == Framing::automatic && faces.size() > kMaxFramedFaces) {
-    f.reason = "the whole picture: " + std::to_string(faces.size()) + " faces, a crowd";
     return f;
   }
   cv::Rect u = faces.front().box;
@@ -78,7 +75,8 @@ Frame frame_faces(cv::Size size, const std::vector<Face>& faces, double aspect,
     }
   }
   f.face_share = h / c.height;
-  if (c.area() >= kMaxKeptArea * size.area()) {
+  const double kept = o.mode == Framing::faces ? 1.0 : kMaxKeptArea;
+  if (c.area() >= kept * size.area()) {
     char b[120];
     std::snprintf(b, sizeof b,
                   "the whole picture: the faces fill it already (%.0f %% of its height)",

@@ -149,14 +149,32 @@ Result<> fit_budget(const PlanRequest& r, const PrepareFn& from_image,
       thin_tone(r.time_budget_s, res.main.time.total_s, min_length_m, attempt, f);
   if (!best && q.mode == TraceMode::portrait)
     best = drop_short_lines(r.time_budget_s, min_length_m, attempt, f);
+  // The features alone are over the budget (a large group): less of each face, every face
+  // kept, before giving up.
+  for (FeatureDetail d : {FeatureDetail::reduced, FeatureDetail::least}) {
+    if (best || q.mode != TraceMode::portrait || !q.features) break;
+    q.feature_detail = d;
+    f.features = d;
+    best = drop_short_lines(r.time_budget_s, min_length_m, attempt, f);
+  }
   char buf[256];
-  if (f.salient_min_mm > 0)
+  if (f.features != FeatureDetail::full && best)
+    std::snprintf(buf, sizeof buf,
+                  "all of the tone, the salient lines shorter than %.1f mm, and of the faces "
+                  "all but %s",
+                  f.salient_min_mm,
+                  f.features == FeatureDetail::reduced
+                      ? "their jaws, brows, eye openings and lips' parting"
+                      : "their jaws, eye openings and lips' parting");
+  else if (f.salient_min_mm > 0)
     std::snprintf(buf, sizeof buf, "all of the tone, and the salient lines shorter than %.1f mm",
                   f.salient_min_mm);
   else
     std::snprintf(buf, sizeof buf, "%.0f %% of the tone's darkness", 100 * (1 - f.scale));
   if (best) f.dropped = buf;
-  return adopt(r, best, "the whole tone", "", t0, res);
+  const bool faces = q.mode == TraceMode::portrait && q.features;
+  return adopt(r, best, "the whole tone",
+               faces ? ", and the least of the faces' features alone is over it" : "", t0, res);
 }
 
 }  // namespace sketchbot::vision::plan_job

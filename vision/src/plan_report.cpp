@@ -152,8 +152,10 @@ void json_tone_work(JsonWriter& j, const PlanResult& res) {
   j.field_fixed("whole_s", f.full_s, 3).field("fitted", f.fitted);
   j.field_fixed("tone_scale", f.scale, 4);
   j.field_fixed("salient_min_mm", f.salient_min_mm, 3);
-  j.field_fixed("lines_min_mm", f.lines_min_mm, 3).field("tries", f.tries);
-  j.field_fixed("ms", f.ms, 2).field("dropped", f.dropped.empty() ? "nothing" : f.dropped);
+  j.field_fixed("lines_min_mm", f.lines_min_mm, 3).field("features", to_string(f.features));
+  j.field("tries", f.tries)
+      .field_fixed("ms", f.ms, 2)
+      .field("dropped", f.dropped.empty() ? "nothing" : f.dropped);
   j.end_object();
 }
 

@@ -28,10 +28,20 @@ struct FeatureStats {
   double length_px = 0;
 };
 
+/// How much of each face is drawn: a time budget too short for every face's features (a large
+/// group in the booth's 120 s) takes less of each, with every face kept.
+enum class FeatureDetail {
+  full,     ///< jaw, brows, eye openings and irises, nose, lips and their parting (glasses too)
+  reduced,  ///< jaw, brows, eye openings and the lips' parting: six lines a face
+  least,    ///< jaw, eye openings and the lips' parting: four lines a face
+};
+const char* to_string(FeatureDetail d);
+
 /// The features of every face with landmarks, in the picture's pixels; `pen_px` is the pen's
-/// width there.
+/// width there. A face whose eyes are fewer than six pens apart keeps its jaw, brows and eye
+/// openings at most.
 Polylines feature_lines(const std::vector<Face>& faces, double pen_px,
-                        FeatureStats* stats = nullptr);
+                        FeatureStats* stats = nullptr, FeatureDetail detail = FeatureDetail::full);
 
 /// A centripetal Catmull-Rom spline through `pts` (a loop when `closed`), sampled about every
 /// `step` pixels: smooth, without loops or cusps between its points.

@@ -10,7 +10,8 @@
 // is wider than the pen on the paper (FrameOptions::min_height_px): a small face is then framed
 // smaller than the share asked, not magnified into a blur. A crop that cannot hold every face, or
 // that would keep 90 % of the picture anyway (a photo that is head and shoulders already), is not
-// made.
+// made: a crowd spread over the picture is so kept whole, and a group in part of it is framed
+// whatever its number.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -22,13 +23,12 @@
 namespace sketchbot::vision {
 
 enum class Framing {
-  automatic,  ///< frame a portrait of one sitter or a small group (at most kMaxFramedFaces)
-  faces,      ///< frame the faces whatever their number
+  automatic,  ///< frame a portrait's sitters, one or a group, unless the crop would keep 90 %
+              ///< of the picture (the faces fill it already)
+  faces,      ///< frame the faces wherever a crop is smaller than the picture
   whole,      ///< the whole picture, as it is
 };
 const char* to_string(Framing f);
-
-inline constexpr std::size_t kMaxFramedFaces = 6;
 
 struct FrameOptions {
   Framing mode = Framing::automatic;

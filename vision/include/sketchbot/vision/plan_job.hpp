@@ -95,6 +95,8 @@ struct BudgetFit {
   double scale = 1;           ///< the tone's darkness kept
   double salient_min_mm = 0;  ///< salient lines shorter than this dropped (0: none)
   double lines_min_mm = 0;    ///< line modes: strokes shorter than this dropped (0: none)
+  /// Portrait: the faces' features kept (less than full where they alone are over the budget)
+  FeatureDetail features = FeatureDetail::full;
   int tries = 0;
   double ms = 0;
   std::string dropped;  ///< what was dropped, in words

@@ -41,6 +41,8 @@ struct PrepareOptions {
   /// Portrait: draw the faces' features from their landmarks first, and keep the salient lines
   /// and the hatching two pen widths off them (features.hpp).
   bool features = true;
+  /// How much of each face the features draw (a budget's last resort: FeatureDetail).
+  FeatureDetail feature_detail = FeatureDetail::full;
   /// Ink mode: fill the ink wider than two pens (tone.pen_width_m) with lines a pen apart, and
   /// outline it. -1: for bold line art only (looks_like_bold_line_art), 0 never, 1 always.
   int fill_ink = -1;
