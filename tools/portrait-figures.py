@@ -3,7 +3,8 @@
 budget: the mode auto chose, the framing, the faces our finder reads again in the drawing, the
 faces the independent witness (OpenCV's Haar cascades, not our finder) finds on the photo and
 again in the drawing, the blurred tone's SSIM and correlation (1 mm), the time sketchd's timed
-path gives the plan, and the preparation time.
+path gives the plan, and the preparation time; then for each budget the means over the photos (a photo where our
+finder, or the witness, finds no face on the photo is left out of that mean).
 
   tools/portrait-figures.py [--config C] [--budgets 600,120] [PHOTO...] [-- SKETCH-PLAN OPTIONS]
 
@@ -58,6 +59,24 @@ def row(name, budget, s):
             f"{est:.0f} s | {s['prep_ms']['total']:.0f} ms |")
 
 
+def share(s):
+    """Per photo: the shares of its faces read by ours and by the witness, its tone correlation
+    (None where a figure does not apply: no face found, the witness finds none on the photo)."""
+    fr, w, tone = s.get("faces_read"), s.get("faces_witness"), s.get("tone")
+    ours = fr["read"] / fr["of"] if fr and fr["of"] else None
+    wit = w["read"] / w["in_photo"] if w and w["in_photo"] else None
+    return ours, wit, (tone["corr"] if tone else None), s["estimate_s"]["total"]
+
+
+def summary(budget, rows):
+    def mean(k):
+        v = [r[k] for r in rows if r[k] is not None]
+        return (f"{sum(v) / len(v):.2f} over {len(v)}") if v else "-"
+    longest = max(r[3] for r in rows) if rows else 0
+    return (f"{budget} s: mean share of faces read: ours {mean(0)}, witness {mean(1)}; "
+            f"mean tone corr {mean(2)}; longest {longest:.0f} s")
+
+
 def main(argv):
     config, budgets, photos, extra = os.path.join(HERE, "config/loopback.yaml"), [600, 120], [], []
     i = 0
@@ -93,10 +112,15 @@ def main(argv):
         print("| photo | budget | mode | framing | faces read (ours) | witness: read of found "
               "| tone SSIM / corr | est. time | prep |")
         print("|---|---|---|---|---|---|---|---|---|")
+        shares = {b: [] for b in budgets}
         for photo in photos:
             for b in budgets:
-                print(row(os.path.basename(photo), b, plan(photo, b, config, extra, work)),
-                      flush=True)
+                s = plan(photo, b, config, extra, work)
+                print(row(os.path.basename(photo), b, s), flush=True)
+                shares[b].append(share(s))
+        print()
+        for b in budgets:
+            print(summary(b, shares[b]))
     return 0
 
 

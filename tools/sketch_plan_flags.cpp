@@ -143,7 +143,7 @@ void declare_tone(Flags& f, Cli& c) {
         number(c.req.view.blur_m, 0, 20, "a blur in [0, 20] mm", 1e-3));
   f.add("--face-highlights", "SHARE",
         "portrait: the lightest SHARE of each face is left as paper, not hatched, so that its "
-        "features read (default 0.5; 0 = hatched as the rest)",
+        "features read (default 0.7; 0 = hatched as the rest)",
         number(t.face_highlights, 0, 1, "a share in [0, 1]"));
   vision::FaceOptions& fo = c.req.prep.faces;
   f.add("--face-finder", "F",

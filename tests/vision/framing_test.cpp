@@ -84,7 +84,9 @@ TEST(Framing, AGroupOfAnyNumberIsFramedAndACrowdOverThePictureKeptWhole) {
   CHECK(cf.crop.area() < 1400 * 1000);
   FrameOptions whole;
   whole.mode = Framing::whole;
-  CHECK_FALSE(frame_faces({1400, 1000}, group, 1.5, whole).cropped);
+  const Frame w = frame_faces({1400, 1000}, group, 1.5, whole);
+  CHECK_FALSE(w.cropped);
+  DOUBLES_EQUAL(0.064, w.face_share, 1e-9);  // the tallest face over the picture's height
   CHECK_FALSE(frame_faces({1400, 1000}, {}, 1.5, {}).cropped);
 }
 

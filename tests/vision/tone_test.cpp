@@ -71,7 +71,8 @@ TEST(Tone, AFlatToneIsDrawnAsDarkAsThePenModelSays) {
   }
 }
 
-// A face's light half is paper, its dark half and everything outside it keep their tone.
+// A face's light share is paper (here a half), its dark part and everything outside it keep
+// their tone.
 TEST(Tone, AFacesLighterHalfIsLeftAsPaper) {
   cv::Mat img(300, 300, CV_8UC1);
   for (int y = 0; y < img.rows; ++y)  // darkness 0.1 at the top to 0.7 at the bottom
@@ -79,6 +80,11 @@ TEST(Tone, AFacesLighterHalfIsLeftAsPaper) {
   ToneOptions o;
   o.tone_blur_m = 0;
   const cv::Rect face(100, 100, 100, 100);
+  // The default share, 0.7: the face's lightest 70 % (its rows to y 170) is paper.
+  const cv::Mat seventy = target_darkness(img, kMPerPx, o, {face});
+  DOUBLES_EQUAL(0.0, cv::mean(seventy(cv::Rect(120, 110, 60, 55)))[0], 0.01);
+  CHECK(cv::mean(seventy(cv::Rect(120, 178, 60, 12)))[0] > 0.4);
+  o.face_highlights = 0.5;
   const cv::Mat plain = target_darkness(img, kMPerPx, o);
   const cv::Mat with = target_darkness(img, kMPerPx, o, {face});
   // Inside the box (away from its soft edge): the upper, lighter half is paper.

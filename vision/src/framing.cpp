@@ -36,6 +36,8 @@ Frame frame_faces(cv::Size size, const std::vector<Face>& faces, double aspect,
   f.crop = cv::Rect(0, 0, size.width, size.height);
   if (o.mode == Framing::whole) {
     f.reason = "the whole picture (--frame whole)";
+    for (const Face& face : faces)
+      f.face_share = std::max(f.face_share, static_cast<double>(face.box.height) / size.height);
     return f;
   }
   if (faces.empty()) {

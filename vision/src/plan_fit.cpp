@@ -12,7 +12,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // The time is nearly linear in the tone's scale: secant steps towards 98.5 % of the budget,
-// kept inside the bracket [lo fits, hi does not]; done within 3 % under the budget.
+// kept inside the bracket [lo fits, hi does not]; done within 3 % under the budget. The time
+// steps where a hatch layer starts over a wide flat area: up to 14 tries narrow such a step.
 template <class Attempt>
 std::optional<PlanRun> thin_tone(double budget, double whole_s, double min_length_m,
                                  const Attempt& attempt, BudgetFit& f) {
@@ -20,7 +21,7 @@ std::optional<PlanRun> thin_tone(double budget, double whole_s, double min_lengt
   const double goal = 0.985 * budget;
   double lo = 0, hi = 1;
   double s0 = 1, t0s = whole_s, s = std::clamp(goal / t0s, 0.02, 0.98);
-  for (int i = 0; i < 8; ++i) {
+  for (int i = 0; i < 14; ++i) {
     auto r = attempt(s, min_length_m);
     if (!r) {  // nothing left to draw at this scale
       lo = s;

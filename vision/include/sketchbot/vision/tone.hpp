@@ -45,7 +45,7 @@ struct ToneOptions {
   /// The share of each face box, its lightest pixels, whose tone is left as paper: a face's
   /// light side unhatched, so that its features' lines read and its shadows carry the form (0:
   /// hatched as the rest). Relative to the face's own tones, so it holds for any skin and light.
-  double face_highlights = 0.5;
+  double face_highlights = 0.7;
 };
 
 /// Checks the options; returns a one-line reason or "".
