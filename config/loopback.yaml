@@ -43,6 +43,7 @@ joints:
     actuator: &sim_actuator          # PLACEHOLDER: ranges of a CubeMars AK60-6 (docs/can.md)
       {model: AK60-6, variant: cubemars, position_rad: [-12.5, 12.5], velocity_rad_s: [-45, 45], torque_nm: [-15, 15]}
     sim: {inertia_kg_m2: 0.004, viscous_nm_s_rad: 0.02, coulomb_nm: 0.003, torque_limit_nm: 2.0, gravity_nm: 0.24, gravity_zero_rad: 1.5708, encoder_counts_per_rev: 4096, initial_rad: 1.0}
+    model: {inertia_kg_m2: 0.004, viscous_nm_s_rad: 0.02, coulomb_nm: 0.003, gravity_nm: 0.24, gravity_zero_rad: 1.5708}   # PLACEHOLDER: the sim block's numbers
   - name: RShoulderRoll
     limits_rad: [-1.3265, 0.3142]
     max_speed_rad_s: 7.19
@@ -52,6 +53,7 @@ joints:
     can_reply_id: 0
     actuator: *sim_actuator
     sim: {inertia_kg_m2: 0.004, viscous_nm_s_rad: 0.02, coulomb_nm: 0.003, torque_limit_nm: 2.0, encoder_counts_per_rev: 4096, initial_rad: -0.3}
+    model: {inertia_kg_m2: 0.004, viscous_nm_s_rad: 0.02, coulomb_nm: 0.003}   # PLACEHOLDER: the sim block's numbers
   - name: RElbowYaw
     limits_rad: [-2.0857, 2.0857]
     max_speed_rad_s: 8.27
@@ -62,6 +64,7 @@ joints:
     can_reply_id: 0
     actuator: *sim_actuator
     sim: {inertia_kg_m2: 0.001, viscous_nm_s_rad: 0.01, coulomb_nm: 0.002, torque_limit_nm: 1.0, encoder_counts_per_rev: 4096}
+    model: {inertia_kg_m2: 0.001, viscous_nm_s_rad: 0.01, coulomb_nm: 0.002}   # PLACEHOLDER: the sim block's numbers
   - name: RElbowRoll
     limits_rad: [0.0349, 1.5446]
     max_speed_rad_s: 7.19
@@ -71,6 +74,7 @@ joints:
     can_reply_id: 0
     actuator: *sim_actuator
     sim: {inertia_kg_m2: 0.001, viscous_nm_s_rad: 0.01, coulomb_nm: 0.002, torque_limit_nm: 1.5, encoder_counts_per_rev: 4096, initial_rad: 0.8}
+    model: {inertia_kg_m2: 0.001, viscous_nm_s_rad: 0.01, coulomb_nm: 0.002}   # PLACEHOLDER: the sim block's numbers
   - name: RWristYaw
     limits_rad: [-1.8239, 1.8239]
     max_speed_rad_s: 24.6
@@ -81,6 +85,7 @@ joints:
     can_reply_id: 0
     actuator: *sim_actuator
     sim: {inertia_kg_m2: 0.0002, viscous_nm_s_rad: 0.005, coulomb_nm: 0.001, torque_limit_nm: 0.5, encoder_counts_per_rev: 4096}
+    model: {inertia_kg_m2: 0.0002, viscous_nm_s_rad: 0.005, coulomb_nm: 0.001}   # PLACEHOLDER: the sim block's numbers
 
 # Table frame: origin at a corner of the paper; x to the robot's right, y away from the robot,
 # z up. DERIVED region: 120 x 80 mm.
@@ -96,6 +101,13 @@ calibration:
     - [0.0, 1.0, 0.0, 0.065]
     - [-1.0, 0.0, 0.0, -0.040]
     - [0.0, 0.0, 1.0, -0.050]
+
+# The reference's rates in the command (docs/config-format.md, "feedforward"): the command
+# leads the reference by 15 ms, the age of the reading it answers (one cycle: the actuators
+# reply to a command with their state before it acts) and half the cycle it is held for; the
+# joints' models give the torque for the reference's acceleration, friction and the weight.
+# PLACEHOLDER: the models are the sim blocks' own numbers, not measured.
+feedforward: {lead_s: 0.015, inertia: 1.0, friction: 1.0, gravity: 1.0}
 
 loop:
   period_s: 0.01                    # 100 Hz

@@ -106,6 +106,15 @@ void read_joints(Reader& r, const Node& list, Mark list_mark, RobotConfig& cfg,
       imp->finish();
     }
     m.number("stiffness", j.stiffness, 0.0, 1.0);
+    if (auto mod = m.optional_map("model")) {
+      JointConfig::Model& o = j.model;
+      mod->number("inertia_kg_m2", o.inertia_kg_m2, 0.0, 100.0);
+      mod->number("viscous_nm_s_rad", o.viscous_nm_s_rad, 0.0, 1e3);
+      mod->number("coulomb_nm", o.coulomb_nm, 0.0, 1e3);
+      mod->number("gravity_nm", o.gravity_nm, -1e3, 1e3);
+      mod->number("gravity_zero_rad", o.gravity_zero_rad, -7.0, 7.0);
+      mod->finish();
+    }
     cfg.joints.push_back(std::move(j));
     readers.push_back(std::move(m));
   }

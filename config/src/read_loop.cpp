@@ -70,6 +70,19 @@ void read_motion(MapReader& m, MotionConfig& c) {
   m.finish();
 }
 
+void read_feedforward(MapReader& m, FeedforwardConfig& c) {
+  using F = FeedforwardConfig;
+  read_numbers<F>(m, c,
+                  {
+                      {"lead_s", &F::lead_s, 0.0, 0.2},
+                      {"inertia", &F::inertia, 0.0, 2.0},
+                      {"friction", &F::friction, 0.0, 2.0},
+                      {"gravity", &F::gravity, 0.0, 2.0},
+                      {"coulomb_blend_rad_s", &F::coulomb_blend_rad_s, 1e-4, 1.0},
+                  });
+  m.finish();
+}
+
 void read_safety(MapReader& m, SafetyConfig& c, const Node*& rest, const Node*& via) {
   using S = SafetyConfig;
   read_numbers<S>(m, c,

@@ -31,6 +31,7 @@ void read_loop(MapReader& m, LoopConfig& l);
 std::string_view clock_name(ClockMode m);
 std::string_view policy_name(PermissionPolicy p);
 void read_motion(MapReader& m, MotionConfig& c);
+void read_feedforward(MapReader& m, FeedforwardConfig& c);
 /// The safety block; its rest_pose node (needs the joints: resolve_rest_pose) into `rest`.
 void read_safety(MapReader& m, SafetyConfig& c, const Node*& rest, const Node*& via);
 /// safety.rest_pose: {joint name: rad} for every joint of the set-up, within its limits.

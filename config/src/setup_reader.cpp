@@ -50,6 +50,7 @@ void SetupReader::read() {
   }
   if (auto m = top.optional_map("tool")) read_tool(*m, cfg_.tool);
   if (auto m = top.optional_map("motion")) read_motion(*m, cfg_.motion);
+  if (auto m = top.optional_map("feedforward")) read_feedforward(*m, cfg_.feedforward);
   const Node *rest = nullptr, *via = nullptr;
   if (auto m = top.optional_map("safety")) read_safety(*m, cfg_.safety, rest, via);
   if (joints != nullptr) read_joints(reader_, *joints, joints_mark, cfg_, joints_);

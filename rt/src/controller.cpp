@@ -36,9 +36,11 @@ Result<ControllerModel> ControllerModel::from(const config::RobotConfig& cfg) {
     c.impedance_kp = j.impedance_kp;
     c.impedance_kd = j.impedance_kd;
     c.stiffness = j.stiffness;
+    c.model = j.model;
     m.joints.push_back(std::move(c));
   }
   m.approach_speed_fraction = cfg.motion.approach_speed_fraction;
+  m.feedforward = cfg.feedforward;
   SupervisorLimits& sv = m.supervisor;
   sv.joints = cfg.joints.size();
   for (std::size_t i = 0; i < cfg.joints.size(); ++i) {

@@ -84,28 +84,42 @@ inline void Controller::anchor(double t, const hal::JointState& s) noexcept {
 inline bool Controller::command(const Reference& r, const hal::JointState& s, double dt,
                                 hal::JointCommand& cmd, LogRecord& rec, int& bad) noexcept {
   cmd = hal::JointCommand{};
+  const config::FeedforwardConfig& ff = m_.feedforward;
+  const double lead = ff.lead_s;
   for (std::size_t i = 0; i < n_; ++i) {
     const ControlledJoint& j = m_.joints[i];
     const double e = r.q[i] - s.position_rad[i];
     const double e_dot = r.qd[i] - s.velocity_rad_s[i];
-    const double u = pid_[i].update(e, e_dot, dt);
+    // The reference `lead` ahead, carried on by its rates: what the joint should be doing
+    // when this command acts.
+    const double q_c = r.q[i] + (r.qd[i] + 0.5 * r.qdd[i] * lead) * lead;
+    const double qd_c = r.qd[i] + r.qdd[i] * lead;
     if (interface_ == hal::CommandInterface::effort) {
-      cmd.position_rad[i] = r.q[i];
-      cmd.velocity_rad_s[i] = r.qd[i];
+      const config::JointConfig::Model& jm = j.model;
+      const double w = qd_c / ff.coulomb_blend_rad_s;
+      const double coulomb = jm.coulomb_nm * (w > 1 ? 1.0 : (w < -1 ? -1.0 : w));
+      const double tau_ff = ff.inertia * jm.inertia_kg_m2 * (r.qdd[i]) +
+                            ff.friction * (jm.viscous_nm_s_rad * qd_c + coulomb) +
+                            ff.gravity * jm.gravity_nm * std::sin(q_c - jm.gravity_zero_rad);
+      const double u = pid_[i].update(e, e_dot, dt, tau_ff);
+      cmd.position_rad[i] = q_c;
+      cmd.velocity_rad_s[i] = qd_c;
       cmd.kp[i] = j.impedance_kp;
       cmd.kd[i] = j.impedance_kd;
       cmd.effort_nm[i] = u;
+      rec.effort[i] = u;
     } else {
-      cmd.position_rad[i] = r.q[i] + u;
-      cmd.velocity_rad_s[i] = r.qd[i];
+      const double u = pid_[i].update(e, e_dot, dt);
+      cmd.position_rad[i] = q_c + u;
+      cmd.velocity_rad_s[i] = qd_c;
       cmd.stiffness[i] = j.stiffness;
+      rec.effort[i] = u;
     }
     if (!std::isfinite(cmd.position_rad[i]) || !std::isfinite(cmd.effort_nm[i])) {
       bad = static_cast<int>(i);
       return false;
     }
     rec.q_ref[i] = r.q[i];
-    rec.effort[i] = u;
   }
   return true;
 }
@@ -173,13 +187,17 @@ Vector3d Controller::table_of(const Joints& q) const noexcept {
 }
 
 void Controller::joint_move(const Joints& q0, const Joints& q1, double T, double tau, Joints& q,
-                            Joints& qd) const noexcept {
+                            Joints& qd, Joints& qdd) const noexcept {
   const double x = std::clamp(tau / T, 0.0, 1.0);
   const double s = cosine_step(x);
-  const double ds = x >= 1.0 ? 0.0 : 0.5 * std::numbers::pi * std::sin(std::numbers::pi * x) / T;
+  const bool moving = x < 1.0 && T > 0;
+  const double pi = std::numbers::pi;
+  const double ds = moving ? 0.5 * pi * std::sin(pi * x) / T : 0.0;
+  const double dds = moving ? 0.5 * pi * pi * std::cos(pi * x) / (T * T) : 0.0;
   for (std::size_t i = 0; i < n_; ++i) {
     q[i] = q0[i] + (q1[i] - q0[i]) * s;
     qd[i] = (q1[i] - q0[i]) * ds;
+    qdd[i] = (q1[i] - q0[i]) * dds;
   }
 }
 

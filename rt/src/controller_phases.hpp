@@ -18,7 +18,7 @@ inline void Controller::Approach::reference(Controller& c, const CycleInput& in,
   double at = t0;
   std::size_t k = 0;
   while (k + 1 < count && t >= at + T[k]) at += T[k++];
-  c.joint_move(k == 0 ? c.q_home_ : legs[k - 1], legs[k], T[k], t - at, r.q, r.qd);
+  c.joint_move(k == 0 ? c.q_home_ : legs[k - 1], legs[k], T[k], t - at, r.q, r.qd, r.qdd);
   c.ref_table_ = c.table_of(r.q);
   if (t < c.t_approach_end_) return;
   if (c.probe_.count == 0) {
@@ -128,13 +128,21 @@ inline void Controller::Draw::reference(Controller& c, const CycleInput& in, con
   Joints q_minus{}, q_plus{};
   c.expand(d_minus, q_minus);
   c.expand(d_plus, q_plus);
-  const double span = (tp + h) - std::max(0.0, tp - h);
-  for (std::size_t i = 0; i < c.n_; ++i) r.qd[i] = (q_plus[i] - q_minus[i]) / span;
+  const double back = tp - std::max(0.0, tp - h), span = back + h;
+  for (std::size_t i = 0; i < c.n_; ++i) {
+    r.qd[i] = (q_plus[i] - q_minus[i]) / span;
+    // The second difference over the same samples (unequal steps at the path's start).
+    r.qdd[i] =
+        back > 0 ? 2 * ((q_plus[i] - r.q[i]) / h - (r.q[i] - q_minus[i]) / back) / span : 0.0;
+  }
   need_s = c.ramp_time(ps.pen_down, ps.v_m_s.norm(), r.qd);
-  for (std::size_t i = 0; i < c.n_; ++i) r.qd[i] *= path_rate;
+  for (std::size_t i = 0; i < c.n_; ++i) {
+    r.qd[i] *= path_rate;
+    r.qdd[i] *= path_rate * path_rate;  // the ramp's own rate of change left out
+  }
   if (ps.done) {
     c.next(Return{});
-    for (std::size_t i = 0; i < c.n_; ++i) r.qd[i] = 0;
+    for (std::size_t i = 0; i < c.n_; ++i) r.qd[i] = r.qdd[i] = 0;
   }
   c.ref_table_ = ps.p_m;
   r.stroke = ps.stroke;
@@ -198,7 +206,8 @@ inline void Controller::Return::reference(Controller& c, const CycleInput& in, c
     r.q = c.ref_;
     return;
   }
-  c.joint_move(c.q_end_, c.q_home_, c.t_return_end_ - c.t_draw_end_, t - c.t_draw_end_, r.q, r.qd);
+  c.joint_move(c.q_end_, c.q_home_, c.t_return_end_ - c.t_draw_end_, t - c.t_draw_end_, r.q, r.qd,
+               r.qdd);
   c.ref_table_ = c.table_of(r.q);
   if (t >= c.t_return_end_) {
     c.reason_ = StopReason::done;
@@ -231,7 +240,7 @@ inline void Controller::StopHold::reference(Controller& c, const CycleInput& in,
 inline void Controller::Rest::reference(Controller& c, const CycleInput& in, const Joints&,
                                         Reference& r) noexcept {
   const double t = in.t_s;
-  c.joint_move(from, legs[leg], T, t - t0, r.q, r.qd);
+  c.joint_move(from, legs[leg], T, t - t0, r.q, r.qd, r.qdd);
   c.ref_table_ = c.table_of(r.q);
   if (t - t0 < T) return;
   if (leg + 1 >= count) {

@@ -76,9 +76,13 @@ void BM_LoopCycleLoopback(benchmark::State& st) {
 }
 BENCHMARK(BM_LoopCycleLoopback);
 
+// Arg 1: the set-up's feed-forward (lead, inertia, friction, gravity); 0: every term off, the
+// reference measured in the same run.
 void BM_ControllerStep(benchmark::State& st) {
   Setup& s = setup();
-  rt::Controller ctl(s.model, s.g, s.path, hal::CommandInterface::effort);
+  rt::ControllerModel model = s.model;
+  if (st.range(0) == 0) model.feedforward = {};
+  rt::Controller ctl(model, s.g, s.path, hal::CommandInterface::effort);
   hal::JointState state;
   for (std::size_t i = 0; i < s.cfg.joints.size(); ++i) {
     state.position_rad[i] = s.start[i].value_or(0.0);
@@ -100,7 +104,7 @@ void BM_ControllerStep(benchmark::State& st) {
   }
   benchmark::DoNotOptimize(cmd.effort_nm[0]);
 }
-BENCHMARK(BM_ControllerStep);
+BENCHMARK(BM_ControllerStep)->Arg(0)->Arg(1);
 
 void BM_ThreeIk(benchmark::State& st) {
   Setup& s = setup();

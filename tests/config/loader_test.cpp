@@ -401,9 +401,38 @@ TEST(ConfigErrors, MotionRulesAndJointAccelerationsAreReadAndBounded) {
   DOUBLES_EQUAL(0, cfg->joints[1].max_accel_rad_s2, 0);  // not given: not limited
   const std::string loose =
       replaced(base_text(), "\nloop:", "\nmotion: {corner_tolerance_m: 0.002}\nloop:");
-  expect_error(loose, mark_of(loose, "0.002}"),
+  expect_error(loose, mark_of(loose, "corner_tolerance_m: 0.002", 20),
                "motion.corner_tolerance_m: 0.002 is out of range [1e-06, 0.001]");
   const std::string zero = replaced(base_text(), "max_speed_rad_s: 8.27",
                                     "max_speed_rad_s: 8.27\n    max_accel_rad_s2: 0");
   expect_error(zero, mark_of(zero, "0\n    pid"), "joints[0].max_accel_rad_s2: 0 is out of range");
+}
+
+TEST(ConfigErrors, FeedforwardAndTheJointModelsAreReadAndBounded) {
+  // The loopback set-up has both: its lead and gains, and the shoulder pitch's weight.
+  Diagnostics d("t.yaml");
+  auto cfg = parse_robot_config(base_text(), d);
+  CHECK_TEXT(cfg.has_value(), d.format_all().c_str());
+  DOUBLES_EQUAL(0.015, cfg->feedforward.lead_s, 0);
+  DOUBLES_EQUAL(1.0, cfg->feedforward.inertia, 0);
+  CHECK(cfg->feedforward.any());
+  DOUBLES_EQUAL(0.004, cfg->joints[0].model.inertia_kg_m2, 0);
+  DOUBLES_EQUAL(0.24, cfg->joints[0].model.gravity_nm, 0);
+  DOUBLES_EQUAL(0, cfg->joints[1].model.gravity_nm, 0);
+  // Without the block every term is off.
+  const std::string off = drop_line(base_text(), "feedforward: {");
+  auto none = parse_robot_config(off, d);
+  CHECK_TEXT(none.has_value(), d.format_all().c_str());
+  CHECK_FALSE(none->feedforward.any());
+  // Bad values name their key, line and column.
+  const std::string lead = replaced(base_text(), "lead_s: 0.015", "lead_s: 0.5");
+  expect_error(lead, mark_of(lead, "lead_s: 0.5", 8),
+               "feedforward.lead_s: 0.5 is out of range [0, 0.2]");
+  const std::string gain = replaced(base_text(), "friction: 1.0", "friction: -1");
+  expect_error(gain, mark_of(gain, "friction: -1", 10), "feedforward.friction");
+  const std::string typo = replaced(base_text(), "gravity: 1.0}", "gravity: 1.0, lag: 2}");
+  expect_error(typo, mark_of(typo, "lag: 2"), "lag");
+  const std::string model =
+      replaced(base_text(), "model: {inertia_kg_m2: 0.004,", "model: {inertia_kg_m2: -0.004,");
+  expect_error(model, mark_of(model, "-0.004"), "joints[0].model.inertia_kg_m2");
 }

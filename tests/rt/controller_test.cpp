@@ -328,7 +328,9 @@ TEST(Controller, PositionBackendsGetTheCorrectionOnTopOfTheReference) {
   Rig rig;
   hal::JointState s;
   (void)rig.backend->read(s);
-  Controller c(*rig.model, *rig.g, *rig.path, hal::CommandInterface::position);
+  ControllerModel plain = *rig.model;
+  plain.feedforward = {};  // the PID's law alone (the lead: FeedforwardLeads...)
+  Controller c(plain, *rig.g, *rig.path, hal::CommandInterface::position);
   CHECK(c.start(s).ok());
   hal::JointCommand cmd;
   LogRecord rec;
@@ -390,6 +392,84 @@ std::vector<Eigen::Vector3d> pen_down_refs(const std::vector<LogRecord>& rows) {
 }
 
 }  // namespace
+
+namespace {
+double pen_down_rms_m(const std::vector<LogRecord>& records, double* max = nullptr) {
+  double sum = 0, worst = 0;
+  int n = 0;
+  for (const LogRecord& r : records) {
+    if (r.pen_down == 0) continue;
+    double sq = 0;
+    for (int k = 0; k < 3; ++k) sq += std::pow(r.p_ref_m[k] - r.p_meas_m[k], 2);
+    sum += sq;
+    worst = std::max(worst, std::sqrt(sq));
+    ++n;
+  }
+  if (max) *max = worst;
+  return n > 0 ? std::sqrt(sum / n) : NAN;
+}
+}  // namespace
+
+TEST(Controller, FeedforwardLeadsTheCommandAndAddsTheModelsTorque) {
+  // Two controllers on the same measurements, one with every term off: their commands differ
+  // by the lead (position: q̇·lead + q̈·lead²/2; velocity: q̈·lead) and the model's torque.
+  Rig rig;
+  hal::JointState s;
+  (void)rig.backend->read(s);
+  ControllerModel off = *rig.model;
+  off.feedforward = {};
+  Controller with(*rig.model, *rig.g, *rig.path, hal::CommandInterface::effort);
+  Controller without(off, *rig.g, *rig.path, hal::CommandInterface::effort);
+  CHECK(with.start(s).ok());
+  CHECK(without.start(s).ok());
+  const config::FeedforwardConfig& ff = rig.model->feedforward;
+  CHECK(ff.lead_s > 0 && ff.inertia > 0 && ff.friction > 0 && ff.gravity > 0);
+  hal::JointCommand a, b;
+  LogRecord ra, rb;
+  bool moved = false;
+  for (int k = 0; k < 60; ++k) {  // the approach: the cosine move from where the arm stands
+    const CycleInput in{0.01 * k, 0.01, 0, hal::Status::ok, false, false};
+    CHECK(with.step(in, s, a, ra));
+    CHECK(without.step(in, s, b, rb));
+    for (std::size_t i = 0; i < rig.cfg.joints.size(); ++i) {
+      DOUBLES_EQUAL(ra.q_ref[i], rb.q_ref[i], 0);  // the same reference, logged as it is
+      const double qd = b.velocity_rad_s[i], dq = a.position_rad[i] - b.position_rad[i];
+      const double qdd = (a.velocity_rad_s[i] - qd) / ff.lead_s;
+      DOUBLES_EQUAL(qd * ff.lead_s + 0.5 * qdd * ff.lead_s * ff.lead_s, dq, 1e-12);
+      const config::JointConfig::Model& m = rig.model->joints[i].model;
+      const double v = a.velocity_rad_s[i] / ff.coulomb_blend_rad_s;
+      const double tau = m.inertia_kg_m2 * qdd + m.viscous_nm_s_rad * a.velocity_rad_s[i] +
+                         m.coulomb_nm * std::clamp(v, -1.0, 1.0) +
+                         m.gravity_nm * std::sin(a.position_rad[i] - m.gravity_zero_rad);
+      DOUBLES_EQUAL(b.effort_nm[i] + tau, a.effort_nm[i], 1e-9);
+      moved = moved || std::abs(qd) > 0.05;
+    }
+  }
+  CHECK(moved);
+}
+
+TEST(Controller, FeedforwardTracksTheSquareCloser) {
+  // The loopback arm, whose joints' models are the simulator's: the square with every term
+  // on tracks within 0.2 mm RMS and three quarters of the same run with every term off (0.17
+  // against 0.26 mm measured; the encoders' floor is about 0.15 mm), its worst point within
+  // 0.6 mm.
+  Rig on;
+  on.run();
+  CHECK(on.ctl->reason() == StopReason::done);
+  Rig off;
+  off.cfg.feedforward = {};
+  off.build(test::squares(1));
+  off.run();
+  CHECK(off.ctl->reason() == StopReason::done);
+  double max_on = 0;
+  const double rms_on = pen_down_rms_m(on.records, &max_on), rms_off = pen_down_rms_m(off.records);
+  const std::string figures = std::to_string(rms_on * 1e3) + " mm against " +
+                              std::to_string(rms_off * 1e3) + " mm, max " +
+                              std::to_string(max_on * 1e3) + " mm";
+  CHECK_TEXT(rms_on < 0.75 * rms_off, figures.c_str());
+  CHECK_TEXT(rms_on < 0.2e-3, figures.c_str());
+  CHECK_TEXT(max_on < 0.6e-3, figures.c_str());
+}
 
 TEST(Controller, APauseLiftsThePenHoldsAndGoesOnWhereItLeftOff) {
   Rig plain;

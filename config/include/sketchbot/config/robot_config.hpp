@@ -56,6 +56,35 @@ struct JointConfig {
   double impedance_kd = 0;
   /// Position backends (NAO): the stiffness the joint is driven with, 0..1.
   double stiffness = 1.0;
+  /// The joint's model for the torque feed-forward (FeedforwardConfig): joint units, at the
+  /// joint. Zeros where not known.
+  struct Model {
+    double inertia_kg_m2 = 0;     ///< J: τ = J·q̈
+    double viscous_nm_s_rad = 0;  ///< b: τ = b·q̇
+    double coulomb_nm = 0;        ///< c: τ = c·sgn(q̇)
+    double gravity_nm = 0;        ///< g: the weight's torque is −g·sin(q − gravity_zero_rad)
+    double gravity_zero_rad = 0;
+  } model;
+};
+
+/// Feed-forward in the joint controllers (docs/config-format.md, "feedforward"): the
+/// reference's own rates turned into the command, so the PID acts on what the model misses.
+/// Every gain 0 (the default, and a set-up without the block): the command is as before.
+struct FeedforwardConfig {
+  /// The command leads the reference by this much (its velocity and acceleration carry it
+  /// on): the delay between a command and its effect, as measured (sketch-calibrate identify)
+  /// or one loop period (the command acts one cycle after the reading it answers).
+  double lead_s = 0;
+  /// Effort backends: the gain on J·q̈_ref, on b·q̇_ref + c·sgn(q̇_ref), and on the weight's
+  /// torque at the reference (each joint's model). 0: off; 1: the model as it stands.
+  double inertia = 0;
+  double friction = 0;
+  double gravity = 0;
+  /// Below this joint speed the Coulomb term is blended in linearly (no chatter at rest).
+  double coulomb_blend_rad_s = 0.01;
+  [[nodiscard]] bool any() const {
+    return lead_s > 0 || inertia > 0 || friction > 0 || gravity > 0;
+  }
 };
 
 /// How the timed path moves the pen (table frame).
@@ -178,6 +207,7 @@ struct RobotConfig {
   ToolConfig tool;
   MotionConfig motion;
   SafetyConfig safety;
+  FeedforwardConfig feedforward;
 
   /// The joint named `name`, or null.
   [[nodiscard]] const JointConfig* joint(std::string_view name) const;

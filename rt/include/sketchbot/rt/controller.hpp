@@ -62,6 +62,7 @@ struct ControlledJoint {
   double hold_rad = 0;                        ///< where a joint the model does not drive is held
   double impedance_kp = 0, impedance_kd = 0;  ///< effort backends with an impedance law
   double stiffness = 1.0;                     ///< position backends
+  config::JointConfig::Model model;           ///< for the torque feed-forward
 };
 
 /// The controller's immutable model of a set-up: joints, limits, gains, which joints the IK
@@ -70,6 +71,9 @@ struct ControllerModel {
   std::vector<ControlledJoint> joints;  ///< config order
   std::array<int, 3> driven{};          ///< index of each driven joint (the model's layout)
   double approach_speed_fraction = 0.25;
+  /// The reference's rates in the command: its lead, and (effort backends) the joints' model
+  /// torques (config::FeedforwardConfig; all 0: off).
+  config::FeedforwardConfig feedforward;
   SupervisorLimits supervisor;  ///< the safety block and the joints' limits
   double stop_lift_s = 0.5;
   double stop_hold_s = 0.5;
@@ -195,7 +199,7 @@ class Controller {
   using Joints = std::array<double, hal::kMaxJoints>;
   // A cycle's reference: the joints, their rates, the stroke under way and the pen.
   struct Reference {
-    Joints q{}, qd{};
+    Joints q{}, qd{}, qdd{};  ///< the joints, their rates and accelerations (0 where unknown)
     int stroke = -1;
     bool pen_down = false;
   };
@@ -312,9 +316,9 @@ class Controller {
   void anchor(double t, const hal::JointState& s) noexcept;
   bool command(const Reference& r, const hal::JointState& s, double dt, hal::JointCommand& cmd,
                LogRecord& rec, int& bad) noexcept;
-  // Joint-space move q0 → q1 over T: cosine profile.
+  // Joint-space move q0 → q1 over T: cosine profile (its rates and accelerations too).
   void joint_move(const Joints& q0, const Joints& q1, double T, double tau, Joints& q,
-                  Joints& qd) const noexcept;
+                  Joints& qd, Joints& qdd) const noexcept;
   double move_time(const Joints& q0, const Joints& q1) const;
   // The legs to the rest pose from q (waypoints resolved against it); returns their count.
   std::size_t rest_legs(const Joints& q, std::array<Joints, 5>& legs) const noexcept;
