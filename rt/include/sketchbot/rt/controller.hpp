@@ -317,8 +317,8 @@ class Controller {
   bool command(const Reference& r, const hal::JointState& s, double dt, hal::JointCommand& cmd,
                LogRecord& rec, int& bad) noexcept;
   // Joint-space move q0 → q1 over T: cosine profile (its rates and accelerations too).
-  void joint_move(const Joints& q0, const Joints& q1, double T, double tau, Joints& q,
-                  Joints& qd, Joints& qdd) const noexcept;
+  void joint_move(const Joints& q0, const Joints& q1, double T, double tau, Joints& q, Joints& qd,
+                  Joints& qdd) const noexcept;
   double move_time(const Joints& q0, const Joints& q1) const;
   // The legs to the rest pose from q (waypoints resolved against it); returns their count.
   std::size_t rest_legs(const Joints& q, std::array<Joints, 5>& legs) const noexcept;
