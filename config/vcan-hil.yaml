@@ -42,6 +42,7 @@ joints:
     actuator: &ak80_9
       {model: AK80-9, variant: cubemars, position_rad: [-12.5, 12.5], velocity_rad_s: [-50, 50], torque_nm: [-18, 18]}
     sim: {inertia_kg_m2: 0.06, viscous_nm_s_rad: 0.2, coulomb_nm: 0.05, torque_limit_nm: 18, encoder_counts_per_rev: 16384, initial_rad: 0.8}
+    model: {inertia_kg_m2: 0.06, viscous_nm_s_rad: 0.2, coulomb_nm: 0.05}   # PLACEHOLDER: the sim block's numbers
   - name: RShoulderRoll             # shoulder, parallel to the elbow
     limits_rad: [-1.4, 0.3]
     max_speed_rad_s: 6.0
@@ -52,6 +53,7 @@ joints:
     actuator:                       # Katz firmware defaults (I_MAX 40 A, KT = GR = 1)
       {model: katz-default, variant: katz, position_rad: [-12.5, 12.5], velocity_rad_s: [-65, 65], torque_nm: [-40, 40]}
     sim: {inertia_kg_m2: 0.06, viscous_nm_s_rad: 0.2, coulomb_nm: 0.05, torque_limit_nm: 18, encoder_counts_per_rev: 16384, initial_rad: -0.3}
+    model: {inertia_kg_m2: 0.06, viscous_nm_s_rad: 0.2, coulomb_nm: 0.05}   # PLACEHOLDER: the sim block's numbers
   - name: RElbowRoll                # elbow
     limits_rad: [0.05, 2.4]
     max_speed_rad_s: 6.0
@@ -62,6 +64,7 @@ joints:
     actuator:                       # Damiao 4340
       {model: DM4340, variant: damiao, position_rad: [-12.5, 12.5], velocity_rad_s: [-10, 10], torque_nm: [-28, 28]}
     sim: {inertia_kg_m2: 0.02, viscous_nm_s_rad: 0.1, coulomb_nm: 0.03, torque_limit_nm: 18, gravity_nm: 0.5, gravity_zero_rad: 1.5708, encoder_counts_per_rev: 16384, initial_rad: 1.0}
+    model: {inertia_kg_m2: 0.02, viscous_nm_s_rad: 0.1, coulomb_nm: 0.03, gravity_nm: 0.5, gravity_zero_rad: 1.5708}   # PLACEHOLDER: the sim block's numbers
 
 table:
   region_m: {x: [0.0, 0.12], y: [0.0, 0.08]}
@@ -73,6 +76,11 @@ calibration:                        # PLACEHOLDER nominal placement
     - [0.0, 1.0, 0.0, 0.14]
     - [-1.0, 0.0, 0.0, -0.02]
     - [0.0, 0.0, 1.0, -0.05]
+
+# The reference's rates in the command (docs/config-format.md, "feedforward"): a 15 ms lead
+# (the reading's one-cycle age, half the cycle a command is held) and the joints' model torques.
+# PLACEHOLDER: the models are the sim blocks' own numbers, not measured.
+feedforward: {lead_s: 0.015, inertia: 1.0, friction: 1.0, gravity: 1.0}
 
 loop:
   period_s: 0.01

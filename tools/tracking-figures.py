@@ -4,7 +4,11 @@ PLAN) drawn by sketchd on the virtual clock with each feed-forward term off and 
 set-up's motion limits and at twice them, one markdown row per run: the tracking RMS and max
 (pen down, table frame, as sketchd's stats give them) and the drawing's time.
 
-  tools/tracking-figures.py [--config C] [--plan P]
+  tools/tracking-figures.py [--config C] [--plan P] [--speeds V1,V2,...]
+
+With --speeds: instead, the RMS against the draw speed, every limit scaled with it (V m/s
+pen down at 10·V m/s², travel at 2.5·V m/s and 20·V m/s²: 0.02 is the defaults), with the
+feed-forward off and as the set-up has it.
 
 C (default config/loopback.yaml) must have a one-line `feedforward: {...}` block; the variants
 replace that line. Standard library only.
@@ -47,12 +51,37 @@ def run(config_text, plan, work):
     return s["tracking_rms_mm"], s["tracking_max_mm"], s["cycles"] * s["period_ms"] / 1e3
 
 
+def limits(v):
+    return (f"motion: {{draw_speed_m_s: {v:g}, draw_accel_m_s2: {10 * v:g}, "
+            f"travel_speed_m_s: {2.5 * v:g}, travel_accel_m_s2: {20 * v:g}}}\n")
+
+
+def with_motion(text, motion):
+    text = re.sub(r"^motion:.*\n", "", text, flags=re.M)
+    return FF.sub(lambda x: motion + x.group(0), text)
+
+
+def speed_table(base, plan, speeds, work):
+    off = FF.sub("feedforward: {lead_s: 0, inertia: 0, friction: 0, gravity: 0}", base)
+    print("| draw speed | draw accel | RMS, max: feed-forward off | on | time |")
+    print("|---|---|---|---|---|")
+    for v in speeds:
+        r0, m0, _ = run(with_motion(off, limits(v)), plan, work)
+        r1, m1, t = run(with_motion(base, limits(v)), plan, work)
+        print(f"| {1e3 * v:g} mm/s | {10 * v:g} m/s² | {r0:.3f}, {m0:.3f} mm | "
+              f"{r1:.3f}, {m1:.3f} mm | {t:.1f} s |", flush=True)
+
+
 def main(argv):
     config = os.path.join(HERE, "config/loopback.yaml")
     plan = os.path.join(HERE, "examples/plans/house.yaml")
+    speeds = None
     i = 0
     while i < len(argv):
-        if argv[i] in ("--config", "--plan") and i + 1 < len(argv):
+        if argv[i] == "--speeds" and i + 1 < len(argv):
+            speeds = [float(v) for v in argv[i + 1].split(",")]
+            i += 2
+        elif argv[i] in ("--config", "--plan") and i + 1 < len(argv):
             if argv[i] == "--config":
                 config = argv[i + 1]
             else:
@@ -74,20 +103,22 @@ def main(argv):
     lead = lead.group(1) if lead else "0"
     # The config's folder: relative paths in it (hand-guide scripts) stay valid.
     with tempfile.TemporaryDirectory(dir=os.path.dirname(os.path.abspath(config))) as work:
+        if speeds:
+            speed_table(base, plan, speeds, work)
+            return 0
         print("| limits | feed-forward | RMS | max | time |")
         print("|---|---|---|---|---|")
-        for limits in ("the set-up's", "twice them"):
+        for which in ("the set-up's", "twice them"):
             for name, terms in VARIANTS:
-                if limits == "twice them" and name not in ("none (every term off)",
+                if which == "twice them" and name not in ("none (every term off)",
                                                            "all (the set-up's)"):
                     continue
                 text = base if terms is None else FF.sub(
                     "feedforward: {" + terms.replace("LEAD", lead) + "}", base)
-                if limits == "twice them":
-                    text = re.sub(r"^motion:.*\n", "", text, flags=re.M)
-                    text = FF.sub(lambda x: DOUBLED + x.group(0), text)
+                if which == "twice them":
+                    text = with_motion(text, DOUBLED)
                 rms, mx, t = run(text, plan, work)
-                print(f"| {limits} | {name} | {rms:.3f} mm | {mx:.3f} mm | {t:.1f} s |",
+                print(f"| {which} | {name} | {rms:.3f} mm | {mx:.3f} mm | {t:.1f} s |",
                       flush=True)
     return 0
 

@@ -182,6 +182,7 @@ TEST(HilCia402, SketchdDrawsAgainstSketchSim) {
   const auto at = r.out.find("tracking (pen down, table frame): RMS ");
   CHECK(at != std::string::npos);
   CHECK_TEXT(std::stod(r.out.substr(at + 38)) < 1.0, r.out.c_str());
+  UT_PRINT(("HIL CiA 402 square on vcan0: " + r.out.substr(at, r.out.find('\n', at) - at)).c_str());
   LONGS_EQUAL(0, sim.stop());
 }
 

@@ -263,6 +263,7 @@ TEST(HilSketchd, DrawsASquareAgainstSketchSimOnVcan) {
   CHECK(at != std::string::npos);
   const double rms_mm = std::stod(r.out.substr(at + 38));
   CHECK_TEXT(rms_mm < 1.0, r.out.c_str());
+  UT_PRINT(("HIL MIT square on vcan0: " + r.out.substr(at, r.out.find('\n', at) - at)).c_str());
   LONGS_EQUAL(0, sim.stop());
   CHECK_TEXT(sim.output().find("0 ignored") != std::string::npos, sim.output().c_str());
 }
