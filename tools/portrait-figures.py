@@ -3,8 +3,9 @@
 budget: the mode auto chose, the framing, the faces our finder reads again in the drawing, the
 faces the independent witness (OpenCV's Haar cascades, not our finder) finds on the photo and
 again in the drawing, the blurred tone's SSIM and correlation (1 mm), the time sketchd's timed
-path gives the plan, and the preparation time; then for each budget the means over the photos (a photo where our
-finder, or the witness, finds no face on the photo is left out of that mean).
+path gives the plan, and the preparation time; then for each budget the means over the photos
+(a photo where our finder, or the witness, finds no face on the photo is left out of that
+mean).
 
   tools/portrait-figures.py [--config C] [--budgets 600,120] [PHOTO...] [-- SKETCH-PLAN OPTIONS]
 

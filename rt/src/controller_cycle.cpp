@@ -94,32 +94,33 @@ inline bool Controller::command(const Reference& r, const hal::JointState& s, do
     // when this command acts.
     const double q_c = r.q[i] + (r.qd[i] + 0.5 * r.qdd[i] * lead) * lead;
     const double qd_c = r.qd[i] + r.qdd[i] * lead;
-    if (interface_ == hal::CommandInterface::effort) {
+    const bool effort = interface_ == hal::CommandInterface::effort;
+    // Effort backends: the joint model's torque for the reference, added before the PID's clamp.
+    double tau_ff = 0;
+    if (effort) {
       const config::JointConfig::Model& jm = j.model;
-      const double w = qd_c / ff.coulomb_blend_rad_s;
-      const double coulomb = jm.coulomb_nm * (w > 1 ? 1.0 : (w < -1 ? -1.0 : w));
-      const double tau_ff = ff.inertia * jm.inertia_kg_m2 * (r.qdd[i]) +
-                            ff.friction * (jm.viscous_nm_s_rad * qd_c + coulomb) +
-                            ff.gravity * jm.gravity_nm * std::sin(q_c - jm.gravity_zero_rad);
-      const double u = pid_[i].update(e, e_dot, dt, tau_ff);
+      const double coulomb = jm.coulomb_nm * std::clamp(qd_c / ff.coulomb_blend_rad_s, -1.0, 1.0);
+      tau_ff = ff.inertia * jm.inertia_kg_m2 * r.qdd[i] +
+               ff.friction * (jm.viscous_nm_s_rad * qd_c + coulomb) +
+               ff.gravity * jm.gravity_nm * std::sin(q_c - jm.gravity_zero_rad);
+    }
+    const double u = pid_[i].update(e, e_dot, dt, tau_ff);
+    cmd.velocity_rad_s[i] = qd_c;
+    if (effort) {
       cmd.position_rad[i] = q_c;
-      cmd.velocity_rad_s[i] = qd_c;
       cmd.kp[i] = j.impedance_kp;
       cmd.kd[i] = j.impedance_kd;
       cmd.effort_nm[i] = u;
-      rec.effort[i] = u;
     } else {
-      const double u = pid_[i].update(e, e_dot, dt);
       cmd.position_rad[i] = q_c + u;
-      cmd.velocity_rad_s[i] = qd_c;
       cmd.stiffness[i] = j.stiffness;
-      rec.effort[i] = u;
     }
     if (!std::isfinite(cmd.position_rad[i]) || !std::isfinite(cmd.effort_nm[i])) {
       bad = static_cast<int>(i);
       return false;
     }
     rec.q_ref[i] = r.q[i];
+    rec.effort[i] = u;
   }
   return true;
 }

@@ -415,7 +415,6 @@ TEST(ConfigErrors, FeedforwardAndTheJointModelsAreReadAndBounded) {
   CHECK_TEXT(cfg.has_value(), d.format_all().c_str());
   DOUBLES_EQUAL(0.015, cfg->feedforward.lead_s, 0);
   DOUBLES_EQUAL(1.0, cfg->feedforward.inertia, 0);
-  CHECK(cfg->feedforward.any());
   DOUBLES_EQUAL(0.004, cfg->joints[0].model.inertia_kg_m2, 0);
   DOUBLES_EQUAL(0.24, cfg->joints[0].model.gravity_nm, 0);
   DOUBLES_EQUAL(0, cfg->joints[1].model.gravity_nm, 0);
@@ -423,7 +422,8 @@ TEST(ConfigErrors, FeedforwardAndTheJointModelsAreReadAndBounded) {
   const std::string off = drop_line(base_text(), "feedforward: {");
   auto none = parse_robot_config(off, d);
   CHECK_TEXT(none.has_value(), d.format_all().c_str());
-  CHECK_FALSE(none->feedforward.any());
+  const FeedforwardConfig& ff = none->feedforward;
+  CHECK(ff.lead_s == 0 && ff.inertia == 0 && ff.friction == 0 && ff.gravity == 0);
   // Bad values name their key, line and column.
   const std::string lead = replaced(base_text(), "lead_s: 0.015", "lead_s: 0.5");
   expect_error(lead, mark_of(lead, "lead_s: 0.5", 8),

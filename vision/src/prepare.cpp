@@ -153,21 +153,23 @@ Result<Polylines> toned_lines(const cv::Mat& gray, const PrepareOptions& o, Prep
   Polylines features;
   if (out.mode == TraceMode::portrait && o.features) {
     features = feature_lines(out.faces, pen_px, &out.features, o.feature_detail);
-    // The glasses from the source where it has more pixels than the picture (a thin frame
-    // is lost in scaling), then in the picture's pixels.
+    // The glasses (full detail only) from the source where it has more pixels than the
+    // picture (a thin frame is lost in scaling), then in the picture's pixels.
     const bool finer = !o.face_source.empty() && o.face_source.cols > gray.cols;
     const double s = finer ? static_cast<double>(gray.cols) / o.face_source.cols : 1.0;
-    for (const Face& f : out.faces) {
-      if (o.feature_detail != FeatureDetail::full) break;
-      if (f.eye_distance_px() < 6 * pen_px) continue;  // a small face keeps its outlines only
-      Polylines g = finer ? glasses_lines(o.face_source, f.mapped(1 / s)) : glasses_lines(gray, f);
-      if (g.empty()) continue;
-      for (Polyline& l : g)
-        for (cv::Point2d& q : l.points) q *= s;
-      ++out.features.glasses;
-      out.features.lines += static_cast<int>(g.size());
-      for (const Polyline& l : g) out.features.length_px += l.length();
-      features.insert(features.end(), g.begin(), g.end());
+    if (o.feature_detail == FeatureDetail::full) {
+      for (const Face& f : out.faces) {
+        if (f.eye_distance_px() < 6 * pen_px) continue;  // a small face keeps its outlines only
+        Polylines g =
+            finer ? glasses_lines(o.face_source, f.mapped(1 / s)) : glasses_lines(gray, f);
+        if (g.empty()) continue;
+        for (Polyline& l : g)
+          for (cv::Point2d& q : l.points) q *= s;
+        ++out.features.glasses;
+        out.features.lines += static_cast<int>(g.size());
+        for (const Polyline& l : g) out.features.length_px += l.length();
+        features.insert(features.end(), g.begin(), g.end());
+      }
     }
   }
   // The hatching keeps a pen's width of paper on each side of a feature line; a salient line

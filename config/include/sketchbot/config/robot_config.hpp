@@ -82,9 +82,6 @@ struct FeedforwardConfig {
   double gravity = 0;
   /// Below this joint speed the Coulomb term is blended in linearly (no chatter at rest).
   double coulomb_blend_rad_s = 0.01;
-  [[nodiscard]] bool any() const {
-    return lead_s > 0 || inertia > 0 || friction > 0 || gravity > 0;
-  }
 };
 
 /// How the timed path moves the pen (table frame).
