@@ -26,8 +26,14 @@ endif()
 sketchbot_executable(NAME sketchd SOURCES sketchd.cpp DEPS sketchbot_sketchd_cli)
 sketchbot_executable(NAME sketch-kin SOURCES sketch_kin.cpp
                      DEPS sketchbot::motion sketchbot_toolsupport)
+# The identification's fits: plain math on records, a library so their tests link them.
+add_library(sketchbot_identify_fit STATIC identify/identify_fit.cpp)
+target_include_directories(sketchbot_identify_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sketchbot_identify_fit PUBLIC Eigen3::Eigen PRIVATE sketchbot_defaults)
 sketchbot_executable(NAME sketch-calibrate SOURCES sketch_calibrate.cpp sketch_calibrate_teach.cpp sketch_calibrate_teach_fit.cpp
-                     DEPS sketchbot::kinematics sketchbot::motion sketchbot_bringup)
+                     identify/identify.cpp identify/identify_rig.cpp
+                     DEPS sketchbot::kinematics sketchbot::motion sketchbot_bringup
+                     sketchbot_identify_fit sketchbot::hal_nao)
 sketchbot_executable(NAME sketch-sim SOURCES sketch_sim.cpp sketch_sim_faults.cpp DEPS sketchbot::hal_backends
                      sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-lola-sim SOURCES sketch_lola_sim.cpp

@@ -10,6 +10,7 @@
 
 #include "common/cli_support.hpp"
 #include "common/flags.hpp"
+#include "identify/identify.hpp"
 #include "sketch_calibrate_teach.hpp"
 #include "sketchbot/kinematics/calibration.hpp"
 
@@ -23,6 +24,7 @@ constexpr const char* kHead =
     "usage: sketch-calibrate PAIRS.csv [--method four-point|lsq|rigid] [--holdout K]\n"
     "                        [-o CALIBRATION.yaml]\n"
     "       sketch-calibrate teach --config FILE ...   (teach the points by hand: teach --help)\n"
+    "       sketch-calibrate identify --config FILE ...   (measure the servos: identify --help)\n"
     "\n"
     "Fits the table->robot map p_robot = A*p_table + t (paper eq. 9-14) from point pairs and\n"
     "reports per-axis residuals on pairs the fit did not see, as in the paper's Table 3.\n"
@@ -203,6 +205,9 @@ int main(int argc, char** argv) {
   std::vector<std::string_view> args(argv + 1, argv + argc);
   if (!args.empty() && args.front() == "teach") {
     return tools::run_teach(std::span<const std::string_view>(args).subspan(1));
+  }
+  if (!args.empty() && args.front() == "identify") {
+    return tools::run_identify(std::span<const std::string_view>(args).subspan(1));
   }
   CalibrateArgs c;
   if (int rc = parse_calibrate_args(args, c); rc >= 0) return rc;

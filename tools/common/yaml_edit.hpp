@@ -11,14 +11,23 @@
 namespace sketchbot::tools {
 
 /// `text` with the value of `section.key` (a top-level mapping, a plain scalar key in it)
-/// replaced by `value`, the line's comment kept. Fails naming what is missing.
+/// replaced by `value`, the line's comment kept (or, when `comment` is given, replaced by it).
+/// Fails naming what is missing.
 Result<std::string> set_yaml_scalar(std::string_view text, std::string_view section,
-                                    std::string_view key, std::string_view value);
+                                    std::string_view key, std::string_view value,
+                                    std::string_view comment = {});
 
 /// `text` with the top-level block `section:` (its line and every indented, blank or comment
 /// line after it up to the next top-level key) replaced by `block` (which starts with
 /// "section:" and ends with a newline); appended at the end when there is none.
 std::string replace_yaml_block(std::string_view text, std::string_view section,
                                std::string_view block);
+
+/// `text` with the line `key: ...` of the item of the top-level sequence `section:` whose
+/// `name:` is `item` replaced by `key: value` (and `# comment` when given); the line is added
+/// at the item's end when it has none. Fails naming what is missing.
+Result<std::string> set_yaml_item_key(std::string_view text, std::string_view section,
+                                      std::string_view item, std::string_view key,
+                                      std::string_view value, std::string_view comment);
 
 }  // namespace sketchbot::tools

@@ -1,0 +1,52 @@
+// sketch-calibrate identify: the servos measured through the set-up's backend, with the pen
+// well clear of the paper (docs/sketchd.md, "Identifying the servos").
+#pragma once
+
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "identify/identify_fit.hpp"
+#include "sketchbot/config/robot_config.hpp"
+#include "sketchbot/core/result.hpp"
+
+namespace sketchbot::tools {
+
+/// Runs `sketch-calibrate identify` with the arguments after "identify"; the exit code.
+int run_identify(std::span<const std::string_view> args);
+
+namespace identify {
+
+struct Options {
+  std::string config_path;
+  bool write = false, real = true;
+  double amplitude_rad = 0.12;  ///< each joint's excitation, at most
+  double chirp_s = 8;           ///< each joint's chirp
+  double height_m = 0.03;       ///< the excitation's pose: this far above the paper's centre
+  double min_height_m = 0.01;   ///< the pen tip never lower than this above the paper
+  double max_lead_s = -1;       ///< the leads tried: 0 .. this in half periods (-1: 5 periods)
+  double sweep_s = 3;           ///< each lead's run
+};
+
+/// What identify found, for the report and --write.
+struct Findings {
+  bool effort = false, nao = false;
+  std::vector<int> joints;  ///< the excited (driven) joints' indices in the set-up
+  std::vector<EffortFit> effort_fits;
+  std::vector<ServoFit> servo_fits;
+  std::vector<GainFit> gain_fits;  ///< NAO: per excited joint
+  std::vector<double> leads, lead_rms_mm;
+  double lead_s = 0;
+};
+
+/// The set-up file's text with what was found written in: effort joints' `model:` lines and
+/// `feedforward:` (its lead); NAO: `backend.command_latency_s` and the servo gains; other
+/// position backends: the feed-forward lead. Fails naming what is missing.
+Result<std::string> write_findings(const std::string& text, const config::RobotConfig& cfg,
+                                   const Findings& f,
+                                   const std::vector<double>& servo_gains_before);
+
+}  // namespace identify
+
+}  // namespace sketchbot::tools
