@@ -210,4 +210,28 @@ Result<std::string> set_yaml_item_key(std::string_view text, std::string_view se
   return out;
 }
 
+Result<std::string> add_yaml_key_after(std::string_view text, std::string_view section,
+                                       std::string_view after, std::string_view key,
+                                       std::string_view value, std::string_view comment) {
+  const auto lines = lines_of(text);
+  std::string out;
+  bool in_section = false, done = false;
+  for (std::string_view line : lines) {
+    if (is_top_level(line)) in_section = is_top_key(line, section);
+    out += line;
+    const std::size_t at = indent_of(line);
+    if (in_section && !done && at > 0 && has_key(line, at, after)) {
+      if (out.back() != '\n') out += '\n';
+      out += std::string(at, ' ') + std::string(key) + ": " + std::string(value) +
+             (comment.empty() ? std::string() : "   # " + std::string(comment)) + "\n";
+      done = true;
+    }
+  }
+  if (!done) {
+    return fail("its '" + std::string(section) + ":' block has no '" + std::string(after) +
+                ":' line");
+  }
+  return out;
+}
+
 }  // namespace sketchbot::tools

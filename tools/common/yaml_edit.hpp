@@ -23,6 +23,12 @@ Result<std::string> set_yaml_scalar(std::string_view text, std::string_view sect
 std::string replace_yaml_block(std::string_view text, std::string_view section,
                                std::string_view block);
 
+/// `text` with a line `key: value   # comment` added after the first `after:` line of the
+/// top-level block `section:` (at that line's indent). Fails naming what is missing.
+Result<std::string> add_yaml_key_after(std::string_view text, std::string_view section,
+                                       std::string_view after, std::string_view key,
+                                       std::string_view value, std::string_view comment);
+
 /// `text` with the line `key: ...` of the item of the top-level sequence `section:` whose
 /// `name:` is `item` replaced by `key: value` (and `# comment` when given); the line is added
 /// at the item's end when it has none. Fails naming what is missing.

@@ -108,7 +108,7 @@ double chirp(double t, double duration, double amplitude) {
 
 // The lead sweep's motion of driven joint k: three sines, a different set per joint.
 double multisine(double t, double duration, double amplitude, int k) {
-  constexpr double f[3][3] = {{0.5, 1.1, 2.3}, {0.6, 1.3, 2.1}, {0.7, 1.5, 1.9}};
+  constexpr double f[3][3] = {{0.3, 0.7, 1.3}, {0.35, 0.8, 1.2}, {0.4, 0.9, 1.1}};
   double s = 0;
   for (int m = 0; m < 3; ++m)
     s += std::sin(2 * std::numbers::pi * f[k % 3][m] * t + 1.3 * m + 0.7 * k) / 3;
@@ -273,6 +273,26 @@ std::string hold_against_weight(Session& ss, Findings& f) {
   return "";
 }
 
+// NAO: the lead swept with the weight and the friction compensated as the backend will, with
+// the gains just measured (the set-up's where the weight was too small to say).
+void compensate_servos(Session& ss, const Findings& f) {
+  if (f.gains_before.empty()) return;  // no gravity feed-forward: none in the sweep either
+  Rig::ServoCompensation c;
+  const kinematics::JointLayout layout = ss.cfg.layout();
+  for (std::size_t k = 0; k < c.gain_nm_rad.size() && k < f.gains_before.size(); ++k) {
+    c.gain_nm_rad[k] = f.gains_before[k];
+    c.friction_nm[k] = f.friction_before[k];
+    for (std::size_t j = 0; j < f.joints.size() && j < f.gain_fits.size(); ++j) {
+      if (layout.chain[k] != f.joints[j] || !f.gain_fits[j].ok) continue;
+      c.gain_nm_rad[k] = f.gain_fits[j].gain_nm_rad;
+      c.friction_nm[k] = f.gain_fits[j].coulomb_nm;
+    }
+  }
+  c.pen_kg = ss.pen_kg;
+  c.tool_m = ss.tool_m;
+  ss.rig.set_compensation(c);
+}
+
 // The lead: every driven joint moving at once, the command `lead` ahead, at each lead tried;
 // the pen tip's tracking RMS against the reference.
 std::string sweep_lead(Session& ss, Findings& f) {
@@ -328,8 +348,7 @@ std::string sweep_lead(Session& ss, Findings& f) {
 }
 
 // The fits, printed with their residuals and the set-up's values beside them.
-void report(const Session& ss, const Findings& f, const std::vector<double>& gains_before,
-            double latency_before) {
+void report(const Session& ss, const Findings& f) {
   std::printf("sketch-calibrate identify: the fits (the set-up's values in brackets)\n");
   const kinematics::JointLayout layout = ss.cfg.layout();
   for (std::size_t k = 0; k < ss.driven.size(); ++k) {
@@ -363,12 +382,13 @@ void report(const Session& ss, const Findings& f, const std::vector<double>& gai
       const identify::GainFit& gf = f.gain_fits[k];
       std::size_t c = 0;
       while (c < layout.chain.size() && layout.chain[c] != ss.driven[k]) ++c;
-      const double before = c < gains_before.size() ? gains_before[c] : 0.0;
+      const double before = c < f.gains_before.size() ? f.gains_before[c] : 0.0;
+      const double fr = c < f.friction_before.size() ? f.friction_before[c] : 0.0;
       if (gf.ok) {
         std::printf(
             "      servo gain %.3g N·m/rad [%.4g] (settles %.2f mrad under its weight), "
-            "friction %.3g N·m\n",
-            gf.gain_nm_rad, before, gf.offset_rad * 1e3, gf.coulomb_nm);
+            "friction %.3g N·m [%.3g]\n",
+            gf.gain_nm_rad, before, gf.offset_rad * 1e3, gf.coulomb_nm, fr);
       } else {
         std::printf("      servo gain: not measured here (%s) [%.4g kept]\n", gf.why.c_str(),
                     before);
@@ -379,7 +399,7 @@ void report(const Session& ss, const Findings& f, const std::vector<double>& gai
   std::printf(
       "  lead %.1f ms [%.1f ms] (tracking RMS %.3f mm at the best lead tried, %.3f mm "
       "with none)\n",
-      f.lead_s * 1e3, latency_before * 1e3, best == f.lead_rms_mm.end() ? 0.0 : *best,
+      f.lead_s * 1e3, f.lead_before * 1e3, best == f.lead_rms_mm.end() ? 0.0 : *best,
       f.lead_rms_mm.empty() ? 0.0 : f.lead_rms_mm.front());
 }
 
@@ -426,6 +446,7 @@ std::string identify_arm(Session& ss, Findings& f) {
   }
   std::string why = excite_joints(ss, f);
   if (why.empty() && f.nao) why = hold_against_weight(ss, f);
+  if (why.empty() && f.nao) compensate_servos(ss, f);
   if (why.empty()) why = ss.rig.move_to(ss.pose);
   if (why.empty()) why = sweep_lead(ss, f);
   // Back the way it came, whatever happened (unless the backend cannot move the arm).
@@ -442,8 +463,7 @@ std::string identify_arm(Session& ss, Findings& f) {
 namespace identify {
 
 Result<std::string> write_findings(const std::string& text, const config::RobotConfig& cfg,
-                                   const Findings& f,
-                                   const std::vector<double>& servo_gains_before) {
+                                   const Findings& f) {
   std::string out = text;
   if (f.nao) {
     auto t = set_yaml_scalar(out, "backend", "command_latency_s", fmt("%.4f", f.lead_s),
@@ -451,13 +471,15 @@ Result<std::string> write_findings(const std::string& text, const config::RobotC
                              "tracking error)");
     if (!t) return t;
     out = *t;
-    std::vector<double> gains = servo_gains_before;
+    std::vector<double> gains = f.gains_before, friction = f.friction_before;
     const kinematics::JointLayout layout = cfg.layout();
     bool any = false;
     for (std::size_t k = 0; k < f.joints.size() && k < f.gain_fits.size(); ++k) {
       if (!f.gain_fits[k].ok) continue;
       for (std::size_t c = 0; c < layout.chain.size() && c < gains.size(); ++c) {
-        if (layout.chain[c] == f.joints[k]) gains[c] = f.gain_fits[k].gain_nm_rad;
+        if (layout.chain[c] != f.joints[k]) continue;
+        gains[c] = f.gain_fits[k].gain_nm_rad;
+        friction[c] = f.gain_fits[k].coulomb_nm;
       }
       any = true;
     }
@@ -468,6 +490,16 @@ Result<std::string> write_findings(const std::string& text, const config::RobotC
       list += "]";
       t = set_yaml_scalar(out, "backend", "servo_gain_nm_rad", list,
                           "MEASURED where the weight was enough: sketch-calibrate identify");
+      if (!t) return t;
+      out = *t;
+      list = "[";
+      for (std::size_t c = 0; c < friction.size(); ++c)
+        list += (c ? ", " : "") + fmt("%.3g", friction[c]);
+      list += "]";
+      const char* note = "MEASURED with the gains: sketch-calibrate identify";
+      t = set_yaml_scalar(out, "backend", "friction_nm", list, note);
+      if (!t)
+        t = add_yaml_key_after(out, "backend", "servo_gain_nm_rad", "friction_nm", list, note);
       if (!t) return t;
       out = *t;
     }
@@ -510,9 +542,8 @@ Result<std::string> write_findings(const std::string& text, const config::RobotC
 namespace {
 
 // --write: the findings into the set-up, checked by parsing it again, written atomically.
-int write_out(const Options& o, const config::RobotConfig& cfg, const Findings& f,
-              const std::vector<double>& gains_before) {
-  const auto edited = identify::write_findings(read_file(o.config_path), cfg, f, gains_before);
+int write_out(const Options& o, const config::RobotConfig& cfg, const Findings& f) {
+  const auto edited = identify::write_findings(read_file(o.config_path), cfg, f);
   if (!edited) {
     std::fprintf(stderr, "sketch-calibrate identify: %s: %s; not changed\n", o.config_path.c_str(),
                  edited.error().c_str());
@@ -547,17 +578,18 @@ int run_identify(std::span<const std::string_view> args) {
   }
   // A NAO's own lead and weight compensation are what is measured: off while it is.
   Findings f;
-  std::vector<double> gains_before;
-  double latency_before = cfg.feedforward.lead_s;
+  f.lead_before = cfg.feedforward.lead_s;
   double pen_kg = 0;
   std::array<double, 3> tool_m{};
   if (auto* nao = std::get_if<hal::nao::NaoSettings>(&setup->backend)) {
     hal::nao::NaoArmOptions& arm =
         nao->interface == hal::nao::Interface::lola ? nao->lola.arm : nao->dcm.arm;
     f.nao = true;
-    latency_before = arm.command_latency_s;
-    if (arm.gravity_feedforward)
-      gains_before.assign(arm.servo_gain_nm_rad.begin(), arm.servo_gain_nm_rad.end());
+    f.lead_before = arm.command_latency_s;
+    if (arm.gravity_feedforward) {
+      f.gains_before.assign(arm.servo_gain_nm_rad.begin(), arm.servo_gain_nm_rad.end());
+      f.friction_before.assign(arm.friction_nm.begin(), arm.friction_nm.end());
+    }
     pen_kg = arm.pen_mass_kg;
     tool_m = arm.tool_m;
     arm.command_latency_s = 0;
@@ -598,8 +630,8 @@ int run_identify(std::span<const std::string_view> args) {
     std::fprintf(stderr, "sketch-calibrate identify: %s; nothing written\n", failure.c_str());
     return Rig::stop_requested() ? 3 : 1;
   }
-  report(ss, f, gains_before, latency_before);
-  return o.write ? write_out(o, cfg, f, gains_before) : 0;
+  report(ss, f);
+  return o.write ? write_out(o, cfg, f) : 0;
 }
 
 }  // namespace sketchbot::tools

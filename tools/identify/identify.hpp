@@ -38,14 +38,17 @@ struct Findings {
   std::vector<GainFit> gain_fits;  ///< NAO: per excited joint
   std::vector<double> leads, lead_rms_mm;
   double lead_s = 0;
+  // The set-up's values before (NAO: chain order; empty without a gravity feed-forward).
+  std::vector<double> gains_before, friction_before;
+  double lead_before = 0;
 };
 
 /// The set-up file's text with what was found written in: effort joints' `model:` lines and
-/// `feedforward:` (its lead); NAO: `backend.command_latency_s` and the servo gains; other
+/// `feedforward:` (its lead); NAO: `backend.command_latency_s`, the servo gains and the
+/// gears' friction; other
 /// position backends: the feed-forward lead. Fails naming what is missing.
 Result<std::string> write_findings(const std::string& text, const config::RobotConfig& cfg,
-                                   const Findings& f,
-                                   const std::vector<double>& servo_gains_before);
+                                   const Findings& f);
 
 }  // namespace identify
 

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "sketchbot/hal/nao/arm.hpp"
+#include "sketchbot/hal/nao/arm_gravity.hpp"
 #include "sketchbot/kinematics/fk.hpp"
 
 namespace sketchbot::tools::identify {
@@ -90,6 +92,7 @@ std::string Rig::run(const Reference& ref, double duration_s, Record* rec, bool 
         cmd.stiffness[i] = j.stiffness;  // velocity 0: the backend adds no lead of its own
       }
     }
+    if (compensate_) compensate(r, cmd);
     (void)backend.write(cmd);
     last_ref_ = r.q;
     if (rec) {
@@ -102,6 +105,24 @@ std::string Rig::run(const Reference& ref, double duration_s, Record* rec, bool 
     }
   }
   return "";
+}
+
+void Rig::compensate(const RefPoint& r, hal::JointCommand& cmd) const {
+  const kinematics::JointLayout layout = cfg_.layout();
+  std::array<double, hal::nao::kArmChain> q{};
+  for (std::size_t c = 0; c < q.size(); ++c) {
+    const int i = layout.chain[c];
+    q[c] = i >= 0 ? r.q[static_cast<std::size_t>(i)] : 0.0;
+  }
+  const auto tau = hal::nao::right_arm_gravity_nm(q, comp_.pen_kg, comp_.tool_m);
+  constexpr double blend = hal::nao::NaoArmOptions::kFrictionBlendRadS;
+  for (std::size_t c = 0; c < q.size(); ++c) {
+    const int i = layout.chain[c];
+    if (i < 0 || !(comp_.gain_nm_rad[c] > 0)) continue;
+    const auto u = static_cast<std::size_t>(i);
+    const double ahead = comp_.friction_nm[c] * std::clamp(r.qd[u] / blend, -1.0, 1.0);
+    cmd.position_rad[u] += (ahead - tau[c]) / comp_.gain_nm_rad[c];
+  }
 }
 
 std::string Rig::move_to(const Joints& to) {

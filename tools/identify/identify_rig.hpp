@@ -46,6 +46,18 @@ class Rig {
   /// until the fits replace them).
   void set_models(const std::vector<config::JointConfig::Model>& m) { models_ = m; }
 
+  /// NAO position servos: every command biased as the backend's gravity feed-forward does
+  /// with these (chain order): −τ_weight/k, and friction/k ahead in the reference's direction.
+  struct ServoCompensation {
+    std::array<double, 5> gain_nm_rad{}, friction_nm{};
+    double pen_kg = 0;
+    std::array<double, 3> tool_m{};
+  };
+  void set_compensation(const ServoCompensation& c) {
+    comp_ = c;
+    compensate_ = true;
+  }
+
   [[nodiscard]] bool effort() const { return effort_; }
   [[nodiscard]] double period_s() const { return period_; }
   [[nodiscard]] const Joints& last() const { return last_ref_; }
@@ -70,6 +82,9 @@ class Rig {
   std::int64_t next_ns_ = 0;
   Joints last_ref_{};
   std::vector<config::JointConfig::Model> models_;
+  ServoCompensation comp_;
+  bool compensate_ = false;
+  void compensate(const RefPoint& r, hal::JointCommand& cmd) const;
   hal::JointState state_{};
 };
 

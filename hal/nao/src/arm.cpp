@@ -137,7 +137,11 @@ bool NaoArm::compose(const JointCommand& cmd, double scale, const BodyState& bod
     const auto tau = right_arm_gravity_nm(q, opt_.pen_mass_kg, opt_.tool_m);
     for (std::size_t i = 0; i < joint_count(); ++i) {
       for (std::size_t c = 0; c < kArmChain; ++c) {
-        if (index_[i] == chain_[c]) target[i] -= tau[c] / opt_.servo_gain_nm_rad[c];
+        if (index_[i] != chain_[c]) continue;
+        const double v = std::isfinite(cmd.velocity_rad_s[i]) ? cmd.velocity_rad_s[i] : 0.0;
+        const double ahead =
+            opt_.friction_nm[c] * std::clamp(v / NaoArmOptions::kFrictionBlendRadS, -1.0, 1.0);
+        target[i] += (ahead - tau[c]) / opt_.servo_gain_nm_rad[c];
       }
     }
   }

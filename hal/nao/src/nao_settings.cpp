@@ -139,6 +139,18 @@ NaoSettings read_nao_settings(config::SetupReader& setup) {
         }
       }
       g->number("pen_mass_kg", arm.pen_mass_kg, 0.0, 0.2);
+      if (const Node* v = g->optional("friction_nm")) {
+        if (auto c = setup.reader().numbers<kArmChain>(*v, g->path("friction_nm"))) {
+          for (std::size_t k = 0; k < kArmChain; ++k) {
+            if (!((*c)[k] >= 0 && (*c)[k] <= 1.0)) {
+              setup.reader().error(*v, g->path("friction_nm"),
+                                   "each friction (RShoulderPitch … RWristYaw) is in [0, 1] N·m");
+              break;
+            }
+          }
+          arm.friction_nm = *c;
+        }
+      }
       g->finish();
     }
     if (auto d = b->optional_map("dcm")) {

@@ -44,6 +44,12 @@ struct NaoArmOptions {
   std::array<double, kArmChain> servo_gain_nm_rad{};
   double pen_mass_kg = 0.010;
   std::array<double, 3> tool_m{0.05775, 0.0, 0.0};  ///< pen tip in the wrist frame
+  /// The gears' Coulomb friction (gravity_feedforward.friction_nm, sketch-calibrate
+  /// identify): a moving joint stands behind its target by friction / gain, so the target is
+  /// moved that much ahead in the reference's direction (blended in below
+  /// kFrictionBlendRadS). 0: none.
+  std::array<double, kArmChain> friction_nm{};
+  static constexpr double kFrictionBlendRadS = 0.02;
   /// The command's known latency (backend.command_latency_s): targets are led by
   /// velocity × latency so that they act when they are meant to.
   double command_latency_s = 0.0;
