@@ -33,7 +33,7 @@ target_link_libraries(sketchbot_identify_fit PUBLIC Eigen3::Eigen PRIVATE sketch
 sketchbot_executable(NAME sketch-calibrate SOURCES sketch_calibrate.cpp sketch_calibrate_teach.cpp sketch_calibrate_teach_fit.cpp
                      identify/identify.cpp identify/identify_rig.cpp
                      DEPS sketchbot::kinematics sketchbot::motion sketchbot_bringup
-                     sketchbot_identify_fit sketchbot::hal_nao)
+                     sketchbot_identify_fit sketchbot::hal_nao sketchbot::rt)
 sketchbot_executable(NAME sketch-sim SOURCES sketch_sim.cpp sketch_sim_faults.cpp DEPS sketchbot::hal_backends
                      sketchbot_toolsupport)
 sketchbot_executable(NAME sketch-lola-sim SOURCES sketch_lola_sim.cpp

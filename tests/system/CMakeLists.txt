@@ -4,7 +4,7 @@ sketchbot_test(NAME sketchd_process SOURCES sketchd_process_test.cpp NEEDS sketc
 sketchbot_test(NAME fault_matrix SOURCES fault_matrix_test.cpp
                DEPS sketchbot::rt sketchbot::hal_backends NEEDS sketchd TIMEOUT 300)
 sketchbot_test(NAME nao_process SOURCES nao_process_test.cpp DEPS sketchbot::rt
-               NEEDS sketchd sketch-lola-sim
+               NEEDS sketchd sketch-lola-sim sketch-calibrate
                TIMEOUT 300 GROUPS NaoProcess LolaDrawProcess LolaFaultProcess)
 sketchbot_test(NAME robot_workflow SOURCES robot_workflow_test.cpp DEPS sketchbot::rt
                NEEDS sketchd

@@ -190,6 +190,36 @@ TEST(LolaDrawProcess, SketchdDrawsAgainstSketchLolaSim) {
   CHECK(json_number(s, "table_contacts") >= 1);  // the stroke touched the paper
 }
 
+TEST(LolaDrawProcess, IdentifyMeasuresTheServosOfABodyWhoseDelayIsNotTheSetUps) {
+  // The body's servos act three ticks after their command instead of one: identify must find
+  // the longer lag (its lead about two ticks, 24 ms, more than the 22 ms the one-tick body
+  // wants), the gains against the arm's weight and the gears' friction, write them, keep the
+  // pen off the paper, and leave the arm limp where it started.
+  Run r = prepare_lola("identify");
+  Sim sim(r, {"--delay-cycles", "3"});
+  CHECK(sim.started());
+  std::vector<std::string> cmd = target_command(bin("sketch-calibrate"));
+  for (const char* a : {"identify", "--config", "", "--write", "--chirp-s", "5", "--sweep-s", "2",
+                        "--max-lead", "0.072"})
+    cmd.emplace_back(*a ? a : r.config.c_str());
+  const std::string program = cmd.front();
+  cmd.erase(cmd.begin());
+  const ProcessResult p = run_process(program, cmd);
+  LONGS_EQUAL_TEXT(0, p.exit_code, (p.out + p.err).c_str());
+  UT_PRINT(p.out.c_str());
+  LONGS_EQUAL(0, sim.wait());
+  const std::string written = read_file(r.config);
+  const std::size_t at = written.find("command_latency_s:");
+  CHECK(at != std::string::npos);
+  const double lead = std::strtod(written.c_str() + at + 18, nullptr);
+  CHECK_TEXT(lead > 0.036 && lead < 0.066, written.substr(at, 80).c_str());
+  CHECK(written.find("friction_nm: [") != std::string::npos);
+  CHECK(written.find("# MEASURED with the gains") != std::string::npos);
+  const std::string s = read_file(r.sim_stats);
+  check_arm_limp(s);
+  DOUBLES_EQUAL(0, json_number(s, "table_contacts"), 0);  // never on the paper
+}
+
 TEST(LolaDrawProcess, ADryRunNeverTouchesTheTable) {
   // The same drawing with --dry-run, on the body with weight: the simulator's table never felt
   // the pen, and the arm still ends at rest.

@@ -17,6 +17,7 @@
 #include "common/yaml_edit.hpp"
 #include "identify/identify_rig.hpp"
 #include "sketchbot/hal/nao/arm_gravity.hpp"
+#include "sketchbot/rt/thread_settings.hpp"
 
 namespace sketchbot::tools {
 
@@ -597,6 +598,15 @@ int run_identify(std::span<const std::string_view> args) {
   }
   BringUp up(o.real);
   if (int rc = up.make_backend(*setup, "sketch-calibrate identify")) return rc;
+  if (o.real) {  // the loop's own priority and memory lock: the excitation keeps its cycle
+    const auto rtr = rt::apply_realtime(cfg.loop);
+    if (!rtr) {
+      std::fprintf(stderr, "sketch-calibrate identify: %s\n", rtr.error().c_str());
+      return 1;
+    }
+    for (const std::string& w : rtr->warnings)
+      std::fprintf(stderr, "sketch-calibrate identify: %s\n", w.c_str());
+  }
   BringUp::install_signals(on_identify_signal);
   hal::Backend& backend = up.backend();
   f.effort = backend.command_interface() == hal::CommandInterface::effort;

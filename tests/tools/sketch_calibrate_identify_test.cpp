@@ -1,0 +1,135 @@
+// sketch-calibrate identify, run as a process against a loopback arm whose simulated
+// actuators are not what the set-up's joint models say (inertia ×2, viscous and Coulomb
+// friction ×3, the arm's weight ×1.5): the house drawn by sketchd with the set-up's guess,
+// after `identify --write`, and with the true models, all on the virtual clock.
+#include <CppUTest/TestHarness.h>
+
+#include <cmath>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "support/json.hpp"
+#include "support/process.hpp"
+
+using namespace sketchbot::test;
+
+namespace {
+
+// Every `key: N` in a line matched by `line_re`, scaled by `k`.
+std::string scale_in(std::string text, const std::string& line_re, const std::string& key,
+                     double k) {
+  std::regex line(line_re);
+  std::regex num(key + ": ([0-9.eE+-]+)");
+  std::string out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) {
+    if (std::regex_search(l, line)) {
+      std::smatch m;
+      if (std::regex_search(l, m, num)) {
+        std::ostringstream v;
+        v << key << ": " << std::stod(m[1]) * k;
+        l = std::string(m.prefix()) + v.str() + std::string(m.suffix());
+      }
+    }
+    out += l + "\n";
+  }
+  return out;
+}
+
+// The loopback set-up whose sim blocks differ from its models.
+std::string mis_modelled() {
+  std::string t = read_file(source("config/loopback.yaml"));
+  t = scale_in(t, "^    sim: \\{", "inertia_kg_m2", 2.0);
+  t = scale_in(t, "^    sim: \\{", "viscous_nm_s_rad", 3.0);
+  t = scale_in(t, "^    sim: \\{", "coulomb_nm", 3.0);
+  t = scale_in(t, "^    sim: \\{", "gravity_nm", 1.5);
+  return t;
+}
+
+// The same with each joint's model the sim block's own numbers.
+std::string true_models(const std::string& mis) {
+  std::string out, sim;
+  std::istringstream in(mis);
+  const std::regex field(
+      "(inertia_kg_m2|viscous_nm_s_rad|coulomb_nm|gravity_nm|gravity_zero_rad): "
+      "([0-9.eE+-]+)");
+  for (std::string l; std::getline(in, l);) {
+    if (l.rfind("    sim: {", 0) == 0) sim = l;
+    if (l.rfind("    model: {", 0) == 0) {
+      std::string m = "    model: {";
+      bool first = true;
+      for (std::sregex_iterator it(sim.begin(), sim.end(), field), end; it != end; ++it) {
+        m += (first ? "" : ", ") + (*it)[0].str();
+        first = false;
+      }
+      l = m + "}";
+    }
+    out += l + "\n";
+  }
+  return out;
+}
+
+double house_rms(const std::string& dir, const std::string& text, const std::string& name) {
+  const std::string cfg = dir + "/" + name + ".yaml", stats = dir + "/" + name + ".json";
+  std::ofstream(cfg) << text;
+  const ProcessResult r =
+      run_process(bin("sketchd"), {"--config", cfg, "--plan", source("examples/plans/house.yaml"),
+                                   "--clock", "virtual", "--stats", stats});
+  if (r.exit_code != 0) FAIL(("sketchd " + name + ": " + r.err).c_str());
+  return json_number(read_file(stats), "tracking_rms_mm");
+}
+
+}  // namespace
+
+TEST_GROUP(SketchCalibrateIdentify){};
+
+TEST(SketchCalibrateIdentify, TheIdentifiedModelsTrackWithinAFifthOfTheTrueOnes) {
+  const std::string dir = temp_dir("identify");
+  const std::string mis = mis_modelled();
+  const double guess = house_rms(dir, mis, "guess");
+  const double truth = house_rms(dir, true_models(mis), "truth");
+  const std::string cfg = dir + "/identified.yaml";
+  std::ofstream(cfg) << mis;
+  const ProcessResult r = run_process(
+      bin("sketch-calibrate"), {"identify", "--config", cfg, "--clock", "virtual", "--write"});
+  if (r.exit_code != 0) FAIL(("identify: " + r.out + r.err).c_str());
+  const std::string written = read_file(cfg);
+  // Every driven joint's model and the lead are measured; the held ones are left.
+  size_t measured = 0;
+  for (size_t p = written.find("# MEASURED"); p != std::string::npos;
+       p = written.find("# MEASURED", p + 1))
+    ++measured;
+  LONGS_EQUAL(3, measured);
+  CHECK(written.find("the lead MEASURED") != std::string::npos);
+  const double identified = house_rms(dir, written, "after");
+  UT_PRINT(("house RMS: the set-up's guess " + std::to_string(guess) + " mm, identified " +
+            std::to_string(identified) + " mm, the true models " + std::to_string(truth) + " mm")
+               .c_str());
+  CHECK(identified <= 1.2 * truth);
+  CHECK(identified < 0.8 * guess);
+}
+
+TEST(SketchCalibrateIdentify, WithoutWriteTheSetUpIsNotTouchedAndBadArgumentsAreUsageErrors) {
+  const std::string dir = temp_dir("identify-dry");
+  const std::string cfg = dir + "/c.yaml";
+  const std::string text = read_file(source("config/loopback.yaml"));
+  std::ofstream(cfg) << text;
+  const ProcessResult r =
+      run_process(bin("sketch-calibrate"), {"identify", "--config", cfg, "--clock", "virtual"});
+  LONGS_EQUAL(0, r.exit_code);
+  CHECK(r.out.find("RShoulderPitch: J ") != std::string::npos);
+  CHECK(r.out.find("lead ") != std::string::npos);
+  STRCMP_EQUAL(text.c_str(), read_file(cfg).c_str());
+  LONGS_EQUAL(2, run_process(bin("sketch-calibrate"), {"identify"}).exit_code);
+  LONGS_EQUAL(
+      2, run_process(bin("sketch-calibrate"), {"identify", "--config", cfg, "--amplitude", "2"})
+             .exit_code);
+  // The pen would have to come within the paper: refused before anything moves too far.
+  const ProcessResult low =
+      run_process(bin("sketch-calibrate"), {"identify", "--config", cfg, "--clock", "virtual",
+                                            "--height", "0.005", "--min-height", "0.01"});
+  LONGS_EQUAL(1, low.exit_code);
+  CHECK(low.err.find("nothing written") != std::string::npos);
+}
