@@ -95,16 +95,15 @@ inline bool Controller::command(const Reference& r, const hal::JointState& s, do
     const double q_c = r.q[i] + (r.qd[i] + 0.5 * r.qdd[i] * lead) * lead;
     const double qd_c = r.qd[i] + r.qdd[i] * lead;
     const bool effort = interface_ == hal::CommandInterface::effort;
-    // Effort backends: the joint model's torque for the reference, added before the PID's clamp.
-    double tau_ff = 0;
-    if (effort) {
-      const config::JointConfig::Model& jm = j.model;
-      const double coulomb = jm.coulomb_nm * std::clamp(qd_c / ff.coulomb_blend_rad_s, -1.0, 1.0);
-      tau_ff = ff.inertia * jm.inertia_kg_m2 * r.qdd[i] +
-               ff.friction * (jm.viscous_nm_s_rad * qd_c + coulomb) +
-               ff.gravity * jm.gravity_nm * std::sin(q_c - jm.gravity_zero_rad);
-    }
-    const double u = pid_[i].update(e, e_dot, dt, tau_ff);
+    // The joint model's torque for the reference: effort backends add it before the PID's
+    // clamp; a position backend with a torque offset (CiA 402 CSP) is given it apart.
+    const config::JointConfig::Model& jm = j.model;
+    const double coulomb = jm.coulomb_nm * std::clamp(qd_c / ff.coulomb_blend_rad_s, -1.0, 1.0);
+    const double tau_ff = ff.inertia * jm.inertia_kg_m2 * r.qdd[i] +
+                          ff.friction * (jm.viscous_nm_s_rad * qd_c + coulomb) +
+                          ff.gravity * jm.gravity_nm * std::sin(q_c - jm.gravity_zero_rad);
+    cmd.model_nm[i] = tau_ff;
+    const double u = pid_[i].update(e, e_dot, dt, effort ? tau_ff : 0.0);
     cmd.velocity_rad_s[i] = qd_c;
     if (effort) {
       cmd.position_rad[i] = q_c;

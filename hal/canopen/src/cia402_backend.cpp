@@ -198,6 +198,20 @@ void Cia402Backend::heartbeat_if_due(std::int64_t now) noexcept {
       next_heartbeat_ns_ + period > now ? next_heartbeat_ns_ + period : now + period;
 }
 
+std::int16_t Cia402Backend::to_per_mille(std::size_t i, double motor_nm) noexcept {
+  const double pm = rated_nm_[i] > 0 ? motor_nm / rated_nm_[i] * 1000.0 : 0.0;
+  const double c = std::fmax(-1000.0, std::fmin(1000.0, pm));
+  if (c != pm) ++health_[i].clamped;
+  return static_cast<std::int16_t>(std::lround(c));
+}
+
+std::int32_t Cia402Backend::clamp_velocity(std::size_t i, double motor_rad_s) noexcept {
+  bool clamped = false;
+  const std::int32_t v = clamp_i32(motor_rad_s * opt_.joints[i].velocity_units_per_rad_s, clamped);
+  if (clamped) ++health_[i].clamped;
+  return v;
+}
+
 std::int32_t Cia402Backend::to_counts(std::size_t i, double q) noexcept {
   const Cia402JointSpec& j = opt_.joints[i];
   bool clamped = false;
@@ -220,16 +234,26 @@ void Cia402Backend::encode_rpdo(std::size_t i, std::uint16_t cw) noexcept {
     f.len = 4;
   }
   cw_[i] = cw;
+  // RPDO2: the velocity and torque offsets (0 until write() sets them).
+  can::Frame& o = rpdo2_[i];
+  o = can::Frame{};
+  o.can_id = rpdo_id(2, opt_.joints[i].node);
+  put_le(&o.data[0], static_cast<std::uint32_t>(velocity_offset_[i]), 4);
+  put_le(&o.data[4], static_cast<std::uint16_t>(torque_offset_[i]), 2);
+  o.len = 6;
 }
 
 void Cia402Backend::cycle(bool collect) noexcept {
   for (std::size_t i = 0; i < n_; ++i) {
     got1_[i] = got2_[i] = false;
-    const can::TxStatus s = tx_.send(rpdo_[i]);
-    if (s == can::TxStatus::ok) {
-      load_.add(rpdo_[i]);
-    } else if (s != can::TxStatus::would_block) {
-      latch(Cia402Fault::transport, -1);
+    for (const can::Frame* f : {&rpdo_[i], opt_.offsets ? &rpdo2_[i] : nullptr}) {
+      if (f == nullptr) continue;
+      const can::TxStatus s = tx_.send(*f);
+      if (s == can::TxStatus::ok) {
+        load_.add(*f);
+      } else if (s != can::TxStatus::would_block) {
+        latch(Cia402Fault::transport, -1);
+      }
     }
   }
   const can::Frame sync = sync_frame();
@@ -259,23 +283,27 @@ Status Cia402Backend::write(const JointCommand& cmd) noexcept SKETCHBOT_NONBLOCK
     const Cia402JointSpec& j = opt_.joints[i];
     if (!std::isfinite(cmd.position_rad[i]) || !std::isfinite(cmd.effort_nm[i]) ||
         !std::isfinite(cmd.kp[i]) || !std::isfinite(cmd.kd[i]) ||
-        !std::isfinite(cmd.velocity_rad_s[i])) {
+        !std::isfinite(cmd.velocity_rad_s[i]) || !std::isfinite(cmd.model_nm[i])) {
       latch(Cia402Fault::non_finite_command, static_cast<int>(i));
       return Status::fault;
     }
+    const double k = j.direction * j.gear_ratio;
+    // The offsets: the joint model's torque (per mille of the rated torque, at the motor) and,
+    // in CSP, the command's velocity (velocity units at the motor).
+    const double model = opt_.offsets ? cmd.model_nm[i] : 0.0;
+    torque_offset_[i] = to_per_mille(i, model / k);
+    velocity_offset_[i] =
+        opt_.mode == Cia402Mode::csp ? clamp_velocity(i, cmd.velocity_rad_s[i] * k) : 0;
     if (opt_.mode == Cia402Mode::csp) {
       target_[i] = to_counts(i, cmd.position_rad[i]);
     } else {
-      // The impedance law on the host, from the newest measurement (one cycle old).
-      const double k = j.direction * j.gear_ratio;
+      // The impedance law on the host, from the newest measurement (one cycle old); the
+      // model's part goes in the torque offset when the drive takes one.
       const double q = (static_cast<double>(pos_[i]) / j.counts_per_rad - j.offset_rad) / k;
       const double qd = static_cast<double>(vel_[i]) / j.velocity_units_per_rad_s / k;
       const double tau = cmd.kp[i] * (cmd.position_rad[i] - q) +
-                         cmd.kd[i] * (cmd.velocity_rad_s[i] - qd) + cmd.effort_nm[i];
-      const double pm = rated_nm_[i] > 0 ? tau / k / rated_nm_[i] * 1000.0 : 0.0;
-      const double c = std::fmax(-1000.0, std::fmin(1000.0, pm));
-      if (c != pm) ++health_[i].clamped;
-      torque_[i] = static_cast<std::int16_t>(std::lround(c));
+                         cmd.kd[i] * (cmd.velocity_rad_s[i] - qd) + cmd.effort_nm[i] - model;
+      torque_[i] = to_per_mille(i, tau / k);
     }
     encode_rpdo(i, controlword::enable_operation);
   }

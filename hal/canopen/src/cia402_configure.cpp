@@ -297,28 +297,34 @@ Result<> Cia402Backend::configure_pdos(std::size_t i) {
       {0x1800, 0x1A00, tpdo_id(1, n), {pdo_map_entry(0x6041, 0, 16), pdo_map_entry(0x6064, 0, 32)}},
       {0x1801, 0x1A01, tpdo_id(2, n), {pdo_map_entry(0x606C, 0, 32), pdo_map_entry(0x6077, 0, 16)}},
   };
+  const Map offsets = {
+      0x1401, 0x1601, rpdo_id(2, n), {pdo_map_entry(0x60B1, 0, 32), pdo_map_entry(0x60B2, 0, 16)}};
   for (const Map& m : maps) {
-    const bool rx = m.comm < 0x1800;
-    const char* what = rx ? "RPDO mapping" : "TPDO mapping";
-    if (Result<> r = sdo_.write_checked(n, {m.map, 0}, 0, 1, what); !r) return r;
-    for (std::uint8_t s = 0; s < 2; ++s) {
-      if (Result<> r = sdo_.write_checked(n, {m.map, static_cast<std::uint8_t>(s + 1)},
-                                          m.entries[s], 4, what);
-          !r) {
-        return r;
-      }
-    }
-    if (Result<> r = sdo_.write_checked(n, {m.map, 0}, 2, 1, what); !r) return r;
+    if (Result<> r = map_pdo(n, m.comm, m.map, m.id, m.entries); !r) return r;
+  }
+  if (opt_.offsets) return map_pdo(n, offsets.comm, offsets.map, offsets.id, offsets.entries);
+  return ok();
+}
+
+// One PDO: its mapping emptied, the two entries written, their count, synchronous, enabled;
+// every value read back.
+Result<> Cia402Backend::map_pdo(std::uint8_t n, std::uint16_t comm, std::uint16_t map,
+                                std::uint32_t id, const std::uint32_t (&entries)[2]) {
+  const char* what = comm < 0x1800 ? "RPDO mapping" : "TPDO mapping";
+  if (Result<> r = sdo_.write_checked(n, {map, 0}, 0, 1, what); !r) return r;
+  for (std::uint8_t s = 0; s < 2; ++s) {
     if (Result<> r =
-            sdo_.write_checked(n, {m.comm, 2}, 1, 1, "PDO transmission type (synchronous)");
+            sdo_.write_checked(n, {map, static_cast<std::uint8_t>(s + 1)}, entries[s], 4, what);
         !r) {
       return r;
     }
-    if (Result<> r = sdo_.write_checked(n, {m.comm, 1}, m.id, 4, "PDO COB-ID (enable)"); !r) {
-      return r;
-    }
   }
-  return ok();
+  if (Result<> r = sdo_.write_checked(n, {map, 0}, 2, 1, what); !r) return r;
+  if (Result<> r = sdo_.write_checked(n, {comm, 2}, 1, 1, "PDO transmission type (synchronous)");
+      !r) {
+    return r;
+  }
+  return sdo_.write_checked(n, {comm, 1}, id, 4, "PDO COB-ID (enable)");
 }
 
 }  // namespace sketchbot::hal::canopen

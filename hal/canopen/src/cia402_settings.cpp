@@ -71,6 +71,7 @@ config::Mark read_bus(config::SetupReader& setup, Cia402ArmSettings& s) {
   if (MapReader* b = setup.backend()) {
     b->choice<Cia402Mode>("mode", o.mode, kModes);
     b->choice<FaultReset>("fault_reset", o.fault_reset, kFaultReset);
+    b->boolean("offsets", o.offsets);
     b->integer("host_node_id", o.host_node, 1, kMaxNode);
     b->integer("host_heartbeat_ms", o.host_heartbeat_ms, 1, 10000);
     if (const Node* v = b->integer("heartbeat_timeout_ms", o.heartbeat_timeout_ms, 1, 65535)) {

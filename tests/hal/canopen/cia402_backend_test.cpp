@@ -77,7 +77,7 @@ TEST(Cia402Backend, ConfigureMapsThePdosAndWritesTheLimitsToTheDrive) {
     LONGS_EQUAL(0x60770010, obj(0x1A01, 2));
     LONGS_EQUAL(1, obj(0x1800, 2));
     CHECK((obj(0x1802, 1) & canopen::kPdoInvalid) != 0);  // the drive's own TPDO3: off
-    CHECK((obj(0x1401, 1) & canopen::kPdoInvalid) != 0);
+    CHECK((obj(0x1401, 1) & canopen::kPdoInvalid) != 0);  // no offsets unless asked for
     LONGS_EQUAL(0x007F0032, obj(0x1016, 1));  // the host (127) at 50 ms, from activate()
     LONGS_EQUAL(50, obj(0x1017, 0));
     LONGS_EQUAL(3, obj(0x6007, 0));
@@ -361,6 +361,65 @@ TEST(Cia402Backend, TorqueModeRunsTheImpedanceLawOnTheHost) {
   for (int k = 0; k < 200; ++k) CHECK(a.cycle() == Status::ok);
   DOUBLES_EQUAL(target, a.state.position_rad[0], 0.01);
   CHECK(a.arm.deactivate().ok());
+}
+
+TEST(Cia402Backend, TheOffsetsCarryTheVelocityAndTheModelsTorqueAndTheDriveUsesThem) {
+  // CSP: RPDO2 carries the command's velocity (0x60B1, velocity units at the motor) and the
+  // joint model's torque (0x60B2, per mille of the rated torque at the motor), and the drive
+  // feeds them forward: with the reference's own velocity a moving joint follows closer than
+  // with the drive's difference of its targets (half a cycle behind).
+  auto follow = [](bool offsets, std::uint32_t& vel, std::uint32_t& tq) {
+    Cia402ArmOptions o = shipped();
+    o.drives.offsets = offsets;
+    const canopen::Cia402JointSpec j = o.drives.joints[0];
+    const double rated = o.sim_drives[0].rated_torque_nm;
+    Arm a(std::move(o));
+    a.up();
+    if (offsets) {  // RPDO2 mapped: the velocity and torque offsets; RPDO3 off
+      std::uint32_t v = 0;
+      const std::pair<canopen::ObjectAddress, std::uint32_t> want[] = {{{0x1401, 1}, 0x301},
+                                                                       {{0x1601, 0}, 2},
+                                                                       {{0x1601, 1}, 0x60B10020},
+                                                                       {{0x1601, 2}, 0x60B20010}};
+      for (const auto& [at, value] : want) {
+        CHECK(a.arm.simulator().object(0, at, v));
+        LONGS_EQUAL(value, v);
+      }
+      CHECK(a.arm.simulator().object(0, {0x1402, 1}, v));
+      CHECK((v & canopen::kPdoInvalid) != 0);
+    }
+    const double q0 = a.state.position_rad[0];
+    double sq = 0;
+    for (int k = 0; k < 200; ++k) {
+      const double t = k * 0.01;
+      a.cmd.position_rad[0] = q0 + 0.2 * std::sin(2 * t);
+      a.cmd.velocity_rad_s[0] = 0.4 * std::cos(2 * t);
+      CHECK(a.cycle() == Status::ok);
+      // The reading answers the command a cycle before.
+      const double e = a.state.position_rad[0] - (q0 + 0.2 * std::sin(2 * (t - 0.01)));
+      if (k > 20) sq += e * e;
+    }
+    a.cmd.model_nm[0] = 0.25;  // one cycle with a model torque: its encoding
+    CHECK(a.cycle() == Status::ok);
+    CHECK(a.arm.simulator().object(0, {0x60B1, 0}, vel));
+    CHECK(a.arm.simulator().object(0, {0x60B2, 0}, tq));
+    const double k = j.direction * j.gear_ratio;
+    if (offsets) {
+      LONGS_EQUAL(std::lround(0.4 * std::cos(2 * 1.99) * k * j.velocity_units_per_rad_s),
+                  static_cast<std::int32_t>(vel));
+      LONGS_EQUAL(std::lround(0.25 / k / rated * 1000), static_cast<std::int16_t>(tq));
+    }
+    CHECK(a.arm.deactivate().ok());
+    return std::sqrt(sq / 179);
+  };
+  std::uint32_t vel = 0, tq = 0;
+  const double with = follow(true, vel, tq);
+  const double without = follow(false, vel, tq);
+  LONGS_EQUAL(0, vel);  // never mapped: the drive's own value
+  UT_PRINT(("CSP sine: RMS " + std::to_string(with * 1e3) + " mrad with the offsets, " +
+            std::to_string(without * 1e3) + " mrad without")
+               .c_str());
+  CHECK(with < without);
 }
 
 TEST(Cia402Backend, ADriveThatIsNotCia402OrLacksTheModeIsRefusedNamingTheObject) {

@@ -99,6 +99,8 @@ void DriveSimulator::reset_communication(Drive& d, bool node) noexcept {
   for (Pdo& p : d.rpdo) p = Pdo{p.cob, p.type, p.count, p.map};
   for (Pdo& p : d.tpdo) p = Pdo{p.cob, p.type, p.count, p.map};
   d.host_seen_ns = -1;
+  d.velocity_offset_mapped = false;
+  d.velocity_offset = d.torque_offset_nm = 0;
   d.heartbeat_lost = false;
   d.sdo_upload = d.sdo_download = false;
   d.nmt = NmtState::boot_up;
@@ -143,10 +145,11 @@ mit::sim::MitLaw DriveSimulator::law(const Drive& d) const noexcept {
     case DriveState::operation_enabled: {
       const Entry* mode = find(d, 0x6060, 0);
       if (mode != nullptr && as_i8(mode->value) == 10) {
-        l.t_ff = d.target_torque_nm;
+        l.t_ff = d.target_torque_nm + d.torque_offset_nm;
       } else if (d.have_target) {
         l.p_des = d.target_rad;
-        l.v_des = d.target_velocity;
+        l.v_des = d.velocity_offset_mapped ? d.velocity_offset : d.target_velocity;
+        l.t_ff = d.torque_offset_nm;
         l.kp = d.spec.servo_kp;
         l.kd = d.spec.servo_kd;
       } else {

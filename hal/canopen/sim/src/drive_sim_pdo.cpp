@@ -150,6 +150,7 @@ void DriveSimulator::apply_rpdo(Drive& d, Pdo& p) noexcept {
     if (at + e->size > p.len) return;  // too short: CiA 301 says EMCY 0x8210, not applied
     e->value = get_le(&p.data[at], e->size);
     at += e->size;
+    d.velocity_offset_mapped = d.velocity_offset_mapped || (e->index == 0x60B1 && e->sub == 0);
   }
   ++d.record.rpdos_applied;
   const std::int64_t now = clock_.now_ns();
@@ -171,6 +172,10 @@ void DriveSimulator::apply_rpdo(Drive& d, Pdo& p) noexcept {
   const double max_pm = value(d, 0x6072, 0);
   d.target_torque_nm =
       std::fmax(-max_pm, std::fmin(max_pm, torque_pm)) / 1000.0 * d.spec.rated_torque_nm;
+  d.velocity_offset =
+      static_cast<double>(as_i32(value(d, 0x60B1, 0))) / d.spec.velocity_units_per_rad_s;
+  d.torque_offset_nm =
+      static_cast<double>(as_i16(value(d, 0x60B2, 0))) / 1000.0 * d.spec.rated_torque_nm;
 }
 
 void DriveSimulator::send_tpdo(Drive& d, Pdo& p) noexcept {

@@ -83,6 +83,8 @@ void DriveSimulator::build_dictionary(Drive& d) {
   add(0x60C2, 0, 1, ro, 2);
   add(0x60C2, 1, 1, rw, 1);
   add(0x60C2, 2, 1, rw, raw(-3, 1));
+  add(0x60B1, 0, 4, rw, 0, true);  // velocity offset (CSP)
+  add(0x60B2, 0, 2, rw, 0, true);  // torque offset (CSP, CST)
   add(0x6502, 0, 4, ro, d.spec.supported_modes);
 }
 

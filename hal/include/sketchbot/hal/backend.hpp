@@ -81,6 +81,11 @@ struct JointCommand {
   std::array<double, kMaxJoints> kd{};
   /// Position backends (NAO servos): the joint's stiffness, 0 (limp) to 1 (full torque).
   std::array<double, kMaxJoints> stiffness{};
+  /// The joint model's torque for the reference (the feed-forward's inertia, friction and
+  /// weight terms): on effort backends already inside effort_nm, where a drive that takes it
+  /// apart gets it as its torque offset (CiA 402 0x60B2); position backends that take a torque
+  /// offset send it so (CiA 402 CSP), the others ignore it.
+  std::array<double, kMaxJoints> model_nm{};
 };
 
 /// What a backend can say about itself after (or between) runs, for people: the fault that

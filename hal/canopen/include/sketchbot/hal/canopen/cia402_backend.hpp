@@ -96,6 +96,11 @@ struct Cia402Options {
   std::int64_t state_timeout_ns = 1'000'000'000;  ///< for the whole walk of activate/deactivate
   double bitrate_bit_s = 1e6;
   double period_s = 0.01;
+  /// The feed-forward offsets in a second RPDO (backend.offsets): velocity offset 0x60B1 (the
+  /// command's velocity; CSP) and torque offset 0x60B2 (the joint model's torque; CSP and CST,
+  /// where the target torque then carries the rest). false (the default): RPDO1 alone, as
+  /// drives without them need.
+  bool offsets = false;
 };
 
 enum class Cia402Fault : std::uint8_t {
@@ -179,6 +184,8 @@ class Cia402Backend final : public Backend {
   void wait_ns(std::int64_t ns);
   std::string who(std::size_t i) const;
   std::int32_t to_counts(std::size_t i, double q) noexcept;
+  std::int16_t to_per_mille(std::size_t i, double motor_nm) noexcept;
+  std::int32_t clamp_velocity(std::size_t i, double motor_rad_s) noexcept;
   void encode_rpdo(std::size_t i, std::uint16_t cw) noexcept;
 
   std::string name_;
@@ -190,7 +197,11 @@ class Cia402Backend final : public Backend {
   SdoClient sdo_;
   std::size_t n_ = 0;
   bool configured_ = false, active_ = false;
-  std::array<can::Frame, kMaxJoints> rpdo_{};
+  Result<> map_pdo(std::uint8_t n, std::uint16_t comm, std::uint16_t map, std::uint32_t id,
+                   const std::uint32_t (&entries)[2]);
+  std::array<can::Frame, kMaxJoints> rpdo_{}, rpdo2_{};
+  std::array<std::int32_t, kMaxJoints> velocity_offset_{};
+  std::array<std::int16_t, kMaxJoints> torque_offset_{};
   std::array<std::int32_t, kMaxJoints> target_{};
   std::array<std::int16_t, kMaxJoints> torque_{};
   std::array<std::uint16_t, kMaxJoints> cw_{};

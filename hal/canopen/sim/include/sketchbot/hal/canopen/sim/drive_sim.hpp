@@ -170,6 +170,10 @@ class DriveSimulator final : public can::SimulatedPeer {
     std::uint16_t last_controlword = 0;
     double target_rad = 0, target_velocity = 0;
     double target_torque_nm = 0;
+    /// The host's offsets (0x60B1, 0x60B2); the velocity one replaces the drive's own
+    /// difference of its targets once the host maps it.
+    double velocity_offset = 0, torque_offset_nm = 0;
+    bool velocity_offset_mapped = false;
     bool have_target = false;
     std::int64_t stop_started_ns = 0;
     std::int64_t following_since_ns = -1;
