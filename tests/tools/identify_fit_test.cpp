@@ -157,3 +157,16 @@ TEST(IdentifyFit, TheBestLeadIsTheParabolasVertex) {
   for (std::size_t i = 0; i < leads.size(); ++i) rms[i] = 1.0 - leads[i];
   DOUBLES_EQUAL(0.05, best_lead(leads, rms), 1e-12);
 }
+
+TEST(IdentifyFit, TheFastestWithinTheErrorIsInterpolatedOrSaidUnbounded) {
+  const std::vector<double> v = {0.02, 0.05, 0.1, 0.2}, a = {0.1, 0.4, 1.6, 6.4};
+  // 0.3 mm is crossed halfway from 0.1 (0.25 mm) to 0.2 m/s (0.35 mm).
+  const SpeedLimit l = fastest_within(v, a, {0.2, 0.22, 0.25, 0.35}, 0.3);
+  CHECK(l.bounded);
+  DOUBLES_EQUAL(0.15, l.speed, 1e-12);
+  DOUBLES_EQUAL(4.0, l.accel, 1e-12);
+  const SpeedLimit all = fastest_within(v, a, {0.2, 0.2, 0.2, 0.2}, 0.3);
+  CHECK(!all.bounded);
+  DOUBLES_EQUAL(0.2, all.speed, 0);
+  DOUBLES_EQUAL(0.0, fastest_within(v, a, {0.4, 0.5, 0.6, 0.7}, 0.3).speed, 0);
+}

@@ -121,6 +121,7 @@ TEST(SketchCalibrateIdentify, WithoutWriteTheSetUpIsNotTouchedAndBadArgumentsAre
   LONGS_EQUAL(0, r.exit_code);
   CHECK(r.out.find("RShoulderPitch: J ") != std::string::npos);
   CHECK(r.out.find("lead ") != std::string::npos);
+  CHECK(r.out.find("the fastest within 0.30 mm RMS") != std::string::npos);
   STRCMP_EQUAL(text.c_str(), read_file(cfg).c_str());
   LONGS_EQUAL(2, run_process(bin("sketch-calibrate"), {"identify"}).exit_code);
   LONGS_EQUAL(

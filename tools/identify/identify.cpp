@@ -78,6 +78,9 @@ int parse_identify(std::span<const std::string_view> args, Options& o) {
            number(o.max_lead_s, 0.0, 0.2, "seconds in [0, 0.2]"))
       .add("--sweep-s", "S", "each lead's run (default 3 s)",
            number(o.sweep_s, 1.5, 30.0, "seconds in [1.5, 30]"))
+      .add("--max-error", "MM",
+           "the tracking RMS the fastest speed and acceleration are stated for (default 0.3)",
+           number(o.max_error_mm, 0.01, 10.0, "millimetres in [0.01, 10]"))
       .add("--clock", "C", "real (default) or virtual (lock-step with a simulated backend)",
            choice(o.real, {{"real", true}, {"virtual", false}}, "real or virtual"))
       .on("-h, --help", "this text", help);
@@ -107,12 +110,13 @@ double chirp(double t, double duration, double amplitude) {
   return envelope(t, duration) * a * std::sin(phase);
 }
 
-// The lead sweep's motion of driven joint k: three sines, a different set per joint.
-double multisine(double t, double duration, double amplitude, int k) {
+// The lead sweep's motion of driven joint k: three sines, a different set per joint, their
+// frequencies `scale` times these.
+double multisine(double t, double duration, double amplitude, int k, double scale) {
   constexpr double f[3][3] = {{0.3, 0.7, 1.3}, {0.35, 0.8, 1.2}, {0.4, 0.9, 1.1}};
   double s = 0;
   for (int m = 0; m < 3; ++m)
-    s += std::sin(2 * std::numbers::pi * f[k % 3][m] * t + 1.3 * m + 0.7 * k) / 3;
+    s += std::sin(2 * std::numbers::pi * scale * f[k % 3][m] * t + 1.3 * m + 0.7 * k) / 3;
   return envelope(t, duration) * amplitude * s;
 }
 
@@ -214,8 +218,8 @@ std::string excite_joints(Session& ss, Findings& f) {
         eo.blend_rad_s = ss.cfg.feedforward.coulomb_blend_rad_s;
         eo.gravity = j.model.gravity_nm != 0;
         eo.gravity_zero_rad = j.model.gravity_zero_rad;
-        eo.law_kp = j.impedance_kp;
-        eo.law_kd = j.impedance_kd;
+        eo.law_kp = f.actuator_law ? j.impedance_kp : 0.0;
+        eo.law_kd = f.actuator_law ? j.impedance_kd : 0.0;
         f.effort_fits.push_back(identify::fit_effort(column(rec.q, i), tau, T, eo));
       } else {
         f.servo_fits.push_back(identify::fit_servo(column(rec.u, i), column(rec.q, i), T, 8));
@@ -296,55 +300,105 @@ void compensate_servos(Session& ss, const Findings& f) {
 
 // The lead: every driven joint moving at once, the command `lead` ahead, at each lead tried;
 // the pen tip's tracking RMS against the reference.
-std::string sweep_lead(Session& ss, Findings& f) {
-  const double T = ss.rig.period_s(), D = ss.o.sweep_s;
-  const double max_lead = ss.o.max_lead_s >= 0 ? ss.o.max_lead_s : 5 * T;
-  // The same motion at every lead; the models' torque for it on effort backends.
+// The sweep's motion: every driven joint at once, its frequencies `scale` times the base
+// ones; on effort backends with the models' torque for it.
+struct Motion {
+  const Session& ss;
+  bool effort = false;
   std::vector<config::JointConfig::Model> models;
-  for (const config::JointConfig& j : ss.cfg.joints) models.push_back(j.model);
-  for (std::size_t k = 0; k < ss.driven.size() && f.effort; ++k) {
-    const identify::EffortFit& e = f.effort_fits[k];
-    models[static_cast<std::size_t>(ss.driven[k])] = {
-        e.inertia_kg_m2, e.viscous_nm_s_rad, e.coulomb_nm, e.gravity_nm, e.gravity_zero_rad};
-  }
-  ss.rig.set_models(models);
-  const double blend = std::max(ss.cfg.feedforward.coulomb_blend_rad_s, 1e-6);
-  auto at = [&](double t, RefPoint& r) {
+  double blend = 0.01, duration = 3, scale = 1;
+
+  void at(double t, RefPoint& r) const {
     r = RefPoint{};
     r.q = ss.pose;
     for (std::size_t k = 0; k < ss.driven.size(); ++k) {
       const auto i = static_cast<std::size_t>(ss.driven[k]);
       double x = 0, v = 0, a = 0;
       const double amp = 0.5 * ss.amplitude[k];
-      rates([&](double s) { return multisine(s, D, amp, static_cast<int>(k)); }, t, x, v, a);
+      rates([&](double s) { return multisine(s, duration, amp, static_cast<int>(k), scale); }, t, x,
+            v, a);
       r.q[i] += x;
       r.qd[i] = v;
       const config::JointConfig::Model& m = models[i];
-      if (f.effort)
+      if (effort)
         r.tau[i] = m.inertia_kg_m2 * a + m.viscous_nm_s_rad * v +
                    m.coulomb_nm * std::clamp(v / blend, -1.0, 1.0);
     }
-  };
-  std::printf("  the lead, every driven joint moving (%.0f s a lead):\n", D);
+  }
+  // The pen tip's reference in the table frame.
+  Eigen::Vector3d tip(double t) const {
+    RefPoint r;
+    at(t, r);
+    return ss.rig.tip_table(r.q);
+  }
+};
+
+// One run of the motion with the command `lead` ahead: the pen tip's tracking RMS (m) over
+// its middle, about the error's mean (the steady part is the loop's integral's to take, not
+// the lead's: the excitation runs without it), and the reference's peak tip speed and
+// acceleration; "" or why it stopped.
+std::string track(Session& ss, const Motion& m, double lead, double& rms, double& peak_v,
+                  double& peak_a) {
+  identify::Record rec;
+  const std::string why =
+      ss.rig.run([&](double t, RefPoint& r) { m.at(t + lead, r); }, m.duration, &rec);
+  if (!why.empty()) return why;
+  std::vector<Eigen::Vector3d> err;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  peak_v = peak_a = 0;
+  constexpr double h = 1e-3;
+  for (std::size_t c = 0; c < rec.t.size(); ++c) {
+    const double t = rec.t[c];
+    if (t < 0.5 || t > m.duration - 0.5) continue;
+    const Eigen::Vector3d p0 = m.tip(t - h), p1 = m.tip(t), p2 = m.tip(t + h);
+    err.push_back(ss.rig.tip_table(rec.q[c]) - p1);
+    mean += err.back();
+    peak_v = std::max(peak_v, (p2 - p0).norm() / (2 * h));
+    peak_a = std::max(peak_a, (p2 - 2 * p1 + p0).norm() / (h * h));
+  }
+  if (err.empty()) return "a run too short to measure (--sweep-s)";
+  mean /= static_cast<double>(err.size());
+  double sq = 0;
+  for (const Eigen::Vector3d& e : err) sq += (e - mean).squaredNorm();
+  rms = std::sqrt(sq / static_cast<double>(err.size()));
+  return "";
+}
+
+std::string sweep_lead(Session& ss, Findings& f) {
+  const double T = ss.rig.period_s();
+  const double max_lead = ss.o.max_lead_s >= 0 ? ss.o.max_lead_s : 5 * T;
+  // The same motion at every lead; the models' torque for it on effort backends.
+  Motion m{ss, f.effort, {}, 0.01, 3, 1};
+  for (const config::JointConfig& j : ss.cfg.joints) m.models.push_back(j.model);
+  for (std::size_t k = 0; k < ss.driven.size() && f.effort; ++k) {
+    const identify::EffortFit& e = f.effort_fits[k];
+    m.models[static_cast<std::size_t>(ss.driven[k])] = {
+        e.inertia_kg_m2, e.viscous_nm_s_rad, e.coulomb_nm, e.gravity_nm, e.gravity_zero_rad};
+  }
+  ss.rig.set_models(m.models);
+  m.blend = std::max(ss.cfg.feedforward.coulomb_blend_rad_s, 1e-6);
+  m.duration = ss.o.sweep_s;
+  std::printf("  the lead, every driven joint moving (%.0f s a lead):\n", m.duration);
   for (double lead = 0; lead <= max_lead + 1e-9; lead += T / 2) {
-    identify::Record rec;
-    const std::string why = ss.rig.run([&](double t, RefPoint& r) { at(t + lead, r); }, D, &rec);
-    if (!why.empty()) return why;
-    double sq = 0;
-    int n = 0;
-    for (std::size_t c = 0; c < rec.t.size(); ++c) {
-      if (rec.t[c] < 0.5 || rec.t[c] > D - 0.5) continue;
-      RefPoint r;
-      at(rec.t[c], r);
-      sq += (ss.rig.tip_table(rec.q[c]) - ss.rig.tip_table(r.q)).squaredNorm();
-      ++n;
-    }
+    double rms = 0, v = 0, a = 0;
+    if (std::string why = track(ss, m, lead, rms, v, a); !why.empty()) return why;
     f.leads.push_back(lead);
-    f.lead_rms_mm.push_back(n > 0 ? std::sqrt(sq / n) * 1e3 : 0.0);
-    std::printf("    lead %5.1f ms: tracking RMS %.3f mm\n", lead * 1e3, f.lead_rms_mm.back());
+    f.lead_rms_mm.push_back(rms * 1e3);
+    std::printf("    lead %5.1f ms: tracking RMS %.3f mm\n", lead * 1e3, rms * 1e3);
     std::fflush(stdout);
   }
   f.lead_s = identify::best_lead(f.leads, f.lead_rms_mm);
+  // The same motion faster and slower at that lead: how fast the arm can go and still track.
+  std::printf("  at that lead (%.1f ms), faster and slower:\n", f.lead_s * 1e3);
+  for (const double scale : {0.5, 1.0, 2.0, 3.0, 4.0}) {
+    m.scale = scale;
+    double rms = 0, v = 0, a = 0;
+    if (std::string why = track(ss, m, f.lead_s, rms, v, a); !why.empty()) return why;
+    f.scan.push_back({v, a, rms * 1e3});
+    std::printf("    peak tip speed %5.1f mm/s, acceleration %5.2f m/s²: tracking RMS %.3f mm\n",
+                v * 1e3, a, rms * 1e3);
+    std::fflush(stdout);
+  }
   return "";
 }
 
@@ -402,6 +456,26 @@ void report(const Session& ss, const Findings& f) {
       "with none)\n",
       f.lead_s * 1e3, f.lead_before * 1e3, best == f.lead_rms_mm.end() ? 0.0 : *best,
       f.lead_rms_mm.empty() ? 0.0 : f.lead_rms_mm.front());
+  std::vector<double> v, a, r;
+  for (const identify::SpeedPoint& p : f.scan) {
+    v.push_back(p.speed_m_s);
+    a.push_back(p.accel_m_s2);
+    r.push_back(p.rms_mm);
+  }
+  const identify::SpeedLimit l = identify::fastest_within(v, a, r, ss.o.max_error_mm);
+  const config::MotionConfig& mc = ss.cfg.motion;
+  if (l.speed <= 0) {
+    std::printf("  the fastest within %.2f mm RMS: not even the slowest motion tried\n",
+                ss.o.max_error_mm);
+  } else {
+    std::printf(
+        "  the fastest within %.2f mm RMS (this motion, in the air): %s%.0f mm/s and "
+        "%.2f m/s² at the pen tip's peak\n",
+        ss.o.max_error_mm, l.bounded ? "" : "at least ", l.speed * 1e3, l.accel);
+  }
+  std::printf("  the set-up draws at %.0f mm/s and %.2f m/s², travels at %.0f mm/s and %.2f m/s²\n",
+              mc.draw_speed_m_s * 1e3, mc.draw_accel_m_s2, mc.travel_speed_m_s * 1e3,
+              mc.travel_accel_m_s2);
 }
 
 // The moves and records between activate and deactivate; "" or why not.
@@ -610,6 +684,16 @@ int run_identify(std::span<const std::string_view> args) {
   BringUp::install_signals(on_identify_signal);
   hal::Backend& backend = up.backend();
   f.effort = backend.command_interface() == hal::CommandInterface::effort;
+  f.actuator_law = !std::holds_alternative<hal::backends::Cia402ArmOptions>(setup->backend);
+  for (const config::JointConfig& j : cfg.joints) {
+    if (f.effort && !(j.impedance_kp > 0)) {
+      std::fprintf(stderr,
+                   "sketch-calibrate identify: %s: %s has no impedance (joints[].impedance.kp "
+                   "is 0): identify holds effort joints by that law, so set one\n",
+                   o.config_path.c_str(), j.name.c_str());
+      return 1;
+    }
+  }
   std::printf("sketch-calibrate identify: %s; %s\n", std::string(backend.name()).c_str(),
               f.effort ? "effort joints, held by their impedance law" : "position servos");
   if (const Result<> c = backend.configure(); !c) {

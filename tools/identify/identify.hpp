@@ -27,17 +27,29 @@ struct Options {
   double min_height_m = 0.01;   ///< the pen tip never lower than this above the paper
   double max_lead_s = -1;       ///< the leads tried: 0 .. this in half periods (-1: 5 periods)
   double sweep_s = 3;           ///< each lead's run
+  double max_error_mm = 0.3;    ///< the tracking RMS the fastest limits are stated for
+};
+
+struct SpeedPoint {
+  double speed_m_s = 0, accel_m_s2 = 0, rms_mm = 0;
 };
 
 /// What identify found, for the report and --write.
 struct Findings {
   bool effort = false, nao = false;
+  /// The actuators run the impedance law themselves (MIT), so a torque reading is an instant
+  /// of a torque the law changes over the cycle; false: the host's law, its torque held (CiA
+  /// 402 CST).
+  bool actuator_law = true;
   std::vector<int> joints;  ///< the excited (driven) joints' indices in the set-up
   std::vector<EffortFit> effort_fits;
   std::vector<ServoFit> servo_fits;
   std::vector<GainFit> gain_fits;  ///< NAO: per excited joint
   std::vector<double> leads, lead_rms_mm;
   double lead_s = 0;
+  /// The motion at the lead found, faster and slower: its peak tip speed (m/s) and
+  /// acceleration (m/s²), and the tracking RMS (mm).
+  std::vector<SpeedPoint> scan;
   // The set-up's values before (NAO: chain order; empty without a gravity feed-forward).
   std::vector<double> gains_before, friction_before;
   double lead_before = 0;

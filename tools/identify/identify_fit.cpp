@@ -246,4 +246,23 @@ double best_lead(const std::vector<double>& leads, const std::vector<double>& rm
   return std::clamp(v, x0, x2);
 }
 
+SpeedLimit fastest_within(const std::vector<double>& speed, const std::vector<double>& accel,
+                          const std::vector<double>& rms, double max_rms) {
+  SpeedLimit l;
+  const std::size_t n = std::min({speed.size(), accel.size(), rms.size()});
+  if (n == 0 || rms[0] > max_rms) return l;
+  std::size_t i = 0;
+  while (i + 1 < n && rms[i + 1] <= max_rms) ++i;
+  if (i + 1 == n) {
+    l.speed = speed[i];
+    l.accel = accel[i];
+    l.bounded = false;
+    return l;
+  }
+  const double w = (max_rms - rms[i]) / (rms[i + 1] - rms[i]);
+  l.speed = speed[i] + w * (speed[i + 1] - speed[i]);
+  l.accel = accel[i] + w * (accel[i + 1] - accel[i]);
+  return l;
+}
+
 }  // namespace sketchbot::tools::identify

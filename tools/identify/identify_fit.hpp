@@ -100,4 +100,15 @@ GainFit fit_servo_gain(double offset_above_rad, double offset_below_rad, double 
 /// parabola through the best and its two neighbours (the best itself at an end of the grid).
 double best_lead(const std::vector<double>& leads, const std::vector<double>& rms);
 
+/// The fastest motion a run of ever faster ones (`speed`, `accel` and `rms` at each, speed
+/// ascending) tracks within `max_rms`: between the last within it and the first beyond,
+/// linearly. `bounded` false when even the fastest was within (the figures are the fastest's,
+/// a lower bound); 0, 0 when even the slowest was beyond.
+struct SpeedLimit {
+  double speed = 0, accel = 0;
+  bool bounded = true;
+};
+SpeedLimit fastest_within(const std::vector<double>& speed, const std::vector<double>& accel,
+                          const std::vector<double>& rms, double max_rms);
+
 }  // namespace sketchbot::tools::identify

@@ -73,7 +73,8 @@ std::string Rig::run(const Reference& ref, double duration_s, Record* rec, bool 
     for (std::size_t i = 0; i < cfg_.joints.size(); ++i) measured[i] = state_.position_rad[i];
     if (watch && height_m(measured) < min_height_m_) {
       return "the pen tip came within " + std::to_string(std::lround(min_height_m_ * 1e3)) +
-             " mm of the paper";
+             " mm of the paper (at " + std::to_string(height_m(measured) * 1e3) +
+             " mm; the reference at " + std::to_string(height_m(last_ref_) * 1e3) + " mm)";
     }
     const double t = static_cast<double>(k) * period_;
     ref(t, r);
