@@ -255,17 +255,7 @@ int teach_session(const TeachOptions& o, const config::RobotConfig& cfg,
                      : ("the servos held soft at stiffness " + fmt("%.2f", o.stiffness) +
                         ", following where the arm is put")
                            .c_str());
-  if (const Result<> c = backend.configure(); !c) {
-    std::fprintf(stderr, "sketch-calibrate teach: configure: %s\n", c.error().c_str());
-    backend.close();
-    return 1;
-  }
-  if (const Result<> a = backend.activate(); !a) {
-    std::fprintf(stderr, "sketch-calibrate teach: activate: %s\n", a.error().c_str());
-    (void)backend.deactivate();
-    backend.close();
-    return 1;
-  }
+  if (up.power_up("sketch-calibrate teach")) return 1;
   // Enter on the terminal (or a line on stdin) records a point: a reader thread counts them.
   std::atomic<bool> reading{!o.automatic};
   std::thread enter_reader;
@@ -284,14 +274,7 @@ int teach_session(const TeachOptions& o, const config::RobotConfig& cfg,
   const std::string failure = record_pairs(o, cfg, arm, up, pairs);
   reading.store(false);
   if (enter_reader.joinable()) enter_reader.join();
-  const Result<> off = backend.deactivate();
-  backend.close();
-  if (!off) {
-    std::fprintf(stderr,
-                 "sketch-calibrate teach: the backend did not confirm its deactivation (%s): the "
-                 "actuators may still be energised\n",
-                 off.error().c_str());
-  }
+  up.power_down("sketch-calibrate teach");
   if (!failure.empty()) {
     std::fprintf(stderr, "sketch-calibrate teach: %s; nothing written\n", failure.c_str());
     return g_stop.load() ? 3 : 1;

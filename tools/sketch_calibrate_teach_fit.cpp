@@ -197,14 +197,9 @@ int write_calibration(const TeachOptions& o, const std::vector<kinematics::Calib
   // The block without its comment line goes into the file; the comment above it stays.
   const std::string block = yaml.str().substr(yaml.str().find("calibration:"));
   const std::string edited = replace_yaml_block(read_file(o.config_path), "calibration", block);
-  config::Diagnostics check(o.config_path);
-  if (!hal::backends::parse_setup(edited, check)) {
+  if (const std::string why = write_setup_checked(o.config_path, edited); !why.empty()) {
     std::fprintf(stderr, "sketch-calibrate teach: %s not changed: %s", o.config_path.c_str(),
-                 check.format_all().c_str());
-    return 1;
-  }
-  if (const Result<> w = write_file_atomically(o.config_path, edited); !w) {
-    std::fprintf(stderr, "sketch-calibrate teach: %s\n", w.error().c_str());
+                 why.c_str());
     return 1;
   }
   std::printf("sketch-calibrate teach: %s: calibration written\n", o.config_path.c_str());

@@ -38,4 +38,32 @@ void BringUp::install_signals(void (*stop)(int), void (*pause)(int), void (*togg
   sigaction(SIGUSR1, &pa, nullptr);
 }
 
+int BringUp::power_up(const char* program) {
+  hal::Backend& b = *backend_;
+  if (const Result<> c = b.configure(); !c) {
+    std::fprintf(stderr, "%s: configure: %s\n", program, c.error().c_str());
+    b.close();
+    return 1;
+  }
+  if (const Result<> a = b.activate(); !a) {
+    std::fprintf(stderr, "%s: activate: %s\n", program, a.error().c_str());
+    (void)b.deactivate();
+    b.close();
+    return 1;
+  }
+  return 0;
+}
+
+void BringUp::power_down(const char* program) {
+  hal::Backend& b = *backend_;
+  const Result<> off = b.deactivate();
+  b.close();
+  if (!off) {
+    std::fprintf(stderr,
+                 "%s: the backend did not confirm its deactivation (%s): the actuators may still "
+                 "be energised\n",
+                 program, off.error().c_str());
+  }
+}
+
 }  // namespace sketchbot::tools

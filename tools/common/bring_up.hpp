@@ -29,6 +29,13 @@ class BringUp {
   static void install_signals(void (*stop)(int), void (*pause)(int) = nullptr,
                               void (*toggle)(int) = nullptr);
 
+  /// The arm powered: configure() and activate(), each failure said as "PROGRAM: configure:
+  /// why" and the backend closed (deactivated first when activate failed). 0 or 1.
+  int power_up(const char* program);
+  /// deactivate() and close(); when the backend does not confirm the deactivation, says that
+  /// the actuators may still be energised.
+  void power_down(const char* program);
+
   [[nodiscard]] bool real() const { return real_; }
   hal::Clock& clock() { return real_ ? static_cast<hal::Clock&>(monotonic_) : virtual_; }
   hal::Backend& backend() { return *backend_; }

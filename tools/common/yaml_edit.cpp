@@ -1,5 +1,8 @@
 #include "common/yaml_edit.hpp"
 
+#include "common/cli_support.hpp"
+#include "sketchbot/hal/backends/setup.hpp"
+
 #include <vector>
 
 namespace sketchbot::tools {
@@ -232,6 +235,13 @@ Result<std::string> add_yaml_key_after(std::string_view text, std::string_view s
                 ":' line");
   }
   return out;
+}
+
+std::string write_setup_checked(const std::string& path, const std::string& text) {
+  config::Diagnostics check(path);
+  if (!hal::backends::parse_setup(text, check)) return check.format_all();
+  if (const Result<> w = write_file_atomically(path, text); !w) return w.error() + "\n";
+  return "";
 }
 
 }  // namespace sketchbot::tools

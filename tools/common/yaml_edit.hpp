@@ -23,6 +23,11 @@ Result<std::string> set_yaml_scalar(std::string_view text, std::string_view sect
 std::string replace_yaml_block(std::string_view text, std::string_view section,
                                std::string_view block);
 
+/// The edited set-up `text` of `path` parsed as a set-up and, when it is one, written over
+/// the file atomically: "" or why it was not written (the parse's messages or the write's),
+/// ending in a newline.
+std::string write_setup_checked(const std::string& path, const std::string& text);
+
 /// `text` with a line `key: value   # comment` added after the first `after:` line of the
 /// top-level block `section:` (at that line's indent). Fails naming what is missing.
 Result<std::string> add_yaml_key_after(std::string_view text, std::string_view section,

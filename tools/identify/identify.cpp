@@ -624,14 +624,9 @@ int write_out(const Options& o, const config::RobotConfig& cfg, const Findings& 
                  edited.error().c_str());
     return 1;
   }
-  config::Diagnostics check(o.config_path);
-  if (!hal::backends::parse_setup(*edited, check)) {
+  if (const std::string why = write_setup_checked(o.config_path, *edited); !why.empty()) {
     std::fprintf(stderr, "sketch-calibrate identify: %s not changed: %s", o.config_path.c_str(),
-                 check.format_all().c_str());
-    return 1;
-  }
-  if (const Result<> w = write_file_atomically(o.config_path, *edited); !w) {
-    std::fprintf(stderr, "sketch-calibrate identify: %s\n", w.error().c_str());
+                 why.c_str());
     return 1;
   }
   std::printf("sketch-calibrate identify: %s: written\n", o.config_path.c_str());
@@ -696,30 +691,13 @@ int run_identify(std::span<const std::string_view> args) {
   }
   std::printf("sketch-calibrate identify: %s; %s\n", std::string(backend.name()).c_str(),
               f.effort ? "effort joints, held by their impedance law" : "position servos");
-  if (const Result<> c = backend.configure(); !c) {
-    std::fprintf(stderr, "sketch-calibrate identify: configure: %s\n", c.error().c_str());
-    backend.close();
-    return 1;
-  }
-  if (const Result<> a = backend.activate(); !a) {
-    std::fprintf(stderr, "sketch-calibrate identify: activate: %s\n", a.error().c_str());
-    (void)backend.deactivate();
-    backend.close();
-    return 1;
-  }
+  if (up.power_up("sketch-calibrate identify")) return 1;
   Rig rig(cfg, *g, up, o.min_height_m);
   Session ss{o, cfg, rig, {}, {}, {}, {}, 0, {}};
   ss.pen_kg = pen_kg;
   ss.tool_m = tool_m;
   const std::string failure = identify_arm(ss, f);
-  const Result<> off = backend.deactivate();
-  backend.close();
-  if (!off) {
-    std::fprintf(stderr,
-                 "sketch-calibrate identify: the backend did not confirm its deactivation (%s): "
-                 "the actuators may still be energised\n",
-                 off.error().c_str());
-  }
+  up.power_down("sketch-calibrate identify");
   if (!failure.empty()) {
     std::fprintf(stderr, "sketch-calibrate identify: %s; nothing written\n", failure.c_str());
     return Rig::stop_requested() ? 3 : 1;

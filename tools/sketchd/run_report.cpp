@@ -167,14 +167,13 @@ int write_touch_off_height(const RunEnd& e) {
   char value[32];
   std::snprintf(value, sizeof value, "%.5f", e.touch.mean_m);
   auto edited = set_yaml_scalar(read_file(path), "table", "drawing_height_m", value);
-  config::Diagnostics check(path);
-  if (!edited || !hal::backends::parse_setup(*edited, check)) {
+  if (!edited) {
     std::fprintf(stderr, "sketchd: --write: %s not changed: %s\n", path.c_str(),
-                 edited ? check.format_all().c_str() : edited.error().c_str());
+                 edited.error().c_str());
     return 1;
   }
-  if (const Result<> w = write_file_atomically(path, *edited); !w) {
-    std::fprintf(stderr, "sketchd: --write: %s\n", w.error().c_str());
+  if (const std::string why = write_setup_checked(path, *edited); !why.empty()) {
+    std::fprintf(stderr, "sketchd: --write: %s not changed: %s", path.c_str(), why.c_str());
     return 1;
   }
   std::printf("sketchd: %s: table.drawing_height_m set to %s\n", path.c_str(), value);
