@@ -452,3 +452,28 @@ TEST(NaoArm, GravityFeedforwardRaisesALoadedTarget) {
   // Aimed above the line by the sag the servo would leave: −τ/gain.
   DOUBLES_EQUAL(-tau / 13.29, out.position[static_cast<std::size_t>(idx("RShoulderPitch"))], 1e-6);
 }
+
+TEST(NaoArm, FrictionMovesAMovingTargetAheadByFrictionOverGain) {
+  NaoArmOptions o = test::nao_test_arm(0.1);
+  o.gravity_feedforward = true;
+  o.servo_gain_nm_rad = {13.29, 17.83, 15.47, 15.32, 4.075};
+  o.friction_nm = {0.03, 0.026, 0, 0.035, 0};
+  NaoArm arm(o);
+  CHECK(arm.configure().ok());
+  BodyState body{};
+  JointCommand c{};
+  for (std::size_t i = 0; i < 5; ++i) c.stiffness[i] = 0.8;
+  c.position_rad[3] = 0.0349;
+  const std::size_t pitch = static_cast<std::size_t>(idx("RShoulderPitch"));
+  const std::array<double, kArmChain> q = {0, 0, 0, 0.0349, 0};
+  const double tau = right_arm_gravity_nm(q, o.pen_mass_kg, o.tool_m)[0];
+  BodyCommand out{};
+  // Moving up fast: the whole friction ahead; at a tenth of the blend speed, a tenth of it;
+  // down: behind; at rest: none.
+  for (const auto& [v, share] :
+       {std::pair{1.0, 1.0}, std::pair{0.002, 0.1}, std::pair{-1.0, -1.0}, std::pair{0.0, 0.0}}) {
+    c.velocity_rad_s[0] = v;
+    CHECK(arm.compose(c, 1.0, body, out));
+    DOUBLES_EQUAL((share * 0.03 - tau) / 13.29, out.position[pitch], 1e-6);
+  }
+}

@@ -107,3 +107,20 @@ TEST(NaoSettings, JointOffsetsNameTheSetUpsJoints) {
   CHECK_TEXT(cfg.has_value(), d.format_all().c_str());
   DOUBLES_EQUAL(-0.01, std::get<hal::nao::NaoSettings>(cfg->settings).lola.arm.offset_rad[3], 0);
 }
+
+TEST(NaoSettings, TheGearsFrictionIsReadAndBounded) {
+  const std::string from = "    pen_mass_kg: 0.010";
+  const std::string good =
+      replaced(nao_v6_text(), from, "    friction_nm: [0.03, 0.026, 0, 0.035, 0]\n" + from);
+  Diagnostics d("t.yaml");
+  const auto cfg = parse_robot_config(good, d);
+  CHECK_TEXT(cfg.has_value(), d.format_all().c_str());
+  const auto& arm = std::get<hal::nao::NaoSettings>(cfg->settings).lola.arm;
+  DOUBLES_EQUAL(0.035, arm.friction_nm[3], 0);
+  DOUBLES_EQUAL(0.0, arm.friction_nm[2], 0);
+  const std::string bad =
+      replaced(nao_v6_text(), from, "    friction_nm: [0.03, 2, 0, 0.035, 0]\n" + from);
+  expect_error(bad, mark_of(bad, "[0.03, 2"),
+               "backend.gravity_feedforward.friction_nm: each friction (RShoulderPitch … "
+               "RWristYaw) is in [0, 1] N·m");
+}
