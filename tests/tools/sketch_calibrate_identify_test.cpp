@@ -6,7 +6,6 @@
 
 #include <cmath>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 
@@ -17,21 +16,26 @@ using namespace sketchbot::test;
 
 namespace {
 
-// Every `key: N` in a line matched by `line_re`, scaled by `k`.
-std::string scale_in(std::string text, const std::string& line_re, const std::string& key,
-                     double k) {
-  std::regex line(line_re);
-  std::regex num(key + ": ([0-9.eE+-]+)");
+// The number after `key: ` in `line` (from `at`), its start and end; false when absent.
+bool find_number(const std::string& line, const std::string& key, std::size_t& from,
+                 std::size_t& to) {
+  const std::size_t k = line.find(key + ": ");
+  if (k == std::string::npos) return false;
+  from = k + key.size() + 2;
+  to = line.find_first_of(",}", from);
+  return to != std::string::npos;
+}
+
+// Every `key: N` on the sim blocks' lines, scaled by `k`.
+std::string scale_sim(const std::string& text, const std::string& key, double k) {
   std::string out;
   std::istringstream in(text);
   for (std::string l; std::getline(in, l);) {
-    if (std::regex_search(l, line)) {
-      std::smatch m;
-      if (std::regex_search(l, m, num)) {
-        std::ostringstream v;
-        v << key << ": " << std::stod(m[1]) * k;
-        l = std::string(m.prefix()) + v.str() + std::string(m.suffix());
-      }
+    std::size_t from = 0, to = 0;
+    if (l.rfind("    sim: {", 0) == 0 && find_number(l, key, from, to)) {
+      std::ostringstream v;
+      v << std::stod(l.substr(from, to - from)) * k;
+      l = l.substr(0, from) + v.str() + l.substr(to);
     }
     out += l + "\n";
   }
@@ -41,10 +45,10 @@ std::string scale_in(std::string text, const std::string& line_re, const std::st
 // The loopback set-up whose sim blocks differ from its models.
 std::string mis_modelled() {
   std::string t = read_file(source("config/loopback.yaml"));
-  t = scale_in(t, "^    sim: \\{", "inertia_kg_m2", 2.0);
-  t = scale_in(t, "^    sim: \\{", "viscous_nm_s_rad", 3.0);
-  t = scale_in(t, "^    sim: \\{", "coulomb_nm", 3.0);
-  t = scale_in(t, "^    sim: \\{", "gravity_nm", 1.5);
+  t = scale_sim(t, "inertia_kg_m2", 2.0);
+  t = scale_sim(t, "viscous_nm_s_rad", 3.0);
+  t = scale_sim(t, "coulomb_nm", 3.0);
+  t = scale_sim(t, "gravity_nm", 1.5);
   return t;
 }
 
@@ -52,17 +56,15 @@ std::string mis_modelled() {
 std::string true_models(const std::string& mis) {
   std::string out, sim;
   std::istringstream in(mis);
-  const std::regex field(
-      "(inertia_kg_m2|viscous_nm_s_rad|coulomb_nm|gravity_nm|gravity_zero_rad): "
-      "([0-9.eE+-]+)");
   for (std::string l; std::getline(in, l);) {
     if (l.rfind("    sim: {", 0) == 0) sim = l;
     if (l.rfind("    model: {", 0) == 0) {
       std::string m = "    model: {";
-      bool first = true;
-      for (std::sregex_iterator it(sim.begin(), sim.end(), field), end; it != end; ++it) {
-        m += (first ? "" : ", ") + (*it)[0].str();
-        first = false;
+      for (const char* key :
+           {"inertia_kg_m2", "viscous_nm_s_rad", "coulomb_nm", "gravity_nm", "gravity_zero_rad"}) {
+        std::size_t from = 0, to = 0;
+        if (!find_number(sim, key, from, to)) continue;
+        m += (m.back() == '{' ? "" : ", ") + std::string(key) + ": " + sim.substr(from, to - from);
       }
       l = m + "}";
     }
