@@ -4,10 +4,13 @@
 // after `identify --write`, and with the true models, all on the virtual clock.
 #include <CppUTest/TestHarness.h>
 
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "support/json.hpp"
 #include "support/process.hpp"
@@ -135,4 +138,27 @@ TEST(SketchCalibrateIdentify, WithoutWriteTheSetUpIsNotTouchedAndBadArgumentsAre
                                             "--height", "0.005", "--min-height", "0.01"});
   LONGS_EQUAL(1, low.exit_code);
   CHECK(low.err.find("nothing written") != std::string::npos);
+}
+
+TEST(SketchCalibrateIdentify, ASignalTakesTheArmBackAndWritesNothing) {
+  // On the real clock, SIGTERM in the first chirp: exit 3, the arm taken back where it
+  // started, the set-up untouched.
+  const std::string dir = temp_dir("identify-signal");
+  const std::string cfg = dir + "/c.yaml", out = dir + "/out", err = dir + "/err";
+  const std::string text = read_file(source("config/loopback.yaml"));
+  std::ofstream(cfg) << text;
+  Background p(bin("sketch-calibrate"), {"identify", "--config", cfg, "--write", "--clock", "real"},
+               out, err);
+  CHECK(p.started());
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (read_file(out).find("a chirp of") == std::string::npos &&
+         std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  p.signal(SIGTERM);
+  LONGS_EQUAL_TEXT(3, p.wait(), (read_file(out) + read_file(err)).c_str());
+  CHECK(read_file(out).find("stopped by a signal: taking the arm back") != std::string::npos);
+  CHECK(read_file(out).find("the arm is back where it started") != std::string::npos);
+  CHECK(read_file(err).find("nothing written") != std::string::npos);
+  STRCMP_EQUAL(text.c_str(), read_file(cfg).c_str());
 }

@@ -516,19 +516,24 @@ std::string identify_arm(Session& ss, Findings& f) {
   f.joints = ss.driven;
   std::printf("sketch-calibrate identify: to the pose %.0f mm above the region's centre\n",
               ss.o.height_m * 1e3);
+  std::string why;
   for (const Joints& leg : approach_legs(ss.cfg, ss.home, ss.pose, false)) {
-    if (std::string why = ss.rig.move_to(leg); !why.empty()) return why;
+    if (why.empty()) why = ss.rig.move_to(leg);
   }
-  std::string why = excite_joints(ss, f);
+  if (why.empty()) why = excite_joints(ss, f);
   if (why.empty() && f.nao) why = hold_against_weight(ss, f);
   if (why.empty() && f.nao) compensate_servos(ss, f);
   if (why.empty()) why = ss.rig.move_to(ss.pose);
   if (why.empty()) why = sweep_lead(ss, f);
-  // Back the way it came, whatever happened (unless the backend cannot move the arm).
-  if (why.find("faulted") == std::string::npos && !Rig::stop_requested()) {
+  // Back the way it came, whatever happened, a signal too (unless the backend cannot move the
+  // arm): from where the reference is, clear of the paper, to where it started.
+  if (why.find("faulted") == std::string::npos) {
+    if (!why.empty())
+      std::printf("sketch-calibrate identify: %s: taking the arm back\n", why.c_str());
     for (const Joints& leg : approach_legs(ss.cfg, ss.home, ss.pose, true)) {
-      if (std::string w = ss.rig.move_to(leg); !w.empty()) return why.empty() ? w : why;
+      if (std::string w = ss.rig.move_to(leg, false); !w.empty()) return why.empty() ? w : why;
     }
+    std::printf("sketch-calibrate identify: the arm is back where it started\n");
   }
   return why;
 }

@@ -58,7 +58,8 @@ std::string Rig::first_read() {
   return "";
 }
 
-std::string Rig::run(const Reference& ref, double duration_s, Record* rec, bool watch) {
+std::string Rig::run(const Reference& ref, double duration_s, Record* rec, bool watch,
+                     bool stoppable) {
   hal::Backend& backend = up_.backend();
   const auto period_ns = static_cast<std::int64_t>(period_ * 1e9 + 0.5);
   const auto cycles = static_cast<long>(std::ceil(duration_s / period_ - 1e-9));
@@ -68,7 +69,7 @@ std::string Rig::run(const Reference& ref, double duration_s, Record* rec, bool 
     if (backend.pacing() != hal::Pacing::hardware) up_.clock().sleep_until_ns(next_ns_);
     if (backend.read(state_) == hal::Status::fault)
       return "the backend faulted: " + backend.report().fault;
-    if (g_stop.load()) return "stopped by a signal";
+    if (stoppable && g_stop.load()) return "stopped by a signal";
     Joints measured{};
     for (std::size_t i = 0; i < cfg_.joints.size(); ++i) measured[i] = state_.position_rad[i];
     if (watch && height_m(measured) < min_height_m_) {
@@ -126,7 +127,7 @@ void Rig::compensate(const RefPoint& r, hal::JointCommand& cmd) const {
   }
 }
 
-std::string Rig::move_to(const Joints& to) {
+std::string Rig::move_to(const Joints& to, bool stoppable) {
   const Joints from = last_ref_;
   double T = 0.5;
   for (std::size_t i = 0; i < cfg_.joints.size(); ++i) {
@@ -145,7 +146,7 @@ std::string Rig::move_to(const Joints& to) {
           r.tau[i] = 0;
         }
       },
-      T + 0.3, nullptr, false);
+      T + 0.3, nullptr, false, stoppable);
 }
 
 }  // namespace sketchbot::tools::identify

@@ -36,11 +36,14 @@ class Rig {
       double min_height_m);
 
   /// Runs `ref` for `duration_s` from the clock's next cycle; the readings into `rec` when
-  /// given. "" or why it stopped (a fault, a signal, with `watch` the pen too low).
-  std::string run(const Reference& ref, double duration_s, Record* rec, bool watch = true);
+  /// given. "" or why it stopped (a fault, a signal unless not `stoppable`, with `watch` the
+  /// pen too low).
+  std::string run(const Reference& ref, double duration_s, Record* rec, bool watch = true,
+                  bool stoppable = true);
   /// A cosine move in joint space from where the reference last was to `to`, at the set-up's
-  /// approach speed (the legs sketchd's approach takes: the pen is not watched).
-  std::string move_to(const Joints& to);
+  /// approach speed (the legs sketchd's approach takes: the pen is not watched). The way back
+  /// is not `stoppable`: a signal has already asked for it.
+  std::string move_to(const Joints& to, bool stoppable = true);
 
   /// Effort backends: the joints' models whose weight is added to every command (the set-up's
   /// until the fits replace them).
