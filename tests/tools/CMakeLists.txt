@@ -15,6 +15,8 @@ sketchbot_test(NAME tools SOURCES sketch_kin_test.cpp sketch_calibrate_test.cpp
 # tests/system): on the real clock; the cross builds' test presets leave them out (label
 # workflow), the native and sanitizer builds run them.
 set_tests_properties(tools PROPERTIES LABELS workflow)
+# tools_5, identify: its signal test runs the loopback arm on the real clock, a workflow too.
+set_tests_properties(tools_5 PROPERTIES LABELS workflow)
 # sketch-calibrate identify's fits, on records with a known answer.
 sketchbot_test(NAME identify_fit SOURCES identify_fit_test.cpp
                DEPS sketchbot_identify_fit sketchbot::hal_mit_sim)
