@@ -168,8 +168,8 @@ std::string DrawingReport::to_text() const {
   tools::appendf(
       t,
       "  time        %.2f s of controller time: approach %.2f s, draw %.2f s, return %.2f s, "
-      "stop %.2f s",
-      r.controller_time_s, r.approach_s, r.draw_s, r.return_s, r.stop_s);
+      "paused %.2f s, pen changes %.2f s, stop %.2f s",
+      r.controller_time_s, r.approach_s, r.draw_s, r.return_s, r.paused_s, r.change_s, r.stop_s);
   if (planned_s) tools::appendf(t, " (planned path %.2f s)", *planned_s);
   t += "\n";
   tools::appendf(
@@ -250,7 +250,8 @@ std::string DrawingReport::to_json() const {
   j.field("log_missing_cycles", missing);
   j.newline().key("time_s").begin_object().field_fixed("controller", r.controller_time_s, 4);
   j.field_fixed("approach", r.approach_s, 4).field_fixed("draw", r.draw_s, 4);
-  j.field_fixed("return", r.return_s, 4).field_fixed("stop", r.stop_s, 4).key("planned_path");
+  j.field_fixed("return", r.return_s, 4).field_fixed("paused", r.paused_s, 4);
+  j.field_fixed("pen_changes", r.change_s, 4).field_fixed("stop", r.stop_s, 4).key("planned_path");
   if (planned_s) {
     j.fixed(*planned_s, 6);
   } else {

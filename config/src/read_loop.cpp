@@ -83,7 +83,8 @@ void read_feedforward(MapReader& m, FeedforwardConfig& c) {
   m.finish();
 }
 
-void read_safety(MapReader& m, SafetyConfig& c, const Node*& rest, const Node*& via) {
+void read_safety(MapReader& m, SafetyConfig& c, const Node*& rest, const Node*& via,
+                 const Node*& change) {
   using S = SafetyConfig;
   read_numbers<S>(m, c,
                   {
@@ -96,6 +97,7 @@ void read_safety(MapReader& m, SafetyConfig& c, const Node*& rest, const Node*& 
                   });
   rest = m.optional("rest_pose");
   via = m.optional("rest_via");
+  change = m.optional("pen_change_pose");
   if (rest != nullptr) c.rest_pose_mark = rest->mark;
   if (const Node* v = m.integer("feedback_timeout_cycles", c.feedback_timeout_cycles, 1, 100000)) {
     c.feedback_timeout_mark = v->mark;
@@ -166,6 +168,21 @@ void resolve_rest_pose(Reader& r, const Node& rest, const Node* via, RobotConfig
     }
   }
   cfg.safety.rest_pose_rad = std::move(q);
+}
+
+void resolve_pen_change_pose(Reader& r, const Node& pose, RobotConfig& cfg) {
+  const std::string path = "safety.pen_change_pose";
+  std::vector<double> q;
+  if (!read_pose(r, pose, path, cfg, q)) return;
+  std::string missing;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    if (std::isnan(q[i])) missing += (missing.empty() ? "" : ", ") + cfg.joints[i].name;
+  }
+  if (!missing.empty()) {
+    r.error(pose, path, "every joint needs an angle; missing: " + missing);
+    return;
+  }
+  cfg.safety.pen_change_pose_rad = std::move(q);
 }
 
 }  // namespace sketchbot::config::sections

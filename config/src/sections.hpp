@@ -33,8 +33,11 @@ std::string_view policy_name(PermissionPolicy p);
 void read_motion(MapReader& m, MotionConfig& c);
 void read_feedforward(MapReader& m, FeedforwardConfig& c);
 /// The safety block; its rest_pose node (needs the joints: resolve_rest_pose) into `rest`.
-void read_safety(MapReader& m, SafetyConfig& c, const Node*& rest, const Node*& via);
+void read_safety(MapReader& m, SafetyConfig& c, const Node*& rest, const Node*& via,
+                 const Node*& change);
 /// safety.rest_pose: {joint name: rad} for every joint of the set-up, within its limits.
 void resolve_rest_pose(Reader& r, const Node& rest, const Node* via, RobotConfig& cfg);
+/// safety.pen_change_pose: every joint's angle within its limits.
+void resolve_pen_change_pose(Reader& r, const Node& pose, RobotConfig& cfg);
 
 }  // namespace sketchbot::config::sections

@@ -51,14 +51,15 @@ void SetupReader::read() {
   if (auto m = top.optional_map("tool")) read_tool(*m, cfg_.tool);
   if (auto m = top.optional_map("motion")) read_motion(*m, cfg_.motion);
   if (auto m = top.optional_map("feedforward")) read_feedforward(*m, cfg_.feedforward);
-  const Node *rest = nullptr, *via = nullptr;
-  if (auto m = top.optional_map("safety")) read_safety(*m, cfg_.safety, rest, via);
+  const Node *rest = nullptr, *via = nullptr, *change = nullptr;
+  if (auto m = top.optional_map("safety")) read_safety(*m, cfg_.safety, rest, via, change);
   if (joints != nullptr) read_joints(reader_, *joints, joints_mark, cfg_, joints_);
   if (via != nullptr && rest == nullptr) {
     reader_.error(*via, "safety.rest_via", "waypoints need a safety.rest_pose to lead to");
   }
   rest_ = rest;
   via_ = via;
+  change_ = change;
   // The model's rules need the whole list; on a list already wrong they would only repeat it.
   if (diag().ok() && !cfg_.joints.empty()) check_joint_roles(reader_, cfg_);
 }
@@ -69,6 +70,9 @@ std::optional<RobotConfig> SetupReader::finish() {
     // After the backend's own checks (a joint list out of chain order is said first).
     if (rest_ != nullptr && diag().ok() && !cfg_.joints.empty()) {
       sections::resolve_rest_pose(reader_, *rest_, via_, cfg_);
+    }
+    if (change_ != nullptr && diag().ok() && !cfg_.joints.empty()) {
+      sections::resolve_pen_change_pose(reader_, *change_, cfg_);
     }
     if (top_) top_->finish();
     if (backend_) backend_->finish();

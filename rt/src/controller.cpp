@@ -58,6 +58,9 @@ Result<ControllerModel> ControllerModel::from(const config::RobotConfig& cfg) {
   m.travel_speed_m_s = cfg.motion.travel_speed_m_s;
   m.travel_accel_m_s2 = cfg.motion.travel_accel_m_s2;
   m.has_rest = !cfg.safety.rest_pose_rad.empty();
+  m.has_change_pose = !cfg.safety.pen_change_pose_rad.empty();
+  for (std::size_t i = 0; i < cfg.safety.pen_change_pose_rad.size() && i < hal::kMaxJoints; ++i)
+    m.change_rad[i] = cfg.safety.pen_change_pose_rad[i];
   for (std::size_t i = 0; i < cfg.safety.rest_pose_rad.size() && i < hal::kMaxJoints; ++i) {
     m.rest_rad[i] = cfg.safety.rest_pose_rad[i];
   }
@@ -108,6 +111,55 @@ std::size_t Controller::rest_legs(const Joints& q, std::array<Joints, 5>& legs) 
   }
   legs[m_.rest_via_count] = m_.rest_rad;
   return m_.rest_via_count + 1;
+}
+
+std::size_t Controller::park_legs(const Joints& q, std::array<Joints, 5>& legs) const noexcept {
+  if (!m_.has_rest && !m_.has_change_pose) {
+    legs[0] = q_home_;
+    return 1;
+  }
+  const std::size_t n = rest_legs(q, legs);
+  if (m_.has_change_pose) legs[n - 1] = m_.change_rad;
+  return n;
+}
+
+Result<> Controller::set_stops(const DrawStops& stops) {
+  stop_count_ = 0;
+  const auto& segs = path_.segments();
+  int last = -1;
+  for (std::size_t k = 0; k < std::min(stops.count, kMaxDrawStops); ++k) {
+    const int after = stops.at[k].after_stroke;
+    if (after <= last || after + 1 >= path_.stroke_count())
+      return fail("a stop after stroke " + std::to_string(after + 1) + " of " +
+                  std::to_string(path_.stroke_count()) + " (stops go between strokes, in order)");
+    last = after;
+    // The lift off the stroke's end (the pen at rest on the paper at its start), and the
+    // hop's highest point after it, where the drawing goes on.
+    std::size_t i = 0;
+    while (i < segs.size() &&
+           !(segs[i].kind == motion::SegmentKind::lift && segs[i].stroke == after))
+      ++i;
+    if (i == segs.size())
+      return fail("no hop after stroke " + std::to_string(after + 1) + " to stop in");
+    const double t0 = segs[i].t_start_s;
+    double t_end = t0;
+    for (std::size_t j = i; j < segs.size() && segs[j].kind != motion::SegmentKind::draw; ++j)
+      t_end = segs[j].t_end_s();
+    double top_z = -1e300, top_t = t0;
+    for (double t = t0; t <= t_end; t += 0.001) {
+      const double z = path_.sample(t).p_m.z();
+      if (z > top_z + 1e-4) {
+        top_z = z;
+        top_t = t;
+      }
+    }
+    stop_t_[stop_count_] = t0;
+    stop_top_t_[stop_count_] = top_t;
+    stop_seg_[stop_count_] = static_cast<int>(i);
+    ++stop_count_;
+  }
+  (void)path_.sample(0.0);  // the cursor back at the start
+  return ok();
 }
 
 double Controller::rest_time(const Joints& q) const {
@@ -201,6 +253,11 @@ Result<> Controller::start(const hal::JointState& s) {
   path_done_ = false;
   paused_s_ = 0;
   pauses_ = 0;
+  next_stop_ = 0;
+  pause_polarity_ = false;
+  at_change_ = false;
+  changes_ = 0;
+  changed_s_ = 0;
   stalled_ns_ = 0;
   probe_done_ = 0;
   probe_.count = std::min(probe_.count, kMaxProbePoints);
@@ -228,7 +285,8 @@ bool Controller::begin_stop(StopReason r, int joint, double t) noexcept {
   // wherever it is: on the paper, in a hop (a short one stays low), in a pause's lift or
   // landing, in a touch-off's descent or retract. The joint-space moves (approach, return,
   // rest) keep the set-up's own way off the table.
-  const bool over_paper = now == Phase::draw || now == Phase::pause || now == Phase::probe;
+  const bool over_paper =
+      now == Phase::draw || now == Phase::pause || now == Phase::probe || now == Phase::change;
   StopLift lift;
   lift.t0 = t;
   lift.from = ref_table_;
@@ -246,6 +304,9 @@ Progress Controller::progress() const noexcept {
   Progress p;
   p.paused_s = paused_s_;
   p.pauses = pauses_;
+  p.changes = changes_;
+  p.changed_s = changed_s_;
+  p.at_change = at_change_;
   if (path_done_) {
     p.completed = stroke_base_ + path_.stroke_count();
     p.finished = true;

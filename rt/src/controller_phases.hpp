@@ -91,7 +91,7 @@ inline bool Controller::Draw::ramp_step(Controller& c, bool wanted, double t, do
   c.t_approach_end_ += lost;
   c.t_draw_end_ += lost;
   c.t_return_end_ += lost;
-  c.paused_s_ += lost;
+  (after_change ? c.changed_s_ : c.paused_s_) += lost;
   return false;
 }
 
@@ -101,11 +101,16 @@ inline void Controller::Draw::reference(Controller& c, const CycleInput& in, con
                                         Reference& r) noexcept {
   const double t = in.t_s, dt = in.dt_s;
   double path_rate = 1.0;
-  if (ramp_step(c, in.pause_requested, t, dt, path_rate)) {  // at rest on the path: the pause
+  if (ramp_step(c, c.pause_wanted(in), t, dt, path_rate)) {  // at rest on the path: the pause
     r.q = c.ref_;
     return;
   }
-  const double tp = t - c.t_approach_end_;
+  if (ramp == Ramp::none) after_change = false;
+  double tp = t - c.t_approach_end_;
+  // A stop for the operator: where the pen is at rest at the stroke's end (this cycle is at
+  // most one cycle past it, where the path has barely moved), the change begins.
+  const bool stops = c.next_stop_ < c.stop_count_ && tp >= c.stop_t_[c.next_stop_];
+  if (stops) tp = c.stop_t_[c.next_stop_];
   const double h = dt / 2;
   // Sampled in increasing time, so the path's cursor only moves forward.
   const Vector3d p_minus = c.path_.sample(std::max(0.0, tp - h)).p_m;
@@ -144,6 +149,20 @@ inline void Controller::Draw::reference(Controller& c, const CycleInput& in, con
     c.next(Return{});
     for (std::size_t i = 0; i < c.n_; ++i) r.qd[i] = r.qdd[i] = 0;
   }
+  if (stops) {
+    Change ch;
+    ch.stop = c.next_stop_++;
+    ch.t0 = t;
+    ch.from = ps.p_m;
+    ch.dz = std::max(0.0, c.clear_z() - ps.p_m.z());
+    ch.T = c.lift_time(ch.dz);
+    c.seg_last_ = c.stop_seg_[ch.stop];      // the stroke is done: progress counts it whole
+    c.pause_polarity_ = in.pause_requested;  // a pause wanted now is this stop's
+    c.at_change_ = true;
+    ++c.changes_;
+    for (std::size_t i = 0; i < c.n_; ++i) r.qd[i] = r.qdd[i] = 0;
+    c.next(ch);
+  }
   c.ref_table_ = ps.p_m;
   r.stroke = ps.stroke;
   r.pen_down = ps.pen_down;
@@ -164,7 +183,7 @@ inline void Controller::Pause::reference(Controller& c, const CycleInput& in, co
       break;
     case Stage::holding:
       up = lifts ? 1.0 : 0.0;
-      if (!in.pause_requested) {
+      if (!c.pause_wanted(in)) {
         t0 = t;
         stage = lifts ? Stage::lowering : Stage::holding;
         if (!lifts) up = -1;  // nothing to lower: go on now
@@ -194,6 +213,99 @@ inline void Controller::Pause::reference(Controller& c, const CycleInput& in, co
   if (up == 0 || !c.reach(from + Vector3d(0, 0, dz * up), r.q)) r.q = c.ref_;
   if (up == 0) c.ref_table_ = from;
   r.stroke = c.stroke_last_;  // the log and the progress line keep the stroke it paused in
+}
+
+inline bool Controller::Change::follow(Controller& c, double t, Reference& r) noexcept {
+  c.joint_move(leg_from, legs[leg], T, t - t0, r.q, r.qd, r.qdd);
+  c.ref_table_ = c.table_of(r.q);
+  if (t - t0 < T) return false;
+  if (leg + 1 >= count) return true;
+  leg_from = legs[leg];
+  ++leg;
+  t0 = t;
+  T = c.move_time(leg_from, legs[leg]);
+  return false;
+}
+
+// change: up from the stroke's end, by the waypoints to the park pose, wait there for the
+// operator, back by them to the top of the hop after the stroke, and on along the path from
+// rest (the pause's speeding ramp).
+inline void Controller::Change::reference(Controller& c, const CycleInput& in, const Joints&,
+                                          Reference& r) noexcept {
+  const double t = in.t_s;
+  r.stroke = c.stroke_last_;
+  switch (stage) {
+    case Stage::lifting: {
+      const double x = T > 0 ? std::clamp((t - t0) / T, 0.0, 1.0) : 1.0;
+      if (!c.reach(from + Vector3d(0, 0, dz * cosine_step(x)), r.q)) r.q = c.ref_;
+      if (x < 1.0) return;
+      std::array<Joints, 5> to{};
+      count = c.park_legs(r.q, to);
+      for (std::size_t k = 0; k < count; ++k) legs[k] = to[k];
+      leg = 0;
+      leg_from = r.q;
+      t0 = t;
+      T = c.move_time(leg_from, legs[0]);
+      stage = Stage::parking;
+      return;
+    }
+    case Stage::parking:
+      if (follow(c, t, r)) stage = Stage::waiting;
+      return;
+    case Stage::waiting: {
+      r.q = c.ref_;
+      if (!c.pause_wanted(in)) return;
+      c.pause_polarity_ = in.pause_requested;  // the operator went on
+      // Back to the hop's top: its joints by IK from where the pen left the paper, the
+      // waypoints backwards, and the speeding ramp's time there.
+      const double tl = c.stop_top_t_[stop], h = in.dt_s / 2;
+      DrivenJoints d, dm, dp;
+      if (table_ik(c.g_, c.path_.sample(tl - h).p_m, c.seed_, dm) != IkStatus::ok ||
+          table_ik(c.g_, c.path_.sample(tl).p_m, dm, d) != IkStatus::ok ||
+          table_ik(c.g_, c.path_.sample(tl + h).p_m, d, dp) != IkStatus::ok) {
+        c.begin_stop(StopReason::ik_failure, -1, t);
+        return;
+      }
+      Joints q_top{}, qm{}, qp{}, qd{};
+      c.expand(d, q_top);
+      c.expand(dm, qm);
+      c.expand(dp, qp);
+      for (std::size_t i = 0; i < c.n_; ++i) qd[i] = (qp[i] - qm[i]) / (2 * h);
+      const PathSample ps = c.path_.sample(tl);
+      need_s = c.ramp_time(ps.pen_down, ps.v_m_s.norm(), qd);
+      std::array<Joints, 5> to{};
+      const std::size_t n = c.park_legs(q_top, to);
+      count = 0;
+      for (std::size_t k = n - 1; k-- > 0;) legs[count++] = to[k];
+      legs[count++] = q_top;
+      leg = 0;
+      leg_from = c.ref_;
+      t0 = t;
+      T = c.move_time(leg_from, legs[0]);
+      c.seed_ = d;
+      stage = Stage::returning;
+      return;
+    }
+    case Stage::returning: {
+      if (!follow(c, t, r)) return;
+      // At the hop's top: the path goes on from there, from rest.
+      const double tl = c.stop_top_t_[stop];
+      const double shift = (t - tl) - c.t_approach_end_;
+      c.t_approach_end_ += shift;
+      c.t_draw_end_ += shift;
+      c.t_return_end_ += shift;
+      c.changed_s_ += shift;
+      c.tp_last_ = tl;
+      c.at_change_ = false;
+      Draw dr;
+      dr.T = need_s;
+      dr.ramp = need_s >= 2 * in.dt_s ? Draw::Ramp::speeding : Draw::Ramp::none;
+      dr.t0 = t;
+      dr.after_change = true;
+      c.next(dr);
+      return;
+    }
+  }
 }
 
 // ret: the drawing (or the touch-off) ends at the rest pose, by its waypoints; without one,

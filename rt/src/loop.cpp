@@ -27,6 +27,7 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
   }
   timing.period_ns = o.period_ns;
   timing.pacing = pacing;
+  hal::MonotonicClock real;  // the operator's waits on the virtual clock
   const double period_s = static_cast<double>(o.period_ns) * 1e-9;
   hal::JointState state;
   hal::JointCommand cmd;
@@ -133,7 +134,12 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     ++timing.cycles;
     rec.cycle = k;
     if (log != nullptr) push_log(*log, rec);
-    if (pacing == hal::Pacing::lockstep) clock.sleep_until_ns(clock.now_ns() + o.period_ns);
+    if (pacing == hal::Pacing::lockstep) {
+      clock.sleep_until_ns(clock.now_ns() + o.period_ns);
+      // A person's wait (a pause held, the arm parked for a pen change) runs in real time on
+      // the virtual clock too: nothing is simulated faster than the operator works.
+      if (controller.waiting_for_operator()) real.sleep_until_ns(hal::monotonic_ns() + o.period_ns);
+    }
     r.controller_time_s = t + dt;
     if (!more) break;
     if (pacing == hal::Pacing::hardware) {

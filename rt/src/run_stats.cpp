@@ -105,6 +105,8 @@ std::string RunStats::to_json() const {
       j.end_object();
     }
     j.field_fixed("paused_s", p.paused_s, 2).field("pauses", p.pauses);
+    j.field("changes", p.changes).field_fixed("changed_s", p.changed_s, 2);
+    j.field("stopped_at_change", p.stopped_at_change);
     j.field("dry_run", p.dry_run).field("resumed_from_stroke", p.resumed_from_stroke);
     j.end_object();
   }
@@ -232,6 +234,9 @@ void read_progress(MapReader& root, std::optional<ProgressFigures>& out) {
   }
   m->number("paused_s", p.paused_s, 0, kBig, Need::required);
   m->integer("pauses", p.pauses, 0, kMany, Need::required);
+  m->integer("changes", p.changes, 0, kMany);
+  m->number("changed_s", p.changed_s, 0, kBig);
+  m->boolean("stopped_at_change", p.stopped_at_change);
   m->boolean("dry_run", p.dry_run, Need::required);
   m->integer("resumed_from_stroke", p.resumed_from_stroke, 0, kMany, Need::required);
   m->finish();

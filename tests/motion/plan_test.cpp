@@ -70,8 +70,9 @@ TEST(Plan, BadPlansNameFileLineAndColumn) {
     CHECK(!parse_plan(with(kGood, "  - points: [[0.01", "  - pointz: [[0.01"), d));
     STRCMP_CONTAINS("p.yaml:7:5: strokes[0]: missing required key 'points'",
                     d.format_all().c_str());
-    STRCMP_CONTAINS("p.yaml:7:5: strokes[0]: unknown key 'pointz' (known keys: closed, points)",
-                    d.format_all().c_str());
+    STRCMP_CONTAINS(
+        "p.yaml:7:5: strokes[0]: unknown key 'pointz' (known keys: closed, pen, points)",
+        d.format_all().c_str());
   }
   STRCMP_EQUAL("p.yaml:6:10: strokes: the plan has no strokes",
                first_error("version: 1\nunits: m\nframe: table\nsource: {}\nregion_m: {x: [0, 1], "
@@ -99,6 +100,62 @@ TEST(Plan, AFramedPlansCropIsReadBackAndMustLieInTheImage) {
                first_error(with(framed, "[20, 10, 150, 100]", "[200, 10, 150, 100]")).c_str());
   STRCMP_EQUAL("p.yaml:4:75: source.crop_px[2]: 0 is out of range [1, 1048576]",
                first_error(with(framed, "[20, 10, 150, 100]", "[20, 10, 0, 100]")).c_str());
+}
+
+TEST(Plan, PensAreListedAndEachStrokeNamesOne) {
+  const std::string two = with(with(kGood, "strokes:\n",
+                                    "pens:\n  - {name: 1 outline, colour: black}\n"
+                                    "  - {name: 2 red, colour: '#f00'}\nstrokes:\n"),
+                               "  - closed: true\n", "  - closed: true\n    pen: 2\n");
+  config::Diagnostics d("p.yaml");
+  auto p = parse_plan(two, d);
+  if (!p) FAIL(d.format_all().c_str());
+  LONGS_EQUAL(2, p->pens.size());
+  STRCMP_EQUAL("2 red", p->pens[1].name.c_str());
+  LONGS_EQUAL(0, p->strokes[0].pen);  // no pen: the first
+  LONGS_EQUAL(1, p->strokes[1].pen);
+  LONGS_EQUAL(1, p->pen_changes());
+  STRCMP_EQUAL("pen 2 (2 red, #f00)", p->pen_label(1).c_str());
+  // The writer names every stroke's pen, and reads back the same.
+  const std::string text = plan_to_yaml(*p);
+  STRCMP_CONTAINS("  - pen: 2\n    closed: true\n", text.c_str());
+  config::Diagnostics d2("q.yaml");
+  auto q = parse_plan(text, d2);
+  if (!q) FAIL((d2.format_all() + text).c_str());
+  LONGS_EQUAL(2, q->pens.size());
+  STRCMP_EQUAL("#f00", q->pens[1].colour.c_str());
+  LONGS_EQUAL(1, q->strokes[1].pen);
+  // A version 1 plan without pens is one pen, written as before.
+  config::Diagnostics d3("r.yaml");
+  auto one = parse_plan(kGood, d3);
+  CHECK(one->pens.empty());
+  LONGS_EQUAL(0, one->pen_changes());
+  CHECK(plan_to_yaml(*one).find("pen") == std::string::npos);
+  // Bad pens.
+  STRCMP_EQUAL("p.yaml:12:10: strokes[1].pen: 3 is out of range [1, 2]",
+               first_error(with(two, "pen: 2", "pen: 3")).c_str());
+  STRCMP_EQUAL(
+      "p.yaml:8:27: pens[1].colour: 'redd' is not a colour (#rrggbb, #rgb, rgb(r, g, b) or a CSS "
+      "basic name)",
+      first_error(with(two, "'#f00'", "redd")).c_str());
+  STRCMP_EQUAL(
+      "p.yaml:9:10: strokes[1].pen: a stroke names a pen, but the plan lists no pens",
+      first_error(with(kGood, "  - closed: true\n", "  - closed: true\n    pen: 1\n")).c_str());
+}
+
+TEST(Plan, ColoursAreReadAsCssWrites) {
+  auto rgb = [](const char* s) {
+    const auto c = parse_colour(s);
+    return c ? colour_hex(*c) : std::string("none");
+  };
+  STRCMP_EQUAL("#ff0000", rgb("#f00").c_str());
+  STRCMP_EQUAL("#12abef", rgb("#12ABef").c_str());
+  STRCMP_EQUAL("#0a141e", rgb("rgb(10, 20, 30)").c_str());
+  STRCMP_EQUAL("#808080", rgb("Grey").c_str());
+  STRCMP_EQUAL("#000000", rgb(" black ").c_str());
+  STRCMP_EQUAL("none", rgb("#12345").c_str());
+  STRCMP_EQUAL("none", rgb("rgb(300, 0, 0)").c_str());
+  STRCMP_EQUAL("none", rgb("reddish").c_str());
 }
 
 TEST(Plan, MissingAndUnreadableFiles) {

@@ -213,3 +213,48 @@ TEST(SvgInput, BadSvgIsNamedByFileAndLine) {
   CHECK_TRUE(looks_like_svg(std::string_view("\xEF\xBB\xBF  <?xml version=\"1.0\"?><svg/>")));
   CHECK_FALSE(looks_like_svg(std::string_view("\x89PNG\r\n")));
 }
+
+TEST(SvgInput, LayersAndColoursArePensInTheirNumberedOrder) {
+  // Inkscape layers: "2 red" after "1 outline" by their numbers, though it comes first; a
+  // hidden layer and a % layer draw nothing; a black path outside the layers joins
+  // "1 outline"; a blue one outside them is a pen of its own, after the layers.
+  const SvgDrawing d = ok_read(
+      doc("<g inkscape:groupmode=\"layer\" inkscape:label=\"2 red\" style=\"stroke:#ff0000\">"
+          "<line x1=\"0\" y1=\"50\" x2=\"90\" y2=\"50\"/></g>"
+          "<g inkscape:groupmode=\"layer\" inkscape:label=\"1 outline\" stroke=\"black\">"
+          "<rect x=\"5\" y=\"5\" width=\"80\" height=\"80\" fill=\"none\"/></g>"
+          "<g inkscape:groupmode=\"layer\" inkscape:label=\"3 hidden\" style=\"display:none\">"
+          "<line x1=\"0\" y1=\"0\" x2=\"9\" y2=\"9\" stroke=\"green\"/></g>"
+          "<g inkscape:groupmode=\"layer\" inkscape:label=\"%notes\">"
+          "<line x1=\"0\" y1=\"0\" x2=\"9\" y2=\"9\" stroke=\"green\"/></g>"
+          "<path d=\"M10 10 L20 20\" stroke=\"#000\"/>"
+          "<path d=\"M30 10 L40 20\" stroke=\"rgb(0, 0, 255)\"/>"));
+  LONGS_EQUAL(3, d.pens.size());
+  STRCMP_EQUAL("1 outline", d.pens[0].name.c_str());
+  STRCMP_EQUAL("#000000", d.pens[0].colour.c_str());
+  STRCMP_EQUAL("2 red", d.pens[1].name.c_str());
+  STRCMP_EQUAL("#ff0000", d.pens[1].colour.c_str());
+  STRCMP_EQUAL("#0000ff", d.pens[2].name.c_str());
+  LONGS_EQUAL(4, d.lines.size());
+  LONGS_EQUAL(4, d.line_pen.size());
+  LONGS_EQUAL(1, d.line_pen[0]);  // the red line
+  LONGS_EQUAL(0, d.line_pen[1]);  // the outline
+  LONGS_EQUAL(0, d.line_pen[2]);  // black, outside the layers
+  LONGS_EQUAL(2, d.line_pen[3]);  // blue
+  // Without layers: one pen per colour in order of first use; one colour is one pen (none
+  // listed), and so are two layers in the same colour.
+  const SvgDrawing c =
+      ok_read(doc("<g stroke=\"blue\"><path d=\"M0 0 L9 9\"/></g>"
+                  "<path d=\"M0 9 L9 0\" stroke=\"#f00\"/>"
+                  "<path d=\"M5 0 L5 9\" style=\"stroke: blue\"/>"));
+  LONGS_EQUAL(2, c.pens.size());
+  STRCMP_EQUAL("#0000ff", c.pens[0].colour.c_str());
+  LONGS_EQUAL(0, c.line_pen[2]);
+  CHECK(ok_read(doc("<path d=\"M0 0 L9 9\" stroke=\"red\"/><path d=\"M0 9 L9 0\" stroke=\"red\"/>"))
+            .pens.empty());
+  CHECK(ok_read(doc("<g inkscape:groupmode=\"layer\" inkscape:label=\"a\" stroke=\"#000\">"
+                    "<path d=\"M0 0 L9 9\"/></g>"
+                    "<g inkscape:groupmode=\"layer\" inkscape:label=\"b\" stroke=\"#000\">"
+                    "<path d=\"M0 9 L9 0\"/></g>"))
+            .pens.empty());
+}

@@ -1,5 +1,6 @@
 #include "sketchd/run_plan.hpp"
 
+#include <cmath>
 #include <cstdio>
 
 namespace sketchbot::tools {
@@ -134,6 +135,53 @@ int check_rest(const config::RobotConfig& cfg, const RunPlan& rp) {
   return 0;
 }
 
+// The stops for the operator: wherever the next stroke wants another pen, and with
+// --refill-every-m after the stroke in which that much line since the last refill is drawn.
+int plan_stops(const SketchdOptions& o, RunPlan& rp) {
+  rp.stops = {};
+  const auto& strokes = rp.plan.strokes;
+  double since_m = 0;
+  for (std::size_t k = 0; k + 1 < strokes.size(); ++k) {
+    const auto& pts = strokes[k].points_m;
+    for (std::size_t i = 1; i < pts.size(); ++i)
+      since_m += std::hypot(pts[i][0] - pts[i - 1][0], pts[i][1] - pts[i - 1][1]);
+    const bool change = strokes[k + 1].pen != strokes[k].pen;
+    const bool refill = o.refill_every_m > 0 && since_m >= o.refill_every_m;
+    if (!change && !refill) continue;
+    if (rp.stops.count >= rt::kMaxDrawStops) {
+      std::fprintf(stderr,
+                   "sketchd: more than %zu pen changes and refills in one run: give a longer "
+                   "--refill-every-m\n",
+                   rt::kMaxDrawStops);
+      return 2;
+    }
+    rp.stops.at[rp.stops.count++] = {static_cast<int>(k), !change};
+    since_m = 0;  // a new pen is a full one
+  }
+  return 0;
+}
+
+// The stops, as the plan's estimate lists them: the pen each wants, after which stroke.
+void print_stops(const RunPlan& rp) {
+  const motion::Plan& plan = rp.plan;
+  if (!plan.pens.empty())
+    std::printf("sketchd: %s first: %s\n", rp.stroke_base > 0 ? "this run draws with" : "pens",
+                rp.stroke_base > 0 ? plan.pen_label(plan.strokes.front().pen).c_str()
+                                   : plan.pen_label(0).c_str());
+  if (rp.stops.count == 0) return;
+  int changes = 0;
+  for (std::size_t k = 0; k < rp.stops.count; ++k) changes += !rp.stops.at[k].refill;
+  std::printf("sketchd: %zu stops for the operator (%d pen changes, %zu refills):", rp.stops.count,
+              changes, rp.stops.count - static_cast<std::size_t>(changes));
+  for (std::size_t k = 0; k < rp.stops.count && k < 12; ++k) {
+    const rt::DrawStop& s = rp.stops.at[k];
+    const int next = s.after_stroke + 1;
+    std::printf("%s after stroke %d, %s", k == 0 ? "" : ";", rp.stroke_base + s.after_stroke + 1,
+                s.refill ? "refill" : plan.pen_label(plan.strokes[next].pen).c_str());
+  }
+  std::printf("%s\n", rp.stops.count > 12 ? "; ..." : "");
+}
+
 }  // namespace
 
 int prepare_run_plan(const SketchdOptions& o, const config::RobotConfig& cfg, RunPlan& rp) {
@@ -174,7 +222,7 @@ int prepare_run_plan(const SketchdOptions& o, const config::RobotConfig& cfg, Ru
     return 1;
   }
   rp.path = std::move(*path);
-  return 0;
+  return plan_stops(o, rp);
 }
 
 int check_run_plan(const SketchdOptions& o, const config::RobotConfig& cfg, const RunPlan& rp) {
@@ -200,6 +248,7 @@ int check_run_plan(const SketchdOptions& o, const config::RobotConfig& cfg, cons
       rp.plan.source_file.c_str(), rp.plan.strokes.size(), rp.plan.point_count(),
       rp.path->duration_s(), rp.path->pen_down_length_m() * 1e3, rp.path->pen_up_length_m() * 1e3,
       pf->samples, pf->peak_speed_ratio * 100, accel);
+  print_stops(rp);
   return 0;
 }
 

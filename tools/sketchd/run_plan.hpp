@@ -29,6 +29,7 @@ struct RunPlan {
   int stroke_base = 0;                 ///< the whole plan's number of plan's first stroke
   int resumed_point_offset = 0;        ///< the trimmed first stroke's points in the whole's numbers
   std::optional<ResumePoint> resumed;  ///< where the plan was cut, when resuming
+  rt::DrawStops stops;  ///< pen changes and refills, in the run's plan's stroke numbers
 };
 
 /// The plan job: load (or the touch-off's dots, one lift above the configured paper between),

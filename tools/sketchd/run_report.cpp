@@ -102,6 +102,9 @@ rt::ProgressFigures progress_figures(const RunEnd& e) {
   p.strokes = e.rp.strokes;
   p.paused_s = e.progress.paused_s;
   p.pauses = e.progress.pauses;
+  p.changes = e.progress.changes;
+  p.changed_s = e.progress.changed_s;
+  p.stopped_at_change = e.progress.at_change;
   p.dry_run = e.o.dry_run;
   p.resumed_from_stroke = e.rp.stroke_base;
   return p;

@@ -111,6 +111,10 @@ Flags sketchd_flags(SketchdOptions& o) {
            "continue a stopped drawing where the run that wrote these stats left it (the same "
            "plan and set-up files, checked by their hashes)",
            text(o.resume_path))
+      .add("--refill-every-m", "L",
+           "park the arm for a refill after every L metres of pen-down line, at the end of a "
+           "stroke, and wait for the operator as at a pen change",
+           number(o.refill_every_m, 0.01, 1000, "metres, 0.01 to 1000"))
       .add("--view", "PORT",
            "serve a live page of the drawing on http://127.0.0.1:PORT/ (0: a free port, "
            "printed): the plan, the pen's path, progress, the state",
@@ -134,12 +138,16 @@ Flags sketchd_flags(SketchdOptions& o) {
 // What the options cannot be together.
 Result<> check_combination(const SketchdOptions& o) {
   if (o.touch_off) {
-    if (!o.plan_path.empty() || !o.resume_path.empty() || o.dry_run || o.check_only)
+    if (!o.plan_path.empty() || !o.resume_path.empty() || o.dry_run || o.check_only ||
+        o.refill_every_m > 0)
       return fail(
-          "--touch-off finds the paper: it takes no --plan, --resume, --dry-run or --check");
+          "--touch-off finds the paper: it takes no --plan, --resume, --dry-run, --check or "
+          "--refill-every-m");
     return ok();
   }
   if (!o.touch_points_m.empty() || o.write) return fail("--at and --write go with --touch-off");
+  if (o.refill_every_m > 0 && o.dry_run)
+    return fail("--refill-every-m refills the pen: a --dry-run spends no ink");
   if (!o.check_only && o.plan_path.empty())
     return fail("--plan PLAN is required to draw (or give --check)");
   return ok();

@@ -26,8 +26,9 @@ struct SketchdOptions {
   std::string resume_path;  ///< --resume STATS: continue where that run stopped
   bool touch_off = false;   ///< --touch-off: find the paper instead of drawing
   std::vector<std::array<double, 2>> touch_points_m;  ///< --at X,Y (table frame, metres)
-  bool write = false;  ///< --write: the found height into the config file
-  int view_port = -1;  ///< --view PORT: the live page on 127.0.0.1 (0: any free port)
+  bool write = false;         ///< --write: the found height into the config file
+  int view_port = -1;         ///< --view PORT: the live page on 127.0.0.1 (0: any free port)
+  double refill_every_m = 0;  ///< --refill-every-m L: park for a refill after L m of line
   bool help = false;
   bool version = false;
 };

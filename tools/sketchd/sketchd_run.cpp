@@ -126,7 +126,10 @@ int start_view(int port, const motion::Plan& plan, rt::LogWriter& writer,
   }
   view = std::move(*v);
   LiveView* page = view.get();
-  writer.set_observer([page](const motion::LogRecord& r) { page->observe(r); });
+  writer.set_observer([page, also = writer.observer()](const motion::LogRecord& r) {
+    page->observe(r);
+    if (also) also(r);
+  });
   std::printf("sketchd: live view on http://127.0.0.1:%d/\n", view->port());
   std::fflush(stdout);
   return 0;
@@ -170,6 +173,38 @@ int report_no_run(const rt::SessionResult& run, rt::LogWriter& writer) {
   return 1;
 }
 
+// What a stop for the operator says, from the log writer's thread (never the loop's): the
+// pen the next stroke wants, or a refill, and how to go on; then that it goes on.
+class StopNotice {
+ public:
+  explicit StopNotice(const motion::Plan& full) : full_(full) {}
+  void observe(const motion::LogRecord& r) {
+    const bool at = r.phase == motion::Phase::change;
+    if (at && !at_) {
+      const int done = r.stroke, next = r.stroke + 1;
+      const int n = static_cast<int>(full_.strokes.size());
+      const bool refill = done >= 0 && next < n &&
+                          full_.strokes[static_cast<std::size_t>(next)].pen ==
+                              full_.strokes[static_cast<std::size_t>(done)].pen;
+      const std::string pen =
+          next >= 0 && next < n ? full_.pen_label(full_.strokes[static_cast<std::size_t>(next)].pen)
+                                : full_.pen_label(0);
+      std::fprintf(stderr,
+                   "\nsketchd: %s after stroke %d of %d: the arm parks; %s, then go on: p or "
+                   "space, SIGUSR1, the live page's button or the robot's head or chest button\n",
+                   refill ? "refill" : "pen change", done + 1, n,
+                   (refill ? "refill " + pen : "put in " + pen).c_str());
+    } else if (!at && at_ && r.phase != motion::Phase::finished) {
+      std::fprintf(stderr, "sketchd: going on at stroke %d\n", r.stroke + 2);
+    }
+    at_ = at;
+  }
+
+ private:
+  const motion::Plan& full_;
+  bool at_ = false;
+};
+
 // Bring-up, the session around the hard loop, and the report.
 int draw(const SketchdOptions& options, const hal::backends::Setup& setup, RunPlan& rp,
          const rt::ControllerModel& model) {
@@ -189,7 +224,13 @@ int draw(const SketchdOptions& options, const hal::backends::Setup& setup, RunPl
   rt::Controller controller(model, *rp.geometry, *rp.path, backend.command_interface(),
                             rp.stroke_base);
   if (options.touch_off) controller.set_probe(rp.probe);
+  if (Result<> s = controller.set_stops(rp.stops); !s) {
+    std::fprintf(stderr, "sketchd: %s\n", s.error().c_str());
+    return 1;
+  }
   rt::LogWriter writer(ring, names);
+  StopNotice notice(rp.full);
+  writer.set_observer([&notice](const motion::LogRecord& r) { notice.observe(r); });
 #ifdef SKETCHBOT_HAVE_VIEW
   std::unique_ptr<LiveView> view;
   if (options.view_port >= 0)

@@ -215,7 +215,8 @@ Result<> prepare_runs(const PlanRequest& r, PlanResult& res) {
     svg_map = *m;
   }
   const plan_job::PrepareFn from_svg = [&](const PrepareOptions& x) {
-    return prepare_lines(res.drawing->lines, svg_map, x);
+    return prepare_pen_lines(res.drawing->lines, res.drawing->pens, res.drawing->line_pen, svg_map,
+                             x);
   };
   auto main_run =
       plan_job::pipeline(res.in.svg ? from_svg : from_image, res.tg.po, res, image_name);

@@ -15,9 +15,12 @@ motion::Plan to_plan(const Prepared& p, const kinematics::TableRegion& region,
   plan.region_m =
       std::array<double, 4>{region.x_min_m, region.x_max_m, region.y_min_m, region.y_max_m};
   plan.strokes.reserve(p.strokes.size());
-  for (const Polyline& l : p.strokes) {
+  for (const SvgPen& pen : p.pens) plan.pens.push_back({pen.name, pen.colour});
+  for (std::size_t k = 0; k < p.strokes.size(); ++k) {
+    const Polyline& l = p.strokes[k];
     motion::Stroke s;
     s.closed = l.closed;
+    if (k < p.stroke_pen.size()) s.pen = p.stroke_pen[k];
     s.points_m.reserve(l.points.size());
     for (const cv::Point2d& q : l.points) s.points_m.push_back({q.x, q.y});
     plan.strokes.push_back(std::move(s));
@@ -64,8 +67,15 @@ std::string plan_svg(const motion::Plan& plan, const kinematics::TableRegion& re
   int k = 0;
   for (const motion::Stroke& st : plan.strokes) {
     ++k;
-    std::snprintf(buf, sizeof buf, "<path id=\"stroke-%d\" d=\"", k);
+    std::snprintf(buf, sizeof buf, "<path id=\"stroke-%d\" ", k);
     s += buf;
+    if (!plan.pens.empty()) {  // each pen in its colour
+      const auto rgb = motion::parse_colour(
+          plan.pens[static_cast<std::size_t>(std::clamp<int>(st.pen, 0, int(plan.pens.size()) - 1))]
+              .colour);
+      s += "stroke=\"" + motion::colour_hex(rgb.value_or(std::array<unsigned char, 3>{})) + "\" ";
+    }
+    s += "d=\"";
     for (std::size_t i = 0; i < st.points_m.size(); ++i) {
       std::snprintf(buf, sizeof buf, "%s%.3f %.3f", i == 0 ? "M" : (i == 1 ? "L" : " "),
                     X(st.points_m[i][0]), Y(st.points_m[i][1]));

@@ -100,6 +100,10 @@ void json_lines(JsonWriter& j, const PlanResult& res) {
   j.field_fixed("pen_up_mm", e.pen_up_m * 1e3, 3);
   j.field_fixed("home_travel_mm", run.home_travel_m() * 1e3, 3);
   j.field("pen_lifts", e.pen_lifts).field("bridged", p.bridged);
+  j.field("pen_changes", run.plan.pen_changes()).key("pens").begin_array();
+  for (const motion::Pen& pen : run.plan.pens)
+    j.begin_object().field("name", pen.name).field("colour", pen.colour).end_object();
+  j.end_array();
   j.newline().key("order").begin_object();
   j.field_fixed("travel_given_mm", p.order.travel_given * 1e3, 3);
   j.field_fixed("travel_greedy_mm", p.order.travel_greedy * 1e3, 3);
@@ -272,6 +276,13 @@ void text_plan(std::string& t, const PlanResult& res) {
   appendf(t, "  travel      as traced %.1f mm, greedy %.1f mm, final %.1f mm (from home)\n",
           p.order.travel_given * 1e3, p.order.travel_greedy * 1e3, p.order.travel_final * 1e3);
   appendf(t, "  pen lifts   %d\n", e.pen_lifts);
+  if (!run.plan.pens.empty()) {
+    std::string names;
+    for (std::size_t k = 0; k < run.plan.pens.size(); ++k)
+      names += (k == 0 ? "" : ", ") + run.plan.pen_label(static_cast<int>(k));
+    appendf(t, "  pens        %zu, drawn in order (%d changes, sketchd waits at each): %s\n",
+            run.plan.pens.size(), run.plan.pen_changes(), names.c_str());
+  }
   appendf(
       t,
       "  est. time   %.1f s: draw %.1f s (mean %.1f mm/s), travel %.1f s, lift/lower %.1f s "

@@ -365,3 +365,64 @@ Result<Prepared> prepare_lines(Polylines lines, const kinematics::ImageToTable& 
 }
 
 }  // namespace sketchbot::vision
+
+namespace sketchbot::vision {
+
+Result<Prepared> prepare_pen_lines(const Polylines& lines, const std::vector<SvgPen>& pens,
+                                   const std::vector<int>& line_pen,
+                                   const kinematics::ImageToTable& map, const PrepareOptions& o) {
+  if (pens.size() < 2 || line_pen.size() != lines.size()) return prepare_lines(lines, map, o);
+  if (Result<> e = check(o); !e) return Error{e.error()};
+  Prepared out;
+  out.mode = TraceMode::svg;
+  out.map = map;
+  out.home_m = o.home_m.value_or(cv::Point2d(o.region.x_min_m, o.region.y_min_m));
+  PrepareOptions po = o;
+  po.home_m = out.home_m;
+  for (std::size_t pen = 0; pen < pens.size(); ++pen) {
+    Polylines mine;
+    for (std::size_t i = 0; i < lines.size(); ++i)
+      if (line_pen[i] == static_cast<int>(pen)) mine.push_back(lines[i]);
+    if (mine.empty()) continue;
+    const int given = static_cast<int>(mine.size());
+    const double length = mapped_length(mine, map);
+    auto part = prepare_lines(std::move(mine), map, po);
+    if (!part) {
+      out.dropped += given;  // every line of this pen too short: no pen change for it
+      continue;
+    }
+    const int index = static_cast<int>(out.pens.size());
+    out.pens.push_back(pens[pen]);
+    for (Polyline& l : part->strokes) {
+      out.strokes.push_back(std::move(l));
+      out.stroke_pen.push_back(index);
+    }
+    po.home_m = out.strokes.back().points.back();
+    out.traced += part->traced;
+    out.edge_length_m += length;
+    out.bridged += part->bridged;
+    out.merged += part->merged;
+    out.dropped += part->dropped;
+    OrderStats& a = out.order;
+    const OrderStats& b = part->order;
+    a.travel_given += b.travel_given;
+    a.travel_greedy += b.travel_greedy;
+    a.travel_final += b.travel_final;
+    a.evaluations += b.evaluations;
+    a.passes = std::max(a.passes, b.passes);
+    a.budget_spent = a.budget_spent || b.budget_spent;
+    a.joins += b.joins;
+    out.ms.map_ms += part->ms.map_ms;
+    out.ms.cleanup_ms += part->ms.cleanup_ms;
+    out.ms.order_ms += part->ms.order_ms;
+  }
+  if (out.strokes.empty())
+    return fail("nothing left to draw: every stroke is shorter than the minimum length");
+  if (out.pens.size() < 2) {
+    out.pens.clear();
+    out.stroke_pen.clear();
+  }
+  return out;
+}
+
+}  // namespace sketchbot::vision

@@ -113,6 +113,8 @@ class LogReader {
     return phase == "approach" ? &r_.approach_s
            : phase == "draw"   ? &r_.draw_s
            : phase == "return" ? &r_.return_s
+           : phase == "pause"  ? &r_.paused_s
+           : phase == "change" ? &r_.change_s
                                : &r_.stop_s;
   }
 

@@ -61,6 +61,8 @@ RunReport merge_run_reports(const std::vector<RunReport>& runs) {
     m.draw_s += r.draw_s;
     m.return_s += r.return_s;
     m.stop_s += r.stop_s;
+    m.paused_s += r.paused_s;
+    m.change_s += r.change_s;
     m.final_phase = r.final_phase;
     m.has_cycles = m.has_cycles && r.has_cycles;
     m.log_gaps += r.log_gaps;

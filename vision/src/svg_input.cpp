@@ -14,6 +14,8 @@
 #include <set>
 #include <string_view>
 
+#include "sketchbot/core/colour.hpp"
+
 namespace sketchbot::vision {
 
 namespace svgread {
@@ -46,6 +48,20 @@ std::string label_of(xmlNode* n) {
     }
   }
   return {};
+}
+
+// An Inkscape layer: inkscape:groupmode="layer".
+bool is_layer(xmlNode* n) {
+  for (xmlAttr* a = n->properties; a; a = a->next) {
+    if (std::strcmp(reinterpret_cast<const char*>(a->name), "groupmode") == 0 && a->ns &&
+        std::strstr(reinterpret_cast<const char*>(a->ns->href), "inkscape")) {
+      xmlChar* v = xmlNodeListGetString(n->doc, a->children, 1);
+      const bool layer = v && std::strcmp(reinterpret_cast<const char*>(v), "layer") == 0;
+      xmlFree(v);
+      return layer;
+    }
+  }
+  return false;
 }
 
 // A CSS property from style="a: b; c: d", or the presentation attribute.
@@ -174,6 +190,74 @@ bool Reader::hidden(xmlNode* n) {
          property(n, "visibility") == "collapse";
 }
 
+Reader::PenKey Reader::pen_key(xmlNode* n) {
+  std::string stroke = property(n, "stroke");
+  if (stroke.empty() || stroke == "inherit") stroke = stroke_ctx;
+  std::string fill = property(n, "fill");
+  if (fill.empty() || fill == "inherit") fill = fill_ctx;
+  const std::string& css = stroke != "none" ? stroke : fill != "none" ? fill : stroke;
+  auto rgb = core::parse_colour(css);
+  if (!rgb && css != "none") notes.insert("colour '" + css + "' is not read: drawn as black");
+  PenKey k{layer_ctx, core::colour_hex(rgb.value_or(std::array<unsigned char, 3>{0, 0, 0}))};
+  if (k.layer >= 0 && layers[static_cast<std::size_t>(k.layer)].colour.empty())
+    layers[static_cast<std::size_t>(k.layer)].colour = k.colour;
+  return k;
+}
+
+namespace {
+// A layer's number: "2 red" → 2 (AxiDraw's layer numbering), or -1.
+long layer_number(const std::string& name) {
+  std::size_t i = 0;
+  while (i < name.size() && std::isdigit(static_cast<unsigned char>(name[i]))) ++i;
+  if (i == 0 || i > 9) return -1;
+  return std::stol(name.substr(0, i));
+}
+}  // namespace
+
+void Reader::resolve_pens() {
+  std::vector<SvgPen> pens;
+  std::vector<int> of_layer(layers.size(), -1);
+  std::vector<std::size_t> order(layers.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const long na = layer_number(layers[a].name), nb = layer_number(layers[b].name);
+    if (na < 0 || nb < 0) return na >= 0 && nb < 0;  // numbered first
+    return na < nb;
+  });
+  std::vector<bool> used(layers.size(), false);
+  for (const PenKey& k : line_keys)
+    if (k.layer >= 0) used[static_cast<std::size_t>(k.layer)] = true;
+  // A pen is a colour: layers drawn in the same colour share the first one's pen (no change
+  // between them), and so do lines outside every layer.
+  const auto pen_of = [&](const std::string& colour) {
+    for (std::size_t i = 0; i < pens.size(); ++i)
+      if (pens[i].colour == colour) return static_cast<int>(i);
+    return -1;
+  };
+  for (std::size_t i : order) {
+    if (!used[i]) continue;  // a layer that draws nothing is no pen
+    of_layer[i] = pen_of(layers[i].colour);
+    if (of_layer[i] < 0) {
+      of_layer[i] = static_cast<int>(pens.size());
+      pens.push_back({layers[i].name, layers[i].colour});
+    }
+  }
+  std::vector<int> line_pen;
+  line_pen.reserve(line_keys.size());
+  for (const PenKey& k : line_keys) {
+    int p = k.layer >= 0 ? of_layer[static_cast<std::size_t>(k.layer)] : pen_of(k.colour);
+    if (p < 0) {
+      p = static_cast<int>(pens.size());
+      pens.push_back({k.colour, k.colour});
+    }
+    line_pen.push_back(p);
+  }
+  if (pens.size() > 1) {
+    out.pens = std::move(pens);
+    out.line_pen = std::move(line_pen);
+  }
+}
+
 void Reader::walk(xmlNode* parent, const Affine& ctm, int depth, bool top,
                   const std::string& fill) {
   if (depth > 256) fail_at(parent, "nested more than 256 deep");
@@ -186,6 +270,19 @@ void Reader::walk(xmlNode* parent, const Affine& ctm, int depth, bool top,
     }
     std::string own_fill = property(n, "fill");
     if (own_fill.empty() || own_fill == "inherit") own_fill = fill;
+    std::string own_stroke = property(n, "stroke");
+    if (own_stroke.empty() || own_stroke == "inherit") own_stroke = stroke_ctx;
+    // The context a group's children inherit: its stroke and fill, and its layer.
+    struct Context {
+      Reader& rd;
+      std::string stroke, fill;
+      int layer;
+      ~Context() {
+        rd.stroke_ctx = std::move(stroke);
+        rd.fill_ctx = std::move(fill);
+        rd.layer_ctx = layer;
+      }
+    } saved{*this, stroke_ctx, fill_ctx, layer_ctx};
     Affine m = ctm;
     if (has_attr(n, "transform")) {
       const std::string t = attr(n, "transform");
@@ -204,8 +301,24 @@ void Reader::walk(xmlNode* parent, const Affine& ctm, int depth, bool top,
         if (!id.empty()) found.insert(id);
         if (!label.empty()) found.insert(label);
       }
+      if (top && nm == "g" && is_layer(n)) {
+        std::string name = label_of(n);
+        if (name.empty()) name = attr(n, "id");
+        for (char& c : name)
+          if (static_cast<unsigned char>(c) < 0x20) c = ' ';
+        if (!name.empty() && name.front() == '%' && opt.layers.empty()) {
+          notes.insert("layers whose name starts with % are notes, not drawn");
+          continue;
+        }
+        layer_ctx = static_cast<int>(layers.size());
+        layers.push_back({name, ""});
+      }
+      stroke_ctx = own_stroke;
+      fill_ctx = own_fill;
       walk(n, m, depth + 1, false, own_fill);
     } else if (nm == "svg") {
+      stroke_ctx = own_stroke;
+      fill_ctx = own_fill;
       walk(n, m.then(viewport(n)), depth + 1, false, own_fill);
     } else if (top && !opt.layers.empty()) {
       continue;  // only the layers asked for
@@ -315,7 +428,10 @@ Result<SvgDrawing> read_svg(std::span<const char> text, const std::string& path,
       rd.fail_at(root, "a flattening tolerance of no size");
     rd.out.tolerance = rd.tol;
     std::string root_fill = property(root, "fill");
-    rd.walk(root, Affine{}, 0, true, root_fill.empty() ? "black" : root_fill);
+    rd.fill_ctx = root_fill.empty() ? "black" : root_fill;
+    const std::string root_stroke = property(root, "stroke");
+    if (!root_stroke.empty() && root_stroke != "inherit") rd.stroke_ctx = root_stroke;
+    rd.walk(root, Affine{}, 0, true, rd.fill_ctx);
   } catch (const Failure& f) {
     return fail(f.msg);
   }
@@ -325,6 +441,7 @@ Result<SvgDrawing> read_svg(std::span<const char> text, const std::string& path,
   if (rd.hidden_layers > 0)
     rd.notes.insert(std::to_string(rd.hidden_layers) + " hidden layer(s) skipped");
   if (rd.out.lines.empty()) return fail(path + ": nothing to draw: no visible line, shape or path");
+  rd.resolve_pens();
   rd.out.notes.assign(rd.notes.begin(), rd.notes.end());
   return std::move(rd.out);
 }

@@ -47,6 +47,8 @@ std::string name_of(xmlNode* n);
 // An inkscape:label (any namespace prefix "label" from Inkscape's namespace).
 std::string label_of(xmlNode* n);
 
+bool is_layer(xmlNode* n);
+
 // A CSS property from style="a: b; c: d", or the presentation attribute.
 std::string property(xmlNode* n, const char* name);
 
@@ -131,8 +133,22 @@ struct Reader {
   void grow(const std::vector<cv::Point2d>& pts, std::size_t more) {
     if (points + pts.size() + more > kMaxSvgPoints) too_many();
   }
+  // The pens: layers and colours met so far, and each line's key into them.
+  struct PenKey {
+    int layer = -1;      // index into layers, or -1 outside every layer
+    std::string colour;  // #rrggbb
+  };
+  struct Layer {
+    std::string name, colour;  // its label (or id); the stroke colour of its first line
+  };
+  std::vector<Layer> layers;
+  std::vector<PenKey> line_keys;
+  int layer_ctx = -1;
+  std::string stroke_ctx = "none";
+  std::string fill_ctx = "black";
   void emit(Polyline l, xmlNode* n) {
     if (l.points.size() < 2) return;
+    line_keys.push_back(pen_key(n));
     points += l.points.size();
     if (points > kMaxSvgPoints)
       fail_at(n, "more than " + std::to_string(kMaxSvgPoints) + " points after flattening");
@@ -172,6 +188,11 @@ struct Reader {
   Affine viewport(xmlNode* n);
 
   bool hidden(xmlNode* n);
+  // The pen of a line drawn by n: its layer, and its stroke colour (else its fill's, else
+  // black) as #rrggbb.
+  PenKey pen_key(xmlNode* n);
+  // The pens from the keys (SvgDrawing::pens), and each line's index into them.
+  void resolve_pens();
 
   // `fill` is the inherited fill (SVG's initial value is black).
   void walk(xmlNode* parent, const Affine& ctm, int depth, bool top, const std::string& fill);

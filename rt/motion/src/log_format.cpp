@@ -30,8 +30,9 @@ bool number(std::string_view s, double& v) {
   return ec == std::errc() && p == s.data() + s.size() && std::isfinite(v);
 }
 
-constexpr std::array<const char*, 9> kPhaseNames = {
-    "approach", "draw", "return", "stop-lift", "stop-hold", "rest", "finished", "pause", "probe"};
+constexpr std::array<const char*, 10> kPhaseNames = {"approach",  "draw",  "return",   "stop-lift",
+                                                     "stop-hold", "rest",  "finished", "pause",
+                                                     "probe",     "change"};
 constexpr std::array<const char*, 3> kStatusNames = {"ok", "degraded", "fault"};
 constexpr std::array<const char*, 3> kRef = {"ref_x_m", "ref_y_m", "ref_z_m"};
 constexpr std::array<const char*, 3> kMeas = {"meas_x_m", "meas_y_m", "meas_z_m"};

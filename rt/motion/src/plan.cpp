@@ -1,5 +1,7 @@
 #include "sketchbot/motion/plan.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 
@@ -16,6 +18,24 @@ std::size_t Plan::point_count() const {
   std::size_t n = 0;
   for (const Stroke& s : strokes) n += s.points_m.size();
   return n;
+}
+
+int Plan::pen_changes() const {
+  int n = 0;
+  for (std::size_t k = 1; k < strokes.size(); ++k) n += strokes[k].pen != strokes[k - 1].pen;
+  return n;
+}
+
+std::string Plan::pen_label(int pen) const {
+  if (pens.empty()) return "the pen";
+  const Pen& p = pens[static_cast<std::size_t>(std::clamp<int>(pen, 0, int(pens.size()) - 1))];
+  std::string out = "pen " + std::to_string(pen + 1);
+  if (!p.name.empty() || !p.colour.empty()) {
+    out += " (" + p.name;
+    if (!p.colour.empty() && p.colour != p.name) out += (p.name.empty() ? "" : ", ") + p.colour;
+    out += ")";
+  }
+  return out;
 }
 
 namespace {
@@ -62,6 +82,33 @@ void read_source(Reader& r, MapReader& src, PlanSource& out) {
   src.finish();
 }
 
+// The plan's `pens` list: each a name and a colour.
+void read_pens(Reader& r, const Node& list, std::vector<Pen>& out) {
+  if (!r.list(list, "pens")) return;
+  if (list.items.empty()) r.error(list, "pens", "an empty pen list (leave it out for one pen)");
+  for (std::size_t i = 0; i < list.items.size(); ++i) {
+    const Node& item = *list.items[i];
+    const std::string path = Reader::item_path("pens", i);
+    MapReader m(r, item, path, item.mark);
+    if (!m.valid()) continue;
+    Pen pen;
+    if (const Node* v = m.optional("name")) {
+      if (auto s = r.string(*v, m.path("name"))) pen.name = *s;
+    }
+    if (const Node* v = m.optional("colour")) {
+      if (auto s = r.string(*v, m.path("colour"))) {
+        if (!parse_colour(*s)) {
+          r.error(*v, m.path("colour"),
+                  "'" + *s + "' is not a colour (#rrggbb, #rgb, rgb(r, g, b) or a CSS basic name)");
+        }
+        pen.colour = *s;
+      }
+    }
+    m.finish();
+    out.push_back(std::move(pen));
+  }
+}
+
 std::optional<Plan> read(const config::Document& doc, Diagnostics& diag) {
   Reader r(diag);
   Plan plan;
@@ -86,6 +133,7 @@ std::optional<Plan> read(const config::Document& doc, Diagnostics& diag) {
     }
   }
   if (auto src = top.optional_map("source")) read_source(r, *src, plan.source);
+  if (const Node* pens = top.optional("pens")) read_pens(r, *pens, plan.pens);
   if (auto reg = top.optional_map("region_m")) {
     const Node* x = reg->required("x");
     const Node* y = reg->required("y");
@@ -108,6 +156,14 @@ std::optional<Plan> read(const config::Document& doc, Diagnostics& diag) {
       st.mark = item.mark;
       if (const Node* v = m.optional("closed")) {
         if (auto c = r.boolean(*v, m.path("closed"))) st.closed = *c;
+      }
+      if (const Node* v = m.optional("pen")) {
+        if (plan.pens.empty()) {
+          r.error(*v, m.path("pen"), "a stroke names a pen, but the plan lists no pens");
+        } else if (auto k = r.integer_in(*v, m.path("pen"), 1,
+                                         static_cast<std::int64_t>(plan.pens.size()))) {
+          st.pen = static_cast<int>(*k) - 1;
+        }
       }
       if (const Node* pts = m.required("points")) {
         const std::string ppath = m.path("points");
@@ -176,9 +232,26 @@ std::string plan_to_yaml(const Plan& plan) {
                   g[2], g[3]);
     out += buf;
   }
+  if (!plan.pens.empty()) {
+    out += "pens:\n";
+    for (const Pen& p : plan.pens) {
+      out += "  - {name: \"";
+      for (char c : p.name) {
+        if (c == '"' || c == '\\') out += '\\';
+        out += c;
+      }
+      out += "\", colour: \"" + p.colour + "\"}\n";
+    }
+  }
   out += "strokes:\n";
+  const bool pens = plan.pens.size() > 1;
   for (const Stroke& s : plan.strokes) {
-    out += s.closed ? "  - closed: true\n    points: [" : "  - points: [";
+    out += "  - ";
+    if (pens) {
+      std::snprintf(buf, sizeof buf, "pen: %d\n    ", s.pen + 1);
+      out += buf;
+    }
+    out += s.closed ? "closed: true\n    points: [" : "points: [";
     for (std::size_t k = 0; k < s.points_m.size(); ++k) {
       std::snprintf(buf, sizeof buf, "%s[%.9f, %.9f]", k == 0 ? "" : ", ", s.points_m[k][0],
                     s.points_m[k][1]);

@@ -118,6 +118,9 @@ struct SafetyConfig {
   /// others stay where they are (NaN here). The NAO folds its elbow first so that the hand
   /// leaves the table upwards, not through it.
   std::vector<std::vector<double>> rest_via_rad;
+  /// Where a pen change or a refill parks the arm while the operator works (config order):
+  /// reached by the rest pose's waypoints. Empty: the rest pose, else where the arm started.
+  std::vector<double> pen_change_pose_rad;
   /// Position backends: the stiffness ramps from at most fault_hold_stiffness to 0 over this
   /// long when the backend deactivates (after the rest pose, or at once after a fault the
   /// controller cannot act through).

@@ -61,7 +61,8 @@ class SetupReader {
   RobotConfig cfg_;
   std::optional<MapReader> top_, backend_;
   std::vector<MapReader> joints_;
-  const Node *rest_ = nullptr, *via_ = nullptr;  ///< safety.rest_pose / rest_via, read at finish()
+  const Node *rest_ = nullptr, *via_ = nullptr,
+             *change_ = nullptr;  ///< safety.rest_pose / rest_via, read at finish()
   bool finished_ = false;
 };
 

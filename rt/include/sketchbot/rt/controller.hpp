@@ -88,6 +88,9 @@ struct ControllerModel {
   /// safety.rest_via: waypoints before it; NaN keeps a joint where it is.
   std::size_t rest_via_count = 0;
   std::array<std::array<double, hal::kMaxJoints>, 4> rest_via{};
+  /// safety.pen_change_pose: where pen changes and refills park the arm.
+  bool has_change_pose = false;
+  std::array<double, hal::kMaxJoints> change_rad{};
 
   /// From a set-up; fails when it has more joints than a backend can drive, or its joint list
   /// does not fit the arm model.
@@ -120,12 +123,32 @@ struct CycleInput {
 /// with the pen at `x_m, y_m` on the piece starting at its point `point` (an arc: its corner).
 struct Progress {
   int completed = 0;
+  int changes = 0;         ///< pen changes and refills begun
+  double changed_s = 0;    ///< how much later the drawing ends for them (parking, waiting)
+  bool at_change = false;  ///< it stopped during one (the next stroke wants the new pen)
   bool in_stroke = false;
   int point = 0;
   double x_m = 0, y_m = 0;
   bool finished = false;  ///< the whole path ran to its end
   double paused_s = 0;    ///< how much later the drawing ends for its pauses (ramps included)
   int pauses = 0;
+};
+
+/// Where a drawing parks the arm and waits for the operator (sketchd): after a pen's last
+/// stroke when the next stroke wants another pen, and for a refill (--refill-every-m). The
+/// pen is lifted straight up from the stroke's end, the arm goes to safety.pen_change_pose
+/// (else the rest pose, else where it started) by the rest pose's waypoints, and waits until
+/// the pause is toggled (p, SIGUSR1, the live page, the robot's button); then it comes back
+/// by the same waypoints to the top of the hop that follows and goes on along it, speeding
+/// up from rest. The new pen never touches the old stroke.
+struct DrawStop {
+  int after_stroke = 0;  ///< in the run's plan's numbers (0: after its first stroke)
+  bool refill = false;   ///< a refill, not a pen change
+};
+inline constexpr std::size_t kMaxDrawStops = 256;
+struct DrawStops {
+  std::size_t count = 0;
+  std::array<DrawStop, kMaxDrawStops> at{};
 };
 
 /// The touch-off (sketchd --touch-off): instead of drawing, the pen is lowered slowly at each
@@ -177,6 +200,12 @@ class Controller {
             LogRecord& rec) noexcept SKETCHBOT_NONBLOCKING;
 
   [[nodiscard]] Phase phase() const noexcept { return kind(phase_); }
+  /// Held for a person: a pause holding, or parked at a pen change or refill.
+  [[nodiscard]] bool waiting_for_operator() const noexcept {
+    if (const auto* p = std::get_if<Pause>(&phase_)) return p->stage == Pause::Stage::holding;
+    if (const auto* c = std::get_if<Change>(&phase_)) return c->stage == Change::Stage::waiting;
+    return false;
+  }
   [[nodiscard]] StopReason reason() const noexcept { return reason_; }
   /// The joint a limit or tracking fault concerns (config order), or -1.
   [[nodiscard]] int fault_joint() const noexcept { return fault_joint_; }
@@ -188,6 +217,9 @@ class Controller {
   /// Touch-off instead of drawing: set before start(). The path must start above the first
   /// point (sketchd builds it from the points as dots).
   void set_probe(const ProbeOptions& o) noexcept { probe_ = o; }
+  /// The drawing's stops for the operator, in stroke order: set before start(). Fails for a
+  /// stop after the last stroke, out of order, or after a stroke with no hop after it.
+  Result<> set_stops(const DrawStops& stops);
   /// The touch-off's points so far, in order (after the loop).
   [[nodiscard]] std::size_t probes_done() const noexcept { return probe_done_; }
   [[nodiscard]] const ProbeResult& probe_result(std::size_t i) const noexcept {
@@ -220,6 +252,7 @@ class Controller {
     static constexpr Phase kPhase = Phase::draw;
     enum class Ramp : std::uint8_t { none, slowing, speeding };
     Ramp ramp = Ramp::none;
+    bool after_change = false;  ///< the speeding ramp after a stop: its time is the stop's
     double t0 = 0, T = 0;
     double need_s = 0;  ///< ramp_time() of the path where the last cycle sampled it
     void reference(Controller& c, const CycleInput& in, const Joints& measured,
@@ -242,6 +275,22 @@ class Controller {
     Eigen::Vector3d from = Eigen::Vector3d::Zero();
     void reference(Controller& c, const CycleInput& in, const Joints& measured,
                    Reference& r) noexcept;
+  };
+  struct Change {  // a pen change or refill: up, park, wait, back to the hop, go on
+    static constexpr Phase kPhase = Phase::change;
+    enum class Stage : std::uint8_t { lifting, parking, waiting, returning };
+    Stage stage = Stage::lifting;
+    std::size_t stop = 0;  ///< which of the stops
+    double t0 = 0, T = 0, dz = 0;
+    Eigen::Vector3d from = Eigen::Vector3d::Zero();
+    std::array<Joints, 6> legs{};
+    std::size_t count = 0, leg = 0;
+    Joints leg_from{};
+    double need_s = 0;  ///< the speeding ramp's time where it goes on
+    void reference(Controller& c, const CycleInput& in, const Joints& measured,
+                   Reference& r) noexcept;
+    // The joint-space legs: from leg_from through legs[0..count); true once at the last.
+    bool follow(Controller& c, double t, Reference& r) noexcept;
   };
   struct Probe {  // the touch-off: descend until contact, retract, travel to the next point
     static constexpr Phase kPhase = Phase::probe;
@@ -287,8 +336,8 @@ class Controller {
     static constexpr Phase kPhase = Phase::finished;
     void reference(Controller&, const CycleInput&, const Joints&, Reference&) noexcept {}
   };
-  using PhaseState =
-      std::variant<Approach, Draw, Pause, Probe, Return, StopLift, StopHold, Rest, Finished>;
+  using PhaseState = std::variant<Approach, Draw, Pause, Change, Probe, Return, StopLift, StopHold,
+                                  Rest, Finished>;
   static Phase kind(const PhaseState& p) noexcept {
     return std::visit([](const auto& x) { return std::decay_t<decltype(x)>::kPhase; }, p);
   }
@@ -322,6 +371,14 @@ class Controller {
   double move_time(const Joints& q0, const Joints& q1) const;
   // The legs to the rest pose from q (waypoints resolved against it); returns their count.
   std::size_t rest_legs(const Joints& q, std::array<Joints, 5>& legs) const noexcept;
+  // The legs to where a stop parks the arm (safety.pen_change_pose, else the rest pose, both
+  // by the rest pose's waypoints resolved against q; else where it started).
+  std::size_t park_legs(const Joints& q, std::array<Joints, 5>& legs) const noexcept;
+  // A pause is wanted: the toggle (CycleInput::pause_requested) against its level when the
+  // operator last went on from a stop.
+  bool pause_wanted(const CycleInput& in) const noexcept {
+    return in.pause_requested != pause_polarity_;
+  }
   double rest_time(const Joints& q) const;
   void begin_rest(double t) noexcept;
   // How long a straight-up move of the pen by dz takes (a cosine profile): stop_lift_s for a
@@ -389,6 +446,15 @@ class Controller {
   bool path_done_ = false;
   double paused_s_ = 0;
   int pauses_ = 0;
+  // The stops (set_stops): when the pen is at rest at the stroke's end (path time), the lift
+  // segment there, and the top of the hop after it (where the drawing goes on).
+  std::size_t stop_count_ = 0, next_stop_ = 0;
+  std::array<double, kMaxDrawStops> stop_t_{}, stop_top_t_{};
+  std::array<int, kMaxDrawStops> stop_seg_{};
+  bool pause_polarity_ = false;
+  bool at_change_ = false;
+  int changes_ = 0;
+  double changed_s_ = 0;
   std::int64_t stalled_ns_ = 0;  ///< the freeze that started the stop, if one did
 };
 

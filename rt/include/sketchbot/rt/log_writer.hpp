@@ -59,6 +59,7 @@ class LogWriter {
   /// Called on the writer's thread with every record it takes from the ring, in order (set
   /// before open()): what the loop already publishes, for a reader outside it (sketchd --view).
   void set_observer(std::function<void(const LogRecord&)> f) { observer_ = std::move(f); }
+  [[nodiscard]] const std::function<void(const LogRecord&)>& observer() const { return observer_; }
   [[nodiscard]] const TrackingStats& tracking() const { return tracking_; }
   /// After close(): the hottest joint. While drawing, the writer warns on stderr the first time
   /// a joint reaches temperature status 1 (hot: the robot starts cutting its stiffness) and

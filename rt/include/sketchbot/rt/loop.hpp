@@ -7,7 +7,8 @@
 //             slots (counted), and a leaky bucket (+1 per overrun, −fault_after/window_cycles
 //             per on-time cycle) makes it a fault when full (loop.overrun).
 //   lockstep  no sleeping: the virtual clock advances one period per cycle, in step with the
-//             simulated backend.
+//             simulated backend; except while the controller waits for the operator (a pause
+//             held, a pen change parked), when each cycle also sleeps one real period.
 //   hardware  read() blocks until the device's tick; the cycle's dt is the measured time
 //             since the previous tick (not necessarily the nominal period). A tick later than
 //             1.5 periods counts as an overrun, with the same bucket.

@@ -75,6 +75,11 @@ struct ProgressFigures {
   std::optional<InStroke> in_stroke;
   double paused_s = 0;
   int pauses = 0;
+  /// Pen changes and refills begun, how much later they made the drawing end, and whether
+  /// it stopped in one (the next stroke wants the new pen). Optional in the file (0, false).
+  int changes = 0;
+  double changed_s = 0;
+  bool stopped_at_change = false;
   bool dry_run = false;
   int resumed_from_stroke = 0;
 };

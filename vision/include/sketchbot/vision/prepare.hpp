@@ -20,6 +20,7 @@
 #include "sketchbot/vision/features.hpp"
 #include "sketchbot/vision/ink.hpp"
 #include "sketchbot/vision/order.hpp"
+#include "sketchbot/vision/svg_input.hpp"
 #include "sketchbot/vision/tone.hpp"
 #include "sketchbot/vision/trace.hpp"
 
@@ -82,7 +83,11 @@ struct StageTimes {
 };
 
 struct Prepared {
-  Polylines strokes;                       ///< table frame, metres, in drawing order
+  Polylines strokes;  ///< table frame, metres, in drawing order
+  /// The pens (SVG layers or colours: prepare_pen_lines), and each stroke's; both empty for
+  /// one pen.
+  std::vector<SvgPen> pens;
+  std::vector<int> stroke_pen;
   TraceMode mode = TraceMode::centerline;  ///< the mode used (never automatic)
   std::string mode_reason;                 ///< why automatic chose it (with the figures)
   std::optional<Ink> ink;                  ///< found by automatic and ink modes
@@ -128,6 +133,14 @@ Result<Prepared> prepare(const cv::Mat& gray, const PrepareOptions& o);
 /// units), then map, simplify, bridge, merge and route, drop, order. No edges, no coverage.
 Result<Prepared> prepare_lines(Polylines lines, const kinematics::ImageToTable& map,
                                const PrepareOptions& o);
+
+/// The same, pen by pen (an SVG's layers or colours: SvgDrawing::pens): each pen's lines
+/// are routed and ordered on their own, the first from the home, each next one from where the
+/// pen before it ended; the strokes come in pen order, one pen change between pens. A pen
+/// whose lines are all too short is left out. With one pen, prepare_lines.
+Result<Prepared> prepare_pen_lines(const Polylines& lines, const std::vector<SvgPen>& pens,
+                                   const std::vector<int>& line_pen,
+                                   const kinematics::ImageToTable& map, const PrepareOptions& o);
 
 /// One drawing mode: its word, what it draws (for --help and the docs), and how it makes its
 /// lines. `lines` gets the picture, the options and the preparation so far (the map, the ink

@@ -44,6 +44,9 @@ struct RunReport {
   double period_s = 0;           ///< the log's cycle (median row spacing)
   double controller_time_s = 0;  ///< first to last row, plus one cycle
   double approach_s = 0, draw_s = 0, return_s = 0, stop_s = 0;
+  /// Paused (the pause's lift, hold and landing) and parked for a pen change or a refill
+  /// (waiting for the operator included): apart from the stop's time.
+  double paused_s = 0, change_s = 0;
   std::string final_phase;                ///< the last row's phase ("finished" after any stop)
   bool has_cycles = false;                ///< the log has the cycle column (gaps can be seen)
   std::uint64_t log_gaps = 0;             ///< places where cycle numbers jump

@@ -34,10 +34,23 @@ struct SvgOptions {
   std::vector<std::string> layers;
 };
 
+/// A pen of the drawing: an Inkscape layer's label, or a colour; its colour as #rrggbb.
+struct SvgPen {
+  std::string name, colour;
+};
+
 struct SvgDrawing {
   SvgPage page;
   Polylines lines;  ///< root user units, y down (as the SVG draws)
-  int shapes = 0;   ///< elements that drew something
+  /// The pens, in drawing order. A pen is a colour (the stroke's, else the fill's, else
+  /// black, as #rrggbb), named by the first Inkscape layer (a top-level group with
+  /// inkscape:groupmode="layer") that draws in it. Layers go in order: those whose label
+  /// starts with a number by that number, then the others in document order; layers of one
+  /// colour share a pen, and lines outside every layer join the pen of their colour, or a new
+  /// one after the layers'. Empty: one pen.
+  std::vector<SvgPen> pens;
+  std::vector<int> line_pen;  ///< each line's pen (an index into pens); empty with one pen
+  int shapes = 0;             ///< elements that drew something
   double tolerance = 0;
   std::vector<std::string> notes;  ///< what was ignored or skipped, one line each
 };

@@ -34,7 +34,8 @@ enum class Phase : std::uint8_t {
   rest,
   finished,
   pause,
-  probe
+  probe,
+  change  ///< a pen change or a refill: parked, waiting for the operator
 };
 const char* to_string(Phase p) noexcept;
 /// The phase a log names ("approach", "draw", "return", "stop-lift", "stop-hold", "rest",
