@@ -26,7 +26,8 @@ constexpr const char* kHead =
     "usage: sketch-lola-sim [--socket PATH] [--config FILE] [--no-table] [--pen-mass KG]\n"
     "                       [--table-offset M] [--hand-guide SCRIPT.csv [--hand-noise RAD]]\n"
     "                       [--initial JOINT=RAD]...\n"
-    "                       [--late-policy hold|limp] [--fault SPEC]... [--delay-cycles N]\n"
+    "                       [--late-policy hold|limp] [--fault SPEC]... [--press B@S[:HOLD]]...\n"
+    "                       [--delay-cycles N]\n"
     "                       [--time-constant S] [--record CSV] [--stats JSON]\n"
     "                       [--packets N] [--duration S] [--once]\n"
     "                       [--priority P] [--lock-memory]\n"
@@ -207,6 +208,15 @@ int parse_sim_args(int argc, char** argv, SimArgs& a) {
              if (auto r = parse_fault(std::string(v), a.o.faults); !r) {
                return fail(r.error());  // starts with --fault: said as it is
              }
+             return ok();
+           })
+      .add("--press", "BUTTON@S[:HOLD]",
+           "press a button (chest, head-front, head-middle, head-rear) S seconds after the first "
+           "client's first packet, for HOLD seconds (default 0.2; repeatable)",
+           [&a](std::string_view v) -> Result<> {
+             auto p = parse_press(v);
+             if (!p) return fail(p.error());
+             a.o.presses.push_back(*p);
              return ok();
            })
       .add("--delay-cycles", "N", "command → motion delay (default 1)",

@@ -114,10 +114,7 @@ std::size_t Controller::rest_legs(const Joints& q, std::array<Joints, 5>& legs) 
 }
 
 std::size_t Controller::park_legs(const Joints& q, std::array<Joints, 5>& legs) const noexcept {
-  if (!m_.has_rest && !m_.has_change_pose) {
-    legs[0] = q_home_;
-    return 1;
-  }
+  if (!m_.has_rest && !m_.has_change_pose) return 0;
   const std::size_t n = rest_legs(q, legs);
   if (m_.has_change_pose) legs[n - 1] = m_.change_rad;
   return n;
@@ -153,6 +150,21 @@ Result<> Controller::set_stops(const DrawStops& stops) {
         top_t = t;
       }
     }
+    // Without a park pose: straight up above the stroke's end, as high as the arm reaches
+    // (up to kChangeRiseM over the lift).
+    double rise = 0;
+    if (!m_.has_rest && !m_.has_change_pose) {
+      const Vector3d at = path_.sample(t0).p_m;
+      kinematics::DrivenJoints d = seed_, q;
+      for (double r = kChangeRiseM; r > 0; r -= 0.005) {
+        if (table_ik(g_, Vector3d(at.x(), at.y(), clear_z() + r), d, q) == IkStatus::ok &&
+            table_ik(g_, Vector3d(at.x(), at.y(), clear_z() + r / 2), d, q) == IkStatus::ok) {
+          rise = r;
+          break;
+        }
+      }
+    }
+    stop_rise_[stop_count_] = rise;
     stop_t_[stop_count_] = t0;
     stop_top_t_[stop_count_] = top_t;
     stop_seg_[stop_count_] = static_cast<int>(i);
@@ -272,7 +284,8 @@ bool Controller::begin_stop(StopReason r, int joint, double t) noexcept {
     // the fault that started this stop, still present. A new fault (another check, or the same
     // check on another joint) escalates to limp at once: the stop's own motion is no longer
     // trusted (a stuck encoder must not be driven for another stop_lift_s + stop_hold_s).
-    if (r == StopReason::signal || r == StopReason::overrun) return false;
+    if (r == StopReason::signal || r == StopReason::button || r == StopReason::overrun)
+      return false;
     if (r == reason_ && joint == fault_joint_) return false;
     if (reason_ != StopReason::done) stopping_for_ = reason_;
     reason_ = r;

@@ -148,6 +148,7 @@ bool Controller::cycle(const CycleInput& in, const hal::JointState& s, hal::Join
   if (in.stalled_ns > 0 && stalled_ns_ == 0) stalled_ns_ = in.stalled_ns;
   if (in.overrun_fault) begin_stop(StopReason::overrun, -1, t);
   if (in.stop_requested) begin_stop(StopReason::signal, -1, t);
+  if (in.button_stop) begin_stop(StopReason::button, -1, t);
   take_next();  // a stop starts this cycle
 
   // The phase: this cycle's reference, and the phase it names next.

@@ -154,7 +154,7 @@ inline void Controller::Draw::reference(Controller& c, const CycleInput& in, con
     ch.stop = c.next_stop_++;
     ch.t0 = t;
     ch.from = ps.p_m;
-    ch.dz = std::max(0.0, c.clear_z() - ps.p_m.z());
+    ch.dz = std::max(0.0, c.clear_z() + c.stop_rise_[ch.stop] - ps.p_m.z());
     ch.T = c.lift_time(ch.dz);
     c.seg_last_ = c.stop_seg_[ch.stop];      // the stroke is done: progress counts it whole
     c.pause_polarity_ = in.pause_requested;  // a pause wanted now is this stop's
@@ -245,8 +245,8 @@ inline void Controller::Change::reference(Controller& c, const CycleInput& in, c
       leg = 0;
       leg_from = r.q;
       t0 = t;
-      T = c.move_time(leg_from, legs[0]);
-      stage = Stage::parking;
+      T = count > 0 ? c.move_time(leg_from, legs[0]) : 0.0;
+      stage = count > 0 ? Stage::parking : Stage::waiting;  // no park pose: it waits here
       return;
     }
     case Stage::parking:
@@ -276,7 +276,7 @@ inline void Controller::Change::reference(Controller& c, const CycleInput& in, c
       std::array<Joints, 5> to{};
       const std::size_t n = c.park_legs(q_top, to);
       count = 0;
-      for (std::size_t k = n - 1; k-- > 0;) legs[count++] = to[k];
+      for (std::size_t k = n; k-- > 1;) legs[count++] = to[k - 1];
       legs[count++] = q_top;
       leg = 0;
       leg_from = c.ref_;

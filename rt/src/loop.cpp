@@ -28,6 +28,9 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
   timing.period_ns = o.period_ns;
   timing.pacing = pacing;
   hal::MonotonicClock real;  // the operator's waits on the virtual clock
+  const bool virtual_clock = clock.is_virtual();
+  RobotButton button;
+  bool button_toggled = false, button_stop = false;
   const double period_s = static_cast<double>(o.period_ns) * 1e-9;
   hal::JointState state;
   hal::JointCommand cmd;
@@ -123,10 +126,22 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     const bool stop_requested = stop.load(std::memory_order_relaxed) || limit;
     // A write that failed last cycle stops the controller now, whatever read() says.
     const hal::Status status = hal::worst(read_status, write_status);
-    const bool pause = o.pause != nullptr && o.pause->load(std::memory_order_relaxed);
-    const bool more = controller.step(
-        {t, dt, measured_at, status, stop_requested, overrun_fault, pause, stalled_ns}, state, cmd,
-        rec);
+    // The robot's button: a press toggles the pause as SIGUSR1 does, a long press stops.
+    const RobotButton::Event pressed =
+        button.update((state.buttons & hal::button::operator_mask) != 0, dt);
+    if (pressed == RobotButton::Event::press) {
+      button_toggled = !button_toggled;
+      ++r.button_presses;
+    } else if (pressed == RobotButton::Event::long_press) {
+      button_stop = true;
+      r.button_long_press = true;
+    }
+    const bool pause =
+        (o.pause != nullptr && o.pause->load(std::memory_order_relaxed)) != button_toggled;
+    const CycleInput in{t,     dt,         measured_at, status, stop_requested, overrun_fault,
+                        pause, stalled_ns, button_stop};
+    const bool more = controller.step(in, state, cmd, rec);
+    rec.button = static_cast<std::uint8_t>(pressed);
     write_status = backend.write(cmd);
     if (write_status == hal::Status::fault) ++r.write_faults;
     const std::int64_t done = hal::monotonic_ns();
@@ -134,12 +149,11 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     ++timing.cycles;
     rec.cycle = k;
     if (log != nullptr) push_log(*log, rec);
-    if (pacing == hal::Pacing::lockstep) {
-      clock.sleep_until_ns(clock.now_ns() + o.period_ns);
-      // A person's wait (a pause held, the arm parked for a pen change) runs in real time on
-      // the virtual clock too: nothing is simulated faster than the operator works.
-      if (controller.waiting_for_operator()) real.sleep_until_ns(hal::monotonic_ns() + o.period_ns);
-    }
+    if (pacing == hal::Pacing::lockstep) clock.sleep_until_ns(clock.now_ns() + o.period_ns);
+    // A person's wait (a pause held, the arm parked for a pen change) runs in real time on
+    // the virtual clock too: nothing is simulated faster than the operator works.
+    if (virtual_clock && controller.waiting_for_operator())
+      real.sleep_until_ns(hal::monotonic_ns() + o.period_ns);
     r.controller_time_s = t + dt;
     if (!more) break;
     if (pacing == hal::Pacing::hardware) {

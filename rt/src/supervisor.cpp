@@ -13,6 +13,8 @@ const char* to_string(StopReason r) noexcept {
       return "done";
     case StopReason::signal:
       return "stopped by a signal";
+    case StopReason::button:
+      return "stopped by the robot's button (a long press)";
     case StopReason::backend_fault:
       return "backend fault";
     case StopReason::feedback_timeout:
@@ -42,6 +44,7 @@ int exit_code(StopReason r) noexcept {
     case StopReason::cycle_limit:
       return 0;
     case StopReason::signal:
+    case StopReason::button:
       return 3;
     case StopReason::backend_fault:
       return 4;

@@ -799,3 +799,186 @@ TEST(Controller, AStopInATouchOffsDescentOrRetractLiftsThePenToTheFullLift) {
     CHECK(z0 < 0);  // it began below the paper
   }
 }
+
+namespace {
+
+// The square (pen 1) then its diagonal (pen 2): one pen change between them. `go_on_after`:
+// cycles the arm waits parked before the operator's toggle; `stop_in_wait`: a stop instead.
+struct Changed {
+  int waited = 0, end = -1;
+  std::size_t first_change = 0, last_change = 0;
+};
+Changed drive_with_change(Rig& rig, int go_on_after, bool stop_in_wait = false,
+                          int pause_after_go_on = -1) {
+  DrawStops stops;
+  stops.count = 1;
+  stops.at[0] = {0, false};
+  const Result<> set = rig.ctl->set_stops(stops);
+  if (!set) FAIL(set.error().c_str());
+  hal::JointState s;
+  hal::JointCommand cmd;
+  LogRecord rec;
+  Changed c;
+  bool toggle = false, stop = false;
+  int since_go_on = -1;
+  for (int k = 0; k < 30000; ++k) {
+    const hal::Status st = rig.backend->read(s);
+    if (rig.ctl->waiting_for_operator() && rig.ctl->phase() == Phase::change) {
+      if (++c.waited == go_on_after) {
+        if (stop_in_wait) {
+          stop = true;
+        } else {
+          toggle = !toggle;
+          since_go_on = 0;
+        }
+      }
+    }
+    if (since_go_on >= 0 && pause_after_go_on >= 0) {  // a pause of 1 s after the change
+      ++since_go_on;
+      if (since_go_on == pause_after_go_on || since_go_on == pause_after_go_on + 100)
+        toggle = !toggle;
+    }
+    CycleInput in{k * 0.01, 0.01, 0, st, stop, false, toggle};
+    const bool more = rig.ctl->step(in, s, cmd, rec);
+    (void)rig.backend->write(cmd);
+    if (rec.phase == Phase::change) {
+      if (c.first_change == 0) c.first_change = rig.records.size();
+      c.last_change = rig.records.size();
+    }
+    rig.records.push_back(rec);
+    rig.clock.sleep_until_ns(rig.clock.now_ns() + 10'000'000);
+    if (!more) {
+      c.end = k;
+      break;
+    }
+  }
+  (void)rig.backend->deactivate();
+  return c;
+}
+
+Plan two_pens() {
+  Plan p = test::squares(1);
+  p.pens = {{"outline", "#000000"}, {"red", "#ff0000"}};
+  p.strokes[1].pen = 1;
+  return p;
+}
+
+}  // namespace
+
+TEST(Controller, APenChangeParksTheArmWaitsForTheOperatorAndLandsTheNewPenOnTheNextStroke) {
+  const Plan plan = two_pens();
+  Rig rig(plan);
+  const Changed c = drive_with_change(rig, 150, false, 120);
+  CHECK(c.end > 0);
+  CHECK(rig.ctl->reason() == StopReason::done);
+  CHECK(c.first_change > 0);
+  const LogRecord& before = rig.records[c.first_change - 1];
+  CHECK(before.pen_down == 1);
+  LONGS_EQUAL(0, before.stroke);
+  // Up from the square's end: straight up, and (this set-up has no rest pose nor a pen change
+  // pose) parked there, kChangeRiseM above the lift, waiting; never on the paper.
+  const double z_paper = before.p_ref_m[2], lift = rig.cfg.table.pen_up_lift_m;
+  const auto& sq = plan.strokes[0].points_m.back();
+  DOUBLES_EQUAL(sq[0], before.p_ref_m[0], 0.3e-3);
+  DOUBLES_EQUAL(sq[1], before.p_ref_m[1], 0.3e-3);
+  int parked = 0;
+  double lowest_parked = 1e9, lowest_away = 1e9;
+  for (std::size_t k = c.first_change; k <= c.last_change; ++k) {
+    const LogRecord& r = rig.records[k];
+    CHECK(r.phase == Phase::change);
+    CHECK(r.pen_down == 0);
+    CHECK(r.p_ref_m[2] >= z_paper - 1e-9);
+    // Off the lift's vertical, one lift above the paper or higher (the way to the park pose
+    // and back, by the set-up's joint moves).
+    if (std::hypot(r.p_ref_m[0] - sq[0], r.p_ref_m[1] - sq[1]) > 2.5e-3)
+      lowest_away = std::min(lowest_away, r.p_ref_m[2]);
+    if (k > c.first_change && rig.records[k - 1].q_ref == r.q_ref) {
+      ++parked;
+      lowest_parked = std::min(lowest_parked, r.p_ref_m[2]);
+    }
+  }
+  CHECK_TEXT(parked >= 150, std::to_string(parked).c_str());
+  DOUBLES_EQUAL(z_paper + lift + Controller::kChangeRiseM, lowest_parked, 1e-9);
+  CHECK(lowest_away >= z_paper + lift - 1e-6);
+  // After it: the hop's top, then the diagonal drawn whole with the new pen; the square is
+  // never touched again.
+  bool on_square_after = false;
+  const LogRecord* first_down = nullptr;
+  for (std::size_t k = c.last_change + 1; k < rig.records.size(); ++k) {
+    const LogRecord& r = rig.records[k];
+    if (r.pen_down == 0) continue;
+    if (first_down == nullptr) first_down = &r;
+    on_square_after = on_square_after || r.stroke == 0;
+  }
+  CHECK(!on_square_after);
+  CHECK(first_down != nullptr);
+  const auto& d0 = plan.strokes[1].points_m.front();
+  DOUBLES_EQUAL(d0[0], first_down->p_ref_m[0], 0.3e-3);
+  DOUBLES_EQUAL(d0[1], first_down->p_ref_m[1], 0.3e-3);
+  const Progress pr = rig.ctl->progress();
+  CHECK(pr.finished);
+  LONGS_EQUAL(2, pr.completed);
+  LONGS_EQUAL(1, pr.changes);
+  CHECK_TEXT(pr.changed_s > 1.5 + 0.5, std::to_string(pr.changed_s).c_str());
+  // The pause after the change is a pause (the toggle that went on is not one).
+  LONGS_EQUAL(1, pr.pauses);
+  CHECK(rig.saw(Phase::pause));
+}
+
+TEST(Controller, AStopWhileParkedForAPenChangeKeepsTheSquareDoneAndTheDiagonalToDo) {
+  Rig rig(two_pens());
+  const Changed c = drive_with_change(rig, 50, true);
+  CHECK(c.end > 0);
+  CHECK(rig.ctl->reason() == StopReason::signal);
+  const Progress pr = rig.ctl->progress();
+  CHECK(!pr.finished);
+  LONGS_EQUAL(1, pr.completed);
+  CHECK(!pr.in_stroke);
+  CHECK(pr.at_change);
+  for (std::size_t k = c.last_change + 1; k < rig.records.size(); ++k)
+    CHECK(rig.records[k].pen_down == 0);
+}
+
+TEST(Controller, StopsGoBetweenStrokesInOrder) {
+  Rig rig(two_pens());
+  DrawStops stops;
+  stops.count = 1;
+  stops.at[0] = {1, false};  // after the last stroke: nothing to change for
+  STRCMP_CONTAINS("a stop after stroke 2 of 2", rig.ctl->set_stops(stops).error().c_str());
+}
+
+TEST(Controller, APenChangeGoesToThePenChangePoseAndBackAboveThePaper) {
+  Rig rig(two_pens());
+  // safety.pen_change_pose: the arm 40 mm above the region's middle.
+  kinematics::DrivenJoints d, seed = kinematics::DrivenJoints::Zero();
+  CHECK(table_ik(*rig.g, Eigen::Vector3d(0.06, 0.04, 0.04), seed, d) == kinematics::IkStatus::ok);
+  const auto layout = rig.cfg.layout();
+  std::vector<double> pose(rig.cfg.joints.size(), 0.0);
+  for (std::size_t k = 0; k < 3; ++k) pose[layout.driven[k]] = d[static_cast<int>(k)];
+  rig.cfg.safety.pen_change_pose_rad = pose;
+  rig.build(two_pens());
+  const Changed c = drive_with_change(rig, 100);
+  CHECK(rig.ctl->reason() == StopReason::done);
+  const double z_paper = rig.records[c.first_change - 1].p_ref_m[2];
+  const double lift = rig.cfg.table.pen_up_lift_m;
+  int parked = 0;
+  double lowest_moving = 1e9;
+  for (std::size_t k = c.first_change + 1; k <= c.last_change; ++k) {
+    const LogRecord& r = rig.records[k];
+    if (rig.records[k - 1].q_ref == r.q_ref) {
+      ++parked;
+      DOUBLES_EQUAL(0.06, r.p_ref_m[0], 1e-6);
+      DOUBLES_EQUAL(0.04, r.p_ref_m[1], 1e-6);
+      DOUBLES_EQUAL(0.04, r.p_ref_m[2], 1e-6);
+    } else if (r.p_ref_m[2] > z_paper + lift - 1e-9) {
+      continue;
+    } else {
+      lowest_moving = std::min(lowest_moving, r.p_ref_m[2]);  // the lift off the stroke
+    }
+  }
+  CHECK(parked >= 100);
+  CHECK(lowest_moving >= z_paper - 1e-9);
+  UT_PRINT(("pen change pose: parked " + std::to_string(parked) + " cycles, " +
+            std::to_string(rig.ctl->progress().changed_s) + " s later")
+               .c_str());
+}

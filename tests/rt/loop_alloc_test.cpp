@@ -16,6 +16,7 @@
 #include "sketchbot/hal/backends/factory.hpp"
 #include "sketchbot/hal/backends/setup.hpp"
 #include "sketchbot/hal/mock/mock_backend.hpp"
+#include "sketchbot/hal/nao/buttons.hpp"
 #include "sketchbot/rt/controller.hpp"
 #include "sketchbot/rt/loop.hpp"
 #include "support/alloc_counter.hpp"
@@ -37,7 +38,7 @@ Counted run_counted_with(const config::RobotConfig& cfg, hal::Backend& backend, 
                          const Plan& plan, LoopOptions o, std::size_t ring_slots,
                          bool drain_in_thread,
                          const std::function<void(const LogRecord&)>& on_record = {},
-                         const ProbeOptions* probe = nullptr) {
+                         const ProbeOptions* probe = nullptr, const DrawStops* stops = nullptr) {
   const PathGeometry g = *path_geometry(cfg);
   const TimedPath path = *TimedPath::build(plan, cfg.motion, g);
   const ControllerModel model = test::controller_model(cfg);
@@ -46,6 +47,7 @@ Counted run_counted_with(const config::RobotConfig& cfg, hal::Backend& backend, 
   CHECK(backend.read(s) != hal::Status::fault);
   Controller ctl(model, g, path, backend.command_interface());
   if (probe != nullptr) ctl.set_probe(*probe);
+  if (stops != nullptr) CHECK(ctl.set_stops(*stops).ok());
   CHECK(ctl.start(s).ok());
   core::SpscRing<LogRecord> ring(ring_slots);
   LoopTiming timing;
@@ -289,4 +291,40 @@ TEST(LoopAllocations, TenThousandCyclesOnTheDcmBackendAndTheDcmFakeAllocateNothi
   CHECK(backend->pacing() == hal::Pacing::hardware);
   CHECK(backend->command_interface() == hal::CommandInterface::position);
   run_counted(cfg, *backend, clock);
+}
+
+TEST(LoopAllocations, APenChangeAndTheRobotsButtonAllocateNothing) {
+  // The DCM fake's head button pauses the drawing (at 3 s) and goes on (at 5 s); the plan's
+  // second pen parks the arm until the log's reader toggles the pause, 1 s into the wait; a
+  // long chest press (at 40 s, after the drawing) changes nothing.
+  hal::backends::Setup setup = test::loopback_setup();
+  hal::nao::NaoSettings nao =
+      std::get<hal::nao::NaoSettings>(test::shipped_setup("nao-v5.yaml").backend);
+  nao.link = hal::nao::DcmLinkKind::fake;
+  nao.fake.presses = {*hal::nao::parse_press("head-front@3"),
+                      *hal::nao::parse_press("head-front@5")};
+  setup.backend = nao;
+  hal::VirtualClock clock;
+  auto backend = *hal::backends::make_backend(setup, clock);
+  Plan plan = test::squares(2);
+  plan.pens = {{"a", "#000000"}, {"b", "#ff0000"}};
+  for (std::size_t k = 2; k < plan.strokes.size(); ++k) plan.strokes[k].pen = 1;
+  DrawStops stops;
+  stops.count = 1;
+  stops.at[0] = {1, false};
+  std::atomic<bool> pause{false};
+  LoopOptions o;
+  o.pause = &pause;
+  double parked_since = -1;
+  const Counted c = run_counted_with(
+      setup.robot, *backend, clock, plan, o, 64, true,
+      [&](const LogRecord& r) {
+        if (r.phase == Phase::change && parked_since < 0) parked_since = r.t_s;
+        if (parked_since >= 0 && r.t_s > parked_since + 4) pause = true;  // go on
+      },
+      nullptr, &stops);
+  CHECK_TEXT(c.reason == StopReason::done, to_string(c.reason));
+  LONGS_EQUAL(2, c.result.button_presses);
+  LONGS_EQUAL(1, c.progress.pauses);
+  LONGS_EQUAL(1, c.progress.changes);
 }

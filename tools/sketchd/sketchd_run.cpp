@@ -179,6 +179,14 @@ class StopNotice {
  public:
   explicit StopNotice(const motion::Plan& full) : full_(full) {}
   void observe(const motion::LogRecord& r) {
+    if (r.button == 1) {
+      std::fprintf(
+          stderr, "\nsketchd: %.2f s: the robot's button: %s\n", r.t_s,
+          r.phase == motion::Phase::change || r.phase == motion::Phase::pause ? "go on" : "pause");
+    } else if (r.button == 2) {
+      std::fprintf(stderr, "\nsketchd: %.2f s: the robot's button held 2 s: controlled stop\n",
+                   r.t_s);
+    }
     const bool at = r.phase == motion::Phase::change;
     if (at && !at_) {
       const int done = r.stroke, next = r.stroke + 1;

@@ -72,6 +72,7 @@ struct MakeOf<nao::NaoSettings> {
     nao::sim::DcmFakeOptions f;
     f.plant.time_constant_s = n.fake.lag_s;
     f.plant.delay_ticks = n.fake.delay_cycles;
+    f.presses = n.fake.presses;
     if (auto t = nao_sim_table(s.robot)) {
       f.plant.table = *t;
       f.plant.table.z_m += n.fake.table_offset_m;

@@ -55,6 +55,7 @@ void NaoArm::capture_hold(const BodyState& body) noexcept {
 
 void NaoArm::measure(const BodyState& body, double dt_s, JointState& out) noexcept {
   const std::size_t n = joint_count();
+  out.buttons = body.buttons;
   for (std::size_t i = 0; i < n; ++i) {
     const float q =
         static_cast<float>(body.position[static_cast<std::size_t>(index_[i])] - opt_.offset_rad[i]);

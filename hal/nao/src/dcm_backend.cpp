@@ -1,5 +1,7 @@
 #include "sketchbot/hal/nao/dcm_backend.hpp"
 
+#include "sketchbot/hal/nao/buttons.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -101,6 +103,11 @@ Result<> DcmBackend::configure() {
   auto hp = link_.sensor_pointers(hardness);
   auto sp = link_.sensor_pointers(status);
   auto tp = link_.sensor_pointers(temperature);
+  std::vector<std::string> button_keys;
+  for (const NaoButton& b : kNaoButtons) button_keys.push_back(b.dcm_key);
+  auto bp = link_.sensor_pointers(button_keys);
+  if (!bp) return fail("dcm: ALMemory: " + bp.error());
+  button_ptr_ = std::move(*bp);
   if (!pp || !hp || !sp || !tp) {
     return fail("dcm: ALMemory: " + (!pp   ? pp.error()
                                      : !hp ? hp.error()
@@ -189,6 +196,10 @@ void DcmBackend::post_process() noexcept {
     const float st = *status_ptr_[k];
     s.body.status[k] = static_cast<std::uint8_t>(std::clamp(st, 0.0f, 3.0f));
   }
+  s.body.buttons = 0;
+  for (std::size_t b = 0; b < kNaoButtons.size() && b < button_ptr_.size(); ++b)
+    if (*button_ptr_[b] > kPressedAbove)
+      s.body.buttons = static_cast<std::uint8_t>(s.body.buttons | kNaoButtons[b].bit);
   s.dcm_time_ms = link_.time_ms(0);
   s.cycle = ++post_cycles_;
   s.watchdog = watchdog_fired_.load(std::memory_order_relaxed);

@@ -1,5 +1,7 @@
 #include "sketchbot/hal/nao/lola_backend.hpp"
 
+#include "sketchbot/hal/nao/buttons.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -108,6 +110,10 @@ Status LolaBackend::next_packet() noexcept {
   body_.stiffness = sensors_.stiffness;
   body_.status = sensors_.status;
   body_.temperature = sensors_.temperature;
+  body_.buttons = 0;
+  for (const NaoButton& b : kNaoButtons)
+    if (sensors_.touch[b.touch] > kPressedAbove)
+      body_.buttons = static_cast<std::uint8_t>(body_.buttons | b.bit);
   previous_packet_ns_ = have_body_ ? last_packet_ns_ : t;
   last_packet_ns_ = t;
   have_body_ = true;

@@ -1,5 +1,6 @@
 #include "sketchbot/hal/nao/nao_settings.hpp"
 
+#include "sketchbot/hal/nao/buttons.hpp"
 #include "sketchbot/kinematics/nao_geometry.hpp"
 
 namespace sketchbot::hal::nao {
@@ -66,6 +67,24 @@ void read_other_joints(config::SetupReader& setup, MapReader& b, NaoArmOptions& 
       continue;
     }
     arm.other_stiffness[static_cast<std::size_t>(k)] = *s;
+  }
+}
+
+// backend.dcm.fake.presses: a list of "BUTTON@SECONDS[:HOLD]".
+void read_presses(config::SetupReader& setup, const Node& list, std::vector<ButtonPress>& out) {
+  Reader& r = setup.reader();
+  const std::string path = "backend.dcm.fake.presses";
+  if (!r.list(list, path)) return;
+  for (std::size_t i = 0; i < list.items.size(); ++i) {
+    const std::string at = Reader::item_path(path, i);
+    auto s = r.string(*list.items[i], at);
+    if (!s) continue;
+    auto p = parse_press(*s);
+    if (!p) {
+      r.error(*list.items[i], at, p.error());
+      continue;
+    }
+    out.push_back(*p);
   }
 }
 
@@ -159,6 +178,7 @@ NaoSettings read_nao_settings(config::SetupReader& setup) {
         f->number_above("lag_s", s.fake.lag_s, 0.0, 1.0);
         f->integer("delay_cycles", s.fake.delay_cycles, 0, 7);
         f->number("table_offset_m", s.fake.table_offset_m, -0.05, 0.05);
+        if (const config::Node* p = f->optional("presses")) read_presses(setup, *p, s.fake.presses);
         f->finish();
       }
       d->finish();

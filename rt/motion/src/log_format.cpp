@@ -85,7 +85,7 @@ std::string log_header(std::span<const std::string> joint_names) {
   }
   for (const char* c : kRef) head += std::string(",") + c;
   for (const char* c : kMeas) head += std::string(",") + c;
-  head += ",cycle,hot_joint,hot_status,hot_c\n";
+  head += ",cycle,hot_joint,hot_status,hot_c,button\n";
   return head;
 }
 
@@ -108,9 +108,9 @@ std::size_t format_log_row(const LogRecord& r, std::size_t joints, char* buf,
     if (!put(buf, size, at, ",%.6f", v)) return 0;
   }
   if (at >= size) return 0;
-  const int c =
-      std::snprintf(buf + at, size - at, ",%llu,%d,%d,%.1f",
-                    static_cast<unsigned long long>(r.cycle), r.hot_joint, r.hot_status, r.hot_c);
+  const int c = std::snprintf(buf + at, size - at, ",%llu,%d,%d,%.1f,%d",
+                              static_cast<unsigned long long>(r.cycle), r.hot_joint, r.hot_status,
+                              r.hot_c, r.button);
   if (c < 0 || static_cast<std::size_t>(c) >= size - at) return 0;
   at += static_cast<std::size_t>(c);
   if (at + 1 >= size) return 0;
@@ -131,6 +131,7 @@ bool parse_log_header(std::string_view line, LogLayout& l, config::Diagnostics& 
     if (c == "pen_down") l.pen_down = i;
     if (c == "status") l.status = i;
     if (c == "cycle") l.cycle = i;
+    if (c == "button") l.button = i;
     for (std::size_t k = 0; k < 3; ++k) {
       if (c == kRef[k]) l.ref[k] = i;
       if (c == kMeas[k]) l.meas[k] = i;
@@ -203,6 +204,16 @@ bool parse_log_row(const LogLayout& l, std::string_view line, int line_no, LogRe
       return false;
     }
     r.cycle = static_cast<std::uint64_t>(cycle);
+  }
+  if (l.button != LogLayout::npos) {
+    double b = 0;
+    if (!num(l.button, "button", b)) return false;
+    if (b != 0 && b != 1 && b != 2) {
+      diag.error({line_no, f[l.button].column},
+                 "button: '" + std::string(f[l.button].text) + "' is not 0, 1 or 2");
+      return false;
+    }
+    r.button = static_cast<std::uint8_t>(b);
   }
   if (!parse_phase(f[l.phase].text, r.phase)) {
     diag.error({line_no, f[l.phase].column},

@@ -70,7 +70,17 @@ struct JointState {
   std::int8_t hottest_joint = -1;
   std::uint8_t hottest_status = 0;
   double hottest_c = 0;
+  /// The robot's buttons that are down (raw, not debounced): Button bits. 0 where a backend
+  /// has none.
+  std::uint8_t buttons = 0;
 };
+
+/// JointState::buttons (NAO: LoLA's Touch array, the DCM's Head/Touch and ChestBoard keys).
+namespace button {
+inline constexpr std::uint8_t chest = 1, head_front = 2, head_middle = 4, head_rear = 8;
+/// The ones that pause, go on and (held) stop a drawing.
+inline constexpr std::uint8_t operator_mask = chest | head_front;
+}  // namespace button
 
 struct JointCommand {
   std::array<double, kMaxJoints> position_rad{};

@@ -27,6 +27,8 @@ DcmFake::DcmFake(DcmFakeOptions o, Clock& clock)
   for (std::string_view j : kJointNames) {
     for (const char* k : kMemoryKinds) memory_keys_.push_back(std::string(j) + "/" + k);
   }
+  button_slot_ = memory_keys_.size();
+  for (const NaoButton& b : kNaoButtons) memory_keys_.push_back(b.dcm_key);
   memory_.assign(memory_keys_.size(), 0.0f);
   actuators_.resize(2 * kJointCount);
   for (std::size_t j = 0; j < kJointCount; ++j) {
@@ -216,6 +218,10 @@ void DcmFake::cycle() noexcept {
     m[kTempValue] = static_cast<float>(plant_.temperature_c(j));
     m[kCurrent] = static_cast<float>(plant_.current_a(j));
   }
+  const std::uint8_t down =
+      pressed_at(o_.presses, static_cast<double>(n) * static_cast<double>(o_.cycle_ns) * 1e-9);
+  for (std::size_t b = 0; b < kNaoButtons.size(); ++b)
+    memory_[button_slot_ + b] = (down & kNaoButtons[b].bit) != 0 ? 1.0f : 0.0f;
   cycles_.fetch_add(1, std::memory_order_relaxed);
   if (post_) post_();
 }

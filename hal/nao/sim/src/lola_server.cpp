@@ -180,8 +180,12 @@ void LolaServer::read_client() {
   }
 }
 
-void LolaServer::send_packet(std::int64_t /*packet*/, std::int64_t /*now_ns*/) {
+void LolaServer::send_packet(std::int64_t packet, std::int64_t /*now_ns*/) {
   if (ignored_) return;  // silent until the client reconnects
+  const std::uint8_t down = pressed_at(
+      o_.presses, static_cast<double>(packet) * static_cast<double>(kLolaCycleNs) * 1e-9);
+  for (const NaoButton& b : kNaoButtons)
+    sensors_.touch[b.touch] = (down & b.bit) != 0 ? 1.0f : 0.0f;
   for (std::size_t i = 0; i < kJointCount; ++i) {
     sensors_.position[i] = plant_.measured(i);
     sensors_.stiffness[i] = plant_.applied_stiffness(i);

@@ -116,6 +116,7 @@ struct CycleInput {
   /// The loop froze this long before this cycle (LoopOptions::stall_fault_ns; 0: it did not):
   /// told apart in describe(), it comes with overrun_fault.
   std::int64_t stalled_ns = 0;
+  bool button_stop = false;  ///< the robot's button held (a long press): the controlled stop
 };
 
 /// How far a drawing got, in the plan's own stroke numbers: what `sketchd --resume` continues
@@ -137,7 +138,8 @@ struct Progress {
 /// Where a drawing parks the arm and waits for the operator (sketchd): after a pen's last
 /// stroke when the next stroke wants another pen, and for a refill (--refill-every-m). The
 /// pen is lifted straight up from the stroke's end, the arm goes to safety.pen_change_pose
-/// (else the rest pose, else where it started) by the rest pose's waypoints, and waits until
+/// (else the rest pose; else it waits kChangeRiseM higher, straight above) by the rest pose's
+/// waypoints, and waits until
 /// the pause is toggled (p, SIGUSR1, the live page, the robot's button); then it comes back
 /// by the same waypoints to the top of the hop that follows and goes on along it, speeding
 /// up from rest. The new pen never touches the old stroke.
@@ -182,6 +184,10 @@ class Controller {
   /// (0.7 ms); sketchd --touch-off checks the set-up's period against it.
   static constexpr double kProbeFreeAirS = 1.4;
   static constexpr std::size_t kProbeHistory = 2048;
+  /// A stop for the operator on a set-up with neither safety.pen_change_pose nor a rest pose
+  /// waits straight above the stroke's end, this much above the lift (less where the arm
+  /// cannot reach so high; set_stops finds how much).
+  static constexpr double kChangeRiseM = 0.02;
   /// All three must outlive the controller.
   /// `stroke_base` is added to every stroke number the controller reports (the log, the
   /// progress): a resumed run draws a plan whose first stroke is the original's stroke_base.
@@ -372,7 +378,7 @@ class Controller {
   // The legs to the rest pose from q (waypoints resolved against it); returns their count.
   std::size_t rest_legs(const Joints& q, std::array<Joints, 5>& legs) const noexcept;
   // The legs to where a stop parks the arm (safety.pen_change_pose, else the rest pose, both
-  // by the rest pose's waypoints resolved against q; else where it started).
+  // by the rest pose's waypoints resolved against q); 0 without either (it waits above).
   std::size_t park_legs(const Joints& q, std::array<Joints, 5>& legs) const noexcept;
   // A pause is wanted: the toggle (CycleInput::pause_requested) against its level when the
   // operator last went on from a stop.
@@ -450,6 +456,7 @@ class Controller {
   // segment there, and the top of the hop after it (where the drawing goes on).
   std::size_t stop_count_ = 0, next_stop_ = 0;
   std::array<double, kMaxDrawStops> stop_t_{}, stop_top_t_{};
+  std::array<double, kMaxDrawStops> stop_rise_{};  ///< above the lift, without a park pose
   std::array<int, kMaxDrawStops> stop_seg_{};
   bool pause_polarity_ = false;
   bool at_change_ = false;

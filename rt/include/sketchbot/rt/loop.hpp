@@ -7,8 +7,10 @@
 //             slots (counted), and a leaky bucket (+1 per overrun, −fault_after/window_cycles
 //             per on-time cycle) makes it a fault when full (loop.overrun).
 //   lockstep  no sleeping: the virtual clock advances one period per cycle, in step with the
-//             simulated backend; except while the controller waits for the operator (a pause
-//             held, a pen change parked), when each cycle also sleeps one real period.
+//             simulated backend.
+// On a virtual clock, while the controller waits for the operator (a pause held, a pen change
+// parked), each cycle also sleeps one real period: a person's wait is not simulated faster
+// than it happens.
 //   hardware  read() blocks until the device's tick; the cycle's dt is the measured time
 //             since the previous tick (not necessarily the nominal period). A tick later than
 //             1.5 periods counts as an overrun, with the same bucket.
@@ -26,6 +28,7 @@
 #include "sketchbot/core/spsc_ring.hpp"
 #include "sketchbot/hal/backend.hpp"
 #include "sketchbot/hal/clock.hpp"
+#include "sketchbot/rt/button.hpp"
 #include "sketchbot/rt/controller.hpp"
 #include "sketchbot/rt/timing.hpp"
 
@@ -57,6 +60,10 @@ struct LoopResult {
   /// waits for the writer and drops only when it has been stalled for 5 s.
   std::uint64_t log_dropped = 0;
   std::uint64_t write_faults = 0;  ///< cycles whose write() said fault
+  /// The robot's button (JointState::buttons, RobotButton): presses that toggled the pause,
+  /// and whether a long press stopped the drawing.
+  int button_presses = 0;
+  bool button_long_press = false;
   /// The controller time the run covered: the last step's t plus its dt (cycles × period,
   /// except with hardware pacing, where each cycle is the measured tick).
   double controller_time_s = 0;

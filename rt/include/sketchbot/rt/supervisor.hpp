@@ -30,6 +30,7 @@ enum class StopReason : std::uint8_t {
   ik_failure,        ///< a reference the IK could not solve (preflight should prevent it)
   cycle_limit,       ///< --cycles reached before the end
   no_contact,        ///< a touch-off found no paper within its travel
+  button,            ///< the robot's button held (a long press): controlled stop
 };
 const char* to_string(StopReason r) noexcept;
 /// The process exit code for a stop: 0 done, 3 signal, 4.. faults (docs/sketchd.md).

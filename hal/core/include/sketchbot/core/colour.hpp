@@ -19,14 +19,14 @@ struct NamedColour {
 };
 // CSS's basic colours and a few that pens come in.
 constexpr NamedColour kColours[] = {
-    {"black", 0, 0, 0},         {"white", 255, 255, 255}, {"red", 255, 0, 0},
-    {"green", 0, 128, 0},       {"lime", 0, 255, 0},      {"blue", 0, 0, 255},
-    {"yellow", 255, 255, 0},    {"cyan", 0, 255, 255},    {"aqua", 0, 255, 255},
-    {"magenta", 255, 0, 255},   {"fuchsia", 255, 0, 255}, {"gray", 128, 128, 128},
-    {"grey", 128, 128, 128},    {"silver", 192, 192, 192}, {"maroon", 128, 0, 0},
-    {"olive", 128, 128, 0},     {"navy", 0, 0, 128},      {"teal", 0, 128, 128},
-    {"purple", 128, 0, 128},    {"orange", 255, 165, 0},  {"brown", 165, 42, 42},
-    {"pink", 255, 192, 203},    {"darkgray", 169, 169, 169}, {"darkgrey", 169, 169, 169},
+    {"black", 0, 0, 0},           {"white", 255, 255, 255},    {"red", 255, 0, 0},
+    {"green", 0, 128, 0},         {"lime", 0, 255, 0},         {"blue", 0, 0, 255},
+    {"yellow", 255, 255, 0},      {"cyan", 0, 255, 255},       {"aqua", 0, 255, 255},
+    {"magenta", 255, 0, 255},     {"fuchsia", 255, 0, 255},    {"gray", 128, 128, 128},
+    {"grey", 128, 128, 128},      {"silver", 192, 192, 192},   {"maroon", 128, 0, 0},
+    {"olive", 128, 128, 0},       {"navy", 0, 0, 128},         {"teal", 0, 128, 128},
+    {"purple", 128, 0, 128},      {"orange", 255, 165, 0},     {"brown", 165, 42, 42},
+    {"pink", 255, 192, 203},      {"darkgray", 169, 169, 169}, {"darkgrey", 169, 169, 169},
     {"lightgray", 211, 211, 211}, {"lightgrey", 211, 211, 211}};
 
 inline int hex_digit(char c) {
@@ -39,7 +39,8 @@ inline int hex_digit(char c) {
 }  // namespace detail
 
 inline std::optional<std::array<unsigned char, 3>> parse_colour(std::string_view css) {
-  while (!css.empty() && std::isspace(static_cast<unsigned char>(css.front()))) css.remove_prefix(1);
+  while (!css.empty() && std::isspace(static_cast<unsigned char>(css.front())))
+    css.remove_prefix(1);
   while (!css.empty() && std::isspace(static_cast<unsigned char>(css.back()))) css.remove_suffix(1);
   std::array<unsigned char, 3> rgb{};
   if (!css.empty() && css.front() == '#') {

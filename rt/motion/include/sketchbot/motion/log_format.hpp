@@ -65,6 +65,9 @@ struct LogRecord {
   std::int8_t hot_joint = -1;
   std::uint8_t hot_status = 0;
   double hot_c = 0;
+  /// The robot's button this cycle (RobotButton): 0 none, 1 a press (pause or go on), 2 a
+  /// long press (the controlled stop). Column "button" (absent in older logs: 0).
+  std::uint8_t button = 0;
 };
 
 /// The header line (with its newline) for these joints.
@@ -85,7 +88,8 @@ struct LogLayout {
   // Column indices; npos when absent.
   static constexpr std::size_t npos = static_cast<std::size_t>(-1);
   std::size_t t = npos, phase = npos, stroke = npos, pen_down = npos, status = npos;
-  std::size_t cycle = npos;  ///< optional (logs before it had no cycle column)
+  std::size_t cycle = npos;   ///< optional (logs before it had no cycle column)
+  std::size_t button = npos;  ///< optional (logs before it had none)
   std::array<std::size_t, 3> ref{npos, npos, npos}, meas{npos, npos, npos};
   std::vector<std::size_t> q_ref, q, effort;  ///< per joint; npos when absent
 };

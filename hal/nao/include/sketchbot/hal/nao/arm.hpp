@@ -65,6 +65,7 @@ struct BodyState {
   std::array<float, kJointCount> stiffness{};
   std::array<std::uint8_t, kJointCount> status{};
   std::array<float, kJointCount> temperature{};  ///< °C
+  std::uint8_t buttons = 0;                      ///< hal::button bits down (buttons.hpp)
 };
 
 /// One body command, in NAO order.

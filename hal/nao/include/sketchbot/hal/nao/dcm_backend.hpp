@@ -102,6 +102,7 @@ class DcmBackend final : public Backend {
   NaoArm arm_;
   int position_alias_ = -1, hardness_alias_ = -1;
   std::vector<const float*> position_ptr_, hardness_ptr_, status_ptr_, temperature_ptr_;
+  std::vector<const float*> button_ptr_;  ///< kNaoButtons' keys, in that order
   // DCM thread state.
   Mailbox<Sensors> sensors_;
   Mailbox<Command> commands_;

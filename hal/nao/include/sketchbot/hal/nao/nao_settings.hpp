@@ -5,12 +5,13 @@
 //   missed_packets_fault  LoLA packets / DCM cycles missed in a row that make a fault
 //   connect_timeout_s     LoLA: how long activate() waits for the socket
 //   other_joints          {NaoJointName: stiffness} held at their start position; the rest limp
-//   dcm: {link: fake | naoqi, fake: {lag_s, delay_cycles, table_offset_m}}
+//   dcm: {link: fake | naoqi, fake: {lag_s, delay_cycles, table_offset_m, presses}}
 // The set-up's joints must be the NAO's right-arm joints of their places in the chain (the
 // model's roles, kinematics/model_types.hpp), by their NAO names. Start-up code.
 #pragma once
 
 #include "sketchbot/config/setup_reader.hpp"
+#include "sketchbot/hal/nao/buttons.hpp"
 #include "sketchbot/hal/nao/dcm_backend.hpp"
 #include "sketchbot/hal/nao/lola_backend.hpp"
 
@@ -23,6 +24,8 @@ enum class DcmLinkKind { fake, naoqi };
 struct DcmFakeSettings {
   double lag_s = 0.02;   ///< the fake's servo time constant
   int delay_cycles = 1;  ///< the fake's command → motion delay
+  /// Scripted presses of the robot's buttons (presses: ["head-front@12.5", "chest@3:2.5"]).
+  std::vector<ButtonPress> presses;
   /// The fake's table this much higher than table.drawing_height_m says (what a touch-off
   /// finds; tests).
   double table_offset_m = 0;

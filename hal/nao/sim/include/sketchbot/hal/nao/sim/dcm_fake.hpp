@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "sketchbot/hal/clock.hpp"
+#include "sketchbot/hal/nao/buttons.hpp"
 #include "sketchbot/hal/nao/dcm_link.hpp"
 #include "sketchbot/hal/nao/joints.hpp"
 #include "sketchbot/hal/nao/sim/plant.hpp"
@@ -46,6 +47,8 @@ struct DcmFakeOptions {
   int temperature_status = 0;               ///< ...to this...
   std::int64_t temperature_from_cycle = 0;  ///< ...from this cycle on
   std::int64_t freeze_from_cycle = -1;      ///< the DCM stops cycling (hooks too) from here
+  /// The buttons' presses, in seconds from the first cycle (backend.dcm.fake.presses).
+  std::vector<ButtonPress> presses;
 };
 
 class DcmFake final : public DcmLink {
@@ -106,6 +109,7 @@ class DcmFake final : public DcmLink {
   std::int64_t epoch_ns_ = 0;
   std::vector<std::string> memory_keys_;
   std::vector<float> memory_;
+  std::size_t button_slot_ = 0;      // kNaoButtons' keys in memory_ from here
   std::vector<Actuator> actuators_;  // 0..24 Position, 25..49 Hardness
   std::vector<std::vector<int>> aliases_;
   std::function<void()> pre_, post_;

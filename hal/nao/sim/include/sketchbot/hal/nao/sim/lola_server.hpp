@@ -23,6 +23,7 @@
 #include "sketchbot/core/result.hpp"
 #include "sketchbot/core/spsc_ring.hpp"
 #include "sketchbot/core/window.hpp"
+#include "sketchbot/hal/nao/buttons.hpp"
 #include "sketchbot/hal/nao/lola_codec.hpp"
 #include "sketchbot/hal/nao/sim/plant.hpp"
 
@@ -55,6 +56,8 @@ struct LolaServerOptions {
   std::string record_path;               ///< CSV of what was received each cycle ("" = off)
   std::int64_t max_packets = 0;          ///< stop after this many (0: until stopped)
   bool exit_when_client_leaves = false;  ///< stop once a client has come and gone
+  /// The buttons' presses (Touch), in seconds from the first client's first packet.
+  std::vector<ButtonPress> presses;
 };
 
 struct LolaServerStats {
