@@ -123,13 +123,18 @@ void LogWriter::drain() {
       const std::size_t n = motion::format_log_row(r, names_.size(), row, sizeof row);
       if (n == 0 || std::fwrite(row, 1, n, file_) != n) failed_ = true;
     }
+    left_.observe(r);
     if (progress_ && r.t_s - last_progress_t_ >= 0.25) {
       last_progress_t_ = r.t_s;
       const double total = total_s_.load(std::memory_order_relaxed);
-      const double pct = total > 0 ? 100.0 * r.t_s / total : 0;
-      std::fprintf(stderr, "\rsketchd: %-9s stroke %d/%d  %5.1f %%  ETA %6.1f s ",
-                   motion::to_string(r.phase), r.stroke + 1, strokes_, pct > 100 ? 100.0 : pct,
-                   total > r.t_s ? total - r.t_s : 0.0);
+      // At a pen change: the pen the next stroke wants.
+      const int pen_of = r.phase == motion::Phase::change ? r.stroke + 1 : r.stroke;
+      const bool named = pen_of >= 0 && static_cast<std::size_t>(pen_of) < stroke_pens_.size();
+      std::fprintf(stderr, "\rsketchd: %-9s stroke %d/%d  %5.1f %%  ETA %6.1f s%s%s ",
+                   motion::to_string(r.phase), r.stroke + 1, strokes_,
+                   100.0 * left_.done(total, r.t_s), left_.left_s(total, r.t_s),
+                   named ? (r.phase == motion::Phase::change ? "  wants " : "  ") : "",
+                   named ? stroke_pens_[static_cast<std::size_t>(pen_of)].c_str() : "");
     }
   }
 }

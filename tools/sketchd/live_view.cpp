@@ -91,11 +91,12 @@ async function poll() {
     last = p;
   }
   since = st.n;
-  const pct = st.total_s > 0 ? Math.min(100, 100 * st.t_s / st.total_s) : 0;
-  const left = Math.max(0, st.total_s - st.t_s);
+  const left = st.left_s;
+  const pct = st.total_s > 0 ? Math.min(100, Math.max(0, 100 * (1 - left / st.total_s))) : 0;
   document.getElementById('progress').textContent =
       'stroke ' + (st.stroke + 1) + ' of ' + st.strokes + ' \u00b7 ' + pct.toFixed(0) + ' % \u00b7 ' +
-      left.toFixed(0) + ' s left \u00b7 ' + st.phase;
+      left.toFixed(0) + ' s left \u00b7 ' + (st.phase === 'change' ? 'pen change: put in ' + st.pen +
+      ', then go on' : st.phase + (st.pen ? ' \u00b7 ' + st.pen : ''));
   const s = document.getElementById('state');
   s.textContent = st.ended ? st.state : ('link ' + st.link);
   s.className = (st.link !== 'ok' || st.state.startsWith('stopped')) ? 'fault' : '';
@@ -112,6 +113,8 @@ Result<std::unique_ptr<LiveView>> LiveView::start(int port, const motion::Plan& 
   std::unique_ptr<LiveView> v(new LiveView());
   v->s_.total_s = total_s;
   v->s_.strokes = static_cast<int>(plan.strokes.size());
+  if (!plan.pens.empty())
+    for (const auto& s : plan.strokes) v->stroke_pens_.push_back(plan.pen_label(s.pen));
   {
     JsonWriter j;
     j.begin_object().key("region").begin_array();
@@ -193,6 +196,11 @@ void LiveView::observe(const motion::LogRecord& r) {
   s_.t_s = r.t_s;
   s_.phase = motion::to_string(r.phase);
   if (r.stroke >= 0) s_.stroke = r.stroke;
+  left_.observe(r);
+  s_.left_s = left_.left_s(s_.total_s, r.t_s);
+  const int pen_of = r.phase == motion::Phase::change ? r.stroke + 1 : s_.stroke;
+  if (pen_of >= 0 && static_cast<std::size_t>(pen_of) < stroke_pens_.size())
+    s_.pen = stroke_pens_[static_cast<std::size_t>(pen_of)];
   s_.link = motion::to_string(r.status);
   if (r.phase != motion::Phase::draw) return;
   const std::array<double, 3> p{r.p_meas_m[0], r.p_meas_m[1], r.pen_down != 0 ? 1.0 : 0.0};
@@ -238,6 +246,8 @@ std::string LiveView::state_json(std::size_t since) const {
     path.assign(s_.path.begin() + static_cast<std::ptrdiff_t>(from), s_.path.end());
     s.t_s = s_.t_s;
     s.total_s = s_.total_s;
+    s.left_s = s_.left_s;
+    s.pen = s_.pen;
     s.phase = s_.phase;
     s.stroke = s_.stroke;
     s.strokes = s_.strokes;
@@ -249,6 +259,7 @@ std::string LiveView::state_json(std::size_t since) const {
   JsonWriter j;
   j.begin_object();
   j.field_fixed("t_s", s.t_s, 2).field_fixed("total_s", s.total_s, 2);
+  j.field_fixed("left_s", s.left_s, 2).field("pen", s.pen);
   j.field("phase", s.phase).field("stroke", s.stroke).field("strokes", s.strokes);
   j.field("link", s.link).field("state", s.state).field("ended", s.ended);
   j.field("truncated", s.truncated);

@@ -27,7 +27,9 @@ namespace sketchbot::tools {
 /// The view's state: what the page shows, and what a test reads.
 struct ViewState {
   double t_s = 0, total_s = 0;
+  double left_s = 0;  ///< motion::TimeLeft: pauses and pen changes do not count down
   std::string phase = "starting";
+  std::string pen;  ///< the pen drawing, or at a pen change the one wanted ("": one pen)
   int stroke = -1, strokes = 0;
   std::string link = "ok";
   std::string state = "drawing";  ///< "drawing", then how it ended
@@ -68,6 +70,8 @@ class LiveView {
   LiveView() = default;
   mutable std::mutex m_;
   ViewState s_;
+  motion::TimeLeft left_;
+  std::vector<std::string> stroke_pens_;  ///< each stroke's pen, for people (empty: one pen)
   std::string plan_json_;
   std::unique_ptr<httplib::Server> server_;
   std::thread thread_;

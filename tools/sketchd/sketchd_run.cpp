@@ -237,6 +237,11 @@ int draw(const SketchdOptions& options, const hal::backends::Setup& setup, RunPl
     return 1;
   }
   rt::LogWriter writer(ring, names);
+  if (!rp.full.pens.empty()) {
+    std::vector<std::string> pens;
+    for (const motion::Stroke& s : rp.full.strokes) pens.push_back(rp.full.pen_label(s.pen));
+    writer.set_stroke_pens(std::move(pens));
+  }
   StopNotice notice(rp.full);
   writer.set_observer([&notice](const motion::LogRecord& r) { notice.observe(r); });
 #ifdef SKETCHBOT_HAVE_VIEW

@@ -171,6 +171,7 @@ class LogReader {
     const int stroke = row.stroke;
     const std::array<double, 2> meas{row.p_meas_m[0], row.p_meas_m[1]};
     if (stroke != cur_stroke_ && !cur_down_.empty()) {
+      r_.executed_stroke.push_back(cur_stroke_);
       r_.executed.push_back(std::move(cur_down_));
       cur_down_.clear();
     }
@@ -219,6 +220,7 @@ class LogReader {
   void pen_up(const motion::LogRecord& row) {
     if (!cur_down_.empty()) {
       cur_up_.push_back(cur_down_.back());
+      r_.executed_stroke.push_back(cur_stroke_);
       r_.executed.push_back(std::move(cur_down_));
       cur_down_.clear();
       cur_stroke_ = -2;
@@ -251,7 +253,10 @@ class LogReader {
 
 std::optional<RunReport> LogReader::finish(int line_no) {
   RunReport& r = r_;
-  if (!cur_down_.empty()) r.executed.push_back(std::move(cur_down_));
+  if (!cur_down_.empty()) {
+    r.executed_stroke.push_back(cur_stroke_);
+    r.executed.push_back(std::move(cur_down_));
+  }
   if (!std::isfinite(mf_.lowest_up_m)) mf_.lowest_up_m = std::nan("");
   if (!std::isfinite(mf_.lowest_up_full_m)) mf_.lowest_up_full_m = std::nan("");
   if (r.rows == 0) {

@@ -70,6 +70,8 @@ RunReport merge_run_reports(const std::vector<RunReport>& runs) {
     m.executed_down_m += r.executed_down_m;
     m.executed_up_m += r.executed_up_m;
     m.executed.insert(m.executed.end(), r.executed.begin(), r.executed.end());
+    m.executed_stroke.insert(m.executed_stroke.end(), r.executed_stroke.begin(),
+                             r.executed_stroke.end());
     m.executed_up.insert(m.executed_up.end(), r.executed_up.begin(), r.executed_up.end());
     m.error.samples += r.error.samples;
     for (std::size_t k = 0; k < 3; ++k)
@@ -119,6 +121,24 @@ std::vector<std::vector<std::array<double, 2>>> retraced_pieces(const motion::Pl
 }
 }  // namespace
 
+namespace {
+
+// The colour a stroke's pen draws in (black for a plan of one pen), and its planned line's
+// lighter tint.
+std::array<unsigned char, 3> pen_rgb(const motion::Plan& plan, int stroke) {
+  if (plan.pens.empty() || stroke < 0 || static_cast<std::size_t>(stroke) >= plan.strokes.size())
+    return {0, 0, 0};
+  const int pen = plan.strokes[static_cast<std::size_t>(stroke)].pen;
+  return motion::parse_colour(plan.pens[static_cast<std::size_t>(pen)].colour)
+      .value_or(std::array<unsigned char, 3>{0, 0, 0});
+}
+std::array<unsigned char, 3> tint(std::array<unsigned char, 3> c) {
+  for (unsigned char& v : c) v = static_cast<unsigned char>(v + (255 - v) * 0.6);
+  return c;
+}
+
+}  // namespace
+
 std::string overlay_svg(const motion::Plan& plan, const RunReport& run, const std::string& title) {
   const auto reg = plan_region(plan);
   const double w = (reg[1] - reg[0]) * 1e3, h = (reg[3] - reg[2]) * 1e3, m = 3;
@@ -139,7 +159,12 @@ std::string overlay_svg(const motion::Plan& plan, const RunReport& run, const st
   s += "<g id=\"planned\" inkscape:groupmode=\"layer\" inkscape:label=\"planned\" fill=\"none\" "
        "stroke=\"#7fb2e5\" stroke-width=\"0.9\" stroke-linecap=\"round\" "
        "stroke-linejoin=\"round\">\n";
-  for (const auto& st : plan.strokes) s += path(st.points_m);
+  for (std::size_t k = 0; k < plan.strokes.size(); ++k) {
+    std::string p = path(plan.strokes[k].points_m);
+    if (!plan.pens.empty())  // each pen's strokes in a tint of its colour
+      p.insert(6, "stroke=\"" + motion::colour_hex(tint(pen_rgb(plan, static_cast<int>(k)))) + "\" ");
+    s += p;
+  }
   s += "</g>\n<g id=\"planned-retraced\" inkscape:groupmode=\"layer\" "
        "inkscape:label=\"planned, drawn a second time\" fill=\"none\" stroke=\"#f0a040\" "
        "stroke-width=\"0.9\" stroke-linecap=\"round\">\n";
@@ -151,7 +176,12 @@ std::string overlay_svg(const motion::Plan& plan, const RunReport& run, const st
   s += "</g>\n<g id=\"executed-pen-down\" inkscape:groupmode=\"layer\" "
        "inkscape:label=\"executed pen-down\" fill=\"none\" stroke=\"#000000\" "
        "stroke-width=\"0.2\">\n";
-  for (const auto& l : run.executed) s += path(l);
+  for (std::size_t k = 0; k < run.executed.size(); ++k) {
+    std::string p = path(run.executed[k]);
+    if (!plan.pens.empty() && k < run.executed_stroke.size())
+      p.insert(6, "stroke=\"" + motion::colour_hex(pen_rgb(plan, run.executed_stroke[k])) + "\" ");
+    s += p;
+  }
   s += "</g>\n</svg>\n";
   return s;
 }
@@ -179,10 +209,17 @@ std::string overlay_png(const motion::Plan& plan, const RunReport& run, double p
   cv::rectangle(img, P(reg[0], reg[3]), P(reg[1], reg[2]), cv::Scalar(190, 190, 190), 1,
                 cv::LINE_AA, kShift);
   const int wide = std::max(2, static_cast<int>(std::lround(0.9 * px_per_mm)));
-  for (const auto& st : plan.strokes) poly(st.points_m, cv::Scalar(229, 178, 127), wide);
+  const auto bgr = [](const std::array<unsigned char, 3>& c) { return cv::Scalar(c[2], c[1], c[0]); };
+  for (std::size_t k = 0; k < plan.strokes.size(); ++k)
+    poly(plan.strokes[k].points_m,
+         plan.pens.empty() ? cv::Scalar(229, 178, 127) : bgr(tint(pen_rgb(plan, static_cast<int>(k)))),
+         wide);
   for (const auto& seg : retraced_pieces(plan)) poly(seg, cv::Scalar(64, 160, 240), wide);
   for (const auto& l : run.executed_up) poly(l, cv::Scalar(128, 128, 224), 1);
-  for (const auto& l : run.executed) poly(l, cv::Scalar(0, 0, 0), 1);
+  for (std::size_t k = 0; k < run.executed.size(); ++k)
+    poly(run.executed[k],
+         k < run.executed_stroke.size() ? bgr(pen_rgb(plan, run.executed_stroke[k])) : cv::Scalar(0, 0, 0),
+         1);
   // Legend along the bottom.
   const int y = H - static_cast<int>(legend_mm * px_per_mm / 2);
   const int x0 = static_cast<int>(margin_mm * px_per_mm);

@@ -49,7 +49,8 @@ TEST(LiveView, ThePathIsKeptEveryThreeTenthsOfAMillimetreAndAtEachPenChange) {
   view.observe(row(0.02, 0.0102, true, 0));  // 0.1 mm: not kept
   view.observe(row(0.03, 0.0105, true, 0));  // 0.4 mm from the last kept: kept
   STRCMP_EQUAL(
-      "{\"t_s\": 0.03, \"total_s\": 10.00, \"phase\": \"draw\", \"stroke\": 0, \"strokes\": 2, "
+      "{\"t_s\": 0.03, \"total_s\": 10.00, \"left_s\": 9.97, \"pen\": \"\", \"phase\": "
+      "\"draw\", \"stroke\": 0, \"strokes\": 2, "
       "\"link\": \"ok\", \"state\": \"drawing\", \"ended\": false, \"truncated\": false, "
       "\"n\": 3, \"path\": "
       "[[0.01000, 0.01000, 0], [0.01010, 0.01000, 1], [0.01050, 0.01000, 1]]}",
@@ -138,4 +139,32 @@ TEST(LiveView, APortThatAnEarlierRunLeftInTimeWaitIsFree) {
   auto v = LiveView::start(port, two_strokes(), 10.0);
   CHECK_TEXT(v.ok(), v.ok() ? "" : v.error().c_str());
   if (v.ok()) LONGS_EQUAL(port, (*v)->port());
+}
+
+TEST(LiveView, TheTimeLeftStandsStillInAPauseAndAtAPenChangeWhichNamesThePenWanted) {
+  motion::Plan plan = two_strokes();
+  plan.pens = {{"outline", "#000000"}, {"red", "#ff0000"}};
+  plan.strokes[1].pen = 1;
+  auto v = LiveView::start(0, plan, 10.0);
+  CHECK_TEXT(v.ok(), v.ok() ? "" : v.error().c_str());
+  LiveView& view = **v;
+  // 3 s drawn, 2 s paused, 1 s drawn, then 4 s parked for the pen change.
+  double t = 0;
+  auto run = [&](motion::Phase ph, int stroke, double seconds) {
+    for (const double end = t + seconds; t < end - 1e-9; t += 0.01) {
+      motion::LogRecord r = row(t, 0.01, ph == motion::Phase::draw, stroke);
+      r.phase = ph;
+      view.observe(r);
+    }
+  };
+  run(motion::Phase::draw, 0, 3.0);
+  run(motion::Phase::pause, 0, 2.0);
+  run(motion::Phase::draw, 0, 1.0);
+  STRCMP_CONTAINS("\"left_s\": 6.01, \"pen\": \"pen 1 (outline, #000000)\"",
+                  view.state_json(0).c_str());
+  run(motion::Phase::change, 0, 4.0);
+  STRCMP_CONTAINS("\"left_s\": 6.01, \"pen\": \"pen 2 (red, #ff0000)\", \"phase\": \"change\"",
+                  view.state_json(0).c_str());
+  run(motion::Phase::draw, 1, 1.0);
+  STRCMP_CONTAINS("\"left_s\": 5.01, \"pen\": \"pen 2 (red, #ff0000)\"", view.state_json(0).c_str());
 }

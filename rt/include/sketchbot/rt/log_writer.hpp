@@ -59,6 +59,9 @@ class LogWriter {
   /// Called on the writer's thread with every record it takes from the ring, in order (set
   /// before open()): what the loop already publishes, for a reader outside it (sketchd --view).
   void set_observer(std::function<void(const LogRecord&)> f) { observer_ = std::move(f); }
+  /// The progress line names each stroke's pen (one label per stroke; empty: it does not),
+  /// and at a pen change the pen wanted next. Before open().
+  void set_stroke_pens(std::vector<std::string> labels) { stroke_pens_ = std::move(labels); }
   [[nodiscard]] const std::function<void(const LogRecord&)>& observer() const { return observer_; }
   [[nodiscard]] const TrackingStats& tracking() const { return tracking_; }
   /// After close(): the hottest joint. While drawing, the writer warns on stderr the first time
@@ -89,6 +92,8 @@ class LogWriter {
   int strokes_ = 0;
   std::atomic<double> total_s_{0};
   double last_progress_t_ = -1;
+  motion::TimeLeft left_;
+  std::vector<std::string> stroke_pens_;
   TrackingStats tracking_;
   std::function<void(const LogRecord&)> observer_;
   std::uint64_t written_ = 0;

@@ -60,6 +60,7 @@ struct RunReport {
   double deviation_rms_m = 0, deviation_max_m = 0;
   /// The executed pen-down path, one polyline per stretch of pen-down rows (x, y).
   std::vector<std::vector<std::array<double, 2>>> executed;
+  std::vector<int> executed_stroke;  ///< the plan's stroke of each (its pen's colour)
   /// The executed pen-up path in the draw phase, likewise.
   std::vector<std::vector<std::array<double, 2>>> executed_up;
 };

@@ -70,6 +70,35 @@ struct LogRecord {
   std::uint8_t button = 0;
 };
 
+/// The drawing's time left as a person reads it: the planned total, less the controller time
+/// that went by drawing. The rows of a pause or of a pen change (its parking and waiting) do
+/// not count down; the pause's slowing and speeding ramps do (a fraction of a second each).
+class TimeLeft {
+ public:
+  void observe(const LogRecord& r) noexcept {
+    if (have_ && (r.phase == Phase::pause || r.phase == Phase::change))
+      held_s_ += r.t_s - prev_s_;
+    prev_s_ = r.t_s;
+    have_ = true;
+  }
+  /// Controller time spent paused or parked so far.
+  [[nodiscard]] double held_s() const noexcept { return held_s_; }
+  [[nodiscard]] double left_s(double total_s, double t_s) const noexcept {
+    const double left = total_s + held_s_ - t_s;
+    return left > 0 ? left : 0.0;
+  }
+  /// The share of the drawing done, 0..1.
+  [[nodiscard]] double done(double total_s, double t_s) const noexcept {
+    if (!(total_s > 0)) return 0;
+    const double d = (t_s - held_s_) / total_s;
+    return d < 0 ? 0.0 : d > 1 ? 1.0 : d;
+  }
+
+ private:
+  double held_s_ = 0, prev_s_ = 0;
+  bool have_ = false;
+};
+
 /// The header line (with its newline) for these joints.
 std::string log_header(std::span<const std::string> joint_names);
 
