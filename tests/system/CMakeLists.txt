@@ -6,6 +6,12 @@ sketchbot_test(NAME fault_matrix SOURCES fault_matrix_test.cpp
 sketchbot_test(NAME nao_process SOURCES nao_process_test.cpp DEPS sketchbot::rt
                NEEDS sketchd sketch-lola-sim sketch-calibrate
                TIMEOUT 300 GROUPS NaoProcess LolaDrawProcess LolaFaultProcess)
+# Pens, pen changes and refills on the loopback arm (sketch-plan's layers, sketchd's waits).
+sketchbot_test(NAME pens SOURCES pens_test.cpp DEPS sketchbot::rt NEEDS sketchd TIMEOUT 300)
+if(SKETCHBOT_WITH_VISION)
+  add_dependencies(test_pens sketch-plan sketch-render)
+  target_compile_definitions(test_pens PRIVATE SKETCHBOT_TEST_WITH_RENDER)
+endif()
 sketchbot_test(NAME robot_workflow SOURCES robot_workflow_test.cpp DEPS sketchbot::rt
                NEEDS sketchd
                TIMEOUT 300)
@@ -13,7 +19,7 @@ if(SKETCHBOT_WITH_VISION)  # sketch-render draws the stopped and the resumed run
   add_dependencies(test_robot_workflow sketch-render)
   target_compile_definitions(test_robot_workflow PRIVATE SKETCHBOT_TEST_WITH_RENDER)
 endif()
-set_tests_properties(sketchd_process fault_matrix nao_process nao_process_1 nao_process_2
+set_tests_properties(sketchd_process fault_matrix nao_process nao_process_1 nao_process_2 pens
                      PROPERTIES LABELS system)
 # The host workflows at the robot (teach-in: `tools`; pause, resume, touch-off, dry run): on
 # the real clock, about 70 s; the cross builds' test presets leave them out (label workflow),

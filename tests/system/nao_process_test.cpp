@@ -481,3 +481,39 @@ TEST(NaoProcess, TheNaoqiLinkIsRefusedOutsideNaoqi) {
   LONGS_EQUAL(1, p.exit_code);
   CHECK_TEXT(p.err.find("no NAOqi DCM in this process") != std::string::npos, p.err.c_str());
 }
+
+TEST(LolaDrawProcess, TheHeadButtonPausesAndGoesOnAndAHeldChestButtonStops) {
+  // The robot's own button, pressed by sketch-lola-sim in LoLA's Touch array (seconds from
+  // its first packet to sketchd): the front head sensor at 8 s pauses the drawing, at 10.5 s
+  // it goes on; the chest button held from 13 s for 2.5 s is the controlled stop (the pen is
+  // down from 2.4 s, the drawing would end near 20 s).
+  Run r = prepare_lola("button");
+  std::ofstream(r.plan) << "version: 1\nunits: m\nframe: table\n"
+                           "strokes:\n  - points: [[0.020, 0.020], [0.100, 0.020], [0.100, "
+                           "0.070], [0.020, 0.070], [0.020, 0.030], [0.090, 0.030]]\n";
+  Sim sim(r, {"--press", "head-front@8", "--press", "head-front@10.5", "--press", "chest@13:2.5"});
+  CHECK(sim.started());
+  const ProcessResult p = sketchd(r);
+  const std::string why = p.out + p.err + "\nsketch-lola-sim: " + read_file(r.sim_err);
+  LONGS_EQUAL_TEXT(3, p.exit_code, why.c_str());
+  STRCMP_CONTAINS("the robot's button: pause", p.err.c_str());
+  STRCMP_CONTAINS("the robot's button: go on", p.err.c_str());
+  STRCMP_CONTAINS("the robot's button held 2 s: controlled stop", p.err.c_str());
+  STRCMP_CONTAINS("stopped by the robot's button (a long press)", p.err.c_str());
+  sim.wait();
+  const rt::RunStats st = test::sketchd_stats(r.stats);
+  CHECK(st.progress.has_value());
+  if (st.progress) {
+    LONGS_EQUAL(1, st.progress->pauses);
+    CHECK_FALSE(st.progress->finished);
+  }
+  // The log: the pause between the two presses, drawing after it, then the stop's lift.
+  const std::string log = read_file(r.log);
+  const std::size_t pause = log.find(",pause,"), lift = log.find(",stop-lift,");
+  CHECK(pause != std::string::npos && lift != std::string::npos && pause < lift);
+  CHECK(log.find(",draw,0,1,", pause) < lift);
+  const std::string s = read_file(r.sim_stats);
+  check_arm_limp(s);
+  check_where_it_ended("the chest button held", s, -90, -40);
+  check_log_complete(r);
+}

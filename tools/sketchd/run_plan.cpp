@@ -165,9 +165,8 @@ int plan_stops(const SketchdOptions& o, RunPlan& rp) {
 void print_stops(const RunPlan& rp) {
   const motion::Plan& plan = rp.plan;
   if (!plan.pens.empty())
-    std::printf("sketchd: %s first: %s\n", rp.stroke_base > 0 ? "this run draws with" : "pens",
-                rp.stroke_base > 0 ? plan.pen_label(plan.strokes.front().pen).c_str()
-                                   : plan.pen_label(0).c_str());
+    std::printf("sketchd: %s starts with %s\n", rp.stroke_base > 0 ? "this run" : "the drawing",
+                plan.pen_label(plan.strokes.front().pen).c_str());
   if (rp.stops.count == 0) return;
   int changes = 0;
   for (std::size_t k = 0; k < rp.stops.count; ++k) changes += !rp.stops.at[k].refill;

@@ -162,7 +162,8 @@ std::string overlay_svg(const motion::Plan& plan, const RunReport& run, const st
   for (std::size_t k = 0; k < plan.strokes.size(); ++k) {
     std::string p = path(plan.strokes[k].points_m);
     if (!plan.pens.empty())  // each pen's strokes in a tint of its colour
-      p.insert(6, "stroke=\"" + motion::colour_hex(tint(pen_rgb(plan, static_cast<int>(k)))) + "\" ");
+      p.insert(6,
+               "stroke=\"" + motion::colour_hex(tint(pen_rgb(plan, static_cast<int>(k)))) + "\" ");
     s += p;
   }
   s += "</g>\n<g id=\"planned-retraced\" inkscape:groupmode=\"layer\" "
@@ -209,16 +210,20 @@ std::string overlay_png(const motion::Plan& plan, const RunReport& run, double p
   cv::rectangle(img, P(reg[0], reg[3]), P(reg[1], reg[2]), cv::Scalar(190, 190, 190), 1,
                 cv::LINE_AA, kShift);
   const int wide = std::max(2, static_cast<int>(std::lround(0.9 * px_per_mm)));
-  const auto bgr = [](const std::array<unsigned char, 3>& c) { return cv::Scalar(c[2], c[1], c[0]); };
+  const auto bgr = [](const std::array<unsigned char, 3>& c) {
+    return cv::Scalar(c[2], c[1], c[0]);
+  };
   for (std::size_t k = 0; k < plan.strokes.size(); ++k)
     poly(plan.strokes[k].points_m,
-         plan.pens.empty() ? cv::Scalar(229, 178, 127) : bgr(tint(pen_rgb(plan, static_cast<int>(k)))),
+         plan.pens.empty() ? cv::Scalar(229, 178, 127)
+                           : bgr(tint(pen_rgb(plan, static_cast<int>(k)))),
          wide);
   for (const auto& seg : retraced_pieces(plan)) poly(seg, cv::Scalar(64, 160, 240), wide);
   for (const auto& l : run.executed_up) poly(l, cv::Scalar(128, 128, 224), 1);
   for (std::size_t k = 0; k < run.executed.size(); ++k)
     poly(run.executed[k],
-         k < run.executed_stroke.size() ? bgr(pen_rgb(plan, run.executed_stroke[k])) : cv::Scalar(0, 0, 0),
+         k < run.executed_stroke.size() ? bgr(pen_rgb(plan, run.executed_stroke[k]))
+                                        : cv::Scalar(0, 0, 0),
          1);
   // Legend along the bottom.
   const int y = H - static_cast<int>(legend_mm * px_per_mm / 2);

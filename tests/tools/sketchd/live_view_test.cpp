@@ -166,5 +166,6 @@ TEST(LiveView, TheTimeLeftStandsStillInAPauseAndAtAPenChangeWhichNamesThePenWant
   STRCMP_CONTAINS("\"left_s\": 6.01, \"pen\": \"pen 2 (red, #ff0000)\", \"phase\": \"change\"",
                   view.state_json(0).c_str());
   run(motion::Phase::draw, 1, 1.0);
-  STRCMP_CONTAINS("\"left_s\": 5.01, \"pen\": \"pen 2 (red, #ff0000)\"", view.state_json(0).c_str());
+  STRCMP_CONTAINS("\"left_s\": 5.01, \"pen\": \"pen 2 (red, #ff0000)\"",
+                  view.state_json(0).c_str());
 }

@@ -76,8 +76,7 @@ struct LogRecord {
 class TimeLeft {
  public:
   void observe(const LogRecord& r) noexcept {
-    if (have_ && (r.phase == Phase::pause || r.phase == Phase::change))
-      held_s_ += r.t_s - prev_s_;
+    if (have_ && (r.phase == Phase::pause || r.phase == Phase::change)) held_s_ += r.t_s - prev_s_;
     prev_s_ = r.t_s;
     have_ = true;
   }
