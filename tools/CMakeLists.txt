@@ -55,3 +55,25 @@ if(SKETCHBOT_WITH_NAOQI)
   target_link_libraries(sketchbot_naoqi PRIVATE sketchbot_defaults sketchbot_sketchd_cli
                                                 sketchbot::hal_nao_naoqi)
 endif()
+
+# The bundle: `cmake --install build/<preset> --prefix DIR --strip` (docs/cross.md, "The
+# robot bundle"): the programs as built (static in the NAO presets), the set-up files, the
+# example plans and the NAO V6 systemd user unit. Component robot: what runs on the robot;
+# host: stroke preparation and the report, where they are built.
+include(GNUInstallDirs)
+install(TARGETS sketchd sketch-calibrate sketch-jitter sketch-kin sketch-sim sketch-lola-sim
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT robot)
+if(SKETCHBOT_WITH_VISION)
+  install(TARGETS sketch-plan sketch-render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+          COMPONENT host)
+endif()
+if(SKETCHBOT_WITH_NAOQI)
+  install(TARGETS sketchbot_naoqi LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT robot)
+endif()
+file(GLOB sketchbot_setups ${PROJECT_SOURCE_DIR}/config/*.yaml)
+install(FILES ${sketchbot_setups} DESTINATION ${CMAKE_INSTALL_DATADIR}/sketchbot/config
+        COMPONENT robot)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/plans/
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/sketchbot/plans COMPONENT robot)
+install(FILES ${PROJECT_SOURCE_DIR}/toolchain/deploy/sketchd.service
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/sketchbot/systemd COMPONENT robot)

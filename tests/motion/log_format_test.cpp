@@ -44,17 +44,21 @@ TEST_GROUP(LogFormat){};
 TEST(LogFormat, HeaderAndRowByteForByte) {
   STRCMP_EQUAL(
       "t_s,phase,stroke,pen_down,status,q_ref_A,q_ref_B,q_A,q_B,effort_A,effort_B,"
-      "ref_x_m,ref_y_m,ref_z_m,meas_x_m,meas_y_m,meas_z_m,cycle,hot_joint,hot_status,hot_c\n",
+      "ref_x_m,ref_y_m,ref_z_m,meas_x_m,meas_y_m,meas_z_m,cycle,hot_joint,hot_status,hot_c,"
+      "button\n",
       log_header(kJoints).c_str());
   STRCMP_EQUAL(
       "1.2300,draw,4,1,degraded,0.100000,-0.200000,0.110000,-0.210000,1.500000,-2.500000,"
-      "0.010000,0.020000,0.000000,0.010100,0.019900,0.000100,912,-1,0,0.0\n",
+      "0.010000,0.020000,0.000000,0.010100,0.019900,0.000100,912,-1,0,0.0,0\n",
       row_of(sample()).c_str());
   LogRecord hot = sample();
   hot.hot_joint = 1;
   hot.hot_status = 2;
   hot.hot_c = 61.25;
-  CHECK(row_of(hot).ends_with(",912,1,2,61.2\n") || row_of(hot).ends_with(",912,1,2,61.3\n"));
+  CHECK(row_of(hot).ends_with(",912,1,2,61.2,0\n") || row_of(hot).ends_with(",912,1,2,61.3,0\n"));
+  LogRecord pressed = sample();
+  pressed.button = 2;  // a long press of the robot's button
+  CHECK(row_of(pressed).ends_with(",0.0,2\n"));
 }
 
 TEST(LogFormat, RoundTrip) {
@@ -121,7 +125,12 @@ TEST(LogFormat, BadHeadersAndRowsNameLineAndColumn) {
     CHECK(!parse_log_row(l, row, 7, r, d));
     return d.format(d.errors()[0]);
   };
-  STRCMP_EQUAL("log.csv:7:1: expected 21 fields, found 3", error_of("1,draw,2").c_str());
+  STRCMP_EQUAL("log.csv:7:1: expected 22 fields, found 3", error_of("1,draw,2").c_str());
+  {
+    std::string b = good;
+    b.back() = '7';
+    STRCMP_CONTAINS("button: '7' is not 0, 1 or 2", error_of(b).c_str());
+  }
   std::string bad = good;
   bad.replace(0, 6, "nan");
   STRCMP_EQUAL("log.csv:7:1: t_s: 'nan' is not a finite number", error_of(bad).c_str());

@@ -6,6 +6,14 @@ sketchbot_test(NAME fault_matrix SOURCES fault_matrix_test.cpp
 sketchbot_test(NAME nao_process SOURCES nao_process_test.cpp DEPS sketchbot::rt
                NEEDS sketchd sketch-lola-sim sketch-calibrate
                TIMEOUT 300 GROUPS NaoProcess LolaDrawProcess LolaFaultProcess)
+# The robot bundle: cmake --install of this build, and the installed sketchd drawing the house.
+sketchbot_test(NAME bundle SOURCES bundle_test.cpp
+               NEEDS sketchd sketch-calibrate sketch-jitter sketch-kin sketch-sim sketch-lola-sim)
+target_compile_definitions(test_bundle PRIVATE SKETCHBOT_CMAKE_COMMAND="${CMAKE_COMMAND}"
+                                               SKETCHBOT_BUILD_DIR="${CMAKE_BINARY_DIR}")
+if(SKETCHBOT_SANITIZE STREQUAL "")  # the 8 MiB bound is the robot's, not an instrumented build's
+  target_compile_definitions(test_bundle PRIVATE SKETCHBOT_BUNDLE_SIZE_BOUND)
+endif()
 # Pens, pen changes and refills on the loopback arm (sketch-plan's layers, sketchd's waits).
 sketchbot_test(NAME pens SOURCES pens_test.cpp DEPS sketchbot::rt NEEDS sketchd TIMEOUT 300)
 if(SKETCHBOT_WITH_VISION)
@@ -20,7 +28,7 @@ if(SKETCHBOT_WITH_VISION)  # sketch-render draws the stopped and the resumed run
   target_compile_definitions(test_robot_workflow PRIVATE SKETCHBOT_TEST_WITH_RENDER)
 endif()
 set_tests_properties(sketchd_process fault_matrix nao_process nao_process_1 nao_process_2 pens
-                     PROPERTIES LABELS system)
+                     bundle PROPERTIES LABELS system)
 # The host workflows at the robot (teach-in: `tools`; pause, resume, touch-off, dry run): on
 # the real clock, about 70 s; the cross builds' test presets leave them out (label workflow),
 # the native and sanitizer builds run them.
