@@ -16,6 +16,37 @@ void wait_for_log_writer() noexcept {
 
 }  // namespace
 
+namespace {
+
+// The operator's inputs besides the signals: the robot's button, whose press toggles the pause
+// as SIGUSR1 does (on top of LoopOptions::pause) and whose long press is the controlled stop.
+struct OperatorInput {
+  RobotButton button;
+  hal::MonotonicClock real;
+  bool toggled = false, stop = false;
+  RobotButton::Event update(const hal::JointState& s, double dt, LoopResult& r) noexcept {
+    const RobotButton::Event e = button.update((s.buttons & hal::button::operator_mask) != 0, dt);
+    if (e == RobotButton::Event::press) {
+      toggled = !toggled;
+      ++r.button_presses;
+    } else if (e == RobotButton::Event::long_press) {
+      stop = true;
+      r.button_long_press = true;
+    }
+    return e;
+  }
+  // A person's wait (a pause held, the arm parked for a pen change) runs in real time on a
+  // virtual clock too: nothing is simulated faster than the operator works.
+  void wait_in_real_time(const Controller& c, std::int64_t period_ns) noexcept {
+    if (c.waiting_for_operator()) real.sleep_until_ns(hal::monotonic_ns() + period_ns);
+  }
+  [[nodiscard]] bool pause(const std::atomic<bool>* wanted) const noexcept {
+    return (wanted != nullptr && wanted->load(std::memory_order_relaxed)) != toggled;
+  }
+};
+
+}  // namespace
+
 LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clock,
                     Controller& controller, LoopTiming& timing, core::SpscRing<LogRecord>* log,
                     const std::atomic<bool>& stop) noexcept SKETCHBOT_NONBLOCKING {
@@ -27,10 +58,8 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
   }
   timing.period_ns = o.period_ns;
   timing.pacing = pacing;
-  hal::MonotonicClock real;  // the operator's waits on the virtual clock
   const bool virtual_clock = clock.is_virtual();
-  RobotButton button;
-  bool button_toggled = false, button_stop = false;
+  OperatorInput op;
   const double period_s = static_cast<double>(o.period_ns) * 1e-9;
   hal::JointState state;
   hal::JointCommand cmd;
@@ -126,20 +155,10 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     const bool stop_requested = stop.load(std::memory_order_relaxed) || limit;
     // A write that failed last cycle stops the controller now, whatever read() says.
     const hal::Status status = hal::worst(read_status, write_status);
-    // The robot's button: a press toggles the pause as SIGUSR1 does, a long press stops.
-    const RobotButton::Event pressed =
-        button.update((state.buttons & hal::button::operator_mask) != 0, dt);
-    if (pressed == RobotButton::Event::press) {
-      button_toggled = !button_toggled;
-      ++r.button_presses;
-    } else if (pressed == RobotButton::Event::long_press) {
-      button_stop = true;
-      r.button_long_press = true;
-    }
-    const bool pause =
-        (o.pause != nullptr && o.pause->load(std::memory_order_relaxed)) != button_toggled;
-    const CycleInput in{t,     dt,         measured_at, status, stop_requested, overrun_fault,
-                        pause, stalled_ns, button_stop};
+    const RobotButton::Event pressed = op.update(state, dt, r);
+    const CycleInput in{
+        t,          dt,     measured_at, status, stop_requested, overrun_fault, op.pause(o.pause),
+        stalled_ns, op.stop};
     const bool more = controller.step(in, state, cmd, rec);
     rec.button = static_cast<std::uint8_t>(pressed);
     write_status = backend.write(cmd);
@@ -150,10 +169,7 @@ LoopResult run_loop(const LoopOptions& o, hal::Backend& backend, hal::Clock& clo
     rec.cycle = k;
     if (log != nullptr) push_log(*log, rec);
     if (pacing == hal::Pacing::lockstep) clock.sleep_until_ns(clock.now_ns() + o.period_ns);
-    // A person's wait (a pause held, the arm parked for a pen change) runs in real time on
-    // the virtual clock too: nothing is simulated faster than the operator works.
-    if (virtual_clock && controller.waiting_for_operator())
-      real.sleep_until_ns(hal::monotonic_ns() + o.period_ns);
+    if (virtual_clock) op.wait_in_real_time(controller, o.period_ns);
     r.controller_time_s = t + dt;
     if (!more) break;
     if (pacing == hal::Pacing::hardware) {

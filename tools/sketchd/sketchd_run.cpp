@@ -178,6 +178,15 @@ int report_no_run(const rt::SessionResult& run, rt::LogWriter& writer) {
 class StopNotice {
  public:
   explicit StopNotice(const motion::Plan& full) : full_(full) {}
+  // The writer's progress line names the pens, and its records come here.
+  void attach(rt::LogWriter& writer) {
+    if (!full_.pens.empty()) {
+      std::vector<std::string> pens;
+      for (const motion::Stroke& s : full_.strokes) pens.push_back(full_.pen_label(s.pen));
+      writer.set_stroke_pens(std::move(pens));
+    }
+    writer.set_observer([this](const motion::LogRecord& r) { observe(r); });
+  }
   void observe(const motion::LogRecord& r) {
     if (r.button == 1) {
       std::fprintf(
@@ -237,13 +246,8 @@ int draw(const SketchdOptions& options, const hal::backends::Setup& setup, RunPl
     return 1;
   }
   rt::LogWriter writer(ring, names);
-  if (!rp.full.pens.empty()) {
-    std::vector<std::string> pens;
-    for (const motion::Stroke& s : rp.full.strokes) pens.push_back(rp.full.pen_label(s.pen));
-    writer.set_stroke_pens(std::move(pens));
-  }
   StopNotice notice(rp.full);
-  writer.set_observer([&notice](const motion::LogRecord& r) { notice.observe(r); });
+  notice.attach(writer);
 #ifdef SKETCHBOT_HAVE_VIEW
   std::unique_ptr<LiveView> view;
   if (options.view_port >= 0)
