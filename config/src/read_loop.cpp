@@ -142,20 +142,24 @@ bool read_pose(Reader& r, const Node& n, const std::string& path, const RobotCon
   return good;
 }
 
-}  // namespace
-
-void resolve_rest_pose(Reader& r, const Node& rest, const Node* via, RobotConfig& cfg) {
-  const std::string path = "safety.rest_pose";
-  std::vector<double> q;
-  if (!read_pose(r, rest, path, cfg, q)) return;
+// A pose naming every joint of the set-up (read_pose), or an error naming those it misses.
+bool read_whole_pose(Reader& r, const Node& n, const std::string& path, const RobotConfig& cfg,
+                     const char* what, std::vector<double>& q) {
+  if (!read_pose(r, n, path, cfg, q)) return false;
   std::string missing;
   for (std::size_t i = 0; i < q.size(); ++i) {
     if (std::isnan(q[i])) missing += (missing.empty() ? "" : ", ") + cfg.joints[i].name;
   }
-  if (!missing.empty()) {
-    r.error(rest, path, "every joint needs a rest angle; missing: " + missing);
-    return;
-  }
+  if (missing.empty()) return true;
+  r.error(n, path, std::string("every joint needs ") + what + "; missing: " + missing);
+  return false;
+}
+
+}  // namespace
+
+void resolve_rest_pose(Reader& r, const Node& rest, const Node* via, RobotConfig& cfg) {
+  std::vector<double> q;
+  if (!read_whole_pose(r, rest, "safety.rest_pose", cfg, "a rest angle", q)) return;
   if (via != nullptr) {
     if (via->kind != NodeKind::sequence || via->items.empty() || via->items.size() > 4) {
       r.error(*via, "safety.rest_via", "expected a list of 1 to 4 waypoints ({joint: rad, ...})");
@@ -171,18 +175,9 @@ void resolve_rest_pose(Reader& r, const Node& rest, const Node* via, RobotConfig
 }
 
 void resolve_pen_change_pose(Reader& r, const Node& pose, RobotConfig& cfg) {
-  const std::string path = "safety.pen_change_pose";
   std::vector<double> q;
-  if (!read_pose(r, pose, path, cfg, q)) return;
-  std::string missing;
-  for (std::size_t i = 0; i < q.size(); ++i) {
-    if (std::isnan(q[i])) missing += (missing.empty() ? "" : ", ") + cfg.joints[i].name;
-  }
-  if (!missing.empty()) {
-    r.error(pose, path, "every joint needs an angle; missing: " + missing);
-    return;
-  }
-  cfg.safety.pen_change_pose_rad = std::move(q);
+  if (read_whole_pose(r, pose, "safety.pen_change_pose", cfg, "an angle", q))
+    cfg.safety.pen_change_pose_rad = std::move(q);
 }
 
 }  // namespace sketchbot::config::sections

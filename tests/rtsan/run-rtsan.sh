@@ -6,7 +6,8 @@
 # Runs BUILD_DIR/bin/sketchd through each loop path on the loopback and mock backends: a whole
 # drawing with the log (every record pushed), a controlled stop (--cycles), SIGTERM on the real
 # clock, a failed write, the hardware-paced tick, lost replies up to the feedback timeout, a
-# stuck encoder's controlled stop and the overrun escalation; and on CiA 402 drives (the
+# stuck encoder's controlled stop, the overrun escalation and a pen change (parked, then
+# SIGUSR1); and on CiA 402 drives (the
 # loopback backend's cia402 protocol): a whole drawing and a drive's EMCY. Any allocation, lock or blocking
 # call inside a SKETCHBOT_NONBLOCKING function is a report, which halts sketchd; the run fails
 # on any report or on an exit code other than the path's own.
@@ -31,7 +32,8 @@ config() {
   echo "$out"
 }
 
-# run NAME EXPECTED_EXIT SIGNAL_AFTER_S ARGS...
+# run NAME EXPECTED_EXIT SIGNAL_AFTER_S ARGS...   (SIGNAL_AFTER_S: seconds to SIGTERM, or
+# SIG@SECONDS for another signal, e.g. USR1@6)
 run() {
   local name=$1 want=$2 after=$3
   shift 3
@@ -39,8 +41,10 @@ run() {
     2>"$work/$name.err" &
   local pid=$!
   if [ "$after" != 0 ]; then
-    sleep "$after"
-    kill -TERM "$pid" 2>/dev/null
+    local sig=TERM at=$after
+    case $after in *@*) sig=${after%@*} at=${after#*@} ;; esac
+    sleep "$at"
+    kill -"$sig" "$pid" 2>/dev/null
   fi
   wait "$pid"
   local got=$?
@@ -88,6 +92,22 @@ run overruns 9 0 --config "$(config slow '  type: mock
 run cia402-drawing 0 0 --config "$src/config/cia402-loopback.yaml" --plan "$plan" --clock virtual
 run cia402-emcy 4 0 --config "$(cia402_fault emcy '{kind: emcy, joint: elbow, after_frames: 3000}')" \
   --plan "$plan" --clock virtual
+# A pen change on the real clock: parked from about 3 s, SIGUSR1 at 6 s goes on to the end.
+cat >"$work/pens.yaml" <<'EOF2'
+version: 1
+units: m
+frame: table
+pens:
+  - {name: black, colour: black}
+  - {name: red, colour: red}
+strokes:
+  - pen: 1
+    points: [[0.030, 0.030], [0.050, 0.030]]
+  - pen: 2
+    points: [[0.050, 0.040], [0.030, 0.040]]
+EOF2
+run pen-change 0 USR1@6 --config "$(config pens '  type: mock')" --plan "$work/pens.yaml" \
+  --clock real
 [ "$failures" -eq 0 ] && echo "rtsan: every path clean" && exit 0
 echo "rtsan: $failures path(s) failed"
 exit 1

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "sketchbot/motion/plan.hpp"
+#include "support/log_rows.hpp"
 #include "support/process.hpp"
 #include "support/stats.hpp"
 
@@ -22,41 +23,6 @@ using namespace sketchbot;
 using namespace sketchbot::test;
 
 namespace {
-
-struct Row {
-  std::string phase;
-  int stroke = -1;
-  bool pen_down = false;
-  double ref[3] = {0, 0, 0};
-};
-
-std::vector<Row> read_log(const std::string& path) {
-  std::istringstream in(read_file(path));
-  std::string line;
-  std::getline(in, line);
-  std::map<std::string, std::size_t> col;
-  {
-    std::istringstream h(line);
-    std::string c;
-    for (std::size_t i = 0; std::getline(h, c, ','); ++i) col[c] = i;
-  }
-  std::vector<Row> rows;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::istringstream l(line);
-    std::string c;
-    while (std::getline(l, c, ',')) f.push_back(c);
-    Row r;
-    r.phase = f[col["phase"]];
-    r.stroke = std::stoi(f[col["stroke"]]);
-    r.pen_down = f[col["pen_down"]] == "1";
-    r.ref[0] = std::stod(f[col["ref_x_m"]]);
-    r.ref[1] = std::stod(f[col["ref_y_m"]]);
-    r.ref[2] = std::stod(f[col["ref_z_m"]]);
-    rows.push_back(r);
-  }
-  return rows;
-}
 
 // Until `text` has appeared `times` times in the file (or 30 s). When it has not, the run is
 // stopped (SIGTERM), so that the test does not wait for an operator who never comes.
@@ -85,16 +51,13 @@ struct Files {
   std::string dir, config, plan;
 };
 
-// The two-pen house planned for the loopback arm.
+// The two-pen house as sketch-plan plans it for the loopback arm (examples/plans/two-pens.yaml,
+// from examples/drawings/two-pens.svg: the cross builds have no sketch-plan).
 Files two_pen_plan(const std::string& tag) {
   Files f;
   f.dir = temp_dir(tag);
   f.config = source("config/loopback.yaml");
-  f.plan = f.dir + "/pens.yaml";
-  const ProcessResult p =
-      run_process(bin("sketch-plan"), {source("examples/drawings/two-pens.svg"), "--config",
-                                       f.config, "-o", f.plan, "--stats", f.dir + "/plan.json"});
-  LONGS_EQUAL_TEXT(0, p.exit_code, (p.out + p.err).c_str());
+  f.plan = source("examples/plans/two-pens.yaml");
   return f;
 }
 
@@ -110,7 +73,33 @@ std::vector<std::string> draw_args(const Files& f, const std::string& name) {
 TEST_GROUP(Pens){};
 
 TEST(Pens, ATwoLayerSvgGivesTwoPensInTheLayersNumberedOrderAndOneChange) {
-  const Files f = two_pen_plan("pens-plan");
+  Files f = two_pen_plan("pens-plan");
+#ifdef SKETCHBOT_TEST_WITH_RENDER  // sketch-plan is built (vision): plan the SVG here
+  f.plan = f.dir + "/pens.yaml";
+  const ProcessResult p =
+      run_process(bin("sketch-plan"), {source("examples/drawings/two-pens.svg"), "--config",
+                                       f.config, "-o", f.plan, "--stats", f.dir + "/plan.json"});
+  LONGS_EQUAL_TEXT(0, p.exit_code, (p.out + p.err).c_str());
+  STRCMP_CONTAINS("\"pen_changes\": 1", read_file(f.dir + "/plan.json").c_str());
+  {  // The bundled plan is what sketch-plan makes of the SVG (to 1 µm: the builds' rounding).
+    config::Diagnostics da(f.plan), db("two-pens.yaml");
+    const auto made = motion::load_plan(f.plan, da);
+    const auto bundled = motion::load_plan(source("examples/plans/two-pens.yaml"), db);
+    CHECK(made.has_value() && bundled.has_value());
+    if (made && bundled) {
+      LONGS_EQUAL(bundled->strokes.size(), made->strokes.size());
+      for (std::size_t k = 0; k < made->strokes.size() && k < bundled->strokes.size(); ++k) {
+        const auto &a = made->strokes[k], &b = bundled->strokes[k];
+        LONGS_EQUAL(b.pen, a.pen);
+        LONGS_EQUAL(b.points_m.size(), a.points_m.size());
+        for (std::size_t i = 0; i < a.points_m.size() && i < b.points_m.size(); ++i) {
+          DOUBLES_EQUAL(b.points_m[i][0], a.points_m[i][0], 1e-6);
+          DOUBLES_EQUAL(b.points_m[i][1], a.points_m[i][1], 1e-6);
+        }
+      }
+    }
+  }
+#endif
   config::Diagnostics d(f.plan);
   const auto plan = motion::load_plan(f.plan, d);
   CHECK_TEXT(plan.has_value(), d.format_all().c_str());
@@ -124,8 +113,6 @@ TEST(Pens, ATwoLayerSvgGivesTwoPensInTheLayersNumberedOrderAndOneChange) {
   LONGS_EQUAL(4, plan->strokes.size());
   for (std::size_t k = 0; k < plan->strokes.size(); ++k)
     LONGS_EQUAL(k < 3 ? 0 : 1, plan->strokes[k].pen);
-  const std::string stats = read_file(f.dir + "/plan.json");
-  STRCMP_CONTAINS("\"pen_changes\": 1", stats.c_str());
   // sketchd's check lists the stop.
   const ProcessResult c =
       run_process(bin("sketchd"), {"--config", f.config, "--plan", f.plan, "--check"});

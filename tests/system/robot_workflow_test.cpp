@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "support/four_strokes.hpp"
+#include "support/log_rows.hpp"
 #include "support/process.hpp"
 #include "support/stats.hpp"
 
@@ -44,43 +45,6 @@ bool wait_for_pen_down(const std::string& log, int stroke) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return false;
-}
-
-struct Row {
-  std::string phase;
-  int stroke = -1;
-  bool pen_down = false;
-  std::array<double, 3> ref{}, meas{};
-};
-
-std::vector<Row> read_log(const std::string& path) {
-  std::istringstream in(read_file(path));
-  std::string line;
-  std::getline(in, line);
-  std::map<std::string, std::size_t> col;
-  {
-    std::stringstream h(line);
-    std::string name;
-    for (std::size_t i = 0; std::getline(h, name, ','); ++i) col[name] = i;
-  }
-  std::vector<Row> rows;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream l(line);
-    std::string v;
-    while (std::getline(l, v, ',')) f.push_back(v);
-    Row r;
-    r.phase = f[col["phase"]];
-    r.stroke = std::stoi(f[col["stroke"]]);
-    r.pen_down = f[col["pen_down"]] == "1";
-    const char* axes[] = {"x", "y", "z"};
-    for (std::size_t k = 0; k < 3; ++k) {
-      r.ref[k] = std::stod(f[col[std::string("ref_") + axes[k] + "_m"]]);
-      r.meas[k] = std::stod(f[col[std::string("meas_") + axes[k] + "_m"]]);
-    }
-    rows.push_back(r);
-  }
-  return rows;
 }
 
 // Arc length along a polyline of the point nearest to p.
