@@ -93,7 +93,7 @@ run cia402-drawing 0 0 --config "$src/config/cia402-loopback.yaml" --plan "$plan
 run cia402-emcy 4 0 --config "$(cia402_fault emcy '{kind: emcy, joint: elbow, after_frames: 3000}')" \
   --plan "$plan" --clock virtual
 # A pen change on the real clock: parked from about 3 s, SIGUSR1 at 6 s goes on to the end.
-cat >"$work/pens.yaml" <<'EOF2'
+cat >"$work/two-pen-plan.yaml" <<'EOF2'
 version: 1
 units: m
 frame: table
@@ -106,7 +106,7 @@ strokes:
   - pen: 2
     points: [[0.050, 0.040], [0.030, 0.040]]
 EOF2
-run pen-change 0 USR1@6 --config "$(config pens '  type: mock')" --plan "$work/pens.yaml" \
+run pen-change 0 USR1@6 --config "$(config pens '  type: mock')" --plan "$work/two-pen-plan.yaml" \
   --clock real
 [ "$failures" -eq 0 ] && echo "rtsan: every path clean" && exit 0
 echo "rtsan: $failures path(s) failed"
