@@ -167,6 +167,8 @@ void declare_tone(Flags& f, Cli& c) {
        "portrait: no feature lines from the landmarks (the salient lines and the tone only, as "
        "before)",
        c.req.prep.features, false);
+  f.on("--no-hair", "portrait: no hairline and head outline among the feature lines",
+       c.req.prep.hair, false);
   f.add("--min-eye-px", "PX",
         "landmarks: the smallest face looked for, by its eyes' distance in the picture's own "
         "pixels (default 15)",

@@ -2,7 +2,7 @@ sketchbot_library(
   NAME vision
   SOURCES src/image_io.cpp src/edges.cpp src/trace.cpp src/cleanup.cpp src/postman.cpp src/order.cpp
           src/prepare.cpp src/prepare_mode.cpp src/measures.cpp src/ink.cpp src/codecs.cpp src/svg_input.cpp src/svg_path.cpp src/tone.cpp src/streamlines.cpp src/salient.cpp
-          src/faces.cpp src/faces_witness.cpp src/face_landmarks.cpp src/features.cpp src/glasses.cpp src/framing.cpp src/tone_check.cpp
+          src/faces.cpp src/faces_witness.cpp src/face_landmarks.cpp src/features.cpp src/glasses.cpp src/hair.cpp src/framing.cpp src/tone_check.cpp
   DEPS sketchbot::opencv PNG::PNG JPEG::JPEG LibXml2::LibXml2 sketchbot::kinematics)
 # The landmark face finder: dlib (Debian's libdlib-dev; its model from libdlib-data, read at run
 # time). Without it, portraits find faces with the cascades only (--face-finder cascades).

@@ -129,6 +129,134 @@ TEST(Features, GlassesAreTracedWhereTheyAreAndNotWhereTheyAreNot) {
   }
 }
 
+namespace {
+
+// A head painted round Eileen Collins's landmarks, at known places: the skin (grey 175) over
+// the jaw's polygon and up to a straight hairline 0.7 eye distances above the brows, the hair
+// (grey 60, or skin again for a bald head) to an ellipse round it, the background (225) beyond.
+struct PaintedHead {
+  cv::Mat gray;
+  std::vector<cv::Point> skin;  // the skin's polygon
+  double hairline_y = 0;
+  cv::Point2d centre;
+  double a = 0, b = 0;  // the head's half axes
+};
+
+PaintedHead paint_head(const Face& f, cv::Size size, bool bald) {
+  PaintedHead h;
+  const double d = f.eye_distance_px();
+  double brow_top = 1e9;
+  for (int k = 17; k <= 26; ++k)
+    brow_top = std::min<double>(brow_top, f.landmarks[std::size_t(k)].y);
+  h.hairline_y = brow_top - 0.7 * d;
+  const cv::Point2d eyes = (eye_centre(f, 36) + eye_centre(f, 42)) * 0.5;
+  h.centre = eyes;
+  h.a = 1.45 * d;
+  h.b = eyes.y - (h.hairline_y - 0.5 * d);
+  h.gray = cv::Mat(size, CV_8UC1, cv::Scalar(225));
+  cv::ellipse(h.gray, cv::Point(h.centre), cv::Size(int(h.a), int(h.b)), 0, 0, 360,
+              cv::Scalar(bald ? 175 : 60), -1, cv::LINE_AA);
+  std::vector<cv::Point> skin;
+  for (int k = 0; k <= 16; ++k) skin.emplace_back(f.landmarks[std::size_t(k)]);
+  skin.emplace_back(int(f.landmarks[16].x), int(h.hairline_y));
+  skin.emplace_back(int(f.landmarks[0].x), int(h.hairline_y));
+  cv::fillPoly(h.gray, std::vector<std::vector<cv::Point>>{skin}, cv::Scalar(175), cv::LINE_AA);
+  h.skin = skin;
+  cv::Mat noise(size, CV_8UC1);
+  cv::randn(noise, 0, 4);
+  h.gray += noise;  // the skin's and the hair's own texture, a little
+  return h;
+}
+
+// Over lines' points: the mean and the largest distance from an ellipse (along the radius),
+// over d.
+std::pair<double, double> off_ellipse(const Polylines& ls, cv::Point2d c, double a, double b,
+                                      double d) {
+  double worst = 0, sum = 0;
+  int n = 0;
+  for (const Polyline& l : ls)
+    for (const cv::Point2d& p : l.points) {
+      const cv::Point2d v = p - c;
+      const double r = std::hypot(v.x, v.y), t = std::atan2(v.y, v.x);
+      const double off = std::abs(r - a * b / std::hypot(b * std::cos(t), a * std::sin(t))) / d;
+      worst = std::max(worst, off);
+      sum += off;
+      ++n;
+    }
+  return {n > 0 ? sum / n : 1e9, worst};
+}
+
+}  // namespace
+
+TEST(Features, TheHairlineAndTheHeadsOutlineAreTracedWhereTheyArePainted) {
+  auto img = load_grayscale(sketchbot::test::source("examples/images/astronaut.jpg"));
+  const Face f = only_face(img->gray, "astronaut.jpg");
+  const double d = f.eye_distance_px();
+  const PaintedHead h = paint_head(f, img->gray.size(), false);
+  const HairLines hair = hair_lines(h.gray, f);
+  // The hairline, one line from temple to temple: along the painted skin's edge, 0.03 eye
+  // distances off it in the mean and 0.06 at most (but for the temples' corners, which a smooth
+  // line through rays 6 degrees apart rounds), and across the whole forehead.
+  CHECK_EQUAL(1u, hair.hairline.size());
+  double left = 1e9, right = -1e9, sum = 0;
+  const cv::Point2d corners[] = {{f.landmarks[0].x, h.hairline_y},
+                                 {f.landmarks[16].x, h.hairline_y}};
+  for (const cv::Point2d& p : hair.hairline[0].points) {
+    const double off = std::abs(cv::pointPolygonTest(h.skin, cv::Point2f(p), true)) / d;
+    const bool corner = cv::norm(p - corners[0]) < 0.25 * d || cv::norm(p - corners[1]) < 0.25 * d;
+    CHECK_TEXT(off < (corner ? 0.15 : 0.06), std::to_string(off).c_str());
+    sum += off;
+    if (std::abs(p.y - h.hairline_y) < 0.06 * d) {
+      left = std::min(left, p.x);
+      right = std::max(right, p.x);
+    }
+  }
+  const double mean_off = sum / static_cast<double>(hair.hairline[0].points.size());
+  CHECK_TEXT(mean_off < 0.03, std::to_string(mean_off).c_str());
+  CHECK(left < f.landmarks[0].x + 0.2 * d && right > f.landmarks[16].x - 0.2 * d);
+  // The head's outline: the hair's ellipse, 0.03 eye distances off in the mean, 0.1 at most.
+  CHECK(!hair.outline.empty());
+  const auto [off, worst] = off_ellipse(hair.outline, h.centre, h.a, h.b, d);
+  CHECK_TEXT(off < 0.03 && worst < 0.1,
+             (std::to_string(off) + " " + std::to_string(worst)).c_str());
+  // A bald head: no hair, so the skin ends at the head's outline. The sides are found as the
+  // hairline; over the top, further than a forehead reaches, as the outline. Together they are
+  // the painted ellipse, over the top too.
+  const PaintedHead bald = paint_head(f, img->gray.size(), true);
+  HairLines none = hair_lines(bald.gray, f);
+  CHECK(!none.hairline.empty());
+  Polylines skin_end = none.hairline;
+  skin_end.insert(skin_end.end(), none.outline.begin(), none.outline.end());
+  const auto [bald_off, bald_worst] = off_ellipse(skin_end, bald.centre, bald.a, bald.b, d);
+  CHECK_TEXT(bald_off < 0.03 && bald_worst < 0.1,
+             (std::to_string(bald_off) + " " + std::to_string(bald_worst)).c_str());
+  bool top = false;
+  for (const Polyline& l : skin_end)
+    for (const cv::Point2d& p : l.points) top = top || std::abs(p.x - bald.centre.x) < 0.1 * d;
+  CHECK(top);
+  // On her photo: the fringe across her forehead, above the brows and below her hair's top,
+  // which is outlined above it.
+  const HairLines real = hair_lines(img->gray, f);
+  CHECK(!real.hairline.empty() && !real.outline.empty());
+  const cv::Point2d eyes = (eye_centre(f, 36) + eye_centre(f, 42)) * 0.5;
+  double hair_top = 1e9, line_top = 1e9;
+  for (const Polyline& l : real.hairline)
+    for (const cv::Point2d& p : l.points)
+      if (std::abs(p.x - eyes.x) < 0.3 * d) line_top = std::min(line_top, p.y);
+  for (const Polyline& l : real.outline)
+    for (const cv::Point2d& p : l.points)
+      if (std::abs(p.x - eyes.x) < 0.3 * d) hair_top = std::min(hair_top, p.y);
+  const double above_brows = (f.landmarks[19].y + f.landmarks[24].y) / 2 - line_top;
+  CHECK_TEXT(above_brows > 0.2 * d && above_brows < 0.9 * d,
+             std::to_string(above_brows / d).c_str());
+  CHECK_TEXT(hair_top < line_top - 0.4 * d, std::to_string((line_top - hair_top) / d).c_str());
+  // A face too small to hold a forehead's lines, and one without landmarks: none.
+  Face boxed;
+  boxed.box = f.box;
+  CHECK(hair_lines(img->gray, boxed).hairline.empty());
+  CHECK(hair_lines(img->gray, f.mapped(0.2)).hairline.empty());
+}
+
 TEST(Features, OtherLinesAreCutWhereTheyComeNearAFeature) {
   const Polylines keep = {line({50, 0}, {50, 100})};  // a vertical feature line
   // A line across it is cut in two, with a gap of at least the margin on each side; one far

@@ -116,7 +116,7 @@ TEST(PlanJob, TheBoothsTwoMinutesKeepTheFeaturesAndTheFaceStillReads) {
 TEST(PlanJob, ABudgetTooShortForEveryFeatureDrawsLessOfEachFaceAndKeepsThemAll) {
   // A large group in the booth: the features alone are over the budget. Here one face and
   // shorter budgets: the fit draws less of each face (six lines, then four) before it gives
-  // up, and every face stays.
+  // up, and every face stays. (Six lines from the landmarks, and the hairline traced.)
   PlanRequest r = request("images/astronaut.jpg");
   std::optional<PlanResult> reduced;
   for (double b : {30.0, 24.0, 20.0, 16.0, 13.0, 11.0, 9.0, 7.0}) {
@@ -133,8 +133,10 @@ TEST(PlanJob, ABudgetTooShortForEveryFeatureDrawsLessOfEachFaceAndKeepsThemAll) 
   }
   CHECK_TEXT(reduced.has_value(), "no budget made the fit reduce the features");
   LONGS_EQUAL(1, reduced->main.prep.features.faces);
-  CHECK(reduced->main.prep.features.lines <= 6);
-  CHECK(reduced->main.prep.features.lines >= 4);
+  const FeatureStats& st = reduced->main.prep.features;
+  CHECK(st.lines - st.hair_lines <= 6);
+  CHECK(st.lines - st.hair_lines >= 4);
+  CHECK(st.hair_lines == 0 || st.hair == 1);  // the hairline, where the fit kept it
   STRCMP_CONTAINS("of the faces all but their jaws", reduced->fit.dropped.c_str());
   STRCMP_CONTAINS("\"features\": \"", plan_report_json(r, *reduced).c_str());
   r.time_budget_s = 1;

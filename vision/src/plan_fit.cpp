@@ -165,7 +165,7 @@ Result<> fit_budget(const PlanRequest& r, const PrepareFn& from_image,
                   "all but %s",
                   f.salient_min_mm,
                   f.features == FeatureDetail::reduced
-                      ? "their jaws, brows, eye openings and lips' parting"
+                      ? "their jaws, brows, eye openings, lips' parting and hairlines"
                       : "their jaws, eye openings and lips' parting");
   else if (f.salient_min_mm > 0)
     std::snprintf(buf, sizeof buf, "all of the tone, and the salient lines shorter than %.1f mm",

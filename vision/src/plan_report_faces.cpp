@@ -25,7 +25,9 @@ void json_faces(JsonWriter& j, const PlanResult& res) {
   if (p.features.faces > 0) {
     const double m_per_px = std::sqrt(p.map.scale_x() * p.map.scale_y());
     j.begin_object().field("faces", p.features.faces).field("glasses", p.features.glasses);
-    j.field("lines", p.features.lines);
+    j.field("hair", p.features.hair)
+        .field("hair_lines", p.features.hair_lines)
+        .field("lines", p.features.lines);
     j.field_fixed("length_mm", p.features.length_px * m_per_px * 1e3, 1);
     j.field("strokes_first", p.first_strokes).end_object();
   } else {
@@ -97,10 +99,12 @@ void text_faces(std::string& t, const PlanResult& res) {
   }
   if (p.features.faces > 0) {
     const double m_per_px = std::sqrt(p.map.scale_x() * p.map.scale_y());
-    appendf(t, "  features    %d lines of %d %s%s, %.1f mm, drawn first (%d strokes)\n",
+    char hair[48] = "";
+    if (p.features.hair > 0) std::snprintf(hair, sizeof hair, ", the hair of %d", p.features.hair);
+    appendf(t, "  features    %d lines of %d %s%s%s, %.1f mm, drawn first (%d strokes)\n",
             p.features.lines, p.features.faces, p.features.faces == 1 ? "face" : "faces",
-            p.features.glasses > 0 ? " (glasses too)" : "", p.features.length_px * m_per_px * 1e3,
-            p.first_strokes);
+            p.features.glasses > 0 ? " (glasses too)" : "", hair,
+            p.features.length_px * m_per_px * 1e3, p.first_strokes);
   }
 }
 

@@ -139,6 +139,45 @@ Result<> route(Prepared& out, Polylines lines, const PrepareOptions& o) {
 
 namespace {
 
+// The features traced on the picture rather than drawn from the landmarks: the glasses (full
+// detail), returned, and the hair (the hairline, and at full detail the head's outline), into
+// `hair`; from the source where it has more pixels than the picture (a thin frame is lost in
+// scaling), then in the picture's pixels. A small face keeps its landmarks' outlines only.
+Polylines traced_features(const cv::Mat& gray, const PrepareOptions& o, double pen_px,
+                          Prepared& out, Polylines& hair) {
+  Polylines features;
+  if (o.feature_detail == FeatureDetail::least) return features;
+  const bool finer = !o.face_source.empty() && o.face_source.cols > gray.cols;
+  const double s = finer ? static_cast<double>(gray.cols) / o.face_source.cols : 1.0;
+  const cv::Mat& picture = finer ? o.face_source : gray;
+  auto add = [&](Polylines g, Polylines& to) {
+    for (Polyline& l : g) {
+      for (cv::Point2d& q : l.points) q *= s;
+      out.features.length_px += l.length();
+    }
+    out.features.lines += static_cast<int>(g.size());
+    if (&to == &hair) out.features.hair_lines += static_cast<int>(g.size());
+    to.insert(to.end(), std::make_move_iterator(g.begin()), std::make_move_iterator(g.end()));
+  };
+  const bool full = o.feature_detail == FeatureDetail::full;
+  for (const Face& f : out.faces) {
+    if (f.eye_distance_px() < 6 * pen_px) continue;
+    const Face here = finer ? f.mapped(1 / s) : f;
+    if (o.hair) {
+      HairLines h = hair_lines(picture, here);
+      if (!h.hairline.empty()) ++out.features.hair;
+      add(std::move(h.hairline), hair);
+      if (full) add(std::move(h.outline), hair);
+    }
+    if (!full) continue;
+    Polylines g = glasses_lines(picture, here);
+    if (g.empty()) continue;
+    ++out.features.glasses;
+    add(std::move(g), features);
+  }
+  return features;
+}
+
 // Tone and portrait: the salient lines (portrait), then the hatching, faces given more of both.
 Result<Polylines> toned_lines(const cv::Mat& gray, const PrepareOptions& o, Prepared& out,
                               Clock::time_point t0) {
@@ -150,49 +189,38 @@ Result<Polylines> toned_lines(const cv::Mat& gray, const PrepareOptions& o, Prep
   t0 = Clock::now();
   // A portrait's features first: the salient lines and the hatching keep off them.
   const double pen_px = o.tone.pen_width_m / m_per_px;
-  Polylines features;
+  Polylines features, hair;
   if (out.mode == TraceMode::portrait && o.features) {
     features = feature_lines(out.faces, pen_px, &out.features, o.feature_detail);
-    // The glasses (full detail only) from the source where it has more pixels than the
-    // picture (a thin frame is lost in scaling), then in the picture's pixels.
-    const bool finer = !o.face_source.empty() && o.face_source.cols > gray.cols;
-    const double s = finer ? static_cast<double>(gray.cols) / o.face_source.cols : 1.0;
-    if (o.feature_detail == FeatureDetail::full) {
-      for (const Face& f : out.faces) {
-        if (f.eye_distance_px() < 6 * pen_px) continue;  // a small face keeps its outlines only
-        Polylines g =
-            finer ? glasses_lines(o.face_source, f.mapped(1 / s)) : glasses_lines(gray, f);
-        if (g.empty()) continue;
-        for (Polyline& l : g)
-          for (cv::Point2d& q : l.points) q *= s;
-        ++out.features.glasses;
-        out.features.lines += static_cast<int>(g.size());
-        for (const Polyline& l : g) out.features.length_px += l.length();
-        features.insert(features.end(), g.begin(), g.end());
-      }
-    }
+    Polylines more = traced_features(gray, o, pen_px, out, hair);
+    features.insert(features.end(), std::make_move_iterator(more.begin()),
+                    std::make_move_iterator(more.end()));
   }
-  // The hatching keeps a pen's width of paper on each side of a feature line; a salient line
-  // goes only where it would touch one (a second eye outline), so that the glasses' frames
-  // and the hairline beside the features stay.
-  const auto off_features = [&](Polylines l, double margin_pens) {
-    return keep_off(l, features, margin_pens * pen_px, gray.size(), 2 * pen_px);
+  // The hatching keeps a pen's width of paper on each side of a feature line (not of the
+  // hair's lines: the hair is hatched up to them); a salient line goes only where it would
+  // touch a feature or the hair (a second eye outline), so that the glasses' frames beside
+  // the features stay.
+  const auto off_features = [&](Polylines l, const Polylines& keep, double margin_pens) {
+    return keep_off(l, keep, margin_pens * pen_px, gray.size(), 2 * pen_px);
   };
+  Polylines first = features;  // what is drawn first: the features, then the hair
+  first.insert(first.end(), hair.begin(), hair.end());
   if (out.mode == TraceMode::portrait && o.salient) {
     cv::Mat mask;
-    lines = off_features(salient_lines(gray, m_per_px, o.lines, boxes, flow, &mask), 1);
+    lines = off_features(salient_lines(gray, m_per_px, o.lines, boxes, flow, &mask), first, 1);
     out.salient_lines = static_cast<int>(lines.size());
     out.salient_length_m = total_length(lines) * m_per_px;
     out.edges.mask = mask;
     out.edges.pixels = cv::countNonZero(mask);
   }
-  Polylines hatch = off_features(hatch_tone(gray, m_per_px, o.tone, &out.tone, flow, boxes), 2);
+  Polylines hatch =
+      off_features(hatch_tone(gray, m_per_px, o.tone, &out.tone, flow, boxes), features, 2);
   out.hatch_length_m = (features.empty() ? out.tone.length_px : total_length(hatch)) * m_per_px;
   lines.insert(lines.end(), std::make_move_iterator(hatch.begin()),
                std::make_move_iterator(hatch.end()));
-  out.first_strokes = static_cast<int>(features.size());
-  lines.insert(lines.begin(), std::make_move_iterator(features.begin()),
-               std::make_move_iterator(features.end()));
+  out.first_strokes = static_cast<int>(first.size());
+  lines.insert(lines.begin(), std::make_move_iterator(first.begin()),
+               std::make_move_iterator(first.end()));
   if (lines.empty()) return fail("nothing to draw: the picture is lighter than the lightest tone");
   out.traced = static_cast<int>(lines.size());
   out.ms.trace_ms = ms_since(t0);

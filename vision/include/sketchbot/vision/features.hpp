@@ -22,17 +22,21 @@
 namespace sketchbot::vision {
 
 struct FeatureStats {
-  int faces = 0;    ///< faces with landmarks drawn
-  int glasses = 0;  ///< faces whose glasses were found and drawn (glasses_lines)
-  int lines = 0;    ///< feature lines
+  int faces = 0;       ///< faces with landmarks drawn
+  int glasses = 0;     ///< faces whose glasses were found and drawn (glasses_lines)
+  int hair = 0;        ///< faces whose hairline was found and drawn (hair_lines)
+  int hair_lines = 0;  ///< of `lines`, the hair's (hairlines and heads' outlines)
+  int lines = 0;       ///< feature lines
   double length_px = 0;
 };
 
 /// How much of each face is drawn: a time budget too short for every face's features (a large
 /// group in the booth's 120 s) takes less of each, with every face kept.
 enum class FeatureDetail {
-  full,     ///< jaw, brows, eye openings and irises, nose, lips and their parting (glasses too)
-  reduced,  ///< jaw, brows, eye openings and the lips' parting: six lines a face
+  /// jaw, brows, eye openings and irises, nose, lips and their parting; the glasses, the hairline
+  /// and the head's outline traced on the picture (prepare.cpp)
+  full,
+  reduced,  ///< jaw, brows, eye openings and the lips' parting: six lines a face; the hairline
   least,    ///< jaw, eye openings and the lips' parting: four lines a face
 };
 const char* to_string(FeatureDetail d);
@@ -54,6 +58,23 @@ Polyline smooth_curve(const std::vector<cv::Point2d>& pts, bool closed, double s
 /// 0.05 eye distances (in the median), smoothed by a median of five. Glasses are both rims, and
 /// the bridge between them; a face whose eyes are under 12 px apart, or with one rim, has none.
 Polylines glasses_lines(const cv::Mat& gray, const Face& f);
+
+/// A face's hair, from the picture (`gray`, its pixels), along 29 rays from the eyes' middle
+/// fanned over the head from temple to temple (every 6 degrees from the face's up direction),
+/// each starting 0.15 eye distances beyond the brows or the temples' landmarks. An edge on a ray
+/// is where the smoothed picture's means over 0.08 eye distances on either side differ by a
+/// quarter of the face's contrast. The hairline is a ray's first edge within 1.1 eye distances
+/// whose inner side is the cheeks' grey (within 3.5 robust deviations); the head's outline is
+/// the strongest edge beyond it (or, without a hairline, beyond the brows), within 2.3 eye
+/// distances of the search's start. Each is drawn where five rays or more in a row found it
+/// without a jump of 0.12 eye distances, the hairline only when half the rays found one. A bald
+/// head's outline is found as the hairline at the temples and as the outline over the top. A
+/// face whose eyes are under 12 px apart has none.
+struct HairLines {
+  Polylines hairline;
+  Polylines outline;
+};
+HairLines hair_lines(const cv::Mat& gray, const Face& f);
 
 /// `lines` cut wherever they come within `margin_px` of `keep` (in a picture of `size`);
 /// pieces shorter than `min_px` are dropped. What keeps the hatching and the salient lines off

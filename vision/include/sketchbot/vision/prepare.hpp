@@ -42,6 +42,8 @@ struct PrepareOptions {
   /// Portrait: draw the faces' features from their landmarks first, and keep the salient lines
   /// and the hatching two pen widths off them (features.hpp).
   bool features = true;
+  /// Portrait features: trace each face's hairline and head outline (hair_lines) too.
+  bool hair = true;
   /// How much of each face the features draw (a budget's last resort: FeatureDetail).
   FeatureDetail feature_detail = FeatureDetail::full;
   /// Ink mode: fill the ink wider than two pens (tone.pen_width_m) with lines a pen apart, and
