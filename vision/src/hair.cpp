@@ -13,8 +13,9 @@ namespace {
 
 using P = cv::Point2d;
 
-// Rays every 6 degrees from the face's up direction to 84 degrees either side (down to about
-// the eyes' height at the temples).
+// Rays every 6 degrees from the face's up direction to 84 degrees either side: over the
+// forehead and the top of the head, and down the temples to about the eyes' height. (To 48 or
+// 66 degrees only, the witness read fewer of the 27 photos' faces at 600 s: docs/portraits.md.)
 constexpr int kHalfRays = 14;
 constexpr double kRayStepDeg = 6;
 // The search starts this many eye distances beyond the brows (and the temples' landmarks): the

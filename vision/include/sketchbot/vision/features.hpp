@@ -60,16 +60,16 @@ Polyline smooth_curve(const std::vector<cv::Point2d>& pts, bool closed, double s
 Polylines glasses_lines(const cv::Mat& gray, const Face& f);
 
 /// A face's hair, from the picture (`gray`, its pixels), along 29 rays from the eyes' middle
-/// fanned over the head from temple to temple (every 6 degrees from the face's up direction),
-/// each starting 0.15 eye distances beyond the brows or the temples' landmarks. An edge on a ray
-/// is where the smoothed picture's means over 0.08 eye distances on either side differ by a
-/// quarter of the face's contrast. The hairline is a ray's first edge within 1.1 eye distances
-/// whose inner side is the cheeks' grey (within 3.5 robust deviations); the head's outline is
-/// the strongest edge beyond it (or, without a hairline, beyond the brows), within 2.3 eye
-/// distances of the search's start. Each is drawn where five rays or more in a row found it
-/// without a jump of 0.12 eye distances, the hairline only when half the rays found one. A bald
-/// head's outline is found as the hairline at the temples and as the outline over the top. A
-/// face whose eyes are under 12 px apart has none.
+/// fanned over the head from temple to temple (every 6 degrees, to 84 degrees either side of
+/// the face's up direction), each starting 0.15 eye distances beyond the brows or the temples'
+/// landmarks. An edge on a ray is where the smoothed picture's means over 0.08 eye distances on
+/// either side differ by a quarter of the face's contrast. The hairline is a ray's first edge
+/// within 1.1 eye distances whose inner side is the cheeks' grey (within 3.5 robust
+/// deviations); the head's outline is the strongest edge beyond it (or, without a hairline,
+/// beyond the brows), within 2.3 eye distances of the search's start. Each is drawn where five
+/// rays or more in a row found it without a jump of 0.12 eye distances, the hairline only when
+/// half the rays found one. A bald head's outline is found as the hairline at the temples and
+/// as the outline over the top. A face whose eyes are under 12 px apart has none.
 struct HairLines {
   Polylines hairline;
   Polylines outline;
