@@ -15,6 +15,7 @@
 
 #include "sketchbot/vision/cleanup.hpp"
 #include "sketchbot/vision/faces.hpp"
+#include "sketchbot/vision/features.hpp"
 #include "sketchbot/vision/image_io.hpp"
 #include "sketchbot/vision/ink.hpp"
 #include "sketchbot/vision/prepare.hpp"
@@ -219,6 +220,17 @@ void BM_Faces(benchmark::State& st) {
   photo_label(st);
 }
 
+// The hair's lines of every face found (hair_lines: rays over the head), on the 300 px photo.
+void BM_Hair(benchmark::State& st) {
+  const OneThread one;
+  const cv::Mat& g = photo(st.range(0));
+  const auto found = detect_faces(g);
+  if (!found) std::abort();
+  for (auto _ : st)
+    for (const Face& f : found->faces) benchmark::DoNotOptimize(hair_lines(g, f));
+  photo_label(st);
+}
+
 void BM_Flow(benchmark::State& st) {
   const OneThread one;
   const cv::Mat& g = photo(st.range(0));
@@ -271,6 +283,7 @@ void BM_ToneCheck(benchmark::State& st) {
 
 #define PHOTOS DenseRange(0, static_cast<int>(kPhotos.size()) - 1)->Unit(benchmark::kMillisecond)
 BENCHMARK(BM_Faces)->PHOTOS;
+BENCHMARK(BM_Hair)->PHOTOS;
 BENCHMARK(BM_Flow)->PHOTOS;
 BENCHMARK(BM_Hatch)->PHOTOS;
 BENCHMARK(BM_PreparePortrait)->PHOTOS;
