@@ -139,6 +139,11 @@ Result<> route(Prepared& out, Polylines lines, const PrepareOptions& o) {
 
 namespace {
 
+// The hair's lines are drawn on faces whose eyes are at least this many pens apart (4.5 mm for
+// a 0.5 mm pen): on smaller heads they crowd the face (from 6 pens, our finder read 0.02-0.03
+// fewer of the 27 photos' faces in their drawings, docs/portraits.md).
+constexpr double kHairPens = 9;
+
 // The features traced on the picture rather than drawn from the landmarks: the glasses (full
 // detail), returned, and the hair (the hairline, and at full detail the head's outline), into
 // `hair`; from the source where it has more pixels than the picture (a thin frame is lost in
@@ -163,7 +168,7 @@ Polylines traced_features(const cv::Mat& gray, const PrepareOptions& o, double p
   for (const Face& f : out.faces) {
     if (f.eye_distance_px() < 6 * pen_px) continue;
     const Face here = finer ? f.mapped(1 / s) : f;
-    if (o.hair) {
+    if (o.hair && f.eye_distance_px() >= kHairPens * pen_px) {
       HairLines h = hair_lines(picture, here);
       if (!h.hairline.empty()) ++out.features.hair;
       add(std::move(h.hairline), hair);
