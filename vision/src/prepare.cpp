@@ -170,7 +170,7 @@ Polylines traced_features(const cv::Mat& gray, const PrepareOptions& o, double p
     const Face here = finer ? f.mapped(1 / s) : f;
     if (o.hair && f.eye_distance_px() >= kHairPens * pen_px) {
       HairLines h = hair_lines(picture, here);
-      if (!h.hairline.empty()) ++out.features.hair;
+      if (!h.hairline.empty() || (full && !h.outline.empty())) ++out.features.hair;
       add(std::move(h.hairline), hair);
       if (full) add(std::move(h.outline), hair);
     }

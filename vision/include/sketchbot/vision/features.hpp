@@ -24,7 +24,7 @@ namespace sketchbot::vision {
 struct FeatureStats {
   int faces = 0;       ///< faces with landmarks drawn
   int glasses = 0;     ///< faces whose glasses were found and drawn (glasses_lines)
-  int hair = 0;        ///< faces whose hairline was found and drawn (hair_lines)
+  int hair = 0;        ///< faces with a hairline or a head's outline drawn (hair_lines)
   int hair_lines = 0;  ///< of `lines`, the hair's (hairlines and heads' outlines)
   int lines = 0;       ///< feature lines
   double length_px = 0;
