@@ -1,5 +1,6 @@
-// A sketchd log read back as the system tests check it: each row's phase, stroke, pen and the
-// reference and measured pen positions (table frame), by the header's column names.
+// A sketchd log read back as the system tests check it: each row's phase, stroke, whether the pen
+// is down, and the reference and measured pen positions (table frame), by the header's column
+// names.
 #pragma once
 
 #include <array>

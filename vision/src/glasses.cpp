@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <utility>
 
+#include "face_detail.hpp"
 #include "sketchbot/vision/features.hpp"
 
 namespace sketchbot::vision {
@@ -122,15 +123,9 @@ Polylines glasses_lines(const cv::Mat& gray, const Face& f) {
   cv::Mat smooth;
   gray.convertTo(smooth, CV_32F);
   cv::GaussianBlur(smooth, smooth, cv::Size(), std::max(0.7, 0.02 * d));
-  // The face's own contrast, over its box.
-  const cv::Rect box = f.box & cv::Rect(0, 0, gray.cols, gray.rows);
-  if (box.area() == 0) return {};
-  cv::Mat values = smooth(box).clone().reshape(1, 1);
-  cv::sort(values, values, cv::SORT_ASCENDING);
-  const auto at = [&](double q) {
-    return static_cast<double>(values.at<float>(0, static_cast<int>(q * (values.cols - 1))));
-  };
-  const double depth = kDepth * std::max(20.0, at(0.9) - at(0.1));
+  const double contrast = detail::face_contrast(smooth, f.box);
+  if (contrast == 0) return {};
+  const double depth = kDepth * contrast;
   const P right = eye_centre(f, 36), left = eye_centre(f, 42);
   auto half = [&](int first) {  // the opening's half width and half height
     const auto& l = f.landmarks;

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
+#include "face_detail.hpp"
 #include "sketchbot/vision/features.hpp"
 
 namespace sketchbot::vision {
@@ -93,9 +94,10 @@ std::vector<double> profile(const cv::Mat& smooth, P c, P u, double to) {
   return v;
 }
 
-// The first step edge of a profile (half pixels) in [from, to): where the means over `w`
-// samples on either side differ by more than `step`, the inner side within `near` of `ref`
-// (NaN: any), at the strongest point of that run of differences. Returns the index, or -1.
+// A step edge of a profile (half pixels) in [from, to): where the means over `w` samples on
+// either side differ by more than `step`, the inner side within `near` of `ref` (NaN: any).
+// `first`: the first such run, at its strongest point; else the strongest anywhere. Returns
+// the index, or -1.
 int first_edge(const std::vector<double>& v, int from, int to, int w, double step, double ref,
                double near, bool first = true) {
   std::vector<double> sum(v.size() + 1, 0);
@@ -121,7 +123,8 @@ int first_edge(const std::vector<double>& v, int from, int to, int w, double ste
 }
 
 // The distance from `c` along `u` to the landmarks' upper rim (the temples, the brows), by the
-// nearest crossing of its segments; 0 where the ray misses it.
+// farthest crossing of its segments (a ray that crosses a brow twice starts beyond both); 0
+// where the ray misses it.
 double rim_distance(const std::vector<P>& rim, P c, P u) {
   double best = 0;
   for (std::size_t i = 0; i + 1 < rim.size(); ++i) {
@@ -168,14 +171,9 @@ HairLines trace_hair(const cv::Mat& gray, const Face& f) {
   cv::Mat smooth;
   gray.convertTo(smooth, CV_32F);
   cv::GaussianBlur(smooth, smooth, cv::Size(), std::max(0.7, 0.03 * d));
-  const cv::Rect box = f.box & cv::Rect(0, 0, gray.cols, gray.rows);
-  if (box.area() == 0) return out;
-  cv::Mat values = smooth(box).clone().reshape(1, 1);
-  cv::sort(values, values, cv::SORT_ASCENDING);
-  const auto at = [&](double q) {
-    return static_cast<double>(values.at<float>(0, static_cast<int>(q * (values.cols - 1))));
-  };
-  const double floor = kContrastShare * std::max(20.0, at(0.9) - at(0.1));
+  const double contrast = detail::face_contrast(smooth, f.box);
+  if (contrast == 0) return out;
+  const double floor = kContrastShare * contrast;
   const auto [skin, skin_spread] = skin_tone(smooth, f);
   if (std::isnan(skin)) return out;
   // The face's frame: the eyes' middle, the direction across them and up (away from the mouth).

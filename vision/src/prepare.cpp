@@ -155,13 +155,14 @@ Polylines traced_features(const cv::Mat& gray, const PrepareOptions& o, double p
   const bool finer = !o.face_source.empty() && o.face_source.cols > gray.cols;
   const double s = finer ? static_cast<double>(gray.cols) / o.face_source.cols : 1.0;
   const cv::Mat& picture = finer ? o.face_source : gray;
-  auto add = [&](Polylines g, Polylines& to) {
+  auto add = [&](Polylines g, bool is_hair) {
     for (Polyline& l : g) {
       for (cv::Point2d& q : l.points) q *= s;
       out.features.length_px += l.length();
     }
     out.features.lines += static_cast<int>(g.size());
-    if (&to == &hair) out.features.hair_lines += static_cast<int>(g.size());
+    if (is_hair) out.features.hair_lines += static_cast<int>(g.size());
+    Polylines& to = is_hair ? hair : features;
     to.insert(to.end(), std::make_move_iterator(g.begin()), std::make_move_iterator(g.end()));
   };
   const bool full = o.feature_detail == FeatureDetail::full;
@@ -171,14 +172,14 @@ Polylines traced_features(const cv::Mat& gray, const PrepareOptions& o, double p
     if (o.hair && f.eye_distance_px() >= kHairPens * pen_px) {
       HairLines h = hair_lines(picture, here);
       if (!h.hairline.empty() || (full && !h.outline.empty())) ++out.features.hair;
-      add(std::move(h.hairline), hair);
-      if (full) add(std::move(h.outline), hair);
+      add(std::move(h.hairline), true);
+      if (full) add(std::move(h.outline), true);
     }
     if (!full) continue;
     Polylines g = glasses_lines(picture, here);
     if (g.empty()) continue;
     ++out.features.glasses;
-    add(std::move(g), features);
+    add(std::move(g), false);
   }
   return features;
 }
